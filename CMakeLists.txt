@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.24)
+project(rwhe VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default; binaries in build/bin.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+option(RWHE_BUILD_TESTS "Build the test suite" ON)
+
+# Dependencies: Debian 12 packages only (see README).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(VISP REQUIRED COMPONENTS visp_core visp_vision)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(plugins)
+add_subdirectory(tools)
+
+if(RWHE_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,30 @@
+// The error metrics of the study (../shared/reference/metrics.md), computed
+// once, here, for every method alike. Angles in degrees, lengths in mm,
+// reprojection in px; a metric that does not apply is NaN (null in JSON).
+#pragma once
+
+#include <optional>
+
+#include "rwhe/dataset.h"
+#include "rwhe/problem.h"
+#include "rwhe/solver.h"
+
+namespace rwhe {
+
+struct Metrics {
+  double e_rR_deg = kNaN;
+  double e_rt_mm = kNaN;
+  double rrmse_px = kNaN;
+  double e_aR_deg = kNaN;
+  double e_at_mm = kNaN;
+};
+
+// AXXB form over consecutive motions; uses X only.
+Metrics MetricsAXXB(const Problem& problem, const Rigid& tool_from_cam);
+// AXZB form over absolute views; uses X and Z.
+Metrics MetricsAXZB(const Problem& problem, const Rigid& tool_from_cam,
+                    const Rigid& base_from_target);
+// Adds e_aR / e_at against ground truth X.
+void AddAbsoluteErrors(const Rigid& tool_from_cam, const GroundTruth& truth, Metrics* m);
+
+}  // namespace rwhe

@@ -1,0 +1,60 @@
+// The calibration problem every solver sees, always in the eye-in-hand form:
+//   A_i = base_from_tool_i (robot),  B_i = cam_from_target_i (PnP),
+//   unknowns X = tool_from_cam, Z = base_from_target, and A_i X B_i = Z.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rwhe/rigid.h"
+
+namespace rwhe {
+
+// Pinhole camera used for the pixel-based metrics and costs. Pixels handed to
+// solvers are already undistorted with this K (cv::undistortPoints(P = K)).
+struct PinholeCamera {
+  Mat3 K = Mat3::Identity();
+  int width = 0;
+  int height = 0;
+};
+
+struct View {
+  std::string name;             // image file name, or "pose <n>" for pose-only data
+  Rigid base_from_tool;         // A_i
+  Rigid cam_from_target;        // B_i
+  // Board corners seen in this view (empty for pose-only data). ids index the
+  // board's corners; metrics and costs pair corners by id, never by position.
+  std::vector<int> corner_ids;
+  std::vector<Vec3> target_points;  // metres, target frame
+  std::vector<Vec2> pixels;         // undistorted pixels (pinhole camera)
+};
+
+struct Problem {
+  std::vector<View> views;
+  std::optional<PinholeCamera> camera;  // absent for pose-only data
+  bool HasPixels() const { return camera.has_value(); }
+};
+
+// The two unknowns. Solvers of the AX=XB kind leave base_from_target empty;
+// core fills it with the chordal average of A_i X B_i for the AXZB metrics.
+struct Estimate {
+  Rigid tool_from_cam = Rigid::Identity();
+  std::optional<Rigid> base_from_target;
+};
+
+// Relative motion of consecutive views i -> j = i + 1:
+//   A_ij = inv(A_j) A_i  (tool_j_from_tool_i),  B_ij = B_j inv(B_i)  (cam_j_from_cam_i)
+// so that A_ij X = X B_ij.
+struct Motion {
+  int i = 0;
+  int j = 0;
+  Rigid tool_j_from_tool_i;  // A_ij
+  Rigid cam_j_from_cam_i;    // B_ij
+};
+std::vector<Motion> ConsecutiveMotions(const Problem& problem);
+
+// Z from X alone: chordal mean of base_from_tool_i * X * cam_from_target_i.
+Rigid AverageBaseFromTarget(const Problem& problem, const Rigid& tool_from_cam);
+
+}  // namespace rwhe

@@ -1,0 +1,69 @@
+// One interface for every hand-eye method, in the Ceres shape: traits, options,
+// and a summary that starts as failure. Bad data and numerical failure come
+// back in the summary, never as an abort or exception.
+//
+//   auto solver = rwhe::SolverRegistry().Create("opencv.park");
+//   rwhe::Estimate estimate;
+//   rwhe::SolverSummary summary;
+//   solver->Solve(rwhe::SolverOptions(), problem, &estimate, &summary);
+//   if (summary.IsSolutionUsable()) use(estimate.tool_from_cam);
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "rwhe/problem.h"
+#include "rwhe/registry.h"
+
+namespace rwhe {
+
+enum class Formulation { kAXXB, kAXZB };
+const char* FormulationName(Formulation f);  // "AXXB" / "AXZB"
+
+struct SolverTraits {
+  Formulation formulation = Formulation::kAXXB;  // the form it is scored in
+  bool needs_pixels = false;            // uses corners and K (reprojection costs)
+  bool needs_initial_guess = false;     // iterative: needs SolverOptions::initial
+  bool estimates_base_from_target = false;
+  int min_views = 3;
+};
+
+struct SolverOptions {
+  std::optional<Estimate> initial;  // for iterative methods
+  int max_iterations = 200;
+  bool verbose = false;
+  bool IsValid(std::string* error) const;
+};
+
+struct SolverSummary {
+  bool success = false;
+  std::string message = "Solve was not called";
+  int iterations = 0;            // iterative methods only
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  std::string termination;
+  bool IsSolutionUsable() const { return success; }
+};
+
+class Solver {
+ public:
+  virtual ~Solver() = default;
+  Solver() = default;
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  virtual SolverTraits Traits() const = 0;
+  virtual void Solve(const SolverOptions& options, const Problem& problem,
+                     Estimate* estimate, SolverSummary* summary) const = 0;
+};
+
+Registry<Solver>& SolverRegistry();
+
+// Self-registration from a plugin's .cc file (linked as an OBJECT library or
+// loaded as a shared module):
+//   RWHE_REGISTER_SOLVER(ParkSolver, "opencv.park");
+#define RWHE_REGISTER_SOLVER(Class, name) \
+  RWHE_REGISTER_IN(::rwhe::SolverRegistry(), ::rwhe::Solver, Class, name)
+
+}  // namespace rwhe

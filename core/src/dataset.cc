@@ -1,0 +1,324 @@
+#include "rwhe/dataset.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace rwhe {
+
+namespace {
+
+// Tolerance on |R^T R - I| for matrices read from files: published data
+// carries 4 to 9 decimals. Accepted matrices are re-orthonormalised.
+constexpr double kRigidTol = 1e-3;
+
+// Reports problems in one manifest, always naming the file and the field.
+class ManifestReader {
+ public:
+  ManifestReader(std::string path, YAML::Node root) : path_(std::move(path)), root_(root) {}
+
+  [[noreturn]] void Fail(const std::string& field, const std::string& what) const {
+    throw InputError(path_ + ": field '" + field + "': " + what);
+  }
+
+  YAML::Node Get(const YAML::Node& parent, const std::string& parent_name,
+                 const std::string& key, bool required) const {
+    const std::string field = parent_name.empty() ? key : parent_name + "." + key;
+    if (!parent.IsMap()) Fail(parent_name, "expected a mapping (key: value)");
+    YAML::Node node = parent[key];
+    if (required && (!node.IsDefined() || node.IsNull())) {
+      Fail(field, "missing (required)");
+    }
+    return node;
+  }
+
+  std::string String(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) Fail(field, "expected a text value");
+    return node.as<std::string>();
+  }
+
+  double Number(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) Fail(field, "expected a number");
+    const std::string text = node.as<std::string>();
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+      Fail(field, "expected a finite number, got '" + text + "'");
+    }
+    return v;
+  }
+
+  int PositiveInt(const YAML::Node& node, const std::string& field) const {
+    const double v = Number(node, field);
+    if (v != std::floor(v) || v <= 0 || v > 1e6) {
+      Fail(field, "expected a positive whole number, got '" + node.as<std::string>() + "'");
+    }
+    return static_cast<int>(v);
+  }
+
+  std::vector<int> IntPair(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 2) Fail(field, "expected two numbers [a, b]");
+    return {PositiveInt(node[0], field + "[0]"), PositiveInt(node[1], field + "[1]")};
+  }
+
+  Rigid Matrix4(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 4) Fail(field, "expected 4 rows of 4 numbers");
+    Mat4 m;
+    for (int r = 0; r < 4; ++r) {
+      const std::string row = field + "[" + std::to_string(r) + "]";
+      if (!node[r].IsSequence() || node[r].size() != 4) Fail(row, "expected 4 numbers");
+      for (int c = 0; c < 4; ++c) m(r, c) = Number(node[r][c], row);
+    }
+    std::string why;
+    if (!IsRigidMatrix(m, kRigidTol, &why)) Fail(field, "not a rigid transform: " + why);
+    return RigidFromMatrix(m);
+  }
+
+  const std::string& path() const { return path_; }
+  const YAML::Node& root() const { return root_; }
+
+ private:
+  std::string path_;
+  YAML::Node root_;
+};
+
+// A pose block (robot_poses / camera_poses): {file, format, frame, units}.
+// Returns the poses in the frame `want`, accepting its inverse too.
+std::vector<Rigid> ReadPoseBlock(const ManifestReader& rd, const std::string& dir,
+                                 const std::string& block, const std::string& want,
+                                 const std::string& inverse, std::string* file_out) {
+  const YAML::Node node = rd.Get(rd.root(), "", block, true);
+  const std::string file = rd.String(rd.Get(node, block, "file", true), block + ".file");
+  const YAML::Node fmt = rd.Get(node, block, "format", false);
+  if (fmt.IsDefined() && !fmt.IsNull() &&
+      rd.String(fmt, block + ".format") != "matrix4x4_rowmajor") {
+    rd.Fail(block + ".format", "only 'matrix4x4_rowmajor' is supported, got '" +
+                                   fmt.as<std::string>() + "'");
+  }
+  const std::string frame = rd.String(rd.Get(node, block, "frame", true), block + ".frame");
+  if (frame != want && frame != inverse) {
+    rd.Fail(block + ".frame", "expected '" + want + "' or '" + inverse + "', got '" + frame + "'");
+  }
+  const std::string units = rd.String(rd.Get(node, block, "units", true), block + ".units");
+  if (units != "m" && units != "mm") {
+    rd.Fail(block + ".units", "expected 'm' or 'mm', got '" + units + "'");
+  }
+  const fs::path full = fs::path(dir) / file;
+  *file_out = full.string();
+  std::vector<Rigid> poses = ReadPoseFile(full.string(), units);
+  if (frame == inverse) {
+    for (Rigid& p : poses) p = p.inverse();
+  }
+  return poses;
+}
+
+}  // namespace
+
+Vec3 BoardSpec::CornerPoint(int id) const {
+  return Vec3((id % cols) * square_size, (id / cols) * square_size, 0.0);
+}
+
+std::string Dataset::ViewName(size_t i) const {
+  if (i < image_files.size()) return fs::path(image_files[i]).filename().string();
+  return "pose " + std::to_string(i + 1);
+}
+
+std::vector<Rigid> ReadPoseFile(const std::string& path, const std::string& units) {
+  std::ifstream in(path);
+  if (!in) {
+    throw InputError(path + ": cannot open the pose file (check the 'file' entry in "
+                            "dataset.yaml and that the file exists and is readable)");
+  }
+  const double scale = units == "mm" ? 1e-3 : 1.0;
+  std::vector<Rigid> poses;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream s(line);
+    std::vector<double> v;
+    std::string tok;
+    while (s >> tok) {
+      char* end = nullptr;
+      const double x = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0') {
+        throw InputError(path + ":" + std::to_string(line_no) + ": '" + tok +
+                         "' is not a number");
+      }
+      v.push_back(x);
+    }
+    if (v.size() != 16) {
+      throw InputError(path + ":" + std::to_string(line_no) + ": expected 16 numbers "
+                       "(a row-major 4x4 matrix), found " + std::to_string(v.size()));
+    }
+    Mat4 m;
+    for (int k = 0; k < 16; ++k) m(k / 4, k % 4) = v[k];
+    std::string why;
+    if (!IsRigidMatrix(m, kRigidTol, &why)) {
+      throw InputError(path + ":" + std::to_string(line_no) + ": not a rigid transform: " + why);
+    }
+    Rigid pose = RigidFromMatrix(m);
+    pose.translation() *= scale;
+    poses.push_back(pose);
+  }
+  if (poses.empty()) throw InputError(path + ": the pose file has no poses");
+  return poses;
+}
+
+Dataset LoadDataset(const std::string& manifest_path) {
+  if (!fs::exists(manifest_path)) {
+    throw InputError(manifest_path + ": no such file (pass --dataset PATH/dataset.yaml)");
+  }
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(manifest_path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(manifest_path + ": cannot read the file (check its permissions)");
+  } catch (const YAML::Exception& e) {
+    throw InputError(manifest_path + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw InputError(manifest_path + ": expected a YAML mapping at top level");
+  const ManifestReader rd(manifest_path, root);
+
+  Dataset d;
+  d.manifest_path = manifest_path;
+  d.directory = fs::absolute(manifest_path).parent_path().string();
+  const YAML::Node name = rd.Get(root, "", "name", false);
+  d.name = name.IsDefined() && !name.IsNull() ? rd.String(name, "name")
+                                                : fs::path(d.directory).filename().string();
+
+  const YAML::Node setup = rd.Get(root, "", "setup", false);
+  if (setup.IsDefined() && !setup.IsNull()) {
+    const std::string s = rd.String(setup, "setup");
+    if (s == "eye_to_hand") rd.Fail("setup", "eye_to_hand is not supported yet (use eye_in_hand)");
+    if (s != "eye_in_hand") rd.Fail("setup", "expected 'eye_in_hand', got '" + s + "'");
+  }
+
+  const YAML::Node images = rd.Get(root, "", "images", false);
+  const YAML::Node camera_poses = rd.Get(root, "", "camera_poses", false);
+  const bool has_images = images.IsDefined() && !images.IsNull();
+  const bool has_camera_poses = camera_poses.IsDefined() && !camera_poses.IsNull();
+  if (has_images == has_camera_poses) {
+    rd.Fail("images", has_images ? "give either 'images' or 'camera_poses', not both"
+                                 : "missing: give 'images' (with 'board') or 'camera_poses'");
+  }
+
+  d.base_from_tool = ReadPoseBlock(rd, d.directory, "robot_poses", "base_from_tool",
+                                   "tool_from_base", &d.robot_pose_file);
+
+  if (has_images) {
+    if (!images.IsSequence() || images.size() == 0) rd.Fail("images", "expected a list of image files");
+    for (size_t i = 0; i < images.size(); ++i) {
+      const std::string field = "images[" + std::to_string(i) + "]";
+      const fs::path file = fs::path(d.directory) / rd.String(images[i], field);
+      if (!fs::is_regular_file(file)) rd.Fail(field, "image file not found: " + file.string());
+      d.image_files.push_back(file.string());
+    }
+    const std::vector<int> size = rd.IntPair(rd.Get(root, "", "image_size", true), "image_size");
+    d.image_width = size[0];
+    d.image_height = size[1];
+    const YAML::Node board = rd.Get(root, "", "board", true);
+    BoardSpec b;
+    b.type = rd.String(rd.Get(board, "board", "type", true), "board.type");
+    if (b.type != "chessboard") {
+      rd.Fail("board.type", "only 'chessboard' is supported so far, got '" + b.type + "'");
+    }
+    const std::vector<int> corners =
+        rd.IntPair(rd.Get(board, "board", "inner_corners", true), "board.inner_corners");
+    b.cols = corners[0];
+    b.rows = corners[1];
+    if (b.cols < 2 || b.rows < 2) rd.Fail("board.inner_corners", "needs at least 2 x 2 corners");
+    b.square_size = rd.Number(rd.Get(board, "board", "square_size", true), "board.square_size");
+    if (b.square_size <= 0 || b.square_size > 10) {
+      rd.Fail("board.square_size", "expected a size in metres (0 < s <= 10)");
+    }
+    d.board = b;
+    if (d.image_files.size() != d.base_from_tool.size()) {
+      rd.Fail("images", std::to_string(d.image_files.size()) + " images but " +
+                            std::to_string(d.base_from_tool.size()) + " robot poses in " +
+                            d.robot_pose_file + ": the i-th image pairs with the i-th pose, "
+                            "so the counts must match");
+    }
+  } else {
+    d.cam_from_target = ReadPoseBlock(rd, d.directory, "camera_poses", "cam_from_target",
+                                      "target_from_cam", &d.camera_pose_file);
+    if (d.cam_from_target.size() != d.base_from_tool.size()) {
+      rd.Fail("camera_poses", std::to_string(d.cam_from_target.size()) + " camera poses in " +
+                                  d.camera_pose_file + " but " +
+                                  std::to_string(d.base_from_tool.size()) +
+                                  " robot poses in " + d.robot_pose_file +
+                                  ": the counts must match");
+    }
+  }
+
+  const YAML::Node gt = rd.Get(root, "", "ground_truth", false);
+  if (gt.IsDefined() && !gt.IsNull()) {
+    GroundTruth truth;
+    truth.tool_from_cam = rd.Matrix4(rd.Get(gt, "ground_truth", "tool_from_cam", true),
+                                     "ground_truth.tool_from_cam");
+    truth.base_from_target = rd.Matrix4(rd.Get(gt, "ground_truth", "base_from_target", true),
+                                        "ground_truth.base_from_target");
+    d.ground_truth = truth;
+  }
+  return d;
+}
+
+namespace {
+void WriteMatrixYaml(std::ostream& out, const Rigid& t, const std::string& indent) {
+  const Mat4 m = t.matrix();
+  for (int r = 0; r < 4; ++r) {
+    out << indent << "- [";
+    for (int c = 0; c < 4; ++c) out << (c ? ", " : "") << m(r, c);
+    out << "]\n";
+  }
+}
+}  // namespace
+
+void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
+  fs::create_directories(directory);
+  const fs::path manifest = fs::path(directory) / "dataset.yaml";
+  std::ofstream out(manifest);
+  if (!out) throw InputError(manifest.string() + ": cannot write");
+  out << std::setprecision(12);
+  out << "name: " << spec.name << "\n";
+  if (!spec.source.empty()) out << "source: " << spec.source << "\n";
+  if (!spec.kind.empty()) out << "kind: " << spec.kind << "\n";
+  out << "setup: eye_in_hand\n";
+  out << "images: [";
+  for (size_t i = 0; i < spec.image_names.size(); ++i) out << (i ? ", " : "") << spec.image_names[i];
+  out << "]\n";
+  out << "# the i-th image pairs with the i-th line of the pose file\n";
+  out << "image_size: [" << spec.image_width << ", " << spec.image_height << "]\n";
+  out << "robot_poses:\n  file: " << spec.pose_file_name
+      << "\n  format: matrix4x4_rowmajor\n  frame: base_from_tool\n  units: m\n";
+  out << "board:\n  type: " << spec.board.type << "\n  inner_corners: [" << spec.board.cols
+      << ", " << spec.board.rows << "]\n  square_size: " << spec.board.square_size << "\n";
+  if (spec.ground_truth) {
+    out << "ground_truth:\n  tool_from_cam:\n";
+    WriteMatrixYaml(out, spec.ground_truth->tool_from_cam, "    ");
+    out << "  base_from_target:\n";
+    WriteMatrixYaml(out, spec.ground_truth->base_from_target, "    ");
+  } else {
+    out << "ground_truth: null\n";
+  }
+  std::ofstream poses(fs::path(directory) / spec.pose_file_name);
+  poses << std::setprecision(15);
+  for (const Rigid& p : spec.base_from_tool) {
+    const Mat4 m = p.matrix();
+    for (int k = 0; k < 16; ++k) poses << (k ? " " : "") << m(k / 4, k % 4);
+    poses << "\n";
+  }
+}
+
+}  // namespace rwhe

@@ -1,0 +1,319 @@
+#include "rwhe/pipeline.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace rwhe {
+
+namespace {
+
+std::vector<cv::Point3f> ToCv(const std::vector<Vec3>& pts) {
+  std::vector<cv::Point3f> out;
+  for (const Vec3& p : pts) out.emplace_back(p.x(), p.y(), p.z());
+  return out;
+}
+
+std::vector<cv::Point2f> ToCv(const std::vector<Vec2>& pts) {
+  std::vector<cv::Point2f> out;
+  for (const Vec2& p : pts) out.emplace_back(p.x(), p.y());
+  return out;
+}
+
+cv::Matx33d ToCv(const Mat3& k) {
+  cv::Matx33d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = k(r, c);
+  return m;
+}
+
+// A view's corners as detected, before undistortion.
+struct RawView {
+  size_t index = 0;  // into the dataset
+  std::vector<int> ids;
+  std::vector<Vec2> raw_pixels;
+  std::vector<Vec3> target_points;
+};
+
+// Undistorted pixels (pinhole K) and cam_from_target by PnP on them.
+bool UndistortAndPnP(const RawView& raw, const Intrinsics& in, View* view) {
+  std::vector<cv::Point2f> undist;
+  cv::undistortPoints(ToCv(raw.raw_pixels), undist, ToCv(in.K), in.dist, cv::noArray(),
+                      ToCv(in.K));
+  const std::vector<cv::Point3f> object = ToCv(raw.target_points);
+  cv::Mat rvec, tvec;
+  const cv::Mat no_dist;
+  if (!cv::solvePnP(object, undist, ToCv(in.K), no_dist, rvec, tvec, false, cv::SOLVEPNP_IPPE)) {
+    return false;
+  }
+  cv::solvePnPRefineLM(object, undist, ToCv(in.K), no_dist, rvec, tvec);
+  const Vec3 aa(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  const Vec3 t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  if (!aa.allFinite() || !t.allFinite()) return false;
+  view->cam_from_target = MakeRigid(RotationFromAxisAngle(aa), t);
+  view->corner_ids = raw.ids;
+  view->target_points = raw.target_points;
+  view->pixels.clear();
+  for (const cv::Point2f& p : undist) view->pixels.emplace_back(p.x, p.y);
+  return true;
+}
+
+// The same corners with the board's corner order reversed (id k <-> N-1-k):
+// what a detector returns when it starts from the opposite corner.
+RawView ReverseCornerOrder(const RawView& raw) {
+  RawView flipped = raw;
+  std::reverse(flipped.raw_pixels.begin(), flipped.raw_pixels.end());
+  return flipped;
+}
+
+// Share of the other kept views with which view v breaks the invariant
+// angle(A_vj) == angle(B_vj).
+double BrokenFraction(const Problem& p, const std::vector<bool>& kept, size_t v, double tol) {
+  int broken = 0, total = 0;
+  for (size_t j = 0; j < p.views.size(); ++j) {
+    if (j == v || !kept[j]) continue;
+    const double a = RotationAngle((p.views[j].base_from_tool.inverse() *
+                                    p.views[v].base_from_tool).linear());
+    const double b = RotationAngle((p.views[j].cam_from_target *
+                                    p.views[v].cam_from_target.inverse()).linear());
+    ++total;
+    if (std::abs(a - b) > tol) ++broken;
+  }
+  return total ? static_cast<double>(broken) / total : 0.0;
+}
+
+// Throws when the robot's rotations cannot determine X: fewer than two
+// motions rotating about non-parallel axes.
+void CheckMotionNotDegenerate(const Problem& p, const std::string& source) {
+  std::vector<Vec3> axes;
+  for (size_t i = 0; i < p.views.size(); ++i) {
+    for (size_t j = i + 1; j < p.views.size(); ++j) {
+      const Vec3 aa = AxisAngleFromRotation(
+          (p.views[j].base_from_tool.inverse() * p.views[i].base_from_tool).linear());
+      if (aa.norm() > Rad(2.0)) axes.push_back(aa.normalized());
+    }
+  }
+  double best = 0;
+  for (size_t a = 0; a < axes.size(); ++a)
+    for (size_t b = a + 1; b < axes.size(); ++b)
+      best = std::max(best, axes[a].cross(axes[b]).norm());
+  if (best < std::sin(Rad(5.0))) {
+    throw InputError(source + ": degenerate robot motion: the tool poses need rotations of more "
+                     "than 2 degrees about at least two non-parallel axes to determine "
+                     "tool_from_cam (add poses that tilt the tool about different axes)");
+  }
+}
+
+}  // namespace
+
+ConsistencyReport CheckMotionConsistency(const Problem& problem, double tol_deg) {
+  ConsistencyReport report;
+  const std::vector<bool> kept(problem.views.size(), true);
+  for (size_t v = 0; v < problem.views.size(); ++v) {
+    const double f = BrokenFraction(problem, kept, v, Rad(tol_deg));
+    if (f > 0.5) {
+      report.bad_views.push_back(static_cast<int>(v));
+      report.bad_fraction.push_back(f);
+    }
+  }
+  return report;
+}
+
+PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& options) {
+  PreparedData out;
+  out.total_views = dataset.NumViews();
+  std::vector<RawView> raws;  // only for image datasets, parallel to problem.views
+
+  if (!dataset.HasImages()) {
+    for (size_t i = 0; i < dataset.NumViews(); ++i) {
+      View v;
+      v.name = dataset.ViewName(i);
+      v.base_from_tool = dataset.base_from_tool[i];
+      v.cam_from_target = dataset.cam_from_target[i];
+      out.problem.views.push_back(v);
+    }
+  } else {
+    const std::unique_ptr<Detector> detector = DetectorRegistry().Create(options.detector);
+    std::vector<std::vector<cv::Point3f>> object_points;
+    std::vector<std::vector<cv::Point2f>> image_points;
+    for (size_t i = 0; i < dataset.NumViews(); ++i) {
+      const std::string& file = dataset.image_files[i];
+      const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
+      if (gray.empty()) {
+        throw InputError(file + ": cannot read the image (not an image file, or unreadable; "
+                         "replace it or remove it from 'images' in " + dataset.manifest_path +
+                         " together with its line in the pose file)");
+      }
+      if (gray.cols != dataset.image_width || gray.rows != dataset.image_height) {
+        throw InputError(file + ": image is " + std::to_string(gray.cols) + "x" +
+                         std::to_string(gray.rows) + " but image_size in " +
+                         dataset.manifest_path + " says " + std::to_string(dataset.image_width) +
+                         "x" + std::to_string(dataset.image_height));
+      }
+      const Detection det = detector->Detect(gray, *dataset.board, options.detector_options);
+      if (!det.found || det.pixels.size() < 4) {
+        out.dropped.push_back({dataset.ViewName(i), det.found ? "fewer than 4 corners" : det.reason});
+        continue;
+      }
+      RawView raw{i, det.ids, det.pixels, det.target_points};
+      object_points.push_back(ToCv(raw.target_points));
+      image_points.push_back(ToCv(raw.raw_pixels));
+      raws.push_back(std::move(raw));
+    }
+    if (raws.size() < 3) {
+      throw InputError(dataset.manifest_path + ": the board was found in only " +
+                       std::to_string(raws.size()) + " of " + std::to_string(dataset.NumViews()) +
+                       " images; at least 3 are needed (check board.inner_corners = [cols, rows] "
+                       "of INNER corners, and --detector)");
+    }
+    // Zhang's method over every view where the board is found: k1 k2 p1 p2 k3.
+    Intrinsics in;
+    in.width = dataset.image_width;
+    in.height = dataset.image_height;
+    cv::Mat K, dist;
+    std::vector<cv::Mat> rvecs, tvecs;
+    in.rms_px = cv::calibrateCamera(object_points, image_points,
+                                    cv::Size(in.width, in.height), K, dist, rvecs, tvecs);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) in.K(r, c) = K.at<double>(r, c);
+    in.dist.assign(dist.begin<double>(), dist.end<double>());
+    if (!in.K.allFinite() || !std::isfinite(in.rms_px)) {
+      throw InputError(dataset.manifest_path + ": camera calibration failed (non-finite result)");
+    }
+    out.intrinsics = in;
+    out.problem.camera = PinholeCamera{in.K, in.width, in.height};
+    std::vector<RawView> kept_raws;
+    for (RawView& raw : raws) {
+      View v;
+      v.name = dataset.ViewName(raw.index);
+      v.base_from_tool = dataset.base_from_tool[raw.index];
+      if (!UndistortAndPnP(raw, in, &v)) {
+        out.dropped.push_back({v.name, "PnP failed on the detected corners"});
+        continue;
+      }
+      out.problem.views.push_back(std::move(v));
+      kept_raws.push_back(std::move(raw));
+    }
+    raws = std::move(kept_raws);
+  }
+
+  if (options.check_consistency && out.problem.views.size() >= 3) {
+    // Repeatedly take the worst view; fix it by reversing the corner order
+    // when that restores consistency, otherwise drop it with its pose.
+    const double tol = Rad(options.consistency_tol_deg);
+    Problem& p = out.problem;
+    std::vector<bool> kept(p.views.size(), true);
+    for (;;) {
+      size_t worst = 0;
+      double worst_f = 0;
+      for (size_t v = 0; v < p.views.size(); ++v) {
+        if (!kept[v]) continue;
+        const double f = BrokenFraction(p, kept, v, tol);
+        if (f > worst_f) worst_f = f, worst = v;
+      }
+      if (worst_f <= 0.5) break;
+      bool fixed = false;
+      if (!raws.empty() && out.intrinsics) {
+        View flipped = p.views[worst];
+        if (UndistortAndPnP(ReverseCornerOrder(raws[worst]), *out.intrinsics, &flipped)) {
+          std::swap(p.views[worst], flipped);
+          if (BrokenFraction(p, kept, worst, tol) <= 0.5) {
+            fixed = true;
+            out.corrected.push_back({p.views[worst].name,
+                                     "corner order reversed: the board was detected from the "
+                                     "opposite corner (flipped), which broke motion consistency"});
+          } else {
+            std::swap(p.views[worst], flipped);
+          }
+        }
+      }
+      if (!fixed) {
+        kept[worst] = false;
+        std::ostringstream why;
+        why << "breaks motion consistency: the tool and camera rotation angles differ by more "
+            << options.consistency_tol_deg << " deg for " << static_cast<int>(100 * worst_f + 0.5)
+            << "% of its pairs (robot pose not matching the image, or images out of order)";
+        out.dropped.push_back({p.views[worst].name, why.str()});
+      }
+    }
+    Problem filtered;
+    filtered.camera = p.camera;
+    for (size_t v = 0; v < p.views.size(); ++v)
+      if (kept[v]) filtered.views.push_back(std::move(p.views[v]));
+    out.problem = std::move(filtered);
+  }
+
+  if (out.problem.views.size() < 3) {
+    throw InputError(dataset.manifest_path + ": only " + std::to_string(out.problem.views.size()) +
+                     " usable views remain of " + std::to_string(out.total_views) +
+                     "; at least 3 are needed (see the dropped views)");
+  }
+  CheckMotionNotDegenerate(out.problem, dataset.robot_pose_file);
+  return out;
+}
+
+namespace {
+bool IsUsableTransform(const Rigid& t) {
+  std::string why;
+  return IsRigidMatrix(t.matrix(), 1e-6, &why);
+}
+}  // namespace
+
+MethodResult RunMethod(const std::string& name, const Problem& problem,
+                       const std::optional<GroundTruth>& truth, const SolverOptions& options) {
+  MethodResult r;
+  r.method = name;
+  const std::unique_ptr<Solver> solver = SolverRegistry().Create(name);
+  const SolverTraits traits = solver->Traits();
+  r.form = traits.formulation;
+  if (traits.needs_pixels && !problem.HasPixels()) {
+    r.status = "skipped";
+    r.message = "needs board corners and intrinsics; this dataset gives camera poses only";
+    return r;
+  }
+  if (static_cast<int>(problem.views.size()) < traits.min_views) {
+    r.status = "failed";
+    r.message = "needs at least " + std::to_string(traits.min_views) + " views";
+    return r;
+  }
+  std::string error;
+  if (!options.IsValid(&error)) {
+    r.message = "invalid options: " + error;
+    return r;
+  }
+  Estimate estimate;
+  const auto start = std::chrono::steady_clock::now();
+  solver->Solve(options, problem, &estimate, &r.summary);
+  r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                  .count();
+  r.message = r.summary.message;
+  if (!r.summary.IsSolutionUsable()) {
+    r.status = "failed";
+    return r;
+  }
+  if (!IsUsableTransform(estimate.tool_from_cam) ||
+      (estimate.base_from_target && !IsUsableTransform(*estimate.base_from_target))) {
+    r.status = "failed";
+    r.message = "solver returned a non-rigid or non-finite transform";
+    return r;
+  }
+  r.base_from_target_estimated = traits.estimates_base_from_target && estimate.base_from_target;
+  if (!estimate.base_from_target) {
+    estimate.base_from_target = AverageBaseFromTarget(problem, estimate.tool_from_cam);
+  }
+  r.metrics_axxb = MetricsAXXB(problem, estimate.tool_from_cam);
+  r.metrics_axzb = MetricsAXZB(problem, estimate.tool_from_cam, *estimate.base_from_target);
+  if (truth) {
+    AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axxb);
+    AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axzb);
+  }
+  r.estimate = estimate;
+  r.status = "ok";
+  return r;
+}
+
+}  // namespace rwhe

@@ -1,0 +1,30 @@
+#include "rwhe/detector.h"
+#include "rwhe/solver.h"
+
+namespace rwhe {
+
+// Function-local statics: safe to use from registrars in any translation unit
+// or shared module, whatever the static initialisation order.
+Registry<Solver>& SolverRegistry() {
+  static Registry<Solver> registry("solver");
+  return registry;
+}
+
+Registry<Detector>& DetectorRegistry() {
+  static Registry<Detector> registry("detector");
+  return registry;
+}
+
+const char* FormulationName(Formulation f) {
+  return f == Formulation::kAXXB ? "AXXB" : "AXZB";
+}
+
+bool SolverOptions::IsValid(std::string* error) const {
+  if (max_iterations <= 0) {
+    if (error) *error = "max_iterations must be positive";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace rwhe

@@ -1,0 +1,3 @@
+add_library(rwhe_detector_chessboard OBJECT chessboard_detector.cc)
+target_link_libraries(rwhe_detector_chessboard PUBLIC rwhe::core opencv_core opencv_imgproc opencv_calib3d)
+target_compile_options(rwhe_detector_chessboard PRIVATE -Wall -Wextra)

@@ -1,0 +1,21 @@
+# One Catch2 executable from every tests/*_test.cc; each TEST_CASE becomes a
+# ctest test. Tests that read ../shared/datasets skip with a message where it
+# is absent; .ci/run sets RWHE_REQUIRE_SHARED=1 so that CI insists on it.
+include(Catch)
+file(GLOB RWHE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(rwhe_tests test_main.cc test_util.cc ${RWHE_TEST_SOURCES})
+target_link_libraries(rwhe_tests PRIVATE rwhe::core Catch2::Catch2 opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_include_directories(rwhe_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(rwhe_tests PRIVATE
+  RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RWHE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+rwhe_link_plugins(rwhe_tests)
+catch_discover_tests(rwhe_tests)
+
+# A solver built outside the tree, loaded at run time with --plugin.
+add_library(rwhe_test_plugin MODULE test_plugin.cc)
+target_link_libraries(rwhe_test_plugin PRIVATE rwhe::core)
+add_dependencies(rwhe_tests rwhe_test_plugin calibrate)
+target_compile_definitions(rwhe_tests PRIVATE
+  RWHE_TEST_PLUGIN="$<TARGET_FILE:rwhe_test_plugin>"
+  RWHE_CALIBRATE="$<TARGET_FILE:calibrate>")

@@ -1,0 +1,17 @@
+// Helpers shared by the tests: where ../shared lives, and skipping when it is
+// absent (a user's clone) unless RWHE_REQUIRE_SHARED=1 (CI) makes it an error.
+#pragma once
+
+#include <string>
+
+namespace rwhe_test {
+
+// Path of ../shared/datasets/<name>/dataset.yaml, or "" when not present.
+std::string SharedDataset(const std::string& name);
+// Returns true when the shared datasets are present. When absent: prints a
+// skip message and returns false, or fails the test under RWHE_REQUIRE_SHARED=1.
+bool RequireShared(const std::string& name);
+// A fresh, empty temporary directory for one test.
+std::string TempDir(const std::string& tag);
+
+}  // namespace rwhe_test

@@ -1,0 +1,2 @@
+add_subdirectory(calibrate)
+add_subdirectory(make_dataset)

@@ -1,0 +1,210 @@
+// calibrate: runs a dataset end to end and prints the methods' comparison.
+//
+//   calibrate --dataset datasets/sim_chessboard/dataset.yaml --methods all --json out.json
+//
+// Exit 0 on success, 2 on bad input with one line on stderr naming the problem.
+#include <CLI/CLI.hpp>
+#include <dlfcn.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "rwhe/dataset.h"
+#include "rwhe/detector.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/solver.h"
+
+namespace {
+
+using nlohmann::json;
+
+json MatrixJson(const rwhe::Rigid& t) {
+  json rows = json::array();
+  const rwhe::Mat4 m = t.matrix();
+  for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
+  return rows;
+}
+
+json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json MetricsJson(const rwhe::Metrics& m) {
+  return {{"e_rR_deg", NumberOrNull(m.e_rR_deg)}, {"e_rt_mm", NumberOrNull(m.e_rt_mm)},
+          {"rrmse_px", NumberOrNull(m.rrmse_px)}, {"e_aR_deg", NumberOrNull(m.e_aR_deg)},
+          {"e_at_mm", NumberOrNull(m.e_at_mm)}};
+}
+
+std::string Cell(double v, int precision) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth) {
+  std::printf("%-20s %-5s %-7s %9s %9s %9s", "method", "form", "status", "e_rR deg", "e_rt mm",
+              "rrmse px");
+  if (has_truth) std::printf(" %9s %9s", "e_aR deg", "e_at mm");
+  std::printf(" %9s\n", "time ms");
+  for (const rwhe::MethodResult& r : results) {
+    const rwhe::Metrics& m = r.OwnMetrics();
+    std::printf("%-20s %-5s %-7s %9s %9s %9s", r.method.c_str(), rwhe::FormulationName(r.form),
+                r.status.c_str(), Cell(m.e_rR_deg, 5).c_str(), Cell(m.e_rt_mm, 4).c_str(),
+                Cell(m.rrmse_px, 4).c_str());
+    if (has_truth) std::printf(" %9s %9s", Cell(m.e_aR_deg, 5).c_str(), Cell(m.e_at_mm, 4).c_str());
+    std::printf(" %9s\n", Cell(r.time_ms, 2).c_str());
+  }
+  for (const rwhe::MethodResult& r : results) {
+    if (r.status != "ok") std::printf("  %s: %s: %s\n", r.method.c_str(), r.status.c_str(), r.message.c_str());
+  }
+}
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe calibrate: robot-world / hand-eye calibration of a dataset"};
+  std::string dataset_path, methods_arg = "all", detector = "chessboard", json_path;
+  std::vector<std::string> plugins;
+  bool list_methods = false, use_sb = false;
+  double consistency_tol = 1.0;
+  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
+  app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
+  app.add_option("--detector", detector, "board detector frontend");
+  app.add_flag("--sb", use_sb, "chessboard: use OpenCV's SB detector (slower)");
+  app.add_option("--json", json_path, "write the results as JSON to this file");
+  app.add_flag("--list-methods", list_methods, "list the registered methods and exit");
+  app.add_option("--plugin", plugins, "load a solver plugin (shared module) first")->take_all();
+  app.add_option("--consistency-tol", consistency_tol,
+                 "motion-consistency tolerance, degrees")->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "calibrate: %s (see --help)\n", e.what());
+    return 2;
+  }
+
+  for (const std::string& p : plugins) {
+    if (!dlopen(p.c_str(), RTLD_NOW | RTLD_GLOBAL)) {
+      std::fprintf(stderr, "calibrate: cannot load plugin %s: %s\n", p.c_str(), dlerror());
+      return 2;
+    }
+  }
+  if (list_methods) {
+    for (const std::string& name : rwhe::SolverRegistry().Names()) {
+      const auto traits = rwhe::SolverRegistry().Create(name)->Traits();
+      std::printf("%-20s %s%s\n", name.c_str(), rwhe::FormulationName(traits.formulation),
+                  traits.needs_pixels ? " (needs image corners)" : "");
+    }
+    return 0;
+  }
+  if (dataset_path.empty()) {
+    std::fprintf(stderr, "calibrate: --dataset PATH/dataset.yaml is required (see --help)\n");
+    return 2;
+  }
+  std::vector<std::string> methods =
+      methods_arg == "all" ? rwhe::SolverRegistry().Names() : SplitList(methods_arg);
+  for (const std::string& m : methods) {
+    if (!rwhe::SolverRegistry().Has(m)) {
+      rwhe::SolverRegistry().Create(m);  // throws with the list of known names
+    }
+  }
+  if (!rwhe::DetectorRegistry().Has(detector)) rwhe::DetectorRegistry().Create(detector);
+
+  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  rwhe::PrepareOptions prep;
+  prep.detector = detector;
+  prep.detector_options.use_sb = use_sb;
+  prep.consistency_tol_deg = consistency_tol;
+  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
+
+  std::vector<rwhe::MethodResult> results;
+  for (const std::string& m : methods) {
+    results.push_back(rwhe::RunMethod(m, data.problem, dataset.ground_truth));
+  }
+
+  std::printf("dataset %s: %zu of %zu views used", dataset.name.c_str(), data.problem.views.size(),
+              data.total_views);
+  if (data.intrinsics) std::printf(", intrinsics rms %.4f px", data.intrinsics->rms_px);
+  std::printf("\n");
+  for (const auto& d : data.dropped) std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
+  for (const auto& c : data.corrected) std::printf("  corrected %s: %s\n", c.image.c_str(), c.what.c_str());
+  PrintTable(results, dataset.ground_truth.has_value());
+
+  if (!json_path.empty()) {
+    json j;
+    j["dataset"] = dataset.name;
+    j["setup"] = "eye_in_hand";
+    json dropped = json::array();
+    for (const auto& d : data.dropped) dropped.push_back({{"image", d.image}, {"reason", d.reason}});
+    json corrected = json::array();
+    for (const auto& c : data.corrected) corrected.push_back({{"image", c.image}, {"what", c.what}});
+    j["views"] = {{"total", data.total_views}, {"used", data.problem.views.size()},
+                  {"dropped", dropped}, {"corrected", corrected}};
+    if (data.intrinsics) {
+      json K = json::array();
+      for (int r = 0; r < 3; ++r)
+        K.push_back({data.intrinsics->K(r, 0), data.intrinsics->K(r, 1), data.intrinsics->K(r, 2)});
+      j["intrinsics"] = {{"K", K}, {"dist", data.intrinsics->dist}, {"rms_px", data.intrinsics->rms_px}};
+    } else {
+      j["intrinsics"] = nullptr;
+    }
+    json rs = json::array();
+    for (const rwhe::MethodResult& r : results) {
+      json e;
+      e["method"] = r.method;
+      e["form"] = rwhe::FormulationName(r.form);
+      e["status"] = r.status;
+      e["message"] = r.message;
+      e["tool_from_cam"] = r.estimate ? MatrixJson(r.estimate->tool_from_cam) : json(nullptr);
+      e["base_from_target"] = r.estimate && r.estimate->base_from_target
+                                  ? MatrixJson(*r.estimate->base_from_target) : json(nullptr);
+      e["base_from_target_source"] = !r.estimate ? json(nullptr)
+                                     : json(r.base_from_target_estimated ? "estimated" : "chordal_average");
+      e["metrics"] = MetricsJson(r.OwnMetrics());
+      e["metrics_axxb"] = MetricsJson(r.metrics_axxb);
+      e["metrics_axzb"] = MetricsJson(r.metrics_axzb);
+      e["time_ms"] = r.time_ms;
+      rs.push_back(e);
+    }
+    j["results"] = rs;
+    std::ofstream out(json_path);
+    if (!out) {
+      std::fprintf(stderr, "calibrate: cannot write %s\n", json_path.c_str());
+      return 2;
+    }
+    out << j.dump(2) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const rwhe::InputError& e) {
+    std::fprintf(stderr, "calibrate: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {  // unknown method or detector name
+    std::fprintf(stderr, "calibrate: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "calibrate: internal error: %s\n", e.what());
+    return 1;
+  }
+}
