@@ -3,8 +3,12 @@
 # is absent; .ci/run sets RWHE_REQUIRE_SHARED=1 so that CI insists on it.
 include(Catch)
 file(GLOB RWHE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+# Developers may leave out test files while iterating: -DRWHE_TEST_EXCLUDE=regex
+if(RWHE_TEST_EXCLUDE)
+  list(FILTER RWHE_TEST_SOURCES EXCLUDE REGEX "${RWHE_TEST_EXCLUDE}")
+endif()
 add_executable(rwhe_tests test_main.cc test_util.cc ${RWHE_TEST_SOURCES})
-target_link_libraries(rwhe_tests PRIVATE rwhe::core Catch2::Catch2 opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_link_libraries(rwhe_tests PRIVATE rwhe::core Catch2::Catch2 nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_calib3d)
 target_include_directories(rwhe_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rwhe_tests PRIVATE
   RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

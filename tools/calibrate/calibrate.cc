@@ -80,6 +80,7 @@ int Run(int argc, char** argv) {
   std::vector<std::string> plugins;
   bool list_methods = false, use_sb = false;
   double consistency_tol = 1.0;
+  double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
   app.add_option("--detector", detector, "board detector frontend");
@@ -89,6 +90,9 @@ int Run(int argc, char** argv) {
   app.add_option("--plugin", plugins, "load a solver plugin (shared module) first")->take_all();
   app.add_option("--consistency-tol", consistency_tol,
                  "motion-consistency tolerance, degrees")->check(CLI::PositiveNumber);
+  app.add_option("--subpix-fraction", subpix_fraction,
+                 "chessboard: cornerSubPix half-window as a fraction of the imaged square "
+                 "(capped below half a square)")->check(CLI::Range(0.01, 0.5));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -129,6 +133,7 @@ int Run(int argc, char** argv) {
   rwhe::PrepareOptions prep;
   prep.detector = detector;
   prep.detector_options.use_sb = use_sb;
+  prep.detector_options.subpix_window_fraction = subpix_fraction;
   prep.consistency_tol_deg = consistency_tol;
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
 

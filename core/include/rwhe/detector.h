@@ -26,7 +26,7 @@ struct DetectorOptions {
   bool use_sb = false;  // chessboard: cv::findChessboardCornersSB (slower)
   // Half-window of cornerSubPix as a fraction of the imaged square side,
   // clamped so the window never reaches past half a square.
-  double subpix_window_fraction = 0.4;
+  double subpix_window_fraction = 0.3;
 };
 
 class Detector {

@@ -1,0 +1,140 @@
+// tools/calibrate as a user runs it: exit codes, one-line errors, JSON, and
+// a solver plugin loaded at run time.
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "rwhe/synthetic.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+RunResult RunCalibrate(const std::string& args) {
+  const fs::path dir = rwhe_test::TempDir("cli");
+  const std::string cmd = std::string(RWHE_CALIBRATE) + " " + args + " > " +
+                          (dir / "out").string() + " 2> " + (dir / "err").string();
+  RunResult r;
+  const int status = std::system(cmd.c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadFile(dir / "out");
+  r.err = ReadFile(dir / "err");
+  fs::remove_all(dir);
+  return r;
+}
+
+int CountLines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+std::string PoseLine(const rwhe::Rigid& t) {
+  std::ostringstream s;
+  s << std::setprecision(15);
+  const rwhe::Mat4 m = t.matrix();
+  for (int k = 0; k < 16; ++k) s << (k ? " " : "") << m(k / 4, k % 4);
+  return s.str() + "\n";
+}
+
+}  // namespace
+
+TEST_CASE("calibrate: bad invocations exit 2 with one line naming the problem", "[cli][errors]") {
+  RunResult r = RunCalibrate("");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--dataset"));
+  CHECK(CountLines(r.err) == 1);
+
+  r = RunCalibrate("--dataset /nonexistent/dataset.yaml");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("/nonexistent/dataset.yaml"));
+  CHECK(CountLines(r.err) == 1);
+
+  r = RunCalibrate("--dataset x.yaml --methods opencv.nosuch");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("unknown solver 'opencv.nosuch'"));
+  CHECK_THAT(r.err, Catch::Contains("opencv.park"));
+
+  r = RunCalibrate("--dataset x.yaml --detector nosuch");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("unknown detector 'nosuch'"));
+
+  r = RunCalibrate("--plugin /nonexistent/plugin.so --list-methods");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("cannot load plugin /nonexistent/plugin.so"));
+
+  r = RunCalibrate("--bogus-flag");
+  CHECK(r.code == 2);
+}
+
+TEST_CASE("calibrate: a solver built outside the tree loads with --plugin", "[cli][plugin]") {
+  RunResult r = RunCalibrate("--list-methods");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, !Catch::Contains("test.external_park"));
+  r = RunCalibrate(std::string("--plugin ") + RWHE_TEST_PLUGIN + " --list-methods");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("test.external_park"));
+  CHECK_THAT(r.out, Catch::Contains("opencv.tsai"));
+}
+
+TEST_CASE("calibrate: pose-only dataset, JSON output, plugin solver recovers X", "[cli][plugin]") {
+  const fs::path dir = rwhe_test::TempDir("cli_poses");
+  rwhe::SceneSpec spec;
+  spec.num_views = 8;
+  const rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
+  std::string robot, cam;
+  for (const rwhe::View& v : p.views) {
+    robot += PoseLine(v.base_from_tool);
+    cam += PoseLine(v.cam_from_target);
+  }
+  std::ofstream(dir / "robot.txt") << robot;
+  std::ofstream(dir / "cam.txt") << cam;
+  std::ofstream(dir / "dataset.yaml")
+      << "name: poses\nsetup: eye_in_hand\n"
+         "robot_poses: {file: robot.txt, format: matrix4x4_rowmajor, frame: base_from_tool, units: m}\n"
+         "camera_poses: {file: cam.txt, format: matrix4x4_rowmajor, frame: cam_from_target, units: m}\n";
+  const fs::path json_path = dir / "out.json";
+  const RunResult r = RunCalibrate("--dataset " + (dir / "dataset.yaml").string() + " --plugin " +
+                                   RWHE_TEST_PLUGIN + " --methods test.external_park,opencv.park --json " +
+                                   json_path.string());
+  REQUIRE(r.code == 0);
+  CHECK(r.err.empty());
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(json_path));
+  CHECK(j["dataset"] == "poses");
+  CHECK(j["setup"] == "eye_in_hand");
+  CHECK(j["views"]["total"] == 8);
+  CHECK(j["views"]["used"] == 8);
+  CHECK(j["intrinsics"].is_null());
+  REQUIRE(j["results"].size() == 2);
+  for (const auto& res : j["results"]) {
+    INFO(res["method"]);
+    CHECK(res["status"] == "ok");
+    CHECK(res["form"] == "AXXB");
+    CHECK(res["metrics"]["rrmse_px"].is_null());  // no pixels in a pose-only dataset
+    CHECK(res["metrics_axzb"]["e_rt_mm"].get<double>() < 1e-6);
+    CHECK(res["base_from_target_source"] == "chordal_average");
+    const auto& x = res["tool_from_cam"];
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b)
+        CHECK(x[a][b].get<double>() == Approx(spec.tool_from_cam.matrix()(a, b)).margin(1e-9));
+  }
+  fs::remove_all(dir);
+}

@@ -1,0 +1,101 @@
+// The study's public datasets (../shared/datasets) held against the paper's
+// published tables (Ali et al., Sensors 2019). Skips with a message where
+// ../shared is absent; CI (RWHE_REQUIRE_SHARED=1) insists on it.
+#include <catch2/catch.hpp>
+
+#include <map>
+
+#include "rwhe/pipeline.h"
+#include "test_util.h"
+
+using namespace rwhe;
+
+namespace {
+
+struct DatasetRun {
+  Dataset dataset;
+  PreparedData data;
+  std::map<std::string, MethodResult> results;
+};
+
+// Detection and intrinsics run once per dataset for all test cases.
+const DatasetRun& Run(const std::string& name) {
+  static std::map<std::string, DatasetRun> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  DatasetRun run;
+  run.dataset = LoadDataset(rwhe_test::SharedDataset(name));
+  run.data = PrepareProblem(run.dataset, PrepareOptions());
+  for (const std::string& m : SolverRegistry().Names()) {
+    run.results[m] = RunMethod(m, run.data.problem, run.dataset.ground_truth);
+  }
+  return cache.emplace(name, std::move(run)).first->second;
+}
+
+const MethodResult& Result(const DatasetRun& run, const std::string& method) {
+  auto it = run.results.find(method);
+  REQUIRE(it != run.results.end());
+  INFO(method << ": " << it->second.message);
+  REQUIRE(it->second.status == "ok");
+  return it->second;
+}
+
+}  // namespace
+
+TEST_CASE("kuka_1: classical methods match Table 2", "[dataset][shared][kuka_1]") {
+  if (!rwhe_test::RequireShared("kuka_1")) return;
+  const DatasetRun& run = Run("kuka_1");
+  CHECK(run.data.problem.views.size() == 30);
+  CHECK(run.data.dropped.empty());
+  REQUIRE(run.data.intrinsics.has_value());
+  CHECK(run.data.intrinsics->rms_px < 0.2);
+  // Table 2 rrmse in each method's own form; ours within 5% or better.
+  const std::map<std::string, double> table2 = {{"opencv.tsai", 2.5386}, {"opencv.horaud", 2.5102},
+                                                {"opencv.park", 2.5091}, {"opencv.shah", 2.4828}};
+  for (const auto& [method, paper] : table2) {
+    const MethodResult& r = Result(run, method);
+    INFO(method << " rrmse " << r.OwnMetrics().rrmse_px << " px, paper " << paper);
+    CHECK(r.OwnMetrics().rrmse_px <= 1.05 * paper);
+  }
+  for (const std::string method : {"opencv.andreff", "opencv.daniilidis", "visp.handeye"}) {
+    const MethodResult& r = Result(run, method);
+    INFO(method << " rrmse " << r.OwnMetrics().rrmse_px << " px");
+    CHECK(r.OwnMetrics().rrmse_px <= 2.7);
+  }
+  // Li is reported as it is (its Z is not re-solved after orthonormalising).
+  const MethodResult& li = Result(run, "opencv.li");
+  CHECK(std::isfinite(li.OwnMetrics().rrmse_px));
+  CHECK(li.form == Formulation::kAXZB);
+}
+
+TEST_CASE("CS_synthetic_3: classical methods against ground truth", "[dataset][shared][cs3]") {
+  if (!rwhe_test::RequireShared("CS_synthetic_3")) return;
+  const DatasetRun& run = Run("CS_synthetic_3");
+  CHECK(run.data.problem.views.size() == 30);
+  for (const std::string method : {"opencv.park", "opencv.horaud", "opencv.andreff",
+                                   "opencv.daniilidis", "opencv.shah", "visp.handeye"}) {
+    const MethodResult& r = Result(run, method);
+    INFO(method << " e_at " << r.OwnMetrics().e_at_mm << " mm, e_aR " << r.OwnMetrics().e_aR_deg);
+    CHECK(r.OwnMetrics().e_at_mm <= 1.0);
+  }
+  const MethodResult& li = Result(run, "opencv.li");
+  INFO("li e_at " << li.OwnMetrics().e_at_mm);
+  CHECK(li.OwnMetrics().e_at_mm <= 1.5);
+  // X is a 180-degree rotation here, where Tsai's parametrisation is singular.
+  const MethodResult& tsai = Result(run, "opencv.tsai");
+  INFO("tsai e_aR " << tsai.OwnMetrics().e_aR_deg << " e_at " << tsai.OwnMetrics().e_at_mm);
+  CHECK(tsai.OwnMetrics().e_aR_deg < 2.0);
+  CHECK(tsai.OwnMetrics().e_at_mm < 25.0);
+}
+
+TEST_CASE("CS_synthetic_1: every classical method solves", "[dataset][shared][cs1]") {
+  if (!rwhe_test::RequireShared("CS_synthetic_1")) return;
+  const DatasetRun& run = Run("CS_synthetic_1");
+  CHECK(run.data.problem.views.size() + run.data.dropped.size() == 15);
+  for (const std::string method : {"opencv.tsai", "opencv.park", "opencv.horaud", "opencv.andreff",
+                                   "opencv.daniilidis", "opencv.shah", "opencv.li", "visp.handeye"}) {
+    const MethodResult& r = Result(run, method);
+    INFO(method << " e_aR " << r.OwnMetrics().e_aR_deg << " e_at " << r.OwnMetrics().e_at_mm);
+    CHECK(r.OwnMetrics().e_aR_deg < 1.0);
+  }
+}
