@@ -1,0 +1,95 @@
+// Motion-consistency check: a flipped detection or swapped robot poses break
+// angle(A_ij) == angle(B_ij); the pipeline names such views, fixes flips and
+// drops the rest together with their poses.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <set>
+
+#include "rwhe/pipeline.h"
+#include "rwhe/synthetic.h"
+#include "test_util.h"
+
+using namespace rwhe;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The board frame turned 180 degrees about its normal through the centre of
+// the corner grid: what reversing the corner order does to cam_from_target.
+Rigid FlipOfBoard(const BoardSpec& b) {
+  const Vec3 centre(0.5 * (b.cols - 1) * b.square_size, 0.5 * (b.rows - 1) * b.square_size, 0);
+  const Mat3 rz = RotationFromAxisAngle(Vec3(0, 0, kPi));
+  return MakeRigid(rz, centre - rz * centre);  // target_from_flipped_target
+}
+
+std::string PoseLine(const Rigid& t) {
+  std::ostringstream s;
+  s << std::setprecision(15);
+  const Mat4 m = t.matrix();
+  for (int k = 0; k < 16; ++k) s << (k ? " " : "") << m(k / 4, k % 4);
+  return s.str() + "\n";
+}
+
+}  // namespace
+
+TEST_CASE("consistency check passes a clean problem", "[core][consistency]") {
+  SceneSpec spec;
+  spec.num_views = 15;
+  const Problem p = MakeSyntheticProblem(spec);
+  CHECK(CheckMotionConsistency(p, 0.5).bad_views.empty());
+}
+
+TEST_CASE("consistency check catches a flipped view", "[core][consistency]") {
+  SceneSpec spec;
+  spec.num_views = 15;
+  Problem p = MakeSyntheticProblem(spec);
+  p.views[6].cam_from_target = p.views[6].cam_from_target * FlipOfBoard(spec.board);
+  const ConsistencyReport r = CheckMotionConsistency(p, 0.5);
+  REQUIRE(r.bad_views.size() == 1);
+  CHECK(r.bad_views[0] == 6);
+}
+
+TEST_CASE("consistency check catches swapped robot poses", "[core][consistency]") {
+  SceneSpec spec;
+  spec.num_views = 15;
+  Problem p = MakeSyntheticProblem(spec);
+  std::swap(p.views[3].base_from_tool, p.views[10].base_from_tool);
+  const ConsistencyReport r = CheckMotionConsistency(p, 0.5);
+  REQUIRE(r.bad_views.size() == 2);
+  CHECK(r.bad_views[0] == 3);
+  CHECK(r.bad_views[1] == 10);
+}
+
+TEST_CASE("pipeline drops swapped views by name and keeps the rest aligned", "[core][consistency]") {
+  const fs::path dir = rwhe_test::TempDir("swapped");
+  SceneSpec spec;
+  spec.num_views = 12;
+  Problem p = MakeSyntheticProblem(spec);
+  std::swap(p.views[2].base_from_tool, p.views[8].base_from_tool);
+  std::string robot, cam;
+  for (const View& v : p.views) {
+    robot += PoseLine(v.base_from_tool);
+    cam += PoseLine(v.cam_from_target);
+  }
+  std::ofstream(dir / "robot.txt") << robot;
+  std::ofstream(dir / "cam.txt") << cam;
+  std::ofstream(dir / "dataset.yaml")
+      << "robot_poses: {file: robot.txt, frame: base_from_tool, units: m}\n"
+         "camera_poses: {file: cam.txt, frame: cam_from_target, units: m}\n";
+  const Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  REQUIRE(prep.dropped.size() == 2);
+  std::set<std::string> names{prep.dropped[0].image, prep.dropped[1].image};
+  CHECK(names == std::set<std::string>{"pose 3", "pose 9"});
+  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("motion consistency"));
+  REQUIRE(prep.problem.views.size() == 10);
+  // Every kept view still closes the loop with the truth: poses stayed paired.
+  for (const View& v : prep.problem.views) {
+    const Rigid z = v.base_from_tool * spec.tool_from_cam * v.cam_from_target;
+    CHECK((z.matrix() - spec.base_from_target.matrix()).norm() < 1e-9);
+  }
+  fs::remove_all(dir);
+}
