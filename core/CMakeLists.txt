@@ -17,4 +17,30 @@ target_compile_features(rwhe_core PUBLIC cxx_std_17)
 target_link_libraries(rwhe_core
   PUBLIC Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp)
+set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
+
+# Installable: find_package(rwhe) gives rwhe::core.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS rwhe_core EXPORT rwheTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/rwhe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rwheTargets NAMESPACE rwhe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake.in [=[
+@PACKAGE_INIT@
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 NO_MODULE)
+find_dependency(OpenCV COMPONENTS core)
+include("${CMAKE_CURRENT_LIST_DIR}/rwheTargets.cmake")
+]=])
+configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rwheConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/rwheConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)

@@ -11,16 +11,20 @@
 namespace rwhe {
 namespace {
 
-// Smallest distance between neighbouring corners along rows and columns, px.
-double SmallestImagedSquare(const std::vector<cv::Point2f>& corners, int cols, int rows) {
+// Distance from corner k to its nearest neighbour along its row and column:
+// the side of the imaged squares around it, in pixels.
+double LocalSquareSide(const std::vector<cv::Point2f>& corners, int cols, int rows, int k) {
+  const int r = k / cols, c = k % cols;
   double best = 1e300;
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      const cv::Point2f& p = corners[r * cols + c];
-      if (c + 1 < cols) best = std::min(best, cv::norm(p - corners[r * cols + c + 1]));
-      if (r + 1 < rows) best = std::min(best, cv::norm(p - corners[(r + 1) * cols + c]));
+  auto consider = [&](int rr, int cc) {
+    if (rr >= 0 && rr < rows && cc >= 0 && cc < cols) {
+      best = std::min(best, static_cast<double>(cv::norm(corners[k] - corners[rr * cols + cc])));
     }
-  }
+  };
+  consider(r, c - 1);
+  consider(r, c + 1);
+  consider(r - 1, c);
+  consider(r + 1, c);
   return best;
 }
 
@@ -49,14 +53,19 @@ class ChessboardDetector : public Detector {
       return det;
     }
     if (!options.use_sb) {
-      // Half-window: a fraction of the smallest imaged square, always below
-      // half a square so that the window never reaches a neighbouring corner.
-      const double square_px = SmallestImagedSquare(corners, board.cols, board.rows);
-      const int half_limit = std::max(1, static_cast<int>(std::ceil(0.5 * square_px)) - 1);
-      const int half = std::clamp(static_cast<int>(options.subpix_window_fraction * square_px),
-                                  1, half_limit);
-      cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+      // Each corner is refined with its own window: a fraction of the local
+      // square side, always below half a square so that the window never
+      // reaches a neighbouring corner (perspective shrinks far squares).
+      const cv::TermCriteria stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4);
+      for (int k = 0; k < board.NumCorners(); ++k) {
+        const double side = LocalSquareSide(corners, board.cols, board.rows, k);
+        const int half_limit = std::max(1, static_cast<int>(std::ceil(0.5 * side)) - 1);
+        const int half = std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1,
+                                    half_limit);
+        std::vector<cv::Point2f> one{corners[k]};
+        cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
+        corners[k] = one[0];
+      }
     }
     det.found = true;
     for (int id = 0; id < board.NumCorners(); ++id) {

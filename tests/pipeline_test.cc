@@ -1,0 +1,100 @@
+// The image pipeline on the shipped synthetic dataset (datasets/sim_chessboard):
+// detection, intrinsics, PnP, views that drop out with their poses, and a
+// flipped detection corrected by the motion-consistency check.
+#include <catch2/catch.hpp>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "rwhe/detector.h"
+#include "rwhe/pipeline.h"
+#include "test_util.h"
+
+using namespace rwhe;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kShipped = std::string(RWHE_SOURCE_DIR) + "/datasets/sim_chessboard/dataset.yaml";
+
+// Chessboard frontend that reports the corners in reversed order for images
+// whose first four pixels read 1 2 3 4: a detection from the opposite corner.
+class MarkedFlipDetector : public Detector {
+ public:
+  Detection Detect(const cv::Mat& gray, const BoardSpec& board,
+                   const DetectorOptions& options) const override {
+    Detection d = DetectorRegistry().Create("chessboard")->Detect(gray, board, options);
+    const bool marked = gray.at<uchar>(0, 0) == 1 && gray.at<uchar>(0, 1) == 2 &&
+                        gray.at<uchar>(0, 2) == 3 && gray.at<uchar>(0, 3) == 4;
+    if (marked) std::reverse(d.pixels.begin(), d.pixels.end());
+    return d;
+  }
+};
+RWHE_REGISTER_DETECTOR(MarkedFlipDetector, "test.marked_flip");
+
+// Copy of the shipped dataset in a temporary folder, to be altered.
+fs::path CopyShipped(const std::string& tag) {
+  const fs::path dir = rwhe_test::TempDir(tag);
+  for (const auto& e : fs::directory_iterator(fs::path(kShipped).parent_path())) {
+    fs::copy_file(e.path(), dir / e.path().filename());
+  }
+  return dir;
+}
+
+// A X B = Z for each kept view, to within the dataset's noise.
+void CheckPosesPaired(const PreparedData& prep, const GroundTruth& truth, double tol_m) {
+  for (const View& v : prep.problem.views) {
+    INFO(v.name);
+    const Rigid z = v.base_from_tool * truth.tool_from_cam * v.cam_from_target;
+    CHECK((z.translation() - truth.base_from_target.translation()).norm() < tol_m);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("shipped dataset: detection, intrinsics and PnP", "[pipeline]") {
+  const Dataset d = LoadDataset(kShipped);
+  REQUIRE(d.ground_truth.has_value());
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  CHECK(prep.dropped.empty());
+  CHECK(prep.corrected.empty());
+  CHECK(prep.problem.views.size() == d.NumViews());
+  REQUIRE(prep.intrinsics.has_value());
+  CHECK(prep.intrinsics->rms_px < 0.3);
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+}
+
+TEST_CASE("a view without a board drops out with its pose", "[pipeline]") {
+  const fs::path dir = CopyShipped("dropview");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[2];
+  cv::imwrite(victim, cv::Mat(d.image_height, d.image_width, CV_8UC1, cv::Scalar(90)));
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  REQUIRE(prep.dropped.size() == 1);
+  CHECK(prep.dropped[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("not found"));
+  CHECK(prep.problem.views.size() == d.NumViews() - 1);
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a flipped detection is corrected by reversing the corner order", "[pipeline][consistency]") {
+  const fs::path dir = CopyShipped("flipview");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[4];
+  cv::Mat img = cv::imread(victim, cv::IMREAD_GRAYSCALE);
+  for (int k = 0; k < 4; ++k) img.at<uchar>(0, k) = static_cast<uchar>(k + 1);
+  cv::imwrite(victim, img);
+  PrepareOptions opt;
+  opt.detector = "test.marked_flip";
+  const PreparedData prep = PrepareProblem(d, opt);
+  CHECK(prep.dropped.empty());
+  REQUIRE(prep.corrected.size() == 1);
+  CHECK(prep.corrected[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.corrected[0].what, Catch::Contains("corner order reversed"));
+  CHECK(prep.problem.views.size() == d.NumViews());
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+  fs::remove_all(dir);
+}

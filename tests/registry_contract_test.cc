@@ -1,0 +1,46 @@
+// The registry contract: every registered solver recovers the truth on a
+// noise-free synthetic problem, scored in both formulations.
+#include <catch2/catch.hpp>
+
+#include "rwhe/pipeline.h"
+#include "rwhe/synthetic.h"
+
+using namespace rwhe;
+
+TEST_CASE("every registered solver recovers the truth on noise-free data", "[solver][contract]") {
+  SceneSpec spec;
+  spec.num_views = 12;
+  const Problem problem = MakeSyntheticProblem(spec);
+  const GroundTruth truth{spec.tool_from_cam, spec.base_from_target};
+  REQUIRE(SolverRegistry().Names().size() >= 8);
+  for (const std::string& name : SolverRegistry().Names()) {
+    SolverOptions options;
+    if (SolverRegistry().Create(name)->Traits().needs_initial_guess) {
+      // Iterative methods start from a perturbed truth (10 deg, 50 mm).
+      Estimate init;
+      init.tool_from_cam = spec.tool_from_cam *
+                           MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(1, 1, 0).normalized()),
+                                     Vec3(0.05, 0, 0));
+      init.base_from_target = spec.base_from_target *
+                              MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(0, 1, 1).normalized()),
+                                        Vec3(0, 0.05, 0));
+      options.initial = init;
+    }
+    const MethodResult r = RunMethod(name, problem, truth, options);
+    INFO(name << ": " << r.status << " " << r.message);
+    REQUIRE(r.status == "ok");
+    const Estimate& e = *r.estimate;
+    CHECK(GeodesicAngle(e.tool_from_cam.linear(), spec.tool_from_cam.linear()) < 1e-9);
+    CHECK((e.tool_from_cam.translation() - spec.tool_from_cam.translation()).norm() < 1e-9);
+    REQUIRE(e.base_from_target.has_value());
+    CHECK(GeodesicAngle(e.base_from_target->linear(), spec.base_from_target.linear()) < 1e-9);
+    CHECK((e.base_from_target->translation() - spec.base_from_target.translation()).norm() < 1e-9);
+    for (const Metrics* m : {&r.metrics_axxb, &r.metrics_axzb}) {
+      CHECK(m->e_rR_deg < 1e-7);
+      CHECK(m->e_rt_mm < 1e-6);
+      CHECK(m->rrmse_px < 1e-6);
+      CHECK(m->e_aR_deg < 1e-7);
+      CHECK(m->e_at_mm < 1e-6);
+    }
+  }
+}
