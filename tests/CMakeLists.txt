@@ -14,6 +14,7 @@ target_compile_definitions(rwhe_tests PRIVATE
   RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RWHE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 rwhe_link_plugins(rwhe_tests)
+target_link_libraries(rwhe_tests PRIVATE rwhe_render)  # tools/make_dataset renderer
 catch_discover_tests(rwhe_tests)
 
 # A solver built outside the tree, loaded at run time with --plugin.
