@@ -1,0 +1,127 @@
+// ViSP's hand-eye calibration behind the rwhe::Solver interface:
+//
+//   visp.handeye   vpHandEyeCalibration::calibrate (AX = XB, estimates X only):
+//                  Tsai and Procrustes closed forms, the best one refined by
+//                  virtual visual servoing.
+//
+// ViSP writes aMb for a_from_b: cMo = cam_from_target, rMe = base_from_tool,
+// eMc = tool_from_cam. The frame translation happens once, in Solve.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <visp3/core/vpException.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/vision/vpHandEyeCalibration.h>
+
+#include "rwhe/solver.h"
+
+namespace rwhe {
+namespace {
+
+vpHomogeneousMatrix ToVisp(const Rigid& a_from_b) {
+  vpHomogeneousMatrix m;  // identity
+  for (unsigned int r = 0; r < 3; ++r) {
+    for (unsigned int c = 0; c < 3; ++c) m[r][c] = a_from_b.linear()(r, c);
+    m[r][3] = a_from_b.translation()(r);
+  }
+  return m;
+}
+
+Mat4 FromVisp(const vpHomogeneousMatrix& m) {
+  Mat4 out;
+  for (unsigned int r = 0; r < 4; ++r) {
+    for (unsigned int c = 0; c < 4; ++c) out(r, c) = m[r][c];
+  }
+  return out;
+}
+
+// Sends file descriptor 1 to /dev/null for its lifetime, so that ViSP's
+// printf/std::cout diagnostics do not reach our CLI's stdout. Both streams
+// are flushed on entry and exit so that nothing buffered crosses the switch.
+// Process-wide: not for concurrent use with other writers of stdout.
+class ScopedStdoutSilencer {
+ public:
+  ScopedStdoutSilencer() {
+    std::cout.flush();
+    std::fflush(stdout);
+    saved_fd_ = ::dup(STDOUT_FILENO);
+    const int null_fd = ::open("/dev/null", O_WRONLY);
+    if (saved_fd_ >= 0 && null_fd >= 0) ::dup2(null_fd, STDOUT_FILENO);
+    if (null_fd >= 0) ::close(null_fd);
+  }
+  ~ScopedStdoutSilencer() {
+    std::cout.flush();
+    std::fflush(stdout);
+    if (saved_fd_ >= 0) {
+      ::dup2(saved_fd_, STDOUT_FILENO);
+      ::close(saved_fd_);
+    }
+  }
+  ScopedStdoutSilencer(const ScopedStdoutSilencer&) = delete;
+  ScopedStdoutSilencer& operator=(const ScopedStdoutSilencer&) = delete;
+
+ private:
+  int saved_fd_ = -1;
+};
+
+class VispHandEyeSolver : public Solver {
+ public:
+  SolverTraits Traits() const override {
+    SolverTraits traits;
+    traits.formulation = Formulation::kAXXB;
+    traits.estimates_base_from_target = false;
+    return traits;
+  }
+
+  void Solve(const SolverOptions& /*options*/, const Problem& problem, Estimate* estimate,
+             SolverSummary* summary) const override {
+    summary->success = false;
+    summary->iterations = 0;
+    const int n = static_cast<int>(problem.views.size());
+    if (n < Traits().min_views) {
+      summary->message = "visp.handeye: needs at least " + std::to_string(Traits().min_views) +
+                         " views, got " + std::to_string(n);
+      return;
+    }
+    std::vector<vpHomogeneousMatrix> c_m_o, r_m_e;
+    for (const View& v : problem.views) {
+      c_m_o.push_back(ToVisp(v.cam_from_target));  // cMo = cam_from_target (B_i)
+      r_m_e.push_back(ToVisp(v.base_from_tool));   // rMe = base_from_tool (A_i)
+    }
+    vpHomogeneousMatrix e_m_c;  // eMc = tool_from_cam (X)
+    int status = 0;
+    try {
+      ScopedStdoutSilencer silence;
+      status = vpHandEyeCalibration::calibrate(c_m_o, r_m_e, e_m_c);
+    } catch (const vpException& e) {
+      summary->message = std::string("visp.handeye: ViSP failed: ") + e.what();
+      return;
+    }
+    if (status != 0) {
+      summary->message = "visp.handeye: vpHandEyeCalibration::calibrate returned " +
+                         std::to_string(status) + " (no method succeeded or VVS did not converge)";
+      return;
+    }
+    const Mat4 m = FromVisp(e_m_c);
+    std::string why;
+    if (!IsRigidMatrix(m, 1e-6, &why)) {
+      summary->message = "visp.handeye: ViSP returned an invalid transform: " + why;
+      return;
+    }
+    estimate->tool_from_cam = RigidFromMatrix(m);
+    estimate->base_from_target.reset();
+    summary->success = true;
+    summary->message = "visp.handeye: closed form + VVS on " + std::to_string(n) + " views";
+  }
+};
+
+}  // namespace
+
+RWHE_REGISTER_SOLVER(VispHandEyeSolver, "visp.handeye");
+
+}  // namespace rwhe

@@ -1,0 +1,463 @@
+// Tests of the classical solver plugins (opencv.*, visp.handeye): the truth on
+// noise-free data, clean failures, and reproductions of the OpenCV 4.6
+// hand-eye defects that the OpenCV adapter guards against (opencv issue
+// 24871 / PR 24897). Each defect test calls cv::calibrateHandEye directly to
+// show the defect on its input, then runs our plugin on the same input.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <opencv2/calib3d.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "rwhe/solver.h"
+#include "rwhe/synthetic.h"
+#include "test_util.h"
+
+using namespace rwhe;
+
+namespace {
+
+const std::vector<std::string> kHandEyeSolvers = {"opencv.tsai",    "opencv.park",
+                                                  "opencv.horaud",  "opencv.andreff",
+                                                  "opencv.daniilidis", "visp.handeye"};
+const std::vector<std::string> kRobotWorldSolvers = {"opencv.shah", "opencv.li"};
+
+std::vector<std::string> AllClassicalSolvers() {
+  std::vector<std::string> names = kHandEyeSolvers;
+  names.insert(names.end(), kRobotWorldSolvers.begin(), kRobotWorldSolvers.end());
+  return names;
+}
+
+// Rotation (rad) and translation (m) error of an estimate.
+double RotationError(const Rigid& estimate, const Rigid& truth) {
+  return GeodesicAngle(estimate.linear(), truth.linear());
+}
+double TranslationError(const Rigid& estimate, const Rigid& truth) {
+  return (estimate.translation() - truth.translation()).norm();
+}
+
+// Runs a registered solver with default options.
+SolverSummary RunSolver(const std::string& name, const Problem& problem, Estimate* estimate) {
+  SolverSummary summary;
+  SolverRegistry().Create(name)->Solve(SolverOptions(), problem, estimate, &summary);
+  return summary;
+}
+
+// Runs a registered solver that must succeed, and returns its X.
+Rigid SolveToolFromCam(const std::string& name, const Problem& problem) {
+  Estimate estimate;
+  const SolverSummary summary = RunSolver(name, problem, &estimate);
+  INFO(name << ": " << summary.message);
+  REQUIRE(summary.success);
+  return estimate.tool_from_cam;
+}
+
+cv::Mat CvRotation(const Rigid& t) {
+  cv::Mat r(3, 3, CV_64F);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.at<double>(i, j) = t.linear()(i, j);
+  return r;
+}
+cv::Mat CvTranslation(const Rigid& t) {
+  cv::Mat v(3, 1, CV_64F);
+  for (int i = 0; i < 3; ++i) v.at<double>(i) = t.translation()(i);
+  return v;
+}
+
+// cv::calibrateHandEye called directly on the views, without our guards:
+// R_gripper2base = base_from_tool, R_target2cam = cam_from_target, and
+// R_cam2gripper = tool_from_cam.
+Rigid RawOpenCvHandEye(const Problem& problem, cv::HandEyeCalibrationMethod method) {
+  std::vector<cv::Mat> r_gripper2base, t_gripper2base, r_target2cam, t_target2cam;
+  for (const View& v : problem.views) {
+    r_gripper2base.push_back(CvRotation(v.base_from_tool));
+    t_gripper2base.push_back(CvTranslation(v.base_from_tool));
+    r_target2cam.push_back(CvRotation(v.cam_from_target));
+    t_target2cam.push_back(CvTranslation(v.cam_from_target));
+  }
+  cv::Mat r, t;
+  cv::calibrateHandEye(r_gripper2base, t_gripper2base, r_target2cam, t_target2cam, r, t, method);
+  Mat3 rotation;
+  Vec3 translation;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
+    translation(i) = t.at<double>(i);
+  }
+  return MakeRigid(rotation, translation);
+}
+
+// Pose-only problem from camera poses around the target: exact robot poses
+// A_i = Z inv(B_i) inv(X) close the loop A_i X B_i = Z.
+Problem ProblemFromCameraPoses(const std::vector<Rigid>& target_from_cam,
+                               const Rigid& tool_from_cam, const Rigid& base_from_target) {
+  Problem problem;
+  for (size_t i = 0; i < target_from_cam.size(); ++i) {
+    View v;
+    v.name = "pose " + std::to_string(i + 1);
+    v.cam_from_target = target_from_cam[i].inverse();
+    v.base_from_tool = base_from_target * target_from_cam[i] * tool_from_cam.inverse();
+    problem.views.push_back(v);
+  }
+  return problem;
+}
+
+// Perturbs every A_i and B_i by a random rigid motion: rotation about a
+// random axis with N(0, rotation_sigma) per component, translation
+// N(0, translation_sigma) per component.
+Problem WithPoseNoise(Problem problem, double rotation_sigma, double translation_sigma,
+                      uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto noise = [&]() {
+    const Vec3 w(gauss(rng), gauss(rng), gauss(rng));
+    const Vec3 t(gauss(rng), gauss(rng), gauss(rng));
+    return MakeRigid(RotationFromAxisAngle(rotation_sigma * w), translation_sigma * t);
+  };
+  for (View& v : problem.views) {
+    v.base_from_tool = v.base_from_tool * noise();
+    v.cam_from_target = noise() * v.cam_from_target;
+  }
+  return problem;
+}
+
+// Captures what is written to file descriptor 1 while `fn` runs.
+template <typename Fn>
+std::string CaptureStdout(Fn fn) {
+  const std::string path = rwhe_test::TempDir("stdout") + "/stdout.txt";
+  std::cout.flush();
+  std::fflush(stdout);
+  const int saved = ::dup(STDOUT_FILENO);
+  const int file = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::dup2(file, STDOUT_FILENO);
+  ::close(file);
+  fn();
+  std::cout.flush();
+  std::fflush(stdout);
+  ::dup2(saved, STDOUT_FILENO);
+  ::close(saved);
+  std::ifstream in(path);
+  const std::string captured((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+  std::filesystem::remove_all(std::filesystem::path(path).parent_path());
+  return captured;
+}
+
+}  // namespace
+
+TEST_CASE("classical solvers are registered with their traits", "[solver]") {
+  for (const std::string& name : kHandEyeSolvers) {
+    INFO(name);
+    REQUIRE(SolverRegistry().Has(name));
+    const SolverTraits traits = SolverRegistry().Create(name)->Traits();
+    CHECK(traits.formulation == Formulation::kAXXB);
+    CHECK_FALSE(traits.estimates_base_from_target);
+    CHECK_FALSE(traits.needs_pixels);
+    CHECK_FALSE(traits.needs_initial_guess);
+    CHECK(traits.min_views == 3);
+  }
+  for (const std::string& name : kRobotWorldSolvers) {
+    INFO(name);
+    REQUIRE(SolverRegistry().Has(name));
+    const SolverTraits traits = SolverRegistry().Create(name)->Traits();
+    CHECK(traits.formulation == Formulation::kAXZB);
+    CHECK(traits.estimates_base_from_target);
+    CHECK(traits.min_views == 3);
+  }
+}
+
+TEST_CASE("classical solvers recover the truth on noise-free data", "[solver]") {
+  const SceneSpec spec;  // default scene, 12 views
+  const Problem problem = MakeSyntheticProblem(spec);
+  REQUIRE(problem.views.size() == 12);
+  for (const std::string& name : AllClassicalSolvers()) {
+    Estimate estimate;
+    const SolverSummary summary = RunSolver(name, problem, &estimate);
+    INFO(name << ": " << summary.message);
+    REQUIRE(summary.success);
+    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    const bool estimates_z = SolverRegistry().Create(name)->Traits().estimates_base_from_target;
+    CHECK(estimate.base_from_target.has_value() == estimates_z);
+    if (estimates_z) {
+      // Li solves a linear system and orthonormalises afterwards; on exact
+      // data the linear solution is already exact, so 1e-9 holds for it too
+      // (measured for X and Z: ~5e-16 rad, ~4e-15 m; Shah ~3e-15 rad and m).
+      CHECK(RotationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
+      CHECK(TranslationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
+    }
+  }
+}
+
+TEST_CASE("classical solvers fail cleanly with fewer than three views", "[solver]") {
+  Problem problem = MakeSyntheticProblem(SceneSpec());
+  problem.views.resize(2);
+  for (const std::string& name : AllClassicalSolvers()) {
+    Estimate estimate;
+    SolverSummary summary;
+    REQUIRE_NOTHROW(summary = RunSolver(name, problem, &estimate));
+    INFO(name << ": " << summary.message);
+    CHECK_FALSE(summary.success);
+    CHECK_THAT(summary.message, Catch::Contains("at least 3 views"));
+  }
+}
+
+TEST_CASE("classical solvers report degenerate data instead of throwing", "[solver]") {
+  // Every view the same: no motion at all, X is not observable. OpenCV throws
+  // (Andreff, Shah, Li) or computes NaNs (Park, Daniilidis), ViSP returns -1,
+  // and Tsai and Horaud would return an arbitrary rotation; every adapter
+  // must turn this into a failed summary that says why.
+  Problem problem = MakeSyntheticProblem(SceneSpec());
+  problem.views.resize(4);
+  for (View& v : problem.views) v = problem.views[0];
+  for (const std::string& name : AllClassicalSolvers()) {
+    Estimate estimate;
+    SolverSummary summary;
+    REQUIRE_NOTHROW(summary = RunSolver(name, problem, &estimate));
+    INFO(name << ": " << summary.message);
+    CHECK_FALSE(summary.success);
+    CHECK_THAT(summary.message, Catch::StartsWith(name + ": "));
+    CHECK(summary.message.find('\n') == std::string::npos);
+  }
+}
+
+TEST_CASE("visp.handeye keeps stdout clean", "[solver]") {
+  const Problem good = MakeSyntheticProblem(SceneSpec());
+  Problem degenerate = good;  // ViSP prints its failure messages on this one
+  degenerate.views.resize(4);
+  for (View& v : degenerate.views) v = degenerate.views[0];
+  for (const Problem* problem : std::vector<const Problem*>{&good, &degenerate}) {
+    Estimate estimate;
+    SolverSummary summary;
+    const std::string captured =
+        CaptureStdout([&] { summary = RunSolver("visp.handeye", *problem, &estimate); });
+    INFO(summary.message);
+    CHECK(captured.empty());
+  }
+  // And stdout works again afterwards.
+  const std::string after = CaptureStdout([] { std::cout << "still here" << std::flush; });
+  CHECK(after == "still here");
+}
+
+// Defect 1: Tsai's tan(angle / 2) rotation parameter is singular at a
+// 180-degree X. The CS_synthetic_* datasets have X = diag(1, -1, -1).
+TEST_CASE("opencv.tsai recovers a 180-degree hand-eye rotation (OpenCV 4.6 defect 1)",
+          "[solver]") {
+  SceneSpec spec;
+  spec.tool_from_cam = MakeRigid(Mat3(Vec3(1, -1, -1).asDiagonal()), Vec3(0.05, -0.03, 0.09));
+  const Problem problem = MakeSyntheticProblem(spec);
+  REQUIRE(problem.views.size() == 12);
+
+  // Measured: raw Tsai is 180 degrees and 0.69 m off.
+  const Rigid raw = RawOpenCvHandEye(problem, cv::CALIB_HAND_EYE_TSAI);
+  CHECK(RotationError(raw, spec.tool_from_cam) > Rad(90));
+
+  // Measured: ours ~1e-16 rad and m; every other classical solver ~1e-15.
+  for (const std::string& name : AllClassicalSolvers()) {
+    INFO(name);
+    const Rigid x = SolveToolFromCam(name, problem);
+    CHECK(RotationError(x, spec.tool_from_cam) < 1e-9);
+    CHECK(TranslationError(x, spec.tool_from_cam) < 1e-9);
+  }
+
+  // Pose noise (0.05 deg, 0.1 mm) moves the data off the exact singularity,
+  // yet raw Tsai stays far off. Measured: raw 1.9 deg, ours 0.053 deg, Park
+  // 0.052 deg.
+  const Problem noisy = WithPoseNoise(problem, Rad(0.05), 1e-4, 7);
+  const double raw_noisy = RotationError(RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI),
+                                         spec.tool_from_cam);
+  const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
+  const double tsai = RotationError(SolveToolFromCam("opencv.tsai", noisy), spec.tool_from_cam);
+  CHECK(raw_noisy > Rad(1));
+  CHECK(raw_noisy > 10 * tsai);
+  CHECK(tsai < Rad(0.1));
+  CHECK(tsai < 2 * park + 1e-6);
+}
+
+// Defect 2: OpenCV's rot2quat takes the quaternion sign from the branch it
+// picks, so for motions over 120 degrees the tool and camera quaternions of a
+// pair can have opposite signs. Large rolls about the optical axis with an X
+// that turns the camera z axis into the tool's -y axis make many pairs
+// disagree (22 of 66 here); Daniilidis and Tsai break on any disagreement,
+// Horaud only when there are many (a disagreeing pair keeps the true
+// quaternion an eigenvector of Horaud's matrix, with eigenvalue 4 instead of
+// 0, so a few do not move the smallest one).
+TEST_CASE("quaternion methods survive motions over 120 degrees (OpenCV 4.6 defect 2)",
+          "[solver]") {
+  SceneSpec spec;
+  spec.max_roll_deg = 180.0;
+  spec.tool_from_cam =
+      MakeRigid(RotationFromAxisAngle(Vec3(1.5, 0.1, 0.05)), Vec3(0.05, -0.03, 0.09));
+  const Problem problem = MakeSyntheticProblem(spec);
+  REQUIRE(problem.views.size() == 12);
+
+  struct Case {
+    std::string name;
+    cv::HandEyeCalibrationMethod method;
+  };
+  // Measured raw errors on this input: Tsai 101 deg, Horaud 180 deg,
+  // Daniilidis 167 deg. Ours: ~2e-16 rad, ~3e-16 m.
+  for (const Case& c : {Case{"opencv.tsai", cv::CALIB_HAND_EYE_TSAI},
+                        Case{"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD},
+                        Case{"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS}}) {
+    INFO(c.name);
+    CHECK(RotationError(RawOpenCvHandEye(problem, c.method), spec.tool_from_cam) > Rad(60));
+    Estimate estimate;
+    const SolverSummary summary = RunSolver(c.name, problem, &estimate);
+    INFO(summary.message);
+    REQUIRE(summary.success);
+    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    CHECK_THAT(summary.message, Catch::Contains("conditioned frames"));
+    if (c.name != "opencv.tsai") {  // Tsai is always conditioned, without a count
+      CHECK_THAT(summary.message, Catch::Contains("with opposite quaternion signs"));
+    }
+  }
+  for (const std::string& name : AllClassicalSolvers()) {
+    INFO(name);
+    CHECK(RotationError(SolveToolFromCam(name, problem), spec.tool_from_cam) < 1e-9);
+  }
+
+  // With pose noise (0.05 deg, 0.1 mm): at the level of the sign-robust Park.
+  // Measured: Tsai and Horaud 0.053 deg, Daniilidis 0.052 deg, Park 0.055 deg.
+  const Problem noisy = WithPoseNoise(problem, Rad(0.05), 1e-4, 11);
+  const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
+  for (const std::string name : {"opencv.tsai", "opencv.horaud", "opencv.daniilidis"}) {
+    INFO(name);
+    const double ours = RotationError(SolveToolFromCam(name, noisy), spec.tool_from_cam);
+    CHECK(ours < Rad(0.1));
+    CHECK(ours < 2 * park + 1e-6);
+  }
+}
+
+// Defect 3, "Tsai goes wrong on motions with tiny rotation" (PR 24897 drops
+// such pairs). OpenCV forms all pairs of views, so the input here has many
+// pure-translation pairs (three views per orientation) and small rotations
+// between the five orientations (within 2 degrees), with pose noise. What
+// breaks is not the tiny pairs themselves: keeping one view per orientation
+// (no tiny pair left) does not help raw Tsai. It is the noise in small
+// motions, amplified by Tsai's tan(angle / 2) parameter when X turns far
+// (here 175 degrees); with X' ~ I after conditioning Tsai matches Park. (No
+// method that takes X's rotation from the motion rotations alone can do much
+// better on such data; Andreff and Daniilidis also use the translations.)
+TEST_CASE("opencv.tsai on tiny-rotation motions with noise (OpenCV 4.6 defect 3)", "[solver]") {
+  const Rigid tool_from_cam =
+      MakeRigid(RotationFromAxisAngle(Vec3(0.3, -0.5, 0.8).normalized() * Rad(175)),
+                Vec3(0.05, -0.03, 0.09));
+  const Rigid base_from_target = DefaultBaseFromTarget();
+  double raw_sum = 0, kept_one_per_orientation_sum = 0, ours_sum = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> uni(-1.0, 1.0);
+    std::vector<Rigid> target_from_cam;
+    Problem one_per_orientation;
+    for (int orientation = 0; orientation < 5; ++orientation) {
+      // Camera 0.5 m in front of the board, turned by up to 2 degrees.
+      const Vec3 axis = Vec3(uni(rng), uni(rng), uni(rng)).normalized();
+      const Mat3 r = RotationFromAxisAngle(Vec3(kPi, 0, 0)) *
+                     RotationFromAxisAngle(axis * Rad(2) * std::abs(uni(rng)));
+      for (int k = 0; k < 3; ++k) {
+        target_from_cam.push_back(
+            MakeRigid(r, Vec3(0.1 * uni(rng), 0.1 * uni(rng), -0.5 + 0.1 * uni(rng))));
+      }
+    }
+    const Problem exact = ProblemFromCameraPoses(target_from_cam, tool_from_cam, base_from_target);
+    // Noise-free, raw Tsai and ours are both exact: noise is the trigger.
+    CHECK(RotationError(RawOpenCvHandEye(exact, cv::CALIB_HAND_EYE_TSAI), tool_from_cam) < 1e-6);
+    CHECK(RotationError(SolveToolFromCam("opencv.tsai", exact), tool_from_cam) < 1e-9);
+    CHECK(TranslationError(SolveToolFromCam("opencv.tsai", exact), tool_from_cam) < 1e-9);
+
+    const Problem noisy = WithPoseNoise(exact, Rad(0.02), 1e-4, 100 + seed);
+    for (size_t i = 0; i < noisy.views.size(); i += 3) {
+      one_per_orientation.views.push_back(noisy.views[i]);
+    }
+    const double raw =
+        RotationError(RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI), tool_from_cam);
+    const double kept = RotationError(
+        RawOpenCvHandEye(one_per_orientation, cv::CALIB_HAND_EYE_TSAI), tool_from_cam);
+    const double ours = RotationError(SolveToolFromCam("opencv.tsai", noisy), tool_from_cam);
+    Estimate park;
+    if (RunSolver("opencv.park", noisy, &park).success) {
+      CHECK(ours < 1.05 * RotationError(park.tool_from_cam, tool_from_cam) + 1e-6);
+    }
+    raw_sum += raw;
+    kept_one_per_orientation_sum += kept;
+    ours_sum += ours;
+  }
+  // Measured over the 8 seeds (mean): raw Tsai 4.1 deg, raw Tsai on one view
+  // per orientation 3.7 deg, ours 0.93 deg (= Park).
+  INFO("mean raw " << Deg(raw_sum / 8) << " deg, one view per orientation "
+                   << Deg(kept_one_per_orientation_sum / 8) << " deg, ours "
+                   << Deg(ours_sum / 8) << " deg");
+  CHECK(raw_sum > 2.5 * ours_sum);
+  CHECK(kept_one_per_orientation_sum > 2.5 * ours_sum);
+  CHECK(ours_sum / 8 < Rad(2));
+}
+
+// The guards must not change the methods on benign data. Horaud and
+// Daniilidis run in the given frames unless some pair's quaternion signs
+// disagree (none do here), so they return OpenCV's own numbers; Park and
+// Andreff are never conditioned. Tsai always runs conditioned (its
+// tan(angle / 2) parameter degrades continuously towards 180 degrees) and
+// moves within the noise (measured over 5 seeds: <= 0.03 deg and <= 0.1 mm,
+// at 0.05 deg pose noise, where its own error is 0.02..0.11 deg).
+TEST_CASE("the guards leave benign data alone", "[solver]") {
+  struct Case {
+    std::string name;
+    cv::HandEyeCalibrationMethod method;
+    double rotation_tol;
+    double translation_tol;
+  };
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    SceneSpec spec;
+    spec.seed = seed;
+    const Problem noisy = WithPoseNoise(MakeSyntheticProblem(spec), Rad(0.05), 1e-4, seed);
+    for (const Case& c : {Case{"opencv.park", cv::CALIB_HAND_EYE_PARK, 1e-12, 1e-12},
+                          Case{"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD, 1e-12, 1e-12},
+                          Case{"opencv.andreff", cv::CALIB_HAND_EYE_ANDREFF, 1e-12, 1e-12},
+                          Case{"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS, 1e-12, 1e-12},
+                          Case{"opencv.tsai", cv::CALIB_HAND_EYE_TSAI, Rad(0.05), 2e-4}}) {
+      INFO(c.name << " seed " << seed);
+      const Rigid raw = RawOpenCvHandEye(noisy, c.method);
+      const Rigid ours = SolveToolFromCam(c.name, noisy);
+      CHECK(RotationError(ours, raw) < c.rotation_tol);
+      CHECK(TranslationError(ours, raw) < c.translation_tol);
+    }
+  }
+}
+
+// Under strong noise a motion near a rot2quat branch boundary (e.g. 120
+// degrees) can keep opposite quaternion signs under every frame change tried.
+// With X' ~ I such a pair carries almost no weight, so the solve goes on and
+// says so in the message; the result stays at the level of Park.
+TEST_CASE("residual quaternion sign disagreements are reported, not fatal", "[solver]") {
+  SceneSpec spec;
+  spec.max_roll_deg = 180.0;
+  spec.tool_from_cam =
+      MakeRigid(RotationFromAxisAngle(Vec3(1.5, 0.1, 0.05)), Vec3(0.05, -0.03, 0.09));
+  int reported = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    spec.seed = seed;
+    const Problem noisy = WithPoseNoise(MakeSyntheticProblem(spec), Rad(1.0), 1e-3, seed);
+    const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
+    for (const std::string name : {"opencv.tsai", "opencv.horaud", "opencv.daniilidis"}) {
+      Estimate estimate;
+      const SolverSummary summary = RunSolver(name, noisy, &estimate);
+      INFO(name << " seed " << seed << ": " << summary.message);
+      REQUIRE(summary.success);
+      if (summary.message.find("opposite quaternion signs") != std::string::npos) ++reported;
+      CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 2 * park + Rad(0.2));
+    }
+  }
+  CHECK(reported > 0);  // the path is exercised (measured: 2 problems x 3 methods)
+}
