@@ -47,14 +47,6 @@ int CountLines(const std::string& s) {
   return n;
 }
 
-std::string PoseLine(const rwhe::Rigid& t) {
-  std::ostringstream s;
-  s << std::setprecision(15);
-  const rwhe::Mat4 m = t.matrix();
-  for (int k = 0; k < 16; ++k) s << (k ? " " : "") << m(k / 4, k % 4);
-  return s.str() + "\n";
-}
-
 }  // namespace
 
 TEST_CASE("calibrate: bad invocations exit 2 with one line naming the problem", "[cli][errors]") {
@@ -100,19 +92,9 @@ TEST_CASE("calibrate: pose-only dataset, JSON output, plugin solver recovers X",
   rwhe::SceneSpec spec;
   spec.num_views = 8;
   const rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
-  std::string robot, cam;
-  for (const rwhe::View& v : p.views) {
-    robot += PoseLine(v.base_from_tool);
-    cam += PoseLine(v.cam_from_target);
-  }
-  std::ofstream(dir / "robot.txt") << robot;
-  std::ofstream(dir / "cam.txt") << cam;
-  std::ofstream(dir / "dataset.yaml")
-      << "name: poses\nsetup: eye_in_hand\n"
-         "robot_poses: {file: robot.txt, format: matrix4x4_rowmajor, frame: base_from_tool, units: m}\n"
-         "camera_poses: {file: cam.txt, format: matrix4x4_rowmajor, frame: cam_from_target, units: m}\n";
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), p);
   const fs::path json_path = dir / "out.json";
-  const RunResult r = RunCalibrate("--dataset " + (dir / "dataset.yaml").string() + " --plugin " +
+  const RunResult r = RunCalibrate("--dataset " + manifest + " --plugin " +
                                    RWHE_TEST_PLUGIN + " --methods test.external_park,opencv.park --json " +
                                    json_path.string());
   REQUIRE(r.code == 0);

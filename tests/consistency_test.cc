@@ -25,14 +25,6 @@ Rigid FlipOfBoard(const BoardSpec& b) {
   return MakeRigid(rz, centre - rz * centre);  // target_from_flipped_target
 }
 
-std::string PoseLine(const Rigid& t) {
-  std::ostringstream s;
-  s << std::setprecision(15);
-  const Mat4 m = t.matrix();
-  for (int k = 0; k < 16; ++k) s << (k ? " " : "") << m(k / 4, k % 4);
-  return s.str() + "\n";
-}
-
 }  // namespace
 
 TEST_CASE("consistency check passes a clean problem", "[core][consistency]") {
@@ -69,17 +61,7 @@ TEST_CASE("pipeline drops swapped views by name and keeps the rest aligned", "[c
   spec.num_views = 12;
   Problem p = MakeSyntheticProblem(spec);
   std::swap(p.views[2].base_from_tool, p.views[8].base_from_tool);
-  std::string robot, cam;
-  for (const View& v : p.views) {
-    robot += PoseLine(v.base_from_tool);
-    cam += PoseLine(v.cam_from_target);
-  }
-  std::ofstream(dir / "robot.txt") << robot;
-  std::ofstream(dir / "cam.txt") << cam;
-  std::ofstream(dir / "dataset.yaml")
-      << "robot_poses: {file: robot.txt, frame: base_from_tool, units: m}\n"
-         "camera_poses: {file: cam.txt, frame: cam_from_target, units: m}\n";
-  const Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const Dataset d = LoadDataset(rwhe_test::WritePoseOnlyDataset(dir.string(), p));
   const PreparedData prep = PrepareProblem(d, PrepareOptions());
   REQUIRE(prep.dropped.size() == 2);
   std::set<std::string> names{prep.dropped[0].image, prep.dropped[1].image};

@@ -14,37 +14,13 @@
 #include "test_util.h"
 
 using namespace rwhe;
+using rwhe_test::WritePoseOnlyDataset;
 namespace fs = std::filesystem;
 
 namespace {
 
 void WriteText(const fs::path& path, const std::string& text) {
   std::ofstream(path) << text;
-}
-
-std::string PoseLine(const Rigid& t) {
-  std::ostringstream s;
-  s << std::setprecision(12);
-  const Mat4 m = t.matrix();
-  for (int k = 0; k < 16; ++k) s << (k ? " " : "") << m(k / 4, k % 4);
-  return s.str() + "\n";
-}
-
-// A pose-only dataset from a synthetic scene, in dir; returns the manifest.
-std::string WritePoseOnly(const fs::path& dir, const Problem& p, const std::string& extra = "") {
-  std::string robot, cam;
-  for (const View& v : p.views) {
-    robot += PoseLine(v.base_from_tool);
-    cam += PoseLine(v.cam_from_target);
-  }
-  WriteText(dir / "robot.txt", robot);
-  WriteText(dir / "cam.txt", cam);
-  WriteText(dir / "dataset.yaml",
-            "name: poses\nsetup: eye_in_hand\n"
-            "robot_poses: {file: robot.txt, format: matrix4x4_rowmajor, frame: base_from_tool, units: m}\n"
-            "camera_poses: {file: cam.txt, format: matrix4x4_rowmajor, frame: cam_from_target, units: m}\n" +
-                extra);
-  return (dir / "dataset.yaml").string();
 }
 
 // An image dataset with n blank images and n identity poses.
@@ -56,7 +32,7 @@ std::string WriteImageDataset(const fs::path& dir, int n, const std::string& boa
     const std::string name = "im" + std::to_string(i) + ".png";
     cv::imwrite((dir / name).string(), blank);
     images += (i ? ", " : "") + name;
-    poses += PoseLine(Rigid::Identity());
+    poses += rwhe_test::PoseLine(Rigid::Identity());
   }
   WriteText(dir / "poses.txt", pose_text.empty() ? poses : pose_text);
   WriteText(dir / "dataset.yaml",
@@ -84,7 +60,7 @@ TEST_CASE("pose-only dataset loads, in m and mm, either frame direction", "[data
   SceneSpec spec;
   spec.num_views = 6;
   const Problem p = MakeSyntheticProblem(spec);
-  const Dataset d = LoadDataset(WritePoseOnly(dir, p));
+  const Dataset d = LoadDataset(WritePoseOnlyDataset(dir.string(), p));
   REQUIRE(d.NumViews() == 6);
   CHECK_FALSE(d.HasImages());
   CHECK((d.cam_from_target[2].matrix() - p.views[2].cam_from_target.matrix()).norm() < 1e-9);
@@ -94,7 +70,7 @@ TEST_CASE("pose-only dataset loads, in m and mm, either frame direction", "[data
   for (const View& v : p.views) {
     Rigid inv = v.base_from_tool.inverse();
     inv.translation() *= 1000.0;
-    robot_mm += PoseLine(inv);
+    robot_mm += rwhe_test::PoseLine(inv);
   }
   WriteText(dir / "robot.txt", robot_mm);
   std::string manifest;
@@ -131,7 +107,7 @@ TEST_CASE("bad manifests name the file and the field", "[dataset][errors]") {
             "robot_poses: {file: gone.txt, frame: base_from_tool, units: m}\ncamera_poses: {file: c.txt, frame: cam_from_target, units: m}\n");
   CHECK_INPUT_ERROR(LoadDataset(manifest), "gone.txt", "cannot open");
 
-  WriteText(dir / "p.txt", PoseLine(Rigid::Identity()));
+  WriteText(dir / "p.txt", rwhe_test::PoseLine(Rigid::Identity()));
   WriteText(dir / "dataset.yaml",
             "robot_poses: {file: p.txt, frame: base_from_tool, units: cm}\ncamera_poses: {file: p.txt, frame: cam_from_target, units: m}\n");
   CHECK_INPUT_ERROR(LoadDataset(manifest), "robot_poses.units", "'cm'");
@@ -153,8 +129,8 @@ TEST_CASE("bad pose files name the file and the line", "[dataset][errors]") {
   SceneSpec spec;
   spec.num_views = 4;
   const Problem p = MakeSyntheticProblem(spec);
-  const std::string manifest = WritePoseOnly(dir, p);
-  const std::string good = PoseLine(Rigid::Identity());
+  const std::string manifest = WritePoseOnlyDataset(dir.string(), p);
+  const std::string good = rwhe_test::PoseLine(Rigid::Identity());
 
   WriteText(dir / "robot.txt", good + good + "1 0 0 0 0 1 0 0 0 0 1 0\n" + good);
   CHECK_INPUT_ERROR(LoadDataset(manifest), "robot.txt:3", "expected 16 numbers", "found 12");
@@ -183,8 +159,8 @@ TEST_CASE("ground truth must be rigid", "[dataset][errors]") {
   const fs::path dir = rwhe_test::TempDir("badtruth");
   SceneSpec spec;
   spec.num_views = 4;
-  const std::string manifest = WritePoseOnly(
-      dir, MakeSyntheticProblem(spec),
+  const std::string manifest = WritePoseOnlyDataset(
+      dir.string(), MakeSyntheticProblem(spec),
       "ground_truth:\n  tool_from_cam: [[1,0,0,0],[0,2,0,0],[0,0,1,0],[0,0,0,1]]\n"
       "  base_from_target: [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\n");
   CHECK_INPUT_ERROR(LoadDataset(manifest), "ground_truth.tool_from_cam", "not a rigid transform");
@@ -194,7 +170,7 @@ TEST_CASE("ground truth must be rigid", "[dataset][errors]") {
 TEST_CASE("image datasets: counts, missing and unreadable files, board fields", "[dataset][errors]") {
   const fs::path dir = rwhe_test::TempDir("badimages");
   std::string good;
-  for (int i = 0; i < 4; ++i) good += PoseLine(Rigid::Identity());
+  for (int i = 0; i < 4; ++i) good += rwhe_test::PoseLine(Rigid::Identity());
 
   WriteImageDataset(dir, 3, kBoard, good);  // 3 images, 4 poses
   CHECK_INPUT_ERROR(LoadDataset((dir / "dataset.yaml").string()), "'images'", "3 images but 4 robot poses");
@@ -240,7 +216,7 @@ TEST_CASE("degenerate robot motion is refused", "[dataset][errors]") {
     v.cam_from_target = MakeRigid(Mat3::Identity(), Vec3(0, 0.01 * i, 0.5));
     p.views.push_back(v);
   }
-  Dataset d = LoadDataset(WritePoseOnly(dir, p));
+  Dataset d = LoadDataset(WritePoseOnlyDataset(dir.string(), p));
   PrepareOptions opt;
   opt.check_consistency = false;
   CHECK_INPUT_ERROR(PrepareProblem(d, opt), "robot.txt", "degenerate robot motion");
@@ -248,7 +224,7 @@ TEST_CASE("degenerate robot motion is refused", "[dataset][errors]") {
   for (int i = 0; i < 5; ++i) {
     p.views[i].base_from_tool = MakeRigid(RotationFromAxisAngle(Vec3(0, 0, 0.3 * i)), Vec3(0.1 * i, 0, 0));
   }
-  d = LoadDataset(WritePoseOnly(dir, p));
+  d = LoadDataset(WritePoseOnlyDataset(dir.string(), p));
   CHECK_INPUT_ERROR(PrepareProblem(d, opt), "degenerate robot motion", "non-parallel");
   fs::remove_all(dir);
 }

@@ -4,7 +4,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <random>
+#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -36,6 +39,32 @@ std::string TempDir(const std::string& tag) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+std::string PoseLine(const rwhe::Rigid& a_from_b) {
+  std::ostringstream s;
+  s << std::setprecision(17);
+  const rwhe::Mat4 m = a_from_b.matrix();
+  for (int k = 0; k < 16; ++k) s << (k ? " " : "") << m(k / 4, k % 4);
+  return s.str() + "\n";
+}
+
+std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
+                                 const std::string& extra) {
+  std::string robot, cam;
+  for (const rwhe::View& v : problem.views) {
+    robot += PoseLine(v.base_from_tool);
+    cam += PoseLine(v.cam_from_target);
+  }
+  std::ofstream(fs::path(dir) / "robot.txt") << robot;
+  std::ofstream(fs::path(dir) / "cam.txt") << cam;
+  const fs::path manifest = fs::path(dir) / "dataset.yaml";
+  std::ofstream(manifest)
+      << "name: poses\nsetup: eye_in_hand\n"
+         "robot_poses: {file: robot.txt, format: matrix4x4_rowmajor, frame: base_from_tool, units: m}\n"
+         "camera_poses: {file: cam.txt, format: matrix4x4_rowmajor, frame: cam_from_target, units: m}\n"
+      << extra;
+  return manifest.string();
 }
 
 }  // namespace rwhe_test

@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "rwhe/problem.h"
+
 namespace rwhe_test {
 
 // Path of ../shared/datasets/<name>/dataset.yaml, or "" when not present.
@@ -13,5 +15,13 @@ std::string SharedDataset(const std::string& name);
 bool RequireShared(const std::string& name);
 // A fresh, empty temporary directory for one test.
 std::string TempDir(const std::string& tag);
+
+// One line of a pose file: the row-major 4x4 matrix, full precision.
+std::string PoseLine(const rwhe::Rigid& a_from_b);
+// Writes a pose-only dataset (robot.txt, cam.txt, dataset.yaml) of the
+// problem's poses into dir; `extra` is appended to the manifest. Returns
+// the manifest's path.
+std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
+                                 const std::string& extra = "");
 
 }  // namespace rwhe_test
