@@ -2,9 +2,10 @@
 # objects directly keeps the linker from dropping the registrars.
 add_subdirectory(solvers/opencv)
 add_subdirectory(solvers/visp)
+add_subdirectory(solvers/ceres)
 add_subdirectory(detectors/chessboard)
 
-set(RWHE_PLUGIN_TARGETS rwhe_solvers_opencv rwhe_solvers_visp rwhe_detector_chessboard
+set(RWHE_PLUGIN_TARGETS rwhe_solvers_opencv rwhe_solvers_visp rwhe_solvers_ceres rwhe_detector_chessboard
     CACHE INTERNAL "built-in plugins")
 
 # rwhe_link_plugins(target): link every built-in plugin into an executable.

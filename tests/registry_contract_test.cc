@@ -13,7 +13,9 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
   const Problem problem = MakeSyntheticProblem(spec);
   const GroundTruth truth{spec.tool_from_cam, spec.base_from_target};
   REQUIRE(SolverRegistry().Names().size() >= 8);
+  // Closed forms are exact to rounding; iterative methods to their tolerances.
   for (const std::string& name : SolverRegistry().Names()) {
+    if (name.rfind("test.", 0) == 0) continue;  // fixtures of other tests
     SolverOptions options;
     if (SolverRegistry().Create(name)->Traits().needs_initial_guess) {
       // Iterative methods start from a perturbed truth (10 deg, 50 mm).
@@ -27,20 +29,22 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
       options.initial = init;
     }
     const MethodResult r = RunMethod(name, problem, truth, options);
+    const double tol = options.initial ? 1e-6 : 1e-9;
     INFO(name << ": " << r.status << " " << r.message);
     REQUIRE(r.status == "ok");
     const Estimate& e = *r.estimate;
-    CHECK(GeodesicAngle(e.tool_from_cam.linear(), spec.tool_from_cam.linear()) < 1e-9);
-    CHECK((e.tool_from_cam.translation() - spec.tool_from_cam.translation()).norm() < 1e-9);
+    CHECK(GeodesicAngle(e.tool_from_cam.linear(), spec.tool_from_cam.linear()) < tol);
+    CHECK((e.tool_from_cam.translation() - spec.tool_from_cam.translation()).norm() < tol);
     REQUIRE(e.base_from_target.has_value());
-    CHECK(GeodesicAngle(e.base_from_target->linear(), spec.base_from_target.linear()) < 1e-9);
-    CHECK((e.base_from_target->translation() - spec.base_from_target.translation()).norm() < 1e-9);
+    CHECK(GeodesicAngle(e.base_from_target->linear(), spec.base_from_target.linear()) < tol);
+    CHECK((e.base_from_target->translation() - spec.base_from_target.translation()).norm() < tol);
     for (const Metrics* m : {&r.metrics_axxb, &r.metrics_axzb}) {
-      CHECK(m->e_rR_deg < 1e-7);
-      CHECK(m->e_rt_mm < 1e-6);
-      CHECK(m->rrmse_px < 1e-6);
-      CHECK(m->e_aR_deg < 1e-7);
-      CHECK(m->e_at_mm < 1e-6);
+      // Scaled from tol (rad, m): degrees, millimetres, pixels at f = 1000 px.
+      CHECK(m->e_rR_deg < 100 * tol);
+      CHECK(m->e_rt_mm < 1000 * tol);
+      CHECK(m->rrmse_px < 1000 * tol);
+      CHECK(m->e_aR_deg < 100 * tol);
+      CHECK(m->e_at_mm < 1000 * tol);
     }
   }
 }

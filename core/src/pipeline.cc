@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <set>
 #include <sstream>
 
 namespace rwhe {
@@ -59,6 +61,7 @@ bool UndistortAndPnP(const RawView& raw, const Intrinsics& in, View* view) {
   view->target_points = raw.target_points;
   view->pixels.clear();
   for (const cv::Point2f& p : undist) view->pixels.emplace_back(p.x, p.y);
+  view->raw_pixels = raw.raw_pixels;
   return true;
 }
 
@@ -185,7 +188,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
       throw InputError(dataset.manifest_path + ": camera calibration failed (non-finite result)");
     }
     out.intrinsics = in;
-    out.problem.camera = PinholeCamera{in.K, in.width, in.height};
+    out.problem.camera = PinholeCamera{in.K, in.width, in.height, in.dist};
     std::vector<RawView> kept_raws;
     for (RawView& raw : raws) {
       View v;
@@ -314,6 +317,79 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   r.estimate = estimate;
   r.status = "ok";
   return r;
+}
+
+namespace {
+
+// Memoised runs along the initialisation chain.
+class ChainRunner {
+ public:
+  ChainRunner(const Problem& problem, const std::optional<GroundTruth>& truth,
+              const RunOptions& options)
+      : problem_(problem), truth_(truth), options_(options) {}
+
+  const MethodResult& Run(const std::string& name) {
+    auto done = results_.find(name);
+    if (done != results_.end()) return done->second;
+    if (!in_progress_.insert(name).second) {
+      throw std::invalid_argument("initialisation chain of '" + name + "' loops back to itself");
+    }
+    const SolverTraits traits = SolverRegistry().Create(name)->Traits();
+    SolverOptions solver_options = options_.solver;
+    std::string init;
+    MethodResult result;
+    if (traits.needs_initial_guess) {
+      init = SeedOf(name, traits);
+      const MethodResult& seed = Run(init);
+      if (seed.status != "ok" || !seed.estimate) {
+        result.method = name;
+        result.form = traits.formulation;
+        result.status = seed.status == "skipped" ? "skipped" : "failed";
+        result.message = "initial guess from " + init + " " + seed.status + ": " + seed.message;
+      } else {
+        solver_options.initial = *seed.estimate;
+        solver_options.initial->refined_camera.reset();  // seeds give poses only
+      }
+    }
+    if (result.method.empty()) result = RunMethod(name, problem_, truth_, solver_options);
+    result.init = init;
+    in_progress_.erase(name);
+    return results_.emplace(name, std::move(result)).first->second;
+  }
+
+ private:
+  // The method seeding `name`: its default, with a closed-form root replaced
+  // by the chosen one (not for the chosen root itself).
+  std::string SeedOf(const std::string& name, const SolverTraits& traits) const {
+    const std::string& seed = traits.default_init;
+    if (seed.empty()) {
+      throw std::logic_error("iterative method '" + name + "' names no default_init");
+    }
+    if (options_.init.empty() || name == options_.init) return seed;
+    const bool seed_is_root = !SolverRegistry().Create(seed)->Traits().needs_initial_guess;
+    return seed_is_root ? options_.init : seed;
+  }
+
+  const Problem& problem_;
+  const std::optional<GroundTruth>& truth_;
+  const RunOptions& options_;
+  std::map<std::string, MethodResult> results_;
+  std::set<std::string> in_progress_;
+};
+
+}  // namespace
+
+std::vector<MethodResult> RunMethods(const std::vector<std::string>& names,
+                                     const Problem& problem,
+                                     const std::optional<GroundTruth>& truth,
+                                     const RunOptions& options) {
+  if (!options.init.empty() && !SolverRegistry().Has(options.init)) {
+    SolverRegistry().Create(options.init);  // throws, listing the known names
+  }
+  ChainRunner runner(problem, truth, options);
+  std::vector<MethodResult> results;
+  for (const std::string& name : names) results.push_back(runner.Run(name));
+  return results;
 }
 
 }  // namespace rwhe

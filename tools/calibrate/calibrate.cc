@@ -76,7 +76,7 @@ std::vector<std::string> SplitList(const std::string& s) {
 
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe calibrate: robot-world / hand-eye calibration of a dataset"};
-  std::string dataset_path, methods_arg = "all", detector = "chessboard", json_path;
+  std::string dataset_path, methods_arg = "all", detector = "chessboard", json_path, init;
   std::vector<std::string> plugins;
   bool list_methods = false, use_sb = false;
   double consistency_tol = 1.0;
@@ -84,6 +84,9 @@ int Run(int argc, char** argv) {
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
   app.add_option("--detector", detector, "board detector frontend");
+  app.add_option("--init", init,
+                 "closed-form method at the root of the iterative methods' initialisation "
+                 "chain (default: the study's opencv.li)");
   app.add_flag("--sb", use_sb, "chessboard: use OpenCV's SB detector (slower)");
   app.add_option("--json", json_path, "write the results as JSON to this file");
   app.add_flag("--list-methods", list_methods, "list the registered methods and exit");
@@ -128,6 +131,7 @@ int Run(int argc, char** argv) {
     }
   }
   if (!rwhe::DetectorRegistry().Has(detector)) rwhe::DetectorRegistry().Create(detector);
+  if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
 
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   rwhe::PrepareOptions prep;
@@ -137,10 +141,10 @@ int Run(int argc, char** argv) {
   prep.consistency_tol_deg = consistency_tol;
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
 
-  std::vector<rwhe::MethodResult> results;
-  for (const std::string& m : methods) {
-    results.push_back(rwhe::RunMethod(m, data.problem, dataset.ground_truth));
-  }
+  rwhe::RunOptions run_options;
+  run_options.init = init;
+  const std::vector<rwhe::MethodResult> results =
+      rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options);
 
   std::printf("dataset %s: %zu of %zu views used", dataset.name.c_str(), data.problem.views.size(),
               data.total_views);
@@ -184,6 +188,19 @@ int Run(int argc, char** argv) {
       e["metrics_axxb"] = MetricsJson(r.metrics_axxb);
       e["metrics_axzb"] = MetricsJson(r.metrics_axzb);
       e["time_ms"] = r.time_ms;
+      if (!r.init.empty()) {
+        e["init"] = r.init;
+        e["iterations"] = r.summary.iterations;
+        e["initial_cost"] = r.summary.initial_cost;
+        e["final_cost"] = r.summary.final_cost;
+        e["termination"] = r.summary.termination;
+      }
+      if (r.estimate && r.estimate->refined_camera) {
+        const rwhe::PinholeCamera& cam = *r.estimate->refined_camera;
+        json K = json::array();
+        for (int a = 0; a < 3; ++a) K.push_back({cam.K(a, 0), cam.K(a, 1), cam.K(a, 2)});
+        e["refined_intrinsics"] = {{"K", K}, {"dist", cam.dist}};
+      }
       rs.push_back(e);
     }
     j["results"] = rs;

@@ -62,6 +62,7 @@ ConsistencyReport CheckMotionConsistency(const Problem& problem, double tol_deg)
 
 struct MethodResult {
   std::string method;
+  std::string init;  // iterative methods: the method whose estimate seeded it
   Formulation form = Formulation::kAXXB;
   std::string status = "failed";  // ok | failed | skipped
   std::string message;
@@ -76,9 +77,28 @@ struct MethodResult {
   }
 };
 
-// Runs one registered method and scores it in both forms.
+// Runs one registered method and scores it in both forms. An iterative
+// method needs options.initial (see RunMethods for the chain).
 MethodResult RunMethod(const std::string& name, const Problem& problem,
                        const std::optional<GroundTruth>& truth,
                        const SolverOptions& options = SolverOptions());
+
+struct RunOptions {
+  SolverOptions solver;
+  // The closed-form method at the root of the initialisation chain: it
+  // replaces the root each iterative method names in Traits().default_init
+  // (the study's opencv.li). Empty: the study's chain as is.
+  std::string init;
+};
+
+// Runs the named methods, each once, in order. An iterative method is seeded
+// by its Traits().default_init (run first, also when not named), with the
+// chain's closed-form root replaced by options.init; a method whose seed
+// failed fails with the reason. Z of a seed that gives X only is the chordal
+// average of A_i X B_i. Returns the results of the named methods.
+std::vector<MethodResult> RunMethods(const std::vector<std::string>& names,
+                                     const Problem& problem,
+                                     const std::optional<GroundTruth>& truth,
+                                     const RunOptions& options = RunOptions());
 
 }  // namespace rwhe

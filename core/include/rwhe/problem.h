@@ -17,6 +17,9 @@ struct PinholeCamera {
   Mat3 K = Mat3::Identity();
   int width = 0;
   int height = 0;
+  // The lens distortion the raw pixels were undistorted with (OpenCV order
+  // k1 k2 p1 p2 k3); for methods that refine the camera on raw pixels.
+  std::vector<double> dist;
 };
 
 struct View {
@@ -28,6 +31,7 @@ struct View {
   std::vector<int> corner_ids;
   std::vector<Vec3> target_points;  // metres, target frame
   std::vector<Vec2> pixels;         // undistorted pixels (pinhole camera)
+  std::vector<Vec2> raw_pixels;     // the same corners as detected (distorted)
 };
 
 struct Problem {
@@ -41,6 +45,9 @@ struct Problem {
 struct Estimate {
   Rigid tool_from_cam = Rigid::Identity();
   std::optional<Rigid> base_from_target;
+  // Set by methods that also refine the camera (K, and the distortion when
+  // asked); metrics still use the problem's camera, for all methods alike.
+  std::optional<PinholeCamera> refined_camera;
 };
 
 // Relative motion of consecutive views i -> j = i + 1:

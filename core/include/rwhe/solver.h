@@ -27,11 +27,15 @@ struct SolverTraits {
   bool needs_initial_guess = false;     // iterative: needs SolverOptions::initial
   bool estimates_base_from_target = false;
   int min_views = 3;
+  // Iterative methods: the method whose estimate seeds this one by default
+  // (the study's chain, e.g. "ceres.zc2" for ceres.rp1); core runs it first.
+  std::string default_init;
 };
 
 struct SolverOptions {
   std::optional<Estimate> initial;  // for iterative methods
   int max_iterations = 200;
+  bool refine_distortion = false;   // methods that refine the camera
   bool verbose = false;
   bool IsValid(std::string* error) const;
 };
