@@ -1,2 +1,3 @@
 add_subdirectory(calibrate)
 add_subdirectory(make_dataset)
+add_subdirectory(reproduce)

@@ -1,0 +1,3 @@
+add_executable(reproduce reproduce.cc)
+target_link_libraries(reproduce PRIVATE rwhe::core CLI11::CLI11)
+rwhe_link_plugins(reproduce)

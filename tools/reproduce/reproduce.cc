@@ -1,0 +1,193 @@
+// reproduce: runs every method on a dataset and prints our table beside the
+// one published by Ali et al., "Methods for Simultaneous Robot-World Hand-Eye
+// Calibration: A Comparative Study", Sensors 19(12):2837, 2019 (Table 2 for
+// kuka_1, Table 4 for CS_synthetic_3), marking each cell better or worse.
+//
+//   reproduce --dataset ../shared/datasets/kuka_1/dataset.yaml --markdown kuka_1.md
+//
+// Exit 0 on success, 2 on bad input with one line on stderr.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "rwhe/dataset.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/solver.h"
+
+namespace {
+
+// One published row: the paper's method name, our registry name, and its
+// metrics (NaN where the paper failed or gives none).
+struct PaperRow {
+  const char* paper_name;
+  const char* method;
+  const char* form;
+  double e_rR, e_rt, rrmse, e_aR, e_at;
+};
+
+constexpr double kNaN = rwhe::kNaN;
+
+// Table 2: kuka_1 (real; no ground truth).
+const std::vector<PaperRow> kTable2 = {
+    {"Tsai", "opencv.tsai", "AXXB", 0.051508, 1.1855, 2.5386, kNaN, kNaN},
+    {"Horaud-Dornaika", "opencv.horaud", "AXXB", 0.051082, 1.0673, 2.5102, kNaN, kNaN},
+    {"Park-Martin", "opencv.park", "AXXB", 0.051046, 1.0669, 2.5091, kNaN, kNaN},
+    {"Li", "opencv.li", "AXZB", 0.043268, 1.6106, 2.5135, kNaN, kNaN},
+    {"Shah", "opencv.shah", "AXZB", 0.042594, 1.5907, 2.4828, kNaN, kNaN},
+    {"Xc1", "ceres.xc1", "AXXB", 0.11619, 7.0582, 17.806, kNaN, kNaN},
+    {"Xc2", "ceres.xc2", "AXXB", 0.075211, 0.71369, 3.3834, kNaN, kNaN},
+    {"Tabb Zc1", "ceres.zc1", "AXXB", 0.051092, 1.1315, 2.5796, kNaN, kNaN},
+    {"Tabb Zc2", "ceres.zc2", "AXZB", 0.10205, 3.6313, 5.2324, kNaN, kNaN},
+    {"RX", "ceres.rx", "AXXB", 0.076491, 1.7654, 2.3673, kNaN, kNaN},
+    {"Tabb rp1", "ceres.rp1", "AXZB", 0.066738, 1.9455, 2.4004, kNaN, kNaN},
+    {"RZ", "ceres.rz", "AXZB", 0.079488, 2.0806, 2.4114, kNaN, kNaN},
+};
+
+// Table 4: CS_synthetic_3 (synthetic, no added noise; ground truth).
+const std::vector<PaperRow> kTable4 = {
+    {"Tsai", "opencv.tsai", "AXXB", 0.65051, 50.062, 20.423, 1.1567, 8.2512},
+    {"Horaud-Dornaika", "opencv.horaud", "AXXB", 0.049173, 6.2428, 0.60685, 0.028066, 2.0674},
+    {"Park-Martin", "opencv.park", "AXXB", kNaN, kNaN, kNaN, kNaN, kNaN},  // failed in the paper
+    {"Li", "opencv.li", "AXZB", 0.031909, 3.6514, 0.44024, 0.012108, 1.0889},
+    {"Shah", "opencv.shah", "AXZB", 0.032997, 1.5195, 0.18418, 0.021235, 1.0213},
+    {"Xc1", "ceres.xc1", "AXXB", 0.051304, 5.7074, 0.50083, 0.0079584, 0.73682},
+    {"Xc2", "ceres.xc2", "AXXB", 0.051239, 5.7076, 0.493, 0.0075352, 0.75278},
+    {"Tabb Zc1", "ceres.zc1", "AXXB", 0.049653, 5.8363, 0.45621, 0.01299, 0.97462},
+    {"Tabb Zc2", "ceres.zc2", "AXZB", 0.033778, 1.9665, 0.31189, 0.011335, 0.69158},
+    {"RX", "ceres.rx", "AXXB", 0.049583, 5.8213, 0.34127, 0.01078, 0.25753},
+    {"Tabb rp1", "ceres.rp1", "AXZB", 0.031857, 1.0829, 0.057526, 0.0085848, 0.19154},
+    {"RZ", "ceres.rz", "AXZB", 0.032432, 1.1072, 0.05826, 0.0084204, 0.21121},
+};
+
+std::string Fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+// "ours / paper mark": lower is better for every metric of the study.
+std::string Cell(double ours, double paper, int digits, int* better, int* worse) {
+  if (!std::isfinite(ours)) return std::isfinite(paper) ? "- / " + Fixed(paper, digits) : "-";
+  if (!std::isfinite(paper)) return Fixed(ours, digits);
+  const bool is_better = ours <= paper;
+  ++*(is_better ? better : worse);
+  return Fixed(ours, digits) + " / " + Fixed(paper, digits) + (is_better ? " ✓" : " ✗");
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe reproduce: our results beside the study's published tables"};
+  std::string dataset_path, markdown_path, init;
+  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)")->required();
+  app.add_option("--markdown", markdown_path, "also write the table as Markdown to this file");
+  app.add_option("--init", init, "root of the iterative methods' initialisation chain");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "reproduce: %s (see --help)\n", e.what());
+    return 2;
+  }
+
+  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
+  const std::vector<PaperRow>* table = nullptr;
+  std::string table_name = "no published table";
+  if (dataset.name == "kuka_1") table = &kTable2, table_name = "Table 2";
+  if (dataset.name == "CS_synthetic_3") table = &kTable4, table_name = "Table 4";
+
+  const std::vector<std::string> methods = rwhe::SolverRegistry().Names();
+  rwhe::RunOptions run_options;
+  run_options.init = init;
+  const std::vector<rwhe::MethodResult> results =
+      rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options);
+  std::map<std::string, const rwhe::MethodResult*> by_name;
+  for (const rwhe::MethodResult& r : results) by_name[r.method] = &r;
+
+  // The paper's rows first, in its order; then the methods it did not have.
+  std::vector<std::pair<const PaperRow*, const rwhe::MethodResult*>> rows;
+  if (table) {
+    for (const PaperRow& p : *table) {
+      auto it = by_name.find(p.method);
+      rows.emplace_back(&p, it == by_name.end() ? nullptr : it->second);
+      if (it != by_name.end()) by_name.erase(it);
+    }
+  }
+  for (const rwhe::MethodResult& r : results) {
+    if (by_name.count(r.method)) rows.emplace_back(nullptr, &r);
+  }
+
+  const bool truth = dataset.ground_truth.has_value();
+  std::ostringstream md;
+  md << "# " << dataset.name << ": rwhe beside Ali et al. 2019, " << table_name << "\n\n";
+  md << "Generated by `tools/reproduce` (rwhe) from `" << dataset.name << "/dataset.yaml`: "
+     << data.problem.views.size() << " of " << data.total_views << " views";
+  if (data.intrinsics) md << ", intrinsics rms " << Fixed(data.intrinsics->rms_px, 4) << " px";
+  md << ". Each cell is `ours / paper`; ✓ where ours is lower (better) or equal, ✗ where "
+        "higher. Metrics in each method's own form (AXXB: consecutive relative motions; "
+        "AXZB: absolute poses); rotations in degrees, translations in mm, reprojection in px. "
+        "Time is our solve time alone.\n\n";
+  md << "| method | paper name | form | e_rR (deg) | e_rt (mm) | rrmse (px) |";
+  if (truth) md << " e_aR (deg) | e_at (mm) |";
+  md << " time (ms) | status |\n|---|---|---|---|---|---|";
+  if (truth) md << "---|---|";
+  md << "---|---|\n";
+  int better = 0, worse = 0;
+  double total_ms = 0;
+  for (const auto& [paper, ours] : rows) {
+    const rwhe::Metrics m = ours && ours->status == "ok" ? ours->OwnMetrics() : rwhe::Metrics();
+    const PaperRow none{"", "", "", kNaN, kNaN, kNaN, kNaN, kNaN};
+    const PaperRow& p = paper ? *paper : none;
+    md << "| " << (ours ? ours->method : p.method) << " | " << (paper ? p.paper_name : "-")
+       << " | " << (ours ? rwhe::FormulationName(ours->form) : p.form) << " | "
+       << Cell(m.e_rR_deg, p.e_rR, 5, &better, &worse) << " | "
+       << Cell(m.e_rt_mm, p.e_rt, 4, &better, &worse) << " | "
+       << Cell(m.rrmse_px, p.rrmse, 4, &better, &worse) << " |";
+    if (truth) {
+      md << " " << Cell(m.e_aR_deg, p.e_aR, 5, &better, &worse) << " | "
+         << Cell(m.e_at_mm, p.e_at, 4, &better, &worse) << " |";
+    }
+    md << " " << (ours ? Fixed(ours->time_ms, 2) : "-") << " | "
+       << (ours ? ours->status : "not registered") << " |\n";
+    if (ours) total_ms += ours->time_ms;
+  }
+  md << "\n" << better << " cells better or equal, " << worse << " worse; all methods together "
+     << Fixed(total_ms, 1) << " ms of solving.\n";
+  for (const auto& [paper, ours] : rows) {
+    if (ours && ours->status != "ok") md << "\n- " << ours->method << ": " << ours->message << "\n";
+  }
+  std::printf("%s", md.str().c_str());
+  if (!markdown_path.empty()) {
+    std::ofstream out(markdown_path);
+    if (!out) {
+      std::fprintf(stderr, "reproduce: cannot write %s\n", markdown_path.c_str());
+      return 2;
+    }
+    out << md.str();
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const rwhe::InputError& e) {
+    std::fprintf(stderr, "reproduce: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "reproduce: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "reproduce: internal error: %s\n", e.what());
+    return 1;
+  }
+}
