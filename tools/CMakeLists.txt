@@ -1,3 +1,4 @@
 add_subdirectory(calibrate)
 add_subdirectory(make_dataset)
 add_subdirectory(reproduce)
+add_subdirectory(benchmark)

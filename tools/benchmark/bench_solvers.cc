@@ -1,0 +1,79 @@
+// bench_solvers: solve time of every registered method on one dataset,
+// detection and intrinsics excluded (they run once, before timing).
+//
+//   bench_solvers --dataset ../shared/datasets/kuka_1/dataset.yaml --repeat 20
+//
+// Prints each method's median solve time and the median of the whole
+// RunMethods call (all methods and their initialisation chain together).
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+
+#include "rwhe/pipeline.h"
+
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe bench_solvers: solve time of every method on a dataset"};
+  std::string dataset_path, methods_arg = "all";
+  int repeat = 10;
+  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)")->required();
+  app.add_option("--repeat", repeat, "timed repetitions")->check(CLI::Range(1, 10000));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "bench_solvers: %s (see --help)\n", e.what());
+    return 2;
+  }
+  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
+  const std::vector<std::string> methods = rwhe::SolverRegistry().Names();
+
+  std::map<std::string, std::vector<double>> per_method;
+  std::map<std::string, std::string> status;
+  std::vector<double> totals;
+  for (int k = 0; k < repeat; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<rwhe::MethodResult> results =
+        rwhe::RunMethods(methods, data.problem, dataset.ground_truth);
+    totals.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
+    for (const rwhe::MethodResult& r : results) {
+      per_method[r.method].push_back(r.time_ms);
+      status[r.method] = r.status;
+    }
+  }
+  std::printf("dataset %s: %zu views, %zu methods, %d repetitions (median times)\n",
+              dataset.name.c_str(), data.problem.views.size(), methods.size(), repeat);
+  double sum = 0;
+  for (const std::string& m : methods) {
+    const double t = Median(per_method[m]);
+    sum += t;
+    std::printf("  %-22s %9.3f ms  %s\n", m.c_str(), t, status[m].c_str());
+  }
+  std::printf("  %-22s %9.3f ms\n", "sum of solves", sum);
+  std::printf("  %-22s %9.3f ms  (RunMethods, scoring included)\n", "all together", Median(totals));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_solvers: %s\n", e.what());
+    return 2;
+  }
+}
