@@ -220,7 +220,12 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
       }
       if (worst_f <= 0.5) break;
       bool fixed = false;
-      if (!raws.empty() && out.intrinsics) {
+      // Only a full chessboard can be detected from the opposite corner; boards
+      // with coded ids (ChArUco, AprilTag) cannot flip.
+      const bool can_flip = !raws.empty() && out.intrinsics && dataset.board &&
+                            dataset.board->type == "chessboard" &&
+                            static_cast<int>(raws[worst].ids.size()) == dataset.board->NumCorners();
+      if (can_flip) {
         View flipped = p.views[worst];
         if (UndistortAndPnP(ReverseCornerOrder(raws[worst]), *out.intrinsics, &flipped)) {
           std::swap(p.views[worst], flipped);
