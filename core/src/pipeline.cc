@@ -265,6 +265,21 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
 }
 
 namespace {
+
+// The problem's views with pixels undistorted by another camera model.
+Problem WithCamera(const Problem& problem, const PinholeCamera& camera) {
+  Problem out = problem;
+  out.camera = camera;
+  for (View& v : out.views) {
+    if (v.raw_pixels.empty()) continue;
+    std::vector<cv::Point2f> undist;
+    cv::undistortPoints(ToCv(v.raw_pixels), undist, ToCv(camera.K), camera.dist, cv::noArray(),
+                        ToCv(camera.K));
+    for (size_t k = 0; k < undist.size(); ++k) v.pixels[k] = Vec2(undist[k].x, undist[k].y);
+  }
+  return out;
+}
+
 bool IsUsableTransform(const Rigid& t) {
   std::string why;
   return IsRigidMatrix(t.matrix(), 1e-6, &why);
@@ -313,8 +328,13 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   if (!estimate.base_from_target) {
     estimate.base_from_target = AverageBaseFromTarget(problem, estimate.tool_from_cam);
   }
-  r.metrics_axxb = MetricsAXXB(problem, estimate.tool_from_cam);
-  r.metrics_axzb = MetricsAXZB(problem, estimate.tool_from_cam, *estimate.base_from_target);
+  // A method that refined the camera is scored with its own camera: the raw
+  // corners undistorted again by it (pose metrics use the same B_i as all).
+  const Problem scored = estimate.refined_camera
+                             ? WithCamera(problem, *estimate.refined_camera) : Problem();
+  const Problem& p = estimate.refined_camera ? scored : problem;
+  r.metrics_axxb = MetricsAXXB(p, estimate.tool_from_cam);
+  r.metrics_axzb = MetricsAXZB(p, estimate.tool_from_cam, *estimate.base_from_target);
   if (truth) {
     AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axxb);
     AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axzb);
