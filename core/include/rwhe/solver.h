@@ -34,7 +34,9 @@ struct SolverTraits {
 
 struct SolverOptions {
   std::optional<Estimate> initial;  // for iterative methods
-  int max_iterations = 200;
+  // The study's n(E) costs crawl (up to ~900 iterations seen on kuka_1 and
+  // CS_synthetic_1); a smooth cost converges in a few.
+  int max_iterations = 1000;
   bool refine_distortion = false;   // methods that refine the camera
   bool verbose = false;
   bool IsValid(std::string* error) const;

@@ -1,0 +1,576 @@
+// The iterative methods of the study (../shared/reference/methods.md) on
+// Ceres 2.1: Levenberg-Marquardt over unit quaternions (EigenQuaternionManifold)
+// and translations, automatic differentiation, costs in ceres_costs.h.
+//
+//   name                 form  unknowns  residual                          default start
+//   ceres.xc1            AXXB  X         n(A_ij X - X B_ij)                opencv.li
+//   ceres.xc2            AXXB  X         n(A_ij - X B_ij inv(X))           opencv.li
+//   ceres.zc1            AXXB  X, Z      n(inv(A_i) Z - X B_i)             opencv.li
+//   ceres.zc2            AXZB  X, Z      n(inv(A_i) - X B_i inv(Z))        opencv.li
+//   ceres.rx             AXXB  X         p_j - proj(inv(X) A_ij X B_i W)   ceres.zc2
+//   ceres.rp1            AXZB  X, Z      p_i - proj(inv(X) inv(A_i) Z W)   ceres.zc2
+//   ceres.rz             AXZB  X, Z      log(cosh(.)) of rp1's residual    ceres.zc2
+//   ceres.rp1k           AXZB  X, Z, K   rp1 on raw pixels, refining K     ceres.zc2
+//                                        (and the distortion when asked)
+//   ceres.{xc1,xc2,zc1,zc2}_block        the 12 entries of the 3x4 error
+//                                        block instead of n(E)             as their twins
+//
+// n(E), the paper's aggregation, is |quaternion of E's 3x3 block D| +
+// |E's translation e|, the quaternion by ceres::RotationMatrixToQuaternion.
+// At the truth D = 0 and that conversion takes its trace >= 0 branch,
+// q = (0.5, 0, 0, 0): every residual is 0.5, not 0. Still |q(D)| >= 0.5 for
+// every D, so on exact data the truth minimises each residual, but n is
+//  - kinked there (|q| - 0.5 ~ trace(D) / 4 on one side, |e| at e = 0), and
+//  - discontinuous wherever the conversion changes branch for a non-rotation
+//    D: across trace(D) = 0, and, for trace(D) < 0, where the largest
+//    diagonal entry of D changes (the two sides' |q| differ by O(|D|)).
+// Gauss-Newton models it as a smooth problem with residual 0.5 and
+// overshoots; LM shrinks its trust region and creeps. xc1 and xc2 creep into
+// the truth on exact data (1e-8 rad or better); zc1 and zc2 stop on a fold,
+// a residual sitting on a branch switch, 0.06-0.08 rad off from a 10 deg
+// start, cost above the truth's: the published method, reported as such.
+// On real data the end point depends on the start (kuka_1, zc1: 8.6 mm
+// between the ends from Li, Shah and Park), and the crawl can outlast
+// max_iterations (then the solve fails, with the reason). For xc2,
+// trace(D) = tr(R_Aij) - tr(R_Bij) whatever X (conjugation keeps the trace),
+// so its branch is fixed by the data (and by rounding on exact data).
+//
+// The _block variants are smooth and vanish at the truth: the 12 entries of
+// [D e / L], L the RMS camera-to-board distance |t(B_i)| over the views
+// (kuka_1: 1.40 m). The least certain measurement is the board pose from PnP,
+// whose position error is about its angular error times that distance, so
+// e / L and D are errors of the same size (radians) when the data are noisy,
+// and the cost does not depend on the unit of length. (Measured on kuka_1:
+// the motion-translation RMS, 0.40 m, as L gives xc1_block 2.87 px against
+// 2.56 px with this L; 1 m gives 2.60 px.)
+//
+// Every method needs SolverOptions::initial (core runs Traits().default_init
+// first). Summaries start as failure; a solve that does not converge, or
+// converges to a non-finite or non-rigid result, fails with the reason.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <ceres/ceres.h>
+
+#include "ceres_costs.h"
+#include "rwhe/solver.h"
+
+namespace rwhe {
+namespace {
+
+using ceres_costs::Aggregation;
+using ceres_costs::CameraModel;
+using ceres_costs::Corners;
+using ceres_costs::Residual;
+
+enum class Method {
+  kXc1,
+  kXc2,
+  kZc1,
+  kZc2,
+  kXc1Block,
+  kXc2Block,
+  kZc1Block,
+  kZc2Block,
+  kRX,
+  kRP1,
+  kRZ,
+  kRP1K,
+};
+
+struct MethodInfo {
+  const char* name;
+  Formulation form;
+  bool needs_pixels;
+  bool estimates_z;
+  bool paper_norm;  // the n(E) aggregation (xc1, xc2, zc1, zc2)
+  const char* default_init;
+};
+
+MethodInfo Info(Method method) {
+  constexpr Formulation kAXXB = Formulation::kAXXB;
+  constexpr Formulation kAXZB = Formulation::kAXZB;
+  //                                      form  pixels  Z      n(E)   default start
+  switch (method) {
+    case Method::kXc1: return {"ceres.xc1", kAXXB, false, false, true, "opencv.li"};
+    case Method::kXc2: return {"ceres.xc2", kAXXB, false, false, true, "opencv.li"};
+    case Method::kZc1: return {"ceres.zc1", kAXXB, false, true, true, "opencv.li"};
+    case Method::kZc2: return {"ceres.zc2", kAXZB, false, true, true, "opencv.li"};
+    case Method::kXc1Block: return {"ceres.xc1_block", kAXXB, false, false, false, "opencv.li"};
+    case Method::kXc2Block: return {"ceres.xc2_block", kAXXB, false, false, false, "opencv.li"};
+    case Method::kZc1Block: return {"ceres.zc1_block", kAXXB, false, true, false, "opencv.li"};
+    case Method::kZc2Block: return {"ceres.zc2_block", kAXZB, false, true, false, "opencv.li"};
+    case Method::kRX: return {"ceres.rx", kAXXB, true, false, false, "ceres.zc2"};
+    case Method::kRP1: return {"ceres.rp1", kAXZB, true, true, false, "ceres.zc2"};
+    case Method::kRZ: return {"ceres.rz", kAXZB, true, true, false, "ceres.zc2"};
+    case Method::kRP1K: return {"ceres.rp1k", kAXZB, true, true, false, "ceres.zc2"};
+  }
+  throw std::logic_error("unknown ceres Method");  // programmer error
+}
+
+// ---------------------------------------------------------------------------
+// The unknowns as Ceres parameter blocks.
+
+struct Unknowns {
+  double q_x[4], t_x[3];  // X = tool_from_cam: Eigen quaternion (x, y, z, w), metres
+  double q_z[4], t_z[3];  // Z = base_from_target
+  double intrinsics[4];   // rp1k: fx, fy, cx, cy divided by CameraModel::f0
+  double dist[5];         // rp1k: k1 k2 p1 p2 k3
+
+  static void Write(const Rigid& a_from_b, double* q, double* t) {
+    const Eigen::Quaterniond quaternion = CanonicalQuaternion(a_from_b.linear());
+    Eigen::Map<Eigen::Quaterniond> q_map(q);
+    Eigen::Map<Vec3> t_map(t);
+    q_map = quaternion;
+    t_map = a_from_b.translation();
+  }
+  static Rigid Read(const double* q, const double* t) {
+    return MakeRigid(Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(q)),
+                     Vec3(Eigen::Map<const Vec3>(t)));
+  }
+  static bool Finite(const double* v, int n) {
+    return std::all_of(v, v + n, [](double x) { return std::isfinite(x); });
+  }
+};
+
+void AddRigidBlock(double* q, double* t, ceres::Problem* problem) {
+  problem->AddParameterBlock(q, 4, new ceres::EigenQuaternionManifold);
+  problem->AddParameterBlock(t, 3);
+}
+
+// ---------------------------------------------------------------------------
+// Shared checks and reporting.
+
+void Fail(const MethodInfo& info, const std::string& why, SolverSummary* summary) {
+  summary->success = false;
+  summary->message = std::string(info.name) + ": " + why;
+}
+
+// Finite, orthonormal to 1e-6 (core's tolerance for results), det +1.
+bool IsRigid(const Rigid& t) { return IsRigidMatrix(t.matrix(), 1e-6, nullptr); }
+
+// Checks the inputs every method needs; on failure fills the summary.
+bool CheckInputs(const MethodInfo& info, const SolverOptions& options, const Problem& problem,
+                 SolverSummary* summary) {
+  if (options.max_iterations < 1) {
+    Fail(info, "max_iterations must be at least 1, got " + std::to_string(options.max_iterations),
+         summary);
+    return false;
+  }
+  if (problem.views.size() < 3) {
+    Fail(info, "needs at least 3 views, got " + std::to_string(problem.views.size()), summary);
+    return false;
+  }
+  if (!options.initial) {
+    Fail(info, std::string("needs an initial guess (SolverOptions::initial; the study's chain "
+                           "starts it from ") + info.default_init + ")",
+         summary);
+    return false;
+  }
+  if (!IsRigid(options.initial->tool_from_cam) ||
+      (options.initial->base_from_target && !IsRigid(*options.initial->base_from_target))) {
+    Fail(info, "the initial guess is not a finite rigid transform", summary);
+    return false;
+  }
+  if (info.needs_pixels && !problem.HasPixels()) {
+    Fail(info, "needs board corners and intrinsics; this problem has camera poses only", summary);
+    return false;
+  }
+  for (size_t i = 0; i < problem.views.size(); ++i) {
+    const View& v = problem.views[i];
+    if (!IsRigid(v.base_from_tool) || !IsRigid(v.cam_from_target)) {
+      Fail(info, "view " + std::to_string(i + 1) + " has a non-rigid or non-finite pose", summary);
+      return false;
+    }
+    if (v.target_points.size() != v.corner_ids.size() || v.pixels.size() != v.corner_ids.size()) {
+      Fail(info, "view " + std::to_string(i + 1) + " has corner lists of different lengths",
+           summary);
+      return false;
+    }
+  }
+  return true;
+}
+
+// The block variants' length scale: the RMS camera-to-board distance; 1 m
+// when it vanishes (no board in front of any camera: not a real problem).
+double ViewingDistance(const Problem& problem) {
+  double sum = 0;
+  for (const View& v : problem.views) sum += v.cam_from_target.translation().squaredNorm();
+  const double rms = problem.views.empty() ? 0.0 : std::sqrt(sum / problem.views.size());
+  return rms > 1e-9 ? rms : 1.0;
+}
+
+// "Function tolerance reached. |cost_change|/cost: ..." -> "function tolerance reached".
+std::string Reason(const std::string& ceres_message) {
+  std::string reason = ceres_message.substr(0, ceres_message.find(". "));
+  if (!reason.empty() && reason.back() == '.') reason.pop_back();
+  if (!reason.empty()) reason[0] = static_cast<char>(std::tolower(reason[0]));
+  for (char& c : reason)
+    if (c == '\n') c = ' ';
+  return reason;
+}
+
+std::string Sci(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3g", v);
+  return buffer;
+}
+
+// Runs Levenberg-Marquardt; fills the summary (success only on convergence
+// to a finite cost). Costs are Ceres' 1/2 sum of squared residuals.
+bool RunLevenbergMarquardt(const MethodInfo& info, const SolverOptions& options,
+                           ceres::Problem* problem, SolverSummary* summary) {
+  double initial_cost = 0;
+  if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
+                         nullptr) ||
+      !std::isfinite(initial_cost)) {
+    Fail(info, "the cost cannot be evaluated at the initial guess (board corners behind the "
+               "camera, or non-finite data)",
+         summary);
+    return false;
+  }
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = options.max_iterations;
+  // Tight: the registry contract asks for 1e-9 on exact data. The gradient
+  // test is all but off: with log cosh (RZ) the cost is quartic at a zero
+  // residual, its gradient vanishes long before the parameters settle, and
+  // LM converges only linearly there; the parameter test ends it instead.
+  o.function_tolerance = 1e-12;
+  o.gradient_tolerance = 1e-20;
+  o.parameter_tolerance = 1e-12;
+  o.num_threads = 1;
+  o.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  o.minimizer_progress_to_stdout = options.verbose;
+  std::string error;
+  if (!o.IsValid(&error)) {
+    Fail(info, "invalid Ceres options: " + error, summary);
+    return false;
+  }
+  ceres::Solver::Summary s;
+  ceres::Solve(o, problem, &s);
+  // s.iterations holds iteration 0 (the initial evaluation) and every step.
+  summary->iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
+  summary->initial_cost = s.initial_cost;
+  summary->final_cost = s.final_cost;
+  summary->termination = ceres::TerminationTypeToString(s.termination_type);
+  const std::string costs = ", cost " + Sci(s.initial_cost) + " -> " + Sci(s.final_cost);
+  const std::string steps = std::to_string(summary->iterations) + " iterations";
+  // n(E) is not differentiable at its minima and jumps across folds: LM ends
+  // (or creeps) with a gradient that does not vanish. Said, so that nobody
+  // mistakes the end for a smooth stationary point.
+  const std::string fold =
+      info.paper_norm && !s.iterations.empty()
+          ? "; n(E) is non-smooth, final |gradient| " + Sci(s.iterations.back().gradient_max_norm)
+          : "";
+  if (s.termination_type == ceres::NO_CONVERGENCE) {
+    Fail(info, "LM did not converge in " + steps + costs + " (" + Reason(s.message) + fold + ")",
+         summary);
+    return false;
+  }
+  if (s.termination_type != ceres::CONVERGENCE || !s.IsSolutionUsable()) {
+    Fail(info, "LM failed after " + steps + " (" + Reason(s.message) + ")", summary);
+    return false;
+  }
+  if (!std::isfinite(s.final_cost)) {
+    Fail(info, "LM ended at a non-finite cost after " + steps, summary);
+    return false;
+  }
+  summary->success = true;
+  summary->message = std::string(info.name) + ": LM converged in " + steps + costs + " (" +
+                     Reason(s.message) + fold + ")";
+  return true;
+}
+
+// Copies the solved unknowns into the estimate after checking them.
+bool WriteEstimate(const MethodInfo& info, const Unknowns& u, Estimate* estimate,
+                   SolverSummary* summary) {
+  if (!Unknowns::Finite(u.q_x, 4) || !Unknowns::Finite(u.t_x, 3) ||
+      (info.estimates_z && (!Unknowns::Finite(u.q_z, 4) || !Unknowns::Finite(u.t_z, 3)))) {
+    Fail(info, "LM returned non-finite parameters", summary);
+    return false;
+  }
+  const Rigid x = Unknowns::Read(u.q_x, u.t_x);
+  if (!IsRigid(x)) {
+    Fail(info, "LM returned a non-rigid tool_from_cam", summary);
+    return false;
+  }
+  estimate->tool_from_cam = x;
+  estimate->base_from_target.reset();
+  estimate->refined_camera.reset();
+  if (info.estimates_z) {
+    const Rigid z = Unknowns::Read(u.q_z, u.t_z);
+    if (!IsRigid(z)) {
+      Fail(info, "LM returned a non-rigid base_from_target", summary);
+      return false;
+    }
+    estimate->base_from_target = z;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------
+// Residual blocks of each method.
+
+template <Residual kResidual, Aggregation kAggregation>
+void AddMotionCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
+  const double length_scale = ViewingDistance(data);
+  for (const Motion& m : ConsecutiveMotions(data)) {
+    problem->AddResidualBlock(ceres_costs::NewMotionCost<kResidual, kAggregation>(
+                                  m.tool_j_from_tool_i, m.cam_j_from_cam_i, length_scale),
+                              nullptr, u->q_x, u->t_x);
+  }
+}
+
+template <Residual kResidual, Aggregation kAggregation>
+void AddViewCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
+  const double length_scale = ViewingDistance(data);
+  for (const View& v : data.views) {
+    problem->AddResidualBlock(ceres_costs::NewViewCost<kResidual, kAggregation>(
+                                  v.base_from_tool, v.cam_from_target, length_scale),
+                              nullptr, u->q_x, u->t_x, u->q_z, u->t_z);
+  }
+}
+
+// RX: for each motion i -> j, view i's corners (in cam_i, through B_i) that
+// view j also saw, paired by id, with view j's pixels. Returns the count.
+size_t AddMotionReprojectionCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
+  size_t count = 0;
+  for (const Motion& m : ConsecutiveMotions(data)) {
+    const View& vi = data.views[m.i];
+    const View& vj = data.views[m.j];
+    std::unordered_map<int, size_t> index_j;
+    for (size_t k = 0; k < vj.corner_ids.size(); ++k) index_j[vj.corner_ids[k]] = k;
+    Corners corners;
+    for (size_t k = 0; k < vi.corner_ids.size(); ++k) {
+      const auto it = index_j.find(vi.corner_ids[k]);
+      if (it == index_j.end()) continue;
+      corners.points.push_back(vi.cam_from_target * vi.target_points[k]);
+      corners.pixels.push_back(vj.pixels[it->second]);
+    }
+    if (corners.points.empty()) continue;
+    count += corners.points.size();
+    problem->AddResidualBlock(ceres_costs::NewMotionReprojectionCost(
+                                  data.camera->K, m.tool_j_from_tool_i, std::move(corners)),
+                              nullptr, u->q_x, u->t_x);
+  }
+  return count;
+}
+
+// rp1 (log_cosh = false) and RZ (true). Returns the number of corners.
+size_t AddViewReprojectionCosts(const Problem& data, bool log_cosh, Unknowns* u,
+                                ceres::Problem* problem) {
+  size_t count = 0;
+  for (const View& v : data.views) {
+    if (v.corner_ids.empty()) continue;
+    Corners corners{v.target_points, v.pixels};
+    count += corners.points.size();
+    problem->AddResidualBlock(ceres_costs::NewViewReprojectionCost(
+                                  data.camera->K, v.base_from_tool, std::move(corners), log_cosh),
+                              nullptr, u->q_x, u->t_x, u->q_z, u->t_z);
+  }
+  return count;
+}
+
+// rp1k's starting camera from Problem::camera. Fails (with *why) for a
+// distortion model other than OpenCV's k1 k2 p1 p2 k3 (longer vectors are
+// accepted when their extra terms are zero).
+bool InitialCamera(const PinholeCamera& camera, CameraModel* model, Unknowns* u,
+                   std::string* why) {
+  const Mat3& K = camera.K;
+  if (!K.allFinite() || K(0, 0) <= 0 || K(1, 1) <= 0 || K(1, 0) != 0 || K(2, 0) != 0 ||
+      K(2, 1) != 0 || K(2, 2) != 1) {
+    *why = "the camera matrix K is not an upper-triangular pinhole matrix with K(2,2) = 1";
+    return false;
+  }
+  const std::vector<double>& d = camera.dist;
+  if (d.size() != 0 && d.size() != 4 && d.size() < 5) {
+    *why = "unsupported distortion vector of " + std::to_string(d.size()) + " coefficients";
+    return false;
+  }
+  for (size_t k = 5; k < d.size(); ++k) {
+    if (d[k] != 0) {
+      *why = "refines OpenCV's k1 k2 p1 p2 k3 model only; the camera's " +
+             std::to_string(d.size()) + " distortion coefficients have non-zero terms past k3";
+      return false;
+    }
+  }
+  std::fill(u->dist, u->dist + 5, 0.0);
+  std::copy(d.begin(), d.begin() + std::min<size_t>(d.size(), 5), u->dist);
+  if (!Unknowns::Finite(u->dist, 5)) {
+    *why = "the camera's distortion coefficients are not finite";
+    return false;
+  }
+  model->f0 = K(0, 0);
+  model->skew = K(0, 1);
+  u->intrinsics[0] = K(0, 0) / model->f0;
+  u->intrinsics[1] = K(1, 1) / model->f0;
+  u->intrinsics[2] = K(0, 2) / model->f0;
+  u->intrinsics[3] = K(1, 2) / model->f0;
+  return true;
+}
+
+// rp1k: raw pixels through the full OpenCV model. Views without raw pixels
+// (synthetic problems) use the undistorted ones, which is exact only when
+// the camera has no distortion; otherwise fails (with *why). Returns the
+// number of corners in *count.
+bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, bool refine_dist,
+                                Unknowns* u, ceres::Problem* problem, size_t* count,
+                                std::string* why) {
+  const bool distorted = std::any_of(u->dist, u->dist + 5, [](double k) { return k != 0; });
+  *count = 0;
+  for (size_t i = 0; i < data.views.size(); ++i) {
+    const View& v = data.views[i];
+    if (v.corner_ids.empty()) continue;
+    Corners corners{v.target_points, v.raw_pixels};
+    if (v.raw_pixels.size() != v.corner_ids.size()) {
+      if (distorted || !v.raw_pixels.empty()) {
+        *why = "view " + std::to_string(i + 1) + " has no raw (distorted) pixels for its " +
+               std::to_string(v.corner_ids.size()) + " corners";
+        return false;
+      }
+      corners.pixels = v.pixels;  // no distortion: raw and undistorted pixels coincide
+    }
+    *count += corners.points.size();
+    problem->AddResidualBlock(
+        ceres_costs::NewViewCameraReprojectionCost(model, v.base_from_tool, std::move(corners)),
+        nullptr, u->q_x, u->t_x, u->q_z, u->t_z, u->intrinsics, u->dist);
+  }
+  if (*count > 0 && !refine_dist) problem->SetParameterBlockConstant(u->dist);
+  return true;
+}
+
+// ---------------------------------------------------------------------------
+// The solve, shared by every method.
+
+void SolveMethod(Method method, const SolverOptions& options, const Problem& data,
+                 Estimate* estimate, SolverSummary* summary) {
+  const MethodInfo info = Info(method);
+  *summary = SolverSummary();
+  summary->success = false;
+  if (!CheckInputs(info, options, data, summary)) return;
+
+  Unknowns u{};
+  const Rigid& x0 = options.initial->tool_from_cam;
+  Unknowns::Write(x0, u.q_x, u.t_x);
+  Unknowns::Write(options.initial->base_from_target ? *options.initial->base_from_target
+                                                    : AverageBaseFromTarget(data, x0),
+                  u.q_z, u.t_z);
+
+  ceres::Problem problem;
+  AddRigidBlock(u.q_x, u.t_x, &problem);
+  if (info.estimates_z) AddRigidBlock(u.q_z, u.t_z, &problem);
+
+  size_t corners = 0;
+  CameraModel camera_model;
+  switch (method) {
+    case Method::kXc1:
+      AddMotionCosts<Residual::kXc1, Aggregation::kPaperNorm>(data, &u, &problem);
+      break;
+    case Method::kXc2:
+      AddMotionCosts<Residual::kXc2, Aggregation::kPaperNorm>(data, &u, &problem);
+      break;
+    case Method::kZc1:
+      AddViewCosts<Residual::kZc1, Aggregation::kPaperNorm>(data, &u, &problem);
+      break;
+    case Method::kZc2:
+      AddViewCosts<Residual::kZc2, Aggregation::kPaperNorm>(data, &u, &problem);
+      break;
+    case Method::kXc1Block:
+      AddMotionCosts<Residual::kXc1, Aggregation::kBlock>(data, &u, &problem);
+      break;
+    case Method::kXc2Block:
+      AddMotionCosts<Residual::kXc2, Aggregation::kBlock>(data, &u, &problem);
+      break;
+    case Method::kZc1Block:
+      AddViewCosts<Residual::kZc1, Aggregation::kBlock>(data, &u, &problem);
+      break;
+    case Method::kZc2Block:
+      AddViewCosts<Residual::kZc2, Aggregation::kBlock>(data, &u, &problem);
+      break;
+    case Method::kRX: corners = AddMotionReprojectionCosts(data, &u, &problem); break;
+    case Method::kRP1: corners = AddViewReprojectionCosts(data, false, &u, &problem); break;
+    case Method::kRZ: corners = AddViewReprojectionCosts(data, true, &u, &problem); break;
+    case Method::kRP1K: {
+      std::string why;
+      if (!InitialCamera(*data.camera, &camera_model, &u, &why) ||
+          !AddCameraReprojectionCosts(data, camera_model, options.refine_distortion, &u,
+                                      &problem, &corners, &why)) {
+        return Fail(info, why, summary);
+      }
+      break;
+    }
+  }
+  if (info.needs_pixels && corners == 0) {
+    return Fail(info,
+                method == Method::kRX
+                    ? "no board corner is seen in both views of any consecutive motion"
+                    : "no view has board corners",
+                summary);
+  }
+
+  if (!RunLevenbergMarquardt(info, options, &problem, summary)) return;
+  Estimate result;
+  if (!WriteEstimate(info, u, &result, summary)) return;
+  if (method == Method::kRP1K) {
+    if (!Unknowns::Finite(u.intrinsics, 4) || !Unknowns::Finite(u.dist, 5) ||
+        u.intrinsics[0] <= 0 || u.intrinsics[1] <= 0) {
+      return Fail(info, "LM returned an invalid camera", summary);
+    }
+    PinholeCamera camera = *data.camera;
+    const double f0 = camera_model.f0;
+    camera.K << f0 * u.intrinsics[0], camera_model.skew, f0 * u.intrinsics[2],  //
+        0, f0 * u.intrinsics[1], f0 * u.intrinsics[3],                           //
+        0, 0, 1;
+    camera.dist.assign(u.dist, u.dist + 5);
+    result.refined_camera = camera;
+  }
+  *estimate = result;
+}
+
+template <Method kMethod>
+class CeresSolver final : public Solver {
+ public:
+  SolverTraits Traits() const override {
+    const MethodInfo info = Info(kMethod);
+    SolverTraits traits;
+    traits.formulation = info.form;
+    traits.needs_pixels = info.needs_pixels;
+    traits.needs_initial_guess = true;
+    traits.estimates_base_from_target = info.estimates_z;
+    traits.min_views = 3;
+    traits.default_init = info.default_init;
+    return traits;
+  }
+
+  void Solve(const SolverOptions& options, const Problem& problem, Estimate* estimate,
+             SolverSummary* summary) const override {
+    SolveMethod(kMethod, options, problem, estimate, summary);
+  }
+};
+
+}  // namespace
+
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kXc1>, "ceres.xc1");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kXc2>, "ceres.xc2");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kZc1>, "ceres.zc1");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kZc2>, "ceres.zc2");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kXc1Block>, "ceres.xc1_block");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kXc2Block>, "ceres.xc2_block");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kZc1Block>, "ceres.zc1_block");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kZc2Block>, "ceres.zc2_block");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kRX>, "ceres.rx");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kRP1>, "ceres.rp1");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kRZ>, "ceres.rz");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kRP1K>, "ceres.rp1k");
+
+}  // namespace rwhe

@@ -1,0 +1,396 @@
+// Cost functors of the iterative methods (../shared/reference/methods.md),
+// templated for Ceres automatic differentiation. Only this plugin and its
+// tests include this header.
+//
+// Parameter blocks: a rotation as an Eigen-ordered unit quaternion (x, y, z, w)
+// on ceres::EigenQuaternionManifold and a translation in metres:
+//   q_x, t_x : X = tool_from_cam       q_z, t_z : Z = base_from_target
+// Data: A_i = base_from_tool_i, B_i = cam_from_target_i, and for consecutive
+// views i -> j: A_ij = inv(A_j) A_i, B_ij = B_j inv(B_i).
+//
+//   // One residual n(A_ij X - X B_ij) for a motion (the paper's Xc1):
+//   using namespace rwhe::ceres_costs;
+//   problem.AddResidualBlock(
+//       NewMotionCost<Residual::kXc1, Aggregation::kPaperNorm>(
+//           motion.tool_j_from_tool_i, motion.cam_j_from_cam_i),
+//       nullptr, q_x, t_x);
+//
+// Two aggregations of a 4x4 difference matrix E = [D e; 0 0]:
+//  - kPaperNorm, n(E) = |quaternion of D| + |e| (one residual), the quaternion
+//    taken by ceres::RotationMatrixToQuaternion of the non-rotation block D.
+//    That conversion returns w = sqrt(trace(D) + 1) / 2 on its trace >= 0
+//    branch, so n(0) = 0.5: n is not zero at the truth. |q(D)| >= 0.5 for
+//    every D (on the other branch t^2 = 1 + 2 D_ii - trace > 1), so the truth
+//    is still each residual's minimum, but one at a kink (|q| - 0.5 ~ trace/4
+//    on one side), and n jumps where the conversion changes branch (trace(D)
+//    = 0; for trace < 0, a change of the largest diagonal entry), because
+//    the branches disagree for a non-rotation D. See ceres_solvers.cc for
+//    what this does to LM.
+//  - kBlock: the 12 entries of the 3x4 block [D e / length_scale] (the
+//    solvers take the RMS camera-to-board distance), smooth and
+//    zero at the truth.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/rotation.h>
+
+#include "rwhe/rigid.h"
+
+namespace rwhe {
+namespace ceres_costs {
+
+template <typename T>
+using Mat3T = Eigen::Matrix<T, 3, 3>;
+template <typename T>
+using Vec3T = Eigen::Matrix<T, 3, 1>;
+
+// A rigid transform (R, t) over a scalar type T.
+template <typename T>
+struct RigidT {
+  Mat3T<T> R;
+  Vec3T<T> t;
+
+  RigidT operator*(const RigidT& o) const { return {R * o.R, R * o.t + t}; }
+  RigidT Inverse() const {
+    const Mat3T<T> rt = R.transpose();
+    return {rt, -(rt * t)};
+  }
+  Vec3T<T> operator*(const Vec3T<T>& p) const { return R * p + t; }
+};
+
+// From an Eigen-ordered unit quaternion (x, y, z, w) and a translation.
+template <typename T>
+RigidT<T> FromParameters(const T* q, const T* t) {
+  const Eigen::Map<const Eigen::Quaternion<T>> quaternion(q);
+  return {quaternion.toRotationMatrix(), Eigen::Map<const Vec3T<T>>(t)};
+}
+
+// A data transform lifted to T.
+template <typename T>
+RigidT<T> Lift(const Rigid& a_from_b) {
+  return {a_from_b.linear().cast<T>(), a_from_b.translation().cast<T>()};
+}
+
+// Euclidean norm with a finite derivative at zero: the value 0 there gets the
+// zero subgradient (sqrt's derivative 1 / (2 sqrt(0)) would give 0 * inf).
+template <typename T, int N>
+T SafeNorm(const Eigen::Matrix<T, N, 1>& v) {
+  const T squared = v.squaredNorm();
+  if (!(squared > T(0.0))) return T(0.0);  // compares the scalar part of a Jet
+  using std::sqrt;
+  return sqrt(squared);
+}
+
+// The paper's aggregation n(E) = |quaternion of D| + |e| of E = [D e; 0 0].
+// D is column-major in Eigen, which is the order RotationMatrixToQuaternion
+// reads (a transpose would only flip the sign of the vector part anyway).
+template <typename T>
+T PaperNorm(const Mat3T<T>& D, const Vec3T<T>& e) {
+  Eigen::Matrix<T, 4, 1> q;
+  ceres::RotationMatrixToQuaternion(D.data(), q.data());
+  return SafeNorm(q) + SafeNorm(e);
+}
+
+// log(cosh(x)) = |x| + log1p(exp(-2|x|)) - log 2, without overflow. Its
+// derivative is sign(x) (1 - 2 e / (1 + e)) = tanh(x) with e = exp(-2|x|);
+// at x = 0 both factors are evaluated on one side of |x| (Jet abs takes +x),
+// and the bracket vanishes, so autodiff gets the exact derivative 0 there.
+template <typename T>
+T LogCosh(const T& x) {
+  using std::abs;
+  using std::exp;
+  using std::log1p;
+  const T a = abs(x);
+  return a + log1p(exp(T(-2.0) * a)) - T(0.69314718055994530942);
+}
+
+enum class Residual {
+  kXc1,  // motions: A_ij X - X B_ij                   (paper eq. 5)
+  kXc2,  // motions: A_ij - X B_ij inv(X)              (eq. 6)
+  kZc1,  // views:   inv(A_i) Z - X B_i                (Tabb c1, eq. 10)
+  kZc2,  // views:   inv(A_i) - X B_i inv(Z)           (Tabb c2, eq. 11)
+};
+
+enum class Aggregation { kPaperNorm, kBlock };
+
+template <Aggregation kAggregation>
+constexpr int NumResiduals() {
+  return kAggregation == Aggregation::kPaperNorm ? 1 : 12;
+}
+
+// Writes the aggregated difference [D e] into residuals.
+template <Aggregation kAggregation, typename T>
+void Aggregate(const Mat3T<T>& D, const Vec3T<T>& e, double inv_length_scale, T* residuals) {
+  if (kAggregation == Aggregation::kPaperNorm) {
+    residuals[0] = PaperNorm(D, e);
+    return;
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) residuals[3 * c + r] = D(r, c);
+  for (int r = 0; r < 3; ++r) residuals[9 + r] = e(r) * inv_length_scale;
+}
+
+// Xc1 / Xc2 for one motion: parameters (q_x, t_x).
+template <Residual kResidual, Aggregation kAggregation>
+struct MotionCost {
+  static_assert(kResidual == Residual::kXc1 || kResidual == Residual::kXc2, "motion residual");
+  static constexpr int kNumResiduals = NumResiduals<kAggregation>();
+
+  MotionCost(const Rigid& tool_j_from_tool_i, const Rigid& cam_j_from_cam_i,
+             double length_scale = 1.0)
+      : a(tool_j_from_tool_i), b(cam_j_from_cam_i), inv_length_scale(1.0 / length_scale) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, T* residuals) const {
+    const RigidT<T> x = FromParameters(q_x, t_x);
+    const RigidT<T> a_ij = Lift<T>(a);
+    const RigidT<T> b_ij = Lift<T>(b);
+    RigidT<T> lhs, rhs;
+    if (kResidual == Residual::kXc1) {
+      lhs = a_ij * x;  // A_ij X
+      rhs = x * b_ij;  // X B_ij
+    } else {
+      lhs = a_ij;                       // A_ij
+      rhs = x * b_ij * x.Inverse();     // X B_ij inv(X)
+    }
+    Aggregate<kAggregation>(Mat3T<T>(lhs.R - rhs.R), Vec3T<T>(lhs.t - rhs.t), inv_length_scale,
+                            residuals);
+    return true;
+  }
+
+  Rigid a, b;
+  double inv_length_scale;
+};
+
+// Zc1 / Zc2 for one view: parameters (q_x, t_x, q_z, t_z).
+template <Residual kResidual, Aggregation kAggregation>
+struct ViewCost {
+  static_assert(kResidual == Residual::kZc1 || kResidual == Residual::kZc2, "view residual");
+  static constexpr int kNumResiduals = NumResiduals<kAggregation>();
+
+  ViewCost(const Rigid& base_from_tool, const Rigid& cam_from_target, double length_scale = 1.0)
+      : tool_from_base(base_from_tool.inverse()),
+        b(cam_from_target),
+        inv_length_scale(1.0 / length_scale) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, T* residuals) const {
+    const RigidT<T> x = FromParameters(q_x, t_x);
+    const RigidT<T> z = FromParameters(q_z, t_z);
+    const RigidT<T> a_inv = Lift<T>(tool_from_base);
+    const RigidT<T> b_i = Lift<T>(b);
+    RigidT<T> lhs, rhs;
+    if (kResidual == Residual::kZc1) {
+      lhs = a_inv * z;  // inv(A_i) Z
+      rhs = x * b_i;    // X B_i
+    } else {
+      lhs = a_inv;                    // inv(A_i)
+      rhs = x * b_i * z.Inverse();    // X B_i inv(Z)
+    }
+    Aggregate<kAggregation>(Mat3T<T>(lhs.R - rhs.R), Vec3T<T>(lhs.t - rhs.t), inv_length_scale,
+                            residuals);
+    return true;
+  }
+
+  Rigid tool_from_base, b;
+  double inv_length_scale;
+};
+
+// m * p for a data point p: Jet-times-double products only (half the work
+// of lifting p to T).
+template <typename T>
+Vec3T<T> Apply(const RigidT<T>& m, const Vec3& p) {
+  Vec3T<T> out;
+  for (int r = 0; r < 3; ++r) {
+    out(r) = m.R(r, 0) * p.x() + m.R(r, 1) * p.y() + m.R(r, 2) * p.z() + m.t(r);
+  }
+  return out;
+}
+
+// Pinhole projection through K (any K, skew included). Returns false for a
+// point at or behind the camera.
+template <typename T>
+bool ProjectPinhole(const Mat3& K, const Vec3T<T>& p_cam, T* uv) {
+  if (!(p_cam.z() > T(1e-9))) return false;
+  const T h0 = K(0, 0) * p_cam.x() + K(0, 1) * p_cam.y() + K(0, 2) * p_cam.z();
+  const T h1 = K(1, 0) * p_cam.x() + K(1, 1) * p_cam.y() + K(1, 2) * p_cam.z();
+  const T h2 = K(2, 0) * p_cam.x() + K(2, 1) * p_cam.y() + K(2, 2) * p_cam.z();
+  uv[0] = h0 / h2;
+  uv[1] = h1 / h2;
+  return true;
+}
+
+// Board corners of one residual block: points in a frame fixed by the data,
+// and the pixels they should project to.
+struct Corners {
+  std::vector<Vec3> points;
+  std::vector<Vec2> pixels;
+  int NumResiduals() const { return 2 * static_cast<int>(points.size()); }
+};
+
+// RX for one motion i -> j: p_j - project(K, inv(X) A_ij X B_i W), with
+// corners.points = B_i W (cam_i frame) and corners.pixels = p_j, paired by id.
+// Parameters (q_x, t_x); residuals 2 per corner (ceres::DYNAMIC).
+struct MotionReprojectionCost {
+  MotionReprojectionCost(const Mat3& K, const Rigid& tool_j_from_tool_i, Corners corners)
+      : K(K), a(tool_j_from_tool_i), corners(std::move(corners)) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, T* residuals) const {
+    const RigidT<T> x = FromParameters(q_x, t_x);
+    const RigidT<T> cam_j_from_cam_i = x.Inverse() * Lift<T>(a) * x;  // inv(X) A_ij X
+    for (size_t k = 0; k < corners.points.size(); ++k) {
+      T uv[2];
+      if (!ProjectPinhole(K, Apply(cam_j_from_cam_i, corners.points[k]), uv)) {
+        return false;
+      }
+      residuals[2 * k] = corners.pixels[k].x() - uv[0];
+      residuals[2 * k + 1] = corners.pixels[k].y() - uv[1];
+    }
+    return true;
+  }
+
+  Mat3 K;
+  Rigid a;
+  Corners corners;
+};
+
+// rp1 for one view: p_i - project(K, inv(X) inv(A_i) Z W); with log_cosh,
+// RZ: log(cosh(.)) of each coordinate of that residual (Ceres squares it
+// again, as the paper's least-squares solver did). corners.points = W.
+// Parameters (q_x, t_x, q_z, t_z); residuals 2 per corner (ceres::DYNAMIC).
+struct ViewReprojectionCost {
+  ViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool, Corners corners,
+                       bool log_cosh)
+      : K(K),
+        tool_from_base(base_from_tool.inverse()),
+        corners(std::move(corners)),
+        log_cosh(log_cosh) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, T* residuals) const {
+    const RigidT<T> x = FromParameters(q_x, t_x);
+    const RigidT<T> z = FromParameters(q_z, t_z);
+    const RigidT<T> cam_from_target = x.Inverse() * Lift<T>(tool_from_base) * z;
+    for (size_t k = 0; k < corners.points.size(); ++k) {
+      T uv[2];
+      if (!ProjectPinhole(K, Apply(cam_from_target, corners.points[k]), uv)) {
+        return false;
+      }
+      const T ex = corners.pixels[k].x() - uv[0];
+      const T ey = corners.pixels[k].y() - uv[1];
+      residuals[2 * k] = log_cosh ? LogCosh(ex) : ex;
+      residuals[2 * k + 1] = log_cosh ? LogCosh(ey) : ey;
+    }
+    return true;
+  }
+
+  Mat3 K;
+  Rigid tool_from_base;
+  Corners corners;
+  bool log_cosh;
+};
+
+// The camera block of rp1k: intrinsics (fx, fy, cx, cy) divided by a fixed
+// scale f0 (so that every parameter is of order 1), and OpenCV's distortion
+// (k1, k2, p1, p2, k3). The skew K(0, 1) stays fixed (OpenCV estimates none).
+struct CameraModel {
+  double f0 = 1.0;
+  double skew = 0.0;
+
+  // OpenCV's projection (cv::projectPoints with k1 k2 p1 p2 k3).
+  template <typename T>
+  bool Project(const T* intrinsics, const T* dist, const Vec3T<T>& p_cam, T* uv) const {
+    if (!(p_cam.z() > T(1e-9))) return false;
+    const T x = p_cam.x() / p_cam.z();
+    const T y = p_cam.y() / p_cam.z();
+    const T r2 = x * x + y * y;
+    const T radial = T(1.0) + r2 * (dist[0] + r2 * (dist[1] + r2 * dist[4]));
+    const T xd = x * radial + T(2.0) * dist[2] * x * y + dist[3] * (r2 + T(2.0) * x * x);
+    const T yd = y * radial + dist[2] * (r2 + T(2.0) * y * y) + T(2.0) * dist[3] * x * y;
+    uv[0] = f0 * (intrinsics[0] * xd + intrinsics[2]) + skew * yd;
+    uv[1] = f0 * (intrinsics[1] * yd + intrinsics[3]);
+    return true;
+  }
+};
+
+// rp1k for one view: raw_p_i - project_distorted(camera, inv(X) inv(A_i) Z W).
+// Parameters (q_x, t_x, q_z, t_z, intrinsics[4], dist[5]); corners.pixels are
+// the raw (distorted) detections.
+struct ViewCameraReprojectionCost {
+  ViewCameraReprojectionCost(const CameraModel& model, const Rigid& base_from_tool,
+                             Corners corners)
+      : model(model), tool_from_base(base_from_tool.inverse()), corners(std::move(corners)) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, const T* intrinsics,
+                  const T* dist, T* residuals) const {
+    const RigidT<T> x = FromParameters(q_x, t_x);
+    const RigidT<T> z = FromParameters(q_z, t_z);
+    const RigidT<T> cam_from_target = x.Inverse() * Lift<T>(tool_from_base) * z;
+    for (size_t k = 0; k < corners.points.size(); ++k) {
+      T uv[2];
+      if (!model.Project(intrinsics, dist, Apply(cam_from_target, corners.points[k]), uv)) {
+        return false;
+      }
+      residuals[2 * k] = corners.pixels[k].x() - uv[0];
+      residuals[2 * k + 1] = corners.pixels[k].y() - uv[1];
+    }
+    return true;
+  }
+
+  CameraModel model;
+  Rigid tool_from_base;
+  Corners corners;
+};
+
+// ---------------------------------------------------------------------------
+// The cost functions (automatic differentiation), caller owns.
+
+template <Residual kResidual, Aggregation kAggregation>
+ceres::CostFunction* NewMotionCost(const Rigid& tool_j_from_tool_i, const Rigid& cam_j_from_cam_i,
+                                   double length_scale = 1.0) {
+  using Cost = MotionCost<kResidual, kAggregation>;
+  return new ceres::AutoDiffCostFunction<Cost, Cost::kNumResiduals, 4, 3>(
+      new Cost(tool_j_from_tool_i, cam_j_from_cam_i, length_scale));
+}
+
+template <Residual kResidual, Aggregation kAggregation>
+ceres::CostFunction* NewViewCost(const Rigid& base_from_tool, const Rigid& cam_from_target,
+                                 double length_scale = 1.0) {
+  using Cost = ViewCost<kResidual, kAggregation>;
+  return new ceres::AutoDiffCostFunction<Cost, Cost::kNumResiduals, 4, 3, 4, 3>(
+      new Cost(base_from_tool, cam_from_target, length_scale));
+}
+
+inline ceres::CostFunction* NewMotionReprojectionCost(const Mat3& K,
+                                                      const Rigid& tool_j_from_tool_i,
+                                                      Corners corners) {
+  const int num_residuals = corners.NumResiduals();
+  return new ceres::AutoDiffCostFunction<MotionReprojectionCost, ceres::DYNAMIC, 4, 3>(
+      new MotionReprojectionCost(K, tool_j_from_tool_i, std::move(corners)), num_residuals);
+}
+
+inline ceres::CostFunction* NewViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool,
+                                                    Corners corners, bool log_cosh) {
+  const int num_residuals = corners.NumResiduals();
+  return new ceres::AutoDiffCostFunction<ViewReprojectionCost, ceres::DYNAMIC, 4, 3, 4, 3>(
+      new ViewReprojectionCost(K, base_from_tool, std::move(corners), log_cosh), num_residuals);
+}
+
+inline ceres::CostFunction* NewViewCameraReprojectionCost(const CameraModel& model,
+                                                          const Rigid& base_from_tool,
+                                                          Corners corners) {
+  const int num_residuals = corners.NumResiduals();
+  return new ceres::AutoDiffCostFunction<ViewCameraReprojectionCost, ceres::DYNAMIC, 4, 3, 4, 3,
+                                         4, 5>(
+      new ViewCameraReprojectionCost(model, base_from_tool, std::move(corners)), num_residuals);
+}
+
+}  // namespace ceres_costs
+}  // namespace rwhe
