@@ -15,12 +15,15 @@ option(RWHE_BUILD_TESTS "Build the test suite" ON)
 
 # Dependencies: Debian 12 packages only (see README).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)  # aruco: libopencv-contrib-dev
 find_package(VISP REQUIRED COMPONENTS visp_core visp_vision)
 find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# libapriltag-dev: its config imports apriltag::apriltag and apriltag::apriltag-utils
+# (image_u8_destroy and friends live in the latter).
+find_package(apriltag 3 REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(plugins)

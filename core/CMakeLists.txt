@@ -7,6 +7,7 @@ add_library(rwhe_core SHARED
   src/dataset.cc
   src/metrics.cc
   src/pipeline.cc
+  src/detector_select.cc
   src/synthetic.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)

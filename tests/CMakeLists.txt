@@ -9,6 +9,8 @@ if(RWHE_TEST_EXCLUDE)
 endif()
 add_executable(rwhe_tests test_main.cc test_util.cc ${RWHE_TEST_SOURCES})
 target_link_libraries(rwhe_tests PRIVATE rwhe::core Catch2::Catch2 nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_calib3d)
+# detectors_test.cc draws ChArUco boards and AprilTag grids with the libraries' own patterns.
+target_link_libraries(rwhe_tests PRIVATE opencv_aruco apriltag::apriltag apriltag::apriltag-utils)
 target_include_directories(rwhe_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rwhe_tests PRIVATE
   RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -20,7 +22,8 @@ catch_discover_tests(rwhe_tests)
 # A solver built outside the tree, loaded at run time with --plugin.
 add_library(rwhe_test_plugin MODULE test_plugin.cc)
 target_link_libraries(rwhe_test_plugin PRIVATE rwhe::core)
-add_dependencies(rwhe_tests rwhe_test_plugin calibrate)
+add_dependencies(rwhe_tests rwhe_test_plugin calibrate detect)
 target_compile_definitions(rwhe_tests PRIVATE
   RWHE_TEST_PLUGIN="$<TARGET_FILE:rwhe_test_plugin>"
-  RWHE_CALIBRATE="$<TARGET_FILE:calibrate>")
+  RWHE_CALIBRATE="$<TARGET_FILE:calibrate>"
+  RWHE_DETECT="$<TARGET_FILE:detect>")

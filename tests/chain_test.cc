@@ -65,13 +65,16 @@ TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
     v.cam_from_target = MakeRigid(RotationFromAxisAngle(Vec3(1e-3, 0, 0)), Vec3(0, 1e-3, 0)) *
                         v.cam_from_target;
   }
+  RunOptions study;
+  study.init = "";  // the chain exactly as the methods name it
   const std::vector<MethodResult> r =
-      RunMethods({"test.echo2", "opencv.li", "opencv.park"}, p, std::nullopt);
+      RunMethods({"test.echo2", "opencv.li", "opencv.park"}, p, std::nullopt, study);
   REQUIRE(r.size() == 3);
   CHECK(r[0].status == "ok");
   CHECK(r[0].init == "test.echo1");
   CHECK(SameX(r[0], r[1]));     // echo2 <- echo1 <- li
   CHECK_FALSE(SameX(r[0], r[2]));
+  CHECK(RunMethods({"test.echo1"}, p, std::nullopt)[0].init == "opencv.park");  // the default root
 
   RunOptions options;
   options.init = "opencv.park";
@@ -88,7 +91,9 @@ TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
 
 TEST_CASE("a failed seed fails the seeded method with the reason", "[core][chain]") {
   const Problem p = MakeSyntheticProblem(SceneSpec());
-  const std::vector<MethodResult> r = RunMethods({"test.echo_after_failure"}, p, std::nullopt);
+  RunOptions study;
+  study.init = "";  // keep test.fails as the root
+  const std::vector<MethodResult> r = RunMethods({"test.echo_after_failure"}, p, std::nullopt, study);
   CHECK(r[0].status == "failed");
   CHECK_THAT(r[0].message, Catch::Contains("initial guess from test.fails failed: always fails"));
   CHECK_FALSE(r[0].estimate.has_value());

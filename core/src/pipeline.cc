@@ -140,7 +140,8 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
       out.problem.views.push_back(v);
     }
   } else {
-    const std::unique_ptr<Detector> detector = DetectorRegistry().Create(options.detector);
+    const std::unique_ptr<Detector> detector = DetectorRegistry().Create(
+        ResolveDetectorName(options.detector, *dataset.board, dataset.manifest_path));
     std::vector<std::vector<cv::Point3f>> object_points;
     std::vector<std::vector<cv::Point2f>> image_points;
     for (size_t i = 0; i < dataset.NumViews(); ++i) {
@@ -170,8 +171,12 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     if (raws.size() < 3) {
       throw InputError(dataset.manifest_path + ": the board was found in only " +
                        std::to_string(raws.size()) + " of " + std::to_string(dataset.NumViews()) +
-                       " images; at least 3 are needed (check board.inner_corners = [cols, rows] "
-                       "of INNER corners, and --detector)");
+                       " images; at least 3 are needed (check the board, " +
+                       dataset.board->Describe() +
+                       (dataset.board->type == "chessboard"
+                            ? ": board.inner_corners = [cols, rows] counts INNER corners"
+                            : "") +
+                       ", and --detector)");
     }
     // Zhang's method over every view where the board is found: k1 k2 p1 p2 k3.
     Intrinsics in;

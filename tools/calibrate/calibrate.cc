@@ -76,18 +76,23 @@ std::vector<std::string> SplitList(const std::string& s) {
 
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe calibrate: robot-world / hand-eye calibration of a dataset"};
-  std::string dataset_path, methods_arg = "all", detector = "chessboard", json_path, init;
+  std::string dataset_path, methods_arg = "all", detector = "auto", json_path;
+  std::string init = rwhe::RunOptions().init;
   std::vector<std::string> plugins;
   bool list_methods = false, use_sb = false;
   double consistency_tol = 1.0;
+  int max_iterations = rwhe::SolverOptions().max_iterations;
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
-  app.add_option("--detector", detector, "board detector frontend");
+  app.add_option("--detector", detector,
+                 "board detector, or auto (default): the one named by board.type");
   app.add_option("--init", init,
                  "closed-form method at the root of the iterative methods' initialisation "
-                 "chain (default: the study's opencv.li)");
+                 "chain (default opencv.park; the study used opencv.li)");
   app.add_flag("--sb", use_sb, "chessboard: use OpenCV's SB detector (slower)");
+  app.add_option("--max-iterations", max_iterations, "iterative methods: iteration limit")
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--json", json_path, "write the results as JSON to this file");
   app.add_flag("--list-methods", list_methods, "list the registered methods and exit");
   app.add_option("--plugin", plugins, "load a solver plugin (shared module) first")->take_all();
@@ -130,7 +135,9 @@ int Run(int argc, char** argv) {
       rwhe::SolverRegistry().Create(m);  // throws with the list of known names
     }
   }
-  if (!rwhe::DetectorRegistry().Has(detector)) rwhe::DetectorRegistry().Create(detector);
+  if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
+    rwhe::DetectorRegistry().Create(detector);  // throws with the list of known names
+  }
   if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
 
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
@@ -143,6 +150,7 @@ int Run(int argc, char** argv) {
 
   rwhe::RunOptions run_options;
   run_options.init = init;
+  run_options.solver.max_iterations = max_iterations;
   const std::vector<rwhe::MethodResult> results =
       rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options);
 

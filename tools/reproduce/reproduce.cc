@@ -83,10 +83,12 @@ std::string Cell(double ours, double paper, int digits, int* better, int* worse)
 
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe reproduce: our results beside the study's published tables"};
-  std::string dataset_path, markdown_path, init;
+  std::string dataset_path, markdown_path, init = rwhe::RunOptions().init;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)")->required();
   app.add_option("--markdown", markdown_path, "also write the table as Markdown to this file");
-  app.add_option("--init", init, "root of the iterative methods' initialisation chain");
+  app.add_option("--init", init,
+                 "root of the iterative methods' initialisation chain (default opencv.park; "
+                 "the study used opencv.li)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

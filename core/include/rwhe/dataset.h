@@ -18,15 +18,73 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The calibration board: which corners a detector reports (ids) and where
+// they sit on the board (target frame, metres, z = 0 on the board plane).
+//
+//   chessboard  cols x rows INNER corners; id r * cols + c at (c * s, r * s, 0):
+//               the origin is the first inner corner.
+//   charuco     cols x rows SQUARES of OpenCV's CharucoBoard (markers of
+//               `dictionary` in the white squares, ids 0, 1, ... from the top
+//               left, the top-left square black); its (cols-1) x (rows-1) inner
+//               corners have OpenCV's ChArUco ids k = r * (cols-1) + c at
+//               ((c + 1) * s, (r + 1) * s, 0), i.e. chessboardCorners[k]: the
+//               origin is the board's outer corner next to square (0, 0).
+//   apriltag    cols x rows tags of `family`, ids first_id, first_id + 1, ...
+//               row by row; tag t = id - first_id sits at column t % cols, row
+//               t / cols with its detected square's top-left corner at
+//               (c * p, r * p, 0), pitch p = tag_size + tag_spacing. Corner id
+//               4 * t + k is the library's detection p[k]: k = 0 bottom-left,
+//               1 bottom-right, 2 top-right, 3 top-left, with x right and y
+//               down the board as the tag's image is printed.
+//
+// Example: a single tag36h11 tag of 80 mm (id 5):
+//   BoardSpec b;  b.type = "apriltag";  b.family = "tag36h11";
+//   b.cols = b.rows = 1;  b.tag_size = 0.08;  b.first_id = 5;
+//   b.CornerPoint(0) == (0, 0.08, 0)   // p[0] of tag 5, its bottom-left corner
 struct BoardSpec {
-  std::string type = "chessboard";
-  int cols = 0;  // inner corners along x (chessboard)
-  int rows = 0;  // inner corners along y
-  double square_size = 0.0;  // metres
-  // Target-frame coordinates of corner id = r * cols + c: (c * s, r * s, 0).
+  std::string type = "chessboard";  // chessboard | charuco | apriltag
+  int cols = 0;  // along x: inner corners (chessboard), squares (charuco), tags (apriltag)
+  int rows = 0;  // along y: the same
+  double square_size = 0.0;  // metres: chessboard and charuco squares
+  // charuco
+  double marker_size = 0.0;  // metres: side of the ArUco markers (< square_size)
+  std::string dictionary;    // one of ArucoDictionaries(), e.g. DICT_5X5_100
+  // apriltag
+  std::string family = "tag36h11";  // one of AprilTagFamilies()
+  // Side of the square whose corners the library detects, in metres: the
+  // outer edge of the black border for tag36h11, tag25h9 and tag16h5 (8, 7,
+  // 6 bits of the 10, 9, 8-bit tag image); for tagStandard41h12 the inner
+  // edge of its black ring (5 of 9 bits). The AprilTag docs' "tag size".
+  double tag_size = 0.0;
+  double tag_spacing = 0.0;  // metres: gap between the detected squares of neighbours
+  int first_id = 0;          // the id of the tag at column 0, row 0
+
+  // Target-frame coordinates of corner `id` (0 <= id < NumCorners()).
   Vec3 CornerPoint(int id) const;
-  int NumCorners() const { return cols * rows; }
+  // Corner ids run from 0 to NumCorners() - 1 for every type.
+  int NumCorners() const;
+  // Number of markers (charuco) or tags (apriltag) on the board; 0 for chessboards.
+  int NumCodes() const;
+  // One line for messages: "ChArUco 12 x 9 squares of 60 mm, 45 mm DICT_5X5_100 markers".
+  std::string Describe() const;
+
+  // The board types a manifest may name.
+  static const std::vector<std::string>& Types();
 };
+
+// Code sets the loader accepts, with how many codes each holds. The ArUco
+// dictionaries are listed in the order of OpenCV's
+// cv::aruco::PREDEFINED_DICTIONARY_NAME (index = enum value).
+struct CodeSet {
+  std::string name;
+  int codes = 0;
+};
+const std::vector<CodeSet>& ArucoDictionaries();
+const std::vector<CodeSet>& AprilTagFamilies();
+
+// Reads a file holding just a `board:` block in the manifest format (the
+// detect tool's --board). Throws InputError naming the file and the field.
+BoardSpec LoadBoardFile(const std::string& path);
 
 enum class Setup { kEyeInHand };
 

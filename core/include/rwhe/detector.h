@@ -27,6 +27,13 @@ struct DetectorOptions {
   // Half-window of cornerSubPix as a fraction of the imaged square side,
   // clamped so the window never reaches past half a square.
   double subpix_window_fraction = 0.3;
+  // apriltag: how the library's 4 corners of each tag are refined.
+  //   kEdges        each side re-fitted as a line through sub-pixel edge points,
+  //                 corners where the lines meet (default; the most accurate)
+  //   kCornerSubPix cv::cornerSubPix per corner, half-window half a bit
+  //   kNone         the library's corners (moved to OpenCV's pixel centres)
+  enum class TagRefinement { kEdges, kCornerSubPix, kNone };
+  TagRefinement tag_refinement = TagRefinement::kEdges;
 };
 
 class Detector {
@@ -40,6 +47,17 @@ class Detector {
 };
 
 Registry<Detector>& DetectorRegistry();
+
+// The detector to run on `board`: "auto" is the detector named board.type.
+// A name that is a board type, or starts with one and a dot
+// ("chessboard.sb"), must match board.type: otherwise InputError, e.g.
+//   --detector chessboard cannot read board.type 'charuco' in x/dataset.yaml
+//   (use --detector auto or charuco)
+// Other names (plugins, test frontends) pass unchanged. Throws
+// std::invalid_argument, listing the registered detectors, when the result
+// is not registered. `source` names the manifest in messages.
+std::string ResolveDetectorName(const std::string& requested, const BoardSpec& board,
+                                const std::string& source);
 
 #define RWHE_REGISTER_DETECTOR(Class, name) \
   RWHE_REGISTER_IN(::rwhe::DetectorRegistry(), ::rwhe::Detector, Class, name)

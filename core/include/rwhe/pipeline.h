@@ -33,7 +33,7 @@ struct CorrectedView {
 };
 
 struct PrepareOptions {
-  std::string detector = "chessboard";
+  std::string detector = "auto";  // a registered name, or auto: the one named by board.type
   DetectorOptions detector_options;
   // Motion-consistency tolerance: |angle(A_ij) - angle(B_ij)| above this
   // counts as a broken pair.
@@ -87,8 +87,12 @@ struct RunOptions {
   SolverOptions solver;
   // The closed-form method at the root of the initialisation chain: it
   // replaces the root each iterative method names in Traits().default_init
-  // (the study's opencv.li). Empty: the study's chain as is.
-  std::string init;
+  // (the study's opencv.li). Empty: the study's chain as is. Park-Martin by
+  // default: from it the study's pose methods all beat Table 2 on kuka_1
+  // (Li's start leaves zc1 at 3.97 px against the paper's 2.58) and do better
+  // on CS_synthetic_1/3; the reprojection methods reach the same minimum from
+  // every root.
+  std::string init = "opencv.park";
 };
 
 // Runs the named methods, each once, in order. An iterative method is seeded

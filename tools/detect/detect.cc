@@ -1,0 +1,208 @@
+// detect: board detection only. Per image: the corner ids, their sub-pixel
+// (raw, distorted) pixels and target-frame points, as the calibration
+// pipeline would use them.
+//
+//   detect --dataset ../shared/datasets/kuka_3/dataset.yaml --json corners.json
+//   detect --board board.yaml --overlay out/ --json corners.json a.png b.png
+//
+// BOARD.yaml holds a `board:` block in the manifest format (datasets/README.md).
+// The JSON: {"detector": str, "board": str, "images": [{"image": str,
+// "detected": bool, "reason": str, "corners": [{"id": int, "px": [x, y],
+// "target": [x, y, z]}]}]}. --overlay writes DIR/<name>_corners.png with the
+// corners and their ids drawn (green: usable view, red: not).
+//
+// Exit 0 when every image was read (a board not found is a result, not an
+// error), 2 on bad input with one line on stderr naming the problem.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "rwhe/dataset.h"
+#include "rwhe/detector.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// The image with the detection drawn: a ring and the id at every corner.
+cv::Mat Overlay(const cv::Mat& gray, const rwhe::Detection& det) {
+  cv::Mat out;
+  cv::cvtColor(gray, out, cv::COLOR_GRAY2BGR);
+  const double scale = std::max(0.35, std::max(out.cols, out.rows) / 2500.0);
+  const int thick = std::max(1, static_cast<int>(std::lround(2 * scale)));
+  const int radius = std::max(3, static_cast<int>(std::lround(6 * scale)));
+  const cv::Scalar colour = det.found ? cv::Scalar(0, 200, 0) : cv::Scalar(0, 0, 255);
+  for (size_t i = 0; i < det.ids.size(); ++i) {
+    // Sub-pixel centre: cv::circle takes fixed-point coordinates with `shift` bits.
+    const int shift = 4;
+    const cv::Point c(static_cast<int>(std::lround(det.pixels[i].x() * (1 << shift))),
+                      static_cast<int>(std::lround(det.pixels[i].y() * (1 << shift))));
+    cv::circle(out, c, radius << shift, colour, thick, cv::LINE_AA, shift);
+    cv::putText(out, std::to_string(det.ids[i]),
+                cv::Point(static_cast<int>(det.pixels[i].x()) + radius + 1,
+                          static_cast<int>(det.pixels[i].y()) - radius - 1),
+                cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale, cv::Scalar(255, 80, 0), thick, cv::LINE_AA);
+  }
+  const std::string caption = det.found ? std::to_string(det.ids.size()) + " corners"
+                                        : "not found: " + det.reason;
+  cv::putText(out, caption, cv::Point(10, static_cast<int>(30 * scale) + 10),
+              cv::FONT_HERSHEY_SIMPLEX, 0.9 * scale, colour, thick + 1, cv::LINE_AA);
+  return out;
+}
+
+int Run(int argc, char** argv) {
+  // Errors reach the user as one line from here, not as OpenCV's log lines.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  CLI::App app{"rwhe detect: board corners (ids, sub-pixel pixels, target points) per image"};
+  std::string board_path, dataset_path, detector_arg = "auto", json_path, overlay_dir;
+  std::vector<std::string> images;
+  bool list = false, use_sb = false;
+  std::string tag_refine = "edges";
+  auto* board_opt = app.add_option("--board", board_path, "YAML file with a board: block");
+  auto* dataset_opt = app.add_option(
+      "--dataset", dataset_path, "dataset manifest: its board, and its images when none are given");
+  board_opt->excludes(dataset_opt);
+  app.add_option("--detector", detector_arg,
+                 "detector name, or auto (the one named by board.type)");
+  app.add_option("--json", json_path, "write the corners as JSON to this file");
+  app.add_option("--overlay", overlay_dir, "write <name>_corners.png with the corners drawn here");
+  app.add_flag("--sb", use_sb, "chessboard: use OpenCV's SB detector");
+  app.add_option("--tag-refine", tag_refine,
+                 "apriltag corners: edges (lines through sub-pixel edge points), cornersubpix, "
+                 "or none (the library's)")
+      ->check(CLI::IsMember({"edges", "cornersubpix", "none"}));
+  app.add_flag("--list-detectors", list, "list the registered detectors and exit");
+  app.add_option("images", images, "image files");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "detect: %s (see --help)\n", e.what());
+    return 2;
+  }
+  if (list) {
+    for (const std::string& name : rwhe::DetectorRegistry().Names()) {
+      std::printf("%s\n", name.c_str());
+    }
+    return 0;
+  }
+  if (board_path.empty() && dataset_path.empty()) {
+    std::fprintf(stderr,
+                 "detect: give --board BOARD.yaml or --dataset dataset.yaml (see --help)\n");
+    return 2;
+  }
+  if (detector_arg != "auto" && !rwhe::DetectorRegistry().Has(detector_arg)) {
+    rwhe::DetectorRegistry().Create(detector_arg);  // throws, listing the known names
+  }
+
+  rwhe::BoardSpec board;
+  std::string source;
+  if (!dataset_path.empty()) {
+    const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+    if (!dataset.board) {
+      throw rwhe::InputError(dataset_path + ": a pose-only dataset has no board to detect "
+                             "(it gives camera_poses instead of images)");
+    }
+    board = *dataset.board;
+    if (images.empty()) images = dataset.image_files;
+    source = dataset_path;
+  } else {
+    board = rwhe::LoadBoardFile(board_path);
+    source = board_path;
+    if (images.empty()) {
+      std::fprintf(stderr, "detect: no images given (detect --board %s IMAGE...)\n",
+                   board_path.c_str());
+      return 2;
+    }
+  }
+  const std::string detector_name = rwhe::ResolveDetectorName(detector_arg, board, source);
+  const std::unique_ptr<rwhe::Detector> detector = rwhe::DetectorRegistry().Create(detector_name);
+  rwhe::DetectorOptions options;
+  options.use_sb = use_sb;
+  using TagRefinement = rwhe::DetectorOptions::TagRefinement;
+  options.tag_refinement = tag_refine == "none"           ? TagRefinement::kNone
+                           : tag_refine == "cornersubpix" ? TagRefinement::kCornerSubPix
+                                                          : TagRefinement::kEdges;
+
+  if (!overlay_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(overlay_dir, ec);
+    if (!fs::is_directory(overlay_dir)) {
+      throw rwhe::InputError(overlay_dir + ": cannot create the --overlay folder");
+    }
+  }
+
+  json results = json::array();
+  std::set<std::string> overlay_names;
+  for (const std::string& file : images) {
+    if (!fs::is_regular_file(file)) throw rwhe::InputError(file + ": no such image file");
+    const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) {
+      throw rwhe::InputError(file + ": cannot read the image (unreadable or not an image)");
+    }
+    const rwhe::Detection det = detector->Detect(gray, board, options);
+    json corners = json::array();
+    for (size_t i = 0; i < det.ids.size(); ++i) {
+      const rwhe::Vec3& t = det.target_points[i];
+      corners.push_back({{"id", det.ids[i]},
+                         {"px", {det.pixels[i].x(), det.pixels[i].y()}},
+                         {"target", {t.x(), t.y(), t.z()}}});
+    }
+    results.push_back({{"image", file}, {"detected", det.found}, {"reason", det.reason},
+                       {"corners", corners}});
+    const std::string name = fs::path(file).filename().string();
+    if (det.found) {
+      std::printf("%s: %zu corners\n", name.c_str(), det.ids.size());
+    } else {
+      std::printf("%s: not found: %s\n", name.c_str(), det.reason.c_str());
+    }
+    if (!overlay_dir.empty()) {
+      std::string stem = fs::path(file).stem().string() + "_corners";
+      for (int k = 2; !overlay_names.insert(stem).second; ++k) {
+        stem = fs::path(file).stem().string() + "_corners_" + std::to_string(k);
+      }
+      const fs::path out = fs::path(overlay_dir) / (stem + ".png");
+      bool ok = false;
+      try {
+        ok = cv::imwrite(out.string(), Overlay(gray, det));
+      } catch (const cv::Exception&) {
+      }
+      if (!ok) throw rwhe::InputError(out.string() + ": cannot write the overlay image");
+    }
+  }
+
+  if (!json_path.empty()) {
+    const json j = {{"detector", detector_name}, {"board", board.Describe()}, {"images", results}};
+    std::ofstream out(json_path);
+    if (!out) throw rwhe::InputError(json_path + ": cannot write the JSON file");
+    out << j.dump(2) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const rwhe::InputError& e) {
+    std::fprintf(stderr, "detect: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {  // unknown detector name
+    std::fprintf(stderr, "detect: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "detect: internal error: %s\n", e.what());
+    return 1;
+  }
+}
