@@ -120,3 +120,30 @@ TEST_CASE("calibrate: pose-only dataset, JSON output, plugin solver recovers X",
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("calibrate: pixel methods are skipped on pose-only data, iterative ones seeded",
+          "[cli]") {
+  const fs::path dir = rwhe_test::TempDir("cli_skip");
+  rwhe::SceneSpec spec;
+  spec.num_views = 8;
+  const std::string manifest =
+      rwhe_test::WritePoseOnlyDataset(dir.string(), rwhe::MakeSyntheticProblem(spec));
+  const fs::path json_path = dir / "out.json";
+  const RunResult r = RunCalibrate("--dataset " + manifest +
+                                   " --methods ceres.rp1,ceres.zc2_block --init opencv.shah --json " +
+                                   json_path.string());
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(json_path));
+  REQUIRE(j["results"].size() == 2);
+  CHECK(j["results"][0]["method"] == "ceres.rp1");
+  CHECK(j["results"][0]["status"] == "skipped");
+  CHECK_THAT(j["results"][0]["message"].get<std::string>(), Catch::Contains("camera poses only"));
+  CHECK(j["results"][1]["status"] == "ok");
+  CHECK(j["results"][1]["init"] == "opencv.shah");
+  CHECK(j["results"][1]["iterations"].get<int>() >= 1);
+  CHECK(j["results"][1]["metrics"]["e_rt_mm"].get<double>() < 1e-6);
+  const RunResult bad = RunCalibrate("--dataset " + manifest + " --init opencv.nosuch");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Catch::Contains("unknown solver 'opencv.nosuch'"));
+  fs::remove_all(dir);
+}

@@ -4,6 +4,7 @@
 
 #include "rwhe/pipeline.h"
 #include "rwhe/synthetic.h"
+#include "test_util.h"
 
 using namespace rwhe;
 
@@ -14,8 +15,7 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
   const GroundTruth truth{spec.tool_from_cam, spec.base_from_target};
   REQUIRE(SolverRegistry().Names().size() >= 8);
   // Closed forms are exact to rounding; iterative methods to their tolerances.
-  for (const std::string& name : SolverRegistry().Names()) {
-    if (name.rfind("test.", 0) == 0) continue;  // fixtures of other tests
+  for (const std::string& name : rwhe_test::ProjectSolvers()) {
     // The study's n(E) aggregation is kinked at the truth and jumps where the
     // quaternion conversion changes branch: zc1 and zc2 stop 0.06-0.08 rad
     // short of it on exact data, shown in ceres_solvers_test.cc ("the paper's

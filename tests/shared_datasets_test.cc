@@ -26,8 +26,10 @@ const DatasetRun& Run(const std::string& name) {
   DatasetRun run;
   run.dataset = LoadDataset(rwhe_test::SharedDataset(name));
   run.data = PrepareProblem(run.dataset, PrepareOptions());
-  for (const std::string& m : SolverRegistry().Names()) {
-    run.results[m] = RunMethod(m, run.data.problem, run.dataset.ground_truth);
+  // Every method, iterative ones seeded along the default chain.
+  for (MethodResult& r : RunMethods(rwhe_test::ProjectSolvers(), run.data.problem,
+                                    run.dataset.ground_truth)) {
+    run.results[r.method] = std::move(r);
   }
   return cache.emplace(name, std::move(run)).first->second;
 }
@@ -107,4 +109,44 @@ TEST_CASE("CS_synthetic_1: every classical method solves", "[dataset][shared][cs
     INFO(method << " e_aR " << r.OwnMetrics().e_aR_deg << " e_at " << r.OwnMetrics().e_at_mm);
     CHECK(r.OwnMetrics().e_aR_deg < 1.0);
   }
+}
+
+TEST_CASE("kuka_1: reprojection methods reach Table 2's figures", "[dataset][shared][kuka_1]") {
+  if (!rwhe_test::RequireShared("kuka_1")) return;
+  const DatasetRun& run = Run("kuka_1");
+  // rrmse in each method's own form (Table 2: RX 2.3673, rp1 2.4004, RZ 2.4114).
+  const std::map<std::string, double> bound = {
+      {"ceres.rx", 2.37}, {"ceres.rp1", 2.41}, {"ceres.rz", 2.42},
+      // rp1k refines K as well and should not overfit: ~2.38 px expected.
+      {"ceres.rp1k", 2.40}};
+  for (const auto& [method, limit] : bound) {
+    const MethodResult& r = Result(run, method);
+    INFO(method << " rrmse " << r.OwnMetrics().rrmse_px << " px");
+    CHECK(r.OwnMetrics().rrmse_px <= limit);
+  }
+  CHECK(Result(run, "ceres.rx").form == Formulation::kAXXB);
+  CHECK(Result(run, "ceres.rp1").form == Formulation::kAXZB);
+  // The study's pose methods, from the default chain, beat Table 2's rrmse.
+  const std::map<std::string, double> table2 = {
+      {"ceres.xc1", 17.806}, {"ceres.xc2", 3.3834}, {"ceres.zc1", 2.5796}, {"ceres.zc2", 5.2324}};
+  for (const auto& [method, paper] : table2) {
+    const MethodResult& r = Result(run, method);
+    INFO(method << " rrmse " << r.OwnMetrics().rrmse_px << " px, paper " << paper);
+    CHECK(r.OwnMetrics().rrmse_px <= paper);
+  }
+}
+
+TEST_CASE("CS_synthetic_3: reprojection methods against ground truth", "[dataset][shared][cs3]") {
+  if (!rwhe_test::RequireShared("CS_synthetic_3")) return;
+  const DatasetRun& run = Run("CS_synthetic_3");
+  for (const std::string method : {"ceres.rp1", "ceres.rz"}) {
+    const MethodResult& r = Result(run, method);
+    INFO(method << " e_at " << r.OwnMetrics().e_at_mm << " mm");
+    CHECK(r.OwnMetrics().e_at_mm <= 1.0);
+  }
+  // Refining K removes calibrateCamera's principal-point error (paper rp1: 0.19 mm).
+  const MethodResult& rp1k = Result(run, "ceres.rp1k");
+  INFO("rp1k e_at " << rp1k.OwnMetrics().e_at_mm << " mm");
+  CHECK(rp1k.OwnMetrics().e_at_mm <= 0.20);
+  REQUIRE(rp1k.estimate->refined_camera.has_value());
 }

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include "rwhe/solver.h"
+
 #include <catch2/catch.hpp>
 
 #include <cstdlib>
@@ -39,6 +41,14 @@ std::string TempDir(const std::string& tag) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+std::vector<std::string> ProjectSolvers() {
+  std::vector<std::string> names;
+  for (const std::string& n : rwhe::SolverRegistry().Names()) {
+    if (n.rfind("test.", 0) != 0) names.push_back(n);
+  }
+  return names;
 }
 
 std::string PoseLine(const rwhe::Rigid& a_from_b) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "rwhe/problem.h"
 
@@ -15,6 +16,9 @@ std::string SharedDataset(const std::string& name);
 bool RequireShared(const std::string& name);
 // A fresh, empty temporary directory for one test.
 std::string TempDir(const std::string& tag);
+
+// The registered solvers less the test.* fixtures some test files register.
+std::vector<std::string> ProjectSolvers();
 
 // One line of a pose file: the row-major 4x4 matrix, full precision.
 std::string PoseLine(const rwhe::Rigid& a_from_b);
