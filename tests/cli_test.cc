@@ -17,48 +17,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-RunResult RunCalibrate(const std::string& args) {
-  const fs::path dir = rwhe_test::TempDir("cli");
-  const std::string cmd = std::string(RWHE_CALIBRATE) + " " + args + " > " +
-                          (dir / "out").string() + " 2> " + (dir / "err").string();
-  RunResult r;
-  const int status = std::system(cmd.c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadFile(dir / "out");
-  r.err = ReadFile(dir / "err");
-  fs::remove_all(dir);
-  return r;
-}
-
-int CountLines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
+rwhe_test::ToolRun RunCalibrate(const std::string& args) {
+  return rwhe_test::RunTool(RWHE_CALIBRATE, args);
 }
 
 }  // namespace
 
 TEST_CASE("calibrate: bad invocations exit 2 with one line naming the problem", "[cli][errors]") {
-  RunResult r = RunCalibrate("");
+  rwhe_test::ToolRun r = RunCalibrate("");
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("--dataset"));
-  CHECK(CountLines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   r = RunCalibrate("--dataset /nonexistent/dataset.yaml");
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("/nonexistent/dataset.yaml"));
-  CHECK(CountLines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   r = RunCalibrate("--dataset x.yaml --methods opencv.nosuch");
   CHECK(r.code == 2);
@@ -78,7 +52,7 @@ TEST_CASE("calibrate: bad invocations exit 2 with one line naming the problem", 
 }
 
 TEST_CASE("calibrate: a solver built outside the tree loads with --plugin", "[cli][plugin]") {
-  RunResult r = RunCalibrate("--list-methods");
+  rwhe_test::ToolRun r = RunCalibrate("--list-methods");
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, !Catch::Contains("test.external_park"));
   r = RunCalibrate(std::string("--plugin ") + RWHE_TEST_PLUGIN + " --list-methods");
@@ -94,12 +68,12 @@ TEST_CASE("calibrate: pose-only dataset, JSON output, plugin solver recovers X",
   const rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
   const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), p);
   const fs::path json_path = dir / "out.json";
-  const RunResult r = RunCalibrate("--dataset " + manifest + " --plugin " +
+  const rwhe_test::ToolRun r = RunCalibrate("--dataset " + manifest + " --plugin " +
                                    RWHE_TEST_PLUGIN + " --methods test.external_park,opencv.park --json " +
                                    json_path.string());
   REQUIRE(r.code == 0);
   CHECK(r.err.empty());
-  const nlohmann::json j = nlohmann::json::parse(ReadFile(json_path));
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
   CHECK(j["dataset"] == "poses");
   CHECK(j["setup"] == "eye_in_hand");
   CHECK(j["views"]["total"] == 8);
@@ -129,11 +103,11 @@ TEST_CASE("calibrate: pixel methods are skipped on pose-only data, iterative one
   const std::string manifest =
       rwhe_test::WritePoseOnlyDataset(dir.string(), rwhe::MakeSyntheticProblem(spec));
   const fs::path json_path = dir / "out.json";
-  const RunResult r = RunCalibrate("--dataset " + manifest +
+  const rwhe_test::ToolRun r = RunCalibrate("--dataset " + manifest +
                                    " --methods ceres.rp1,ceres.zc2_block --init opencv.shah --json " +
                                    json_path.string());
   REQUIRE(r.code == 0);
-  const nlohmann::json j = nlohmann::json::parse(ReadFile(json_path));
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
   REQUIRE(j["results"].size() == 2);
   CHECK(j["results"][0]["method"] == "ceres.rp1");
   CHECK(j["results"][0]["status"] == "skipped");
@@ -142,7 +116,7 @@ TEST_CASE("calibrate: pixel methods are skipped on pose-only data, iterative one
   CHECK(j["results"][1]["init"] == "opencv.shah");
   CHECK(j["results"][1]["iterations"].get<int>() >= 1);
   CHECK(j["results"][1]["metrics"]["e_rt_mm"].get<double>() < 1e-6);
-  const RunResult bad = RunCalibrate("--dataset " + manifest + " --init opencv.nosuch");
+  const rwhe_test::ToolRun bad = RunCalibrate("--dataset " + manifest + " --init opencv.nosuch");
   CHECK(bad.code == 2);
   CHECK_THAT(bad.err, Catch::Contains("unknown solver 'opencv.nosuch'"));
   fs::remove_all(dir);

@@ -44,15 +44,6 @@ std::string WriteImageDataset(const fs::path& dir, int n, const std::string& boa
 
 const char* kBoard = "board: {type: chessboard, inner_corners: [9, 6], square_size: 0.03}\n";
 
-#define CHECK_INPUT_ERROR(expr, ...)                                     \
-  CHECK_THROWS_MATCHES(expr, InputError, Catch::Matchers::Predicate<InputError>( \
-      [&](const InputError& e) {                                            \
-        const std::string what = e.what();                                  \
-        for (const std::string& s : {__VA_ARGS__})                          \
-          if (what.find(s) == std::string::npos) return false;              \
-        return true;                                                        \
-      }, std::string("error message contains: ") + #__VA_ARGS__))
-
 }  // namespace
 
 TEST_CASE("pose-only dataset loads, in m and mm, either frame direction", "[dataset]") {

@@ -253,20 +253,6 @@ Detection Run(const std::string& detector, const cv::Mat& image, const BoardSpec
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-
-#define CHECK_INPUT_ERROR(expr, ...)                                                \
-  CHECK_THROWS_MATCHES(expr, InputError, Catch::Matchers::Predicate<InputError>(    \
-      [&](const InputError& e) {                                                    \
-        const std::string what = e.what();                                          \
-        for (const std::string& s : {__VA_ARGS__})                                  \
-          if (what.find(s) == std::string::npos) return false;                      \
-        return true;                                                                \
-      }, std::string("error message contains: ") + #__VA_ARGS__))
-
 }  // namespace
 
 // ===========================================================================
@@ -769,26 +755,9 @@ TEST_CASE("detector auto is the board's type; a mismatched board type is refused
 
 namespace {
 
-struct ToolResult {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-ToolResult RunDetect(const std::string& args) {
-  const fs::path dir = rwhe_test::TempDir("detect_cli");
-  const std::string cmd = std::string(RWHE_DETECT) + " " + args + " > " +
-                          (dir / "out").string() + " 2> " + (dir / "err").string();
-  ToolResult r;
-  const int status = std::system(cmd.c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadFile(dir / "out");
-  r.err = ReadFile(dir / "err");
-  fs::remove_all(dir);
-  return r;
+rwhe_test::ToolRun RunDetect(const std::string& args) {
+  return rwhe_test::RunTool(RWHE_DETECT, args);
 }
-
-int Lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
 }  // namespace
 
@@ -800,15 +769,15 @@ TEST_CASE("detect: bad invocations exit 2 with one line naming the problem", "[d
   cv::imwrite((dir / "a.png").string(), cv::Mat(60, 80, CV_8UC1, cv::Scalar(128)));
   const std::string image = (dir / "a.png").string();
 
-  ToolResult r = RunDetect("");
+  rwhe_test::ToolRun r = RunDetect("");
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("--board"));
-  CHECK(Lines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   r = RunDetect("--board /nonexistent/board.yaml " + image);
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("/nonexistent/board.yaml"));
-  CHECK(Lines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   r = RunDetect("--board " + board);
   CHECK(r.code == 2);
@@ -817,12 +786,12 @@ TEST_CASE("detect: bad invocations exit 2 with one line naming the problem", "[d
   r = RunDetect("--board " + board + " " + (dir / "missing.png").string());
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("missing.png"));
-  CHECK(Lines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   r = RunDetect("--board " + board + " --detector chessboard " + image);
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("--detector chessboard cannot read board.type 'charuco'"));
-  CHECK(Lines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   r = RunDetect("--board " + board + " --detector nosuch " + image);
   CHECK(r.code == 2);
@@ -830,14 +799,14 @@ TEST_CASE("detect: bad invocations exit 2 with one line naming the problem", "[d
 
   r = RunDetect("--board " + board + " --dataset x.yaml " + image);
   CHECK(r.code == 2);
-  CHECK(Lines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   WriteText(dir / "bad.yaml",
             "board: {type: apriltag, family: tag99h1, tags: [1, 1], tag_size: 0.1}\n");
   r = RunDetect("--board " + (dir / "bad.yaml").string() + " " + image);
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("board.family"));
-  CHECK(Lines(r.err) == 1);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
 
   r = RunDetect("--bogus");
   CHECK(r.code == 2);
@@ -856,7 +825,7 @@ TEST_CASE("detect: JSON per image and overlays", "[detector][cli]") {
   cv::imwrite((dir / "tags.png").string(), RenderView(AprilTagFlat(b, 40), scene.H, RenderSpec()));
   cv::imwrite((dir / "blank.png").string(), cv::Mat(120, 160, CV_8UC1, cv::Scalar(200)));
 
-  const ToolResult r = RunDetect("--board " + (dir / "board.yaml").string() + " --json " +
+  const rwhe_test::ToolRun r = RunDetect("--board " + (dir / "board.yaml").string() + " --json " +
                                  (dir / "out.json").string() + " --overlay " +
                                  (dir / "ov").string() + " " + (dir / "tags.png").string() + " " +
                                  (dir / "blank.png").string());
@@ -866,7 +835,7 @@ TEST_CASE("detect: JSON per image and overlays", "[detector][cli]") {
   CHECK_THAT(r.out, Catch::Contains("tags.png: 16 corners"));
   CHECK_THAT(r.out, Catch::Contains("blank.png: not found"));
 
-  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "out.json"));
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile((dir / "out.json").string()));
   CHECK(j["detector"] == "apriltag");
   REQUIRE(j["images"].size() == 2);
   const auto& tags = j["images"][0];
@@ -899,10 +868,10 @@ TEST_CASE("detect: JSON per image and overlays", "[detector][cli]") {
 TEST_CASE("detect: a dataset's own images", "[detector][cli][shared][kuka_3]") {
   if (!rwhe_test::RequireShared("kuka_3")) return;
   const fs::path dir = rwhe_test::TempDir("detect_kuka3");
-  const ToolResult r = RunDetect("--dataset " + rwhe_test::SharedDataset("kuka_3") + " --json " +
+  const rwhe_test::ToolRun r = RunDetect("--dataset " + rwhe_test::SharedDataset("kuka_3") + " --json " +
                                  (dir / "k.json").string());
   REQUIRE(r.code == 0);
-  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "k.json"));
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile((dir / "k.json").string()));
   CHECK(j["detector"] == "charuco");
   REQUIRE(j["images"].size() == 29);
   for (const auto& im : j["images"]) {

@@ -4,7 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -41,6 +43,28 @@ std::string TempDir(const std::string& tag) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+int CountLines(const std::string& text) {
+  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}
+
+ToolRun RunTool(const std::string& binary, const std::string& args) {
+  const fs::path dir = TempDir("tool");
+  const std::string cmd = binary + " " + args + " > " + (dir / "out").string() + " 2> " +
+                          (dir / "err").string();
+  ToolRun r;
+  const int status = std::system(cmd.c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadFile((dir / "out").string());
+  r.err = ReadFile((dir / "err").string());
+  fs::remove_all(dir);
+  return r;
 }
 
 std::vector<std::string> ProjectSolvers() {

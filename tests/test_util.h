@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/dataset.h"
 #include "rwhe/problem.h"
 
 namespace rwhe_test {
@@ -28,4 +29,28 @@ std::string PoseLine(const rwhe::Rigid& a_from_b);
 std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
                                  const std::string& extra = "");
 
+// Runs a built tool with the given arguments (a shell command line tail) and
+// captures its exit code, standard output and standard error.
+struct ToolRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+ToolRun RunTool(const std::string& binary, const std::string& args);
+std::string ReadFile(const std::string& path);
+int CountLines(const std::string& text);
+
 }  // namespace rwhe_test
+
+// CHECK_INPUT_ERROR(expr, "part", "another part"): expr throws rwhe::InputError
+// whose message contains every part.
+#define CHECK_INPUT_ERROR(expr, ...)                                                \
+  CHECK_THROWS_MATCHES(expr, ::rwhe::InputError,                                    \
+                       Catch::Matchers::Predicate<::rwhe::InputError>(              \
+                           [&](const ::rwhe::InputError& e) {                       \
+                             const std::string what = e.what();                     \
+                             for (const std::string& s : {__VA_ARGS__})             \
+                               if (what.find(s) == std::string::npos) return false; \
+                             return true;                                           \
+                           },                                                       \
+                           std::string("error message contains: ") + #__VA_ARGS__))
