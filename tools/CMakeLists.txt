@@ -1,3 +1,8 @@
+# Shared command-line shape of the tools (tools/common/tool_main.h).
+add_library(rwhe_tool_common INTERFACE)
+target_include_directories(rwhe_tool_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(rwhe_tool_common INTERFACE rwhe::core CLI11::CLI11)
+
 add_subdirectory(calibrate)
 add_subdirectory(make_dataset)
 add_subdirectory(reproduce)

@@ -5,7 +5,7 @@
 //
 // Prints each method's median solve time and the median of the whole
 // RunMethods call (all methods and their initialisation chain together).
-#include <CLI/CLI.hpp>
+#include "tool_main.h"
 
 #include <algorithm>
 #include <chrono>
@@ -27,14 +27,7 @@ int Run(int argc, char** argv) {
   int repeat = 10;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)")->required();
   app.add_option("--repeat", repeat, "timed repetitions")->check(CLI::Range(1, 10000));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "bench_solvers: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_solvers"); code >= 0) return code;
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
   const std::vector<std::string> methods = rwhe::SolverRegistry().Names();
@@ -69,11 +62,4 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_solvers: %s\n", e.what());
-    return 2;
-  }
-}
+int main(int argc, char** argv) { return rwhe_tools::Main("bench_solvers", Run, argc, argv); }

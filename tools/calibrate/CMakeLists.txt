@@ -1,3 +1,3 @@
 add_executable(calibrate calibrate.cc)
-target_link_libraries(calibrate PRIVATE rwhe::core CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(calibrate PRIVATE rwhe::core rwhe_tool_common CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 rwhe_link_plugins(calibrate)

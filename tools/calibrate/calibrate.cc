@@ -3,7 +3,7 @@
 //   calibrate --dataset datasets/sim_chessboard/dataset.yaml --methods all --json out.json
 //
 // Exit 0 on success, 2 on bad input with one line on stderr naming the problem.
-#include <CLI/CLI.hpp>
+#include "tool_main.h"
 #include <dlfcn.h>
 #include <nlohmann/json.hpp>
 
@@ -101,14 +101,7 @@ int Run(int argc, char** argv) {
   app.add_option("--subpix-fraction", subpix_fraction,
                  "chessboard: cornerSubPix half-window as a fraction of the imaged square "
                  "(capped below half a square)")->check(CLI::Range(0.01, 0.5));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "calibrate: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
 
   for (const std::string& p : plugins) {
     if (!dlopen(p.c_str(), RTLD_NOW | RTLD_GLOBAL)) {
@@ -224,17 +217,4 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const rwhe::InputError& e) {
-    std::fprintf(stderr, "calibrate: %s\n", e.what());
-    return 2;
-  } catch (const std::invalid_argument& e) {  // unknown method or detector name
-    std::fprintf(stderr, "calibrate: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "calibrate: internal error: %s\n", e.what());
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return rwhe_tools::Main("calibrate", Run, argc, argv); }

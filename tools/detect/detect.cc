@@ -13,7 +13,7 @@
 //
 // Exit 0 when every image was read (a board not found is a result, not an
 // error), 2 on bad input with one line on stderr naming the problem.
-#include <CLI/CLI.hpp>
+#include "tool_main.h"
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -82,14 +82,7 @@ int Run(int argc, char** argv) {
       ->check(CLI::IsMember({"edges", "cornersubpix", "none"}));
   app.add_flag("--list-detectors", list, "list the registered detectors and exit");
   app.add_option("images", images, "image files");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "detect: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "detect"); code >= 0) return code;
   if (list) {
     for (const std::string& name : rwhe::DetectorRegistry().Names()) {
       std::printf("%s\n", name.c_str());
@@ -192,17 +185,4 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const rwhe::InputError& e) {
-    std::fprintf(stderr, "detect: %s\n", e.what());
-    return 2;
-  } catch (const std::invalid_argument& e) {  // unknown detector name
-    std::fprintf(stderr, "detect: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "detect: internal error: %s\n", e.what());
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return rwhe_tools::Main("detect", Run, argc, argv); }

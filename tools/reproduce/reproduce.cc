@@ -6,7 +6,7 @@
 //   reproduce --dataset ../shared/datasets/kuka_1/dataset.yaml --markdown kuka_1.md
 //
 // Exit 0 on success, 2 on bad input with one line on stderr.
-#include <CLI/CLI.hpp>
+#include "tool_main.h"
 
 #include <cmath>
 #include <cstdio>
@@ -89,14 +89,7 @@ int Run(int argc, char** argv) {
   app.add_option("--init", init,
                  "root of the iterative methods' initialisation chain (default opencv.park; "
                  "the study used opencv.li)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "reproduce: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "reproduce"); code >= 0) return code;
 
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
@@ -179,17 +172,4 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const rwhe::InputError& e) {
-    std::fprintf(stderr, "reproduce: %s\n", e.what());
-    return 2;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "reproduce: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "reproduce: internal error: %s\n", e.what());
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return rwhe_tools::Main("reproduce", Run, argc, argv); }
