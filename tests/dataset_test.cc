@@ -110,8 +110,8 @@ TEST_CASE("bad manifests name the file and the field", "[dataset][errors]") {
   WriteText(dir / "dataset.yaml", "robot_poses: {file: p.txt, frame: base_from_tool, units: m}\n");
   CHECK_INPUT_ERROR(LoadDataset(manifest), "'images'", "camera_poses");
 
-  WriteText(dir / "dataset.yaml", "setup: eye_to_hand\nrobot_poses: {file: p.txt, frame: base_from_tool, units: m}\n");
-  CHECK_INPUT_ERROR(LoadDataset(manifest), "'setup'", "eye_to_hand");
+  WriteText(dir / "dataset.yaml", "setup: eye_on_shoulder\nrobot_poses: {file: p.txt, frame: base_from_tool, units: m}\n");
+  CHECK_INPUT_ERROR(LoadDataset(manifest), "'setup'", "eye_on_shoulder", "eye_to_hand");
   fs::remove_all(dir);
 }
 

@@ -83,6 +83,34 @@ std::string PoseLine(const rwhe::Rigid& a_from_b) {
   return s.str() + "\n";
 }
 
+std::string MatrixYaml(const rwhe::Rigid& t) {
+  std::ostringstream s;
+  s << std::setprecision(17) << "[";
+  const rwhe::Mat4 m = t.matrix();
+  for (int r = 0; r < 4; ++r) {
+    s << (r ? ", [" : "[");
+    for (int c = 0; c < 4; ++c) s << (c ? ", " : "") << m(r, c);
+    s << "]";
+  }
+  return s.str() + "]";
+}
+
+std::string WriteEyeToHandPoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
+                                          const rwhe::Rigid& base_from_cam,
+                                          const rwhe::Rigid& tool_from_target) {
+  rwhe::Problem robot_frames = problem;
+  for (rwhe::View& v : robot_frames.views) v.base_from_tool = v.base_from_tool.inverse();
+  const std::string manifest = WritePoseOnlyDataset(
+      dir, robot_frames,
+      "ground_truth:\n  base_from_cam: " + MatrixYaml(base_from_cam) +
+          "\n  tool_from_target: " + MatrixYaml(tool_from_target) + "\n");
+  // The writer says eye_in_hand; this scene is the other setup.
+  std::string text = ReadFile(manifest);
+  text.replace(text.find("setup: eye_in_hand"), 18, "setup: eye_to_hand");
+  std::ofstream(manifest) << text;
+  return manifest;
+}
+
 std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
                                  const std::string& extra) {
   std::string robot, cam;

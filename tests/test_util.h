@@ -28,6 +28,15 @@ std::string PoseLine(const rwhe::Rigid& a_from_b);
 // the manifest's path.
 std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
                                  const std::string& extra = "");
+// The same for an eye-to-hand scene given in the solvers' form (view
+// base_from_tool = tool_from_base_i, X = base_from_cam, Z = tool_from_target):
+// the robot file gets the robot's own base_from_tool_i, and the manifest the
+// ground truth under its eye-to-hand names.
+std::string WriteEyeToHandPoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
+                                          const rwhe::Rigid& base_from_cam,
+                                          const rwhe::Rigid& tool_from_target);
+// A 4x4 matrix as a YAML flow sequence of rows.
+std::string MatrixYaml(const rwhe::Rigid& t);
 
 // Runs a built tool with the given arguments (a shell command line tail) and
 // captures its exit code, standard output and standard error.

@@ -271,6 +271,16 @@ int BoardSpec::NumCodes() const {
   return 0;
 }
 
+const char* SetupName(Setup setup) {
+  return setup == Setup::kEyeInHand ? "eye_in_hand" : "eye_to_hand";
+}
+const char* HandEyeName(Setup setup) {
+  return setup == Setup::kEyeInHand ? "tool_from_cam" : "base_from_cam";
+}
+const char* RobotWorldName(Setup setup) {
+  return setup == Setup::kEyeInHand ? "base_from_target" : "tool_from_target";
+}
+
 Vec3 BoardSpec::CornerPoint(int id) const {
   if (type == "charuco") {
     const int n = cols - 1;
@@ -418,8 +428,12 @@ Dataset LoadDataset(const std::string& manifest_path) {
   const YAML::Node setup = rd.Get(root, "", "setup", false);
   if (setup.IsDefined() && !setup.IsNull()) {
     const std::string s = rd.String(setup, "setup");
-    if (s == "eye_to_hand") rd.Fail("setup", "eye_to_hand is not supported yet (use eye_in_hand)");
-    if (s != "eye_in_hand") rd.Fail("setup", "expected 'eye_in_hand', got '" + s + "'");
+    if (s == "eye_to_hand") {
+      d.setup = Setup::kEyeToHand;
+    } else if (s != "eye_in_hand") {
+      rd.Fail("setup", "expected 'eye_in_hand' (camera on the tool) or 'eye_to_hand' (camera "
+                       "fixed, board on the tool), got '" + s + "'");
+    }
   }
 
   const YAML::Node images = rd.Get(root, "", "images", false);
@@ -467,10 +481,9 @@ Dataset LoadDataset(const std::string& manifest_path) {
   const YAML::Node gt = rd.Get(root, "", "ground_truth", false);
   if (gt.IsDefined() && !gt.IsNull()) {
     GroundTruth truth;
-    truth.tool_from_cam = rd.Matrix4(rd.Get(gt, "ground_truth", "tool_from_cam", true),
-                                     "ground_truth.tool_from_cam");
-    truth.base_from_target = rd.Matrix4(rd.Get(gt, "ground_truth", "base_from_target", true),
-                                        "ground_truth.base_from_target");
+    const std::string x = HandEyeName(d.setup), z = RobotWorldName(d.setup);
+    truth.tool_from_cam = rd.Matrix4(rd.Get(gt, "ground_truth", x, true), "ground_truth." + x);
+    truth.base_from_target = rd.Matrix4(rd.Get(gt, "ground_truth", z, true), "ground_truth." + z);
     d.ground_truth = truth;
   }
   return d;
@@ -512,7 +525,7 @@ void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
   out << "name: " << spec.name << "\n";
   if (!spec.source.empty()) out << "source: " << spec.source << "\n";
   if (!spec.kind.empty()) out << "kind: " << spec.kind << "\n";
-  out << "setup: eye_in_hand\n";
+  out << "setup: " << SetupName(spec.setup) << "\n";
   out << "images: [";
   for (size_t i = 0; i < spec.image_names.size(); ++i) out << (i ? ", " : "") << spec.image_names[i];
   out << "]\n";
@@ -522,9 +535,9 @@ void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
       << "\n  format: matrix4x4_rowmajor\n  frame: base_from_tool\n  units: m\n";
   WriteBoardYaml(out, spec.board);
   if (spec.ground_truth) {
-    out << "ground_truth:\n  tool_from_cam:\n";
+    out << "ground_truth:\n  " << HandEyeName(spec.setup) << ":\n";
     WriteMatrixYaml(out, spec.ground_truth->tool_from_cam, "    ");
-    out << "  base_from_target:\n";
+    out << "  " << RobotWorldName(spec.setup) << ":\n";
     WriteMatrixYaml(out, spec.ground_truth->base_from_target, "    ");
   } else {
     out << "ground_truth: null\n";

@@ -130,12 +130,20 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
   PreparedData out;
   out.total_views = dataset.NumViews();
   std::vector<RawView> raws;  // only for image datasets, parallel to problem.views
+  // The one place where the setup is translated: solvers always see the
+  // eye-in-hand form A_i X B_i = Z. Eye-to-hand (camera fixed, board on the
+  // tool) becomes it with A_i = tool_from_base_i, X = base_from_cam and
+  // Z = tool_from_target; nothing needs undoing on the result.
+  std::vector<Rigid> robot = dataset.base_from_tool;
+  if (dataset.setup == Setup::kEyeToHand) {
+    for (Rigid& a : robot) a = a.inverse();
+  }
 
   if (!dataset.HasImages()) {
     for (size_t i = 0; i < dataset.NumViews(); ++i) {
       View v;
       v.name = dataset.ViewName(i);
-      v.base_from_tool = dataset.base_from_tool[i];
+      v.base_from_tool = robot[i];
       v.cam_from_target = dataset.cam_from_target[i];
       out.problem.views.push_back(v);
     }
@@ -198,7 +206,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     for (RawView& raw : raws) {
       View v;
       v.name = dataset.ViewName(raw.index);
-      v.base_from_tool = dataset.base_from_tool[raw.index];
+      v.base_from_tool = robot[raw.index];
       if (!UndistortAndPnP(raw, in, &v)) {
         out.dropped.push_back({v.name, "PnP failed on the detected corners"});
         continue;

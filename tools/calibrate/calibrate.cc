@@ -147,8 +147,9 @@ int Run(int argc, char** argv) {
   const std::vector<rwhe::MethodResult> results =
       rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options);
 
-  std::printf("dataset %s: %zu of %zu views used", dataset.name.c_str(), data.problem.views.size(),
-              data.total_views);
+  std::printf("dataset %s (%s; X = %s, Z = %s): %zu of %zu views used", dataset.name.c_str(),
+              rwhe::SetupName(dataset.setup), rwhe::HandEyeName(dataset.setup),
+              rwhe::RobotWorldName(dataset.setup), data.problem.views.size(), data.total_views);
   if (data.intrinsics) std::printf(", intrinsics rms %.4f px", data.intrinsics->rms_px);
   std::printf("\n");
   for (const auto& d : data.dropped) std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
@@ -156,9 +157,12 @@ int Run(int argc, char** argv) {
   PrintTable(results, dataset.ground_truth.has_value());
 
   if (!json_path.empty()) {
+    const std::string hand_eye = rwhe::HandEyeName(dataset.setup);
+    const std::string robot_world = rwhe::RobotWorldName(dataset.setup);
     json j;
     j["dataset"] = dataset.name;
-    j["setup"] = "eye_in_hand";
+    j["setup"] = rwhe::SetupName(dataset.setup);
+    j["unknowns"] = {{"X", hand_eye}, {"Z", robot_world}};
     json dropped = json::array();
     for (const auto& d : data.dropped) dropped.push_back({{"image", d.image}, {"reason", d.reason}});
     json corrected = json::array();
@@ -180,11 +184,12 @@ int Run(int argc, char** argv) {
       e["form"] = rwhe::FormulationName(r.form);
       e["status"] = r.status;
       e["message"] = r.message;
-      e["tool_from_cam"] = r.estimate ? MatrixJson(r.estimate->tool_from_cam) : json(nullptr);
-      e["base_from_target"] = r.estimate && r.estimate->base_from_target
-                                  ? MatrixJson(*r.estimate->base_from_target) : json(nullptr);
-      e["base_from_target_source"] = !r.estimate ? json(nullptr)
-                                     : json(r.base_from_target_estimated ? "estimated" : "chordal_average");
+      // The unknowns under the setup's own names (X, Z of the solvers' form).
+      e[hand_eye] = r.estimate ? MatrixJson(r.estimate->tool_from_cam) : json(nullptr);
+      e[robot_world] = r.estimate && r.estimate->base_from_target
+                           ? MatrixJson(*r.estimate->base_from_target) : json(nullptr);
+      e[robot_world + "_source"] = !r.estimate ? json(nullptr)
+                                   : json(r.base_from_target_estimated ? "estimated" : "chordal_average");
       e["metrics"] = MetricsJson(r.OwnMetrics());
       e["metrics_axxb"] = MetricsJson(r.metrics_axxb);
       e["metrics_axzb"] = MetricsJson(r.metrics_axzb);

@@ -86,11 +86,25 @@ const std::vector<CodeSet>& AprilTagFamilies();
 // detect tool's --board). Throws InputError naming the file and the field.
 BoardSpec LoadBoardFile(const std::string& path);
 
-enum class Setup { kEyeInHand };
+// Where the camera is. Eye-in-hand: on the tool; the unknowns are
+// tool_from_cam (X) and base_from_target (Z). Eye-to-hand: fixed in the base
+// frame, watching a board on the tool; the unknowns are base_from_cam and
+// tool_from_target. PrepareProblem turns eye-to-hand data into the
+// eye-in-hand form in one place (A_i -> inv(A_i) = tool_from_base_i), so that
+// solvers and metrics see one form, in which X = base_from_cam and
+// Z = tool_from_target:  inv(A_i) * base_from_cam * B_i = tool_from_target.
+enum class Setup { kEyeInHand, kEyeToHand };
+const char* SetupName(Setup setup);       // "eye_in_hand" | "eye_to_hand"
+const char* HandEyeName(Setup setup);     // X: "tool_from_cam" | "base_from_cam"
+const char* RobotWorldName(Setup setup);  // Z: "base_from_target" | "tool_from_target"
 
+// Ground truth in the solvers' form: the fields are named for eye-in-hand;
+// for eye-to-hand, tool_from_cam holds base_from_cam (X) and
+// base_from_target holds tool_from_target (Z). The manifest uses the
+// setup's own names (HandEyeName / RobotWorldName).
 struct GroundTruth {
-  Rigid tool_from_cam;
-  Rigid base_from_target;
+  Rigid tool_from_cam;     // X
+  Rigid base_from_target;  // Z
 };
 
 struct Dataset {
@@ -103,7 +117,7 @@ struct Dataset {
   int image_width = 0;
   int image_height = 0;
   std::optional<BoardSpec> board;
-  std::vector<Rigid> base_from_tool;  // one per view, metres
+  std::vector<Rigid> base_from_tool;  // one per view, metres, as the robot gives them
   std::vector<Rigid> cam_from_target;  // pose-only datasets, one per view
   std::string robot_pose_file;
   std::string camera_pose_file;
@@ -130,8 +144,9 @@ struct DatasetWriteSpec {
   int image_width = 0;
   int image_height = 0;
   BoardSpec board;
-  std::vector<Rigid> base_from_tool;
-  std::optional<GroundTruth> ground_truth;
+  std::vector<Rigid> base_from_tool;  // the robot's own poses, whatever the setup
+  Setup setup = Setup::kEyeInHand;
+  std::optional<GroundTruth> ground_truth;  // solvers' form, see GroundTruth
   std::string pose_file_name = "RobotPosesVec.txt";
 };
 void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec);

@@ -1,6 +1,8 @@
 // The calibration problem every solver sees, always in the eye-in-hand form:
 //   A_i = base_from_tool_i (robot),  B_i = cam_from_target_i (PnP),
 //   unknowns X = tool_from_cam, Z = base_from_target, and A_i X B_i = Z.
+// Eye-to-hand data arrive in the same form (see rwhe::Setup): the names below
+// then stand for A_i = tool_from_base_i, X = base_from_cam, Z = tool_from_target.
 #pragma once
 
 #include <optional>
