@@ -150,3 +150,27 @@ TEST_CASE("CS_synthetic_3: reprojection methods against ground truth", "[dataset
   CHECK(rp1k.OwnMetrics().e_at_mm <= 0.20);
   REQUIRE(rp1k.estimate->refined_camera.has_value());
 }
+
+TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as before",
+          "[dataset][shared][cs3][regression]") {
+  if (!rwhe_test::RequireShared("CS_synthetic_3")) return;
+  const Dataset d = LoadDataset(rwhe_test::SharedDataset("CS_synthetic_3"));
+  PrepareOptions named;
+  named.detector = "chessboard";
+  const PreparedData prep = PrepareProblem(d, named);
+  REQUIRE(prep.problem.views.size() == 30);
+  REQUIRE(prep.intrinsics.has_value());
+  // Recorded with the chessboard frontend before the other frontends landed.
+  CHECK(prep.intrinsics->rms_px == Approx(0.03867).margin(5e-5));
+  CHECK(prep.intrinsics->K(0, 0) == Approx(1080.1748).margin(1e-3));
+  const MethodResult park = RunMethod("opencv.park", prep.problem, d.ground_truth);
+  REQUIRE(park.status == "ok");
+  CHECK(park.OwnMetrics().e_at_mm == Approx(0.9656).margin(5e-4));
+  CHECK(park.OwnMetrics().rrmse_px == Approx(0.2037).margin(5e-4));
+  // auto picks the same frontend: identical corners.
+  const DatasetRun& run = Run("CS_synthetic_3");
+  for (size_t v = 0; v < prep.problem.views.size(); ++v) {
+    REQUIRE(run.data.problem.views[v].pixels.size() == prep.problem.views[v].pixels.size());
+    CHECK((run.data.problem.views[v].pixels[7] - prep.problem.views[v].pixels[7]).norm() == 0.0);
+  }
+}
