@@ -37,15 +37,6 @@ json MetricsJson(const rwhe::Metrics& m) {
           {"e_at_mm", NumberOrNull(m.e_at_mm)}};
 }
 
-std::string Cell(double v, int precision) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-
 void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth) {
   std::printf("%-20s %-5s %-7s %9s %9s %9s", "method", "form", "status", "e_rR deg", "e_rt mm",
               "rrmse px");
@@ -54,10 +45,10 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth) 
   for (const rwhe::MethodResult& r : results) {
     const rwhe::Metrics& m = r.OwnMetrics();
     std::printf("%-20s %-5s %-7s %9s %9s %9s", r.method.c_str(), rwhe::FormulationName(r.form),
-                r.status.c_str(), Cell(m.e_rR_deg, 5).c_str(), Cell(m.e_rt_mm, 4).c_str(),
-                Cell(m.rrmse_px, 4).c_str());
-    if (has_truth) std::printf(" %9s %9s", Cell(m.e_aR_deg, 5).c_str(), Cell(m.e_at_mm, 4).c_str());
-    std::printf(" %9s\n", Cell(r.time_ms, 2).c_str());
+                r.status.c_str(), rwhe_tools::Fixed(m.e_rR_deg, 5).c_str(), rwhe_tools::Fixed(m.e_rt_mm, 4).c_str(),
+                rwhe_tools::Fixed(m.rrmse_px, 4).c_str());
+    if (has_truth) std::printf(" %9s %9s", rwhe_tools::Fixed(m.e_aR_deg, 5).c_str(), rwhe_tools::Fixed(m.e_at_mm, 4).c_str());
+    std::printf(" %9s\n", rwhe_tools::Fixed(r.time_ms, 2).c_str());
   }
   for (const rwhe::MethodResult& r : results) {
     if (r.status != "ok") std::printf("  %s: %s: %s\n", r.method.c_str(), r.status.c_str(), r.message.c_str());

@@ -14,8 +14,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "rwhe/dataset.h"
 
@@ -33,6 +36,16 @@ inline int Parse(CLI::App& app, int argc, char** argv, const char* tool) {
     return 2;
   }
   return -1;
+}
+
+// A number for a table: fixed-point with `digits` decimals, "-" when not finite.
+inline std::string Fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
 }
 
 inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv) {

@@ -20,6 +20,8 @@
 
 namespace {
 
+using rwhe_tools::Fixed;
+
 // One published row: the paper's method name, our registry name, and its
 // metrics (NaN where the paper failed or gives none).
 struct PaperRow {
@@ -62,15 +64,6 @@ const std::vector<PaperRow> kTable4 = {
     {"Tabb rp1", "ceres.rp1", "AXZB", 0.031857, 1.0829, 0.057526, 0.0085848, 0.19154},
     {"RZ", "ceres.rz", "AXZB", 0.032432, 1.1072, 0.05826, 0.0084204, 0.21121},
 };
-
-std::string Fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 // "ours / paper mark": lower is better for every metric of the study.
 std::string Cell(double ours, double paper, int digits, int* better, int* worse) {
