@@ -1,9 +1,15 @@
 // The dataset generator's renderer (tools/make_dataset/render.h): its lens
-// model is OpenCV's, and a corner detected in a rendered image lies where
+// model is OpenCV's, its ChArUco and AprilTag patterns are the libraries'
+// own, and a corner detected in a rendered image lies where
 // cv::projectPoints puts the board corner of the same id.
 #include "render.h"
 
+#include <apriltag/apriltag.h>
+#include <apriltag/common/image_u8.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagStandard41h12.h>
 #include <catch2/catch.hpp>
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,9 +17,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
+#include <tuple>
 #include <vector>
 
+#include "rwhe/detector.h"
 #include "rwhe/synthetic.h"
+#include "simulator.h"
 #include "test_util.h"
 
 namespace {
@@ -275,4 +285,294 @@ TEST_CASE("the same seed renders identical pixels", "[render]") {
   REQUIRE(read.type() == CV_8UC1);
   CHECK(cv::countNonZero(read != a) == 0);
   std::filesystem::remove_all(dir);
+}
+
+// ===========================================================================
+// ChArUco boards and AprilTag grids
+
+namespace {
+
+rwhe::BoardSpec CharucoBoard(const std::string& dictionary = "DICT_5X5_100") {
+  rwhe::BoardSpec b;
+  b.type = "charuco";
+  b.cols = 7;
+  b.rows = 5;
+  b.square_size = 0.04;
+  b.marker_size = 0.03;
+  b.dictionary = dictionary;
+  return b;
+}
+
+rwhe::BoardSpec TagGrid(const std::string& family = "tag36h11") {
+  rwhe::BoardSpec b;
+  b.type = "apriltag";
+  b.family = family;
+  b.cols = 4;
+  b.rows = 3;
+  b.tag_size = 0.05;
+  b.tag_spacing = family == "tag36h11" ? 0.015 : 0.045;
+  b.first_id = 3;
+  return b;
+}
+
+// Poses of the generator's sampler that show the whole board 20 px inside
+// the test camera's distorted image.
+std::vector<rwhe::Rigid> CodedPoses(const rwhe::BoardSpec& board, int count, uint64_t seed) {
+  rwhe::GeneratorOptions o;
+  o.camera = TestCamera();
+  o.board = board;
+  o.seed = seed;
+  std::vector<rwhe::Rigid> poses;
+  for (const rwhe::PoseSample& s : rwhe::SamplePoses(o, 20 * count)) {
+    if (rwhe::BoardFullyVisible(o.camera, board, s.cam_from_target, 20.0)) {
+      poses.push_back(s.cam_from_target);
+    }
+    if (static_cast<int>(poses.size()) == count) break;
+  }
+  return poses;
+}
+
+rwhe::Detection Detect(const cv::Mat& gray, const rwhe::BoardSpec& board) {
+  return rwhe::DetectorRegistry().Create(board.type)->Detect(gray, board, rwhe::DetectorOptions());
+}
+
+struct Accuracy {
+  double max = 0.0, sum = 0.0, sum_sq = 0.0;
+  int n = 0;
+  double mean() const { return n ? sum / n : 0.0; }
+  double rms() const { return n ? std::sqrt(sum_sq / n) : 0.0; }
+};
+
+// Pixel errors of a detection against the distorted projection; every
+// detected id must be a corner of the board with its own target point.
+void Score(const rwhe::Detection& d, const rwhe::BoardSpec& board, const rwhe::LensCamera& cam,
+           const rwhe::Rigid& cam_from_target, Accuracy* acc) {
+  std::set<int> seen;
+  for (size_t k = 0; k < d.ids.size(); ++k) {
+    REQUIRE(d.ids[k] >= 0);
+    REQUIRE(d.ids[k] < board.NumCorners());
+    CHECK(seen.insert(d.ids[k]).second);
+    CHECK((d.target_points[k] - board.CornerPoint(d.ids[k])).norm() == 0.0);
+    Vec2 truth;
+    REQUIRE(cam.Project(cam_from_target * board.CornerPoint(d.ids[k]), &truth));
+    const double e = (d.pixels[k] - truth).norm();
+    acc->max = std::max(acc->max, e);
+    acc->sum += e;
+    acc->sum_sq += e * e;
+    ++acc->n;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the ChArUco pattern is what cv::aruco::CharucoBoard::draw prints", "[render]") {
+  // Drawn at 100 px per square (markers 70 px, 10 px per bit for 5x5 bits
+  // and their border), compared pixel by pixel away from the pattern's
+  // edges: OpenCV places markers to within a pixel (it scales by size - 1).
+  for (const auto& [dict_name, dict_id, cols, rows] :
+       std::vector<std::tuple<std::string, int, int, int>>{
+           {"DICT_5X5_100", cv::aruco::DICT_5X5_100, 7, 5},
+           {"DICT_4X4_50", cv::aruco::DICT_4X4_50, 4, 3},
+           {"DICT_6X6_250", cv::aruco::DICT_6X6_250, 6, 7}}) {
+    INFO(dict_name << " " << cols << " x " << rows);
+    rwhe::BoardSpec b = CharucoBoard(dict_name);
+    b.cols = cols;
+    b.rows = rows;
+    const int markers_bits = cv::aruco::getPredefinedDictionary(dict_id)->markerSize + 2;
+    b.marker_size = 0.004 * markers_bits;  // 10 px per bit at 100 px per 40 mm square
+    const int P = 100, M = 50;
+    const auto board = cv::aruco::CharucoBoard::create(
+        cols, rows, static_cast<float>(b.square_size), static_cast<float>(b.marker_size),
+        cv::aruco::getPredefinedDictionary(dict_id));
+    cv::Mat drawn;
+    board->draw(cv::Size(cols * P + 2 * M, rows * P + 2 * M), drawn, M, 1);
+    rwhe::RenderOptions options;
+    options.black = 0;
+    options.white = 255;
+    const rwhe::BoardPattern pattern = rwhe::BoardPattern::Make(b, options);
+    auto near_cut = [](const std::vector<double>& cuts, double u, double reach) {
+      const auto it = std::lower_bound(cuts.begin(), cuts.end(), u - reach);
+      return it != cuts.end() && *it <= u + reach;
+    };
+    int compared = 0, differ = 0;
+    for (int y = 0; y < drawn.rows; ++y) {
+      for (int x = 0; x < drawn.cols; ++x) {
+        // Pixel x covers [x, x + 1) of the drawing: its centre in square units.
+        const double u = (x + 0.5 - M) / P, v = (y + 0.5 - M) / P;
+        if (u < 0 || v < 0 || u > cols || v > rows) continue;  // OpenCV's margin
+        if (near_cut(pattern.xs, u, 2.0 / P) || near_cut(pattern.ys, v, 2.0 / P)) continue;
+        ++compared;
+        const double grey = pattern.GreyAt(u * b.square_size, v * b.square_size);
+        if (grey != drawn.at<uint8_t>(y, x)) ++differ;
+      }
+    }
+    CAPTURE(compared, differ);
+    CHECK(compared > cols * rows * P * P / 3);
+    CHECK(differ == 0);
+  }
+}
+
+TEST_CASE("the AprilTag pattern is the library's tag images, upright at the board's places",
+          "[render]") {
+  for (const auto& [name, create, destroy] :
+       std::vector<std::tuple<std::string, apriltag_family_t* (*)(), void (*)(apriltag_family_t*)>>{
+           {"tag36h11", tag36h11_create, tag36h11_destroy},
+           {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy}}) {
+    INFO(name);
+    const rwhe::BoardSpec b = TagGrid(name);
+    apriltag_family_t* tf = create();
+    rwhe::RenderOptions options;
+    options.black = 0;
+    options.white = 255;
+    const rwhe::BoardPattern pattern = rwhe::BoardPattern::Make(b, options);
+    const double bit = b.tag_size / tf->width_at_border;
+    const int outer = (tf->total_width - tf->width_at_border) / 2;
+    int differ = 0;
+    for (int t = 0; t < b.NumCodes(); ++t) {
+      image_u8_t* tag = apriltag_to_image(tf, b.first_id + t);
+      // The detected square's top-left corner is corner 4 t + 3 (p[3]).
+      const Vec3 top_left = b.CornerPoint(4 * t + 3);
+      for (int r = 0; r < tag->height; ++r) {
+        for (int c = 0; c < tag->width; ++c) {
+          const double x = top_left.x() + (c - outer + 0.5) * bit;
+          const double y = top_left.y() + (r - outer + 0.5) * bit;
+          if (pattern.GreyAt(x, y) != (tag->buf[r * tag->stride + c] ? 255 : 0)) ++differ;
+        }
+      }
+      image_u8_destroy(tag);
+    }
+    CHECK(differ == 0);
+    // Around the tags: paper; beyond the margin: background.
+    CHECK(pattern.GreyAt(-(outer + 0.5) * bit, 0.5 * b.tag_size) == 255);
+    CHECK(pattern.GreyAt(-b.tag_size - b.tag_spacing - (outer + 1) * bit, 0) == options.background);
+    destroy(tf);
+    // Spacing too small for the family's outer bits: refused.
+    rwhe::BoardSpec tight = b;
+    tight.tag_spacing = 0.5 * rwhe::MinTagSpacing(name, b.tag_size);
+    CHECK_THROWS_AS(rwhe::BoardPattern::Make(tight, options), std::invalid_argument);
+  }
+}
+
+TEST_CASE("ChArUco and AprilTag corners detected in rendered views lie at their projections",
+          "[render][detector]") {
+  // The project's detectors on the renderer's views (test camera, whole
+  // board in view, tilts up to 35 deg): every corner found, ids and target
+  // points the board's, pixels at the distorted projection. Measured over
+  // these 4 views each (mean / max px; 96 ChArUco, 192 AprilTag corners):
+  //   ChArUco 7x5 DICT_5X5_100  sharp 0.046 / 0.102  blur 0.8 noise 1.5  0.024 / 0.048
+  //   AprilTag 4x3 tag36h11     sharp 0.042 / 0.135  blur 0.8 noise 1.5  0.042 / 0.129
+  // (cornerSubPix, which the ChArUco frontend ends with, is less exact on
+  // sharp edges, as in the chessboard case above.)
+  const auto [blur, noise] = GENERATE(table<double, double>({{0.0, 0.0}, {0.8, 1.5}}));
+  for (const rwhe::BoardSpec& board : {CharucoBoard(), TagGrid()}) {
+    const rwhe::LensCamera cam = TestCamera();
+    const std::vector<rwhe::Rigid> poses = CodedPoses(board, 4, 21);
+    REQUIRE(poses.size() == 4);
+    rwhe::RenderOptions options;
+    options.blur_sigma = blur;
+    options.noise_sigma = noise;
+    const rwhe::BoardPattern pattern = rwhe::BoardPattern::Make(board, options);
+    Accuracy acc;
+    for (size_t v = 0; v < poses.size(); ++v) {
+      options.noise_seed = 300 + v;
+      const cv::Mat gray = rwhe::RenderPattern(cam, pattern, poses[v], options);
+      const rwhe::Detection d = Detect(gray, board);
+      CAPTURE(board.type, v, blur, noise, d.reason);
+      REQUIRE(d.found);
+      CHECK(static_cast<int>(d.ids.size()) == board.NumCorners());
+      Score(d, board, cam, poses[v], &acc);
+    }
+    CAPTURE(board.type, blur, noise, acc.mean(), acc.max);
+    if (board.type == "charuco") {
+      CHECK(acc.mean() < (blur > 0 ? 0.035 : 0.065));
+      CHECK(acc.max < (blur > 0 ? 0.07 : 0.14));
+    } else {
+      CHECK(acc.mean() < 0.06);
+      CHECK(acc.max < 0.18);
+    }
+  }
+}
+
+TEST_CASE("an occluder hides corners without changing the ids or pixels of the others",
+          "[render][detector]") {
+  // The same view with and without a card over part of the board: the
+  // occluded detection keeps a subset of the ids, and its corners stay at
+  // their projections; the corners the card covers are gone (ChArUco reads
+  // a corner between two whole markers; an AprilTag corner is only kept
+  // where the tag's sides still meet under the card's tip).
+  for (const rwhe::BoardSpec& board : {CharucoBoard(), TagGrid()}) {
+    const rwhe::LensCamera cam = TestCamera();
+    const std::vector<rwhe::Rigid> poses = CodedPoses(board, 3, 5);
+    REQUIRE(poses.size() == 3);
+    rwhe::RenderOptions options;
+    options.blur_sigma = 0.8;
+    options.noise_sigma = 1.5;
+    const rwhe::BoardPattern pattern = rwhe::BoardPattern::Make(board, options);
+    int hidden_total = 0, lost_total = 0;
+    for (size_t v = 0; v < poses.size(); ++v) {
+      options.noise_seed = 40 + v;
+      options.occluder.clear();
+      const rwhe::Detection full =
+          Detect(rwhe::RenderPattern(cam, pattern, poses[v], options), board);
+      REQUIRE(full.found);
+      REQUIRE(static_cast<int>(full.ids.size()) == board.NumCorners());
+
+      const rwhe::Occluder occ = rwhe::SampleOccluder(board, 1000 + v);
+      // The sampler's promise: 10-35% of the corners under the card.
+      const std::vector<int> hidden = rwhe::HiddenCorners(board, occ.polygon);
+      CHECK(hidden.size() >= 0.1 * board.NumCorners());
+      CHECK(hidden.size() <= 0.35 * board.NumCorners());
+      CHECK(rwhe::SampleOccluder(board, 1000 + v).polygon == occ.polygon);  // seeded
+      options.occluder = occ.polygon;
+      options.occluder_grey = occ.grey;
+      const cv::Mat gray = rwhe::RenderPattern(cam, pattern, poses[v], options);
+      // The card is there: its middle shows its grey (noise aside).
+      Vec2 middle_px;
+      Vec2 middle = Vec2::Zero();
+      for (const Vec2& q : occ.polygon) middle += q / occ.polygon.size();
+      REQUIRE(cam.Project(poses[v] * Vec3(middle.x(), middle.y(), 0), &middle_px));
+      CHECK(std::abs(gray.at<uint8_t>(static_cast<int>(std::lround(middle_px.y())),
+                                      static_cast<int>(std::lround(middle_px.x()))) -
+                     occ.grey) < 8);
+
+      const rwhe::Detection part = Detect(gray, board);
+      CAPTURE(board.type, v, part.reason);
+      REQUIRE(part.found);
+      const std::set<int> all(full.ids.begin(), full.ids.end());
+      const std::set<int> hidden_set(hidden.begin(), hidden.end());
+      for (int id : part.ids) {
+        CHECK(all.count(id) == 1);
+        if (board.type == "charuco") CHECK(hidden_set.count(id) == 0);
+      }
+      const size_t slack = board.type == "apriltag" ? 4 : 0;  // a tag under the card's tip
+      CHECK(part.ids.size() + hidden.size() <= full.ids.size() + slack);
+      Accuracy acc;
+      Score(part, board, cam, poses[v], &acc);
+      CHECK(acc.max < 0.3);
+      hidden_total += static_cast<int>(hidden.size());
+      lost_total += static_cast<int>(full.ids.size() - part.ids.size());
+    }
+    CAPTURE(board.type, hidden_total, lost_total);
+    CHECK(lost_total >= hidden_total - (board.type == "apriltag" ? 4 : 0));
+  }
+}
+
+TEST_CASE("rendering a coded board is deterministic, with or without an occluder", "[render]") {
+  const rwhe::LensCamera cam = TestCamera();
+  for (const rwhe::BoardSpec& board : {CharucoBoard(), TagGrid()}) {
+    const std::vector<rwhe::Rigid> poses = CodedPoses(board, 1, 9);
+    REQUIRE(poses.size() == 1);
+    rwhe::RenderOptions options;
+    options.supersample = 4;  // quicker; determinism does not depend on it
+    options.noise_sigma = 1.5;
+    options.blur_sigma = 0.8;
+    options.noise_seed = 5;
+    options.occluder = rwhe::SampleOccluder(board, 77).polygon;
+    const cv::Mat a = rwhe::RenderBoard(cam, board, poses[0], options);
+    const cv::Mat b = rwhe::RenderBoard(cam, board, poses[0], options);
+    CHECK(cv::countNonZero(a != b) == 0);
+    options.occluder.clear();
+    const cv::Mat c = rwhe::RenderBoard(cam, board, poses[0], options);
+    CHECK(cv::countNonZero(a != c) > 1000);
+  }
 }

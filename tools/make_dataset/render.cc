@@ -1,5 +1,12 @@
 #include "render.h"
 
+#include <apriltag/apriltag.h>
+#include <apriltag/common/image_u8.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagStandard41h12.h>
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -7,6 +14,7 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 namespace rwhe {
@@ -136,50 +144,303 @@ bool LensCamera::PixelRay(const Vec2& pixel, Vec3* ray) const {
   return true;
 }
 
-cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
-                         const Rigid& cam_from_target, const RenderOptions& options) {
+// ---------------------------------------------------------------------------
+// Board patterns
+
+namespace {
+
+struct Rect {
+  double x0, y0, x1, y1;  // pattern units, [x0, x1) x [y0, y1)
+  double grey;
+};
+
+struct TagFamily {
+  const char* name;
+  apriltag_family_t* (*create)();
+  void (*destroy)(apriltag_family_t*);
+};
+// The families of rwhe::AprilTagFamilies().
+const TagFamily kTagFamilies[] = {
+    {"tag36h11", tag36h11_create, tag36h11_destroy},
+    {"tag25h9", tag25h9_create, tag25h9_destroy},
+    {"tag16h5", tag16h5_create, tag16h5_destroy},
+    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
+};
+
+// Owns one family of the library for a scope.
+class FamilyHandle {
+ public:
+  explicit FamilyHandle(const std::string& name) {
+    for (const TagFamily& f : kTagFamilies) {
+      if (name == f.name) entry_ = &f;
+    }
+    if (!entry_) throw std::invalid_argument("unsupported AprilTag family '" + name + "'");
+    family_ = entry_->create();
+  }
+  ~FamilyHandle() { entry_->destroy(family_); }
+  FamilyHandle(const FamilyHandle&) = delete;
+  FamilyHandle& operator=(const FamilyHandle&) = delete;
+  apriltag_family_t* get() const { return family_; }
+
+ private:
+  const TagFamily* entry_ = nullptr;
+  apriltag_family_t* family_ = nullptr;
+};
+
+int DictionaryIndex(const std::string& name) {
+  const std::vector<CodeSet>& sets = ArucoDictionaries();
+  for (size_t i = 0; i < sets.size(); ++i) {
+    if (sets[i].name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+// Cuts every rectangle edge, then paints the rectangles in order (later ones
+// on top) by the cell centres. Cells no rectangle covers are background.
+BoardPattern Paint(double unit, const std::vector<Rect>& rects, double background) {
+  BoardPattern p;
+  p.unit = unit;
+  for (const Rect& r : rects) {
+    p.xs.push_back(r.x0);
+    p.xs.push_back(r.x1);
+    p.ys.push_back(r.y0);
+    p.ys.push_back(r.y1);
+  }
+  for (std::vector<double>* cuts : {&p.xs, &p.ys}) {
+    std::sort(cuts->begin(), cuts->end());
+    cuts->erase(std::unique(cuts->begin(), cuts->end()), cuts->end());
+  }
+  const size_t ny = p.ys.size() + 1;
+  p.grey.assign((p.xs.size() + 1) * ny, background);
+  auto first_cell = [](const std::vector<double>& cuts, double a) {
+    return static_cast<size_t>(std::lower_bound(cuts.begin(), cuts.end(), a) - cuts.begin()) + 1;
+  };
+  auto last_cell = [](const std::vector<double>& cuts, double b) {
+    return static_cast<size_t>(std::lower_bound(cuts.begin(), cuts.end(), b) - cuts.begin());
+  };
+  for (const Rect& r : rects) {
+    const size_t i0 = first_cell(p.xs, r.x0), i1 = last_cell(p.xs, r.x1);
+    const size_t j0 = first_cell(p.ys, r.y0), j1 = last_cell(p.ys, r.y1);
+    for (size_t i = i0; i <= i1; ++i) {
+      for (size_t j = j0; j <= j1; ++j) p.grey[i * ny + j] = r.grey;
+    }
+  }
+  return p;
+}
+
+BoardPattern ChessboardPattern(const BoardSpec& b, const RenderOptions& o) {
+  if (b.cols < 1 || b.rows < 1 || !(b.square_size > 0)) {
+    throw std::invalid_argument("a chessboard needs inner corners >= 1 x 1 and square_size > 0");
+  }
+  const double m = std::max(0.0, o.margin_squares);
+  // Square units: the squares cover [-1, cols) x [-1, rows), square (-1, -1) black.
+  std::vector<Rect> rects{{-1.0 - m, -1.0 - m, b.cols + m, b.rows + m, o.white}};
+  for (int i = -1; i < b.cols; ++i) {
+    for (int j = -1; j < b.rows; ++j) {
+      rects.push_back({double(i), double(j), double(i + 1), double(j + 1),
+                       (i + j) % 2 == 0 ? o.black : o.white});
+    }
+  }
+  return Paint(b.square_size, rects, o.background);
+}
+
+// OpenCV's own board object gives the layout (which squares hold which
+// marker); the bits come from the dictionary. Square units.
+BoardPattern CharucoPattern(const BoardSpec& b, const RenderOptions& o) {
+  const int dict_index = DictionaryIndex(b.dictionary);
+  if (dict_index < 0) {
+    throw std::invalid_argument("unknown ArUco dictionary '" + b.dictionary + "'");
+  }
+  if (b.cols < 2 || b.rows < 2 || !(b.square_size > 0) || !(b.marker_size > 0) ||
+      b.marker_size >= b.square_size) {
+    throw std::invalid_argument(
+        "a ChArUco board needs squares >= 2 x 2 and 0 < marker_size < square_size");
+  }
+  const cv::Ptr<cv::aruco::Dictionary> dict = cv::aruco::getPredefinedDictionary(
+      static_cast<cv::aruco::PREDEFINED_DICTIONARY_NAME>(dict_index));
+  if (b.NumCodes() > dict->bytesList.rows) {
+    throw std::invalid_argument(b.dictionary + " has too few markers for " +
+                                std::to_string(b.cols) + " x " + std::to_string(b.rows) +
+                                " squares");
+  }
+  const cv::Ptr<cv::aruco::CharucoBoard> board = cv::aruco::CharucoBoard::create(
+      b.cols, b.rows, static_cast<float>(b.square_size), static_cast<float>(b.marker_size), dict);
+  const double s = b.square_size, ms = b.marker_size / s, d = 0.5 * (1.0 - ms);
+  const double m = std::max(0.0, o.margin_squares);
+  std::vector<Rect> rects{{-m, -m, b.cols + m, b.rows + m, o.white}};
+  std::vector<char> has_marker(static_cast<size_t>(b.cols) * b.rows, 0);
+  std::vector<Rect> markers;
+  const int cells = dict->markerSize + 2;  // one-bit black border, as CharucoBoard::draw
+  for (size_t k = 0; k < board->ids.size(); ++k) {
+    const std::vector<cv::Point3f>& c = board->objPoints[k];
+    const int sx = static_cast<int>(std::floor(c[0].x / s));
+    const int sy = static_cast<int>(std::floor(c[0].y / s));
+    // Corner 0 is the marker image's top-left, 1 its top-right, 3 its bottom-left.
+    const Vec2 c0(sx * s + d * s, sy * s + d * s);
+    auto near = [s](double a, double b) { return std::abs(a - b) < 1e-5 * s; };
+    const bool as_expected = sx >= 0 && sy >= 0 && sx < b.cols && sy < b.rows &&
+                             near(c[0].x, c0.x()) && near(c[0].y, c0.y()) &&
+                             near(c[1].x, c0.x() + b.marker_size) && near(c[1].y, c0.y()) &&
+                             near(c[3].x, c0.x()) && near(c[3].y, c0.y() + b.marker_size);
+    if (!as_expected) {
+      throw std::logic_error("OpenCV's ChArUco marker layout differs from the renderer's (marker " +
+                             std::to_string(board->ids[k]) + ")");
+    }
+    has_marker[static_cast<size_t>(sy) * b.cols + sx] = 1;
+    const double x0 = sx + d, y0 = sy + d;
+    markers.push_back({x0, y0, x0 + ms, y0 + ms, o.black});
+    const cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(
+        dict->bytesList.rowRange(board->ids[k], board->ids[k] + 1), dict->markerSize);
+    for (int r = 0; r < dict->markerSize; ++r) {
+      for (int col = 0; col < dict->markerSize; ++col) {
+        if (!bits.at<uint8_t>(r, col)) continue;
+        // Cell edges as x0 + ms * (i / cells), the same expression for every
+        // edge a neighbouring cell shares.
+        markers.push_back({x0 + ms * (col + 1) / cells, y0 + ms * (r + 1) / cells,
+                           x0 + ms * (col + 2) / cells, y0 + ms * (r + 2) / cells, o.white});
+      }
+    }
+  }
+  for (int y = 0; y < b.rows; ++y) {
+    for (int x = 0; x < b.cols; ++x) {
+      if (!has_marker[static_cast<size_t>(y) * b.cols + x]) {
+        rects.push_back({double(x), double(y), double(x + 1), double(y + 1), o.black});
+      }
+    }
+  }
+  rects.insert(rects.end(), markers.begin(), markers.end());
+  return Paint(s, rects, o.background);
+}
+
+// Bit units; the tag images of apriltag_to_image.
+BoardPattern AprilTagPattern(const BoardSpec& b, const RenderOptions& o) {
+  FamilyHandle family(b.family);
+  apriltag_family_t* tf = family.get();
+  if (b.cols < 1 || b.rows < 1 || !(b.tag_size > 0) || b.tag_spacing < 0 || b.first_id < 0) {
+    throw std::invalid_argument(
+        "an AprilTag board needs tags >= 1 x 1, tag_size > 0, tag_spacing >= 0, first_id >= 0");
+  }
+  if (static_cast<long long>(b.first_id) + b.NumCodes() > static_cast<long long>(tf->ncodes)) {
+    throw std::invalid_argument("the board's tags run past the " + std::to_string(tf->ncodes) +
+                                " tags of " + b.family);
+  }
+  const int border = tf->width_at_border, total = tf->total_width;
+  const double bit = b.tag_size / border;
+  const double pitch = (b.tag_size + b.tag_spacing) / bit;  // bits
+  const int outer = (total - border) / 2;                    // tag image bits beyond the square
+  if (b.NumCodes() > 1 && pitch < total - 1e-9) {
+    throw std::invalid_argument(
+        "tag_spacing " + std::to_string(b.tag_spacing) + " m is less than the " +
+        std::to_string(total - border) + " bits (" + std::to_string((total - border) * bit) +
+        " m) of " + b.family + " outside the detected square: neighbouring tags would overlap");
+  }
+  const double m = std::max(0.0, o.margin_squares) * pitch;
+  std::vector<Rect> rects{{-outer - m, -outer - m, (b.cols - 1) * pitch + border + outer + m,
+                           (b.rows - 1) * pitch + border + outer + m, o.white}};
+  for (int t = 0; t < b.NumCodes(); ++t) {
+    image_u8_t* tag = apriltag_to_image(tf, b.first_id + t);
+    const double x0 = (t % b.cols) * pitch - outer, y0 = (t / b.cols) * pitch - outer;
+    for (int r = 0; r < tag->height; ++r) {
+      for (int c = 0; c < tag->width; ++c) {
+        if (tag->buf[r * tag->stride + c] >= 128) continue;  // white: the paper
+        rects.push_back({x0 + c, y0 + r, x0 + c + 1, y0 + r + 1, o.black});
+      }
+    }
+    image_u8_destroy(tag);
+  }
+  return Paint(bit, rects, o.background);
+}
+
+}  // namespace
+
+size_t BoardPattern::CellX(double u) const {
+  return static_cast<size_t>(std::upper_bound(xs.begin(), xs.end(), u) - xs.begin());
+}
+size_t BoardPattern::CellY(double v) const {
+  return static_cast<size_t>(std::upper_bound(ys.begin(), ys.end(), v) - ys.begin());
+}
+double BoardPattern::GreyAt(double x, double y) const {
+  return Grey(CellX(x / unit), CellY(y / unit));
+}
+
+BoardPattern BoardPattern::Make(const BoardSpec& board, const RenderOptions& options) {
+  if (board.type == "chessboard") return ChessboardPattern(board, options);
+  if (board.type == "charuco") return CharucoPattern(board, options);
+  if (board.type == "apriltag") return AprilTagPattern(board, options);
+  throw std::invalid_argument("cannot render board type '" + board.type + "'");
+}
+
+std::array<double, 4> PatternExtent(const BoardSpec& b) {
+  if (b.type == "charuco") return {0.0, 0.0, b.cols * b.square_size, b.rows * b.square_size};
+  if (b.type == "apriltag") {
+    FamilyHandle family(b.family);
+    const double bit = b.tag_size / family.get()->width_at_border;
+    const double outer = 0.5 * (family.get()->total_width - family.get()->width_at_border) * bit;
+    const double pitch = b.tag_size + b.tag_spacing;
+    return {-outer, -outer, (b.cols - 1) * pitch + b.tag_size + outer,
+            (b.rows - 1) * pitch + b.tag_size + outer};
+  }
+  const double s = b.square_size;
+  return {-s, -s, b.cols * s, b.rows * s};
+}
+
+double MinTagSpacing(const std::string& family, double tag_size) {
+  FamilyHandle f(family);
+  return (f.get()->total_width - f.get()->width_at_border) * tag_size / f.get()->width_at_border;
+}
+
+bool InsideConvexPolygon(const std::vector<Vec2>& polygon, const Vec2& p) {
+  if (polygon.size() < 3) return false;
+  bool positive = false, negative = false;
+  for (size_t k = 0; k < polygon.size(); ++k) {
+    const Vec2& a = polygon[k];
+    const Vec2& b = polygon[(k + 1) % polygon.size()];
+    const double cross = (b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x());
+    if (cross > 0) positive = true;
+    if (cross < 0) negative = true;
+    if (positive && negative) return false;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------
+// Rendering
+
+cv::Mat RenderPattern(const LensCamera& camera, const BoardPattern& pattern,
+                      const Rigid& cam_from_target, const RenderOptions& options) {
   const int n = std::max(1, options.supersample);
   const Rigid target_from_cam = cam_from_target.inverse();
   const Mat3 rot = target_from_cam.rotation();
   const Vec3 origin = target_from_cam.translation();
-  const double s = board.square_size;
-  const double m = std::max(0.0, options.margin_squares);
+  const double unit = pattern.unit;
+  std::vector<Vec2> occluder;  // pattern units
+  for (const Vec2& p : options.occluder) occluder.push_back(p / unit);
+  if (occluder.size() < 3) occluder.clear();
 
-  // The target plane in square units (u, v) = (x, y) / s is cut into
-  // rectangles of one colour: the squares cover [-1, cols) x [-1, rows), the
-  // margin reaches m further, the background lies beyond. Along each axis an
-  // interval index: -3 background, -2 margin, -1 .. count - 1 squares,
-  // count margin, count + 1 background.
-  auto interval = [m](double u, int count) -> int {
-    if (u < -1.0 - m) return -3;
-    if (u < -1.0) return -2;
-    if (u < count) return static_cast<int>(std::floor(u));
-    if (u < count + m) return count;
-    return count + 1;
-  };
+  // The target plane in pattern units (u, v) = (x, y) / unit is cut into
+  // rectangles of one grey (the pattern's cells); the occluder, convex, is
+  // one more region on top. A region is a key: the cell (i << 32 | j), or
+  // kOccluder, or kNoHit for rays that miss the plane.
   constexpr int64_t kNoHit = std::numeric_limits<int64_t>::min();
-  // Rectangle hit by a ray (camera frame, not normalised), kNoHit if none.
+  constexpr int64_t kOccluder = -1;
   auto region = [&](const Vec2& ray) -> int64_t {
     const Vec3 dir = rot * Vec3(ray.x(), ray.y(), 1.0);
     const double lambda = -origin.z() / dir.z();
     if (!(lambda > 0) || !std::isfinite(lambda)) return kNoHit;
-    const double u = (origin.x() + lambda * dir.x()) / s;
-    const double v = (origin.y() + lambda * dir.y()) / s;
+    const double u = (origin.x() + lambda * dir.x()) / unit;
+    const double v = (origin.y() + lambda * dir.y()) / unit;
     if (!std::isfinite(u) || !std::isfinite(v)) return kNoHit;
-    return (static_cast<int64_t>(interval(u, board.cols) + 4) << 32) |
-           static_cast<int64_t>(interval(v, board.rows) + 4);
+    if (!occluder.empty() && InsideConvexPolygon(occluder, Vec2(u, v))) return kOccluder;
+    return (static_cast<int64_t>(pattern.CellX(u)) << 32) | static_cast<int64_t>(pattern.CellY(v));
   };
   auto colour = [&](int64_t key) -> double {
     if (key == kNoHit) return options.background;
-    const int i = static_cast<int>(key >> 32) - 4;
-    const int j = static_cast<int>(key & 0xffffffff) - 4;
-    if (i == -3 || j == -3 || i == board.cols + 1 || j == board.rows + 1) return options.background;
-    if (i == -2 || j == -2 || i == board.cols || j == board.rows) return options.white;
-    return (i + j) % 2 == 0 ? options.black : options.white;  // square (-1, -1) is black
+    if (key == kOccluder) return options.occluder_grey;
+    return pattern.Grey(static_cast<size_t>(key >> 32), static_cast<size_t>(key & 0xffffffff));
   };
 
   // Exact rays through the pixel corners (x +- 0.5, y +- 0.5) and the
-  // rectangles they hit; rays inside a pixel are bilinear between its corner
+  // regions they hit; rays inside a pixel are bilinear between its corner
   // rays (the lens model is smooth: the error is far below 1e-3 px).
   const int gw = camera.width + 1, gh = camera.height + 1;
   std::vector<Vec2> corner_rays(static_cast<size_t>(gw) * gh);
@@ -198,6 +459,23 @@ cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
       }
     }
   });
+
+  // Pixels that may hold a vertex of the occluder: there a pixel can reach
+  // into the occluder with none of its corners inside, so they are sampled.
+  std::vector<char> force(static_cast<size_t>(camera.width) * camera.height, 0);
+  for (const Vec2& q : occluder) {
+    Vec2 px;
+    if (!camera.Project(cam_from_target * Vec3(q.x() * unit, q.y() * unit, 0.0), &px)) continue;
+    const int cx = static_cast<int>(std::lround(px.x()));
+    const int cy = static_cast<int>(std::lround(px.y()));
+    for (int y = cy - 1; y <= cy + 1; ++y) {
+      for (int x = cx - 1; x <= cx + 1; ++x) {
+        if (x >= 0 && y >= 0 && x < camera.width && y < camera.height) {
+          force[static_cast<size_t>(y) * camera.width + x] = 1;
+        }
+      }
+    }
+  }
 
   // Sample positions inside a pixel (0..1 from its top-left corner): the R2
   // low-discrepancy sequence (Roberts 2018). Unlike a regular n x n grid, its
@@ -220,12 +498,13 @@ cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
           row[x] = options.background;  // outside the invertible lens model
           continue;
         }
-        // A pixel whose four corners hit the same rectangle lies inside it:
-        // the footprint of a pixel is convex (rays in front of the plane map
-        // projectively) and so is the rectangle. Only the others are sampled.
+        // A pixel whose four corners hit the same region lies inside it: the
+        // footprint of a pixel is convex (rays in front of the plane map
+        // projectively) and so are the cells and the occluder. Only the
+        // others are sampled.
         const int64_t r = corner_region[k00];
         if (r != kNoHit && r == corner_region[k10] && r == corner_region[k01] &&
-            r == corner_region[k11]) {
+            r == corner_region[k11] && !force[static_cast<size_t>(y) * camera.width + x]) {
           row[x] = colour(r);
           continue;
         }
@@ -264,6 +543,19 @@ cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
   return out;
 }
 
+cv::Mat RenderBoard(const LensCamera& camera, const BoardSpec& board,
+                    const Rigid& cam_from_target, const RenderOptions& options) {
+  return RenderPattern(camera, BoardPattern::Make(board, options), cam_from_target, options);
+}
+
+cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
+                         const Rigid& cam_from_target, const RenderOptions& options) {
+  if (board.type != "chessboard") {
+    throw std::invalid_argument("RenderChessboard: board type '" + board.type + "'");
+  }
+  return RenderBoard(camera, board, cam_from_target, options);
+}
+
 bool BoardFullyVisible(const LensCamera& camera, const BoardSpec& board,
                        const Rigid& cam_from_target, double margin_px) {
   auto inside = [&](const Vec3& p_target, double margin) {
@@ -275,12 +567,12 @@ bool BoardFullyVisible(const LensCamera& camera, const BoardSpec& board,
   for (int id = 0; id < board.NumCorners(); ++id) {
     if (!inside(board.CornerPoint(id), margin_px)) return false;
   }
-  // Outer edge of the squares, sampled densely (distortion bends it).
-  const double s = board.square_size;
-  const int samples = 16 * (board.cols + board.rows + 2);
+  // Outline of the pattern, sampled densely (distortion bends it).
+  const auto [x0, y0, x1, y1] = PatternExtent(board);
+  int samples = 16 * (board.cols + board.rows + 2);
+  if (board.type != "chessboard") samples = std::max(samples, 256);
   for (int k = 0; k <= samples; ++k) {
     const double t = k / double(samples);
-    const double x0 = -s, x1 = board.cols * s, y0 = -s, y1 = board.rows * s;
     const double x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);
     if (!inside(Vec3(x, y0, 0), 2) || !inside(Vec3(x, y1, 0), 2) || !inside(Vec3(x0, y, 0), 2) ||
         !inside(Vec3(x1, y, 0), 2)) {

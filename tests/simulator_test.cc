@@ -1,0 +1,282 @@
+// The dataset generator (tools/make_dataset/simulator.h and the make_dataset
+// tool): poses that close the loop of either setup exactly, option checks,
+// datasets that load back with their ground truth and calibrate to it, and
+// byte-for-byte reproducibility from the seed.
+#include "simulator.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "rwhe/pipeline.h"
+#include "test_util.h"
+
+using namespace rwhe;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small, quick camera (VGA) for generated datasets.
+GeneratorOptions SmallOptions() {
+  GeneratorOptions o;
+  o.camera = LensCamera::Make(640, 480, 560, 560, 321.5, 238.2, {-0.12, 0.04, 0.0008, -0.0004, 0});
+  return o;
+}
+
+BoardSpec Charuco() {
+  BoardSpec b;
+  b.type = "charuco";
+  b.cols = 7;
+  b.rows = 5;
+  b.square_size = 0.04;
+  b.marker_size = 0.03;
+  b.dictionary = "DICT_5X5_100";
+  return b;
+}
+
+BoardSpec Tags() {
+  BoardSpec b;
+  b.type = "apriltag";
+  b.cols = 4;
+  b.rows = 3;
+  b.tag_size = 0.05;
+  b.tag_spacing = 0.015;
+  return b;
+}
+
+// Every file of a folder, by name.
+std::map<std::string, std::string> Files(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    files[e.path().filename().string()] = rwhe_test::ReadFile(e.path().string());
+  }
+  return files;
+}
+
+double LoopError(const Rigid& a, const Rigid& b) { return (a.matrix() - b.matrix()).norm(); }
+
+}  // namespace
+
+TEST_CASE("sampled robot poses close the loop of either setup exactly", "[simulator]") {
+  for (const Setup setup : {Setup::kEyeInHand, Setup::kEyeToHand}) {
+    for (const BoardSpec& board : {GeneratorOptions().board, Charuco(), Tags()}) {
+      GeneratorOptions o = SmallOptions();
+      o.board = board;
+      o.setup = setup;
+      o.SetDefaultTruth();
+      INFO(SetupName(setup) << " " << board.type);
+      const std::vector<PoseSample> poses = SamplePoses(o, 40);
+      REQUIRE(poses.size() == 40u);
+      double worst = 0.0;
+      for (const PoseSample& p : poses) {
+        if (setup == Setup::kEyeInHand) {
+          // A_i X B_i = Z: base_from_tool * tool_from_cam * cam_from_target = base_from_target.
+          worst = std::max(worst, LoopError(p.base_from_tool * o.x * p.cam_from_target, o.z));
+        } else {
+          // inv(A_i) X' B_i = Z':
+          // tool_from_base * base_from_cam * cam_from_target = tool_from_target.
+          worst = std::max(worst,
+                           LoopError(p.base_from_tool.inverse() * o.x * p.cam_from_target, o.z));
+        }
+        // The camera sees the board from its front (target z points away).
+        CHECK(p.cam_from_target.translation().z() > 0.2);
+      }
+      CAPTURE(worst);
+      CHECK(worst < 1e-12);
+    }
+  }
+  // The setups' defaults differ, and eye-to-hand has the camera off the robot.
+  GeneratorOptions e2h;
+  e2h.setup = Setup::kEyeToHand;
+  e2h.SetDefaultTruth();
+  CHECK(LoopError(e2h.x, DefaultBaseFromCam()) == 0.0);
+  CHECK(LoopError(e2h.z, DefaultToolFromTarget()) == 0.0);
+  CHECK(e2h.x.translation().norm() > 1.0);
+  // The first poses do not depend on how many are asked for.
+  const std::vector<PoseSample> few = SamplePoses(SmallOptions(), 5);
+  const std::vector<PoseSample> many = SamplePoses(SmallOptions(), 50);
+  for (size_t i = 0; i < few.size(); ++i) {
+    CHECK(few[i].cam_from_target.matrix() == many[i].cam_from_target.matrix());
+  }
+}
+
+TEST_CASE("generator options name what is wrong", "[simulator]") {
+  auto why = [](const GeneratorOptions& o) { return o.Check(); };
+  GeneratorOptions o = SmallOptions();
+  CHECK(why(o).empty());
+  o.occlusion = 0.3;
+  CHECK_THAT(why(o), Catch::Contains("--occlusion needs a coded board"));
+  o.board = Charuco();
+  CHECK(why(o).empty());
+  o.occlusion = 1.5;
+  CHECK_THAT(why(o), Catch::Contains("--occlusion"));
+  o.occlusion = 0;
+  o.board.rows = 6;
+  CHECK_THAT(why(o), Catch::Contains("--rows must be odd"));
+  o.board = Charuco();
+  o.board.marker_size = 0.05;
+  CHECK_THAT(why(o), Catch::Contains("--marker"));
+  o.board = Charuco();
+  o.board.dictionary = "DICT_4X4_50";
+  o.board.cols = 11;
+  o.board.rows = 11;  // 60 markers
+  CHECK_THAT(why(o), Catch::Contains("holds 50 markers"));
+  o.board = Tags();
+  CHECK(why(o).empty());
+  o.board.tag_spacing = 0.01;  // 1.6 bits: the tags' white rims would overlap
+  CHECK_THAT(why(o), Catch::Contains("--tag-spacing must be at least 0.0125"));
+  o.board = Tags();
+  o.board.family = "tag99h1";
+  CHECK_THAT(why(o), Catch::Contains("--family"));
+  o.board = Tags();
+  o.board.first_id = 580;
+  CHECK_THAT(why(o), Catch::Contains("587 tags of tag36h11"));
+  o.board = GeneratorOptions().board;
+  o.board.rows = o.board.cols;
+  CHECK_THAT(why(o), Catch::Contains("must differ"));
+  GeneratorOptions lens = SmallOptions();
+  lens.camera.dist = {-0.9, 0, 0, 0, 0};
+  CHECK_THAT(why(lens), Catch::Contains("camera:"));
+  CHECK_THROWS_AS(GenerateDataset(lens, nullptr), std::invalid_argument);
+}
+
+TEST_CASE("an eye-to-hand dataset loads with its setup and truth, and calibrates to it",
+          "[simulator][eye_to_hand]") {
+  const fs::path dir = rwhe_test::TempDir("sim_e2h");
+  GeneratorOptions o = SmallOptions();
+  o.views = 6;
+  o.seed = 4;
+  o.setup = Setup::kEyeToHand;
+  o.SetDefaultTruth();
+  std::ostringstream log;
+  const GeneratedDataset g = GenerateDataset(o, &log);
+  INFO(log.str());
+  REQUIRE(g.ok());
+  REQUIRE(g.views.size() == 6u);
+  WriteGeneratedDataset(dir.string(), "e2h", o, g, "make_dataset --setup eye_to_hand");
+  const std::string text = rwhe_test::ReadFile((dir / "dataset.yaml").string());
+  CHECK_THAT(text, Catch::StartsWith("# Generated by rwhe tools/make_dataset"));
+  CHECK_THAT(text, Catch::Contains("#   make_dataset --setup eye_to_hand\n"));
+  CHECK_THAT(text, Catch::Contains("setup: eye_to_hand"));
+  CHECK_THAT(text,
+             Catch::Contains("  base_from_cam:\n") && Catch::Contains("  tool_from_target:\n"));
+
+  const Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  CHECK(d.setup == Setup::kEyeToHand);
+  REQUIRE(d.ground_truth);
+  CHECK(LoopError(d.ground_truth->tool_from_cam, DefaultBaseFromCam()) < 1e-9);     // X
+  CHECK(LoopError(d.ground_truth->base_from_target, DefaultToolFromTarget()) < 1e-9);  // Z
+  REQUIRE(d.NumViews() == 6u);
+  for (size_t i = 0; i < d.NumViews(); ++i) {
+    // The pose file holds the robot's own base_from_tool.
+    CHECK(LoopError(d.base_from_tool[i], g.views[i].base_from_tool) < 1e-9);
+    CHECK(LoopError(d.base_from_tool[i].inverse() * o.x * g.views[i].cam_from_target, o.z) < 1e-8);
+  }
+
+  // Through the calibration pipeline (detection, intrinsics, PnP): the
+  // solver-form loop holds to PnP accuracy and a closed-form method finds X.
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  REQUIRE(prep.problem.views.size() == 6u);
+  for (const View& v : prep.problem.views) {
+    const Rigid loop = v.base_from_tool * o.x * v.cam_from_target;
+    CHECK((loop.translation() - o.z.translation()).norm() < 2e-3);
+    CHECK(GeodesicAngle(loop.linear(), o.z.linear()) < Rad(0.2));
+  }
+  const MethodResult r = RunMethod("opencv.shah", prep.problem, d.ground_truth);
+  INFO(r.message);
+  REQUIRE(r.status == "ok");
+  CHECK(r.OwnMetrics().e_aR_deg < 0.1);
+  CHECK(r.OwnMetrics().e_at_mm < 1.0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the same options write the same bytes; occluded views keep consistent corners",
+          "[simulator]") {
+  const fs::path dir = rwhe_test::TempDir("sim_repro");
+  GeneratorOptions o = SmallOptions();
+  o.board = Charuco();
+  o.views = 3;
+  o.seed = 11;
+  o.occlusion = 0.67;  // views 1 and 2: floor((i + 1) f) > floor(i f) for i = 1, 2
+  const GeneratedDataset a = GenerateDataset(o, nullptr);
+  const GeneratedDataset b = GenerateDataset(o, nullptr);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  WriteGeneratedDataset((dir / "a").string(), "x", o, a, "cmd");
+  WriteGeneratedDataset((dir / "b").string(), "x", o, b, "cmd");
+  const auto files_a = Files(dir / "a"), files_b = Files(dir / "b");
+  CHECK(files_a.size() == 5u);  // dataset.yaml, RobotPosesVec.txt, 3 images
+  CHECK(files_a == files_b);
+  for (const auto& [name, bytes] : files_a) CHECK(IsGeneratedFile(name));
+  CHECK_FALSE(IsGeneratedFile("notes.txt"));
+
+  // Occluded views: the first of three is clear, the others carry a card;
+  // the check let through only corners at their projections, fewer of them.
+  REQUIRE(a.views.size() == 3u);
+  CHECK(a.views[0].occluder.empty());
+  CHECK(a.views[0].corners_detected == o.board.NumCorners());
+  for (size_t i : {1u, 2u}) {
+    CHECK(a.views[i].occluder.size() == 4u);
+    CHECK(a.views[i].corners_detected >= 4);
+    CHECK(a.views[i].corners_detected < o.board.NumCorners());
+  }
+  for (const GeneratedView& v : a.views) CHECK(v.detection_error < o.check_tolerance_px);
+  CHECK_THAT(files_a.at("dataset.yaml"), Catch::Contains("occluded_views:\n    im_02.png: [["));
+
+  // Another seed: other poses and pixels.
+  GeneratorOptions other = o;
+  other.seed = 12;
+  const GeneratedDataset c = GenerateDataset(other, nullptr);
+  REQUIRE(c.ok());
+  CHECK(cv::countNonZero(c.views[0].image != a.views[0].image) > 0);
+  CHECK(LoopError(c.views[0].base_from_tool, a.views[0].base_from_tool) > 1e-3);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("make_dataset: same command, same bytes; bad options exit 2 with one line",
+          "[simulator][cli]") {
+  const std::string tool = std::string(RWHE_BINARY_DIR) + "/bin/make_dataset";
+  if (!fs::exists(tool)) FAIL("build the make_dataset target first: " + tool);
+  const fs::path dir = rwhe_test::TempDir("sim_cli");
+  const std::string args =
+      " --board apriltag --cols 3 --rows 2 --tag-size 0.06 --width 480 --height 360 --fx 420"
+      " --views 3 --seed 5 --occlusion 0.5 --setup eye_to_hand";
+  for (const char* sub : {"a", "b"}) {
+    const rwhe_test::ToolRun r = rwhe_test::RunTool(tool, "--out " + (dir / sub).string() + args);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    CHECK_THAT(r.out, Catch::Contains("wrote 3 views"));
+  }
+  auto files_a = Files(dir / "a"), files_b = Files(dir / "b");
+  // Only the command in the header names the folder.
+  const std::string yaml_a = files_a["dataset.yaml"], yaml_b = files_b["dataset.yaml"];
+  files_a.erase("dataset.yaml");
+  files_b.erase("dataset.yaml");
+  CHECK(files_a.size() == 4u);
+  CHECK(files_a == files_b);
+  CHECK(yaml_a.substr(yaml_a.find("\nsetup:")) == yaml_b.substr(yaml_b.find("\nsetup:")));
+  CHECK_THAT(yaml_a, Catch::Contains("--out " + (dir / "a").string() + args));
+  const Dataset d = LoadDataset((dir / "a" / "dataset.yaml").string());
+  CHECK(d.setup == Setup::kEyeToHand);
+  REQUIRE(d.board);
+  CHECK(d.board->Describe() ==
+        "AprilTag tag36h11 grid of 3 x 2 tags of 60 mm (gap 18 mm), ids 0..5");
+
+  // An existing dataset is kept unless --force.
+  rwhe_test::ToolRun r = rwhe_test::RunTool(tool, "--out " + (dir / "a").string() + args);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--force"));
+  for (const std::string& bad :
+       {std::string("--board hexagons"), std::string("--board charuco --rows 4"),
+        std::string("--board chessboard --occlusion 0.2"), std::string("--setup upside_down"),
+        std::string("--views 0"), std::string("--bogus")}) {
+    INFO(bad);
+    r = rwhe_test::RunTool(tool, "--out " + (dir / "c").string() + " " + bad);
+    CHECK(r.code == 2);
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+    CHECK_FALSE(fs::exists(dir / "c" / "dataset.yaml"));
+  }
+  fs::remove_all(dir);
+}

@@ -1,0 +1,567 @@
+#include "simulator.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <memory>
+#include <random>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "rwhe/detector.h"
+#include "rwhe/synthetic.h"
+
+namespace rwhe {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Reproducible per-view seeds (SplitMix64 of the run seed and the view).
+uint64_t ViewSeed(uint64_t seed, size_t view) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * static_cast<uint64_t>(view + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// The occluders' stream, independent of the noise's.
+uint64_t OccluderSeed(uint64_t seed, size_t view) {
+  return ViewSeed(seed ^ 0x6F63636C75646572ull, view);  // "occluder"
+}
+
+// Uniform deviates in [0, 1) straight from the engine's bits (the standard
+// fixes mt19937_64's sequence, not uniform_real_distribution's algorithm).
+class Uniform {
+ public:
+  explicit Uniform(uint64_t seed) : rng_(seed) {}
+  double Next() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }
+  double In(double a, double b) { return a + (b - a) * Next(); }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(15) << v;
+  return s.str();
+}
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+// The pitch of the board's grid: square side, or tag pitch.
+double Pitch(const BoardSpec& b) {
+  return b.type == "apriltag" ? b.tag_size + b.tag_spacing : b.square_size;
+}
+
+// Camera at `eye` looking at `aim` (both in the base frame), image x
+// horizontal (perpendicular to the base z axis).
+Rigid BaseFromCamLookAt(const Vec3& eye, const Vec3& aim) {
+  const Vec3 z = (aim - eye).normalized();
+  const Vec3 x = z.cross(Vec3(0, 0, 1)).normalized();
+  const Vec3 y = z.cross(x);
+  Mat3 r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = z;
+  return MakeRigid(r, eye);
+}
+
+// Chessboard views are checked the way a user would read them:
+// cv::findChessboardCorners, then cornerSubPix with a window of 0.4 of the
+// smallest imaged square, compared with the truth in the board's corner order
+// (or its reverse for a board that looks the same turned by 180 degrees:
+// cols + rows even). Returns the largest error in px, or -1 if not found.
+double ChessboardDetectionError(const cv::Mat& gray, const LensCamera& cam, const BoardSpec& board,
+                                const Rigid& cam_from_target) {
+  std::vector<cv::Point2f> found;
+  if (!cv::findChessboardCorners(gray, cv::Size(board.cols, board.rows), found,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE) ||
+      static_cast<int>(found.size()) != board.NumCorners()) {
+    return -1.0;
+  }
+  std::vector<Vec2> truth(board.NumCorners());
+  for (int id = 0; id < board.NumCorners(); ++id) {
+    cam.Project(cam_from_target * board.CornerPoint(id), &truth[id]);
+  }
+  double side = 1e9;
+  for (int id = 0; id < board.NumCorners(); ++id) {
+    if ((id + 1) % board.cols != 0) side = std::min(side, (truth[id + 1] - truth[id]).norm());
+    if (id + board.cols < board.NumCorners()) {
+      side = std::min(side, (truth[id + board.cols] - truth[id]).norm());
+    }
+  }
+  const int half = std::max(2, static_cast<int>(0.4 * side));
+  cv::cornerSubPix(gray, found, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-5));
+  const bool symmetric = (board.cols + board.rows) % 2 == 0;
+  double worst = 0.0, worst_reversed = 0.0;
+  const int n = board.NumCorners();
+  for (int id = 0; id < n; ++id) {
+    const Vec2 f(found[id].x, found[id].y);
+    worst = std::max(worst, (f - truth[id]).norm());
+    worst_reversed = std::max(worst_reversed, (f - truth[n - 1 - id]).norm());
+  }
+  return symmetric ? std::min(worst, worst_reversed) : worst;
+}
+
+// Writes the smaller of two lossless encodings: noisy images compress better
+// with Huffman coding alone, clean ones with the default deflate strategy.
+bool WritePng(const std::string& path, const cv::Mat& gray) {
+  std::vector<uchar> best;
+  for (int strategy : {cv::IMWRITE_PNG_STRATEGY_DEFAULT, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY}) {
+    std::vector<uchar> buf;
+    if (!cv::imencode(".png", gray, buf,
+                      {cv::IMWRITE_PNG_COMPRESSION, 9, cv::IMWRITE_PNG_STRATEGY, strategy})) {
+      return false;
+    }
+    if (best.empty() || buf.size() < best.size()) best.swap(buf);
+  }
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(best.data()), static_cast<std::streamsize>(best.size()));
+  return static_cast<bool>(f);
+}
+
+void WriteMatrix(std::ostream& out, const Mat3& m, const std::string& indent) {
+  for (int r = 0; r < 3; ++r) {
+    out << indent << "- [" << Num(m(r, 0)) << ", " << Num(m(r, 1)) << ", " << Num(m(r, 2))
+        << "]\n";
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Options
+
+GeneratorOptions::GeneratorOptions() {
+  camera = LensCamera::Make(1024, 768, 900, 900, 512, 384, {-0.15, 0.05, 0.001, -0.0005, 0.0});
+  board.type = "chessboard";
+  board.cols = 9;
+  board.rows = 6;
+  board.square_size = 0.03;
+  render.noise_sigma = 1.5;
+  render.blur_sigma = 0.8;
+  SetDefaultTruth();
+}
+
+void GeneratorOptions::SetDefaultTruth() {
+  if (setup == Setup::kEyeInHand) {
+    x = DefaultToolFromCam();
+    z = DefaultBaseFromTarget();
+  } else {
+    x = DefaultBaseFromCam();
+    z = DefaultToolFromTarget();
+  }
+}
+
+std::string GeneratorOptions::Check() const {
+  if (views < 1) return "--views must be at least 1";
+  if (camera.width < 64 || camera.height < 64) return "--width and --height must be at least 64 px";
+  if (const std::string why = camera.Check(); !why.empty()) return "camera: " + why;
+  const BoardSpec& b = board;
+  if (b.type == "chessboard") {
+    if (b.cols < 2 || b.rows < 2) return "--cols and --rows (inner corners) must be at least 2";
+    if (b.cols == b.rows) {
+      return "--cols and --rows must differ: a square chessboard has no unique corner order";
+    }
+    if (!(b.square_size > 0) || b.square_size > 10) {
+      return "--square is the square side in metres (0 < s <= 10)";
+    }
+    if (occlusion > 0) {
+      return "--occlusion needs a coded board (charuco or apriltag): a chessboard detector "
+             "needs every corner, so an occluded chessboard view is lost";
+    }
+  } else if (b.type == "charuco") {
+    if (b.cols < 3 || b.rows < 3) return "--cols and --rows (squares) must be at least 3";
+    if (b.rows % 2 == 0) {
+      return "--rows must be odd for a ChArUco board: boards with an even number of rows "
+             "changed layout in OpenCV 4.6 and the dataset loader refuses them "
+             "(datasets/README.md, Boards)";
+    }
+    if (!(b.square_size > 0) || b.square_size > 10) {
+      return "--square is the square side in metres (0 < s <= 10)";
+    }
+    if (!(b.marker_size > 0) || b.marker_size >= b.square_size) {
+      return "--marker is the marker side in metres, smaller than --square";
+    }
+    bool known = false;
+    for (const CodeSet& set : ArucoDictionaries()) {
+      if (set.name != b.dictionary) continue;
+      known = true;
+      if (b.NumCodes() > set.codes) {
+        return "--dictionary " + b.dictionary + " holds " + std::to_string(set.codes) +
+               " markers; " + std::to_string(b.cols) + " x " + std::to_string(b.rows) +
+               " squares need " + std::to_string(b.NumCodes());
+      }
+    }
+    if (!known) return "--dictionary: unknown ArUco dictionary '" + b.dictionary + "'";
+  } else if (b.type == "apriltag") {
+    const CodeSet* family = nullptr;
+    for (const CodeSet& set : AprilTagFamilies()) {
+      if (set.name == b.family) family = &set;
+    }
+    if (!family) return "--family: unsupported AprilTag family '" + b.family + "'";
+    if (b.cols < 1 || b.rows < 1) return "--cols and --rows (tags) must be at least 1";
+    if (!(b.tag_size > 0) || b.tag_size > 10) return "--tag-size is in metres (0 < size <= 10)";
+    if (b.first_id < 0 || b.first_id + b.NumCodes() > family->codes) {
+      return "--first-id: the board's tags " + std::to_string(b.first_id) + ".." +
+             std::to_string(b.first_id + b.NumCodes() - 1) + " run past the " +
+             std::to_string(family->codes) + " tags of " + b.family;
+    }
+    const double min_spacing = MinTagSpacing(b.family, b.tag_size);
+    if (b.NumCodes() > 1 && b.tag_spacing < min_spacing - 1e-12) {
+      return "--tag-spacing must be at least " + Num(min_spacing) + " m for " + b.family +
+             " tags of " + Num(b.tag_size) + " m (the tags' outer bits would overlap)";
+    }
+  } else {
+    return "--board must be chessboard, charuco or apriltag";
+  }
+  if (!(occlusion >= 0 && occlusion <= 1)) return "--occlusion is a fraction of the views, 0..1";
+  if (render.noise_sigma < 0 || render.blur_sigma < 0) {
+    return "--noise and --blur must not be negative";
+  }
+  if (render.supersample < 1 || render.supersample > 64) return "--supersample must be in 1..64";
+  if (!(min_distance > 0) || max_distance < min_distance) {
+    return "need 0 < --min-distance <= --max-distance (metres)";
+  }
+  if (max_tilt_deg < 0 || max_tilt_deg >= 80) return "--max-tilt must be in [0, 80) degrees";
+  if (max_roll_deg < 0 || max_roll_deg > 180) return "--max-roll must be in [0, 180] degrees";
+  if (edge_margin < 0) return "--edge-margin must not be negative";
+  if (!(check_tolerance_px > 0)) return "the check tolerance must be positive";
+  return "";
+}
+
+Rigid DefaultBaseFromCam() {
+  // 1.2 m out, 0.5 m to the side and 0.9 m up, looking at the workspace.
+  return BaseFromCamLookAt(Vec3(1.2, 0.5, 0.9), Vec3(0.6, 0.05, 0.3));
+}
+
+Rigid DefaultToolFromTarget() {
+  const Mat3 r = RotationFromAxisAngle(Vec3(0.15, -0.1, 2.0));
+  return MakeRigid(r, Vec3(0.06, -0.11, 0.08));
+}
+
+Rigid RobotPose(Setup setup, const Rigid& x, const Rigid& z, const Rigid& cam_from_target) {
+  if (setup == Setup::kEyeInHand) return z * cam_from_target.inverse() * x.inverse();
+  return x * cam_from_target * z.inverse();
+}
+
+// ---------------------------------------------------------------------------
+// Poses
+
+std::vector<PoseSample> SamplePoses(const GeneratorOptions& o, int count) {
+  // The sampler aims at the middle of a chessboard's inner corners and keeps
+  // the poses that see all of them (pinhole). For coded boards it gets a
+  // stand-in chessboard whose corners span the printed pattern, in a frame
+  // shifted so that the two centres meet.
+  SceneSpec scene;
+  scene.seed = o.seed;
+  scene.num_views = count;
+  Rigid target_from_standin = Rigid::Identity();
+  if (o.board.type == "chessboard") {
+    scene.board = o.board;
+  } else {
+    const auto [x0, y0, x1, y1] = PatternExtent(o.board);
+    const double p = Pitch(o.board);
+    BoardSpec standin;
+    standin.type = "chessboard";
+    standin.square_size = p;
+    standin.cols = std::max(2, static_cast<int>(std::ceil((x1 - x0) / p - 1e-9)) + 1);
+    standin.rows = std::max(2, static_cast<int>(std::ceil((y1 - y0) / p - 1e-9)) + 1);
+    target_from_standin.translation() =
+        Vec3(0.5 * (x0 + x1) - 0.5 * (standin.cols - 1) * p,
+             0.5 * (y0 + y1) - 0.5 * (standin.rows - 1) * p, 0.0);
+    scene.board = standin;
+  }
+  scene.camera.K = o.camera.K;
+  scene.camera.width = o.camera.width;
+  scene.camera.height = o.camera.height;
+  scene.min_distance = o.min_distance;
+  scene.max_distance = o.max_distance;
+  scene.max_tilt_deg = o.max_tilt_deg;
+  scene.max_roll_deg = o.max_roll_deg;
+  if (o.setup == Setup::kEyeInHand) {
+    scene.tool_from_cam = o.x;
+    scene.base_from_target = o.z * target_from_standin;
+  }
+  std::vector<PoseSample> out;
+  for (const View& v : MakeSyntheticProblem(scene).views) {
+    PoseSample s;
+    s.cam_from_target = v.cam_from_target * target_from_standin.inverse();
+    // Eye-in-hand: the sampler's own robot pose, Z * target_from_cam * inv(X).
+    s.base_from_tool = o.setup == Setup::kEyeInHand
+                           ? v.base_from_tool
+                           : RobotPose(o.setup, o.x, o.z, s.cam_from_target);
+    out.push_back(s);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Occlusion
+
+std::vector<int> HiddenCorners(const BoardSpec& board, const std::vector<Vec2>& polygon) {
+  std::vector<int> hidden;
+  for (int id = 0; id < board.NumCorners(); ++id) {
+    const Vec3 p = board.CornerPoint(id);
+    if (InsideConvexPolygon(polygon, p.head<2>())) hidden.push_back(id);
+  }
+  return hidden;
+}
+
+Occluder SampleOccluder(const BoardSpec& board, uint64_t seed) {
+  Uniform uni(seed);
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;  // the corners' bounding box
+  for (int id = 0; id < board.NumCorners(); ++id) {
+    const Vec3 p = board.CornerPoint(id);
+    x0 = std::min(x0, p.x());
+    y0 = std::min(y0, p.y());
+    x1 = std::max(x1, p.x());
+    y1 = std::max(y1, p.y());
+  }
+  const double pitch = Pitch(board);
+  const double w = x1 - x0 + pitch, h = y1 - y0 + pitch;
+  const int n = board.NumCorners();
+  Occluder best;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const Vec2 centre(x0 + uni.Next() * (x1 - x0), y0 + uni.Next() * (y1 - y0));
+    const double a = 0.5 * uni.In(0.25, 0.5) * w, b = 0.5 * uni.In(0.25, 0.6) * h;
+    const double angle = Rad(uni.In(-60.0, 60.0));
+    const Vec2 u(std::cos(angle), std::sin(angle)), v(-std::sin(angle), std::cos(angle));
+    Occluder o;
+    o.polygon = {centre - a * u - b * v, centre + a * u - b * v, centre + a * u + b * v,
+                 centre - a * u + b * v};
+    o.grey = std::round(uni.In(60.0, 190.0));
+    const double hidden = static_cast<double>(HiddenCorners(board, o.polygon).size()) / n;
+    best = o;
+    if (hidden >= 0.1 && hidden <= 0.35) break;
+  }
+  return best;
+}
+
+// ---------------------------------------------------------------------------
+// Views
+
+GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
+  if (const std::string why = o.Check(); !why.empty()) throw std::invalid_argument(why);
+  GeneratedDataset out;
+  const BoardPattern pattern = BoardPattern::Make(o.board, o.render);
+  // Candidates in the sampler's order; the first views do not depend on how
+  // many are asked for, so the result depends on the options only.
+  const std::vector<PoseSample> candidates = SamplePoses(o, 200 * o.views);
+  std::unique_ptr<Detector> detector;
+  if (o.check && o.board.type != "chessboard") detector = DetectorRegistry().Create(o.board.type);
+  const Vec3 centre = [&] {
+    if (o.board.type == "chessboard") {
+      return Vec3(0.5 * (o.board.cols - 1) * o.board.square_size,
+                  0.5 * (o.board.rows - 1) * o.board.square_size, 0.0);
+    }
+    const auto [x0, y0, x1, y1] = PatternExtent(o.board);
+    return Vec3(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0);
+  }();
+
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    if (static_cast<int>(out.views.size()) == o.views) break;
+    const PoseSample& pose = candidates[c];
+    if (!BoardFullyVisible(o.camera, o.board, pose.cam_from_target, o.edge_margin)) {
+      ++out.skipped_visibility;
+      continue;
+    }
+    const size_t index = out.views.size();
+    GeneratedView view;
+    view.candidate = c;
+    view.cam_from_target = pose.cam_from_target;
+    view.base_from_tool = pose.base_from_tool;
+    RenderOptions render = o.render;
+    render.noise_seed = ViewSeed(o.seed, c);
+    render.occluder.clear();
+    // Views index * f .. (index + 1) * f crossing an integer are occluded:
+    // floor(views * f) of them, spread evenly.
+    std::vector<int> hidden;
+    if (o.occlusion > 0 &&
+        std::floor((index + 1) * o.occlusion) > std::floor(index * o.occlusion)) {
+      const Occluder occ = SampleOccluder(o.board, OccluderSeed(o.seed, c));
+      view.occluder = occ.polygon;
+      render.occluder = occ.polygon;
+      render.occluder_grey = occ.grey;
+      hidden = HiddenCorners(o.board, occ.polygon);
+    }
+    view.image = RenderPattern(o.camera, pattern, pose.cam_from_target, render);
+
+    const Rigid target_from_cam = pose.cam_from_target.inverse();
+    const double distance = (target_from_cam.translation() - centre).norm();
+    const double tilt = Deg(std::acos(std::abs(target_from_cam.rotation()(2, 2))));
+    std::string note;
+    int hidden_seen = 0;  // detected corners under the occluder
+    if (o.check) {
+      std::string fail;
+      if (o.board.type == "chessboard") {
+        const double err =
+            ChessboardDetectionError(view.image, o.camera, o.board, pose.cam_from_target);
+        if (err < 0) fail = "cv::findChessboardCorners did not find the board";
+        view.detection_error = err;
+        view.corners_detected = err < 0 ? 0 : o.board.NumCorners();
+      } else {
+        const Detection d = detector->Detect(view.image, o.board, DetectorOptions());
+        const std::set<int> hidden_set(hidden.begin(), hidden.end());
+        double worst = 0.0;
+        for (size_t k = 0; k < d.ids.size(); ++k) {
+          Vec2 truth;
+          o.camera.Project(pose.cam_from_target * o.board.CornerPoint(d.ids[k]), &truth);
+          worst = std::max(worst, (d.pixels[k] - truth).norm());
+          hidden_seen += static_cast<int>(hidden_set.count(d.ids[k]));
+        }
+        view.detection_error = d.found ? worst : -1.0;
+        view.corners_detected = static_cast<int>(d.ids.size());
+        const int expected = o.board.NumCorners() - static_cast<int>(hidden.size());
+        if (!d.found) {
+          fail = "the " + o.board.type + " detector found no board: " + d.reason;
+        } else if (view.occluder.empty() && view.corners_detected != expected) {
+          fail = "only " + std::to_string(view.corners_detected) + " of " +
+                 std::to_string(expected) + " corners detected";
+        }
+      }
+      if (fail.empty() && view.detection_error > o.check_tolerance_px) {
+        fail = "corners detected " + Num(view.detection_error) + " px from the truth";
+      }
+      if (!fail.empty()) {
+        ++out.skipped_detection;
+        if (log) *log << "  skipped a view: " << fail << "\n";
+        continue;
+      }
+      note = ", detection max error " + Fixed(view.detection_error, 3) + " px";
+      if (o.board.type != "chessboard") {
+        note += " (" + std::to_string(view.corners_detected) + " of " +
+                std::to_string(o.board.NumCorners()) + " corners";
+        // An AprilTag whose border is mostly in view still gives the corner
+        // under the card's tip (where its sides meet): accurate, so kept.
+        if (hidden_seen > 0) note += ", " + std::to_string(hidden_seen) + " of them under the card";
+        note += ")";
+      }
+    }
+    if (!view.occluder.empty()) {
+      note += ", occluded (" + std::to_string(hidden.size()) + " corners hidden)";
+    }
+    char file[32];
+    std::snprintf(file, sizeof(file), "im_%02d.png", static_cast<int>(index) + 1);
+    view.image_name = file;
+    if (log) {
+      *log << file << ": distance " << Fixed(distance, 3) << " m, tilt " << Fixed(tilt, 1)
+           << " deg" << note << "\n";
+    }
+    out.views.push_back(std::move(view));
+  }
+  if (static_cast<int>(out.views.size()) < o.views) {
+    out.error = "found only " + std::to_string(out.views.size()) + " of " +
+                std::to_string(o.views) + " views that show the whole board (" +
+                std::to_string(out.skipped_visibility) +
+                " poses left part of it outside the image, " +
+                std::to_string(out.skipped_detection) +
+                " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Output
+
+bool IsGeneratedFile(const std::string& f) {
+  static const std::regex image(R"(im_\d+\.png)");
+  return f == "dataset.yaml" || f == "RobotPosesVec.txt" || std::regex_match(f, image);
+}
+
+void WriteGeneratedDataset(const std::string& directory, const std::string& name,
+                           const GeneratorOptions& o, const GeneratedDataset& d,
+                           const std::string& command) {
+  const fs::path out(directory);
+  fs::create_directories(out);
+  DatasetWriteSpec spec;
+  spec.name = name;
+  spec.source = "rendered by rwhe tools/make_dataset (seed " + std::to_string(o.seed) + ")";
+  const std::string what = o.board.type == "charuco"    ? "ChArUco board"
+                           : o.board.type == "apriltag" ? "AprilTag grid"
+                                                        : "chessboard";
+  spec.kind = "synthetic (ray-cast " + what + ", pinhole camera with lens distortion" +
+              (o.setup == Setup::kEyeToHand ? ", eye-to-hand" : "") + ")";
+  spec.image_width = o.camera.width;
+  spec.image_height = o.camera.height;
+  spec.board = o.board;
+  spec.setup = o.setup;
+  spec.ground_truth = GroundTruth{o.x, o.z};  // the solvers' form, as GroundTruth keeps it
+  for (const GeneratedView& v : d.views) {
+    const std::string file = (out / v.image_name).string();
+    if (!WritePng(file, v.image)) throw InputError(file + ": cannot write");
+    spec.image_names.push_back(v.image_name);
+    spec.base_from_tool.push_back(v.base_from_tool);
+  }
+  WriteDataset(out.string(), spec);
+
+  // Header (how to regenerate) and, for information, the true camera.
+  const fs::path manifest = out / "dataset.yaml";
+  std::string body;
+  {
+    std::ifstream in(manifest);
+    std::stringstream s;
+    s << in.rdbuf();
+    body = s.str();
+  }
+  std::ofstream yaml(manifest, std::ios::trunc);
+  yaml << "# Generated by rwhe tools/make_dataset (build/bin/make_dataset); to regenerate,\n"
+       << "# from the project root:\n"
+       << "#   " << command << "\n";
+  yaml << body;
+  const LensCamera& cam = o.camera;
+  yaml << "camera_truth:   # the renderer's camera, for information (not read by calibration)\n"
+       << "  K:\n";
+  WriteMatrix(yaml, cam.K, "    ");
+  yaml << "  dist: [" << Num(cam.dist[0]) << ", " << Num(cam.dist[1]) << ", " << Num(cam.dist[2])
+       << ", " << Num(cam.dist[3]) << ", " << Num(cam.dist[4])
+       << "]   # k1, k2, p1, p2, k3 (OpenCV model)\n";
+  const RenderOptions& r = o.render;
+  yaml << "generator:   # rendering settings, for information\n"
+       << "  seed: " << o.seed << "\n"
+       << "  noise_sigma: " << Num(r.noise_sigma) << "   # grey levels, Gaussian\n"
+       << "  blur_sigma: " << Num(r.blur_sigma) << "   # px, Gaussian, before noise\n"
+       << "  supersample: " << r.supersample << "   # n x n rays per edge pixel\n"
+       << "  grey_levels: {black: " << Num(r.black) << ", white: " << Num(r.white)
+       << ", background: " << Num(r.background) << "}\n"
+       << "  board_margin_squares: " << Num(r.margin_squares) << "\n";
+  if (o.occlusion > 0) {
+    yaml << "  occlusion: " << Num(o.occlusion)
+         << "   # fraction of views with a grey card on the board\n"
+         << "  occluded_views:";
+    bool any = false;
+    for (const GeneratedView& v : d.views) {
+      if (v.occluder.empty()) continue;
+      yaml << "\n    " << v.image_name << ": [";
+      for (size_t k = 0; k < v.occluder.size(); ++k) {
+        yaml << (k ? ", " : "") << "[" << Fixed(v.occluder[k].x(), 4) << ", "
+             << Fixed(v.occluder[k].y(), 4) << "]";
+      }
+      yaml << "]   # card corners, target x y (m)";
+      any = true;
+    }
+    yaml << (any ? "\n" : " {}\n");
+  }
+  if (!yaml) throw InputError(manifest.string() + ": cannot write");
+  yaml.close();
+  // The manifest must read back (field checks of the loader).
+  LoadDataset(manifest.string());
+}
+
+}  // namespace rwhe

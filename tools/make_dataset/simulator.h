@@ -1,0 +1,136 @@
+// The dataset generator behind tools/make_dataset: robot and camera poses with
+// a known answer, rendered views of a chessboard, ChArUco board or AprilTag
+// grid (render.h), optional partial occlusion, a check that each view reads
+// back as it should, and the dataset written in the dataset.yaml format.
+// Everything follows from the options: the same options give the same bytes.
+//
+//   rwhe::GeneratorOptions o;                 // 12 views of a 9 x 6 chessboard
+//   o.board = ...;  o.setup = rwhe::Setup::kEyeToHand;  o.occlusion = 0.3;
+//   std::string why = o.Check();              // "" when valid
+//   rwhe::GeneratedDataset d = rwhe::GenerateDataset(o, &std::cout);
+//   if (d.ok()) rwhe::WriteGeneratedDataset("out", "my_set", o, d, "make_dataset ...");
+//
+// Setups (the ground truth is always kept in the solvers' form A_i X B_i = Z,
+// rwhe::GroundTruth):
+//   eye-in-hand  camera on the tool:  X = tool_from_cam, Z = base_from_target,
+//                base_from_tool_i = Z * target_from_cam_i * inv(X).
+//   eye-to-hand  camera fixed, board on the tool:  X = base_from_cam,
+//                Z = tool_from_target, A_i = tool_from_base_i, so that
+//                inv(base_from_tool_i) * base_from_cam * cam_from_target_i
+//                = tool_from_target, i.e. base_from_tool_i = X * B_i * inv(Z).
+//
+// Camera poses: rwhe::MakeSyntheticProblem's sampler (distance, tilt between
+// the optical axis and the board normal, roll about the optical axis), aimed
+// at the middle of the board's printed pattern; a view is kept when the whole
+// pattern is at least edge_margin px inside the distorted image.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "render.h"
+#include "rwhe/dataset.h"
+#include "rwhe/rigid.h"
+
+namespace rwhe {
+
+struct GeneratorOptions {
+  int views = 12;
+  uint64_t seed = 1;
+  LensCamera camera;  // default: 1024 x 768, f = 900 px, mild barrel distortion
+  BoardSpec board;    // default: chessboard, 9 x 6 inner corners of 30 mm
+  Setup setup = Setup::kEyeInHand;
+  // The answer in the solvers' form (see above). Defaults: DefaultToolFromCam
+  // and DefaultBaseFromTarget for eye-in-hand, DefaultBaseFromCam and
+  // DefaultToolFromTarget for eye-to-hand (set by SetDefaultTruth).
+  Rigid x;
+  Rigid z;
+  double min_distance = 0.35;  // camera to pattern centre, metres
+  double max_distance = 0.6;
+  double max_tilt_deg = 35.0;  // optical axis to board normal
+  double max_roll_deg = 45.0;  // spin about the optical axis, +-
+  double edge_margin = 20.0;   // every corner this far inside the image, px
+  RenderOptions render;        // supersample, blur, noise (noise_seed is set per view)
+  // Fraction of the views with a grey card over part of the board (coded
+  // boards only: a chessboard detector needs every corner).
+  double occlusion = 0.0;
+  // Detect each view (the chessboard with cv::findChessboardCorners +
+  // cornerSubPix, coded boards with the project's detector) and skip those
+  // not read as they should: the board found, its corners within
+  // check_tolerance_px of the truth, all of them in a view without occluder.
+  bool check = true;
+  double check_tolerance_px = 0.5;
+
+  GeneratorOptions();
+  void SetDefaultTruth();  // x and z for `setup`
+  // "" when valid, else a message naming the option.
+  std::string Check() const;
+};
+
+// Eye-to-hand defaults: a camera 1.2 m from the base looking down at the
+// workspace, and a board 8 cm off the flange.
+Rigid DefaultBaseFromCam();
+Rigid DefaultToolFromTarget();
+
+// Robot pose of a view: eye-in-hand Z * inv(B) * inv(X), eye-to-hand
+// X * B * inv(Z) (both the robot's base_from_tool).
+Rigid RobotPose(Setup setup, const Rigid& x, const Rigid& z, const Rigid& cam_from_target);
+
+// Candidate views in the sampler's order (before the visibility filter); the
+// first ones do not depend on `count`.
+struct PoseSample {
+  Rigid cam_from_target;
+  Rigid base_from_tool;  // the robot's pose, as written to the pose file
+};
+std::vector<PoseSample> SamplePoses(const GeneratorOptions& options, int count);
+
+// A convex card over part of the board in target coordinates (metres): a
+// rotated rectangle over 10-35% of the board's corners, and its grey.
+// Deterministic in `seed`.
+struct Occluder {
+  std::vector<Vec2> polygon;
+  double grey = 100.0;
+};
+Occluder SampleOccluder(const BoardSpec& board, uint64_t seed);
+// Board corners inside the polygon.
+std::vector<int> HiddenCorners(const BoardSpec& board, const std::vector<Vec2>& polygon);
+
+struct GeneratedView {
+  std::string image_name;  // im_01.png, ...
+  cv::Mat image;
+  Rigid cam_from_target;
+  Rigid base_from_tool;
+  size_t candidate = 0;        // index in the sampler's order
+  std::vector<Vec2> occluder;  // empty: none
+  int corners_detected = -1;   // -1: not checked
+  double detection_error = -1;  // px, largest; -1: not checked
+};
+
+struct GeneratedDataset {
+  std::vector<GeneratedView> views;
+  int skipped_visibility = 0;
+  int skipped_detection = 0;
+  std::string error;  // "" when every requested view was made
+  bool ok() const { return error.empty(); }
+};
+
+// Renders and checks the views; progress lines go to `log` (may be null).
+GeneratedDataset GenerateDataset(const GeneratorOptions& options, std::ostream* log);
+
+// Writes dataset.yaml (named `name`, headed by `command`, with the true
+// camera and the rendering settings for information), the pose file and the
+// images into `directory`, then reads the manifest back with LoadDataset.
+// Throws rwhe::InputError when a file cannot be written or read back.
+void WriteGeneratedDataset(const std::string& directory, const std::string& name,
+                           const GeneratorOptions& options, const GeneratedDataset& dataset,
+                           const std::string& command);
+
+// The views' file names WriteGeneratedDataset writes (what --force replaces).
+bool IsGeneratedFile(const std::string& file_name);
+
+}  // namespace rwhe
