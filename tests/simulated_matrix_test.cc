@@ -16,20 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-BoardSpec Board(const std::string& type) {
-  BoardSpec b;
-  b.type = type;
-  if (type == "chessboard") {
-    b.cols = 9, b.rows = 6, b.square_size = 0.03;
-  } else if (type == "charuco") {
-    b.cols = 7, b.rows = 5, b.square_size = 0.04, b.marker_size = 0.03;
-    b.dictionary = "DICT_5X5_100";
-  } else {
-    b.cols = 4, b.rows = 3, b.tag_size = 0.05, b.tag_spacing = 0.015, b.family = "tag36h11";
-  }
-  return b;
-}
-
 // Bounds per noise level on e_aR (deg) and e_at (mm) for every method but the
 // study's n(E) pose costs (zc1, zc2 stall short of the truth even on exact
 // data, see ceres_solvers_test) and Li (whose Z, and so X through the
@@ -54,7 +40,7 @@ TEST_CASE("generated datasets: every method recovers the truth, all boards, both
           o.views = 8;
           o.seed = 7;
           o.camera = LensCamera::Make(640, 480, 560, 560, 320, 240, {-0.12, 0.04, 0.0005, -0.0005, 0});
-          o.board = Board(type);
+          o.board = rwhe_test::TestBoard(type);
           o.setup = setup;
           o.SetDefaultTruth();
           o.render.blur_sigma = 0.8;

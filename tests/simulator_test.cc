@@ -25,27 +25,6 @@ GeneratorOptions SmallOptions() {
   return o;
 }
 
-BoardSpec Charuco() {
-  BoardSpec b;
-  b.type = "charuco";
-  b.cols = 7;
-  b.rows = 5;
-  b.square_size = 0.04;
-  b.marker_size = 0.03;
-  b.dictionary = "DICT_5X5_100";
-  return b;
-}
-
-BoardSpec Tags() {
-  BoardSpec b;
-  b.type = "apriltag";
-  b.cols = 4;
-  b.rows = 3;
-  b.tag_size = 0.05;
-  b.tag_spacing = 0.015;
-  return b;
-}
-
 // Every file of a folder, by name.
 std::map<std::string, std::string> Files(const fs::path& dir) {
   std::map<std::string, std::string> files;
@@ -61,7 +40,7 @@ double LoopError(const Rigid& a, const Rigid& b) { return (a.matrix() - b.matrix
 
 TEST_CASE("sampled robot poses close the loop of either setup exactly", "[simulator]") {
   for (const Setup setup : {Setup::kEyeInHand, Setup::kEyeToHand}) {
-    for (const BoardSpec& board : {GeneratorOptions().board, Charuco(), Tags()}) {
+    for (const BoardSpec& board : {GeneratorOptions().board, rwhe_test::TestBoard("charuco"), rwhe_test::TestBoard("apriltag")}) {
       GeneratorOptions o = SmallOptions();
       o.board = board;
       o.setup = setup;
@@ -108,29 +87,29 @@ TEST_CASE("generator options name what is wrong", "[simulator]") {
   CHECK(why(o).empty());
   o.occlusion = 0.3;
   CHECK_THAT(why(o), Catch::Contains("--occlusion needs a coded board"));
-  o.board = Charuco();
+  o.board = rwhe_test::TestBoard("charuco");
   CHECK(why(o).empty());
   o.occlusion = 1.5;
   CHECK_THAT(why(o), Catch::Contains("--occlusion"));
   o.occlusion = 0;
   o.board.rows = 6;
   CHECK_THAT(why(o), Catch::Contains("--rows must be odd"));
-  o.board = Charuco();
+  o.board = rwhe_test::TestBoard("charuco");
   o.board.marker_size = 0.05;
   CHECK_THAT(why(o), Catch::Contains("--marker"));
-  o.board = Charuco();
+  o.board = rwhe_test::TestBoard("charuco");
   o.board.dictionary = "DICT_4X4_50";
   o.board.cols = 11;
   o.board.rows = 11;  // 60 markers
   CHECK_THAT(why(o), Catch::Contains("holds 50 markers"));
-  o.board = Tags();
+  o.board = rwhe_test::TestBoard("apriltag");
   CHECK(why(o).empty());
   o.board.tag_spacing = 0.01;  // 1.6 bits: the tags' white rims would overlap
   CHECK_THAT(why(o), Catch::Contains("--tag-spacing must be at least 0.0125"));
-  o.board = Tags();
+  o.board = rwhe_test::TestBoard("apriltag");
   o.board.family = "tag99h1";
   CHECK_THAT(why(o), Catch::Contains("--family"));
-  o.board = Tags();
+  o.board = rwhe_test::TestBoard("apriltag");
   o.board.first_id = 580;
   CHECK_THAT(why(o), Catch::Contains("587 tags of tag36h11"));
   o.board = GeneratorOptions().board;
@@ -196,7 +175,7 @@ TEST_CASE("the same options write the same bytes; occluded views keep consistent
           "[simulator]") {
   const fs::path dir = rwhe_test::TempDir("sim_repro");
   GeneratorOptions o = SmallOptions();
-  o.board = Charuco();
+  o.board = rwhe_test::TestBoard("charuco");
   o.views = 3;
   o.seed = 11;
   o.occlusion = 0.67;  // views 1 and 2: floor((i + 1) f) > floor(i f) for i = 1, 2

@@ -21,6 +21,11 @@ std::string TempDir(const std::string& tag);
 // The registered solvers less the test.* fixtures some test files register.
 std::vector<std::string> ProjectSolvers();
 
+// The boards the generated-data tests use: chessboard 9x6 inner corners of
+// 30 mm; ChArUco 7x5 squares of 40 mm, 30 mm markers, DICT_5X5_100;
+// AprilTag tag36h11 4x3 tags of 50 mm, 15 mm apart.
+rwhe::BoardSpec TestBoard(const std::string& type);
+
 // One line of a pose file: the row-major 4x4 matrix, full precision.
 std::string PoseLine(const rwhe::Rigid& a_from_b);
 // Writes a pose-only dataset (robot.txt, cam.txt, dataset.yaml) of the
