@@ -34,6 +34,21 @@ class MarkedFlipDetector : public Detector {
 };
 RWHE_REGISTER_DETECTOR(MarkedFlipDetector, "test.marked_flip");
 
+// Chessboard frontend that misplaces corner 20 by 5 px in marked images: a
+// detector caught by a wrong edge, with no complaint of its own.
+class MarkedShiftDetector : public Detector {
+ public:
+  Detection Detect(const cv::Mat& gray, const BoardSpec& board,
+                   const DetectorOptions& options) const override {
+    Detection d = DetectorRegistry().Create("chessboard")->Detect(gray, board, options);
+    const bool marked = gray.at<uchar>(0, 0) == 1 && gray.at<uchar>(0, 1) == 2 &&
+                        gray.at<uchar>(0, 2) == 3 && gray.at<uchar>(0, 3) == 4;
+    if (marked && d.found) d.pixels[20] += Vec2(3.0, 4.0);
+    return d;
+  }
+};
+RWHE_REGISTER_DETECTOR(MarkedShiftDetector, "test.marked_shift");
+
 // Copy of the shipped dataset in a temporary folder, to be altered.
 fs::path CopyShipped(const std::string& tag) {
   const fs::path dir = rwhe_test::TempDir(tag);
@@ -95,6 +110,30 @@ TEST_CASE("a flipped detection is corrected by reversing the corner order", "[pi
   CHECK(prep.corrected[0].image == fs::path(victim).filename().string());
   CHECK_THAT(prep.corrected[0].what, Catch::Contains("corner order reversed"));
   CHECK(prep.problem.views.size() == d.NumViews());
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a misplaced corner is rejected and the camera calibrated again", "[pipeline]") {
+  const fs::path dir = CopyShipped("shiftcorner");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[3];
+  cv::Mat img = cv::imread(victim, cv::IMREAD_GRAYSCALE);
+  for (int k = 0; k < 4; ++k) img.at<uchar>(0, k) = static_cast<uchar>(k + 1);
+  cv::imwrite(victim, img);
+  PrepareOptions opt;
+  opt.detector = "test.marked_shift";
+  const PreparedData prep = PrepareProblem(d, opt);
+  REQUIRE(prep.corrected.size() == 1);
+  CHECK(prep.corrected[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.corrected[0].what, Catch::Contains("limit 1.00 px"));
+  CHECK_THAT(prep.corrected[0].what, Catch::Contains("1 corner(s) rejected: up to 4."));
+  CHECK(prep.problem.views.size() == d.NumViews());
+  const View& v = prep.problem.views[3];
+  CHECK(v.corner_ids.size() == static_cast<size_t>(d.board->NumCorners() - 1));
+  CHECK(std::find(v.corner_ids.begin(), v.corner_ids.end(), 20) == v.corner_ids.end());
+  REQUIRE(prep.intrinsics.has_value());
+  CHECK(prep.intrinsics->rms_px < 0.05);  // as clean as without the bad corner
   CheckPosesPaired(prep, *d.ground_truth, 0.002);
   fs::remove_all(dir);
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <map>
 #include <set>
 #include <sstream>
@@ -194,6 +195,52 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     std::vector<cv::Mat> rvecs, tvecs;
     in.rms_px = cv::calibrateCamera(object_points, image_points,
                                     cv::Size(in.width, in.height), K, dist, rvecs, tvecs);
+    // A corner far from the fit (a detector caught by an occluder's edge or a
+    // reflection) would bias every number after it without a word: such
+    // corners are removed, with a note on their view, and the camera is
+    // calibrated again. Far: more than max(1 px, 10 robust sigmas), the sigma
+    // from the median residual so that the bad corners do not widen it.
+    std::vector<std::vector<cv::Point2f>> projected(raws.size());
+    std::vector<double> residuals;
+    for (size_t v = 0; v < raws.size(); ++v) {
+      cv::projectPoints(object_points[v], rvecs[v], tvecs[v], K, dist, projected[v]);
+      for (size_t k = 0; k < projected[v].size(); ++k) {
+        residuals.push_back(cv::norm(projected[v][k] - image_points[v][k]));
+      }
+    }
+    std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
+    const double sigma = 1.4826 * residuals[residuals.size() / 2] / std::sqrt(2.0);  // per axis
+    const double outlier_px = std::max(1.0, 10.0 * sigma);
+    bool rejected = false;
+    for (size_t v = 0; v < raws.size(); ++v) {
+      RawView kept = raws[v];
+      kept.ids.clear(), kept.raw_pixels.clear(), kept.target_points.clear();
+      double worst = 0;
+      for (size_t k = 0; k < projected[v].size(); ++k) {
+        const double e = cv::norm(projected[v][k] - image_points[v][k]);
+        if (e > outlier_px) {
+          worst = std::max(worst, e);
+          continue;
+        }
+        kept.ids.push_back(raws[v].ids[k]);
+        kept.raw_pixels.push_back(raws[v].raw_pixels[k]);
+        kept.target_points.push_back(raws[v].target_points[k]);
+      }
+      if (kept.ids.size() == raws[v].ids.size()) continue;
+      std::ostringstream what;
+      what << (raws[v].ids.size() - kept.ids.size()) << " corner(s) rejected: up to " << std::fixed
+           << std::setprecision(1) << worst << " px from the calibrated camera's reprojection (limit "
+           << std::setprecision(2) << outlier_px << " px)";
+      out.corrected.push_back({dataset.ViewName(raws[v].index), what.str()});
+      raws[v] = std::move(kept);
+      object_points[v] = ToCv(raws[v].target_points);
+      image_points[v] = ToCv(raws[v].raw_pixels);
+      rejected = true;
+    }
+    if (rejected) {
+      in.rms_px = cv::calibrateCamera(object_points, image_points,
+                                      cv::Size(in.width, in.height), K, dist, rvecs, tvecs);
+    }
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) in.K(r, c) = K.at<double>(r, c);
     in.dist.assign(dist.begin<double>(), dist.end<double>());
