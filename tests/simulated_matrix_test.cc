@@ -16,10 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Bounds per noise level on e_aR (deg) and e_at (mm) for every method but the
-// study's n(E) pose costs (zc1, zc2 stall short of the truth even on exact
-// data, see ceres_solvers_test) and Li (whose Z, and so X through the
-// chordal loop, is not re-solved after orthonormalising).
+// Bounds per noise level on e_aR (deg) and e_at (mm), for every method (Li
+// gets its own e_at bound). From Park's start the study's zc1 / zc2 do well
+// here; they only stall on exact data from a far start (ceres_solvers_test).
 struct Bound {
   double noise_grey;
   double e_aR_deg;
@@ -30,7 +29,7 @@ struct Bound {
 
 TEST_CASE("generated datasets: every method recovers the truth, all boards, both setups",
           "[simulator][matrix]") {
-  // Measured worst (8 views, 640x480): 0.036 deg / 0.67 mm clean, 0.087 deg / 0.89 mm at 3 grey.
+  // Measured worst (8 views, 640x480): 0.043 deg / 0.68 mm clean, 0.087 deg / 0.89 mm at 3 grey.
   const Bound bounds[] = {{0.0, 0.05, 1.0}, {3.0, 0.15, 1.5}};
   for (const std::string type : {"chessboard", "charuco", "apriltag"}) {
     for (const Setup setup : {Setup::kEyeInHand, Setup::kEyeToHand}) {
@@ -61,11 +60,10 @@ TEST_CASE("generated datasets: every method recovers the truth, all boards, both
                           << r.OwnMetrics().e_aR_deg << " deg, e_at " << r.OwnMetrics().e_at_mm
                           << " mm");
             REQUIRE(r.status == "ok");
-            if (r.method == "ceres.zc1" || r.method == "ceres.zc2" || r.method == "opencv.li") {
-              continue;
-            }
             CHECK(r.OwnMetrics().e_aR_deg < bound.e_aR_deg);
-            CHECK(r.OwnMetrics().e_at_mm < bound.e_at_mm);
+            // Li's translation is not re-solved after its rotation is
+            // orthonormalised: up to 2.0 mm measured here.
+            CHECK(r.OwnMetrics().e_at_mm < (r.method == "opencv.li" ? 3.0 : bound.e_at_mm));
           }
           fs::remove_all(dir);
         }
