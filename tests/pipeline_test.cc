@@ -19,35 +19,38 @@ namespace {
 
 const std::string kShipped = std::string(RWHE_SOURCE_DIR) + "/datasets/sim_chessboard/dataset.yaml";
 
-// Chessboard frontend that reports the corners in reversed order for images
-// whose first four pixels read 1 2 3 4: a detection from the opposite corner.
-class MarkedFlipDetector : public Detector {
- public:
-  Detection Detect(const cv::Mat& gray, const BoardSpec& board,
-                   const DetectorOptions& options) const override {
-    Detection d = DetectorRegistry().Create("chessboard")->Detect(gray, board, options);
-    const bool marked = gray.at<uchar>(0, 0) == 1 && gray.at<uchar>(0, 1) == 2 &&
-                        gray.at<uchar>(0, 2) == 3 && gray.at<uchar>(0, 3) == 4;
-    if (marked) std::reverse(d.pixels.begin(), d.pixels.end());
-    return d;
-  }
-};
-RWHE_REGISTER_DETECTOR(MarkedFlipDetector, "test.marked_flip");
+// Images whose first four pixels read 1 2 3 4 are "marked": the fixture
+// frontends below misbehave on them only.
+bool IsMarked(const cv::Mat& gray) {
+  return gray.at<uchar>(0, 0) == 1 && gray.at<uchar>(0, 1) == 2 && gray.at<uchar>(0, 2) == 3 &&
+         gray.at<uchar>(0, 3) == 4;
+}
 
-// Chessboard frontend that misplaces corner 20 by 5 px in marked images: a
-// detector caught by a wrong edge, with no complaint of its own.
-class MarkedShiftDetector : public Detector {
+void Mark(const std::string& image_file) {
+  cv::Mat img = cv::imread(image_file, cv::IMREAD_GRAYSCALE);
+  for (int k = 0; k < 4; ++k) img.at<uchar>(0, k) = static_cast<uchar>(k + 1);
+  cv::imwrite(image_file, img);
+}
+
+// The chessboard frontend, with `spoil` applied to marked images' detections.
+template <void (*spoil)(Detection*)>
+class MarkedDetector : public Detector {
  public:
   Detection Detect(const cv::Mat& gray, const BoardSpec& board,
                    const DetectorOptions& options) const override {
     Detection d = DetectorRegistry().Create("chessboard")->Detect(gray, board, options);
-    const bool marked = gray.at<uchar>(0, 0) == 1 && gray.at<uchar>(0, 1) == 2 &&
-                        gray.at<uchar>(0, 2) == 3 && gray.at<uchar>(0, 3) == 4;
-    if (marked && d.found) d.pixels[20] += Vec2(3.0, 4.0);
+    if (IsMarked(gray) && d.found) spoil(&d);
     return d;
   }
 };
-RWHE_REGISTER_DETECTOR(MarkedShiftDetector, "test.marked_shift");
+
+// A detection from the opposite corner: the corner order reversed.
+void Flip(Detection* d) { std::reverse(d->pixels.begin(), d->pixels.end()); }
+// A detector caught by a wrong edge, with no complaint: corner 20 off by 5 px.
+void Shift(Detection* d) { d->pixels[20] += Vec2(3.0, 4.0); }
+
+RWHE_REGISTER_DETECTOR(MarkedDetector<Flip>, "test.marked_flip");
+RWHE_REGISTER_DETECTOR(MarkedDetector<Shift>, "test.marked_shift");
 
 // Copy of the shipped dataset in a temporary folder, to be altered.
 fs::path CopyShipped(const std::string& tag) {
@@ -99,9 +102,7 @@ TEST_CASE("a flipped detection is corrected by reversing the corner order", "[pi
   const fs::path dir = CopyShipped("flipview");
   Dataset d = LoadDataset((dir / "dataset.yaml").string());
   const std::string victim = d.image_files[4];
-  cv::Mat img = cv::imread(victim, cv::IMREAD_GRAYSCALE);
-  for (int k = 0; k < 4; ++k) img.at<uchar>(0, k) = static_cast<uchar>(k + 1);
-  cv::imwrite(victim, img);
+  Mark(victim);
   PrepareOptions opt;
   opt.detector = "test.marked_flip";
   const PreparedData prep = PrepareProblem(d, opt);
@@ -118,9 +119,7 @@ TEST_CASE("a misplaced corner is rejected and the camera calibrated again", "[pi
   const fs::path dir = CopyShipped("shiftcorner");
   Dataset d = LoadDataset((dir / "dataset.yaml").string());
   const std::string victim = d.image_files[3];
-  cv::Mat img = cv::imread(victim, cv::IMREAD_GRAYSCALE);
-  for (int k = 0; k < 4; ++k) img.at<uchar>(0, k) = static_cast<uchar>(k + 1);
-  cv::imwrite(victim, img);
+  Mark(victim);
   PrepareOptions opt;
   opt.detector = "test.marked_shift";
   const PreparedData prep = PrepareProblem(d, opt);
