@@ -49,7 +49,15 @@ void Flip(Detection* d) { std::reverse(d->pixels.begin(), d->pixels.end()); }
 // A detector caught by a wrong edge, with no complaint: corner 20 off by 5 px.
 void Shift(Detection* d) { d->pixels[20] += Vec2(3.0, 4.0); }
 
+// Every corner but the first three scattered by 5 to 12 px, no pose fits.
+void Scatter(Detection* d) {
+  for (size_t k = 3; k < d->pixels.size(); ++k) {
+    d->pixels[k] += Vec2((k % 2 ? 1.0 : -1.0) * (6.0 + k % 7), (k % 3 ? 1.0 : -1.0) * (5.0 + k % 4));
+  }
+}
+
 RWHE_REGISTER_DETECTOR(MarkedDetector<Flip>, "test.marked_flip");
+RWHE_REGISTER_DETECTOR(MarkedDetector<Scatter>, "test.marked_scatter");
 RWHE_REGISTER_DETECTOR(MarkedDetector<Shift>, "test.marked_shift");
 
 // Copy of the shipped dataset in a temporary folder, to be altered.
@@ -133,6 +141,25 @@ TEST_CASE("a misplaced corner is rejected and the camera calibrated again", "[pi
   CHECK(std::find(v.corner_ids.begin(), v.corner_ids.end(), 20) == v.corner_ids.end());
   REQUIRE(prep.intrinsics.has_value());
   CHECK(prep.intrinsics->rms_px < 0.05);  // as clean as without the bad corner
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a view left with fewer than 4 good corners drops out with its pose", "[pipeline]") {
+  const fs::path dir = CopyShipped("scatter");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[5];
+  Mark(victim);
+  PrepareOptions opt;
+  opt.detector = "test.marked_scatter";
+  const PreparedData prep = PrepareProblem(d, opt);
+  REQUIRE(prep.dropped.size() == 1);
+  CHECK(prep.dropped[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("corner(s) rejected"));
+  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("fewer than 4 left"));
+  CHECK(prep.problem.views.size() == d.NumViews() - 1);
+  REQUIRE(prep.intrinsics.has_value());
+  CHECK(prep.intrinsics->rms_px < 0.05);
   CheckPosesPaired(prep, *d.ground_truth, 0.002);
   fs::remove_all(dir);
 }

@@ -112,6 +112,80 @@ void CheckMotionNotDegenerate(const Problem& p, const std::string& source) {
   }
 }
 
+// Zhang's method (cv::calibrateCamera, k1 k2 p1 p2 k3) over the views'
+// corners; returns the rms reprojection error. rvecs/tvecs: per view.
+double CalibrateCamera(const std::vector<RawView>& raws, const cv::Size& image_size, cv::Mat* K,
+                       cv::Mat* dist, std::vector<cv::Mat>* rvecs = nullptr,
+                       std::vector<cv::Mat>* tvecs = nullptr) {
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> image_points;
+  for (const RawView& raw : raws) {
+    object_points.push_back(ToCv(raw.target_points));
+    image_points.push_back(ToCv(raw.raw_pixels));
+  }
+  std::vector<cv::Mat> r, t;
+  return cv::calibrateCamera(object_points, image_points, image_size, *K, *dist,
+                             rvecs ? *rvecs : r, tvecs ? *tvecs : t);
+}
+
+// A corner far from the calibrated camera (a detector caught by an
+// occluder's edge or a reflection) would bias every number after it without
+// a word. Such corners are removed, with a note on their view; a view left
+// with fewer than 4 corners drops out with its pose. Far: more than
+// max(1 px, 10 robust sigmas), the sigma from the median residual so that
+// the bad corners do not widen it. Returns whether anything was removed;
+// then the camera must be calibrated again.
+bool RejectFarCorners(const Dataset& dataset, const cv::Mat& K, const cv::Mat& dist,
+                      const std::vector<cv::Mat>& rvecs, const std::vector<cv::Mat>& tvecs,
+                      std::vector<RawView>* raws, PreparedData* out) {
+  std::vector<std::vector<double>> errors(raws->size());
+  std::vector<double> all;
+  for (size_t v = 0; v < raws->size(); ++v) {
+    const RawView& raw = (*raws)[v];
+    std::vector<cv::Point2f> projected;
+    cv::projectPoints(ToCv(raw.target_points), rvecs[v], tvecs[v], K, dist, projected);
+    for (size_t k = 0; k < projected.size(); ++k) {
+      errors[v].push_back(cv::norm(projected[k] - cv::Point2f(raw.raw_pixels[k].x(),
+                                                             raw.raw_pixels[k].y())));
+    }
+    all.insert(all.end(), errors[v].begin(), errors[v].end());
+  }
+  std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+  const double sigma = 1.4826 * all[all.size() / 2] / std::sqrt(2.0);  // per axis
+  const double limit_px = std::max(1.0, 10.0 * sigma);
+  bool removed = false;
+  std::vector<RawView> kept_views;
+  for (size_t v = 0; v < raws->size(); ++v) {
+    const RawView& raw = (*raws)[v];
+    RawView kept{raw.index, {}, {}, {}};
+    double worst = 0;
+    for (size_t k = 0; k < errors[v].size(); ++k) {
+      if (errors[v][k] > limit_px) {
+        worst = std::max(worst, errors[v][k]);
+        continue;
+      }
+      kept.ids.push_back(raw.ids[k]);
+      kept.raw_pixels.push_back(raw.raw_pixels[k]);
+      kept.target_points.push_back(raw.target_points[k]);
+    }
+    if (kept.ids.size() < raw.ids.size()) {
+      removed = true;
+      std::ostringstream what;
+      what << (raw.ids.size() - kept.ids.size()) << " corner(s) rejected: up to " << std::fixed
+           << std::setprecision(1) << worst << " px from the calibrated camera's reprojection "
+           << "(limit " << std::setprecision(2) << limit_px << " px)";
+      if (kept.ids.size() < 4) {
+        out->dropped.push_back({dataset.ViewName(raw.index), what.str() + "; fewer than 4 left"});
+        continue;
+      }
+      out->corrected.push_back({dataset.ViewName(raw.index), what.str()});
+    }
+    kept_views.push_back(std::move(kept));
+  }
+  *raws = std::move(kept_views);
+  return removed;
+}
+
 }  // namespace
 
 ConsistencyReport CheckMotionConsistency(const Problem& problem, double tol_deg) {
@@ -151,8 +225,6 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
   } else {
     const std::unique_ptr<Detector> detector = DetectorRegistry().Create(
         ResolveDetectorName(options.detector, *dataset.board, dataset.manifest_path));
-    std::vector<std::vector<cv::Point3f>> object_points;
-    std::vector<std::vector<cv::Point2f>> image_points;
     for (size_t i = 0; i < dataset.NumViews(); ++i) {
       const std::string& file = dataset.image_files[i];
       const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
@@ -172,10 +244,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
         out.dropped.push_back({dataset.ViewName(i), det.found ? "fewer than 4 corners" : det.reason});
         continue;
       }
-      RawView raw{i, det.ids, det.pixels, det.target_points};
-      object_points.push_back(ToCv(raw.target_points));
-      image_points.push_back(ToCv(raw.raw_pixels));
-      raws.push_back(std::move(raw));
+      raws.push_back(RawView{i, det.ids, det.pixels, det.target_points});
     }
     if (raws.size() < 3) {
       throw InputError(dataset.manifest_path + ": the board was found in only " +
@@ -187,59 +256,22 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
                             : "") +
                        ", and --detector)");
     }
-    // Zhang's method over every view where the board is found: k1 k2 p1 p2 k3.
+    // Zhang's method over every view where the board is found.
     Intrinsics in;
     in.width = dataset.image_width;
     in.height = dataset.image_height;
     cv::Mat K, dist;
     std::vector<cv::Mat> rvecs, tvecs;
-    in.rms_px = cv::calibrateCamera(object_points, image_points,
-                                    cv::Size(in.width, in.height), K, dist, rvecs, tvecs);
-    // A corner far from the fit (a detector caught by an occluder's edge or a
-    // reflection) would bias every number after it without a word: such
-    // corners are removed, with a note on their view, and the camera is
-    // calibrated again. Far: more than max(1 px, 10 robust sigmas), the sigma
-    // from the median residual so that the bad corners do not widen it.
-    std::vector<std::vector<cv::Point2f>> projected(raws.size());
-    std::vector<double> residuals;
-    for (size_t v = 0; v < raws.size(); ++v) {
-      cv::projectPoints(object_points[v], rvecs[v], tvecs[v], K, dist, projected[v]);
-      for (size_t k = 0; k < projected[v].size(); ++k) {
-        residuals.push_back(cv::norm(projected[v][k] - image_points[v][k]));
+    const cv::Size image_size(in.width, in.height);
+    in.rms_px = CalibrateCamera(raws, image_size, &K, &dist, &rvecs, &tvecs);
+    // Corners far from the fit are removed and the camera calibrated again.
+    if (RejectFarCorners(dataset, K, dist, rvecs, tvecs, &raws, &out)) {
+      if (raws.size() < 3) {
+        throw InputError(dataset.manifest_path + ": only " + std::to_string(raws.size()) +
+                         " views keep 4 or more corners that fit the calibrated camera; at "
+                         "least 3 are needed (see the dropped views)");
       }
-    }
-    std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
-    const double sigma = 1.4826 * residuals[residuals.size() / 2] / std::sqrt(2.0);  // per axis
-    const double outlier_px = std::max(1.0, 10.0 * sigma);
-    bool rejected = false;
-    for (size_t v = 0; v < raws.size(); ++v) {
-      RawView kept = raws[v];
-      kept.ids.clear(), kept.raw_pixels.clear(), kept.target_points.clear();
-      double worst = 0;
-      for (size_t k = 0; k < projected[v].size(); ++k) {
-        const double e = cv::norm(projected[v][k] - image_points[v][k]);
-        if (e > outlier_px) {
-          worst = std::max(worst, e);
-          continue;
-        }
-        kept.ids.push_back(raws[v].ids[k]);
-        kept.raw_pixels.push_back(raws[v].raw_pixels[k]);
-        kept.target_points.push_back(raws[v].target_points[k]);
-      }
-      if (kept.ids.size() == raws[v].ids.size()) continue;
-      std::ostringstream what;
-      what << (raws[v].ids.size() - kept.ids.size()) << " corner(s) rejected: up to " << std::fixed
-           << std::setprecision(1) << worst << " px from the calibrated camera's reprojection (limit "
-           << std::setprecision(2) << outlier_px << " px)";
-      out.corrected.push_back({dataset.ViewName(raws[v].index), what.str()});
-      raws[v] = std::move(kept);
-      object_points[v] = ToCv(raws[v].target_points);
-      image_points[v] = ToCv(raws[v].raw_pixels);
-      rejected = true;
-    }
-    if (rejected) {
-      in.rms_px = cv::calibrateCamera(object_points, image_points,
-                                      cv::Size(in.width, in.height), K, dist, rvecs, tvecs);
+      in.rms_px = CalibrateCamera(raws, image_size, &K, &dist);
     }
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) in.K(r, c) = K.at<double>(r, c);
