@@ -24,14 +24,6 @@ namespace cc = rwhe::ceres_costs;
 
 namespace {
 
-// The smooth methods: the reprojection ones and the _block variants, plus
-// the paper's ceres.xc1 / ceres.xc2 (n(E), which reach the truth here; see
-// the n(E) tests for why ceres.zc1 / ceres.zc2 do not).
-const std::vector<std::string> kReachTruth = {
-    "ceres.xc1",       "ceres.xc2",       "ceres.xc1_block", "ceres.xc2_block",
-    "ceres.zc1_block", "ceres.zc2_block", "ceres.rx",        "ceres.rp1",
-    "ceres.rz",        "ceres.rp1k"};
-
 const std::vector<std::string> kAllCeres = {
     "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2",
     "ceres.xc1_block", "ceres.xc2_block", "ceres.zc1_block", "ceres.zc2_block",
@@ -170,7 +162,7 @@ TEST_CASE("ceres solvers recover the truth from a 10 deg / 50 mm start", "[solve
   SceneSpec spec;
   const Problem problem = MakeSyntheticProblem(spec);
   const Estimate start = PerturbedStart(spec);
-  for (const std::string& name : kReachTruth) {
+  for (const std::string& name : kAllCeres) {
     Estimate estimate;
     const SolverSummary summary = Run(name, WithStart(start), problem, &estimate);
     INFO(summary.message);
@@ -209,7 +201,7 @@ TEST_CASE("ceres solvers reach the truth over seeds and start directions", "[sol
     };
     start.tool_from_cam = spec.tool_from_cam * perturbation();
     start.base_from_target = spec.base_from_target * perturbation();
-    for (const std::string& name : kReachTruth) {
+    for (const std::string& name : kAllCeres) {
       Estimate estimate;
       const SolverSummary summary = Run(name, WithStart(start), problem, &estimate);
       INFO("seed " << seed << ": " << summary.message);
@@ -345,36 +337,63 @@ TEST_CASE("n(E): 0.5 at the truth, never below, and a jump across trace 0", "[so
   CHECK(norm.v.allFinite());
 }
 
-TEST_CASE("the paper's zc1 / zc2 stall short of the truth; their block twins do not",
+// One LM run on the summed n(E) view costs of zc1 or zc2 from a start, as
+// the study ran it; returns the end (X, Z) and its cost.
+template <cc::Residual kResidual>
+double SingleViewCostRun(const Problem& problem, const Estimate& start, Rigid* x, Rigid* z) {
+  Point p(start.tool_from_cam, *start.base_from_target);
+  ceres::Problem lm;
+  for (double* q : {p.q_x, p.q_z}) lm.AddParameterBlock(q, 4, new ceres::EigenQuaternionManifold);
+  for (const View& v : problem.views) {
+    lm.AddResidualBlock(
+        cc::NewViewCost<kResidual, cc::Aggregation::kPaperNorm>(v.base_from_tool, v.cam_from_target),
+        nullptr, p.q_x, p.t_x, p.q_z, p.t_z);
+  }
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.function_tolerance = o.parameter_tolerance = 1e-12;
+  o.gradient_tolerance = 1e-20;
+  o.max_num_iterations = 1000;
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &lm, &summary);
+  const auto read = [](const double* q, const double* t) {
+    return MakeRigid(Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized(),
+                     Vec3(t[0], t[1], t[2]));
+  };
+  *x = read(p.q_x, p.t_x);
+  *z = read(p.q_z, p.t_z);
+  return summary.final_cost;
+}
+
+TEST_CASE("one LM run of the paper's zc1 / zc2 stalls on a fold; the methods' second start "
+          "reaches the truth",
           "[solver][ceres]") {
   // On exact data the truth minimises every n(E) (each residual 0.5, cost
   // N / 8 in Ceres' 1/2 sum r^2), but n is kinked there and jumps where
   // RotationMatrixToQuaternion changes branch (see the test above). From the
-  // 10 deg / 50 mm start LM creeps onto such a fold and stops ("parameter
-  // tolerance reached") at a point of higher cost, although the cost falls
-  // all the way along the straight path from there to the truth: measured
-  // 0.06 rad / 26 mm (zc1) and 0.08 rad / 29 mm (zc2) off X; from a 0.3 deg
-  // start still ~2.5e-3 rad off. Where it stops, one view's D sits on a
-  // branch switch: zc1 on a tie of the two largest diagonal entries (with
-  // trace(D) < 0), zc2 on trace(D) = 0. xc1 and xc2 reach the truth (tests
-  // above). The registry contract's 1e-9 cannot hold for these two as
-  // published.
+  // 10 deg / 50 mm start a single LM run, as in the study, creeps onto such
+  // a fold and stops ("parameter tolerance reached") at a point of higher
+  // cost, although the cost falls all the way along the straight path from
+  // there to the truth: measured 0.06 rad / 26 mm (zc1) and 0.08 rad / 29 mm
+  // (zc2) off X; from a 0.3 deg start still ~2.5e-3 rad off. Where it stops,
+  // one view's D sits on a branch switch: zc1 on a tie of the two largest
+  // diagonal entries (with trace(D) < 0), zc2 on trace(D) = 0. So ceres.zc1
+  // and ceres.zc2 minimise the same cost from a second start too, their
+  // smooth block twin's optimum, and keep the lower end: the truth here.
   SceneSpec spec;
   const Problem problem = MakeSyntheticProblem(spec);
   const double truth_cost = problem.views.size() * 0.5 * 0.5 * 0.5;
   for (const std::string name : {"ceres.zc1", "ceres.zc2"}) {
-    Estimate estimate;
-    const SolverSummary summary = Run(name, WithStart(PerturbedStart(spec)), problem, &estimate);
-    INFO(summary.message);
-    REQUIRE(summary.success);  // LM reports convergence: the stall is not detectable
-    CHECK(summary.message.find("n(E) is non-smooth") != std::string::npos);
-    CHECK(summary.final_cost > truth_cost + 1e-3);
-    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) > 1e-2);
-    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < Rad(10));
-
+    INFO(name);
+    Rigid x, z;
+    const double stalled_cost =
+        name == "ceres.zc1"
+            ? SingleViewCostRun<cc::Residual::kZc1>(problem, PerturbedStart(spec), &x, &z)
+            : SingleViewCostRun<cc::Residual::kZc2>(problem, PerturbedStart(spec), &x, &z);
+    CHECK(stalled_cost > truth_cost + 1e-3);
+    CHECK(RotationError(x, spec.tool_from_cam) > 1e-2);
+    CHECK(RotationError(x, spec.tool_from_cam) < Rad(10));
     // The fold: the smallest distance of a view's D to a branch switch.
-    const Rigid& x = estimate.tool_from_cam;
-    const Rigid& z = *estimate.base_from_target;
     double closest = 1.0;
     for (const View& v : problem.views) {
       const Rigid tool_from_base = v.base_from_tool.inverse();
@@ -390,14 +409,19 @@ TEST_CASE("the paper's zc1 / zc2 stall short of the truth; their block twins do 
     }
     CHECK(closest < 1e-9);
 
-    Estimate twin;
-    const SolverSummary twin_summary =
-        Run(name + "_block", WithStart(PerturbedStart(spec)), problem, &twin);
-    INFO(twin_summary.message);
-    REQUIRE(twin_summary.success);
-    CHECK(RotationError(twin.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK(TranslationError(twin.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK(twin_summary.final_cost < 1e-20);
+    // The method: both starts, the lower end kept, and said so.
+    Estimate estimate;
+    const SolverSummary summary = Run(name, WithStart(PerturbedStart(spec)), problem, &estimate);
+    INFO(summary.message);
+    REQUIRE(summary.success);
+    CHECK(summary.message.find("kept the " + name + "_block start") != std::string::npos);
+    CHECK(summary.message.find("n(E) is non-smooth") != std::string::npos);
+    CHECK(summary.final_cost < stalled_cost - 1e-3);
+    CHECK(summary.final_cost == Approx(truth_cost).epsilon(1e-9));
+    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    CHECK(RotationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
+    CHECK(TranslationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
   }
 }
 

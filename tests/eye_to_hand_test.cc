@@ -53,7 +53,6 @@ TEST_CASE("eye-to-hand: every pose method recovers base_from_cam and tool_from_t
       continue;
     }
     REQUIRE(r.status == "ok");
-    if (r.method == "ceres.zc1" || r.method == "ceres.zc2") continue;  // n(E) stalls, see ceres tests
     CHECK(r.OwnMetrics().e_aR_deg < 1e-4);
     CHECK(r.OwnMetrics().e_at_mm < 1e-3);
     CHECK((r.estimate->base_from_target->translation() - ToolFromTarget().translation()).norm() < 1e-6);

@@ -16,11 +16,6 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
   REQUIRE(SolverRegistry().Names().size() >= 8);
   // Closed forms are exact to rounding; iterative methods to their tolerances.
   for (const std::string& name : rwhe_test::ProjectSolvers()) {
-    // The study's n(E) aggregation is kinked at the truth and jumps where the
-    // quaternion conversion changes branch: zc1 and zc2 stop 0.06-0.08 rad
-    // short of it on exact data, shown in ceres_solvers_test.cc ("the paper's
-    // zc1 / zc2 stall short of the truth"); their _block twins pass here.
-    if (name == "ceres.zc1" || name == "ceres.zc2") continue;
     SolverOptions options;
     if (SolverRegistry().Create(name)->Traits().needs_initial_guess) {
       // Iterative methods start from a perturbed truth (10 deg, 50 mm).

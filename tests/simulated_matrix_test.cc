@@ -17,8 +17,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bounds per noise level on e_aR (deg) and e_at (mm), for every method (Li
-// gets its own e_at bound). From Park's start the study's zc1 / zc2 do well
-// here; they only stall on exact data from a far start (ceres_solvers_test).
+// gets its own e_at bound).
 struct Bound {
   double noise_grey;
   double e_aR_deg;

@@ -25,13 +25,20 @@
 //    D: across trace(D) = 0, and, for trace(D) < 0, where the largest
 //    diagonal entry of D changes (the two sides' |q| differ by O(|D|)).
 // Gauss-Newton models it as a smooth problem with residual 0.5 and
-// overshoots; LM shrinks its trust region and creeps. xc1 and xc2 creep into
-// the truth on exact data (1e-8 rad or better); zc1 and zc2 stop on a fold,
-// a residual sitting on a branch switch, 0.06-0.08 rad off from a 10 deg
-// start, cost above the truth's: the published method, reported as such.
-// On real data the end point depends on the start (kuka_1, zc1: 8.6 mm
-// between the ends from Li, Shah and Park), and the crawl can outlast
-// max_iterations (then the solve fails, with the reason). For xc2,
+// overshoots; LM shrinks its trust region and creeps. One LM run, as in the
+// study, creeps into the truth for xc1 and xc2 on exact data (1e-8 rad or
+// better), but for zc1 and zc2 stops on a fold, a residual sitting on a
+// branch switch, 0.06-0.08 rad off from a 10 deg start, at a cost above the
+// truth's. So every n(E) method minimises its cost from two starts and keeps
+// the lower end (RunPaperNormFromTwoStarts): the initial guess, and the
+// optimum of its smooth _block twin started there. The cost is the
+// published one; only its minimisation is more thorough.
+// On real data n(E) is nearly flat across a family of ends, so a single
+// run's end depends on its start (kuka_1, zc1: 8.6 mm between the ends from
+// Li, Shah and Park); with the two starts the ends from those three agree
+// to 1e-5 mm for zc1 and 0.46 mm for zc2. A crawl can outlast
+// max_iterations: a start whose run does not converge is not kept, and the
+// method fails, with the reason, when neither converges. For xc2,
 // trace(D) = tr(R_Aij) - tr(R_Bij) whatever X (conjugation keeps the trace),
 // so its branch is fixed by the data (and by rounding on exact data).
 //
@@ -217,9 +224,9 @@ std::string Reason(const std::string& ceres_message) {
   return reason;
 }
 
-std::string Sci(double v) {
+std::string Sci(double v, int digits = 3) {
   char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.3g", v);
+  std::snprintf(buffer, sizeof(buffer), "%.*g", digits, v);
   return buffer;
 }
 
@@ -450,6 +457,131 @@ bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, b
 }
 
 // ---------------------------------------------------------------------------
+// One LM run, and the n(E) methods' two starts.
+
+// Builds the method's problem on u (which holds the start) and runs LM; u
+// gets the end. For rp1k, *camera_model is filled.
+void RunFrom(Method method, const SolverOptions& options, const Problem& data, Unknowns* u,
+             CameraModel* camera_model, SolverSummary* summary) {
+  const MethodInfo info = Info(method);
+  ceres::Problem problem;
+  AddRigidBlock(u->q_x, u->t_x, &problem);
+  if (info.estimates_z) AddRigidBlock(u->q_z, u->t_z, &problem);
+
+  size_t corners = 0;
+  switch (method) {
+    case Method::kXc1:
+      AddMotionCosts<Residual::kXc1, Aggregation::kPaperNorm>(data, u, &problem);
+      break;
+    case Method::kXc2:
+      AddMotionCosts<Residual::kXc2, Aggregation::kPaperNorm>(data, u, &problem);
+      break;
+    case Method::kZc1:
+      AddViewCosts<Residual::kZc1, Aggregation::kPaperNorm>(data, u, &problem);
+      break;
+    case Method::kZc2:
+      AddViewCosts<Residual::kZc2, Aggregation::kPaperNorm>(data, u, &problem);
+      break;
+    case Method::kXc1Block:
+      AddMotionCosts<Residual::kXc1, Aggregation::kBlock>(data, u, &problem);
+      break;
+    case Method::kXc2Block:
+      AddMotionCosts<Residual::kXc2, Aggregation::kBlock>(data, u, &problem);
+      break;
+    case Method::kZc1Block:
+      AddViewCosts<Residual::kZc1, Aggregation::kBlock>(data, u, &problem);
+      break;
+    case Method::kZc2Block:
+      AddViewCosts<Residual::kZc2, Aggregation::kBlock>(data, u, &problem);
+      break;
+    case Method::kRX: corners = AddMotionReprojectionCosts(data, u, &problem); break;
+    case Method::kRP1: corners = AddViewReprojectionCosts(data, false, u, &problem); break;
+    case Method::kRZ: corners = AddViewReprojectionCosts(data, true, u, &problem); break;
+    case Method::kRP1K: {
+      std::string why;
+      if (!InitialCamera(*data.camera, camera_model, u, &why) ||
+          !AddCameraReprojectionCosts(data, *camera_model, options.refine_distortion, u,
+                                      &problem, &corners, &why)) {
+        return Fail(info, why, summary);
+      }
+      break;
+    }
+  }
+  if (info.needs_pixels && corners == 0) {
+    return Fail(info,
+                method == Method::kRX
+                    ? "no board corner is seen in both views of any consecutive motion"
+                    : "no view has board corners",
+                summary);
+  }
+  RunLevenbergMarquardt(info, options, &problem, summary);
+}
+
+// " (reason...)" of a RunLevenbergMarquardt success message: what follows
+// its costs.
+std::string KeptReason(const std::string& message) {
+  const size_t costs = message.rfind(" -> ");
+  const size_t open = costs == std::string::npos ? costs : message.find(" (", costs);
+  return open == std::string::npos ? std::string() : message.substr(open);
+}
+
+// The block twin of an n(E) method.
+Method SmoothTwin(Method method) {
+  switch (method) {
+    case Method::kXc1: return Method::kXc1Block;
+    case Method::kXc2: return Method::kXc2Block;
+    case Method::kZc1: return Method::kZc1Block;
+    case Method::kZc2: return Method::kZc2Block;
+    default: throw std::logic_error("SmoothTwin of a method without n(E)");  // programmer error
+  }
+}
+
+// n(E) methods: LM cannot be trusted to descend a kinked, folded cost (see
+// the top of this file), so the same cost is minimised from two starts, and
+// the lower end is kept: (1) the initial guess, as in the study; (2) the
+// optimum of the smooth block twin, itself started from the initial guess.
+// On exact data (2) is the truth, which minimises n(E); on real data this
+// never returns a higher n(E) cost than the study's single run. The summary
+// counts the iterations of all three runs and says which end was kept.
+void RunPaperNormFromTwoStarts(Method method, const SolverOptions& options, const Problem& data,
+                               Unknowns* u, SolverSummary* summary) {
+  const MethodInfo info = Info(method);
+  const MethodInfo twin_info = Info(SmoothTwin(method));
+  CameraModel unused;
+  Unknowns from_init = *u;
+  SolverSummary init_run;
+  RunFrom(method, options, data, &from_init, &unused, &init_run);
+
+  Unknowns from_twin = *u;
+  SolverSummary twin_run, twin_polish;
+  RunFrom(SmoothTwin(method), options, data, &from_twin, &unused, &twin_run);
+  if (twin_run.success) RunFrom(method, options, data, &from_twin, &unused, &twin_polish);
+
+  const bool keep_twin =
+      twin_polish.success && (!init_run.success || twin_polish.final_cost < init_run.final_cost);
+  *summary = keep_twin ? twin_polish : init_run;
+  *u = keep_twin ? from_twin : from_init;
+  summary->iterations = init_run.iterations + twin_run.iterations + twin_polish.iterations;
+  summary->initial_cost = init_run.initial_cost;
+  if (!summary->success) return;  // the initial guess's failure, with its reason
+  const std::string ends =
+      twin_polish.success
+          ? "from the initial guess (" +
+                (init_run.success ? "to cost " + Sci(init_run.final_cost, 8)
+                                  : "failed: " + init_run.message) +
+                ") and from " +
+                twin_info.name + "'s optimum (to " + Sci(twin_polish.final_cost, 8) +
+                "), kept the " +
+                (keep_twin ? std::string(twin_info.name) + " start" : "initial-guess start")
+          : std::string("from the initial guess only (") + twin_info.name + ": " +
+                (twin_run.success ? twin_polish.message : twin_run.message) + ")";
+  summary->message = std::string(info.name) + ": LM converged in " +
+                     std::to_string(summary->iterations) + " iterations in all, cost " +
+                     Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) +
+                     KeptReason(summary->message) + "; n(E) minimised " + ends;
+}
+
+// ---------------------------------------------------------------------------
 // The solve, shared by every method.
 
 void SolveMethod(Method method, const SolverOptions& options, const Problem& data,
@@ -466,59 +598,13 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
                                                     : AverageBaseFromTarget(data, x0),
                   u.q_z, u.t_z);
 
-  ceres::Problem problem;
-  AddRigidBlock(u.q_x, u.t_x, &problem);
-  if (info.estimates_z) AddRigidBlock(u.q_z, u.t_z, &problem);
-
-  size_t corners = 0;
   CameraModel camera_model;
-  switch (method) {
-    case Method::kXc1:
-      AddMotionCosts<Residual::kXc1, Aggregation::kPaperNorm>(data, &u, &problem);
-      break;
-    case Method::kXc2:
-      AddMotionCosts<Residual::kXc2, Aggregation::kPaperNorm>(data, &u, &problem);
-      break;
-    case Method::kZc1:
-      AddViewCosts<Residual::kZc1, Aggregation::kPaperNorm>(data, &u, &problem);
-      break;
-    case Method::kZc2:
-      AddViewCosts<Residual::kZc2, Aggregation::kPaperNorm>(data, &u, &problem);
-      break;
-    case Method::kXc1Block:
-      AddMotionCosts<Residual::kXc1, Aggregation::kBlock>(data, &u, &problem);
-      break;
-    case Method::kXc2Block:
-      AddMotionCosts<Residual::kXc2, Aggregation::kBlock>(data, &u, &problem);
-      break;
-    case Method::kZc1Block:
-      AddViewCosts<Residual::kZc1, Aggregation::kBlock>(data, &u, &problem);
-      break;
-    case Method::kZc2Block:
-      AddViewCosts<Residual::kZc2, Aggregation::kBlock>(data, &u, &problem);
-      break;
-    case Method::kRX: corners = AddMotionReprojectionCosts(data, &u, &problem); break;
-    case Method::kRP1: corners = AddViewReprojectionCosts(data, false, &u, &problem); break;
-    case Method::kRZ: corners = AddViewReprojectionCosts(data, true, &u, &problem); break;
-    case Method::kRP1K: {
-      std::string why;
-      if (!InitialCamera(*data.camera, &camera_model, &u, &why) ||
-          !AddCameraReprojectionCosts(data, camera_model, options.refine_distortion, &u,
-                                      &problem, &corners, &why)) {
-        return Fail(info, why, summary);
-      }
-      break;
-    }
+  if (info.paper_norm) {
+    RunPaperNormFromTwoStarts(method, options, data, &u, summary);
+  } else {
+    RunFrom(method, options, data, &u, &camera_model, summary);
   }
-  if (info.needs_pixels && corners == 0) {
-    return Fail(info,
-                method == Method::kRX
-                    ? "no board corner is seen in both views of any consecutive motion"
-                    : "no view has board corners",
-                summary);
-  }
-
-  if (!RunLevenbergMarquardt(info, options, &problem, summary)) return;
+  if (!summary->success) return;
   Estimate result;
   if (!WriteEstimate(info, u, &result, summary)) return;
   if (method == Method::kRP1K) {
