@@ -74,21 +74,17 @@ TEST_CASE("CS_synthetic_3: classical methods against ground truth", "[dataset][s
   if (!rwhe_test::RequireShared("CS_synthetic_3")) return;
   const DatasetRun& run = Run("CS_synthetic_3");
   CHECK(run.data.problem.views.size() == 30);
+  // The foundation issue's bounds: 1.0 mm, Li 1.5 mm (the paper: Shah 1.02,
+  // Li 1.09). With cv::cornerSubPix corners (0.040 px from the exact ones)
+  // Shah measured 1.20 mm, ordinary scatter at that corner noise (a Monte
+  // Carlo put it below 1.0 mm in under a quarter of trials); the X-junction
+  // fit (0.008 px) brings every method to ~0.3 mm, Li to ~0.5 mm.
   for (const std::string method : {"opencv.park", "opencv.horaud", "opencv.andreff",
-                                   "opencv.daniilidis", "visp.handeye"}) {
+                                   "opencv.daniilidis", "opencv.shah", "visp.handeye"}) {
     const MethodResult& r = Result(run, method);
     INFO(method << " e_at " << r.OwnMetrics().e_at_mm << " mm, e_aR " << r.OwnMetrics().e_aR_deg);
     CHECK(r.OwnMetrics().e_at_mm <= 1.0);
   }
-  // Shah measures 1.20 mm here, above the 1.0 mm the foundation issue asks
-  // (the paper: 1.02 mm). The adapter is exact on noise-free data; the error
-  // is the intrinsics': calibrateCamera's principal point is 0.25 px off with
-  // a standard deviation of 0.21 px, ~1 mm at the board's 5 m, and with the
-  // principal point and distortion held at the renderer's values Shah's e_at
-  // falls to 0.40 mm. Held at the measured value until the intrinsics improve.
-  const MethodResult& shah = Result(run, "opencv.shah");
-  INFO("shah e_at " << shah.OwnMetrics().e_at_mm);
-  CHECK(shah.OwnMetrics().e_at_mm <= 1.25);
   const MethodResult& li = Result(run, "opencv.li");
   INFO("li e_at " << li.OwnMetrics().e_at_mm);
   CHECK(li.OwnMetrics().e_at_mm <= 1.5);
@@ -162,16 +158,34 @@ TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as befor
   const Dataset d = LoadDataset(rwhe_test::SharedDataset("CS_synthetic_3"));
   PrepareOptions named;
   named.detector = "chessboard";
+  // cv::cornerSubPix alone: recorded with the chessboard frontend before
+  // the other frontends landed.
+  named.detector_options.corner_refinement = DetectorOptions::CornerRefinement::kCornerSubPix;
+  {
+    const PreparedData subpix = PrepareProblem(d, named);
+    REQUIRE(subpix.intrinsics.has_value());
+    CHECK(subpix.intrinsics->rms_px == Approx(0.03867).margin(5e-5));
+    CHECK(subpix.intrinsics->K(0, 0) == Approx(1080.1748).margin(1e-3));
+    const MethodResult park = RunMethod("opencv.park", subpix.problem, d.ground_truth);
+    REQUIRE(park.status == "ok");
+    CHECK(park.OwnMetrics().e_at_mm == Approx(0.9656).margin(5e-4));
+    CHECK(park.OwnMetrics().rrmse_px == Approx(0.2037).margin(5e-4));
+  }
+  // The default, the X-junction model fit: recorded when it landed. The
+  // camera is then within 0.01 px of the render's (f 1080, centre
+  // (959.5, 539.5)): f 1079.986, principal point (959.554, 539.483).
+  named.detector_options.corner_refinement = DetectorOptions::CornerRefinement::kModel;
   const PreparedData prep = PrepareProblem(d, named);
   REQUIRE(prep.problem.views.size() == 30);
   REQUIRE(prep.intrinsics.has_value());
-  // Recorded with the chessboard frontend before the other frontends landed.
-  CHECK(prep.intrinsics->rms_px == Approx(0.03867).margin(5e-5));
-  CHECK(prep.intrinsics->K(0, 0) == Approx(1080.1748).margin(1e-3));
+  CHECK(prep.intrinsics->rms_px == Approx(0.00765).margin(5e-5));
+  CHECK(prep.intrinsics->K(0, 0) == Approx(1079.986).margin(1e-3));
+  CHECK(prep.intrinsics->K(0, 2) == Approx(959.554).margin(1e-3));
+  CHECK(prep.intrinsics->K(1, 2) == Approx(539.483).margin(1e-3));
   const MethodResult park = RunMethod("opencv.park", prep.problem, d.ground_truth);
   REQUIRE(park.status == "ok");
-  CHECK(park.OwnMetrics().e_at_mm == Approx(0.9656).margin(5e-4));
-  CHECK(park.OwnMetrics().rrmse_px == Approx(0.2037).margin(5e-4));
+  CHECK(park.OwnMetrics().e_at_mm == Approx(0.2594).margin(5e-4));
+  CHECK(park.OwnMetrics().rrmse_px == Approx(0.0430).margin(5e-4));
   // auto picks the same frontend: identical corners.
   const DatasetRun& run = Run("CS_synthetic_3");
   for (size_t v = 0; v < prep.problem.views.size(); ++v) {

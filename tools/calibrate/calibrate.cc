@@ -74,6 +74,7 @@ int Run(int argc, char** argv) {
   double consistency_tol = 1.0;
   int max_iterations = rwhe::SolverOptions().max_iterations;
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
+  std::string corner_refine = "model";
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
   app.add_option("--detector", detector,
@@ -92,6 +93,10 @@ int Run(int argc, char** argv) {
   app.add_option("--subpix-fraction", subpix_fraction,
                  "chessboard: cornerSubPix half-window as a fraction of the imaged square "
                  "(capped below half a square)")->check(CLI::Range(0.01, 0.5));
+  app.add_option("--corner-refine", corner_refine,
+                 "chessboard: final sub-pixel step, model (a blurred X-junction fitted to each "
+                 "corner, default) or cornersubpix (cv::cornerSubPix alone)")
+      ->check(CLI::IsMember({"model", "cornersubpix"}));
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
 
   for (const std::string& p : plugins) {
@@ -129,6 +134,9 @@ int Run(int argc, char** argv) {
   prep.detector = detector;
   prep.detector_options.use_sb = use_sb;
   prep.detector_options.subpix_window_fraction = subpix_fraction;
+  prep.detector_options.corner_refinement =
+      corner_refine == "model" ? rwhe::DetectorOptions::CornerRefinement::kModel
+                               : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
   prep.consistency_tol_deg = consistency_tol;
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
 

@@ -66,7 +66,7 @@ int Run(int argc, char** argv) {
   std::string board_path, dataset_path, detector_arg = "auto", json_path, overlay_dir;
   std::vector<std::string> images;
   bool list = false, use_sb = false;
-  std::string tag_refine = "edges";
+  std::string tag_refine = "edges", corner_refine = "model";
   auto* board_opt = app.add_option("--board", board_path, "YAML file with a board: block");
   auto* dataset_opt = app.add_option(
       "--dataset", dataset_path, "dataset manifest: its board, and its images when none are given");
@@ -80,6 +80,10 @@ int Run(int argc, char** argv) {
                  "apriltag corners: edges (lines through sub-pixel edge points), cornersubpix, "
                  "or none (the library's)")
       ->check(CLI::IsMember({"edges", "cornersubpix", "none"}));
+  app.add_option("--corner-refine", corner_refine,
+                 "chessboard: final sub-pixel step, model (a blurred X-junction fitted to each "
+                 "corner, default) or cornersubpix (cv::cornerSubPix alone)")
+      ->check(CLI::IsMember({"model", "cornersubpix"}));
   app.add_flag("--list-detectors", list, "list the registered detectors and exit");
   app.add_option("images", images, "image files");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "detect"); code >= 0) return code;
@@ -126,6 +130,9 @@ int Run(int argc, char** argv) {
   options.tag_refinement = tag_refine == "none"           ? TagRefinement::kNone
                            : tag_refine == "cornersubpix" ? TagRefinement::kCornerSubPix
                                                           : TagRefinement::kEdges;
+  options.corner_refinement = corner_refine == "model"
+                                  ? rwhe::DetectorOptions::CornerRefinement::kModel
+                                  : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
 
   if (!overlay_dir.empty()) {
     std::error_code ec;

@@ -27,6 +27,12 @@ struct DetectorOptions {
   // Half-window of cornerSubPix as a fraction of the imaged square side,
   // clamped so the window never reaches past half a square.
   double subpix_window_fraction = 0.3;
+  // chessboard: the final sub-pixel step.
+  //   kModel        a blurred X-junction fitted to each corner's intensities
+  //                 (the default; 3-5x more accurate on clean images)
+  //   kCornerSubPix cv::cornerSubPix alone (the window above)
+  enum class CornerRefinement { kModel, kCornerSubPix };
+  CornerRefinement corner_refinement = CornerRefinement::kModel;
   // apriltag: how the library's 4 corners of each tag are refined.
   //   kEdges        each side re-fitted as a line through sub-pixel edge points,
   //                 corners where the lines meet (default; the most accurate)

@@ -1,5 +1,7 @@
 // Chessboard frontend: OpenCV's classic detector (or the SB detector as an
-// option) plus sub-pixel refinement with a window scaled to the imaged square.
+// option), cv::cornerSubPix with a window scaled to the imaged square, and
+// then (by default) a blurred X-junction model fitted to each corner
+// (xjunction.h) in linear light.
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -7,6 +9,7 @@
 #include <cmath>
 
 #include "rwhe/detector.h"
+#include "xjunction.h"
 
 namespace rwhe {
 namespace {
@@ -26,6 +29,74 @@ double LocalSquareSide(const std::vector<cv::Point2f>& corners, int cols, int ro
   consider(r - 1, c);
   consider(r + 1, c);
   return best;
+}
+
+// The image direction of the board line through corner k along its row
+// (dc = 1) or its column (dr = 1): towards the next corner, or from the
+// previous one at the board's edge.
+cv::Point2d LineDirection(const std::vector<cv::Point2f>& corners, int cols, int rows, int k,
+                          int dr, int dc) {
+  const int r = k / cols, c = k % cols;
+  const bool forward = r + dr < rows && c + dc < cols;
+  const cv::Point2f d = forward ? corners[(r + dr) * cols + c + dc] - corners[k]
+                                : corners[k] - corners[(r - dr) * cols + c - dc];
+  return cv::Point2d(d.x, d.y);
+}
+
+// The model fit's disc: 0.45 of the local square (below half a square, so
+// no neighbouring corner enters it), at most 20 px: on CS_synthetic_3 the
+// corners' rms error falls from 0.0178 px at 0.2 to 0.0124 px at 0.45 (in
+// 8-bit units; 0.0077 px in linear light).
+constexpr double kModelWindowFraction = 0.45;
+constexpr double kModelMaxRadius = 20.0;
+
+// The tone curves tried; the one whose fits leave the least relative misfit
+// on a sample of the image's corners is used for all of them. 1.0: a linear
+// camera; ~2.2: sRGB-like encoding (renders, most consumer cameras). On
+// CS_synthetic_3 the misfit is lowest at 2.2 and so is the corner error.
+constexpr double kGammas[] = {1.0, 1.5, 2.2, 2.8};
+
+// Fits every corner; a corner whose fit fails keeps its cornerSubPix value.
+void RefineByModel(const cv::Mat& gray, const BoardSpec& board, std::vector<cv::Point2f>* corners) {
+  const int n = board.NumCorners();
+  std::vector<cv::Point2d> dir1(n), dir2(n);
+  std::vector<double> radius(n);
+  for (int k = 0; k < n; ++k) {
+    dir1[k] = LineDirection(*corners, board.cols, board.rows, k, 0, 1);
+    dir2[k] = LineDirection(*corners, board.cols, board.rows, k, 1, 0);
+    const double side = LocalSquareSide(*corners, board.cols, board.rows, k);
+    radius[k] = std::min(kModelWindowFraction * side, kModelMaxRadius);
+  }
+  const auto fit = [&](const cv::Mat& image, int k) {
+    return FitXJunction(image, (*corners)[k], dir1[k], dir2[k], radius[k]);
+  };
+  // The tone curve, from up to 12 corners spread over the board.
+  const int step = std::max(1, n / 12);
+  double best_misfit = 1e300;
+  cv::Mat best;
+  for (double gamma : kGammas) {
+    const cv::Mat image = LinearisedImage(gray, gamma);
+    double misfit = 0;
+    int fitted = 0;
+    for (int k = 0; k < n; k += step) {
+      const XJunctionFit f = fit(image, k);
+      if (!f.ok) continue;
+      misfit += f.relative_rms * f.relative_rms;
+      ++fitted;
+    }
+    if (fitted > 0 && misfit / fitted < best_misfit) {
+      best_misfit = misfit / fitted;
+      best = image;
+    }
+  }
+  if (best.empty()) return;
+  std::vector<XJunctionFit> fits(n);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) fits[k] = fit(best, k);
+  });
+  for (int k = 0; k < n; ++k) {
+    if (fits[k].ok) (*corners)[k] = cv::Point2f(fits[k].corner);
+  }
 }
 
 class ChessboardDetector : public Detector {
@@ -66,6 +137,9 @@ class ChessboardDetector : public Detector {
         cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
         corners[k] = one[0];
       }
+    }
+    if (options.corner_refinement == DetectorOptions::CornerRefinement::kModel) {
+      RefineByModel(gray, board, &corners);
     }
     det.found = true;
     for (int id = 0; id < board.NumCorners(); ++id) {

@@ -1,0 +1,53 @@
+// Sub-pixel chessboard corners by fitting a blurred X-junction model to the
+// image intensities around each corner.
+//
+// cv::cornerSubPix finds the point where the image gradients around it are
+// orthogonal to the lines through it, on a bilinearly interpolated window.
+// On clean images its error is set by the estimator, not the image: on
+// CS_synthetic_3 (noise-free Blender renders, 8-bit) its corners are
+// 0.040 px rms from the exact projections. Fitting the intensities with a
+// model of the corner itself,
+//
+//   v(p) = m + g . d + A (1 + h . d) erf(d1(p) / s) erf(d2(p) / s),  d = p - c,
+//
+// d1, d2 the signed distances of p to the two board lines through the
+// corner c, s the blur, A the contrast, g and h the local shading of the
+// level and of the contrast, lands 0.012 px from them; in linear light (the
+// pixel values raised to gamma ~2.2, undoing the sRGB-like encoding of the
+// render) 0.008 px. The junction part is point-symmetric about c, as an
+// imaged X-junction is under any symmetric blur and any pointwise tone
+// curve, so its misfit (erf d1 erf d2 is exact only for perpendicular
+// lines) does not move c to first order.
+//
+//   XJunctionFit fit = FitXJunction(linear_image, start, row_dir, col_dir, radius);
+//   if (fit.ok) corner = fit.corner;
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace rwhe {
+
+struct XJunctionFit {
+  bool ok = false;
+  cv::Point2d corner;
+  double blur = 0.0;      // s, pixels
+  double contrast = 0.0;  // |A|, in the image's units
+  // Misfit: the rms residual over the window divided by the contrast.
+  double relative_rms = 0.0;
+  int iterations = 0;
+};
+
+// image: one channel, CV_64F (the intensities to fit, e.g. linearised).
+// start: the corner to refine; dir1, dir2: directions of the two board lines
+// through it in the image (towards the neighbouring corners of its row and
+// its column); radius: of the disc of pixels fitted, below half the imaged
+// square so that no neighbouring corner enters it. Fails (ok = false) when
+// the disc leaves the image, the fit does not converge, or the corner would
+// move by more than a quarter of the radius.
+XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const cv::Point2d& dir1,
+                          const cv::Point2d& dir2, double radius);
+
+// The pixel values of an 8-bit image in [0, 1] raised to gamma: CV_64F.
+cv::Mat LinearisedImage(const cv::Mat& gray8, double gamma);
+
+}  // namespace rwhe
