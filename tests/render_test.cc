@@ -459,10 +459,12 @@ TEST_CASE("ChArUco and AprilTag corners detected in rendered views lie at their 
   // board in view, tilts up to 35 deg): every corner found, ids and target
   // points the board's, pixels at the distorted projection. Measured over
   // these 4 views each (mean / max px; 96 ChArUco, 192 AprilTag corners):
-  //   ChArUco 7x5 DICT_5X5_100  sharp 0.046 / 0.102  blur 0.8 noise 1.5  0.024 / 0.048
+  //   ChArUco 7x5 DICT_5X5_100  sharp 0.011 / 0.144  blur 0.8 noise 1.5  0.008 / 0.020
   //   AprilTag 4x3 tag36h11     sharp 0.042 / 0.135  blur 0.8 noise 1.5  0.042 / 0.129
-  // (cornerSubPix, which the ChArUco frontend ends with, is less exact on
-  // sharp edges, as in the chessboard case above.)
+  // (ChArUco with cornerSubPix alone, before the X-junction fit: sharp
+  // 0.046 / 0.102, blurred 0.024 / 0.048. The fit's worst sharp corner sits
+  // near the image edge, where the lens bends the board lines within its
+  // disc.)
   const auto [blur, noise] = GENERATE(table<double, double>({{0.0, 0.0}, {0.8, 1.5}}));
   for (const rwhe::BoardSpec& board : {CharucoBoard(), TagGrid()}) {
     const rwhe::LensCamera cam = TestCamera();
@@ -484,8 +486,8 @@ TEST_CASE("ChArUco and AprilTag corners detected in rendered views lie at their 
     }
     CAPTURE(board.type, blur, noise, acc.mean(), acc.max);
     if (board.type == "charuco") {
-      CHECK(acc.mean() < (blur > 0 ? 0.035 : 0.065));
-      CHECK(acc.max < (blur > 0 ? 0.07 : 0.14));
+      CHECK(acc.mean() < (blur > 0 ? 0.015 : 0.02));
+      CHECK(acc.max < (blur > 0 ? 0.035 : 0.16));
     } else {
       CHECK(acc.mean() < 0.06);
       CHECK(acc.max < 0.18);

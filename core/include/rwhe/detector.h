@@ -27,7 +27,7 @@ struct DetectorOptions {
   // Half-window of cornerSubPix as a fraction of the imaged square side,
   // clamped so the window never reaches past half a square.
   double subpix_window_fraction = 0.3;
-  // chessboard: the final sub-pixel step.
+  // chessboard and charuco: the final sub-pixel step.
   //   kModel        a blurred X-junction fitted to each corner's intensities
   //                 (the default; 3-5x more accurate on clean images)
   //   kCornerSubPix cv::cornerSubPix alone (the window above)

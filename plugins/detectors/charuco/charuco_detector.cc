@@ -1,8 +1,10 @@
 // ChArUco frontend: the ArUco markers of the board (cv::aruco::detectMarkers,
 // then refineDetectedMarkers against the board layout), its chessboard
 // corners interpolated between them (cv::aruco::interpolateCornersCharuco),
-// and a final cv::cornerSubPix per corner with a window that stops short of
-// the neighbouring markers.
+// a final cv::cornerSubPix per corner with a window that stops short of
+// the neighbouring markers, and then (by default) the X-junction model fit
+// of the chessboard frontend (xjunction.h) on a disc that stops short of
+// them too.
 //
 // Why the final refinement: on a board rendered through a known projection
 // (tests/detectors_test.cc), OpenCV 4.6's interpolateCornersCharuco returns
@@ -17,6 +19,7 @@
 #include <numeric>
 
 #include "rwhe/detector.h"
+#include "xjunction.h"
 
 namespace rwhe {
 namespace {
@@ -59,10 +62,51 @@ bool Collinear(const std::vector<Vec3>& pts) {
   return true;
 }
 
+
+// The X-junction fit of every corner with a detected neighbour along its
+// row and its column (they give the board lines' directions), on a disc of
+// 0.45 of the local square, at most 20 px, that ends 1.5 px before the
+// nearest marker corner; the others keep their cornerSubPix value.
+void RefineByModel(const cv::Mat& gray, const BoardSpec& board,
+                   const std::vector<std::vector<cv::Point2f>>& markers, const std::vector<int>& ids,
+                   std::vector<cv::Point2f>* corners) {
+  const int per_row = board.cols - 1, per_col = board.rows - 1;
+  std::vector<int> index(board.NumCorners(), -1);
+  for (size_t i = 0; i < ids.size(); ++i)
+    if (ids[i] >= 0 && ids[i] < board.NumCorners()) index[ids[i]] = static_cast<int>(i);
+  std::vector<XJunctionStart> starts(corners->size());
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const int id = ids[i];
+    if (id < 0 || id >= board.NumCorners()) continue;
+    const int r = id / per_row, c = id % per_row;
+    const cv::Point2f p = (*corners)[i];
+    // The vector to the next detected corner along (dr, dc), or from the
+    // previous one; zero when neither is detected.
+    const auto along = [&](int dr, int dc) {
+      const int rn = r + dr, cn = c + dc, rp = r - dr, cp = c - dc;
+      if (rn < per_col && cn < per_row && index[rn * per_row + cn] >= 0) {
+        return cv::Point2d((*corners)[index[rn * per_row + cn]] - p);
+      }
+      if (rp >= 0 && cp >= 0 && index[rp * per_row + cp] >= 0) {
+        return cv::Point2d(p - (*corners)[index[rp * per_row + cp]]);
+      }
+      return cv::Point2d(0, 0);
+    };
+    const cv::Point2d row = along(0, 1), col = along(1, 0);
+    const double side = std::min(cv::norm(row), cv::norm(col));
+    if (!(side > 0)) continue;
+    double marker = 1e300;
+    for (const auto& m : markers)
+      for (const cv::Point2f& q : m) marker = std::min(marker, static_cast<double>(cv::norm(q - p)));
+    const double radius = std::min({0.45 * side, marker - 1.5, 20.0});
+    if (radius >= 3) starts[i] = {row, col, radius};
+  }
+  RefineXJunctions(gray, starts, corners);
+}
 class CharucoDetector : public Detector {
  public:
   Detection Detect(const cv::Mat& image, const BoardSpec& board,
-                   const DetectorOptions& /*options*/) const override {
+                   const DetectorOptions& options) const override {
     Detection det;
     det.reason = CheckBoard(board);
     if (!det.reason.empty()) return det;
@@ -72,7 +116,7 @@ class CharucoDetector : public Detector {
       return det;
     }
     try {
-      Run(image, board, &det);
+      Run(image, board, options, &det);
     } catch (const cv::Exception& e) {
       det = Detection();
       det.reason = std::string("OpenCV failed on this image: ") + e.what();
@@ -81,7 +125,8 @@ class CharucoDetector : public Detector {
   }
 
  private:
-  static void Run(const cv::Mat& image, const BoardSpec& board, Detection* det) {
+  static void Run(const cv::Mat& image, const BoardSpec& board, const DetectorOptions& options,
+                  Detection* det) {
     cv::Mat gray = image;
     if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
     if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
@@ -141,6 +186,9 @@ class CharucoDetector : public Detector {
       std::vector<cv::Point2f> one{c};
       cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
       if (cv::norm(one[0] - c) < half) c = one[0];
+    }
+    if (options.corner_refinement == DetectorOptions::CornerRefinement::kModel) {
+      RefineByModel(gray, board, markers, ids, &corners);
     }
 
     std::vector<size_t> order(ids.size());

@@ -50,53 +50,16 @@ cv::Point2d LineDirection(const std::vector<cv::Point2f>& corners, int cols, int
 constexpr double kModelWindowFraction = 0.45;
 constexpr double kModelMaxRadius = 20.0;
 
-// The tone curves tried; the one whose fits leave the least relative misfit
-// on a sample of the image's corners is used for all of them. 1.0: a linear
-// camera; ~2.2: sRGB-like encoding (renders, most consumer cameras). On
-// CS_synthetic_3 the misfit is lowest at 2.2 and so is the corner error.
-constexpr double kGammas[] = {1.0, 1.5, 2.2, 2.8};
-
 // Fits every corner; a corner whose fit fails keeps its cornerSubPix value.
 void RefineByModel(const cv::Mat& gray, const BoardSpec& board, std::vector<cv::Point2f>* corners) {
-  const int n = board.NumCorners();
-  std::vector<cv::Point2d> dir1(n), dir2(n);
-  std::vector<double> radius(n);
-  for (int k = 0; k < n; ++k) {
-    dir1[k] = LineDirection(*corners, board.cols, board.rows, k, 0, 1);
-    dir2[k] = LineDirection(*corners, board.cols, board.rows, k, 1, 0);
+  std::vector<XJunctionStart> starts(board.NumCorners());
+  for (int k = 0; k < board.NumCorners(); ++k) {
+    starts[k].dir1 = LineDirection(*corners, board.cols, board.rows, k, 0, 1);
+    starts[k].dir2 = LineDirection(*corners, board.cols, board.rows, k, 1, 0);
     const double side = LocalSquareSide(*corners, board.cols, board.rows, k);
-    radius[k] = std::min(kModelWindowFraction * side, kModelMaxRadius);
+    starts[k].radius = std::min(kModelWindowFraction * side, kModelMaxRadius);
   }
-  const auto fit = [&](const cv::Mat& image, int k) {
-    return FitXJunction(image, (*corners)[k], dir1[k], dir2[k], radius[k]);
-  };
-  // The tone curve, from up to 12 corners spread over the board.
-  const int step = std::max(1, n / 12);
-  double best_misfit = 1e300;
-  cv::Mat best;
-  for (double gamma : kGammas) {
-    const cv::Mat image = LinearisedImage(gray, gamma);
-    double misfit = 0;
-    int fitted = 0;
-    for (int k = 0; k < n; k += step) {
-      const XJunctionFit f = fit(image, k);
-      if (!f.ok) continue;
-      misfit += f.relative_rms * f.relative_rms;
-      ++fitted;
-    }
-    if (fitted > 0 && misfit / fitted < best_misfit) {
-      best_misfit = misfit / fitted;
-      best = image;
-    }
-  }
-  if (best.empty()) return;
-  std::vector<XJunctionFit> fits(n);
-  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    for (int k = range.start; k < range.end; ++k) fits[k] = fit(best, k);
-  });
-  for (int k = 0; k < n; ++k) {
-    if (fits[k].ok) (*corners)[k] = cv::Point2f(fits[k].corner);
-  }
+  RefineXJunctions(gray, starts, corners);
 }
 
 class ChessboardDetector : public Detector {

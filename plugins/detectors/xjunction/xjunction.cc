@@ -3,6 +3,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -152,6 +155,48 @@ XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const 
            std::hypot(theta(0) - start.x, theta(1) - start.y) <= 0.25 * radius &&
            fit.blur > 0.05 && fit.blur < radius;
   return fit;
+}
+
+int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& starts,
+                     std::vector<cv::Point2f>* corners) {
+  CV_Assert(starts.size() == corners->size());
+  if (gray8.type() != CV_8UC1) return 0;  // the tone curves are tabulated for 8 bits
+  const int n = static_cast<int>(corners->size());
+  const auto fit = [&](const cv::Mat& image, int k) {
+    return starts[k].radius > 0 ? FitXJunction(image, (*corners)[k], starts[k].dir1,
+                                               starts[k].dir2, starts[k].radius)
+                                : XJunctionFit();
+  };
+  const int step = std::max(1, n / 12);
+  double best_misfit = 1e300;
+  cv::Mat best;
+  for (double gamma : {1.0, 1.5, 2.2, 2.8}) {
+    const cv::Mat image = LinearisedImage(gray8, gamma);
+    double misfit = 0;
+    int fitted = 0;
+    for (int k = 0; k < n; k += step) {
+      const XJunctionFit f = fit(image, k);
+      if (!f.ok) continue;
+      misfit += f.relative_rms * f.relative_rms;
+      ++fitted;
+    }
+    if (fitted > 0 && misfit / fitted < best_misfit) {
+      best_misfit = misfit / fitted;
+      best = image;
+    }
+  }
+  if (best.empty()) return 0;
+  std::vector<XJunctionFit> fits(n);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) fits[k] = fit(best, k);
+  });
+  int refined = 0;
+  for (int k = 0; k < n; ++k) {
+    if (!fits[k].ok) continue;
+    (*corners)[k] = cv::Point2f(fits[k].corner);
+    ++refined;
+  }
+  return refined;
 }
 
 }  // namespace rwhe

@@ -21,7 +21,11 @@
 //
 //   XJunctionFit fit = FitXJunction(linear_image, start, row_dir, col_dir, radius);
 //   if (fit.ok) corner = fit.corner;
+//
+// or, for all corners of an image, RefineXJunctions.
 #pragma once
+
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -49,5 +53,23 @@ XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const 
 
 // The pixel values of an 8-bit image in [0, 1] raised to gamma: CV_64F.
 cv::Mat LinearisedImage(const cv::Mat& gray8, double gamma);
+
+// Where to fit one corner: the board lines' directions and the disc radius
+// (see FitXJunction); radius 0 leaves the corner alone.
+struct XJunctionStart {
+  cv::Point2d dir1, dir2;
+  double radius = 0.0;
+};
+
+// Refines the corners of one 8-bit image in place, starts[k] for corners[k];
+// a corner whose fit fails keeps its value. The tone curve is chosen per
+// image: of the gammas 1.0 (a linear camera), 1.5, 2.2 (sRGB-like encoding:
+// renders, most consumer cameras) and 2.8, the one whose fits leave the
+// least relative misfit on up to 12 corners spread over the list (on
+// CS_synthetic_3 the misfit is lowest at 2.2, and so is the corner error).
+// Returns the number of corners refined (0 for an image that is not 8-bit
+// single-channel: such images keep their corners).
+int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& starts,
+                     std::vector<cv::Point2f>* corners);
 
 }  // namespace rwhe

@@ -1,0 +1,6 @@
+# The X-junction corner fit shared by the chessboard and ChArUco frontends;
+# xjunction.h is visible to them and to the tests.
+add_library(rwhe_xjunction OBJECT xjunction.cc)
+target_include_directories(rwhe_xjunction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rwhe_xjunction PUBLIC opencv_core opencv_imgproc Eigen3::Eigen)
+target_compile_options(rwhe_xjunction PRIVATE -Wall -Wextra)
