@@ -34,11 +34,14 @@ double Evaluate(const std::vector<Sample>& samples, const VecP& theta, MatP* jtj
   const double hx = theta(9), hy = theta(10);
   constexpr double kTwoOverSqrtPi = 1.1283791670955126;
   double cost = 0;
+  // The Jacobian's rows and the residuals, for one product at the end.
+  Eigen::Matrix<double, Eigen::Dynamic, kParams> jacobian;
+  Eigen::VectorXd residuals;
   if (jtj) {
-    jtj->setZero();
-    jtr->setZero();
+    jacobian.resize(static_cast<Eigen::Index>(samples.size()), kParams);
+    residuals.resize(static_cast<Eigen::Index>(samples.size()));
   }
-  VecP j;
+  Eigen::Index row = 0;
   for (const Sample& p : samples) {
     const double dx = p.x - cx, dy = p.y - cy;
     const double d1 = -s1 * dx + c1 * dy, d2 = -s2 * dx + c2 * dy;
@@ -53,6 +56,8 @@ double Evaluate(const std::vector<Sample>& samples, const VecP& theta, MatP* jtj
     const double g2 = kTwoOverSqrtPi * std::exp(-u2 * u2) * inv_s;
     const double de1 = a * g1 * e2, de2 = a * e1 * g2;  // d r / d d_k
     const double e12 = e1 * e2;
+    auto j = jacobian.row(row);
+    residuals(row++) = r;
     j(0) = -gx - a0 * hx * e12 + de1 * s1 + de2 * s2;  // d d_k / d cx = s_k
     j(1) = -gy - a0 * hy * e12 - de1 * c1 - de2 * c2;  // d d_k / d cy = -c_k
     j(2) = de1 * (-c1 * dx - s1 * dy);
@@ -64,10 +69,11 @@ double Evaluate(const std::vector<Sample>& samples, const VecP& theta, MatP* jtj
     j(8) = dy;
     j(9) = a0 * dx * e12;
     j(10) = a0 * dy * e12;
-    jtj->selfadjointView<Eigen::Upper>().rankUpdate(j);
-    *jtr += r * j;
   }
-  if (jtj) *jtj = jtj->selfadjointView<Eigen::Upper>();
+  if (jtj) {
+    jtj->noalias() = jacobian.transpose() * jacobian;
+    jtr->noalias() = jacobian.transpose() * residuals;
+  }
   return cost;
 }
 
@@ -136,11 +142,16 @@ XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const 
     const VecP step = damped.ldlt().solve(-jtr);
     if (!step.allFinite()) return fit;
     const VecP candidate = theta + step;
-    const double candidate_cost = Evaluate(samples, candidate, nullptr, nullptr);
+    // The Jacobian comes with the candidate: steps are rarely rejected.
+    MatP candidate_jtj;
+    VecP candidate_jtr;
+    const double candidate_cost = Evaluate(samples, candidate, &candidate_jtj, &candidate_jtr);
     if (candidate_cost < cost) {
       theta = candidate;
       converged = step.head<2>().norm() < 1e-5;  // px
-      cost = Evaluate(samples, theta, &jtj, &jtr);
+      cost = candidate_cost;
+      jtj = candidate_jtj;
+      jtr = candidate_jtr;
       lambda = std::max(lambda * 0.1, 1e-9);
     } else {
       lambda *= 10;
