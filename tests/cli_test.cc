@@ -47,6 +47,11 @@ TEST_CASE("calibrate: bad invocations exit 2 with one line naming the problem", 
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("cannot load plugin /nonexistent/plugin.so"));
 
+  r = RunCalibrate("--dataset x.yaml --corner-refine sharpest");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--corner-refine"));
+  CHECK(rwhe_test::CountLines(r.err) == 1);
+
   r = RunCalibrate("--bogus-flag");
   CHECK(r.code == 2);
 }

@@ -62,7 +62,6 @@ bool Collinear(const std::vector<Vec3>& pts) {
   return true;
 }
 
-
 // The X-junction fit of every corner with a detected neighbour along its
 // row and its column (they give the board lines' directions), on a disc of
 // 0.45 of the local square, at most 20 px, that ends 1.5 px before the
@@ -103,6 +102,7 @@ void RefineByModel(const cv::Mat& gray, const BoardSpec& board,
   }
   RefineXJunctions(gray, starts, corners);
 }
+
 class CharucoDetector : public Detector {
  public:
   Detection Detect(const cv::Mat& image, const BoardSpec& board,

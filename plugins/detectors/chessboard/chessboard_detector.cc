@@ -52,6 +52,7 @@ constexpr double kModelMaxRadius = 20.0;
 
 // Fits every corner; a corner whose fit fails keeps its cornerSubPix value.
 void RefineByModel(const cv::Mat& gray, const BoardSpec& board, std::vector<cv::Point2f>* corners) {
+  if (board.cols < 2 || board.rows < 2) return;  // a line of corners: no second direction
   std::vector<XJunctionStart> starts(board.NumCorners());
   for (int k = 0; k < board.NumCorners(); ++k) {
     starts[k].dir1 = LineDirection(*corners, board.cols, board.rows, k, 0, 1);

@@ -130,7 +130,7 @@ XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const 
     theta.segment<4>(5) = photo;
   }
 
-  // Levenberg-Marquardt on the 9 parameters, analytic Jacobian.
+  // Levenberg-Marquardt on the 11 parameters, analytic Jacobian.
   MatP jtj;
   VecP jtr;
   double cost = Evaluate(samples, theta, &jtj, &jtr);
@@ -164,7 +164,7 @@ XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const 
   fit.relative_rms = fit.contrast > 0 ? std::sqrt(cost / samples.size()) / fit.contrast : 0;
   fit.ok = converged && theta.allFinite() && fit.contrast > 0 &&
            std::hypot(theta(0) - start.x, theta(1) - start.y) <= 0.25 * radius &&
-           fit.blur > 0.05 && fit.blur < radius;
+           fit.blur > 0.05 && fit.blur < radius && fit.relative_rms < 0.2;
   return fit;
 }
 

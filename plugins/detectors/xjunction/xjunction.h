@@ -46,8 +46,10 @@ struct XJunctionFit {
 // through it in the image (towards the neighbouring corners of its row and
 // its column); radius: of the disc of pixels fitted, below half the imaged
 // square so that no neighbouring corner enters it. Fails (ok = false) when
-// the disc leaves the image, the fit does not converge, or the corner would
-// move by more than a quarter of the radius.
+// the disc leaves the image, the fit does not converge, the corner would
+// move by more than a quarter of the radius, or the model leaves a misfit
+// of a fifth of the contrast or more (no X-junction there: an occluder, a
+// glare); CS_synthetic_3's corners leave about 0.02.
 XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const cv::Point2d& dir1,
                           const cv::Point2d& dir2, double radius);
 
