@@ -495,6 +495,44 @@ TEST_CASE("ChArUco and AprilTag corners detected in rendered views lie at their 
   }
 }
 
+TEST_CASE("the chessboard frontend's corners lie at their projections, both refinements",
+          "[render][detector]") {
+  // The project's chessboard detector on the views of the renderer test
+  // above (lens distortion, tilted board), with its default X-junction fit
+  // and with cornerSubPix alone. Measured over 6 views x 54 corners (rms /
+  // max px): model sharp 0.0086 / 0.063, blurred and noisy 0.0066 / 0.016;
+  // cornerSubPix sharp 0.045 / 0.088, blurred 0.022 / 0.045. (On sharp
+  // edges the blur the model fits is far below a pixel, and the worst
+  // corner sits where the lens bends the lines within its disc.)
+  const rwhe::LensCamera cam = TestCamera();
+  const rwhe::BoardSpec board = TestBoard();
+  const std::vector<rwhe::Rigid> poses = TestPoses(6, 3);
+  const auto [blur, noise] = GENERATE(table<double, double>({{0.0, 0.0}, {0.8, 1.5}}));
+  using Refinement = rwhe::DetectorOptions::CornerRefinement;
+  Accuracy model, subpix;
+  for (size_t v = 0; v < poses.size(); ++v) {
+    rwhe::RenderOptions options;
+    options.blur_sigma = blur;
+    options.noise_sigma = noise;
+    options.noise_seed = 100 + v;
+    const cv::Mat gray = rwhe::RenderChessboard(cam, board, poses[v], options);
+    const auto detector = rwhe::DetectorRegistry().Create("chessboard");
+    rwhe::DetectorOptions detector_options;
+    for (Refinement refinement : {Refinement::kModel, Refinement::kCornerSubPix}) {
+      detector_options.corner_refinement = refinement;
+      const rwhe::Detection d = detector->Detect(gray, board, detector_options);
+      CAPTURE(v, blur, noise, d.reason);
+      REQUIRE(d.found);
+      Score(d, board, cam, poses[v], refinement == Refinement::kModel ? &model : &subpix);
+    }
+  }
+  CAPTURE(blur, noise, model.rms(), model.max, subpix.rms(), subpix.max);
+  CHECK(model.rms() < 0.012);
+  CHECK(model.max < (blur > 0 ? 0.03 : 0.08));
+  CHECK(model.max < subpix.max);
+  CHECK(model.rms() < 0.35 * subpix.rms());
+}
+
 TEST_CASE("an occluder hides corners without changing the ids or pixels of the others",
           "[render][detector]") {
   // The same view with and without a card over part of the board: the
