@@ -63,9 +63,9 @@ bool Collinear(const std::vector<Vec3>& pts) {
 }
 
 // The X-junction fit of every corner with a detected neighbour along its
-// row and its column (they give the board lines' directions), on a disc of
-// 0.45 of the local square, at most 20 px, that ends 1.5 px before the
-// nearest marker corner; the others keep their cornerSubPix value.
+// row and its column (they give the board lines' directions), on the
+// chessboard frontend's disc cut to end 1.5 px before the nearest marker
+// corner; the others keep their cornerSubPix value.
 void RefineByModel(const cv::Mat& gray, const BoardSpec& board,
                    const std::vector<std::vector<cv::Point2f>>& markers, const std::vector<int>& ids,
                    std::vector<cv::Point2f>* corners) {
@@ -97,7 +97,8 @@ void RefineByModel(const cv::Mat& gray, const BoardSpec& board,
     double marker = 1e300;
     for (const auto& m : markers)
       for (const cv::Point2f& q : m) marker = std::min(marker, static_cast<double>(cv::norm(q - p)));
-    const double radius = std::min({0.45 * side, marker - 1.5, 20.0});
+    const double radius =
+        std::min({kXJunctionWindowFraction * side, marker - 1.5, kXJunctionMaxRadius});
     if (radius >= 3) starts[i] = {row, col, radius};
   }
   RefineXJunctions(gray, starts, corners);

@@ -43,13 +43,6 @@ cv::Point2d LineDirection(const std::vector<cv::Point2f>& corners, int cols, int
   return cv::Point2d(d.x, d.y);
 }
 
-// The model fit's disc: 0.45 of the local square (below half a square, so
-// no neighbouring corner enters it), at most 20 px: on CS_synthetic_3 the
-// corners' rms error falls from 0.0178 px at 0.2 to 0.0124 px at 0.45 (in
-// 8-bit units; 0.0077 px in linear light).
-constexpr double kModelWindowFraction = 0.45;
-constexpr double kModelMaxRadius = 20.0;
-
 // Fits every corner; a corner whose fit fails keeps its cornerSubPix value.
 void RefineByModel(const cv::Mat& gray, const BoardSpec& board, std::vector<cv::Point2f>* corners) {
   if (board.cols < 2 || board.rows < 2) return;  // a line of corners: no second direction
@@ -58,7 +51,7 @@ void RefineByModel(const cv::Mat& gray, const BoardSpec& board, std::vector<cv::
     starts[k].dir1 = LineDirection(*corners, board.cols, board.rows, k, 0, 1);
     starts[k].dir2 = LineDirection(*corners, board.cols, board.rows, k, 1, 0);
     const double side = LocalSquareSide(*corners, board.cols, board.rows, k);
-    starts[k].radius = std::min(kModelWindowFraction * side, kModelMaxRadius);
+    starts[k].radius = std::min(kXJunctionWindowFraction * side, kXJunctionMaxRadius);
   }
   RefineXJunctions(gray, starts, corners);
 }

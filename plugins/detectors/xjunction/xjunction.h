@@ -56,6 +56,14 @@ XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const 
 // The pixel values of an 8-bit image in [0, 1] raised to gamma: CV_64F.
 cv::Mat LinearisedImage(const cv::Mat& gray8, double gamma);
 
+// The frontends' disc: this fraction of the local imaged square (below
+// half a square, so that no neighbouring corner enters it), at most this
+// many pixels. On CS_synthetic_3 the corners' rms error falls from
+// 0.0178 px at 0.2 to 0.0124 px at 0.45 (in 8-bit units; 0.008 px in linear
+// light); the cap bounds the work on close-up boards.
+constexpr double kXJunctionWindowFraction = 0.45;
+constexpr double kXJunctionMaxRadius = 20.0;
+
 // Where to fit one corner: the board lines' directions and the disc radius
 // (see FitXJunction); radius 0 leaves the corner alone.
 struct XJunctionStart {
