@@ -62,6 +62,16 @@ bool Collinear(const std::vector<Vec3>& pts) {
   return true;
 }
 
+// Distance from p to the nearest marker corner: how far a refinement window
+// around a chessboard corner may reach before it takes in a marker.
+double NearestMarkerCorner(const std::vector<std::vector<cv::Point2f>>& markers,
+                           const cv::Point2f& p) {
+  double d = 1e300;
+  for (const auto& m : markers)
+    for (const cv::Point2f& q : m) d = std::min(d, static_cast<double>(cv::norm(q - p)));
+  return d;
+}
+
 // The X-junction fit of every corner with a detected neighbour along its
 // row and its column (they give the board lines' directions), on the
 // chessboard frontend's disc cut to end 1.5 px before the nearest marker
@@ -94,9 +104,7 @@ void RefineByModel(const cv::Mat& gray, const BoardSpec& board,
     const cv::Point2d row = along(0, 1), col = along(1, 0);
     const double side = std::min(cv::norm(row), cv::norm(col));
     if (!(side > 0)) continue;
-    double marker = 1e300;
-    for (const auto& m : markers)
-      for (const cv::Point2f& q : m) marker = std::min(marker, static_cast<double>(cv::norm(q - p)));
+    const double marker = NearestMarkerCorner(markers, p);
     const double radius =
         std::min({kXJunctionWindowFraction * side, marker - 1.5, kXJunctionMaxRadius});
     if (radius >= 3) starts[i] = {row, col, radius};
@@ -179,10 +187,7 @@ class CharucoDetector : public Detector {
     // at distance d, whatever the board's rotation in the image.
     const cv::TermCriteria stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4);
     for (cv::Point2f& c : corners) {
-      double d = 1e300;
-      for (const auto& m : markers)
-        for (const cv::Point2f& p : m) d = std::min(d, static_cast<double>(cv::norm(p - c)));
-      const int half = static_cast<int>(d / std::sqrt(2.0) - 1.0);
+      const int half = static_cast<int>(NearestMarkerCorner(markers, c) / std::sqrt(2.0) - 1.0);
       if (half < 2) continue;
       std::vector<cv::Point2f> one{c};
       cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
