@@ -73,7 +73,7 @@ TEST_CASE("the X-junction fit finds rendered corners to a few thousandths of a p
     cv::cornerSubPix(image, start, cv::Size(8, 8), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
     const cv::Point2d subpix(start[0]);
-    const XJunctionFit fit = FitXJunction(LinearisedImage(image, 2.2), subpix, Direction(c.a1),
+    const XJunctionFit fit = FitXJunction(image, GammaCurve(2.2), subpix, Direction(c.a1),
                                           Direction(c.a2), 12.0);
     INFO("trial " << t << ": centre " << c.centre << " blur " << blur);
     REQUIRE(fit.ok);
@@ -100,19 +100,22 @@ TEST_CASE("the X-junction fit finds rendered corners to a few thousandths of a p
 
 TEST_CASE("the X-junction fit refuses what it cannot fit", "[detector][chessboard][xjunction]") {
   const Corner c{cv::Point2d(32.2, 31.7), 0.1, M_PI / 2 - 0.1};
-  const cv::Mat image = LinearisedImage(Render(c, 0.7, true), 2.2);
+  const cv::Mat image = Render(c, 0.7, true);
+  const ToneCurve tone = GammaCurve(2.2);
   // A disc that leaves the image.
-  CHECK_FALSE(FitXJunction(image, cv::Point2d(5, 32), Direction(c.a1), Direction(c.a2), 12.0).ok);
+  CHECK_FALSE(
+      FitXJunction(image, tone, cv::Point2d(5, 32), Direction(c.a1), Direction(c.a2), 12.0).ok);
   // A flat patch: no corner to find.
-  const cv::Mat flat(64, 64, CV_64F, cv::Scalar(0.5));
-  CHECK_FALSE(FitXJunction(flat, cv::Point2d(32, 32), Direction(0), Direction(M_PI / 2), 10.0).ok);
+  const cv::Mat flat(64, 64, CV_8U, cv::Scalar(128));
+  CHECK_FALSE(
+      FitXJunction(flat, tone, cv::Point2d(32, 32), Direction(0), Direction(M_PI / 2), 10.0).ok);
   // A start far from the corner: the fit would have to move more than a
   // quarter of its radius.
   CHECK_FALSE(
-      FitXJunction(image, cv::Point2d(26, 37), Direction(c.a1), Direction(c.a2), 12.0).ok);
+      FitXJunction(image, tone, cv::Point2d(26, 37), Direction(c.a1), Direction(c.a2), 12.0).ok);
   // The right start: found.
   const XJunctionFit fit =
-      FitXJunction(image, cv::Point2d(32.5, 31.5), Direction(c.a1), Direction(c.a2), 12.0);
+      FitXJunction(image, tone, cv::Point2d(32.5, 31.5), Direction(c.a1), Direction(c.a2), 12.0);
   REQUIRE(fit.ok);
   CHECK(cv::norm(fit.corner - c.centre) < 0.01);
 }

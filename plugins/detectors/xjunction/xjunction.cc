@@ -6,6 +6,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <vector>
 
@@ -79,32 +80,28 @@ double Evaluate(const std::vector<Sample>& samples, const VecP& theta, MatP* jtj
 
 }  // namespace
 
-cv::Mat LinearisedImage(const cv::Mat& gray8, double gamma) {
-  cv::Mat lut(1, 256, CV_64F);
-  for (int v = 0; v < 256; ++v) lut.at<double>(v) = std::pow(v / 255.0, gamma);
-  cv::Mat image(gray8.size(), CV_64F);
-  for (int y = 0; y < gray8.rows; ++y) {
-    const uchar* in = gray8.ptr<uchar>(y);
-    double* out = image.ptr<double>(y);
-    for (int x = 0; x < gray8.cols; ++x) out[x] = lut.at<double>(in[x]);
-  }
-  return image;
+ToneCurve GammaCurve(double gamma) {
+  ToneCurve curve;
+  for (int v = 0; v < 256; ++v) curve[v] = std::pow(v / 255.0, gamma);
+  return curve;
 }
 
-XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const cv::Point2d& dir1,
-                          const cv::Point2d& dir2, double radius) {
+XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start,
+                          const cv::Point2d& dir1, const cv::Point2d& dir2, double radius) {
   XJunctionFit fit;
-  CV_Assert(image.type() == CV_64F);
+  CV_Assert(gray8.type() == CV_8UC1);
   const int x0 = static_cast<int>(std::floor(start.x - radius));
   const int x1 = static_cast<int>(std::ceil(start.x + radius));
   const int y0 = static_cast<int>(std::floor(start.y - radius));
   const int y1 = static_cast<int>(std::ceil(start.y + radius));
-  if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= image.cols || y1 >= image.rows) return fit;
+  if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return fit;
   std::vector<Sample> samples;
   for (int y = y0; y <= y1; ++y) {
-    const double* row = image.ptr<double>(y);
+    const uchar* row = gray8.ptr<uchar>(y);
     for (int x = x0; x <= x1; ++x) {
-      if (std::hypot(x - start.x, y - start.y) <= radius) samples.push_back({double(x), double(y), row[x]});
+      if (std::hypot(x - start.x, y - start.y) <= radius) {
+        samples.push_back({double(x), double(y), tone[row[x]]});
+      }
     }
   }
 
@@ -162,7 +159,9 @@ XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const 
   fit.blur = std::exp(theta(4));
   fit.contrast = std::abs(theta(6));
   fit.relative_rms = fit.contrast > 0 ? std::sqrt(cost / samples.size()) / fit.contrast : 0;
-  fit.ok = converged && theta.allFinite() && fit.contrast > 0 &&
+  // A contrast under a thousandth of full scale (about a grey level) is no
+  // junction: on a flat patch the misfit vanishes with the contrast.
+  fit.ok = converged && theta.allFinite() && fit.contrast > 1e-3 &&
            std::hypot(theta(0) - start.x, theta(1) - start.y) <= 0.25 * radius &&
            fit.blur > 0.05 && fit.blur < radius && fit.relative_rms < 0.2;
   return fit;
@@ -173,33 +172,33 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
   CV_Assert(starts.size() == corners->size());
   if (gray8.type() != CV_8UC1) return 0;  // the tone curves are tabulated for 8 bits
   const int n = static_cast<int>(corners->size());
-  const auto fit = [&](const cv::Mat& image, int k) {
-    return starts[k].radius > 0 ? FitXJunction(image, (*corners)[k], starts[k].dir1,
+  const auto fit = [&](const ToneCurve& tone, int k) {
+    return starts[k].radius > 0 ? FitXJunction(gray8, tone, (*corners)[k], starts[k].dir1,
                                                starts[k].dir2, starts[k].radius)
                                 : XJunctionFit();
   };
   const int step = std::max(1, n / 12);
   double best_misfit = 1e300;
-  cv::Mat best;
+  std::optional<ToneCurve> best;
   for (double gamma : {1.0, 1.5, 2.2, 2.8}) {
-    const cv::Mat image = LinearisedImage(gray8, gamma);
+    const ToneCurve tone = GammaCurve(gamma);
     double misfit = 0;
     int fitted = 0;
     for (int k = 0; k < n; k += step) {
-      const XJunctionFit f = fit(image, k);
+      const XJunctionFit f = fit(tone, k);
       if (!f.ok) continue;
       misfit += f.relative_rms * f.relative_rms;
       ++fitted;
     }
     if (fitted > 0 && misfit / fitted < best_misfit) {
       best_misfit = misfit / fitted;
-      best = image;
+      best = tone;
     }
   }
-  if (best.empty()) return 0;
+  if (!best) return 0;
   std::vector<XJunctionFit> fits(n);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    for (int k = range.start; k < range.end; ++k) fits[k] = fit(best, k);
+    for (int k = range.start; k < range.end; ++k) fits[k] = fit(*best, k);
   });
   int refined = 0;
   for (int k = 0; k < n; ++k) {

@@ -19,12 +19,13 @@
 // curve, so its misfit (erf d1 erf d2 is exact only for perpendicular
 // lines) does not move c to first order.
 //
-//   XJunctionFit fit = FitXJunction(linear_image, start, row_dir, col_dir, radius);
+//   XJunctionFit fit = FitXJunction(gray8, GammaCurve(2.2), start, row_dir, col_dir, radius);
 //   if (fit.ok) corner = fit.corner;
 //
 // or, for all corners of an image, RefineXJunctions.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -41,20 +42,25 @@ struct XJunctionFit {
   int iterations = 0;
 };
 
-// image: one channel, CV_64F (the intensities to fit, e.g. linearised).
+// A tone curve as a table over the 8-bit values: the intensity fitted for
+// each pixel value.
+using ToneCurve = std::array<double, 256>;
+
+// (v / 255)^gamma: gamma ~2.2 undoes an sRGB-like encoding, 1 keeps the values.
+ToneCurve GammaCurve(double gamma);
+
+// gray8: one channel, 8 bits; its pixels are fitted through tone.
 // start: the corner to refine; dir1, dir2: directions of the two board lines
 // through it in the image (towards the neighbouring corners of its row and
 // its column); radius: of the disc of pixels fitted, below half the imaged
 // square so that no neighbouring corner enters it. Fails (ok = false) when
 // the disc leaves the image, the fit does not converge, the corner would
-// move by more than a quarter of the radius, or the model leaves a misfit
-// of a fifth of the contrast or more (no X-junction there: an occluder, a
+// move by more than a quarter of the radius, the contrast is under a
+// thousandth of full scale, or the model leaves a misfit of a fifth of the
+// contrast or more (no X-junction there: a flat patch, an occluder, a
 // glare); CS_synthetic_3's corners leave about 0.02.
-XJunctionFit FitXJunction(const cv::Mat& image, const cv::Point2d& start, const cv::Point2d& dir1,
-                          const cv::Point2d& dir2, double radius);
-
-// The pixel values of an 8-bit image in [0, 1] raised to gamma: CV_64F.
-cv::Mat LinearisedImage(const cv::Mat& gray8, double gamma);
+XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start,
+                          const cv::Point2d& dir1, const cv::Point2d& dir2, double radius);
 
 // The frontends' disc: this fraction of the local imaged square (below
 // half a square, so that no neighbouring corner enters it), at most this
