@@ -50,6 +50,13 @@ class Detector {
   Detector& operator=(const Detector&) = delete;
   virtual Detection Detect(const cv::Mat& gray, const BoardSpec& board,
                            const DetectorOptions& options) const = 0;
+  // Called when Detect found no board in the first images: a hint at why
+  // from one of them, e.g. "the image shows a chessboard of 9 x 6 inner
+  // corners, not 28 x 17"; "" when there is none. Must take well under a
+  // second on a large image.
+  virtual std::string ExplainMiss(const cv::Mat& /*gray*/, const BoardSpec& /*board*/) const {
+    return "";
+  }
 };
 
 Registry<Detector>& DetectorRegistry();

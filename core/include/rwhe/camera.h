@@ -1,0 +1,64 @@
+// The one camera model of rwhe: a pinhole camera with OpenCV's lens
+// distortion, used by the manifest's `camera:` block, Zhang calibration, the
+// solvers' reprojection costs, the metrics and the renderer alike.
+//
+//   Camera cam = Camera::Make(640, 480, 600, 600, 319.5, 239.5, {-0.1, 0.02, 0, 0, 0});
+//   Vec2 px;
+//   cam.Project(Vec3(0.01, 0.02, 0.5), &px);  // == cv::projectPoints with K, dist
+//
+// Pixel centres are at integer coordinates, as in OpenCV; no skew is assumed
+// by the projection (K(0, 1) is ignored there).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "rwhe/rigid.h"
+
+namespace rwhe {
+
+struct Camera {
+  Mat3 K = Mat3::Identity();
+  // OpenCV order: k1 k2 p1 p2 [k3 [k4 k5 k6]]; 0, 4, 5 or 8 numbers (absent
+  // terms are zero). With 8 the radial part is the rational model
+  // (1 + k1 r^2 + k2 r^4 + k3 r^6) / (1 + k4 r^2 + k5 r^4 + k6 r^6).
+  std::vector<double> dist;
+  int width = 0;
+  int height = 0;
+
+  static Camera Make(int width, int height, double fx, double fy, double cx, double cy,
+                     const std::vector<double>& dist = {});
+
+  double fx() const { return K(0, 0); }
+  double fy() const { return K(1, 1); }
+  double cx() const { return K(0, 2); }
+  double cy() const { return K(1, 2); }
+  bool HasDistortion() const;
+  // dist padded with zeros to 8 numbers.
+  std::vector<double> Coefficients8() const;
+
+  // "" when the camera is usable: positive size (CheckSize) and focal
+  // lengths, an upper-triangular K with K(2,2) = 1, finite numbers and 0, 4,
+  // 5 or 8 distortion coefficients. Otherwise the reason.
+  std::string CheckModel() const;
+  // CheckModel, and a distortion that is one-to-one over the whole image
+  // (the renderer needs one ray per pixel).
+  std::string Check() const;
+
+  // Undistorted normalised (x/z, y/z) -> distorted normalised coordinates.
+  Vec2 Distort(const Vec2& xy) const;
+  // Inverse of Distort by Newton's method (|residual| < 1e-12). Returns false
+  // where it does not converge (far outside the invertible region).
+  bool Undistort(const Vec2& xy_distorted, Vec2* xy) const;
+  // Camera-frame point -> distorted pixel, exactly cv::projectPoints. Returns
+  // false for points at or behind the camera plane.
+  bool Project(const Vec3& p_cam, Vec2* pixel) const;
+  // Camera-frame point -> pixel of the pinhole K alone (no distortion).
+  bool ProjectPinhole(const Vec3& p_cam, Vec2* pixel) const;
+  // Distorted pixel -> normalised undistorted ray (x, y, 1).
+  bool PixelRay(const Vec2& pixel, Vec3* ray) const;
+  // The same camera without distortion (what undistorted pixels follow).
+  Camera Pinhole() const;
+};
+
+}  // namespace rwhe

@@ -1,0 +1,155 @@
+#include "rwhe/camera.h"
+
+#include <cmath>
+
+namespace rwhe {
+
+namespace {
+
+// Distortion map D(x, y) and its Jacobian, OpenCV's formula:
+//   r2 = x^2 + y^2,  radial = (1 + k1 r2 + k2 r2^2 + k3 r2^3) / (1 + k4 r2 + k5 r2^2 + k6 r2^3)
+//   xd = x radial + 2 p1 x y + p2 (r2 + 2 x^2)
+//   yd = y radial + p1 (r2 + 2 y^2) + 2 p2 x y
+// `d` holds 0, 4, 5 or 8 coefficients. Without k4..k6 the rational part is
+// skipped, so that 5-term cameras give the same bits as before it existed.
+Vec2 DistortWithJacobian(const std::vector<double>& d, const Vec2& p, Eigen::Matrix2d* jac) {
+  auto c = [&](size_t i) { return i < d.size() ? d[i] : 0.0; };
+  const double k1 = c(0), k2 = c(1), p1 = c(2), p2 = c(3), k3 = c(4);
+  const double x = p.x(), y = p.y();
+  const double r2 = x * x + y * y;
+  double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  double dradial = k1 + r2 * (2 * k2 + 3 * k3 * r2);  // d radial / d r2
+  if (d.size() > 5) {
+    const double k4 = c(5), k5 = c(6), k6 = c(7);
+    const double den = 1 + r2 * (k4 + r2 * (k5 + r2 * k6));
+    const double dden = k4 + r2 * (2 * k5 + 3 * k6 * r2);
+    dradial = (dradial * den - radial * dden) / (den * den);
+    radial /= den;
+  }
+  const Vec2 out(x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+                 y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y);
+  if (jac) {
+    (*jac)(0, 0) = radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x;
+    (*jac)(0, 1) = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
+    (*jac)(1, 0) = (*jac)(0, 1);
+    (*jac)(1, 1) = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x;
+  }
+  return out;
+}
+
+}  // namespace
+
+Camera Camera::Make(int width, int height, double fx, double fy, double cx, double cy,
+                    const std::vector<double>& dist) {
+  Camera cam;
+  cam.K << fx, 0, cx, 0, fy, cy, 0, 0, 1;
+  cam.dist = dist;
+  cam.width = width;
+  cam.height = height;
+  return cam;
+}
+
+bool Camera::HasDistortion() const {
+  for (double c : dist)
+    if (c != 0.0) return true;
+  return false;
+}
+
+std::vector<double> Camera::Coefficients8() const {
+  std::vector<double> out(8, 0.0);
+  for (size_t i = 0; i < dist.size() && i < 8; ++i) out[i] = dist[i];
+  return out;
+}
+
+std::string Camera::CheckModel() const {
+  if (width <= 0 || height <= 0) return "image size must be positive";
+  if (!K.allFinite()) return "camera matrix must be finite";
+  if (!(K(0, 0) > 0) || !(K(1, 1) > 0)) return "focal lengths must be positive";
+  if (K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1) {
+    return "the camera matrix must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]]";
+  }
+  if (dist.size() != 0 && dist.size() != 4 && dist.size() != 5 && dist.size() != 8) {
+    return "expected 0, 4, 5 or 8 distortion coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]), got " +
+           std::to_string(dist.size());
+  }
+  for (double c : dist) {
+    if (!std::isfinite(c)) return "distortion coefficients must be finite";
+  }
+  return "";
+}
+
+std::string Camera::Check() const {
+  if (std::string why = CheckModel(); !why.empty()) return why;
+  // Every pixel must have exactly one ray: walk a grid over the image (border
+  // included), undistort, and require a positive Jacobian determinant along
+  // the segment from the optical axis to the ray (no fold of the lens model).
+  const int n = 32;
+  for (int i = 0; i <= n; ++i) {
+    for (int j = 0; j <= n; ++j) {
+      const Vec2 px(-0.5 + (width) * i / double(n), -0.5 + (height) * j / double(n));
+      Vec3 ray;
+      if (!PixelRay(px, &ray)) {
+        return "the distortion cannot be inverted at pixel (" + std::to_string(px.x()) + ", " +
+               std::to_string(px.y()) + "); use milder coefficients";
+      }
+      for (int t = 1; t <= 20; ++t) {
+        Eigen::Matrix2d jac;
+        DistortWithJacobian(dist, ray.head<2>() * (t / 20.0), &jac);
+        if (jac.determinant() <= 0.05) {
+          return "the distortion folds over inside the image (the lens model is not "
+                 "one-to-one there); use milder coefficients";
+        }
+      }
+    }
+  }
+  return "";
+}
+
+Vec2 Camera::Distort(const Vec2& xy) const { return DistortWithJacobian(dist, xy, nullptr); }
+
+bool Camera::Undistort(const Vec2& xy_distorted, Vec2* xy) const {
+  Vec2 u = xy_distorted;
+  for (int it = 0; it < 50; ++it) {
+    Eigen::Matrix2d jac;
+    const Vec2 residual = DistortWithJacobian(dist, u, &jac) - xy_distorted;
+    if (residual.norm() < 1e-12) {
+      *xy = u;
+      return true;
+    }
+    const double det = jac.determinant();
+    if (!(std::abs(det) > 1e-12)) return false;
+    u -= jac.inverse() * residual;
+    if (!u.allFinite() || u.norm() > 1e3) return false;
+  }
+  return false;
+}
+
+bool Camera::Project(const Vec3& p_cam, Vec2* pixel) const {
+  if (!(p_cam.z() > 1e-9)) return false;
+  const Vec2 d = Distort(p_cam.head<2>() / p_cam.z());
+  *pixel = Vec2(K(0, 0) * d.x() + K(0, 2), K(1, 1) * d.y() + K(1, 2));
+  return true;
+}
+
+bool Camera::ProjectPinhole(const Vec3& p_cam, Vec2* pixel) const {
+  if (!(p_cam.z() > 1e-9)) return false;
+  const Vec3 q = K * p_cam;
+  *pixel = Vec2(q.x() / q.z(), q.y() / q.z());
+  return true;
+}
+
+bool Camera::PixelRay(const Vec2& pixel, Vec3* ray) const {
+  const Vec2 d((pixel.x() - K(0, 2)) / K(0, 0), (pixel.y() - K(1, 2)) / K(1, 1));
+  Vec2 u;
+  if (!Undistort(d, &u)) return false;
+  *ray = Vec3(u.x(), u.y(), 1.0);
+  return true;
+}
+
+Camera Camera::Pinhole() const {
+  Camera out = *this;
+  out.dist.clear();
+  return out;
+}
+
+}  // namespace rwhe
