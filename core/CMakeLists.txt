@@ -8,6 +8,9 @@ add_library(rwhe_core SHARED
   src/dataset.cc
   src/metrics.cc
   src/pipeline.cc
+  src/detect_views.cc
+  src/intrinsics.cc
+  src/consistency.cc
   src/detector_select.cc
   src/synthetic.cc
 )

@@ -33,8 +33,8 @@ using rwhe::Vec3;
 
 // The make_dataset defaults, with the principal point off centre so that a
 // swapped cx/cy or a centred assumption would show.
-rwhe::LensCamera TestCamera() {
-  return rwhe::LensCamera::Make(1024, 768, 900, 905, 517.3, 380.9,
+rwhe::Camera TestCamera() {
+  return rwhe::Camera::Make(1024, 768, 900, 905, 517.3, 380.9,
                                 {-0.15, 0.05, 0.001, -0.0005, 0.0});
 }
 
@@ -48,7 +48,7 @@ rwhe::BoardSpec TestBoard() {
 
 // Poses with the whole board at least 20 px inside the distorted image.
 std::vector<rwhe::Rigid> TestPoses(int count, uint64_t seed) {
-  const rwhe::LensCamera cam = TestCamera();
+  const rwhe::Camera cam = TestCamera();
   rwhe::SceneSpec spec;
   spec.seed = seed;
   spec.num_views = 10 * count;
@@ -66,7 +66,7 @@ std::vector<rwhe::Rigid> TestPoses(int count, uint64_t seed) {
   return poses;
 }
 
-cv::Mat CvK(const rwhe::LensCamera& cam) {
+cv::Mat CvK(const rwhe::Camera& cam) {
   cv::Mat k(3, 3, CV_64F);
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) k.at<double>(r, c) = cam.K(r, c);
@@ -74,7 +74,7 @@ cv::Mat CvK(const rwhe::LensCamera& cam) {
   return k;
 }
 
-std::vector<cv::Point2d> ProjectWithOpenCV(const rwhe::LensCamera& cam,
+std::vector<cv::Point2d> ProjectWithOpenCV(const rwhe::Camera& cam,
                                            const std::vector<Vec3>& points,
                                            const rwhe::Rigid& cam_from_target) {
   std::vector<cv::Point3d> object;
@@ -90,8 +90,8 @@ std::vector<cv::Point2d> ProjectWithOpenCV(const rwhe::LensCamera& cam,
 
 }  // namespace
 
-TEST_CASE("LensCamera projects like cv::projectPoints and inverts its distortion", "[render]") {
-  const rwhe::LensCamera cam = TestCamera();
+TEST_CASE("Camera projects like cv::projectPoints and inverts its distortion", "[render]") {
+  const rwhe::Camera cam = TestCamera();
   REQUIRE(cam.Check().empty());
   const rwhe::BoardSpec board = TestBoard();
   const std::vector<rwhe::Rigid> poses = TestPoses(3, 7);
@@ -126,13 +126,13 @@ TEST_CASE("LensCamera projects like cv::projectPoints and inverts its distortion
     CHECK((back - px).norm() < 1e-8);
   }
   // A lens model that folds over inside the image is refused.
-  rwhe::LensCamera folded = cam;
+  rwhe::Camera folded = cam;
   folded.dist = {-0.9, 0.0, 0.0, 0.0, 0.0};
   CHECK_FALSE(folded.Check().empty());
 }
 
 TEST_CASE("corners detected in rendered views lie at their distorted projections", "[render]") {
-  const rwhe::LensCamera cam = TestCamera();
+  const rwhe::Camera cam = TestCamera();
   const rwhe::BoardSpec board = TestBoard();
   const std::vector<rwhe::Rigid> poses = TestPoses(6, 3);
   REQUIRE(poses.size() == 6);
@@ -198,7 +198,7 @@ TEST_CASE("rendered square edges lie on the projected board lines", "[render]") 
   // corners the board line separates black from white, so along the projected
   // perpendicular the (slightly blurred, noise-free) image crosses mid-grey
   // exactly at the projected line point.
-  const rwhe::LensCamera cam = TestCamera();
+  const rwhe::Camera cam = TestCamera();
   const rwhe::BoardSpec board = TestBoard();
   const std::vector<rwhe::Rigid> poses = TestPoses(3, 5);
   REQUIRE(poses.size() == 3);
@@ -257,7 +257,7 @@ TEST_CASE("rendered square edges lie on the projected board lines", "[render]") 
 }
 
 TEST_CASE("the same seed renders identical pixels", "[render]") {
-  const rwhe::LensCamera cam = TestCamera();
+  const rwhe::Camera cam = TestCamera();
   const rwhe::BoardSpec board = TestBoard();
   const std::vector<rwhe::Rigid> poses = TestPoses(1, 11);
   REQUIRE(poses.size() == 1);
@@ -345,7 +345,7 @@ struct Accuracy {
 
 // Pixel errors of a detection against the distorted projection; every
 // detected id must be a corner of the board with its own target point.
-void Score(const rwhe::Detection& d, const rwhe::BoardSpec& board, const rwhe::LensCamera& cam,
+void Score(const rwhe::Detection& d, const rwhe::BoardSpec& board, const rwhe::Camera& cam,
            const rwhe::Rigid& cam_from_target, Accuracy* acc) {
   std::set<int> seen;
   for (size_t k = 0; k < d.ids.size(); ++k) {
@@ -467,7 +467,7 @@ TEST_CASE("ChArUco and AprilTag corners detected in rendered views lie at their 
   // disc.)
   const auto [blur, noise] = GENERATE(table<double, double>({{0.0, 0.0}, {0.8, 1.5}}));
   for (const rwhe::BoardSpec& board : {CharucoBoard(), TagGrid()}) {
-    const rwhe::LensCamera cam = TestCamera();
+    const rwhe::Camera cam = TestCamera();
     const std::vector<rwhe::Rigid> poses = CodedPoses(board, 4, 21);
     REQUIRE(poses.size() == 4);
     rwhe::RenderOptions options;
@@ -504,7 +504,7 @@ TEST_CASE("the chessboard frontend's corners lie at their projections, both refi
   // cornerSubPix sharp 0.045 / 0.088, blurred 0.022 / 0.045. (On sharp
   // edges the blur the model fits is far below a pixel, and the worst
   // corner sits where the lens bends the lines within its disc.)
-  const rwhe::LensCamera cam = TestCamera();
+  const rwhe::Camera cam = TestCamera();
   const rwhe::BoardSpec board = TestBoard();
   const std::vector<rwhe::Rigid> poses = TestPoses(6, 3);
   const auto [blur, noise] = GENERATE(table<double, double>({{0.0, 0.0}, {0.8, 1.5}}));
@@ -541,7 +541,7 @@ TEST_CASE("an occluder hides corners without changing the ids or pixels of the o
   // a corner between two whole markers; an AprilTag corner is only kept
   // where the tag's sides still meet under the card's tip).
   for (const rwhe::BoardSpec& board : {CharucoBoard(), TagGrid()}) {
-    const rwhe::LensCamera cam = TestCamera();
+    const rwhe::Camera cam = TestCamera();
     const std::vector<rwhe::Rigid> poses = CodedPoses(board, 3, 5);
     REQUIRE(poses.size() == 3);
     rwhe::RenderOptions options;
@@ -598,7 +598,7 @@ TEST_CASE("an occluder hides corners without changing the ids or pixels of the o
 }
 
 TEST_CASE("rendering a coded board is deterministic, with or without an occluder", "[render]") {
-  const rwhe::LensCamera cam = TestCamera();
+  const rwhe::Camera cam = TestCamera();
   for (const rwhe::BoardSpec& board : {CharucoBoard(), TagGrid()}) {
     const std::vector<rwhe::Rigid> poses = CodedPoses(board, 1, 9);
     REQUIRE(poses.size() == 1);

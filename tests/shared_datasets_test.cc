@@ -165,7 +165,7 @@ TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as befor
     const PreparedData subpix = PrepareProblem(d, named);
     REQUIRE(subpix.intrinsics.has_value());
     CHECK(subpix.intrinsics->rms_px == Approx(0.03867).margin(5e-5));
-    CHECK(subpix.intrinsics->K(0, 0) == Approx(1080.1748).margin(1e-3));
+    CHECK(subpix.intrinsics->camera.K(0, 0) == Approx(1080.1748).margin(1e-3));
     const MethodResult park = RunMethod("opencv.park", subpix.problem, d.ground_truth);
     REQUIRE(park.status == "ok");
     CHECK(park.OwnMetrics().e_at_mm == Approx(0.9656).margin(5e-4));
@@ -179,9 +179,9 @@ TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as befor
   REQUIRE(prep.problem.views.size() == 30);
   REQUIRE(prep.intrinsics.has_value());
   CHECK(prep.intrinsics->rms_px == Approx(0.00765).margin(5e-5));
-  CHECK(prep.intrinsics->K(0, 0) == Approx(1079.986).margin(1e-3));
-  CHECK(prep.intrinsics->K(0, 2) == Approx(959.554).margin(1e-3));
-  CHECK(prep.intrinsics->K(1, 2) == Approx(539.483).margin(1e-3));
+  CHECK(prep.intrinsics->camera.K(0, 0) == Approx(1079.986).margin(1e-3));
+  CHECK(prep.intrinsics->camera.K(0, 2) == Approx(959.554).margin(1e-3));
+  CHECK(prep.intrinsics->camera.K(1, 2) == Approx(539.483).margin(1e-3));
   const MethodResult park = RunMethod("opencv.park", prep.problem, d.ground_truth);
   REQUIRE(park.status == "ok");
   CHECK(park.OwnMetrics().e_at_mm == Approx(0.2594).margin(5e-4));

@@ -37,7 +37,7 @@ TEST_CASE("generated datasets: every method recovers the truth, all boards, both
           GeneratorOptions o;
           o.views = 8;
           o.seed = 7;
-          o.camera = LensCamera::Make(640, 480, 560, 560, 320, 240, {-0.12, 0.04, 0.0005, -0.0005, 0});
+          o.camera = Camera::Make(640, 480, 560, 560, 320, 240, {-0.12, 0.04, 0.0005, -0.0005, 0});
           o.board = rwhe_test::TestBoard(type);
           o.setup = setup;
           o.SetDefaultTruth();

@@ -21,7 +21,7 @@ namespace {
 // A small, quick camera (VGA) for generated datasets.
 GeneratorOptions SmallOptions() {
   GeneratorOptions o;
-  o.camera = LensCamera::Make(640, 480, 560, 560, 321.5, 238.2, {-0.12, 0.04, 0.0008, -0.0004, 0});
+  o.camera = Camera::Make(640, 480, 560, 560, 321.5, 238.2, {-0.12, 0.04, 0.0008, -0.0004, 0});
   return o;
 }
 

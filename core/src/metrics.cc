@@ -83,6 +83,29 @@ Metrics MetricsAXZB(const Problem& problem, const Rigid& tool_from_cam,
   return m;
 }
 
+std::vector<double> PerViewRrmse(const Problem& problem, Formulation form,
+                                 const Rigid& tool_from_cam, const Rigid& base_from_target) {
+  std::vector<double> out(problem.views.size(), kNaN);
+  if (!problem.HasPixels()) return out;
+  const Rigid& X = tool_from_cam;
+  for (size_t j = 0; j < problem.views.size(); ++j) {
+    const View& v = problem.views[j];
+    double sum_sq = 0;
+    size_t count = 0;
+    if (form == Formulation::kAXZB) {
+      const Rigid cam_from_target = X.inverse() * v.base_from_tool.inverse() * base_from_target;
+      AccumulateReprojection(problem.camera->K, v, v, cam_from_target, &sum_sq, &count);
+    } else if (j > 0) {
+      const View& prev = problem.views[j - 1];
+      const Rigid a = v.base_from_tool.inverse() * prev.base_from_tool;  // tool_j_from_tool_i
+      const Rigid cam_j_from_target = X.inverse() * a * X * prev.cam_from_target;
+      AccumulateReprojection(problem.camera->K, prev, v, cam_j_from_target, &sum_sq, &count);
+    }
+    if (count > 0) out[j] = std::sqrt(sum_sq / count);
+  }
+  return out;
+}
+
 void AddAbsoluteErrors(const Rigid& tool_from_cam, const GroundTruth& truth, Metrics* m) {
   m->e_aR_deg = Deg(GeodesicAngle(tool_from_cam.linear(), truth.tool_from_cam.linear()));
   m->e_at_mm = 1e3 * (truth.tool_from_cam.translation() - tool_from_cam.translation()).norm();

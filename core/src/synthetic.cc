@@ -44,7 +44,7 @@ Rigid TargetFromCamLookAt(const Vec3& eye, const Vec3& target_point, double roll
   return MakeRigid(r, eye);
 }
 
-bool Project(const PinholeCamera& cam, const Vec3& p_cam, Vec2* px) {
+bool Project(const Camera& cam, const Vec3& p_cam, Vec2* px) {
   if (p_cam.z() <= 1e-6) return false;
   const Vec3 h = cam.K * p_cam;
   *px = h.head<2>() / h.z();

@@ -6,6 +6,7 @@
 #include "tool_main.h"
 #include <dlfcn.h>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -55,6 +56,69 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth) 
   }
 }
 
+json Matrix3Json(const rwhe::Mat3& k) {
+  json rows = json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({k(r, 0), k(r, 1), k(r, 2)});
+  return rows;
+}
+
+// Progress on stderr: on a terminal one line per stage updated in place,
+// otherwise one line when a stage starts.
+rwhe::ProgressFn MakeProgress(bool quiet) {
+  if (quiet) return {};
+  const bool tty = isatty(fileno(stderr));
+  return [tty](const std::string& stage, size_t done, size_t total) {
+    if (tty) {
+      std::fprintf(stderr, "\rcalibrate: %s %zu/%zu", stage.c_str(), done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+    } else if (done == 0) {
+      std::fprintf(stderr, "calibrate: %s (%zu)\n", stage.c_str(), total);
+    }
+  };
+}
+
+json CameraJson(const rwhe::CameraCalibration& cal) {
+  json j = {{"K", Matrix3Json(cal.camera.K)},
+            {"dist", cal.camera.dist},
+            {"width", cal.camera.width},
+            {"height", cal.camera.height},
+            {"source", cal.estimated ? "estimated" : "known"},
+            {"from", cal.source},
+            {"views", cal.views},
+            {"rms_px", NumberOrNull(cal.rms_px)},
+            {"notes", cal.notes}};
+  if (cal.estimated) {
+    json sd = json::object();
+    for (size_t k = 0; k < cal.stddev.size() && k < rwhe::IntrinsicNames().size(); ++k) {
+      sd[rwhe::IntrinsicNames()[k]] = cal.stddev[k];
+    }
+    j["stddev"] = sd;
+    j["x_sensitivity"] = {{"deg", NumberOrNull(cal.x_sensitivity_deg)},
+                          {"mm", NumberOrNull(cal.x_sensitivity_mm)}};
+  }
+  return j;
+}
+
+// One line for the table header: "intrinsics rms 0.0672 px (Zhang's method
+// over 30 views; sigma fx 0.41, cx 0.35, cy 0.29 px)".
+std::string CameraLine(const rwhe::CameraCalibration& cal) {
+  char buf[512];
+  if (!cal.estimated) {
+    std::snprintf(buf, sizeof buf, "intrinsics known (%s), PnP rms %.4f px", cal.source.c_str(),
+                  cal.rms_px);
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "intrinsics rms %.4f px (%s", cal.rms_px, cal.source.c_str());
+  std::string out = buf;
+  if (cal.stddev.size() >= 4) {
+    std::snprintf(buf, sizeof buf, "; sigma fx %.2f fy %.2f cx %.2f cy %.2f px", cal.stddev[0],
+                  cal.stddev[1], cal.stddev[2], cal.stddev[3]);
+    out += buf;
+  }
+  return out + ")";
+}
+
 std::vector<std::string> SplitList(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -70,7 +134,7 @@ int Run(int argc, char** argv) {
   std::string dataset_path, methods_arg = "all", detector = "auto", json_path;
   std::string init = rwhe::RunOptions().init;
   std::vector<std::string> plugins;
-  bool list_methods = false, use_sb = false;
+  bool list_methods = false, use_sb = false, quiet = false;
   double consistency_tol = 1.0;
   int max_iterations = rwhe::SolverOptions().max_iterations;
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
@@ -87,6 +151,7 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(1, 1000000));
   app.add_option("--json", json_path, "write the results as JSON to this file");
   app.add_flag("--list-methods", list_methods, "list the registered methods and exit");
+  app.add_flag("--quiet", quiet, "no progress on stderr (warnings and errors still show)");
   app.add_option("--plugin", plugins, "load a solver plugin (shared module) first")->take_all();
   app.add_option("--consistency-tol", consistency_tol,
                  "motion-consistency tolerance, degrees")->check(CLI::PositiveNumber);
@@ -138,19 +203,22 @@ int Run(int argc, char** argv) {
       corner_refine == "model" ? rwhe::DetectorOptions::CornerRefinement::kModel
                                : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
   prep.consistency_tol_deg = consistency_tol;
+  prep.progress = MakeProgress(quiet);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
+  for (const std::string& w : data.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
 
   rwhe::RunOptions run_options;
   run_options.init = init;
   run_options.solver.max_iterations = max_iterations;
   const std::vector<rwhe::MethodResult> results =
-      rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options);
+      rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options, prep.progress);
 
   std::printf("dataset %s (%s; X = %s, Z = %s): %zu of %zu views used", dataset.name.c_str(),
               rwhe::SetupName(dataset.setup), rwhe::HandEyeName(dataset.setup),
               rwhe::RobotWorldName(dataset.setup), data.problem.views.size(), data.total_views);
-  if (data.intrinsics) std::printf(", intrinsics rms %.4f px", data.intrinsics->rms_px);
+  if (data.intrinsics) std::printf(", %s", CameraLine(*data.intrinsics).c_str());
   std::printf("\n");
+  for (const std::string& w : data.warnings) std::printf("  warning: %s\n", w.c_str());
   for (const auto& d : data.dropped) std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
   for (const auto& c : data.corrected) std::printf("  corrected %s: %s\n", c.image.c_str(), c.what.c_str());
   PrintTable(results, dataset.ground_truth.has_value());
@@ -166,16 +234,31 @@ int Run(int argc, char** argv) {
     for (const auto& d : data.dropped) dropped.push_back({{"image", d.image}, {"reason", d.reason}});
     json corrected = json::array();
     for (const auto& c : data.corrected) corrected.push_back({{"image", c.image}, {"what", c.what}});
-    j["views"] = {{"total", data.total_views}, {"used", data.problem.views.size()},
-                  {"dropped", dropped}, {"corrected", corrected}};
-    if (data.intrinsics) {
-      json K = json::array();
-      for (int r = 0; r < 3; ++r)
-        K.push_back({data.intrinsics->K(r, 0), data.intrinsics->K(r, 1), data.intrinsics->K(r, 2)});
-      j["intrinsics"] = {{"K", K}, {"dist", data.intrinsics->dist}, {"rms_px", data.intrinsics->rms_px}};
-    } else {
-      j["intrinsics"] = nullptr;
+    json list = json::array();
+    for (size_t i = 0; i < data.views.size(); ++i) {
+      const rwhe::ViewRecord& v = data.views[i];
+      json e = {{"image", v.image},
+                {"used", v.used},
+                {"corners", v.corners},
+                {"base_from_tool", MatrixJson(v.base_from_tool)},
+                {"cam_from_target", v.cam_from_target ? MatrixJson(*v.cam_from_target) : json(nullptr)}};
+      if (!v.used) e["reason"] = v.reason;
+      json rrmse = json::object();
+      for (const rwhe::MethodResult& r : results) {
+        if (r.view_rrmse_px.empty()) continue;
+        for (size_t k = 0; k < data.problem.views.size(); ++k) {
+          if (data.problem.views[k].dataset_index == static_cast<int>(i)) {
+            rrmse[r.method] = NumberOrNull(r.view_rrmse_px[k]);
+          }
+        }
+      }
+      e["rrmse_px"] = v.used ? rrmse : json(nullptr);
+      list.push_back(e);
     }
+    j["views"] = {{"total", data.total_views}, {"used", data.problem.views.size()},
+                  {"dropped", dropped}, {"corrected", corrected}, {"list", list}};
+    j["intrinsics"] = data.intrinsics ? CameraJson(*data.intrinsics) : json(nullptr);
+    j["warnings"] = data.warnings;
     json rs = json::array();
     for (const rwhe::MethodResult& r : results) {
       json e;
@@ -201,10 +284,8 @@ int Run(int argc, char** argv) {
         e["termination"] = r.summary.termination;
       }
       if (r.estimate && r.estimate->refined_camera) {
-        const rwhe::PinholeCamera& cam = *r.estimate->refined_camera;
-        json K = json::array();
-        for (int a = 0; a < 3; ++a) K.push_back({cam.K(a, 0), cam.K(a, 1), cam.K(a, 2)});
-        e["refined_intrinsics"] = {{"K", K}, {"dist", cam.dist}};
+        const rwhe::Camera& cam = *r.estimate->refined_camera;
+        e["refined_intrinsics"] = {{"K", Matrix3Json(cam.K)}, {"dist", cam.dist}};
       }
       rs.push_back(e);
     }

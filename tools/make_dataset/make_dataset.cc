@@ -192,9 +192,9 @@ int Run(int argc, char** argv) {
     std::cerr << "make_dataset: --fx (and --fy) must be positive\n";
     return 2;
   }
-  std::array<double, 5> dist{};
+  std::vector<double> dist(5, 0.0);  // k3 = 0 when 4 are given
   for (size_t i = 0; i < o.dist.size(); ++i) dist[i] = o.dist[i];
-  g.camera = rwhe::LensCamera::Make(o.width, o.height, o.fx, o.fy > 0 ? o.fy : o.fx,
+  g.camera = rwhe::Camera::Make(o.width, o.height, o.fx, o.fy > 0 ? o.fy : o.fx,
                                     o.cx >= 0 ? o.cx : 0.5 * o.width,
                                     o.cy >= 0 ? o.cy : 0.5 * o.height, dist);
   g.board = MakeBoard(o);

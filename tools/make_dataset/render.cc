@@ -21,27 +21,6 @@ namespace rwhe {
 
 namespace {
 
-// Distortion map D(x, y) and its Jacobian, OpenCV's formula:
-//   r2 = x^2 + y^2,  radial = 1 + k1 r2 + k2 r2^2 + k3 r2^3
-//   xd = x radial + 2 p1 x y + p2 (r2 + 2 x^2)
-//   yd = y radial + p1 (r2 + 2 y^2) + 2 p2 x y
-Vec2 DistortWithJacobian(const std::array<double, 5>& d, const Vec2& p, Eigen::Matrix2d* jac) {
-  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4];
-  const double x = p.x(), y = p.y();
-  const double r2 = x * x + y * y;
-  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const Vec2 out(x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-                 y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y);
-  if (jac) {
-    const double dradial = k1 + r2 * (2 * k2 + 3 * k3 * r2);  // d radial / d r2
-    (*jac)(0, 0) = radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x;
-    (*jac)(0, 1) = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
-    (*jac)(1, 0) = (*jac)(0, 1);
-    (*jac)(1, 1) = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x;
-  }
-  return out;
-}
-
 // Standard normal deviates from mt19937_64 (whose sequence the standard fixes)
 // by Box-Muller, so that noise does not depend on the library's distributions.
 class GaussianSource {
@@ -67,82 +46,6 @@ class GaussianSource {
 };
 
 }  // namespace
-
-LensCamera LensCamera::Make(int width, int height, double fx, double fy, double cx, double cy,
-                            const std::array<double, 5>& dist) {
-  LensCamera cam;
-  cam.K << fx, 0, cx, 0, fy, cy, 0, 0, 1;
-  cam.dist = dist;
-  cam.width = width;
-  cam.height = height;
-  return cam;
-}
-
-std::string LensCamera::Check() const {
-  if (width <= 0 || height <= 0) return "image size must be positive";
-  if (!(K(0, 0) > 0) || !(K(1, 1) > 0)) return "focal lengths must be positive";
-  if (!K.allFinite()) return "camera matrix must be finite";
-  for (double c : dist) {
-    if (!std::isfinite(c)) return "distortion coefficients must be finite";
-  }
-  // Every pixel must have exactly one ray: walk a grid over the image (border
-  // included), undistort, and require a positive Jacobian determinant along
-  // the segment from the optical axis to the ray (no fold of the lens model).
-  const int n = 32;
-  for (int i = 0; i <= n; ++i) {
-    for (int j = 0; j <= n; ++j) {
-      const Vec2 px(-0.5 + (width) * i / double(n), -0.5 + (height) * j / double(n));
-      Vec3 ray;
-      if (!PixelRay(px, &ray)) {
-        return "the distortion cannot be inverted at pixel (" + std::to_string(px.x()) + ", " +
-               std::to_string(px.y()) + "); use milder coefficients";
-      }
-      for (int t = 1; t <= 20; ++t) {
-        Eigen::Matrix2d jac;
-        DistortWithJacobian(dist, ray.head<2>() * (t / 20.0), &jac);
-        if (jac.determinant() <= 0.05) {
-          return "the distortion folds over inside the image (the lens model is not "
-                 "one-to-one there); use milder coefficients";
-        }
-      }
-    }
-  }
-  return "";
-}
-
-Vec2 LensCamera::Distort(const Vec2& xy) const { return DistortWithJacobian(dist, xy, nullptr); }
-
-bool LensCamera::Undistort(const Vec2& xy_distorted, Vec2* xy) const {
-  Vec2 u = xy_distorted;
-  for (int it = 0; it < 50; ++it) {
-    Eigen::Matrix2d jac;
-    const Vec2 residual = DistortWithJacobian(dist, u, &jac) - xy_distorted;
-    if (residual.norm() < 1e-12) {
-      *xy = u;
-      return true;
-    }
-    const double det = jac.determinant();
-    if (!(std::abs(det) > 1e-12)) return false;
-    u -= jac.inverse() * residual;
-    if (!u.allFinite() || u.norm() > 1e3) return false;
-  }
-  return false;
-}
-
-bool LensCamera::Project(const Vec3& p_cam, Vec2* pixel) const {
-  if (!(p_cam.z() > 1e-9)) return false;
-  const Vec2 d = Distort(p_cam.head<2>() / p_cam.z());
-  *pixel = Vec2(K(0, 0) * d.x() + K(0, 2), K(1, 1) * d.y() + K(1, 2));
-  return true;
-}
-
-bool LensCamera::PixelRay(const Vec2& pixel, Vec3* ray) const {
-  const Vec2 d((pixel.x() - K(0, 2)) / K(0, 0), (pixel.y() - K(1, 2)) / K(1, 1));
-  Vec2 u;
-  if (!Undistort(d, &u)) return false;
-  *ray = Vec3(u.x(), u.y(), 1.0);
-  return true;
-}
 
 // ---------------------------------------------------------------------------
 // Board patterns
@@ -406,7 +309,7 @@ bool InsideConvexPolygon(const std::vector<Vec2>& polygon, const Vec2& p) {
 // ---------------------------------------------------------------------------
 // Rendering
 
-cv::Mat RenderPattern(const LensCamera& camera, const BoardPattern& pattern,
+cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
                       const Rigid& cam_from_target, const RenderOptions& options) {
   const int n = std::max(1, options.supersample);
   const Rigid target_from_cam = cam_from_target.inverse();
@@ -543,12 +446,12 @@ cv::Mat RenderPattern(const LensCamera& camera, const BoardPattern& pattern,
   return out;
 }
 
-cv::Mat RenderBoard(const LensCamera& camera, const BoardSpec& board,
+cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board,
                     const Rigid& cam_from_target, const RenderOptions& options) {
   return RenderPattern(camera, BoardPattern::Make(board, options), cam_from_target, options);
 }
 
-cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
+cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board,
                          const Rigid& cam_from_target, const RenderOptions& options) {
   if (board.type != "chessboard") {
     throw std::invalid_argument("RenderChessboard: board type '" + board.type + "'");
@@ -556,7 +459,7 @@ cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
   return RenderBoard(camera, board, cam_from_target, options);
 }
 
-bool BoardFullyVisible(const LensCamera& camera, const BoardSpec& board,
+bool BoardFullyVisible(const Camera& camera, const BoardSpec& board,
                        const Rigid& cam_from_target, double margin_px) {
   auto inside = [&](const Vec3& p_target, double margin) {
     Vec2 px;

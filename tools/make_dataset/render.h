@@ -27,7 +27,7 @@
 // pitches) surrounds the printed pattern; beyond it the background is grey.
 //
 // Example:
-//   rwhe::LensCamera cam = rwhe::LensCamera::Make(1024, 768, 900, 900, 512, 384,
+//   rwhe::Camera cam = rwhe::Camera::Make(1024, 768, 900, 900, 512, 384,
 //                                                 {-0.15, 0.05, 0.001, -0.0005, 0});
 //   rwhe::RenderOptions options;
 //   options.noise_sigma = 1.5;
@@ -43,36 +43,11 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/camera.h"
 #include "rwhe/dataset.h"
 #include "rwhe/rigid.h"
 
 namespace rwhe {
-
-// Pinhole camera with OpenCV's 5-parameter distortion (k1, k2, p1, p2, k3),
-// no skew. Pixel centres are at integer coordinates, as in OpenCV.
-struct LensCamera {
-  Mat3 K = Mat3::Identity();
-  std::array<double, 5> dist{};  // k1, k2, p1, p2, k3
-  int width = 0;
-  int height = 0;
-
-  static LensCamera Make(int width, int height, double fx, double fy, double cx, double cy,
-                         const std::array<double, 5>& dist);
-  // Option check: positive size and focal lengths, finite coefficients, and a
-  // distortion that stays invertible over the whole image. Returns "" if valid.
-  std::string Check() const;
-
-  // Undistorted normalised (x/z, y/z) -> distorted normalised coordinates.
-  Vec2 Distort(const Vec2& xy) const;
-  // Inverse of Distort by Newton's method (|residual| < 1e-12). Returns false
-  // where it does not converge (far outside the invertible region).
-  bool Undistort(const Vec2& xy_distorted, Vec2* xy) const;
-  // Camera-frame point -> distorted pixel, exactly cv::projectPoints. Returns
-  // false for points at or behind the camera plane.
-  bool Project(const Vec3& p_cam, Vec2* pixel) const;
-  // Distorted pixel -> normalised undistorted ray (x, y, 1).
-  bool PixelRay(const Vec2& pixel, Vec3* ray) const;
-};
 
 struct RenderOptions {
   int supersample = 16;         // n x n rays per pixel on edges, box-filtered (anti-aliasing)
@@ -128,20 +103,20 @@ double MinTagSpacing(const std::string& family, double tag_size);
 // Each pixel is the box-filtered coverage of its footprint: pixels whose four
 // corner rays hit one uniform cell are filled directly, the others average
 // supersample^2 rays (R2 low-discrepancy positions). Deterministic.
-cv::Mat RenderBoard(const LensCamera& camera, const BoardSpec& board,
+cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board,
                     const Rigid& cam_from_target, const RenderOptions& options);
 // The same, for an already built pattern (rendering many views of one board).
-cv::Mat RenderPattern(const LensCamera& camera, const BoardPattern& pattern,
+cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
                       const Rigid& cam_from_target, const RenderOptions& options);
 // RenderBoard of a chessboard (kept for existing callers).
-cv::Mat RenderChessboard(const LensCamera& camera, const BoardSpec& board,
+cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board,
                          const Rigid& cam_from_target, const RenderOptions& options);
 
 // True when every corner of the board projects (with distortion) at least
 // margin_px inside the image and the outline of PatternExtent is inside the
 // image too (so that a detector sees whole outer squares and tags). Samples
 // the outline densely (distortion bends it).
-bool BoardFullyVisible(const LensCamera& camera, const BoardSpec& board,
+bool BoardFullyVisible(const Camera& camera, const BoardSpec& board,
                        const Rigid& cam_from_target, double margin_px);
 
 // True when target point (x, y) lies inside the convex polygon (either winding).

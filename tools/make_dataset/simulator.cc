@@ -86,7 +86,7 @@ Rigid BaseFromCamLookAt(const Vec3& eye, const Vec3& aim) {
 // smallest imaged square, compared with the truth in the board's corner order
 // (or its reverse for a board that looks the same turned by 180 degrees:
 // cols + rows even). Returns the largest error in px, or -1 if not found.
-double ChessboardDetectionError(const cv::Mat& gray, const LensCamera& cam, const BoardSpec& board,
+double ChessboardDetectionError(const cv::Mat& gray, const Camera& cam, const BoardSpec& board,
                                 const Rigid& cam_from_target) {
   std::vector<cv::Point2f> found;
   if (!cv::findChessboardCorners(gray, cv::Size(board.cols, board.rows), found,
@@ -149,7 +149,7 @@ void WriteMatrix(std::ostream& out, const Mat3& m, const std::string& indent) {
 // Options
 
 GeneratorOptions::GeneratorOptions() {
-  camera = LensCamera::Make(1024, 768, 900, 900, 512, 384, {-0.15, 0.05, 0.001, -0.0005, 0.0});
+  camera = Camera::Make(1024, 768, 900, 900, 512, 384, {-0.15, 0.05, 0.001, -0.0005, 0.0});
   board.type = "chessboard";
   board.cols = 9;
   board.rows = 6;
@@ -525,7 +525,7 @@ void WriteGeneratedDataset(const std::string& directory, const std::string& name
        << "# from the project root:\n"
        << "#   " << command << "\n";
   yaml << body;
-  const LensCamera& cam = o.camera;
+  const Camera& cam = o.camera;
   yaml << "camera_truth:   # the renderer's camera, for information (not read by calibration)\n"
        << "  K:\n";
   WriteMatrix(yaml, cam.K, "    ");

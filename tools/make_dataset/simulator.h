@@ -42,7 +42,7 @@ namespace rwhe {
 struct GeneratorOptions {
   int views = 12;
   uint64_t seed = 1;
-  LensCamera camera;  // default: 1024 x 768, f = 900 px, mild barrel distortion
+  Camera camera;  // default: 1024 x 768, f = 900 px, mild barrel distortion
   BoardSpec board;    // default: chessboard, 9 x 6 inner corners of 30 mm
   Setup setup = Setup::kEyeInHand;
   // The answer in the solvers' form (see above). Defaults: DefaultToolFromCam

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/camera_file.h"
 #include "rwhe/rigid.h"
 
 namespace rwhe {
@@ -122,6 +123,9 @@ struct Dataset {
   std::string robot_pose_file;
   std::string camera_pose_file;
   std::optional<GroundTruth> ground_truth;
+  // Known intrinsics (the manifest's camera: block, or calibrate
+  // --intrinsics): Zhang calibration is skipped.
+  std::optional<KnownCamera> camera;
 
   bool HasImages() const { return !image_files.empty(); }
   size_t NumViews() const { return base_from_tool.size(); }

@@ -24,6 +24,11 @@ Metrics MetricsAXXB(const Problem& problem, const Rigid& tool_from_cam);
 // AXZB form over absolute views; uses X and Z.
 Metrics MetricsAXZB(const Problem& problem, const Rigid& tool_from_cam,
                     const Rigid& base_from_target);
+// Reprojection rms of each view, px, in a form's own terms: AXZB view i
+// through inv(X) inv(A_i) Z; AXXB view j predicted from view j - 1 through
+// inv(X) A_ij X B_{j-1} (NaN for the first view). All NaN without pixels.
+std::vector<double> PerViewRrmse(const Problem& problem, Formulation form,
+                                 const Rigid& tool_from_cam, const Rigid& base_from_target);
 // Adds e_aR / e_at against ground truth X.
 void AddAbsoluteErrors(const Rigid& tool_from_cam, const GroundTruth& truth, Metrics* m);
 

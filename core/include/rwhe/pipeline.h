@@ -8,28 +8,22 @@
 
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
+#include "rwhe/consistency.h"
 #include "rwhe/metrics.h"
+#include "rwhe/prepare.h"
 #include "rwhe/problem.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
 
-struct Intrinsics {
-  Mat3 K = Mat3::Identity();
-  std::vector<double> dist;  // k1 k2 p1 p2 k3 (OpenCV order)
-  double rms_px = 0.0;
-  int width = 0;
-  int height = 0;
-};
-
-struct DroppedView {
-  std::string image;
-  std::string reason;
-};
-
-struct CorrectedView {
-  std::string image;
-  std::string what;  // e.g. "corner order reversed (flipped detection)"
+// What PrepareProblem did with each view of the dataset, in dataset order.
+struct ViewRecord {
+  std::string image;     // Dataset::ViewName
+  bool used = false;
+  std::string reason;    // why not used
+  Rigid base_from_tool;  // the robot's pose as the manifest gives it (metres)
+  std::optional<Rigid> cam_from_target;  // PnP (or the given camera pose), when there is one
+  int corners = 0;       // board corners detected (0 for pose-only data)
 };
 
 struct PrepareOptions {
@@ -39,26 +33,30 @@ struct PrepareOptions {
   // counts as a broken pair.
   double consistency_tol_deg = 1.0;
   bool check_consistency = true;
+  // Estimated intrinsics: how far X moves with their 1-sigma (opencv.park,
+  // 9 extra PnP and solve rounds, a few ms each).
+  bool intrinsics_sensitivity = true;
+  ProgressFn progress;  // may be empty
 };
 
 struct PreparedData {
   Problem problem;
-  std::optional<Intrinsics> intrinsics;  // absent for pose-only data
+  // The camera and its provenance; absent for pose-only data.
+  std::optional<CameraCalibration> intrinsics;
   size_t total_views = 0;
   std::vector<DroppedView> dropped;
   std::vector<CorrectedView> corrected;
+  std::vector<ViewRecord> views;  // every view of the dataset
+  // Things the user should know before trusting the result (a weak camera
+  // estimate, a known camera that does not fit), one line each.
+  std::vector<std::string> warnings;
 };
 
-// Throws InputError for unusable input (missing images, too few usable views).
+// The stages of prepare.h in order: detection, the camera (known or Zhang's
+// method, far corners rejected), PnP, the motion-consistency check (flips
+// fixed, misfits dropped), the degeneracy check. Throws InputError for
+// unusable input (missing images, too few usable views, ...).
 PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& options);
-
-// Motion-consistency check on a problem: returns indices of views that break
-// the rotation-angle invariant with most other views.
-struct ConsistencyReport {
-  std::vector<int> bad_views;
-  std::vector<double> bad_fraction;  // per view: share of pairs that break
-};
-ConsistencyReport CheckMotionConsistency(const Problem& problem, double tol_deg);
 
 struct MethodResult {
   std::string method;
@@ -70,6 +68,9 @@ struct MethodResult {
   bool base_from_target_estimated = false;  // false: Z from the chordal average
   Metrics metrics_axxb;
   Metrics metrics_axzb;
+  // Reprojection rms of each of the problem's views in the method's own form
+  // (PerViewRrmse), px; empty when the method gave no estimate.
+  std::vector<double> view_rrmse_px;
   double time_ms = 0.0;
   SolverSummary summary;
   const Metrics& OwnMetrics() const {
@@ -100,9 +101,11 @@ struct RunOptions {
 // chain's closed-form root replaced by options.init; a method whose seed
 // failed fails with the reason. Z of a seed that gives X only is the chordal
 // average of A_i X B_i. Returns the results of the named methods.
+// `progress`, when given, hears ("solving", k, names.size()).
 std::vector<MethodResult> RunMethods(const std::vector<std::string>& names,
                                      const Problem& problem,
                                      const std::optional<GroundTruth>& truth,
-                                     const RunOptions& options = RunOptions());
+                                     const RunOptions& options = RunOptions(),
+                                     const ProgressFn& progress = ProgressFn());
 
 }  // namespace rwhe

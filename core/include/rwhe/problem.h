@@ -9,23 +9,18 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/camera.h"
 #include "rwhe/rigid.h"
 
 namespace rwhe {
 
-// Pinhole camera used for the pixel-based metrics and costs. Pixels handed to
-// solvers are already undistorted with this K (cv::undistortPoints(P = K)).
-struct PinholeCamera {
-  Mat3 K = Mat3::Identity();
-  int width = 0;
-  int height = 0;
-  // The lens distortion the raw pixels were undistorted with (OpenCV order
-  // k1 k2 p1 p2 k3); for methods that refine the camera on raw pixels.
-  std::vector<double> dist;
-};
-
+// Problem::camera is the camera of the raw corners; the pixels handed to
+// solvers are already undistorted with its K (cv::undistortPoints(P = K)),
+// so they follow camera->Pinhole(). Methods that refine the camera on raw
+// pixels use camera->dist.
 struct View {
   std::string name;             // image file name, or "pose <n>" for pose-only data
+  int dataset_index = -1;       // the view's place in the dataset (-1: not from one)
   Rigid base_from_tool;         // A_i
   Rigid cam_from_target;        // B_i
   // Board corners seen in this view (empty for pose-only data). ids index the
@@ -38,7 +33,7 @@ struct View {
 
 struct Problem {
   std::vector<View> views;
-  std::optional<PinholeCamera> camera;  // absent for pose-only data
+  std::optional<Camera> camera;  // absent for pose-only data
   bool HasPixels() const { return camera.has_value(); }
 };
 
@@ -49,7 +44,7 @@ struct Estimate {
   std::optional<Rigid> base_from_target;
   // Set by methods that also refine the camera (K, and the distortion when
   // asked); metrics still use the problem's camera, for all methods alike.
-  std::optional<PinholeCamera> refined_camera;
+  std::optional<Camera> refined_camera;
 };
 
 // Relative motion of consecutive views i -> j = i + 1:

@@ -18,7 +18,7 @@ struct SceneSpec {
   BoardSpec board;                 // default: 9x6 inner corners, 30 mm
   Rigid tool_from_cam;             // X
   Rigid base_from_target;          // Z
-  PinholeCamera camera;            // default: 1280x960, f = 1000 px
+  Camera camera;            // default: 1280x960, f = 1000 px
   double min_distance = 0.35;      // camera centre to board centre, metres
   double max_distance = 0.6;
   double max_tilt_deg = 35.0;      // angle between optical axis and board normal

@@ -391,7 +391,7 @@ size_t AddViewReprojectionCosts(const Problem& data, bool log_cosh, Unknowns* u,
 // rp1k's starting camera from Problem::camera. Fails (with *why) for a
 // distortion model other than OpenCV's k1 k2 p1 p2 k3 (longer vectors are
 // accepted when their extra terms are zero).
-bool InitialCamera(const PinholeCamera& camera, CameraModel* model, Unknowns* u,
+bool InitialCamera(const Camera& camera, CameraModel* model, Unknowns* u,
                    std::string* why) {
   const Mat3& K = camera.K;
   if (!K.allFinite() || K(0, 0) <= 0 || K(1, 1) <= 0 || K(1, 0) != 0 || K(2, 0) != 0 ||
@@ -612,7 +612,7 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
         u.intrinsics[0] <= 0 || u.intrinsics[1] <= 0) {
       return Fail(info, "LM returned an invalid camera", summary);
     }
-    PinholeCamera camera = *data.camera;
+    Camera camera = *data.camera;
     const double f0 = camera_model.f0;
     camera.K << f0 * u.intrinsics[0], camera_model.skew, f0 * u.intrinsics[2],  //
         0, f0 * u.intrinsics[1], f0 * u.intrinsics[3],                           //

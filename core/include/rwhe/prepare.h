@@ -1,0 +1,131 @@
+// The stages PrepareProblem (pipeline.h) runs, each usable and tested alone:
+//
+//   DetectBoards        images -> each view's corners (BoardView), misses named
+//   CalibrateFromViews  corners -> the camera by Zhang's method, with its
+//                       standard deviations and the warnings of a weak fit
+//   UseKnownCamera      a camera the user gave (the manifest's camera:)
+//   RejectFarCorners    corners far from the camera's reprojection removed
+//   ViewPoses           corners -> undistorted pixels and cam_from_target (PnP)
+//   (consistency.h)     views whose robot and camera motions disagree
+//
+//   rwhe::DetectionResult det = rwhe::DetectBoards(dataset, options);
+//   rwhe::CameraCalibration cal = rwhe::CalibrateFromViews(det.views, 1024, 768);
+//   for (const std::string& w : cal.warnings) std::cerr << w << "\n";
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rwhe/camera.h"
+#include "rwhe/camera_file.h"
+#include "rwhe/dataset.h"
+#include "rwhe/detector.h"
+#include "rwhe/problem.h"
+
+namespace rwhe {
+
+// Progress of a long stage: `done` of `total` steps of `stage` ("detecting
+// boards", "solving"); called with done == 0 when a stage starts and done ==
+// total when it ends. May be empty.
+using ProgressFn = std::function<void(const std::string& stage, size_t done, size_t total)>;
+
+// One view's board corners as detected, before undistortion.
+struct BoardView {
+  size_t index = 0;  // into the dataset's views
+  std::vector<int> ids;
+  std::vector<Vec2> raw_pixels;  // distorted, as detected
+  std::vector<Vec3> target_points;
+};
+
+struct DroppedView {
+  std::string image;
+  std::string reason;
+};
+
+struct CorrectedView {
+  std::string image;
+  std::string what;  // e.g. "corner order reversed (flipped detection)"
+};
+
+struct DetectionResult {
+  std::vector<BoardView> views;      // where the board was found, in dataset order
+  std::vector<DroppedView> dropped;  // the others, with the detector's reason
+};
+
+// Detects the board in every image of `dataset`. Throws InputError naming
+// the file for an unreadable image or one of the wrong size; when the board
+// is found in fewer than `min_views` images, with the detectors' reasons
+// summarised ("12 images: chessboard with 27x17 inner corners not found");
+// and early, after the first `fail_fast_after` images in a row without a
+// board, with the detector's hint (Detector::ExplainMiss) when it has one,
+// so that a wrong board spec costs seconds, not minutes.
+struct DetectOptions {
+  std::string detector = "auto";  // registered name, or auto: the one named by board.type
+  DetectorOptions detector_options;
+  size_t min_views = 3;
+  size_t fail_fast_after = 3;  // 0: never
+  ProgressFn progress;
+};
+DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& options);
+
+// The camera of the problem and where it came from.
+struct CameraCalibration {
+  Camera camera;
+  bool estimated = true;  // false: given by the user (camera: block, --intrinsics)
+  std::string source;     // "Zhang's method over 12 views", or the file / manifest
+  int views = 0;          // views it was fitted to, or checked on
+  // Reprojection rms of the raw corners, px: of Zhang's fit, or (known
+  // camera) of each view's PnP pose through the given camera.
+  double rms_px = kNaN;
+  // Estimated only: 1-sigma of fx fy cx cy k1 k2 p1 p2 k3 (cv::calibrateCamera's
+  // extended form, scaled by the fit's residual), px and unitless.
+  std::vector<double> stddev;
+  // Estimated only: how far the hand-eye result may move with the
+  // intrinsics' uncertainty: root-sum-square over the intrinsics of the
+  // change of X (opencv.park) when each moves by its 1-sigma. NaN when not
+  // computed (no solver registered).
+  double x_sensitivity_deg = kNaN;
+  double x_sensitivity_mm = kNaN;
+  // Estimated only: what makes the estimate weak, one phrase each ("only 8
+  // views", "principal point 24 px from the image centre"); PrepareProblem
+  // turns them into one warning with the sensitivity above.
+  std::vector<std::string> weaknesses;
+  std::vector<std::string> warnings;  // a weak estimate, or a known camera that does not fit
+  std::vector<std::string> notes;     // conversions and assumptions (e.g. ViSP's model)
+};
+const std::vector<std::string>& IntrinsicNames();  // fx fy cx cy k1 k2 p1 p2 k3
+
+// Zhang's method (cv::calibrateCamera, k1 k2 p1 p2 k3) over the views'
+// corners, with the standard deviations and the warnings of a weak fit:
+// few views, a principal point far from the centre or poorly determined,
+// distortion the views cannot support. Throws InputError when the fit fails.
+CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int width, int height,
+                                     const std::string& source_for_errors);
+
+// A camera the user gave; checks it against the views (PnP rms) and warns
+// when it does not fit them.
+CameraCalibration UseKnownCamera(const KnownCamera& known, const std::vector<BoardView>& views);
+
+// Corners far from the camera's reprojection of their view's PnP pose (a
+// detector caught by an occluder's edge or a reflection) are removed, with
+// a note in `corrected`; a view left with fewer than 4 corners drops out.
+// Far: more than max(1 px, 10 robust sigmas). Returns whether anything was
+// removed (an estimated camera must then be calibrated again).
+bool RejectFarCorners(const Dataset& dataset, const Camera& camera, std::vector<BoardView>* views,
+                      std::vector<DroppedView>* dropped, std::vector<CorrectedView>* corrected);
+
+// Undistorted pixels (pinhole K) and cam_from_target by PnP (IPPE + LM) on
+// them; false when PnP fails or gives a non-finite pose.
+bool ViewPose(const BoardView& board_view, const Camera& camera, View* view);
+
+// The same corners with the board's corner order reversed (id k <-> N-1-k):
+// what a chessboard detector returns when it starts from the opposite corner.
+BoardView ReverseCornerOrder(const BoardView& board_view);
+
+// The problem's views with pixels undistorted again by another camera (the
+// raw corners stay).
+Problem WithCamera(const Problem& problem, const Camera& camera);
+
+}  // namespace rwhe

@@ -1,0 +1,109 @@
+// DetectBoards: the detection stage of PrepareProblem (prepare.h).
+#include <opencv2/imgcodecs.hpp>
+
+#include <chrono>
+#include <map>
+#include <memory>
+
+#include "rwhe/prepare.h"
+
+namespace rwhe {
+
+namespace {
+
+// "10 images: chessboard ... not found; 2 images (03.png, 07.png): ..."
+std::string SummariseReasons(const std::vector<DroppedView>& dropped) {
+  std::map<std::string, std::vector<std::string>> by_reason;
+  std::vector<std::string> order;
+  for (const DroppedView& d : dropped) {
+    auto& images = by_reason[d.reason];
+    if (images.empty()) order.push_back(d.reason);
+    images.push_back(d.image);
+  }
+  std::string out;
+  for (const std::string& reason : order) {
+    const std::vector<std::string>& images = by_reason[reason];
+    out += out.empty() ? "" : "; ";
+    out += std::to_string(images.size()) + (images.size() == 1 ? " image" : " images");
+    if (images.size() <= 3) {
+      out += " (";
+      for (size_t i = 0; i < images.size(); ++i) out += (i ? ", " : "") + images[i];
+      out += ")";
+    }
+    out += ": " + reason;
+  }
+  return out;
+}
+
+std::string BoardHint(const BoardSpec& board) {
+  return board.Describe() + (board.type == "chessboard"
+                                 ? "; board.inner_corners = [cols, rows] counts INNER corners"
+                                 : "");
+}
+
+}  // namespace
+
+DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& options) {
+  DetectionResult out;
+  if (!dataset.HasImages() || !dataset.board) return out;
+  const BoardSpec& board = *dataset.board;
+  const std::unique_ptr<Detector> detector =
+      DetectorRegistry().Create(ResolveDetectorName(options.detector, board, dataset.manifest_path));
+  const size_t n = dataset.NumViews();
+  const char* stage = "detecting boards";
+  if (options.progress) options.progress(stage, 0, n);
+  double miss_seconds = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const std::string& file = dataset.image_files[i];
+    const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) {
+      throw InputError(file + ": cannot read the image (not an image file, or unreadable; "
+                       "replace it or remove it from 'images' in " + dataset.manifest_path +
+                       " together with its line in the pose file)");
+    }
+    if (gray.cols != dataset.image_width || gray.rows != dataset.image_height) {
+      throw InputError(file + ": image is " + std::to_string(gray.cols) + "x" +
+                       std::to_string(gray.rows) + " but image_size in " + dataset.manifest_path +
+                       " says " + std::to_string(dataset.image_width) + "x" +
+                       std::to_string(dataset.image_height));
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const Detection det = detector->Detect(gray, board, options.detector_options);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (options.progress) options.progress(stage, i + 1, n);
+    if (det.found && det.pixels.size() >= 4) {
+      out.views.push_back(BoardView{i, det.ids, det.pixels, det.target_points});
+      continue;
+    }
+    out.dropped.push_back(
+        {dataset.ViewName(i), det.found ? "fewer than 4 corners" : det.reason});
+    miss_seconds += seconds;
+    // The first images all without a board: the board spec is the likely
+    // cause. Stop at once when the detector can say what the image shows,
+    // or when the misses are slow (a wrong chessboard size costs seconds per
+    // image), rather than spending minutes on the rest.
+    if (options.fail_fast_after > 0 && out.views.empty() && i + 1 == options.fail_fast_after &&
+        i + 1 < n) {
+      const std::string hint = detector->ExplainMiss(gray, board);
+      if (!hint.empty() || miss_seconds / (i + 1) > 1.0) {
+        throw InputError(
+            dataset.manifest_path + ": no board in the first " + std::to_string(i + 1) +
+            " images (" + SummariseReasons(out.dropped) + "); " +
+            (hint.empty() ? "" : dataset.ViewName(i) + ": " + hint + "; ") +
+            "the board spec is the likely cause: check 'board' (" + BoardHint(board) +
+            ") and --detector. Stopped early so as not to spend minutes on the rest.");
+      }
+    }
+  }
+  if (out.views.size() < options.min_views) {
+    throw InputError(dataset.manifest_path + ": the board was found in only " +
+                     std::to_string(out.views.size()) + " of " + std::to_string(n) +
+                     " images; at least " + std::to_string(options.min_views) +
+                     " are needed. The detector said: " + SummariseReasons(out.dropped) +
+                     ". Check the board (" + BoardHint(board) + ") and --detector");
+  }
+  return out;
+}
+
+}  // namespace rwhe

@@ -1,0 +1,302 @@
+// The camera stages of PrepareProblem (prepare.h): Zhang's method with its
+// uncertainty, a known camera checked against the views, far-corner
+// rejection, and per-view PnP.
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "rwhe/prepare.h"
+
+namespace rwhe {
+
+namespace {
+
+std::vector<cv::Point3f> ToCv(const std::vector<Vec3>& pts) {
+  std::vector<cv::Point3f> out;
+  for (const Vec3& p : pts) out.emplace_back(p.x(), p.y(), p.z());
+  return out;
+}
+
+std::vector<cv::Point2f> ToCv(const std::vector<Vec2>& pts) {
+  std::vector<cv::Point2f> out;
+  for (const Vec2& p : pts) out.emplace_back(p.x(), p.y());
+  return out;
+}
+
+cv::Matx33d ToCv(const Mat3& k) {
+  cv::Matx33d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = k(r, c);
+  return m;
+}
+
+std::string Num(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+// PnP through the full camera (distortion included) on the raw corners.
+bool RawPose(const BoardView& bv, const Camera& camera, cv::Mat* rvec, cv::Mat* tvec) {
+  const std::vector<cv::Point3f> object = ToCv(bv.target_points);
+  const std::vector<cv::Point2f> image = ToCv(bv.raw_pixels);
+  if (!cv::solvePnP(object, image, ToCv(camera.K), camera.dist, *rvec, *tvec, false,
+                    cv::SOLVEPNP_IPPE)) {
+    return false;
+  }
+  cv::solvePnPRefineLM(object, image, ToCv(camera.K), camera.dist, *rvec, *tvec);
+  return cv::checkRange(*rvec) && cv::checkRange(*tvec);
+}
+
+// Reprojection error of each corner of each view through `camera` at the
+// given poses.
+std::vector<std::vector<double>> CornerErrors(const std::vector<BoardView>& views,
+                                              const Camera& camera,
+                                              const std::vector<cv::Mat>& rvecs,
+                                              const std::vector<cv::Mat>& tvecs) {
+  std::vector<std::vector<double>> errors(views.size());
+  for (size_t v = 0; v < views.size(); ++v) {
+    std::vector<cv::Point2f> projected;
+    cv::projectPoints(ToCv(views[v].target_points), rvecs[v], tvecs[v], ToCv(camera.K),
+                      camera.dist, projected);
+    for (size_t k = 0; k < projected.size(); ++k) {
+      errors[v].push_back(cv::norm(
+          projected[k] - cv::Point2f(views[v].raw_pixels[k].x(), views[v].raw_pixels[k].y())));
+    }
+  }
+  return errors;
+}
+
+double Rms(const std::vector<std::vector<double>>& errors) {
+  double sum = 0;
+  size_t n = 0;
+  for (const auto& view : errors)
+    for (double e : view) sum += e * e, ++n;
+  return n ? std::sqrt(sum / n) : kNaN;
+}
+
+// Each view's pose through `camera`; views where PnP fails get a NaN pose
+// (their corners then count as far).
+void RawPoses(const std::vector<BoardView>& views, const Camera& camera,
+              std::vector<cv::Mat>* rvecs, std::vector<cv::Mat>* tvecs) {
+  rvecs->assign(views.size(), cv::Mat());
+  tvecs->assign(views.size(), cv::Mat());
+  for (size_t v = 0; v < views.size(); ++v) {
+    cv::Mat r, t;
+    if (!RawPose(views[v], camera, &r, &t)) {
+      r = cv::Mat(3, 1, CV_64F, cv::Scalar(0));
+      t = cv::Mat(3, 1, CV_64F, cv::Scalar(kNaN));
+    }
+    (*rvecs)[v] = r;
+    (*tvecs)[v] = t;
+  }
+}
+
+// What makes a Zhang estimate weak (CameraCalibration::weaknesses). The
+// limits are set so that the study's datasets and the shipped ones pass
+// (measured values in the tests) and a few-view or one-tag set does not.
+std::vector<std::string> Weaknesses(const CameraCalibration& cal,
+                                    const std::vector<BoardView>& views) {
+  std::vector<std::string> out;
+  const Camera& c = cal.camera;
+  const double diag = std::hypot(c.width, c.height);
+  if (cal.views < 10) out.push_back("only " + std::to_string(cal.views) + " views");
+  const double off = std::hypot(c.cx() - 0.5 * (c.width - 1), c.cy() - 0.5 * (c.height - 1));
+  if (off > 0.05 * diag) {
+    out.push_back("principal point " + Num(off, 0) + " px from the image centre");
+  }
+  const std::vector<double>& s = cal.stddev;
+  if (s.size() >= 9) {
+    const double pp_sigma = std::max(s[2], s[3]);
+    if (pp_sigma > 0.005 * diag) {
+      out.push_back("principal point poorly determined (sigma " + Num(pp_sigma, 1) + " px)");
+    }
+    if (std::max(s[0], s[1]) > 0.01 * c.fx()) {
+      out.push_back("focal length poorly determined (sigma " + Num(std::max(s[0], s[1]), 1) +
+                    " px)");
+    }
+    // A distortion term the views cannot support: not significant (under two
+    // sigmas) yet moving the image corner by more than a pixel.
+    const double rx = std::max(c.cx(), c.width - 1 - c.cx()) / c.fx();
+    const double ry = std::max(c.cy(), c.height - 1 - c.cy()) / c.fy();
+    const double r2 = rx * rx + ry * ry, r = std::sqrt(r2);
+    const double reach[5] = {r * r2, r * r2 * r2, 2 * r2, 2 * r2, r * r2 * r2 * r2};
+    for (int k = 0; k < 5; ++k) {
+      const double value = k < static_cast<int>(c.dist.size()) ? c.dist[k] : 0.0;
+      const double px = c.fx() * std::abs(value) * reach[k];
+      if (std::abs(value) < 2 * s[4 + k] && px > 1.0) {
+        out.push_back(IntrinsicNames()[4 + k] + " = " + Num(value, 3) + " +- " +
+                      Num(s[4 + k], 3) + " (moves the image corner by " + Num(px, 0) +
+                      " px) is not supported by the views");
+      }
+    }
+  }
+  // Corners that do not reach the image's outer parts leave the distortion
+  // there an extrapolation.
+  double reach_max = 0;
+  for (const BoardView& v : views)
+    for (const Vec2& p : v.raw_pixels)
+      reach_max = std::max(reach_max, std::hypot(p.x() - c.cx(), p.y() - c.cy()));
+  const double corner = std::hypot(std::max(c.cx(), c.width - c.cx()),
+                                   std::max(c.cy(), c.height - c.cy()));
+  if (c.HasDistortion() && reach_max < 0.6 * corner) {
+    out.push_back("the corners reach only " + Num(100 * reach_max / corner, 0) +
+                  "% of the way to the image corners");
+  }
+  return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& IntrinsicNames() {
+  static const std::vector<std::string> names{"fx", "fy", "cx", "cy", "k1",
+                                              "k2", "p1", "p2", "k3"};
+  return names;
+}
+
+CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int width, int height,
+                                     const std::string& source_for_errors) {
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> image_points;
+  for (const BoardView& v : views) {
+    object_points.push_back(ToCv(v.target_points));
+    image_points.push_back(ToCv(v.raw_pixels));
+  }
+  cv::Mat K, dist, std_intrinsics, std_extrinsics, per_view;
+  std::vector<cv::Mat> rvecs, tvecs;
+  CameraCalibration cal;
+  cal.views = static_cast<int>(views.size());
+  cal.estimated = true;
+  cal.source = "Zhang's method over " + std::to_string(views.size()) + " views";
+  cal.rms_px = cv::calibrateCamera(object_points, image_points, cv::Size(width, height), K, dist,
+                                   rvecs, tvecs, std_intrinsics, std_extrinsics, per_view);
+  cal.camera.width = width;
+  cal.camera.height = height;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) cal.camera.K(r, c) = K.at<double>(r, c);
+  cal.camera.dist.assign(dist.begin<double>(), dist.end<double>());
+  if (!cal.camera.K.allFinite() || !std::isfinite(cal.rms_px)) {
+    throw InputError(source_for_errors + ": camera calibration failed (non-finite result)");
+  }
+  for (int k = 0; k < 9 && k < std_intrinsics.rows; ++k) {
+    cal.stddev.push_back(std_intrinsics.at<double>(k));
+  }
+  cal.weaknesses = Weaknesses(cal, views);
+  return cal;
+}
+
+CameraCalibration UseKnownCamera(const KnownCamera& known, const std::vector<BoardView>& views) {
+  CameraCalibration cal;
+  cal.camera = known.camera;
+  cal.estimated = false;
+  cal.source = known.source;
+  cal.notes = known.notes;
+  cal.views = static_cast<int>(views.size());
+  std::vector<cv::Mat> rvecs, tvecs;
+  RawPoses(views, cal.camera, &rvecs, &tvecs);
+  cal.rms_px = Rms(CornerErrors(views, cal.camera, rvecs, tvecs));
+  // A well-calibrated camera reprojects detected corners to a few tenths of
+  // a pixel; a camera of another lens, focus or resolution does not.
+  if (!(cal.rms_px <= 1.0)) {
+    cal.warnings.push_back("the known camera (" + known.source + ") reprojects the corners with " +
+                           Num(cal.rms_px, 2) +
+                           " px rms through each view's best pose, where a camera calibrated for "
+                           "these images gives a few tenths: check that the intrinsics belong to "
+                           "this camera, lens and resolution");
+  }
+  return cal;
+}
+
+bool RejectFarCorners(const Dataset& dataset, const Camera& camera, std::vector<BoardView>* views,
+                      std::vector<DroppedView>* dropped, std::vector<CorrectedView>* corrected) {
+  std::vector<cv::Mat> rvecs, tvecs;
+  RawPoses(*views, camera, &rvecs, &tvecs);
+  const std::vector<std::vector<double>> errors = CornerErrors(*views, camera, rvecs, tvecs);
+  std::vector<double> all;
+  for (const auto& view : errors)
+    for (double e : view)
+      if (std::isfinite(e)) all.push_back(e);
+  if (all.empty()) return false;
+  std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+  const double sigma = 1.4826 * all[all.size() / 2] / std::sqrt(2.0);  // per axis
+  const double limit_px = std::max(1.0, 10.0 * sigma);
+  bool removed = false;
+  std::vector<BoardView> kept_views;
+  for (size_t v = 0; v < views->size(); ++v) {
+    const BoardView& bv = (*views)[v];
+    BoardView kept{bv.index, {}, {}, {}};
+    double worst = 0;
+    for (size_t k = 0; k < errors[v].size(); ++k) {
+      if (!(errors[v][k] <= limit_px)) {
+        worst = std::max(worst, errors[v][k]);
+        continue;
+      }
+      kept.ids.push_back(bv.ids[k]);
+      kept.raw_pixels.push_back(bv.raw_pixels[k]);
+      kept.target_points.push_back(bv.target_points[k]);
+    }
+    if (kept.ids.size() < bv.ids.size()) {
+      removed = true;
+      std::ostringstream what;
+      what << (bv.ids.size() - kept.ids.size()) << " corner(s) rejected: up to " << std::fixed
+           << std::setprecision(1) << worst << " px from the calibrated camera's reprojection "
+           << "(limit " << std::setprecision(2) << limit_px << " px)";
+      if (kept.ids.size() < 4) {
+        dropped->push_back({dataset.ViewName(bv.index), what.str() + "; fewer than 4 left"});
+        continue;
+      }
+      corrected->push_back({dataset.ViewName(bv.index), what.str()});
+    }
+    kept_views.push_back(std::move(kept));
+  }
+  *views = std::move(kept_views);
+  return removed;
+}
+
+bool ViewPose(const BoardView& bv, const Camera& camera, View* view) {
+  std::vector<cv::Point2f> undist;
+  cv::undistortPoints(ToCv(bv.raw_pixels), undist, ToCv(camera.K), camera.dist, cv::noArray(),
+                      ToCv(camera.K));
+  const std::vector<cv::Point3f> object = ToCv(bv.target_points);
+  cv::Mat rvec, tvec;
+  const cv::Mat no_dist;
+  if (!cv::solvePnP(object, undist, ToCv(camera.K), no_dist, rvec, tvec, false,
+                    cv::SOLVEPNP_IPPE)) {
+    return false;
+  }
+  cv::solvePnPRefineLM(object, undist, ToCv(camera.K), no_dist, rvec, tvec);
+  const Vec3 aa(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  const Vec3 t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  if (!aa.allFinite() || !t.allFinite()) return false;
+  view->cam_from_target = MakeRigid(RotationFromAxisAngle(aa), t);
+  view->corner_ids = bv.ids;
+  view->target_points = bv.target_points;
+  view->pixels.clear();
+  for (const cv::Point2f& p : undist) view->pixels.emplace_back(p.x, p.y);
+  view->raw_pixels = bv.raw_pixels;
+  return true;
+}
+
+BoardView ReverseCornerOrder(const BoardView& bv) {
+  BoardView flipped = bv;
+  std::reverse(flipped.raw_pixels.begin(), flipped.raw_pixels.end());
+  return flipped;
+}
+
+Problem WithCamera(const Problem& problem, const Camera& camera) {
+  Problem out = problem;
+  out.camera = camera;
+  for (View& v : out.views) {
+    if (v.raw_pixels.empty()) continue;
+    std::vector<cv::Point2f> undist;
+    cv::undistortPoints(ToCv(v.raw_pixels), undist, ToCv(camera.K), camera.dist, cv::noArray(),
+                        ToCv(camera.K));
+    for (size_t k = 0; k < undist.size(); ++k) v.pixels[k] = Vec2(undist[k].x, undist[k].y);
+  }
+  return out;
+}
+
+}  // namespace rwhe
