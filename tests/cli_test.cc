@@ -75,9 +75,9 @@ TEST_CASE("calibrate: pose-only dataset, JSON output, plugin solver recovers X",
   const fs::path json_path = dir / "out.json";
   const rwhe_test::ToolRun r = RunCalibrate("--dataset " + manifest + " --plugin " +
                                    RWHE_TEST_PLUGIN + " --methods test.external_park,opencv.park --json " +
-                                   json_path.string());
+                                   json_path.string() + " --quiet");
   REQUIRE(r.code == 0);
-  CHECK(r.err.empty());
+  CHECK(r.err.empty());  // --quiet: no progress lines
   const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
   CHECK(j["dataset"] == "poses");
   CHECK(j["setup"] == "eye_in_hand");
