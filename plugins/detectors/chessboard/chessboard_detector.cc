@@ -2,12 +2,13 @@
 // option), cv::cornerSubPix with a window scaled to the imaged square, and
 // then (by default) a blurred X-junction model fitted to each corner
 // (xjunction.h) in linear light.
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
 
+#include "chessboard_grid.h"
 #include "rwhe/detector.h"
 #include "xjunction.h"
 
@@ -56,6 +57,54 @@ void RefineByModel(const cv::Mat& gray, const BoardSpec& board, std::vector<cv::
   RefineXJunctions(gray, starts, corners);
 }
 
+std::string Dims(int a, int b) { return std::to_string(a) + " x " + std::to_string(b); }
+
+// "28 x 17 (or 17 x 28)": a board's size in the manifest's order, long side
+// first when board.inner_corners puts it first; either order describes the
+// same board (they differ in which side is the target's x axis).
+std::string BothOrders(int a, int b, const BoardSpec& board) {
+  const int hi = std::max(a, b), lo = std::min(a, b);
+  const bool long_first = board.cols >= board.rows;
+  const int c = long_first ? hi : lo, r = long_first ? lo : hi;
+  return Dims(c, r) + (c == r ? "" : " (or " + Dims(r, c) + ")");
+}
+
+// What the grid of X-corners says about a board that was not found.
+std::string ExplainGrid(const ChessboardGrid& grid, const BoardSpec& board) {
+  const int hi = std::max(grid.across, grid.down), lo = std::min(grid.across, grid.down);
+  if (lo < 3 || grid.corners < 12) return "";  // no board, or too little of one to count
+  const std::string given = Dims(board.cols, board.rows);
+  const double patterned =
+      grid.cells > 0 ? static_cast<double>(grid.patterned_cells) / grid.cells : 0;
+  if (patterned > 0.25) {
+    // ChArUco: a marker in every other square. Anything else: not a chessboard.
+    if (patterned > 0.75 || grid.cells < 6) return "";
+    return "the image shows a grid of " + BothOrders(hi, lo, board) +
+           " chessboard corners with patterns in every other square: a ChArUco board of " +
+           BothOrders(hi + 1, lo + 1, board) + " squares? (board.type is 'chessboard')";
+  }
+  const bool same_size =
+      hi == std::max(board.cols, board.rows) && lo == std::min(board.cols, board.rows);
+  if (!grid.Complete() || grid.clipped) {
+    if (same_size) return "";  // the right size, partly hidden or out of view: nothing to add
+    return "the image shows part of a chessboard (some of it hidden or out of view), at least " +
+           BothOrders(hi, lo, board) + " inner corners; board.inner_corners says " + given;
+  }
+  if (same_size) {
+    return "the image shows a chessboard of " + given +
+           " inner corners, as board.inner_corners says, but OpenCV's detector did not find it "
+           "(blur, glare, or too little white margin around the board?)";
+  }
+  std::string hint = "the image shows a chessboard of " + BothOrders(hi, lo, board) +
+                     " inner corners, not " + given +
+                     " (board.inner_corners counts INNER corners: columns x rows)";
+  if ((board.cols == grid.across + 1 && board.rows == grid.down + 1) ||
+      (board.cols == grid.down + 1 && board.rows == grid.across + 1)) {
+    hint += "; " + given + " is its number of squares";
+  }
+  return hint;
+}
+
 class ChessboardDetector : public Detector {
  public:
   Detection Detect(const cv::Mat& gray, const BoardSpec& board,
@@ -72,8 +121,8 @@ class ChessboardDetector : public Detector {
       found = cv::findChessboardCornersSB(gray, pattern, corners,
                                           cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     } else {
-      found = cv::findChessboardCorners(gray, pattern, corners,
-                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      found = cv::findChessboardCorners(
+          gray, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     }
     if (!found || static_cast<int>(corners.size()) != board.NumCorners()) {
       det.reason = "chessboard with " + std::to_string(board.cols) + "x" +
@@ -88,8 +137,8 @@ class ChessboardDetector : public Detector {
       for (int k = 0; k < board.NumCorners(); ++k) {
         const double side = LocalSquareSide(corners, board.cols, board.rows, k);
         const int half_limit = std::max(1, static_cast<int>(std::ceil(0.5 * side)) - 1);
-        const int half = std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1,
-                                    half_limit);
+        const int half =
+            std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1, half_limit);
         std::vector<cv::Point2f> one{corners[k]};
         cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
         corners[k] = one[0];
@@ -105,6 +154,17 @@ class ChessboardDetector : public Detector {
       det.target_points.push_back(board.CornerPoint(id));
     }
     return det;
+  }
+
+  // The board the image does show, counted by FindChessboardGrid: about
+  // 0.1 s of CPU on a 1928 x 1208 image.
+  std::string ExplainMiss(const cv::Mat& gray, const BoardSpec& board) const override {
+    if (board.type != "chessboard") return "";
+    try {
+      return ExplainGrid(FindChessboardGrid(gray), board);
+    } catch (const cv::Exception&) {
+      return "";
+    }
   }
 };
 
