@@ -2,10 +2,11 @@
 // option), cv::cornerSubPix with a window scaled to the imaged square, and
 // then (by default) a blurred X-junction model fitted to each corner
 // (xjunction.h) in linear light.
-#include <algorithm>
-#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "chessboard_grid.h"
@@ -121,8 +122,8 @@ class ChessboardDetector : public Detector {
       found = cv::findChessboardCornersSB(gray, pattern, corners,
                                           cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     } else {
-      found = cv::findChessboardCorners(
-          gray, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      found = cv::findChessboardCorners(gray, pattern, corners,
+                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     }
     if (!found || static_cast<int>(corners.size()) != board.NumCorners()) {
       det.reason = "chessboard with " + std::to_string(board.cols) + "x" +
@@ -137,8 +138,8 @@ class ChessboardDetector : public Detector {
       for (int k = 0; k < board.NumCorners(); ++k) {
         const double side = LocalSquareSide(corners, board.cols, board.rows, k);
         const int half_limit = std::max(1, static_cast<int>(std::ceil(0.5 * side)) - 1);
-        const int half =
-            std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1, half_limit);
+        const int half = std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1,
+                                    half_limit);
         std::vector<cv::Point2f> one{corners[k]};
         cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
         corners[k] = one[0];
