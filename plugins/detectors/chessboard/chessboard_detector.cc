@@ -106,6 +106,16 @@ std::string ExplainGrid(const ChessboardGrid& grid, const BoardSpec& board) {
   return hint;
 }
 
+// True when the grid is a whole chessboard (every corner, none at the
+// image's edge, no patterned cell) of another size than the board's: then
+// cv::findChessboardCorners cannot find the board's pattern in it.
+bool OtherSize(const ChessboardGrid& grid, const BoardSpec& board) {
+  if (!grid.Complete() || grid.clipped || grid.patterned_cells > 0) return false;
+  if (std::min(grid.across, grid.down) < 3) return false;
+  return !((grid.across == board.cols && grid.down == board.rows) ||
+           (grid.across == board.rows && grid.down == board.cols));
+}
+
 class ChessboardDetector : public Detector {
  public:
   Detection Detect(const cv::Mat& gray, const BoardSpec& board,
@@ -116,6 +126,23 @@ class ChessboardDetector : public Detector {
       return det;
     }
     const cv::Size pattern(board.cols, board.rows);
+    const std::string not_found = "chessboard with " + std::to_string(board.cols) + "x" +
+                                  std::to_string(board.rows) + " inner corners not found";
+    if (!options.use_sb) {
+      // cv::findChessboardCorners takes seconds of CPU to give up on a
+      // board of another size; the grid count (under 0.1 s on 1928 x 1208)
+      // skips it when the whole board is in view and plainly has another size.
+      ChessboardGrid grid;
+      try {
+        grid = FindChessboardGrid(gray);
+      } catch (const cv::Exception&) {
+        grid = ChessboardGrid();  // no verdict: the full detector decides
+      }
+      if (OtherSize(grid, board)) {
+        det.reason = not_found + ": " + ExplainGrid(grid, board);
+        return det;
+      }
+    }
     std::vector<cv::Point2f> corners;
     bool found;
     if (options.use_sb) {
@@ -126,8 +153,7 @@ class ChessboardDetector : public Detector {
                                         cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     }
     if (!found || static_cast<int>(corners.size()) != board.NumCorners()) {
-      det.reason = "chessboard with " + std::to_string(board.cols) + "x" +
-                   std::to_string(board.rows) + " inner corners not found";
+      det.reason = not_found;
       return det;
     }
     if (!options.use_sb) {
