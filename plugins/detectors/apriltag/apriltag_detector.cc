@@ -59,11 +59,14 @@ const FamilyEntry* FindFamily(const std::string& name) {
 // Owns the library's objects for one Detect call (the detector keeps no state).
 class TagDetector {
  public:
-  explicit TagDetector(const FamilyEntry& entry) : entry_(entry) {
+  // `decimate` > 1 and fewer `bits_corrected` for a quick look (ExplainMiss).
+  explicit TagDetector(const FamilyEntry& entry, float decimate = 1.0f, int bits_corrected = -1)
+      : entry_(entry) {
     family_ = entry.create();
     detector_ = apriltag_detector_create();
-    apriltag_detector_add_family_bits(detector_, family_, entry.bits_corrected);
-    detector_->quad_decimate = 1.0f;  // full resolution: small tags are found too
+    apriltag_detector_add_family_bits(detector_, family_,
+                                      bits_corrected < 0 ? entry.bits_corrected : bits_corrected);
+    detector_->quad_decimate = decimate;  // default 1, full resolution: small tags are found too
     detector_->quad_sigma = 0.0f;
     detector_->refine_edges = 1;
     detector_->decode_sharpening = 0.25;
@@ -283,6 +286,37 @@ class AprilTagDetector : public Detector {
     }
     det.found = true;
     return det;
+  }
+
+  // Tags of another family, when the image shows none of the board's: each
+  // other family at half resolution, exact codes only (no bit corrected).
+  std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
+    const FamilyEntry* own = FindFamily(board.family);
+    if (board.type != "apriltag" || !own || image.empty() || image.depth() != CV_8U ||
+        image.cols < 8 || image.rows < 8) {
+      return "";
+    }
+    cv::Mat gray = image;
+    if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+    if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+    if (gray.channels() != 1) return "";
+    {
+      TagDetector tags(*own, 2.0f);
+      if (!tags.Detect(gray).empty()) return "";  // Detect's reason tells of them
+    }
+    std::string best;
+    size_t best_count = 1;  // two tags or more
+    for (const FamilyEntry& f : kFamilies) {
+      if (&f == own) continue;
+      TagDetector tags(f, 2.0f, 0);
+      std::set<int> ids;
+      for (const apriltag_detection_t* d : tags.Detect(gray)) ids.insert(d->id);
+      if (ids.size() <= best_count) continue;
+      best_count = ids.size();
+      best = std::string(f.name) + " tags " + IdList(ids);
+    }
+    if (best.empty()) return "";
+    return "the image shows " + best + ", not " + board.family + " (board.family)";
   }
 };
 

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <set>
 
 #include "rwhe/detector.h"
 #include "xjunction.h"
@@ -47,6 +48,67 @@ std::string CheckBoard(const BoardSpec& b) {
            std::to_string(b.rows) + " squares";
   }
   return "";
+}
+
+// "3, 7, 12" (the first 8, then "...").
+std::string IdList(const std::set<int>& ids) {
+  std::string s;
+  int shown = 0;
+  for (int id : ids) {
+    if (shown++ == 8) return s + ", ...";
+    s += (s.empty() ? "" : ", ") + std::to_string(id);
+  }
+  return s;
+}
+
+// The ArUco markers in `gray` of the largest dictionary of each kind
+// (the smaller ones of a kind are its first codes), on a copy at most 1024
+// px on its long side: "DICT_4X4_50 (ids 0..34)" for the kind with the most
+// markers, 4 or more, named by the smallest dictionary that holds them; ""
+// when none has 4. `skip`: the board's own dictionary, already searched.
+std::string OtherDictionary(const cv::Mat& gray, const std::string& skip) {
+  const int factor = static_cast<int>(std::ceil(std::max(gray.cols, gray.rows) / 1024.0));
+  cv::Mat small = gray;
+  if (factor > 1) {
+    cv::resize(gray, small, cv::Size(gray.cols / factor, gray.rows / factor), 0, 0, cv::INTER_AREA);
+  }
+  // Each kind: its dictionaries in ArucoDictionaries() order, smallest first.
+  const std::vector<std::vector<std::string>> kinds = {
+      {"DICT_4X4_50", "DICT_4X4_100", "DICT_4X4_250", "DICT_4X4_1000"},
+      {"DICT_5X5_50", "DICT_5X5_100", "DICT_5X5_250", "DICT_5X5_1000"},
+      {"DICT_6X6_50", "DICT_6X6_100", "DICT_6X6_250", "DICT_6X6_1000"},
+      {"DICT_7X7_50", "DICT_7X7_100", "DICT_7X7_250", "DICT_7X7_1000"},
+      {"DICT_ARUCO_ORIGINAL"},
+      {"DICT_APRILTAG_36h11"}};
+  std::string best;
+  size_t best_count = 3;
+  for (const std::vector<std::string>& kind : kinds) {
+    const int index = DictionaryIndex(kind.back());
+    if (index < 0) continue;
+    if (skip == kind.back()) continue;  // Detect searched for all of these
+    std::vector<std::vector<cv::Point2f>> markers;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(small,
+                             cv::aruco::getPredefinedDictionary(
+                                 static_cast<cv::aruco::PREDEFINED_DICTIONARY_NAME>(index)),
+                             markers, ids);
+    const std::set<int> distinct(ids.begin(), ids.end());
+    if (distinct.size() <= best_count) continue;
+    const int top = *distinct.rbegin();
+    std::string name = kind.back();
+    for (const std::string& n : kind) {
+      const int i = DictionaryIndex(n);
+      if (i >= 0 && ArucoDictionaries()[i].codes > top) {
+        name = n;
+        break;
+      }
+    }
+    if (name == skip) continue;  // the board's own: Detect has seen those
+    best_count = distinct.size();
+    best = name + " (" + std::to_string(distinct.size()) + " markers, ids " +
+           std::to_string(*distinct.begin()) + ".." + std::to_string(top) + ")";
+  }
+  return best;
 }
 
 // True when every target point lies on one line (no PnP from them).
@@ -133,6 +195,32 @@ class CharucoDetector : public Detector {
     return det;
   }
 
+  // Markers of another dictionary, when the board's own show none: about
+  // 0.3 s of CPU on a 1928 x 1208 image (six dictionaries at half size).
+  std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
+    if (!CheckBoard(board).empty() || image.empty() || image.depth() != CV_8U) return "";
+    try {
+      cv::Mat gray = image;
+      if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+      if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+      if (gray.channels() != 1) return "";
+      std::vector<std::vector<cv::Point2f>> markers;
+      std::vector<int> ids;
+      cv::aruco::detectMarkers(
+          gray,
+          cv::aruco::getPredefinedDictionary(static_cast<cv::aruco::PREDEFINED_DICTIONARY_NAME>(
+              DictionaryIndex(board.dictionary))),
+          markers, ids);
+      if (!ids.empty()) return "";  // Detect's reason says what became of them
+      const std::string other = OtherDictionary(gray, board.dictionary);
+      if (other.empty()) return "";
+      return "the image shows ArUco markers of " + other + ", not " + board.dictionary +
+             " (board.dictionary)";
+    } catch (const cv::Exception&) {
+      return "";
+    }
+  }
+
  private:
   static void Run(const cv::Mat& image, const BoardSpec& board, const DetectorOptions& options,
                   Detection* det) {
@@ -158,6 +246,7 @@ class CharucoDetector : public Detector {
     cv::aruco::detectMarkers(gray, dictionary, markers, marker_ids, params, rejected);
     // Markers of the dictionary that are not on this board (other boards or
     // markers in the scene) are ignored.
+    std::set<int> foreign;
     {
       std::vector<std::vector<cv::Point2f>> kept;
       std::vector<int> kept_ids;
@@ -165,14 +254,22 @@ class CharucoDetector : public Detector {
         if (marker_ids[i] >= 0 && marker_ids[i] < board.NumCodes()) {
           kept.push_back(markers[i]);
           kept_ids.push_back(marker_ids[i]);
+        } else {
+          foreign.insert(marker_ids[i]);
         }
       }
       markers.swap(kept);
       marker_ids.swap(kept_ids);
     }
     if (marker_ids.empty()) {
-      det->reason = "no " + board.dictionary + " markers of the board (ids 0.." +
-                    std::to_string(board.NumCodes() - 1) + ") found";
+      const std::string range = "ids 0.." + std::to_string(board.NumCodes() - 1);
+      det->reason = foreign.empty()
+                        ? "no " + board.dictionary + " markers of the board (" + range + ") found"
+                        : "found " + board.dictionary + " markers " + IdList(foreign) +
+                              " but none of the board's " + range + " (" +
+                              std::to_string(board.cols) + " x " + std::to_string(board.rows) +
+                              " squares hold " + std::to_string(board.NumCodes()) +
+                              " markers: check board.squares)";
       return;
     }
     cv::aruco::refineDetectedMarkers(gray, cv_board, markers, marker_ids, rejected, cv::noArray(),
