@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
+#include "chessboard_grid.h"
 #include "rwhe/detector.h"
 #include "xjunction.h"
 
@@ -56,6 +58,64 @@ void RefineByModel(const cv::Mat& gray, const BoardSpec& board, std::vector<cv::
   RefineXJunctions(gray, starts, corners);
 }
 
+std::string Dims(int a, int b) { return std::to_string(a) + " x " + std::to_string(b); }
+
+// "28 x 17 (or 17 x 28)": a board's size in the manifest's order, long side
+// first when board.inner_corners puts it first; either order describes the
+// same board (they differ in which side is the target's x axis).
+std::string BothOrders(int a, int b, const BoardSpec& board) {
+  const int hi = std::max(a, b), lo = std::min(a, b);
+  const bool long_first = board.cols >= board.rows;
+  const int c = long_first ? hi : lo, r = long_first ? lo : hi;
+  return Dims(c, r) + (c == r ? "" : " (or " + Dims(r, c) + ")");
+}
+
+// What the grid of X-corners says about a board that was not found.
+std::string ExplainGrid(const ChessboardGrid& grid, const BoardSpec& board) {
+  const int hi = std::max(grid.across, grid.down), lo = std::min(grid.across, grid.down);
+  if (lo < 3 || grid.corners < 12) return "";  // no board, or too little of one to count
+  const std::string given = Dims(board.cols, board.rows);
+  const double patterned =
+      grid.cells > 0 ? static_cast<double>(grid.patterned_cells) / grid.cells : 0;
+  if (patterned > 0.25) {
+    // ChArUco: a marker in every other square. Anything else: not a chessboard.
+    if (patterned > 0.75 || grid.cells < 6) return "";
+    return "the image shows a grid of " + BothOrders(hi, lo, board) +
+           " chessboard corners with patterns in every other square: a ChArUco board of " +
+           BothOrders(hi + 1, lo + 1, board) + " squares? (board.type is 'chessboard')";
+  }
+  const bool same_size =
+      hi == std::max(board.cols, board.rows) && lo == std::min(board.cols, board.rows);
+  if (!grid.Complete() || grid.clipped) {
+    if (same_size) return "";  // the right size, partly hidden or out of view: nothing to add
+    return "the image shows part of a chessboard (some of it hidden or out of view), at least " +
+           BothOrders(hi, lo, board) + " inner corners; board.inner_corners says " + given;
+  }
+  if (same_size) {
+    return "the image shows a chessboard of " + given +
+           " inner corners, as board.inner_corners says, but OpenCV's detector did not find it "
+           "(blur, glare, or too little white margin around the board?)";
+  }
+  std::string hint = "the image shows a chessboard of " + BothOrders(hi, lo, board) +
+                     " inner corners, not " + given +
+                     " (board.inner_corners counts INNER corners: columns x rows)";
+  if ((board.cols == grid.across + 1 && board.rows == grid.down + 1) ||
+      (board.cols == grid.down + 1 && board.rows == grid.across + 1)) {
+    hint += "; " + given + " is its number of squares";
+  }
+  return hint;
+}
+
+// True when the grid is a whole chessboard (every corner, none at the
+// image's edge, no patterned cell) of another size than the board's: then
+// cv::findChessboardCorners cannot find the board's pattern in it.
+bool OtherSize(const ChessboardGrid& grid, const BoardSpec& board) {
+  if (!grid.Complete() || grid.clipped || grid.patterned_cells > 0) return false;
+  if (std::min(grid.across, grid.down) < 3) return false;
+  return !((grid.across == board.cols && grid.down == board.rows) ||
+           (grid.across == board.rows && grid.down == board.cols));
+}
+
 class ChessboardDetector : public Detector {
  public:
   Detection Detect(const cv::Mat& gray, const BoardSpec& board,
@@ -66,6 +126,23 @@ class ChessboardDetector : public Detector {
       return det;
     }
     const cv::Size pattern(board.cols, board.rows);
+    const std::string not_found = "chessboard with " + std::to_string(board.cols) + "x" +
+                                  std::to_string(board.rows) + " inner corners not found";
+    if (!options.use_sb) {
+      // cv::findChessboardCorners takes seconds of CPU to give up on a
+      // board of another size; the grid count (under 0.1 s on 1928 x 1208)
+      // skips it when the whole board is in view and plainly has another size.
+      ChessboardGrid grid;
+      try {
+        grid = FindChessboardGrid(gray);
+      } catch (const cv::Exception&) {
+        grid = ChessboardGrid();  // no verdict: the full detector decides
+      }
+      if (OtherSize(grid, board)) {
+        det.reason = not_found + ": " + ExplainGrid(grid, board);
+        return det;
+      }
+    }
     std::vector<cv::Point2f> corners;
     bool found;
     if (options.use_sb) {
@@ -76,8 +153,7 @@ class ChessboardDetector : public Detector {
                                         cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     }
     if (!found || static_cast<int>(corners.size()) != board.NumCorners()) {
-      det.reason = "chessboard with " + std::to_string(board.cols) + "x" +
-                   std::to_string(board.rows) + " inner corners not found";
+      det.reason = not_found;
       return det;
     }
     if (!options.use_sb) {
@@ -105,6 +181,17 @@ class ChessboardDetector : public Detector {
       det.target_points.push_back(board.CornerPoint(id));
     }
     return det;
+  }
+
+  // The board the image does show, counted by FindChessboardGrid: about
+  // 0.1 s of CPU on a 1928 x 1208 image.
+  std::string ExplainMiss(const cv::Mat& gray, const BoardSpec& board) const override {
+    if (board.type != "chessboard") return "";
+    try {
+      return ExplainGrid(FindChessboardGrid(gray), board);
+    } catch (const cv::Exception&) {
+      return "";
+    }
   }
 };
 
