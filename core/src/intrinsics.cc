@@ -119,33 +119,74 @@ std::vector<std::string> Weaknesses(const CameraCalibration& cal,
                     " px)");
     }
     // A distortion term the views cannot support: not significant (under two
-    // sigmas) yet moving the image corner by more than a pixel.
-    const double rx = std::max(c.cx(), c.width - 1 - c.cx()) / c.fx();
-    const double ry = std::max(c.cy(), c.height - 1 - c.cy()) / c.fy();
-    const double r2 = rx * rx + ry * ry, r = std::sqrt(r2);
-    const double reach[5] = {r * r2, r * r2 * r2, 2 * r2, 2 * r2, r * r2 * r2 * r2};
+    // sigmas) yet, at its sigma, moving the outermost corner seen by more
+    // than a pixel.
+    double reach = 0;  // normalised radius of the outermost corner
+    for (const BoardView& v : views)
+      for (const Vec2& p : v.raw_pixels)
+        reach = std::max(reach, std::hypot((p.x() - c.cx()) / c.fx(), (p.y() - c.cy()) / c.fy()));
+    const double r = reach, r2 = r * r;
+    const double effect[5] = {r * r2, r * r2 * r2, 2 * r2, 2 * r2, r * r2 * r2 * r2};
     for (int k = 0; k < 5; ++k) {
       const double value = k < static_cast<int>(c.dist.size()) ? c.dist[k] : 0.0;
-      const double px = c.fx() * std::abs(value) * reach[k];
+      const double px = c.fx() * s[4 + k] * effect[k];
       if (std::abs(value) < 2 * s[4 + k] && px > 1.0) {
         out.push_back(IntrinsicNames()[4 + k] + " = " + Num(value, 3) + " +- " +
-                      Num(s[4 + k], 3) + " (moves the image corner by " + Num(px, 0) +
-                      " px) is not supported by the views");
+                      Num(s[4 + k], 3) + " is not supported by the views (its sigma moves the "
+                      "outermost corners by " + Num(px, 1) + " px)");
       }
     }
   }
-  // Corners that do not reach the image's outer parts leave the distortion
-  // there an extrapolation.
-  double reach_max = 0;
-  for (const BoardView& v : views)
-    for (const Vec2& p : v.raw_pixels)
-      reach_max = std::max(reach_max, std::hypot(p.x() - c.cx(), p.y() - c.cy()));
-  const double corner = std::hypot(std::max(c.cx(), c.width - c.cx()),
-                                   std::max(c.cy(), c.height - c.cy()));
-  if (c.HasDistortion() && reach_max < 0.6 * corner) {
-    out.push_back("the corners reach only " + Num(100 * reach_max / corner, 0) +
-                  "% of the way to the image corners");
+  return out;
+}
+
+// The Gauss-Newton covariance of Zhang's fit for the 9 intrinsics, with the
+// views' poses marginalised (Schur complement):
+//   S = U - sum_i W_i V_i^-1 W_i^T,  Cov = sigma^2 S^-1,
+// U, W_i, V_i the intrinsics, cross and pose blocks of J^T J, sigma^2 the
+// residual variance. Empty when a block is singular.
+std::vector<double> IntrinsicsCovariance(const std::vector<BoardView>& views, const Camera& camera,
+                                         const std::vector<cv::Mat>& rvecs,
+                                         const std::vector<cv::Mat>& tvecs) {
+  using Mat9 = Eigen::Matrix<double, 9, 9>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  Mat9 schur = Mat9::Zero();
+  double rss = 0;
+  size_t residuals = 0;
+  std::vector<double> dist = camera.dist;
+  dist.resize(5, 0.0);
+  for (size_t v = 0; v < views.size(); ++v) {
+    std::vector<cv::Point2d> projected;
+    cv::Mat jac;  // 2n x (3 rot, 3 t, 2 f, 2 c, 5 dist)
+    std::vector<cv::Point3d> object;
+    for (const Vec3& p : views[v].target_points) object.emplace_back(p.x(), p.y(), p.z());
+    cv::projectPoints(object, rvecs[v], tvecs[v], ToCv(camera.K), dist, projected, jac);
+    const int n = static_cast<int>(projected.size());
+    Eigen::MatrixXd jp(2 * n, 6), jc(2 * n, 9);
+    for (int r = 0; r < 2 * n; ++r) {
+      for (int c = 0; c < 6; ++c) jp(r, c) = jac.at<double>(r, c);
+      for (int c = 0; c < 9; ++c) jc(r, c) = jac.at<double>(r, 6 + c);
+    }
+    for (int k = 0; k < n; ++k) {
+      rss += std::pow(projected[k].x - views[v].raw_pixels[k].x(), 2) +
+             std::pow(projected[k].y - views[v].raw_pixels[k].y(), 2);
+    }
+    residuals += 2 * n;
+    const Mat6 vv = jp.transpose() * jp;
+    const Eigen::Matrix<double, 9, 6> w = jc.transpose() * jp;
+    Eigen::LDLT<Mat6> ldlt(vv);
+    if (ldlt.info() != Eigen::Success) return {};
+    schur += jc.transpose() * jc - w * ldlt.solve(w.transpose());
   }
+  const double dof = static_cast<double>(residuals) - 9.0 - 6.0 * views.size();
+  if (dof <= 0) return {};
+  Eigen::FullPivLU<Mat9> lu(schur);
+  if (!lu.isInvertible()) return {};
+  const Mat9 cov = (rss / dof) * lu.inverse();
+  if (!cov.allFinite()) return {};
+  std::vector<double> out(81);
+  for (int r = 0; r < 9; ++r)
+    for (int c = 0; c < 9; ++c) out[r * 9 + c] = cov(r, c);
   return out;
 }
 
@@ -184,6 +225,7 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   for (int k = 0; k < 9 && k < std_intrinsics.rows; ++k) {
     cal.stddev.push_back(std_intrinsics.at<double>(k));
   }
+  cal.covariance = IntrinsicsCovariance(views, cal.camera, rvecs, tvecs);
   cal.weaknesses = Weaknesses(cal, views);
   return cal;
 }

@@ -42,13 +42,17 @@ CameraCalibration PrepareCamera(const Dataset& dataset, std::vector<BoardView>* 
   return cal;
 }
 
-// How far X (opencv.park) moves when each intrinsic moves by its 1-sigma,
-// root-sum-square over the intrinsics; the views' poses are recomputed
-// through each perturbed camera.
+// How far X (opencv.park) may move with the intrinsics' uncertainty: the
+// Jacobian of X (rotation vector, translation) with respect to the 9
+// intrinsics by central differences at a tenth of their sigma, the views'
+// poses recomputed through each perturbed camera, and the covariance
+// propagated through it.
 void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>& views,
                            CameraCalibration* cal) {
   const std::string method = "opencv.park";
-  if (!SolverRegistry().Has(method) || cal->stddev.size() < 9) return;
+  if (!SolverRegistry().Has(method) || cal->stddev.size() < 9 || cal->covariance.size() != 81) {
+    return;
+  }
   std::map<int, const BoardView*> by_index;
   for (const BoardView& bv : views) by_index[static_cast<int>(bv.index)] = &bv;
   auto solve = [&](const Camera& camera, Rigid* x) {
@@ -67,25 +71,35 @@ void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>&
   };
   Rigid x0;
   if (!solve(cal->camera, &x0)) return;
-  double sum_deg = 0, sum_mm = 0;
+  Eigen::Matrix<double, 6, 9> jac;
   for (int k = 0; k < 9; ++k) {
-    Camera c = cal->camera;
-    if (k < 4) {
-      const int r = k == 1 || k == 3, col = k < 2 ? r : 2;
-      c.K(r, col) += cal->stddev[k];
-    } else {
-      c.dist.resize(std::max<size_t>(c.dist.size(), 5), 0.0);
-      c.dist[k - 4] += cal->stddev[k];
+    const double h = 0.1 * cal->stddev[k];
+    if (!(h > 0)) {
+      jac.col(k).setZero();
+      continue;
     }
-    Rigid x;
-    if (!solve(c, &x)) return;
-    const double deg = Deg(GeodesicAngle(x.linear(), x0.linear()));
-    const double mm = 1e3 * (x.translation() - x0.translation()).norm();
-    sum_deg += deg * deg;
-    sum_mm += mm * mm;
+    Eigen::Matrix<double, 6, 1> delta[2];
+    for (int side = 0; side < 2; ++side) {
+      Camera c = cal->camera;
+      const double step = side == 0 ? h : -h;
+      if (k < 4) {
+        const int r = k == 1 || k == 3, col = k < 2 ? r : 2;
+        c.K(r, col) += step;
+      } else {
+        c.dist.resize(std::max<size_t>(c.dist.size(), 5), 0.0);
+        c.dist[k - 4] += step;
+      }
+      Rigid x;
+      if (!solve(c, &x)) return;
+      delta[side].head<3>() = AxisAngleFromRotation(x0.linear().transpose() * x.linear());
+      delta[side].tail<3>() = x.translation() - x0.translation();
+    }
+    jac.col(k) = (delta[0] - delta[1]) / (2 * h);
   }
-  cal->x_sensitivity_deg = std::sqrt(sum_deg);
-  cal->x_sensitivity_mm = std::sqrt(sum_mm);
+  const Eigen::Map<const Eigen::Matrix<double, 9, 9, Eigen::RowMajor>> cov(cal->covariance.data());
+  const Eigen::Matrix<double, 6, 6> cov_x = jac * cov * jac.transpose();
+  cal->x_sensitivity_deg = Deg(std::sqrt(std::max(0.0, cov_x.topLeftCorner<3, 3>().trace())));
+  cal->x_sensitivity_mm = 1e3 * std::sqrt(std::max(0.0, cov_x.bottomRightCorner<3, 3>().trace()));
 }
 
 // One warning out of an estimate's weaknesses.

@@ -82,10 +82,15 @@ struct CameraCalibration {
   // Estimated only: 1-sigma of fx fy cx cy k1 k2 p1 p2 k3 (cv::calibrateCamera's
   // extended form, scaled by the fit's residual), px and unitless.
   std::vector<double> stddev;
+  // Estimated only: their 9 x 9 covariance (row-major), the Gauss-Newton
+  // covariance of the fit with the views' poses marginalised (its diagonal
+  // is stddev squared); empty when it could not be formed.
+  std::vector<double> covariance;
   // Estimated only: how far the hand-eye result may move with the
-  // intrinsics' uncertainty: root-sum-square over the intrinsics of the
-  // change of X (opencv.park) when each moves by its 1-sigma. NaN when not
-  // computed (no solver registered).
+  // intrinsics' uncertainty: the 1-sigma of X's rotation (deg) and
+  // translation (mm, root of the covariance's trace) of opencv.park, the
+  // covariance above propagated through PnP and the solve by finite
+  // differences. NaN when not computed (no solver registered).
   double x_sensitivity_deg = kNaN;
   double x_sensitivity_mm = kNaN;
   // Estimated only: what makes the estimate weak, one phrase each ("only 8
