@@ -100,34 +100,222 @@ class ManifestReader {
   YAML::Node root_;
 };
 
-// A pose block (robot_poses / camera_poses): {file, format, frame, units}.
-// Returns the poses in the frame `want`, accepting its inverse too.
+// "matrix4x4_rowmajor, xyz_quat_xyzw, ..."
+std::string PoseFormatList() {
+  std::string out;
+  for (PoseFormat f : PoseFormats())
+    out += (out.empty() ? "" : ", ") + std::string(PoseFormatName(f));
+  return out;
+}
+
+// What a pose block (robot_poses / camera_poses) says, checked.
+struct PoseBlock {
+  std::string file;  // full path
+  PoseFormat format = PoseFormat::kMatrix4x4RowMajor;
+  std::string frame;
+  std::string units;
+};
+
+// A pose block {file, format, frame, units}; `want` or `inverse` frame.
+// Returns the poses in the frame `want`.
 std::vector<Rigid> ReadPoseBlock(const ManifestReader& rd, const std::string& dir,
                                  const std::string& block, const std::string& want,
-                                 const std::string& inverse, std::string* file_out) {
+                                 const std::string& inverse, PoseBlock* out) {
   const YAML::Node node = rd.Get(rd.root(), "", block, true);
   const std::string file = rd.String(rd.Get(node, block, "file", true), block + ".file");
   const YAML::Node fmt = rd.Get(node, block, "format", false);
-  if (fmt.IsDefined() && !fmt.IsNull() &&
-      rd.String(fmt, block + ".format") != "matrix4x4_rowmajor") {
-    rd.Fail(block + ".format", "only 'matrix4x4_rowmajor' is supported, got '" +
-                                   fmt.as<std::string>() + "'");
+  if (fmt.IsDefined() && !fmt.IsNull()) {
+    const std::string name = rd.String(fmt, block + ".format");
+    if (!ParsePoseFormat(name, &out->format)) {
+      rd.Fail(block + ".format", "unknown pose format '" + name + "' (known: " + PoseFormatList() +
+                                     "; see datasets/README.md for the layout of each)");
+    }
   }
-  const std::string frame = rd.String(rd.Get(node, block, "frame", true), block + ".frame");
-  if (frame != want && frame != inverse) {
-    rd.Fail(block + ".frame", "expected '" + want + "' or '" + inverse + "', got '" + frame + "'");
+  out->frame = rd.String(rd.Get(node, block, "frame", true), block + ".frame");
+  if (out->frame != want && out->frame != inverse) {
+    rd.Fail(block + ".frame",
+            "expected '" + want + "' or '" + inverse + "', got '" + out->frame + "'");
   }
-  const std::string units = rd.String(rd.Get(node, block, "units", true), block + ".units");
-  if (units != "m" && units != "mm") {
-    rd.Fail(block + ".units", "expected 'm' or 'mm', got '" + units + "'");
+  out->units = rd.String(rd.Get(node, block, "units", true), block + ".units");
+  if (out->units != "m" && out->units != "mm") {
+    rd.Fail(block + ".units", "expected 'm' or 'mm', got '" + out->units + "'");
   }
-  const fs::path full = fs::path(dir) / file;
-  *file_out = full.string();
-  std::vector<Rigid> poses = ReadPoseFile(full.string(), units);
-  if (frame == inverse) {
+  out->file = (fs::path(dir) / file).string();
+  std::vector<Rigid> poses = ReadPoseFile(out->file, out->format, out->units);
+  if (out->frame == inverse) {
     for (Rigid& p : poses) p = p.inverse();
   }
   return poses;
+}
+
+// Natural order: digit runs compare as numbers (im_2 < im_10), the rest
+// character by character; ties (im_02 vs im_2) fall back to plain order.
+bool NaturalLess(const std::string& a, const std::string& b) {
+  auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (digit(a[i]) && digit(b[j])) {
+      size_t ie = i, je = j;
+      while (ie < a.size() && digit(a[ie])) ++ie;
+      while (je < b.size() && digit(b[je])) ++je;
+      size_t is = i, js = j;  // skip leading zeros
+      while (is + 1 < ie && a[is] == '0') ++is;
+      while (js + 1 < je && b[js] == '0') ++js;
+      if (ie - is != je - js) return ie - is < je - js;
+      const int c = a.compare(is, ie - is, b, js, je - js);
+      if (c != 0) return c < 0;
+      i = ie;
+      j = je;
+    } else {
+      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+      ++i;
+      ++j;
+    }
+  }
+  if ((i < a.size()) != (j < b.size())) return j < b.size();
+  return a < b;
+}
+
+// Shell-style match of a file name: '*' any run, '?' one character.
+bool WildcardMatch(const std::string& pattern, const std::string& name) {
+  size_t p = 0, n = 0, star = std::string::npos, back = 0;
+  while (n < name.size()) {
+    if (p < pattern.size() && (pattern[p] == '?' || pattern[p] == name[n])) {
+      ++p;
+      ++n;
+    } else if (p < pattern.size() && pattern[p] == '*') {
+      star = p++;
+      back = n;
+    } else if (star != std::string::npos) {
+      p = star + 1;
+      n = ++back;
+    } else {
+      return false;
+    }
+  }
+  while (p < pattern.size() && pattern[p] == '*') ++p;
+  return p == pattern.size();
+}
+
+// `images: "dir/*.png"`: the regular files matching the file-name part, in
+// natural order. The directory part (relative to the manifest) has no wildcards.
+std::vector<std::string> GlobImages(const ManifestReader& rd, const std::string& dir,
+                                    const std::string& pattern) {
+  if (pattern.empty()) rd.Fail("images", "empty pattern (write e.g. \"*.png\")");
+  const fs::path pat(pattern);
+  const std::string name_pattern = pat.filename().string();
+  const fs::path sub = pat.parent_path();
+  if (sub.string().find_first_of("*?") != std::string::npos) {
+    rd.Fail("images", "pattern '" + pattern +
+                          "': wildcards are allowed in the file name only, "
+                          "not in the folder part (write e.g. 'images/*.png')");
+  }
+  if (name_pattern.empty()) {
+    rd.Fail("images", "pattern '" + pattern + "' names a folder; add the file part, e.g. '" +
+                          pattern + (pattern.back() == '/' ? "" : "/") + "*.png'");
+  }
+  const fs::path folder = fs::path(dir) / sub;
+  std::vector<std::string> names;
+  std::error_code ec;
+  if (fs::is_directory(folder, ec)) {
+    for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name[0] == '.' && name_pattern[0] != '.') continue;  // hidden, as in a shell
+      if (WildcardMatch(name_pattern, name) && e.is_regular_file(ec)) names.push_back(name);
+    }
+  }
+  if (names.empty()) {
+    rd.Fail("images", "no image file matches the pattern '" + pattern + "' in " +
+                          folder.lexically_normal().string() +
+                          " (the pattern is relative to the manifest; '*' and '?' match in the "
+                          "file name)");
+  }
+  std::sort(names.begin(), names.end(), NaturalLess);
+  std::vector<std::string> files;
+  for (const std::string& n : names) files.push_back((folder / n).string());
+  return files;
+}
+
+// Checks known intrinsics against an image size; a camera without a size
+// takes it. Returns "" or the reason (for the message after the source).
+std::string FitCameraToImages(KnownCamera* kc, int width, int height) {
+  Camera& cam = kc->camera;
+  const std::string have = std::to_string(width) + "x" + std::to_string(height);
+  if (cam.width == 0 && cam.height == 0) {
+    cam.width = width;
+    cam.height = height;
+    if (kc->format != "inline")
+      kc->notes.push_back("image size " + have + " taken from image_size");
+  } else if (cam.width != width || cam.height != height) {
+    return "describes a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
+           " camera but image_size is " + have +
+           ": the intrinsics belong to another resolution; give the intrinsics calibrated at " +
+           have +
+           " (a K for another resolution is not valid here, and a resized or cropped "
+           "image needs its own K)";
+  }
+  const std::string why = cam.CheckModel();
+  if (!why.empty()) return "unusable camera model: " + why;
+  return "";
+}
+
+// The manifest's `camera:` block: inline K/dist or a camera file.
+KnownCamera ReadCameraBlock(const ManifestReader& rd, const YAML::Node& node, const Dataset& d) {
+  if (!node.IsMap()) rd.Fail("camera", "expected a mapping with 'K' (and 'dist') or 'file'");
+  const YAML::Node k = node["K"], dist = node["dist"], file = node["file"];
+  const bool has_k = k.IsDefined() && !k.IsNull();
+  const bool has_file = file.IsDefined() && !file.IsNull();
+  if (has_k && has_file) {
+    rd.Fail("camera", "give either 'K' (with 'dist') or 'file', not both");
+  }
+  if (!has_k && !has_file) {
+    rd.Fail("camera",
+            "expected 'K' (with 'dist') or 'file' (a camera file relative to the "
+            "manifest)");
+  }
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    if (key != "K" && key != "dist" && key != "file") {
+      rd.Fail("camera." + key, "unknown key (expected 'K' and 'dist', or 'file')");
+    }
+  }
+  KnownCamera kc;
+  if (has_file) {
+    if (dist.IsDefined() && !dist.IsNull()) {
+      rd.Fail("camera.dist", "the distortion comes from the camera file; remove 'dist' here");
+    }
+    const fs::path path = fs::path(d.directory) / rd.String(file, "camera.file");
+    kc = ReadCameraFile(path.string());
+    const std::string why = FitCameraToImages(&kc, d.image_width, d.image_height);
+    if (!why.empty()) rd.Fail("camera.file", path.string() + " " + why);
+    return kc;
+  }
+  kc.source = rd.path() + ": camera";
+  kc.format = "inline";
+  if (!k.IsSequence() || k.size() != 3) {
+    rd.Fail("camera.K", "expected 3 rows of 3 numbers [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
+  }
+  for (int r = 0; r < 3; ++r) {
+    const std::string row = "camera.K[" + std::to_string(r) + "]";
+    if (!k[r].IsSequence() || k[r].size() != 3) rd.Fail(row, "expected 3 numbers");
+    for (int c = 0; c < 3; ++c) kc.camera.K(r, c) = rd.Number(k[r][c], row);
+  }
+  if (dist.IsDefined() && !dist.IsNull()) {
+    if (!dist.IsSequence()) rd.Fail("camera.dist", "expected a list of 0, 4, 5 or 8 numbers");
+    const size_t n = dist.size();
+    if (n != 0 && n != 4 && n != 5 && n != 8) {
+      rd.Fail("camera.dist",
+              "expected 0, 4, 5 or 8 numbers in OpenCV order (k1 k2 p1 p2 [k3 [k4 "
+              "k5 k6]]), got " +
+                  std::to_string(n));
+    }
+    for (size_t i = 0; i < n; ++i) {
+      kc.camera.dist.push_back(rd.Number(dist[i], "camera.dist[" + std::to_string(i) + "]"));
+    }
+  }
+  const std::string why = FitCameraToImages(&kc, d.image_width, d.image_height);
+  if (!why.empty()) rd.Fail("camera.K", why);
+  return kc;
 }
 
 // The names in `sets`, for messages: "DICT_4X4_50, DICT_4X4_100, ...".
@@ -359,48 +547,250 @@ std::string Dataset::ViewName(size_t i) const {
   return "pose " + std::to_string(i + 1);
 }
 
+namespace {
+
+struct PoseFormatInfo {
+  PoseFormat format;
+  const char* name;
+  int count;
+  const char* fields;
+};
+
+const PoseFormatInfo kPoseFormats[] = {
+    {PoseFormat::kMatrix4x4RowMajor, "matrix4x4_rowmajor", 16, "a row-major 4x4 matrix"},
+    {PoseFormat::kXyzQuatXyzw, "xyz_quat_xyzw", 7, "x y z qx qy qz qw"},
+    {PoseFormat::kXyzQuatWxyz, "xyz_quat_wxyz", 7, "x y z qw qx qy qz"},
+    {PoseFormat::kXyzRotvec, "xyz_rotvec", 6, "x y z rx ry rz"},
+    {PoseFormat::kXyzAbcKuka, "xyz_abc_kuka", 6, "X Y Z A B C"},
+};
+
+const PoseFormatInfo& Info(PoseFormat f) {
+  for (const PoseFormatInfo& i : kPoseFormats)
+    if (i.format == f) return i;
+  throw std::logic_error("unknown PoseFormat");
+}
+
+// Quaternions read from files: |q| = 1 within this (4 to 9 decimals).
+constexpr double kQuatNormTol = 1e-3;
+
+// KUKA's A B C (degrees): R = Rz(A) * Ry(B) * Rx(C).
+Mat3 RotationFromKukaAbc(double a_deg, double b_deg, double c_deg) {
+  return (Eigen::AngleAxisd(Rad(a_deg), Vec3::UnitZ()) *
+          Eigen::AngleAxisd(Rad(b_deg), Vec3::UnitY()) *
+          Eigen::AngleAxisd(Rad(c_deg), Vec3::UnitX()))
+      .toRotationMatrix();
+}
+
+// The inverse, B in [-90, 90]; at B = +-90 (gimbal lock) C = 0 and A takes
+// the whole rotation about z.
+Vec3 KukaAbcFromRotation(const Mat3& r) {
+  const double cb = std::hypot(r(0, 0), r(1, 0));
+  const double b = std::atan2(-r(2, 0), cb);
+  double a, c;
+  if (cb < 1e-12) {
+    a = std::atan2(-r(0, 1), r(1, 1));
+    c = 0.0;
+  } else {
+    a = std::atan2(r(1, 0), r(0, 0));
+    c = std::atan2(r(2, 1), r(2, 2));
+  }
+  return Vec3(Deg(a), Deg(b), Deg(c));
+}
+
+// Splits a line at whitespace and commas.
+std::vector<std::string> Tokens(const std::string& line) {
+  std::vector<std::string> out;
+  std::string tok;
+  for (char ch : line) {
+    if (ch == ' ' || ch == '\t' || ch == '\r' || ch == ',' || ch == ';') {
+      if (!tok.empty()) out.push_back(tok);
+      tok.clear();
+    } else {
+      tok += ch;
+    }
+  }
+  if (!tok.empty()) out.push_back(tok);
+  return out;
+}
+
+// "; a line of 7 numbers is format xyz_quat_xyzw or xyz_quat_wxyz"
+std::string FormatsWithCount(size_t n) {
+  std::vector<std::string> names;
+  for (const PoseFormatInfo& i : kPoseFormats)
+    if (static_cast<size_t>(i.count) == n) names.push_back(i.name);
+  if (names.empty()) return "";
+  std::string out = "; a line of " + std::to_string(n) + " numbers is format ";
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? " or " : "") + names[i];
+  return out;
+}
+
+}  // namespace
+
+const char* PoseFormatName(PoseFormat f) { return Info(f).name; }
+int PoseFormatCount(PoseFormat f) { return Info(f).count; }
+const char* PoseFormatFields(PoseFormat f) { return Info(f).fields; }
+
+const std::vector<PoseFormat>& PoseFormats() {
+  static const std::vector<PoseFormat> all = [] {
+    std::vector<PoseFormat> v;
+    for (const PoseFormatInfo& i : kPoseFormats) v.push_back(i.format);
+    return v;
+  }();
+  return all;
+}
+
+bool ParsePoseFormat(const std::string& name, PoseFormat* f) {
+  for (const PoseFormatInfo& i : kPoseFormats) {
+    if (name == i.name) {
+      *f = i.format;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<double> PoseToRow(const Rigid& pose, PoseFormat format, double scale_to_units) {
+  const Vec3 t = pose.translation() * scale_to_units;
+  const Mat3 r = pose.linear();
+  switch (format) {
+    case PoseFormat::kMatrix4x4RowMajor: {
+      Mat4 m = pose.matrix();
+      m.block<3, 1>(0, 3) = t;
+      std::vector<double> v(16);
+      for (int k = 0; k < 16; ++k) v[k] = m(k / 4, k % 4);
+      return v;
+    }
+    case PoseFormat::kXyzQuatXyzw: {
+      const Eigen::Quaterniond q = CanonicalQuaternion(r);
+      return {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+    }
+    case PoseFormat::kXyzQuatWxyz: {
+      const Eigen::Quaterniond q = CanonicalQuaternion(r);
+      return {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()};
+    }
+    case PoseFormat::kXyzRotvec: {
+      const Vec3 rv = AxisAngleFromRotation(r);
+      return {t.x(), t.y(), t.z(), rv.x(), rv.y(), rv.z()};
+    }
+    case PoseFormat::kXyzAbcKuka: {
+      const Vec3 abc = KukaAbcFromRotation(r);
+      return {t.x(), t.y(), t.z(), abc.x(), abc.y(), abc.z()};
+    }
+  }
+  throw std::logic_error("unknown PoseFormat");
+}
+
+bool PoseFromRow(const std::vector<double>& v, PoseFormat format, Rigid* pose, std::string* why) {
+  if (v.size() != static_cast<size_t>(PoseFormatCount(format))) {
+    *why = "expected " + std::to_string(PoseFormatCount(format)) + " numbers";
+    return false;
+  }
+  if (format == PoseFormat::kMatrix4x4RowMajor) {
+    Mat4 m;
+    for (int k = 0; k < 16; ++k) m(k / 4, k % 4) = v[k];
+    if (!IsRigidMatrix(m, kRigidTol, why)) {
+      *why = "not a rigid transform: " + *why;
+      return false;
+    }
+    *pose = RigidFromMatrix(m);
+    return true;
+  }
+  const Vec3 t(v[0], v[1], v[2]);
+  if (format == PoseFormat::kXyzQuatXyzw || format == PoseFormat::kXyzQuatWxyz) {
+    const bool xyzw = format == PoseFormat::kXyzQuatXyzw;
+    // Eigen's constructor takes w, x, y, z.
+    const Eigen::Quaterniond q = xyzw ? Eigen::Quaterniond(v[6], v[3], v[4], v[5])
+                                      : Eigen::Quaterniond(v[3], v[4], v[5], v[6]);
+    const double norm = q.norm();
+    if (std::abs(norm - 1.0) > kQuatNormTol) {
+      std::ostringstream s;
+      s << std::setprecision(6) << "the quaternion (" << (xyzw ? "qx qy qz qw" : "qw qx qy qz")
+        << " = " << v[3] << " " << v[4] << " " << v[5] << " " << v[6] << ") has norm " << norm
+        << ", not 1 (within " << kQuatNormTol << "): check that the file holds "
+        << PoseFormatFields(format) << " in this order (format " << PoseFormatName(format)
+        << (xyzw ? "; ABB and others put qw first: xyz_quat_wxyz"
+                 : "; ROS puts qw last: xyz_quat_xyzw")
+        << ") with a unit quaternion, not Euler angles";
+      *why = s.str();
+      return false;
+    }
+    *pose = MakeRigid(q.normalized(), t);
+    return true;
+  }
+  if (format == PoseFormat::kXyzRotvec) {
+    *pose = MakeRigid(RotationFromAxisAngle(Vec3(v[3], v[4], v[5])), t);
+    return true;
+  }
+  *pose = MakeRigid(RotationFromKukaAbc(v[3], v[4], v[5]), t);
+  return true;
+}
+
 std::vector<Rigid> ReadPoseFile(const std::string& path, const std::string& units) {
+  return ReadPoseFile(path, PoseFormat::kMatrix4x4RowMajor, units);
+}
+
+std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
+                                const std::string& units) {
   std::ifstream in(path);
   if (!in) {
     throw InputError(path + ": cannot open the pose file (check the 'file' entry in "
                             "dataset.yaml and that the file exists and is readable)");
   }
+  if (units != "m" && units != "mm") {
+    throw std::invalid_argument("ReadPoseFile: units must be 'm' or 'mm', got '" + units + "'");
+  }
   const double scale = units == "mm" ? 1e-3 : 1.0;
+  const size_t count = PoseFormatCount(format);
+  const std::string fmt = std::string("format ") + PoseFormatName(format);
   std::vector<Rigid> poses;
   std::string line;
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    const std::string where = path + ":" + std::to_string(line_no) + ": ";
     const size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
-    std::istringstream s(line);
     std::vector<double> v;
-    std::string tok;
-    while (s >> tok) {
+    for (const std::string& tok : Tokens(line)) {
       char* end = nullptr;
       const double x = std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0') {
-        throw InputError(path + ":" + std::to_string(line_no) + ": '" + tok +
-                         "' is not a number");
+        throw InputError(where + "'" + tok + "' is not a number (" + fmt + " expects " +
+                         std::to_string(count) +
+                         " numbers per line; comment out header lines "
+                         "with '#')");
+      }
+      if (!std::isfinite(x)) {
+        throw InputError(where + "'" + tok + "' is not a finite number (fix or remove the pose)");
       }
       v.push_back(x);
     }
-    if (v.size() != 16) {
-      throw InputError(path + ":" + std::to_string(line_no) + ": expected 16 numbers "
-                       "(a row-major 4x4 matrix), found " + std::to_string(v.size()));
+    if (v.size() != count) {
+      std::string hint = FormatsWithCount(v.size());
+      if (!hint.empty()) hint += ": set 'format' of the pose block in dataset.yaml to match";
+      throw InputError(where + "expected " + std::to_string(count) + " numbers (" +
+                       PoseFormatFields(format) + ": " + fmt + "), found " +
+                       std::to_string(v.size()) + hint);
     }
-    Mat4 m;
-    for (int k = 0; k < 16; ++k) m(k / 4, k % 4) = v[k];
+    Rigid pose;
     std::string why;
-    if (!IsRigidMatrix(m, kRigidTol, &why)) {
-      throw InputError(path + ":" + std::to_string(line_no) + ": not a rigid transform: " + why);
-    }
-    Rigid pose = RigidFromMatrix(m);
+    if (!PoseFromRow(v, format, &pose, &why)) throw InputError(where + why);
     pose.translation() *= scale;
     poses.push_back(pose);
   }
   if (poses.empty()) throw InputError(path + ": the pose file has no poses");
   return poses;
+}
+
+void SetKnownCamera(Dataset* d, const KnownCamera& cam) {
+  if (!d->HasImages()) {
+    throw InputError(cam.source + ": known intrinsics are of no use for " + d->manifest_path +
+                     ", which gives camera poses instead of images");
+  }
+  KnownCamera kc = cam;
+  const std::string why = FitCameraToImages(&kc, d->image_width, d->image_height);
+  if (!why.empty()) throw InputError(cam.source + " " + why);
+  d->camera = kc;
 }
 
 Dataset LoadDataset(const std::string& manifest_path) {
@@ -445,16 +835,27 @@ Dataset LoadDataset(const std::string& manifest_path) {
                                  : "missing: give 'images' (with 'board') or 'camera_poses'");
   }
 
-  d.base_from_tool = ReadPoseBlock(rd, d.directory, "robot_poses", "base_from_tool",
-                                   "tool_from_base", &d.robot_pose_file);
+  PoseBlock robot;
+  d.base_from_tool =
+      ReadPoseBlock(rd, d.directory, "robot_poses", "base_from_tool", "tool_from_base", &robot);
+  d.robot_pose_file = robot.file;
+  d.robot_pose_format = robot.format;
+  d.robot_pose_frame = robot.frame;
+  d.robot_pose_units = robot.units;
 
   if (has_images) {
-    if (!images.IsSequence() || images.size() == 0) rd.Fail("images", "expected a list of image files");
-    for (size_t i = 0; i < images.size(); ++i) {
-      const std::string field = "images[" + std::to_string(i) + "]";
-      const fs::path file = fs::path(d.directory) / rd.String(images[i], field);
-      if (!fs::is_regular_file(file)) rd.Fail(field, "image file not found: " + file.string());
-      d.image_files.push_back(file.string());
+    if (images.IsScalar()) {
+      d.image_files = GlobImages(rd, d.directory, images.as<std::string>());
+    } else {
+      if (!images.IsSequence() || images.size() == 0) {
+        rd.Fail("images", "expected a list of image files or a pattern such as \"*.png\"");
+      }
+      for (size_t i = 0; i < images.size(); ++i) {
+        const std::string field = "images[" + std::to_string(i) + "]";
+        const fs::path file = fs::path(d.directory) / rd.String(images[i], field);
+        if (!fs::is_regular_file(file)) rd.Fail(field, "image file not found: " + file.string());
+        d.image_files.push_back(file.string());
+      }
     }
     const std::vector<int> size = rd.IntPair(rd.Get(root, "", "image_size", true), "image_size");
     d.image_width = size[0];
@@ -466,9 +867,22 @@ Dataset LoadDataset(const std::string& manifest_path) {
                             d.robot_pose_file + ": the i-th image pairs with the i-th pose, "
                             "so the counts must match");
     }
+    const YAML::Node camera = rd.Get(root, "", "camera", false);
+    if (camera.IsDefined() && !camera.IsNull()) d.camera = ReadCameraBlock(rd, camera, d);
   } else {
-    d.cam_from_target = ReadPoseBlock(rd, d.directory, "camera_poses", "cam_from_target",
-                                      "target_from_cam", &d.camera_pose_file);
+    const YAML::Node camera = rd.Get(root, "", "camera", false);
+    if (camera.IsDefined() && !camera.IsNull()) {
+      rd.Fail("camera",
+              "known intrinsics are of no use here: the dataset gives camera poses, "
+              "not images (remove the block)");
+    }
+    PoseBlock cam;
+    d.cam_from_target =
+        ReadPoseBlock(rd, d.directory, "camera_poses", "cam_from_target", "target_from_cam", &cam);
+    d.camera_pose_file = cam.file;
+    d.camera_pose_format = cam.format;
+    d.camera_pose_frame = cam.frame;
+    d.camera_pose_units = cam.units;
     if (d.cam_from_target.size() != d.base_from_tool.size()) {
       rd.Fail("camera_poses", std::to_string(d.cam_from_target.size()) + " camera poses in " +
                                   d.camera_pose_file + " but " +
@@ -532,8 +946,19 @@ void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
   out << "# the i-th image pairs with the i-th line of the pose file\n";
   out << "image_size: [" << spec.image_width << ", " << spec.image_height << "]\n";
   out << "robot_poses:\n  file: " << spec.pose_file_name
-      << "\n  format: matrix4x4_rowmajor\n  frame: base_from_tool\n  units: m\n";
+      << "\n  format: " << PoseFormatName(spec.pose_format)
+      << "\n  frame: base_from_tool\n  units: m\n";
   WriteBoardYaml(out, spec.board);
+  if (spec.camera) {
+    const Camera& c = *spec.camera;
+    out << "camera:   # known intrinsics: Zhang calibration is skipped\n  K:\n";
+    for (int r = 0; r < 3; ++r) {
+      out << "    - [" << c.K(r, 0) << ", " << c.K(r, 1) << ", " << c.K(r, 2) << "]\n";
+    }
+    out << "  dist: [";
+    for (size_t i = 0; i < c.dist.size(); ++i) out << (i ? ", " : "") << c.dist[i];
+    out << "]\n";
+  }
   if (spec.ground_truth) {
     out << "ground_truth:\n  " << HandEyeName(spec.setup) << ":\n";
     WriteMatrixYaml(out, spec.ground_truth->tool_from_cam, "    ");
@@ -545,8 +970,8 @@ void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
   std::ofstream poses(fs::path(directory) / spec.pose_file_name);
   poses << std::setprecision(15);
   for (const Rigid& p : spec.base_from_tool) {
-    const Mat4 m = p.matrix();
-    for (int k = 0; k < 16; ++k) poses << (k ? " " : "") << m(k / 4, k % 4);
+    const std::vector<double> row = PoseToRow(p, spec.pose_format);
+    for (size_t k = 0; k < row.size(); ++k) poses << (k ? " " : "") << row[k];
     poses << "\n";
   }
 }

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/camera.h"
+#include "rwhe/camera_file.h"
 #include "rwhe/rigid.h"
 
 namespace rwhe {
@@ -98,6 +100,38 @@ const char* SetupName(Setup setup);       // "eye_in_hand" | "eye_to_hand"
 const char* HandEyeName(Setup setup);     // X: "tool_from_cam" | "base_from_cam"
 const char* RobotWorldName(Setup setup);  // Z: "base_from_target" | "tool_from_target"
 
+// Layouts of a pose file line (datasets/README.md has the table). Angles in
+// files are radians except xyz_abc_kuka (degrees); translations follow the
+// block's `units`.
+//   matrix4x4_rowmajor  16 numbers: the 4x4 matrix, row by row
+//   xyz_quat_xyzw       x y z qx qy qz qw  (ROS geometry_msgs order)
+//   xyz_quat_wxyz       x y z qw qx qy qz  (ABB robtarget: q1..q4 = w x y z)
+//   xyz_rotvec          x y z rx ry rz: rotation vector = axis * angle, radians
+//                       (Universal Robots, ViSP vpPoseVector)
+//   xyz_abc_kuka        X Y Z A B C, degrees, R = Rz(A) * Ry(B) * Rx(C) (KUKA)
+//
+//   PoseFormat f;
+//   ParsePoseFormat("xyz_quat_xyzw", &f);        // true
+//   PoseToRow(Rigid::Identity(), f)               // {0, 0, 0, 0, 0, 0, 1}
+enum class PoseFormat { kMatrix4x4RowMajor, kXyzQuatXyzw, kXyzQuatWxyz, kXyzRotvec, kXyzAbcKuka };
+const char* PoseFormatName(PoseFormat f);      // "matrix4x4_rowmajor", "xyz_quat_xyzw", ...
+const std::vector<PoseFormat>& PoseFormats();  // all, for messages and tests
+// False (and *f untouched) for an unknown name.
+bool ParsePoseFormat(const std::string& name, PoseFormat* f);
+// How many numbers one line of `f` holds (16, 7, 7, 6, 6).
+int PoseFormatCount(PoseFormat f);
+// The numbers of one line, for messages: "x y z qx qy qz qw".
+const char* PoseFormatFields(PoseFormat f);
+// One pose -> the numbers of one line of `format`, translation times
+// scale_to_units (1000 for a file in mm). Quaternions come with qw >= 0,
+// rotation vectors with an angle in [0, pi], KUKA angles in degrees with B in
+// [-90, 90].
+std::vector<double> PoseToRow(const Rigid& pose, PoseFormat format, double scale_to_units = 1.0);
+// The inverse: a line's numbers (PoseFormatCount of them; the translation
+// is taken as it stands, the caller applies the units) -> a pose. Returns false with the reason in
+// *why for a quaternion whose norm is not 1 within 1e-3 or a matrix that is not rigid within 1e-3.
+bool PoseFromRow(const std::vector<double>& row, PoseFormat format, Rigid* pose, std::string* why);
+
 // Ground truth in the solvers' form: the fields are named for eye-in-hand;
 // for eye-to-hand, tool_from_cam holds base_from_cam (X) and
 // base_from_target holds tool_from_target (Z). The manifest uses the
@@ -121,7 +155,18 @@ struct Dataset {
   std::vector<Rigid> cam_from_target;  // pose-only datasets, one per view
   std::string robot_pose_file;
   std::string camera_pose_file;
+  // What the pose blocks said, as read (the frame and units strings as given
+  // in the manifest), so that a file can be re-read another way.
+  PoseFormat robot_pose_format = PoseFormat::kMatrix4x4RowMajor;
+  std::string robot_pose_frame;  // "base_from_tool" | "tool_from_base"
+  std::string robot_pose_units;  // "m" | "mm"
+  PoseFormat camera_pose_format = PoseFormat::kMatrix4x4RowMajor;  // pose-only data
+  std::string camera_pose_frame;  // "cam_from_target" | "target_from_cam"
+  std::string camera_pose_units;
   std::optional<GroundTruth> ground_truth;
+  // Known intrinsics (the manifest's `camera:` block, or SetKnownCamera):
+  // Zhang calibration is skipped. Its width/height equal image_width/height.
+  std::optional<KnownCamera> camera;
 
   bool HasImages() const { return !image_files.empty(); }
   size_t NumViews() const { return base_from_tool.size(); }
@@ -131,9 +176,22 @@ struct Dataset {
 
 Dataset LoadDataset(const std::string& manifest_path);
 
-// Reads a pose file of 16 whitespace-separated numbers per line (row-major
-// 4x4). units "m" or "mm". Throws InputError naming file and line.
+// Reads a pose file: one pose per line in `format` (numbers separated by
+// whitespace or commas; blank lines and lines starting with '#' skipped).
+// units "m" or "mm" (the translation numbers). Quaternions must have norm 1
+// within 1e-3 and matrices an orthonormal rotation within 1e-3; accepted
+// rotations are normalised. Throws InputError naming the file and the line.
+std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
+                                const std::string& units);
+// The same for matrix4x4_rowmajor.
 std::vector<Rigid> ReadPoseFile(const std::string& path, const std::string& units);
+
+// Applies known intrinsics to an image dataset (calibrate --intrinsics FILE,
+// which overrides the manifest's `camera:` block). A camera without a size
+// takes the dataset's image_size; one with another size is refused with the
+// reason, as are pose-only datasets and unusable models (Camera::CheckModel).
+// Throws InputError naming cam.source.
+void SetKnownCamera(Dataset* d, const KnownCamera& cam);
 
 // Writes a manifest + pose file (used by the dataset generator and tests).
 struct DatasetWriteSpec {
@@ -148,6 +206,8 @@ struct DatasetWriteSpec {
   Setup setup = Setup::kEyeInHand;
   std::optional<GroundTruth> ground_truth;  // solvers' form, see GroundTruth
   std::string pose_file_name = "RobotPosesVec.txt";
+  PoseFormat pose_format = PoseFormat::kMatrix4x4RowMajor;  // of the written pose file
+  std::optional<Camera> camera;  // written as the inline `camera:` block (known intrinsics)
 };
 void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec);
 
