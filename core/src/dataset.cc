@@ -761,7 +761,8 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
                          "with '#')");
       }
       if (!std::isfinite(x)) {
-        throw InputError(where + "'" + tok + "' is not a finite number (a NaN or infinity: fix or remove the pose)");
+        throw InputError(where + "'" + tok +
+                         "' is not a finite number (a NaN or infinity: fix or remove the pose)");
       }
       v.push_back(x);
     }
