@@ -3,7 +3,6 @@
 add_library(rwhe_core SHARED
   src/rigid.cc
   src/camera.cc
-  src/camera_file_stub.cc  # TEMPORARY, see the file
   src/problem.cc
   src/registry.cc
   src/dataset.cc
