@@ -19,6 +19,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco) 
 find_package(VISP REQUIRED COMPONENTS visp_core visp_vision)
 find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(tinyxml2 REQUIRED)  # libtinyxml2-dev: imports tinyxml2::tinyxml2 (ViSP camera XML)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 # libapriltag-dev: its config imports apriltag::apriltag and apriltag::apriltag-utils

@@ -3,6 +3,7 @@
 add_library(rwhe_core SHARED
   src/rigid.cc
   src/camera.cc
+  src/camera_file.cc
   src/problem.cc
   src/registry.cc
   src/dataset.cc
@@ -18,7 +19,7 @@ target_include_directories(rwhe_core PUBLIC
 target_compile_features(rwhe_core PUBLIC cxx_std_17)
 target_link_libraries(rwhe_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp)
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp tinyxml2::tinyxml2)
 set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
 
