@@ -129,6 +129,19 @@ TEST_CASE("OpenCV calibration sample files, YAML and XML", "[camera]") {
     CHECK(kc.camera.height == 0);
     CHECK(HasNote(kc, "image size not given"));
   }
+  SECTION("14 coefficients with zero thin-prism and tilt terms are the 8-term model") {
+    const std::string path = dir + "/d14.yaml";
+    cv::Mat d14 = cv::Mat::zeros(14, 1, CV_64F);
+    for (int i = 0; i < 5; ++i) d14.at<double>(i) = d[i];
+    d14.at<double>(5) = 0.07;
+    WriteOpenCvSample(path, CvK(kFx, kFy, kCx, kCy), d14, kW, kH);
+    const KnownCamera kc = ReadCameraFile(path);
+    CHECK(kc.camera.dist == std::vector<double>{d[0], d[1], d[2], d[3], d[4], 0.07, 0, 0});
+    d14.at<double>(12) = 0.001;  // a tilt: not our model
+    WriteOpenCvSample(path, CvK(kFx, kFy, kCx, kCy), d14, kW, kH);
+    CHECK_INPUT_ERROR(ReadCameraFile(path), "d14.yaml", "field 'distortion_coefficients'",
+                      "got 14");
+  }
 }
 
 TEST_CASE("ROS camera_calibration YAML, plumb_bob and rational_polynomial", "[camera]") {
@@ -278,6 +291,14 @@ TEST_CASE("camera file errors name the file and the field", "[camera]") {
               "  data: [600, 0, 0, 600, 320, 240]\ndistortion_model: plumb_bob\n");
     CHECK_INPUT_ERROR(ReadCameraFile(dir + "/k32ros.yaml"), "k32ros.yaml", "field 'camera_matrix'",
                       "3x3", "got 3x2");
+    WriteText(dir + "/kscalar.yaml", "%YAML:1.0\ncamera_matrix: 3\n");
+    CHECK_INPUT_ERROR(ReadCameraFile(dir + "/kscalar.yaml"), "kscalar.yaml",
+                      "field 'camera_matrix'", "!!opencv-matrix");
+    WriteText(dir + "/kdata.yaml",
+              "%YAML:1.0\ncamera_matrix: !!opencv-matrix\n  rows: 3\n  cols: 3\n  dt: d\n"
+              "  data: [600, 0, 320, 0, 600, 240]\n");
+    CHECK_INPUT_ERROR(ReadCameraFile(dir + "/kdata.yaml"), "kdata.yaml", "field 'camera_matrix'",
+                      "malformed");
     WriteText(dir + "/k6.yaml", "camera_matrix:\n  data: [600, 0, 320, 0, 600, 240]\n");
     CHECK_INPUT_ERROR(ReadCameraFile(dir + "/k6.yaml"), "k6.yaml", "field 'camera_matrix'",
                       "3x3 matrix (9 numbers", "got 6");

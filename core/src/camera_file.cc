@@ -6,6 +6,7 @@
 #include <tinyxml2.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -154,10 +155,15 @@ cv::Mat CvMatrix(const Reader& rd, const cv::FileNode& n, const std::string& fie
     }
     return cv::Mat(v, true).t();
   }
+  if (!n.isMap()) {
+    rd.Fail(field,
+            "expected an !!opencv-matrix (rows, cols, dt, data), as cv::FileStorage "
+            "writes a cv::Mat");
+  }
   try {
     n >> m;
   } catch (const cv::Exception& e) {
-    rd.Fail(field, "malformed matrix (rows x cols must match the data): " + e.err);
+    rd.Fail(field, "malformed !!opencv-matrix (rows x cols must match the data): " + e.err);
   }
   if (m.empty()) {
     rd.Fail(field,
@@ -204,6 +210,16 @@ KnownCamera ReadOpenCv(const Reader& rd, const std::string& text) {
                                              std::to_string(d.rows) + "x" + std::to_string(d.cols));
     }
     for (size_t i = 0; i < d.total(); ++i) kc.camera.dist.push_back(d.at<double>(int(i)));
+    // calibrateCamera can return 12 or 14 terms (thin prism s1..s4, tilt
+    // tauX, tauY); when those extra terms are all zero the first 8 are the
+    // same model exactly.
+    std::vector<double>& dist = kc.camera.dist;
+    if ((dist.size() == 12 || dist.size() == 14) &&
+        std::all_of(dist.begin() + 8, dist.end(), [](double c) { return c == 0.0; })) {
+      kc.notes.push_back("distortion_coefficients: " + std::to_string(dist.size()) +
+                         " terms whose thin-prism/tilt terms are zero, read as the 8-term model");
+      dist.resize(8);
+    }
   }
   kc.camera.width = CvSize(rd, fs["image_width"], "image_width");
   kc.camera.height = CvSize(rd, fs["image_height"], "image_height");
