@@ -431,8 +431,9 @@ KnownCamera ReadVisp(const Reader& rd, const tinyxml2::XMLElement* root) {
             "</type><px>..</px><py>..</py><u0>..</u0><v0>..</v0></model>");
   }
   if (fisheye) kc.notes.push_back("ViSP ProjWithKannalaBrandtDistortion model ignored");
-  // Both models in one file are two separate fits of the same images (ViSP's
-  // calibration tools save both). The one with distortion is the better
+  // Both models in one file are two separate fits of the same images
+  // (vpXmlParserCamera::save adds the second <model> to the <camera> of the
+  // same name and size, as the test shows). The one with distortion is the better
   // description of the raw images the hand-eye views come from, and rwhe's
   // Camera reproduces ViSP's projection with it exactly (kud -> k1, below),
   // so it is preferred; the pinhole-only fit is kept for the single-model case.
