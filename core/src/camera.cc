@@ -66,7 +66,14 @@ std::string Camera::CheckModel() const {
   if (!K.allFinite()) return "camera matrix must be finite";
   if (!(K(0, 0) > 0) || !(K(1, 1) > 0)) return "focal lengths must be positive";
   if (K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1) {
-    return "the camera matrix must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]]";
+    return "the camera matrix must be [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]";
+  }
+  // OpenCV's projection and undistortion ignore K(0, 1): a skewed camera
+  // would be used as an unskewed one without a word.
+  if (std::abs(K(0, 1)) > 1e-9 * K(0, 0)) {
+    return "the camera matrix has a skew K[0][1] = " + std::to_string(K(0, 1)) +
+           ", which OpenCV's camera model (and so rwhe's) does not have; recalibrate without "
+           "skew or set it to 0";
   }
   if (dist.size() != 0 && dist.size() != 4 && dist.size() != 5 && dist.size() != 8) {
     return "expected 0, 4, 5 or 8 distortion coefficients (k1 k2 p1 p2 [k3 [k4 k5 k6]]), got " +

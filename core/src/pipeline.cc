@@ -111,8 +111,8 @@ std::string WeakIntrinsicsWarning(const Dataset& dataset, const CameraCalibratio
   std::string out = "the intrinsics estimated from the hand-eye views are weak (" + what + ")";
   if (std::isfinite(cal.x_sensitivity_deg)) {
     out += "; with their uncertainty the result may move by about " +
-           Num(cal.x_sensitivity_deg, 2) + " deg / " + Num(cal.x_sensitivity_mm, 1) +
-           " mm (1 sigma)";
+           Num(cal.x_sensitivity_deg, 3) + " deg / " + Num(cal.x_sensitivity_mm, 2) +
+           " mm (1 sigma), more if the lens model itself does not fit";
   }
   out += ": supply the camera's calibrated intrinsics with a 'camera:' block in " +
          dataset.manifest_path + " or calibrate --intrinsics FILE";
@@ -231,6 +231,14 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     CameraCalibration& cal = *out.intrinsics;
     if (cal.estimated && options.intrinsics_sensitivity) {
       IntrinsicsSensitivity(out.problem, views, &cal);
+    }
+    // The uncertainty itself is a weakness when it moves X by more than the
+    // closed-form methods' typical error on good data (the study's datasets
+    // stay under 0.5 mm and 0.02 deg; CS_synthetic_1, 15 views, 1.9 mm).
+    if (cal.x_sensitivity_mm > 1.0 || cal.x_sensitivity_deg > 0.1) {
+      cal.weaknesses.push_back("their uncertainty alone moves X by " +
+                               Num(cal.x_sensitivity_deg, 3) + " deg / " +
+                               Num(cal.x_sensitivity_mm, 2) + " mm");
     }
     if (!cal.weaknesses.empty()) cal.warnings.push_back(WeakIntrinsicsWarning(dataset, cal));
     out.warnings.insert(out.warnings.end(), cal.warnings.begin(), cal.warnings.end());

@@ -14,6 +14,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "rwhe/camera_file.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
 #include "rwhe/pipeline.h"
@@ -131,7 +132,7 @@ std::vector<std::string> SplitList(const std::string& s) {
 
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe calibrate: robot-world / hand-eye calibration of a dataset"};
-  std::string dataset_path, methods_arg = "all", detector = "auto", json_path;
+  std::string dataset_path, methods_arg = "all", detector = "auto", json_path, intrinsics;
   std::string init = rwhe::RunOptions().init;
   std::vector<std::string> plugins;
   bool list_methods = false, use_sb = false, quiet = false;
@@ -140,6 +141,9 @@ int Run(int argc, char** argv) {
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
   std::string corner_refine = "model";
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
+  app.add_option("--intrinsics", intrinsics,
+                 "known camera (OpenCV YAML/XML, ROS camera_info YAML or ViSP XML): Zhang "
+                 "calibration is skipped; overrides the manifest's camera: block");
   app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
   app.add_option("--detector", detector,
                  "board detector, or auto (default): the one named by board.type");
@@ -194,7 +198,8 @@ int Run(int argc, char** argv) {
   }
   if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
 
-  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  if (!intrinsics.empty()) rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics));
   rwhe::PrepareOptions prep;
   prep.detector = detector;
   prep.detector_options.use_sb = use_sb;

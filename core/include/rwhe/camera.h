@@ -6,8 +6,8 @@
 //   Vec2 px;
 //   cam.Project(Vec3(0.01, 0.02, 0.5), &px);  // == cv::projectPoints with K, dist
 //
-// Pixel centres are at integer coordinates, as in OpenCV; no skew is assumed
-// by the projection (K(0, 1) is ignored there).
+// Pixel centres are at integer coordinates, as in OpenCV; no skew (CheckModel
+// refuses one: OpenCV's projection ignores K(0, 1)).
 #pragma once
 
 #include <string>
@@ -38,7 +38,7 @@ struct Camera {
   std::vector<double> Coefficients8() const;
 
   // "" when the camera is usable: positive size (CheckSize) and focal
-  // lengths, an upper-triangular K with K(2,2) = 1, finite numbers and 0, 4,
+  // lengths, K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]], finite numbers and 0, 4,
   // 5 or 8 distortion coefficients. Otherwise the reason.
   std::string CheckModel() const;
   // CheckModel, and a distortion that is one-to-one over the whole image
