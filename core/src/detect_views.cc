@@ -87,10 +87,12 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
         i + 1 < n) {
       const std::string hint = detector->ExplainMiss(gray, board);
       if (!hint.empty() || miss_seconds / (i + 1) > 1.0) {
+        const std::string reasons = SummariseReasons(out.dropped);
+        const bool hint_told = reasons.find(hint) != std::string::npos;  // by the detector
         throw InputError(
             dataset.manifest_path + ": no board in the first " + std::to_string(i + 1) +
-            " images (" + SummariseReasons(out.dropped) + "); " +
-            (hint.empty() ? "" : dataset.ViewName(i) + ": " + hint + "; ") +
+            " images (" + reasons + "); " +
+            (hint.empty() || hint_told ? "" : dataset.ViewName(i) + ": " + hint + "; ") +
             "the board spec is the likely cause: check 'board' (" + BoardHint(board) +
             ") and --detector. Stopped early so as not to spend minutes on the rest.");
       }
