@@ -10,12 +10,13 @@
 //                --marker 0.03 --dictionary DICT_5X5_100 --occlusion 0.3
 //   make_dataset --out /tmp/t --board apriltag --cols 4 --rows 3 --tag-size 0.05
 //                --tag-spacing 0.015 --setup eye_to_hand
+//   make_dataset --out /tmp/f --width 640 --height 480 --camera-file camera.yaml
+//                --pose-format xyz_quat_xyzw      (known intrinsics, ROS pose order)
 //
 // Poses, rendering, occlusion and the per-view check: simulator.h and
 // render.h. The output depends only on the options: the same command writes
 // the same pixels and poses.
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <array>
 #include <filesystem>
@@ -53,6 +54,8 @@ struct Options {
   double tag_spacing = -1.0;  // < 0: the default
   int first_id = 0;
   std::string setup = "eye_in_hand";
+  std::string pose_format = "matrix4x4_rowmajor";
+  std::string camera_file;  // "": none
   bool force = false;
 };
 
@@ -146,8 +149,7 @@ int Run(int argc, char** argv) {
   app.add_option("--marker", o.marker, "charuco: marker side, m (default 0.75 of --square)");
   app.add_option("--dictionary", o.dictionary, "charuco: ArUco dictionary (OpenCV's name)")
       ->capture_default_str();
-  app.add_option("--family", o.family,
-                 "apriltag: tag36h11, tag25h9, tag16h5 or tagStandard41h12")
+  app.add_option("--family", o.family, "apriltag: tag36h11, tag25h9, tag16h5 or tagStandard41h12")
       ->capture_default_str();
   app.add_option("--tag-size", o.tag_size,
                  "apriltag: side of the detected square, m (default 0.05; datasets/README.md)");
@@ -160,8 +162,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--blur", g.render.blur_sigma, "Gaussian blur sigma, px (0: none)")
       ->capture_default_str();
-  app.add_option("--supersample", g.render.supersample,
-                 "n x n rays per edge pixel (anti-aliasing)")
+  app.add_option("--supersample", g.render.supersample, "n x n rays per edge pixel (anti-aliasing)")
       ->capture_default_str();
   app.add_option("--occlusion", g.occlusion,
                  "fraction of the views with a grey card over part of the board (charuco and "
@@ -181,6 +182,18 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--check,!--no-check", g.check,
                "detect each view and skip those not read as they should (default: on)");
+  // Files.
+  std::string format_names;
+  for (rwhe::PoseFormat f : rwhe::PoseFormats()) {
+    format_names += (format_names.empty() ? "" : ", ") + std::string(rwhe::PoseFormatName(f));
+  }
+  app.add_option("--pose-format", o.pose_format,
+                 "layout of the robot pose file (datasets/README.md): " + format_names)
+      ->capture_default_str();
+  app.add_option("--camera-file", o.camera_file,
+                 "also write the true camera to this file beside the manifest (OpenCV "
+                 "FileStorage, .yaml or .xml) and name it in the manifest's camera: block "
+                 "(known intrinsics)");
   app.add_flag("--force", o.force, "replace a dataset already in --out");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "make_dataset"); code >= 0) return code;
 
@@ -192,11 +205,24 @@ int Run(int argc, char** argv) {
     std::cerr << "make_dataset: --fx (and --fy) must be positive\n";
     return 2;
   }
+  rwhe::DatasetFileOptions files;
+  if (!rwhe::ParsePoseFormat(o.pose_format, &files.pose_format)) {
+    std::cerr << "make_dataset: --pose-format " << o.pose_format << " is not one of "
+              << format_names << "\n";
+    return 2;
+  }
+  if (!o.camera_file.empty()) {
+    if (const std::string why = rwhe::CheckCameraFileName(o.camera_file); !why.empty()) {
+      std::cerr << "make_dataset: --camera-file: " << why << "\n";
+      return 2;
+    }
+    files.camera_file = o.camera_file;
+  }
   std::vector<double> dist(5, 0.0);  // k3 = 0 when 4 are given
   for (size_t i = 0; i < o.dist.size(); ++i) dist[i] = o.dist[i];
-  g.camera = rwhe::Camera::Make(o.width, o.height, o.fx, o.fy > 0 ? o.fy : o.fx,
-                                    o.cx >= 0 ? o.cx : 0.5 * o.width,
-                                    o.cy >= 0 ? o.cy : 0.5 * o.height, dist);
+  g.camera =
+      rwhe::Camera::Make(o.width, o.height, o.fx, o.fy > 0 ? o.fy : o.fx,
+                         o.cx >= 0 ? o.cx : 0.5 * o.width, o.cy >= 0 ? o.cy : 0.5 * o.height, dist);
   g.board = MakeBoard(o);
   g.setup = o.setup == "eye_to_hand" ? rwhe::Setup::kEyeToHand : rwhe::Setup::kEyeInHand;
   g.SetDefaultTruth();
@@ -214,7 +240,8 @@ int Run(int argc, char** argv) {
     }
     std::vector<fs::path> ours, others;
     for (const auto& e : fs::directory_iterator(out)) {
-      (rwhe::IsGeneratedFile(e.path().filename().string()) ? ours : others).push_back(e.path());
+      const std::string f = e.path().filename().string();
+      (rwhe::IsGeneratedFile(f) || f == o.camera_file ? ours : others).push_back(e.path());
     }
     if (!others.empty()) {
       std::cerr << "make_dataset: --out " << o.out << " holds other files (e.g. "
@@ -238,7 +265,7 @@ int Run(int argc, char** argv) {
   }
   std::string name = o.name.empty() ? out.filename().string() : o.name;
   if (name.empty()) name = out.parent_path().filename().string();
-  rwhe::WriteGeneratedDataset(out.string(), name, g, d, CommandLine(argc, argv));
+  rwhe::WriteGeneratedDataset(out.string(), name, g, d, CommandLine(argc, argv), files);
   std::cout << "wrote " << d.views.size() << " views to " << (out / "dataset.yaml").string()
             << "\n";
   return 0;

@@ -485,9 +485,49 @@ bool IsGeneratedFile(const std::string& f) {
   return f == "dataset.yaml" || f == "RobotPosesVec.txt" || std::regex_match(f, image);
 }
 
+std::string CheckCameraFileName(const std::string& name) {
+  if (name.empty() || name.find_first_of("/\\") != std::string::npos || name == "." ||
+      name == "..") {
+    return "camera file '" + name + "': give a plain file name (it is written beside the manifest)";
+  }
+  if (IsGeneratedFile(name)) return "camera file '" + name + "': the name of another output file";
+  const std::string ext = fs::path(name).extension().string();
+  if (ext != ".yaml" && ext != ".yml" && ext != ".xml") {
+    return "camera file '" + name + "': the name must end in .yaml, .yml or .xml (OpenCV "
+           "FileStorage YAML or XML)";
+  }
+  return "";
+}
+
+void WriteOpenCvCameraFile(const std::string& path, const Camera& camera) {
+  cv::Mat K(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = camera.K(r, c);
+  // A column, as cv::calibrateCamera returns it and the sample writes it.
+  const std::vector<double> coeffs = camera.dist.empty() ? std::vector<double>(5, 0.0) : camera.dist;
+  cv::Mat dist(static_cast<int>(coeffs.size()), 1, CV_64F);
+  for (size_t i = 0; i < coeffs.size(); ++i) dist.at<double>(static_cast<int>(i), 0) = coeffs[i];
+  try {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) throw InputError(path + ": cannot write");
+    fs << "image_width" << camera.width;
+    fs << "image_height" << camera.height;
+    fs << "camera_matrix" << K;
+    fs << "distortion_coefficients" << dist;
+    fs.release();
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": cannot write (" + e.what() + ")");
+  }
+}
+
 void WriteGeneratedDataset(const std::string& directory, const std::string& name,
                            const GeneratorOptions& o, const GeneratedDataset& d,
-                           const std::string& command) {
+                           const std::string& command, const DatasetFileOptions& files) {
+  if (!files.camera_file.empty()) {
+    if (const std::string why = CheckCameraFileName(files.camera_file); !why.empty()) {
+      throw InputError(why);
+    }
+  }
   const fs::path out(directory);
   fs::create_directories(out);
   DatasetWriteSpec spec;
@@ -503,6 +543,7 @@ void WriteGeneratedDataset(const std::string& directory, const std::string& name
   spec.board = o.board;
   spec.setup = o.setup;
   spec.ground_truth = GroundTruth{o.x, o.z};  // the solvers' form, as GroundTruth keeps it
+  spec.pose_format = files.pose_format;
   for (const GeneratedView& v : d.views) {
     const std::string file = (out / v.image_name).string();
     if (!WritePng(file, v.image)) throw InputError(file + ": cannot write");
@@ -526,6 +567,11 @@ void WriteGeneratedDataset(const std::string& directory, const std::string& name
        << "#   " << command << "\n";
   yaml << body;
   const Camera& cam = o.camera;
+  if (!files.camera_file.empty()) {
+    WriteOpenCvCameraFile((out / files.camera_file).string(), cam);
+    yaml << "camera:   # known intrinsics (the renderer's camera): Zhang calibration is skipped\n"
+         << "  file: " << files.camera_file << "\n";
+  }
   yaml << "camera_truth:   # the renderer's camera, for information (not read by calibration)\n"
        << "  K:\n";
   WriteMatrix(yaml, cam.K, "    ");

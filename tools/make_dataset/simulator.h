@@ -25,9 +25,8 @@
 // pattern is at least edge_margin px inside the distorted image.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -42,8 +41,8 @@ namespace rwhe {
 struct GeneratorOptions {
   int views = 12;
   uint64_t seed = 1;
-  Camera camera;  // default: 1024 x 768, f = 900 px, mild barrel distortion
-  BoardSpec board;    // default: chessboard, 9 x 6 inner corners of 30 mm
+  Camera camera;    // default: 1024 x 768, f = 900 px, mild barrel distortion
+  BoardSpec board;  // default: chessboard, 9 x 6 inner corners of 30 mm
   Setup setup = Setup::kEyeInHand;
   // The answer in the solvers' form (see above). Defaults: DefaultToolFromCam
   // and DefaultBaseFromTarget for eye-in-hand, DefaultBaseFromCam and
@@ -105,9 +104,9 @@ struct GeneratedView {
   cv::Mat image;
   Rigid cam_from_target;
   Rigid base_from_tool;
-  size_t candidate = 0;        // index in the sampler's order
-  std::vector<Vec2> occluder;  // empty: none
-  int corners_detected = -1;   // -1: not checked
+  size_t candidate = 0;         // index in the sampler's order
+  std::vector<Vec2> occluder;   // empty: none
+  int corners_detected = -1;    // -1: not checked
   double detection_error = -1;  // px, largest; -1: not checked
 };
 
@@ -122,13 +121,34 @@ struct GeneratedDataset {
 // Renders and checks the views; progress lines go to `log` (may be null).
 GeneratedDataset GenerateDataset(const GeneratorOptions& options, std::ostream* log);
 
+// How the files are written (the defaults: today's layout, a 4x4 pose file
+// and no camera file).
+struct DatasetFileOptions {
+  // Layout of RobotPosesVec.txt (the manifest's robot_poses.format).
+  PoseFormat pose_format = PoseFormat::kMatrix4x4RowMajor;
+  // Non-empty: the true camera is also written, as OpenCV's calibration
+  // sample writes it (cv::FileStorage: camera_matrix, distortion_coefficients,
+  // image_width, image_height), to this file beside the manifest (a plain
+  // name ending in .yaml, .yml or .xml), and the manifest gets
+  // `camera: {file: <name>}`: known intrinsics.
+  std::string camera_file;
+};
+// "" when `name` is a usable DatasetFileOptions::camera_file, else why not.
+std::string CheckCameraFileName(const std::string& name);
+
+// Writes the true camera in OpenCV FileStorage form (YAML or XML by the
+// extension of `path`). Throws rwhe::InputError when it cannot be written.
+void WriteOpenCvCameraFile(const std::string& path, const Camera& camera);
+
 // Writes dataset.yaml (named `name`, headed by `command`, with the true
-// camera and the rendering settings for information), the pose file and the
-// images into `directory`, then reads the manifest back with LoadDataset.
-// Throws rwhe::InputError when a file cannot be written or read back.
+// camera and the rendering settings for information), the pose file, the
+// images and the camera file (files.camera_file) into `directory`, then
+// reads the manifest back with LoadDataset. Throws rwhe::InputError when a
+// file cannot be written or read back.
 void WriteGeneratedDataset(const std::string& directory, const std::string& name,
                            const GeneratorOptions& options, const GeneratedDataset& dataset,
-                           const std::string& command);
+                           const std::string& command,
+                           const DatasetFileOptions& files = DatasetFileOptions());
 
 // The views' file names WriteGeneratedDataset writes (what --force replaces).
 bool IsGeneratedFile(const std::string& file_name);
