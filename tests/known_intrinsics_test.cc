@@ -282,4 +282,8 @@ TEST_CASE("single-tag eye-to-hand: weak self-calibration warns to give camera:",
   CHECK_THAT(warnings, Catch::Contains("camera:"));
   CHECK_THAT(warnings, Catch::Contains("deg"));
   CHECK_THAT(warnings, Catch::Contains("mm"));
+  // Known core issue (not checked here): on this set cv::calibrateCamera's
+  // standard deviations are NaN, and the sensitivity comes out as 0.000 deg /
+  // 0.00 mm (std::max(0.0, NaN) in pipeline.cc) although X is off by ~0.16 deg
+  // / 1.7 mm; once fixed, check x_sensitivity_mm > 0 or NaN with a warning.
 }
