@@ -225,8 +225,30 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   for (int k = 0; k < 9 && k < std_intrinsics.rows; ++k) {
     cal.stddev.push_back(std_intrinsics.at<double>(k));
   }
-  cal.covariance = IntrinsicsCovariance(views, cal.camera, rvecs, tvecs);
-  cal.weaknesses = Weaknesses(cal, views);
+  // Views that leave an intrinsic undetermined (one small board, few
+  // views) make OpenCV's standard deviations NaN: say so, and keep no
+  // covariance to propagate.
+  bool determined = cal.stddev.size() == 9;
+  for (double s : cal.stddev) determined = determined && std::isfinite(s);
+  if (determined) cal.covariance = IntrinsicsCovariance(views, cal.camera, rvecs, tvecs);
+  if (!determined || cal.covariance.empty()) {
+    cal.covariance.clear();
+    cal.weaknesses.push_back("the views do not determine all the intrinsics (their standard "
+                             "deviations are undefined)");
+  }
+  std::vector<std::string> weak = Weaknesses(cal, views);
+  cal.weaknesses.insert(cal.weaknesses.begin(), weak.begin(), weak.end());
+  if (!cal.weaknesses.empty()) {
+    cv::Mat k2 = K.clone(), d2 = dist.clone();
+    std::vector<cv::Mat> r2, t2;
+    const double rms = cv::calibrateCamera(object_points, image_points, cv::Size(width, height),
+                                           k2, d2, r2, t2, cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3);
+    Camera reduced = cal.camera;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) reduced.K(r, c) = k2.at<double>(r, c);
+    reduced.dist.assign(d2.begin<double>(), d2.end<double>());
+    if (std::isfinite(rms) && reduced.CheckModel().empty()) cal.reduced = reduced;
+  }
   return cal;
 }
 

@@ -42,6 +42,26 @@ CameraCalibration PrepareCamera(const Dataset& dataset, std::vector<BoardView>* 
   return cal;
 }
 
+// X by opencv.park with every view's pose recomputed through `camera`;
+// false when the method is not registered or fails.
+bool SolveThrough(const Problem& problem, const std::map<int, const BoardView*>& by_index,
+                  const Camera& camera, Rigid* x) {
+  const std::string method = "opencv.park";
+  if (!SolverRegistry().Has(method)) return false;
+  Problem p;
+  p.camera = camera;
+  for (const View& v : problem.views) {
+    View w = v;
+    auto it = by_index.find(v.dataset_index);
+    if (it == by_index.end() || !ViewPose(*it->second, camera, &w)) return false;
+    p.views.push_back(std::move(w));
+  }
+  const MethodResult r = RunMethod(method, p, std::nullopt);
+  if (r.status != "ok") return false;
+  *x = r.estimate->tool_from_cam;
+  return true;
+}
+
 // How far X (opencv.park) may move with the intrinsics' uncertainty: the
 // Jacobian of X (rotation vector, translation) with respect to the 9
 // intrinsics by central differences at a tenth of their sigma, the views'
@@ -49,28 +69,21 @@ CameraCalibration PrepareCamera(const Dataset& dataset, std::vector<BoardView>* 
 // propagated through it.
 void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>& views,
                            CameraCalibration* cal) {
-  const std::string method = "opencv.park";
-  if (!SolverRegistry().Has(method) || cal->stddev.size() < 9 || cal->covariance.size() != 81) {
-    return;
-  }
   std::map<int, const BoardView*> by_index;
   for (const BoardView& bv : views) by_index[static_cast<int>(bv.index)] = &bv;
-  auto solve = [&](const Camera& camera, Rigid* x) {
-    Problem p;
-    p.camera = camera;
-    for (const View& v : problem.views) {
-      View w = v;
-      auto it = by_index.find(v.dataset_index);
-      if (it == by_index.end() || !ViewPose(*it->second, camera, &w)) return false;
-      p.views.push_back(std::move(w));
-    }
-    const MethodResult r = RunMethod(method, p, std::nullopt);
-    if (r.status != "ok") return false;
-    *x = r.estimate->tool_from_cam;
-    return true;
+  const auto solve = [&](const Camera& camera, Rigid* x) {
+    return SolveThrough(problem, by_index, camera, x);
   };
   Rigid x0;
   if (!solve(cal->camera, &x0)) return;
+  if (cal->reduced) {
+    Rigid xr;
+    if (solve(*cal->reduced, &xr)) {
+      cal->model_shift_deg = Deg(GeodesicAngle(xr.linear(), x0.linear()));
+      cal->model_shift_mm = 1e3 * (xr.translation() - x0.translation()).norm();
+    }
+  }
+  if (cal->stddev.size() < 9 || cal->covariance.size() != 81) return;
   Eigen::Matrix<double, 6, 9> jac;
   for (int k = 0; k < 9; ++k) {
     const double h = 0.1 * cal->stddev[k];
@@ -98,6 +111,7 @@ void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>&
   }
   const Eigen::Map<const Eigen::Matrix<double, 9, 9, Eigen::RowMajor>> cov(cal->covariance.data());
   const Eigen::Matrix<double, 6, 6> cov_x = jac * cov * jac.transpose();
+  if (!cov_x.allFinite()) return;
   cal->x_sensitivity_deg = Deg(std::sqrt(std::max(0.0, cov_x.topLeftCorner<3, 3>().trace())));
   cal->x_sensitivity_mm = 1e3 * std::sqrt(std::max(0.0, cov_x.bottomRightCorner<3, 3>().trace()));
 }
@@ -113,6 +127,12 @@ std::string WeakIntrinsicsWarning(const Dataset& dataset, const CameraCalibratio
     out += "; with their uncertainty the result may move by about " +
            Num(cal.x_sensitivity_deg, 3) + " deg / " + Num(cal.x_sensitivity_mm, 2) +
            " mm (1 sigma), more if the lens model itself does not fit";
+  } else {
+    out += "; how far that moves the result cannot be bounded from their covariance";
+  }
+  if (std::isfinite(cal.model_shift_deg)) {
+    out += "; fitting only k1 p1 p2 of the distortion moves it by " +
+           Num(cal.model_shift_deg, 3) + " deg / " + Num(cal.model_shift_mm, 2) + " mm";
   }
   out += ": supply the camera's calibrated intrinsics with a 'camera:' block in " +
          dataset.manifest_path + " or calibrate --intrinsics FILE";

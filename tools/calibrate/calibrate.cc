@@ -97,6 +97,13 @@ json CameraJson(const rwhe::CameraCalibration& cal) {
     j["stddev"] = sd;
     j["x_sensitivity"] = {{"deg", NumberOrNull(cal.x_sensitivity_deg)},
                           {"mm", NumberOrNull(cal.x_sensitivity_mm)}};
+    j["weaknesses"] = cal.weaknesses;
+    if (cal.reduced) {
+      j["reduced_model"] = {{"K", Matrix3Json(cal.reduced->K)},
+                            {"dist", cal.reduced->dist},
+                            {"x_shift_deg", NumberOrNull(cal.model_shift_deg)},
+                            {"x_shift_mm", NumberOrNull(cal.model_shift_mm)}};
+    }
   }
   return j;
 }

@@ -93,6 +93,12 @@ struct CameraCalibration {
   // differences. NaN when not computed (no solver registered).
   double x_sensitivity_deg = kNaN;
   double x_sensitivity_mm = kNaN;
+  // Estimated and weak only: the same views fitted with the distortion
+  // reduced to k1 p1 p2 (k2 = k3 = 0), a model few views can support, and
+  // how far X (opencv.park) moves between the two fits (NaN: not computed).
+  std::optional<Camera> reduced;
+  double model_shift_deg = kNaN;
+  double model_shift_mm = kNaN;
   // Estimated only: what makes the estimate weak, one phrase each ("only 8
   // views", "principal point 24 px from the image centre"); PrepareProblem
   // turns them into one warning with the sensitivity above.
