@@ -11,6 +11,7 @@ add_library(rwhe_core SHARED
   src/detect_views.cc
   src/intrinsics.cc
   src/consistency.cc
+  src/diagnosis.cc
   src/detector_select.cc
   src/synthetic.cc
 )

@@ -1,31 +1,158 @@
 #include "rwhe/consistency.h"
 
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 namespace rwhe {
 
-double BrokenFraction(const Problem& p, const std::vector<bool>& kept, size_t v,
-                      const ConsistencyOptions& options) {
-  const double tol = Rad(options.angle_tol_deg);
-  int broken = 0, total = 0;
+namespace {
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+// Of view v's pairs with the other kept views: how many, how many break,
+// how many of those break the angle, and how many the pitch.
+struct ViewCount {
+  int total = 0;
+  int broken = 0;
+  int angle = 0;
+  int pitch = 0;
+  double Fraction() const { return total ? static_cast<double>(broken) / total : 0.0; }
+};
+
+ViewCount CountView(const Problem& p, const std::vector<bool>& kept, size_t v,
+                    const ConsistencyOptions& options) {
+  ViewCount c;
   for (size_t j = 0; j < p.views.size(); ++j) {
     if (j == v || !kept[j]) continue;
-    const double a =
-        RotationAngle((p.views[j].base_from_tool.inverse() * p.views[v].base_from_tool).linear());
-    const double b =
-        RotationAngle((p.views[j].cam_from_target * p.views[v].cam_from_target.inverse()).linear());
-    ++total;
-    if (std::abs(a - b) > tol) ++broken;
+    const PairCheck pc = CheckPair(p.views[v], p.views[j], options);
+    ++c.total;
+    c.broken += pc.Broken();
+    c.angle += pc.angle_broken;
+    c.pitch += pc.pitch_broken;
   }
-  return total ? static_cast<double>(broken) / total : 0.0;
+  return c;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  double med = v[m];
+  if (v.size() % 2 == 0) med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + m));
+  return med;
+}
+
+// median + k * 1.4826 * MAD, at least `floor`.
+double RobustLimit(const std::vector<double>& v, double k, double floor) {
+  const double med = Median(v);
+  std::vector<double> dev;
+  for (double x : v) dev.push_back(std::abs(x - med));
+  return std::max(floor, med + k * 1.4826 * Median(dev));
+}
+
+}  // namespace
+
+Screw ScrewOf(const Rigid& motion) {
+  Screw s;
+  const Vec3 aa = AxisAngleFromRotation(motion.linear());
+  s.angle = aa.norm();
+  if (s.angle > 1e-12) s.axis = aa / s.angle;
+  s.pitch = motion.translation().dot(s.axis);
+  return s;
+}
+
+PairCheck CheckPair(const View& vi, const View& vj, const ConsistencyOptions& options) {
+  const Rigid a = vj.base_from_tool.inverse() * vi.base_from_tool;
+  const Rigid b = vj.cam_from_target * vi.cam_from_target.inverse();
+  const Screw sa = ScrewOf(a), sb = ScrewOf(b);
+  PairCheck c;
+  c.angle_a = sa.angle;
+  c.angle_b = sb.angle;
+  c.pitch_a = sa.pitch;
+  c.pitch_b = sb.pitch;
+  c.translation_b = b.translation().norm();
+  c.angle_broken = std::abs(sa.angle - sb.angle) > Rad(options.angle_tol_deg);
+  const double min_angle = Rad(options.pitch_min_angle_deg);
+  c.pitch_compared = sa.angle > min_angle && sb.angle > min_angle;
+  if (c.pitch_compared) {
+    // Near a half turn the axis' sign is noise, and with it the pitch's.
+    const bool half_turn = std::max(sa.angle, sb.angle) > kPi - Rad(10.0);
+    const double diff = half_turn ? std::abs(std::abs(sa.pitch) - std::abs(sb.pitch))
+                                  : std::abs(sa.pitch - sb.pitch);
+    c.pitch_tol = options.pitch_tol_m + options.pitch_tol_rel * c.translation_b;
+    c.pitch_broken = diff > c.pitch_tol;
+  }
+  return c;
+}
+
+double BrokenFraction(const Problem& p, const std::vector<bool>& kept, size_t v,
+                      const ConsistencyOptions& options) {
+  return CountView(p, kept, v, options).Fraction();
+}
+
+PairCount CountBrokenPairs(const Problem& p, const ConsistencyOptions& options) {
+  // The invariants cannot see every misreading: inverted robot poses give
+  // relative motions conjugate to the inverses of the true ones, with the
+  // same angles and pitches. One common R_X must also map every B axis onto
+  // its A axis; it is fitted to all pairs (Kabsch on the axis-angle vectors).
+  struct Axes {
+    Vec3 alpha, beta;
+  };
+  std::vector<Axes> axes;
+  std::vector<bool> broken, angle_broken;
+  for (size_t i = 0; i < p.views.size(); ++i) {
+    for (size_t j = i + 1; j < p.views.size(); ++j) {
+      const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
+      const Rigid a = p.views[j].base_from_tool.inverse() * p.views[i].base_from_tool;
+      const Rigid b = p.views[j].cam_from_target * p.views[i].cam_from_target.inverse();
+      axes.push_back({AxisAngleFromRotation(a.linear()), AxisAngleFromRotation(b.linear())});
+      broken.push_back(pc.Broken());
+      angle_broken.push_back(pc.angle_broken);
+    }
+  }
+  // Fitted to the pairs that keep the invariants, then twice again to those
+  // that also fit, so that a few bad views do not spoil R_X for the rest.
+  std::vector<bool> fits(axes.size());
+  for (size_t k = 0; k < axes.size(); ++k) fits[k] = !broken[k];
+  for (int round = 0; round < 3; ++round) {
+    Mat3 h = Mat3::Zero();
+    for (size_t k = 0; k < axes.size(); ++k)
+      if (fits[k]) h += axes[k].beta * axes[k].alpha.transpose();
+    Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Mat3 d = Mat3::Identity();
+    d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    const Mat3 r = svd.matrixV() * d * svd.matrixU().transpose();
+    for (size_t k = 0; k < axes.size(); ++k) {
+      const double misfit = (axes[k].alpha - r * axes[k].beta).norm();
+      fits[k] = !broken[k] &&
+                misfit <= Rad(options.angle_tol_deg) + options.axis_tol_rel * axes[k].alpha.norm();
+    }
+  }
+  PairCount c;
+  for (size_t k = 0; k < axes.size(); ++k) {
+    ++c.pairs;
+    c.broken += !fits[k];
+    c.angle_broken += angle_broken[k];
+  }
+  return c;
 }
 
 ConsistencyReport CheckMotionConsistency(const Problem& problem, double tol_deg) {
-  ConsistencyReport report;
   ConsistencyOptions options;
   options.angle_tol_deg = tol_deg;
+  return CheckMotionConsistency(problem, options);
+}
+
+ConsistencyReport CheckMotionConsistency(const Problem& problem,
+                                         const ConsistencyOptions& options) {
+  ConsistencyReport report;
   const std::vector<bool> kept(problem.views.size(), true);
   for (size_t v = 0; v < problem.views.size(); ++v) {
     const double f = BrokenFraction(problem, kept, v, options);
@@ -45,13 +172,13 @@ void EnforceConsistency(Problem* problem, const ConsistencyOptions& options,
   std::vector<bool> kept(p.views.size(), true);
   for (;;) {
     size_t worst = 0;
-    double worst_f = 0;
+    ViewCount worst_c;
     for (size_t v = 0; v < p.views.size(); ++v) {
       if (!kept[v]) continue;
-      const double f = BrokenFraction(p, kept, v, options);
-      if (f > worst_f) worst_f = f, worst = v;
+      const ViewCount c = CountView(p, kept, v, options);
+      if (c.Fraction() > worst_c.Fraction()) worst_c = c, worst = v;
     }
-    if (worst_f <= 0.5) break;
+    if (worst_c.Fraction() <= 0.5) break;
     View other;
     bool fixed = false;
     if (alternative && alternative(worst, &other)) {
@@ -66,9 +193,20 @@ void EnforceConsistency(Problem* problem, const ConsistencyOptions& options,
     if (!fixed) {
       kept[worst] = false;
       std::ostringstream why;
-      why << "breaks motion consistency: the tool and camera rotation angles differ by more "
-          << options.angle_tol_deg << " deg for " << static_cast<int>(100 * worst_f + 0.5)
-          << "% of its pairs (robot pose not matching the image, or images out of order)";
+      why << "breaks motion consistency with " << worst_c.broken << " of " << worst_c.total
+          << " views (" << static_cast<int>(100 * worst_c.Fraction() + 0.5) << "%): ";
+      if (worst_c.angle > 0) {
+        why << "the tool and camera rotation angles differ by more than " << options.angle_tol_deg
+            << " deg for " << worst_c.angle;
+        if (worst_c.pitch > 0) why << ", ";
+      }
+      if (worst_c.pitch > 0) {
+        why << "their pitch (translation along the rotation axis) differs by more than "
+            << Fixed(1e3 * options.pitch_tol_m, 0) << " mm + "
+            << Fixed(100 * options.pitch_tol_rel, 0) << "% of the camera's translation for "
+            << worst_c.pitch;
+      }
+      why << " (robot pose not matching the image, or images out of order)";
       dropped->push_back({p.views[worst].name, why.str()});
     }
   }
@@ -76,6 +214,100 @@ void EnforceConsistency(Problem* problem, const ConsistencyOptions& options,
   for (size_t v = 0; v < p.views.size(); ++v)
     if (kept[v]) views.push_back(std::move(p.views[v]));
   p.views = std::move(views);
+}
+
+bool EstimateToolFromCam(const Problem& p, const ConsistencyOptions& options,
+                         Rigid* tool_from_cam) {
+  struct Pair {
+    Rigid a, b;
+  };
+  std::vector<Pair> pairs;
+  Mat3 h = Mat3::Zero();  // sum of beta alpha^T
+  std::vector<Vec3> axes;
+  for (size_t i = 0; i < p.views.size(); ++i) {
+    for (size_t j = i + 1; j < p.views.size(); ++j) {
+      const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
+      if (pc.Broken() || std::min(pc.angle_a, pc.angle_b) < Rad(5.0)) continue;
+      const Rigid a = p.views[j].base_from_tool.inverse() * p.views[i].base_from_tool;
+      const Rigid b = p.views[j].cam_from_target * p.views[i].cam_from_target.inverse();
+      const Vec3 alpha = AxisAngleFromRotation(a.linear());
+      const Vec3 beta = AxisAngleFromRotation(b.linear());
+      h += beta * alpha.transpose();
+      axes.push_back(alpha.normalized());
+      pairs.push_back({a, b});
+    }
+  }
+  double spread = 0;
+  for (size_t k = 1; k < axes.size(); ++k) spread = std::max(spread, axes[0].cross(axes[k]).norm());
+  if (pairs.size() < 2 || spread < std::sin(Rad(5.0))) return false;
+  // Kabsch: R minimising sum |alpha - R beta|^2.
+  Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 d = Mat3::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Mat3 r = svd.matrixV() * d * svd.matrixU().transpose();
+  // (R_A - I) t_X = R_X t_B - t_A, normal equations.
+  Mat3 n = Mat3::Zero();
+  Vec3 rhs = Vec3::Zero();
+  for (const Pair& q : pairs) {
+    const Mat3 m = q.a.linear() - Mat3::Identity();
+    n += m.transpose() * m;
+    rhs += m.transpose() * (r * q.b.translation() - q.a.translation());
+  }
+  *tool_from_cam = MakeRigid(r, n.ldlt().solve(rhs));
+  return tool_from_cam->matrix().allFinite();
+}
+
+LoopResiduals ComputeLoopResiduals(const Problem& p, const Rigid& tool_from_cam) {
+  const Rigid z = AverageBaseFromTarget(p, tool_from_cam);
+  LoopResiduals r;
+  for (const View& v : p.views) {
+    Vec3 centre = Vec3::Zero();
+    for (const Vec3& w : v.target_points) centre += w;
+    if (!v.target_points.empty()) centre /= static_cast<double>(v.target_points.size());
+    const Rigid zi = v.base_from_tool * tool_from_cam * v.cam_from_target;
+    r.translation.push_back((zi * centre - z * centre).norm());
+    r.rotation.push_back(GeodesicAngle(zi.linear(), z.linear()));
+  }
+  return r;
+}
+
+void DropLoopOutliers(Problem* problem, const ConsistencyOptions& options,
+                      std::vector<DroppedView>* dropped) {
+  Problem& p = *problem;
+  const size_t max_drops = p.views.size() / 4;
+  for (size_t drops = 0; drops < max_drops && p.views.size() >= 5; ++drops) {
+    Rigid x;
+    if (!EstimateToolFromCam(p, options, &x)) return;
+    const LoopResiduals r = ComputeLoopResiduals(p, x);
+    const double limit_t = RobustLimit(r.translation, options.loop_sigmas, options.loop_floor_m);
+    const double limit_r =
+        RobustLimit(r.rotation, options.loop_sigmas, Rad(options.loop_floor_deg));
+    size_t worst = 0;
+    double worst_score = 0;
+    for (size_t v = 0; v < p.views.size(); ++v) {
+      const double score = std::max(r.translation[v] / limit_t, r.rotation[v] / limit_r);
+      if (score > worst_score) worst_score = score, worst = v;
+    }
+    if (worst_score <= 1.0) return;
+    const ViewCount c = CountView(p, std::vector<bool>(p.views.size(), true), worst, options);
+    int pitch_compared = 0;
+    for (size_t j = 0; j < p.views.size(); ++j) {
+      if (j != worst)
+        pitch_compared += CheckPair(p.views[worst], p.views[j], options).pitch_compared;
+    }
+    std::ostringstream why;
+    why << "breaks motion consistency: its loop base_from_tool * X * cam_from_target misses the "
+           "common base_from_target by "
+        << Fixed(1e3 * r.translation[worst], 1) << " mm / " << Fixed(Deg(r.rotation[worst]), 2)
+        << " deg (limit " << Fixed(1e3 * limit_t, 1) << " mm / " << Fixed(Deg(limit_r), 2)
+        << " deg; median of the views " << Fixed(1e3 * Median(r.translation), 1) << " mm / "
+        << Fixed(Deg(Median(r.rotation)), 2) << " deg), and its motions' pitch (translation "
+        << "along the rotation axis) disagrees with the camera's for " << c.pitch << " of "
+        << pitch_compared << " pairs, the angle for " << c.angle << " of " << c.total
+        << " (robot pose off, or not matching the image)";
+    dropped->push_back({p.views[worst].name, why.str()});
+    p.views.erase(p.views.begin() + static_cast<long>(worst));
+  }
 }
 
 void CheckMotionNotDegenerate(const Problem& p, const std::string& source) {
