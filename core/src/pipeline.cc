@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "rwhe/diagnosis.h"
+
 namespace rwhe {
 
 namespace {
@@ -198,10 +200,13 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
       return ViewPose(ReverseCornerOrder(views[v]), *out.problem.camera, other);
     };
     if (options.progress) options.progress("checking motion consistency", 0, 1);
+    // Most pairs broken: the data are read wrongly (frame, units, setup); say how.
+    ThrowIfMotionsInconsistent(dataset, out.problem, consistency);
     EnforceConsistency(&out.problem, consistency, flip,
                        "corner order reversed: the board was detected from the opposite corner "
                        "(flipped), which broke motion consistency",
                        &out.dropped, &out.corrected);
+    DropLoopOutliers(&out.problem, consistency, &out.dropped);
     if (options.progress) options.progress("checking motion consistency", 1, 1);
     for (const View& v : out.problem.views) poses[v.dataset_index] = v.cam_from_target;
   }

@@ -1,0 +1,276 @@
+// Motion diagnosis and the few-views rules on the shipped sim_chessboard and
+// sim_eye_to_hand: data read wrongly (frame, units, setup) is named with the
+// fix; one robot pose off by 2 cm is dropped by name, the rest kept.
+// Detection runs once per dataset; the pure functions get in-memory problems
+// and the pipeline runs end to end for a few cases only.
+#include "rwhe/diagnosis.h"
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+#include "rwhe/pipeline.h"
+#include "test_util.h"
+
+using namespace rwhe;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Shipped(const std::string& name) {
+  return std::string(RWHE_SOURCE_DIR) + "/datasets/" + name + "/dataset.yaml";
+}
+
+// The problem of a dataset before the consistency check, detected once.
+const Problem& Unchecked(const std::string& manifest) {
+  static std::map<std::string, Problem> cache;
+  auto it = cache.find(manifest);
+  if (it != cache.end()) return it->second;
+  PrepareOptions o;
+  o.check_consistency = false;
+  o.intrinsics_sensitivity = false;
+  return cache.emplace(manifest, PrepareProblem(LoadDataset(manifest), o).problem).first->second;
+}
+
+// A copy of a shipped image dataset in a temp dir: the manifest with each
+// `edits` key's line replaced (and the images by absolute path), the pose
+// file rewritten by `poses` when given. Returns the manifest's path.
+std::string CopyDataset(const std::string& name, const std::string& dir,
+                        const std::map<std::string, std::string>& edits,
+                        const std::vector<Rigid>* poses = nullptr) {
+  const fs::path src = fs::path(Shipped(name)).parent_path();
+  std::istringstream in(rwhe_test::ReadFile(Shipped(name)));
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    for (const auto& [key, value] : edits) {
+      if (line.rfind(key + ":", 0) == 0) line = key + ": " + value;
+    }
+    if (line.rfind("images:", 0) == 0) {
+      // Prefix every listed image with the source folder.
+      line = std::regex_replace(line, std::regex("(im_[0-9]+\\.png)"), src.string() + "/$1");
+    }
+    out << line << "\n";
+  }
+  const fs::path manifest = fs::path(dir) / "dataset.yaml";
+  std::ofstream(manifest) << out.str();
+  if (poses) {
+    std::ofstream f(fs::path(dir) / "RobotPosesVec.txt");
+    for (const Rigid& a : *poses) f << rwhe_test::PoseLine(a) << "\n";
+  } else {
+    fs::copy_file(src / "RobotPosesVec.txt", fs::path(dir) / "RobotPosesVec.txt");
+  }
+  return manifest.string();
+}
+
+// A manifest's robot_poses block edits are on indented lines: edit the text.
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+Problem Transformed(const Problem& p, bool invert_robot, double robot_scale) {
+  Problem q = p;
+  for (View& v : q.views) {
+    if (invert_robot) v.base_from_tool = v.base_from_tool.inverse();
+    v.base_from_tool.translation() *= robot_scale;
+  }
+  return q;
+}
+
+// Runs both few-views rules as PrepareProblem does; returns the dropped names.
+std::vector<std::string> FewViewsDropped(Problem p) {
+  const ConsistencyOptions options;
+  std::vector<DroppedView> dropped;
+  std::vector<CorrectedView> corrected;
+  EnforceConsistency(&p, options, nullptr, "", &dropped, &corrected);
+  DropLoopOutliers(&p, options, &dropped);
+  std::vector<std::string> names;
+  for (const DroppedView& d : dropped) names.push_back(d.image);
+  return names;
+}
+
+}  // namespace
+
+TEST_CASE("pitch invariant: conjugated screws agree, a slide along the axis breaks",
+          "[core][consistency]") {
+  const Rigid x = MakeRigid(RotationFromAxisAngle(Vec3(0.3, -0.2, 0.5)), Vec3(0.05, -0.03, 0.1));
+  const Rigid z = MakeRigid(RotationFromAxisAngle(Vec3(2.8, 0.1, 0.2)), Vec3(0.8, 0.1, 0.05));
+  auto view = [&](const Rigid& a) {
+    View v;
+    v.base_from_tool = a;
+    v.cam_from_target = x.inverse() * a.inverse() * z;  // A X B = Z
+    return v;
+  };
+  const View v0 = view(MakeRigid(RotationFromAxisAngle(Vec3(0.1, 0.2, 0.3)), Vec3(0.5, 0, 0.4)));
+  const View v1 = view(MakeRigid(RotationFromAxisAngle(Vec3(0.6, -0.3, 0.1)), Vec3(0.4, 0.2, 0.5)));
+  const ConsistencyOptions options;
+  PairCheck c = CheckPair(v0, v1, options);
+  CHECK(c.pitch_compared);
+  CHECK(c.pitch_a == Approx(c.pitch_b).margin(1e-12));
+  CHECK_FALSE(c.Broken());
+  // Slide the tool of view 1 by 3 cm along the motion's axis (in tool_1 frame):
+  // the angle is untouched, the pitch moves by 3 cm.
+  const Screw s = ScrewOf(v1.base_from_tool.inverse() * v0.base_from_tool);
+  View moved = v1;
+  moved.base_from_tool.translation() -= v1.base_from_tool.linear() * (0.03 * s.axis);
+  c = CheckPair(v0, moved, options);
+  CHECK_FALSE(c.angle_broken);
+  CHECK(c.pitch_broken);
+  CHECK(std::abs(c.pitch_a - c.pitch_b) == Approx(0.03).margin(1e-9));
+}
+
+TEST_CASE("diagnosis: robot poses given in the wrong frame name robot_poses.frame",
+          "[consistency]") {
+  const fs::path dir = rwhe_test::TempDir("diag_frame");
+  const std::string manifest = CopyDataset("sim_chessboard", dir.string(), {});
+  const std::string text =
+      Replace(rwhe_test::ReadFile(manifest), "frame: base_from_tool", "frame: tool_from_base");
+  std::ofstream(manifest) << text;
+  const Dataset d = LoadDataset(manifest);
+  // The loader inverted the poses: the problem PrepareProblem would see.
+  const Problem p = Transformed(Unchecked(Shipped("sim_chessboard")), true, 1.0);
+  const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
+  INFO(diag.message);
+  CHECK(diag.inconsistent);
+  CHECK(diag.fix == "robot_frame");
+  CHECK(diag.fixed_agree == Approx(1.0));
+  CHECK_THAT(diag.message,
+             Catch::Contains("set robot_poses.frame: base_from_tool in " + manifest) &&
+                 Catch::Contains("setup: eye_to_hand"));
+  // End to end: PrepareProblem refuses the data with the fix.
+  CHECK_INPUT_ERROR(PrepareProblem(d, PrepareOptions()), "robot_poses.frame: base_from_tool");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("diagnosis: units: mm on metre data names robot_poses.units", "[consistency]") {
+  const fs::path dir = rwhe_test::TempDir("diag_units");
+  const std::string manifest = CopyDataset("sim_chessboard", dir.string(), {});
+  const std::string text = Replace(rwhe_test::ReadFile(manifest), "units: m", "units: mm");
+  std::ofstream(manifest) << text;
+  const Dataset d = LoadDataset(manifest);
+  const Problem p = Transformed(Unchecked(Shipped("sim_chessboard")), false, 1e-3);
+  const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
+  INFO(diag.message);
+  CHECK(diag.inconsistent);
+  CHECK(diag.fix == "robot_units");
+  CHECK_THAT(diag.message, Catch::Contains("set robot_poses.units: m in " + manifest));
+  // And with the frame wrong too.
+  const Diagnosis both = DiagnoseMotions(d, Transformed(p, true, 1.0), ConsistencyOptions());
+  INFO(both.message);
+  CHECK(both.fix == "robot_frame+units");
+  CHECK_THAT(both.message, Catch::Contains("robot_poses.frame: tool_from_base and "
+                                           "robot_poses.units: m"));
+  // The CLI exits 2 with the diagnosis.
+  const rwhe_test::ToolRun r = rwhe_test::RunTool(
+      RWHE_CALIBRATE, "--dataset " + manifest + " --methods opencv.park --quiet");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("robot_poses.units: m"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("diagnosis: eye-to-hand data given as eye_in_hand name the setup", "[consistency]") {
+  const fs::path dir = rwhe_test::TempDir("diag_setup");
+  const std::string manifest =
+      CopyDataset("sim_eye_to_hand", dir.string(), {{"setup", "eye_in_hand"}});
+  std::string text = rwhe_test::ReadFile(manifest);
+  text = Replace(Replace(text, "base_from_cam:", "tool_from_cam:"),
+                 "tool_from_target:", "base_from_target:");
+  std::ofstream(manifest) << text;
+  const Dataset d = LoadDataset(manifest);
+  REQUIRE(d.setup == Setup::kEyeInHand);
+  // The shipped problem has A_i = tool_from_base_i; as eye_in_hand it would not.
+  const Problem p = Transformed(Unchecked(Shipped("sim_eye_to_hand")), true, 1.0);
+  const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
+  INFO(diag.message);
+  CHECK(diag.fix == "setup");
+  CHECK_THAT(diag.message, Catch::Contains("set setup: eye_to_hand in " + manifest) &&
+                               Catch::Contains("robot_poses.frame: tool_from_base"));
+  // The eye-in-hand sim_chessboard given as eye_to_hand: the setup again.
+  const fs::path dir2 = rwhe_test::TempDir("diag_setup2");
+  const std::string manifest2 =
+      CopyDataset("sim_chessboard", dir2.string(), {{"setup", "eye_to_hand"}});
+  text = rwhe_test::ReadFile(manifest2);
+  text = Replace(Replace(text, "tool_from_cam:", "base_from_cam:"),
+                 "base_from_target:", "tool_from_target:");
+  std::ofstream(manifest2) << text;
+  const Dataset d2 = LoadDataset(manifest2);
+  const Diagnosis diag2 = DiagnoseMotions(
+      d2, Transformed(Unchecked(Shipped("sim_chessboard")), true, 1.0), ConsistencyOptions());
+  INFO(diag2.message);
+  CHECK(diag2.fix == "setup");
+  CHECK_THAT(diag2.message, Catch::Contains("set setup: eye_in_hand"));
+  fs::remove_all(dir);
+  fs::remove_all(dir2);
+}
+
+TEST_CASE("diagnosis: misaligned poses are not explained by any usual mistake", "[consistency]") {
+  const Dataset d = LoadDataset(Shipped("sim_chessboard"));
+  Problem p = Unchecked(Shipped("sim_chessboard"));
+  CHECK_FALSE(DiagnoseMotions(d, p, ConsistencyOptions()).inconsistent);
+  // Images shifted by 5 against the poses.
+  std::vector<Rigid> a;
+  for (const View& v : p.views) a.push_back(v.base_from_tool);
+  for (size_t i = 0; i < p.views.size(); ++i) p.views[i].base_from_tool = a[(i + 5) % a.size()];
+  const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
+  INFO(diag.message);
+  CHECK(diag.inconsistent);
+  CHECK(diag.fix.empty());
+  CHECK_THAT(diag.message, Catch::Contains("none of the usual mistakes") &&
+                               Catch::Contains("pairs with the i-th line"));
+}
+
+TEST_CASE("few views broken: one robot pose off by 2 cm is dropped by name", "[consistency]") {
+  const Problem& clean = Unchecked(Shipped("sim_chessboard"));
+  REQUIRE(clean.views.size() == 12);
+  CHECK(FewViewsDropped(clean).empty());
+  for (size_t v : {size_t(0), size_t(4), size_t(11)}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      Problem p = clean;
+      p.views[v].base_from_tool.translation()[axis] += 0.02;
+      INFO("view " << p.views[v].name << " shifted along base "
+                   << "xyz"[axis]);
+      CHECK(FewViewsDropped(p) == std::vector<std::string>{p.views[v].name});
+    }
+  }
+  // End to end: the shifted pose in the file.
+  const fs::path dir = rwhe_test::TempDir("diag_shift");
+  std::vector<Rigid> poses = LoadDataset(Shipped("sim_chessboard")).base_from_tool;
+  poses[6].translation() += Vec3(0.0, 0.02, 0.0);
+  const Dataset d = LoadDataset(CopyDataset("sim_chessboard", dir.string(), {}, &poses));
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  REQUIRE(prep.dropped.size() == 1);
+  CHECK(prep.dropped[0].image == "im_07.png");
+  CHECK_THAT(prep.dropped[0].reason,
+             Catch::Contains("breaks motion consistency") && Catch::Contains("pitch"));
+  CHECK(prep.problem.views.size() == 11);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("kuka_1: wrong frame diagnosed, a 2 cm pose error dropped, clean data kept",
+          "[consistency][shared][kuka_1]") {
+  if (!rwhe_test::RequireShared("kuka_1")) return;
+  const std::string manifest = rwhe_test::SharedDataset("kuka_1");
+  const Dataset d = LoadDataset(manifest);
+  const Problem& clean = Unchecked(manifest);
+  REQUIRE(clean.views.size() == 30);
+  CHECK_FALSE(DiagnoseMotions(d, clean, ConsistencyOptions()).inconsistent);
+  CHECK(FewViewsDropped(clean).empty());
+  const Diagnosis diag = DiagnoseMotions(d, Transformed(clean, true, 1.0), ConsistencyOptions());
+  INFO(diag.message);
+  CHECK(diag.fix == "robot_frame");
+  CHECK_THAT(diag.message, Catch::Contains("robot_poses.frame: tool_from_base"));
+  for (size_t v : {size_t(0), size_t(13), size_t(29)}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      Problem p = clean;
+      p.views[v].base_from_tool.translation()[axis] += 0.02;
+      INFO("view " << p.views[v].name << " shifted along base "
+                   << "xyz"[axis]);
+      CHECK(FewViewsDropped(p) == std::vector<std::string>{p.views[v].name});
+    }
+  }
+}
