@@ -1,7 +1,5 @@
 #include "rwhe/diagnosis.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <functional>
 #include <iomanip>
@@ -25,22 +23,6 @@ std::string Length(double metres) {
   return s.str();
 }
 
-// The frame and units a pose block of the manifest gives ("" when absent).
-struct GivenBlock {
-  std::string frame;
-  std::string units;
-};
-GivenBlock ReadGivenBlock(const std::string& manifest, const std::string& block) {
-  GivenBlock g;
-  try {
-    const YAML::Node node = YAML::LoadFile(manifest)[block];
-    if (node && node["frame"]) g.frame = node["frame"].as<std::string>();
-    if (node && node["units"]) g.units = node["units"].as<std::string>();
-  } catch (const YAML::Exception&) {
-  }
-  return g;
-}
-
 std::string OtherFrame(const std::string& frame, const std::string& a, const std::string& b) {
   return frame == b ? a : b;
 }
@@ -58,12 +40,40 @@ struct Hypothesis {
   bool invert_camera = false;
   double robot_scale = 1.0;
   double camera_scale = 1.0;
+  // Poses re-read with the other quaternion order, by dataset index, in the
+  // solvers' form (empty: as given).
+  std::vector<Rigid> robot_poses;
+  std::vector<Rigid> camera_poses;
 };
+
+bool OtherQuaternionOrder(PoseFormat f, PoseFormat* other) {
+  if (f != PoseFormat::kXyzQuatXyzw && f != PoseFormat::kXyzQuatWxyz) return false;
+  *other = f == PoseFormat::kXyzQuatXyzw ? PoseFormat::kXyzQuatWxyz : PoseFormat::kXyzQuatXyzw;
+  return true;
+}
+
+// A pose file read again with `format`, inverted when `invert`; empty when
+// it cannot be read so.
+std::vector<Rigid> Reread(const std::string& file, PoseFormat format, const std::string& units,
+                          bool invert) {
+  try {
+    std::vector<Rigid> poses = ReadPoseFile(file, format, units);
+    if (invert) {
+      for (Rigid& a : poses) a = a.inverse();
+    }
+    return poses;
+  } catch (const InputError&) {
+    return {};
+  }
+}
 
 Problem Apply(const Problem& p, const Hypothesis& h) {
   Problem q;
   q.views = p.views;
   for (View& v : q.views) {
+    const size_t i = static_cast<size_t>(v.dataset_index);
+    if (i < h.robot_poses.size()) v.base_from_tool = h.robot_poses[i];
+    if (i < h.camera_poses.size()) v.cam_from_target = h.camera_poses[i];
     if (h.invert_robot) v.base_from_tool = v.base_from_tool.inverse();
     if (h.invert_camera) v.cam_from_target = v.cam_from_target.inverse();
     v.base_from_tool = Scaled(v.base_from_tool, h.robot_scale);
@@ -100,15 +110,34 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
 
   const bool pose_only = !dataset.HasImages();
   std::vector<Hypothesis> hypotheses;
-  hypotheses.push_back({"robot_frame", true, false, 1.0, 1.0});
-  for (double s : {1e-3, 1e3}) hypotheses.push_back({"robot_units", false, false, s, 1.0});
-  for (double s : {1e-3, 1e3}) hypotheses.push_back({"robot_frame+units", true, false, s, 1.0});
+  hypotheses.push_back({"robot_frame", true, false, 1.0, 1.0, {}, {}});
+  for (double s : {1e-3, 1e3}) hypotheses.push_back({"robot_units", false, false, s, 1.0, {}, {}});
+  for (double s : {1e-3, 1e3})
+    hypotheses.push_back({"robot_frame+units", true, false, s, 1.0, {}, {}});
   if (pose_only) {
-    hypotheses.push_back({"camera_frame", false, true, 1.0, 1.0});
-    for (double s : {1e-3, 1e3}) hypotheses.push_back({"camera_units", false, false, 1.0, s});
-    for (double s : {1e-3, 1e3}) hypotheses.push_back({"camera_frame+units", false, true, 1.0, s});
+    hypotheses.push_back({"camera_frame", false, true, 1.0, 1.0, {}, {}});
+    for (double s : {1e-3, 1e3})
+      hypotheses.push_back({"camera_units", false, false, 1.0, s, {}, {}});
+    for (double s : {1e-3, 1e3})
+      hypotheses.push_back({"camera_frame+units", false, true, 1.0, s, {}, {}});
   } else {
-    for (double s : {1e-3, 1e3}) hypotheses.push_back({"board_units", false, false, 1.0, s});
+    for (double s : {1e-3, 1e3})
+      hypotheses.push_back({"board_units", false, false, 1.0, s, {}, {}});
+  }
+  PoseFormat other;
+  if (OtherQuaternionOrder(dataset.robot_pose_format, &other)) {
+    Hypothesis h{"robot_quaternion_order", false, false, 1.0, 1.0, {}, {}};
+    // In the problem's form: the manifest's frame, then the setup's inversion.
+    h.robot_poses = Reread(
+        dataset.robot_pose_file, other, dataset.robot_pose_units,
+        (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand));
+    if (h.robot_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
+  }
+  if (pose_only && OtherQuaternionOrder(dataset.camera_pose_format, &other)) {
+    Hypothesis h{"camera_quaternion_order", false, false, 1.0, 1.0, {}, {}};
+    h.camera_poses = Reread(dataset.camera_pose_file, other, dataset.camera_pose_units,
+                            dataset.camera_pose_frame == "target_from_cam");
+    if (h.camera_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
   }
   const Hypothesis* best = nullptr;
   Problem best_problem;
@@ -141,16 +170,26 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     return d;
   }
   d.fix = best->fix;
-  const GivenBlock robot = ReadGivenBlock(manifest, "robot_poses");
-  const GivenBlock camera = ReadGivenBlock(manifest, "camera_poses");
-  const std::string robot_frame = OtherFrame(robot.frame, "base_from_tool", "tool_from_base");
-  const std::string camera_frame = OtherFrame(camera.frame, "cam_from_target", "target_from_cam");
+  const std::string robot_frame =
+      OtherFrame(dataset.robot_pose_frame, "base_from_tool", "tool_from_base");
+  const std::string camera_frame =
+      OtherFrame(dataset.camera_pose_frame, "cam_from_target", "target_from_cam");
   const bool in_hand = dataset.setup == Setup::kEyeInHand;
   const std::string other_setup = in_hand ? "eye_to_hand" : "eye_in_hand";
   // Translations that must grow 1000 times were metres read as millimetres.
   auto units_fix = [](double scale) { return scale > 1.0 ? std::string("m") : std::string("mm"); };
 
-  if (best->invert_robot) {
+  if (!best->robot_poses.empty() || !best->camera_poses.empty()) {
+    const bool robot = !best->robot_poses.empty();
+    const PoseFormat given_format = robot ? dataset.robot_pose_format : dataset.camera_pose_format;
+    PoseFormat fixed_format = given_format;
+    OtherQuaternionOrder(given_format, &fixed_format);
+    const std::string block = robot ? "robot_poses" : "camera_poses";
+    m << manifest << ": the " << (robot ? "robot" : "camera")
+      << " poses' quaternions look like the other order: set " << block
+      << ".format: " << PoseFormatName(fixed_format) << " in " << manifest << " (given "
+      << PoseFormatName(given_format) << "; read so, " << odds << ")";
+  } else if (best->invert_robot) {
     // Inverting the robot poses is also what the other setup does. In the
     // consistent reading a camera on the tool sits near the flange and the
     // board far from the base; a fixed camera is the far one (X = base_from_cam).
@@ -190,8 +229,8 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     m << manifest << ": the robot translations look "
       << (best->robot_scale > 1 ? "1000 times too small" : "1000 times too large")
       << ": set robot_poses.units: " << units_fix(best->robot_scale) << " in " << manifest
-      << " (given " << (robot.units.empty() ? "?" : robot.units)
-      << "; with the robot translations x" << best->robot_scale << ", " << odds << ")";
+      << " (given " << dataset.robot_pose_units << "; with the robot translations x"
+      << best->robot_scale << ", " << odds << ")";
   } else if (best->invert_camera) {
     std::string units;
     if (best->camera_scale != 1.0) {
@@ -204,7 +243,7 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     m << manifest << ": the camera translations look "
       << (best->camera_scale > 1 ? "1000 times too small" : "1000 times too large")
       << ": set camera_poses.units: " << units_fix(best->camera_scale) << " in " << manifest
-      << " (given " << (camera.units.empty() ? "?" : camera.units) << "; " << odds << ")";
+      << " (given " << dataset.camera_pose_units << "; " << odds << ")";
   } else {
     m << manifest << ": the board looks "
       << (best->camera_scale > 1 ? "1000 times larger" : "1000 times smaller")
