@@ -90,7 +90,7 @@ TEST_CASE("manifest camera block: bad blocks name the field", "[dataset][errors]
   CHECK_INPUT_ERROR(load("camera:\n  K: [[600, 0, 320], [0, 600, 240], [0, 0]]\n"),
                     "field 'camera.K[2]'", "expected 3 numbers");
   CHECK_INPUT_ERROR(load("camera:\n  K: [[600, 0, 320], [0, 600, 240], [0.1, 0, 1]]\n"),
-                    "field 'camera.K'", "[[fx, s, cx], [0, fy, cy], [0, 0, 1]]");
+                    "field 'camera.K'", "[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]");
   CHECK_INPUT_ERROR(load("camera:\n  K: [[-600, 0, 320], [0, 600, 240], [0, 0, 1]]\n"),
                     "field 'camera.K'", "focal lengths must be positive");
   CHECK_INPUT_ERROR(load("camera:\n  dist: [0, 0, 0, 0]\n"), "field 'camera'",

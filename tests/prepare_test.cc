@@ -79,10 +79,15 @@ TEST_CASE("CalibrateFromViews: covariance, standard deviations and weaknesses",
   CHECK(cal.views == 12);
   REQUIRE(cal.stddev.size() == 9);
   REQUIRE(cal.covariance.size() == 81);
-  // Our Schur-complement covariance has OpenCV's standard deviations on its diagonal.
+  // stddev is the root of the covariance's diagonal, and OpenCV's own
+  // sigmas are the same up to its residual variance, which divides by the
+  // number of points (648) less the parameters (81) where the residuals are
+  // twice as many (1296).
+  const double opencv_scale = std::sqrt((648.0 - 81) / (1296.0 - 81));
   for (int k = 0; k < 9; ++k) {
     INFO(IntrinsicNames()[k]);
-    CHECK(std::sqrt(cal.covariance[k * 9 + k]) == Approx(cal.stddev[k]).epsilon(0.02));
+    CHECK(std::sqrt(cal.covariance[k * 9 + k]) == Approx(cal.stddev[k]).epsilon(1e-9));
+    CHECK(cal.stddev[k] == Approx(opencv_scale * cal.opencv_stddev[k]).epsilon(0.01));
   }
   // 12 good views of the render's camera (f 900, centre (512, 384)): nothing weak.
   CHECK(cal.camera.fx() == Approx(900).margin(0.2));
@@ -105,8 +110,8 @@ TEST_CASE("UseKnownCamera: the right camera fits, one of another lens warns", "[
   CHECK_FALSE(good.estimated);
   CHECK(good.rms_px < 0.05);
   CHECK(good.warnings.empty());
-  known.camera.K(0, 0) = known.camera.K(1, 1) = 960;  // another focal length
-  known.camera.dist = {-0.05, 0, 0, 0, 0};
+  // The same camera calibrated at half the resolution (K halved): a wrong file.
+  known.camera = Camera::Make(1024, 768, 450, 450, 256, 192, {-0.15, 0.05, 0.001, -0.0005, 0.0});
   const CameraCalibration bad = UseKnownCamera(known, det.views);
   CHECK(bad.rms_px > 1.0);
   REQUIRE(bad.warnings.size() == 1);

@@ -223,14 +223,18 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
     throw InputError(source_for_errors + ": camera calibration failed (non-finite result)");
   }
   for (int k = 0; k < 9 && k < std_intrinsics.rows; ++k) {
-    cal.stddev.push_back(std_intrinsics.at<double>(k));
+    cal.opencv_stddev.push_back(std_intrinsics.at<double>(k));
   }
+  cal.stddev = cal.opencv_stddev;
   // Views that leave an intrinsic undetermined (one small board, few
   // views) make OpenCV's standard deviations NaN: say so, and keep no
   // covariance to propagate.
   bool determined = cal.stddev.size() == 9;
   for (double s : cal.stddev) determined = determined && std::isfinite(s);
   if (determined) cal.covariance = IntrinsicsCovariance(views, cal.camera, rvecs, tvecs);
+  for (size_t k = 0; k < cal.stddev.size() && cal.covariance.size() == 81; ++k) {
+    cal.stddev[k] = std::sqrt(cal.covariance[k * 9 + k]);
+  }
   if (!determined || cal.covariance.empty()) {
     cal.covariance.clear();
     cal.weaknesses.push_back("the views do not determine all the intrinsics (their standard "

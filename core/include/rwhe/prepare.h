@@ -79,12 +79,18 @@ struct CameraCalibration {
   // Reprojection rms of the raw corners, px: of Zhang's fit, or (known
   // camera) of each view's PnP pose through the given camera.
   double rms_px = kNaN;
-  // Estimated only: 1-sigma of fx fy cx cy k1 k2 p1 p2 k3 (cv::calibrateCamera's
-  // extended form, scaled by the fit's residual), px and unitless.
+  // Estimated only: 1-sigma of fx fy cx cy k1 k2 p1 p2 k3, px and unitless:
+  // the root of the covariance's diagonal below, or OpenCV's when that could
+  // not be formed.
   std::vector<double> stddev;
-  // Estimated only: their 9 x 9 covariance (row-major), the Gauss-Newton
-  // covariance of the fit with the views' poses marginalised (its diagonal
-  // is stddev squared); empty when it could not be formed.
+  // cv::calibrateCamera's own sigmas. They are larger by about sqrt(2):
+  // OpenCV 4.6 divides the residual sum by the number of points less the
+  // parameters, where the residuals (x and y) are twice as many.
+  std::vector<double> opencv_stddev;
+  // Estimated only: the 9 x 9 covariance (row-major) of fx .. k3, the
+  // Gauss-Newton covariance of Zhang's fit with the views' poses
+  // marginalised, sigma^2 = residual sum / (2 points - parameters); empty
+  // when it could not be formed.
   std::vector<double> covariance;
   // Estimated only: how far the hand-eye result may move with the
   // intrinsics' uncertainty: the 1-sigma of X's rotation (deg) and
