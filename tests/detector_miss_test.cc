@@ -21,7 +21,7 @@ const std::string kDatasets = std::string(RWHE_SOURCE_DIR) + "/datasets/";
 
 BoardSpec Chessboard(int cols, int rows) {
   BoardSpec b;
-  b.type = "chessboard";
+  b.type = rwhe::BoardType::kChessboard;
   b.cols = cols;
   b.rows = rows;
   b.square_size = 0.03;

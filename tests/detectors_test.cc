@@ -170,7 +170,7 @@ FlatBoard AprilTagFlat(const BoardSpec& b, int bits_px) {
 BoardSpec TagBoard(const std::string& family, int cols, int rows, int first_id = 0) {
   const FamilyInfo info = Info(family);
   BoardSpec b;
-  b.type = "apriltag";
+  b.type = BoardType::kAprilTag;
   b.family = family;
   b.cols = cols;
   b.rows = rows;
@@ -186,7 +186,7 @@ BoardSpec TagBoard(const std::string& family, int cols, int rows, int first_id =
 
 BoardSpec CharucoSpec(int cols = 7, int rows = 5) {
   BoardSpec b;
-  b.type = "charuco";
+  b.type = BoardType::kCharuco;
   b.cols = cols;
   b.rows = rows;
   b.square_size = 0.04;
@@ -562,7 +562,7 @@ TEST_CASE("kuka_3: ChArUco corners in every image, intrinsics below 0.3 px",
   if (!rwhe_test::RequireShared("kuka_3")) return;
   const Dataset d = LoadDataset(rwhe_test::SharedDataset("kuka_3"));
   REQUIRE(d.board);
-  REQUIRE(d.board->type == "charuco");
+  REQUIRE(d.board->type == BoardType::kCharuco);
   REQUIRE(d.board->NumCorners() == 88);
   const std::unique_ptr<Detector> detector = DetectorRegistry().Create("charuco");
   // Measured: all 88 corners in each of the 29 images.
@@ -701,7 +701,7 @@ TEST_CASE("board files for the detect tool, and WriteDataset round trips every t
   CHECK_INPUT_ERROR(LoadBoardFile((dir / "bad.yaml").string()), "bad.yaml", "board.dictionary");
 
   for (const BoardSpec& spec : {CharucoSpec(), TagBoard("tag25h9", 3, 2, 4)}) {
-    INFO(spec.type);
+    INFO(BoardTypeName(spec.type));
     DatasetWriteSpec w;
     w.name = "rt";
     w.image_names = {"a.png", "b.png", "c.png"};
@@ -709,7 +709,7 @@ TEST_CASE("board files for the detect tool, and WriteDataset round trips every t
     w.image_height = 60;
     w.board = spec;
     w.base_from_tool.assign(3, Rigid::Identity());
-    const fs::path out = dir / spec.type;
+    const fs::path out = dir / BoardTypeName(spec.type);
     WriteDataset(out.string(), w);
     for (const std::string& n : w.image_names)
       cv::imwrite((out / n).string(), cv::Mat(60, 80, CV_8UC1, cv::Scalar(0)));

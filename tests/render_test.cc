@@ -294,7 +294,7 @@ namespace {
 
 rwhe::BoardSpec CharucoBoard(const std::string& dictionary = "DICT_5X5_100") {
   rwhe::BoardSpec b;
-  b.type = "charuco";
+  b.type = rwhe::BoardType::kCharuco;
   b.cols = 7;
   b.rows = 5;
   b.square_size = 0.04;
@@ -305,7 +305,7 @@ rwhe::BoardSpec CharucoBoard(const std::string& dictionary = "DICT_5X5_100") {
 
 rwhe::BoardSpec TagGrid(const std::string& family = "tag36h11") {
   rwhe::BoardSpec b;
-  b.type = "apriltag";
+  b.type = rwhe::BoardType::kAprilTag;
   b.family = family;
   b.cols = 4;
   b.rows = 3;
@@ -333,7 +333,9 @@ std::vector<rwhe::Rigid> CodedPoses(const rwhe::BoardSpec& board, int count, uin
 }
 
 rwhe::Detection Detect(const cv::Mat& gray, const rwhe::BoardSpec& board) {
-  return rwhe::DetectorRegistry().Create(board.type)->Detect(gray, board, rwhe::DetectorOptions());
+  return rwhe::DetectorRegistry()
+      .Create(rwhe::BoardTypeName(board.type))
+      ->Detect(gray, board, rwhe::DetectorOptions());
 }
 
 struct Accuracy {
@@ -479,13 +481,13 @@ TEST_CASE("ChArUco and AprilTag corners detected in rendered views lie at their 
       options.noise_seed = 300 + v;
       const cv::Mat gray = rwhe::RenderPattern(cam, pattern, poses[v], options);
       const rwhe::Detection d = Detect(gray, board);
-      CAPTURE(board.type, v, blur, noise, d.reason);
+      CAPTURE(rwhe::BoardTypeName(board.type), v, blur, noise, d.reason);
       REQUIRE(d.found);
       CHECK(static_cast<int>(d.ids.size()) == board.NumCorners());
       Score(d, board, cam, poses[v], &acc);
     }
-    CAPTURE(board.type, blur, noise, acc.mean(), acc.max);
-    if (board.type == "charuco") {
+    CAPTURE(rwhe::BoardTypeName(board.type), blur, noise, acc.mean(), acc.max);
+    if (board.type == rwhe::BoardType::kCharuco) {
       CHECK(acc.mean() < (blur > 0 ? 0.015 : 0.02));
       CHECK(acc.max < (blur > 0 ? 0.035 : 0.16));
     } else {
@@ -576,15 +578,16 @@ TEST_CASE("an occluder hides corners without changing the ids or pixels of the o
                      occ.grey) < 8);
 
       const rwhe::Detection part = Detect(gray, board);
-      CAPTURE(board.type, v, part.reason);
+      CAPTURE(rwhe::BoardTypeName(board.type), v, part.reason);
       REQUIRE(part.found);
       const std::set<int> all(full.ids.begin(), full.ids.end());
       const std::set<int> hidden_set(hidden.begin(), hidden.end());
       for (int id : part.ids) {
         CHECK(all.count(id) == 1);
-        if (board.type == "charuco") CHECK(hidden_set.count(id) == 0);
+        if (board.type == rwhe::BoardType::kCharuco) CHECK(hidden_set.count(id) == 0);
       }
-      const size_t slack = board.type == "apriltag" ? 4 : 0;  // a tag under the card's tip
+      const size_t slack =
+          board.type == rwhe::BoardType::kAprilTag ? 4 : 0;  // a tag under the card's tip
       CHECK(part.ids.size() + hidden.size() <= full.ids.size() + slack);
       Accuracy acc;
       Score(part, board, cam, poses[v], &acc);
@@ -592,8 +595,8 @@ TEST_CASE("an occluder hides corners without changing the ids or pixels of the o
       hidden_total += static_cast<int>(hidden.size());
       lost_total += static_cast<int>(full.ids.size() - part.ids.size());
     }
-    CAPTURE(board.type, hidden_total, lost_total);
-    CHECK(lost_total >= hidden_total - (board.type == "apriltag" ? 4 : 0));
+    CAPTURE(rwhe::BoardTypeName(board.type), hidden_total, lost_total);
+    CHECK(lost_total >= hidden_total - (board.type == rwhe::BoardType::kAprilTag ? 4 : 0));
   }
 }
 

@@ -45,7 +45,7 @@ TEST_CASE("sampled robot poses close the loop of either setup exactly", "[simula
       o.board = board;
       o.setup = setup;
       o.SetDefaultTruth();
-      INFO(SetupName(setup) << " " << board.type);
+      INFO(SetupName(setup) << " " << BoardTypeName(board.type));
       const std::vector<PoseSample> poses = SamplePoses(o, 40);
       REQUIRE(poses.size() == 40u);
       double worst = 0.0;
@@ -93,7 +93,7 @@ TEST_CASE("generator options name what is wrong", "[simulator]") {
   CHECK_THAT(why(o), Catch::Contains("--occlusion"));
   o.occlusion = 0;
   o.board.rows = 6;
-  CHECK_THAT(why(o), Catch::Contains("--rows must be odd"));
+  CHECK_THAT(why(o), Catch::Contains("an even number of rows is refused"));
   o.board = rwhe_test::TestBoard("charuco");
   o.board.marker_size = 0.05;
   CHECK_THAT(why(o), Catch::Contains("--marker"));

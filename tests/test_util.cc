@@ -69,14 +69,18 @@ ToolRun RunTool(const std::string& binary, const std::string& args) {
 
 rwhe::BoardSpec TestBoard(const std::string& type) {
   rwhe::BoardSpec b;
-  b.type = type;
-  if (type == "chessboard") {
-    b.cols = 9, b.rows = 6, b.square_size = 0.03;
-  } else if (type == "charuco") {
-    b.cols = 7, b.rows = 5, b.square_size = 0.04, b.marker_size = 0.03;
-    b.dictionary = "DICT_5X5_100";
-  } else {
-    b.cols = 4, b.rows = 3, b.tag_size = 0.05, b.tag_spacing = 0.015, b.family = "tag36h11";
+  if (!rwhe::ParseBoardType(type, &b.type)) throw std::invalid_argument("board type " + type);
+  switch (b.type) {
+    case rwhe::BoardType::kChessboard:
+      b.cols = 9, b.rows = 6, b.square_size = 0.03;
+      break;
+    case rwhe::BoardType::kCharuco:
+      b.cols = 7, b.rows = 5, b.square_size = 0.04, b.marker_size = 0.03;
+      b.dictionary = "DICT_5X5_100";
+      break;
+    case rwhe::BoardType::kAprilTag:
+      b.cols = 4, b.rows = 3, b.tag_size = 0.05, b.tag_spacing = 0.015, b.family = "tag36h11";
+      break;
   }
   return b;
 }

@@ -340,122 +340,218 @@ std::string Quoted(const std::vector<std::string>& names) {
   return out;
 }
 
-// A length in metres: 0 < v <= 10 (0 <= v <= 10 with allow_zero).
-double Length(const ManifestReader& rd, const YAML::Node& node, const std::string& field,
-              bool allow_zero = false) {
-  const double v = rd.Number(node, field);
-  if (v < 0 || (v == 0 && !allow_zero) || v > 10) {
-    rd.Fail(field, std::string("expected a size in metres (") + (allow_zero ? "0 <= " : "0 < ") +
-                       "s <= 10), got '" + node.as<std::string>() + "'");
-  }
-  return v;
+// A number in a message: 0.045, 1e-07 (15 significant digits at most).
+std::string Num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(15) << v;
+  return s.str();
 }
 
-// The `board:` block, validated field by field (datasets/README.md).
+// What is wrong with one field of a board, named as in the manifest; an
+// empty field when nothing is.
+struct BoardProblem {
+  std::string field;
+  std::string what;
+};
+
+// "" when `v` is a size in metres, 0 < v <= 10 (0 <= v <= 10 with allow_zero).
+std::string SizeProblem(double v, bool allow_zero = false) {
+  if ((v > 0 || (allow_zero && v == 0)) && v <= 10) return "";
+  return std::string("expected a size in metres (") + (allow_zero ? "0 <= " : "0 < ") +
+         "s <= 10), got '" + Num(v) + "'";
+}
+
+// The first problem of `b` in the order the manifest's fields are documented.
+BoardProblem FindBoardProblem(const BoardSpec& b) {
+  const std::string grid = "[" + std::to_string(b.cols) + ", " + std::to_string(b.rows) + "]";
+  switch (b.type) {
+    case BoardType::kChessboard:
+      if (b.cols < 2 || b.rows < 2) return {"board.inner_corners", "needs at least 2 x 2 corners"};
+      if (const std::string why = SizeProblem(b.square_size); !why.empty()) {
+        return {"board.square_size", why};
+      }
+      return {};
+    case BoardType::kCharuco: {
+      if (b.cols < 3 || b.rows < 3) {
+        return {"board.squares",
+                "needs at least 3 x 3 squares (columns x rows of SQUARES, not inner corners), "
+                "got " +
+                    grid};
+      }
+      if (b.rows % 2 == 0) {
+        return {"board.squares",
+                std::to_string(b.rows) +
+                    " rows: an even number of rows is refused because OpenCV 4.6 changed where "
+                    "the markers of such boards sit (opencv_contrib issue 3291: the top-left "
+                    "square became black), so a board printed with another version or tool "
+                    "would get silently wrong corner ids; use a board with an odd number of rows "
+                    "(their layout is the same in every version)"};
+      }
+      if (const std::string why = SizeProblem(b.square_size); !why.empty()) {
+        return {"board.square_size", why};
+      }
+      if (const std::string why = SizeProblem(b.marker_size); !why.empty()) {
+        return {"board.marker_size", why};
+      }
+      if (b.marker_size >= b.square_size) {
+        return {"board.marker_size", "the markers must be smaller than the squares (marker_size " +
+                                         Num(b.marker_size) + " >= square_size " +
+                                         Num(b.square_size) + ")"};
+      }
+      const CodeSet* dict = FindCodeSet(ArucoDictionaries(), b.dictionary);
+      if (!dict) {
+        return {"board.dictionary", "unknown ArUco dictionary '" + b.dictionary +
+                                        "' (known: " + Names(ArucoDictionaries()) + ")"};
+      }
+      const long long markers = static_cast<long long>(b.cols) * b.rows / 2;
+      if (markers > dict->codes) {
+        return {"board.dictionary", b.dictionary + " holds " + std::to_string(dict->codes) +
+                                        " markers but a board of " + std::to_string(b.cols) +
+                                        " x " + std::to_string(b.rows) + " squares needs " +
+                                        std::to_string(markers)};
+      }
+      return {};
+    }
+    case BoardType::kAprilTag: {
+      const CodeSet* fam = FindCodeSet(AprilTagFamilies(), b.family);
+      if (!fam) {
+        return {"board.family", "unknown or unsupported AprilTag family '" + b.family +
+                                    "' (supported: " + Names(AprilTagFamilies()) + ")"};
+      }
+      if (b.cols < 1 || b.rows < 1) return {"board.tags", "needs at least 1 x 1 tags, got " + grid};
+      if (const std::string why = SizeProblem(b.tag_size); !why.empty()) {
+        return {"board.tag_size", why};
+      }
+      if (const std::string why = SizeProblem(b.tag_spacing, true); !why.empty()) {
+        return {"board.tag_spacing", why};
+      }
+      if (b.first_id < 0) {
+        return {"board.first_id",
+                "expected a whole number >= 0, got '" + std::to_string(b.first_id) + "'"};
+      }
+      const long long last =
+          static_cast<long long>(b.first_id) + static_cast<long long>(b.cols) * b.rows - 1;
+      if (last >= fam->codes) {
+        return {b.first_id != 0 ? "board.first_id" : "board.tags",
+                "the board's tags " + std::to_string(b.first_id) + ".." + std::to_string(last) +
+                    " run past the " + std::to_string(fam->codes) + " tags of " + b.family +
+                    " (ids 0.." + std::to_string(fam->codes - 1) + ")"};
+      }
+      return {};
+    }
+  }
+  return {"board.type", "unknown board type"};  // not reached: the switch names every type
+}
+
+// The `board:` block: the fields read by type (numbers, text, presence),
+// then BoardSpec's checks (datasets/README.md).
 BoardSpec ReadBoard(const ManifestReader& rd, const YAML::Node& board) {
   BoardSpec b;
-  b.type = rd.String(rd.Get(board, "board", "type", true), "board.type");
-  const std::vector<std::string>& types = BoardSpec::Types();
-  if (std::find(types.begin(), types.end(), b.type) == types.end()) {
-    rd.Fail("board.type", "expected " + Quoted(types) + ", got '" + b.type + "'");
+  const std::string type = rd.String(rd.Get(board, "board", "type", true), "board.type");
+  if (!ParseBoardType(type, &b.type)) {
+    rd.Fail("board.type", "expected " + Quoted(BoardSpec::Types()) + ", got '" + type + "'");
   }
   auto get = [&](const std::string& key, bool required) {
     return rd.Get(board, "board", key, required);
   };
-  if (b.type == "chessboard") {
-    const std::vector<int> corners = rd.IntPair(get("inner_corners", true), "board.inner_corners");
-    b.cols = corners[0];
-    b.rows = corners[1];
-    if (b.cols < 2 || b.rows < 2) rd.Fail("board.inner_corners", "needs at least 2 x 2 corners");
-    b.square_size = Length(rd, get("square_size", true), "board.square_size");
-  } else if (b.type == "charuco") {
-    const std::vector<int> squares = rd.IntPair(get("squares", true), "board.squares");
-    b.cols = squares[0];
-    b.rows = squares[1];
-    if (b.cols < 3 || b.rows < 3) {
-      rd.Fail("board.squares", "needs at least 3 x 3 squares (columns x rows of SQUARES, not "
-                               "inner corners), got [" +
-                                   std::to_string(b.cols) + ", " + std::to_string(b.rows) + "]");
-    }
-    if (b.rows % 2 == 0) {
-      rd.Fail("board.squares",
-              std::to_string(b.rows) +
-                  " rows: an even number of rows is refused because OpenCV 4.6 changed where "
-                  "the markers of such boards sit (opencv_contrib issue 3291: the top-left "
-                  "square became black), so a board printed with another version or tool would "
-                  "get silently wrong corner ids; use a board with an odd number of rows (their "
-                  "layout is the same in every version)");
-    }
-    b.square_size = Length(rd, get("square_size", true), "board.square_size");
-    b.marker_size = Length(rd, get("marker_size", true), "board.marker_size");
-    if (b.marker_size >= b.square_size) {
-      rd.Fail("board.marker_size", "the markers must be smaller than the squares (marker_size " +
-                                       get("marker_size", true).as<std::string>() +
-                                       " >= square_size " +
-                                       get("square_size", true).as<std::string>() + ")");
-    }
-    b.dictionary = rd.String(get("dictionary", true), "board.dictionary");
-    const CodeSet* dict = FindCodeSet(ArucoDictionaries(), b.dictionary);
-    if (!dict) {
-      rd.Fail("board.dictionary", "unknown ArUco dictionary '" + b.dictionary +
-                                      "' (known: " + Names(ArucoDictionaries()) + ")");
-    }
-    if (b.NumCodes() > dict->codes) {
-      rd.Fail("board.dictionary", b.dictionary + " holds " + std::to_string(dict->codes) +
-                                      " markers but a board of " + std::to_string(b.cols) +
-                                      " x " + std::to_string(b.rows) + " squares needs " +
-                                      std::to_string(b.NumCodes()));
-    }
-  } else {  // apriltag
-    const YAML::Node family = get("family", false);
-    if (family.IsDefined() && !family.IsNull()) b.family = rd.String(family, "board.family");
-    const CodeSet* fam = FindCodeSet(AprilTagFamilies(), b.family);
-    if (!fam) {
-      rd.Fail("board.family", "unknown or unsupported AprilTag family '" + b.family +
-                                  "' (supported: " + Names(AprilTagFamilies()) + ")");
-    }
-    const std::vector<int> tags = rd.IntPair(get("tags", true), "board.tags");
-    b.cols = tags[0];
-    b.rows = tags[1];
-    b.tag_size = Length(rd, get("tag_size", true), "board.tag_size");
-    const YAML::Node spacing = get("tag_spacing", false);
-    if (spacing.IsDefined() && !spacing.IsNull()) {
-      b.tag_spacing = Length(rd, spacing, "board.tag_spacing", true);
-    } else if (b.NumCodes() > 1) {
-      rd.Fail("board.tag_spacing", "missing (required for a grid of more than one tag: the gap "
-                                   "between neighbouring tags' detected squares, in metres)");
-    }
-    const YAML::Node first = get("first_id", false);
-    if (first.IsDefined() && !first.IsNull()) {
-      b.first_id = rd.NonNegativeInt(first, "board.first_id");
-    }
-    const long long last = static_cast<long long>(b.first_id) + b.NumCodes() - 1;
-    if (last >= fam->codes) {
-      rd.Fail(first.IsDefined() && !first.IsNull() ? "board.first_id" : "board.tags",
-              "the board's tags " + std::to_string(b.first_id) + ".." + std::to_string(last) +
-                  " run past the " + std::to_string(fam->codes) + " tags of " + b.family +
-                  " (ids 0.." + std::to_string(fam->codes - 1) + ")");
+  auto given = [](const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); };
+  auto grid = [&](const std::string& key) {
+    const std::vector<int> v = rd.IntPair(get(key, true), "board." + key);
+    b.cols = v[0];
+    b.rows = v[1];
+  };
+  auto number = [&](const std::string& key) { return rd.Number(get(key, true), "board." + key); };
+  switch (b.type) {
+    case BoardType::kChessboard:
+      grid("inner_corners");
+      b.square_size = number("square_size");
+      break;
+    case BoardType::kCharuco:
+      grid("squares");
+      b.square_size = number("square_size");
+      b.marker_size = number("marker_size");
+      b.dictionary = rd.String(get("dictionary", true), "board.dictionary");
+      break;
+    case BoardType::kAprilTag: {
+      const YAML::Node family = get("family", false);
+      if (given(family)) b.family = rd.String(family, "board.family");
+      grid("tags");
+      b.tag_size = number("tag_size");
+      const YAML::Node spacing = get("tag_spacing", false);
+      if (given(spacing)) {
+        b.tag_spacing = rd.Number(spacing, "board.tag_spacing");
+      } else if (b.NumCodes() > 1) {
+        rd.Fail("board.tag_spacing",
+                "missing (required for a grid of more than one tag: the gap "
+                "between neighbouring tags' detected squares, in metres)");
+      }
+      const YAML::Node first = get("first_id", false);
+      if (given(first)) b.first_id = rd.NonNegativeInt(first, "board.first_id");
+      break;
     }
   }
+  const BoardProblem problem = FindBoardProblem(b);
+  if (!problem.field.empty()) rd.Fail(problem.field, problem.what);
   return b;
 }
 
 }  // namespace
 
+const char* BoardTypeName(BoardType type) {
+  switch (type) {
+    case BoardType::kChessboard:
+      return "chessboard";
+    case BoardType::kCharuco:
+      return "charuco";
+    case BoardType::kAprilTag:
+      return "apriltag";
+  }
+  return "?";
+}
+
+bool ParseBoardType(const std::string& name, BoardType* type) {
+  for (BoardType t : {BoardType::kChessboard, BoardType::kCharuco, BoardType::kAprilTag}) {
+    if (name == BoardTypeName(t)) {
+      *type = t;
+      return true;
+    }
+  }
+  return false;
+}
+
 const std::vector<std::string>& BoardSpec::Types() {
-  static const std::vector<std::string> types{"chessboard", "charuco", "apriltag"};
+  static const std::vector<std::string> types{BoardTypeName(BoardType::kChessboard),
+                                              BoardTypeName(BoardType::kCharuco),
+                                              BoardTypeName(BoardType::kAprilTag)};
   return types;
 }
 
+std::string BoardSpec::Check() const {
+  const BoardProblem problem = FindBoardProblem(*this);
+  return problem.field.empty() ? "" : problem.field + ": " + problem.what;
+}
+
 int BoardSpec::NumCorners() const {
-  if (type == "charuco") return (cols - 1) * (rows - 1);
-  if (type == "apriltag") return 4 * cols * rows;
-  return cols * rows;
+  switch (type) {
+    case BoardType::kChessboard:
+      return cols * rows;
+    case BoardType::kCharuco:
+      return (cols - 1) * (rows - 1);
+    case BoardType::kAprilTag:
+      return 4 * cols * rows;
+  }
+  return 0;
 }
 
 int BoardSpec::NumCodes() const {
-  if (type == "charuco") return cols * rows / 2;  // the white squares
-  if (type == "apriltag") return cols * rows;
+  switch (type) {
+    case BoardType::kChessboard:
+      return 0;
+    case BoardType::kCharuco:
+      return cols * rows / 2;  // the white squares
+    case BoardType::kAprilTag:
+      return cols * rows;
+  }
   return 0;
 }
 
@@ -470,17 +566,21 @@ const char* RobotWorldName(Setup setup) {
 }
 
 Vec3 BoardSpec::CornerPoint(int id) const {
-  if (type == "charuco") {
-    const int n = cols - 1;
-    return Vec3((id % n + 1) * square_size, (id / n + 1) * square_size, 0.0);
-  }
-  if (type == "apriltag") {
-    const int t = id / 4, k = id % 4;
-    const double pitch = tag_size + tag_spacing;
-    const double x0 = (t % cols) * pitch, y0 = (t / cols) * pitch;
-    // The library's p[0..3]: bottom-left, bottom-right, top-right, top-left (y down).
-    static const double dx[4] = {0, 1, 1, 0}, dy[4] = {1, 1, 0, 0};
-    return Vec3(x0 + dx[k] * tag_size, y0 + dy[k] * tag_size, 0.0);
+  switch (type) {
+    case BoardType::kChessboard:
+      break;
+    case BoardType::kCharuco: {
+      const int n = cols - 1;
+      return Vec3((id % n + 1) * square_size, (id / n + 1) * square_size, 0.0);
+    }
+    case BoardType::kAprilTag: {
+      const int t = id / 4, k = id % 4;
+      const double pitch = tag_size + tag_spacing;
+      const double x0 = (t % cols) * pitch, y0 = (t / cols) * pitch;
+      // The library's p[0..3]: bottom-left, bottom-right, top-right, top-left (y down).
+      static const double dx[4] = {0, 1, 1, 0}, dy[4] = {1, 1, 0, 0};
+      return Vec3(x0 + dx[k] * tag_size, y0 + dy[k] * tag_size, 0.0);
+    }
   }
   return Vec3((id % cols) * square_size, (id / cols) * square_size, 0.0);
 }
@@ -492,16 +592,20 @@ std::string BoardSpec::Describe() const {
     return t.str();
   };
   std::ostringstream s;
-  if (type == "charuco") {
-    s << "ChArUco " << cols << " x " << rows << " squares of " << mm(square_size) << ", "
-      << mm(marker_size) << " " << dictionary << " markers";
-  } else if (type == "apriltag") {
-    s << "AprilTag " << family << " grid of " << cols << " x " << rows << " tags of "
-      << mm(tag_size) << " (gap " << mm(tag_spacing) << "), ids " << first_id << ".."
-      << first_id + cols * rows - 1;
-  } else {
-    s << "chessboard " << cols << " x " << rows << " inner corners, " << mm(square_size)
-      << " squares";
+  switch (type) {
+    case BoardType::kChessboard:
+      s << "chessboard " << cols << " x " << rows << " inner corners, " << mm(square_size)
+        << " squares";
+      break;
+    case BoardType::kCharuco:
+      s << "ChArUco " << cols << " x " << rows << " squares of " << mm(square_size) << ", "
+        << mm(marker_size) << " " << dictionary << " markers";
+      break;
+    case BoardType::kAprilTag:
+      s << "AprilTag " << family << " grid of " << cols << " x " << rows << " tags of "
+        << mm(tag_size) << " (gap " << mm(tag_spacing) << "), ids " << first_id << ".."
+        << first_id + cols * rows - 1;
+      break;
   }
   return s.str();
 }
@@ -907,17 +1011,21 @@ Dataset LoadDataset(const std::string& manifest_path) {
 namespace {
 // The `board:` block of the manifest, as ReadBoard reads it.
 void WriteBoardYaml(std::ostream& out, const BoardSpec& b) {
-  out << "board:\n  type: " << b.type << "\n";
-  if (b.type == "charuco") {
-    out << "  squares: [" << b.cols << ", " << b.rows << "]\n  square_size: " << b.square_size
-        << "\n  marker_size: " << b.marker_size << "\n  dictionary: " << b.dictionary << "\n";
-  } else if (b.type == "apriltag") {
-    out << "  family: " << b.family << "\n  tags: [" << b.cols << ", " << b.rows
-        << "]\n  tag_size: " << b.tag_size << "\n  tag_spacing: " << b.tag_spacing
-        << "\n  first_id: " << b.first_id << "\n";
-  } else {
-    out << "  inner_corners: [" << b.cols << ", " << b.rows << "]\n  square_size: "
-        << b.square_size << "\n";
+  out << "board:\n  type: " << BoardTypeName(b.type) << "\n";
+  switch (b.type) {
+    case BoardType::kChessboard:
+      out << "  inner_corners: [" << b.cols << ", " << b.rows
+          << "]\n  square_size: " << b.square_size << "\n";
+      break;
+    case BoardType::kCharuco:
+      out << "  squares: [" << b.cols << ", " << b.rows << "]\n  square_size: " << b.square_size
+          << "\n  marker_size: " << b.marker_size << "\n  dictionary: " << b.dictionary << "\n";
+      break;
+    case BoardType::kAprilTag:
+      out << "  family: " << b.family << "\n  tags: [" << b.cols << ", " << b.rows
+          << "]\n  tag_size: " << b.tag_size << "\n  tag_spacing: " << b.tag_spacing
+          << "\n  first_id: " << b.first_id << "\n";
+      break;
   }
 }
 

@@ -36,7 +36,7 @@ std::string SummariseReasons(const std::vector<DroppedView>& dropped) {
 }
 
 std::string BoardHint(const BoardSpec& board) {
-  return board.Describe() + (board.type == "chessboard"
+  return board.Describe() + (board.type == BoardType::kChessboard
                                  ? "; board.inner_corners = [cols, rows] counts INNER corners"
                                  : "");
 }

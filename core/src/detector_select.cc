@@ -1,5 +1,3 @@
-#include <algorithm>
-
 #include "rwhe/detector.h"
 
 namespace rwhe {
@@ -7,15 +5,14 @@ namespace rwhe {
 std::string ResolveDetectorName(const std::string& requested, const BoardSpec& board,
                                 const std::string& source) {
   std::string name = requested;
+  const std::string type = BoardTypeName(board.type);
   if (requested == "auto") {
-    name = board.type;
+    name = type;
   } else {
-    const std::string family = requested.substr(0, requested.find('.'));
-    const std::vector<std::string>& types = BoardSpec::Types();
-    const bool names_a_type = std::find(types.begin(), types.end(), family) != types.end();
-    if (names_a_type && family != board.type) {
-      throw InputError("--detector " + requested + " cannot read board.type '" + board.type +
-                       "' in " + source + " (use --detector auto or " + board.type + ")");
+    BoardType named;
+    if (ParseBoardType(requested.substr(0, requested.find('.')), &named) && named != board.type) {
+      throw InputError("--detector " + requested + " cannot read board.type '" + type + "' in " +
+                       source + " (use --detector auto or " + type + ")");
     }
   }
   if (!DetectorRegistry().Has(name)) DetectorRegistry().Create(name);  // throws, listing names

@@ -204,7 +204,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     // Only a full chessboard can be detected from the opposite corner;
     // boards with coded ids (ChArUco, AprilTag) cannot flip.
     const auto flip = [&](size_t v, View* other) {
-      if (views.empty() || !dataset.board || dataset.board->type != "chessboard" ||
+      if (views.empty() || !dataset.board || dataset.board->type != BoardType::kChessboard ||
           static_cast<int>(views[v].ids.size()) != dataset.board->NumCorners()) {
         return false;
       }

@@ -6,7 +6,7 @@
 namespace rwhe {
 
 SceneSpec::SceneSpec() {
-  board.type = "chessboard";
+  board.type = BoardType::kChessboard;
   board.cols = 9;
   board.rows = 6;
   board.square_size = 0.03;

@@ -71,12 +71,12 @@ std::string CommandLine(int argc, char** argv) {
 // The board of the options, with each type's defaults for what was not given.
 rwhe::BoardSpec MakeBoard(const Options& o) {
   rwhe::BoardSpec b;
-  b.type = o.board;
-  if (o.board == "chessboard") {
+  rwhe::ParseBoardType(o.board, &b.type);  // one of BoardSpec::Types(): CLI::IsMember
+  if (b.type == rwhe::BoardType::kChessboard) {
     b.cols = o.cols ? o.cols : 9;
     b.rows = o.rows ? o.rows : 6;
     b.square_size = o.square > 0 ? o.square : 0.03;
-  } else if (o.board == "charuco") {
+  } else if (b.type == rwhe::BoardType::kCharuco) {
     b.cols = o.cols ? o.cols : 7;
     b.rows = o.rows ? o.rows : 5;
     b.square_size = o.square > 0 ? o.square : 0.04;
@@ -134,7 +134,7 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   // Board (the manifest's board fields, datasets/README.md).
   app.add_option("--board", o.board, "board type: chessboard, charuco or apriltag")
-      ->check(CLI::IsMember({"chessboard", "charuco", "apriltag"}))
+      ->check(CLI::IsMember(rwhe::BoardSpec::Types()))
       ->capture_default_str();
   app.add_option("--cols", o.cols,
                  "along x: inner corners (chessboard, default 9), squares (charuco, 7), tags "

@@ -267,21 +267,32 @@ double BoardPattern::GreyAt(double x, double y) const {
 }
 
 BoardPattern BoardPattern::Make(const BoardSpec& board, const RenderOptions& options) {
-  if (board.type == "chessboard") return ChessboardPattern(board, options);
-  if (board.type == "charuco") return CharucoPattern(board, options);
-  if (board.type == "apriltag") return AprilTagPattern(board, options);
-  throw std::invalid_argument("cannot render board type '" + board.type + "'");
+  switch (board.type) {
+    case BoardType::kChessboard:
+      return ChessboardPattern(board, options);
+    case BoardType::kCharuco:
+      return CharucoPattern(board, options);
+    case BoardType::kAprilTag:
+      return AprilTagPattern(board, options);
+  }
+  throw std::invalid_argument("cannot render board type " +
+                              std::to_string(static_cast<int>(board.type)));
 }
 
 std::array<double, 4> PatternExtent(const BoardSpec& b) {
-  if (b.type == "charuco") return {0.0, 0.0, b.cols * b.square_size, b.rows * b.square_size};
-  if (b.type == "apriltag") {
-    FamilyHandle family(b.family);
-    const double bit = b.tag_size / family.get()->width_at_border;
-    const double outer = 0.5 * (family.get()->total_width - family.get()->width_at_border) * bit;
-    const double pitch = b.tag_size + b.tag_spacing;
-    return {-outer, -outer, (b.cols - 1) * pitch + b.tag_size + outer,
-            (b.rows - 1) * pitch + b.tag_size + outer};
+  switch (b.type) {
+    case BoardType::kChessboard:
+      break;
+    case BoardType::kCharuco:
+      return {0.0, 0.0, b.cols * b.square_size, b.rows * b.square_size};
+    case BoardType::kAprilTag: {
+      FamilyHandle family(b.family);
+      const double bit = b.tag_size / family.get()->width_at_border;
+      const double outer = 0.5 * (family.get()->total_width - family.get()->width_at_border) * bit;
+      const double pitch = b.tag_size + b.tag_spacing;
+      return {-outer, -outer, (b.cols - 1) * pitch + b.tag_size + outer,
+              (b.rows - 1) * pitch + b.tag_size + outer};
+    }
   }
   const double s = b.square_size;
   return {-s, -s, b.cols * s, b.rows * s};
@@ -453,8 +464,9 @@ cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board,
 
 cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board,
                          const Rigid& cam_from_target, const RenderOptions& options) {
-  if (board.type != "chessboard") {
-    throw std::invalid_argument("RenderChessboard: board type '" + board.type + "'");
+  if (board.type != BoardType::kChessboard) {
+    throw std::invalid_argument(std::string("RenderChessboard: board type '") +
+                                BoardTypeName(board.type) + "'");
   }
   return RenderBoard(camera, board, cam_from_target, options);
 }
@@ -473,7 +485,7 @@ bool BoardFullyVisible(const Camera& camera, const BoardSpec& board,
   // Outline of the pattern, sampled densely (distortion bends it).
   const auto [x0, y0, x1, y1] = PatternExtent(board);
   int samples = 16 * (board.cols + board.rows + 2);
-  if (board.type != "chessboard") samples = std::max(samples, 256);
+  if (board.type != BoardType::kChessboard) samples = std::max(samples, 256);
   for (int k = 0; k <= samples; ++k) {
     const double t = k / double(samples);
     const double x = x0 + t * (x1 - x0), y = y0 + t * (y1 - y0);

@@ -65,7 +65,26 @@ std::string Fixed(double v, int digits) {
 
 // The pitch of the board's grid: square side, or tag pitch.
 double Pitch(const BoardSpec& b) {
-  return b.type == "apriltag" ? b.tag_size + b.tag_spacing : b.square_size;
+  return b.type == BoardType::kAprilTag ? b.tag_size + b.tag_spacing : b.square_size;
+}
+
+// The make_dataset flags that set a manifest's board field, for messages.
+const char* BoardFlags(const std::string& field) {
+  static const std::pair<const char*, const char*> flags[] = {
+      {"board.inner_corners", "--cols/--rows"},
+      {"board.squares", "--cols/--rows"},
+      {"board.tags", "--cols/--rows"},
+      {"board.square_size", "--square"},
+      {"board.marker_size", "--marker"},
+      {"board.dictionary", "--dictionary"},
+      {"board.family", "--family"},
+      {"board.tag_size", "--tag-size"},
+      {"board.tag_spacing", "--tag-spacing"},
+      {"board.first_id", "--first-id"}};
+  for (const auto& [name, flag] : flags) {
+    if (field == name) return flag;
+  }
+  return "--board";
 }
 
 // Camera at `eye` looking at `aim` (both in the base frame), image x
@@ -150,7 +169,7 @@ void WriteMatrix(std::ostream& out, const Mat3& m, const std::string& indent) {
 
 GeneratorOptions::GeneratorOptions() {
   camera = Camera::Make(1024, 768, 900, 900, 512, 384, {-0.15, 0.05, 0.001, -0.0005, 0.0});
-  board.type = "chessboard";
+  board.type = BoardType::kChessboard;
   board.cols = 9;
   board.rows = 6;
   board.square_size = 0.03;
@@ -174,62 +193,33 @@ std::string GeneratorOptions::Check() const {
   if (camera.width < 64 || camera.height < 64) return "--width and --height must be at least 64 px";
   if (const std::string why = camera.Check(); !why.empty()) return "camera: " + why;
   const BoardSpec& b = board;
-  if (b.type == "chessboard") {
-    if (b.cols < 2 || b.rows < 2) return "--cols and --rows (inner corners) must be at least 2";
-    if (b.cols == b.rows) {
-      return "--cols and --rows must differ: a square chessboard has no unique corner order";
-    }
-    if (!(b.square_size > 0) || b.square_size > 10) {
-      return "--square is the square side in metres (0 < s <= 10)";
-    }
-    if (occlusion > 0) {
-      return "--occlusion needs a coded board (charuco or apriltag): a chessboard detector "
-             "needs every corner, so an occluded chessboard view is lost";
-    }
-  } else if (b.type == "charuco") {
-    if (b.cols < 3 || b.rows < 3) return "--cols and --rows (squares) must be at least 3";
-    if (b.rows % 2 == 0) {
-      return "--rows must be odd for a ChArUco board: boards with an even number of rows "
-             "changed layout in OpenCV 4.6 and the dataset loader refuses them "
-             "(datasets/README.md, Boards)";
-    }
-    if (!(b.square_size > 0) || b.square_size > 10) {
-      return "--square is the square side in metres (0 < s <= 10)";
-    }
-    if (!(b.marker_size > 0) || b.marker_size >= b.square_size) {
-      return "--marker is the marker side in metres, smaller than --square";
-    }
-    bool known = false;
-    for (const CodeSet& set : ArucoDictionaries()) {
-      if (set.name != b.dictionary) continue;
-      known = true;
-      if (b.NumCodes() > set.codes) {
-        return "--dictionary " + b.dictionary + " holds " + std::to_string(set.codes) +
-               " markers; " + std::to_string(b.cols) + " x " + std::to_string(b.rows) +
-               " squares need " + std::to_string(b.NumCodes());
+  // The loader's checks, named by the flags: "--marker (board.marker_size): ...".
+  if (const std::string why = b.Check(); !why.empty()) {
+    const size_t colon = why.find(": ");
+    return std::string(BoardFlags(why.substr(0, colon))) + " (" + why.substr(0, colon) +
+           "): " + why.substr(colon + 2);
+  }
+  // And what only the generator needs.
+  switch (b.type) {
+    case BoardType::kChessboard:
+      if (b.cols == b.rows) {
+        return "--cols and --rows must differ: a square chessboard has no unique corner order";
       }
+      if (occlusion > 0) {
+        return "--occlusion needs a coded board (charuco or apriltag): a chessboard detector "
+               "needs every corner, so an occluded chessboard view is lost";
+      }
+      break;
+    case BoardType::kCharuco:
+      break;
+    case BoardType::kAprilTag: {
+      const double min_spacing = MinTagSpacing(b.family, b.tag_size);
+      if (b.NumCodes() > 1 && b.tag_spacing < min_spacing - 1e-12) {
+        return "--tag-spacing must be at least " + Num(min_spacing) + " m for " + b.family +
+               " tags of " + Num(b.tag_size) + " m (the tags' outer bits would overlap)";
+      }
+      break;
     }
-    if (!known) return "--dictionary: unknown ArUco dictionary '" + b.dictionary + "'";
-  } else if (b.type == "apriltag") {
-    const CodeSet* family = nullptr;
-    for (const CodeSet& set : AprilTagFamilies()) {
-      if (set.name == b.family) family = &set;
-    }
-    if (!family) return "--family: unsupported AprilTag family '" + b.family + "'";
-    if (b.cols < 1 || b.rows < 1) return "--cols and --rows (tags) must be at least 1";
-    if (!(b.tag_size > 0) || b.tag_size > 10) return "--tag-size is in metres (0 < size <= 10)";
-    if (b.first_id < 0 || b.first_id + b.NumCodes() > family->codes) {
-      return "--first-id: the board's tags " + std::to_string(b.first_id) + ".." +
-             std::to_string(b.first_id + b.NumCodes() - 1) + " run past the " +
-             std::to_string(family->codes) + " tags of " + b.family;
-    }
-    const double min_spacing = MinTagSpacing(b.family, b.tag_size);
-    if (b.NumCodes() > 1 && b.tag_spacing < min_spacing - 1e-12) {
-      return "--tag-spacing must be at least " + Num(min_spacing) + " m for " + b.family +
-             " tags of " + Num(b.tag_size) + " m (the tags' outer bits would overlap)";
-    }
-  } else {
-    return "--board must be chessboard, charuco or apriltag";
   }
   if (!(occlusion >= 0 && occlusion <= 1)) return "--occlusion is a fraction of the views, 0..1";
   if (render.noise_sigma < 0 || render.blur_sigma < 0) {
@@ -273,13 +263,13 @@ std::vector<PoseSample> SamplePoses(const GeneratorOptions& o, int count) {
   scene.seed = o.seed;
   scene.num_views = count;
   Rigid target_from_standin = Rigid::Identity();
-  if (o.board.type == "chessboard") {
+  if (o.board.type == BoardType::kChessboard) {
     scene.board = o.board;
   } else {
     const auto [x0, y0, x1, y1] = PatternExtent(o.board);
     const double p = Pitch(o.board);
     BoardSpec standin;
-    standin.type = "chessboard";
+    standin.type = BoardType::kChessboard;
     standin.square_size = p;
     standin.cols = std::max(2, static_cast<int>(std::ceil((x1 - x0) / p - 1e-9)) + 1);
     standin.rows = std::max(2, static_cast<int>(std::ceil((y1 - y0) / p - 1e-9)) + 1);
@@ -365,9 +355,11 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
   // many are asked for, so the result depends on the options only.
   const std::vector<PoseSample> candidates = SamplePoses(o, 200 * o.views);
   std::unique_ptr<Detector> detector;
-  if (o.check && o.board.type != "chessboard") detector = DetectorRegistry().Create(o.board.type);
+  if (o.check && o.board.type != BoardType::kChessboard) {
+    detector = DetectorRegistry().Create(BoardTypeName(o.board.type));
+  }
   const Vec3 centre = [&] {
-    if (o.board.type == "chessboard") {
+    if (o.board.type == BoardType::kChessboard) {
       return Vec3(0.5 * (o.board.cols - 1) * o.board.square_size,
                   0.5 * (o.board.rows - 1) * o.board.square_size, 0.0);
     }
@@ -410,7 +402,7 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
     int hidden_seen = 0;  // detected corners under the occluder
     if (o.check) {
       std::string fail;
-      if (o.board.type == "chessboard") {
+      if (o.board.type == BoardType::kChessboard) {
         const double err =
             ChessboardDetectionError(view.image, o.camera, o.board, pose.cam_from_target);
         if (err < 0) fail = "cv::findChessboardCorners did not find the board";
@@ -430,7 +422,8 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
         view.corners_detected = static_cast<int>(d.ids.size());
         const int expected = o.board.NumCorners() - static_cast<int>(hidden.size());
         if (!d.found) {
-          fail = "the " + o.board.type + " detector found no board: " + d.reason;
+          fail = std::string("the ") + BoardTypeName(o.board.type) +
+                 " detector found no board: " + d.reason;
         } else if (view.occluder.empty() && view.corners_detected != expected) {
           fail = "only " + std::to_string(view.corners_detected) + " of " +
                  std::to_string(expected) + " corners detected";
@@ -445,7 +438,7 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
         continue;
       }
       note = ", detection max error " + Fixed(view.detection_error, 3) + " px";
-      if (o.board.type != "chessboard") {
+      if (o.board.type != BoardType::kChessboard) {
         note += " (" + std::to_string(view.corners_detected) + " of " +
                 std::to_string(o.board.NumCorners()) + " corners";
         // An AprilTag whose border is mostly in view still gives the corner
@@ -493,9 +486,18 @@ void WriteGeneratedDataset(const std::string& directory, const std::string& name
   DatasetWriteSpec spec;
   spec.name = name;
   spec.source = "rendered by rwhe tools/make_dataset (seed " + std::to_string(o.seed) + ")";
-  const std::string what = o.board.type == "charuco"    ? "ChArUco board"
-                           : o.board.type == "apriltag" ? "AprilTag grid"
-                                                        : "chessboard";
+  std::string what;
+  switch (o.board.type) {
+    case BoardType::kChessboard:
+      what = "chessboard";
+      break;
+    case BoardType::kCharuco:
+      what = "ChArUco board";
+      break;
+    case BoardType::kAprilTag:
+      what = "AprilTag grid";
+      break;
+  }
   spec.kind = "synthetic (ray-cast " + what + ", pinhole camera with lens distortion" +
               (o.setup == Setup::kEyeToHand ? ", eye-to-hand" : "") + ")";
   spec.image_width = o.camera.width;

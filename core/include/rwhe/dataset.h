@@ -20,6 +20,14 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The board types a manifest names in board.type. A switch over BoardType
+// without a default makes a new type a compile error (-Wswitch) wherever a
+// type must be handled.
+enum class BoardType { kChessboard, kCharuco, kAprilTag };
+const char* BoardTypeName(BoardType type);  // "chessboard" | "charuco" | "apriltag"
+// False (and *type untouched) for a name that is not a board type.
+bool ParseBoardType(const std::string& name, BoardType* type);
+
 // The calibration board: which corners a detector reports (ids) and where
 // they sit on the board (target frame, metres, z = 0 on the board plane).
 //
@@ -40,11 +48,11 @@ class InputError : public std::runtime_error {
 //               down the board as the tag's image is printed.
 //
 // Example: a single tag36h11 tag of 80 mm (id 5):
-//   BoardSpec b;  b.type = "apriltag";  b.family = "tag36h11";
+//   BoardSpec b;  b.type = BoardType::kAprilTag;  b.family = "tag36h11";
 //   b.cols = b.rows = 1;  b.tag_size = 0.08;  b.first_id = 5;
 //   b.CornerPoint(0) == (0, 0.08, 0)   // p[0] of tag 5, its bottom-left corner
 struct BoardSpec {
-  std::string type = "chessboard";  // chessboard | charuco | apriltag
+  BoardType type = BoardType::kChessboard;
   int cols = 0;  // along x: inner corners (chessboard), squares (charuco), tags (apriltag)
   int rows = 0;  // along y: the same
   double square_size = 0.0;  // metres: chessboard and charuco squares
@@ -70,7 +78,16 @@ struct BoardSpec {
   // One line for messages: "ChArUco 12 x 9 squares of 60 mm, 45 mm DICT_5X5_100 markers".
   std::string Describe() const;
 
-  // The board types a manifest may name.
+  // "" when the board is valid, else what is wrong, naming the field as the
+  // manifest spells it (datasets/README.md), e.g.
+  //   "board.squares: needs at least 3 x 3 squares (...), got [2, 9]".
+  // The checks LoadDataset applies after reading the fields: counts, sizes
+  // (0 < s <= 10 m; tag_spacing may be 0), ChArUco rows odd, markers smaller
+  // than squares, the dictionary or family known and large enough, first_id
+  // in range. Whether tag_spacing was given at all is the reader's concern.
+  std::string Check() const;
+
+  // The board types' names (BoardTypeName of each), for messages.
   static const std::vector<std::string>& Types();
 };
 

@@ -184,8 +184,9 @@ class AprilTagDetector : public Detector {
   Detection Detect(const cv::Mat& image, const BoardSpec& board,
                    const DetectorOptions& options) const override {
     Detection det;
-    if (board.type != "apriltag") {
-      det.reason = "board type '" + board.type + "' is not an AprilTag board";
+    if (board.type != BoardType::kAprilTag) {
+      det.reason =
+          std::string("board type '") + BoardTypeName(board.type) + "' is not an AprilTag board";
       return det;
     }
     const FamilyEntry* entry = FindFamily(board.family);
@@ -292,7 +293,7 @@ class AprilTagDetector : public Detector {
   // other family at half resolution, exact codes only (no bit corrected).
   std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
     const FamilyEntry* own = FindFamily(board.family);
-    if (board.type != "apriltag" || !own || image.empty() || image.depth() != CV_8U ||
+    if (board.type != BoardType::kAprilTag || !own || image.empty() || image.depth() != CV_8U ||
         image.cols < 8 || image.rows < 8) {
       return "";
     }

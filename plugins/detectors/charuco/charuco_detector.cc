@@ -36,7 +36,9 @@ int DictionaryIndex(const std::string& name) {
 // "" when the board can be built, else why not (boards made in code skip the
 // manifest checks).
 std::string CheckBoard(const BoardSpec& b) {
-  if (b.type != "charuco") return "board type '" + b.type + "' is not a ChArUco board";
+  if (b.type != BoardType::kCharuco) {
+    return std::string("board type '") + BoardTypeName(b.type) + "' is not a ChArUco board";
+  }
   if (b.cols < 3 || b.rows < 3) return "a ChArUco board needs at least 3 x 3 squares";
   if (!(b.square_size > 0) || !(b.marker_size > 0) || b.marker_size >= b.square_size) {
     return "ChArUco board needs 0 < marker_size < square_size";

@@ -121,8 +121,9 @@ class ChessboardDetector : public Detector {
   Detection Detect(const cv::Mat& gray, const BoardSpec& board,
                    const DetectorOptions& options) const override {
     Detection det;
-    if (board.type != "chessboard") {
-      det.reason = "board type '" + board.type + "' is not a chessboard";
+    if (board.type != BoardType::kChessboard) {
+      det.reason =
+          std::string("board type '") + BoardTypeName(board.type) + "' is not a chessboard";
       return det;
     }
     const cv::Size pattern(board.cols, board.rows);
@@ -186,7 +187,7 @@ class ChessboardDetector : public Detector {
   // The board the image does show, counted by FindChessboardGrid: about
   // 0.1 s of CPU on a 1928 x 1208 image.
   std::string ExplainMiss(const cv::Mat& gray, const BoardSpec& board) const override {
-    if (board.type != "chessboard") return "";
+    if (board.type != BoardType::kChessboard) return "";
     try {
       return ExplainGrid(FindChessboardGrid(gray), board);
     } catch (const cv::Exception&) {
