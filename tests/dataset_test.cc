@@ -186,6 +186,55 @@ TEST_CASE("image datasets: counts, missing and unreadable files, board fields", 
   fs::remove_all(dir);
 }
 
+TEST_CASE("board types by name, and BoardSpec::Check names the manifest's field",
+          "[dataset][errors]") {
+  for (const std::string& name : BoardSpec::Types()) {
+    BoardType t = BoardType::kChessboard;
+    REQUIRE(ParseBoardType(name, &t));
+    CHECK(name == BoardTypeName(t));
+    CHECK(rwhe_test::TestBoard(name).type == t);
+    CHECK(rwhe_test::TestBoard(name).Check().empty());
+  }
+  BoardType untouched = BoardType::kCharuco;
+  CHECK_FALSE(ParseBoardType("hexagons", &untouched));
+  CHECK_FALSE(ParseBoardType("ChArUco", &untouched));
+  CHECK(untouched == BoardType::kCharuco);
+
+  auto why = [](BoardSpec b, auto change) {
+    change(&b);
+    return b.Check();
+  };
+  const BoardSpec chess = rwhe_test::TestBoard("chessboard");
+  const BoardSpec charuco = rwhe_test::TestBoard("charuco");
+  const BoardSpec tags = rwhe_test::TestBoard("apriltag");
+  CHECK_THAT(why(chess, [](BoardSpec* b) { b->rows = 1; }),
+             Catch::StartsWith("board.inner_corners: needs at least 2 x 2"));
+  CHECK_THAT(why(chess, [](BoardSpec* b) { b->square_size = 0; }),
+             Catch::StartsWith("board.square_size: expected a size in metres") &&
+                 Catch::Contains("got '0'"));
+  CHECK_THAT(why(charuco, [](BoardSpec* b) { b->cols = 2; }),
+             Catch::StartsWith("board.squares: needs at least 3 x 3 squares") &&
+                 Catch::Contains("got [2, 5]"));
+  CHECK_THAT(why(charuco, [](BoardSpec* b) { b->rows = 6; }),
+             Catch::StartsWith("board.squares: 6 rows: an even number of rows is refused"));
+  CHECK_THAT(why(charuco, [](BoardSpec* b) { b->marker_size = 0.04; }),
+             Catch::Contains("board.marker_size: the markers must be smaller than the squares "
+                             "(marker_size 0.04 >= square_size 0.04)"));
+  CHECK_THAT(why(charuco, [](BoardSpec* b) { b->dictionary = "DICT_9X9_1"; }),
+             Catch::StartsWith("board.dictionary: unknown ArUco dictionary 'DICT_9X9_1'"));
+  CHECK_THAT(why(tags, [](BoardSpec* b) { b->family = "tag99h1"; }),
+             Catch::StartsWith("board.family: unknown or unsupported AprilTag family"));
+  CHECK_THAT(why(tags, [](BoardSpec* b) { b->tag_spacing = -0.01; }),
+             Catch::StartsWith("board.tag_spacing: expected a size in metres (0 <= s <= 10)"));
+  CHECK(why(tags, [](BoardSpec* b) { b->tag_spacing = 0; }).empty());
+  CHECK_THAT(why(tags, [](BoardSpec* b) { b->first_id = -1; }),
+             Catch::StartsWith("board.first_id: expected a whole number >= 0"));
+  CHECK_THAT(why(tags, [](BoardSpec* b) { b->first_id = 580; }),
+             Catch::StartsWith("board.first_id: the board's tags 580..591 run past the 587"));
+  CHECK_THAT(why(tags, [](BoardSpec* b) { b->cols = b->rows = 25; }),
+             Catch::StartsWith("board.tags: the board's tags 0..624 run past the 587"));
+}
+
 TEST_CASE("undetectable boards and wrong image sizes give one clear error", "[dataset][errors]") {
   const fs::path dir = rwhe_test::TempDir("nodetect");
   const std::string manifest = WriteImageDataset(dir, 4, kBoard);
