@@ -257,7 +257,7 @@ TEST_CASE("single-tag eye-to-hand: weak self-calibration warns to give camera:",
   o.seed = 1;
   o.setup = Setup::kEyeToHand;
   o.camera = Camera::Make(640, 480, 605.0, 604.5, 325.5, 244.9, {-0.05, 0, 0, 0, 0});
-  o.board.type = "apriltag";
+  o.board.type = BoardType::kAprilTag;
   o.board.family = "tag36h11";
   o.board.cols = o.board.rows = 1;
   o.board.tag_size = 0.08;
