@@ -29,17 +29,8 @@ constexpr double kK1 = -0.1234567890123457;
 
 void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string List(const std::vector<double>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
-  return s + "]";
-}
+using rwhe_test::Num17;
+using rwhe_test::YamlList;
 
 // What OpenCV's calibration sample (samples/cpp/calibration.cpp,
 // saveCameraParams) writes: its other keys must be ignored.
@@ -76,14 +67,14 @@ std::string RosCalibrationYaml(const std::string& model, const std::vector<doubl
     << "image_height: 480\n"
     << "camera_name: narrow_stereo\n"
     << "camera_matrix:\n  rows: 3\n  cols: 3\n"
-    << "  data: " << List({fx, 0, cx, 0, fy, cy, 0, 0, 1}) << "\n"
+    << "  data: " << YamlList({fx, 0, cx, 0, fy, cy, 0, 0, 1}) << "\n"
     << "distortion_model: " << model << "\n"
     << "distortion_coefficients:\n  rows: 1\n  cols: " << d.size() << "\n"
-    << "  data: " << List(d) << "\n"
+    << "  data: " << YamlList(d) << "\n"
     << "rectification_matrix:\n  rows: 3\n  cols: 3\n"
     << "  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
     << "projection_matrix:\n  rows: 3\n  cols: 4\n"
-    << "  data: " << List({fx, 0, cx, 0, 0, fy, cy, 0, 0, 0, 1, 0}) << "\n";
+    << "  data: " << YamlList({fx, 0, cx, 0, 0, fy, cy, 0, 0, 0, 1, 0}) << "\n";
   return y.str();
 }
 
@@ -167,7 +158,7 @@ TEST_CASE("ROS camera_calibration YAML, plumb_bob and rational_polynomial", "[ca
               "header:\n  seq: 0\n  stamp: {secs: 0, nsecs: 0}\n  frame_id: camera\n"
               "height: 480\nwidth: 640\ndistortion_model: \"plumb_bob\"\n"
               "D: " +
-                  List(d) + "\nK: " + List({kFx, 0, kCx, 0, kFy, kCy, 0, 0, 1}) +
+                  YamlList(d) + "\nK: " + YamlList({kFx, 0, kCx, 0, kFy, kCy, 0, 0, 1}) +
                   "\nR: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
                   "P: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]\nbinning_x: 0\nbinning_y: 0\n");
     const KnownCamera kc = ReadCameraFile(dir + "/info.yaml");
@@ -312,7 +303,7 @@ TEST_CASE("camera file errors name the file and the field", "[camera]") {
     CHECK_INPUT_ERROR(ReadCameraFile(dir + "/nan.xml"), "nan.xml", "field 'camera_matrix'",
                       "finite");
     std::string ros = RosCalibrationYaml("plumb_bob", {0, 0, 0, 0, 0});
-    ros.replace(ros.find(Num(kFx)), Num(kFx).size(), ".nan");
+    ros.replace(ros.find(Num17(kFx)), Num17(kFx).size(), ".nan");
     WriteText(dir + "/nan_ros.yaml", ros);
     CHECK_INPUT_ERROR(ReadCameraFile(dir + "/nan_ros.yaml"), "nan_ros.yaml",
                       "field 'camera_matrix.data[0]'", "finite", ".nan");

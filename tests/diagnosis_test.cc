@@ -274,3 +274,32 @@ TEST_CASE("kuka_1: wrong frame diagnosed, a 2 cm pose error dropped, clean data 
     }
   }
 }
+
+TEST_CASE("diagnosis: quaternions in the other order name robot_poses.format", "[consistency]") {
+  const fs::path dir = rwhe_test::TempDir("diag_quat");
+  const std::string manifest = CopyDataset("sim_chessboard", dir.string(), {});
+  // The poses written as x y z qw qx qy qz, the manifest saying xyzw.
+  const Dataset truth = LoadDataset(Shipped("sim_chessboard"));
+  {
+    std::ofstream f(dir / "RobotPosesVec.txt", std::ios::trunc);
+    for (const Rigid& a : truth.base_from_tool) {
+      for (double x : PoseToRow(a, PoseFormat::kXyzQuatWxyz)) f << rwhe_test::Num17(x) << " ";
+      f << "\n";
+    }
+  }
+  const std::string text =
+      Replace(rwhe_test::ReadFile(manifest), "format: matrix4x4_rowmajor", "format: xyz_quat_xyzw");
+  std::ofstream(manifest, std::ios::trunc) << text;
+  const Dataset d = LoadDataset(manifest);
+  REQUIRE(d.robot_pose_format == PoseFormat::kXyzQuatXyzw);
+  // The same images as the shipped set, so its detections serve; the robot
+  // poses are the misread ones.
+  Problem p = Unchecked(Shipped("sim_chessboard"));
+  for (View& v : p.views) v.base_from_tool = d.base_from_tool[v.dataset_index];
+  const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
+  INFO(diag.message);
+  CHECK(diag.inconsistent);
+  CHECK(diag.fix == "robot_quaternion_order");
+  CHECK_THAT(diag.message, Catch::Contains("set robot_poses.format: xyz_quat_wxyz"));
+  fs::remove_all(dir);
+}

@@ -80,17 +80,8 @@ std::string FrankaCopy(const std::string& dir, const std::string& camera_yaml) {
   return manifest;
 }
 
-std::string Num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string List(const std::vector<double>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num(v[i]);
-  return s + "]";
-}
+using rwhe_test::Num17;
+using rwhe_test::YamlList;
 
 double MaxAbsDiff(const Rigid& a, const Rigid& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff();
@@ -176,9 +167,9 @@ TEST_CASE("sim_franka: one camera inline and in every file format gives one X",
   for (int k = 1; k < 5; ++k) REQUIRE(c.dist[k] == 0.0);
   const std::string dir = rwhe_test::TempDir("known_intrinsics");
 
-  const std::string inline_block = "camera:\n  K: [" + List({c.fx(), 0, c.cx()}) + ", " +
-                                   List({0, c.fy(), c.cy()}) +
-                                   ", [0, 0, 1]]\n  dist: " + List(c.dist) + "\n";
+  const std::string inline_block = "camera:\n  K: [" + YamlList({c.fx(), 0, c.cx()}) + ", " +
+                                   YamlList({0, c.fy(), c.cy()}) +
+                                   ", [0, 0, 1]]\n  dist: " + YamlList(c.dist) + "\n";
   fs::create_directories(dir + "/inline");
   const Rigid reference = ParkX(FrankaCopy(dir + "/inline", inline_block));
   CHECK(MaxAbsDiff(reference, ParkX(kFranka)) <= 1e-12);  // the shipped camera.yaml
@@ -194,12 +185,12 @@ TEST_CASE("sim_franka: one camera inline and in every file format gives one X",
   std::ofstream(dir + "/ros.yaml")
       << "image_width: " << c.width << "\nimage_height: " << c.height
       << "\ncamera_name: franka_cam\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: "
-      << List({c.fx(), 0, c.cx(), 0, c.fy(), c.cy(), 0, 0, 1})
+      << YamlList({c.fx(), 0, c.cx(), 0, c.fy(), c.cy(), 0, 0, 1})
       << "\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
-      << "  data: " << List(c.dist)
+      << "  data: " << YamlList(c.dist)
       << "\nrectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
       << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: "
-      << List({c.fx(), 0, c.cx(), 0, 0, c.fy(), c.cy(), 0, 0, 0, 1, 0}) << "\n";
+      << YamlList({c.fx(), 0, c.cx(), 0, 0, c.fy(), c.cy(), 0, 0, 0, 1, 0}) << "\n";
   vpCameraParameters cam;
   // kdu (ViSP's inverse model) is not read; the first-order inverse of kud will do.
   cam.initPersProjWithDistortion(c.fx(), c.fy(), c.cx(), c.cy(), c.dist[0], -c.dist[0]);

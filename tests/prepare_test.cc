@@ -2,17 +2,16 @@
 // datasets/sim_chessboard: detection that fails fast and explains itself,
 // Zhang's method with its covariance and weaknesses, a known camera checked
 // against the views, and the per-view records and JSON of calibrate.
+#include "rwhe/prepare.h"
+
 #include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
-
-#include <opencv2/imgcodecs.hpp>
-
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 
 #include "rwhe/pipeline.h"
-#include "rwhe/prepare.h"
 #include "test_util.h"
 
 using namespace rwhe;
@@ -52,8 +51,8 @@ TEST_CASE("DetectBoards: a wrong chessboard size stops after three images, namin
   });
   const Dataset d = LoadDataset((dir / "dataset.yaml").string());
   REQUIRE(d.board->cols == 8);
-  CHECK_INPUT_ERROR(DetectBoards(d, DetectOptions()), "no board in the first 3 images",
-                    "9 x 6", "board.inner_corners", "dataset.yaml");
+  CHECK_INPUT_ERROR(DetectBoards(d, DetectOptions()), "no board in the first 3 images", "9 x 6",
+                    "board.inner_corners", "dataset.yaml");
   fs::remove_all(dir);
 }
 
@@ -65,8 +64,8 @@ TEST_CASE("DetectBoards: too few boards found gives the detector's reasons per i
   for (size_t i = 0; i + 2 < d.NumViews(); ++i) cv::imwrite(d.image_files[i], blank);
   DetectOptions o;
   o.fail_fast_after = 0;  // the summary at the end, not the early stop
-  CHECK_INPUT_ERROR(DetectBoards(d, o), "found in only 2 of 12 images", "The detector said: 10 images",
-                    "not found");
+  CHECK_INPUT_ERROR(DetectBoards(d, o), "found in only 2 of 12 images",
+                    "The detector said: 10 images", "not found");
   fs::remove_all(dir);
 }
 
@@ -101,7 +100,8 @@ TEST_CASE("CalibrateFromViews: covariance, standard deviations and weaknesses",
   for (int k = 0; k < 4; ++k) CHECK(weak.stddev[k] > cal.stddev[k]);
 }
 
-TEST_CASE("UseKnownCamera: the right camera fits, one of another lens warns", "[pipeline][camera]") {
+TEST_CASE("UseKnownCamera: the right camera fits, one of another lens warns",
+          "[pipeline][camera]") {
   const DetectionResult& det = ShippedDetections();
   KnownCamera known;
   known.camera = Camera::Make(1024, 768, 900, 900, 512, 384, {-0.15, 0.05, 0.001, -0.0005, 0.0});
@@ -115,7 +115,8 @@ TEST_CASE("UseKnownCamera: the right camera fits, one of another lens warns", "[
   const CameraCalibration bad = UseKnownCamera(known, det.views);
   CHECK(bad.rms_px > 1.0);
   REQUIRE(bad.warnings.size() == 1);
-  CHECK_THAT(bad.warnings[0], Catch::Contains("truth.yaml") && Catch::Contains("belong to this camera"));
+  CHECK_THAT(bad.warnings[0],
+             Catch::Contains("truth.yaml") && Catch::Contains("belong to this camera"));
 }
 
 TEST_CASE("PrepareProblem: a record per view, and calibrate's views.list and progress",
@@ -164,8 +165,9 @@ TEST_CASE("PrepareProblem: a record per view, and calibrate's views.list and pro
   CHECK(j["intrinsics"]["stddev"]["fx"].get<double>() > 0);
   CHECK(j["warnings"].is_array());
 
-  const rwhe_test::ToolRun quiet = rwhe_test::RunTool(
-      RWHE_CALIBRATE, "--dataset " + (dir / "dataset.yaml").string() + " --methods opencv.park --quiet");
+  const rwhe_test::ToolRun quiet =
+      rwhe_test::RunTool(RWHE_CALIBRATE, "--dataset " + (dir / "dataset.yaml").string() +
+                                             " --methods opencv.park --quiet");
   REQUIRE(quiet.code == 0);
   CHECK(quiet.err.empty());
   fs::remove_all(dir);

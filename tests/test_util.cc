@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <sys/wait.h>
 #include <filesystem>
@@ -145,6 +146,18 @@ std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& pr
          "camera_poses: {file: cam.txt, format: matrix4x4_rowmajor, frame: cam_from_target, units: m}\n"
       << extra;
   return manifest.string();
+}
+
+std::string Num17(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string YamlList(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num17(v[i]);
+  return s + "]";
 }
 
 }  // namespace rwhe_test

@@ -40,6 +40,9 @@ std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& pr
 std::string WriteEyeToHandPoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
                                           const rwhe::Rigid& base_from_cam,
                                           const rwhe::Rigid& tool_from_target);
+// A number with all 17 significant digits, and numbers as a YAML flow list.
+std::string Num17(double v);
+std::string YamlList(const std::vector<double>& v);
 // A 4x4 matrix as a YAML flow sequence of rows.
 std::string MatrixYaml(const rwhe::Rigid& t);
 

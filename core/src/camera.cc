@@ -93,7 +93,7 @@ std::string Camera::Check() const {
   const int n = 32;
   for (int i = 0; i <= n; ++i) {
     for (int j = 0; j <= n; ++j) {
-      const Vec2 px(-0.5 + (width) * i / double(n), -0.5 + (height) * j / double(n));
+      const Vec2 px(-0.5 + (width)*i / double(n), -0.5 + (height)*j / double(n));
       Vec3 ray;
       if (!PixelRay(px, &ray)) {
         return "the distortion cannot be inverted at pixel (" + std::to_string(px.x()) + ", " +

@@ -1,9 +1,8 @@
 // DetectBoards: the detection stage of PrepareProblem (prepare.h).
-#include <opencv2/imgcodecs.hpp>
-
 #include <chrono>
 #include <map>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 
 #include "rwhe/prepare.h"
 
@@ -47,8 +46,8 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
   DetectionResult out;
   if (!dataset.HasImages() || !dataset.board) return out;
   const BoardSpec& board = *dataset.board;
-  const std::unique_ptr<Detector> detector =
-      DetectorRegistry().Create(ResolveDetectorName(options.detector, board, dataset.manifest_path));
+  const std::unique_ptr<Detector> detector = DetectorRegistry().Create(
+      ResolveDetectorName(options.detector, board, dataset.manifest_path));
   const size_t n = dataset.NumViews();
   const char* stage = "detecting boards";
   if (options.progress) options.progress(stage, 0, n);
@@ -57,9 +56,10 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
     const std::string& file = dataset.image_files[i];
     const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
     if (gray.empty()) {
-      throw InputError(file + ": cannot read the image (not an image file, or unreadable; "
-                       "replace it or remove it from 'images' in " + dataset.manifest_path +
-                       " together with its line in the pose file)");
+      throw InputError(file +
+                       ": cannot read the image (not an image file, or unreadable; "
+                       "replace it or remove it from 'images' in " +
+                       dataset.manifest_path + " together with its line in the pose file)");
     }
     if (gray.cols != dataset.image_width || gray.rows != dataset.image_height) {
       throw InputError(file + ": image is " + std::to_string(gray.cols) + "x" +
@@ -76,8 +76,7 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
       out.views.push_back(BoardView{i, det.ids, det.pixels, det.target_points});
       continue;
     }
-    out.dropped.push_back(
-        {dataset.ViewName(i), det.found ? "fewer than 4 corners" : det.reason});
+    out.dropped.push_back({dataset.ViewName(i), det.found ? "fewer than 4 corners" : det.reason});
     miss_seconds += seconds;
     // The first images all without a board: the board spec is the likely
     // cause. Stop at once when the detector can say what the image shows,

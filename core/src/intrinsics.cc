@@ -1,11 +1,10 @@
 // The camera stages of PrepareProblem (prepare.h): Zhang's method with its
 // uncertainty, a known camera checked against the views, far-corner
 // rejection, and per-view PnP.
-#include <opencv2/calib3d.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <opencv2/calib3d.hpp>
 #include <sstream>
 
 #include "rwhe/prepare.h"
@@ -60,8 +59,8 @@ std::vector<std::vector<double>> CornerErrors(const std::vector<BoardView>& view
   std::vector<std::vector<double>> errors(views.size());
   for (size_t v = 0; v < views.size(); ++v) {
     std::vector<cv::Point2f> projected;
-    cv::projectPoints(ToCv(views[v].target_points), rvecs[v], tvecs[v], ToCv(camera.K),
-                      camera.dist, projected);
+    cv::projectPoints(ToCv(views[v].target_points), rvecs[v], tvecs[v], ToCv(camera.K), camera.dist,
+                      projected);
     for (size_t k = 0; k < projected.size(); ++k) {
       errors[v].push_back(cv::norm(
           projected[k] - cv::Point2f(views[v].raw_pixels[k].x(), views[v].raw_pixels[k].y())));
@@ -131,9 +130,10 @@ std::vector<std::string> Weaknesses(const CameraCalibration& cal,
       const double value = k < static_cast<int>(c.dist.size()) ? c.dist[k] : 0.0;
       const double px = c.fx() * s[4 + k] * effect[k];
       if (std::abs(value) < 2 * s[4 + k] && px > 1.0) {
-        out.push_back(IntrinsicNames()[4 + k] + " = " + Num(value, 3) + " +- " +
-                      Num(s[4 + k], 3) + " is not supported by the views (its sigma moves the "
-                      "outermost corners by " + Num(px, 1) + " px)");
+        out.push_back(IntrinsicNames()[4 + k] + " = " + Num(value, 3) + " +- " + Num(s[4 + k], 3) +
+                      " is not supported by the views (its sigma moves the "
+                      "outermost corners by " +
+                      Num(px, 1) + " px)");
       }
     }
   }
@@ -193,8 +193,7 @@ std::vector<double> IntrinsicsCovariance(const std::vector<BoardView>& views, co
 }  // namespace
 
 const std::vector<std::string>& IntrinsicNames() {
-  static const std::vector<std::string> names{"fx", "fy", "cx", "cy", "k1",
-                                              "k2", "p1", "p2", "k3"};
+  static const std::vector<std::string> names{"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
   return names;
 }
 
@@ -237,16 +236,17 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   }
   if (!determined || cal.covariance.empty()) {
     cal.covariance.clear();
-    cal.weaknesses.push_back("the views do not determine all the intrinsics (their standard "
-                             "deviations are undefined)");
+    cal.weaknesses.push_back(
+        "the views do not determine all the intrinsics (their standard "
+        "deviations are undefined)");
   }
   std::vector<std::string> weak = Weaknesses(cal, views);
   cal.weaknesses.insert(cal.weaknesses.begin(), weak.begin(), weak.end());
   if (!cal.weaknesses.empty()) {
     cv::Mat k2 = K.clone(), d2 = dist.clone();
     std::vector<cv::Mat> r2, t2;
-    const double rms = cv::calibrateCamera(object_points, image_points, cv::Size(width, height),
-                                           k2, d2, r2, t2, cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3);
+    const double rms = cv::calibrateCamera(object_points, image_points, cv::Size(width, height), k2,
+                                           d2, r2, t2, cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3);
     Camera reduced = cal.camera;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) reduced.K(r, c) = k2.at<double>(r, c);

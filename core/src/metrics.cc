@@ -41,7 +41,8 @@ Metrics MetricsAXXB(const Problem& problem, const Rigid& tool_from_cam) {
     const Rigid& B = mo.cam_j_from_cam_i;
     sum_r += RotationAngle((X.linear() * B.linear()).transpose() * A.linear() * X.linear());
     sum_t += ((A.linear() * X.translation() + A.translation()) -
-              (X.linear() * B.translation() + X.translation())).norm();
+              (X.linear() * B.translation() + X.translation()))
+                 .norm();
     if (problem.HasPixels()) {
       const View& vi = problem.views[mo.i];
       const View& vj = problem.views[mo.j];
@@ -67,10 +68,11 @@ Metrics MetricsAXZB(const Problem& problem, const Rigid& tool_from_cam,
   for (const View& v : problem.views) {
     const Rigid tool_from_base = v.base_from_tool.inverse();
     const Rigid& B = v.cam_from_target;
-    sum_r += RotationAngle((X.linear() * B.linear()).transpose() * tool_from_base.linear() *
-                           Z.linear());
+    sum_r +=
+        RotationAngle((X.linear() * B.linear()).transpose() * tool_from_base.linear() * Z.linear());
     sum_t += ((tool_from_base.linear() * Z.translation() + tool_from_base.translation()) -
-              (X.linear() * B.translation() + X.translation())).norm();
+              (X.linear() * B.translation() + X.translation()))
+                 .norm();
     if (problem.HasPixels()) {
       // cam_from_target predicted through the robot: inv(X) inv(A_i) Z.
       const Rigid cam_from_target = X.inverse() * tool_from_base * Z;

@@ -133,8 +133,8 @@ std::string WeakIntrinsicsWarning(const Dataset& dataset, const CameraCalibratio
     out += "; how far that moves the result cannot be bounded from their covariance";
   }
   if (std::isfinite(cal.model_shift_deg)) {
-    out += "; fitting only k1 p1 p2 of the distortion moves it by " +
-           Num(cal.model_shift_deg, 3) + " deg / " + Num(cal.model_shift_mm, 2) + " mm";
+    out += "; fitting only k1 p1 p2 of the distortion moves it by " + Num(cal.model_shift_deg, 3) +
+           " deg / " + Num(cal.model_shift_mm, 2) + " mm";
   }
   out += ": supply the camera's calibrated intrinsics with a 'camera:' block in " +
          dataset.manifest_path + " or calibrate --intrinsics FILE";
@@ -158,7 +158,8 @@ std::vector<ViewRecord> RecordViews(const Dataset& dataset, const PreparedData& 
       r.reason = it != reasons.end() ? it->second : "not used";
     }
     r.base_from_tool = dataset.base_from_tool[i];
-    if (auto it = poses.find(static_cast<int>(i)); it != poses.end()) r.cam_from_target = it->second;
+    if (auto it = poses.find(static_cast<int>(i)); it != poses.end())
+      r.cam_from_target = it->second;
     if (auto it = corners.find(static_cast<int>(i)); it != corners.end()) r.corners = it->second;
     records.push_back(std::move(r));
   }
@@ -305,8 +306,8 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   Estimate estimate;
   const auto start = std::chrono::steady_clock::now();
   solver->Solve(options, problem, &estimate, &r.summary);
-  r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                  .count();
+  r.time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   r.message = r.summary.message;
   if (!r.summary.IsSolutionUsable()) {
     r.status = "failed";
@@ -324,8 +325,8 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   }
   // A method that refined the camera is scored with its own camera: the raw
   // corners undistorted again by it (pose metrics use the same B_i as all).
-  const Problem scored = estimate.refined_camera
-                             ? WithCamera(problem, *estimate.refined_camera) : Problem();
+  const Problem scored =
+      estimate.refined_camera ? WithCamera(problem, *estimate.refined_camera) : Problem();
   const Problem& p = estimate.refined_camera ? scored : problem;
   r.metrics_axxb = MetricsAXXB(p, estimate.tool_from_cam);
   r.metrics_axzb = MetricsAXZB(p, estimate.tool_from_cam, *estimate.base_from_target);
@@ -399,8 +400,7 @@ class ChainRunner {
 
 }  // namespace
 
-std::vector<MethodResult> RunMethods(const std::vector<std::string>& names,
-                                     const Problem& problem,
+std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, const Problem& problem,
                                      const std::optional<GroundTruth>& truth,
                                      const RunOptions& options, const ProgressFn& progress) {
   if (!options.init.empty() && !SolverRegistry().Has(options.init)) {

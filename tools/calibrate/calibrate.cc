@@ -3,15 +3,14 @@
 //   calibrate --dataset datasets/sim_chessboard/dataset.yaml --methods all --json out.json
 //
 // Exit 0 on success, 2 on bad input with one line on stderr naming the problem.
-#include "tool_main.h"
 #include <dlfcn.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "rwhe/camera_file.h"
@@ -19,6 +18,7 @@
 #include "rwhe/detector.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/solver.h"
+#include "tool_main.h"
 
 namespace {
 
@@ -34,8 +34,10 @@ json MatrixJson(const rwhe::Rigid& t) {
 json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json MetricsJson(const rwhe::Metrics& m) {
-  return {{"e_rR_deg", NumberOrNull(m.e_rR_deg)}, {"e_rt_mm", NumberOrNull(m.e_rt_mm)},
-          {"rrmse_px", NumberOrNull(m.rrmse_px)}, {"e_aR_deg", NumberOrNull(m.e_aR_deg)},
+  return {{"e_rR_deg", NumberOrNull(m.e_rR_deg)},
+          {"e_rt_mm", NumberOrNull(m.e_rt_mm)},
+          {"rrmse_px", NumberOrNull(m.rrmse_px)},
+          {"e_aR_deg", NumberOrNull(m.e_aR_deg)},
           {"e_at_mm", NumberOrNull(m.e_at_mm)}};
 }
 
@@ -47,13 +49,16 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth) 
   for (const rwhe::MethodResult& r : results) {
     const rwhe::Metrics& m = r.OwnMetrics();
     std::printf("%-20s %-5s %-7s %9s %9s %9s", r.method.c_str(), rwhe::FormulationName(r.form),
-                r.status.c_str(), rwhe_tools::Fixed(m.e_rR_deg, 5).c_str(), rwhe_tools::Fixed(m.e_rt_mm, 4).c_str(),
-                rwhe_tools::Fixed(m.rrmse_px, 4).c_str());
-    if (has_truth) std::printf(" %9s %9s", rwhe_tools::Fixed(m.e_aR_deg, 5).c_str(), rwhe_tools::Fixed(m.e_at_mm, 4).c_str());
+                r.status.c_str(), rwhe_tools::Fixed(m.e_rR_deg, 5).c_str(),
+                rwhe_tools::Fixed(m.e_rt_mm, 4).c_str(), rwhe_tools::Fixed(m.rrmse_px, 4).c_str());
+    if (has_truth)
+      std::printf(" %9s %9s", rwhe_tools::Fixed(m.e_aR_deg, 5).c_str(),
+                  rwhe_tools::Fixed(m.e_at_mm, 4).c_str());
     std::printf(" %9s\n", rwhe_tools::Fixed(r.time_ms, 2).c_str());
   }
   for (const rwhe::MethodResult& r : results) {
-    if (r.status != "ok") std::printf("  %s: %s: %s\n", r.method.c_str(), r.status.c_str(), r.message.c_str());
+    if (r.status != "ok")
+      std::printf("  %s: %s: %s\n", r.method.c_str(), r.status.c_str(), r.message.c_str());
   }
 }
 
@@ -164,11 +169,12 @@ int Run(int argc, char** argv) {
   app.add_flag("--list-methods", list_methods, "list the registered methods and exit");
   app.add_flag("--quiet", quiet, "no progress on stderr (warnings and errors still show)");
   app.add_option("--plugin", plugins, "load a solver plugin (shared module) first")->take_all();
-  app.add_option("--consistency-tol", consistency_tol,
-                 "motion-consistency tolerance, degrees")->check(CLI::PositiveNumber);
+  app.add_option("--consistency-tol", consistency_tol, "motion-consistency tolerance, degrees")
+      ->check(CLI::PositiveNumber);
   app.add_option("--subpix-fraction", subpix_fraction,
                  "chessboard: cornerSubPix half-window as a fraction of the imaged square "
-                 "(capped below half a square)")->check(CLI::Range(0.01, 0.5));
+                 "(capped below half a square)")
+      ->check(CLI::Range(0.01, 0.5));
   app.add_option("--corner-refine", corner_refine,
                  "chessboard: final sub-pixel step, model (a blurred X-junction fitted to each "
                  "corner, default) or cornersubpix (cv::cornerSubPix alone)")
@@ -217,7 +223,8 @@ int Run(int argc, char** argv) {
   prep.consistency_tol_deg = consistency_tol;
   prep.progress = MakeProgress(quiet);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
-  for (const std::string& w : data.warnings) std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
+  for (const std::string& w : data.warnings)
+    std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
 
   rwhe::RunOptions run_options;
   run_options.init = init;
@@ -231,8 +238,10 @@ int Run(int argc, char** argv) {
   if (data.intrinsics) std::printf(", %s", CameraLine(*data.intrinsics).c_str());
   std::printf("\n");
   for (const std::string& w : data.warnings) std::printf("  warning: %s\n", w.c_str());
-  for (const auto& d : data.dropped) std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
-  for (const auto& c : data.corrected) std::printf("  corrected %s: %s\n", c.image.c_str(), c.what.c_str());
+  for (const auto& d : data.dropped)
+    std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
+  for (const auto& c : data.corrected)
+    std::printf("  corrected %s: %s\n", c.image.c_str(), c.what.c_str());
   PrintTable(results, dataset.ground_truth.has_value());
 
   if (!json_path.empty()) {
@@ -243,17 +252,20 @@ int Run(int argc, char** argv) {
     j["setup"] = rwhe::SetupName(dataset.setup);
     j["unknowns"] = {{"X", hand_eye}, {"Z", robot_world}};
     json dropped = json::array();
-    for (const auto& d : data.dropped) dropped.push_back({{"image", d.image}, {"reason", d.reason}});
+    for (const auto& d : data.dropped)
+      dropped.push_back({{"image", d.image}, {"reason", d.reason}});
     json corrected = json::array();
-    for (const auto& c : data.corrected) corrected.push_back({{"image", c.image}, {"what", c.what}});
+    for (const auto& c : data.corrected)
+      corrected.push_back({{"image", c.image}, {"what", c.what}});
     json list = json::array();
     for (size_t i = 0; i < data.views.size(); ++i) {
       const rwhe::ViewRecord& v = data.views[i];
-      json e = {{"image", v.image},
-                {"used", v.used},
-                {"corners", v.corners},
-                {"base_from_tool", MatrixJson(v.base_from_tool)},
-                {"cam_from_target", v.cam_from_target ? MatrixJson(*v.cam_from_target) : json(nullptr)}};
+      json e = {
+          {"image", v.image},
+          {"used", v.used},
+          {"corners", v.corners},
+          {"base_from_tool", MatrixJson(v.base_from_tool)},
+          {"cam_from_target", v.cam_from_target ? MatrixJson(*v.cam_from_target) : json(nullptr)}};
       if (!v.used) e["reason"] = v.reason;
       json rrmse = json::object();
       for (const rwhe::MethodResult& r : results) {
@@ -267,8 +279,11 @@ int Run(int argc, char** argv) {
       e["rrmse_px"] = v.used ? rrmse : json(nullptr);
       list.push_back(e);
     }
-    j["views"] = {{"total", data.total_views}, {"used", data.problem.views.size()},
-                  {"dropped", dropped}, {"corrected", corrected}, {"list", list}};
+    j["views"] = {{"total", data.total_views},
+                  {"used", data.problem.views.size()},
+                  {"dropped", dropped},
+                  {"corrected", corrected},
+                  {"list", list}};
     j["intrinsics"] = data.intrinsics ? CameraJson(*data.intrinsics) : json(nullptr);
     j["warnings"] = data.warnings;
     json rs = json::array();
@@ -281,9 +296,11 @@ int Run(int argc, char** argv) {
       // The unknowns under the setup's own names (X, Z of the solvers' form).
       e[hand_eye] = r.estimate ? MatrixJson(r.estimate->tool_from_cam) : json(nullptr);
       e[robot_world] = r.estimate && r.estimate->base_from_target
-                           ? MatrixJson(*r.estimate->base_from_target) : json(nullptr);
-      e[robot_world + "_source"] = !r.estimate ? json(nullptr)
-                                   : json(r.base_from_target_estimated ? "estimated" : "chordal_average");
+                           ? MatrixJson(*r.estimate->base_from_target)
+                           : json(nullptr);
+      e[robot_world + "_source"] =
+          !r.estimate ? json(nullptr)
+                      : json(r.base_from_target_estimated ? "estimated" : "chordal_average");
       e["metrics"] = MetricsJson(r.OwnMetrics());
       e["metrics_axxb"] = MetricsJson(r.metrics_axxb);
       e["metrics_axzb"] = MetricsJson(r.metrics_axzb);

@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,17 @@ Registry<Detector>& DetectorRegistry();
 // is not registered. `source` names the manifest in messages.
 std::string ResolveDetectorName(const std::string& requested, const BoardSpec& board,
                                 const std::string& source);
+
+// Ids for a detector's reason: "3, 7, 12", the first 8 and then "...".
+inline std::string IdList(const std::set<int>& ids) {
+  std::string s;
+  int shown = 0;
+  for (int id : ids) {
+    if (shown++ == 8) return s + ", ...";
+    s += (s.empty() ? "" : ", ") + std::to_string(id);
+  }
+  return s;
+}
 
 #define RWHE_REGISTER_DETECTOR(Class, name) \
   RWHE_REGISTER_IN(::rwhe::DetectorRegistry(), ::rwhe::Detector, Class, name)

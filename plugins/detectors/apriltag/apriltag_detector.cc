@@ -169,16 +169,6 @@ bool RefineByEdges(const cv::Mat& gray, double reach, std::vector<cv::Point2f>* 
   return true;
 }
 
-std::string IdList(const std::set<int>& ids) {
-  std::string s;
-  int shown = 0;
-  for (int id : ids) {
-    if (shown++ == 8) return s + ", ...";
-    s += (s.empty() ? "" : ", ") + std::to_string(id);
-  }
-  return s;
-}
-
 class AprilTagDetector : public Detector {
  public:
   Detection Detect(const cv::Mat& image, const BoardSpec& board,

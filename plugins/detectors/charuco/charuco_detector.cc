@@ -52,17 +52,6 @@ std::string CheckBoard(const BoardSpec& b) {
   return "";
 }
 
-// "3, 7, 12" (the first 8, then "...").
-std::string IdList(const std::set<int>& ids) {
-  std::string s;
-  int shown = 0;
-  for (int id : ids) {
-    if (shown++ == 8) return s + ", ...";
-    s += (s.empty() ? "" : ", ") + std::to_string(id);
-  }
-  return s;
-}
-
 // The ArUco markers in `gray` of the largest dictionary of each kind
 // (the smaller ones of a kind are its first codes), on a copy at most 1024
 // px on its long side: "DICT_4X4_50 (ids 0..34)" for the kind with the most
