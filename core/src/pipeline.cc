@@ -262,9 +262,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     // closed-form methods' typical error on good data (the study's datasets
     // stay under 0.5 mm and 0.02 deg; CS_synthetic_1, 15 views, 1.9 mm).
     if (cal.x_sensitivity_mm > 1.0 || cal.x_sensitivity_deg > 0.1) {
-      cal.weaknesses.push_back("their uncertainty alone moves X by " +
-                               Num(cal.x_sensitivity_deg, 3) + " deg / " +
-                               Num(cal.x_sensitivity_mm, 2) + " mm");
+      cal.weaknesses.push_back("an uncertainty that alone moves X by more than 1 mm or 0.1 deg");
     }
     if (!cal.weaknesses.empty()) cal.warnings.push_back(WeakIntrinsicsWarning(dataset, cal));
     out.warnings.insert(out.warnings.end(), cal.warnings.begin(), cal.warnings.end());
