@@ -1,20 +1,15 @@
 #include "rwhe/consistency.h"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
 
+#include "text.h"
+
 namespace rwhe {
 
 namespace {
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
 
 // Of view v's pairs with the other kept views: how many, how many break,
 // how many of those break the angle, and how many the pitch.
@@ -57,6 +52,19 @@ double RobustLimit(const std::vector<double>& v, double k, double floor) {
   return std::max(floor, med + k * 1.4826 * Median(dev));
 }
 
+// The relative motions of views i -> j: A_ij = inv(A_j) A_i and
+// B_ij = B_j inv(B_i), so that A_ij X = X B_ij.
+Rigid ToolMotion(const View& vi, const View& vj) {
+  return vj.base_from_tool.inverse() * vi.base_from_tool;
+}
+Rigid CameraMotion(const View& vi, const View& vj) {
+  return vj.cam_from_target * vi.cam_from_target.inverse();
+}
+
+// Kabsch: the rotation R minimising sum |alpha - R beta|^2, from
+// h = sum beta alpha^T: the rotation nearest to h^T.
+Mat3 KabschRotation(const Mat3& h) { return NearestRotation(h.transpose()); }
+
 }  // namespace
 
 Screw ScrewOf(const Rigid& motion) {
@@ -69,8 +77,8 @@ Screw ScrewOf(const Rigid& motion) {
 }
 
 PairCheck CheckPair(const View& vi, const View& vj, const ConsistencyOptions& options) {
-  const Rigid a = vj.base_from_tool.inverse() * vi.base_from_tool;
-  const Rigid b = vj.cam_from_target * vi.cam_from_target.inverse();
+  const Rigid a = ToolMotion(vi, vj);
+  const Rigid b = CameraMotion(vi, vj);
   const Screw sa = ScrewOf(a), sb = ScrewOf(b);
   PairCheck c;
   c.angle_a = sa.angle;
@@ -110,8 +118,8 @@ PairCount CountBrokenPairs(const Problem& p, const ConsistencyOptions& options) 
   for (size_t i = 0; i < p.views.size(); ++i) {
     for (size_t j = i + 1; j < p.views.size(); ++j) {
       const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
-      const Rigid a = p.views[j].base_from_tool.inverse() * p.views[i].base_from_tool;
-      const Rigid b = p.views[j].cam_from_target * p.views[i].cam_from_target.inverse();
+      const Rigid a = ToolMotion(p.views[i], p.views[j]);
+      const Rigid b = CameraMotion(p.views[i], p.views[j]);
       axes.push_back({AxisAngleFromRotation(a.linear()), AxisAngleFromRotation(b.linear())});
       broken.push_back(pc.Broken());
       angle_broken.push_back(pc.angle_broken);
@@ -125,10 +133,7 @@ PairCount CountBrokenPairs(const Problem& p, const ConsistencyOptions& options) 
     Mat3 h = Mat3::Zero();
     for (size_t k = 0; k < axes.size(); ++k)
       if (fits[k]) h += axes[k].beta * axes[k].alpha.transpose();
-    Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Mat3 d = Mat3::Identity();
-    d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-    const Mat3 r = svd.matrixV() * d * svd.matrixU().transpose();
+    const Mat3 r = KabschRotation(h);
     for (size_t k = 0; k < axes.size(); ++k) {
       const double misfit = (axes[k].alpha - r * axes[k].beta).norm();
       fits[k] = !broken[k] &&
@@ -202,8 +207,8 @@ void EnforceConsistency(Problem* problem, const ConsistencyOptions& options,
       }
       if (worst_c.pitch > 0) {
         why << "their pitch (translation along the rotation axis) differs by more than "
-            << Fixed(1e3 * options.pitch_tol_m, 0) << " mm + "
-            << Fixed(100 * options.pitch_tol_rel, 0) << "% of the camera's translation for "
+            << FixedText(1e3 * options.pitch_tol_m, 0) << " mm + "
+            << FixedText(100 * options.pitch_tol_rel, 0) << "% of the camera's translation for "
             << worst_c.pitch;
       }
       why << " (robot pose not matching the image, or images out of order)";
@@ -228,8 +233,8 @@ bool EstimateToolFromCam(const Problem& p, const ConsistencyOptions& options,
     for (size_t j = i + 1; j < p.views.size(); ++j) {
       const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
       if (pc.Broken() || std::min(pc.angle_a, pc.angle_b) < Rad(5.0)) continue;
-      const Rigid a = p.views[j].base_from_tool.inverse() * p.views[i].base_from_tool;
-      const Rigid b = p.views[j].cam_from_target * p.views[i].cam_from_target.inverse();
+      const Rigid a = ToolMotion(p.views[i], p.views[j]);
+      const Rigid b = CameraMotion(p.views[i], p.views[j]);
       const Vec3 alpha = AxisAngleFromRotation(a.linear());
       const Vec3 beta = AxisAngleFromRotation(b.linear());
       h += beta * alpha.transpose();
@@ -240,11 +245,7 @@ bool EstimateToolFromCam(const Problem& p, const ConsistencyOptions& options,
   double spread = 0;
   for (size_t k = 1; k < axes.size(); ++k) spread = std::max(spread, axes[0].cross(axes[k]).norm());
   if (pairs.size() < 2 || spread < std::sin(Rad(5.0))) return false;
-  // Kabsch: R minimising sum |alpha - R beta|^2.
-  Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Mat3 d = Mat3::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  const Mat3 r = svd.matrixV() * d * svd.matrixU().transpose();
+  const Mat3 r = KabschRotation(h);
   // (R_A - I) t_X = R_X t_B - t_A, normal equations.
   Mat3 n = Mat3::Zero();
   Vec3 rhs = Vec3::Zero();
@@ -298,10 +299,11 @@ void DropLoopOutliers(Problem* problem, const ConsistencyOptions& options,
     std::ostringstream why;
     why << "breaks motion consistency: its loop base_from_tool * X * cam_from_target misses the "
            "common base_from_target by "
-        << Fixed(1e3 * r.translation[worst], 1) << " mm / " << Fixed(Deg(r.rotation[worst]), 2)
-        << " deg (limit " << Fixed(1e3 * limit_t, 1) << " mm / " << Fixed(Deg(limit_r), 2)
-        << " deg; median of the views " << Fixed(1e3 * Median(r.translation), 1) << " mm / "
-        << Fixed(Deg(Median(r.rotation)), 2) << " deg), and its motions' pitch (translation "
+        << FixedText(1e3 * r.translation[worst], 1) << " mm / "
+        << FixedText(Deg(r.rotation[worst]), 2) << " deg (limit " << FixedText(1e3 * limit_t, 1)
+        << " mm / " << FixedText(Deg(limit_r), 2) << " deg; median of the views "
+        << FixedText(1e3 * Median(r.translation), 1) << " mm / "
+        << FixedText(Deg(Median(r.rotation)), 2) << " deg), and its motions' pitch (translation "
         << "along the rotation axis) disagrees with the camera's for " << c.pitch << " of "
         << pitch_compared << " pairs, the angle for " << c.angle << " of " << c.total
         << " (robot pose off, or not matching the image)";
@@ -314,8 +316,7 @@ void CheckMotionNotDegenerate(const Problem& p, const std::string& source) {
   std::vector<Vec3> axes;
   for (size_t i = 0; i < p.views.size(); ++i) {
     for (size_t j = i + 1; j < p.views.size(); ++j) {
-      const Vec3 aa = AxisAngleFromRotation(
-          (p.views[j].base_from_tool.inverse() * p.views[i].base_from_tool).linear());
+      const Vec3 aa = AxisAngleFromRotation(ToolMotion(p.views[i], p.views[j]).linear());
       if (aa.norm() > Rad(2.0)) axes.push_back(aa.normalized());
     }
   }

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "rwhe/prepare.h"
+#include "text.h"
 
 namespace rwhe {
 
@@ -30,12 +31,6 @@ cv::Matx33d ToCv(const Mat3& k) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) m(r, c) = k(r, c);
   return m;
-}
-
-std::string Num(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
 }
 
 // PnP through the full camera (distortion included) on the raw corners.
@@ -105,16 +100,16 @@ std::vector<std::string> Weaknesses(const CameraCalibration& cal,
   if (cal.views < 10) out.push_back("only " + std::to_string(cal.views) + " views");
   const double off = std::hypot(c.cx() - 0.5 * (c.width - 1), c.cy() - 0.5 * (c.height - 1));
   if (off > 0.05 * diag) {
-    out.push_back("principal point " + Num(off, 0) + " px from the image centre");
+    out.push_back("principal point " + FixedText(off, 0) + " px from the image centre");
   }
   const std::vector<double>& s = cal.stddev;
   if (s.size() >= 9) {
     const double pp_sigma = std::max(s[2], s[3]);
     if (pp_sigma > 0.005 * diag) {
-      out.push_back("principal point poorly determined (sigma " + Num(pp_sigma, 1) + " px)");
+      out.push_back("principal point poorly determined (sigma " + FixedText(pp_sigma, 1) + " px)");
     }
     if (std::max(s[0], s[1]) > 0.01 * c.fx()) {
-      out.push_back("focal length poorly determined (sigma " + Num(std::max(s[0], s[1]), 1) +
+      out.push_back("focal length poorly determined (sigma " + FixedText(std::max(s[0], s[1]), 1) +
                     " px)");
     }
     // A distortion term the views cannot support: not significant (under two
@@ -130,10 +125,11 @@ std::vector<std::string> Weaknesses(const CameraCalibration& cal,
       const double value = k < static_cast<int>(c.dist.size()) ? c.dist[k] : 0.0;
       const double px = c.fx() * s[4 + k] * effect[k];
       if (std::abs(value) < 2 * s[4 + k] && px > 1.0) {
-        out.push_back(IntrinsicNames()[4 + k] + " = " + Num(value, 3) + " +- " + Num(s[4 + k], 3) +
+        out.push_back(IntrinsicNames()[4 + k] + " = " + FixedText(value, 3) + " +- " +
+                      FixedText(s[4 + k], 3) +
                       " is not supported by the views (its sigma moves the "
                       "outermost corners by " +
-                      Num(px, 1) + " px)");
+                      FixedText(px, 1) + " px)");
       }
     }
   }
@@ -270,7 +266,7 @@ CameraCalibration UseKnownCamera(const KnownCamera& known, const std::vector<Boa
   // a pixel; a camera of another lens, focus or resolution does not.
   if (!(cal.rms_px <= 1.0)) {
     cal.warnings.push_back("the known camera (" + known.source + ") reprojects the corners with " +
-                           Num(cal.rms_px, 2) +
+                           FixedText(cal.rms_px, 2) +
                            " px rms through each view's best pose, where a camera calibrated for "
                            "these images gives a few tenths: check that the intrinsics belong to "
                            "this camera, lens and resolution");

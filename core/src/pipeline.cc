@@ -9,16 +9,11 @@
 #include <sstream>
 
 #include "rwhe/diagnosis.h"
+#include "text.h"
 
 namespace rwhe {
 
 namespace {
-
-std::string Num(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
 
 // The camera stage: a known camera, or Zhang's method over the detected
 // views; far corners are removed (and an estimated camera fitted again).
@@ -127,14 +122,14 @@ std::string WeakIntrinsicsWarning(const Dataset& dataset, const CameraCalibratio
   std::string out = "the intrinsics estimated from the hand-eye views are weak (" + what + ")";
   if (std::isfinite(cal.x_sensitivity_deg)) {
     out += "; with their uncertainty the result may move by about " +
-           Num(cal.x_sensitivity_deg, 3) + " deg / " + Num(cal.x_sensitivity_mm, 2) +
+           FixedText(cal.x_sensitivity_deg, 3) + " deg / " + FixedText(cal.x_sensitivity_mm, 2) +
            " mm (1 sigma), more if the lens model itself does not fit";
   } else {
     out += "; how far that moves the result cannot be bounded from their covariance";
   }
   if (std::isfinite(cal.model_shift_deg)) {
-    out += "; fitting only k1 p1 p2 of the distortion moves it by " + Num(cal.model_shift_deg, 3) +
-           " deg / " + Num(cal.model_shift_mm, 2) + " mm";
+    out += "; fitting only k1 p1 p2 of the distortion moves it by " +
+           FixedText(cal.model_shift_deg, 3) + " deg / " + FixedText(cal.model_shift_mm, 2) + " mm";
   }
   out += ": supply the camera's calibrated intrinsics with a 'camera:' block in " +
          dataset.manifest_path + " or calibrate --intrinsics FILE";
