@@ -30,8 +30,8 @@ class ManifestReader {
     throw InputError(path_ + ": field '" + field + "': " + what);
   }
 
-  YAML::Node Get(const YAML::Node& parent, const std::string& parent_name,
-                 const std::string& key, bool required) const {
+  YAML::Node Get(const YAML::Node& parent, const std::string& parent_name, const std::string& key,
+                 bool required) const {
     const std::string field = parent_name.empty() ? key : parent_name + "." + key;
     if (!parent.IsMap()) Fail(parent_name, "expected a mapping (key: value)");
     YAML::Node node = parent[key];
@@ -613,11 +613,11 @@ std::string BoardSpec::Describe() const {
 const std::vector<CodeSet>& ArucoDictionaries() {
   // Index = cv::aruco::PREDEFINED_DICTIONARY_NAME (a test checks it against OpenCV).
   static const std::vector<CodeSet> sets{
-      {"DICT_4X4_50", 50},        {"DICT_4X4_100", 100},      {"DICT_4X4_250", 250},
-      {"DICT_4X4_1000", 1000},    {"DICT_5X5_50", 50},        {"DICT_5X5_100", 100},
-      {"DICT_5X5_250", 250},      {"DICT_5X5_1000", 1000},    {"DICT_6X6_50", 50},
-      {"DICT_6X6_100", 100},      {"DICT_6X6_250", 250},      {"DICT_6X6_1000", 1000},
-      {"DICT_7X7_50", 50},        {"DICT_7X7_100", 100},      {"DICT_7X7_250", 250},
+      {"DICT_4X4_50", 50},        {"DICT_4X4_100", 100},         {"DICT_4X4_250", 250},
+      {"DICT_4X4_1000", 1000},    {"DICT_5X5_50", 50},           {"DICT_5X5_100", 100},
+      {"DICT_5X5_250", 250},      {"DICT_5X5_1000", 1000},       {"DICT_6X6_50", 50},
+      {"DICT_6X6_100", 100},      {"DICT_6X6_250", 250},         {"DICT_6X6_1000", 1000},
+      {"DICT_7X7_50", 50},        {"DICT_7X7_100", 100},         {"DICT_7X7_250", 250},
       {"DICT_7X7_1000", 1000},    {"DICT_ARUCO_ORIGINAL", 1024}, {"DICT_APRILTAG_16h5", 30},
       {"DICT_APRILTAG_25h9", 35}, {"DICT_APRILTAG_36h10", 2320}, {"DICT_APRILTAG_36h11", 587}};
   return sets;
@@ -837,8 +837,9 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
                                 const std::string& units) {
   std::ifstream in(path);
   if (!in) {
-    throw InputError(path + ": cannot open the pose file (check the 'file' entry in "
-                            "dataset.yaml and that the file exists and is readable)");
+    throw InputError(path +
+                     ": cannot open the pose file (check the 'file' entry in "
+                     "dataset.yaml and that the file exists and is readable)");
   }
   if (units != "m" && units != "mm") {
     throw std::invalid_argument("ReadPoseFile: units must be 'm' or 'mm', got '" + units + "'");
@@ -918,7 +919,7 @@ Dataset LoadDataset(const std::string& manifest_path) {
   d.directory = fs::absolute(manifest_path).parent_path().string();
   const YAML::Node name = rd.Get(root, "", "name", false);
   d.name = name.IsDefined() && !name.IsNull() ? rd.String(name, "name")
-                                                : fs::path(d.directory).filename().string();
+                                              : fs::path(d.directory).filename().string();
 
   const YAML::Node setup = rd.Get(root, "", "setup", false);
   if (setup.IsDefined() && !setup.IsNull()) {
@@ -926,8 +927,10 @@ Dataset LoadDataset(const std::string& manifest_path) {
     if (s == "eye_to_hand") {
       d.setup = Setup::kEyeToHand;
     } else if (s != "eye_in_hand") {
-      rd.Fail("setup", "expected 'eye_in_hand' (camera on the tool) or 'eye_to_hand' (camera "
-                       "fixed, board on the tool), got '" + s + "'");
+      rd.Fail("setup",
+              "expected 'eye_in_hand' (camera on the tool) or 'eye_to_hand' (camera "
+              "fixed, board on the tool), got '" +
+                  s + "'");
     }
   }
 
@@ -969,7 +972,8 @@ Dataset LoadDataset(const std::string& manifest_path) {
     if (d.image_files.size() != d.base_from_tool.size()) {
       rd.Fail("images", std::to_string(d.image_files.size()) + " images but " +
                             std::to_string(d.base_from_tool.size()) + " robot poses in " +
-                            d.robot_pose_file + ": the i-th image pairs with the i-th pose, "
+                            d.robot_pose_file +
+                            ": the i-th image pairs with the i-th pose, "
                             "so the counts must match");
     }
     const YAML::Node camera = rd.Get(root, "", "camera", false);
@@ -991,9 +995,8 @@ Dataset LoadDataset(const std::string& manifest_path) {
     if (d.cam_from_target.size() != d.base_from_tool.size()) {
       rd.Fail("camera_poses", std::to_string(d.cam_from_target.size()) + " camera poses in " +
                                   d.camera_pose_file + " but " +
-                                  std::to_string(d.base_from_tool.size()) +
-                                  " robot poses in " + d.robot_pose_file +
-                                  ": the counts must match");
+                                  std::to_string(d.base_from_tool.size()) + " robot poses in " +
+                                  d.robot_pose_file + ": the counts must match");
     }
   }
 
@@ -1050,7 +1053,8 @@ void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
   if (!spec.kind.empty()) out << "kind: " << spec.kind << "\n";
   out << "setup: " << SetupName(spec.setup) << "\n";
   out << "images: [";
-  for (size_t i = 0; i < spec.image_names.size(); ++i) out << (i ? ", " : "") << spec.image_names[i];
+  for (size_t i = 0; i < spec.image_names.size(); ++i)
+    out << (i ? ", " : "") << spec.image_names[i];
   out << "]\n";
   out << "# the i-th image pairs with the i-th line of the pose file\n";
   out << "image_size: [" << spec.image_width << ", " << spec.image_height << "]\n";

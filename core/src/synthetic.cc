@@ -69,8 +69,7 @@ Problem MakeSyntheticProblem(const SceneSpec& spec) {
     const double dist = spec.min_distance + (spec.max_distance - spec.min_distance) * uni(rng);
     // Cameras sit on the -z side of the board (target z points away from them).
     const Vec3 eye = centre + dist * Vec3(std::sin(tilt) * std::cos(azimuth),
-                                          std::sin(tilt) * std::sin(azimuth),
-                                          -std::cos(tilt));
+                                          std::sin(tilt) * std::sin(azimuth), -std::cos(tilt));
     const Vec3 aim = centre + Vec3(0.3 * (uni(rng) - 0.5), 0.3 * (uni(rng) - 0.5), 0) *
                                   spec.board.square_size * spec.board.cols;
     const double roll = Rad(spec.max_roll_deg) * (2 * uni(rng) - 1);

@@ -11,9 +11,9 @@
 namespace rwhe {
 
 struct KnownCamera {
-  Camera camera;          // width/height 0 when the source does not say
-  std::string source;     // for messages: the file, or "<manifest>: camera"
-  std::string format;     // "inline" | "opencv" | "ros" | "visp"
+  Camera camera;                   // width/height 0 when the source does not say
+  std::string source;              // for messages: the file, or "<manifest>: camera"
+  std::string format;              // "inline" | "opencv" | "ros" | "visp"
   std::vector<std::string> notes;  // what was assumed or converted, for the report
 };
 

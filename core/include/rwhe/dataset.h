@@ -168,7 +168,7 @@ struct Dataset {
   int image_width = 0;
   int image_height = 0;
   std::optional<BoardSpec> board;
-  std::vector<Rigid> base_from_tool;  // one per view, metres, as the robot gives them
+  std::vector<Rigid> base_from_tool;   // one per view, metres, as the robot gives them
   std::vector<Rigid> cam_from_target;  // pose-only datasets, one per view
   std::string robot_pose_file;
   std::string camera_pose_file;

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <opencv2/core.hpp>
-
 #include <set>
 #include <string>
 #include <vector>
@@ -17,9 +16,9 @@ namespace rwhe {
 
 struct Detection {
   bool found = false;
-  std::string reason;             // why not found
-  std::vector<int> ids;           // board corner ids
-  std::vector<Vec2> pixels;       // raw image pixels (distorted)
+  std::string reason;               // why not found
+  std::vector<int> ids;             // board corner ids
+  std::vector<Vec2> pixels;         // raw image pixels (distorted)
   std::vector<Vec3> target_points;  // metres, target frame
 };
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/consistency.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
-#include "rwhe/consistency.h"
 #include "rwhe/metrics.h"
 #include "rwhe/prepare.h"
 #include "rwhe/problem.h"
@@ -18,12 +18,12 @@ namespace rwhe {
 
 // What PrepareProblem did with each view of the dataset, in dataset order.
 struct ViewRecord {
-  std::string image;     // Dataset::ViewName
+  std::string image;  // Dataset::ViewName
   bool used = false;
-  std::string reason;    // why not used
-  Rigid base_from_tool;  // the robot's pose as the manifest gives it (metres)
+  std::string reason;                    // why not used
+  Rigid base_from_tool;                  // the robot's pose as the manifest gives it (metres)
   std::optional<Rigid> cam_from_target;  // PnP (or the given camera pose), when there is one
-  int corners = 0;       // board corners detected (0 for pose-only data)
+  int corners = 0;                       // board corners detected (0 for pose-only data)
 };
 
 struct PrepareOptions {
@@ -102,8 +102,7 @@ struct RunOptions {
 // failed fails with the reason. Z of a seed that gives X only is the chordal
 // average of A_i X B_i. Returns the results of the named methods.
 // `progress`, when given, hears ("solving", k, names.size()).
-std::vector<MethodResult> RunMethods(const std::vector<std::string>& names,
-                                     const Problem& problem,
+std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, const Problem& problem,
                                      const std::optional<GroundTruth>& truth,
                                      const RunOptions& options = RunOptions(),
                                      const ProgressFn& progress = ProgressFn());

@@ -19,10 +19,10 @@ namespace rwhe {
 // so they follow camera->Pinhole(). Methods that refine the camera on raw
 // pixels use camera->dist.
 struct View {
-  std::string name;             // image file name, or "pose <n>" for pose-only data
-  int dataset_index = -1;       // the view's place in the dataset (-1: not from one)
-  Rigid base_from_tool;         // A_i
-  Rigid cam_from_target;        // B_i
+  std::string name;        // image file name, or "pose <n>" for pose-only data
+  int dataset_index = -1;  // the view's place in the dataset (-1: not from one)
+  Rigid base_from_tool;    // A_i
+  Rigid cam_from_target;   // B_i
   // Board corners seen in this view (empty for pose-only data). ids index the
   // board's corners; metrics and costs pair corners by id, never by position.
   std::vector<int> corner_ids;

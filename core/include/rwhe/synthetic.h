@@ -15,15 +15,15 @@ namespace rwhe {
 struct SceneSpec {
   int num_views = 12;
   uint64_t seed = 1;
-  BoardSpec board;                 // default: 9x6 inner corners, 30 mm
-  Rigid tool_from_cam;             // X
-  Rigid base_from_target;          // Z
-  Camera camera;            // default: 1280x960, f = 1000 px
-  double min_distance = 0.35;      // camera centre to board centre, metres
+  BoardSpec board;             // default: 9x6 inner corners, 30 mm
+  Rigid tool_from_cam;         // X
+  Rigid base_from_target;      // Z
+  Camera camera;               // default: 1280x960, f = 1000 px
+  double min_distance = 0.35;  // camera centre to board centre, metres
   double max_distance = 0.6;
-  double max_tilt_deg = 35.0;      // angle between optical axis and board normal
-  double max_roll_deg = 45.0;      // spin about the optical axis
-  double pixel_noise = 0.0;        // Gaussian sigma on pixels
+  double max_tilt_deg = 35.0;  // angle between optical axis and board normal
+  double max_roll_deg = 45.0;  // spin about the optical axis
+  double pixel_noise = 0.0;    // Gaussian sigma on pixels
   SceneSpec();
 };
 
