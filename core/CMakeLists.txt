@@ -15,6 +15,7 @@ add_library(rwhe_core SHARED
   src/diagnosis.cc
   src/detector_select.cc
   src/synthetic.cc
+  src/noise.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC

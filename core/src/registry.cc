@@ -24,6 +24,13 @@ bool SolverOptions::IsValid(std::string* error) const {
     if (error) *error = "max_iterations must be positive";
     return false;
   }
+  if (robot_noise) {
+    const std::string why = robot_noise->Check();
+    if (!why.empty()) {
+      if (error) *error = why;
+      return false;
+    }
+  }
   return true;
 }
 

@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 
+#include "rwhe/noise.h"
 #include "rwhe/problem.h"
 #include "rwhe/registry.h"
 
@@ -38,6 +39,13 @@ struct SolverOptions {
   // CS_synthetic_1); a smooth cost converges in a few.
   int max_iterations = 1000;
   bool refine_distortion = false;   // methods that refine the camera
+  // The robot pose noise of the data, for methods that model it (the others
+  // ignore it): each measured A_i is N_i * A_i with N_i drawn from this model
+  // (eye-in-hand: N * base_from_tool_i). With robot_noise_inverse the data
+  // are of the eye-to-hand kind, A_i = inv(N_i * inv(A_i)) = A_i * inv(N_i).
+  // Absent: such a method assumes the study's sigmas with zero mean.
+  std::optional<RobotPoseNoise> robot_noise;
+  bool robot_noise_inverse = false;
   bool verbose = false;
   bool IsValid(std::string* error) const;
 };
