@@ -16,6 +16,7 @@ add_library(rwhe_core SHARED
   src/detector_select.cc
   src/synthetic.cc
   src/noise.cc
+  src/arm.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC
