@@ -4,7 +4,6 @@
 //
 // Exit 0 on success, 2 on bad input with one line on stderr naming the problem.
 #include <dlfcn.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -23,6 +22,8 @@
 namespace {
 
 using nlohmann::json;
+using rwhe_tools::MakeProgress;
+using rwhe_tools::SplitList;
 
 json MatrixJson(const rwhe::Rigid& t) {
   json rows = json::array();
@@ -70,20 +71,6 @@ json Matrix3Json(const rwhe::Mat3& k) {
 
 // Progress on stderr: on a terminal one line per stage updated in place,
 // otherwise one line when a stage starts.
-rwhe::ProgressFn MakeProgress(bool quiet) {
-  if (quiet) return {};
-  const bool tty = isatty(fileno(stderr));
-  return [tty](const std::string& stage, size_t done, size_t total) {
-    if (tty) {
-      std::fprintf(stderr, "\rcalibrate: %s %zu/%zu", stage.c_str(), done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    } else if (done == 0) {
-      std::fprintf(stderr, "calibrate: %s (%zu)\n", stage.c_str(), total);
-    }
-  };
-}
-
 json CameraJson(const rwhe::CameraCalibration& cal) {
   json j = {{"K", Matrix3Json(cal.camera.K)},
             {"dist", cal.camera.dist},
@@ -130,16 +117,6 @@ std::string CameraLine(const rwhe::CameraCalibration& cal) {
     out += buf;
   }
   return out + ")";
-}
-
-std::vector<std::string> SplitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
 }
 
 int Run(int argc, char** argv) {
@@ -221,7 +198,7 @@ int Run(int argc, char** argv) {
       corner_refine == "model" ? rwhe::DetectorOptions::CornerRefinement::kModel
                                : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
   prep.consistency_tol_deg = consistency_tol;
-  prep.progress = MakeProgress(quiet);
+  prep.progress = MakeProgress("calibrate", quiet);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
   for (const std::string& w : data.warnings)
     std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());

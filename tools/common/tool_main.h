@@ -13,14 +13,19 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "rwhe/dataset.h"
+#include "rwhe/prepare.h"
 
 namespace rwhe_tools {
 
@@ -46,6 +51,62 @@ inline std::string Fixed(double v, int digits) {
   s.precision(digits);
   s << v;
   return s.str();
+}
+
+// "a,b,,c" -> {"a", "b", "c"}.
+inline std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// "3 min 20 s", "42 s".
+inline std::string Duration(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  if (s < 60) return std::to_string(s) + " s";
+  if (s < 3600) return std::to_string(s / 60) + " min " + std::to_string(s % 60) + " s";
+  return std::to_string(s / 3600) + " h " + std::to_string(s / 60 % 60) + " min";
+}
+
+// Progress on stderr (empty when quiet): on a terminal one line rewritten in
+// place, elsewhere a line when a stage starts and, for a stage that takes
+// long, one every 10 s; both with the elapsed time and an estimate of the
+// rest once a stage has run for a second.
+inline rwhe::ProgressFn MakeProgress(const char* tool, bool quiet) {
+  if (quiet) return {};
+  struct State {
+    bool tty = isatty(fileno(stderr));
+    std::chrono::steady_clock::time_point start, last;
+  };
+  auto state = std::make_shared<State>();
+  return [tool, state](const std::string& stage, size_t done, size_t total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (done == 0) state->start = state->last = now;
+    const double elapsed = std::chrono::duration<double>(now - state->start).count();
+    std::string eta;
+    if (done > 0 && done < total && elapsed >= 1.0) {
+      eta = ", " + Duration(elapsed) + " elapsed, about " +
+            Duration(elapsed / done * (total - done)) + " left";
+    } else if (done == total && elapsed >= 1.0) {
+      eta = ", " + Duration(elapsed);
+    }
+    if (state->tty) {
+      std::fprintf(stderr, "\r%s: %s %zu/%zu%s\033[K", tool, stage.c_str(), done, total,
+                   eta.c_str());
+      if (done == total) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+    } else if (done == 0) {
+      std::fprintf(stderr, "%s: %s (%zu)\n", tool, stage.c_str(), total);
+    } else if (done < total &&
+               std::chrono::duration<double>(now - state->last).count() >= 10.0) {
+      state->last = now;
+      std::fprintf(stderr, "%s: %s %zu/%zu%s\n", tool, stage.c_str(), done, total, eta.c_str());
+    }
+  };
 }
 
 inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv) {
