@@ -22,6 +22,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(tinyxml2 REQUIRED)  # libtinyxml2-dev: imports tinyxml2::tinyxml2 (ViSP camera XML)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)  # GCC's libgomp: the study's trials in parallel
 # libapriltag-dev: its config imports apriltag::apriltag and apriltag::apriltag-utils
 # (image_u8_destroy and friends live in the latter).
 find_package(apriltag 3 REQUIRED)

@@ -17,6 +17,7 @@ add_library(rwhe_core SHARED
   src/synthetic.cc
   src/noise.cc
   src/arm.cc
+  src/study.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC
@@ -25,7 +26,8 @@ target_include_directories(rwhe_core PUBLIC
 target_compile_features(rwhe_core PUBLIC cxx_std_17)
 target_link_libraries(rwhe_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp tinyxml2::tinyxml2)
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp tinyxml2::tinyxml2
+          OpenMP::OpenMP_CXX)  # study.cc runs trials in parallel
 set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
 

@@ -24,8 +24,9 @@ catch_discover_tests(rwhe_tests)
 # A solver built outside the tree, loaded at run time with --plugin.
 add_library(rwhe_test_plugin MODULE test_plugin.cc)
 target_link_libraries(rwhe_test_plugin PRIVATE rwhe::core)
-add_dependencies(rwhe_tests rwhe_test_plugin calibrate detect make_dataset)
+add_dependencies(rwhe_tests rwhe_test_plugin calibrate detect make_dataset study)
 target_compile_definitions(rwhe_tests PRIVATE
   RWHE_TEST_PLUGIN="$<TARGET_FILE:rwhe_test_plugin>"
   RWHE_CALIBRATE="$<TARGET_FILE:calibrate>"
-  RWHE_DETECT="$<TARGET_FILE:detect>")
+  RWHE_DETECT="$<TARGET_FILE:detect>"
+  RWHE_STUDY="$<TARGET_FILE:study>")

@@ -320,26 +320,34 @@ bool RejectFarCorners(const Dataset& dataset, const Camera& camera, std::vector<
   return removed;
 }
 
+bool PoseFromPixels(const std::vector<Vec3>& target_points, const std::vector<Vec2>& pixels,
+                    const Mat3& K, Rigid* cam_from_target) {
+  if (target_points.size() < 4 || target_points.size() != pixels.size()) return false;
+  const std::vector<cv::Point3f> object = ToCv(target_points);
+  const std::vector<cv::Point2f> image = ToCv(pixels);
+  cv::Mat rvec, tvec;
+  const cv::Mat no_dist;
+  if (!cv::solvePnP(object, image, ToCv(K), no_dist, rvec, tvec, false, cv::SOLVEPNP_IPPE)) {
+    return false;
+  }
+  cv::solvePnPRefineLM(object, image, ToCv(K), no_dist, rvec, tvec);
+  const Vec3 aa(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  const Vec3 t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  if (!aa.allFinite() || !t.allFinite()) return false;
+  *cam_from_target = MakeRigid(RotationFromAxisAngle(aa), t);
+  return true;
+}
+
 bool ViewPose(const BoardView& bv, const Camera& camera, View* view) {
   std::vector<cv::Point2f> undist;
   cv::undistortPoints(ToCv(bv.raw_pixels), undist, ToCv(camera.K), camera.dist, cv::noArray(),
                       ToCv(camera.K));
-  const std::vector<cv::Point3f> object = ToCv(bv.target_points);
-  cv::Mat rvec, tvec;
-  const cv::Mat no_dist;
-  if (!cv::solvePnP(object, undist, ToCv(camera.K), no_dist, rvec, tvec, false,
-                    cv::SOLVEPNP_IPPE)) {
-    return false;
-  }
-  cv::solvePnPRefineLM(object, undist, ToCv(camera.K), no_dist, rvec, tvec);
-  const Vec3 aa(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
-  const Vec3 t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  if (!aa.allFinite() || !t.allFinite()) return false;
-  view->cam_from_target = MakeRigid(RotationFromAxisAngle(aa), t);
+  std::vector<Vec2> pixels;
+  for (const cv::Point2f& p : undist) pixels.emplace_back(p.x, p.y);
+  if (!PoseFromPixels(bv.target_points, pixels, camera.K, &view->cam_from_target)) return false;
   view->corner_ids = bv.ids;
   view->target_points = bv.target_points;
-  view->pixels.clear();
-  for (const cv::Point2f& p : undist) view->pixels.emplace_back(p.x, p.y);
+  view->pixels = pixels;
   view->raw_pixels = bv.raw_pixels;
   return true;
 }

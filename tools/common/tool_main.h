@@ -12,9 +12,9 @@
 //   int main(int argc, char** argv) { return rwhe_tools::Main("calibrate", Run, argc, argv); }
 #pragma once
 
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -101,8 +101,7 @@ inline rwhe::ProgressFn MakeProgress(const char* tool, bool quiet) {
       std::fflush(stderr);
     } else if (done == 0) {
       std::fprintf(stderr, "%s: %s (%zu)\n", tool, stage.c_str(), total);
-    } else if (done < total &&
-               std::chrono::duration<double>(now - state->last).count() >= 10.0) {
+    } else if (done < total && std::chrono::duration<double>(now - state->last).count() >= 10.0) {
       state->last = now;
       std::fprintf(stderr, "%s: %s %zu/%zu%s\n", tool, stage.c_str(), done, total, eta.c_str());
     }

@@ -136,6 +136,10 @@ bool RejectFarCorners(const Dataset& dataset, const Camera& camera, std::vector<
 // Undistorted pixels (pinhole K) and cam_from_target by PnP (IPPE + LM) on
 // them; false when PnP fails or gives a non-finite pose.
 bool ViewPose(const BoardView& board_view, const Camera& camera, View* view);
+// The PnP of ViewPose alone: cam_from_target from target points and their
+// undistorted pixels through the pinhole K (IPPE, then LM).
+bool PoseFromPixels(const std::vector<Vec3>& target_points, const std::vector<Vec2>& pixels,
+                    const Mat3& K, Rigid* cam_from_target);
 
 // The same corners with the board's corner order reversed (id k <-> N-1-k):
 // what a chessboard detector returns when it starts from the opposite corner.

@@ -1,0 +1,109 @@
+// Monte-Carlo studies under noise, the study's protocol
+// (../shared/reference/noise_model.md): from one prepared problem (boards
+// detected and the camera calibrated once, on the clean images), each trial
+// adds Gaussian noise to the undistorted corner pixels, re-estimates every
+// view's camera pose by PnP with the fixed camera, perturbs every robot pose
+// by a fresh draw of the robot pose noise, runs the methods and scores each in
+// its own form: e_rR, e_rt and rrmse on the trial's noisy inputs, e_aR and
+// e_at against the ground truth. Nothing is decoded or written per trial.
+//
+// Trial t at level l draws its noise from NoiseRng(seed, l, t) alone, so a
+// trial's outcome does not depend on the threads, the shard or the order in
+// which trials run.
+//
+//   rwhe::StudyOptions o;
+//   o.methods = rwhe::StudyMethods();
+//   o.trials = 100;  o.pixel_sigmas = {0.25, 0.5};
+//   o.robot_noise = rwhe::RobotPoseNoise::Study();
+//   rwhe::StudyRun run = rwhe::RunStudy(prepared.problem, dataset.ground_truth, o);
+//   rwhe::StudySummary s = rwhe::Summarize(run.samples[1], "ceres.rp1");  // level 1
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rwhe/dataset.h"
+#include "rwhe/noise.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/problem.h"
+
+namespace rwhe {
+
+// The twelve methods of the study's tables, in the tables' order.
+const std::vector<std::string>& StudyMethods();
+
+// Where the robot pose noise N acts: on the left of base_from_tool (the
+// study: a rotation about the base origin) or on its right (about the TCP).
+enum class NoiseSide { kBase, kTool };
+const char* NoiseSideName(NoiseSide side);  // "base" | "tool"
+
+struct StudyOptions {
+  std::vector<std::string> methods;
+  int trials = 100;
+  std::vector<double> pixel_sigmas = {0.0};
+  RobotPoseNoise robot_noise;  // zero: robot poses exact
+  NoiseSide noise_side = NoiseSide::kBase;
+  Setup setup = Setup::kEyeInHand;  // how the problem's A_i relate to base_from_tool
+  // Methods that model the robot pose noise (SolverOptions::robot_noise) are
+  // given the model the trials draw from.
+  bool tell_methods_the_noise = true;
+  uint64_t seed = 1;
+  int threads = 0;  // 0: every core
+  // Runs the trials t with t % shard_count == shard_index (0-based).
+  int shard_index = 0;
+  int shard_count = 1;
+  RunOptions run;
+  ProgressFn progress;  // ("trials", done, total), from one thread at a time
+  // "" when valid, else a message naming the option.
+  std::string Check() const;
+};
+
+// One method's outcome in one trial.
+struct TrialOutcome {
+  int trial = 0;
+  bool ok = false;
+  std::string failure;  // why not ok
+  Metrics metrics;      // in the method's own form, with e_aR / e_at when there is a truth
+};
+
+// The outcomes of one level: per method, in trial order.
+using LevelSamples = std::map<std::string, std::vector<TrialOutcome>>;
+
+struct StudyRun {
+  std::vector<LevelSamples> samples;  // one per pixel sigma
+  std::map<std::string, Formulation> forms;
+};
+
+// The noisy problem of one trial (pixels, PnP poses and robot poses
+// perturbed), drawn from `rng`. Views whose PnP fails keep their clean pose.
+Problem NoisyProblem(const Problem& clean, double pixel_sigma, const StudyOptions& options,
+                     NoiseRng* rng);
+
+// Runs one trial of level `level` (pixel sigma options.pixel_sigmas[level]).
+std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
+                                             const std::optional<GroundTruth>& truth,
+                                             const StudyOptions& options, int level, int trial);
+
+// Every trial of the shard at every level, in parallel (OpenMP).
+StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
+                  const StudyOptions& options);
+
+// Statistics of one metric over the ok trials (NaN values left out).
+struct Stat {
+  int n = 0;
+  double mean = kNaN, median = kNaN, std = kNaN, p5 = kNaN, p95 = kNaN;
+};
+Stat Statistics(std::vector<double> values);
+
+struct StudySummary {
+  int ok = 0;
+  int failed = 0;
+  std::map<std::string, int> failures;  // reason -> count
+  Stat e_rR_deg, e_rt_mm, rrmse_px, e_aR_deg, e_at_mm;
+};
+StudySummary Summarize(const std::vector<TrialOutcome>& outcomes);
+
+}  // namespace rwhe

@@ -1,0 +1,205 @@
+#include "rwhe/study.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "rwhe/prepare.h"
+
+namespace rwhe {
+
+const std::vector<std::string>& StudyMethods() {
+  static const std::vector<std::string> methods = {
+      "opencv.tsai", "opencv.horaud", "opencv.park", "opencv.li", "opencv.shah", "ceres.xc1",
+      "ceres.xc2",   "ceres.zc1",     "ceres.zc2",   "ceres.rx",  "ceres.rp1",   "ceres.rz"};
+  return methods;
+}
+
+const char* NoiseSideName(NoiseSide side) { return side == NoiseSide::kBase ? "base" : "tool"; }
+
+std::string StudyOptions::Check() const {
+  if (methods.empty()) return "no methods to run";
+  if (trials <= 0) return "trials must be positive";
+  if (pixel_sigmas.empty()) return "no pixel sigma given";
+  for (double s : pixel_sigmas) {
+    if (!std::isfinite(s) || s < 0) return "a pixel sigma must be finite and >= 0";
+  }
+  if (const std::string why = robot_noise.Check(); !why.empty()) return why;
+  if (threads < 0) return "threads must be >= 0";
+  if (shard_count <= 0 || shard_index < 0 || shard_index >= shard_count) {
+    return "shard must be K/N with 1 <= K <= N";
+  }
+  return "";
+}
+
+Problem NoisyProblem(const Problem& clean, double pixel_sigma, const StudyOptions& options,
+                     NoiseRng* rng) {
+  Problem p = clean;
+  const PixelNoise pixel_noise{pixel_sigma};
+  for (View& v : p.views) {
+    if (v.pixels.empty() || !p.camera) continue;
+    const Mat3& K = p.camera->K;
+    for (size_t k = 0; k < v.pixels.size(); ++k) {
+      v.pixels[k] += pixel_noise.Draw(rng);
+      // The raw (distorted) corner that undistorts to the noisy pixel.
+      const Vec2 xy((v.pixels[k].x() - K(0, 2)) / K(0, 0), (v.pixels[k].y() - K(1, 2)) / K(1, 1));
+      const Vec2 d = p.camera->Distort(xy);
+      if (k < v.raw_pixels.size()) {
+        v.raw_pixels[k] = Vec2(K(0, 0) * d.x() + K(0, 2), K(1, 1) * d.y() + K(1, 2));
+      }
+    }
+    Rigid pose;
+    if (PoseFromPixels(v.target_points, v.pixels, K, &pose)) v.cam_from_target = pose;
+  }
+  if (!options.robot_noise.IsZero()) {
+    for (View& v : p.views) {
+      const Rigid n = options.robot_noise.Draw(rng);
+      const Rigid& a = v.base_from_tool;  // the problem's A_i
+      const bool base = options.noise_side == NoiseSide::kBase;
+      if (options.setup == Setup::kEyeInHand) {
+        v.base_from_tool = base ? n * a : a * n;
+      } else {  // A_i = tool_from_base_i
+        v.base_from_tool = base ? a * n.inverse() : n.inverse() * a;
+      }
+    }
+  }
+  return p;
+}
+
+namespace {
+
+bool AllFinite(const Metrics& m, bool with_truth) {
+  // rrmse is NaN for pose-only data; the pose errors must be numbers.
+  if (!std::isfinite(m.e_rR_deg) || !std::isfinite(m.e_rt_mm)) return false;
+  return !with_truth || (std::isfinite(m.e_aR_deg) && std::isfinite(m.e_at_mm));
+}
+
+}  // namespace
+
+std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
+                                             const std::optional<GroundTruth>& truth,
+                                             const StudyOptions& options, int level, int trial) {
+  NoiseRng rng(options.seed, static_cast<uint64_t>(level), static_cast<uint64_t>(trial));
+  const Problem noisy = NoisyProblem(clean, options.pixel_sigmas[level], options, &rng);
+  RunOptions run = options.run;
+  if (options.tell_methods_the_noise && !options.robot_noise.IsZero()) {
+    run.solver.robot_noise = options.robot_noise;
+    run.solver.robot_noise_inverse = options.setup == Setup::kEyeToHand;
+  }
+  std::map<std::string, TrialOutcome> out;
+  for (const MethodResult& r : RunMethods(options.methods, noisy, truth, run)) {
+    TrialOutcome o;
+    o.trial = trial;
+    o.metrics = r.OwnMetrics();
+    if (r.status != "ok") {
+      o.failure = r.status + ": " + r.message.substr(0, 120);
+    } else if (!AllFinite(o.metrics, truth.has_value())) {
+      o.failure = "non-finite error metrics";
+    } else {
+      o.ok = true;
+    }
+    if (!o.ok) o.metrics = Metrics();
+    out[r.method] = o;
+  }
+  return out;
+}
+
+StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
+                  const StudyOptions& options) {
+  if (const std::string why = options.Check(); !why.empty()) {
+    throw InputError("study: " + why);
+  }
+  std::vector<std::pair<int, int>> jobs;  // (level, trial)
+  for (int l = 0; l < static_cast<int>(options.pixel_sigmas.size()); ++l) {
+    for (int t = options.shard_index; t < options.trials; t += options.shard_count) {
+      jobs.emplace_back(l, t);
+    }
+  }
+  std::vector<std::map<std::string, TrialOutcome>> results(jobs.size());
+  StudyRun run;
+  run.samples.resize(options.pixel_sigmas.size());
+  for (const std::string& m : options.methods) {
+    run.forms[m] = SolverRegistry().Create(m)->Traits().formulation;
+  }
+  size_t done = 0;
+  if (options.progress) options.progress("trials", 0, jobs.size());
+  const int n = static_cast<int>(jobs.size());
+#ifdef _OPENMP
+  const int threads = options.threads > 0 ? options.threads : omp_get_num_procs();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+#endif
+  for (int k = 0; k < n; ++k) {
+    results[k] = RunTrial(clean, truth, options, jobs[k].first, jobs[k].second);
+#ifdef _OPENMP
+#pragma omp critical(rwhe_study_progress)
+#endif
+    {
+      ++done;
+      if (options.progress) options.progress("trials", done, jobs.size());
+    }
+  }
+  for (size_t k = 0; k < jobs.size(); ++k) {
+    for (auto& [method, outcome] : results[k]) {
+      run.samples[jobs[k].first][method].push_back(std::move(outcome));
+    }
+  }
+  return run;
+}
+
+Stat Statistics(std::vector<double> values) {
+  values.erase(
+      std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
+      values.end());
+  Stat s;
+  s.n = static_cast<int>(values.size());
+  if (values.empty()) return s;
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  s.mean = sum / s.n;
+  double ss = 0.0;
+  for (double v : values) ss += (v - s.mean) * (v - s.mean);
+  s.std = s.n > 1 ? std::sqrt(ss / (s.n - 1)) : 0.0;
+  std::sort(values.begin(), values.end());
+  // Linear interpolation between order statistics (R's type 7).
+  auto quantile = [&](double q) {
+    const double h = q * (s.n - 1);
+    const size_t lo = static_cast<size_t>(std::floor(h));
+    const size_t hi = std::min(lo + 1, values.size() - 1);
+    return values[lo] + (h - lo) * (values[hi] - values[lo]);
+  };
+  s.median = quantile(0.5);
+  s.p5 = quantile(0.05);
+  s.p95 = quantile(0.95);
+  return s;
+}
+
+StudySummary Summarize(const std::vector<TrialOutcome>& outcomes) {
+  StudySummary s;
+  std::vector<double> rR, rt, rr, aR, at;
+  for (const TrialOutcome& o : outcomes) {
+    if (!o.ok) {
+      ++s.failed;
+      ++s.failures[o.failure];
+      continue;
+    }
+    ++s.ok;
+    rR.push_back(o.metrics.e_rR_deg);
+    rt.push_back(o.metrics.e_rt_mm);
+    rr.push_back(o.metrics.rrmse_px);
+    aR.push_back(o.metrics.e_aR_deg);
+    at.push_back(o.metrics.e_at_mm);
+  }
+  s.e_rR_deg = Statistics(rR);
+  s.e_rt_mm = Statistics(rt);
+  s.rrmse_px = Statistics(rr);
+  s.e_aR_deg = Statistics(aR);
+  s.e_at_mm = Statistics(at);
+  return s;
+}
+
+}  // namespace rwhe

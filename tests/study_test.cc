@@ -1,0 +1,245 @@
+// The noisy study (rwhe/study.h, tools/study): the noise each trial draws,
+// determinism across threads and shards, and failed trials counted rather
+// than averaged.
+#include "rwhe/study.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+#include "rwhe/solver.h"
+#include "rwhe/synthetic.h"
+#include "test_util.h"
+
+namespace {
+
+// Fails when the first robot pose's noisy x (in micrometres) is odd, so that
+// about half the noisy trials fail; otherwise answers with the truth's X
+// perturbed by that pose's noise.
+class FlakySolver final : public rwhe::Solver {
+ public:
+  rwhe::SolverTraits Traits() const override {
+    rwhe::SolverTraits t;
+    t.formulation = rwhe::Formulation::kAXXB;
+    return t;
+  }
+  void Solve(const rwhe::SolverOptions&, const rwhe::Problem& problem, rwhe::Estimate* estimate,
+             rwhe::SolverSummary* summary) const override {
+    const double um = problem.views[0].base_from_tool.translation().x() * 1e6;
+    if (static_cast<long long>(std::floor(um)) % 2 != 0) {
+      summary->success = false;
+      summary->message = "flaky: odd micrometre";
+      return;
+    }
+    estimate->tool_from_cam = rwhe::DefaultToolFromCam();
+    summary->success = true;
+    summary->message = "ok";
+  }
+};
+RWHE_REGISTER_SOLVER(FlakySolver, "test.flaky");
+
+rwhe::Problem Scene(int views = 10) {
+  rwhe::SceneSpec spec;
+  spec.num_views = views;
+  spec.seed = 7;
+  return rwhe::MakeSyntheticProblem(spec);
+}
+
+rwhe::GroundTruth Truth() {
+  rwhe::GroundTruth t;
+  t.tool_from_cam = rwhe::DefaultToolFromCam();
+  t.base_from_target = rwhe::DefaultBaseFromTarget();
+  return t;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+}  // namespace
+
+TEST_CASE("study: a noise-free trial reproduces the clean problem", "[study]") {
+  const rwhe::Problem clean = Scene();
+  rwhe::StudyOptions o;
+  rwhe::NoiseRng rng(1);
+  const rwhe::Problem p = rwhe::NoisyProblem(clean, 0.0, o, &rng);
+  for (size_t i = 0; i < clean.views.size(); ++i) {
+    CHECK(p.views[i].base_from_tool.isApprox(clean.views[i].base_from_tool, 1e-15));
+    // PnP on exact pixels gives the pose the pixels came from.
+    CHECK(p.views[i].cam_from_target.isApprox(clean.views[i].cam_from_target, 1e-7));
+  }
+}
+
+TEST_CASE("study: pixel noise has the asked sigma; robot noise is N * base_from_tool", "[study]") {
+  rwhe::Problem clean = Scene(30);
+  // A lens with distortion, and the raw corners it would have detected.
+  clean.camera->dist = {-0.1, 0.02, 0.001, -0.0005};
+  for (rwhe::View& v : clean.views) {
+    v.raw_pixels.clear();
+    for (const rwhe::Vec3& p : v.target_points) {
+      rwhe::Vec2 raw;
+      REQUIRE(clean.camera->Project(v.cam_from_target * p, &raw));
+      v.raw_pixels.push_back(raw);
+    }
+  }
+  rwhe::StudyOptions o;
+  rwhe::NoiseRng rng(3);
+  const rwhe::Problem p = rwhe::NoisyProblem(clean, 0.5, o, &rng);
+  double sum = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < clean.views.size(); ++i) {
+    for (size_t k = 0; k < clean.views[i].pixels.size(); ++k) {
+      const rwhe::Vec2 d = p.views[i].pixels[k] - clean.views[i].pixels[k];
+      for (int c = 0; c < 2; ++c, ++n) sum += d[c], sum2 += d[c] * d[c];
+      // The raw corner is the noisy pixel, distorted again.
+      rwhe::Vec2 back;
+      const rwhe::Mat3& K = clean.camera->K;
+      const rwhe::Vec2 raw = p.views[i].raw_pixels[k];
+      REQUIRE(clean.camera->Undistort(
+          rwhe::Vec2((raw.x() - K(0, 2)) / K(0, 0), (raw.y() - K(1, 2)) / K(1, 1)), &back));
+      CHECK((rwhe::Vec2(K(0, 0) * back.x() + K(0, 2), K(1, 1) * back.y() + K(1, 2)) -
+             p.views[i].pixels[k])
+                .norm() < 1e-6);
+    }
+  }
+  const double mean = sum / n, sigma = std::sqrt(sum2 / n - mean * mean);
+  CHECK(std::abs(mean) < 5 * 0.5 / std::sqrt(n));
+  CHECK(sigma == Approx(0.5).epsilon(0.05));
+
+  // Robot noise on the left: N_i = noisy * inv(clean) has the model's angles.
+  o.robot_noise.rot_sigma_deg = rwhe::Vec3(0.0, 0.0, 0.0);
+  o.robot_noise.rot_mean_deg = rwhe::Vec3(0.5, 0.0, 0.0);  // yaw only
+  o.robot_noise.trans_mean_m = rwhe::Vec3(0.001, 0.0, 0.0);
+  const rwhe::Problem r = rwhe::NoisyProblem(clean, 0.0, o, &rng);
+  for (size_t i = 0; i < clean.views.size(); ++i) {
+    const rwhe::Rigid n_i = r.views[i].base_from_tool * clean.views[i].base_from_tool.inverse();
+    const rwhe::Vec3 ypr = rwhe::YawPitchRollFromRotation(n_i.linear());
+    CHECK(rwhe::Deg(ypr[0]) == Approx(0.5).epsilon(1e-9));
+    CHECK(std::abs(ypr[1]) < 1e-12);
+    CHECK((n_i.translation() - rwhe::Vec3(0.001, 0, 0)).norm() < 1e-12);
+  }
+  // On the tool side: inv(clean) * noisy.
+  o.noise_side = rwhe::NoiseSide::kTool;
+  const rwhe::Problem s = rwhe::NoisyProblem(clean, 0.0, o, &rng);
+  const rwhe::Rigid n_0 = clean.views[0].base_from_tool.inverse() * s.views[0].base_from_tool;
+  CHECK(rwhe::Deg(rwhe::YawPitchRollFromRotation(n_0.linear())[0]) == Approx(0.5).epsilon(1e-9));
+}
+
+TEST_CASE("study: the same seed gives the same numbers on 1 and 2 threads", "[study]") {
+  const rwhe::Problem clean = Scene();
+  rwhe::StudyOptions o;
+  o.methods = {"opencv.park", "opencv.shah", "ceres.rp1"};
+  o.trials = 6;
+  o.pixel_sigmas = {0.0, 0.5};
+  o.robot_noise = rwhe::RobotPoseNoise::Study();
+  o.threads = 1;
+  const rwhe::StudyRun one = rwhe::RunStudy(clean, Truth(), o);
+  o.threads = 2;
+  const rwhe::StudyRun two = rwhe::RunStudy(clean, Truth(), o);
+  REQUIRE(one.samples.size() == 2);
+  for (size_t l = 0; l < 2; ++l) {
+    for (const std::string& m : o.methods) {
+      const auto& a = one.samples[l].at(m);
+      const auto& b = two.samples[l].at(m);
+      REQUIRE(a.size() == 6);
+      REQUIRE(b.size() == 6);
+      for (size_t t = 0; t < a.size(); ++t) {
+        CHECK(a[t].trial == static_cast<int>(t));
+        CHECK(a[t].ok);
+        CHECK(SameBits(a[t].metrics.e_at_mm, b[t].metrics.e_at_mm));
+        CHECK(SameBits(a[t].metrics.rrmse_px, b[t].metrics.rrmse_px));
+      }
+    }
+  }
+  // Noise makes the errors grow with the pixel sigma.
+  CHECK(rwhe::Summarize(one.samples[1].at("ceres.rp1")).rrmse_px.mean >
+        rwhe::Summarize(one.samples[0].at("ceres.rp1")).rrmse_px.mean);
+}
+
+TEST_CASE("study: a method that fails in some trials is counted, not averaged", "[study]") {
+  const rwhe::Problem clean = Scene();
+  rwhe::StudyOptions o;
+  o.methods = {"test.flaky"};
+  o.trials = 40;
+  o.robot_noise = rwhe::RobotPoseNoise::Study();
+  const rwhe::StudyRun run = rwhe::RunStudy(clean, Truth(), o);
+  const auto& outcomes = run.samples[0].at("test.flaky");
+  int failed = 0;
+  std::vector<double> e_at;
+  for (const rwhe::TrialOutcome& t : outcomes) {
+    if (t.ok) {
+      e_at.push_back(t.metrics.e_at_mm);
+    } else {
+      ++failed;
+      CHECK(std::isnan(t.metrics.e_at_mm));
+    }
+  }
+  REQUIRE(failed > 5);
+  REQUIRE(failed < 35);
+  const rwhe::StudySummary s = rwhe::Summarize(outcomes);
+  CHECK(s.failed == failed);
+  CHECK(s.ok == 40 - failed);
+  CHECK(s.failures.at("failed: flaky: odd micrometre") == failed);
+  CHECK(s.e_at_mm.n == s.ok);
+  // The answer is the truth's X: e_at is 0 for every ok trial, and no failed
+  // trial enters the mean as a number.
+  CHECK(s.e_at_mm.mean == Approx(0.0).margin(1e-9));
+}
+
+TEST_CASE("study: statistics are type-7 quantiles, NaN left out", "[study]") {
+  const rwhe::Stat s = rwhe::Statistics({4, 1, 3, 2, rwhe::kNaN, 5});
+  CHECK(s.n == 5);
+  CHECK(s.mean == Approx(3));
+  CHECK(s.median == Approx(3));
+  CHECK(s.std == Approx(std::sqrt(2.5)));
+  CHECK(s.p5 == Approx(1.2));
+  CHECK(s.p95 == Approx(4.8));
+  CHECK(rwhe::Statistics({}).n == 0);
+}
+
+TEST_CASE("study tool: 3 shards merged are the bytes of one run, on 1 or 2 threads",
+          "[study][cli]") {
+  const std::string dir = rwhe_test::TempDir("study_shards");
+  const std::string base = "--dataset " + std::string(RWHE_SOURCE_DIR) +
+                           "/datasets/sim_franka/dataset.yaml --trials 5 --pixel-sigma 0,0.5 "
+                           "--methods opencv.park,ceres.rp1,test.none --quiet";
+  // An unknown method is refused before any work, naming the known ones.
+  rwhe_test::ToolRun r = rwhe_test::RunTool(RWHE_STUDY, base);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("unknown solver 'test.none'"));
+  const std::string args = base.substr(0, base.find(",test.none")) + " --quiet";
+  r = rwhe_test::RunTool(
+      RWHE_STUDY, args + " --threads 1 --json " + dir + "/one.json --csv " + dir + "/one.csv");
+  REQUIRE(r.code == 0);
+  r = rwhe_test::RunTool(RWHE_STUDY, args + " --threads 2 --json " + dir + "/two.json");
+  REQUIRE(r.code == 0);
+  const std::string one = rwhe_test::ReadFile(dir + "/one.json");
+  CHECK(one == rwhe_test::ReadFile(dir + "/two.json"));
+  for (int k = 1; k <= 3; ++k) {
+    r = rwhe_test::RunTool(RWHE_STUDY, args + " --shard " + std::to_string(k) + "/3 --json " + dir +
+                                           "/s" + std::to_string(k) + ".json");
+    REQUIRE(r.code == 0);
+  }
+  r = rwhe_test::RunTool(RWHE_STUDY, "merge " + dir + "/s1.json " + dir + "/s3.json " + dir +
+                                         "/s2.json --quiet --json " + dir + "/merged.json");
+  REQUIRE(r.code == 0);
+  CHECK(rwhe_test::ReadFile(dir + "/merged.json") == one);
+  // Two of three shards: refused, naming the fix.
+  r = rwhe_test::RunTool(RWHE_STUDY, "merge " + dir + "/s1.json " + dir + "/s2.json --quiet");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("pass every shard of one run once"));
+
+  const nlohmann::json j = nlohmann::json::parse(one);
+  CHECK(j.at("trials") == 5);
+  CHECK(j.at("levels").size() == 2);
+  const nlohmann::json& rp1 = j.at("levels").at(1).at("methods").at("ceres.rp1");
+  CHECK(rp1.at("ok") == 5);
+  CHECK(rp1.at("failed") == 0);
+  for (const char* key : {"e_rR_deg", "e_rt_mm", "rrmse_px", "e_aR_deg", "e_at_mm"}) {
+    for (const char* stat : {"mean", "median", "std", "p95"}) {
+      CHECK(rp1.at(key).at(stat).is_number());
+    }
+  }
+  CHECK(j.at("robot_noise").at("rot_sigma_deg").at(0) == Approx(0.0177));
+  // 1 header line and 2 levels x 2 methods.
+  CHECK(rwhe_test::CountLines(rwhe_test::ReadFile(dir + "/one.csv")) == 5);
+}

@@ -1,0 +1,294 @@
+// study: the study's noisy experiments (Table 5, Figure 7): Monte-Carlo
+// trials of every method under robot pose noise and pixel noise, from one
+// prepared dataset (rwhe/study.h has the protocol).
+//
+//   study --dataset ../shared/datasets/CS_synthetic_3/dataset.yaml --trials 100
+//     --pixel-sigma 0.25,0.5 --robot-noise study --json table5.json  (one line)
+//   study --dataset D --trials 1000 --pixel-sigma 0,0.5,1,1.5,2 --shard 3/8 --json s3.json
+//   study merge s1.json ... s8.json --json all.json --csv all.csv --plot fig7.svg
+//
+// Exit 0 on success, 2 on bad input with one line on stderr.
+#include "rwhe/study.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "rwhe/arm.h"
+#include "rwhe/dataset.h"
+#include "rwhe/noise.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/solver.h"
+#include "study_output.h"
+#include "tool_main.h"
+
+namespace {
+
+using rwhe_study::json;
+
+std::vector<std::string> ExpandMethods(const std::string& arg) {
+  std::vector<std::string> out;
+  for (const std::string& item : rwhe_tools::SplitList(arg)) {
+    if (item == "all") {
+      for (const std::string& m : rwhe::SolverRegistry().Names()) out.push_back(m);
+    } else if (item == "study") {
+      for (const std::string& m : rwhe::StudyMethods()) out.push_back(m);
+    } else {
+      if (!rwhe::SolverRegistry().Has(item)) rwhe::SolverRegistry().Create(item);  // throws
+      out.push_back(item);
+    }
+  }
+  std::vector<std::string> unique;
+  for (const std::string& m : out) {
+    if (std::find(unique.begin(), unique.end(), m) == unique.end()) unique.push_back(m);
+  }
+  if (unique.empty()) throw rwhe::InputError("--methods names no method (see --help)");
+  return unique;
+}
+
+std::vector<double> ParseSigmas(const std::string& arg) {
+  std::vector<double> out;
+  for (const std::string& item : rwhe_tools::SplitList(arg)) {
+    size_t used = 0;
+    double v = rwhe::kNaN;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !std::isfinite(v) || v < 0) {
+      throw rwhe::InputError("--pixel-sigma: '" + item +
+                             "' is not a pixel sigma (a number >= 0, e.g. 0,0.25,0.5)");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) throw rwhe::InputError("--pixel-sigma names no sigma (e.g. 0,0.25,0.5)");
+  return out;
+}
+
+void ParseShard(const std::string& arg, int* index, int* count) {
+  const size_t slash = arg.find('/');
+  try {
+    if (slash != std::string::npos) {
+      size_t a = 0, b = 0;
+      const int k = std::stoi(arg.substr(0, slash), &a);
+      const int n = std::stoi(arg.substr(slash + 1), &b);
+      if (a == slash && b == arg.size() - slash - 1 && n >= 1 && k >= 1 && k <= n) {
+        *index = k - 1;
+        *count = n;
+        return;
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  throw rwhe::InputError("--shard " + arg + ": give K/N with 1 <= K <= N, e.g. --shard 2/8");
+}
+
+void WriteOutputs(const json& run, const std::string& json_path, const std::string& csv_path,
+                  const std::string& plot_path, bool print_table) {
+  if (print_table) std::cout << rwhe_study::SummaryTable(run);
+  if (!json_path.empty()) rwhe_study::WriteFileAtomically(json_path, run.dump(1) + "\n");
+  if (!csv_path.empty()) rwhe_study::WriteFileAtomically(csv_path, rwhe_study::SummaryCsv(run));
+  if (!plot_path.empty()) rwhe_study::PlotFigure7(run, plot_path);
+}
+
+json ReadJson(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw rwhe::InputError("cannot read " + path + ": check the path");
+  try {
+    return json::parse(f);
+  } catch (const json::exception& e) {
+    throw rwhe::InputError(path + " is not a study JSON file: " + e.what());
+  }
+}
+
+// The orientation noise of section 3.3, derived from the KR5 arm.
+rwhe::DerivedNoise Derive(int samples, uint64_t seed) {
+  rwhe::DeriveNoiseOptions o;
+  o.samples_per_config = samples;
+  o.seed = seed;
+  rwhe::DerivedNoise d = rwhe::DeriveRobotPoseNoise(o);
+  if (!d.error.empty()) throw rwhe::InputError("derive-noise: " + d.error);
+  return d;
+}
+
+json NoiseJson(const rwhe::RobotPoseNoise& n) {
+  auto v = [](const rwhe::Vec3& x) { return json::array({x[0], x[1], x[2]}); };
+  return {{"rot_mean_deg", v(n.rot_mean_deg)},
+          {"rot_sigma_deg", v(n.rot_sigma_deg)},
+          {"trans_mean_m", v(n.trans_mean_m)},
+          {"trans_sigma_m", v(n.trans_sigma_m)}};
+}
+
+int RunDeriveNoise(int samples, uint64_t seed, const std::string& json_path) {
+  const rwhe::DerivedNoise d = Derive(samples, seed);
+  const rwhe::RobotPoseNoise published = rwhe::RobotPoseNoise::Study();
+  std::printf(
+      "KUKA KR5, 2 targets, %zu arm configurations, %d joint-noise draws each: %d of %d "
+      "samples inside the position window\n",
+      d.configs.size(), samples, d.kept, d.drawn);
+  std::printf("orientation noise, deg    %-28s %-28s %s\n", "derived", "published",
+              "sigma derived/published");
+  const char* axes[] = {"yaw", "pitch", "roll"};
+  for (int k = 0; k < 3; ++k) {
+    std::printf("  %-5s mean %+.5f sigma %.5f      mean %+.5f sigma %.5f      %+.1f%%\n", axes[k],
+                d.model.rot_mean_deg[k], d.model.rot_sigma_deg[k], published.rot_mean_deg[k],
+                published.rot_sigma_deg[k],
+                100.0 * (d.model.rot_sigma_deg[k] / published.rot_sigma_deg[k] - 1.0));
+  }
+  if (!json_path.empty()) {
+    json derived = NoiseJson(d.model);
+    derived["kept"] = d.kept;
+    derived["drawn"] = d.drawn;
+    json configs = json::array();
+    for (const rwhe::DerivedConfig& c : d.configs) {
+      configs.push_back({{"target", c.target},
+                         {"config", c.config},
+                         {"joints_rad", c.joints},
+                         {"kept", c.kept},
+                         {"drawn", c.drawn},
+                         {"rot_sigma_deg", {c.sigma_deg[0], c.sigma_deg[1], c.sigma_deg[2]}}});
+    }
+    derived["configurations"] = configs;
+    const json out = {{"arm", "KUKA KR5 (noise_model.md)"},
+                      {"samples_per_config", samples},
+                      {"seed", seed},
+                      {"derived", derived},
+                      {"published", NoiseJson(published)}};
+    rwhe_study::WriteFileAtomically(json_path, out.dump(1) + "\n");
+  }
+  return 0;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe study: every method under the study's robot pose and pixel noise"};
+  std::string dataset_path, methods_arg = "study", sigmas_arg = "0,0.25,0.5", noise_arg = "study";
+  std::string side_arg = "base", shard_arg, json_path, csv_path, plot_path;
+  std::string init = rwhe::RunOptions().init;
+  int trials = 100, threads = 0;
+  uint64_t seed = 1;
+  bool quiet = false, keep_noise_from_methods = false;
+  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml), with ground truth");
+  app.add_option("--methods", methods_arg,
+                 "study (the study's 12), all (every registered), or a comma-separated list; "
+                 "mix them: study,ceres.rp1_ml")
+      ->capture_default_str();
+  app.add_option("--trials", trials, "trials per pixel sigma")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  app.add_option("--pixel-sigma", sigmas_arg, "pixel noise sigmas, px, comma-separated")
+      ->capture_default_str();
+  app.add_option("--robot-noise", noise_arg,
+                 "robot pose noise: study (published), derived (from the KR5 arm), none")
+      ->check(CLI::IsMember({"study", "derived", "none"}))
+      ->capture_default_str();
+  app.add_option("--robot-noise-side", side_arg,
+                 "where N acts: base (N * base_from_tool, the study) or tool (base_from_tool * N)")
+      ->check(CLI::IsMember({"base", "tool"}))
+      ->capture_default_str();
+  app.add_flag("--hide-noise-model", keep_noise_from_methods,
+               "do not tell noise-modelling methods (ceres.rp1_ml) the model the trials use");
+  app.add_option("--seed", seed, "trial t at level l draws from (seed, l, t)")
+      ->capture_default_str();
+  app.add_option("--threads", threads, "threads, 0: every core")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  app.add_option("--shard", shard_arg, "run every N-th trial, from the K-th: K/N (merge them)");
+  app.add_option("--init", init, "closed-form root of the iterative methods' chain")
+      ->capture_default_str();
+  app.add_option("--json", json_path, "write the results as JSON");
+  app.add_option("--csv", csv_path, "write the summaries as CSV");
+  app.add_option("--plot", plot_path, "draw Figure 7's five panels (.svg or .png, gnuplot)");
+  app.add_flag("--quiet", quiet, "no progress and no table");
+
+  CLI::App* merge = app.add_subcommand("merge", "merge the JSON of every shard of one run");
+  std::vector<std::string> shard_paths;
+  std::string merge_json, merge_csv, merge_plot;
+  merge->add_option("shards", shard_paths, "the shards' JSON files")->required();
+  merge->add_option("--json", merge_json, "write the merged run as JSON");
+  merge->add_option("--csv", merge_csv, "write the summaries as CSV");
+  merge->add_option("--plot", merge_plot, "draw Figure 7 (.svg or .png)");
+  bool merge_quiet = false;
+  merge->add_flag("--quiet", merge_quiet, "no table");
+
+  CLI::App* derive = app.add_subcommand(
+      "derive-noise", "derive the robot orientation noise from the KR5 arm (section 3.3)");
+  int samples = 100;
+  uint64_t derive_seed = 1;
+  std::string derive_json;
+  derive->add_option("--samples", samples, "joint-noise draws per arm configuration")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  derive->add_option("--seed", derive_seed, "seed")->capture_default_str();
+  derive->add_option("--json", derive_json, "write the derived and published models as JSON");
+  app.require_subcommand(0, 1);
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "study"); code >= 0) return code;
+
+  if (merge->parsed()) {
+    std::vector<json> shards;
+    for (const std::string& p : shard_paths) shards.push_back(ReadJson(p));
+    const json run = rwhe_study::MergeShards(shards, shard_paths);
+    WriteOutputs(run, merge_json, merge_csv, merge_plot, !merge_quiet);
+    return 0;
+  }
+  if (derive->parsed()) return RunDeriveNoise(samples, derive_seed, derive_json);
+
+  if (dataset_path.empty()) {
+    std::fprintf(stderr, "study: --dataset PATH/dataset.yaml is required (see --help)\n");
+    return 2;
+  }
+  rwhe::StudyOptions options;
+  options.methods = ExpandMethods(methods_arg);
+  options.trials = trials;
+  options.pixel_sigmas = ParseSigmas(sigmas_arg);
+  options.seed = seed;
+  options.threads = threads;
+  if (!shard_arg.empty()) ParseShard(shard_arg, &options.shard_index, &options.shard_count);
+  options.noise_side = side_arg == "base" ? rwhe::NoiseSide::kBase : rwhe::NoiseSide::kTool;
+  options.tell_methods_the_noise = !keep_noise_from_methods;
+  if (noise_arg == "study") options.robot_noise = rwhe::RobotPoseNoise::Study();
+  if (noise_arg == "derived") options.robot_noise = Derive(100, 1).model;
+  if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
+  options.run.init = init;
+  if (!json_path.empty() && json_path == dataset_path) {
+    throw rwhe::InputError("--json " + json_path + " is the dataset manifest; name another file");
+  }
+
+  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  options.setup = dataset.setup;
+  if (!dataset.ground_truth && !quiet) {
+    std::fprintf(stderr,
+                 "study: warning: %s has no ground_truth: e_aR and e_at stay empty (null)\n",
+                 dataset_path.c_str());
+  }
+  rwhe::PrepareOptions prep;
+  prep.intrinsics_sensitivity = false;
+  prep.progress = rwhe_tools::MakeProgress("study", quiet);
+  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
+  for (const std::string& w : data.warnings)
+    std::fprintf(stderr, "study: warning: %s\n", w.c_str());
+  options.progress = prep.progress;
+  const rwhe::StudyRun run = rwhe::RunStudy(data.problem, dataset.ground_truth, options);
+
+  rwhe_study::Header h;
+  h.dataset = dataset.name;
+  h.methods = options.methods;
+  h.trials = trials;
+  h.seed = seed;
+  h.pixel_sigmas = options.pixel_sigmas;
+  h.robot_noise_model = noise_arg;
+  h.robot_noise = options.robot_noise;
+  h.noise_side = options.noise_side;
+  h.told = options.tell_methods_the_noise;
+  h.init = init;
+  const json out = rwhe_study::RunJson(rwhe_study::HeaderJson(h), run, options.pixel_sigmas,
+                                       options.shard_index, options.shard_count);
+  WriteOutputs(out, json_path, csv_path, plot_path, !quiet);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return rwhe_tools::Main("study", Run, argc, argv); }

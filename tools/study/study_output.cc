@@ -1,0 +1,335 @@
+#include "study_output.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "tool_main.h"
+
+namespace rwhe_study {
+namespace {
+
+const char* const kMetrics[] = {"e_rR_deg", "e_rt_mm", "rrmse_px", "e_aR_deg", "e_at_mm"};
+const char* const kMetricTitles[] = {"e_rR (deg)", "e_rt (mm)", "rrmse (px)", "e_aR (deg)",
+                                     "e_at (mm)"};
+
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+double FromNum(const json& j) { return j.is_number() ? j.get<double>() : rwhe::kNaN; }
+
+json Vec3Json(const rwhe::Vec3& v) { return json::array({v[0], v[1], v[2]}); }
+
+json StatJson(const rwhe::Stat& s) {
+  return {{"mean", Num(s.mean)},
+          {"median", Num(s.median)},
+          {"std", Num(s.std)},
+          {"p5", Num(s.p5)},
+          {"p95", Num(s.p95)}};
+}
+
+double MetricOf(const rwhe::Metrics& m, int k) {
+  const double values[] = {m.e_rR_deg, m.e_rt_mm, m.rrmse_px, m.e_aR_deg, m.e_at_mm};
+  return values[k];
+}
+
+json SummaryJson(const rwhe::StudySummary& s, rwhe::Formulation form) {
+  json j = {{"form", rwhe::FormulationName(form)}, {"ok", s.ok}, {"failed", s.failed}};
+  if (!s.failures.empty()) j["failures"] = s.failures;
+  const rwhe::Stat* stats[] = {&s.e_rR_deg, &s.e_rt_mm, &s.rrmse_px, &s.e_aR_deg, &s.e_at_mm};
+  for (int k = 0; k < 5; ++k) j[kMetrics[k]] = StatJson(*stats[k]);
+  return j;
+}
+
+[[noreturn]] void Fail(const std::string& what) { throw rwhe::InputError(what); }
+
+}  // namespace
+
+json HeaderJson(const Header& h) {
+  json noise = {{"model", h.robot_noise_model},
+                {"applied", h.noise_side == rwhe::NoiseSide::kBase
+                                ? "N * base_from_tool_i (about the base origin), one draw per view"
+                                : "base_from_tool_i * N (about the TCP), one draw per view"},
+                {"rot_mean_deg", Vec3Json(h.robot_noise.rot_mean_deg)},
+                {"rot_sigma_deg", Vec3Json(h.robot_noise.rot_sigma_deg)},
+                {"trans_mean_m", Vec3Json(h.robot_noise.trans_mean_m)},
+                {"trans_sigma_m", Vec3Json(h.robot_noise.trans_sigma_m)},
+                {"side", rwhe::NoiseSideName(h.noise_side)},
+                {"given_to_methods", h.told}};
+  return {{"dataset", h.dataset},
+          {"methods", h.methods},
+          {"trials", h.trials},
+          {"seed", h.seed},
+          {"pixel_sigmas", h.pixel_sigmas},
+          {"pixel_noise",
+           "zero-mean Gaussian per coordinate on the undistorted corner pixels; PnP per view "
+           "redone with the fixed camera"},
+          {"robot_noise", noise},
+          {"init", h.init},
+          {"scoring",
+           "e_rR, e_rt and rrmse on each trial's noisy inputs in the method's own form; e_aR and "
+           "e_at of X against the ground truth; means over the ok trials"}};
+}
+
+json RunJson(const json& header, const rwhe::StudyRun& run, const std::vector<double>& sigmas,
+             int shard_index, int shard_count) {
+  json out = header;
+  json levels = json::array();
+  for (size_t l = 0; l < run.samples.size(); ++l) {
+    json methods = json::object();
+    for (const auto& [method, outcomes] : run.samples[l]) {
+      methods[method] = SummaryJson(rwhe::Summarize(outcomes), run.forms.at(method));
+    }
+    levels.push_back({{"pixel_sigma", sigmas[l]}, {"methods", methods}});
+  }
+  out["levels"] = levels;
+  if (shard_count > 1 || shard_index > 0) {
+    out["shard"] = {{"index", shard_index + 1}, {"count", shard_count}};
+    json forms = json::object();
+    for (const auto& [m, f] : run.forms) forms[m] = rwhe::FormulationName(f);
+    out["forms"] = forms;
+    json samples = json::array();
+    for (const rwhe::LevelSamples& level : run.samples) {
+      json per_method = json::object();
+      for (const auto& [method, outcomes] : level) {
+        json rows = json::array();
+        for (const rwhe::TrialOutcome& o : outcomes) {
+          json row = json::array({o.trial});
+          if (o.ok) {
+            for (int k = 0; k < 5; ++k) row.push_back(Num(MetricOf(o.metrics, k)));
+          } else {
+            row.push_back(o.failure);
+          }
+          rows.push_back(row);
+        }
+        per_method[method] = rows;
+      }
+      samples.push_back(per_method);
+    }
+    out["samples"] = samples;
+  }
+  return out;
+}
+
+json MergeShards(const std::vector<json>& shards, const std::vector<std::string>& paths) {
+  if (shards.empty()) Fail("merge: no shard files given");
+  auto header_of = [](json j) {
+    for (const char* key : {"levels", "samples", "shard", "forms"}) j.erase(key);
+    return j;
+  };
+  const json header = header_of(shards[0]);
+  const int count = static_cast<int>(shards.size());
+  std::set<int> seen;
+  for (size_t s = 0; s < shards.size(); ++s) {
+    const json& j = shards[s];
+    if (!j.contains("shard") || !j.contains("samples")) {
+      Fail("merge: " + paths[s] + " is not a shard (written without --shard K/N)");
+    }
+    const int index = j["shard"].value("index", 0), n = j["shard"].value("count", 0);
+    if (n != count) {
+      Fail("merge: " + paths[s] + " is shard " + std::to_string(index) + " of " +
+           std::to_string(n) + ", but " + std::to_string(count) +
+           " files were given; pass every shard of one run once");
+    }
+    if (!seen.insert(index).second) {
+      Fail("merge: " + paths[s] + " repeats shard " + std::to_string(index));
+    }
+    if (header_of(j) != header) {
+      Fail("merge: " + paths[s] + " comes from another run than " + paths[0] +
+           " (dataset, methods, trials, seed, sigmas or noise differ)");
+    }
+  }
+  const std::vector<double> sigmas = header.at("pixel_sigmas").get<std::vector<double>>();
+  const int trials = header.at("trials").get<int>();
+  rwhe::StudyRun run;
+  run.samples.resize(sigmas.size());
+  for (const auto& [m, f] : shards[0].at("forms").items()) {
+    run.forms[m] =
+        f.get<std::string>() == "AXZB" ? rwhe::Formulation::kAXZB : rwhe::Formulation::kAXXB;
+  }
+  for (const json& j : shards) {
+    const json& samples = j.at("samples");
+    if (samples.size() != sigmas.size()) Fail("merge: a shard has the wrong number of levels");
+    for (size_t l = 0; l < sigmas.size(); ++l) {
+      for (const auto& [method, rows] : samples[l].items()) {
+        for (const json& row : rows) {
+          rwhe::TrialOutcome o;
+          o.trial = row.at(0).get<int>();
+          if (row.size() == 2 && row[1].is_string()) {
+            o.failure = row[1].get<std::string>();
+          } else {
+            o.ok = true;
+            o.metrics = {FromNum(row.at(1)), FromNum(row.at(2)), FromNum(row.at(3)),
+                         FromNum(row.at(4)), FromNum(row.at(5))};
+          }
+          run.samples[l][method].push_back(o);
+        }
+      }
+    }
+  }
+  for (rwhe::LevelSamples& level : run.samples) {
+    for (auto& [method, outcomes] : level) {
+      std::sort(outcomes.begin(), outcomes.end(),
+                [](const rwhe::TrialOutcome& a, const rwhe::TrialOutcome& b) {
+                  return a.trial < b.trial;
+                });
+      if (static_cast<int>(outcomes.size()) != trials) {
+        Fail("merge: the shards hold " + std::to_string(outcomes.size()) + " trials of " + method +
+             " where the run has " + std::to_string(trials) + "; pass every shard of one run once");
+      }
+    }
+  }
+  return RunJson(header, run, sigmas, 0, 1);
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp = target.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) Fail("cannot write " + path + ": check that its folder exists and is writable");
+    f << text;
+    f.flush();
+    if (!f) Fail("cannot write " + path + " (disk full?)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    Fail("cannot write " + path + ": " + ec.message());
+  }
+}
+
+std::string SummaryCsv(const json& run) {
+  std::ostringstream s;
+  s << "pixel_sigma,method,form,ok,failed";
+  for (const char* m : kMetrics) {
+    for (const char* stat : {"mean", "median", "std", "p5", "p95"}) s << ',' << m << '_' << stat;
+  }
+  s << '\n';
+  auto cell = [](const json& v) {
+    if (!v.is_number()) return std::string();
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v.get<double>());
+    return std::string(buf);
+  };
+  for (const json& level : run.at("levels")) {
+    for (const auto& [method, m] : level.at("methods").items()) {
+      s << cell(level.at("pixel_sigma")) << ',' << method << ',' << m.at("form").get<std::string>()
+        << ',' << m.at("ok").get<int>() << ',' << m.at("failed").get<int>();
+      for (const char* metric : kMetrics) {
+        for (const char* stat : {"mean", "median", "std", "p5", "p95"}) {
+          s << ',' << cell(m.at(metric).at(stat));
+        }
+      }
+      s << '\n';
+    }
+  }
+  return s.str();
+}
+
+std::string SummaryTable(const json& run) {
+  std::ostringstream s;
+  for (const json& level : run.at("levels")) {
+    char head[160];
+    std::snprintf(head, sizeof head, "pixel sigma %g px, %d trials: mean (median) per method\n",
+                  level.at("pixel_sigma").get<double>(), run.at("trials").get<int>());
+    s << head;
+    char line[256];
+    std::snprintf(line, sizeof line, "%-16s %-5s %6s  %18s %18s %18s %18s %18s\n", "method", "form",
+                  "failed", "e_rR deg", "e_rt mm", "rrmse px", "e_aR deg", "e_at mm");
+    s << line;
+    for (const auto& [method, m] : level.at("methods").items()) {
+      std::snprintf(line, sizeof line, "%-16s %-5s %6d ", method.c_str(),
+                    m.at("form").get<std::string>().c_str(), m.at("failed").get<int>());
+      s << line;
+      for (const char* metric : kMetrics) {
+        const double mean = FromNum(m.at(metric).at("mean"));
+        const double median = FromNum(m.at(metric).at("median"));
+        const int digits = std::isfinite(mean) && std::abs(mean) < 1.0 ? 4 : 3;
+        std::snprintf(
+            line, sizeof line, " %18s",
+            (rwhe_tools::Fixed(mean, digits) + " (" + rwhe_tools::Fixed(median, digits) + ")")
+                .c_str());
+        s << line;
+      }
+      s << '\n';
+    }
+  }
+  return s.str();
+}
+
+void PlotFigure7(const json& run, const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext != ".svg" && ext != ".png") Fail("--plot " + path + ": name a .svg or a .png file");
+  std::vector<std::string> methods;
+  for (const auto& [method, m] : run.at("levels").at(0).at("methods").items()) {
+    methods.push_back(method);
+  }
+  std::ostringstream g;
+  g << (ext == ".svg" ? "set terminal svg size 1500,900 dynamic noenhanced font 'sans,11'\n"
+                      : "set terminal pngcairo size 1500,900 noenhanced font 'sans,10'\n");
+  std::string quoted = path;
+  for (size_t k = 0; (k = quoted.find('\'', k)) != std::string::npos; k += 2) {
+    quoted.insert(k, "'");
+  }
+  g << "set output '" << quoted << "'\n";
+  g << "set datafile missing 'NaN'\n";
+  // One data block per method: pixel sigma and the five means.
+  for (size_t i = 0; i < methods.size(); ++i) {
+    g << "$m" << i << " << EOD\n";
+    for (const json& level : run.at("levels")) {
+      g << level.at("pixel_sigma").get<double>();
+      const json& m = level.at("methods").at(methods[i]);
+      for (const char* metric : kMetrics) {
+        const double v = FromNum(m.at(metric).at("mean"));
+        char buf[32];
+        std::snprintf(buf, sizeof buf, " %.9g", v);
+        g << (std::isfinite(v) ? buf : " NaN");
+      }
+      g << "\n";
+    }
+    g << "EOD\n";
+  }
+  g << "set multiplot layout 2,3 title '" << run.at("dataset").get<std::string>() << ": "
+    << run.at("trials").get<int>() << " trials per point, robot noise "
+    << run.at("robot_noise").at("model").get<std::string>() << "; means'\n";
+  g << "set grid\nset key off\nset xlabel 'pixel noise sigma (px)'\n";
+  for (int k = 0; k < 5; ++k) {
+    double lo = HUGE_VAL, hi = 0.0;
+    for (const json& level : run.at("levels")) {
+      for (const std::string& method : methods) {
+        const double v = FromNum(level.at("methods").at(method).at(kMetrics[k]).at("mean"));
+        if (std::isfinite(v) && v > 0) lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    }
+    g << (hi > 10 * lo ? "set logscale y\n" : "unset logscale y\n");
+    g << "set title '" << kMetricTitles[k] << "'\nset ylabel '" << kMetricTitles[k] << "'\n";
+    g << "plot ";
+    for (size_t i = 0; i < methods.size(); ++i) {
+      g << (i ? ", " : "") << "$m" << i << " using 1:" << k + 2 << " with linespoints lc " << i + 1
+        << " pt " << i % 13 + 1 << " title '" << methods[i] << "'";
+    }
+    g << "\n";
+  }
+  // The sixth panel: the legend alone.
+  g << "unset logscale y\nunset title\nunset xlabel\nunset ylabel\nunset grid\nunset border\n"
+       "unset tics\nset key center center vertical\nset yrange [0:1]\nset xrange [0:1]\nplot ";
+  for (size_t i = 0; i < methods.size(); ++i) {
+    g << (i ? ", " : "") << "NaN with linespoints lc " << i + 1 << " pt " << i % 13 + 1
+      << " title '" << methods[i] << "'";
+  }
+  g << "\nunset multiplot\n";
+  FILE* pipe = popen("gnuplot 2>&1", "w");
+  if (!pipe) Fail("--plot: cannot run gnuplot (install gnuplot-nox; tools/setup.sh does)");
+  std::fputs(g.str().c_str(), pipe);
+  const int status = pclose(pipe);
+  if (status != 0) {
+    Fail("--plot " + path +
+         ": gnuplot failed (is gnuplot-nox installed? tools/setup.sh installs it)");
+  }
+}
+
+}  // namespace rwhe_study

@@ -1,0 +1,51 @@
+// The study tool's files: the JSON of a run (or of one shard, with every
+// trial's numbers so that shards can be merged), the CSV of the summaries and
+// Figure 7's five panels drawn by gnuplot.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "rwhe/study.h"
+
+namespace rwhe_study {
+
+using nlohmann::json;
+
+// The run's description: everything that must agree between shards.
+struct Header {
+  std::string dataset;
+  std::vector<std::string> methods;
+  int trials = 0;
+  uint64_t seed = 0;
+  std::vector<double> pixel_sigmas;
+  std::string robot_noise_model;  // study | derived | none | custom
+  rwhe::RobotPoseNoise robot_noise;
+  rwhe::NoiseSide noise_side = rwhe::NoiseSide::kBase;
+  bool told = true;
+  std::string init;
+};
+
+json HeaderJson(const Header& h);
+// Header, levels with the summaries and, for a shard, "shard" and "samples".
+json RunJson(const json& header, const rwhe::StudyRun& run, const std::vector<double>& sigmas,
+             int shard_index, int shard_count);
+// Shards (parsed JSON) -> the one run they make up, in the form of RunJson
+// without a shard. Throws rwhe::InputError naming the file that does not fit.
+json MergeShards(const std::vector<json>& shards, const std::vector<std::string>& paths);
+
+// Writes `text` to `path` through a temporary file and a rename, so that a
+// crash never leaves a half-written file. Throws rwhe::InputError.
+void WriteFileAtomically(const std::string& path, const std::string& text);
+
+std::string SummaryCsv(const json& run);
+// A fixed-width table of the means, one block per level, for the terminal.
+std::string SummaryTable(const json& run);
+// Figure 7: e_rR, e_rt, rrmse, e_aR and e_at against the pixel sigma, one
+// line per method (the mean), log scale where the means spread over more
+// than a decade. SVG or PNG by the extension. Throws rwhe::InputError when
+// gnuplot is missing or fails.
+void PlotFigure7(const json& run, const std::string& path);
+
+}  // namespace rwhe_study
