@@ -7,6 +7,8 @@
 //   q_x, t_x : X = tool_from_cam       q_z, t_z : Z = base_from_target
 // Data: A_i = base_from_tool_i, B_i = cam_from_target_i, and for consecutive
 // views i -> j: A_ij = inv(A_j) A_i, B_ij = B_j inv(B_i).
+// rp1_ml adds one block n_i per view: the robot pose noise N_i as ZYX angles
+// (radians) and a translation (metres), see NoiseTransform.
 //
 //   // One residual n(A_ij X - X B_ij) for a motion (the paper's Xc1):
 //   using namespace rwhe::ceres_costs;
@@ -296,6 +298,90 @@ struct ViewReprojectionCost {
   bool log_cosh;
 };
 
+// Rz(yaw) Ry(pitch) Rx(roll) over T, as rwhe::RotationFromYawPitchRoll
+// (angles in radians, in that order).
+template <typename T>
+Mat3T<T> YawPitchRollRotation(const T* ypr) {
+  using std::cos;
+  using std::sin;
+  const T cy = cos(ypr[0]), sy = sin(ypr[0]);
+  const T cp = cos(ypr[1]), sp = sin(ypr[1]);
+  const T cr = cos(ypr[2]), sr = sin(ypr[2]);
+  Mat3T<T> r;
+  r << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,   //
+      -sp, cp * sr, cp * cr;
+  return r;
+}
+
+// The robot pose noise N of one view, 6 parameters: ZYX angles (yaw, pitch,
+// roll; radians) and translation (x, y, z; metres), the parameters the noise
+// model draws (../shared/reference/noise_model.md).
+template <typename T>
+RigidT<T> NoiseTransform(const T* n) {
+  return {YawPitchRollRotation(n), Eigen::Map<const Vec3T<T>>(n + 3)};
+}
+
+// rp1_ml for one view: (p_i - project(K, inv(X) inv(A_true_i) Z W)) / sigma_px
+// with the true robot pose recovered from the measured A_i through the view's
+// noise N_i (NoiseTransform):
+//   eye-in-hand, measured A_i = N_i A_true_i:        inv(A_true_i) = inv(A_i) N_i
+//   inverse (eye-to-hand), A_i = A_true_i inv(N_i):  inv(A_true_i) = inv(N_i) inv(A_i)
+// corners.points = W. Parameters (q_x, t_x, q_z, t_z, n_i); residuals 2 per
+// corner (ceres::DYNAMIC). N_i = I gives rp1's residual divided by sigma_px.
+struct NoisyRobotReprojectionCost {
+  NoisyRobotReprojectionCost(const Mat3& K, const Rigid& base_from_tool, Corners corners,
+                             bool inverse, double sigma_px)
+      : K(K),
+        tool_from_base(base_from_tool.inverse()),
+        corners(std::move(corners)),
+        inverse(inverse),
+        inv_sigma(1.0 / sigma_px) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, const T* n,
+                  T* residuals) const {
+    const RigidT<T> x = FromParameters(q_x, t_x);
+    const RigidT<T> z = FromParameters(q_z, t_z);
+    const RigidT<T> noise = NoiseTransform(n);
+    const RigidT<T> true_tool_from_base =
+        inverse ? noise.Inverse() * Lift<T>(tool_from_base) : Lift<T>(tool_from_base) * noise;
+    const RigidT<T> cam_from_target = x.Inverse() * true_tool_from_base * z;
+    for (size_t k = 0; k < corners.points.size(); ++k) {
+      T uv[2];
+      if (!ProjectPinhole(K, Apply(cam_from_target, corners.points[k]), uv)) {
+        return false;
+      }
+      residuals[2 * k] = (corners.pixels[k].x() - uv[0]) * inv_sigma;
+      residuals[2 * k + 1] = (corners.pixels[k].y() - uv[1]) * inv_sigma;
+    }
+    return true;
+  }
+
+  Mat3 K;
+  Rigid tool_from_base;
+  Corners corners;
+  bool inverse;
+  double inv_sigma;
+};
+
+// The Gaussian prior of one view's noise parameters n_i (NoiseTransform):
+// (n_i - mean) * inv_sigma, per parameter (an axis with inv_sigma 0 is held
+// at its mean by the solver instead). Parameters (n_i); 6 residuals.
+struct RobotNoisePrior {
+  RobotNoisePrior(const Eigen::Matrix<double, 6, 1>& mean,
+                  const Eigen::Matrix<double, 6, 1>& inv_sigma)
+      : mean(mean), inv_sigma(inv_sigma) {}
+
+  template <typename T>
+  bool operator()(const T* n, T* residuals) const {
+    for (int k = 0; k < 6; ++k) residuals[k] = (n[k] - mean(k)) * inv_sigma(k);
+    return true;
+  }
+
+  Eigen::Matrix<double, 6, 1> mean, inv_sigma;
+};
+
 // The camera block of rp1k: intrinsics (fx, fy, cx, cy) divided by a fixed
 // scale f0 (so that every parameter is of order 1), and OpenCV's distortion
 // (k1, k2, p1, p2, k3). The skew K(0, 1) stays fixed (OpenCV estimates none).
@@ -381,6 +467,22 @@ inline ceres::CostFunction* NewViewReprojectionCost(const Mat3& K, const Rigid& 
   const int num_residuals = corners.NumResiduals();
   return new ceres::AutoDiffCostFunction<ViewReprojectionCost, ceres::DYNAMIC, 4, 3, 4, 3>(
       new ViewReprojectionCost(K, base_from_tool, std::move(corners), log_cosh), num_residuals);
+}
+
+inline ceres::CostFunction* NewNoisyRobotReprojectionCost(const Mat3& K,
+                                                          const Rigid& base_from_tool,
+                                                          Corners corners, bool inverse,
+                                                          double sigma_px) {
+  const int num_residuals = corners.NumResiduals();
+  return new ceres::AutoDiffCostFunction<NoisyRobotReprojectionCost, ceres::DYNAMIC, 4, 3, 4, 3, 6>(
+      new NoisyRobotReprojectionCost(K, base_from_tool, std::move(corners), inverse, sigma_px),
+      num_residuals);
+}
+
+inline ceres::CostFunction* NewRobotNoisePrior(const Eigen::Matrix<double, 6, 1>& mean,
+                                               const Eigen::Matrix<double, 6, 1>& inv_sigma) {
+  return new ceres::AutoDiffCostFunction<RobotNoisePrior, 6, 6>(
+      new RobotNoisePrior(mean, inv_sigma));
 }
 
 inline ceres::CostFunction* NewViewCameraReprojectionCost(const CameraModel& model,
