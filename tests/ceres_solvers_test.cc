@@ -27,7 +27,8 @@ namespace {
 const std::vector<std::string> kAllCeres = {
     "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2",
     "ceres.xc1_block", "ceres.xc2_block", "ceres.zc1_block", "ceres.zc2_block",
-    "ceres.rx",        "ceres.rp1",       "ceres.rz",        "ceres.rp1k"};
+    "ceres.rx",        "ceres.rp1",       "ceres.rz",        "ceres.rp1k",
+    "ceres.rp1_ml"};
 
 double RotationError(const Rigid& a, const Rigid& b) {
   return GeodesicAngle(a.linear(), b.linear());
@@ -144,6 +145,7 @@ TEST_CASE("ceres solvers are registered with the study's traits and chain", "[so
       {"ceres.rp1", Formulation::kAXZB, true, true, "ceres.zc2"},
       {"ceres.rz", Formulation::kAXZB, true, true, "ceres.zc2"},
       {"ceres.rp1k", Formulation::kAXZB, true, true, "ceres.zc2"},
+      {"ceres.rp1_ml", Formulation::kAXZB, true, true, "ceres.rp1"},
   };
   for (const Expected& e : expected) {
     INFO(e.name);
@@ -238,7 +240,8 @@ TEST_CASE("reprojection methods pair corners by id, not by list position", "[sol
     }
     v = w;
   }
-  for (const std::string& name : {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k"}) {
+  for (const std::string& name :
+       {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml"}) {
     Estimate estimate;
     const SolverSummary summary = Run(name, WithStart(PerturbedStart(spec)), problem, &estimate);
     INFO(summary.message);
@@ -540,7 +543,8 @@ TEST_CASE("ceres solvers fail cleanly, with a one-line reason", "[solver][ceres]
       v.target_points.clear();
       v.pixels.clear();
     }
-    for (const std::string& name : {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k"}) {
+    for (const std::string& name :
+         {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml"}) {
       Estimate estimate;
       check_failure(name, Run(name, WithStart(PerturbedStart(spec)), poses_only, &estimate),
                     "needs board corners and intrinsics");
@@ -569,7 +573,8 @@ TEST_CASE("ceres solvers fail cleanly, with a one-line reason", "[solver][ceres]
     Estimate start = PerturbedStart(spec);
     start.tool_from_cam =
         start.tool_from_cam * MakeRigid(RotationFromAxisAngle(Vec3(kPi, 0, 0)), Vec3::Zero());
-    for (const std::string& name : {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k"}) {
+    for (const std::string& name :
+         {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml"}) {
       Estimate estimate;
       check_failure(name, Run(name, WithStart(start), problem, &estimate),
                     "cannot be evaluated at the initial guess");

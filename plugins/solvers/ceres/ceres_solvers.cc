@@ -12,6 +12,9 @@
 //   ceres.rz             AXZB  X, Z      log(cosh(.)) of rp1's residual    ceres.zc2
 //   ceres.rp1k           AXZB  X, Z, K   rp1 on raw pixels, refining K     ceres.zc2
 //                                        (and the distortion when asked)
+//   ceres.rp1_ml         AXZB  X, Z, N_i rp1 / sigma_px through the robot   ceres.rp1
+//                                        poses corrected by N_i, plus the
+//                                        robot noise model's prior on N_i
 //   ceres.{xc1,xc2,zc1,zc2}_block        the 12 entries of the 3x4 error
 //                                        block instead of n(E)             as their twins
 //
@@ -50,6 +53,30 @@
 // and the cost does not depend on the unit of length. (Measured on kuka_1:
 // the motion-translation RMS, 0.40 m, as L gives xc1_block 2.87 px against
 // 2.56 px with this L; 1 m gives 2.60 px.)
+//
+// rp1_ml (not in the study) is the maximum-likelihood form of rp1 under the
+// study's robot pose noise (../shared/reference/noise_model.md): each
+// measured A_i is N_i A_true_i, N_i a small rigid transform with Gaussian ZYX
+// angles and translation. rp1 takes A_i as exact, so a rotation error of
+// ~0.016 deg about the base origin, with the tool metres away, lands in the
+// fit as a mm-scale error weighted like a pixel. rp1_ml adds per view the six
+// parameters of N_i (yaw, pitch, roll in radians, x, y, z in metres; the
+// model's own parameters, so the prior is exactly Gaussian in them) and
+// minimises
+//   sum_i sum_k |p_ik - project(K, inv(X) inv(A_i) N_i Z W_k)|^2 / sigma_px^2
+//     + sum_i sum_axes ((n_i - mean) / sigma)^2
+// (with SolverOptions::robot_noise_inverse, eye-to-hand data whose A_i is
+// A_true_i inv(N_i): inv(X) inv(N_i) inv(A_i) Z). The model is
+// SolverOptions::robot_noise; absent, the study's sigmas with zero means. An
+// axis of sigma 0 is held at its mean. The pixel sigma is unknown: the first
+// round uses the residual rms at the initial guess (rp1's optimum by default,
+// which overestimates it, since the robot noise is in it too); after every
+// round sigma_px is re-estimated as the rms of the joint solution's pixel
+// residuals over 2 * corners - (12 + 6 * views) degrees of freedom (floor
+// 1e-3 px, so that exact data work), until it changes by under 1% (at most
+// 4 rounds). X and Z are global and each N_i touches one view, so LM solves
+// with DENSE_SCHUR, the N_i eliminated first. On exact data with a zero-mean
+// prior, N_i = I and the truth give zero cost: the contract holds.
 //
 // Every method needs SolverOptions::initial (core runs Traits().default_init
 // first). Summaries start as failure; a solve that does not converge, or
@@ -90,6 +117,7 @@ enum class Method {
   kRP1,
   kRZ,
   kRP1K,
+  kRP1ML,
 };
 
 struct MethodInfo {
@@ -118,6 +146,7 @@ MethodInfo Info(Method method) {
     case Method::kRP1: return {"ceres.rp1", kAXZB, true, true, false, "ceres.zc2"};
     case Method::kRZ: return {"ceres.rz", kAXZB, true, true, false, "ceres.zc2"};
     case Method::kRP1K: return {"ceres.rp1k", kAXZB, true, true, false, "ceres.zc2"};
+    case Method::kRP1ML: return {"ceres.rp1_ml", kAXZB, true, true, false, "ceres.rp1"};
   }
   throw std::logic_error("unknown ceres Method");  // programmer error
 }
@@ -231,9 +260,12 @@ std::string Sci(double v, int digits = 3) {
 }
 
 // Runs Levenberg-Marquardt; fills the summary (success only on convergence
-// to a finite cost). Costs are Ceres' 1/2 sum of squared residuals.
-bool RunLevenbergMarquardt(const MethodInfo& info, const SolverOptions& options,
-                           ceres::Problem* problem, SolverSummary* summary) {
+// to a finite cost). Costs are Ceres' 1/2 sum of squared residuals. With a
+// Schur ordering (group 0 eliminated first), DENSE_SCHUR, else DENSE_QR.
+bool RunLevenbergMarquardt(
+    const MethodInfo& info, const SolverOptions& options, ceres::Problem* problem,
+    SolverSummary* summary,
+    std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering = nullptr) {
   double initial_cost = 0;
   if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
                          nullptr) ||
@@ -246,7 +278,8 @@ bool RunLevenbergMarquardt(const MethodInfo& info, const SolverOptions& options,
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  o.linear_solver_type = ceres::DENSE_QR;
+  o.linear_solver_type = schur_ordering ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
+  o.linear_solver_ordering = std::move(schur_ordering);
   o.max_num_iterations = options.max_iterations;
   // Tight: the registry contract asks for 1e-9 on exact data. The gradient
   // test is all but off: with log cosh (RZ) the cost is quartic at a zero
@@ -497,6 +530,8 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
     case Method::kRX: corners = AddMotionReprojectionCosts(data, u, &problem); break;
     case Method::kRP1: corners = AddViewReprojectionCosts(data, false, u, &problem); break;
     case Method::kRZ: corners = AddViewReprojectionCosts(data, true, u, &problem); break;
+    case Method::kRP1ML:
+      throw std::logic_error("rp1_ml runs through RunRobotNoiseMl");  // programmer error
     case Method::kRP1K: {
       std::string why;
       if (!InitialCamera(*data.camera, camera_model, u, &why) ||
@@ -582,6 +617,189 @@ void RunPaperNormFromTwoStarts(Method method, const SolverOptions& options, cons
 }
 
 // ---------------------------------------------------------------------------
+// rp1_ml: rp1 with the robot pose noise N_i of every view as unknowns.
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+constexpr int kMaxNoiseRounds = 4;
+constexpr double kSigmaSettled = 0.01;  // relative change of sigma_px that ends the rounds
+constexpr double kMinSigmaPx = 1e-3;
+
+// The prior on a view's noise parameters (yaw, pitch, roll, x, y, z; radians
+// and metres): SolverOptions::robot_noise, or the study's sigmas with zero
+// means.
+struct NoisePrior {
+  Vec6 mean = Vec6::Zero();
+  Vec6 sigma = Vec6::Zero();
+  std::vector<int> FixedAxes() const {
+    std::vector<int> fixed;
+    for (int k = 0; k < 6; ++k)
+      if (!(sigma(k) > 0)) fixed.push_back(k);
+    return fixed;
+  }
+  Vec6 InverseSigma() const {
+    Vec6 inv;
+    for (int k = 0; k < 6; ++k) inv(k) = sigma(k) > 0 ? 1.0 / sigma(k) : 0.0;
+    return inv;
+  }
+};
+
+NoisePrior PriorOf(const SolverOptions& options) {
+  RobotPoseNoise model = RobotPoseNoise::Study();
+  if (options.robot_noise) {
+    model = *options.robot_noise;
+  } else {
+    model.rot_mean_deg.setZero();
+    model.trans_mean_m.setZero();
+  }
+  NoisePrior prior;
+  prior.mean << model.rot_mean_deg * (kPi / 180.0), model.trans_mean_m;
+  prior.sigma << model.rot_sigma_deg * (kPi / 180.0), model.trans_sigma_m;
+  return prior;
+}
+
+// The (unweighted) pixel residuals of every view at (u, n): their sum of
+// squares and count. False when a corner falls at or behind a camera.
+bool PixelResiduals(const Problem& data, const Unknowns& u, const std::vector<Vec6>& n,
+                    bool inverse, double* sum_squares, size_t* count) {
+  *sum_squares = 0;
+  *count = 0;
+  for (size_t i = 0; i < data.views.size(); ++i) {
+    const View& v = data.views[i];
+    if (v.corner_ids.empty()) continue;
+    const ceres_costs::NoisyRobotReprojectionCost cost(
+        data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels}, inverse, 1.0);
+    std::vector<double> r(2 * v.target_points.size());
+    if (!cost(u.q_x, u.t_x, u.q_z, u.t_z, n[i].data(), r.data())) return false;
+    for (double e : r) *sum_squares += e * e;
+    *count += r.size();
+  }
+  return std::isfinite(*sum_squares);
+}
+
+// The pixel sigma from a sum of squared residuals over its degrees of freedom.
+double PixelSigma(double sum_squares, size_t residuals, size_t parameters) {
+  const double dof = residuals > parameters ? static_cast<double>(residuals - parameters)
+                                            : static_cast<double>(residuals);
+  return std::max(kMinSigmaPx, std::sqrt(sum_squares / std::max(dof, 1.0)));
+}
+
+// The rms rotation angle (deg) and translation (mm) of the noise corrections.
+std::string CorrectionRms(const std::vector<Vec6>& n) {
+  double angle = 0, shift = 0;
+  for (const Vec6& v : n) {
+    const Vec3 ypr = v.head<3>();
+    angle += std::pow(GeodesicAngle(RotationFromYawPitchRoll(ypr), Mat3::Identity()), 2);
+    shift += v.tail<3>().squaredNorm();
+  }
+  const double m = std::max<size_t>(n.size(), 1);
+  return Sci(Deg(std::sqrt(angle / m))) + " deg, " + Sci(1e3 * std::sqrt(shift / m)) + " mm";
+}
+
+// rp1_ml (see the top of this file): rounds of LM, each with a fixed
+// sigma_px, re-estimated after each. u holds the start and gets the end.
+void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns* u,
+                     SolverSummary* summary) {
+  const MethodInfo info = Info(Method::kRP1ML);
+  if (options.robot_noise) {
+    const std::string why = options.robot_noise->Check();
+    if (!why.empty()) return Fail(info, "invalid robot_noise: " + why, summary);
+  }
+  const NoisePrior prior = PriorOf(options);
+  const std::vector<int> fixed_axes = prior.FixedAxes();
+  const Vec6 inv_sigma = prior.InverseSigma();
+  const bool inverse = options.robot_noise_inverse;
+
+  size_t views_with_corners = 0;
+  for (const View& v : data.views) views_with_corners += v.corner_ids.empty() ? 0 : 1;
+  if (views_with_corners == 0) return Fail(info, "no view has board corners", summary);
+  const size_t ml_parameters = 12 + (6 - fixed_axes.size()) * views_with_corners;
+
+  std::vector<Vec6> n(data.views.size(), prior.mean);
+  double initial_squares = 0;
+  size_t residuals = 0;
+  if (!PixelResiduals(data, *u, n, inverse, &initial_squares, &residuals)) {
+    return Fail(info,
+                "the cost cannot be evaluated at the initial guess (board corners behind "
+                "the camera, or non-finite data)",
+                summary);
+  }
+  std::vector<double> sigmas = {PixelSigma(initial_squares, residuals, 12)};
+
+  int iterations = 0;
+  bool settled = false;
+  SolverSummary round;
+  while (!settled && static_cast<int>(sigmas.size()) <= kMaxNoiseRounds) {
+    const double sigma_px = sigmas.back();
+    Unknowns next = *u;
+    std::vector<Vec6> n_next = n;
+    ceres::Problem problem;
+    AddRigidBlock(next.q_x, next.t_x, &problem);
+    AddRigidBlock(next.q_z, next.t_z, &problem);
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (double* global : {next.q_x, next.t_x, next.q_z, next.t_z}) {
+      ordering->AddElementToGroup(global, 1);
+    }
+    for (size_t i = 0; i < data.views.size(); ++i) {
+      const View& v = data.views[i];
+      if (v.corner_ids.empty()) continue;
+      double* n_i = n_next[i].data();
+      problem.AddResidualBlock(ceres_costs::NewNoisyRobotReprojectionCost(
+                                   data.camera->K, v.base_from_tool,
+                                   Corners{v.target_points, v.pixels}, inverse, sigma_px),
+                               nullptr, next.q_x, next.t_x, next.q_z, next.t_z, n_i);
+      problem.AddResidualBlock(ceres_costs::NewRobotNoisePrior(prior.mean, inv_sigma), nullptr,
+                               n_i);
+      if (fixed_axes.size() == 6) {
+        problem.SetParameterBlockConstant(n_i);
+      } else if (!fixed_axes.empty()) {
+        problem.SetManifold(n_i, new ceres::SubsetManifold(6, fixed_axes));
+      }
+      ordering->AddElementToGroup(n_i, 0);
+    }
+    round = SolverSummary();
+    RunLevenbergMarquardt(info, options, &problem, &round, std::move(ordering));
+    iterations += round.iterations;
+    const std::string which =
+        "round " + std::to_string(sigmas.size()) + " (sigma_px " + Sci(sigma_px) + "): ";
+    if (!round.success) {
+      *summary = round;
+      summary->iterations = iterations;
+      summary->message = std::string(info.name) + ": " + which +
+                         round.message.substr(std::string(info.name).size() + 2);
+      return;
+    }
+    double squares = 0;
+    if (!PixelResiduals(data, next, n_next, inverse, &squares, &residuals)) {
+      return Fail(info, which + "the solution puts board corners behind the camera", summary);
+    }
+    *u = next;
+    n = n_next;
+    sigmas.push_back(PixelSigma(squares, residuals, ml_parameters));
+    settled = std::abs(sigmas.back() - sigma_px) <= kSigmaSettled * sigma_px;
+  }
+
+  // The initial guess's cost (N_i at the prior's mean, so its prior terms
+  // vanish) in the last round's weights, comparable with its final cost.
+  const double last_sigma = sigmas[sigmas.size() - 2];
+  *summary = round;
+  summary->iterations = iterations;
+  summary->initial_cost = 0.5 * initial_squares / (last_sigma * last_sigma);
+  const int rounds = static_cast<int>(sigmas.size()) - 1;
+  std::string trail;
+  for (size_t k = 0; k < sigmas.size(); ++k) trail += (k ? " -> " : "") + Sci(sigmas[k]);
+  summary->message =
+      std::string(info.name) + ": LM converged in " + std::to_string(iterations) +
+      " iterations over " + std::to_string(rounds) + (rounds == 1 ? " round" : " rounds") +
+      ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) +
+      KeptReason(round.message) + "; sigma_px " + trail +
+      (settled ? " (settled)"
+               : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
+      "; robot pose corrections rms " + CorrectionRms(n) +
+      (options.robot_noise ? "" : " (no robot_noise given: the study's sigmas, zero means)");
+}
+
+// ---------------------------------------------------------------------------
 // The solve, shared by every method.
 
 void SolveMethod(Method method, const SolverOptions& options, const Problem& data,
@@ -601,6 +819,8 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
   CameraModel camera_model;
   if (info.paper_norm) {
     RunPaperNormFromTwoStarts(method, options, data, &u, summary);
+  } else if (method == Method::kRP1ML) {
+    RunRobotNoiseMl(options, data, &u, summary);
   } else {
     RunFrom(method, options, data, &u, &camera_model, summary);
   }
@@ -658,5 +878,6 @@ RWHE_REGISTER_SOLVER(CeresSolver<Method::kRX>, "ceres.rx");
 RWHE_REGISTER_SOLVER(CeresSolver<Method::kRP1>, "ceres.rp1");
 RWHE_REGISTER_SOLVER(CeresSolver<Method::kRZ>, "ceres.rz");
 RWHE_REGISTER_SOLVER(CeresSolver<Method::kRP1K>, "ceres.rp1k");
+RWHE_REGISTER_SOLVER(CeresSolver<Method::kRP1ML>, "ceres.rp1_ml");
 
 }  // namespace rwhe
