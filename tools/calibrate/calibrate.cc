@@ -229,6 +229,8 @@ int Run(int argc, char** argv) {
   rwhe::RunOptions run_options;
   run_options.init = init;
   run_options.solver.max_iterations = max_iterations;
+  // Robot noise is in the file's base_from_tool; eye-to-hand solvers see its inverse.
+  run_options.solver.robot_noise_inverse = dataset.setup == rwhe::Setup::kEyeToHand;
   const std::vector<rwhe::MethodResult> results =
       rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options, prep.progress);
 
