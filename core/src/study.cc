@@ -1,6 +1,7 @@
 #include "rwhe/study.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <utility>
@@ -83,9 +84,15 @@ bool AllFinite(const Metrics& m, bool with_truth) {
 
 std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
                                              const std::optional<GroundTruth>& truth,
-                                             const StudyOptions& options, int level, int trial) {
+                                             const StudyOptions& options, int level, int trial,
+                                             double* noise_ms) {
+  const auto start = std::chrono::steady_clock::now();
   NoiseRng rng(options.seed, static_cast<uint64_t>(level), static_cast<uint64_t>(trial));
   const Problem noisy = NoisyProblem(clean, options.pixel_sigmas[level], options, &rng);
+  if (noise_ms) {
+    *noise_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  }
   RunOptions run = options.run;
   if (options.tell_methods_the_noise && !options.robot_noise.IsZero()) {
     run.solver.robot_noise = options.robot_noise;
@@ -96,6 +103,7 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
     TrialOutcome o;
     o.trial = trial;
     o.metrics = r.OwnMetrics();
+    o.time_ms = r.time_ms;
     if (r.status != "ok") {
       o.failure = r.status + ": " + r.message.substr(0, 120);
     } else if (!AllFinite(o.metrics, truth.has_value())) {
@@ -126,6 +134,8 @@ StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
   for (const std::string& m : options.methods) {
     run.forms[m] = SolverRegistry().Create(m)->Traits().formulation;
   }
+  std::vector<double> noise_ms(jobs.size(), 0.0);
+  const auto start = std::chrono::steady_clock::now();
   size_t done = 0;
   if (options.progress) options.progress("trials", 0, jobs.size());
   const int n = static_cast<int>(jobs.size());
@@ -134,7 +144,7 @@ StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
 #endif
   for (int k = 0; k < n; ++k) {
-    results[k] = RunTrial(clean, truth, options, jobs[k].first, jobs[k].second);
+    results[k] = RunTrial(clean, truth, options, jobs[k].first, jobs[k].second, &noise_ms[k]);
 #ifdef _OPENMP
 #pragma omp critical(rwhe_study_progress)
 #endif
@@ -143,7 +153,9 @@ StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
       if (options.progress) options.progress("trials", done, jobs.size());
     }
   }
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (size_t k = 0; k < jobs.size(); ++k) {
+    run.noise_ms += noise_ms[k];
     for (auto& [method, outcome] : results[k]) {
       run.samples[jobs[k].first][method].push_back(std::move(outcome));
     }

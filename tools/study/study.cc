@@ -10,11 +10,15 @@
 // Exit 0 on success, 2 on bad input with one line on stderr.
 #include "rwhe/study.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include "rwhe/arm.h"
 #include "rwhe/dataset.h"
@@ -162,9 +166,39 @@ int RunDeriveNoise(int samples, uint64_t seed, const std::string& json_path) {
   return 0;
 }
 
+// Where the time went, on stderr (never in the files: they must be the same
+// bytes from run to run).
+std::string TimeReport(const rwhe::StudyRun& run, const rwhe::StudyOptions& options) {
+  std::map<std::string, double> ms;
+  size_t trials = 0;
+  for (const rwhe::LevelSamples& level : run.samples) {
+    for (const auto& [method, outcomes] : level) {
+      for (const rwhe::TrialOutcome& o : outcomes) ms[method] += o.time_ms;
+      trials = std::max(trials, outcomes.size());
+    }
+  }
+  trials *= run.samples.size();
+  double total = run.noise_ms;
+  for (const auto& [m, t] : ms) total += t;
+  std::vector<std::pair<double, std::string>> order;
+  for (const auto& [m, t] : ms) order.emplace_back(-t, m);
+  std::sort(order.begin(), order.end());
+  std::ostringstream s;
+  s << "study: " << trials << " trials in " << rwhe_tools::Fixed(run.wall_s, 1) << " s wall on "
+    << (options.threads > 0 ? options.threads : omp_get_num_procs()) << " threads, "
+    << rwhe_tools::Fixed(total / 1000.0, 1) << " s of work; per trial: noise and PnP "
+    << rwhe_tools::Fixed(run.noise_ms / std::max<size_t>(1, trials), 2) << " ms";
+  for (const auto& [t, m] : order) {
+    s << ", " << m << " " << rwhe_tools::Fixed(-t / std::max<size_t>(1, trials), 2) << " ms";
+  }
+  s << "\n";
+  return s.str();
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe study: every method under the study's robot pose and pixel noise"};
-  std::string dataset_path, methods_arg = "study", sigmas_arg = "0,0.25,0.5", noise_arg = "study";
+  std::string dataset_path, methods_arg = "study,ceres.rp1_ml", sigmas_arg = "0,0.25,0.5",
+                            noise_arg = "study";
   std::string side_arg = "base", shard_arg, json_path, csv_path, plot_path;
   std::string init = rwhe::RunOptions().init;
   int trials = 100, threads = 0;
@@ -283,6 +317,7 @@ int Run(int argc, char** argv) {
   h.noise_side = options.noise_side;
   h.told = options.tell_methods_the_noise;
   h.init = init;
+  if (!quiet) std::fputs(TimeReport(run, options).c_str(), stderr);
   const json out = rwhe_study::RunJson(rwhe_study::HeaderJson(h), run, options.pixel_sigmas,
                                        options.shard_index, options.shard_count);
   WriteOutputs(out, json_path, csv_path, plot_path, !quiet);

@@ -65,8 +65,9 @@ struct StudyOptions {
 struct TrialOutcome {
   int trial = 0;
   bool ok = false;
-  std::string failure;  // why not ok
-  Metrics metrics;      // in the method's own form, with e_aR / e_at when there is a truth
+  std::string failure;   // why not ok
+  Metrics metrics;       // in the method's own form, with e_aR / e_at when there is a truth
+  double time_ms = 0.0;  // the method's solve (not part of any output that must be reproducible)
 };
 
 // The outcomes of one level: per method, in trial order.
@@ -75,6 +76,10 @@ using LevelSamples = std::map<std::string, std::vector<TrialOutcome>>;
 struct StudyRun {
   std::vector<LevelSamples> samples;  // one per pixel sigma
   std::map<std::string, Formulation> forms;
+  // Where the time went (varies from run to run): the noisy problems (noise
+  // and PnP), in CPU ms summed over trials, and the wall time of the trials.
+  double noise_ms = 0.0;
+  double wall_s = 0.0;
 };
 
 // The noisy problem of one trial (pixels, PnP poses and robot poses
@@ -83,9 +88,11 @@ Problem NoisyProblem(const Problem& clean, double pixel_sigma, const StudyOption
                      NoiseRng* rng);
 
 // Runs one trial of level `level` (pixel sigma options.pixel_sigmas[level]).
+// *noise_ms (when given) gets the time spent making the noisy problem.
 std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
                                              const std::optional<GroundTruth>& truth,
-                                             const StudyOptions& options, int level, int trial);
+                                             const StudyOptions& options, int level, int trial,
+                                             double* noise_ms = nullptr);
 
 // Every trial of the shard at every level, in parallel (OpenMP).
 StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
