@@ -247,6 +247,13 @@ int Run(int argc, char** argv) {
   bool merge_quiet = false;
   merge->add_flag("--quiet", merge_quiet, "no table");
 
+  CLI::App* replot = app.add_subcommand("plot", "draw a finished run's JSON again (and its CSV)");
+  std::string replot_json, replot_path, replot_csv;
+  replot->add_option("run", replot_json, "a run's JSON (study --json or study merge --json)")
+      ->required();
+  replot->add_option("--plot", replot_path, "Figure 7 (.svg or .png)")->required();
+  replot->add_option("--csv", replot_csv, "also write the summaries as CSV");
+
   CLI::App* derive = app.add_subcommand(
       "derive-noise", "derive the robot orientation noise from the KR5 arm (section 3.3)");
   int samples = 100;
@@ -265,6 +272,10 @@ int Run(int argc, char** argv) {
     for (const std::string& p : shard_paths) shards.push_back(ReadJson(p));
     const json run = rwhe_study::MergeShards(shards, shard_paths);
     WriteOutputs(run, merge_json, merge_csv, merge_plot, !merge_quiet);
+    return 0;
+  }
+  if (replot->parsed()) {
+    WriteOutputs(ReadJson(replot_json), "", replot_csv, replot_path, false);
     return 0;
   }
   if (derive->parsed()) return RunDeriveNoise(samples, derive_seed, derive_json);

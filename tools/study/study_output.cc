@@ -268,6 +268,16 @@ void PlotFigure7(const json& run, const std::string& path) {
   for (const auto& [method, m] : run.at("levels").at(0).at("methods").items()) {
     methods.push_back(method);
   }
+  // One colour and point type per method (14 distinct, then dashed).
+  static const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                                         "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
+                                         "#000000", "#aec7e8", "#98df8a", "#ffbb78"};
+  auto style = [](size_t i) {
+    std::ostringstream s;
+    s << "with linespoints lw 1.5 lc rgb '" << kColours[i % 14] << "' pt " << i % 13 + 1 << " dt "
+      << i / 14 + 1;
+    return s.str();
+  };
   std::ostringstream g;
   g << (ext == ".svg" ? "set terminal svg size 1500,900 dynamic noenhanced font 'sans,11'\n"
                       : "set terminal pngcairo size 1500,900 noenhanced font 'sans,10'\n");
@@ -309,8 +319,8 @@ void PlotFigure7(const json& run, const std::string& path) {
     g << "set title '" << kMetricTitles[k] << "'\nset ylabel '" << kMetricTitles[k] << "'\n";
     g << "plot ";
     for (size_t i = 0; i < methods.size(); ++i) {
-      g << (i ? ", " : "") << "$m" << i << " using 1:" << k + 2 << " with linespoints lc " << i + 1
-        << " pt " << i % 13 + 1 << " title '" << methods[i] << "'";
+      g << (i ? ", " : "") << "$m" << i << " using 1:" << k + 2 << " " << style(i) << " title '"
+        << methods[i] << "'";
     }
     g << "\n";
   }
@@ -318,8 +328,7 @@ void PlotFigure7(const json& run, const std::string& path) {
   g << "unset logscale y\nunset title\nunset xlabel\nunset ylabel\nunset grid\nunset border\n"
        "unset tics\nset key center center vertical\nset yrange [0:1]\nset xrange [0:1]\nplot ";
   for (size_t i = 0; i < methods.size(); ++i) {
-    g << (i ? ", " : "") << "NaN with linespoints lc " << i + 1 << " pt " << i % 13 + 1
-      << " title '" << methods[i] << "'";
+    g << (i ? ", " : "") << "NaN " << style(i) << " title '" << methods[i] << "'";
   }
   g << "\nunset multiplot\n";
   FILE* pipe = popen("gnuplot 2>&1", "w");
