@@ -207,6 +207,14 @@ TEST_CASE("study tool: 3 shards merged are the bytes of one run, on 1 or 2 threa
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("unknown solver 'test.none'"));
   const std::string args = base.substr(0, base.find(",test.none")) + " --quiet";
+  // An output that cannot be written is refused before the trials run.
+  r = rwhe_test::RunTool(RWHE_STUDY, args + " --json " + dir + "/no/such/folder/x.json");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("does not exist; create it first"));
+  CHECK(rwhe_test::CountLines(r.err) == 1);
+  r = rwhe_test::RunTool(RWHE_STUDY, args + " --pixel-sigma 0,nan");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("'nan' is not a pixel sigma"));
   r = rwhe_test::RunTool(
       RWHE_STUDY, args + " --threads 1 --json " + dir + "/one.json --csv " + dir + "/one.csv");
   REQUIRE(r.code == 0);

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -88,6 +89,27 @@ void ParseShard(const std::string& arg, int* index, int* count) {
   } catch (const std::exception&) {
   }
   throw rwhe::InputError("--shard " + arg + ": give K/N with 1 <= K <= N, e.g. --shard 2/8");
+}
+
+// Output files are checked before hours of trials, not after: the folder
+// exists, and a plot is .svg or .png.
+void CheckOutputs(const std::string& json_path, const std::string& csv_path,
+                  const std::string& plot_path) {
+  for (const std::string& p : {json_path, csv_path, plot_path}) {
+    if (p.empty()) continue;
+    const std::filesystem::path parent = std::filesystem::absolute(p).parent_path();
+    std::error_code ec;
+    if (!std::filesystem::is_directory(parent, ec)) {
+      throw rwhe::InputError("cannot write " + p + ": its folder " + parent.string() +
+                             " does not exist; create it first");
+    }
+  }
+  if (!plot_path.empty()) {
+    const std::string ext = std::filesystem::path(plot_path).extension().string();
+    if (ext != ".svg" && ext != ".png") {
+      throw rwhe::InputError("--plot " + plot_path + ": name a .svg or a .png file");
+    }
+  }
 }
 
 void WriteOutputs(const json& run, const std::string& json_path, const std::string& csv_path,
@@ -268,6 +290,7 @@ int Run(int argc, char** argv) {
   if (const int code = rwhe_tools::Parse(app, argc, argv, "study"); code >= 0) return code;
 
   if (merge->parsed()) {
+    CheckOutputs(merge_json, merge_csv, merge_plot);
     std::vector<json> shards;
     for (const std::string& p : shard_paths) shards.push_back(ReadJson(p));
     const json run = rwhe_study::MergeShards(shards, shard_paths);
@@ -275,6 +298,7 @@ int Run(int argc, char** argv) {
     return 0;
   }
   if (replot->parsed()) {
+    CheckOutputs("", replot_csv, replot_path);
     WriteOutputs(ReadJson(replot_json), "", replot_csv, replot_path, false);
     return 0;
   }
@@ -301,6 +325,7 @@ int Run(int argc, char** argv) {
     throw rwhe::InputError("--json " + json_path + " is the dataset manifest; name another file");
   }
 
+  CheckOutputs(json_path, csv_path, plot_path);
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   options.setup = dataset.setup;
   if (!dataset.ground_truth && !quiet) {
