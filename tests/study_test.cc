@@ -212,7 +212,8 @@ TEST_CASE("study tool: 3 shards merged are the bytes of one run, on 1 or 2 threa
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("does not exist; create it first"));
   CHECK(rwhe_test::CountLines(r.err) == 1);
-  r = rwhe_test::RunTool(RWHE_STUDY, args + " --pixel-sigma 0,nan");
+  r = rwhe_test::RunTool(RWHE_STUDY, "--dataset " + std::string(RWHE_SOURCE_DIR) +
+                                         "/datasets/sim_franka/dataset.yaml --pixel-sigma 0,nan");
   CHECK(r.code == 2);
   CHECK_THAT(r.err, Catch::Contains("'nan' is not a pixel sigma"));
   r = rwhe_test::RunTool(
