@@ -70,7 +70,8 @@ bool RotationFromBlock(const Mat3& block, const char* what, Mat3* rotation, std:
 }
 
 // Linear least squares x = argmin |m x - b|, failing (with *why) when m is
-// rank-deficient: the smallest singular value below kRankTolerance of the largest.
+// rank-deficient: the smallest singular value below kRankTolerance of the
+// largest, or below 1e-8.
 bool LeastSquares(const Eigen::MatrixXd& m, const Eigen::VectorXd& b, const char* what,
                   Eigen::VectorXd* x, std::string* why) {
   if (!m.allFinite() || !b.allFinite()) {
@@ -79,7 +80,9 @@ bool LeastSquares(const Eigen::MatrixXd& m, const Eigen::VectorXd& b, const char
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& s = svd.singularValues();
-  if (s.size() < m.cols() || !(s(s.size() - 1) > kRankTolerance * s(0))) {
+  // Relative, and absolute for systems of rounding noise (no motion at all).
+  if (s.size() < m.cols() || !(s(s.size() - 1) > kRankTolerance * s(0)) ||
+      !(s(s.size() - 1) > 1e-8)) {
     *why = std::string("the ") + what + " system is rank-deficient (" + std::to_string(m.cols()) +
            " unknowns): the motions do not determine them";
     return false;
@@ -194,7 +197,10 @@ bool AndreffRotation(const std::vector<Motion>& motions, Mat3* r_x, std::string*
   }
   const Eigen::SelfAdjointEigenSolver<Mat9> eig(normal);
   const Vec9& ev = eig.eigenvalues();  // ascending
-  if (eig.info() != Eigen::Success || !(ev(1) - ev(0) > kRankTolerance * ev(8))) {
+  // The second eigenvalue is a sum of squared rotation differences (~ angle^2
+  // per pair): below 1e-12 per pair the motions hardly turn at all.
+  if (eig.info() != Eigen::Success || !(ev(1) - ev(0) > kRankTolerance * ev(8)) ||
+      !(ev(1) > 1e-12 * static_cast<double>(motions.size()))) {
     *why =
         "the rotation rows have a null space of more than one dimension: the motions turn "
         "about fewer than two axes, R_X is not determined";
