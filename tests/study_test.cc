@@ -252,3 +252,18 @@ TEST_CASE("study tool: 3 shards merged are the bytes of one run, on 1 or 2 threa
   // 1 header line and 2 levels x 2 methods.
   CHECK(rwhe_test::CountLines(rwhe_test::ReadFile(dir + "/one.csv")) == 5);
 }
+
+TEST_CASE("study tool: CS_synthetic_3 gives the same bytes on 1 and 2 threads", "[study][cli]") {
+  if (!rwhe_test::RequireShared("CS_synthetic_3")) return;
+  // The study's own dataset: its PnP once depended on the heap addresses of
+  // the points (OpenCV's SIMD rounding), and so on the thread of a trial.
+  const std::string dir = rwhe_test::TempDir("study_threads_cs3");
+  const std::string args = "--dataset " + rwhe_test::SharedDataset("CS_synthetic_3") +
+                           " --trials 4 --pixel-sigma 0.5 --methods opencv.park,ceres.zc1 --quiet";
+  for (const char* t : {"1", "2"}) {
+    REQUIRE(rwhe_test::RunTool(RWHE_STUDY,
+                               args + " --threads " + t + " --json " + dir + "/t" + t + ".json")
+                .code == 0);
+  }
+  CHECK(rwhe_test::ReadFile(dir + "/t1.json") == rwhe_test::ReadFile(dir + "/t2.json"));
+}

@@ -323,8 +323,12 @@ bool RejectFarCorners(const Dataset& dataset, const Camera& camera, std::vector<
 bool PoseFromPixels(const std::vector<Vec3>& target_points, const std::vector<Vec2>& pixels,
                     const Mat3& K, Rigid* cam_from_target) {
   if (target_points.size() < 4 || target_points.size() != pixels.size()) return false;
-  const std::vector<cv::Point3f> object = ToCv(target_points);
-  const std::vector<cv::Point2f> image = ToCv(pixels);
+  // Copied into cv::Mat buffers, which OpenCV allocates 64-byte aligned:
+  // its SIMD loops round differently with the start address of the data, and
+  // a std::vector's varies with the heap (and the thread), which moved the
+  // study's results between thread counts.
+  const cv::Mat object = cv::Mat(ToCv(target_points), true).reshape(3);
+  const cv::Mat image = cv::Mat(ToCv(pixels), true).reshape(2);
   cv::Mat rvec, tvec;
   const cv::Mat no_dist;
   if (!cv::solvePnP(object, image, ToCv(K), no_dist, rvec, tvec, false, cv::SOLVEPNP_IPPE)) {
