@@ -14,7 +14,6 @@ add_library(rwhe_core SHARED
   src/consistency.cc
   src/diagnosis.cc
   src/detector_select.cc
-  src/synthetic.cc
   src/noise.cc
   src/arm.cc
   src/study.cc
@@ -31,10 +30,31 @@ target_link_libraries(rwhe_core
 set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
 
-# Installable: find_package(rwhe) gives rwhe::core.
+# rwhe::sim: scenes with a known answer (sim/synthetic.cc), the ray-cast
+# renderer of the boards (sim/render.cc) and the dataset generator behind
+# tools/make_dataset (sim/simulator.cc); headers rwhe/sim/*.h. The renderer
+# draws ChArUco markers and AprilTags from OpenCV's and the AprilTag
+# library's own code tables, so it links both (in render.cc only). The
+# generator's check runs the project's detectors through the registry:
+# executables that use it link the plugins (rwhe_link_plugins).
+add_library(rwhe_sim SHARED
+  sim/synthetic.cc
+  sim/render.cc
+  sim/simulator.cc
+)
+add_library(rwhe::sim ALIAS rwhe_sim)
+target_compile_features(rwhe_sim PUBLIC cxx_std_17)
+target_link_libraries(rwhe_sim
+  PUBLIC rwhe::core opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
+          apriltag::apriltag apriltag::apriltag-utils)
+set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)
+
+# Installable: find_package(rwhe) gives rwhe::core and rwhe::sim.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS rwhe_core EXPORT rwheTargets
+install(TARGETS rwhe_core rwhe_sim EXPORT rwheTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "ceres_costs.h"
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
-#include "rwhe/synthetic.h"
 
 using namespace rwhe;
 namespace cc = rwhe::ceres_costs;

@@ -4,7 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "rwhe/pipeline.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 
 using namespace rwhe;
 

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
-#include "rwhe/synthetic.h"
 #include "test_util.h"
 
 using namespace rwhe;

@@ -10,7 +10,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;

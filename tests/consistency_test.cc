@@ -9,7 +9,7 @@
 #include <set>
 
 #include "rwhe/pipeline.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 #include "test_util.h"
 
 using namespace rwhe;

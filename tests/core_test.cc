@@ -6,7 +6,7 @@
 #include "rwhe/metrics.h"
 #include "rwhe/problem.h"
 #include "rwhe/rigid.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 
 using namespace rwhe;
 

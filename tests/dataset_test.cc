@@ -10,7 +10,7 @@
 
 #include "rwhe/dataset.h"
 #include "rwhe/pipeline.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 #include "test_util.h"
 
 using namespace rwhe;

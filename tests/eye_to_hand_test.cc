@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "rwhe/pipeline.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 #include "test_util.h"
 
 using namespace rwhe;

@@ -21,7 +21,7 @@
 #include "rwhe/dataset.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/rigid.h"
-#include "simulator.h"
+#include "rwhe/sim/simulator.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;

@@ -3,7 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "rwhe/pipeline.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 #include "test_util.h"
 
 using namespace rwhe;

@@ -1,8 +1,8 @@
-// The dataset generator's renderer (tools/make_dataset/render.h): its lens
+// The dataset generator's renderer (rwhe/sim/render.h): its lens
 // model is OpenCV's, its ChArUco and AprilTag patterns are the libraries'
 // own, and a corner detected in a rendered image lies where
 // cv::projectPoints puts the board corner of the same id.
-#include "render.h"
+#include "rwhe/sim/render.h"
 
 #include <apriltag/apriltag.h>
 #include <apriltag/common/image_u8.h>
@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "rwhe/detector.h"
-#include "rwhe/synthetic.h"
-#include "simulator.h"
+#include "rwhe/sim/simulator.h"
+#include "rwhe/sim/synthetic.h"
 #include "test_util.h"
 
 namespace {

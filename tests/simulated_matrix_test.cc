@@ -1,14 +1,14 @@
 // The test matrix of the frontends issue: every method on generated data for
 // all three board types in both setups, at two noise levels, against the
 // ground truth. Datasets are rendered into temporary folders by the
-// generator (tools/make_dataset/simulator.h) and run through the whole
+// generator (rwhe/sim/simulator.h) and run through the whole
 // pipeline: detection (--detector auto), intrinsics, PnP, every method.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
 
 #include "rwhe/pipeline.h"
-#include "simulator.h"
+#include "rwhe/sim/simulator.h"
 #include "test_util.h"
 
 using namespace rwhe;

@@ -1,8 +1,8 @@
-// The dataset generator (tools/make_dataset/simulator.h and the make_dataset
+// The dataset generator (rwhe/sim/simulator.h and the make_dataset
 // tool): poses that close the loop of either setup exactly, option checks,
 // datasets that load back with their ground truth and calibrate to it, and
 // byte-for-byte reproducibility from the seed.
-#include "simulator.h"
+#include "rwhe/sim/simulator.h"
 
 #include <catch2/catch.hpp>
 

@@ -8,8 +8,8 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
-#include "rwhe/synthetic.h"
 #include "test_util.h"
 
 namespace {

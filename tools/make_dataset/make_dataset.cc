@@ -13,9 +13,9 @@
 //   make_dataset --out /tmp/f --width 640 --height 480 --camera-file camera.yaml
 //                --pose-format xyz_quat_xyzw      (known intrinsics, ROS pose order)
 //
-// Poses, rendering, occlusion and the per-view check: simulator.h and
-// render.h. The output depends only on the options: the same command writes
-// the same pixels and poses.
+// Poses, rendering, occlusion and the per-view check: rwhe/sim/simulator.h
+// and rwhe/sim/render.h (the rwhe::sim library). The output depends only on
+// the options: the same command writes the same pixels and poses.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
@@ -24,9 +24,9 @@
 #include <string>
 #include <vector>
 
-#include "render.h"
+#include "rwhe/sim/render.h"
 #include "rwhe/dataset.h"
-#include "simulator.h"
+#include "rwhe/sim/simulator.h"
 #include "tool_main.h"
 
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "simulator.h"
+#include "rwhe/sim/simulator.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -18,7 +18,7 @@
 #include <stdexcept>
 
 #include "rwhe/detector.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 
 namespace rwhe {
 

@@ -1,4 +1,4 @@
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 
 #include <cmath>
 #include <random>

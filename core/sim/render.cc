@@ -1,4 +1,4 @@
-#include "render.h"
+#include "rwhe/sim/render.h"
 
 #include <apriltag/apriltag.h>
 #include <apriltag/common/image_u8.h>

@@ -1,7 +1,8 @@
 // The dataset generator behind tools/make_dataset: robot and camera poses with
 // a known answer, rendered views of a chessboard, ChArUco board or AprilTag
-// grid (render.h), optional partial occlusion, a check that each view reads
-// back as it should, and the dataset written in the dataset.yaml format.
+// grid (rwhe/sim/render.h), optional partial occlusion, a check that each
+// view reads back as it should, and the dataset written in the dataset.yaml
+// format.
 // Everything follows from the options: the same options give the same bytes.
 //
 //   rwhe::GeneratorOptions o;                 // 12 views of a 9 x 6 chessboard
@@ -32,7 +33,7 @@
 #include <string>
 #include <vector>
 
-#include "render.h"
+#include "rwhe/sim/render.h"
 #include "rwhe/dataset.h"
 #include "rwhe/rigid.h"
 
