@@ -6,13 +6,13 @@
 #include <apriltag/tag25h9.h>
 #include <apriltag/tag36h11.h>
 #include <apriltag/tagStandard41h12.h>
-#include <opencv2/aruco/charuco.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -230,7 +230,7 @@ BoardPattern AprilTagPattern(const BoardSpec& b, const RenderOptions& o) {
   const int border = tf->width_at_border, total = tf->total_width;
   const double bit = b.tag_size / border;
   const double pitch = (b.tag_size + b.tag_spacing) / bit;  // bits
-  const int outer = (total - border) / 2;                    // tag image bits beyond the square
+  const int outer = (total - border) / 2;                   // tag image bits beyond the square
   if (b.NumCodes() > 1 && pitch < total - 1e-9) {
     throw std::invalid_argument(
         "tag_spacing " + std::to_string(b.tag_spacing) + " m is less than the " +
@@ -457,13 +457,13 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
   return out;
 }
 
-cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board,
-                    const Rigid& cam_from_target, const RenderOptions& options) {
+cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                    const RenderOptions& options) {
   return RenderPattern(camera, BoardPattern::Make(board, options), cam_from_target, options);
 }
 
-cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board,
-                         const Rigid& cam_from_target, const RenderOptions& options) {
+cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                         const RenderOptions& options) {
   if (board.type != BoardType::kChessboard) {
     throw std::invalid_argument(std::string("RenderChessboard: board type '") +
                                 BoardTypeName(board.type) + "'");
@@ -471,8 +471,8 @@ cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board,
   return RenderBoard(camera, board, cam_from_target, options);
 }
 
-bool BoardFullyVisible(const Camera& camera, const BoardSpec& board,
-                       const Rigid& cam_from_target, double margin_px) {
+bool BoardFullyVisible(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                       double margin_px) {
   auto inside = [&](const Vec3& p_target, double margin) {
     Vec2 px;
     if (!camera.Project(cam_from_target * p_target, &px)) return false;

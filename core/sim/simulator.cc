@@ -1,9 +1,5 @@
 #include "rwhe/sim/simulator.h"
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +7,9 @@
 #include <fstream>
 #include <iomanip>
 #include <memory>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <regex>
 #include <set>
@@ -157,8 +156,7 @@ bool WritePng(const std::string& path, const cv::Mat& gray) {
 
 void WriteMatrix(std::ostream& out, const Mat3& m, const std::string& indent) {
   for (int r = 0; r < 3; ++r) {
-    out << indent << "- [" << Num(m(r, 0)) << ", " << Num(m(r, 1)) << ", " << Num(m(r, 2))
-        << "]\n";
+    out << indent << "- [" << Num(m(r, 0)) << ", " << Num(m(r, 1)) << ", " << Num(m(r, 2)) << "]\n";
   }
 }
 
@@ -273,9 +271,8 @@ std::vector<PoseSample> SamplePoses(const GeneratorOptions& o, int count) {
     standin.square_size = p;
     standin.cols = std::max(2, static_cast<int>(std::ceil((x1 - x0) / p - 1e-9)) + 1);
     standin.rows = std::max(2, static_cast<int>(std::ceil((y1 - y0) / p - 1e-9)) + 1);
-    target_from_standin.translation() =
-        Vec3(0.5 * (x0 + x1) - 0.5 * (standin.cols - 1) * p,
-             0.5 * (y0 + y1) - 0.5 * (standin.rows - 1) * p, 0.0);
+    target_from_standin.translation() = Vec3(0.5 * (x0 + x1) - 0.5 * (standin.cols - 1) * p,
+                                             0.5 * (y0 + y1) - 0.5 * (standin.rows - 1) * p, 0.0);
     scene.board = standin;
   }
   scene.camera.K = o.camera.K;
@@ -454,18 +451,17 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
     std::snprintf(file, sizeof(file), "im_%02d.png", static_cast<int>(index) + 1);
     view.image_name = file;
     if (log) {
-      *log << file << ": distance " << Fixed(distance, 3) << " m, tilt " << Fixed(tilt, 1)
-           << " deg" << note << "\n";
+      *log << file << ": distance " << Fixed(distance, 3) << " m, tilt " << Fixed(tilt, 1) << " deg"
+           << note << "\n";
     }
     out.views.push_back(std::move(view));
   }
   if (static_cast<int>(out.views.size()) < o.views) {
-    out.error = "found only " + std::to_string(out.views.size()) + " of " +
-                std::to_string(o.views) + " views that show the whole board (" +
-                std::to_string(out.skipped_visibility) +
-                " poses left part of it outside the image, " +
-                std::to_string(out.skipped_detection) +
-                " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
+    out.error =
+        "found only " + std::to_string(out.views.size()) + " of " + std::to_string(o.views) +
+        " views that show the whole board (" + std::to_string(out.skipped_visibility) +
+        " poses left part of it outside the image, " + std::to_string(out.skipped_detection) +
+        " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
   }
   return out;
 }
@@ -486,7 +482,8 @@ std::string CheckCameraFileName(const std::string& name) {
   if (IsGeneratedFile(name)) return "camera file '" + name + "': the name of another output file";
   const std::string ext = fs::path(name).extension().string();
   if (ext != ".yaml" && ext != ".yml" && ext != ".xml") {
-    return "camera file '" + name + "': the name must end in .yaml, .yml or .xml (OpenCV "
+    return "camera file '" + name +
+           "': the name must end in .yaml, .yml or .xml (OpenCV "
            "FileStorage YAML or XML)";
   }
   return "";
@@ -497,7 +494,8 @@ void WriteOpenCvCameraFile(const std::string& path, const Camera& camera) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) K.at<double>(r, c) = camera.K(r, c);
   // A column, as cv::calibrateCamera returns it and the sample writes it.
-  const std::vector<double> coeffs = camera.dist.empty() ? std::vector<double>(5, 0.0) : camera.dist;
+  const std::vector<double> coeffs =
+      camera.dist.empty() ? std::vector<double>(5, 0.0) : camera.dist;
   cv::Mat dist(static_cast<int>(coeffs.size()), 1, CV_64F);
   for (size_t i = 0; i < coeffs.size(); ++i) dist.at<double>(static_cast<int>(i), 0) = coeffs[i];
   try {

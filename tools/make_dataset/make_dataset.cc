@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "rwhe/sim/render.h"
 #include "rwhe/dataset.h"
+#include "rwhe/sim/render.h"
 #include "rwhe/sim/simulator.h"
 #include "tool_main.h"
 

@@ -36,10 +36,9 @@
 //   // what cv::projectPoints(P, rvec, tvec, K, dist) returns.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <array>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -55,8 +54,8 @@ struct RenderOptions {
   double black = 30.0;          // grey levels
   double white = 220.0;
   double background = 128.0;
-  double blur_sigma = 0.0;      // Gaussian blur in pixels (optics), before noise; 0 = none
-  double noise_sigma = 0.0;     // Gaussian sensor noise in grey levels; 0 = none
+  double blur_sigma = 0.0;   // Gaussian blur in pixels (optics), before noise; 0 = none
+  double noise_sigma = 0.0;  // Gaussian sensor noise in grey levels; 0 = none
   // Noise seed. Deviates come from std::mt19937_64 by Box-Muller, not from a
   // library distribution, so a seed gives the same pixels with any standard
   // library (up to last-bit differences of std::log/sin/cos between libms).
@@ -103,21 +102,21 @@ double MinTagSpacing(const std::string& family, double tag_size);
 // Each pixel is the box-filtered coverage of its footprint: pixels whose four
 // corner rays hit one uniform cell are filled directly, the others average
 // supersample^2 rays (R2 low-discrepancy positions). Deterministic.
-cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board,
-                    const Rigid& cam_from_target, const RenderOptions& options);
+cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                    const RenderOptions& options);
 // The same, for an already built pattern (rendering many views of one board).
 cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
                       const Rigid& cam_from_target, const RenderOptions& options);
 // RenderBoard of a chessboard (kept for existing callers).
-cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board,
-                         const Rigid& cam_from_target, const RenderOptions& options);
+cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                         const RenderOptions& options);
 
 // True when every corner of the board projects (with distortion) at least
 // margin_px inside the image and the outline of PatternExtent is inside the
 // image too (so that a detector sees whole outer squares and tags). Samples
 // the outline densely (distortion bends it).
-bool BoardFullyVisible(const Camera& camera, const BoardSpec& board,
-                       const Rigid& cam_from_target, double margin_px);
+bool BoardFullyVisible(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                       double margin_px);
 
 // True when target point (x, y) lies inside the convex polygon (either winding).
 bool InsideConvexPolygon(const std::vector<Vec2>& polygon, const Vec2& p);

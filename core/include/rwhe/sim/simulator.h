@@ -33,9 +33,9 @@
 #include <string>
 #include <vector>
 
-#include "rwhe/sim/render.h"
 #include "rwhe/dataset.h"
 #include "rwhe/rigid.h"
+#include "rwhe/sim/render.h"
 
 namespace rwhe {
 
