@@ -455,6 +455,43 @@ TEST_CASE("the AprilTag pattern is the library's tag images, upright at the boar
   }
 }
 
+TEST_CASE("the pattern's squares and tags sit where BoardSpec places them", "[render]") {
+  rwhe::RenderOptions options;
+  options.black = 0;
+  options.white = 255;
+  // Squares: the first one black, the next white, the corners on their
+  // vertices, the extent their outline.
+  for (const rwhe::BoardSpec& b : {TestBoard(), CharucoBoard()}) {
+    INFO(rwhe::BoardTypeName(b.type));
+    const rwhe::BoardSpec::SquareGrid g = b.Squares();
+    const double s = b.square_size;
+    const rwhe::BoardPattern pattern = rwhe::BoardPattern::Make(b, options);
+    CHECK(pattern.GreyAt((g.x0 + 0.5) * s, (g.y0 + 0.5) * s) == 0);
+    CHECK(pattern.GreyAt((g.x0 + 1.5) * s, (g.y0 + 0.5) * s) == 255);
+    CHECK((b.CornerPoint(0) - Vec3((g.x0 + 1) * s, (g.y0 + 1) * s, 0)).norm() < 1e-12);
+    CHECK((b.CornerPoint(b.NumCorners() - 1) -
+           Vec3((g.x0 + g.cols - 1) * s, (g.y0 + g.rows - 1) * s, 0))
+              .norm() < 1e-12);
+    const std::array<double, 4> outline{g.x0 * s, g.y0 * s, (g.x0 + g.cols) * s,
+                                        (g.y0 + g.rows) * s};
+    CHECK(rwhe::PatternExtent(b) == outline);
+  }
+  CHECK(TagGrid().Squares().cols == 0);
+  // Tags: the detected square's top-left corner (p[3]) at TagOrigin, one
+  // TagPitch apart; the black border starts there.
+  const rwhe::BoardSpec b = TagGrid();
+  const rwhe::BoardPattern pattern = rwhe::BoardPattern::Make(b, options);
+  const double bit = b.tag_size / 8;  // tag36h11: 8 bits across the detected square
+  for (int t = 0; t < b.NumCodes(); ++t) {
+    const Vec2 origin = b.TagOrigin(t);
+    CHECK((b.CornerPoint(4 * t + 3).head<2>() - origin).norm() < 1e-12);
+    CHECK(pattern.GreyAt(origin.x() + 0.5 * bit, origin.y() + 0.5 * bit) == 0);
+    CHECK(pattern.GreyAt(origin.x() - 0.5 * bit, origin.y() + 0.5 * bit) == 255);
+  }
+  CHECK(b.TagPitch() == b.tag_size + b.tag_spacing);
+  CHECK((b.TagOrigin(b.cols + 1) - Vec2(b.TagPitch(), b.TagPitch())).norm() < 1e-12);
+}
+
 TEST_CASE("ChArUco and AprilTag corners detected in rendered views lie at their projections",
           "[render][detector]") {
   // The project's detectors on the renderer's views (test camera, whole

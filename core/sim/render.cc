@@ -136,12 +136,13 @@ BoardPattern ChessboardPattern(const BoardSpec& b, const RenderOptions& o) {
     throw std::invalid_argument("a chessboard needs inner corners >= 1 x 1 and square_size > 0");
   }
   const double m = std::max(0.0, o.margin_squares);
-  // Square units: the squares cover [-1, cols) x [-1, rows), square (-1, -1) black.
-  std::vector<Rect> rects{{-1.0 - m, -1.0 - m, b.cols + m, b.rows + m, o.white}};
-  for (int i = -1; i < b.cols; ++i) {
-    for (int j = -1; j < b.rows; ++j) {
+  // Square units: the board's squares (BoardSpec::Squares), the first one black.
+  const BoardSpec::SquareGrid g = b.Squares();
+  std::vector<Rect> rects{{g.x0 - m, g.y0 - m, g.x0 + g.cols + m, g.y0 + g.rows + m, o.white}};
+  for (int i = g.x0; i < g.x0 + g.cols; ++i) {
+    for (int j = g.y0; j < g.y0 + g.rows; ++j) {
       rects.push_back({double(i), double(j), double(i + 1), double(j + 1),
-                       (i + j) % 2 == 0 ? o.black : o.white});
+                       (i - g.x0 + j - g.y0) % 2 == 0 ? o.black : o.white});
     }
   }
   return Paint(b.square_size, rects, o.background);
@@ -170,18 +171,20 @@ BoardPattern CharucoPattern(const BoardSpec& b, const RenderOptions& o) {
       b.cols, b.rows, static_cast<float>(b.square_size), static_cast<float>(b.marker_size), dict);
   const double s = b.square_size, ms = b.marker_size / s, d = 0.5 * (1.0 - ms);
   const double m = std::max(0.0, o.margin_squares);
-  std::vector<Rect> rects{{-m, -m, b.cols + m, b.rows + m, o.white}};
-  std::vector<char> has_marker(static_cast<size_t>(b.cols) * b.rows, 0);
+  // The board's squares (BoardSpec::Squares): from the origin, cols x rows.
+  const BoardSpec::SquareGrid g = b.Squares();
+  std::vector<Rect> rects{{g.x0 - m, g.y0 - m, g.x0 + g.cols + m, g.y0 + g.rows + m, o.white}};
+  std::vector<char> has_marker(static_cast<size_t>(g.cols) * g.rows, 0);
   std::vector<Rect> markers;
   const int cells = dict->markerSize + 2;  // one-bit black border, as CharucoBoard::draw
   for (size_t k = 0; k < board->ids.size(); ++k) {
     const std::vector<cv::Point3f>& c = board->objPoints[k];
-    const int sx = static_cast<int>(std::floor(c[0].x / s));
-    const int sy = static_cast<int>(std::floor(c[0].y / s));
+    const int sx = static_cast<int>(std::floor(c[0].x / s)) - g.x0;  // from the first square
+    const int sy = static_cast<int>(std::floor(c[0].y / s)) - g.y0;
     // Corner 0 is the marker image's top-left, 1 its top-right, 3 its bottom-left.
-    const Vec2 c0(sx * s + d * s, sy * s + d * s);
+    const Vec2 c0((g.x0 + sx) * s + d * s, (g.y0 + sy) * s + d * s);
     auto near = [s](double a, double b) { return std::abs(a - b) < 1e-5 * s; };
-    const bool as_expected = sx >= 0 && sy >= 0 && sx < b.cols && sy < b.rows &&
+    const bool as_expected = sx >= 0 && sy >= 0 && sx < g.cols && sy < g.rows &&
                              near(c[0].x, c0.x()) && near(c[0].y, c0.y()) &&
                              near(c[1].x, c0.x() + b.marker_size) && near(c[1].y, c0.y()) &&
                              near(c[3].x, c0.x()) && near(c[3].y, c0.y() + b.marker_size);
@@ -189,8 +192,8 @@ BoardPattern CharucoPattern(const BoardSpec& b, const RenderOptions& o) {
       throw std::logic_error("OpenCV's ChArUco marker layout differs from the renderer's (marker " +
                              std::to_string(board->ids[k]) + ")");
     }
-    has_marker[static_cast<size_t>(sy) * b.cols + sx] = 1;
-    const double x0 = sx + d, y0 = sy + d;
+    has_marker[static_cast<size_t>(sy) * g.cols + sx] = 1;
+    const double x0 = g.x0 + sx + d, y0 = g.y0 + sy + d;
     markers.push_back({x0, y0, x0 + ms, y0 + ms, o.black});
     const cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(
         dict->bytesList.rowRange(board->ids[k], board->ids[k] + 1), dict->markerSize);
@@ -204,10 +207,11 @@ BoardPattern CharucoPattern(const BoardSpec& b, const RenderOptions& o) {
       }
     }
   }
-  for (int y = 0; y < b.rows; ++y) {
-    for (int x = 0; x < b.cols; ++x) {
-      if (!has_marker[static_cast<size_t>(y) * b.cols + x]) {
-        rects.push_back({double(x), double(y), double(x + 1), double(y + 1), o.black});
+  for (int y = 0; y < g.rows; ++y) {
+    for (int x = 0; x < g.cols; ++x) {
+      if (!has_marker[static_cast<size_t>(y) * g.cols + x]) {
+        const double x0 = g.x0 + x, y0 = g.y0 + y;
+        rects.push_back({x0, y0, x0 + 1, y0 + 1, o.black});
       }
     }
   }
@@ -229,8 +233,8 @@ BoardPattern AprilTagPattern(const BoardSpec& b, const RenderOptions& o) {
   }
   const int border = tf->width_at_border, total = tf->total_width;
   const double bit = b.tag_size / border;
-  const double pitch = (b.tag_size + b.tag_spacing) / bit;  // bits
-  const int outer = (total - border) / 2;                   // tag image bits beyond the square
+  const double pitch = b.TagPitch() / bit;  // bits
+  const int outer = (total - border) / 2;   // tag image bits beyond the square
   if (b.NumCodes() > 1 && pitch < total - 1e-9) {
     throw std::invalid_argument(
         "tag_spacing " + std::to_string(b.tag_spacing) + " m is less than the " +
@@ -238,11 +242,15 @@ BoardPattern AprilTagPattern(const BoardSpec& b, const RenderOptions& o) {
         " m) of " + b.family + " outside the detected square: neighbouring tags would overlap");
   }
   const double m = std::max(0.0, o.margin_squares) * pitch;
-  std::vector<Rect> rects{{-outer - m, -outer - m, (b.cols - 1) * pitch + border + outer + m,
-                           (b.rows - 1) * pitch + border + outer + m, o.white}};
+  // Tag t's detected square from BoardSpec::TagOrigin(t), its image `outer`
+  // bits beyond; the paper from the first tag's image to the last one's.
+  const Vec2 first = b.TagOrigin(0) / bit, last = b.TagOrigin(b.NumCodes() - 1) / bit;
+  std::vector<Rect> rects{{first.x() - outer - m, first.y() - outer - m,
+                           last.x() + border + outer + m, last.y() + border + outer + m, o.white}};
   for (int t = 0; t < b.NumCodes(); ++t) {
     image_u8_t* tag = apriltag_to_image(tf, b.first_id + t);
-    const double x0 = (t % b.cols) * pitch - outer, y0 = (t / b.cols) * pitch - outer;
+    const Vec2 square = b.TagOrigin(t) / bit;
+    const double x0 = square.x() - outer, y0 = square.y() - outer;
     for (int r = 0; r < tag->height; ++r) {
       for (int c = 0; c < tag->width; ++c) {
         if (tag->buf[r * tag->stride + c] >= 128) continue;  // white: the paper
@@ -282,20 +290,24 @@ BoardPattern BoardPattern::Make(const BoardSpec& board, const RenderOptions& opt
 std::array<double, 4> PatternExtent(const BoardSpec& b) {
   switch (b.type) {
     case BoardType::kChessboard:
-      break;
     case BoardType::kCharuco:
-      return {0.0, 0.0, b.cols * b.square_size, b.rows * b.square_size};
+      break;
     case BoardType::kAprilTag: {
+      if (b.cols < 1 || b.rows < 1) {
+        throw std::invalid_argument("PatternExtent: an AprilTag board needs tags >= 1 x 1");
+      }
       FamilyHandle family(b.family);
       const double bit = b.tag_size / family.get()->width_at_border;
       const double outer = 0.5 * (family.get()->total_width - family.get()->width_at_border) * bit;
-      const double pitch = b.tag_size + b.tag_spacing;
-      return {-outer, -outer, (b.cols - 1) * pitch + b.tag_size + outer,
-              (b.rows - 1) * pitch + b.tag_size + outer};
+      // The first tag's detected square to the last one's, and the images' outer bits.
+      const Vec2 first = b.TagOrigin(0), last = b.TagOrigin(b.NumCodes() - 1);
+      return {first.x() - outer, first.y() - outer, last.x() + b.tag_size + outer,
+              last.y() + b.tag_size + outer};
     }
   }
+  const BoardSpec::SquareGrid g = b.Squares();
   const double s = b.square_size;
-  return {-s, -s, b.cols * s, b.rows * s};
+  return {g.x0 * s, g.y0 * s, (g.x0 + g.cols) * s, (g.y0 + g.rows) * s};
 }
 
 double MinTagSpacing(const std::string& family, double tag_size) {

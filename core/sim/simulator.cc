@@ -64,7 +64,7 @@ std::string Fixed(double v, int digits) {
 
 // The pitch of the board's grid: square side, or tag pitch.
 double Pitch(const BoardSpec& b) {
-  return b.type == BoardType::kAprilTag ? b.tag_size + b.tag_spacing : b.square_size;
+  return b.type == BoardType::kAprilTag ? b.TagPitch() : b.square_size;
 }
 
 // The make_dataset flags that set a manifest's board field, for messages.

@@ -574,15 +574,33 @@ Vec3 BoardSpec::CornerPoint(int id) const {
       return Vec3((id % n + 1) * square_size, (id / n + 1) * square_size, 0.0);
     }
     case BoardType::kAprilTag: {
-      const int t = id / 4, k = id % 4;
-      const double pitch = tag_size + tag_spacing;
-      const double x0 = (t % cols) * pitch, y0 = (t / cols) * pitch;
+      const int k = id % 4;
+      const Vec2 origin = TagOrigin(id / 4);
       // The library's p[0..3]: bottom-left, bottom-right, top-right, top-left (y down).
       static const double dx[4] = {0, 1, 1, 0}, dy[4] = {1, 1, 0, 0};
-      return Vec3(x0 + dx[k] * tag_size, y0 + dy[k] * tag_size, 0.0);
+      return Vec3(origin.x() + dx[k] * tag_size, origin.y() + dy[k] * tag_size, 0.0);
     }
   }
   return Vec3((id % cols) * square_size, (id / cols) * square_size, 0.0);
+}
+
+BoardSpec::SquareGrid BoardSpec::Squares() const {
+  switch (type) {
+    case BoardType::kChessboard:
+      return {-1, -1, cols + 1, rows + 1};
+    case BoardType::kCharuco:
+      return {0, 0, cols, rows};
+    case BoardType::kAprilTag:
+      break;
+  }
+  return {};
+}
+
+double BoardSpec::TagPitch() const { return tag_size + tag_spacing; }
+
+Vec2 BoardSpec::TagOrigin(int t) const {
+  const double pitch = TagPitch();
+  return Vec2((t % cols) * pitch, (t / cols) * pitch);
 }
 
 std::string BoardSpec::Describe() const {

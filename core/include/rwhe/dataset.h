@@ -71,6 +71,23 @@ struct BoardSpec {
 
   // Target-frame coordinates of corner `id` (0 <= id < NumCorners()).
   Vec3 CornerPoint(int id) const;
+  // The printed squares of a chessboard or ChArUco board, counted in squares
+  // from the target origin: square (i, j) covers [i s, (i + 1) s) x
+  // [j s, (j + 1) s) for x0 <= i < x0 + cols, y0 <= j < y0 + rows, and square
+  // (x0, y0) is black. Chessboard: the (cols + 1) x (rows + 1) squares around
+  // the inner corners, from (-1, -1); ChArUco: its cols x rows squares, from
+  // (0, 0). None (0 x 0) for AprilTag grids.
+  struct SquareGrid {
+    int x0 = 0, y0 = 0;
+    int cols = 0, rows = 0;
+  };
+  SquareGrid Squares() const;
+  // AprilTag grids: the distance between neighbouring tags' detected squares,
+  // tag_size + tag_spacing, along x and y.
+  double TagPitch() const;
+  // AprilTag grids: the top-left corner (x, y) of the detected square of tag
+  // t = id - first_id, at column t % cols, row t / cols: (c, r) * TagPitch().
+  Vec2 TagOrigin(int t) const;
   // Corner ids run from 0 to NumCorners() - 1 for every type.
   int NumCorners() const;
   // Number of markers (charuco) or tags (apriltag) on the board; 0 for chessboards.

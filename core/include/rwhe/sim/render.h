@@ -6,8 +6,10 @@
 // frame's (x, y) (BoardPattern): the board plane is cut into axis-aligned
 // rectangles of one grey each (squares, marker and tag bits, the white paper
 // around them, the grey background beyond), and each pixel is the
-// box-filtered coverage of its footprint on that plane. Layouts (those of
-// rwhe::BoardSpec, datasets/README.md "Boards"):
+// box-filtered coverage of its footprint on that plane. Layouts are
+// rwhe::BoardSpec's (datasets/README.md "Boards"): the squares where
+// BoardSpec::Squares puts them and the tags' detected squares at
+// BoardSpec::TagOrigin, so that the corners appear at BoardSpec::CornerPoint.
 //
 //   chessboard  inner corner id r * cols + c at (c * s, r * s, 0); the
 //               (cols + 1) x (rows + 1) squares start at (-s, -s), the square
@@ -15,8 +17,10 @@
 //   charuco     OpenCV 4.6's cv::aruco::CharucoBoard::create(cols, rows, s, m,
 //               dictionary): squares from the origin, square (0, 0) black,
 //               marker ids 0, 1, ... in the white squares row by row from the
-//               top left, each marker's bits from the dictionary's bytesList
-//               with a one-bit black border (what CharucoBoard::draw prints).
+//               top left (OpenCV's board object says which square holds which
+//               marker; the renderer checks that the marker is centred in
+//               it), each marker's bits from the dictionary's bytesList with a
+//               one-bit black border (what CharucoBoard::draw prints).
 //   apriltag    the AprilTag library's tag images (apriltag_to_image: the
 //               family's codes at bit_x / bit_y, its borders), tag t = id -
 //               first_id at column t % cols, row t / cols, its detected square
@@ -89,7 +93,8 @@ struct BoardPattern {
 
 // The printed pattern's bounding box in target coordinates (metres), paper
 // margin excluded: chessboard and ChArUco squares, AprilTag tag images (the
-// detected squares plus the family's outer bits). {x0, y0, x1, y1}.
+// detected squares plus the family's outer bits). {x0, y0, x1, y1}. Throws
+// std::invalid_argument for an unsupported family or a grid without tags.
 std::array<double, 4> PatternExtent(const BoardSpec& board);
 
 // The smallest tag_spacing (metres) at which neighbouring tags' images do not
