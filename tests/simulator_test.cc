@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -212,6 +213,57 @@ TEST_CASE("the same options write the same bytes; occluded views keep consistent
   CHECK(cv::countNonZero(c.views[0].image != a.views[0].image) > 0);
   CHECK(LoopError(c.views[0].base_from_tool, a.views[0].base_from_tool) > 1e-3);
   fs::remove_all(dir);
+}
+
+TEST_CASE("make_dataset's requests: board and camera defaults, the output folder, the command",
+          "[simulator]") {
+  BoardRequest board;
+  CHECK(board.Make().Describe() == "chessboard 9 x 6 inner corners, 30 mm squares");
+  board.type = BoardType::kCharuco;
+  board.square = 0.05;
+  CHECK(board.Make().Describe() == "ChArUco 7 x 5 squares of 50 mm, 37.5 mm DICT_5X5_100 markers");
+  board.type = BoardType::kAprilTag;
+  CHECK(board.Make().tag_spacing == 0.3 * 0.05);
+  board.family = "tagStandard41h12";  // 4 outer bits of 5: 40 mm for 50 mm tags
+  CHECK(board.Make().tag_spacing == Approx(0.04 + 0.005));
+  CHECK(board.Make().Check().empty());
+
+  CameraRequest camera;
+  CHECK(camera.Check().empty());
+  const Camera cam = camera.Make();
+  CHECK(cam.K(0, 0) == 900);
+  CHECK(cam.K(1, 1) == 900);
+  CHECK(cam.K(0, 2) == 512);
+  CHECK(cam.K(1, 2) == 384);
+  camera.dist = {0.1, 0, 0, 0};
+  CHECK(camera.Make().dist == std::vector<double>{0.1, 0, 0, 0, 0});
+  camera.fx = 0;
+  CHECK_THAT(camera.Check(), Catch::Contains("--fx"));
+
+  const fs::path dir = rwhe_test::TempDir("sim_requests");
+  DatasetFileOptions files;
+  files.camera_file = "camera.yaml";
+  const std::string out = (dir / "out").string();
+  CHECK(CheckOutputFolder(out, files, false).empty());  // does not exist
+  fs::create_directories(dir / "out");
+  CHECK(CheckOutputFolder(out, files, false).empty());  // empty
+  for (const char* f : {"dataset.yaml", "im_01.png", "camera.yaml"}) {
+    std::ofstream(dir / "out" / f) << "x";
+  }
+  CHECK_THAT(CheckOutputFolder(out, files, false), Catch::Contains("pass --force"));
+  CHECK(CheckOutputFolder(out, files, true).empty());
+  std::ofstream(dir / "out" / "notes.txt") << "x";
+  CHECK_THAT(CheckOutputFolder(out, files, true), Catch::Contains("(e.g. notes.txt)"));
+  RemoveGeneratedFiles(out, files);
+  CHECK(Files(dir / "out").size() == 1u);  // notes.txt stays
+  CHECK_THAT(CheckOutputFolder((dir / "out" / "notes.txt").string(), files, true),
+             Catch::Contains("is not a folder"));
+  CHECK(DatasetNameOfFolder(out) == "out");
+  CHECK(DatasetNameOfFolder(out + "/") == "out");
+  fs::remove_all(dir);
+
+  CHECK(CommandText({"make_dataset", "--out", "a b", "--name", "it's", "--views", "3"}) ==
+        "make_dataset --out 'a b' --name 'it's' --views 3");
 }
 
 TEST_CASE("make_dataset: same command, same bytes; bad options exit 2 with one line",

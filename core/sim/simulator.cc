@@ -610,4 +610,110 @@ void WriteGeneratedDataset(const std::string& directory, const std::string& name
   LoadDataset(manifest.string());
 }
 
+// ---------------------------------------------------------------------------
+// make_dataset's command line
+
+BoardSpec BoardRequest::Make() const {
+  BoardSpec b;
+  b.type = type;
+  switch (type) {
+    case BoardType::kChessboard:
+      b.cols = cols ? cols : 9;
+      b.rows = rows ? rows : 6;
+      b.square_size = square > 0 ? square : 0.03;
+      break;
+    case BoardType::kCharuco:
+      b.cols = cols ? cols : 7;
+      b.rows = rows ? rows : 5;
+      b.square_size = square > 0 ? square : 0.04;
+      b.marker_size = marker > 0 ? marker : 0.75 * b.square_size;
+      b.dictionary = dictionary;
+      break;
+    case BoardType::kAprilTag:
+      b.cols = cols ? cols : 4;
+      b.rows = rows ? rows : 3;
+      b.family = family;
+      b.tag_size = tag_size > 0 ? tag_size : 0.05;
+      b.first_id = first_id;
+      b.tag_spacing = tag_spacing;
+      if (b.tag_spacing < 0) {
+        b.tag_spacing = 0.3 * b.tag_size;
+        for (const CodeSet& set : AprilTagFamilies()) {
+          if (set.name != b.family) continue;
+          const double min_spacing = MinTagSpacing(b.family, b.tag_size);
+          if (b.tag_spacing < min_spacing) b.tag_spacing = min_spacing + 0.1 * b.tag_size;
+        }
+      }
+      break;
+  }
+  return b;
+}
+
+std::string CameraRequest::Check() const {
+  if (dist.size() != 4 && dist.size() != 5) {
+    return "--dist takes 4 or 5 comma-separated numbers: k1,k2,p1,p2[,k3]";
+  }
+  if (!(fx > 0) || fy < 0) return "--fx (and --fy) must be positive";
+  return "";
+}
+
+Camera CameraRequest::Make() const {
+  std::vector<double> k(5, 0.0);  // k3 = 0 when 4 are given
+  for (size_t i = 0; i < dist.size() && i < k.size(); ++i) k[i] = dist[i];
+  return Camera::Make(width, height, fx, fy > 0 ? fy : fx, cx >= 0 ? cx : 0.5 * width,
+                      cy >= 0 ? cy : 0.5 * height, k);
+}
+
+namespace {
+
+bool IsOutputFile(const std::string& file_name, const DatasetFileOptions& files) {
+  return IsGeneratedFile(file_name) || file_name == files.camera_file;
+}
+
+}  // namespace
+
+std::string CheckOutputFolder(const std::string& directory, const DatasetFileOptions& files,
+                              bool replace) {
+  const fs::path out(directory);
+  if (!fs::exists(out)) return "";
+  if (!fs::is_directory(out)) return "--out " + directory + " exists and is not a folder";
+  std::vector<fs::path> ours, others;
+  for (const auto& e : fs::directory_iterator(out)) {
+    (IsOutputFile(e.path().filename().string(), files) ? ours : others).push_back(e.path());
+  }
+  if (!others.empty()) {
+    return "--out " + directory + " holds other files (e.g. " + others.front().filename().string() +
+           "); choose an empty folder";
+  }
+  if (!ours.empty() && !replace) {
+    return "--out " + directory + " already holds a dataset; pass --force to replace it";
+  }
+  return "";
+}
+
+void RemoveGeneratedFiles(const std::string& directory, const DatasetFileOptions& files) {
+  const fs::path out(directory);
+  if (!fs::is_directory(out)) return;
+  std::vector<fs::path> ours;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (IsOutputFile(e.path().filename().string(), files)) ours.push_back(e.path());
+  }
+  for (const fs::path& p : ours) fs::remove(p);
+}
+
+std::string DatasetNameOfFolder(const std::string& directory) {
+  const fs::path out(directory);
+  const std::string name = out.filename().string();
+  return name.empty() ? out.parent_path().filename().string() : name;
+}
+
+std::string CommandText(const std::vector<std::string>& words) {
+  std::string cmd;
+  for (const std::string& w : words) {
+    const bool plain = !w.empty() && w.find_first_of(" \t'\"\\$`*?#;&|<>()") == std::string::npos;
+    cmd += (cmd.empty() ? "" : " ") + (plain ? w : "'" + w + "'");
+  }
+  return cmd;
+}
+
 }  // namespace rwhe

@@ -154,4 +154,65 @@ void WriteGeneratedDataset(const std::string& directory, const std::string& name
 // The views' file names WriteGeneratedDataset writes (what --force replaces).
 bool IsGeneratedFile(const std::string& file_name);
 
+// ---------------------------------------------------------------------------
+// make_dataset's command line as plain values: tools/make_dataset parses its
+// flags into these and prints what they return.
+//
+//   rwhe::BoardRequest b;  b.type = rwhe::BoardType::kAprilTag;  b.cols = 6;
+//   o.board = b.Make();    // 6 x 3 tags of 50 mm, 15 mm apart, tag36h11
+//   std::string why = rwhe::CheckOutputFolder("out", files, /*replace=*/false);
+
+// The board of the --board, --cols, ... flags, each type's defaults where a
+// value is not given: chessboard 9 x 6 inner corners of 30 mm; ChArUco 7 x 5
+// squares of 40 mm, markers 0.75 of the square; AprilTag 4 x 3 tags of 50 mm,
+// tag_spacing 0.3 of the tag (Kalibr's usual), or a tenth of the tag more
+// than the family's outer bits where that is too tight (tagStandard41h12).
+struct BoardRequest {
+  BoardType type = BoardType::kChessboard;
+  int cols = 0;  // 0: the type's default
+  int rows = 0;
+  double square = 0.0;  // <= 0: the default (also for marker and tag_size)
+  double marker = 0.0;
+  std::string dictionary = "DICT_5X5_100";
+  std::string family = "tag36h11";
+  double tag_size = 0.0;
+  double tag_spacing = -1.0;  // < 0: the default
+  int first_id = 0;
+
+  BoardSpec Make() const;  // not checked: GeneratorOptions::Check does that
+};
+
+// The camera of the --width, --fx, ... flags: fy = fx and the principal
+// point at the image centre where not given, k3 = 0 when 4 coefficients are.
+struct CameraRequest {
+  int width = 1024;
+  int height = 768;
+  double fx = 900.0;
+  double fy = 0.0;                                                // 0: same as fx
+  double cx = -1.0;                                               // < 0: width / 2
+  double cy = -1.0;                                               // < 0: height / 2
+  std::vector<double> dist = {-0.15, 0.05, 0.001, -0.0005, 0.0};  // k1 k2 p1 p2 [k3]
+
+  // "" when Make() can build the camera, else a message naming the flag.
+  std::string Check() const;
+  Camera Make() const;
+};
+
+// "" when `directory` (--out, as given) may receive a dataset: it does not
+// exist, is empty, or holds only the generator's files (IsGeneratedFile, or
+// files.camera_file) and `replace` (--force) is set. Else why not.
+std::string CheckOutputFolder(const std::string& directory, const DatasetFileOptions& files,
+                              bool replace);
+// Removes the generator's files from `directory` (what --force replaces);
+// nothing when it does not exist.
+void RemoveGeneratedFiles(const std::string& directory, const DatasetFileOptions& files);
+
+// The dataset's name when none is given: the name of its folder ("a/b" and
+// "a/b/" give "b").
+std::string DatasetNameOfFolder(const std::string& directory);
+
+// A command as one line for the manifest's header: words that hold blanks or
+// shell characters in single quotes.
+std::string CommandText(const std::vector<std::string>& words);
+
 }  // namespace rwhe
