@@ -48,10 +48,11 @@ target_link_libraries(rwhe_sim
   PUBLIC rwhe::core opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
           apriltag::apriltag apriltag::apriltag-utils)
-set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)
 
-# Installable: find_package(rwhe) gives rwhe::core and rwhe::sim.
+# Installable: find_package(rwhe) gives rwhe::rwhe_core and rwhe::sim.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS rwhe_core rwhe_sim EXPORT rwheTargets
