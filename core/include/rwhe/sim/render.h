@@ -6,8 +6,10 @@
 // frame's (x, y) (BoardPattern): the board plane is cut into axis-aligned
 // rectangles of one grey each (squares, marker and tag bits, the white paper
 // around them, the grey background beyond), and each pixel is the
-// box-filtered coverage of its footprint on that plane. Layouts (those of
-// rwhe::BoardSpec, datasets/README.md "Boards"):
+// box-filtered coverage of its footprint on that plane. Layouts are
+// rwhe::BoardSpec's (datasets/README.md "Boards"): the squares where
+// BoardSpec::Squares puts them and the tags' detected squares at
+// BoardSpec::TagOrigin, so that the corners appear at BoardSpec::CornerPoint.
 //
 //   chessboard  inner corner id r * cols + c at (c * s, r * s, 0); the
 //               (cols + 1) x (rows + 1) squares start at (-s, -s), the square
@@ -15,8 +17,10 @@
 //   charuco     OpenCV 4.6's cv::aruco::CharucoBoard::create(cols, rows, s, m,
 //               dictionary): squares from the origin, square (0, 0) black,
 //               marker ids 0, 1, ... in the white squares row by row from the
-//               top left, each marker's bits from the dictionary's bytesList
-//               with a one-bit black border (what CharucoBoard::draw prints).
+//               top left (OpenCV's board object says which square holds which
+//               marker; the renderer checks that the marker is centred in
+//               it), each marker's bits from the dictionary's bytesList with a
+//               one-bit black border (what CharucoBoard::draw prints).
 //   apriltag    the AprilTag library's tag images (apriltag_to_image: the
 //               family's codes at bit_x / bit_y, its borders), tag t = id -
 //               first_id at column t % cols, row t / cols, its detected square
@@ -36,10 +40,9 @@
 //   // what cv::projectPoints(P, rvec, tvec, K, dist) returns.
 #pragma once
 
-#include <opencv2/core.hpp>
-
 #include <array>
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -55,8 +58,8 @@ struct RenderOptions {
   double black = 30.0;          // grey levels
   double white = 220.0;
   double background = 128.0;
-  double blur_sigma = 0.0;      // Gaussian blur in pixels (optics), before noise; 0 = none
-  double noise_sigma = 0.0;     // Gaussian sensor noise in grey levels; 0 = none
+  double blur_sigma = 0.0;   // Gaussian blur in pixels (optics), before noise; 0 = none
+  double noise_sigma = 0.0;  // Gaussian sensor noise in grey levels; 0 = none
   // Noise seed. Deviates come from std::mt19937_64 by Box-Muller, not from a
   // library distribution, so a seed gives the same pixels with any standard
   // library (up to last-bit differences of std::log/sin/cos between libms).
@@ -90,7 +93,8 @@ struct BoardPattern {
 
 // The printed pattern's bounding box in target coordinates (metres), paper
 // margin excluded: chessboard and ChArUco squares, AprilTag tag images (the
-// detected squares plus the family's outer bits). {x0, y0, x1, y1}.
+// detected squares plus the family's outer bits). {x0, y0, x1, y1}. Throws
+// std::invalid_argument for an unsupported family or a grid without tags.
 std::array<double, 4> PatternExtent(const BoardSpec& board);
 
 // The smallest tag_spacing (metres) at which neighbouring tags' images do not
@@ -103,21 +107,21 @@ double MinTagSpacing(const std::string& family, double tag_size);
 // Each pixel is the box-filtered coverage of its footprint: pixels whose four
 // corner rays hit one uniform cell are filled directly, the others average
 // supersample^2 rays (R2 low-discrepancy positions). Deterministic.
-cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board,
-                    const Rigid& cam_from_target, const RenderOptions& options);
+cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                    const RenderOptions& options);
 // The same, for an already built pattern (rendering many views of one board).
 cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
                       const Rigid& cam_from_target, const RenderOptions& options);
 // RenderBoard of a chessboard (kept for existing callers).
-cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board,
-                         const Rigid& cam_from_target, const RenderOptions& options);
+cv::Mat RenderChessboard(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                         const RenderOptions& options);
 
 // True when every corner of the board projects (with distortion) at least
 // margin_px inside the image and the outline of PatternExtent is inside the
 // image too (so that a detector sees whole outer squares and tags). Samples
 // the outline densely (distortion bends it).
-bool BoardFullyVisible(const Camera& camera, const BoardSpec& board,
-                       const Rigid& cam_from_target, double margin_px);
+bool BoardFullyVisible(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,
+                       double margin_px);
 
 // True when target point (x, y) lies inside the convex polygon (either winding).
 bool InsideConvexPolygon(const std::vector<Vec2>& polygon, const Vec2& p);

@@ -1,8 +1,4 @@
-#include "simulator.h"
-
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
+#include "rwhe/sim/simulator.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +7,9 @@
 #include <fstream>
 #include <iomanip>
 #include <memory>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <regex>
 #include <set>
@@ -18,7 +17,7 @@
 #include <stdexcept>
 
 #include "rwhe/detector.h"
-#include "rwhe/synthetic.h"
+#include "rwhe/sim/synthetic.h"
 
 namespace rwhe {
 
@@ -65,7 +64,7 @@ std::string Fixed(double v, int digits) {
 
 // The pitch of the board's grid: square side, or tag pitch.
 double Pitch(const BoardSpec& b) {
-  return b.type == BoardType::kAprilTag ? b.tag_size + b.tag_spacing : b.square_size;
+  return b.type == BoardType::kAprilTag ? b.TagPitch() : b.square_size;
 }
 
 // The make_dataset flags that set a manifest's board field, for messages.
@@ -157,8 +156,7 @@ bool WritePng(const std::string& path, const cv::Mat& gray) {
 
 void WriteMatrix(std::ostream& out, const Mat3& m, const std::string& indent) {
   for (int r = 0; r < 3; ++r) {
-    out << indent << "- [" << Num(m(r, 0)) << ", " << Num(m(r, 1)) << ", " << Num(m(r, 2))
-        << "]\n";
+    out << indent << "- [" << Num(m(r, 0)) << ", " << Num(m(r, 1)) << ", " << Num(m(r, 2)) << "]\n";
   }
 }
 
@@ -273,9 +271,8 @@ std::vector<PoseSample> SamplePoses(const GeneratorOptions& o, int count) {
     standin.square_size = p;
     standin.cols = std::max(2, static_cast<int>(std::ceil((x1 - x0) / p - 1e-9)) + 1);
     standin.rows = std::max(2, static_cast<int>(std::ceil((y1 - y0) / p - 1e-9)) + 1);
-    target_from_standin.translation() =
-        Vec3(0.5 * (x0 + x1) - 0.5 * (standin.cols - 1) * p,
-             0.5 * (y0 + y1) - 0.5 * (standin.rows - 1) * p, 0.0);
+    target_from_standin.translation() = Vec3(0.5 * (x0 + x1) - 0.5 * (standin.cols - 1) * p,
+                                             0.5 * (y0 + y1) - 0.5 * (standin.rows - 1) * p, 0.0);
     scene.board = standin;
   }
   scene.camera.K = o.camera.K;
@@ -454,18 +451,17 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
     std::snprintf(file, sizeof(file), "im_%02d.png", static_cast<int>(index) + 1);
     view.image_name = file;
     if (log) {
-      *log << file << ": distance " << Fixed(distance, 3) << " m, tilt " << Fixed(tilt, 1)
-           << " deg" << note << "\n";
+      *log << file << ": distance " << Fixed(distance, 3) << " m, tilt " << Fixed(tilt, 1) << " deg"
+           << note << "\n";
     }
     out.views.push_back(std::move(view));
   }
   if (static_cast<int>(out.views.size()) < o.views) {
-    out.error = "found only " + std::to_string(out.views.size()) + " of " +
-                std::to_string(o.views) + " views that show the whole board (" +
-                std::to_string(out.skipped_visibility) +
-                " poses left part of it outside the image, " +
-                std::to_string(out.skipped_detection) +
-                " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
+    out.error =
+        "found only " + std::to_string(out.views.size()) + " of " + std::to_string(o.views) +
+        " views that show the whole board (" + std::to_string(out.skipped_visibility) +
+        " poses left part of it outside the image, " + std::to_string(out.skipped_detection) +
+        " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
   }
   return out;
 }
@@ -486,7 +482,8 @@ std::string CheckCameraFileName(const std::string& name) {
   if (IsGeneratedFile(name)) return "camera file '" + name + "': the name of another output file";
   const std::string ext = fs::path(name).extension().string();
   if (ext != ".yaml" && ext != ".yml" && ext != ".xml") {
-    return "camera file '" + name + "': the name must end in .yaml, .yml or .xml (OpenCV "
+    return "camera file '" + name +
+           "': the name must end in .yaml, .yml or .xml (OpenCV "
            "FileStorage YAML or XML)";
   }
   return "";
@@ -497,7 +494,8 @@ void WriteOpenCvCameraFile(const std::string& path, const Camera& camera) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) K.at<double>(r, c) = camera.K(r, c);
   // A column, as cv::calibrateCamera returns it and the sample writes it.
-  const std::vector<double> coeffs = camera.dist.empty() ? std::vector<double>(5, 0.0) : camera.dist;
+  const std::vector<double> coeffs =
+      camera.dist.empty() ? std::vector<double>(5, 0.0) : camera.dist;
   cv::Mat dist(static_cast<int>(coeffs.size()), 1, CV_64F);
   for (size_t i = 0; i < coeffs.size(); ++i) dist.at<double>(static_cast<int>(i), 0) = coeffs[i];
   try {
@@ -610,6 +608,112 @@ void WriteGeneratedDataset(const std::string& directory, const std::string& name
   yaml.close();
   // The manifest must read back (field checks of the loader).
   LoadDataset(manifest.string());
+}
+
+// ---------------------------------------------------------------------------
+// make_dataset's command line
+
+BoardSpec BoardRequest::Make() const {
+  BoardSpec b;
+  b.type = type;
+  switch (type) {
+    case BoardType::kChessboard:
+      b.cols = cols ? cols : 9;
+      b.rows = rows ? rows : 6;
+      b.square_size = square > 0 ? square : 0.03;
+      break;
+    case BoardType::kCharuco:
+      b.cols = cols ? cols : 7;
+      b.rows = rows ? rows : 5;
+      b.square_size = square > 0 ? square : 0.04;
+      b.marker_size = marker > 0 ? marker : 0.75 * b.square_size;
+      b.dictionary = dictionary;
+      break;
+    case BoardType::kAprilTag:
+      b.cols = cols ? cols : 4;
+      b.rows = rows ? rows : 3;
+      b.family = family;
+      b.tag_size = tag_size > 0 ? tag_size : 0.05;
+      b.first_id = first_id;
+      b.tag_spacing = tag_spacing;
+      if (b.tag_spacing < 0) {
+        b.tag_spacing = 0.3 * b.tag_size;
+        for (const CodeSet& set : AprilTagFamilies()) {
+          if (set.name != b.family) continue;
+          const double min_spacing = MinTagSpacing(b.family, b.tag_size);
+          if (b.tag_spacing < min_spacing) b.tag_spacing = min_spacing + 0.1 * b.tag_size;
+        }
+      }
+      break;
+  }
+  return b;
+}
+
+std::string CameraRequest::Check() const {
+  if (dist.size() != 4 && dist.size() != 5) {
+    return "--dist takes 4 or 5 comma-separated numbers: k1,k2,p1,p2[,k3]";
+  }
+  if (!(fx > 0) || fy < 0) return "--fx (and --fy) must be positive";
+  return "";
+}
+
+Camera CameraRequest::Make() const {
+  std::vector<double> k(5, 0.0);  // k3 = 0 when 4 are given
+  for (size_t i = 0; i < dist.size() && i < k.size(); ++i) k[i] = dist[i];
+  return Camera::Make(width, height, fx, fy > 0 ? fy : fx, cx >= 0 ? cx : 0.5 * width,
+                      cy >= 0 ? cy : 0.5 * height, k);
+}
+
+namespace {
+
+bool IsOutputFile(const std::string& file_name, const DatasetFileOptions& files) {
+  return IsGeneratedFile(file_name) || file_name == files.camera_file;
+}
+
+}  // namespace
+
+std::string CheckOutputFolder(const std::string& directory, const DatasetFileOptions& files,
+                              bool replace) {
+  const fs::path out(directory);
+  if (!fs::exists(out)) return "";
+  if (!fs::is_directory(out)) return "--out " + directory + " exists and is not a folder";
+  std::vector<fs::path> ours, others;
+  for (const auto& e : fs::directory_iterator(out)) {
+    (IsOutputFile(e.path().filename().string(), files) ? ours : others).push_back(e.path());
+  }
+  if (!others.empty()) {
+    return "--out " + directory + " holds other files (e.g. " + others.front().filename().string() +
+           "); choose an empty folder";
+  }
+  if (!ours.empty() && !replace) {
+    return "--out " + directory + " already holds a dataset; pass --force to replace it";
+  }
+  return "";
+}
+
+void RemoveGeneratedFiles(const std::string& directory, const DatasetFileOptions& files) {
+  const fs::path out(directory);
+  if (!fs::is_directory(out)) return;
+  std::vector<fs::path> ours;
+  for (const auto& e : fs::directory_iterator(out)) {
+    if (IsOutputFile(e.path().filename().string(), files)) ours.push_back(e.path());
+  }
+  for (const fs::path& p : ours) fs::remove(p);
+}
+
+std::string DatasetNameOfFolder(const std::string& directory) {
+  const fs::path out(directory);
+  const std::string name = out.filename().string();
+  return name.empty() ? out.parent_path().filename().string() : name;
+}
+
+std::string CommandText(const std::vector<std::string>& words) {
+  std::string cmd;
+  for (const std::string& w : words) {
+    const bool plain = !w.empty() && w.find_first_of(" \t'\"\\$`*?#;&|<>()") == std::string::npos;
+    cmd += (cmd.empty() ? "" : " ") + (plain ? w : "'" + w + "'");
+  }
+  return cmd;
 }
 
 }  // namespace rwhe
