@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "rwhe/pipeline.h"
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
-#include "rwhe/synthetic.h"
 #include "test_util.h"
 
 using namespace rwhe;
