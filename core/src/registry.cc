@@ -15,9 +15,7 @@ Registry<Detector>& DetectorRegistry() {
   return registry;
 }
 
-const char* FormulationName(Formulation f) {
-  return f == Formulation::kAXXB ? "AXXB" : "AXZB";
-}
+const char* FormulationName(Formulation f) { return f == Formulation::kAXXB ? "AXXB" : "AXZB"; }
 
 bool SolverOptions::IsValid(std::string* error) const {
   if (max_iterations <= 0) {
@@ -32,6 +30,21 @@ bool SolverOptions::IsValid(std::string* error) const {
     }
   }
   return true;
+}
+
+bool CheckViewCount(const Problem& problem, int min_views, const std::string& method,
+                    SolverSummary* summary) {
+  summary->success = false;
+  summary->iterations = 0;
+  if (static_cast<int>(problem.views.size()) >= min_views) return true;
+  summary->message = method + ": needs at least " + std::to_string(min_views) + " views, got " +
+                     std::to_string(problem.views.size());
+  return false;
+}
+
+void SetFailure(const std::string& method, const std::string& why, SolverSummary* summary) {
+  summary->success = false;
+  summary->message = method + ": " + why;
 }
 
 }  // namespace rwhe

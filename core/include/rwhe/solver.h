@@ -24,8 +24,8 @@ const char* FormulationName(Formulation f);  // "AXXB" / "AXZB"
 
 struct SolverTraits {
   Formulation formulation = Formulation::kAXXB;  // the form it is scored in
-  bool needs_pixels = false;            // uses corners and K (reprojection costs)
-  bool needs_initial_guess = false;     // iterative: needs SolverOptions::initial
+  bool needs_pixels = false;                     // uses corners and K (reprojection costs)
+  bool needs_initial_guess = false;              // iterative: needs SolverOptions::initial
   bool estimates_base_from_target = false;
   int min_views = 3;
   // Iterative methods: the method whose estimate seeds this one by default
@@ -38,7 +38,7 @@ struct SolverOptions {
   // The study's n(E) costs crawl (up to ~900 iterations seen on kuka_1 and
   // CS_synthetic_1); a smooth cost converges in a few.
   int max_iterations = 1000;
-  bool refine_distortion = false;   // methods that refine the camera
+  bool refine_distortion = false;  // methods that refine the camera
   // The robot pose noise of the data, for methods that model it (the others
   // ignore it): each measured A_i is N_i * A_i with N_i drawn from this model
   // (eye-in-hand: N * base_from_tool_i). With robot_noise_inverse the data
@@ -53,7 +53,7 @@ struct SolverOptions {
 struct SolverSummary {
   bool success = false;
   std::string message = "Solve was not called";
-  int iterations = 0;            // iterative methods only
+  int iterations = 0;  // iterative methods only
   double initial_cost = 0.0;
   double final_cost = 0.0;
   std::string termination;
@@ -68,11 +68,19 @@ class Solver {
   Solver& operator=(const Solver&) = delete;
 
   virtual SolverTraits Traits() const = 0;
-  virtual void Solve(const SolverOptions& options, const Problem& problem,
-                     Estimate* estimate, SolverSummary* summary) const = 0;
+  virtual void Solve(const SolverOptions& options, const Problem& problem, Estimate* estimate,
+                     SolverSummary* summary) const = 0;
 };
 
 Registry<Solver>& SolverRegistry();
+
+// For solvers: starts *summary as failure (no iterations) and returns whether
+// the problem has at least min_views views; when not, the message says so
+// ("<method>: needs at least 3 views, got 2").
+bool CheckViewCount(const Problem& problem, int min_views, const std::string& method,
+                    SolverSummary* summary);
+// For solvers: the summary fails with "<method>: <why>".
+void SetFailure(const std::string& method, const std::string& why, SolverSummary* summary);
 
 // Self-registration from a plugin's .cc file (linked as an OBJECT library or
 // loaded as a shared module):

@@ -296,26 +296,12 @@ bool ChooseFrames(const std::vector<ViewPoses>& poses, Conditioning conditioning
 // ---------------------------------------------------------------------------
 // Shared solve steps.
 
-// Starts a summary as failure and checks the view count.
-bool CheckViewCount(const Problem& problem, int min_views, const char* method,
-                    SolverSummary* summary) {
-  summary->success = false;
-  summary->iterations = 0;
-  if (static_cast<int>(problem.views.size()) >= min_views) return true;
-  summary->message = std::string(method) + ": needs at least " + std::to_string(min_views) +
-                     " views, got " + std::to_string(problem.views.size());
-  return false;
-}
 
 // One line for a cv::Exception (what() spans several lines).
 std::string CvErrorMessage(const cv::Exception& e) {
   return "OpenCV failed in " + e.func + ": " + e.err;
 }
 
-void Fail(const char* method, const std::string& why, SolverSummary* summary) {
-  summary->success = false;
-  summary->message = std::string(method) + ": " + why;
-}
 
 // ---------------------------------------------------------------------------
 // AX = XB: cv::calibrateHandEye.
@@ -382,11 +368,11 @@ class OpenCvHandEyeSolver : public Solver {
     FrameChange change;
     std::string note, why;
     if (!ChooseFrames(poses, info.conditioning, &change, &note, &why)) {
-      return Fail(info.name, why, summary);
+      return SetFailure(info.name, why, summary);
     }
     Rigid tool2_from_cam2;
     if (!CalibrateHandEye(change.Apply(poses), info.cv_method, &tool2_from_cam2, &why)) {
-      return Fail(info.name, why, summary);
+      return SetFailure(info.name, why, summary);
     }
     estimate->tool_from_cam = change.Undo(tool2_from_cam2);
     estimate->base_from_target.reset();
@@ -432,13 +418,13 @@ class OpenCvRobotWorldSolver : public Solver {
           base2gripper.translations, base2world_r, base2world_t, gripper2cam_r, gripper2cam_t,
           shah ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
     } catch (const cv::Exception& e) {
-      return Fail(name, CvErrorMessage(e), summary);
+      return SetFailure(name, CvErrorMessage(e), summary);
     }
     Rigid target_from_base, cam_from_tool;
     std::string why;
     if (!RigidFromCv(base2world_r, base2world_t, &target_from_base, &why) ||
         !RigidFromCv(gripper2cam_r, gripper2cam_t, &cam_from_tool, &why)) {
-      return Fail(name, why, summary);
+      return SetFailure(name, why, summary);
     }
     estimate->tool_from_cam = cam_from_tool.inverse();
     estimate->base_from_target = target_from_base.inverse();

@@ -227,21 +227,7 @@ bool AndreffTranslation(const std::vector<Motion>& motions, const Mat3& r_x, Vec
   return true;
 }
 
-// Starts the summary as failure; fails unless there are enough views.
-bool CheckViewCount(const Problem& problem, int min_views, const char* method,
-                    SolverSummary* summary) {
-  summary->success = false;
-  summary->iterations = 0;
-  if (static_cast<int>(problem.views.size()) >= min_views) return true;
-  summary->message = std::string(method) + ": needs at least " + std::to_string(min_views) +
-                     " views, got " + std::to_string(problem.views.size());
-  return false;
-}
 
-void Fail(const char* method, const std::string& why, SolverSummary* summary) {
-  summary->success = false;
-  summary->message = std::string(method) + ": " + why;
-}
 
 bool FiniteRigid(const Rigid& t) { return t.matrix().allFinite(); }
 
@@ -268,12 +254,12 @@ class RobotWorldSolver : public Solver {
     const bool rotations =
         shah ? ShahRotations(problem, &r_x, &r_z, &why) : LiRotations(problem, &r_x, &r_z, &why);
     if (!rotations || !AxzbTranslations(problem, r_x, &t_x, &t_z, &why)) {
-      return Fail(name, why, summary);
+      return SetFailure(name, why, summary);
     }
     const Rigid tool_from_cam = MakeRigid(r_x, t_x);
     const Rigid base_from_target = MakeRigid(r_z, t_z);
     if (!FiniteRigid(tool_from_cam) || !FiniteRigid(base_from_target)) {
-      return Fail(name, "the solution is not finite", summary);
+      return SetFailure(name, "the solution is not finite", summary);
     }
     estimate->tool_from_cam = tool_from_cam;
     estimate->base_from_target = base_from_target;
@@ -302,10 +288,10 @@ class AndreffSolver : public Solver {
     Vec3 t_x;
     std::string why;
     if (!AndreffRotation(motions, &r_x, &why) || !AndreffTranslation(motions, r_x, &t_x, &why)) {
-      return Fail(name, why, summary);
+      return SetFailure(name, why, summary);
     }
     const Rigid tool_from_cam = MakeRigid(r_x, t_x);
-    if (!FiniteRigid(tool_from_cam)) return Fail(name, "the solution is not finite", summary);
+    if (!FiniteRigid(tool_from_cam)) return SetFailure(name, "the solution is not finite", summary);
     estimate->tool_from_cam = tool_from_cam;
     estimate->base_from_target.reset();
     summary->success = true;
