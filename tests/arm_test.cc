@@ -7,17 +7,15 @@
 #include <vector>
 
 #include "rwhe/noise.h"
+#include "test_util.h"
 
 using namespace rwhe;
 
 namespace {
 
-double PositionError(const Rigid& a, const Rigid& b) {
-  return (a.translation() - b.translation()).norm();
-}
-double RotationError(const Rigid& a, const Rigid& b) {
-  return GeodesicAngle(a.linear(), b.linear());
-}
+using rwhe_test::RotationError;
+using rwhe_test::TranslationError;
+
 bool SameJointsModulo2Pi(const std::vector<double>& a, const std::vector<double>& b, double tol) {
   for (size_t i = 0; i < a.size(); ++i) {
     if (std::abs(WrapAngle(a[i] - b[i])) > tol) return false;
@@ -64,7 +62,7 @@ TEST_CASE("every IK solution reproduces its target; the study's targets have 8",
     // released code used seven of them.
     CHECK(closed.size() == 8);
     for (const std::vector<double>& q : closed) {
-      CHECK(PositionError(arm.BaseFromTcp(q), target) < 1e-9);
+      CHECK(TranslationError(arm.BaseFromTcp(q), target) < 1e-9);
       CHECK(RotationError(arm.BaseFromTcp(q), target) < 1e-9);
       for (double qi : q) CHECK((qi > -kPi && qi <= kPi));
     }
@@ -91,7 +89,7 @@ TEST_CASE("IK recovers the joints of random reachable poses", "[arm]") {
     CHECK(solutions.size() <= 8);
     bool has_original = false;
     for (const std::vector<double>& s : solutions) {
-      CHECK(PositionError(arm.BaseFromTcp(s), target) < 1e-9);
+      CHECK(TranslationError(arm.BaseFromTcp(s), target) < 1e-9);
       CHECK(RotationError(arm.BaseFromTcp(s), target) < 1e-9);
       has_original |= SameJointsModulo2Pi(s, q, 1e-6);
     }

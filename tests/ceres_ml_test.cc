@@ -18,17 +18,16 @@
 #include "rwhe/noise.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
+#include "test_util.h"
 
 using namespace rwhe;
 namespace cc = rwhe::ceres_costs;
 
 namespace {
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
+using rwhe_test::TranslationError;
 
-double TranslationError(const Rigid& a, const Rigid& b) {
-  return (a.translation() - b.translation()).norm();
-}
+using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 SolverSummary Run(const std::string& name, const SolverOptions& options, const Problem& problem,
                   Estimate* estimate) {

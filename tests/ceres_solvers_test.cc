@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ceres_costs.h"
+#include "test_util.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
 
@@ -24,18 +25,14 @@ namespace cc = rwhe::ceres_costs;
 
 namespace {
 
+using rwhe_test::RotationError;
+using rwhe_test::TranslationError;
+
 const std::vector<std::string> kAllCeres = {
     "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2",
     "ceres.xc1_block", "ceres.xc2_block", "ceres.zc1_block", "ceres.zc2_block",
     "ceres.rx",        "ceres.rp1",       "ceres.rz",        "ceres.rp1k",
     "ceres.rp1_ml"};
-
-double RotationError(const Rigid& a, const Rigid& b) {
-  return GeodesicAngle(a.linear(), b.linear());
-}
-double TranslationError(const Rigid& a, const Rigid& b) {
-  return (a.translation() - b.translation()).norm();
-}
 
 // The registry contract's start: the truth perturbed by 10 deg and 50 mm.
 Estimate PerturbedStart(const SceneSpec& spec) {

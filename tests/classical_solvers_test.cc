@@ -28,6 +28,10 @@ using namespace rwhe;
 
 namespace {
 
+using rwhe_test::RotationError;
+using rwhe_test::RunSolver;
+using rwhe_test::TranslationError;
+
 const std::vector<std::string> kHandEyeSolvers = {"opencv.tsai",    "opencv.park",
                                                   "opencv.horaud",  "opencv.andreff",
                                                   "opencv.daniilidis", "visp.handeye"};
@@ -37,21 +41,6 @@ std::vector<std::string> AllClassicalSolvers() {
   std::vector<std::string> names = kHandEyeSolvers;
   names.insert(names.end(), kRobotWorldSolvers.begin(), kRobotWorldSolvers.end());
   return names;
-}
-
-// Rotation (rad) and translation (m) error of an estimate.
-double RotationError(const Rigid& estimate, const Rigid& truth) {
-  return GeodesicAngle(estimate.linear(), truth.linear());
-}
-double TranslationError(const Rigid& estimate, const Rigid& truth) {
-  return (estimate.translation() - truth.translation()).norm();
-}
-
-// Runs a registered solver with default options.
-SolverSummary RunSolver(const std::string& name, const Problem& problem, Estimate* estimate) {
-  SolverSummary summary;
-  SolverRegistry().Create(name)->Solve(SolverOptions(), problem, estimate, &summary);
-  return summary;
 }
 
 // Runs a registered solver that must succeed, and returns its X.

@@ -18,20 +18,11 @@ using namespace rwhe;
 
 namespace {
 
+using rwhe_test::RotationError;
+using rwhe_test::RunSolver;
+using rwhe_test::TranslationError;
+
 const std::vector<std::string> kClosedForms = {"rwhe.shah", "rwhe.li", "rwhe.andreff"};
-
-double RotationError(const Rigid& estimate, const Rigid& truth) {
-  return GeodesicAngle(estimate.linear(), truth.linear());
-}
-double TranslationError(const Rigid& estimate, const Rigid& truth) {
-  return (estimate.translation() - truth.translation()).norm();
-}
-
-SolverSummary RunSolver(const std::string& name, const Problem& problem, Estimate* estimate) {
-  SolverSummary summary;
-  SolverRegistry().Create(name)->Solve(SolverOptions(), problem, estimate, &summary);
-  return summary;
-}
 
 // Camera looking at the target origin from `centre_in_target`, rolled by
 // `roll` about its optical axis (z forward, x right, y down): target_from_cam.

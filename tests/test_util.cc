@@ -1,18 +1,18 @@
 #include "test_util.h"
 
-#include "rwhe/solver.h"
-
-#include <catch2/catch.hpp>
+#include <sys/wait.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
-#include <sys/wait.h>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <random>
 #include <sstream>
+
+#include "rwhe/solver.h"
 
 namespace fs = std::filesystem;
 
@@ -39,8 +39,8 @@ bool RequireShared(const std::string& name) {
 
 std::string TempDir(const std::string& tag) {
   std::random_device rd;
-  const fs::path dir = fs::temp_directory_path() /
-                       ("rwhe_test_" + tag + "_" + std::to_string(rd()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("rwhe_test_" + tag + "_" + std::to_string(rd()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -57,8 +57,8 @@ int CountLines(const std::string& text) {
 
 ToolRun RunTool(const std::string& binary, const std::string& args) {
   const fs::path dir = TempDir("tool");
-  const std::string cmd = binary + " " + args + " > " + (dir / "out").string() + " 2> " +
-                          (dir / "err").string();
+  const std::string cmd =
+      binary + " " + args + " > " + (dir / "out").string() + " 2> " + (dir / "err").string();
   ToolRun r;
   const int status = std::system(cmd.c_str());
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -84,6 +84,21 @@ rwhe::BoardSpec TestBoard(const std::string& type) {
       break;
   }
   return b;
+}
+
+double RotationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth) {
+  return rwhe::GeodesicAngle(estimate.linear(), truth.linear());
+}
+
+double TranslationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth) {
+  return (estimate.translation() - truth.translation()).norm();
+}
+
+rwhe::SolverSummary RunSolver(const std::string& name, const rwhe::Problem& problem,
+                              rwhe::Estimate* estimate, const rwhe::SolverOptions& options) {
+  rwhe::SolverSummary summary;
+  rwhe::SolverRegistry().Create(name)->Solve(options, problem, estimate, &summary);
+  return summary;
 }
 
 std::vector<std::string> ProjectSolvers() {
@@ -119,10 +134,10 @@ std::string WriteEyeToHandPoseOnlyDataset(const std::string& dir, const rwhe::Pr
                                           const rwhe::Rigid& tool_from_target) {
   rwhe::Problem robot_frames = problem;
   for (rwhe::View& v : robot_frames.views) v.base_from_tool = v.base_from_tool.inverse();
-  const std::string manifest = WritePoseOnlyDataset(
-      dir, robot_frames,
-      "ground_truth:\n  base_from_cam: " + MatrixYaml(base_from_cam) +
-          "\n  tool_from_target: " + MatrixYaml(tool_from_target) + "\n");
+  const std::string manifest =
+      WritePoseOnlyDataset(dir, robot_frames,
+                           "ground_truth:\n  base_from_cam: " + MatrixYaml(base_from_cam) +
+                               "\n  tool_from_target: " + MatrixYaml(tool_from_target) + "\n");
   // The writer says eye_in_hand; this scene is the other setup.
   std::string text = ReadFile(manifest);
   text.replace(text.find("setup: eye_in_hand"), 18, "setup: eye_to_hand");
@@ -140,11 +155,12 @@ std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& pr
   std::ofstream(fs::path(dir) / "robot.txt") << robot;
   std::ofstream(fs::path(dir) / "cam.txt") << cam;
   const fs::path manifest = fs::path(dir) / "dataset.yaml";
-  std::ofstream(manifest)
-      << "name: poses\nsetup: eye_in_hand\n"
-         "robot_poses: {file: robot.txt, format: matrix4x4_rowmajor, frame: base_from_tool, units: m}\n"
-         "camera_poses: {file: cam.txt, format: matrix4x4_rowmajor, frame: cam_from_target, units: m}\n"
-      << extra;
+  std::ofstream(manifest) << "name: poses\nsetup: eye_in_hand\n"
+                             "robot_poses: {file: robot.txt, format: matrix4x4_rowmajor, frame: "
+                             "base_from_tool, units: m}\n"
+                             "camera_poses: {file: cam.txt, format: matrix4x4_rowmajor, frame: "
+                             "cam_from_target, units: m}\n"
+                          << extra;
   return manifest.string();
 }
 

@@ -7,6 +7,7 @@
 
 #include "rwhe/dataset.h"
 #include "rwhe/problem.h"
+#include "rwhe/solver.h"
 
 namespace rwhe_test {
 
@@ -17,6 +18,14 @@ std::string SharedDataset(const std::string& name);
 bool RequireShared(const std::string& name);
 // A fresh, empty temporary directory for one test.
 std::string TempDir(const std::string& tag);
+
+// Rotation (rad) and translation (m) error of an estimate against the truth.
+double RotationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth);
+double TranslationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth);
+// Runs a registered solver once.
+rwhe::SolverSummary RunSolver(const std::string& name, const rwhe::Problem& problem,
+                              rwhe::Estimate* estimate,
+                              const rwhe::SolverOptions& options = rwhe::SolverOptions());
 
 // The registered solvers less the test.* fixtures some test files register.
 std::vector<std::string> ProjectSolvers();

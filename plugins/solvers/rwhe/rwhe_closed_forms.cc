@@ -227,8 +227,6 @@ bool AndreffTranslation(const std::vector<Motion>& motions, const Mat3& r_x, Vec
   return true;
 }
 
-
-
 bool FiniteRigid(const Rigid& t) { return t.matrix().allFinite(); }
 
 enum class RobotWorldMethod { kShah, kLi };
