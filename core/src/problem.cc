@@ -2,6 +2,10 @@
 
 namespace rwhe {
 
+const char* UncertaintySourceName(UncertaintySource s) {
+  return s == UncertaintySource::kJacobian ? "jacobian" : "jackknife";
+}
+
 std::vector<Motion> ConsecutiveMotions(const Problem& problem) {
   std::vector<Motion> motions;
   for (size_t i = 0; i + 1 < problem.views.size(); ++i) {

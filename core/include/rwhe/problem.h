@@ -37,6 +37,22 @@ struct Problem {
   bool HasPixels() const { return camera.has_value(); }
 };
 
+// 1-sigma uncertainty of the unknowns: for each, the 6x6 covariance of the
+// perturbation [dtheta; dt] with R = R_est * Exp(dtheta) (radians, about the
+// estimate's own axes) and t = t_est + dt (metres, in the parent frame, i.e.
+// the translation vector's own components).
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+enum class UncertaintySource {
+  kJacobian,   // sigma^2 (J^T J)^-1 at the optimum of a least-squares cost
+  kJackknife,  // leave-one-view-out solves (core, rwhe/holdout.h)
+};
+const char* UncertaintySourceName(UncertaintySource s);  // "jacobian" / "jackknife"
+struct Uncertainty {
+  UncertaintySource source = UncertaintySource::kJacobian;
+  Mat6 tool_from_cam = Mat6::Zero();
+  std::optional<Mat6> base_from_target;  // absent when the method does not estimate Z
+};
+
 // The two unknowns. Solvers of the AX=XB kind leave base_from_target empty;
 // core fills it with the chordal average of A_i X B_i for the AXZB metrics.
 struct Estimate {
@@ -45,6 +61,9 @@ struct Estimate {
   // Set by methods that also refine the camera (K, and the distortion when
   // asked); metrics still use the problem's camera, for all methods alike.
   std::optional<Camera> refined_camera;
+  // Least-squares methods may fill this from their Jacobian at the optimum;
+  // core fills it by the jackknife for the others.
+  std::optional<Uncertainty> uncertainty;
 };
 
 // Relative motion of consecutive views i -> j = i + 1:
