@@ -100,4 +100,17 @@ Rigid AverageRigid(const std::vector<Rigid>& transforms) {
   return MakeRigid(ChordalMeanRotation(rotations), t);
 }
 
+Mat3 RotationFromYawPitchRoll(const Vec3& ypr) {
+  return (Eigen::AngleAxisd(ypr[0], Vec3::UnitZ()) * Eigen::AngleAxisd(ypr[1], Vec3::UnitY()) *
+          Eigen::AngleAxisd(ypr[2], Vec3::UnitX()))
+      .toRotationMatrix();
+}
+
+Vec3 YawPitchRollFromRotation(const Mat3& r) {
+  const double yaw = std::atan2(r(1, 0), r(0, 0));
+  const double pitch = std::atan2(-r(2, 0), std::hypot(r(2, 1), r(2, 2)));
+  const double roll = std::atan2(r(2, 1), r(2, 2));
+  return Vec3(yaw, pitch, roll);
+}
+
 }  // namespace rwhe

@@ -34,11 +34,6 @@ class NoiseRng {
   bool has_spare_ = false;
 };
 
-// Rotation Rz(yaw) Ry(pitch) Rx(roll) (ZYX Euler angles, radians) and back;
-// the inverse returns pitch in [-pi/2, pi/2].
-Mat3 RotationFromYawPitchRoll(const Vec3& yaw_pitch_roll);
-Vec3 YawPitchRollFromRotation(const Mat3& rotation);
-
 // Robot pose noise: per axis mean and sigma of the ZYX angles (degrees) and of
 // the translation (metres) of N. Applied as N * base_from_tool_i (a rotation
 // about the base origin), a fresh draw per view.

@@ -48,6 +48,12 @@ Rigid RigidFromMatrix(const Mat4& m);
 // Nearest rotation matrix (Frobenius) to an arbitrary 3x3 matrix, det +1.
 Mat3 NearestRotation(const Mat3& m);
 
+// Rotation Rz(yaw) Ry(pitch) Rx(roll) (ZYX Euler angles, radians;
+// URDF and ROS call the same rotation rpy = (roll, pitch, yaw)) and back;
+// the inverse returns pitch in [-pi/2, pi/2].
+Mat3 RotationFromYawPitchRoll(const Vec3& yaw_pitch_roll);
+Vec3 YawPitchRollFromRotation(const Mat3& rotation);
+
 // Geodesic angle between two rotations, radians in [0, pi].
 double RotationAngle(const Mat3& rotation);
 double GeodesicAngle(const Mat3& a, const Mat3& b);
