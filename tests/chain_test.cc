@@ -70,7 +70,7 @@ TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
   const std::vector<MethodResult> r =
       RunMethods({"test.echo2", "opencv.li", "opencv.park"}, p, std::nullopt, study);
   REQUIRE(r.size() == 3);
-  CHECK(r[0].status == "ok");
+  CHECK(r[0].status == rwhe::MethodStatus::kOk);
   CHECK(r[0].init == "test.echo1");
   CHECK(SameX(r[0], r[1]));     // echo2 <- echo1 <- li
   CHECK_FALSE(SameX(r[0], r[2]));
@@ -94,7 +94,7 @@ TEST_CASE("a failed seed fails the seeded method with the reason", "[core][chain
   RunOptions study;
   study.init = "";  // keep test.fails as the root
   const std::vector<MethodResult> r = RunMethods({"test.echo_after_failure"}, p, std::nullopt, study);
-  CHECK(r[0].status == "failed");
+  CHECK(r[0].status == rwhe::MethodStatus::kFailed);
   CHECK_THAT(r[0].message, Catch::Contains("initial guess from test.fails failed: always fails"));
   CHECK_FALSE(r[0].estimate.has_value());
 }

@@ -47,12 +47,12 @@ TEST_CASE("eye-to-hand: every pose method recovers base_from_cam and tool_from_t
     CHECK((loop.matrix() - ToolFromTarget().matrix()).norm() < 1e-9);
   }
   for (const MethodResult& r : RunMethods(rwhe_test::ProjectSolvers(), prep.problem, d.ground_truth)) {
-    INFO(r.method << ": " << r.status << " " << r.message);
+    INFO(r.method << ": " << rwhe::MethodStatusName(r.status) << " " << r.message);
     if (SolverRegistry().Create(r.method)->Traits().needs_pixels) {
-      CHECK(r.status == "skipped");  // pose-only data
+      CHECK(r.status == rwhe::MethodStatus::kSkipped);  // pose-only data
       continue;
     }
-    REQUIRE(r.status == "ok");
+    REQUIRE(r.status == rwhe::MethodStatus::kOk);
     CHECK(r.OwnMetrics().e_aR_deg < 1e-4);
     CHECK(r.OwnMetrics().e_at_mm < 1e-3);
     CHECK((r.estimate->base_from_target->translation() - ToolFromTarget().translation()).norm() < 1e-6);

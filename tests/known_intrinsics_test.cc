@@ -92,7 +92,7 @@ Rigid ParkX(const std::string& manifest) {
   const Dataset d = LoadDataset(manifest);
   const PreparedData p = PrepareProblem(d, Quiet());
   const MethodResult r = RunMethod("opencv.park", p.problem, d.ground_truth);
-  REQUIRE(r.status == "ok");
+  REQUIRE(r.status == rwhe::MethodStatus::kOk);
   return r.estimate->tool_from_cam;
 }
 
@@ -144,8 +144,8 @@ TEST_CASE("sim_franka: known intrinsics within 0.1 deg / 1 mm, better than self-
   REQUIRE(rs.size() == 2);
   for (size_t m = 0; m < methods.size(); ++m) {
     INFO(methods[m]);
-    REQUIRE(rk[m].status == "ok");
-    REQUIRE(rs[m].status == "ok");
+    REQUIRE(rk[m].status == rwhe::MethodStatus::kOk);
+    REQUIRE(rs[m].status == rwhe::MethodStatus::kOk);
     const XError ek = ErrorOf(rk[m].estimate->tool_from_cam, truth);
     const XError es = ErrorOf(rs[m].estimate->tool_from_cam, truth);
     INFO("known: " << ek.deg << " deg, " << ek.mm << " mm; self: " << es.deg << " deg, " << es.mm

@@ -368,7 +368,7 @@ TEST_CASE("shipped dataset with its poses in every format gives the same X", "[d
   auto x_of = [](const Dataset& d) {
     const PreparedData prep = PrepareProblem(d, PrepareOptions());
     const MethodResult r = RunMethod("opencv.park", prep.problem, std::nullopt);
-    REQUIRE(r.status == "ok");
+    REQUIRE(r.status == rwhe::MethodStatus::kOk);
     REQUIRE(r.estimate.has_value());
     return r.estimate->tool_from_cam;
   };

@@ -30,8 +30,8 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
     }
     const MethodResult r = RunMethod(name, problem, truth, options);
     const double tol = options.initial ? 1e-6 : 1e-9;
-    INFO(name << ": " << r.status << " " << r.message);
-    REQUIRE(r.status == "ok");
+    INFO(name << ": " << rwhe::MethodStatusName(r.status) << " " << r.message);
+    REQUIRE(r.status == rwhe::MethodStatus::kOk);
     const Estimate& e = *r.estimate;
     CHECK(GeodesicAngle(e.tool_from_cam.linear(), spec.tool_from_cam.linear()) < tol);
     CHECK((e.tool_from_cam.translation() - spec.tool_from_cam.translation()).norm() < tol);

@@ -226,7 +226,7 @@ TEST_CASE("kuka_1: rwhe closed forms beat the joint solves",
   for (const auto& [name, bound] : bounds) {
     const MethodResult r = RunMethod(name, data.problem, dataset.ground_truth);
     INFO(name << ": " << r.message << "; rrmse " << r.OwnMetrics().rrmse_px << " px");
-    REQUIRE(r.status == "ok");
+    REQUIRE(r.status == rwhe::MethodStatus::kOk);
     CHECK(r.OwnMetrics().rrmse_px < bound);
   }
 }

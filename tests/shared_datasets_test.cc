@@ -38,7 +38,7 @@ const MethodResult& Result(const DatasetRun& run, const std::string& method) {
   auto it = run.results.find(method);
   REQUIRE(it != run.results.end());
   INFO(method << ": " << it->second.message);
-  REQUIRE(it->second.status == "ok");
+  REQUIRE(it->second.status == rwhe::MethodStatus::kOk);
   return it->second;
 }
 
@@ -167,7 +167,7 @@ TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as befor
     CHECK(subpix.intrinsics->rms_px == Approx(0.03867).margin(5e-5));
     CHECK(subpix.intrinsics->camera.K(0, 0) == Approx(1080.1748).margin(1e-3));
     const MethodResult park = RunMethod("opencv.park", subpix.problem, d.ground_truth);
-    REQUIRE(park.status == "ok");
+    REQUIRE(park.status == rwhe::MethodStatus::kOk);
     CHECK(park.OwnMetrics().e_at_mm == Approx(0.9656).margin(5e-4));
     CHECK(park.OwnMetrics().rrmse_px == Approx(0.2037).margin(5e-4));
   }
@@ -183,7 +183,7 @@ TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as befor
   CHECK(prep.intrinsics->camera.K(0, 2) == Approx(959.554).margin(1e-3));
   CHECK(prep.intrinsics->camera.K(1, 2) == Approx(539.483).margin(1e-3));
   const MethodResult park = RunMethod("opencv.park", prep.problem, d.ground_truth);
-  REQUIRE(park.status == "ok");
+  REQUIRE(park.status == rwhe::MethodStatus::kOk);
   CHECK(park.OwnMetrics().e_at_mm == Approx(0.2594).margin(5e-4));
   CHECK(park.OwnMetrics().rrmse_px == Approx(0.0430).margin(5e-4));
   // auto picks the same frontend: identical corners.

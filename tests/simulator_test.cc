@@ -166,7 +166,7 @@ TEST_CASE("an eye-to-hand dataset loads with its setup and truth, and calibrates
   }
   const MethodResult r = RunMethod("opencv.shah", prep.problem, d.ground_truth);
   INFO(r.message);
-  REQUIRE(r.status == "ok");
+  REQUIRE(r.status == rwhe::MethodStatus::kOk);
   CHECK(r.OwnMetrics().e_aR_deg < 0.1);
   CHECK(r.OwnMetrics().e_at_mm < 1.0);
   fs::remove_all(dir);

@@ -54,7 +54,7 @@ bool SolveThrough(const Problem& problem, const std::map<int, const BoardView*>&
     p.views.push_back(std::move(w));
   }
   const MethodResult r = RunMethod(method, p, std::nullopt);
-  if (r.status != "ok") return false;
+  if (r.status != MethodStatus::kOk) return false;
   *x = r.estimate->tool_from_cam;
   return true;
 }
@@ -274,6 +274,15 @@ bool IsUsableTransform(const Rigid& t) {
 }
 }  // namespace
 
+const char* MethodStatusName(MethodStatus s) {
+  switch (s) {
+    case MethodStatus::kOk: return "ok";
+    case MethodStatus::kFailed: return "failed";
+    case MethodStatus::kSkipped: return "skipped";
+  }
+  return "?";
+}
+
 MethodResult RunMethod(const std::string& name, const Problem& problem,
                        const std::optional<GroundTruth>& truth, const SolverOptions& options) {
   MethodResult r;
@@ -282,12 +291,12 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   const SolverTraits traits = solver->Traits();
   r.form = traits.formulation;
   if (traits.needs_pixels && !problem.HasPixels()) {
-    r.status = "skipped";
+    r.status = MethodStatus::kSkipped;
     r.message = "needs board corners and intrinsics; this dataset gives camera poses only";
     return r;
   }
   if (static_cast<int>(problem.views.size()) < traits.min_views) {
-    r.status = "failed";
+    r.status = MethodStatus::kFailed;
     r.message = "needs at least " + std::to_string(traits.min_views) + " views";
     return r;
   }
@@ -303,12 +312,12 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   r.message = r.summary.message;
   if (!r.summary.IsSolutionUsable()) {
-    r.status = "failed";
+    r.status = MethodStatus::kFailed;
     return r;
   }
   if (!IsUsableTransform(estimate.tool_from_cam) ||
       (estimate.base_from_target && !IsUsableTransform(*estimate.base_from_target))) {
-    r.status = "failed";
+    r.status = MethodStatus::kFailed;
     r.message = "solver returned a non-rigid or non-finite transform";
     return r;
   }
@@ -329,7 +338,7 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
     AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axzb);
   }
   r.estimate = estimate;
-  r.status = "ok";
+  r.status = MethodStatus::kOk;
   return r;
 }
 
@@ -355,11 +364,13 @@ class ChainRunner {
     if (traits.needs_initial_guess) {
       init = SeedOf(name, traits);
       const MethodResult& seed = Run(init);
-      if (seed.status != "ok" || !seed.estimate) {
+      if (seed.status != MethodStatus::kOk || !seed.estimate) {
         result.method = name;
         result.form = traits.formulation;
-        result.status = seed.status == "skipped" ? "skipped" : "failed";
-        result.message = "initial guess from " + init + " " + seed.status + ": " + seed.message;
+        result.status =
+            seed.status == MethodStatus::kSkipped ? MethodStatus::kSkipped : MethodStatus::kFailed;
+        result.message = "initial guess from " + init + " " + MethodStatusName(seed.status) +
+                         ": " + seed.message;
       } else {
         solver_options.initial = *seed.estimate;
         solver_options.initial->refined_camera.reset();  // seeds give poses only

@@ -104,8 +104,8 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
     o.trial = trial;
     o.metrics = r.OwnMetrics();
     o.time_ms = r.time_ms;
-    if (r.status != "ok") {
-      o.failure = r.status + ": " + r.message.substr(0, 120);
+    if (r.status != rwhe::MethodStatus::kOk) {
+      o.failure = std::string(MethodStatusName(r.status)) + ": " + r.message.substr(0, 120);
     } else if (!AllFinite(o.metrics, truth.has_value())) {
       o.failure = "non-finite error metrics";
     } else {

@@ -44,7 +44,7 @@ int Run(int argc, char** argv) {
             .count());
     for (const rwhe::MethodResult& r : results) {
       per_method[r.method].push_back(r.time_ms);
-      status[r.method] = r.status;
+      status[r.method] = rwhe::MethodStatusName(r.status);
     }
   }
   std::printf("dataset %s: %zu views, %zu methods, %d repetitions (median times)\n",

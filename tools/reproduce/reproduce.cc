@@ -244,7 +244,7 @@ int Run(int argc, char** argv) {
   int better = 0, worse = 0;
   double total_ms = 0;
   for (const auto& [paper, ours] : rows) {
-    const rwhe::Metrics m = ours && ours->status == "ok" ? ours->OwnMetrics() : rwhe::Metrics();
+    const rwhe::Metrics m = ours && ours->status == rwhe::MethodStatus::kOk ? ours->OwnMetrics() : rwhe::Metrics();
     const PaperRow none{"", "", "", kNaN, kNaN, kNaN, kNaN, kNaN};
     const PaperRow& p = paper ? *paper : none;
     md << "| " << (ours ? ours->method : p.method) << " | " << (paper ? p.paper_name : "-") << " | "
@@ -257,14 +257,14 @@ int Run(int argc, char** argv) {
          << Cell(m.e_at_mm, p.e_at, 4, &better, &worse) << " |";
     }
     md << " " << (ours ? Fixed(ours->time_ms, 2) : "-") << " | "
-       << (ours ? ours->status : "not registered") << " |\n";
+       << (ours ? rwhe::MethodStatusName(ours->status) : "not registered") << " |\n";
     if (ours) total_ms += ours->time_ms;
   }
   md << "\n"
      << better << " cells better or equal, " << worse << " worse; all methods together "
      << Fixed(total_ms, 1) << " ms of solving.\n";
   for (const auto& [paper, ours] : rows) {
-    if (ours && ours->status != "ok") md << "\n- " << ours->method << ": " << ours->message << "\n";
+    if (ours && ours->status != rwhe::MethodStatus::kOk) md << "\n- " << ours->method << ": " << ours->message << "\n";
   }
   std::printf("%s", md.str().c_str());
   if (!markdown_path.empty()) {

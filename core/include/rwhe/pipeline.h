@@ -58,11 +58,18 @@ struct PreparedData {
 // unusable input (missing images, too few usable views, ...).
 PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& options);
 
+enum class MethodStatus {
+  kOk,
+  kFailed,   // the method ran and gave no usable estimate (message says why)
+  kSkipped,  // the method does not apply to this data (e.g. needs pixels)
+};
+const char* MethodStatusName(MethodStatus s);  // "ok" / "failed" / "skipped"
+
 struct MethodResult {
   std::string method;
   std::string init;  // iterative methods: the method whose estimate seeded it
   Formulation form = Formulation::kAXXB;
-  std::string status = "failed";  // ok | failed | skipped
+  MethodStatus status = MethodStatus::kFailed;
   std::string message;
   std::optional<Estimate> estimate;
   bool base_from_target_estimated = false;  // false: Z from the chordal average
