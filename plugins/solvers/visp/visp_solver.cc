@@ -11,6 +11,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -43,10 +44,12 @@ Mat4 FromVisp(const vpHomogeneousMatrix& m) {
 // Sends file descriptor 1 to /dev/null for its lifetime, so that ViSP's
 // printf/std::cout diagnostics do not reach our CLI's stdout. Both streams
 // are flushed on entry and exit so that nothing buffered crosses the switch.
-// Process-wide: not for concurrent use with other writers of stdout.
+// Process-wide: silencers in other threads (held-out folds, study trials)
+// wait for this one, so ViSP runs one solve at a time; other writers of
+// stdout must not run meanwhile.
 class ScopedStdoutSilencer {
  public:
-  ScopedStdoutSilencer() {
+  ScopedStdoutSilencer() : lock_(Mutex()) {
     std::cout.flush();
     std::fflush(stdout);
     saved_fd_ = ::dup(STDOUT_FILENO);
@@ -66,6 +69,11 @@ class ScopedStdoutSilencer {
   ScopedStdoutSilencer& operator=(const ScopedStdoutSilencer&) = delete;
 
  private:
+  static std::mutex& Mutex() {
+    static std::mutex mutex;
+    return mutex;
+  }
+  std::unique_lock<std::mutex> lock_;
   int saved_fd_ = -1;
 };
 
