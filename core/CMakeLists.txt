@@ -17,6 +17,9 @@ add_library(rwhe_core SHARED
   src/noise.cc
   src/arm.cc
   src/study.cc
+  src/holdout.cc
+  src/outliers.cc
+  src/recommend.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC
@@ -26,7 +29,7 @@ target_compile_features(rwhe_core PUBLIC cxx_std_17)
 target_link_libraries(rwhe_core
   PUBLIC Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp tinyxml2::tinyxml2
-          OpenMP::OpenMP_CXX)  # study.cc runs trials in parallel
+          OpenMP::OpenMP_CXX)  # study.cc runs trials, holdout.cc folds in parallel
 set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
 

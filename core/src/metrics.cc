@@ -29,6 +29,17 @@ void AccumulateReprojection(const Mat3& K, const View& seen, const View& pred,
 
 }  // namespace
 
+const std::vector<MetricField>& MetricFields() {
+  static const std::vector<MetricField> fields = {
+      {"e_rR_deg", "e_rR deg", "e_rR (deg)", 5, false, &Metrics::e_rR_deg},
+      {"e_rt_mm", "e_rt mm", "e_rt (mm)", 4, false, &Metrics::e_rt_mm},
+      {"rrmse_px", "rrmse px", "rrmse (px)", 4, false, &Metrics::rrmse_px},
+      {"e_aR_deg", "e_aR deg", "e_aR (deg)", 5, true, &Metrics::e_aR_deg},
+      {"e_at_mm", "e_at mm", "e_at (mm)", 4, true, &Metrics::e_at_mm},
+  };
+  return fields;
+}
+
 Metrics MetricsAXXB(const Problem& problem, const Rigid& tool_from_cam) {
   Metrics m;
   const std::vector<Motion> motions = ConsecutiveMotions(problem);

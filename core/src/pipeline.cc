@@ -417,6 +417,26 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
     results.push_back(runner.Run(name));
     if (progress) progress("solving", results.size(), names.size());
   }
+  if (options.holdout != RunOptions::Holdout::kOff) {
+    if (progress) progress("held-out views", 0, results.size());
+    for (size_t k = 0; k < results.size(); ++k) {
+      MethodResult& r = results[k];
+      const bool wanted = options.holdout == RunOptions::Holdout::kAll ||
+                          (r.estimate && !r.estimate->uncertainty);
+      if (r.status == MethodStatus::kOk && wanted) {
+        r.holdout = LeaveOneViewOut(r.method, problem, *r.estimate, options.solver, options.threads,
+                                     options.max_folds);
+      }
+      if (progress) progress("held-out views", k + 1, results.size());
+    }
+  }
+  for (MethodResult& r : results) {
+    if (r.estimate && r.estimate->uncertainty) {
+      r.uncertainty = r.estimate->uncertainty;
+    } else if (r.holdout && r.holdout->jackknife) {
+      r.uncertainty = r.holdout->jackknife;
+    }
+  }
   return results;
 }
 

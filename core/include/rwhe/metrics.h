@@ -4,6 +4,7 @@
 #pragma once
 
 #include <optional>
+#include <vector>
 
 #include "rwhe/dataset.h"
 #include "rwhe/problem.h"
@@ -18,6 +19,19 @@ struct Metrics {
   double e_aR_deg = kNaN;
   double e_at_mm = kNaN;
 };
+
+// The metrics as rows of one table, for every output that lists them (the
+// JSON keys, the text table's headers and the Markdown columns read it), in
+// the study's order.
+struct MetricField {
+  const char* key;       // JSON key: "e_rR_deg"
+  const char* header;    // text table: "e_rR deg"
+  const char* markdown;  // Markdown column: "e_rR (deg)"
+  int digits;            // decimals shown in tables
+  bool needs_truth;      // an error against ground truth
+  double Metrics::*value;
+};
+const std::vector<MetricField>& MetricFields();
 
 // AXXB form over consecutive motions; uses X only.
 Metrics MetricsAXXB(const Problem& problem, const Rigid& tool_from_cam);

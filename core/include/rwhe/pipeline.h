@@ -9,6 +9,7 @@
 #include "rwhe/consistency.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
+#include "rwhe/holdout.h"
 #include "rwhe/metrics.h"
 #include "rwhe/prepare.h"
 #include "rwhe/problem.h"
@@ -80,6 +81,14 @@ struct MethodResult {
   std::vector<double> view_rrmse_px;
   double time_ms = 0.0;
   SolverSummary summary;
+  // RunOptions::holdout: the leave-one-view-out folds (held-out error per
+  // view and pooled, jackknife covariance).
+  std::optional<HoldoutResult> holdout;
+  // The error bars of X and Z: the method's own (Jacobian) when it gives
+  // them, else the jackknife of the folds; absent without either.
+  std::optional<Uncertainty> uncertainty;
+  // The held-out error in the method's own form (NaN without folds).
+  double CvRrmsePx() const { return holdout ? holdout->Own(form).rrmse_px : kNaN; }
   const Metrics& OwnMetrics() const {
     return form == Formulation::kAXXB ? metrics_axxb : metrics_axzb;
   }
@@ -101,6 +110,15 @@ struct RunOptions {
   // on CS_synthetic_1/3; the reprojection methods reach the same minimum from
   // every root.
   std::string init = "opencv.park";
+  // Leave-one-view-out folds (rwhe/holdout.h): held-out errors and the
+  // jackknife error bars, at one solve per view and method. kUncertainty
+  // runs them only for the methods that give no error bars of their own
+  // (the closed forms, the n(E) costs), for whom the jackknife is the only
+  // source.
+  enum class Holdout { kOff, kAll, kUncertainty };
+  Holdout holdout = Holdout::kOff;
+  int max_folds = 0;  // 0: one view left out per fold (see LeaveOneViewOut)
+  int threads = 1;  // folds in parallel
 };
 
 // Runs the named methods, each once, in order. An iterative method is seeded

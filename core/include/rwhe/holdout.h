@@ -1,0 +1,89 @@
+// How well a method predicts a view it did not see: leave-one-view-out
+// (LOVO) solves, the held-out error of each view, and the jackknife
+// uncertainty of X and Z from the same solves.
+//
+// Fold i solves the problem without view i, then predicts view i's board:
+//  - AXZB: cam_i_from_target = inv(X) inv(A_i) Z (X and Z of the fold; Z by
+//    the chordal average of the fold's views for a method that gives X only);
+//  - AXXB: the motions that involve view i, (i-1 -> i) and (i -> i+1):
+//    view j's board predicted from view j - 1 as inv(X) A_ij X B_{j-1}.
+// Each prediction is scored at the board's corners, in pixels (undistorted,
+// as every metric) and in millimetres (3-D distance between the predicted
+// and the measured corner in the camera frame). Pose-only data have no
+// corners: the mm error is taken at the target origin.
+//
+//   rwhe::HoldoutResult h = rwhe::LeaveOneViewOut("ceres.rp1", problem, estimate, options);
+//   std::printf("held-out %.2f px, %.2f mm\n", h.axzb.rrmse_px, h.axzb.mm);
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rwhe/problem.h"
+#include "rwhe/solver.h"
+
+namespace rwhe {
+
+// Pooled prediction error: RMS over the predicted corners (px and mm) and
+// over the predictions (deg, the angle between predicted and measured board
+// orientation). NaN where nothing was predicted.
+struct PredictionError {
+  double rrmse_px = kNaN;
+  double mm = kNaN;
+  double deg = kNaN;
+  size_t corners = 0;      // corners behind rrmse_px / mm
+  size_t predictions = 0;  // board poses predicted
+};
+
+struct HeldOutView {
+  int view = -1;  // index in problem.views
+  bool solved = false;
+  std::string failure;   // when not solved
+  PredictionError axzb;  // the view through inv(X) inv(A_i) Z
+  PredictionError axxb;  // the motions into and out of the view
+};
+
+struct HoldoutResult {
+  std::vector<HeldOutView> views;  // one per view of the problem
+  int folds = 0;
+  int folds_solved = 0;
+  PredictionError axzb;  // pooled over the solved folds
+  PredictionError axxb;
+  // Jackknife covariance of the K fold estimates about the full estimate:
+  // (K - 1) / K sum (d_k - mean d)(d_k - mean d)^T, d_k the fold's X (and
+  // Z) as the perturbation of problem.h's Uncertainty. Absent with fewer
+  // than 3 solved folds.
+  std::optional<Uncertainty> jackknife;
+  double time_ms = 0.0;  // wall time of the folds
+  const PredictionError& Own(Formulation form) const {
+    return form == Formulation::kAXXB ? axxb : axzb;
+  }
+};
+
+// The problem without view `left_out` (dataset indices kept).
+Problem WithoutView(const Problem& problem, size_t left_out);
+
+// The problem without the views i with i % folds == fold (dataset indices
+// kept).
+Problem WithoutFold(const Problem& problem, size_t fold, size_t folds);
+
+// Runs the folds of one method: `max_folds` 0 (or at least the number of
+// views) leaves out one view at a time; fewer folds leave out the views
+// i % folds == k together (fold k), each view still predicted by a solve
+// that did not see it, at a fraction of the solves, and the jackknife is
+// then the grouped (delete-d) one, (K - 1) / K sum over the K folds.
+// An iterative method starts each fold from
+// `full` (the method's estimate on all views), not from its chain: for a
+// cost with one minimum near it this is the fold's optimum at a fraction of
+// the chain's time. `threads` > 1 runs folds in parallel (OpenMP); results
+// do not depend on it.
+HoldoutResult LeaveOneViewOut(const std::string& method, const Problem& problem,
+                              const Estimate& full, const SolverOptions& options = SolverOptions(),
+                              int threads = 1, int max_folds = 0);
+
+// The jackknife covariance of a set of transforms about `center`, in the
+// convention of Uncertainty (radians about center's own axes, metres).
+Mat6 JackknifeCovariance(const Rigid& center, const std::vector<Rigid>& folds);
+
+}  // namespace rwhe
