@@ -5,17 +5,21 @@
 // Exit 0 on success, 2 on bad input with one line on stderr naming the problem.
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include "rwhe/camera_file.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
+#include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/recommend.h"
 #include "calibrate_output.h"
 #include "rwhe/solver.h"
 #include "tool_main.h"
@@ -25,6 +29,7 @@ namespace {
 using nlohmann::json;
 using rwhe_calibrate::CalibrationJson;
 using rwhe_calibrate::CameraLine;
+using rwhe_calibrate::PrintRecommendation;
 using rwhe_calibrate::PrintTable;
 using rwhe_tools::MakeProgress;
 using rwhe_tools::SplitList;
@@ -39,6 +44,9 @@ int Run(int argc, char** argv) {
   int max_iterations = rwhe::SolverOptions().max_iterations;
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
   std::string corner_refine = "model";
+  bool keep_all_views = false, no_holdout = false;
+  int folds = 10;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--intrinsics", intrinsics,
                  "known camera (OpenCV YAML/XML, ROS camera_info YAML or ViSP XML): Zhang "
@@ -66,8 +74,25 @@ int Run(int argc, char** argv) {
                  "chessboard: final sub-pixel step, model (a blurred X-junction fitted to each "
                  "corner, default) or cornersubpix (cv::cornerSubPix alone)")
       ->check(CLI::IsMember({"model", "cornersubpix"}));
+  app.add_flag("--keep-all-views", keep_all_views,
+               "do not drop the views that do not fit the others (outlier screening: each view "
+               "predicted by rwhe.li from the rest, dropped above median + 5 MAD and 3x the median)");
+  app.add_flag("--no-holdout", no_holdout,
+               "skip the leave-one-view-out solves (held-out error, jackknife error bars; one solve "
+               "per view and method): the recommendation then uses the in-sample error");
+  app.add_option("--folds", folds,
+                 "held-out folds per method (default 10; 0: one per view, leave-one-view-out); "
+                 "view i is left out in fold i % N")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--threads", threads, "threads for the held-out solves (default: all cores)")
+      ->check(CLI::Range(1, 1024));
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
 
+  if (folds == 1 || folds == 2) {
+    std::fprintf(stderr, "calibrate: --folds must be 0 (one view left out at a time) or at least "
+                         "3, got %d\n", folds);
+    return 2;
+  }
   for (const std::string& p : plugins) {
     if (!dlopen(p.c_str(), RTLD_NOW | RTLD_GLOBAL)) {
       std::fprintf(stderr, "calibrate: cannot load plugin %s: %s\n", p.c_str(), dlerror());
@@ -109,13 +134,25 @@ int Run(int argc, char** argv) {
                                : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
   prep.consistency_tol_deg = consistency_tol;
   prep.progress = MakeProgress("calibrate", quiet);
-  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
+  rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
+  std::optional<rwhe::ScreenResult> screen;
+  if (!keep_all_views) {
+    rwhe::ScreenOptions screen_options;
+    screen_options.threads = threads;
+    if (prep.progress) prep.progress("screening the views", 0, 1);
+    screen = rwhe::DropOutlierViews(&data, screen_options);
+    if (prep.progress) prep.progress("screening the views", 1, 1);
+    if (!screen->note.empty()) data.warnings.push_back("outlier screening: " + screen->note);
+  }
   for (const std::string& w : data.warnings)
     std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
 
   rwhe::RunOptions run_options;
   run_options.init = init;
   run_options.solver.max_iterations = max_iterations;
+  run_options.holdout = no_holdout ? rwhe::RunOptions::Holdout::kOff : rwhe::RunOptions::Holdout::kAll;
+  run_options.threads = threads;
+  run_options.max_folds = folds;
   // Robot noise is in the file's base_from_tool; eye-to-hand solvers see its inverse.
   run_options.solver.robot_noise_inverse = dataset.setup == rwhe::Setup::kEyeToHand;
   const std::vector<rwhe::MethodResult> results =
@@ -131,10 +168,14 @@ int Run(int argc, char** argv) {
     std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
   for (const auto& c : data.corrected)
     std::printf("  corrected %s: %s\n", c.image.c_str(), c.what.c_str());
-  PrintTable(results, dataset.ground_truth.has_value());
+  const rwhe::Recommendation recommendation =
+      rwhe::Recommend(results, data.problem.HasPixels());
+  PrintTable(results, dataset.ground_truth.has_value(), recommendation.index);
+  PrintRecommendation(results, recommendation, rwhe::HandEyeName(dataset.setup),
+                      rwhe::RobotWorldName(dataset.setup));
 
   if (!json_path.empty()) {
-    const json j = CalibrationJson(dataset, data, results);
+    const json j = CalibrationJson(dataset, data, results, recommendation, screen);
     std::ofstream out(json_path);
     if (!out) {
       std::fprintf(stderr, "calibrate: cannot write %s\n", json_path.c_str());

@@ -17,32 +17,100 @@ json MatrixJson(const rwhe::Rigid& t) {
 json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 json MetricsJson(const rwhe::Metrics& m) {
-  return {{"e_rR_deg", NumberOrNull(m.e_rR_deg)},
-          {"e_rt_mm", NumberOrNull(m.e_rt_mm)},
-          {"rrmse_px", NumberOrNull(m.rrmse_px)},
-          {"e_aR_deg", NumberOrNull(m.e_aR_deg)},
-          {"e_at_mm", NumberOrNull(m.e_at_mm)}};
+  json j = json::object();
+  for (const rwhe::MetricField& f : rwhe::MetricFields()) j[f.key] = NumberOrNull(m.*f.value);
+  return j;
 }
 
-void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth) {
-  std::printf("%-20s %-5s %-7s %9s %9s %9s", "method", "form", "status", "e_rR deg", "e_rt mm",
-              "rrmse px");
-  if (has_truth) std::printf(" %9s %9s", "e_aR deg", "e_at mm");
-  std::printf(" %9s\n", "time ms");
-  for (const rwhe::MethodResult& r : results) {
-    const rwhe::Metrics& m = r.OwnMetrics();
-    std::printf("%-20s %-5s %-7s %9s %9s %9s", r.method.c_str(), rwhe::FormulationName(r.form),
-                rwhe::MethodStatusName(r.status), rwhe_tools::Fixed(m.e_rR_deg, 5).c_str(),
-                rwhe_tools::Fixed(m.e_rt_mm, 4).c_str(), rwhe_tools::Fixed(m.rrmse_px, 4).c_str());
-    if (has_truth)
-      std::printf(" %9s %9s", rwhe_tools::Fixed(m.e_aR_deg, 5).c_str(),
-                  rwhe_tools::Fixed(m.e_at_mm, 4).c_str());
-    std::printf(" %9s\n", rwhe_tools::Fixed(r.time_ms, 2).c_str());
+void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth,
+                int recommended) {
+  std::printf("  %-20s %-5s %-7s", "method", "form", "status");
+  for (const rwhe::MetricField& f : rwhe::MetricFields()) {
+    if (!f.needs_truth || has_truth) std::printf(" %9s", f.header);
   }
+  std::printf(" %9s %9s %9s %9s\n", "cv px", "cv mm", "time ms", "cv ms");
+  for (size_t k = 0; k < results.size(); ++k) {
+    const rwhe::MethodResult& r = results[k];
+    const rwhe::Metrics& m = r.OwnMetrics();
+    std::printf("%s %-20s %-5s %-7s", static_cast<int>(k) == recommended ? "*" : " ",
+                r.method.c_str(), rwhe::FormulationName(r.form), rwhe::MethodStatusName(r.status));
+    for (const rwhe::MetricField& f : rwhe::MetricFields()) {
+      if (!f.needs_truth || has_truth)
+        std::printf(" %9s", rwhe_tools::Fixed(m.*f.value, f.digits).c_str());
+    }
+    const rwhe::PredictionError cv = r.holdout ? r.holdout->axzb : rwhe::PredictionError();
+    std::printf(" %9s %9s %9s %9s\n", rwhe_tools::Fixed(cv.rrmse_px, 4).c_str(),
+                rwhe_tools::Fixed(cv.mm, 3).c_str(), rwhe_tools::Fixed(r.time_ms, 2).c_str(),
+                r.holdout ? rwhe_tools::Fixed(r.holdout->time_ms, 0).c_str() : "-");
+  }
+  std::printf("  (metrics in each method's own form; cv: held-out AXZB error at the board's "
+              "corners, each view predicted through the robot by a solve without it; "
+              "* recommended)\n");
   for (const rwhe::MethodResult& r : results) {
     if (r.status != rwhe::MethodStatus::kOk)
-      std::printf("  %s: %s: %s\n", r.method.c_str(), rwhe::MethodStatusName(r.status), r.message.c_str());
+      std::printf("  %s: %s: %s\n", r.method.c_str(), rwhe::MethodStatusName(r.status),
+                  r.message.c_str());
   }
+}
+
+namespace {
+
+std::string Triple(const rwhe::Vec3& v, int digits) {
+  return rwhe_tools::Fixed(v[0], digits) + " " + rwhe_tools::Fixed(v[1], digits) + " " +
+         rwhe_tools::Fixed(v[2], digits);
+}
+
+void PrintPose(const std::string& name, const rwhe::Rigid& t,
+               const std::optional<rwhe::Mat6>& covariance) {
+  const rwhe::PoseReport p = rwhe::MakePoseReport(t, covariance);
+  std::printf("  %s:\n", name.c_str());
+  const rwhe::Mat4 m = t.matrix();
+  for (int r = 0; r < 4; ++r) {
+    std::printf("    [%12.8f %12.8f %12.8f %14.8f]\n", m(r, 0), m(r, 1), m(r, 2), m(r, 3));
+  }
+  const auto pm = [](const std::optional<rwhe::Vec3>& s, int digits) {
+    return s ? "  +- " + Triple(*s, digits) : std::string("  (no error bars)");
+  };
+  std::printf("    translation mm        %s%s\n", Triple(p.translation_mm, 3).c_str(),
+              pm(p.sigma_translation_mm, 3).c_str());
+  std::printf("    quaternion x y z w    %.8f %.8f %.8f %.8f\n", p.quaternion.x(), p.quaternion.y(),
+              p.quaternion.z(), p.quaternion.w());
+  if (p.sigma_rotation_deg)
+    std::printf("    rotation deg          +- %s (1-sigma about its own x y z axes)\n",
+                Triple(*p.sigma_rotation_deg, 4).c_str());
+  std::printf("    roll pitch yaw deg    %s%s\n", Triple(p.rpy_deg, 4).c_str(),
+              pm(p.sigma_rpy_deg, 4).c_str());
+}
+
+}  // namespace
+
+void PrintRecommendation(const std::vector<rwhe::MethodResult>& results,
+                         const rwhe::Recommendation& rec, const std::string& hand_eye,
+                         const std::string& robot_world) {
+  if (rec.index < 0) {
+    std::printf("\nno recommendation: %s\n", rec.note.c_str());
+    return;
+  }
+  const rwhe::MethodResult& r = results[rec.index];
+  std::printf("\nrecommended: %s (%s: %s %s)\n", r.method.c_str(), rec.rule.c_str(),
+              rwhe_tools::Fixed(rec.value, 4).c_str(), rec.unit.c_str());
+  if (r.holdout) {
+    std::printf("  held-out error: %s px, %s mm at the board's corners (AXZB; %d of %d folds)\n",
+                rwhe_tools::Fixed(r.holdout->axzb.rrmse_px, 3).c_str(),
+                rwhe_tools::Fixed(r.holdout->axzb.mm, 3).c_str(), r.holdout->folds_solved,
+                r.holdout->folds);
+  }
+  const std::optional<rwhe::Uncertainty>& u = r.uncertainty;
+  std::printf("  error bars: %s; 1-sigma; roll pitch yaw: R = Rz(yaw) Ry(pitch) Rx(roll), "
+              "URDF's rpy\n",
+              u ? (u->source == rwhe::UncertaintySource::kJacobian
+                       ? "from the Jacobian at the optimum (sigma^2 (J^T J)^-1)"
+                       : "jackknife over the held-out folds")
+                : "none");
+  PrintPose(hand_eye + " (X)", r.estimate->tool_from_cam,
+            u ? std::optional<rwhe::Mat6>(u->tool_from_cam) : std::nullopt);
+  PrintPose(robot_world + " (Z" + (r.base_from_target_estimated ? "" : ", chordal average") + ")",
+            *r.estimate->base_from_target, u ? u->base_from_target : std::nullopt);
 }
 
 json Matrix3Json(const rwhe::Mat3& k) {
@@ -97,8 +165,100 @@ std::string CameraLine(const rwhe::CameraCalibration& cal) {
   return out + ")";
 }
 
+json PredictionJson(const rwhe::PredictionError& e) {
+  return {{"rrmse_px", NumberOrNull(e.rrmse_px)},
+          {"mm", NumberOrNull(e.mm)},
+          {"deg", NumberOrNull(e.deg)},
+          {"corners", e.corners},
+          {"predictions", e.predictions}};
+}
+
+json HoldoutJson(const rwhe::HoldoutResult& h) {
+  return {{"folds", h.folds},
+          {"folds_solved", h.folds_solved},
+          {"axzb", PredictionJson(h.axzb)},
+          {"axxb", PredictionJson(h.axxb)}};
+}
+
+json CovarianceJson(const rwhe::Mat6& c) {
+  // deg and mm: rows and columns rx ry rz (about the own axes) tx ty tz.
+  const double scale[6] = {180 / rwhe::kPi, 180 / rwhe::kPi, 180 / rwhe::kPi, 1e3, 1e3, 1e3};
+  json rows = json::array();
+  for (int r = 0; r < 6; ++r) {
+    json row = json::array();
+    for (int k = 0; k < 6; ++k) row.push_back(NumberOrNull(c(r, k) * scale[r] * scale[k]));
+    rows.push_back(row);
+  }
+  const Eigen::Matrix<double, 6, 1> s = rwhe::SigmaDegMm(c);
+  json sigma = json::array();
+  for (int k = 0; k < 6; ++k) sigma.push_back(NumberOrNull(s[k]));
+  return {{"sigma", sigma}, {"covariance", rows}};
+}
+
+json UncertaintyJson(const rwhe::Uncertainty& u, const std::string& hand_eye,
+                     const std::string& robot_world) {
+  return {{"source", rwhe::UncertaintySourceName(u.source)},
+          {"units", "rotation deg about the estimate's own x y z axes (R = R_est Exp(theta)), "
+                    "translation mm in the parent frame; sigma is 1-sigma, covariance in deg^2, "
+                    "deg mm, mm^2"},
+          {hand_eye, CovarianceJson(u.tool_from_cam)},
+          {robot_world, u.base_from_target ? CovarianceJson(*u.base_from_target) : json(nullptr)}};
+}
+
+json PoseJson(const rwhe::Rigid& t, const std::optional<rwhe::Mat6>& covariance) {
+  const rwhe::PoseReport p = rwhe::MakePoseReport(t, covariance);
+  const auto vec = [](const rwhe::Vec3& v) { return json::array({v[0], v[1], v[2]}); };
+  const auto opt = [&](const std::optional<rwhe::Vec3>& v) { return v ? vec(*v) : json(nullptr); };
+  return {{"matrix", MatrixJson(t)},
+          {"translation_mm", vec(p.translation_mm)},
+          {"quaternion_xyzw",
+           {p.quaternion.x(), p.quaternion.y(), p.quaternion.z(), p.quaternion.w()}},
+          {"rpy_deg", vec(p.rpy_deg)},
+          {"rpy_convention", "R = Rz(yaw) Ry(pitch) Rx(roll) (URDF rpy, fixed axes x, y, z)"},
+          {"sigma_translation_mm", opt(p.sigma_translation_mm)},
+          {"sigma_rotation_deg", opt(p.sigma_rotation_deg)},
+          {"sigma_rpy_deg", opt(p.sigma_rpy_deg)}};
+}
+
+json RecommendationJson(const std::vector<rwhe::MethodResult>& results,
+                        const rwhe::Recommendation& rec, const std::string& hand_eye,
+                        const std::string& robot_world) {
+  if (rec.index < 0) return {{"method", nullptr}, {"rule", rec.rule}, {"note", rec.note}};
+  const rwhe::MethodResult& r = results[rec.index];
+  const std::optional<rwhe::Uncertainty>& u = r.uncertainty;
+  return {{"method", r.method},
+          {"rule", rec.rule},
+          {"value", NumberOrNull(rec.value)},
+          {"unit", rec.unit},
+          {"uncertainty_source", u ? json(rwhe::UncertaintySourceName(u->source)) : json(nullptr)},
+          {hand_eye, PoseJson(r.estimate->tool_from_cam,
+                              u ? std::optional<rwhe::Mat6>(u->tool_from_cam) : std::nullopt)},
+          {robot_world,
+           PoseJson(*r.estimate->base_from_target, u ? u->base_from_target : std::nullopt)}};
+}
+
+json ScreenJson(const rwhe::ScreenResult& s) {
+  json outliers = json::array();
+  for (const rwhe::OutlierView& o : s.outliers) {
+    outliers.push_back({{"image", o.name},
+                        {"score", o.score},
+                        {"median", o.median},
+                        {"threshold", o.threshold},
+                        {"reason", o.reason}});
+  }
+  json scores = json::array();
+  for (double v : s.scores) scores.push_back(NumberOrNull(v));
+  return {{"method", s.method.empty() ? json(nullptr) : json(s.method)},
+          {"unit", s.unit},
+          {"scores", scores},
+          {"outliers", outliers},
+          {"note", s.note}};
+}
+
 json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
-                     const std::vector<rwhe::MethodResult>& results) {
+                     const std::vector<rwhe::MethodResult>& results,
+                     const rwhe::Recommendation& recommendation,
+                     const std::optional<rwhe::ScreenResult>& screen) {
   const std::string hand_eye = rwhe::HandEyeName(dataset.setup);
   const std::string robot_world = rwhe::RobotWorldName(dataset.setup);
   json j;
@@ -131,6 +291,17 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
       }
     }
     e["rrmse_px"] = v.used ? rrmse : json(nullptr);
+    json cv = json::object();
+    for (const rwhe::MethodResult& r : results) {
+      if (!r.holdout) continue;
+      for (size_t k = 0; k < data.problem.views.size(); ++k) {
+        if (data.problem.views[k].dataset_index != static_cast<int>(i)) continue;
+        const rwhe::HeldOutView& h = r.holdout->views[k];
+        cv[r.method] = h.solved ? NumberOrNull((r.form == rwhe::Formulation::kAXXB ? h.axxb : h.axzb).rrmse_px)
+                                : json(nullptr);
+      }
+    }
+    e["cv_rrmse_px"] = v.used ? cv : json(nullptr);
     list.push_back(e);
   }
   j["views"] = {{"total", data.total_views},
@@ -159,6 +330,14 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
     e["metrics_axxb"] = MetricsJson(r.metrics_axxb);
     e["metrics_axzb"] = MetricsJson(r.metrics_axzb);
     e["time_ms"] = r.time_ms;
+    e["cv_rrmse_px"] = NumberOrNull(r.CvRrmsePx());
+    e["holdout"] = r.holdout ? HoldoutJson(*r.holdout) : json(nullptr);
+    e["uncertainty"] = r.uncertainty ? UncertaintyJson(*r.uncertainty, hand_eye, robot_world)
+                                     : json(nullptr);
+    if (r.uncertainty && r.uncertainty->source != rwhe::UncertaintySource::kJackknife &&
+        r.holdout && r.holdout->jackknife) {
+      e["uncertainty_jackknife"] = UncertaintyJson(*r.holdout->jackknife, hand_eye, robot_world);
+    }
     if (!r.init.empty()) {
       e["init"] = r.init;
       e["iterations"] = r.summary.iterations;
@@ -173,6 +352,8 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
     rs.push_back(e);
   }
   j["results"] = rs;
+  j["recommended"] = RecommendationJson(results, recommendation, hand_eye, robot_world);
+  j["outlier_screening"] = screen ? ScreenJson(*screen) : json(nullptr);
   return j;
 }
 

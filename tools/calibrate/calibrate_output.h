@@ -6,8 +6,12 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "rwhe/dataset.h"
+#include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/recommend.h"
 
 namespace rwhe_calibrate {
 
@@ -21,10 +25,21 @@ json CameraJson(const rwhe::CameraCalibration& cal);
 // One line for the table header: "intrinsics rms 0.0672 px (Zhang's method
 // over 30 views; sigma fx 0.41, cx 0.35, cy 0.29 px)".
 std::string CameraLine(const rwhe::CameraCalibration& cal);
-void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth);
+// The comparison table; `recommended` (an index, -1: none) is starred.
+void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth, int recommended);
+// The block after the table: the method, its held-out error, X and Z as
+// 4x4, translation + quaternion and roll-pitch-yaw, each with its 1-sigma.
+void PrintRecommendation(const std::vector<rwhe::MethodResult>& results,
+                         const rwhe::Recommendation& rec, const std::string& hand_eye,
+                         const std::string& robot_world);
 // The whole run: dataset, views (with each method's per-view residuals),
 // intrinsics, warnings and every method's result.
+json HoldoutJson(const rwhe::HoldoutResult& h);
+json UncertaintyJson(const rwhe::Uncertainty& u, const std::string& hand_eye,
+                     const std::string& robot_world);
 json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
-                     const std::vector<rwhe::MethodResult>& results);
+                     const std::vector<rwhe::MethodResult>& results,
+                     const rwhe::Recommendation& recommendation,
+                     const std::optional<rwhe::ScreenResult>& screen);
 
 }  // namespace rwhe_calibrate
