@@ -3,6 +3,7 @@
 // answer.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "rwhe/holdout.h"
@@ -149,7 +150,9 @@ TEST_CASE("outliers: a shifted and a turned robot pose are named and dropped", "
     REQUIRE(s.outliers.size() == 2);
     std::vector<std::string> names = {s.outliers[0].name, s.outliers[1].name};
     std::sort(names.begin(), names.end());
-    CHECK(names == std::vector<std::string>{clean.views[4].name, clean.views[9].name});
+    std::vector<std::string> expected = {clean.views[4].name, clean.views[9].name};
+    std::sort(expected.begin(), expected.end());
+    CHECK(names == expected);
     CHECK_THAT(s.outliers[0].reason, Catch::Contains("check its robot pose"));
     const double screened_mm = x_error_mm(s.kept);
     INFO("X error: clean " << clean_mm << " mm, with the outliers " << bad_mm
