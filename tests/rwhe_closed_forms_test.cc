@@ -230,3 +230,17 @@ TEST_CASE("kuka_1: rwhe closed forms beat the joint solves",
     CHECK(r.OwnMetrics().rrmse_px < bound);
   }
 }
+
+TEST_CASE("kuka_3: rwhe.li's two steps beat the joint solve", "[classical][dataset][shared][kuka_3]") {
+  if (!rwhe_test::RequireShared("kuka_3")) return;
+  const Dataset dataset = LoadDataset(rwhe_test::SharedDataset("kuka_3"));
+  const PreparedData data = PrepareProblem(dataset, PrepareOptions());
+  // Issue 10: rwhe.li <= 2.4 px where opencv.li's joint solve gives 3.87.
+  const MethodResult li = RunMethod("rwhe.li", data.problem, dataset.ground_truth);
+  const MethodResult joint = RunMethod("opencv.li", data.problem, dataset.ground_truth);
+  INFO("rwhe.li " << li.OwnMetrics().rrmse_px << " px, opencv.li " << joint.OwnMetrics().rrmse_px
+                  << " px");
+  REQUIRE(li.status == rwhe::MethodStatus::kOk);
+  CHECK(li.OwnMetrics().rrmse_px <= 2.4);
+  CHECK(li.OwnMetrics().rrmse_px < joint.OwnMetrics().rrmse_px);
+}
