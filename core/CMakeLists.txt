@@ -17,6 +17,7 @@ add_library(rwhe_core SHARED
   src/noise.cc
   src/arm.cc
   src/study.cc
+  src/pose_advice.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC
