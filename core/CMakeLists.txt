@@ -20,6 +20,7 @@ add_library(rwhe_core SHARED
   src/holdout.cc
   src/outliers.cc
   src/recommend.cc
+  src/pose_advice.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC
