@@ -126,3 +126,90 @@ TEST_CASE("calibrate: pixel methods are skipped on pose-only data, iterative one
   CHECK_THAT(bad.err, Catch::Contains("unknown solver 'opencv.nosuch'"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("calibrate: every shipped dataset prints a recommendation with error bars",
+          "[cli][recommend]") {
+  for (const std::string name :
+       {"sim_chessboard", "sim_charuco", "sim_apriltag", "sim_eye_to_hand", "sim_franka"}) {
+    INFO(name);
+    const fs::path dir = rwhe_test::TempDir("cli_recommend_" + name);
+    const fs::path json_path = dir / "out.json";
+    const rwhe_test::ToolRun r =
+        RunCalibrate("--dataset " + std::string(RWHE_SOURCE_DIR) + "/datasets/" + name +
+                     "/dataset.yaml --methods opencv.park,rwhe.li,ceres.rp1 --quiet --json " +
+                     json_path.string());
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    CHECK_THAT(r.out, Catch::Contains("recommended: "));
+    CHECK_THAT(r.out, Catch::Contains("translation mm"));
+    CHECK_THAT(r.out, Catch::Contains("+- "));
+    CHECK_THAT(r.out, Catch::Contains("roll pitch yaw deg"));
+    CHECK_THAT(r.out, Catch::Contains("pose set: "));
+    const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
+    const std::string x = j["unknowns"]["X"], z = j["unknowns"]["Z"];
+    const nlohmann::json& rec = j["recommended"];
+    REQUIRE(rec["method"].is_string());
+    CHECK(rec[x]["quaternion_xyzw"].size() == 4);
+    CHECK(rec[x]["sigma_translation_mm"].size() == 3);
+    CHECK(rec[z]["rpy_deg"].size() == 3);
+    for (const auto& res : j["results"]) {
+      INFO(res["method"]);
+      REQUIRE(res["status"] == "ok");
+      CHECK(res["cv_rrmse_px"].is_number());
+      CHECK(res["holdout"]["folds_solved"].get<int>() >= 3);
+      CHECK(res["uncertainty"][x]["sigma"].size() == 6);
+      CHECK(res["uncertainty"][x]["covariance"].size() == 6);
+      // A 1-sigma on generated data of ~0.1-0.5 px noise: well under a mm and 0.1 deg.
+      for (int k = 0; k < 6; ++k) {
+        const double s = res["uncertainty"][x]["sigma"][k].get<double>();
+        CHECK(s > 0);
+        CHECK(s < (k < 3 ? 0.1 : 1.0));
+      }
+    }
+    for (const auto& v : j["views"]["list"]) {
+      if (!v["used"].get<bool>()) continue;
+      CHECK(v["rrmse_px"]["ceres.rp1"].is_number());
+      CHECK(v["cv_rrmse_px"]["ceres.rp1"].is_number());
+    }
+    CHECK(j["outlier_screening"]["outliers"].empty());
+    CHECK(j["pose_advice"]["warnings"].is_array());
+    fs::remove_all(dir);
+  }
+}
+
+TEST_CASE("calibrate: a robot pose 2.5 mm off is named and dropped; --keep-all-views keeps it",
+          "[cli][outliers]") {
+  const fs::path dir = rwhe_test::TempDir("cli_outlier");
+  rwhe::SceneSpec spec;
+  spec.num_views = 12;
+  rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
+  // Pose-only data with a little noise on the robot's poses, view 7 shifted
+  // by less than the motion-consistency check's 3 mm (which catches 2 cm).
+  for (size_t i = 0; i < p.views.size(); ++i) {
+    const double s = 1e-4 * std::sin(1.7 * i + 0.3);
+    p.views[i].base_from_tool.pretranslate(rwhe::Vec3(s, -s, 0.5 * s));
+  }
+  p.views[7].base_from_tool.pretranslate(rwhe::Vec3(0.0, 0.0, 0.0025));
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), p);
+  const fs::path json_path = dir / "out.json";
+  const rwhe_test::ToolRun r =
+      RunCalibrate("--dataset " + manifest + " --methods opencv.park --quiet --json " +
+                   json_path.string());
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("11 of 12 views used"));
+  CHECK_THAT(r.out, Catch::Contains("dropped pose 8: outlier"));
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
+  REQUIRE(j["outlier_screening"]["outliers"].size() == 1);
+  CHECK(j["outlier_screening"]["unit"] == "mm");
+  CHECK(j["views"]["list"][7]["used"] == false);
+  CHECK_THAT(j["views"]["list"][7]["reason"].get<std::string>(), Catch::Contains("outlier"));
+
+  const rwhe_test::ToolRun kept =
+      RunCalibrate("--dataset " + manifest + " --methods opencv.park --quiet --keep-all-views");
+  REQUIRE(kept.code == 0);
+  CHECK_THAT(kept.out, Catch::Contains("12 of 12 views used"));
+  const rwhe_test::ToolRun bad = RunCalibrate("--dataset " + manifest + " --folds 2");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.err, Catch::Contains("--folds"));
+  fs::remove_all(dir);
+}

@@ -227,7 +227,11 @@ std::vector<std::string> PoseAdviceLines(const PoseSetAdvice& a) {
                   Or(a.translation_spread, 2) + ")");
   for (const PoseWarning& w : a.warnings)
     lines.push_back("  warning: " + w.message + ": " + w.advice);
-  if (a.warnings.empty()) lines.push_back("  no weakness found");
+  if (a.warnings.empty()) {
+    lines.push_back("  no weakness found");
+  } else {
+    lines.push_back("  a good set: 8-12 views with rotations over 30 deg about at least two axes");
+  }
   return lines;
 }
 

@@ -19,6 +19,7 @@
 #include "rwhe/detector.h"
 #include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
 #include "calibrate_output.h"
 #include "rwhe/solver.h"
@@ -147,6 +148,12 @@ int Run(int argc, char** argv) {
   for (const std::string& w : data.warnings)
     std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
 
+  const rwhe::PoseSetAdvice advice = rwhe::AdvisePoseSet(data.problem);
+  for (const rwhe::PoseWarning& w : advice.warnings) {
+    std::fprintf(stderr, "calibrate: warning: weak pose set: %s: %s\n", w.message.c_str(),
+                 w.advice.c_str());
+  }
+
   rwhe::RunOptions run_options;
   run_options.init = init;
   run_options.solver.max_iterations = max_iterations;
@@ -173,9 +180,11 @@ int Run(int argc, char** argv) {
   PrintTable(results, dataset.ground_truth.has_value(), recommendation.index);
   PrintRecommendation(results, recommendation, rwhe::HandEyeName(dataset.setup),
                       rwhe::RobotWorldName(dataset.setup));
+  std::printf("\n");
+  for (const std::string& line : rwhe::PoseAdviceLines(advice)) std::printf("%s\n", line.c_str());
 
   if (!json_path.empty()) {
-    const json j = CalibrationJson(dataset, data, results, recommendation, screen);
+    const json j = CalibrationJson(dataset, data, results, recommendation, screen, advice);
     std::ofstream out(json_path);
     if (!out) {
       std::fprintf(stderr, "calibrate: cannot write %s\n", json_path.c_str());

@@ -255,10 +255,41 @@ json ScreenJson(const rwhe::ScreenResult& s) {
           {"note", s.note}};
 }
 
+json PoseAdviceJson(const rwhe::PoseSetAdvice& a) {
+  const auto spread = [](const rwhe::AngleSpread& s) {
+    return json{{"count", s.count},
+                {"min_deg", NumberOrNull(s.min_deg)},
+                {"median_deg", NumberOrNull(s.median_deg)},
+                {"max_deg", NumberOrNull(s.max_deg)}};
+  };
+  const auto vec = [](const rwhe::Vec3& v) {
+    return json::array({NumberOrNull(v[0]), NumberOrNull(v[1]), NumberOrNull(v[2])});
+  };
+  json warnings = json::array();
+  for (const rwhe::PoseWarning& w : a.warnings) {
+    warnings.push_back({{"kind", rwhe::PoseWarningKindName(w.kind)},
+                        {"message", w.message},
+                        {"advice", w.advice}});
+  }
+  return {{"views", a.num_views},
+          {"distinct_orientations", a.distinct_orientations},
+          {"rotation_consecutive", spread(a.consecutive)},
+          {"rotation_pairs", spread(a.pairs)},
+          {"axis_singular_values", vec(a.axis_singular_values)},
+          {"axis_score", NumberOrNull(a.axis_score)},
+          {"dominant_camera_axis", rwhe::CameraAxisName(a.dominant_axis)},
+          {"weakest_camera_axis", rwhe::CameraAxisName(a.weakest_axis)},
+          {"condition_number", NumberOrNull(a.condition_number)},
+          {"camera_span_mm", NumberOrNull(1e3 * a.camera_span_m)},
+          {"board_distance_mm", NumberOrNull(1e3 * a.board_distance_m)},
+          {"warnings", warnings}};
+}
+
 json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
                      const std::vector<rwhe::MethodResult>& results,
                      const rwhe::Recommendation& recommendation,
-                     const std::optional<rwhe::ScreenResult>& screen) {
+                     const std::optional<rwhe::ScreenResult>& screen,
+                     const rwhe::PoseSetAdvice& advice) {
   const std::string hand_eye = rwhe::HandEyeName(dataset.setup);
   const std::string robot_world = rwhe::RobotWorldName(dataset.setup);
   json j;
@@ -354,6 +385,7 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
   j["results"] = rs;
   j["recommended"] = RecommendationJson(results, recommendation, hand_eye, robot_world);
   j["outlier_screening"] = screen ? ScreenJson(*screen) : json(nullptr);
+  j["pose_advice"] = PoseAdviceJson(advice);
   return j;
 }
 

@@ -11,6 +11,7 @@
 #include "rwhe/dataset.h"
 #include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
 
 namespace rwhe_calibrate {
@@ -40,6 +41,8 @@ json UncertaintyJson(const rwhe::Uncertainty& u, const std::string& hand_eye,
 json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
                      const std::vector<rwhe::MethodResult>& results,
                      const rwhe::Recommendation& recommendation,
-                     const std::optional<rwhe::ScreenResult>& screen);
+                     const std::optional<rwhe::ScreenResult>& screen,
+                     const rwhe::PoseSetAdvice& advice);
+json PoseAdviceJson(const rwhe::PoseSetAdvice& a);
 
 }  // namespace rwhe_calibrate
