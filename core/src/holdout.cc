@@ -49,17 +49,19 @@ void Accumulate(const Problem& problem, const View& source, const View& target,
   std::unordered_map<int, size_t> index;
   for (size_t k = 0; k < target.corner_ids.size(); ++k) index[target.corner_ids[k]] = k;
   const Mat3& K = problem.camera->K;
+  const double focal = 0.5 * (K(0, 0) + K(1, 1));
   for (size_t k = 0; k < source.corner_ids.size(); ++k) {
     const auto it = index.find(source.corner_ids[k]);
     if (it == index.end()) continue;
     const Vec3 p = predicted * source.target_points[k];
-    const Vec3 measured = target.cam_from_target * target.target_points[it->second];
-    s->mm_sq += (p - measured).squaredNorm();
-    ++s->mm_count;
     const Vec3 h = K * p;
     if (!(h.z() > 0)) continue;  // behind the camera: not a pixel
-    s->px_sq += (target.pixels[it->second] - h.head<2>() / h.z()).squaredNorm();
+    const double px_sq = (target.pixels[it->second] - h.head<2>() / h.z()).squaredNorm();
+    s->px_sq += px_sq;
     ++s->px_count;
+    // The same miss at the corner's depth, in metres across the line of sight.
+    s->mm_sq += px_sq * std::pow(p.z() / focal, 2);
+    ++s->mm_count;
   }
 }
 

@@ -25,12 +25,13 @@ namespace {
 using rwhe_tools::Fixed;
 
 // One published row: the paper's method name, our registry name, and its
-// metrics (NaN where the paper failed or gives none).
+// metrics in the order of rwhe::MetricFields() (NaN where the paper failed or
+// gives none).
 struct PaperRow {
   const char* paper_name;
   const char* method;
   const char* form;
-  double e_rR, e_rt, rrmse, e_aR, e_at;
+  double metric[5];
 };
 
 constexpr double kNaN = rwhe::kNaN;
@@ -118,13 +119,15 @@ std::string StudyTable(const nlohmann::json& run, const std::string& source) {
   for (const nlohmann::json& level : run.at("levels")) {
     const nlohmann::json& methods = level.at("methods");
     md << "\n## Pixel sigma " << level.at("pixel_sigma").get<double>() << " px\n\n"
-       << "| method | paper name | form | e_rR (deg) | e_rt (mm) | rrmse (px) | e_aR (deg) | "
-          "e_at (mm) | e_at p5 / median / p95 | failed |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|\n";
+       << "| method | paper name | form |";
+    for (const rwhe::MetricField& f : rwhe::MetricFields()) md << " " << f.markdown << " |";
+    md << " e_at p5 / median / p95 | failed |\n|---|---|---|";
+    for (size_t k = 0; k < rwhe::MetricFields().size(); ++k) md << "---|";
+    md << "---|---|\n";
     int better = 0, worse = 0;
     std::vector<std::string> done;
     auto row = [&](const PaperRow* p, const std::string& name) {
-      const PaperRow none{"", "", "", kNaN, kNaN, kNaN, kNaN, kNaN};
+      const PaperRow none{"", "", "", {kNaN, kNaN, kNaN, kNaN, kNaN}};
       const PaperRow& paper = p ? *p : none;
       if (!methods.contains(name)) {
         md << "| " << name << " | " << paper.paper_name << " | " << paper.form
@@ -135,13 +138,13 @@ std::string StudyTable(const nlohmann::json& run, const std::string& source) {
       const nlohmann::json& at = m.at("e_at_mm");
       auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; };
       md << "| " << name << " | " << (p ? paper.paper_name : "-") << " | "
-         << m.at("form").get<std::string>() << " | "
-         << Cell(Mean(m, "e_rR_deg"), paper.e_rR, 4, &better, &worse) << " | "
-         << Cell(Mean(m, "e_rt_mm"), paper.e_rt, 3, &better, &worse) << " | "
-         << Cell(Mean(m, "rrmse_px"), paper.rrmse, 3, &better, &worse) << " | "
-         << Cell(Mean(m, "e_aR_deg"), paper.e_aR, 5, &better, &worse) << " | "
-         << Cell(Mean(m, "e_at_mm"), paper.e_at, 3, &better, &worse) << " | "
-         << Fixed(num(at.at("p5")), 3) << " / " << Fixed(num(at.at("median")), 3) << " / "
+         << m.at("form").get<std::string>() << " | ";
+      // Means of noisy trials: one decimal fewer than a single run's table.
+      for (size_t k = 0; k < rwhe::MetricFields().size(); ++k) {
+        const rwhe::MetricField& f = rwhe::MetricFields()[k];
+        md << Cell(Mean(m, f.key), paper.metric[k], f.digits - 1, &better, &worse) << " | ";
+      }
+      md << Fixed(num(at.at("p5")), 3) << " / " << Fixed(num(at.at("median")), 3) << " / "
          << Fixed(num(at.at("p95")), 3) << " | " << m.at("failed").get<int>() << " |\n";
       done.push_back(name);
     };
@@ -236,25 +239,28 @@ int Run(int argc, char** argv) {
         "higher. Metrics in each method's own form (AXXB: consecutive relative motions; "
         "AXZB: absolute poses); rotations in degrees, translations in mm, reprojection in px. "
         "Time is our solve time alone.\n\n";
-  md << "| method | paper name | form | e_rR (deg) | e_rt (mm) | rrmse (px) |";
-  if (truth) md << " e_aR (deg) | e_at (mm) |";
-  md << " time (ms) | status |\n|---|---|---|---|---|---|";
-  if (truth) md << "---|---|";
+  md << "| method | paper name | form |";
+  for (const rwhe::MetricField& f : rwhe::MetricFields()) {
+    if (!f.needs_truth || truth) md << " " << f.markdown << " |";
+  }
+  md << " time (ms) | status |\n|---|---|---|";
+  for (const rwhe::MetricField& f : rwhe::MetricFields()) {
+    if (!f.needs_truth || truth) md << "---|";
+  }
   md << "---|---|\n";
   int better = 0, worse = 0;
   double total_ms = 0;
   for (const auto& [paper, ours] : rows) {
-    const rwhe::Metrics m = ours && ours->status == rwhe::MethodStatus::kOk ? ours->OwnMetrics() : rwhe::Metrics();
-    const PaperRow none{"", "", "", kNaN, kNaN, kNaN, kNaN, kNaN};
+    const rwhe::Metrics m = ours && ours->status == rwhe::MethodStatus::kOk ? ours->OwnMetrics()
+                                                                           : rwhe::Metrics();
+    const PaperRow none{"", "", "", {kNaN, kNaN, kNaN, kNaN, kNaN}};
     const PaperRow& p = paper ? *paper : none;
     md << "| " << (ours ? ours->method : p.method) << " | " << (paper ? p.paper_name : "-") << " | "
-       << (ours ? rwhe::FormulationName(ours->form) : p.form) << " | "
-       << Cell(m.e_rR_deg, p.e_rR, 5, &better, &worse) << " | "
-       << Cell(m.e_rt_mm, p.e_rt, 4, &better, &worse) << " | "
-       << Cell(m.rrmse_px, p.rrmse, 4, &better, &worse) << " |";
-    if (truth) {
-      md << " " << Cell(m.e_aR_deg, p.e_aR, 5, &better, &worse) << " | "
-         << Cell(m.e_at_mm, p.e_at, 4, &better, &worse) << " |";
+       << (ours ? rwhe::FormulationName(ours->form) : p.form) << " |";
+    for (size_t k = 0; k < rwhe::MetricFields().size(); ++k) {
+      const rwhe::MetricField& f = rwhe::MetricFields()[k];
+      if (!f.needs_truth || truth)
+        md << " " << Cell(m.*f.value, p.metric[k], f.digits, &better, &worse) << " |";
     }
     md << " " << (ours ? Fixed(ours->time_ms, 2) : "-") << " | "
        << (ours ? rwhe::MethodStatusName(ours->status) : "not registered") << " |\n";
@@ -264,7 +270,8 @@ int Run(int argc, char** argv) {
      << better << " cells better or equal, " << worse << " worse; all methods together "
      << Fixed(total_ms, 1) << " ms of solving.\n";
   for (const auto& [paper, ours] : rows) {
-    if (ours && ours->status != rwhe::MethodStatus::kOk) md << "\n- " << ours->method << ": " << ours->message << "\n";
+    if (ours && ours->status != rwhe::MethodStatus::kOk)
+      md << "\n- " << ours->method << ": " << ours->message << "\n";
   }
   std::printf("%s", md.str().c_str());
   if (!markdown_path.empty()) {

@@ -8,9 +8,13 @@
 //  - AXXB: the motions that involve view i, (i-1 -> i) and (i -> i+1):
 //    view j's board predicted from view j - 1 as inv(X) A_ij X B_{j-1}.
 // Each prediction is scored at the board's corners, in pixels (undistorted,
-// as every metric) and in millimetres (3-D distance between the predicted
-// and the measured corner in the camera frame). Pose-only data have no
-// corners: the mm error is taken at the target origin.
+// as every metric) and in millimetres: each corner's pixel miss scaled to
+// its predicted depth (depth / f), i.e. how far across the line of sight the
+// predicted corner lands from the seen one. (Not against the PnP board pose:
+// its depth is PnP's least certain coordinate, and a method that refines the
+// camera would be held against another camera's pose.) Pose-only data have
+// no corners: the mm error is the distance between the predicted and the
+// given target origin.
 //
 //   rwhe::HoldoutResult h = rwhe::LeaveOneViewOut("ceres.rp1", problem, estimate, options);
 //   std::printf("held-out %.2f px, %.2f mm\n", h.axzb.rrmse_px, h.axzb.mm);
