@@ -139,10 +139,9 @@ std::string StudyTable(const nlohmann::json& run, const std::string& source) {
       auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : kNaN; };
       md << "| " << name << " | " << (p ? paper.paper_name : "-") << " | "
          << m.at("form").get<std::string>() << " | ";
-      // Means of noisy trials: one decimal fewer than a single run's table.
       for (size_t k = 0; k < rwhe::MetricFields().size(); ++k) {
         const rwhe::MetricField& f = rwhe::MetricFields()[k];
-        md << Cell(Mean(m, f.key), paper.metric[k], f.digits - 1, &better, &worse) << " | ";
+        md << Cell(Mean(m, f.key), paper.metric[k], f.digits, &better, &worse) << " | ";
       }
       md << Fixed(num(at.at("p5")), 3) << " / " << Fixed(num(at.at("median")), 3) << " / "
          << Fixed(num(at.at("p95")), 3) << " | " << m.at("failed").get<int>() << " |\n";
