@@ -51,6 +51,9 @@ struct Uncertainty {
   UncertaintySource source = UncertaintySource::kJacobian;
   Mat6 tool_from_cam = Mat6::Zero();
   std::optional<Mat6> base_from_target;  // absent when the method does not estimate Z
+  // Where base_from_target's covariance came from, when not from `source`
+  // (an AXXB method's Jacobian covers X; core adds Z's jackknife).
+  UncertaintySource base_from_target_source = UncertaintySource::kJacobian;
 };
 
 // The two unknowns. Solvers of the AX=XB kind leave base_from_target empty;
