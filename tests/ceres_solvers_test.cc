@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "ceres_costs.h"
 #include "test_util.h"
 #include "rwhe/sim/synthetic.h"
@@ -27,6 +29,7 @@ namespace {
 
 using rwhe_test::RotationError;
 using rwhe_test::TranslationError;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 const std::vector<std::string> kAllCeres = {
     "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2",
@@ -78,14 +81,15 @@ struct Point {
 // blocks, the largest normwise relative error of the tangent-space Jacobian,
 // max |J - J_numeric| / max |J|. (GradientChecker's own verdict is entrywise
 // relative, which flags the entries that are exactly zero, e.g. dD/dt,
-// where its 1e-16 rounding meets autodiff's 1e-17.)
+// where its 1e-16 rounding meets autodiff's 1e-17.) A block listed in
+// `unused` must have a zero Jacobian, numerically too (zc1's q_z under the
+// released n(E)).
 // GradientChecker differentiates by Ridders' method from a first step of
-// ridders_step times the parameter. Its default, 1e-2, reaches across the
-// kinks and the trace(D) = 0 jump of n(E) from a generic point (it then
-// reports 0.9 relative error for a Jacobian that central differences with a
-// 1e-6 step confirm), so the n(E) costs are probed with a smaller step.
+// ridders_step times the parameter; n(E)'s |e| is probed with a smaller one
+// than its default 1e-2, which is not small beside |e| at a generic point.
 double Probe(const ceres::CostFunction& cost, const std::vector<const double*>& parameters,
-             const std::vector<bool>& is_quaternion, double ridders_step = 1e-2) {
+             const std::vector<bool>& is_quaternion, double ridders_step = 1e-2,
+             const std::vector<bool>& unused = {}) {
   ceres::EigenQuaternionManifold quaternion;
   std::vector<const ceres::Manifold*> manifolds;
   for (bool q : is_quaternion) manifolds.push_back(q ? &quaternion : nullptr);
@@ -101,6 +105,11 @@ double Probe(const ceres::CostFunction& cost, const std::vector<const double*>& 
     const ceres::Matrix& j = results.local_jacobians[b];
     const ceres::Matrix& n = results.local_numeric_jacobians[b];
     CHECK(j.allFinite());
+    if (b < unused.size() && unused[b]) {
+      CHECK(j.cwiseAbs().maxCoeff() == 0.0);
+      CHECK(n.cwiseAbs().maxCoeff() < 1e-9);
+      continue;
+    }
     REQUIRE(j.maxCoeff() - j.minCoeff() > 0);  // a block that matters
     worst = std::max(worst, (j - n).cwiseAbs().maxCoeff() / j.cwiseAbs().maxCoeff());
   }
@@ -132,8 +141,8 @@ TEST_CASE("ceres solvers are registered with the study's traits and chain", "[so
   const Expected expected[] = {
       {"ceres.xc1", Formulation::kAXXB, false, false, "opencv.li"},
       {"ceres.xc2", Formulation::kAXXB, false, false, "opencv.li"},
-      {"ceres.zc1", Formulation::kAXXB, false, true, "opencv.li"},
-      {"ceres.zc2", Formulation::kAXZB, false, true, "opencv.li"},
+      {"ceres.zc1", Formulation::kAXXB, false, false, "opencv.li"},
+      {"ceres.zc2", Formulation::kAXZB, false, false, "opencv.li"},
       {"ceres.xc1_block", Formulation::kAXXB, false, false, "opencv.li"},
       {"ceres.xc2_block", Formulation::kAXXB, false, false, "opencv.li"},
       {"ceres.zc1_block", Formulation::kAXXB, false, true, "opencv.li"},
@@ -307,121 +316,117 @@ TEST_CASE("ceres.rp1k refines K, and the distortion when asked, on raw pixels", 
   }
 }
 
-TEST_CASE("n(E): 0.5 at the truth, never below, and a jump across trace 0", "[solver][ceres]") {
-  // RotationMatrixToQuaternion on a zero block takes its trace >= 0 branch:
-  // w = sqrt(0 + 1) / 2, so n(0) = 0.5, not 0.
-  CHECK(cc::PaperNorm<double>(Mat3::Zero(), Vec3::Zero()) == 0.5);
-  // |q(D)| >= 0.5 for every D: the truth is each residual's minimum.
-  std::mt19937 rng(1);
-  std::normal_distribution<double> gauss;
-  for (int k = 0; k < 1000; ++k) {
-    Mat3 d;
-    for (int i = 0; i < 9; ++i) d(i) = 0.1 * gauss(rng);
-    CHECK(cc::PaperNorm<double>(d, Vec3::Zero()) >= 0.5);
-  }
-  // Across trace(D) = 0 the two branches disagree for a non-rotation block:
-  // D = diag(2a, -a, -a) + eps I gives 0.5 (+O(eps)) on the trace >= 0 side
-  // and sqrt(1 + 4a) / 2 on the other. n is discontinuous there.
-  const double a = 0.01;
-  const Mat3 d = Vec3(2 * a, -a, -a).asDiagonal();
-  const double above = cc::PaperNorm<double>(d + 1e-9 * Mat3::Identity(), Vec3::Zero());
-  const double below = cc::PaperNorm<double>(d - 1e-9 * Mat3::Identity(), Vec3::Zero());
-  CHECK(above == Approx(0.5).margin(1e-8));
-  CHECK(below == Approx(0.5 * std::sqrt(1 + 4 * a)).margin(1e-8));
-  CHECK(below - above > 0.009);
+TEST_CASE("n(E) as released: 1 + |e|, as the residual e with a loss, blind to the rotation block",
+          "[solver][ceres]") {
+  CHECK(cc::ReleasedNorm<double>(Vec3::Zero()) == 1.0);
+  CHECK(cc::ReleasedNorm<double>(Vec3(0.003, -0.004, 0.0)) == Approx(1.005).epsilon(1e-15));
   // The translation norm has a finite (zero) derivative at 0 under autodiff.
   using Jet = ceres::Jet<double, 3>;
   const Eigen::Matrix<Jet, 3, 1> zero(Jet(0.0, 0), Jet(0.0, 1), Jet(0.0, 2));
   const Jet norm = cc::SafeNorm(zero);
   CHECK(norm.a == 0.0);
   CHECK(norm.v.allFinite());
-}
 
-// One LM run on the summed n(E) view costs of zc1 or zc2 from a start, as
-// the study ran it; returns the end (X, Z) and its cost.
-template <cc::Residual kResidual>
-double SingleViewCostRun(const Problem& problem, const Estimate& start, Rigid* x, Rigid* z) {
-  Point p(start.tool_from_cam, *start.base_from_target);
-  ceres::Problem lm;
-  for (double* q : {p.q_x, p.q_z}) lm.AddParameterBlock(q, 4, new ceres::EigenQuaternionManifold);
-  for (const View& v : problem.views) {
-    lm.AddResidualBlock(
-        cc::NewViewCost<kResidual, cc::Aggregation::kPaperNorm>(v.base_from_tool, v.cam_from_target),
-        nullptr, p.q_x, p.t_x, p.q_z, p.t_z);
+  // The loss makes Ceres' cost 1/2 rho(|e|^2) the released 1/2 n(E)^2, with
+  // rho' and rho'' its derivatives in s = |e|^2 (finite at e = 0).
+  const cc::ReleasedNormLoss loss;
+  for (const double n : {0.0, 1e-6, 0.004, 0.3}) {
+    const double s = n * n;
+    double rho[3], above[3], below[3];
+    loss.Evaluate(s, rho);
+    CHECK(rho[0] == Approx(std::pow(cc::ReleasedNorm<double>(Vec3(n, 0, 0)), 2)).epsilon(1e-15));
+    CHECK(std::isfinite(rho[1]));
+    CHECK(std::isfinite(rho[2]));
+    if (n < 1e-5) continue;
+    const double h = 1e-4 * s;
+    loss.Evaluate(s + h, above);
+    loss.Evaluate(s - h, below);
+    CHECK(rho[1] == Approx((above[0] - below[0]) / (2 * h)).epsilon(1e-6));
+    CHECK(rho[2] == Approx((above[1] - below[1]) / (2 * h)).epsilon(1e-6));
   }
-  ceres::Solver::Options o;
-  o.linear_solver_type = ceres::DENSE_QR;
-  o.function_tolerance = o.parameter_tolerance = 1e-12;
-  o.gradient_tolerance = 1e-20;
-  o.max_num_iterations = 1000;
-  ceres::Solver::Summary summary;
-  ceres::Solve(o, &lm, &summary);
-  const auto read = [](const double* q, const double* t) {
-    return MakeRigid(Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized(),
-                     Vec3(t[0], t[1], t[2]));
-  };
-  *x = read(p.q_x, p.t_x);
-  *z = read(p.q_z, p.t_z);
-  return summary.final_cost;
-}
 
-TEST_CASE("one LM run of the paper's zc1 / zc2 stalls on a fold; the methods' second start "
-          "reaches the truth",
-          "[solver][ceres]") {
-  // On exact data the truth minimises every n(E) (each residual 0.5, cost
-  // N / 8 in Ceres' 1/2 sum r^2), but n is kinked there and jumps where
-  // RotationMatrixToQuaternion changes branch (see the test above). From the
-  // 10 deg / 50 mm start a single LM run, as in the study, creeps onto such
-  // a fold and stops ("parameter tolerance reached") at a point of higher
-  // cost, although the cost falls all the way along the straight path from
-  // there to the truth: measured 0.06 rad / 26 mm (zc1) and 0.08 rad / 29 mm
-  // (zc2) off X; from a 0.3 deg start still ~2.5e-3 rad off. Where it stops,
-  // one view's D sits on a branch switch: zc1 on a tie of the two largest
-  // diagonal entries (with trace(D) < 0), zc2 on trace(D) = 0. So ceres.zc1
-  // and ceres.zc2 minimise the same cost from a second start too, their
-  // smooth block twin's optimum, and keep the lower end: the truth here.
+  // At the truth of exact data every e vanishes: every n(E) is 1.
   SceneSpec spec;
   const Problem problem = MakeSyntheticProblem(spec);
-  const double truth_cost = problem.views.size() * 0.5 * 0.5 * 0.5;
-  for (const std::string name : {"ceres.zc1", "ceres.zc2"}) {
-    INFO(name);
-    Rigid x, z;
-    const double stalled_cost =
-        name == "ceres.zc1"
-            ? SingleViewCostRun<cc::Residual::kZc1>(problem, PerturbedStart(spec), &x, &z)
-            : SingleViewCostRun<cc::Residual::kZc2>(problem, PerturbedStart(spec), &x, &z);
-    CHECK(stalled_cost > truth_cost + 1e-3);
-    CHECK(RotationError(x, spec.tool_from_cam) > 1e-2);
-    CHECK(RotationError(x, spec.tool_from_cam) < Rad(10));
-    // The fold: the smallest distance of a view's D to a branch switch.
-    double closest = 1.0;
-    for (const View& v : problem.views) {
-      const Rigid tool_from_base = v.base_from_tool.inverse();
-      const Mat3 d = name == "ceres.zc1"
-                         ? Mat3((tool_from_base * z).linear() - (x * v.cam_from_target).linear())
-                         : Mat3(tool_from_base.linear() -
-                                (x * v.cam_from_target * z.inverse()).linear());
-      Vec3 diagonal = d.diagonal();
-      std::sort(diagonal.data(), diagonal.data() + 3);
-      closest = std::min(closest, name == "ceres.zc1" && d.trace() < 0
-                                      ? diagonal(2) - diagonal(1)
-                                      : std::abs(d.trace()));
-    }
-    CHECK(closest < 1e-9);
+  const View& v = problem.views[2];
+  const Point truth(spec.tool_from_cam, spec.base_from_target);
+  double e[3];
+  const cc::ViewCost<cc::Residual::kZc2, cc::Aggregation::kTranslation> zc2(v.base_from_tool,
+                                                                            v.cam_from_target);
+  REQUIRE(zc2(truth.q_x, truth.t_x, truth.q_z, truth.t_z, e));
+  CHECK(Vec3(e[0], e[1], e[2]).norm() < 1e-12);
+  const Motion m = ConsecutiveMotions(problem)[4];
+  const cc::MotionCost<cc::Residual::kXc1, cc::Aggregation::kTranslation> xc1(m.tool_j_from_tool_i,
+                                                                              m.cam_j_from_cam_i);
+  REQUIRE(xc1(truth.q_x, truth.t_x, e));
+  CHECK(Vec3(e[0], e[1], e[2]).norm() < 1e-12);
 
-    // The method: both starts, the lower end kept, and said so.
-    Estimate estimate;
-    const SolverSummary summary = Run(name, WithStart(PerturbedStart(spec)), problem, &estimate);
-    INFO(summary.message);
-    REQUIRE(summary.success);
-    CHECK(summary.message.find("kept the " + name + "_block start") != std::string::npos);
-    CHECK(summary.message.find("n(E) is non-smooth") != std::string::npos);
-    CHECK(summary.final_cost < stalled_cost - 1e-3);
-    CHECK(summary.final_cost == Approx(truth_cost).epsilon(1e-9));
-    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK(RotationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
-    CHECK(TranslationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
+  // zc1: inv(A_i) Z - X B_i has the translation R_Ai^T (t_Z - t_Ai) - R_X t_Bi
+  // - t_X, without Z's rotation: any R_Z gives the same residual.
+  const cc::ViewCost<cc::Residual::kZc1, cc::Aggregation::kTranslation> zc1(v.base_from_tool,
+                                                                            v.cam_from_target);
+  const Point off = GenericPoint(spec);
+  Point spun = off;
+  Point::Write(MakeRigid(RotationFromAxisAngle(Vec3(1.0, -0.5, 2.0)), Vec3::Zero()), spun.q_z,
+               spun.t_z);
+  std::copy(off.t_z, off.t_z + 3, spun.t_z);
+  double e_off[3], e_spun[3];
+  REQUIRE(zc1(off.q_x, off.t_x, off.q_z, off.t_z, e_off));
+  REQUIRE(zc1(spun.q_x, spun.t_x, spun.q_z, spun.t_z, e_spun));
+  CHECK(Vec3(e_off[0], e_off[1], e_off[2]).norm() > 1e-3);
+  for (int k = 0; k < 3; ++k) CHECK(e_spun[k] == Approx(e_off[k]).epsilon(1e-14));
+  // zc2: inv(A_i) - X B_i inv(Z) has the translation ... + R_X R_Bi R_Z^T t_Z:
+  // Z enters only through R_Z^T t_Z, so a Z turned about the origin with
+  // R_Z^T t_Z kept gives the same residual.
+  const cc::ViewCost<cc::Residual::kZc2, cc::Aggregation::kTranslation> zc2_off(v.base_from_tool,
+                                                                                v.cam_from_target);
+  const Rigid z_off = MakeRigid(Eigen::Quaterniond(off.q_z[3], off.q_z[0], off.q_z[1], off.q_z[2]),
+                                Vec3(off.t_z[0], off.t_z[1], off.t_z[2]));
+  const Mat3 turn = RotationFromAxisAngle(Vec3(0.4, 0.1, -0.3));
+  Point::Write(MakeRigid(Mat3(turn * z_off.linear()), Vec3(turn * z_off.translation())), spun.q_z,
+               spun.t_z);
+  REQUIRE(zc2_off(off.q_x, off.t_x, off.q_z, off.t_z, e_off));
+  REQUIRE(zc2_off(spun.q_x, spun.t_x, spun.q_z, spun.t_z, e_spun));
+  for (int k = 0; k < 3; ++k) CHECK(e_spun[k] == Approx(e_off[k]).margin(1e-14));
+}
+
+TEST_CASE("one LM run of the released n(E) reaches the truth of exact data", "[solver][ceres]") {
+  // n(E) is kinked at the truth (|e| at e = 0). Given to LM as the single
+  // residual 1 + |e|, Gauss-Newton does not see |e|'s curvature: measured
+  // from these starts, zc1 and zc2 crawl for 1000 iterations without
+  // converging in 19 and 20 of 20 scenes, xc1 and xc2 reach 4e-10 and 7e-10
+  // rad in ~100 iterations. As e with ReleasedNormLoss (the same cost), one
+  // run from the start reaches 1e-11 rad (measured worst of the 20: zc1 1e-11,
+  // zc2 2e-12, xc1 and xc2 <= 1e-13) in 4-5 iterations.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss;
+  auto direction = [&] { return Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized(); };
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    SceneSpec spec;
+    spec.seed = seed;
+    const Problem problem = MakeSyntheticProblem(spec);
+    Estimate start;
+    start.tool_from_cam =
+        spec.tool_from_cam *
+        MakeRigid(RotationFromAxisAngle(Rad(10) * direction()), 0.05 * direction());
+    start.base_from_target =
+        spec.base_from_target *
+        MakeRigid(RotationFromAxisAngle(Rad(10) * direction()), 0.05 * direction());
+    for (const std::string name : {"ceres.xc1", "ceres.xc2", "ceres.zc1", "ceres.zc2"}) {
+      Estimate estimate;
+      const SolverSummary summary = Run(name, WithStart(start), problem, &estimate);
+      INFO("seed " << seed << ": " << summary.message);
+      REQUIRE(summary.success);
+      CHECK(summary.iterations < 20);
+      CHECK(summary.message.find("n(E) is non-smooth") != std::string::npos);
+      // Each view or motion costs 1/2 at the truth.
+      const double truth_cost =
+          0.5 * (name[6] == 'x' ? problem.views.size() - 1 : problem.views.size());
+      CHECK(summary.final_cost == Approx(truth_cost).epsilon(1e-12));
+      CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-10);
+      CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-10);
+      CHECK_FALSE(estimate.base_from_target.has_value());  // core's chordal average
+    }
   }
 }
 
@@ -450,24 +455,19 @@ TEST_CASE("cost functor Jacobians pass ceres::GradientChecker", "[solver][ceres]
 
   SECTION("pose residuals, n(E) and block") {
     using namespace cc;
-    // Generic data too: on exact data trace(A_ij - X B_ij inv(X)) = tr(R_Aij) -
-    // tr(R_Bij) = 0 for every X (conjugation keeps the trace), so xc2's n(E)
-    // sits on the branch boundary of RotationMatrixToQuaternion and rounding
-    // picks the branch. One degree of noise on A_ij moves it off.
-    const Rigid one_degree = MakeRigid(RotationFromAxisAngle(Rad(1) * Vec3::UnitY()), Vec3::Zero());
-    const Rigid a = m.tool_j_from_tool_i * one_degree;
+    const Rigid& a = m.tool_j_from_tool_i;
     const Rigid& b = m.cam_j_from_cam_i;
     std::vector<std::unique_ptr<ceres::CostFunction>> motion_costs, view_costs;
-    motion_costs.emplace_back(NewMotionCost<Residual::kXc1, Aggregation::kPaperNorm>(a, b));
-    motion_costs.emplace_back(NewMotionCost<Residual::kXc2, Aggregation::kPaperNorm>(a, b));
+    motion_costs.emplace_back(NewMotionCost<Residual::kXc1, Aggregation::kTranslation>(a, b));
+    motion_costs.emplace_back(NewMotionCost<Residual::kXc2, Aggregation::kTranslation>(a, b));
     motion_costs.emplace_back(NewMotionCost<Residual::kXc1, Aggregation::kBlock>(a, b, 0.3));
     motion_costs.emplace_back(NewMotionCost<Residual::kXc2, Aggregation::kBlock>(a, b, 0.3));
     const Rigid& base_from_tool = v.base_from_tool;
     const Rigid& cam_from_target = v.cam_from_target;
     view_costs.emplace_back(
-        NewViewCost<Residual::kZc1, Aggregation::kPaperNorm>(base_from_tool, cam_from_target));
+        NewViewCost<Residual::kZc1, Aggregation::kTranslation>(base_from_tool, cam_from_target));
     view_costs.emplace_back(
-        NewViewCost<Residual::kZc2, Aggregation::kPaperNorm>(base_from_tool, cam_from_target));
+        NewViewCost<Residual::kZc2, Aggregation::kTranslation>(base_from_tool, cam_from_target));
     view_costs.emplace_back(
         NewViewCost<Residual::kZc1, Aggregation::kBlock>(base_from_tool, cam_from_target, 0.5));
     view_costs.emplace_back(
@@ -478,7 +478,9 @@ TEST_CASE("cost functor Jacobians pass ceres::GradientChecker", "[solver][ceres]
     }
     for (size_t k = 0; k < view_costs.size(); ++k) {
       const double step = k < 2 ? 1e-5 : 1e-2;
-      CHECK(Probe(*view_costs[k], x_and_z, {true, false, true, false}, step) < 1e-6);
+      // zc1's n(E) does not depend on Z's rotation.
+      const std::vector<bool> unused = {false, false, k == 0, false};
+      CHECK(Probe(*view_costs[k], x_and_z, {true, false, true, false}, step, unused) < 1e-6);
     }
   }
 
@@ -587,5 +589,195 @@ TEST_CASE("ceres solvers fail cleanly, with a one-line reason", "[solver][ceres]
     CHECK(s.termination == "NO_CONVERGENCE");
     CHECK(s.iterations == 2);
     CHECK(estimate.tool_from_cam.isApprox(untouched));  // no silently wrong matrix
+  }
+}
+
+namespace {
+
+// problem.h's perturbation from an estimate to the truth: truth = est *
+// (Exp(dtheta), dt) in rotation, t_truth = t_est + dt.
+Vec6 OwnAxesError(const Rigid& estimate, const Rigid& truth) {
+  Vec6 e;
+  e << AxisAngleFromRotation(estimate.linear().transpose() * truth.linear()),
+      truth.translation() - estimate.translation();
+  return e;
+}
+
+// A copy of the problem with Gaussian pixel noise of sigma px.
+Problem WithPixelNoise(const Problem& exact, double sigma, std::mt19937_64* rng) {
+  std::normal_distribution<double> gauss(0.0, sigma);
+  Problem noisy = exact;
+  for (View& v : noisy.views) {
+    for (Vec2& p : v.pixels) p += Vec2(gauss(*rng), gauss(*rng));
+  }
+  return noisy;
+}
+
+// A copy with each camera pose B_i moved by a random rotation and
+// translation of about deg and mm (per axis, Gaussian), for the pose costs.
+Problem WithPoseNoise(const Problem& exact, double deg, double mm, std::mt19937_64* rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const auto draw = [&] { return Vec3(gauss(*rng), gauss(*rng), gauss(*rng)); };
+  Problem noisy = exact;
+  for (View& v : noisy.views) {
+    v.cam_from_target =
+        MakeRigid(RotationFromAxisAngle(Rad(deg) * draw()), 1e-3 * mm * draw()) * v.cam_from_target;
+  }
+  return noisy;
+}
+
+}  // namespace
+
+TEST_CASE("Ceres 2.1's EigenQuaternionManifold::Plus rotates by 2|d| in the parent frame",
+          "[solver][ceres][uncertainty]") {
+  // The solvers turn the tangent covariance into problem.h's right
+  // perturbation with dtheta = 2 R^T d on this ground.
+  const Rigid x = DefaultToolFromCam();
+  Point p(x, x);
+  const double d[3] = {1e-3, -2e-3, 0.5e-3};
+  double moved[4];
+  ceres::EigenQuaternionManifold manifold;
+  REQUIRE(manifold.Plus(p.q_x, d, moved));
+  const Mat3 r_moved =
+      Eigen::Quaterniond(moved[3], moved[0], moved[1], moved[2]).toRotationMatrix();
+  const Vec3 delta(d[0], d[1], d[2]);
+  const Mat3 left = RotationFromAxisAngle(2.0 * delta) * x.linear();
+  const Mat3 right = x.linear() * RotationFromAxisAngle(2.0 * x.linear().transpose() * delta);
+  CHECK((r_moved - left).cwiseAbs().maxCoeff() < 1e-14);
+  CHECK((r_moved - right).cwiseAbs().maxCoeff() < 1e-14);
+  CHECK(GeodesicAngle(r_moved, RotationFromAxisAngle(delta) * x.linear()) > 1e-3);
+}
+
+TEST_CASE("rp1's Jacobian covariance is s^2 (J^T J)^-1 about the estimates' own axes",
+          "[solver][ceres][uncertainty]") {
+  // An independent Jacobian: central differences of rp1's residuals in
+  // problem.h's parameters, R = R_est Exp(dtheta), t = t_est + dt, for X
+  // and Z, at the solver's optimum of a small noisy problem.
+  SceneSpec spec;
+  spec.num_views = 5;
+  std::mt19937_64 rng(5);
+  const Problem problem = WithPixelNoise(MakeSyntheticProblem(spec), 0.5, &rng);
+  Estimate estimate;
+  const SolverSummary summary =
+      Run("ceres.rp1", WithStart(PerturbedStart(spec)), problem, &estimate);
+  INFO(summary.message);
+  REQUIRE(summary.success);
+  REQUIRE(estimate.uncertainty);
+  CHECK(estimate.uncertainty->source == UncertaintySource::kJacobian);
+  REQUIRE(estimate.uncertainty->base_from_target);
+
+  auto residuals = [&](const Eigen::Matrix<double, 12, 1>& delta) {
+    const auto perturb = [](const Rigid& a, const Vec3& dtheta, const Vec3& dt) {
+      return MakeRigid(Mat3(a.linear() * RotationFromAxisAngle(dtheta)),
+                       Vec3(a.translation() + dt));
+    };
+    const Point at(perturb(estimate.tool_from_cam, delta.segment<3>(0), delta.segment<3>(3)),
+                   perturb(*estimate.base_from_target, delta.segment<3>(6), delta.segment<3>(9)));
+    std::vector<double> all;
+    for (const View& v : problem.views) {
+      const cc::ViewReprojectionCost cost(problem.camera->K, v.base_from_tool,
+                                          {v.target_points, v.pixels}, false);
+      std::vector<double> r(2 * v.target_points.size());
+      REQUIRE(cost(at.q_x, at.t_x, at.q_z, at.t_z, r.data()));
+      all.insert(all.end(), r.begin(), r.end());
+    }
+    return Eigen::VectorXd(Eigen::Map<Eigen::VectorXd>(all.data(), all.size()));
+  };
+  const Eigen::VectorXd r0 = residuals(Eigen::Matrix<double, 12, 1>::Zero());
+  Eigen::MatrixXd jacobian(r0.size(), 12);
+  for (int k = 0; k < 12; ++k) {
+    Eigen::Matrix<double, 12, 1> step = Eigen::Matrix<double, 12, 1>::Zero();
+    step(k) = 1e-6;
+    jacobian.col(k) = (residuals(step) - residuals(-step)) / 2e-6;
+  }
+  const double variance = r0.squaredNorm() / (r0.size() - 12);
+  const Eigen::MatrixXd expected = variance * (jacobian.transpose() * jacobian).inverse();
+  const Mat6 x_expected = expected.topLeftCorner<6, 6>();
+  const Mat6 z_expected = expected.bottomRightCorner<6, 6>();
+  INFO("expected X\n" << x_expected << "\nsolver X\n" << estimate.uncertainty->tool_from_cam);
+  CHECK((estimate.uncertainty->tool_from_cam - x_expected).norm() < 1e-5 * x_expected.norm());
+  CHECK((*estimate.uncertainty->base_from_target - z_expected).norm() < 1e-5 * z_expected.norm());
+}
+
+TEST_CASE("rp1's predicted sigma of X agrees with the Monte-Carlo spread under pixel noise",
+          "[solver][ceres][uncertainty]") {
+  // 12 views, 0.5 px noise, 80 trials of the same scene; the error about the
+  // estimate's own axes (rad, m) per component.
+  SceneSpec spec;
+  const Problem exact = MakeSyntheticProblem(spec);
+  Estimate truth;
+  truth.tool_from_cam = spec.tool_from_cam;
+  truth.base_from_target = spec.base_from_target;
+  std::mt19937_64 rng(11);
+  constexpr int kTrials = 80;
+  Vec6 sum_squares_x = Vec6::Zero(), sum_variance_x = Vec6::Zero();
+  Vec6 sum_squares_z = Vec6::Zero(), sum_variance_z = Vec6::Zero();
+  int inside_x = 0, inside_z = 0;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    const Problem noisy = WithPixelNoise(exact, 0.5, &rng);
+    Estimate estimate;
+    const SolverSummary summary = Run("ceres.rp1", WithStart(truth), noisy, &estimate);
+    INFO("trial " << trial << ": " << summary.message);
+    REQUIRE(summary.success);
+    REQUIRE(estimate.uncertainty);
+    REQUIRE(estimate.uncertainty->base_from_target);
+    const Vec6 ex = OwnAxesError(estimate.tool_from_cam, spec.tool_from_cam);
+    const Vec6 ez = OwnAxesError(*estimate.base_from_target, spec.base_from_target);
+    const Vec6 vx = estimate.uncertainty->tool_from_cam.diagonal();
+    const Vec6 vz = estimate.uncertainty->base_from_target->diagonal();
+    sum_squares_x += ex.cwiseAbs2();
+    sum_squares_z += ez.cwiseAbs2();
+    sum_variance_x += vx;
+    sum_variance_z += vz;
+    for (int k = 0; k < 6; ++k) {
+      inside_x += std::abs(ex(k)) < 1.96 * std::sqrt(vx(k));
+      inside_z += std::abs(ez(k)) < 1.96 * std::sqrt(vz(k));
+    }
+  }
+  const Vec6 ratio_x = (sum_variance_x.array() / sum_squares_x.array()).sqrt();
+  const Vec6 ratio_z = (sum_variance_z.array() / sum_squares_z.array()).sqrt();
+  const double coverage_x = inside_x / (6.0 * kTrials);
+  const double coverage_z = inside_z / (6.0 * kTrials);
+  INFO("predicted / Monte-Carlo sigma, X: " << ratio_x.transpose()
+                                            << "; Z: " << ratio_z.transpose());
+  INFO("95% coverage X " << coverage_x << ", Z " << coverage_z);
+  for (int k = 0; k < 6; ++k) {
+    CHECK(std::abs(ratio_x(k) - 1.0) < 0.3);
+    CHECK(std::abs(ratio_z(k) - 1.0) < 0.3);
+  }
+  CHECK(coverage_x >= 0.90);
+  CHECK(coverage_x <= 0.99);
+  CHECK(coverage_z >= 0.90);
+  CHECK(coverage_z <= 0.99);
+}
+
+TEST_CASE("least-squares methods report a Jacobian covariance, n(E) methods none",
+          "[solver][ceres][uncertainty]") {
+  SceneSpec spec;
+  std::mt19937_64 rng(3);
+  const Problem problem =
+      WithPoseNoise(WithPixelNoise(MakeSyntheticProblem(spec), 0.5, &rng), 0.1, 0.5, &rng);
+  for (const std::string& name : kAllCeres) {
+    Estimate estimate;
+    const SolverSummary summary = Run(name, WithStart(PerturbedStart(spec)), problem, &estimate);
+    INFO(summary.message);
+    REQUIRE(summary.success);
+    const bool n_of_e =
+        name == "ceres.xc1" || name == "ceres.xc2" || name == "ceres.zc1" || name == "ceres.zc2";
+    REQUIRE(estimate.uncertainty.has_value() == !n_of_e);
+    if (n_of_e) continue;
+    const Uncertainty& u = *estimate.uncertainty;
+    CHECK(u.source == UncertaintySource::kJacobian);
+    CHECK(u.base_from_target.has_value() == estimate.base_from_target.has_value());
+    std::vector<Mat6> covariances = {u.tool_from_cam};
+    if (u.base_from_target) covariances.push_back(*u.base_from_target);
+    for (const Mat6& c : covariances) {
+      CHECK(c.allFinite());
+      CHECK((c - c.transpose()).norm() <= 1e-9 * c.norm());
+      CHECK(Eigen::SelfAdjointEigenSolver<Mat6>(c).eigenvalues().minCoeff() > 0);
+      // Under 0.5 px: sub-degree and sub-centimetre 1-sigmas.
+      for (int k = 0; k < 3; ++k) CHECK(std::sqrt(c(k, k)) < Rad(1));
+      for (int k = 3; k < 6; ++k) CHECK(std::sqrt(c(k, k)) < 0.01);
+    }
   }
 }

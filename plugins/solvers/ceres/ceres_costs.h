@@ -10,36 +10,35 @@
 // rp1_ml adds one block n_i per view: the robot pose noise N_i as ZYX angles
 // (radians) and a translation (metres), see NoiseTransform.
 //
-//   // One residual n(A_ij X - X B_ij) for a motion (the paper's Xc1):
+//   // n(A_ij X - X B_ij) for a motion (the paper's Xc1): the residual e
+//   // with the loss that makes its cost 1/2 n(E)^2.
 //   using namespace rwhe::ceres_costs;
 //   problem.AddResidualBlock(
-//       NewMotionCost<Residual::kXc1, Aggregation::kPaperNorm>(
+//       NewMotionCost<Residual::kXc1, Aggregation::kTranslation>(
 //           motion.tool_j_from_tool_i, motion.cam_j_from_cam_i),
-//       nullptr, q_x, t_x);
+//       new ReleasedNormLoss, q_x, t_x);
 //
 // Two aggregations of a 4x4 difference matrix E = [D e; 0 0]:
-//  - kPaperNorm, n(E) = |quaternion of D| + |e| (one residual), the quaternion
-//    taken by ceres::RotationMatrixToQuaternion of the non-rotation block D.
-//    That conversion returns w = sqrt(trace(D) + 1) / 2 on its trace >= 0
-//    branch, so n(0) = 0.5: n is not zero at the truth. |q(D)| >= 0.5 for
-//    every D (on the other branch t^2 = 1 + 2 D_ii - trace > 1), so the truth
-//    is still each residual's minimum, but one at a kink (|q| - 0.5 ~ trace/4
-//    on one side), and n jumps where the conversion changes branch (trace(D)
-//    = 0; for trace < 0, a change of the largest diagonal entry), because
-//    the branches disagree for a non-rotation D. See ceres_solvers.cc for
-//    what this does to LM.
+//  - kTranslation: the 3 entries of e. With ReleasedNormLoss this is the
+//    study's n(E) as released, n(E) = 1 + |e| (ReleasedNorm; methods.md:
+//    MATLAB's quatnorm(rotm2quat(D)) is the squared norm of a unit
+//    quaternion, 1 for every D), one per view or motion, Ceres' cost
+//    1/2 sum n(E)^2. The rotation block D does not enter; the rotations are
+//    reached through the translations they multiply. n is 1 at the truth,
+//    not 0, and kinked there (|e| at e = 0).
 //  - kBlock: the 12 entries of the 3x4 block [D e / length_scale] (the
 //    solvers take the RMS camera-to-board distance), smooth and
 //    zero at the truth.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <ceres/autodiff_cost_function.h>
-#include <ceres/rotation.h>
+#include <ceres/loss_function.h>
 
 #include "rwhe/rigid.h"
 
@@ -88,15 +87,31 @@ T SafeNorm(const Eigen::Matrix<T, N, 1>& v) {
   return sqrt(squared);
 }
 
-// The paper's aggregation n(E) = |quaternion of D| + |e| of E = [D e; 0 0].
-// D is column-major in Eigen, which is the order RotationMatrixToQuaternion
-// reads (a transpose would only flip the sign of the vector part anyway).
+// The released n(E) = 1 + |e| of E = [D e; 0 0]; D does not enter (see the
+// top of this file). The solvers minimise it as e with ReleasedNormLoss.
 template <typename T>
-T PaperNorm(const Mat3T<T>& D, const Vec3T<T>& e) {
-  Eigen::Matrix<T, 4, 1> q;
-  ceres::RotationMatrixToQuaternion(D.data(), q.data());
-  return SafeNorm(q) + SafeNorm(e);
+T ReleasedNorm(const Vec3T<T>& e) {
+  return T(1.0) + SafeNorm(e);
 }
+
+// n(E) = 1 + |e| handed to Ceres as the residual e (Aggregation::
+// kTranslation) with this loss: rho(s) = (1 + sqrt(s))^2 of s = |e|^2, so
+// that Ceres' cost 1/2 rho(|e|^2) is 1/2 n(E)^2, the released cost itself.
+// LM then weights each block's J^T J by rho'(s) = 1 + 1 / |e| (Ceres skips
+// the curvature correction where rho'' < 0, as here), the iteratively
+// reweighted least squares of a sum of norms: the curvature of |e| that
+// the single residual 1 + |e| hides from Gauss-Newton. rho' and rho'' are
+// taken at |e| >= 1e-15 (m): infinite at e = 0, where the cost is kinked.
+class ReleasedNormLoss final : public ceres::LossFunction {
+ public:
+  void Evaluate(double s, double rho[3]) const override {
+    const double norm = std::sqrt(s);
+    rho[0] = 1.0 + 2.0 * norm + s;
+    const double r = std::max(norm, 1e-15);
+    rho[1] = 1.0 + 1.0 / r;
+    rho[2] = -0.5 / (r * r * r);
+  }
+};
 
 // log(cosh(x)) = |x| + log1p(exp(-2|x|)) - log 2, without overflow. Its
 // derivative is sign(x) (1 - 2 e / (1 + e)) = tanh(x) with e = exp(-2|x|);
@@ -118,18 +133,18 @@ enum class Residual {
   kZc2,  // views:   inv(A_i) - X B_i inv(Z)           (Tabb c2, eq. 11)
 };
 
-enum class Aggregation { kPaperNorm, kBlock };
+enum class Aggregation { kTranslation, kBlock };
 
 template <Aggregation kAggregation>
 constexpr int NumResiduals() {
-  return kAggregation == Aggregation::kPaperNorm ? 1 : 12;
+  return kAggregation == Aggregation::kTranslation ? 3 : 12;
 }
 
 // Writes the aggregated difference [D e] into residuals.
 template <Aggregation kAggregation, typename T>
 void Aggregate(const Mat3T<T>& D, const Vec3T<T>& e, double inv_length_scale, T* residuals) {
-  if (kAggregation == Aggregation::kPaperNorm) {
-    residuals[0] = PaperNorm(D, e);
+  if (kAggregation == Aggregation::kTranslation) {
+    for (int r = 0; r < 3; ++r) residuals[r] = e(r);
     return;
   }
   for (int c = 0; c < 3; ++c)

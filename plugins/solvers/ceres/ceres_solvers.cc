@@ -5,8 +5,8 @@
 //   name                 form  unknowns  residual                          default start
 //   ceres.xc1            AXXB  X         n(A_ij X - X B_ij)                opencv.li
 //   ceres.xc2            AXXB  X         n(A_ij - X B_ij inv(X))           opencv.li
-//   ceres.zc1            AXXB  X, Z      n(inv(A_i) Z - X B_i)             opencv.li
-//   ceres.zc2            AXZB  X, Z      n(inv(A_i) - X B_i inv(Z))        opencv.li
+//   ceres.zc1            AXXB  X (Z)     n(inv(A_i) Z - X B_i)             opencv.li
+//   ceres.zc2            AXZB  X (Z)     n(inv(A_i) - X B_i inv(Z))        opencv.li
 //   ceres.rx             AXXB  X         p_j - proj(inv(X) A_ij X B_i W)   ceres.zc2
 //   ceres.rp1            AXZB  X, Z      p_i - proj(inv(X) inv(A_i) Z W)   ceres.zc2
 //   ceres.rz             AXZB  X, Z      log(cosh(.)) of rp1's residual    ceres.zc2
@@ -17,33 +17,46 @@
 //                                        robot noise model's prior on N_i
 //   ceres.{xc1,xc2,zc1,zc2}_block        the 12 entries of the 3x4 error
 //                                        block instead of n(E)             as their twins
+// (core replaces the closed-form root of the chain with RunOptions::init.)
 //
-// n(E), the paper's aggregation, is |quaternion of E's 3x3 block D| +
-// |E's translation e|, the quaternion by ceres::RotationMatrixToQuaternion.
-// At the truth D = 0 and that conversion takes its trace >= 0 branch,
-// q = (0.5, 0, 0, 0): every residual is 0.5, not 0. Still |q(D)| >= 0.5 for
-// every D, so on exact data the truth minimises each residual, but n is
-//  - kinked there (|q| - 0.5 ~ trace(D) / 4 on one side, |e| at e = 0), and
-//  - discontinuous wherever the conversion changes branch for a non-rotation
-//    D: across trace(D) = 0, and, for trace(D) < 0, where the largest
-//    diagonal entry of D changes (the two sides' |q| differ by O(|D|)).
-// Gauss-Newton models it as a smooth problem with residual 0.5 and
-// overshoots; LM shrinks its trust region and creeps. One LM run, as in the
-// study, creeps into the truth for xc1 and xc2 on exact data (1e-8 rad or
-// better), but for zc1 and zc2 stops on a fold, a residual sitting on a
-// branch switch, 0.06-0.08 rad off from a 10 deg start, at a cost above the
-// truth's. So every n(E) method minimises its cost from two starts and keeps
-// the lower end (RunPaperNormFromTwoStarts): the initial guess, and the
-// optimum of its smooth _block twin started there. The cost is the
-// published one; only its minimisation is more thorough.
-// On real data n(E) is nearly flat across a family of ends, so a single
-// run's end depends on its start (kuka_1, zc1: 8.6 mm between the ends from
-// Li, Shah and Park); with the two starts the ends from those three agree
-// to 1e-5 mm for zc1 and 0.46 mm for zc2. A crawl can outlast
-// max_iterations: a start whose run does not converge is not kept, and the
-// method fails, with the reason, when neither converges. For xc2,
-// trace(D) = tr(R_Aij) - tr(R_Bij) whatever X (conjugation keeps the trace),
-// so its branch is fixed by the data (and by rounding on exact data).
+// n(E), as the study released it (ProposedAXXB.m, AXZB.m; methods.md), is
+// 1 + |e| for E = [D e; 0 0]: its quaternion term is the constant 1, so
+// only the translation column e of each difference counts, one residual per
+// motion or view, Ceres' cost 1/2 sum n(E)^2. What that implies:
+//  - The rotations are fitted only through the translations they multiply.
+//    xc1: e = R_Aij t_X + t_Aij - R_X t_Bij - t_X; xc2: e = t_Aij - R_X t_Bij
+//    - (I - R_X R_Bij R_X^T) t_X; both fix X.
+//  - zc1: inv(A_i) Z has the translation R_Ai^T (t_Z - t_Ai), so Z's rotation
+//    does not enter at all (held at its start here); t_Z does, and is a
+//    robust mean of the translations of A_i X B_i. zc2: the translation of
+//    X B_i inv(Z) is R_X (t_Bi - R_Bi R_Z^T t_Z) + t_X, so Z enters only
+//    through the 3-vector R_Z^T t_Z (minus the base origin in the target
+//    frame): 3 of its 6 degrees of freedom are unobservable, and LM's end
+//    along them depends on the path (kuka_1: the AXZB rrmse of LM's own Z
+//    was 4.88 px from one start and 6.67 px from another, at costs 4e-9
+//    apart, X 0.002 mm apart). So zc1 and zc2 report X only
+//    (Traits().estimates_base_from_target false) and core gives them the
+//    chordal average of A_i X B_i, as for every AX=XB method; that is how
+//    the paper can score Zc1 in the AXXB form, and Zc2's AXZB figures rest
+//    on a Z the cost does not determine.
+//  - n is 1 at the truth, not 0, and kinked there: 1 + |e| is not
+//    differentiable at e = 0, the minimum on exact data. Handed to LM as that
+//    one residual, Gauss-Newton's model J^T J misses |e|'s curvature
+//    (I - u u^T) / |e|, steps overshoot, LM shrinks its region and crawls:
+//    measured from 10 deg / 50 mm starts on 20 exact scenes, zc1 and zc2 ran
+//    out of 1000 iterations in 19 and 20 of them, and on kuka_1 zc1 did too.
+//    So each n(E) is handed to Ceres as the residual e with the loss
+//    rho(s) = (1 + sqrt(s))^2 (ceres_costs::ReleasedNormLoss): the same
+//    cost, 1/2 rho(|e|^2) = 1/2 n(E)^2, which LM now minimises by
+//    reweighted least squares (J^T J times rho' = 1 + 1 / |e|). One run from
+//    the start then reaches exact data's truth to 1e-11 rad in 4-5
+//    iterations, and on kuka_1 the ends from the initial guess and from the
+//    _block twin's optimum agree to 1e-9 in cost and 3e-4 mm in X: the
+//    earlier two-starts remedy (for the trace-based quaternion variant of n,
+//    which neither the paper's text nor its code has, now retired) is not
+//    needed.
+// The ends still sit at kinks where some e vanishes, so the success message
+// gives the final |gradient|, which does not vanish there.
 //
 // The _block variants are smooth and vanish at the truth: the 12 entries of
 // [D e / L], L the RMS camera-to-board distance |t(B_i)| over the views
@@ -53,6 +66,26 @@
 // and the cost does not depend on the unit of length. (Measured on kuka_1:
 // the motion-translation RMS, 0.40 m, as L gives xc1_block 2.87 px against
 // 2.56 px with this L; 1 m gives 2.60 px.)
+//
+// Uncertainty (Estimate::uncertainty, problem.h's convention: R = R_est
+// Exp(dtheta) about the estimate's own axes, t = t_est + dt) from the
+// Jacobian at the optimum, sigma^2 (J^T J)^-1 by ceres::Covariance (DENSE_SVD;
+// left empty when J is rank-deficient or the computation fails; the solve
+// stands), for the methods with a zero-mean least-squares residual:
+//  - the _block variants, rx (X only for xc*_block and rx), rp1 and rp1k
+//    (X's and Z's blocks of the joint covariance with the camera), with
+//    sigma^2 = 2 cost / (residuals - free parameters): the residuals are
+//    unweighted, their variance is estimated from the fit;
+//  - rz: its log(cosh(e)) residuals are not Gaussian and their Gauss-Newton
+//    matrix is not an inverse covariance; the covariance is rp1's (plain
+//    pixel residuals, scaled as above) at RZ's optimum;
+//  - rp1_ml: unscaled, its residuals being whitened already (the pixels by
+//    the sigma_px re-estimated from them, the N_i by the prior's given
+//    sigmas, which a common scale would wrongly stretch).
+// n(E) methods get none: 1 + |e| is not a zero-mean residual (core
+// jackknifes them). Measured on 12 generated views with 0.5 px noise (80
+// trials): rp1's predicted sigma of the 6 components of X within 0.97-1.14
+// of the Monte-Carlo spread (Z 0.88-1.18), 95% intervals covering 96% (Z 95%).
 //
 // rp1_ml (not in the study) is the maximum-likelihood form of rp1 under the
 // study's robot pose noise (../shared/reference/noise_model.md): each
@@ -86,9 +119,11 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -124,30 +159,34 @@ struct MethodInfo {
   const char* name;
   Formulation form;
   bool needs_pixels;
-  bool estimates_z;
-  bool paper_norm;  // the n(E) aggregation (xc1, xc2, zc1, zc2)
+  bool z_in_cost;    // Z = base_from_target is a parameter of the cost
+  bool estimates_z;  // ... and the method reports it (zc1: not, see the top)
+  bool nE;           // the released n(E) = 1 + |e| (xc1, xc2, zc1, zc2)
+  bool jacobian;     // fills Estimate::uncertainty from its Jacobian
   const char* default_init;
 };
 
 MethodInfo Info(Method method) {
   constexpr Formulation kAXXB = Formulation::kAXXB;
   constexpr Formulation kAXZB = Formulation::kAXZB;
-  //                                      form  pixels  Z      n(E)   default start
+  // clang-format off
+  //                                                  pixels Z cost Z out n(E)  Jacobian
   switch (method) {
-    case Method::kXc1: return {"ceres.xc1", kAXXB, false, false, true, "opencv.li"};
-    case Method::kXc2: return {"ceres.xc2", kAXXB, false, false, true, "opencv.li"};
-    case Method::kZc1: return {"ceres.zc1", kAXXB, false, true, true, "opencv.li"};
-    case Method::kZc2: return {"ceres.zc2", kAXZB, false, true, true, "opencv.li"};
-    case Method::kXc1Block: return {"ceres.xc1_block", kAXXB, false, false, false, "opencv.li"};
-    case Method::kXc2Block: return {"ceres.xc2_block", kAXXB, false, false, false, "opencv.li"};
-    case Method::kZc1Block: return {"ceres.zc1_block", kAXXB, false, true, false, "opencv.li"};
-    case Method::kZc2Block: return {"ceres.zc2_block", kAXZB, false, true, false, "opencv.li"};
-    case Method::kRX: return {"ceres.rx", kAXXB, true, false, false, "ceres.zc2"};
-    case Method::kRP1: return {"ceres.rp1", kAXZB, true, true, false, "ceres.zc2"};
-    case Method::kRZ: return {"ceres.rz", kAXZB, true, true, false, "ceres.zc2"};
-    case Method::kRP1K: return {"ceres.rp1k", kAXZB, true, true, false, "ceres.zc2"};
-    case Method::kRP1ML: return {"ceres.rp1_ml", kAXZB, true, true, false, "ceres.rp1"};
+    case Method::kXc1: return {"ceres.xc1", kAXXB, false, false, false, true, false, "opencv.li"};
+    case Method::kXc2: return {"ceres.xc2", kAXXB, false, false, false, true, false, "opencv.li"};
+    case Method::kZc1: return {"ceres.zc1", kAXXB, false, true, false, true, false, "opencv.li"};
+    case Method::kZc2: return {"ceres.zc2", kAXZB, false, true, false, true, false, "opencv.li"};
+    case Method::kXc1Block: return {"ceres.xc1_block", kAXXB, false, false, false, false, true, "opencv.li"};
+    case Method::kXc2Block: return {"ceres.xc2_block", kAXXB, false, false, false, false, true, "opencv.li"};
+    case Method::kZc1Block: return {"ceres.zc1_block", kAXXB, false, true, true, false, true, "opencv.li"};
+    case Method::kZc2Block: return {"ceres.zc2_block", kAXZB, false, true, true, false, true, "opencv.li"};
+    case Method::kRX: return {"ceres.rx", kAXXB, true, false, false, false, true, "ceres.zc2"};
+    case Method::kRP1: return {"ceres.rp1", kAXZB, true, true, true, false, true, "ceres.zc2"};
+    case Method::kRZ: return {"ceres.rz", kAXZB, true, true, true, false, true, "ceres.zc2"};
+    case Method::kRP1K: return {"ceres.rp1k", kAXZB, true, true, true, false, true, "ceres.zc2"};
+    case Method::kRP1ML: return {"ceres.rp1_ml", kAXZB, true, true, true, false, true, "ceres.rp1"};
   }
+  // clang-format on
   throw std::logic_error("unknown ceres Method");  // programmer error
 }
 
@@ -305,11 +344,11 @@ bool RunLevenbergMarquardt(
   summary->termination = ceres::TerminationTypeToString(s.termination_type);
   const std::string costs = ", cost " + Sci(s.initial_cost) + " -> " + Sci(s.final_cost);
   const std::string steps = std::to_string(summary->iterations) + " iterations";
-  // n(E) is not differentiable at its minima and jumps across folds: LM ends
-  // (or creeps) with a gradient that does not vanish. Said, so that nobody
+  // n(E) is not differentiable where an e vanishes, where its minima sit:
+  // LM ends with a gradient that does not vanish. Said, so that nobody
   // mistakes the end for a smooth stationary point.
   const std::string fold =
-      info.paper_norm && !s.iterations.empty()
+      info.nE && !s.iterations.empty()
           ? "; n(E) is non-smooth, final |gradient| " + Sci(s.iterations.back().gradient_max_norm)
           : "";
   if (s.termination_type == ceres::NO_CONVERGENCE) {
@@ -347,6 +386,7 @@ bool WriteEstimate(const MethodInfo& info, const Unknowns& u, Estimate* estimate
   estimate->tool_from_cam = x;
   estimate->base_from_target.reset();
   estimate->refined_camera.reset();
+  estimate->uncertainty.reset();
   if (info.estimates_z) {
     const Rigid z = Unknowns::Read(u.q_z, u.t_z);
     if (!IsRigid(z)) {
@@ -359,7 +399,94 @@ bool WriteEstimate(const MethodInfo& info, const Unknowns& u, Estimate* estimate
 }
 
 // ---------------------------------------------------------------------------
+// Uncertainty from the Jacobian at the optimum (problem.h's Uncertainty).
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The tangent sizes of the problem's free parameter blocks.
+int EffectiveParameters(const ceres::Problem& problem) {
+  std::vector<double*> blocks;
+  problem.GetParameterBlocks(&blocks);
+  int n = 0;
+  for (const double* b : blocks) {
+    if (!problem.IsParameterBlockConstant(b)) n += problem.ParameterBlockTangentSize(b);
+  }
+  return n;
+}
+
+// A (q, t) block pair's tangent covariance in problem.h's convention. Ceres
+// 2.1's EigenQuaternionManifold::Plus(q, d) is [cos|d|, sin|d| d / |d|] * q
+// (manifold.h; a left product): R(q + d) = Exp(2 d) R(q), a rotation of
+// angle 2 |d| about d in the parent frame. problem.h perturbs R on the
+// right, about its own axes: Exp(2 d) R = R Exp(2 R^T d), so dtheta = 2 R^T d
+// (the translation's tangent is dt itself).
+Mat6 ToOwnAxes(const Mat3& rotation, const Mat6& tangent) {
+  Mat6 map = Mat6::Identity();
+  map.topLeftCorner<3, 3>() = 2.0 * rotation.transpose();
+  return map * tangent * map.transpose();
+}
+
+// sigma^2 (J^T J)^-1 of X (and of Z with with_z) at the problem's current
+// point, u's arrays being its parameter blocks. With residual_variance,
+// sigma^2 = 2 cost / (residuals - free parameters); otherwise 1 (whitened
+// residuals). Empty when J is rank-deficient (Ceres' DENSE_SVD: a singular
+// value ratio below 1e-7) or the covariance cannot be computed: the solve
+// itself stands.
+std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Unknowns& u,
+                                               bool with_z, bool residual_variance) {
+  std::vector<const double*> blocks = {u.q_x, u.t_x};
+  if (with_z) blocks.insert(blocks.end(), {u.q_z, u.t_z});
+  for (const double* b : blocks) {
+    if (problem->IsParameterBlockConstant(b)) return std::nullopt;
+  }
+  double variance = 1.0;
+  if (residual_variance) {
+    double cost = 0;
+    const int dof = problem->NumResiduals() - EffectiveParameters(*problem);
+    if (dof <= 0 ||
+        !problem->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr)) {
+      return std::nullopt;
+    }
+    variance = 2.0 * cost / dof;
+  }
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (size_t a = 0; a < blocks.size(); ++a) {
+    for (size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+  }
+  ceres::Covariance::Options o;
+  o.algorithm_type = ceres::DENSE_SVD;
+  o.null_space_rank = 0;  // none dropped: rank deficiency fails Compute
+  o.num_threads = 1;
+  ceres::Covariance covariance(o);
+  const int n = 3 * static_cast<int>(blocks.size());
+  RowMajorMatrix tangent(n, n);
+  if (!covariance.Compute(pairs, problem) ||
+      !covariance.GetCovarianceMatrixInTangentSpace(blocks, tangent.data()) ||
+      !tangent.allFinite()) {
+    return std::nullopt;
+  }
+  tangent *= variance;
+  Uncertainty out;
+  out.source = UncertaintySource::kJacobian;
+  const Rigid x = Unknowns::Read(u.q_x, u.t_x);
+  out.tool_from_cam = ToOwnAxes(x.linear(), tangent.topLeftCorner<6, 6>());
+  if (with_z) {
+    const Rigid z = Unknowns::Read(u.q_z, u.t_z);
+    out.base_from_target = ToOwnAxes(z.linear(), tangent.bottomRightCorner<6, 6>());
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------
 // Residual blocks of each method.
+
+// The loss of an aggregation: n(E)'s through the translation, none else.
+// The problem owns it (one per block: Ceres' default ownership).
+template <Aggregation kAggregation>
+ceres::LossFunction* NewLoss() {
+  if (kAggregation == Aggregation::kTranslation) return new ceres_costs::ReleasedNormLoss;
+  return nullptr;
+}
 
 template <Residual kResidual, Aggregation kAggregation>
 void AddMotionCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
@@ -367,7 +494,7 @@ void AddMotionCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
   for (const Motion& m : ConsecutiveMotions(data)) {
     problem->AddResidualBlock(ceres_costs::NewMotionCost<kResidual, kAggregation>(
                                   m.tool_j_from_tool_i, m.cam_j_from_cam_i, length_scale),
-                              nullptr, u->q_x, u->t_x);
+                              NewLoss<kAggregation>(), u->q_x, u->t_x);
   }
 }
 
@@ -377,7 +504,7 @@ void AddViewCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
   for (const View& v : data.views) {
     problem->AddResidualBlock(ceres_costs::NewViewCost<kResidual, kAggregation>(
                                   v.base_from_tool, v.cam_from_target, length_scale),
-                              nullptr, u->q_x, u->t_x, u->q_z, u->t_z);
+                              NewLoss<kAggregation>(), u->q_x, u->t_x, u->q_z, u->t_z);
   }
 }
 
@@ -490,30 +617,36 @@ bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, b
 }
 
 // ---------------------------------------------------------------------------
-// One LM run, and the n(E) methods' two starts.
+// One LM run.
 
 // Builds the method's problem on u (which holds the start) and runs LM; u
-// gets the end. For rp1k, *camera_model is filled.
+// gets the end. For rp1k, *camera_model is filled. With uncertainty, a
+// method with a Jacobian covariance (MethodInfo::jacobian) gets it there
+// (left empty when it cannot be computed).
 void RunFrom(Method method, const SolverOptions& options, const Problem& data, Unknowns* u,
-             CameraModel* camera_model, SolverSummary* summary) {
+             CameraModel* camera_model, SolverSummary* summary,
+             std::optional<Uncertainty>* uncertainty = nullptr) {
   const MethodInfo info = Info(method);
   ceres::Problem problem;
   AddRigidBlock(u->q_x, u->t_x, &problem);
-  if (info.estimates_z) AddRigidBlock(u->q_z, u->t_z, &problem);
+  if (info.z_in_cost) AddRigidBlock(u->q_z, u->t_z, &problem);
+  // zc1's residual does not depend on Z's rotation (see the top of this
+  // file): held at its start rather than left to LM's damping alone.
+  if (method == Method::kZc1) problem.SetParameterBlockConstant(u->q_z);
 
   size_t corners = 0;
   switch (method) {
     case Method::kXc1:
-      AddMotionCosts<Residual::kXc1, Aggregation::kPaperNorm>(data, u, &problem);
+      AddMotionCosts<Residual::kXc1, Aggregation::kTranslation>(data, u, &problem);
       break;
     case Method::kXc2:
-      AddMotionCosts<Residual::kXc2, Aggregation::kPaperNorm>(data, u, &problem);
+      AddMotionCosts<Residual::kXc2, Aggregation::kTranslation>(data, u, &problem);
       break;
     case Method::kZc1:
-      AddViewCosts<Residual::kZc1, Aggregation::kPaperNorm>(data, u, &problem);
+      AddViewCosts<Residual::kZc1, Aggregation::kTranslation>(data, u, &problem);
       break;
     case Method::kZc2:
-      AddViewCosts<Residual::kZc2, Aggregation::kPaperNorm>(data, u, &problem);
+      AddViewCosts<Residual::kZc2, Aggregation::kTranslation>(data, u, &problem);
       break;
     case Method::kXc1Block:
       AddMotionCosts<Residual::kXc1, Aggregation::kBlock>(data, u, &problem);
@@ -549,7 +682,23 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
                     : "no view has board corners",
                 summary);
   }
-  RunLevenbergMarquardt(info, options, &problem, summary);
+  if (!RunLevenbergMarquardt(info, options, &problem, summary) || !uncertainty || !info.jacobian) {
+    return;
+  }
+  if (method == Method::kRZ) {
+    // log(cosh(e)) is not a zero-mean Gaussian residual, and its Gauss-Newton
+    // matrix is not the inverse covariance: the covariance is that of rp1's
+    // plain pixel residuals, at RZ's optimum.
+    Unknowns at = *u;
+    ceres::Problem rp1;
+    AddRigidBlock(at.q_x, at.t_x, &rp1);
+    AddRigidBlock(at.q_z, at.t_z, &rp1);
+    AddViewReprojectionCosts(data, false, &at, &rp1);
+    *uncertainty = JacobianUncertainty(&rp1, at, true, true);
+  } else {
+    // rp1k: X's and Z's blocks of the joint covariance with the camera.
+    *uncertainty = JacobianUncertainty(&problem, *u, info.estimates_z, true);
+  }
 }
 
 // " (reason...)" of a RunLevenbergMarquardt success message: what follows
@@ -558,62 +707,6 @@ std::string KeptReason(const std::string& message) {
   const size_t costs = message.rfind(" -> ");
   const size_t open = costs == std::string::npos ? costs : message.find(" (", costs);
   return open == std::string::npos ? std::string() : message.substr(open);
-}
-
-// The block twin of an n(E) method.
-Method SmoothTwin(Method method) {
-  switch (method) {
-    case Method::kXc1: return Method::kXc1Block;
-    case Method::kXc2: return Method::kXc2Block;
-    case Method::kZc1: return Method::kZc1Block;
-    case Method::kZc2: return Method::kZc2Block;
-    default: throw std::logic_error("SmoothTwin of a method without n(E)");  // programmer error
-  }
-}
-
-// n(E) methods: LM cannot be trusted to descend a kinked, folded cost (see
-// the top of this file), so the same cost is minimised from two starts, and
-// the lower end is kept: (1) the initial guess, as in the study; (2) the
-// optimum of the smooth block twin, itself started from the initial guess.
-// On exact data (2) is the truth, which minimises n(E); on real data this
-// never returns a higher n(E) cost than the study's single run. The summary
-// counts the iterations of all three runs and says which end was kept.
-void RunPaperNormFromTwoStarts(Method method, const SolverOptions& options, const Problem& data,
-                               Unknowns* u, SolverSummary* summary) {
-  const MethodInfo info = Info(method);
-  const MethodInfo twin_info = Info(SmoothTwin(method));
-  CameraModel unused;
-  Unknowns from_init = *u;
-  SolverSummary init_run;
-  RunFrom(method, options, data, &from_init, &unused, &init_run);
-
-  Unknowns from_twin = *u;
-  SolverSummary twin_run, twin_polish;
-  RunFrom(SmoothTwin(method), options, data, &from_twin, &unused, &twin_run);
-  if (twin_run.success) RunFrom(method, options, data, &from_twin, &unused, &twin_polish);
-
-  const bool keep_twin =
-      twin_polish.success && (!init_run.success || twin_polish.final_cost < init_run.final_cost);
-  *summary = keep_twin ? twin_polish : init_run;
-  *u = keep_twin ? from_twin : from_init;
-  summary->iterations = init_run.iterations + twin_run.iterations + twin_polish.iterations;
-  summary->initial_cost = init_run.initial_cost;
-  if (!summary->success) return;  // the initial guess's failure, with its reason
-  const std::string ends =
-      twin_polish.success
-          ? "from the initial guess (" +
-                (init_run.success ? "to cost " + Sci(init_run.final_cost, 8)
-                                  : "failed: " + init_run.message) +
-                ") and from " +
-                twin_info.name + "'s optimum (to " + Sci(twin_polish.final_cost, 8) +
-                "), kept the " +
-                (keep_twin ? std::string(twin_info.name) + " start" : "initial-guess start")
-          : std::string("from the initial guess only (") + twin_info.name + ": " +
-                (twin_run.success ? twin_polish.message : twin_run.message) + ")";
-  summary->message = std::string(info.name) + ": LM converged in " +
-                     std::to_string(summary->iterations) + " iterations in all, cost " +
-                     Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) +
-                     KeptReason(summary->message) + "; n(E) minimised " + ends;
 }
 
 // ---------------------------------------------------------------------------
@@ -699,7 +792,7 @@ std::string CorrectionRms(const std::vector<Vec6>& n) {
 // rp1_ml (see the top of this file): rounds of LM, each with a fixed
 // sigma_px, re-estimated after each. u holds the start and gets the end.
 void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns* u,
-                     SolverSummary* summary) {
+                     SolverSummary* summary, std::optional<Uncertainty>* uncertainty) {
   const MethodInfo info = Info(Method::kRP1ML);
   if (options.robot_noise) {
     const std::string why = options.robot_noise->Check();
@@ -777,6 +870,12 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
     n = n_next;
     sigmas.push_back(PixelSigma(squares, residuals, ml_parameters));
     settled = std::abs(sigmas.back() - sigma_px) <= kSigmaSettled * sigma_px;
+    // The last round's residuals are whitened by sigma_px (within 1% of its
+    // re-estimate when settled) and by the prior's sigmas, which are given,
+    // not fitted: (J^T J)^-1 is the covariance as it stands, unscaled.
+    if (settled || static_cast<int>(sigmas.size()) > kMaxNoiseRounds) {
+      *uncertainty = JacobianUncertainty(&problem, next, true, false);
+    }
   }
 
   // The initial guess's cost (N_i at the prior's mean, so its prior terms
@@ -817,16 +916,16 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
                   u.q_z, u.t_z);
 
   CameraModel camera_model;
-  if (info.paper_norm) {
-    RunPaperNormFromTwoStarts(method, options, data, &u, summary);
-  } else if (method == Method::kRP1ML) {
-    RunRobotNoiseMl(options, data, &u, summary);
+  std::optional<Uncertainty> uncertainty;
+  if (method == Method::kRP1ML) {
+    RunRobotNoiseMl(options, data, &u, summary, &uncertainty);
   } else {
-    RunFrom(method, options, data, &u, &camera_model, summary);
+    RunFrom(method, options, data, &u, &camera_model, summary, &uncertainty);
   }
   if (!summary->success) return;
   Estimate result;
   if (!WriteEstimate(info, u, &result, summary)) return;
+  result.uncertainty = uncertainty;
   if (method == Method::kRP1K) {
     if (!Unknowns::Finite(u.intrinsics, 4) || !Unknowns::Finite(u.dist, 5) ||
         u.intrinsics[0] <= 0 || u.intrinsics[1] <= 0) {
