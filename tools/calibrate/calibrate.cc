@@ -138,7 +138,7 @@ int Run(int argc, char** argv) {
                  "board detector, or auto (default): the one named by board.type");
   app.add_option("--init", init,
                  "closed-form method at the root of the iterative methods' initialisation "
-                 "chain (default opencv.park; the study used opencv.li)");
+                 "chain (default rwhe.shah; the study used opencv.li)");
   app.add_flag("--sb", use_sb, "chessboard: use OpenCV's SB detector (slower)");
   app.add_option("--max-iterations", max_iterations, "iterative methods: iteration limit")
       ->check(CLI::Range(1, 1000000));

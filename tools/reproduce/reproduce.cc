@@ -171,7 +171,7 @@ int Run(int argc, char** argv) {
                  "Table 5 instead: the JSON of a `study` run on CS_synthetic_3");
   app.add_option("--markdown", markdown_path, "also write the table as Markdown to this file");
   app.add_option("--init", init,
-                 "root of the iterative methods' initialisation chain (default opencv.park; "
+                 "root of the iterative methods' initialisation chain (default rwhe.shah; "
                  "the study used opencv.li)");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "reproduce"); code >= 0) return code;
   if (!study_path.empty()) {

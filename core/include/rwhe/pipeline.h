@@ -88,12 +88,17 @@ struct RunOptions {
   SolverOptions solver;
   // The closed-form method at the root of the initialisation chain: it
   // replaces the root each iterative method names in Traits().default_init
-  // (the study's opencv.li). Empty: the study's chain as is. Park-Martin by
-  // default: from it the study's pose methods all beat Table 2 on kuka_1
-  // (Li's start leaves zc1 at 3.97 px against the paper's 2.58) and do better
-  // on CS_synthetic_1/3; the reprojection methods reach the same minimum from
-  // every root.
-  std::string init = "opencv.park";
+  // (the study's opencv.li). Empty: the study's chain as is. rwhe.shah by
+  // default. Measured on kuka_1, kuka_3, CS_synthetic_1 and _3 from
+  // opencv.park, rwhe.shah, rwhe.li and rwhe.andreff: every iterative method
+  // ends at the same point from every root (X within 4e-4 mm, costs within
+  // 1e-11 relative), so the root decides only the start. rwhe.shah is the
+  // closest start to rp1's optimum on three of the four (X 1.49, 2.04, 0.42
+  // mm; rwhe.li 1.81, 2.32, 0.58; opencv.park 2.20, 3.09, 1.12; on
+  // CS_synthetic_3 li 0.13, shah 0.18, park 0.26 mm), the most accurate
+  // closed form on the real data (kuka_1 2.496 px, kuka_3 2.267 px; rwhe.li
+  // best on the synthetic ones), and has no joint-solve defect.
+  std::string init = "rwhe.shah";
 };
 
 // Runs the named methods, each once, in order. An iterative method is seeded
