@@ -74,7 +74,7 @@ TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
   CHECK(r[0].init == "test.echo1");
   CHECK(SameX(r[0], r[1]));     // echo2 <- echo1 <- li
   CHECK_FALSE(SameX(r[0], r[2]));
-  CHECK(RunMethods({"test.echo1"}, p, std::nullopt)[0].init == "opencv.park");  // the default root
+  CHECK(RunMethods({"test.echo1"}, p, std::nullopt)[0].init == "rwhe.shah");  // the default root
 
   RunOptions options;
   options.init = "opencv.park";
