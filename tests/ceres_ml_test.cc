@@ -161,7 +161,7 @@ TEST_CASE("rp1_ml recovers exact data in both noise directions", "[ceres]") {
       const SolverSummary s = Run("ceres.rp1_ml", options, problem, &estimate);
       INFO("inverse " << inverse << ", model given " << given << ": " << s.message);
       REQUIRE(s.success);
-      CHECK(s.termination == "CONVERGENCE");
+      CHECK(s.termination == rwhe::Termination::kConvergence);
       CHECK(s.message.find("sigma_px") != std::string::npos);
       CHECK(s.message.find("(settled)") != std::string::npos);
       CHECK((s.message.find("study's sigmas") != std::string::npos) == !given);

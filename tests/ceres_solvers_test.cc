@@ -175,7 +175,7 @@ TEST_CASE("ceres solvers recover the truth from a 10 deg / 50 mm start", "[solve
     const SolverSummary summary = Run(name, WithStart(start), problem, &estimate);
     INFO(summary.message);
     REQUIRE(summary.success);
-    CHECK(summary.termination == "CONVERGENCE");
+    CHECK(summary.termination == rwhe::Termination::kConvergence);
     CHECK(summary.iterations > 0);
     CHECK(summary.final_cost < summary.initial_cost);
     CHECK(summary.message.rfind(name + ": LM converged in ", 0) == 0);
@@ -586,7 +586,7 @@ TEST_CASE("ceres solvers fail cleanly, with a one-line reason", "[solver][ceres]
     const Rigid untouched = estimate.tool_from_cam;
     const SolverSummary s = Run("ceres.rz", options, problem, &estimate);
     check_failure("ceres.rz", s, "did not converge in 2 iterations");
-    CHECK(s.termination == "NO_CONVERGENCE");
+    CHECK(s.termination == rwhe::Termination::kNoConvergence);
     CHECK(s.iterations == 2);
     CHECK(estimate.tool_from_cam.isApprox(untouched));  // no silently wrong matrix
   }

@@ -15,6 +15,16 @@ Registry<Detector>& DetectorRegistry() {
   return registry;
 }
 
+const char* TerminationName(Termination t) {
+  switch (t) {
+    case Termination::kNotIterative: return "NOT_ITERATIVE";
+    case Termination::kConvergence: return "CONVERGENCE";
+    case Termination::kNoConvergence: return "NO_CONVERGENCE";
+    case Termination::kFailure: return "FAILURE";
+  }
+  return "?";
+}
+
 const char* FormulationName(Formulation f) { return f == Formulation::kAXXB ? "AXXB" : "AXZB"; }
 
 bool SolverOptions::IsValid(std::string* error) const {

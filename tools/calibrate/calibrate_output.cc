@@ -377,7 +377,8 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
       e["iterations"] = r.summary.iterations;
       e["initial_cost"] = r.summary.initial_cost;
       e["final_cost"] = r.summary.final_cost;
-      e["termination"] = r.summary.termination;
+      e["termination"] = rwhe::TerminationName(r.summary.termination);
+      e["termination_reason"] = r.summary.reason;
     }
     if (r.estimate && r.estimate->refined_camera) {
       const rwhe::Camera& cam = *r.estimate->refined_camera;

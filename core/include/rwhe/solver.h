@@ -50,13 +50,27 @@ struct SolverOptions {
   bool IsValid(std::string* error) const;
 };
 
+// How an iterative solve ended (Ceres' TerminationType, less its
+// user-callback cases); closed forms stay kNotIterative.
+enum class Termination {
+  kNotIterative,
+  kConvergence,    // a tolerance was met
+  kNoConvergence,  // the iteration limit came first
+  kFailure,        // the minimiser gave up (numerical failure)
+};
+// "NOT_ITERATIVE" / "CONVERGENCE" / "NO_CONVERGENCE" / "FAILURE" (Ceres' names)
+const char* TerminationName(Termination t);
+
 struct SolverSummary {
   bool success = false;
   std::string message = "Solve was not called";
   int iterations = 0;  // iterative methods only
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  std::string termination;
+  Termination termination = Termination::kNotIterative;
+  // Iterative methods: which test ended the run, e.g. "function tolerance
+  // reached" (the message repeats it with the numbers).
+  std::string reason;
   bool IsSolutionUsable() const { return success; }
 };
 

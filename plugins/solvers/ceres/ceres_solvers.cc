@@ -341,7 +341,10 @@ bool RunLevenbergMarquardt(
   summary->iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
   summary->initial_cost = s.initial_cost;
   summary->final_cost = s.final_cost;
-  summary->termination = ceres::TerminationTypeToString(s.termination_type);
+  summary->termination = s.termination_type == ceres::CONVERGENCE      ? Termination::kConvergence
+                         : s.termination_type == ceres::NO_CONVERGENCE ? Termination::kNoConvergence
+                                                                       : Termination::kFailure;
+  summary->reason = Reason(s.message);
   const std::string costs = ", cost " + Sci(s.initial_cost) + " -> " + Sci(s.final_cost);
   const std::string steps = std::to_string(summary->iterations) + " iterations";
   // n(E) is not differentiable where an e vanishes, where its minima sit:
@@ -352,12 +355,12 @@ bool RunLevenbergMarquardt(
           ? "; n(E) is non-smooth, final |gradient| " + Sci(s.iterations.back().gradient_max_norm)
           : "";
   if (s.termination_type == ceres::NO_CONVERGENCE) {
-    Fail(info, "LM did not converge in " + steps + costs + " (" + Reason(s.message) + fold + ")",
+    Fail(info, "LM did not converge in " + steps + costs + " (" + summary->reason + fold + ")",
          summary);
     return false;
   }
   if (s.termination_type != ceres::CONVERGENCE || !s.IsSolutionUsable()) {
-    Fail(info, "LM failed after " + steps + " (" + Reason(s.message) + ")", summary);
+    Fail(info, "LM failed after " + steps + " (" + summary->reason + ")", summary);
     return false;
   }
   if (!std::isfinite(s.final_cost)) {
@@ -365,8 +368,9 @@ bool RunLevenbergMarquardt(
     return false;
   }
   summary->success = true;
+  summary->reason += fold;
   summary->message = std::string(info.name) + ": LM converged in " + steps + costs + " (" +
-                     Reason(s.message) + fold + ")";
+                     summary->reason + ")";
   return true;
 }
 
@@ -701,14 +705,6 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
   }
 }
 
-// " (reason...)" of a RunLevenbergMarquardt success message: what follows
-// its costs.
-std::string KeptReason(const std::string& message) {
-  const size_t costs = message.rfind(" -> ");
-  const size_t open = costs == std::string::npos ? costs : message.find(" (", costs);
-  return open == std::string::npos ? std::string() : message.substr(open);
-}
-
 // ---------------------------------------------------------------------------
 // rp1_ml: rp1 with the robot pose noise N_i of every view as unknowns.
 
@@ -891,7 +887,7 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
       std::string(info.name) + ": LM converged in " + std::to_string(iterations) +
       " iterations over " + std::to_string(rounds) + (rounds == 1 ? " round" : " rounds") +
       ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) +
-      KeptReason(round.message) + "; sigma_px " + trail +
+      " (" + round.reason + ")" + "; sigma_px " + trail +
       (settled ? " (settled)"
                : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
       "; robot pose corrections rms " + CorrectionRms(n) +
