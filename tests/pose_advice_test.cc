@@ -243,7 +243,10 @@ TEST_CASE("pose advice: empty and single-view problems", "[core][pose_advice]") 
   CHECK(std::isnan(none.condition_number));
   REQUIRE(none.warnings.size() == 1);
   CHECK(none.warnings[0].kind == PoseWarningKind::kFewViews);
-  CHECK(PoseAdviceLines(none).size() == 5);
+  // 4 lines of numbers, the warning, and what a good set looks like.
+  const std::vector<std::string> lines = PoseAdviceLines(none);
+  REQUIRE(lines.size() == 6);
+  CHECK_THAT(lines[5], Catch::Contains("8-12 views with rotations over 30 deg"));
 
   const PoseSetAdvice one = AdvisePoseSet(ProblemFromTurns({Vec3::Zero()}));
   CHECK(one.num_views == 1);
