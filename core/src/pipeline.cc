@@ -431,18 +431,15 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
     }
   }
   for (MethodResult& r : results) {
-    const std::optional<Uncertainty>& jackknife =
-        r.holdout ? r.holdout->jackknife : std::optional<Uncertainty>();
     if (r.estimate && r.estimate->uncertainty) {
-      r.uncertainty = r.estimate->uncertainty;
-      r.uncertainty->base_from_target_source = r.uncertainty->source;
-      if (!r.uncertainty->base_from_target && jackknife && jackknife->base_from_target) {
-        r.uncertainty->base_from_target = jackknife->base_from_target;
-        r.uncertainty->base_from_target_source = UncertaintySource::kJackknife;
-      }
-    } else if (jackknife) {
-      r.uncertainty = jackknife;
+      r.uncertainty_jacobian = r.estimate->uncertainty;
+      r.uncertainty_jacobian->base_from_target_source = UncertaintySource::kJacobian;
+    }
+    if (r.holdout && r.holdout->jackknife) {
+      r.uncertainty = r.holdout->jackknife;
       r.uncertainty->base_from_target_source = UncertaintySource::kJackknife;
+    } else {
+      r.uncertainty = r.uncertainty_jacobian;
     }
   }
   return results;

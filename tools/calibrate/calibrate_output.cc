@@ -107,6 +107,12 @@ void PrintRecommendation(const std::vector<rwhe::MethodResult>& results,
                        ? "from the Jacobian at the optimum (sigma^2 (J^T J)^-1)"
                        : "jackknife over the held-out folds")
                 : "none");
+  if (r.uncertainty_jacobian && u && u->source != rwhe::UncertaintySource::kJacobian) {
+    const Eigen::Matrix<double, 6, 1> s = rwhe::SigmaDegMm(r.uncertainty_jacobian->tool_from_cam);
+    std::printf("  (its Jacobian, which sees the pixels' spread alone, would give X +- %s mm, "
+                "%s deg)\n",
+                Triple(s.tail<3>(), 3).c_str(), Triple(s.head<3>(), 4).c_str());
+  }
   PrintPose(hand_eye + " (X)", r.estimate->tool_from_cam,
             u ? std::optional<rwhe::Mat6>(u->tool_from_cam) : std::nullopt);
   PrintPose(robot_world + " (Z" + (r.base_from_target_estimated ? "" : ", chordal average") + ")",
@@ -368,9 +374,9 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
     e["holdout"] = r.holdout ? HoldoutJson(*r.holdout) : json(nullptr);
     e["uncertainty"] = r.uncertainty ? UncertaintyJson(*r.uncertainty, hand_eye, robot_world)
                                      : json(nullptr);
-    if (r.uncertainty && r.uncertainty->source != rwhe::UncertaintySource::kJackknife &&
-        r.holdout && r.holdout->jackknife) {
-      e["uncertainty_jackknife"] = UncertaintyJson(*r.holdout->jackknife, hand_eye, robot_world);
+    if (r.uncertainty_jacobian && r.uncertainty &&
+        r.uncertainty->source != rwhe::UncertaintySource::kJacobian) {
+      e["uncertainty_jacobian"] = UncertaintyJson(*r.uncertainty_jacobian, hand_eye, robot_world);
     }
     if (!r.init.empty()) {
       e["init"] = r.init;

@@ -84,9 +84,17 @@ struct MethodResult {
   // RunOptions::holdout: the leave-one-view-out folds (held-out error per
   // view and pooled, jackknife covariance).
   std::optional<HoldoutResult> holdout;
-  // The error bars of X and Z: the method's own (Jacobian) when it gives
-  // them, else the jackknife of the folds; absent without either.
+  // The error bars of X and Z. With held-out folds, their jackknife: it
+  // sees every error that differs between views (pixels, the robot's pose,
+  // the board pose), where a Jacobian sees only the residuals' spread as if
+  // independent. On kuka_1 rp1's Jacobian sigma of X's translation is
+  // 0.05-0.12 mm against a jackknife of 1.1-2.5 mm; on CS_synthetic_1 its
+  // X is 0.70 mm off, 10x its Jacobian sigma. Without folds: the method's
+  // Jacobian error bars, when it gives them. Absent without either.
   std::optional<Uncertainty> uncertainty;
+  // The method's own (Jacobian) error bars, also when `uncertainty` is the
+  // jackknife.
+  std::optional<Uncertainty> uncertainty_jacobian;
   // The held-out error in the method's own form (NaN without folds).
   double CvRrmsePx() const { return holdout ? holdout->Own(form).rrmse_px : kNaN; }
   const Metrics& OwnMetrics() const {
@@ -119,7 +127,7 @@ struct RunOptions {
   // error bars, at one solve per fold and method. kUncertainty
   // runs them only for the methods that give no error bars of their own
   // (the closed forms, the n(E) costs), for whom the jackknife is the only
-  // source.
+  // source; the others keep their Jacobian's.
   enum class Holdout { kOff, kAll, kUncertainty };
   Holdout holdout = Holdout::kOff;
   int max_folds = 0;  // 0: one view left out per fold (see LeaveOneViewOut)
