@@ -192,23 +192,45 @@ TEST_CASE("ceres solvers recover the truth from a 10 deg / 50 mm start", "[solve
   }
 }
 
+namespace {
+
+// Exact scenes of seeds 1..20, each with a start 10 deg / 50 mm off the
+// truth (X and Z) in random directions of one generator.
+struct PerturbedScene {
+  SceneSpec spec;
+  Problem problem;
+  Estimate start;
+};
+std::vector<PerturbedScene> PerturbedScenes() {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> gauss;
+  auto direction = [&] { return Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized(); };
+  auto perturbation = [&] {
+    return MakeRigid(RotationFromAxisAngle(Rad(10) * direction()), 0.05 * direction());
+  };
+  std::vector<PerturbedScene> scenes;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    PerturbedScene scene;
+    scene.spec.seed = seed;
+    scene.problem = MakeSyntheticProblem(scene.spec);
+    scene.start.tool_from_cam = scene.spec.tool_from_cam * perturbation();
+    scene.start.base_from_target = scene.spec.base_from_target * perturbation();
+    scenes.push_back(std::move(scene));
+  }
+  return scenes;
+}
+
+}  // namespace
+
 TEST_CASE("ceres solvers reach the truth over seeds and start directions", "[solver][ceres]") {
   // 20 scenes, random 10 deg / 50 mm start directions. Measured worst cases:
   // xc1 2e-8 rad (n(E)'s kinks), xc2 3e-10, rz 6e-11 (log cosh makes the cost
   // quartic at a zero residual, so LM converges linearly), the rest <= 1e-11.
-  std::mt19937 rng(7);
-  std::normal_distribution<double> gauss;
-  auto direction = [&] { return Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized(); };
-  for (uint64_t seed = 1; seed <= 20; ++seed) {
-    SceneSpec spec;
-    spec.seed = seed;
-    const Problem problem = MakeSyntheticProblem(spec);
-    Estimate start;
-    auto perturbation = [&] {
-      return MakeRigid(RotationFromAxisAngle(Rad(10) * direction()), 0.05 * direction());
-    };
-    start.tool_from_cam = spec.tool_from_cam * perturbation();
-    start.base_from_target = spec.base_from_target * perturbation();
+  for (const PerturbedScene& scene : PerturbedScenes()) {
+    const SceneSpec& spec = scene.spec;
+    const Problem& problem = scene.problem;
+    const Estimate& start = scene.start;
+    const uint64_t seed = spec.seed;
     for (const std::string& name : kAllCeres) {
       Estimate estimate;
       const SolverSummary summary = Run(name, WithStart(start), problem, &estimate);
@@ -398,20 +420,11 @@ TEST_CASE("one LM run of the released n(E) reaches the truth of exact data", "[s
   // rad in ~100 iterations. As e with ReleasedNormLoss (the same cost), one
   // run from the start reaches 1e-11 rad (measured worst of the 20: zc1 1e-11,
   // zc2 2e-12, xc1 and xc2 <= 1e-13) in 4-5 iterations.
-  std::mt19937 rng(7);
-  std::normal_distribution<double> gauss;
-  auto direction = [&] { return Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized(); };
-  for (uint64_t seed = 1; seed <= 20; ++seed) {
-    SceneSpec spec;
-    spec.seed = seed;
-    const Problem problem = MakeSyntheticProblem(spec);
-    Estimate start;
-    start.tool_from_cam =
-        spec.tool_from_cam *
-        MakeRigid(RotationFromAxisAngle(Rad(10) * direction()), 0.05 * direction());
-    start.base_from_target =
-        spec.base_from_target *
-        MakeRigid(RotationFromAxisAngle(Rad(10) * direction()), 0.05 * direction());
+  for (const PerturbedScene& scene : PerturbedScenes()) {
+    const SceneSpec& spec = scene.spec;
+    const Problem& problem = scene.problem;
+    const Estimate& start = scene.start;
+    const uint64_t seed = spec.seed;
     for (const std::string name : {"ceres.xc1", "ceres.xc2", "ceres.zc1", "ceres.zc2"}) {
       Estimate estimate;
       const SolverSummary summary = Run(name, WithStart(start), problem, &estimate);
