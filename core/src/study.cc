@@ -11,6 +11,7 @@
 #endif
 
 #include "rwhe/prepare.h"
+#include "rwhe/recommend.h"
 
 namespace rwhe {
 
@@ -32,6 +33,7 @@ std::string StudyOptions::Check() const {
   }
   if (const std::string why = robot_noise.Check(); !why.empty()) return why;
   if (threads < 0) return "threads must be >= 0";
+  if (run.max_folds < 0) return "folds must be >= 0";
   if (shard_count <= 0 || shard_index < 0 || shard_index >= shard_count) {
     return "shard must be K/N with 1 <= K <= N";
   }
@@ -80,6 +82,16 @@ bool AllFinite(const Metrics& m, bool with_truth) {
   return !with_truth || (std::isfinite(m.e_aR_deg) && std::isfinite(m.e_at_mm));
 }
 
+// d_k and s_k of one unknown, when the covariance gives finite error bars.
+std::optional<ErrorAndSigma> Check(const Rigid& estimate, const Rigid& truth,
+                                   const Mat6& covariance) {
+  ErrorAndSigma c;
+  c.error = ErrorDegMm(estimate, truth);
+  c.sigma = SigmaDegMm(covariance);
+  if (!c.error.allFinite() || !c.sigma.allFinite()) return std::nullopt;
+  return c;
+}
+
 }  // namespace
 
 std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
@@ -94,6 +106,7 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
   RunOptions run = options.run;
+  if (options.uncertainty) run.holdout = RunOptions::Holdout::kUncertainty;
   if (options.tell_methods_the_noise && !options.robot_noise.IsZero()) {
     run.solver.robot_noise = options.robot_noise;
     run.solver.robot_noise_inverse = options.setup == Setup::kEyeToHand;
@@ -103,7 +116,7 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
     TrialOutcome o;
     o.trial = trial;
     o.metrics = r.OwnMetrics();
-    o.time_ms = r.time_ms;
+    o.time_ms = r.time_ms + (r.holdout ? r.holdout->time_ms : 0.0);
     if (r.status != rwhe::MethodStatus::kOk) {
       o.failure = std::string(MethodStatusName(r.status)) + ": " + r.message.substr(0, 120);
     } else if (!AllFinite(o.metrics, truth.has_value())) {
@@ -112,6 +125,15 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
       o.ok = true;
     }
     if (!o.ok) o.metrics = Metrics();
+    if (o.ok && options.uncertainty && truth && r.uncertainty && r.estimate) {
+      const Uncertainty& u = *r.uncertainty;
+      o.uncertainty_source = u.source;
+      o.tool_from_cam = Check(r.estimate->tool_from_cam, truth->tool_from_cam, u.tool_from_cam);
+      if (u.base_from_target && r.estimate->base_from_target) {
+        o.base_from_target =
+            Check(*r.estimate->base_from_target, truth->base_from_target, *u.base_from_target);
+      }
+    }
     out[r.method] = o;
   }
   return out;
@@ -212,6 +234,43 @@ StudySummary Summarize(const std::vector<TrialOutcome>& outcomes) {
   s.e_aR_deg = Statistics(aR);
   s.e_at_mm = Statistics(at);
   return s;
+}
+
+Vec6 ErrorDegMm(const Rigid& estimate, const Rigid& truth) {
+  Vec6 d;
+  const Vec3 theta = AxisAngleFromRotation(estimate.linear().transpose() * truth.linear());
+  for (int k = 0; k < 3; ++k) d[k] = Deg(theta[k]);
+  d.tail<3>() = 1e3 * (truth.translation() - estimate.translation());
+  return d;
+}
+
+UncertaintyCheck CheckUncertainty(const std::vector<TrialOutcome>& outcomes, Unknown unknown) {
+  std::vector<const ErrorAndSigma*> trials;
+  for (const TrialOutcome& o : outcomes) {
+    const std::optional<ErrorAndSigma>& c =
+        unknown == Unknown::kToolFromCam ? o.tool_from_cam : o.base_from_target;
+    if (o.ok && c) trials.push_back(&*c);
+  }
+  UncertaintyCheck u;
+  u.n = static_cast<int>(trials.size());
+  if (trials.empty()) return u;
+  Vec6 sum_d = Vec6::Zero(), sum_d2 = Vec6::Zero(), sum_s2 = Vec6::Zero();
+  int covered = 0;
+  for (const ErrorAndSigma* c : trials) {
+    sum_d += c->error;
+    sum_d2 += c->error.cwiseAbs2();
+    sum_s2 += c->sigma.cwiseAbs2();
+    for (int k = 0; k < 6; ++k) covered += std::abs(c->error[k]) < 1.96 * c->sigma[k];
+  }
+  const double n = u.n;
+  const Vec6 mean = sum_d / n;
+  Vec6 ss = Vec6::Zero();
+  for (const ErrorAndSigma* c : trials) ss += (c->error - mean).cwiseAbs2();
+  u.predicted_sigma = (sum_s2 / n).cwiseSqrt();
+  u.empirical_sigma = u.n > 1 ? Vec6((ss / (n - 1)).cwiseSqrt()) : Vec6::Constant(kNaN);
+  u.empirical_rms = (sum_d2 / n).cwiseSqrt();
+  u.coverage95 = covered / (6.0 * n);
+  return u;
 }
 
 }  // namespace rwhe

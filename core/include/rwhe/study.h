@@ -11,6 +11,27 @@
 // trial's outcome does not depend on the threads, the shard or the order in
 // which trials run.
 //
+// The uncertainty check (StudyOptions::uncertainty): can a method's error
+// bars be believed? Per trial k and unknown (X = tool_from_cam and
+// Z = base_from_target, the truth GroundTruth's, Z's estimate the method's
+// base_from_target or, for the AXXB methods, the chordal average):
+//   d_k = the truth as a perturbation of the estimate, [theta; dt] with
+//         theta = Log(R_est^T R_true) (deg, about the estimate's own axes)
+//         and dt = t_true - t_est (mm): the convention of problem.h's
+//         Uncertainty;
+//   s_k = the 1-sigma the method gave in that trial: SigmaDegMm of its
+//         MethodResult::uncertainty (its own Jacobian error bars when it has
+//         them, else the jackknife of the leave-one-view-out folds).
+// Over the n trials in which the method succeeded and gave error bars for
+// that unknown, per component (rotation x y z, then translation x y z):
+//   predicted_sigma = sqrt(mean_k s_k^2)           (RMS of the 1-sigmas)
+//   empirical_sigma = sqrt(sum_k (d_k - mean d)^2 / (n - 1))  (the spread)
+//   empirical_rms   = sqrt(mean_k d_k^2)           (spread and bias)
+//   coverage95      = fraction of the 6 n pairs (k, component) with
+//                     |d_k| < 1.96 s_k             (0.95 for honest bars)
+// Bars that can be believed have predicted_sigma near empirical_rms and
+// coverage95 near 0.95.
+//
 //   rwhe::StudyOptions o;
 //   o.methods = rwhe::StudyMethods();
 //   o.trials = 100;  o.pixel_sigmas = {0.25, 0.5};
@@ -55,19 +76,40 @@ struct StudyOptions {
   // Runs the trials t with t % shard_count == shard_index (0-based).
   int shard_index = 0;
   int shard_count = 1;
+  // The uncertainty check (above): sets run.holdout to kUncertainty, so that
+  // the methods without error bars of their own get the jackknife of
+  // leave-one-view-out folds (run.max_folds of them, 0: one per view), at
+  // one solve per fold and trial for those methods.
+  bool uncertainty = false;
   RunOptions run;
   ProgressFn progress;  // ("trials", done, total), from one thread at a time
   // "" when valid, else a message naming the option.
   std::string Check() const;
 };
 
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+// One unknown in one trial of the uncertainty check: the error d_k and the
+// predicted 1-sigma s_k (above), [rotation deg x y z, translation mm x y z].
+struct ErrorAndSigma {
+  Vec6 error = Vec6::Zero();
+  Vec6 sigma = Vec6::Zero();
+};
+
 // One method's outcome in one trial.
 struct TrialOutcome {
   int trial = 0;
   bool ok = false;
-  std::string failure;   // why not ok
-  Metrics metrics;       // in the method's own form, with e_aR / e_at when there is a truth
-  double time_ms = 0.0;  // the method's solve (not part of any output that must be reproducible)
+  std::string failure;  // why not ok
+  Metrics metrics;      // in the method's own form, with e_aR / e_at when there is a truth
+  // The method's solve and its held-out folds, if any (not part of any
+  // output that must be reproducible).
+  double time_ms = 0.0;
+  // StudyOptions::uncertainty, with a truth, in an ok trial whose method gave
+  // error bars for the unknown (the source: Jacobian or jackknife).
+  std::optional<ErrorAndSigma> tool_from_cam;
+  std::optional<ErrorAndSigma> base_from_target;
+  std::optional<UncertaintySource> uncertainty_source;
 };
 
 // The outcomes of one level: per method, in trial order.
@@ -112,5 +154,20 @@ struct StudySummary {
   Stat e_rR_deg, e_rt_mm, rrmse_px, e_aR_deg, e_at_mm;
 };
 StudySummary Summarize(const std::vector<TrialOutcome>& outcomes);
+
+// The uncertainty check of one unknown over a level's trials (definitions
+// above); n = 0 and NaN everywhere when no trial gave error bars for it.
+struct UncertaintyCheck {
+  int n = 0;
+  Vec6 predicted_sigma = Vec6::Constant(kNaN);
+  Vec6 empirical_sigma = Vec6::Constant(kNaN);
+  Vec6 empirical_rms = Vec6::Constant(kNaN);
+  double coverage95 = kNaN;
+};
+enum class Unknown { kToolFromCam, kBaseFromTarget };
+UncertaintyCheck CheckUncertainty(const std::vector<TrialOutcome>& outcomes, Unknown unknown);
+
+// The truth as a perturbation of the estimate, in deg and mm (d_k above).
+Vec6 ErrorDegMm(const Rigid& estimate, const Rigid& truth);
 
 }  // namespace rwhe
