@@ -6,6 +6,8 @@
 //     --pixel-sigma 0.25,0.5 --robot-noise study --json table5.json  (one line)
 //   study --dataset D --trials 1000 --pixel-sigma 0,0.5,1,1.5,2 --shard 3/8 --json s3.json
 //   study merge s1.json ... s8.json --json all.json --csv all.csv --plot fig7.svg
+//   study --dataset D --methods opencv.park,ceres.rp1 --pixel-sigma 0.5 --robot-noise none
+//     --uncertainty --json check.json  (can the error bars be believed?)
 //
 // Exit 0 on success, 2 on bad input with one line on stderr.
 #include "rwhe/study.h"
@@ -223,9 +225,9 @@ int Run(int argc, char** argv) {
                             noise_arg = "study";
   std::string side_arg = "base", shard_arg, json_path, csv_path, plot_path;
   std::string init = rwhe::RunOptions().init;
-  int trials = 100, threads = 0;
+  int trials = 100, threads = 0, folds = 0;
   uint64_t seed = 1;
-  bool quiet = false, keep_noise_from_methods = false;
+  bool quiet = false, keep_noise_from_methods = false, uncertainty = false;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml), with ground truth");
   app.add_option("--methods", methods_arg,
                  "study (the study's 12), all (every registered), or a comma-separated list; "
@@ -253,6 +255,16 @@ int Run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--shard", shard_arg, "run every N-th trial, from the K-th: K/N (merge them)");
   app.add_option("--init", init, "closed-form root of the iterative methods' chain")
+      ->capture_default_str();
+  CLI::Option* uncertainty_flag = app.add_flag(
+      "--uncertainty", uncertainty,
+      "check each method's error bars against the truth (uncertainty_check in the "
+      "JSON: predicted and empirical 1-sigma, 95% coverage); methods without error bars "
+      "of their own get the jackknife, at one extra solve per view (or fold) per trial");
+  app.add_option("--folds", folds,
+                 "with --uncertainty: the jackknife's folds, 0: one view left out per fold")
+      ->check(CLI::Range(0, 100000))
+      ->needs(uncertainty_flag)
       ->capture_default_str();
   app.add_option("--json", json_path, "write the results as JSON");
   app.add_option("--csv", csv_path, "write the summaries as CSV");
@@ -321,6 +333,12 @@ int Run(int argc, char** argv) {
   if (noise_arg == "derived") options.robot_noise = Derive(100, 1).model;
   if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
   options.run.init = init;
+  if (folds == 1 || folds == 2) {
+    throw rwhe::InputError("--folds " + std::to_string(folds) +
+                           ": the jackknife needs at least 3 folds; give 0 (one per view) or >= 3");
+  }
+  options.uncertainty = uncertainty;
+  options.run.max_folds = folds;
   if (!json_path.empty() && json_path == dataset_path) {
     throw rwhe::InputError("--json " + json_path + " is the dataset manifest; name another file");
   }
@@ -353,6 +371,8 @@ int Run(int argc, char** argv) {
   h.noise_side = options.noise_side;
   h.told = options.tell_methods_the_noise;
   h.init = init;
+  h.uncertainty = uncertainty;
+  h.folds = folds;
   if (!quiet) std::fputs(TimeReport(run, options).c_str(), stderr);
   const json out = rwhe_study::RunJson(rwhe_study::HeaderJson(h), run, options.pixel_sigmas,
                                        options.shard_index, options.shard_count);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -35,6 +36,73 @@ double MetricOf(const rwhe::Metrics& m, int k) {
   return values[k];
 }
 
+json Vec6Json(const rwhe::Vec6& v) {
+  json a = json::array();
+  for (int k = 0; k < 6; ++k) a.push_back(Num(v[k]));
+  return a;
+}
+
+rwhe::Vec6 Vec6From(const json& a) {
+  if (!a.is_array() || a.size() != 6) throw rwhe::InputError("merge: a shard row is malformed");
+  rwhe::Vec6 v;
+  for (int k = 0; k < 6; ++k) v[k] = FromNum(a[k]);
+  return v;
+}
+
+const char* const kUnknowns[] = {"tool_from_cam", "base_from_target"};
+const rwhe::Unknown kUnknownEnums[] = {rwhe::Unknown::kToolFromCam, rwhe::Unknown::kBaseFromTarget};
+
+std::optional<rwhe::ErrorAndSigma>& CheckOf(rwhe::TrialOutcome& o, int unknown) {
+  return unknown == 0 ? o.tool_from_cam : o.base_from_target;
+}
+
+json UncertaintyCheckJson(const std::vector<rwhe::TrialOutcome>& outcomes) {
+  json j = json::object();
+  for (int u = 0; u < 2; ++u) {
+    const rwhe::UncertaintyCheck c = rwhe::CheckUncertainty(outcomes, kUnknownEnums[u]);
+    j[kUnknowns[u]] = {{"predicted_sigma", Vec6Json(c.predicted_sigma)},
+                       {"empirical_sigma", Vec6Json(c.empirical_sigma)},
+                       {"empirical_rms", Vec6Json(c.empirical_rms)},
+                       {"coverage95", Num(c.coverage95)},
+                       {"n", c.n}};
+  }
+  // Where the error bars came from, trials per source.
+  json sources = json::object();
+  for (const rwhe::TrialOutcome& o : outcomes) {
+    if (!o.ok || !o.uncertainty_source) continue;
+    const char* name = rwhe::UncertaintySourceName(*o.uncertainty_source);
+    sources[name] = sources.value(name, 0) + 1;
+  }
+  j["sources"] = sources;
+  return j;
+}
+
+json TrialChecksJson(const rwhe::TrialOutcome& o) {
+  json j = {{"source", rwhe::UncertaintySourceName(*o.uncertainty_source)}};
+  const std::optional<rwhe::ErrorAndSigma>* checks[] = {&o.tool_from_cam, &o.base_from_target};
+  for (int u = 0; u < 2; ++u) {
+    if (*checks[u]) {
+      j[kUnknowns[u]] = {{"error", Vec6Json((*checks[u])->error)},
+                         {"sigma", Vec6Json((*checks[u])->sigma)}};
+    }
+  }
+  return j;
+}
+
+void ReadTrialChecks(const json& j, rwhe::TrialOutcome* o) {
+  const std::string source = j.at("source").get<std::string>();
+  o->uncertainty_source = source == rwhe::UncertaintySourceName(rwhe::UncertaintySource::kJacobian)
+                              ? rwhe::UncertaintySource::kJacobian
+                              : rwhe::UncertaintySource::kJackknife;
+  for (int u = 0; u < 2; ++u) {
+    if (!j.contains(kUnknowns[u])) continue;
+    rwhe::ErrorAndSigma c;
+    c.error = Vec6From(j[kUnknowns[u]].at("error"));
+    c.sigma = Vec6From(j[kUnknowns[u]].at("sigma"));
+    CheckOf(*o, u) = c;
+  }
+}
+
 json SummaryJson(const rwhe::StudySummary& s, rwhe::Formulation form) {
   json j = {{"form", rwhe::FormulationName(form)}, {"ok", s.ok}, {"failed", s.failed}};
   if (!s.failures.empty()) j["failures"] = s.failures;
@@ -58,29 +126,48 @@ json HeaderJson(const Header& h) {
                 {"trans_sigma_m", Vec3Json(h.robot_noise.trans_sigma_m)},
                 {"side", rwhe::NoiseSideName(h.noise_side)},
                 {"given_to_methods", h.told}};
-  return {{"dataset", h.dataset},
-          {"methods", h.methods},
-          {"trials", h.trials},
-          {"seed", h.seed},
-          {"pixel_sigmas", h.pixel_sigmas},
-          {"pixel_noise",
-           "zero-mean Gaussian per coordinate on the undistorted corner pixels; PnP per view "
-           "redone with the fixed camera"},
-          {"robot_noise", noise},
-          {"init", h.init},
-          {"scoring",
-           "e_rR, e_rt and rrmse on each trial's noisy inputs in the method's own form; e_aR and "
-           "e_at of X against the ground truth; means over the ok trials"}};
+  json out = {{"dataset", h.dataset},
+              {"methods", h.methods},
+              {"trials", h.trials},
+              {"seed", h.seed},
+              {"pixel_sigmas", h.pixel_sigmas},
+              {"pixel_noise",
+               "zero-mean Gaussian per coordinate on the undistorted corner pixels; PnP per view "
+               "redone with the fixed camera"},
+              {"robot_noise", noise},
+              {"init", h.init},
+              {"scoring",
+               "e_rR, e_rt and rrmse on each trial's noisy inputs in the method's own form; e_aR "
+               "and e_at of X against the ground truth; means over the ok trials"}};
+  if (h.uncertainty) {
+    out["uncertainty"] = {
+        {"error_bars",
+         "each method's own (Jacobian) when it gives them, else the jackknife of held-out "
+         "folds"},
+        {"folds", h.folds},
+        {"folds_note", "0: one view left out per fold"},
+        {"error",
+         "d = the truth as a perturbation of the estimate: Log(R_est^T R_true) in deg "
+         "about the estimate's own axes x y z, t_true - t_est in mm x y z"},
+        {"predicted_sigma", "RMS over the trials of the method's 1-sigma"},
+        {"empirical_sigma", "standard deviation of d over the trials"},
+        {"empirical_rms", "RMS of d over the trials (spread and bias)"},
+        {"coverage95", "fraction of trials and components with |d| < 1.96 sigma"},
+        {"n", "trials in which the method succeeded and gave error bars for the unknown"}};
+  }
+  return out;
 }
 
 json RunJson(const json& header, const rwhe::StudyRun& run, const std::vector<double>& sigmas,
              int shard_index, int shard_count) {
   json out = header;
+  const bool uncertainty = header.contains("uncertainty");
   json levels = json::array();
   for (size_t l = 0; l < run.samples.size(); ++l) {
     json methods = json::object();
     for (const auto& [method, outcomes] : run.samples[l]) {
       methods[method] = SummaryJson(rwhe::Summarize(outcomes), run.forms.at(method));
+      if (uncertainty) methods[method]["uncertainty_check"] = UncertaintyCheckJson(outcomes);
     }
     levels.push_back({{"pixel_sigma", sigmas[l]}, {"methods", methods}});
   }
@@ -99,6 +186,7 @@ json RunJson(const json& header, const rwhe::StudyRun& run, const std::vector<do
           json row = json::array({o.trial});
           if (o.ok) {
             for (int k = 0; k < 5; ++k) row.push_back(Num(MetricOf(o.metrics, k)));
+            if (o.uncertainty_source) row.push_back(TrialChecksJson(o));
           } else {
             row.push_back(o.failure);
           }
@@ -163,6 +251,7 @@ json MergeShards(const std::vector<json>& shards, const std::vector<std::string>
             o.ok = true;
             o.metrics = {FromNum(row.at(1)), FromNum(row.at(2)), FromNum(row.at(3)),
                          FromNum(row.at(4)), FromNum(row.at(5))};
+            if (row.size() > 6 && row[6].is_object()) ReadTrialChecks(row[6], &o);
           }
           run.samples[l][method].push_back(o);
         }
@@ -230,6 +319,47 @@ std::string SummaryCsv(const json& run) {
   return s.str();
 }
 
+namespace {
+
+// The uncertainty check of one level: per method and unknown, predicted /
+// empirical rms 1-sigma per component and the 95% coverage.
+std::string UncertaintyTable(const json& level) {
+  std::ostringstream s;
+  s << "uncertainty check: 1-sigma predicted / empirical rms; rotation deg about x y z, "
+       "translation mm x y z\n";
+  char line[320];
+  std::snprintf(line, sizeof line, "%-16s %-2s %4s %6s", "method", "", "n", "cov95");
+  s << line;
+  for (const char* c : {"rx", "ry", "rz", "tx", "ty", "tz"}) {
+    std::snprintf(line, sizeof line, " %15s", c);
+    s << line;
+  }
+  s << '\n';
+  for (const auto& [method, m] : level.at("methods").items()) {
+    if (!m.contains("uncertainty_check")) continue;
+    for (int u = 0; u < 2; ++u) {
+      const json& c = m.at("uncertainty_check").at(kUnknowns[u]);
+      if (c.at("n").get<int>() == 0) continue;
+      std::snprintf(line, sizeof line, "%-16s %-2s %4d %6s", method.c_str(), u == 0 ? "X" : "Z",
+                    c.at("n").get<int>(),
+                    rwhe_tools::Fixed(FromNum(c.at("coverage95")), 3).c_str());
+      s << line;
+      for (int k = 0; k < 6; ++k) {
+        const double p = FromNum(c.at("predicted_sigma").at(k));
+        const double e = FromNum(c.at("empirical_rms").at(k));
+        const int digits = std::isfinite(p) && std::abs(p) < 0.1 ? 4 : 3;
+        std::snprintf(line, sizeof line, " %15s",
+                      (rwhe_tools::Fixed(p, digits) + "/" + rwhe_tools::Fixed(e, digits)).c_str());
+        s << line;
+      }
+      s << '\n';
+    }
+  }
+  return s.str();
+}
+
+}  // namespace
+
 std::string SummaryTable(const json& run) {
   std::ostringstream s;
   for (const json& level : run.at("levels")) {
@@ -257,6 +387,7 @@ std::string SummaryTable(const json& run) {
       }
       s << '\n';
     }
+    if (run.contains("uncertainty")) s << UncertaintyTable(level);
   }
   return s.str();
 }

@@ -25,10 +25,19 @@ struct Header {
   rwhe::NoiseSide noise_side = rwhe::NoiseSide::kBase;
   bool told = true;
   std::string init;
+  // The uncertainty check (rwhe::StudyOptions::uncertainty) and the
+  // jackknife's folds (0: one per view); absent from the JSON when off.
+  bool uncertainty = false;
+  int folds = 0;
 };
 
 json HeaderJson(const Header& h);
-// Header, levels with the summaries and, for a shard, "shard" and "samples".
+// Header, levels with the summaries (and each method's "uncertainty_check"
+// when the header has "uncertainty") and, for a shard, "shard" and
+// "samples": one row per trial, [trial, e_rR, e_rt, rrmse, e_aR, e_at] or
+// [trial, failure], an ok row followed by {"source", "tool_from_cam":
+// {"error": [6], "sigma": [6]}, "base_from_target": ...} when the trial has
+// error bars (readers of the first six elements are not affected).
 json RunJson(const json& header, const rwhe::StudyRun& run, const std::vector<double>& sigmas,
              int shard_index, int shard_count);
 // Shards (parsed JSON) -> the one run they make up, in the form of RunJson
