@@ -267,3 +267,141 @@ TEST_CASE("study tool: CS_synthetic_3 gives the same bytes on 1 and 2 threads", 
   }
   CHECK(rwhe_test::ReadFile(dir + "/t1.json") == rwhe_test::ReadFile(dir + "/t2.json"));
 }
+
+TEST_CASE("study: the error of a trial is the truth as a perturbation of the estimate", "[study]") {
+  const rwhe::Rigid est = rwhe::DefaultToolFromCam();
+  const rwhe::Vec3 theta(0.001, -0.002, 0.003);
+  const rwhe::Rigid truth = rwhe::MakeRigid(est.linear() * rwhe::RotationFromAxisAngle(theta),
+                                            est.translation() + rwhe::Vec3(0.001, 0, -0.002));
+  const rwhe::Vec6 d = rwhe::ErrorDegMm(est, truth);
+  for (int k = 0; k < 3; ++k) CHECK(d[k] == Approx(rwhe::Deg(theta[k])).epsilon(1e-9));
+  CHECK(d[3] == Approx(1.0).epsilon(1e-9));
+  CHECK(std::abs(d[4]) < 1e-9);
+  CHECK(d[5] == Approx(-2.0).epsilon(1e-9));
+
+  // Two trials with error bars, one without, one failed: n = 2.
+  std::vector<rwhe::TrialOutcome> t(4);
+  for (rwhe::TrialOutcome& o : t) o.ok = true;
+  t[0].tool_from_cam = rwhe::ErrorAndSigma{rwhe::Vec6::Constant(1.0), rwhe::Vec6::Constant(1.0)};
+  t[1].tool_from_cam = rwhe::ErrorAndSigma{rwhe::Vec6::Constant(-3.0), rwhe::Vec6::Constant(1.0)};
+  t[3].ok = false;
+  t[3].tool_from_cam = t[0].tool_from_cam;
+  const rwhe::UncertaintyCheck c = rwhe::CheckUncertainty(t, rwhe::Unknown::kToolFromCam);
+  CHECK(c.n == 2);
+  CHECK(c.predicted_sigma[0] == Approx(1.0));
+  CHECK(c.empirical_sigma[0] == Approx(std::sqrt(8.0)));  // mean -1: (4 + 4) / 1
+  CHECK(c.empirical_rms[0] == Approx(std::sqrt(5.0)));
+  CHECK(c.coverage95 == Approx(0.5));  // |1| < 1.96, not |-3|
+  CHECK(rwhe::CheckUncertainty(t, rwhe::Unknown::kBaseFromTarget).n == 0);
+}
+
+TEST_CASE("study: Park's jackknife error bars agree with the Monte-Carlo spread under pixel noise",
+          "[study][uncertainty]") {
+  // 24 generated views, 0.5 px of pixel noise, exact robot poses, 50 trials.
+  // With fewer views the leave-one-view-out jackknife overstates the spread
+  // (measured: Park's X and Z by up to 1.3-1.6x with 8 or 12 views, up to
+  // 1.4x for Z with 20, within 1.3x from 24 on), as the delete-one jackknife
+  // does when each view weighs much in the fit.
+  const rwhe::Problem clean = Scene(24);
+  rwhe::StudyOptions o;
+  o.methods = {"opencv.park", "ceres.rp1"};
+  o.trials = 50;
+  o.pixel_sigmas = {0.5};
+  o.uncertainty = true;
+  o.threads = 2;
+  const rwhe::StudyRun run = rwhe::RunStudy(clean, Truth(), o);
+  // Park has no error bars of its own: every trial has the jackknife, for X
+  // and for its chordal-average Z.
+  for (const char* unknown : {"X", "Z"}) {
+    INFO("opencv.park " << unknown);
+    const rwhe::UncertaintyCheck c = rwhe::CheckUncertainty(
+        run.samples[0].at("opencv.park"),
+        unknown[0] == 'X' ? rwhe::Unknown::kToolFromCam : rwhe::Unknown::kBaseFromTarget);
+    REQUIRE(c.n == 50);
+    for (int k = 0; k < 6; ++k) {
+      INFO("component " << k << ": predicted " << c.predicted_sigma[k] << ", empirical "
+                        << c.empirical_sigma[k]);
+      CHECK(c.predicted_sigma[k] / c.empirical_sigma[k] == Approx(1.0).margin(0.3));
+    }
+    INFO("coverage " << c.coverage95);
+    CHECK(c.coverage95 >= 0.90);
+    CHECK(c.coverage95 <= 0.99);
+  }
+  for (const rwhe::TrialOutcome& t : run.samples[0].at("opencv.park")) {
+    REQUIRE(t.uncertainty_source);
+    CHECK(*t.uncertainty_source == rwhe::UncertaintySource::kJackknife);
+  }
+  // rp1: its own (Jacobian) error bars when it gives them, else the
+  // jackknife; either must agree with the spread.
+  const rwhe::UncertaintyCheck rp1 =
+      rwhe::CheckUncertainty(run.samples[0].at("ceres.rp1"), rwhe::Unknown::kToolFromCam);
+  if (rp1.n > 0) {
+    for (int k = 0; k < 6; ++k) {
+      INFO("ceres.rp1 X component " << k << ": predicted " << rp1.predicted_sigma[k]
+                                    << ", empirical " << rp1.empirical_sigma[k]);
+      CHECK(rp1.predicted_sigma[k] / rp1.empirical_sigma[k] == Approx(1.0).margin(0.3));
+    }
+    INFO("ceres.rp1 coverage " << rp1.coverage95);
+    CHECK(rp1.coverage95 >= 0.90);
+    CHECK(rp1.coverage95 <= 0.99);
+  }
+}
+
+TEST_CASE("study tool: --uncertainty adds uncertainty_check, merged shards give the same",
+          "[study][cli][uncertainty]") {
+  const std::string dir = rwhe_test::TempDir("study_uncertainty");
+  const std::string args = "--dataset " + std::string(RWHE_SOURCE_DIR) +
+                           "/datasets/sim_franka/dataset.yaml --trials 6 --pixel-sigma 0.5 "
+                           "--robot-noise none --methods opencv.park,ceres.rp1 --quiet";
+  rwhe_test::ToolRun r =
+      rwhe_test::RunTool(RWHE_STUDY, args + " --uncertainty --json " + dir + "/one.json");
+  REQUIRE(r.code == 0);
+  for (int k = 1; k <= 2; ++k) {
+    r = rwhe_test::RunTool(RWHE_STUDY, args + " --uncertainty --shard " + std::to_string(k) +
+                                           "/2 --json " + dir + "/s" + std::to_string(k) + ".json");
+    REQUIRE(r.code == 0);
+  }
+  r = rwhe_test::RunTool(RWHE_STUDY, "merge " + dir + "/s2.json " + dir +
+                                         "/s1.json --quiet --json " + dir + "/merged.json");
+  REQUIRE(r.code == 0);
+  const std::string one = rwhe_test::ReadFile(dir + "/one.json");
+  CHECK(rwhe_test::ReadFile(dir + "/merged.json") == one);
+  // A shard with the check does not merge with one without it.
+  r = rwhe_test::RunTool(RWHE_STUDY, args + " --shard 2/2 --json " + dir + "/plain2.json");
+  REQUIRE(r.code == 0);
+  r = rwhe_test::RunTool(RWHE_STUDY, "merge " + dir + "/s1.json " + dir + "/plain2.json --quiet");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("comes from another run"));
+  // --folds needs --uncertainty; 1 or 2 folds give no jackknife.
+  r = rwhe_test::RunTool(RWHE_STUDY, args + " --folds 4");
+  CHECK(r.code == 2);
+  r = rwhe_test::RunTool(RWHE_STUDY, args + " --uncertainty --folds 2");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--folds"));
+
+  nlohmann::json j = nlohmann::json::parse(one);
+  const nlohmann::json& park = j.at("levels").at(0).at("methods").at("opencv.park");
+  const nlohmann::json& x = park.at("uncertainty_check").at("tool_from_cam");
+  CHECK(x.at("n") == 6);
+  for (const char* key : {"predicted_sigma", "empirical_sigma", "empirical_rms"}) {
+    REQUIRE(x.at(key).size() == 6);
+    for (const auto& v : x.at(key)) CHECK(v.is_number());
+  }
+  CHECK(x.at("coverage95").is_number());
+  CHECK(park.at("uncertainty_check").at("base_from_target").at("n") == 6);
+  CHECK(park.at("uncertainty_check").at("sources").at("jackknife") == 6);
+
+  // Without the flag: no check, and every other number is the same.
+  r = rwhe_test::RunTool(RWHE_STUDY, args + " --json " + dir + "/plain.json");
+  REQUIRE(r.code == 0);
+  const nlohmann::json plain = nlohmann::json::parse(rwhe_test::ReadFile(dir + "/plain.json"));
+  CHECK(!plain.contains("uncertainty"));
+  j.erase("uncertainty");
+  for (auto& level : j.at("levels")) {
+    for (auto& [method, m] : level.at("methods").items()) {
+      CHECK(!plain.at("levels").at(0).at("methods").at(method).contains("uncertainty_check"));
+      m.erase("uncertainty_check");
+    }
+  }
+  CHECK(j == plain);
+}
