@@ -328,20 +328,27 @@ TEST_CASE("study: Park's jackknife error bars agree with the Monte-Carlo spread 
     CHECK(c.coverage95 <= 0.99);
   }
   for (const rwhe::TrialOutcome& t : run.samples[0].at("opencv.park")) {
-    REQUIRE(t.uncertainty_source);
-    CHECK(*t.uncertainty_source == rwhe::UncertaintySource::kJackknife);
+    CHECK(t.tool_from_cam->source == rwhe::UncertaintySource::kJackknife);
+    CHECK(t.base_from_target->source == rwhe::UncertaintySource::kJackknife);
   }
   // rp1: its own (Jacobian) error bars when it gives them, else the
   // jackknife; either must agree with the spread.
-  const rwhe::UncertaintyCheck rp1 =
-      rwhe::CheckUncertainty(run.samples[0].at("ceres.rp1"), rwhe::Unknown::kToolFromCam);
-  if (rp1.n > 0) {
+  for (const rwhe::Unknown unknown :
+       {rwhe::Unknown::kToolFromCam, rwhe::Unknown::kBaseFromTarget}) {
+    const rwhe::UncertaintyCheck rp1 =
+        rwhe::CheckUncertainty(run.samples[0].at("ceres.rp1"), unknown);
+    if (rp1.n == 0) continue;
+    INFO("ceres.rp1 " << (unknown == rwhe::Unknown::kToolFromCam ? "X" : "Z") << ", "
+                      << (rp1.sources.count(rwhe::UncertaintySource::kJacobian)
+                              ? rp1.sources.at(rwhe::UncertaintySource::kJacobian)
+                              : 0)
+                      << " trials with Jacobian bars");
     for (int k = 0; k < 6; ++k) {
-      INFO("ceres.rp1 X component " << k << ": predicted " << rp1.predicted_sigma[k]
-                                    << ", empirical " << rp1.empirical_sigma[k]);
+      INFO("component " << k << ": predicted " << rp1.predicted_sigma[k] << ", empirical "
+                        << rp1.empirical_sigma[k]);
       CHECK(rp1.predicted_sigma[k] / rp1.empirical_sigma[k] == Approx(1.0).margin(0.3));
     }
-    INFO("ceres.rp1 coverage " << rp1.coverage95);
+    INFO("coverage " << rp1.coverage95);
     CHECK(rp1.coverage95 >= 0.90);
     CHECK(rp1.coverage95 <= 0.99);
   }
@@ -389,7 +396,7 @@ TEST_CASE("study tool: --uncertainty adds uncertainty_check, merged shards give 
   }
   CHECK(x.at("coverage95").is_number());
   CHECK(park.at("uncertainty_check").at("base_from_target").at("n") == 6);
-  CHECK(park.at("uncertainty_check").at("sources").at("jackknife") == 6);
+  CHECK(x.at("sources").at("jackknife") == 6);
 
   // Without the flag: no check, and every other number is the same.
   r = rwhe_test::RunTool(RWHE_STUDY, args + " --json " + dir + "/plain.json");

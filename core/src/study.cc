@@ -84,8 +84,9 @@ bool AllFinite(const Metrics& m, bool with_truth) {
 
 // d_k and s_k of one unknown, when the covariance gives finite error bars.
 std::optional<ErrorAndSigma> Check(const Rigid& estimate, const Rigid& truth,
-                                   const Mat6& covariance) {
+                                   const Mat6& covariance, UncertaintySource source) {
   ErrorAndSigma c;
+  c.source = source;
   c.error = ErrorDegMm(estimate, truth);
   c.sigma = SigmaDegMm(covariance);
   if (!c.error.allFinite() || !c.sigma.allFinite()) return std::nullopt;
@@ -127,11 +128,11 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
     if (!o.ok) o.metrics = Metrics();
     if (o.ok && options.uncertainty && truth && r.uncertainty && r.estimate) {
       const Uncertainty& u = *r.uncertainty;
-      o.uncertainty_source = u.source;
-      o.tool_from_cam = Check(r.estimate->tool_from_cam, truth->tool_from_cam, u.tool_from_cam);
+      o.tool_from_cam =
+          Check(r.estimate->tool_from_cam, truth->tool_from_cam, u.tool_from_cam, u.source);
       if (u.base_from_target && r.estimate->base_from_target) {
-        o.base_from_target =
-            Check(*r.estimate->base_from_target, truth->base_from_target, *u.base_from_target);
+        o.base_from_target = Check(*r.estimate->base_from_target, truth->base_from_target,
+                                   *u.base_from_target, u.base_from_target_source);
       }
     }
     out[r.method] = o;
@@ -261,6 +262,7 @@ UncertaintyCheck CheckUncertainty(const std::vector<TrialOutcome>& outcomes, Unk
     sum_d2 += c->error.cwiseAbs2();
     sum_s2 += c->sigma.cwiseAbs2();
     for (int k = 0; k < 6; ++k) covered += std::abs(c->error[k]) < 1.96 * c->sigma[k];
+    ++u.sources[c->source];
   }
   const double n = u.n;
   const Vec6 mean = sum_d / n;

@@ -55,6 +55,9 @@ const rwhe::Unknown kUnknownEnums[] = {rwhe::Unknown::kToolFromCam, rwhe::Unknow
 std::optional<rwhe::ErrorAndSigma>& CheckOf(rwhe::TrialOutcome& o, int unknown) {
   return unknown == 0 ? o.tool_from_cam : o.base_from_target;
 }
+const std::optional<rwhe::ErrorAndSigma>& CheckOf(const rwhe::TrialOutcome& o, int unknown) {
+  return unknown == 0 ? o.tool_from_cam : o.base_from_target;
+}
 
 json UncertaintyCheckJson(const std::vector<rwhe::TrialOutcome>& outcomes) {
   json j = json::object();
@@ -65,40 +68,41 @@ json UncertaintyCheckJson(const std::vector<rwhe::TrialOutcome>& outcomes) {
                        {"empirical_rms", Vec6Json(c.empirical_rms)},
                        {"coverage95", Num(c.coverage95)},
                        {"n", c.n}};
+    // Where the error bars came from, trials per source.
+    json sources = json::object();
+    for (const auto& [source, count] : c.sources) {
+      sources[rwhe::UncertaintySourceName(source)] = count;
+    }
+    j[kUnknowns[u]]["sources"] = sources;
   }
-  // Where the error bars came from, trials per source.
-  json sources = json::object();
-  for (const rwhe::TrialOutcome& o : outcomes) {
-    if (!o.ok || !o.uncertainty_source) continue;
-    const char* name = rwhe::UncertaintySourceName(*o.uncertainty_source);
-    sources[name] = sources.value(name, 0) + 1;
-  }
-  j["sources"] = sources;
   return j;
 }
 
+bool HasChecks(const rwhe::TrialOutcome& o) { return o.tool_from_cam || o.base_from_target; }
+
 json TrialChecksJson(const rwhe::TrialOutcome& o) {
-  json j = {{"source", rwhe::UncertaintySourceName(*o.uncertainty_source)}};
-  const std::optional<rwhe::ErrorAndSigma>* checks[] = {&o.tool_from_cam, &o.base_from_target};
+  json j = json::object();
   for (int u = 0; u < 2; ++u) {
-    if (*checks[u]) {
-      j[kUnknowns[u]] = {{"error", Vec6Json((*checks[u])->error)},
-                         {"sigma", Vec6Json((*checks[u])->sigma)}};
+    if (const std::optional<rwhe::ErrorAndSigma>& c = CheckOf(o, u)) {
+      j[kUnknowns[u]] = {{"error", Vec6Json(c->error)},
+                         {"sigma", Vec6Json(c->sigma)},
+                         {"source", rwhe::UncertaintySourceName(c->source)}};
     }
   }
   return j;
 }
 
 void ReadTrialChecks(const json& j, rwhe::TrialOutcome* o) {
-  const std::string source = j.at("source").get<std::string>();
-  o->uncertainty_source = source == rwhe::UncertaintySourceName(rwhe::UncertaintySource::kJacobian)
-                              ? rwhe::UncertaintySource::kJacobian
-                              : rwhe::UncertaintySource::kJackknife;
   for (int u = 0; u < 2; ++u) {
     if (!j.contains(kUnknowns[u])) continue;
+    const json& row = j[kUnknowns[u]];
     rwhe::ErrorAndSigma c;
-    c.error = Vec6From(j[kUnknowns[u]].at("error"));
-    c.sigma = Vec6From(j[kUnknowns[u]].at("sigma"));
+    c.error = Vec6From(row.at("error"));
+    c.sigma = Vec6From(row.at("sigma"));
+    c.source = row.at("source").get<std::string>() ==
+                       rwhe::UncertaintySourceName(rwhe::UncertaintySource::kJackknife)
+                   ? rwhe::UncertaintySource::kJackknife
+                   : rwhe::UncertaintySource::kJacobian;
     CheckOf(*o, u) = c;
   }
 }
@@ -186,7 +190,7 @@ json RunJson(const json& header, const rwhe::StudyRun& run, const std::vector<do
           json row = json::array({o.trial});
           if (o.ok) {
             for (int k = 0; k < 5; ++k) row.push_back(Num(MetricOf(o.metrics, k)));
-            if (o.uncertainty_source) row.push_back(TrialChecksJson(o));
+            if (HasChecks(o)) row.push_back(TrialChecksJson(o));
           } else {
             row.push_back(o.failure);
           }

@@ -90,10 +90,12 @@ struct StudyOptions {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 // One unknown in one trial of the uncertainty check: the error d_k and the
-// predicted 1-sigma s_k (above), [rotation deg x y z, translation mm x y z].
+// predicted 1-sigma s_k (above), [rotation deg x y z, translation mm x y z],
+// and where s_k came from.
 struct ErrorAndSigma {
   Vec6 error = Vec6::Zero();
   Vec6 sigma = Vec6::Zero();
+  UncertaintySource source = UncertaintySource::kJacobian;
 };
 
 // One method's outcome in one trial.
@@ -106,10 +108,9 @@ struct TrialOutcome {
   // output that must be reproducible).
   double time_ms = 0.0;
   // StudyOptions::uncertainty, with a truth, in an ok trial whose method gave
-  // error bars for the unknown (the source: Jacobian or jackknife).
+  // error bars for the unknown.
   std::optional<ErrorAndSigma> tool_from_cam;
   std::optional<ErrorAndSigma> base_from_target;
-  std::optional<UncertaintySource> uncertainty_source;
 };
 
 // The outcomes of one level: per method, in trial order.
@@ -163,6 +164,7 @@ struct UncertaintyCheck {
   Vec6 empirical_sigma = Vec6::Constant(kNaN);
   Vec6 empirical_rms = Vec6::Constant(kNaN);
   double coverage95 = kNaN;
+  std::map<UncertaintySource, int> sources;  // trials per source of the error bars
 };
 enum class Unknown { kToolFromCam, kBaseFromTarget };
 UncertaintyCheck CheckUncertainty(const std::vector<TrialOutcome>& outcomes, Unknown unknown);
