@@ -107,7 +107,10 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
   RunOptions run = options.run;
-  if (options.uncertainty) run.holdout = RunOptions::Holdout::kUncertainty;
+  if (options.uncertainty) {
+    run.holdout =
+        options.jackknife_all ? RunOptions::Holdout::kAll : RunOptions::Holdout::kUncertainty;
+  }
   if (options.tell_methods_the_noise && !options.robot_noise.IsZero()) {
     run.solver.robot_noise = options.robot_noise;
     run.solver.robot_noise_inverse = options.setup == Setup::kEyeToHand;

@@ -227,7 +227,7 @@ int Run(int argc, char** argv) {
   std::string init = rwhe::RunOptions().init;
   int trials = 100, threads = 0, folds = 0;
   uint64_t seed = 1;
-  bool quiet = false, keep_noise_from_methods = false, uncertainty = false;
+  bool quiet = false, keep_noise_from_methods = false, uncertainty = false, jackknife_all = false;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml), with ground truth");
   app.add_option("--methods", methods_arg,
                  "study (the study's 12), all (every registered), or a comma-separated list; "
@@ -261,6 +261,10 @@ int Run(int argc, char** argv) {
       "check each method's error bars against the truth (uncertainty_check in the "
       "JSON: predicted and empirical 1-sigma, 95% coverage); methods without error bars "
       "of their own get the jackknife, at one extra solve per view (or fold) per trial");
+  app.add_flag("--jackknife-all", jackknife_all,
+               "with --uncertainty: every method's error bars from the jackknife (the ones "
+               "calibrate prints), also where the method has Jacobian ones")
+      ->needs(uncertainty_flag);
   app.add_option("--folds", folds,
                  "with --uncertainty: the jackknife's folds, 0: one view left out per fold")
       ->check(CLI::Range(0, 100000))
@@ -338,6 +342,7 @@ int Run(int argc, char** argv) {
                            ": the jackknife needs at least 3 folds; give 0 (one per view) or >= 3");
   }
   options.uncertainty = uncertainty;
+  options.jackknife_all = jackknife_all;
   options.run.max_folds = folds;
   if (!json_path.empty() && json_path == dataset_path) {
     throw rwhe::InputError("--json " + json_path + " is the dataset manifest; name another file");
@@ -372,6 +377,7 @@ int Run(int argc, char** argv) {
   h.told = options.tell_methods_the_noise;
   h.init = init;
   h.uncertainty = uncertainty;
+  h.jackknife_all = jackknife_all;
   h.folds = folds;
   if (!quiet) std::fputs(TimeReport(run, options).c_str(), stderr);
   const json out = rwhe_study::RunJson(rwhe_study::HeaderJson(h), run, options.pixel_sigmas,

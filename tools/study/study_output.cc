@@ -14,9 +14,8 @@
 namespace rwhe_study {
 namespace {
 
-const char* const kMetrics[] = {"e_rR_deg", "e_rt_mm", "rrmse_px", "e_aR_deg", "e_at_mm"};
-const char* const kMetricTitles[] = {"e_rR (deg)", "e_rt (mm)", "rrmse (px)", "e_aR (deg)",
-                                     "e_at (mm)"};
+// The metrics' names and titles: rwhe::MetricFields(), in its order.
+const std::vector<rwhe::MetricField>& Fields() { return rwhe::MetricFields(); }
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 double FromNum(const json& j) { return j.is_number() ? j.get<double>() : rwhe::kNaN; }
@@ -31,10 +30,7 @@ json StatJson(const rwhe::Stat& s) {
           {"p95", Num(s.p95)}};
 }
 
-double MetricOf(const rwhe::Metrics& m, int k) {
-  const double values[] = {m.e_rR_deg, m.e_rt_mm, m.rrmse_px, m.e_aR_deg, m.e_at_mm};
-  return values[k];
-}
+double MetricOf(const rwhe::Metrics& m, int k) { return m.*Fields()[k].value; }
 
 json Vec6Json(const rwhe::Vec6& v) {
   json a = json::array();
@@ -111,7 +107,7 @@ json SummaryJson(const rwhe::StudySummary& s, rwhe::Formulation form) {
   json j = {{"form", rwhe::FormulationName(form)}, {"ok", s.ok}, {"failed", s.failed}};
   if (!s.failures.empty()) j["failures"] = s.failures;
   const rwhe::Stat* stats[] = {&s.e_rR_deg, &s.e_rt_mm, &s.rrmse_px, &s.e_aR_deg, &s.e_at_mm};
-  for (int k = 0; k < 5; ++k) j[kMetrics[k]] = StatJson(*stats[k]);
+  for (int k = 0; k < 5; ++k) j[Fields()[k].key] = StatJson(*stats[k]);
   return j;
 }
 
@@ -146,8 +142,10 @@ json HeaderJson(const Header& h) {
   if (h.uncertainty) {
     out["uncertainty"] = {
         {"error_bars",
-         "each method's own (Jacobian) when it gives them, else the jackknife of held-out "
-         "folds"},
+         h.jackknife_all ? "the jackknife of held-out folds for every method (what calibrate "
+                           "prints)"
+                         : "each method's own (Jacobian) when it gives them, else the jackknife "
+                           "of held-out folds"},
         {"folds", h.folds},
         {"folds_note", "0: one view left out per fold"},
         {"error",
@@ -298,8 +296,8 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
 std::string SummaryCsv(const json& run) {
   std::ostringstream s;
   s << "pixel_sigma,method,form,ok,failed";
-  for (const char* m : kMetrics) {
-    for (const char* stat : {"mean", "median", "std", "p5", "p95"}) s << ',' << m << '_' << stat;
+  for (const rwhe::MetricField& f : Fields()) {
+    for (const char* stat : {"mean", "median", "std", "p5", "p95"}) s << ',' << f.key << '_' << stat;
   }
   s << '\n';
   auto cell = [](const json& v) {
@@ -312,7 +310,8 @@ std::string SummaryCsv(const json& run) {
     for (const auto& [method, m] : level.at("methods").items()) {
       s << cell(level.at("pixel_sigma")) << ',' << method << ',' << m.at("form").get<std::string>()
         << ',' << m.at("ok").get<int>() << ',' << m.at("failed").get<int>();
-      for (const char* metric : kMetrics) {
+      for (const rwhe::MetricField& f : Fields()) {
+        const char* metric = f.key;
         for (const char* stat : {"mean", "median", "std", "p5", "p95"}) {
           s << ',' << cell(m.at(metric).at(stat));
         }
@@ -379,7 +378,8 @@ std::string SummaryTable(const json& run) {
       std::snprintf(line, sizeof line, "%-16s %-5s %6d ", method.c_str(),
                     m.at("form").get<std::string>().c_str(), m.at("failed").get<int>());
       s << line;
-      for (const char* metric : kMetrics) {
+      for (const rwhe::MetricField& f : Fields()) {
+        const char* metric = f.key;
         const double mean = FromNum(m.at(metric).at("mean"));
         const double median = FromNum(m.at(metric).at("median"));
         const int digits = std::isfinite(mean) && std::abs(mean) < 1.0 ? 4 : 3;
@@ -428,7 +428,8 @@ void PlotFigure7(const json& run, const std::string& path) {
     for (const json& level : run.at("levels")) {
       g << level.at("pixel_sigma").get<double>();
       const json& m = level.at("methods").at(methods[i]);
-      for (const char* metric : kMetrics) {
+      for (const rwhe::MetricField& f : Fields()) {
+        const char* metric = f.key;
         const double v = FromNum(m.at(metric).at("mean"));
         char buf[32];
         std::snprintf(buf, sizeof buf, " %.9g", v);
@@ -446,12 +447,12 @@ void PlotFigure7(const json& run, const std::string& path) {
     double lo = HUGE_VAL, hi = 0.0;
     for (const json& level : run.at("levels")) {
       for (const std::string& method : methods) {
-        const double v = FromNum(level.at("methods").at(method).at(kMetrics[k]).at("mean"));
+        const double v = FromNum(level.at("methods").at(method).at(Fields()[k].key).at("mean"));
         if (std::isfinite(v) && v > 0) lo = std::min(lo, v), hi = std::max(hi, v);
       }
     }
     g << (hi > 10 * lo ? "set logscale y\n" : "unset logscale y\n");
-    g << "set title '" << kMetricTitles[k] << "'\nset ylabel '" << kMetricTitles[k] << "'\n";
+    g << "set title '" << Fields()[k].markdown << "'\nset ylabel '" << Fields()[k].markdown << "'\n";
     g << "plot ";
     for (size_t i = 0; i < methods.size(); ++i) {
       g << (i ? ", " : "") << "$m" << i << " using 1:" << k + 2 << " " << style(i) << " title '"

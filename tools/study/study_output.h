@@ -28,6 +28,7 @@ struct Header {
   // The uncertainty check (rwhe::StudyOptions::uncertainty) and the
   // jackknife's folds (0: one per view); absent from the JSON when off.
   bool uncertainty = false;
+  bool jackknife_all = false;
   int folds = 0;
 };
 

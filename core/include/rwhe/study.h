@@ -81,6 +81,9 @@ struct StudyOptions {
   // leave-one-view-out folds (run.max_folds of them, 0: one per view), at
   // one solve per fold and trial for those methods.
   bool uncertainty = false;
+  // With `uncertainty`: every method's folds run (kAll), so every method's
+  // error bars are its jackknife, the ones calibrate prints.
+  bool jackknife_all = false;
   RunOptions run;
   ProgressFn progress;  // ("trials", done, total), from one thread at a time
   // "" when valid, else a message naming the option.
