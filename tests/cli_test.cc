@@ -192,9 +192,8 @@ TEST_CASE("calibrate: a robot pose 2.5 mm off is named and dropped; --keep-all-v
   p.views[7].base_from_tool.pretranslate(rwhe::Vec3(0.0, 0.0, 0.0025));
   const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), p);
   const fs::path json_path = dir / "out.json";
-  const rwhe_test::ToolRun r =
-      RunCalibrate("--dataset " + manifest + " --methods opencv.park --quiet --json " +
-                   json_path.string());
+  const rwhe_test::ToolRun r = RunCalibrate(
+      "--dataset " + manifest + " --methods opencv.park --quiet --json " + json_path.string());
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Catch::Contains("11 of 12 views used"));
   CHECK_THAT(r.out, Catch::Contains("dropped pose 8: outlier"));

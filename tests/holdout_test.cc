@@ -1,12 +1,12 @@
 // Held-out error, jackknife error bars, outlier views and the recommendation
 // (rwhe/holdout.h, outliers.h, recommend.h) on generated scenes with a known
 // answer.
-#include <catch2/catch.hpp>
+#include "rwhe/holdout.h"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 
-#include "rwhe/holdout.h"
 #include "rwhe/noise.h"
 #include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
@@ -113,7 +113,8 @@ TEST_CASE("holdout: Park's jackknife sigma agrees with the Monte-Carlo spread", 
   }
   for (int k = 0; k < 6; ++k) {
     const double mean = errors.row(k).mean();
-    const double empirical = std::sqrt((errors.row(k).array() - mean).square().sum() / (trials - 1));
+    const double empirical =
+        std::sqrt((errors.row(k).array() - mean).square().sum() / (trials - 1));
     const double predicted = std::sqrt(sigmas.row(k).array().square().mean());
     INFO("component " << k << ": predicted " << predicted << ", empirical " << empirical);
     CHECK(predicted / empirical > 0.7);
@@ -155,8 +156,8 @@ TEST_CASE("outliers: a shifted and a turned robot pose are named and dropped", "
     CHECK(names == expected);
     CHECK_THAT(s.outliers[0].reason, Catch::Contains("check its robot pose"));
     const double screened_mm = x_error_mm(s.kept);
-    INFO("X error: clean " << clean_mm << " mm, with the outliers " << bad_mm
-                           << " mm, screened " << screened_mm << " mm");
+    INFO("X error: clean " << clean_mm << " mm, with the outliers " << bad_mm << " mm, screened "
+                           << screened_mm << " mm");
     CHECK(bad_mm > 2 * clean_mm);
     CHECK(screened_mm < 2 * clean_mm);
   }

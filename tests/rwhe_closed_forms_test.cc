@@ -231,7 +231,8 @@ TEST_CASE("kuka_1: rwhe closed forms beat the joint solves",
   }
 }
 
-TEST_CASE("kuka_3: rwhe.li's two steps beat the joint solve", "[classical][dataset][shared][kuka_3]") {
+TEST_CASE("kuka_3: rwhe.li's two steps beat the joint solve",
+          "[classical][dataset][shared][kuka_3]") {
   if (!rwhe_test::RequireShared("kuka_3")) return;
   const Dataset dataset = LoadDataset(rwhe_test::SharedDataset("kuka_3"));
   const PreparedData data = PrepareProblem(dataset, PrepareOptions());

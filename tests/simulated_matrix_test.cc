@@ -55,9 +55,9 @@ TEST_CASE("generated datasets: every method recovers the truth, all boards, both
           CHECK(prep.problem.views.size() == 8);
           for (const MethodResult& r :
                RunMethods(rwhe_test::ProjectSolvers(), prep.problem, d.ground_truth)) {
-            INFO(r.method << ": " << rwhe::MethodStatusName(r.status) << " " << r.message << "; e_aR "
-                          << r.OwnMetrics().e_aR_deg << " deg, e_at " << r.OwnMetrics().e_at_mm
-                          << " mm");
+            INFO(r.method << ": " << rwhe::MethodStatusName(r.status) << " " << r.message
+                          << "; e_aR " << r.OwnMetrics().e_aR_deg << " deg, e_at "
+                          << r.OwnMetrics().e_at_mm << " mm");
             REQUIRE(r.status == rwhe::MethodStatus::kOk);
             CHECK(r.OwnMetrics().e_aR_deg < bound.e_aR_deg);
             // Li's translation is not re-solved after its rotation is

@@ -26,8 +26,7 @@ double Median(std::vector<double> v) {
 double Score(const Problem& problem, const HeldOutView& h) {
   if (!h.solved) return kNaN;
   if (problem.HasPixels() && h.axzb.corners > 0) return h.axzb.rrmse_px;
-  const double distance_mm =
-      1e3 * problem.views[h.view].cam_from_target.translation().norm();
+  const double distance_mm = 1e3 * problem.views[h.view].cam_from_target.translation().norm();
   return std::hypot(h.axzb.mm, Rad(h.axzb.deg) * distance_mm);
 }
 
@@ -85,12 +84,12 @@ ScreenResult ScreenViews(const Problem& problem, const ScreenOptions& options) {
       if (!(scores[i] <= scores[worst])) worst = i;  // NaN never worst
     }
     if (!(scores[worst] > threshold)) return out;
-    if (out.outliers.size() >= max_drop ||
-        static_cast<int>(p.views.size()) <= options.min_views) {
+    if (out.outliers.size() >= max_drop || static_cast<int>(p.views.size()) <= options.min_views) {
       out.note = "view " + p.views[worst].name + " does not fit (held-out " +
-                 Fixed(scores[worst], 2) + " " + out.unit + ", threshold " +
-                 Fixed(threshold, 2) + ") but is kept: at most a quarter of the views are "
-                 "dropped and at least " + std::to_string(options.min_views) + " kept";
+                 Fixed(scores[worst], 2) + " " + out.unit + ", threshold " + Fixed(threshold, 2) +
+                 ") but is kept: at most a quarter of the views are "
+                 "dropped and at least " +
+                 std::to_string(options.min_views) + " kept";
       return out;
     }
     OutlierView o;
@@ -101,8 +100,8 @@ ScreenResult ScreenViews(const Problem& problem, const ScreenOptions& options) {
     o.threshold = threshold;
     o.reason = "does not fit the other views: predicted from them (" + out.method +
                ") its board is off by " + Fixed(o.score, 2) + " " + out.unit +
-               " against a median of " + Fixed(median, 2) + " " + out.unit +
-               " (threshold " + Fixed(threshold, 2) + "); check its robot pose and image";
+               " against a median of " + Fixed(median, 2) + " " + out.unit + " (threshold " +
+               Fixed(threshold, 2) + "); check its robot pose and image";
     out.outliers.push_back(o);
     out.kept = WithoutView(p, worst);
   }

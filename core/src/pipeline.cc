@@ -276,9 +276,12 @@ bool IsUsableTransform(const Rigid& t) {
 
 const char* MethodStatusName(MethodStatus s) {
   switch (s) {
-    case MethodStatus::kOk: return "ok";
-    case MethodStatus::kFailed: return "failed";
-    case MethodStatus::kSkipped: return "skipped";
+    case MethodStatus::kOk:
+      return "ok";
+    case MethodStatus::kFailed:
+      return "failed";
+    case MethodStatus::kSkipped:
+      return "skipped";
   }
   return "?";
 }
@@ -369,8 +372,8 @@ class ChainRunner {
         result.form = traits.formulation;
         result.status =
             seed.status == MethodStatus::kSkipped ? MethodStatus::kSkipped : MethodStatus::kFailed;
-        result.message = "initial guess from " + init + " " + MethodStatusName(seed.status) +
-                         ": " + seed.message;
+        result.message = "initial guess from " + init + " " + MethodStatusName(seed.status) + ": " +
+                         seed.message;
       } else {
         solver_options.initial = *seed.estimate;
         solver_options.initial->refined_camera.reset();  // seeds give poses only
@@ -421,11 +424,11 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
     if (progress) progress("held-out views", 0, results.size());
     for (size_t k = 0; k < results.size(); ++k) {
       MethodResult& r = results[k];
-      const bool wanted = options.holdout == RunOptions::Holdout::kAll ||
-                          (r.estimate && !r.estimate->uncertainty);
+      const bool wanted =
+          options.holdout == RunOptions::Holdout::kAll || (r.estimate && !r.estimate->uncertainty);
       if (r.status == MethodStatus::kOk && wanted) {
         r.holdout = LeaveOneViewOut(r.method, problem, *r.estimate, options.solver, options.threads,
-                                     options.max_folds);
+                                    options.max_folds);
       }
       if (progress) progress("held-out views", k + 1, results.size());
     }

@@ -26,8 +26,8 @@ Recommendation Recommend(const std::vector<MethodResult>& results, bool has_pixe
       best.value = value;
     }
   }
-  const std::string what = has_pixels ? "AXZB rrmse at the board's corners, px"
-                                      : "AXZB error at the target origin, mm";
+  const std::string what =
+      has_pixels ? "AXZB rrmse at the board's corners, px" : "AXZB error at the target origin, mm";
   best.rule = any_folds ? "lowest held-out " + what + " (each view predicted by a solve without it)"
                         : "lowest in-sample " + what + " (held-out folds were off)";
   if (best.index < 0) best.note = "no method succeeded with a finite " + what;
@@ -67,9 +67,9 @@ PoseReport MakePoseReport(const Rigid& a_from_b, const std::optional<Mat6>& cova
     J.col(c) = Vec3(diff[2], diff[1], diff[0]) / (2 * h);  // roll, pitch, yaw
   }
   const Mat3 rpy = J * covariance->topLeftCorner<3, 3>() * J.transpose();
-  p.sigma_rpy_deg = Vec3(Deg(std::sqrt(std::max(0.0, rpy(0, 0)))),
-                         Deg(std::sqrt(std::max(0.0, rpy(1, 1)))),
-                         Deg(std::sqrt(std::max(0.0, rpy(2, 2)))));
+  p.sigma_rpy_deg =
+      Vec3(Deg(std::sqrt(std::max(0.0, rpy(0, 0)))), Deg(std::sqrt(std::max(0.0, rpy(1, 1)))),
+           Deg(std::sqrt(std::max(0.0, rpy(2, 2)))));
   return p;
 }
 

@@ -17,10 +17,14 @@ Registry<Detector>& DetectorRegistry() {
 
 const char* TerminationName(Termination t) {
   switch (t) {
-    case Termination::kNotIterative: return "NOT_ITERATIVE";
-    case Termination::kConvergence: return "CONVERGENCE";
-    case Termination::kNoConvergence: return "NO_CONVERGENCE";
-    case Termination::kFailure: return "FAILURE";
+    case Termination::kNotIterative:
+      return "NOT_ITERATIVE";
+    case Termination::kConvergence:
+      return "CONVERGENCE";
+    case Termination::kNoConvergence:
+      return "NO_CONVERGENCE";
+    case Termination::kFailure:
+      return "FAILURE";
   }
   return "?";
 }

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "calibrate_output.h"
 #include "rwhe/camera_file.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
@@ -21,7 +22,6 @@
 #include "rwhe/pipeline.h"
 #include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
-#include "calibrate_output.h"
 #include "rwhe/solver.h"
 #include "tool_main.h"
 
@@ -75,12 +75,14 @@ int Run(int argc, char** argv) {
                  "chessboard: final sub-pixel step, model (a blurred X-junction fitted to each "
                  "corner, default) or cornersubpix (cv::cornerSubPix alone)")
       ->check(CLI::IsMember({"model", "cornersubpix"}));
-  app.add_flag("--keep-all-views", keep_all_views,
-               "do not drop the views that do not fit the others (outlier screening: each view "
-               "predicted by rwhe.li from the rest, dropped above median + 5 MAD and 3x the median)");
-  app.add_flag("--no-holdout", no_holdout,
-               "skip the leave-one-view-out solves (held-out error, jackknife error bars; one solve "
-               "per view and method): the recommendation then uses the in-sample error");
+  app.add_flag(
+      "--keep-all-views", keep_all_views,
+      "do not drop the views that do not fit the others (outlier screening: each view "
+      "predicted by rwhe.li from the rest, dropped above median + 5 MAD and 3x the median)");
+  app.add_flag(
+      "--no-holdout", no_holdout,
+      "skip the leave-one-view-out solves (held-out error, jackknife error bars; one solve "
+      "per view and method): the recommendation then uses the in-sample error");
   app.add_option("--folds", folds,
                  "held-out folds per method (default 10; 0: one per view, leave-one-view-out); "
                  "view i is left out in fold i % N")
@@ -90,8 +92,10 @@ int Run(int argc, char** argv) {
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
 
   if (folds == 1 || folds == 2) {
-    std::fprintf(stderr, "calibrate: --folds must be 0 (one view left out at a time) or at least "
-                         "3, got %d\n", folds);
+    std::fprintf(stderr,
+                 "calibrate: --folds must be 0 (one view left out at a time) or at least "
+                 "3, got %d\n",
+                 folds);
     return 2;
   }
   for (const std::string& p : plugins) {
@@ -157,7 +161,8 @@ int Run(int argc, char** argv) {
   rwhe::RunOptions run_options;
   run_options.init = init;
   run_options.solver.max_iterations = max_iterations;
-  run_options.holdout = no_holdout ? rwhe::RunOptions::Holdout::kOff : rwhe::RunOptions::Holdout::kAll;
+  run_options.holdout =
+      no_holdout ? rwhe::RunOptions::Holdout::kOff : rwhe::RunOptions::Holdout::kAll;
   run_options.threads = threads;
   run_options.max_folds = folds;
   // Robot noise is in the file's base_from_tool; eye-to-hand solvers see its inverse.
@@ -175,8 +180,7 @@ int Run(int argc, char** argv) {
     std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
   for (const auto& c : data.corrected)
     std::printf("  corrected %s: %s\n", c.image.c_str(), c.what.c_str());
-  const rwhe::Recommendation recommendation =
-      rwhe::Recommend(results, data.problem.HasPixels());
+  const rwhe::Recommendation recommendation = rwhe::Recommend(results, data.problem.HasPixels());
   PrintTable(results, dataset.ground_truth.has_value(), recommendation.index);
   PrintRecommendation(results, recommendation, rwhe::HandEyeName(dataset.setup),
                       rwhe::RobotWorldName(dataset.setup));

@@ -22,8 +22,7 @@ json MetricsJson(const rwhe::Metrics& m) {
   return j;
 }
 
-void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth,
-                int recommended) {
+void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth, int recommended) {
   std::printf("  %-20s %-5s %-7s", "method", "form", "status");
   for (const rwhe::MetricField& f : rwhe::MetricFields()) {
     if (!f.needs_truth || has_truth) std::printf(" %9s", f.header);
@@ -43,9 +42,10 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth,
                 rwhe_tools::Fixed(cv.mm, 3).c_str(), rwhe_tools::Fixed(r.time_ms, 2).c_str(),
                 r.holdout ? rwhe_tools::Fixed(r.holdout->time_ms, 0).c_str() : "-");
   }
-  std::printf("  (metrics in each method's own form; cv: held-out AXZB error at the board's "
-              "corners, each view predicted through the robot by a solve without it; "
-              "* recommended)\n");
+  std::printf(
+      "  (metrics in each method's own form; cv: held-out AXZB error at the board's "
+      "corners, each view predicted through the robot by a solve without it; "
+      "* recommended)\n");
   for (const rwhe::MethodResult& r : results) {
     if (r.status != rwhe::MethodStatus::kOk)
       std::printf("  %s: %s: %s\n", r.method.c_str(), rwhe::MethodStatusName(r.status),
@@ -101,17 +101,19 @@ void PrintRecommendation(const std::vector<rwhe::MethodResult>& results,
                 r.holdout->folds);
   }
   const std::optional<rwhe::Uncertainty>& u = r.uncertainty;
-  std::printf("  error bars: %s; 1-sigma; roll pitch yaw: R = Rz(yaw) Ry(pitch) Rx(roll), "
-              "URDF's rpy\n",
-              u ? (u->source == rwhe::UncertaintySource::kJacobian
-                       ? "from the Jacobian at the optimum (sigma^2 (J^T J)^-1)"
-                       : "jackknife over the held-out folds")
-                : "none");
+  std::printf(
+      "  error bars: %s; 1-sigma; roll pitch yaw: R = Rz(yaw) Ry(pitch) Rx(roll), "
+      "URDF's rpy\n",
+      u ? (u->source == rwhe::UncertaintySource::kJacobian
+               ? "from the Jacobian at the optimum (sigma^2 (J^T J)^-1)"
+               : "jackknife over the held-out folds")
+        : "none");
   if (r.uncertainty_jacobian && u && u->source != rwhe::UncertaintySource::kJacobian) {
     const Eigen::Matrix<double, 6, 1> s = rwhe::SigmaDegMm(r.uncertainty_jacobian->tool_from_cam);
-    std::printf("  (its Jacobian, which sees the pixels' spread alone, would give X +- %s mm, "
-                "%s deg)\n",
-                Triple(s.tail<3>(), 3).c_str(), Triple(s.head<3>(), 4).c_str());
+    std::printf(
+        "  (its Jacobian, which sees the pixels' spread alone, would give X +- %s mm, "
+        "%s deg)\n",
+        Triple(s.tail<3>(), 3).c_str(), Triple(s.head<3>(), 4).c_str());
   }
   PrintPose(hand_eye + " (X)", r.estimate->tool_from_cam,
             u ? std::optional<rwhe::Mat6>(u->tool_from_cam) : std::nullopt);
@@ -204,12 +206,13 @@ json CovarianceJson(const rwhe::Mat6& c) {
 json UncertaintyJson(const rwhe::Uncertainty& u, const std::string& hand_eye,
                      const std::string& robot_world) {
   return {{"source", rwhe::UncertaintySourceName(u.source)},
-          {robot_world + "_source", u.base_from_target
-                                        ? json(rwhe::UncertaintySourceName(u.base_from_target_source))
-                                        : json(nullptr)},
-          {"units", "rotation deg about the estimate's own x y z axes (R = R_est Exp(theta)), "
-                    "translation mm in the parent frame; sigma is 1-sigma, covariance in deg^2, "
-                    "deg mm, mm^2"},
+          {robot_world + "_source",
+           u.base_from_target ? json(rwhe::UncertaintySourceName(u.base_from_target_source))
+                              : json(nullptr)},
+          {"units",
+           "rotation deg about the estimate's own x y z axes (R = R_est Exp(theta)), "
+           "translation mm in the parent frame; sigma is 1-sigma, covariance in deg^2, "
+           "deg mm, mm^2"},
           {hand_eye, CovarianceJson(u.tool_from_cam)},
           {robot_world, u.base_from_target ? CovarianceJson(*u.base_from_target) : json(nullptr)}};
 }
@@ -218,15 +221,15 @@ json PoseJson(const rwhe::Rigid& t, const std::optional<rwhe::Mat6>& covariance)
   const rwhe::PoseReport p = rwhe::MakePoseReport(t, covariance);
   const auto vec = [](const rwhe::Vec3& v) { return json::array({v[0], v[1], v[2]}); };
   const auto opt = [&](const std::optional<rwhe::Vec3>& v) { return v ? vec(*v) : json(nullptr); };
-  return {{"matrix", MatrixJson(t)},
-          {"translation_mm", vec(p.translation_mm)},
-          {"quaternion_xyzw",
-           {p.quaternion.x(), p.quaternion.y(), p.quaternion.z(), p.quaternion.w()}},
-          {"rpy_deg", vec(p.rpy_deg)},
-          {"rpy_convention", "R = Rz(yaw) Ry(pitch) Rx(roll) (URDF rpy, fixed axes x, y, z)"},
-          {"sigma_translation_mm", opt(p.sigma_translation_mm)},
-          {"sigma_rotation_deg", opt(p.sigma_rotation_deg)},
-          {"sigma_rpy_deg", opt(p.sigma_rpy_deg)}};
+  return {
+      {"matrix", MatrixJson(t)},
+      {"translation_mm", vec(p.translation_mm)},
+      {"quaternion_xyzw", {p.quaternion.x(), p.quaternion.y(), p.quaternion.z(), p.quaternion.w()}},
+      {"rpy_deg", vec(p.rpy_deg)},
+      {"rpy_convention", "R = Rz(yaw) Ry(pitch) Rx(roll) (URDF rpy, fixed axes x, y, z)"},
+      {"sigma_translation_mm", opt(p.sigma_translation_mm)},
+      {"sigma_rotation_deg", opt(p.sigma_rotation_deg)},
+      {"sigma_rpy_deg", opt(p.sigma_rpy_deg)}};
 }
 
 json RecommendationJson(const std::vector<rwhe::MethodResult>& results,
@@ -306,11 +309,9 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
   j["setup"] = rwhe::SetupName(dataset.setup);
   j["unknowns"] = {{"X", hand_eye}, {"Z", robot_world}};
   json dropped = json::array();
-  for (const auto& d : data.dropped)
-    dropped.push_back({{"image", d.image}, {"reason", d.reason}});
+  for (const auto& d : data.dropped) dropped.push_back({{"image", d.image}, {"reason", d.reason}});
   json corrected = json::array();
-  for (const auto& c : data.corrected)
-    corrected.push_back({{"image", c.image}, {"what", c.what}});
+  for (const auto& c : data.corrected) corrected.push_back({{"image", c.image}, {"what", c.what}});
   json list = json::array();
   for (size_t i = 0; i < data.views.size(); ++i) {
     const rwhe::ViewRecord& v = data.views[i];
@@ -337,8 +338,9 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
       for (size_t k = 0; k < data.problem.views.size(); ++k) {
         if (data.problem.views[k].dataset_index != static_cast<int>(i)) continue;
         const rwhe::HeldOutView& h = r.holdout->views[k];
-        cv[r.method] = h.solved ? NumberOrNull((r.form == rwhe::Formulation::kAXXB ? h.axxb : h.axzb).rrmse_px)
-                                : json(nullptr);
+        cv[r.method] =
+            h.solved ? NumberOrNull((r.form == rwhe::Formulation::kAXXB ? h.axxb : h.axzb).rrmse_px)
+                     : json(nullptr);
       }
     }
     e["cv_rrmse_px"] = v.used ? cv : json(nullptr);
@@ -372,8 +374,8 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
     e["time_ms"] = r.time_ms;
     e["cv_rrmse_px"] = NumberOrNull(r.CvRrmsePx());
     e["holdout"] = r.holdout ? HoldoutJson(*r.holdout) : json(nullptr);
-    e["uncertainty"] = r.uncertainty ? UncertaintyJson(*r.uncertainty, hand_eye, robot_world)
-                                     : json(nullptr);
+    e["uncertainty"] =
+        r.uncertainty ? UncertaintyJson(*r.uncertainty, hand_eye, robot_world) : json(nullptr);
     if (r.uncertainty_jacobian && r.uncertainty &&
         r.uncertainty->source != rwhe::UncertaintySource::kJacobian) {
       e["uncertainty_jacobian"] = UncertaintyJson(*r.uncertainty_jacobian, hand_eye, robot_world);

@@ -3,10 +3,9 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <optional>
 
 #include "rwhe/dataset.h"
 #include "rwhe/outliers.h"

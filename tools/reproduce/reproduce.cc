@@ -250,8 +250,8 @@ int Run(int argc, char** argv) {
   int better = 0, worse = 0;
   double total_ms = 0;
   for (const auto& [paper, ours] : rows) {
-    const rwhe::Metrics m = ours && ours->status == rwhe::MethodStatus::kOk ? ours->OwnMetrics()
-                                                                           : rwhe::Metrics();
+    const rwhe::Metrics m =
+        ours && ours->status == rwhe::MethodStatus::kOk ? ours->OwnMetrics() : rwhe::Metrics();
     const PaperRow none{"", "", "", {kNaN, kNaN, kNaN, kNaN, kNaN}};
     const PaperRow& p = paper ? *paper : none;
     md << "| " << (ours ? ours->method : p.method) << " | " << (paper ? p.paper_name : "-") << " | "

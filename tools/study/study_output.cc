@@ -141,11 +141,11 @@ json HeaderJson(const Header& h) {
                "and e_at of X against the ground truth; means over the ok trials"}};
   if (h.uncertainty) {
     out["uncertainty"] = {
-        {"error_bars",
-         h.jackknife_all ? "the jackknife of held-out folds for every method (what calibrate "
-                           "prints)"
-                         : "each method's own (Jacobian) when it gives them, else the jackknife "
-                           "of held-out folds"},
+        {"error_bars", h.jackknife_all
+                           ? "the jackknife of held-out folds for every method (what calibrate "
+                             "prints)"
+                           : "each method's own (Jacobian) when it gives them, else the jackknife "
+                             "of held-out folds"},
         {"folds", h.folds},
         {"folds_note", "0: one view left out per fold"},
         {"error",
@@ -297,7 +297,8 @@ std::string SummaryCsv(const json& run) {
   std::ostringstream s;
   s << "pixel_sigma,method,form,ok,failed";
   for (const rwhe::MetricField& f : Fields()) {
-    for (const char* stat : {"mean", "median", "std", "p5", "p95"}) s << ',' << f.key << '_' << stat;
+    for (const char* stat : {"mean", "median", "std", "p5", "p95"})
+      s << ',' << f.key << '_' << stat;
   }
   s << '\n';
   auto cell = [](const json& v) {
@@ -452,7 +453,8 @@ void PlotFigure7(const json& run, const std::string& path) {
       }
     }
     g << (hi > 10 * lo ? "set logscale y\n" : "unset logscale y\n");
-    g << "set title '" << Fields()[k].markdown << "'\nset ylabel '" << Fields()[k].markdown << "'\n";
+    g << "set title '" << Fields()[k].markdown << "'\nset ylabel '" << Fields()[k].markdown
+      << "'\n";
     g << "plot ";
     for (size_t i = 0; i < methods.size(); ++i) {
       g << (i ? ", " : "") << "$m" << i << " using 1:" << k + 2 << " " << style(i) << " title '"

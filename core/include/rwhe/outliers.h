@@ -35,9 +35,9 @@ struct ScreenOptions {
   std::vector<std::string> methods = {"rwhe.li", "opencv.park"};
   double k_mad = 5.0;
   double ratio = 3.0;
-  double floor = 0.2;           // px (pose-only: mm)
-  double max_fraction = 0.25;   // of the views, at most this many dropped
-  int min_views = 6;            // never fewer kept
+  double floor = 0.2;          // px (pose-only: mm)
+  double max_fraction = 0.25;  // of the views, at most this many dropped
+  int min_views = 6;           // never fewer kept
   int threads = 1;
 };
 

@@ -131,7 +131,7 @@ struct RunOptions {
   enum class Holdout { kOff, kAll, kUncertainty };
   Holdout holdout = Holdout::kOff;
   int max_folds = 0;  // 0: one view left out per fold (see LeaveOneViewOut)
-  int threads = 1;  // folds in parallel
+  int threads = 1;    // folds in parallel
 };
 
 // Runs the named methods, each once, in order. An iterative method is seeded

@@ -369,8 +369,8 @@ bool RunLevenbergMarquardt(
   }
   summary->success = true;
   summary->reason += fold;
-  summary->message = std::string(info.name) + ": LM converged in " + steps + costs + " (" +
-                     summary->reason + ")";
+  summary->message =
+      std::string(info.name) + ": LM converged in " + steps + costs + " (" + summary->reason + ")";
   return true;
 }
 
@@ -886,8 +886,8 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
   summary->message =
       std::string(info.name) + ": LM converged in " + std::to_string(iterations) +
       " iterations over " + std::to_string(rounds) + (rounds == 1 ? " round" : " rounds") +
-      ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) +
-      " (" + round.reason + ")" + "; sigma_px " + trail +
+      ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) + " (" +
+      round.reason + ")" + "; sigma_px " + trail +
       (settled ? " (settled)"
                : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
       "; robot pose corrections rms " + CorrectionRms(n) +
