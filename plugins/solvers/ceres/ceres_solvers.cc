@@ -458,8 +458,10 @@ std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Un
     for (size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
   }
   ceres::Covariance::Options o;
-  o.algorithm_type = ceres::DENSE_SVD;
-  o.null_space_rank = 0;  // none dropped: rank deficiency fails Compute
+  // Sparse QR of J: DENSE_SVD factorises the whole dense Jacobian (rp1_ml
+  // on kuka_1: 28560 x 192, +1.1 s and +170 MB); sparse QR takes ~ms and
+  // fails Compute on a rank-deficient J, which leaves the bars empty.
+  o.algorithm_type = ceres::SPARSE_QR;
   o.num_threads = 1;
   ceres::Covariance covariance(o);
   const int n = 3 * static_cast<int>(blocks.size());
