@@ -184,6 +184,7 @@ json PredictionJson(const rwhe::PredictionError& e) {
 json HoldoutJson(const rwhe::HoldoutResult& h) {
   return {{"folds", h.folds},
           {"folds_solved", h.folds_solved},
+          {"time_ms", h.time_ms},
           {"axzb", PredictionJson(h.axzb)},
           {"axxb", PredictionJson(h.axxb)}};
 }
