@@ -75,3 +75,27 @@ TEST_CASE("pipeline drops swapped views by name and keeps the rest aligned", "[c
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("degenerate-motion check: one axis refused, two axes passed, 1000 views in one sweep",
+          "[core][consistency]") {
+  // Tool poses turning about the base z axis only (plus translations).
+  Problem one_axis;
+  for (int i = 0; i < 12; ++i) {
+    View v;
+    v.name = "pose " + std::to_string(i + 1);
+    v.base_from_tool = MakeRigid(RotationFromAxisAngle(Vec3(0, 0, Rad(10.0 * i))),
+                                 Vec3(0.5 + 0.01 * i, 0.02 * i, 0.4));
+    v.cam_from_target = Rigid::Identity();
+    one_axis.views.push_back(v);
+  }
+  CHECK_INPUT_ERROR(CheckMotionNotDegenerate(one_axis, "robot.txt"), "robot.txt",
+                    "degenerate robot motion");
+  // One view tilted 8 deg about x: two axes 90 deg apart.
+  Problem two_axes = one_axis;
+  two_axes.views[5].base_from_tool.rotate(Eigen::AngleAxisd(Rad(8.0), Vec3::UnitX()));
+  CHECK_NOTHROW(CheckMotionNotDegenerate(two_axes, "robot.txt"));
+  // A generated 1000-view set: ~500k motion axes, swept twice.
+  SceneSpec spec;
+  spec.num_views = 1000;
+  CHECK_NOTHROW(CheckMotionNotDegenerate(MakeSyntheticProblem(spec), "robot.txt"));
+}

@@ -320,10 +320,26 @@ void CheckMotionNotDegenerate(const Problem& p, const std::string& source) {
       if (aa.norm() > Rad(2.0)) axes.push_back(aa.normalized());
     }
   }
-  double best = 0;
-  for (size_t a = 0; a < axes.size(); ++a)
-    for (size_t b = a + 1; b < axes.size(); ++b)
-      best = std::max(best, axes[a].cross(axes[b]).norm());
+  // The widest angle between two of the axes (as lines), by two sweeps:
+  // the axis farthest from the first, then the axis farthest from that one.
+  // Linear in the axes (all pairs of them made this quartic in the views:
+  // 1.8 s at 300 views); never more than the widest angle, and at least
+  // half of it, so a set refused here has no two axes 10 deg apart.
+  const auto farthest = [&](const Vec3& from, double* sine) {
+    size_t far = 0;
+    *sine = 0;
+    for (size_t k = 0; k < axes.size(); ++k) {
+      const double s = from.cross(axes[k]).norm();
+      if (s > *sine) *sine = s, far = k;
+    }
+    return far;
+  };
+  double best = 0, second = 0;
+  if (!axes.empty()) {
+    const size_t b = farthest(axes[0], &best);
+    farthest(axes[b], &second);
+    best = std::max(best, second);
+  }
   if (best < std::sin(Rad(5.0))) {
     throw InputError(source +
                      ": degenerate robot motion: the tool poses need rotations of more "

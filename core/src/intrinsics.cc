@@ -207,8 +207,12 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   cal.views = static_cast<int>(views.size());
   cal.estimated = true;
   cal.source = "Zhang's method over " + std::to_string(views.size()) + " views";
-  cal.rms_px = cv::calibrateCamera(object_points, image_points, cv::Size(width, height), K, dist,
-                                   rvecs, tvecs, std_intrinsics, std_extrinsics, per_view);
+  // CALIB_USE_LU: OpenCV 4.6 solves the normal equations of every LM step
+  // by SVD, cubic in the views (73% of the CPU at 300 views); LU gives the
+  // same result (kuka_1: to 1e-12 px) at a fraction of the time.
+  cal.rms_px =
+      cv::calibrateCamera(object_points, image_points, cv::Size(width, height), K, dist, rvecs,
+                          tvecs, std_intrinsics, std_extrinsics, per_view, cv::CALIB_USE_LU);
   cal.camera.width = width;
   cal.camera.height = height;
   for (int r = 0; r < 3; ++r)
@@ -241,8 +245,9 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   if (!cal.weaknesses.empty()) {
     cv::Mat k2 = K.clone(), d2 = dist.clone();
     std::vector<cv::Mat> r2, t2;
-    const double rms = cv::calibrateCamera(object_points, image_points, cv::Size(width, height), k2,
-                                           d2, r2, t2, cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3);
+    const double rms =
+        cv::calibrateCamera(object_points, image_points, cv::Size(width, height), k2, d2, r2, t2,
+                            cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_USE_LU);
     Camera reduced = cal.camera;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) reduced.K(r, c) = k2.at<double>(r, c);
