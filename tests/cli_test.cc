@@ -212,3 +212,27 @@ TEST_CASE("calibrate: a robot pose 2.5 mm off is named and dropped; --keep-all-v
   CHECK_THAT(bad.err, Catch::Contains("--folds"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("calibrate --timings: every stage's wall time on stderr and in the JSON", "[cli]") {
+  const fs::path dir = rwhe_test::TempDir("cli_timings");
+  const fs::path json_path = dir / "out.json";
+  const rwhe_test::ToolRun r = RunCalibrate(
+      "--dataset " + std::string(RWHE_SOURCE_DIR) +
+      "/datasets/sim_chessboard/dataset.yaml --methods opencv.park,ceres.rp1 --quiet --timings "
+      "--json " +
+      json_path.string());
+  REQUIRE(r.code == 0);
+  for (const char* stage :
+       {"load", "detecting boards", "calibrating the camera", "screening the views", "solving",
+        "held-out views", "solve ceres.rp1"}) {
+    CHECK_THAT(r.err, Catch::Contains(stage));
+  }
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
+  const nlohmann::json& t = j["timings_ms"];
+  REQUIRE(t.is_array());
+  CHECK(t.front()["stage"] == "load");
+  CHECK(t.back()["stage"] == "output");
+  for (const auto& s : t) CHECK(s["ms"].get<double>() >= 0);
+  CHECK(j["results"][1]["holdout"]["time_ms"].get<double>() > 0);
+  fs::remove_all(dir);
+}

@@ -45,7 +45,7 @@ int Run(int argc, char** argv) {
   int max_iterations = rwhe::SolverOptions().max_iterations;
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
   std::string corner_refine = "model";
-  bool keep_all_views = false, no_holdout = false;
+  bool keep_all_views = false, no_holdout = false, timings = false;
   int folds = 10;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
@@ -87,6 +87,10 @@ int Run(int argc, char** argv) {
                  "held-out folds per method (default 10; 0: one per view, leave-one-view-out); "
                  "view i is left out in fold i % N")
       ->check(CLI::Range(0, 1000000));
+  app.add_flag("--timings", timings,
+               "print the wall time of each stage (load, detection with corner refinement, the "
+               "camera, consistency, screening, solving, held-out folds, output) on stderr; the "
+               "JSON has them always (timings_ms)");
   app.add_option("--threads", threads, "threads for the held-out solves (default: all cores)")
       ->check(CLI::Range(1, 1024));
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
@@ -128,6 +132,8 @@ int Run(int argc, char** argv) {
   }
   if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
 
+  rwhe_tools::StageTimer timer;
+  const auto load_start = rwhe_tools::StageTimer::Clock::now();
   rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   if (!intrinsics.empty()) rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics));
   rwhe::PrepareOptions prep;
@@ -138,7 +144,8 @@ int Run(int argc, char** argv) {
       corner_refine == "model" ? rwhe::DetectorOptions::CornerRefinement::kModel
                                : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
   prep.consistency_tol_deg = consistency_tol;
-  prep.progress = MakeProgress("calibrate", quiet);
+  timer.Add("load", load_start, rwhe_tools::StageTimer::Clock::now());
+  prep.progress = timer.Wrap(MakeProgress("calibrate", quiet));
   rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
   std::optional<rwhe::ScreenResult> screen;
   if (!keep_all_views) {
@@ -188,13 +195,30 @@ int Run(int argc, char** argv) {
   for (const std::string& line : rwhe::PoseAdviceLines(advice)) std::printf("%s\n", line.c_str());
 
   if (!json_path.empty()) {
-    const json j = CalibrationJson(dataset, data, results, recommendation, screen, advice);
+    const auto output_start = rwhe_tools::StageTimer::Clock::now();
+    json j = CalibrationJson(dataset, data, results, recommendation, screen, advice);
+    timer.Add("output", output_start, rwhe_tools::StageTimer::Clock::now());
+    json t = json::array();
+    for (const auto& [stage, ms] : timer.Milliseconds())
+      t.push_back({{"stage", stage}, {"ms", ms}});
+    j["timings_ms"] = t;  // in the order the stages ran; each solve's time is in its result
     std::ofstream out(json_path);
     if (!out) {
       std::fprintf(stderr, "calibrate: cannot write %s\n", json_path.c_str());
       return 2;
     }
     out << j.dump(2) << "\n";
+  }
+  if (timings) {
+    std::fprintf(stderr, "calibrate: stage times (wall):\n");
+    for (const auto& [stage, ms] : timer.Milliseconds()) {
+      std::fprintf(stderr, "  %-28s %10.1f ms\n", stage.c_str(), ms);
+    }
+    for (const rwhe::MethodResult& r : results) {
+      std::fprintf(
+          stderr, "  solve %-22s %10.2f ms%s\n", r.method.c_str(), r.time_ms,
+          r.holdout ? (", folds " + rwhe_tools::Fixed(r.holdout->time_ms, 1) + " ms").c_str() : "");
+    }
   }
   return 0;
 }

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -122,5 +123,50 @@ inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv
     return 1;
   }
 }
+
+// Wall time of each stage, for --timings: the stages a ProgressFn reports
+// (from their first report to their last) and the ones added by hand, in
+// the order they started.
+class StageTimer {
+ public:
+  using Clock = std::chrono::steady_clock;
+  // A ProgressFn that times each stage and passes every report on to `inner`.
+  rwhe::ProgressFn Wrap(rwhe::ProgressFn inner) {
+    auto state = state_;
+    return [state, inner](const std::string& stage, size_t done, size_t total) {
+      const Clock::time_point now = Clock::now();
+      auto it = state->index.find(stage);
+      if (it == state->index.end()) {
+        it = state->index.emplace(stage, state->stages.size()).first;
+        state->stages.push_back({stage, now, now});
+      }
+      state->stages[it->second].end = now;
+      if (inner) inner(stage, done, total);
+    };
+  }
+  void Add(const std::string& stage, Clock::time_point start, Clock::time_point end) {
+    state_->index[stage] = state_->stages.size();
+    state_->stages.push_back({stage, start, end});
+  }
+  // (stage, milliseconds) in the order the stages started.
+  std::vector<std::pair<std::string, double>> Milliseconds() const {
+    std::vector<std::pair<std::string, double>> out;
+    for (const Stage& s : state_->stages) {
+      out.emplace_back(s.name, std::chrono::duration<double, std::milli>(s.end - s.start).count());
+    }
+    return out;
+  }
+
+ private:
+  struct Stage {
+    std::string name;
+    Clock::time_point start, end;
+  };
+  struct State {
+    std::vector<Stage> stages;
+    std::map<std::string, size_t> index;
+  };
+  std::shared_ptr<State> state_ = std::make_shared<State>();
+};
 
 }  // namespace rwhe_tools
