@@ -172,3 +172,41 @@ TEST_CASE("PrepareProblem: a record per view, and calibrate's views.list and pro
   CHECK(quiet.err.empty());
   fs::remove_all(dir);
 }
+
+TEST_CASE("DetectBoards: the same views in the same order on 1 and 2 threads",
+          "[prepare][detect]") {
+  for (const std::string name : {"sim_chessboard", "sim_charuco", "sim_apriltag"}) {
+    INFO(name);
+    const Dataset d =
+        LoadDataset((fs::path(RWHE_SOURCE_DIR) / "datasets" / name / "dataset.yaml").string());
+    DetectOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    const DetectionResult a = DetectBoards(d, one);
+    const DetectionResult b = DetectBoards(d, two);
+    REQUIRE(a.views.size() == b.views.size());
+    REQUIRE(a.dropped.size() == b.dropped.size());
+    for (size_t k = 0; k < a.views.size(); ++k) {
+      CHECK(a.views[k].index == b.views[k].index);
+      CHECK(a.views[k].ids == b.views[k].ids);
+      REQUIRE(a.views[k].raw_pixels.size() == b.views[k].raw_pixels.size());
+      for (size_t c = 0; c < a.views[k].raw_pixels.size(); ++c) {
+        CHECK(a.views[k].raw_pixels[c] == b.views[k].raw_pixels[c]);  // bit for bit
+      }
+    }
+  }
+}
+
+TEST_CASE("DetectBoards: on 2 threads an unreadable image is reported in input order",
+          "[prepare][detect][errors]") {
+  const fs::path dir = CopyShipped("detect_order", Same);
+  const Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  REQUIRE(d.image_files.size() >= 6);
+  std::ofstream(d.image_files[5], std::ios::trunc) << "not a png";
+  std::ofstream(d.image_files[4], std::ios::trunc) << "not a png either";
+  DetectOptions o;
+  o.threads = 2;
+  const std::string fifth = fs::path(d.image_files[4]).filename().string();
+  CHECK_INPUT_ERROR(DetectBoards(d, o), fifth, std::string("cannot read the image"));
+  fs::remove_all(dir);
+}

@@ -1,10 +1,16 @@
 // DetectBoards: the detection stage of PrepareProblem (prepare.h).
+#include <algorithm>
 #include <chrono>
+#include <exception>
 #include <map>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
 #include "rwhe/prepare.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace rwhe {
 
@@ -40,50 +46,106 @@ std::string BoardHint(const BoardSpec& board) {
                                  : "");
 }
 
+// One image's outcome, computed in parallel and applied in input order.
+struct ImageOutcome {
+  bool done = false;
+  std::string error;  // unreadable or of the wrong size: an InputError, thrown in order
+  Detection detection;
+  double seconds = 0;
+};
+
+ImageOutcome DetectImage(const Dataset& dataset, size_t i, const Detector& detector,
+                         const DetectOptions& options) {
+  ImageOutcome o;
+  o.done = true;
+  const std::string& file = dataset.image_files[i];
+  const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
+  if (gray.empty()) {
+    o.error = file +
+              ": cannot read the image (not an image file, or unreadable; "
+              "replace it or remove it from 'images' in " +
+              dataset.manifest_path + " together with its line in the pose file)";
+    return o;
+  }
+  if (gray.cols != dataset.image_width || gray.rows != dataset.image_height) {
+    o.error = file + ": image is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
+              " but image_size in " + dataset.manifest_path + " says " +
+              std::to_string(dataset.image_width) + "x" + std::to_string(dataset.image_height);
+    return o;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  o.detection = detector.Detect(gray, *dataset.board, options.detector_options);
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return o;
+}
+
 }  // namespace
 
 DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& options) {
   DetectionResult out;
   if (!dataset.HasImages() || !dataset.board) return out;
   const BoardSpec& board = *dataset.board;
-  const std::unique_ptr<Detector> detector = DetectorRegistry().Create(
-      ResolveDetectorName(options.detector, board, dataset.manifest_path));
+  const std::string detector_name =
+      ResolveDetectorName(options.detector, board, dataset.manifest_path);
+  const std::unique_ptr<Detector> detector = DetectorRegistry().Create(detector_name);
   const size_t n = dataset.NumViews();
   const char* stage = "detecting boards";
   if (options.progress) options.progress(stage, 0, n);
+#ifdef _OPENMP
+  const int threads = options.threads > 0 ? options.threads : omp_get_num_procs();
+#else
+  const int threads = 1;
+#endif
+  std::vector<ImageOutcome> outcomes(n);
+  size_t reported = 0;
+  // Detects images [from, to) in parallel, one detector per thread (the
+  // first thread's is `detector`); an exception ends the batch with it.
+  const auto detect_batch = [&](size_t from, size_t to) {
+    std::exception_ptr failure;
+#pragma omp parallel num_threads(threads)
+    {
+      std::unique_ptr<Detector> own;
+#ifdef _OPENMP
+      if (omp_get_thread_num() > 0) own = DetectorRegistry().Create(detector_name);
+#endif
+      const Detector& d = own ? *own : *detector;
+#pragma omp for schedule(dynamic, 1)
+      for (long i = static_cast<long>(from); i < static_cast<long>(to); ++i) {
+        try {
+          outcomes[i] = DetectImage(dataset, i, d, options);
+        } catch (...) {
+#pragma omp critical(rwhe_detect_failure)
+          if (!failure) failure = std::current_exception();
+        }
+#pragma omp critical(rwhe_detect_progress)
+        if (options.progress) options.progress(stage, ++reported, n);
+      }
+    }
+    if (failure) std::rethrow_exception(failure);
+  };
+  // The first fail_fast_after images first: when none of them shows the
+  // board, the rest are not read.
+  const size_t first = options.fail_fast_after > 0 ? std::min(n, options.fail_fast_after) : n;
   double miss_seconds = 0;
   for (size_t i = 0; i < n; ++i) {
-    const std::string& file = dataset.image_files[i];
-    const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) {
-      throw InputError(file +
-                       ": cannot read the image (not an image file, or unreadable; "
-                       "replace it or remove it from 'images' in " +
-                       dataset.manifest_path + " together with its line in the pose file)");
-    }
-    if (gray.cols != dataset.image_width || gray.rows != dataset.image_height) {
-      throw InputError(file + ": image is " + std::to_string(gray.cols) + "x" +
-                       std::to_string(gray.rows) + " but image_size in " + dataset.manifest_path +
-                       " says " + std::to_string(dataset.image_width) + "x" +
-                       std::to_string(dataset.image_height));
-    }
-    const auto start = std::chrono::steady_clock::now();
-    const Detection det = detector->Detect(gray, board, options.detector_options);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (options.progress) options.progress(stage, i + 1, n);
+    if (i == 0) detect_batch(0, first);
+    if (i == first) detect_batch(first, n);
+    const ImageOutcome& o = outcomes[i];
+    if (!o.error.empty()) throw InputError(o.error);
+    const Detection& det = o.detection;
     if (det.found && det.pixels.size() >= 4) {
       out.views.push_back(BoardView{i, det.ids, det.pixels, det.target_points});
       continue;
     }
     out.dropped.push_back({dataset.ViewName(i), det.found ? "fewer than 4 corners" : det.reason});
-    miss_seconds += seconds;
+    miss_seconds += o.seconds;
     // The first images all without a board: the board spec is the likely
     // cause. Stop at once when the detector can say what the image shows,
     // or when the misses are slow (a wrong chessboard size costs seconds per
     // image), rather than spending minutes on the rest.
     if (options.fail_fast_after > 0 && out.views.empty() && i + 1 == options.fail_fast_after &&
         i + 1 < n) {
+      const cv::Mat gray = cv::imread(dataset.image_files[i], cv::IMREAD_GRAYSCALE);
       const std::string hint = detector->ExplainMiss(gray, board);
       if (!hint.empty() || miss_seconds / (i + 1) > 1.0) {
         const std::string reasons = SummariseReasons(out.dropped);

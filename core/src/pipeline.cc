@@ -192,6 +192,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     detect.detector = options.detector;
     detect.detector_options = options.detector_options;
     detect.progress = options.progress;
+    detect.threads = options.threads;
     DetectionResult det = DetectBoards(dataset, detect);
     views = std::move(det.views);
     out.dropped = std::move(det.dropped);

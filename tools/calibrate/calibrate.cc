@@ -91,7 +91,8 @@ int Run(int argc, char** argv) {
                "print the wall time of each stage (load, detection with corner refinement, the "
                "camera, consistency, screening, solving, held-out folds, output) on stderr; the "
                "JSON has them always (timings_ms)");
-  app.add_option("--threads", threads, "threads for the held-out solves (default: all cores)")
+  app.add_option("--threads", threads,
+                 "threads for the image detection and the held-out solves (default: all cores)")
       ->check(CLI::Range(1, 1024));
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
 
@@ -144,6 +145,7 @@ int Run(int argc, char** argv) {
       corner_refine == "model" ? rwhe::DetectorOptions::CornerRefinement::kModel
                                : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
   prep.consistency_tol_deg = consistency_tol;
+  prep.threads = threads;
   timer.Add("load", load_start, rwhe_tools::StageTimer::Clock::now());
   prep.progress = timer.Wrap(MakeProgress("calibrate", quiet));
   rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);

@@ -37,7 +37,8 @@ struct PrepareOptions {
   // Estimated intrinsics: how far X moves with their 1-sigma (opencv.park,
   // 9 extra PnP and solve rounds, a few ms each).
   bool intrinsics_sensitivity = true;
-  ProgressFn progress;  // may be empty
+  int threads = 0;      // images detected in parallel (DetectOptions::threads)
+  ProgressFn progress;  // may be empty; called from one thread at a time
 };
 
 struct PreparedData {

@@ -66,7 +66,10 @@ struct DetectOptions {
   DetectorOptions detector_options;
   size_t min_views = 3;
   size_t fail_fast_after = 3;  // 0: never
-  ProgressFn progress;
+  // Images decoded and detected in parallel (OpenMP; 0: every core), one
+  // detector per thread; results in input order, the same for any count.
+  int threads = 0;
+  ProgressFn progress;  // called from one thread at a time
 };
 DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& options);
 
