@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "stats.h"
 #include "text.h"
 
 namespace rwhe {
@@ -33,23 +34,6 @@ ViewCount CountView(const Problem& p, const std::vector<bool>& kept, size_t v,
     c.pitch += pc.pitch_broken;
   }
   return c;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  double med = v[m];
-  if (v.size() % 2 == 0) med = 0.5 * (med + *std::max_element(v.begin(), v.begin() + m));
-  return med;
-}
-
-// median + k * 1.4826 * MAD, at least `floor`.
-double RobustLimit(const std::vector<double>& v, double k, double floor) {
-  const double med = Median(v);
-  std::vector<double> dev;
-  for (double x : v) dev.push_back(std::abs(x - med));
-  return std::max(floor, med + k * 1.4826 * Median(dev));
 }
 
 // The relative motions of views i -> j: A_ij = inv(A_j) A_i and

@@ -2,23 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "rwhe/holdout.h"
 #include "rwhe/pipeline.h"
+#include "stats.h"
+#include "text.h"
 
 namespace rwhe {
 
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  const double upper = v[mid];
-  if (v.size() % 2 == 1) return upper;
-  return 0.5 * (upper + *std::max_element(v.begin(), v.begin() + mid));
-}
 
 // A view's score: held-out px at its corners, or for pose-only data the mm
 // at the target origin with the orientation error as a displacement at the
@@ -28,12 +20,6 @@ double Score(const Problem& problem, const HeldOutView& h) {
   if (problem.HasPixels() && h.axzb.corners > 0) return h.axzb.rrmse_px;
   const double distance_mm = 1e3 * problem.views[h.view].cam_from_target.translation().norm();
   return std::hypot(h.axzb.mm, Rad(h.axzb.deg) * distance_mm);
-}
-
-std::string Fixed(double v, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
-  return buffer;
 }
 
 }  // namespace
@@ -74,11 +60,8 @@ ScreenResult ScreenViews(const Problem& problem, const ScreenOptions& options) {
       return out;
     }
     const double median = Median(finite);
-    std::vector<double> deviation;
-    for (double s : finite) deviation.push_back(std::abs(s - median));
-    const double sigma = 1.4826 * Median(deviation);
     const double threshold =
-        std::max({median + options.k_mad * sigma, options.ratio * median, options.floor});
+        std::max(RobustLimit(finite, options.k_mad, options.floor), options.ratio * median);
     size_t worst = 0;
     for (size_t i = 1; i < scores.size(); ++i) {
       if (!(scores[i] <= scores[worst])) worst = i;  // NaN never worst
@@ -86,7 +69,8 @@ ScreenResult ScreenViews(const Problem& problem, const ScreenOptions& options) {
     if (!(scores[worst] > threshold)) return out;
     if (out.outliers.size() >= max_drop || static_cast<int>(p.views.size()) <= options.min_views) {
       out.note = "view " + p.views[worst].name + " does not fit (held-out " +
-                 Fixed(scores[worst], 2) + " " + out.unit + ", threshold " + Fixed(threshold, 2) +
+                 FixedText(scores[worst], 2) + " " + out.unit + ", threshold " +
+                 FixedText(threshold, 2) +
                  ") but is kept: at most a quarter of the views are "
                  "dropped and at least " +
                  std::to_string(options.min_views) + " kept";
@@ -99,9 +83,9 @@ ScreenResult ScreenViews(const Problem& problem, const ScreenOptions& options) {
     o.median = median;
     o.threshold = threshold;
     o.reason = "does not fit the other views: predicted from them (" + out.method +
-               ") its board is off by " + Fixed(o.score, 2) + " " + out.unit +
-               " against a median of " + Fixed(median, 2) + " " + out.unit + " (threshold " +
-               Fixed(threshold, 2) + "); check its robot pose and image";
+               ") its board is off by " + FixedText(o.score, 2) + " " + out.unit +
+               " against a median of " + FixedText(median, 2) + " " + out.unit + " (threshold " +
+               FixedText(threshold, 2) + "); check its robot pose and image";
     out.outliers.push_back(o);
     out.kept = WithoutView(p, worst);
   }

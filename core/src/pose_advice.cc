@@ -5,17 +5,12 @@
 #include <cmath>
 #include <limits>
 
+#include "stats.h"
 #include "text.h"
 
 namespace rwhe {
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
 
 AngleSpread SpreadOf(const std::vector<double>& angles_rad) {
   AngleSpread s;
