@@ -81,8 +81,9 @@ int Run(int argc, char** argv) {
       "predicted by rwhe.li from the rest, dropped above median + 5 MAD and 3x the median)");
   app.add_flag(
       "--no-holdout", no_holdout,
-      "skip the leave-one-view-out solves (held-out error, jackknife error bars; one solve "
-      "per view and method): the recommendation then uses the in-sample error");
+      "skip the held-out solves (held-out error, jackknife error bars; one solve per fold "
+      "and method): the recommendation then uses the in-sample error and the error bars are "
+      "the Jacobian's, where a method has them");
   app.add_option("--folds", folds,
                  "held-out folds per method (default 10; 0: one per view, leave-one-view-out); "
                  "view i is left out in fold i % N")
