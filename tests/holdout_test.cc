@@ -43,14 +43,6 @@ rwhe::Estimate Solve(const std::string& method, const Problem& p) {
   return *r.estimate;
 }
 
-// The truth as a perturbation of the estimate, in Uncertainty's convention.
-Eigen::Matrix<double, 6, 1> ErrorOf(const Rigid& estimate, const Rigid& truth) {
-  Eigen::Matrix<double, 6, 1> d;
-  d.head<3>() = rwhe::AxisAngleFromRotation(estimate.linear().transpose() * truth.linear());
-  d.tail<3>() = truth.translation() - estimate.translation();
-  return d;
-}
-
 }  // namespace
 
 TEST_CASE("holdout: exact data predict every left-out view exactly", "[holdout]") {
@@ -105,7 +97,7 @@ TEST_CASE("holdout: Park's jackknife sigma agrees with the Monte-Carlo spread", 
     const rwhe::Estimate e = Solve("opencv.park", p);
     const rwhe::HoldoutResult h = rwhe::LeaveOneViewOut("opencv.park", p, e);
     REQUIRE(h.jackknife);
-    errors.col(t) = ErrorOf(e.tool_from_cam, truth);
+    errors.col(t) = rwhe::PerturbationOf(e.tool_from_cam, truth);  // the truth about the estimate
     for (int k = 0; k < 6; ++k) {
       sigmas(k, t) = std::sqrt(h.jackknife->tool_from_cam(k, k));
       if (std::abs(errors(k, t)) < 1.96 * sigmas(k, t)) ++covered;

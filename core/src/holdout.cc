@@ -2,8 +2,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <unordered_map>
 
+#include "rwhe/metrics.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/prepare.h"
 
@@ -46,23 +46,18 @@ void Accumulate(const Problem& problem, const View& source, const View& target,
     ++s->mm_count;
     return;
   }
-  std::unordered_map<int, size_t> index;
-  for (size_t k = 0; k < target.corner_ids.size(); ++k) index[target.corner_ids[k]] = k;
   const Mat3& K = problem.camera->K;
   const double focal = 0.5 * (K(0, 0) + K(1, 1));
-  for (size_t k = 0; k < source.corner_ids.size(); ++k) {
-    const auto it = index.find(source.corner_ids[k]);
-    if (it == index.end()) continue;
-    const Vec3 p = predicted * source.target_points[k];
+  ForEachPairedCorner(source, target, predicted, [&](const Vec3& p, const Vec2& pixel) {
     const Vec3 h = K * p;
-    if (!(h.z() > 0)) continue;  // behind the camera: not a pixel
-    const double px_sq = (target.pixels[it->second] - h.head<2>() / h.z()).squaredNorm();
+    if (!(h.z() > 0)) return;  // behind the camera: not a pixel
+    const double px_sq = (pixel - h.head<2>() / h.z()).squaredNorm();
     s->px_sq += px_sq;
     ++s->px_count;
     // The same miss at the corner's depth, in metres across the line of sight.
     s->mm_sq += px_sq * std::pow(p.z() / focal, 2);
     ++s->mm_count;
-  }
+  });
 }
 
 // The fold's predictions of view i of `problem` (AXZB) and of the motions
@@ -81,30 +76,17 @@ void Predict(const Problem& problem, size_t i, const Rigid& X, const Rigid& Z, S
   if (i + 1 < problem.views.size()) motion(i, i + 1);
 }
 
-Eigen::Matrix<double, 6, 1> Perturbation(const Rigid& center, const Rigid& t) {
-  Eigen::Matrix<double, 6, 1> d;
-  d.head<3>() = AxisAngleFromRotation(center.linear().transpose() * t.linear());
-  d.tail<3>() = t.translation() - center.translation();
-  return d;
-}
-
 }  // namespace
 
 Problem WithoutView(const Problem& problem, size_t left_out) {
-  Problem p;
-  p.camera = problem.camera;
-  p.views.reserve(problem.views.size());
-  for (size_t k = 0; k < problem.views.size(); ++k) {
-    if (k != left_out) p.views.push_back(problem.views[k]);
-  }
-  return p;
+  return WithoutFold(problem, left_out, problem.views.size());
 }
 
 Mat6 JackknifeCovariance(const Rigid& center, const std::vector<Rigid>& folds) {
   const size_t n = folds.size();
   if (n < 2) return Mat6::Constant(kNaN);
   Eigen::Matrix<double, 6, Eigen::Dynamic> d(6, n);
-  for (size_t i = 0; i < n; ++i) d.col(i) = Perturbation(center, folds[i]);
+  for (size_t i = 0; i < n; ++i) d.col(i) = PerturbationOf(center, folds[i]);
   const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
   d.colwise() -= mean;
   return (static_cast<double>(n - 1) / n) * (d * d.transpose());

@@ -16,18 +16,24 @@ Vec2 Project(const Mat3& K, const Vec3& p_cam) {
 // cam_pred_from_target into view `pred`, pairing corners by id.
 void AccumulateReprojection(const Mat3& K, const View& seen, const View& pred,
                             const Rigid& cam_pred_from_target, double* sum_sq, size_t* count) {
+  ForEachPairedCorner(seen, pred, cam_pred_from_target, [&](const Vec3& p, const Vec2& pixel) {
+    *sum_sq += (pixel - Project(K, p)).squaredNorm();
+    ++*count;
+  });
+}
+
+}  // namespace
+
+void ForEachPairedCorner(const View& seen, const View& pred, const Rigid& cam_pred_from_target,
+                         const std::function<void(const Vec3& p, const Vec2& pixel)>& f) {
   std::unordered_map<int, size_t> index;
   for (size_t k = 0; k < pred.corner_ids.size(); ++k) index[pred.corner_ids[k]] = k;
   for (size_t k = 0; k < seen.corner_ids.size(); ++k) {
     auto it = index.find(seen.corner_ids[k]);
     if (it == index.end()) continue;
-    const Vec2 px = Project(K, cam_pred_from_target * seen.target_points[k]);
-    *sum_sq += (pred.pixels[it->second] - px).squaredNorm();
-    ++*count;
+    f(cam_pred_from_target * seen.target_points[k], pred.pixels[it->second]);
   }
 }
-
-}  // namespace
 
 const std::vector<MetricField>& MetricFields() {
   static const std::vector<MetricField> fields = {

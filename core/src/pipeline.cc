@@ -435,16 +435,9 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
     }
   }
   for (MethodResult& r : results) {
-    if (r.estimate && r.estimate->uncertainty) {
-      r.uncertainty_jacobian = r.estimate->uncertainty;
-      r.uncertainty_jacobian->base_from_target_source = UncertaintySource::kJacobian;
-    }
-    if (r.holdout && r.holdout->jackknife) {
-      r.uncertainty = r.holdout->jackknife;
-      r.uncertainty->base_from_target_source = UncertaintySource::kJackknife;
-    } else {
-      r.uncertainty = r.uncertainty_jacobian;
-    }
+    if (r.estimate) r.uncertainty_jacobian = r.estimate->uncertainty;
+    r.uncertainty =
+        r.holdout && r.holdout->jackknife ? r.holdout->jackknife : r.uncertainty_jacobian;
   }
   return results;
 }

@@ -6,6 +6,13 @@ const char* UncertaintySourceName(UncertaintySource s) {
   return s == UncertaintySource::kJacobian ? "jacobian" : "jackknife";
 }
 
+Vec6 PerturbationOf(const Rigid& center, const Rigid& t) {
+  Vec6 d;
+  d.head<3>() = AxisAngleFromRotation(center.linear().transpose() * t.linear());
+  d.tail<3>() = t.translation() - center.translation();
+  return d;
+}
+
 std::vector<Motion> ConsecutiveMotions(const Problem& problem) {
   std::vector<Motion> motions;
   for (size_t i = 0; i + 1 < problem.views.size(); ++i) {

@@ -135,7 +135,7 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
           Check(r.estimate->tool_from_cam, truth->tool_from_cam, u.tool_from_cam, u.source);
       if (u.base_from_target && r.estimate->base_from_target) {
         o.base_from_target = Check(*r.estimate->base_from_target, truth->base_from_target,
-                                   *u.base_from_target, u.base_from_target_source);
+                                   *u.base_from_target, u.source);
       }
     }
     out[r.method] = o;
@@ -241,10 +241,9 @@ StudySummary Summarize(const std::vector<TrialOutcome>& outcomes) {
 }
 
 Vec6 ErrorDegMm(const Rigid& estimate, const Rigid& truth) {
-  Vec6 d;
-  const Vec3 theta = AxisAngleFromRotation(estimate.linear().transpose() * truth.linear());
-  for (int k = 0; k < 3; ++k) d[k] = Deg(theta[k]);
-  d.tail<3>() = 1e3 * (truth.translation() - estimate.translation());
+  Vec6 d = PerturbationOf(estimate, truth);
+  for (int k = 0; k < 3; ++k) d[k] = Deg(d[k]);
+  d.tail<3>() *= 1e3;
   return d;
 }
 

@@ -207,9 +207,6 @@ json CovarianceJson(const rwhe::Mat6& c) {
 json UncertaintyJson(const rwhe::Uncertainty& u, const std::string& hand_eye,
                      const std::string& robot_world) {
   return {{"source", rwhe::UncertaintySourceName(u.source)},
-          {robot_world + "_source",
-           u.base_from_target ? json(rwhe::UncertaintySourceName(u.base_from_target_source))
-                              : json(nullptr)},
           {"units",
            "rotation deg about the estimate's own x y z axes (R = R_est Exp(theta)), "
            "translation mm in the parent frame; sigma is 1-sigma, covariance in deg^2, "

@@ -3,6 +3,7 @@
 // reprojection in px; a metric that does not apply is NaN (null in JSON).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -43,6 +44,12 @@ Metrics MetricsAXZB(const Problem& problem, const Rigid& tool_from_cam,
 // inv(X) A_ij X B_{j-1} (NaN for the first view). All NaN without pixels.
 std::vector<double> PerViewRrmse(const Problem& problem, Formulation form,
                                  const Rigid& tool_from_cam, const Rigid& base_from_target);
+// For each corner of view `seen` that view `pred` also saw (paired by id):
+// f(p, pixel), p the corner moved into pred's camera by cam_pred_from_target
+// (metres), pixel pred's undistorted pixel of it. The pairing every
+// reprojection metric and held-out prediction uses.
+void ForEachPairedCorner(const View& seen, const View& pred, const Rigid& cam_pred_from_target,
+                         const std::function<void(const Vec3& p, const Vec2& pixel)>& f);
 // Adds e_aR / e_at against ground truth X.
 void AddAbsoluteErrors(const Rigid& tool_from_cam, const GroundTruth& truth, Metrics* m);
 

@@ -47,13 +47,14 @@ enum class UncertaintySource {
   kJackknife,  // leave-one-view-out solves (core, rwhe/holdout.h)
 };
 const char* UncertaintySourceName(UncertaintySource s);  // "jacobian" / "jackknife"
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+// `t` as the perturbation [dtheta; dt] of `center` in Uncertainty's
+// convention: dtheta = Log(R_center^T R_t) (radians), dt = t_t - t_center.
+Vec6 PerturbationOf(const Rigid& center, const Rigid& t);
 struct Uncertainty {
   UncertaintySource source = UncertaintySource::kJacobian;
   Mat6 tool_from_cam = Mat6::Zero();
   std::optional<Mat6> base_from_target;  // absent when the method does not estimate Z
-  // Where base_from_target's covariance came from, when not from `source`
-  // (an AXXB method's Jacobian covers X; core adds Z's jackknife).
-  UncertaintySource base_from_target_source = UncertaintySource::kJacobian;
 };
 
 // The two unknowns. Solvers of the AX=XB kind leave base_from_target empty;

@@ -90,8 +90,6 @@ struct StudyOptions {
   std::string Check() const;
 };
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-
 // One unknown in one trial of the uncertainty check: the error d_k and the
 // predicted 1-sigma s_k (above), [rotation deg x y z, translation mm x y z],
 // and where s_k came from.

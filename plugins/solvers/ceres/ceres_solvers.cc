@@ -710,8 +710,6 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
 // ---------------------------------------------------------------------------
 // rp1_ml: rp1 with the robot pose noise N_i of every view as unknowns.
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-
 constexpr int kMaxNoiseRounds = 4;
 constexpr double kSigmaSettled = 0.01;  // relative change of sigma_px that ends the rounds
 constexpr double kMinSigmaPx = 1e-3;
