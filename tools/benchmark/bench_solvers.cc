@@ -2,9 +2,13 @@
 // detection and intrinsics excluded (they run once, before timing).
 //
 //   bench_solvers --dataset ../shared/datasets/kuka_1/dataset.yaml --repeat 20
+//   bench_solvers --dataset ... --methods study      (the study's 12 methods)
+//   bench_solvers --dataset ... --methods ceres.rp1,ceres.rz
 //
-// Prints each method's median solve time and the median of the whole
-// RunMethods call (all methods and their initialisation chain together).
+// Prints each method's median solve time (its Jacobian error bars
+// included), the sum over the study's 12 methods, and the median of the
+// whole RunMethods call (the named methods and their initialisation chain
+// together, scoring included). One thread: run it alone on the machine.
 #include "tool_main.h"
 
 #include <algorithm>
@@ -27,10 +31,22 @@ int Run(int argc, char** argv) {
   int repeat = 10;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)")->required();
   app.add_option("--repeat", repeat, "timed repetitions")->check(CLI::Range(1, 10000));
+  app.add_option("--methods", methods_arg,
+                 "comma-separated methods, 'all' (every registered one) or 'study' (the "
+                 "study's 12)");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_solvers"); code >= 0) return code;
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
-  const std::vector<std::string> methods = rwhe::SolverRegistry().Names();
+  const std::vector<std::string> study = {
+      "opencv.tsai", "opencv.horaud", "opencv.park", "opencv.li", "opencv.shah", "ceres.xc1",
+      "ceres.xc2",   "ceres.zc1",     "ceres.zc2",   "ceres.rx",  "ceres.rp1",   "ceres.rz"};
+  const std::vector<std::string> methods = methods_arg == "all" ? rwhe::SolverRegistry().Names()
+                                           : methods_arg == "study"
+                                               ? study
+                                               : rwhe_tools::SplitList(methods_arg);
+  for (const std::string& m : methods) {
+    if (!rwhe::SolverRegistry().Has(m)) rwhe::SolverRegistry().Create(m);  // throws, naming them
+  }
 
   std::map<std::string, std::vector<double>> per_method;
   std::map<std::string, std::string> status;
@@ -49,13 +65,21 @@ int Run(int argc, char** argv) {
   }
   std::printf("dataset %s: %zu views, %zu methods, %d repetitions (median times)\n",
               dataset.name.c_str(), data.problem.views.size(), methods.size(), repeat);
-  double sum = 0;
+  double sum = 0, study_sum = 0;
+  size_t study_count = 0;
   for (const std::string& m : methods) {
     const double t = Median(per_method[m]);
     sum += t;
+    if (std::find(study.begin(), study.end(), m) != study.end()) {
+      study_sum += t;
+      ++study_count;
+    }
     std::printf("  %-22s %9.3f ms  %s\n", m.c_str(), t, status[m].c_str());
   }
   std::printf("  %-22s %9.3f ms\n", "sum of solves", sum);
+  if (study_count == study.size()) {
+    std::printf("  %-22s %9.3f ms\n", "the study's 12", study_sum);
+  }
   std::printf("  %-22s %9.3f ms  (RunMethods, scoring included)\n", "all together", Median(totals));
   return 0;
 }
