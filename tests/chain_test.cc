@@ -107,3 +107,30 @@ TEST_CASE("chain loops and unknown roots are refused", "[core][chain]") {
   CHECK_THROWS_WITH(RunMethods({"test.echo1"}, p, std::nullopt, options),
                     Catch::Contains("unknown solver 'opencv.nosuch'"));
 }
+
+TEST_CASE("the chain's levels on 2 threads give the results of 1", "[core][chain]") {
+  SceneSpec spec;
+  spec.pixel_noise = 0.3;
+  const Problem p = MakeSyntheticProblem(spec);
+  const std::vector<std::string> names = {"ceres.rz", "opencv.park", "ceres.rp1_ml", "ceres.rx",
+                                          "rwhe.li",  "ceres.zc2",   "test.echo2",   "opencv.tsai"};
+  RunOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const std::vector<MethodResult> a = RunMethods(names, p, std::nullopt, one);
+  const std::vector<MethodResult> b = RunMethods(names, p, std::nullopt, two);
+  REQUIRE(a.size() == names.size());
+  REQUIRE(b.size() == names.size());
+  for (size_t k = 0; k < names.size(); ++k) {
+    INFO(names[k] << ": " << a[k].message);
+    CHECK(a[k].method == names[k]);
+    CHECK(b[k].method == names[k]);
+    REQUIRE(a[k].status == rwhe::MethodStatus::kOk);
+    CHECK(a[k].init == b[k].init);
+    CHECK(a[k].message == b[k].message);
+    REQUIRE(b[k].estimate);
+    CHECK(a[k].estimate->tool_from_cam.matrix() == b[k].estimate->tool_from_cam.matrix());
+    CHECK(a[k].metrics_axzb.rrmse_px == b[k].metrics_axzb.rrmse_px);
+  }
+  CHECK(a[0].init == "ceres.zc2");  // rz <- zc2 <- rwhe.shah, none of them named first
+}

@@ -83,6 +83,52 @@ TEST_CASE("holdout: an iterative method's folds start from its full estimate", "
   // Threads do not change the folds.
   const rwhe::HoldoutResult h1 = rwhe::LeaveOneViewOut("ceres.rp1", p, *rp1.estimate, {}, 1);
   CHECK(h1.axzb.rrmse_px == h.axzb.rrmse_px);
+
+  // Several methods' folds in one loop: each as alone, in the jobs' order.
+  const rwhe::Estimate park = Solve("opencv.park", p);
+  const std::vector<rwhe::HoldoutResult> both = rwhe::LeaveViewsOut(
+      {{"opencv.park", park, 1.0}, {"ceres.rp1", *rp1.estimate, 5.0}}, p, {}, 2, 4);
+  REQUIRE(both.size() == 2);
+  const rwhe::HoldoutResult park4 = rwhe::LeaveOneViewOut("opencv.park", p, park, {}, 1, 4);
+  const rwhe::HoldoutResult rp14 = rwhe::LeaveOneViewOut("ceres.rp1", p, *rp1.estimate, {}, 1, 4);
+  CHECK(both[0].folds == 4);
+  CHECK(both[0].axzb.rrmse_px == park4.axzb.rrmse_px);
+  CHECK(both[1].axzb.rrmse_px == rp14.axzb.rrmse_px);
+  REQUIRE(both[1].jackknife);
+  REQUIRE(rp14.jackknife);
+  CHECK(both[1].jackknife->tool_from_cam == rp14.jackknife->tool_from_cam);
+}
+
+TEST_CASE("holdout: rp1_ml's folds hold the pixel sigma its full solve settled at", "[holdout]") {
+  const Problem p = Noisy(Scene(8, 5), 0.3, 2);
+  rwhe::RunOptions o;
+  o.holdout = rwhe::RunOptions::Holdout::kAll;
+  o.max_folds = 4;
+  const std::vector<rwhe::MethodResult> r = rwhe::RunMethods({"ceres.rp1_ml"}, p, std::nullopt, o);
+  REQUIRE(r[0].status == rwhe::MethodStatus::kOk);
+  REQUIRE(r[0].estimate->pixel_sigma);
+  // Pixel noise 0.3 px and exact robot poses: the sigma found is the noise.
+  CHECK(*r[0].estimate->pixel_sigma == Approx(0.3).epsilon(0.25));
+  REQUIRE(r[0].holdout);
+  CHECK(r[0].holdout->folds_solved == 4);
+
+  // A fold's solve with the sigma given runs one round and says so.
+  rwhe::SolverOptions fold;
+  fold.initial = *r[0].estimate;
+  fold.pixel_sigma = r[0].estimate->pixel_sigma;
+  fold.uncertainty = false;
+  const rwhe::MethodResult one = rwhe::SolveMethod("ceres.rp1_ml", rwhe::WithoutView(p, 0), fold);
+  INFO(one.message);
+  REQUIRE(one.status == rwhe::MethodStatus::kOk);
+  CHECK_THAT(one.message, Catch::Contains("over 1 round"));
+  CHECK_THAT(one.message, Catch::Contains("sigma_px given, held"));
+  CHECK_FALSE(one.estimate->uncertainty);  // none asked for
+  CHECK(*one.estimate->pixel_sigma == *fold.pixel_sigma);
+
+  fold.pixel_sigma = -1.0;
+  const rwhe::MethodResult bad = rwhe::SolveMethod("ceres.rp1_ml", p, fold);
+  CHECK(bad.status == rwhe::MethodStatus::kFailed);
+  CHECK_THAT(bad.message, Catch::Contains("pixel_sigma must be positive"));
 }
 
 TEST_CASE("holdout: Park's jackknife sigma agrees with the Monte-Carlo spread", "[holdout][mc]") {

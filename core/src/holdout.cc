@@ -1,7 +1,9 @@
 #include "rwhe/holdout.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 #include "rwhe/metrics.h"
 #include "rwhe/pipeline.h"
@@ -102,76 +104,140 @@ Problem WithoutFold(const Problem& problem, size_t fold, size_t folds) {
   return p;
 }
 
-HoldoutResult LeaveOneViewOut(const std::string& method, const Problem& problem,
-                              const Estimate& full, const SolverOptions& options, int threads,
-                              int max_folds) {
-  const auto start = std::chrono::steady_clock::now();
-  const size_t n = problem.views.size();
-  const size_t folds =
-      max_folds <= 0 || static_cast<size_t>(max_folds) >= n ? n : static_cast<size_t>(max_folds);
-  HoldoutResult out;
-  out.folds = static_cast<int>(folds);
-  out.views.resize(n);
-  std::vector<Sums> axzb(n), axxb(n);
-  std::vector<std::optional<Estimate>> fold(folds);
-  SolverOptions fold_options = options;
-  if (SolverRegistry().Create(method)->Traits().needs_initial_guess) {
-    fold_options.initial = full;
-    fold_options.initial->refined_camera.reset();
-    fold_options.initial->uncertainty.reset();
+namespace {
+
+// One method's folds: set up before the parallel loop, each fold solved
+// into its own slots, finished after it.
+class MethodFolds {
+ public:
+  MethodFolds(const HoldoutJob& job, const Problem& problem, const SolverOptions& options,
+              int max_folds)
+      : job_(job), problem_(problem) {
+    const size_t n = problem.views.size();
+    folds_ =
+        max_folds <= 0 || static_cast<size_t>(max_folds) >= n ? n : static_cast<size_t>(max_folds);
+    out_.folds = static_cast<int>(folds_);
+    out_.views.resize(n);
+    axzb_.resize(n);
+    axxb_.resize(n);
+    fold_.resize(folds_);
+    fold_ms_.resize(folds_);
+    options_ = options;
+    options_.uncertainty = false;  // the folds' spread is the error bar
+    // Iterative methods start from the full solve, its refined camera
+    // included, and hold the pixel noise it settled at (rp1_ml): each fold
+    // then takes a few steps to its own optimum rather than the whole path.
+    if (SolverRegistry().Create(job.method)->Traits().needs_initial_guess) {
+      options_.initial = job.full;
+      options_.initial->uncertainty.reset();
+      if (job.full.pixel_sigma) options_.pixel_sigma = job.full.pixel_sigma;
+    }
   }
-#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
-  for (long f = 0; f < static_cast<long>(folds); ++f) {
-    const MethodResult r =
-        RunMethod(method, WithoutFold(problem, f, folds), std::nullopt, fold_options);
+
+  size_t folds() const { return folds_; }
+
+  // Fold f's solve and its predictions; folds may run concurrently.
+  void Solve(size_t f) {
+    const auto start = std::chrono::steady_clock::now();
+    const MethodResult r = SolveMethod(job_.method, WithoutFold(problem_, f, folds_), options_);
     const bool ok = r.status == MethodStatus::kOk && r.estimate;
-    if (ok) fold[f] = r.estimate;
+    if (ok) fold_[f] = r.estimate;
     // A method that refined the camera predicts with it, as it is scored.
     const Problem rescored = ok && r.estimate->refined_camera
-                                 ? WithCamera(problem, *r.estimate->refined_camera)
+                                 ? WithCamera(problem_, *r.estimate->refined_camera)
                                  : Problem();
-    const Problem& scored = ok && r.estimate->refined_camera ? rescored : problem;
-    for (size_t i = f; i < n; i += folds) {
-      HeldOutView& h = out.views[i];
+    const Problem& scored = ok && r.estimate->refined_camera ? rescored : problem_;
+    for (size_t i = f; i < problem_.views.size(); i += folds_) {
+      HeldOutView& h = out_.views[i];
       h.view = static_cast<int>(i);
       if (!ok) {
         h.failure = r.message;
         continue;
       }
       h.solved = true;
-      Predict(scored, i, r.estimate->tool_from_cam, *r.estimate->base_from_target, &axzb[i],
-              &axxb[i]);
-      h.axzb = axzb[i].Finish();
-      h.axxb = axxb[i].Finish();
+      Predict(scored, i, r.estimate->tool_from_cam, *r.estimate->base_from_target, &axzb_[i],
+              &axxb_[i]);
+      h.axzb = axzb_[i].Finish();
+      h.axxb = axxb_[i].Finish();
     }
+    fold_ms_[f] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
-  Sums all_axzb, all_axxb;
-  for (size_t i = 0; i < n; ++i) {
-    if (!out.views[i].solved) continue;
-    all_axzb.Add(axzb[i]);
-    all_axxb.Add(axxb[i]);
-  }
-  std::vector<Rigid> folds_x, folds_z;
-  for (const std::optional<Estimate>& e : fold) {
-    if (!e) continue;
-    ++out.folds_solved;
-    folds_x.push_back(e->tool_from_cam);
-    folds_z.push_back(*e->base_from_target);
-  }
-  out.axzb = all_axzb.Finish();
-  out.axxb = all_axxb.Finish();
-  if (out.folds_solved >= 3) {
-    Uncertainty u;
-    u.source = UncertaintySource::kJackknife;
-    u.tool_from_cam = JackknifeCovariance(full.tool_from_cam, folds_x);
-    if (full.base_from_target) {
-      u.base_from_target = JackknifeCovariance(*full.base_from_target, folds_z);
+
+  HoldoutResult Finish() {
+    Sums all_axzb, all_axxb;
+    for (size_t i = 0; i < out_.views.size(); ++i) {
+      if (!out_.views[i].solved) continue;
+      all_axzb.Add(axzb_[i]);
+      all_axxb.Add(axxb_[i]);
     }
-    out.jackknife = u;
+    std::vector<Rigid> folds_x, folds_z;
+    for (const std::optional<Estimate>& e : fold_) {
+      if (!e) continue;
+      ++out_.folds_solved;
+      folds_x.push_back(e->tool_from_cam);
+      folds_z.push_back(*e->base_from_target);
+    }
+    out_.axzb = all_axzb.Finish();
+    out_.axxb = all_axxb.Finish();
+    if (out_.folds_solved >= 3) {
+      Uncertainty u;
+      u.source = UncertaintySource::kJackknife;
+      u.tool_from_cam = JackknifeCovariance(job_.full.tool_from_cam, folds_x);
+      if (job_.full.base_from_target) {
+        u.base_from_target = JackknifeCovariance(*job_.full.base_from_target, folds_z);
+      }
+      out_.jackknife = u;
+    }
+    out_.time_ms = 0;
+    for (double ms : fold_ms_) out_.time_ms += ms;
+    return out_;
   }
-  out.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+
+ private:
+  const HoldoutJob& job_;
+  const Problem& problem_;
+  SolverOptions options_;
+  size_t folds_ = 0;
+  HoldoutResult out_;
+  std::vector<Sums> axzb_, axxb_;
+  std::vector<std::optional<Estimate>> fold_;
+  std::vector<double> fold_ms_;
+};
+
+}  // namespace
+
+std::vector<HoldoutResult> LeaveViewsOut(const std::vector<HoldoutJob>& jobs,
+                                         const Problem& problem, const SolverOptions& options,
+                                         int threads, int max_folds) {
+  std::vector<MethodFolds> methods;
+  methods.reserve(jobs.size());
+  for (const HoldoutJob& job : jobs) methods.emplace_back(job, problem, options, max_folds);
+  // Every (method, fold), the methods with the slowest full solve first, so
+  // that the longest folds do not come last.
+  std::vector<size_t> order(jobs.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return jobs[a].full_time_ms > jobs[b].full_time_ms; });
+  std::vector<std::pair<size_t, size_t>> tasks;
+  for (size_t k : order) {
+    for (size_t f = 0; f < methods[k].folds(); ++f) tasks.emplace_back(k, f);
+  }
+#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
+  for (long t = 0; t < static_cast<long>(tasks.size()); ++t) {
+    methods[tasks[t].first].Solve(tasks[t].second);
+  }
+  std::vector<HoldoutResult> out;
+  out.reserve(methods.size());
+  for (MethodFolds& m : methods) out.push_back(m.Finish());
   return out;
+}
+
+HoldoutResult LeaveOneViewOut(const std::string& method, const Problem& problem,
+                              const Estimate& full, const SolverOptions& options, int threads,
+                              int max_folds) {
+  return LeaveViewsOut({HoldoutJob{method, full, 0.0}}, problem, options, threads, max_folds)
+      .front();
 }
 
 }  // namespace rwhe

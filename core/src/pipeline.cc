@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <set>
@@ -287,8 +288,8 @@ const char* MethodStatusName(MethodStatus s) {
   return "?";
 }
 
-MethodResult RunMethod(const std::string& name, const Problem& problem,
-                       const std::optional<GroundTruth>& truth, const SolverOptions& options) {
+MethodResult SolveMethod(const std::string& name, const Problem& problem,
+                         const SolverOptions& options) {
   MethodResult r;
   r.method = name;
   const std::unique_ptr<Solver> solver = SolverRegistry().Create(name);
@@ -329,6 +330,16 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   if (!estimate.base_from_target) {
     estimate.base_from_target = AverageBaseFromTarget(problem, estimate.tool_from_cam);
   }
+  r.estimate = estimate;
+  r.status = MethodStatus::kOk;
+  return r;
+}
+
+MethodResult RunMethod(const std::string& name, const Problem& problem,
+                       const std::optional<GroundTruth>& truth, const SolverOptions& options) {
+  MethodResult r = SolveMethod(name, problem, options);
+  if (r.status != MethodStatus::kOk) return r;
+  const Estimate& estimate = *r.estimate;
   // A method that refined the camera is scored with its own camera: the raw
   // corners undistorted again by it (pose metrics use the same B_i as all).
   const Problem scored =
@@ -341,8 +352,6 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
     AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axxb);
     AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axzb);
   }
-  r.estimate = estimate;
-  r.status = MethodStatus::kOk;
   return r;
 }
 
@@ -362,12 +371,55 @@ class ChainRunner {
       throw std::invalid_argument("initialisation chain of '" + name + "' loops back to itself");
     }
     const SolverTraits traits = SolverRegistry().Create(name)->Traits();
+    if (traits.needs_initial_guess) Run(SeedOf(name, traits));
+    MethodResult result = Compute(name, traits);
+    in_progress_.erase(name);
+    return results_.emplace(name, std::move(result)).first->second;
+  }
+
+  // Runs `names` and their seeds as Run does, a level of the chain at a time
+  // (the closed forms, then the methods they seed, ...), each level's
+  // methods in parallel: results do not depend on `threads`.
+  void RunLevels(const std::vector<std::string>& names, int threads) {
+    std::map<std::string, int> depth;
+    const std::function<int(const std::string&)> depth_of = [&](const std::string& name) {
+      const auto known = depth.find(name);
+      if (known != depth.end()) return known->second;
+      if (!in_progress_.insert(name).second) {
+        throw std::invalid_argument("initialisation chain of '" + name + "' loops back to itself");
+      }
+      const SolverTraits traits = SolverRegistry().Create(name)->Traits();
+      const int d = traits.needs_initial_guess ? depth_of(SeedOf(name, traits)) + 1 : 0;
+      in_progress_.erase(name);
+      return depth[name] = d;
+    };
+    int levels = 0;
+    for (const std::string& name : names) levels = std::max(levels, depth_of(name) + 1);
+    for (int level = 0; level < levels; ++level) {
+      std::vector<std::string> todo;
+      for (const auto& [name, d] : depth) {
+        if (d == level && !results_.count(name)) todo.push_back(name);
+      }
+      // The slots exist before the loop: the threads write their own and
+      // read the lower levels', and the map does not change shape meanwhile.
+      for (const std::string& name : todo) results_[name];
+#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
+      for (long k = 0; k < static_cast<long>(todo.size()); ++k) {
+        const std::string& name = todo[k];
+        results_.at(name) = Compute(name, SolverRegistry().Create(name)->Traits());
+      }
+    }
+  }
+
+ private:
+  // One method, its seed (if any) already in results_.
+  MethodResult Compute(const std::string& name, const SolverTraits& traits) const {
     SolverOptions solver_options = options_.solver;
     std::string init;
     MethodResult result;
     if (traits.needs_initial_guess) {
       init = SeedOf(name, traits);
-      const MethodResult& seed = Run(init);
+      const MethodResult& seed = results_.at(init);
       if (seed.status != MethodStatus::kOk || !seed.estimate) {
         result.method = name;
         result.form = traits.formulation;
@@ -378,12 +430,13 @@ class ChainRunner {
       } else {
         solver_options.initial = *seed.estimate;
         solver_options.initial->refined_camera.reset();  // seeds give poses only
+        solver_options.initial->uncertainty.reset();
+        solver_options.initial->pixel_sigma.reset();
       }
     }
     if (result.method.empty()) result = RunMethod(name, problem_, truth_, solver_options);
     result.init = init;
-    in_progress_.erase(name);
-    return results_.emplace(name, std::move(result)).first->second;
+    return result;
   }
 
  private:
@@ -417,22 +470,26 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
   ChainRunner runner(problem, truth, options);
   std::vector<MethodResult> results;
   if (progress) progress("solving", 0, names.size());
-  for (const std::string& name : names) {
-    results.push_back(runner.Run(name));
-    if (progress) progress("solving", results.size(), names.size());
-  }
+  runner.RunLevels(names, options.threads);
+  for (const std::string& name : names) results.push_back(runner.Run(name));
+  if (progress) progress("solving", names.size(), names.size());
   if (options.holdout != RunOptions::Holdout::kOff) {
-    if (progress) progress("held-out views", 0, results.size());
+    std::vector<HoldoutJob> jobs;
+    std::vector<size_t> of_job;
     for (size_t k = 0; k < results.size(); ++k) {
-      MethodResult& r = results[k];
+      const MethodResult& r = results[k];
       const bool wanted =
           options.holdout == RunOptions::Holdout::kAll || (r.estimate && !r.estimate->uncertainty);
       if (r.status == MethodStatus::kOk && wanted) {
-        r.holdout = LeaveOneViewOut(r.method, problem, *r.estimate, options.solver, options.threads,
-                                    options.max_folds);
+        jobs.push_back({r.method, *r.estimate, r.time_ms});
+        of_job.push_back(k);
       }
-      if (progress) progress("held-out views", k + 1, results.size());
     }
+    if (progress) progress("held-out views", 0, jobs.size());
+    std::vector<HoldoutResult> held_out =
+        LeaveViewsOut(jobs, problem, options.solver, options.threads, options.max_folds);
+    for (size_t j = 0; j < jobs.size(); ++j) results[of_job[j]].holdout = std::move(held_out[j]);
+    if (progress) progress("held-out views", jobs.size(), jobs.size());
   }
   for (MethodResult& r : results) {
     if (r.estimate) r.uncertainty_jacobian = r.estimate->uncertainty;

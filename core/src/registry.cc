@@ -1,3 +1,5 @@
+#include <cmath>
+
 #include "rwhe/detector.h"
 #include "rwhe/solver.h"
 
@@ -34,6 +36,10 @@ const char* FormulationName(Formulation f) { return f == Formulation::kAXXB ? "A
 bool SolverOptions::IsValid(std::string* error) const {
   if (max_iterations <= 0) {
     if (error) *error = "max_iterations must be positive";
+    return false;
+  }
+  if (pixel_sigma && !(std::isfinite(*pixel_sigma) && *pixel_sigma > 0)) {
+    if (error) *error = "pixel_sigma must be positive and finite";
     return false;
   }
   if (robot_noise) {

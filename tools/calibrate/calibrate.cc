@@ -93,7 +93,8 @@ int Run(int argc, char** argv) {
                "camera, consistency, screening, solving, held-out folds, output) on stderr; the "
                "JSON has them always (timings_ms)");
   app.add_option("--threads", threads,
-                 "threads for the image detection and the held-out solves (default: all cores)")
+                 "threads for the image detection, the solves and the held-out folds (default: all "
+                 "cores)")
       ->check(CLI::Range(1, 1024));
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
 

@@ -59,7 +59,7 @@ struct HoldoutResult {
   // Z) as the perturbation of problem.h's Uncertainty. Absent with fewer
   // than 3 solved folds.
   std::optional<Uncertainty> jackknife;
-  double time_ms = 0.0;  // wall time of the folds
+  double time_ms = 0.0;  // the folds' solves and predictions, summed (not wall)
   const PredictionError& Own(Formulation form) const {
     return form == Formulation::kAXXB ? axxb : axzb;
   }
@@ -78,13 +78,31 @@ Problem WithoutFold(const Problem& problem, size_t fold, size_t folds);
 // that did not see it, at a fraction of the solves, and the jackknife is
 // then the grouped (delete-d) one, (K - 1) / K sum over the K folds.
 // An iterative method starts each fold from
-// `full` (the method's estimate on all views), not from its chain: for a
-// cost with one minimum near it this is the fold's optimum at a fraction of
-// the chain's time. `threads` > 1 runs folds in parallel (OpenMP); results
-// do not depend on it.
+// `full` (the method's estimate on all views, its refined camera included),
+// not from its chain: for a cost with one minimum near it this is the
+// fold's optimum at a fraction of the chain's time. A method that estimates
+// the pixel noise (rp1_ml) holds it at the full solve's in every fold. The
+// folds compute no error bars of their own and are not scored beyond the
+// prediction. `threads` > 1 runs folds in parallel (OpenMP); results do not
+// depend on it.
 HoldoutResult LeaveOneViewOut(const std::string& method, const Problem& problem,
                               const Estimate& full, const SolverOptions& options = SolverOptions(),
                               int threads = 1, int max_folds = 0);
+
+// One method for LeaveViewsOut: its estimate on all views, and the time
+// that took (the slowest methods' folds are started first).
+struct HoldoutJob {
+  std::string method;
+  Estimate full;
+  double full_time_ms = 0.0;
+};
+
+// LeaveOneViewOut of several methods, every fold of all of them in one
+// parallel loop (with 2 threads, one slow method's folds no longer leave a
+// core idle at its end). Results in the order of `jobs`, as each alone.
+std::vector<HoldoutResult> LeaveViewsOut(const std::vector<HoldoutJob>& jobs,
+                                         const Problem& problem, const SolverOptions& options,
+                                         int threads, int max_folds);
 
 // The jackknife covariance of a set of transforms about `center`, in the
 // convention of Uncertainty (radians about center's own axes, metres).

@@ -109,6 +109,13 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
                        const std::optional<GroundTruth>& truth,
                        const SolverOptions& options = SolverOptions());
 
+// RunMethod without the scoring: status, message, summary, time and the
+// estimate (base_from_target always set, the chordal average of A_i X B_i
+// for a method that gives X only); the metrics stay empty. For callers that
+// score the estimate their own way (the held-out folds).
+MethodResult SolveMethod(const std::string& name, const Problem& problem,
+                         const SolverOptions& options);
+
 struct RunOptions {
   SolverOptions solver;
   // The closed-form method at the root of the initialisation chain: it
@@ -132,7 +139,10 @@ struct RunOptions {
   enum class Holdout { kOff, kAll, kUncertainty };
   Holdout holdout = Holdout::kOff;
   int max_folds = 0;  // 0: one view left out per fold (see LeaveOneViewOut)
-  int threads = 1;    // folds in parallel
+  // Threads for the methods of one level of the chain (all closed forms,
+  // then the methods they seed, ...) and for the held-out folds of all
+  // methods together; results do not depend on it.
+  int threads = 1;
 };
 
 // Runs the named methods, each once, in order. An iterative method is seeded
@@ -140,7 +150,8 @@ struct RunOptions {
 // chain's closed-form root replaced by options.init; a method whose seed
 // failed fails with the reason. Z of a seed that gives X only is the chordal
 // average of A_i X B_i. Returns the results of the named methods.
-// `progress`, when given, hears ("solving", k, names.size()).
+// `progress`, when given, hears ("solving", 0 and names.size()) and, with
+// folds, ("held-out views", 0 and the number of methods held out).
 std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, const Problem& problem,
                                      const std::optional<GroundTruth>& truth,
                                      const RunOptions& options = RunOptions(),

@@ -68,6 +68,9 @@ struct Estimate {
   // Least-squares methods may fill this from their Jacobian at the optimum;
   // core fills it by the jackknife for the others.
   std::optional<Uncertainty> uncertainty;
+  // Methods that estimate the pixel noise (ceres.rp1_ml): the sigma, in
+  // pixels, they settled at.
+  std::optional<double> pixel_sigma;
 };
 
 // Relative motion of consecutive views i -> j = i + 1:

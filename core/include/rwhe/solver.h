@@ -46,6 +46,12 @@ struct SolverOptions {
   // Absent: such a method assumes the study's sigmas with zero mean.
   std::optional<RobotPoseNoise> robot_noise;
   bool robot_noise_inverse = false;
+  // Methods that estimate the pixel noise (ceres.rp1_ml) hold it at this
+  // sigma, in pixels, instead (the held-out folds pass the full solve's).
+  std::optional<double> pixel_sigma;
+  // Methods that can fill Estimate::uncertainty (from their Jacobian) do so;
+  // false skips it (the held-out folds, which need the estimate only).
+  bool uncertainty = true;
   bool verbose = false;
   bool IsValid(std::string* error) const;
 };

@@ -31,14 +31,18 @@
 //    zero at the truth.
 #pragma once
 
-#include <algorithm>
-#include <cmath>
-#include <vector>
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/cost_function.h>
+#include <ceres/jet.h>
+#include <ceres/loss_function.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <ceres/autodiff_cost_function.h>
-#include <ceres/loss_function.h>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
+#include <vector>
 
 #include "rwhe/rigid.h"
 
@@ -250,67 +254,86 @@ struct Corners {
   int NumResiduals() const { return 2 * static_cast<int>(points.size()); }
 };
 
+// What a reprojection block does with each pixel difference e: kPlain
+// keeps it (rp1, RX, rp1_ml), kLogCosh takes log(cosh(e)) of each
+// coordinate (RZ; Ceres squares it again, as the paper's least-squares
+// solver did).
+enum class Penalty { kPlain, kLogCosh };
+
+// The residuals of corners seen through one transform cam_from_points:
+// scale * penalty(pixel - project(K, cam_from_points * point)), 2 per corner.
+// False for a point at or behind the camera.
+template <typename T>
+bool CornerResiduals(const Mat3& K, const RigidT<T>& cam_from_points, const Corners& corners,
+                     Penalty penalty, double scale, T* residuals) {
+  for (size_t k = 0; k < corners.points.size(); ++k) {
+    T uv[2];
+    if (!ProjectPinhole(K, Apply(cam_from_points, corners.points[k]), uv)) return false;
+    for (int c = 0; c < 2; ++c) {
+      const T e = corners.pixels[k](c) - uv[c];
+      residuals[2 * k + c] = scale * (penalty == Penalty::kLogCosh ? LogCosh(e) : e);
+    }
+  }
+  return true;
+}
+
 // RX for one motion i -> j: p_j - project(K, inv(X) A_ij X B_i W), with
 // corners.points = B_i W (cam_i frame) and corners.pixels = p_j, paired by id.
-// Parameters (q_x, t_x); residuals 2 per corner (ceres::DYNAMIC).
+// Parameters (q_x, t_x); residuals 2 per corner.
 struct MotionReprojectionCost {
+  static constexpr std::array<int, 2> kBlockSizes = {4, 3};
+
   MotionReprojectionCost(const Mat3& K, const Rigid& tool_j_from_tool_i, Corners corners)
       : K(K), a(tool_j_from_tool_i), corners(std::move(corners)) {}
 
+  // cam_j_from_cam_i = inv(X) A_ij X, from the parameter blocks.
+  template <typename T>
+  RigidT<T> CamFromPoints(const T* const* p) const {
+    const RigidT<T> x = FromParameters(p[0], p[1]);
+    return x.Inverse() * Lift<T>(a) * x;
+  }
   template <typename T>
   bool operator()(const T* q_x, const T* t_x, T* residuals) const {
-    const RigidT<T> x = FromParameters(q_x, t_x);
-    const RigidT<T> cam_j_from_cam_i = x.Inverse() * Lift<T>(a) * x;  // inv(X) A_ij X
-    for (size_t k = 0; k < corners.points.size(); ++k) {
-      T uv[2];
-      if (!ProjectPinhole(K, Apply(cam_j_from_cam_i, corners.points[k]), uv)) {
-        return false;
-      }
-      residuals[2 * k] = corners.pixels[k].x() - uv[0];
-      residuals[2 * k + 1] = corners.pixels[k].y() - uv[1];
-    }
-    return true;
+    const T* p[] = {q_x, t_x};
+    return CornerResiduals(K, CamFromPoints(p), corners, penalty, scale, residuals);
   }
 
   Mat3 K;
   Rigid a;
   Corners corners;
+  Penalty penalty = Penalty::kPlain;
+  double scale = 1.0;
 };
 
 // rp1 for one view: p_i - project(K, inv(X) inv(A_i) Z W); with log_cosh,
-// RZ: log(cosh(.)) of each coordinate of that residual (Ceres squares it
-// again, as the paper's least-squares solver did). corners.points = W.
-// Parameters (q_x, t_x, q_z, t_z); residuals 2 per corner (ceres::DYNAMIC).
+// RZ: log(cosh(.)) of each coordinate of that residual. corners.points = W.
+// Parameters (q_x, t_x, q_z, t_z); residuals 2 per corner.
 struct ViewReprojectionCost {
-  ViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool, Corners corners,
-                       bool log_cosh)
+  static constexpr std::array<int, 4> kBlockSizes = {4, 3, 4, 3};
+
+  ViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool, Corners corners, bool log_cosh)
       : K(K),
         tool_from_base(base_from_tool.inverse()),
         corners(std::move(corners)),
-        log_cosh(log_cosh) {}
+        penalty(log_cosh ? Penalty::kLogCosh : Penalty::kPlain) {}
 
+  // cam_from_target = inv(X) inv(A_i) Z.
+  template <typename T>
+  RigidT<T> CamFromPoints(const T* const* p) const {
+    return FromParameters(p[0], p[1]).Inverse() * Lift<T>(tool_from_base) *
+           FromParameters(p[2], p[3]);
+  }
   template <typename T>
   bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, T* residuals) const {
-    const RigidT<T> x = FromParameters(q_x, t_x);
-    const RigidT<T> z = FromParameters(q_z, t_z);
-    const RigidT<T> cam_from_target = x.Inverse() * Lift<T>(tool_from_base) * z;
-    for (size_t k = 0; k < corners.points.size(); ++k) {
-      T uv[2];
-      if (!ProjectPinhole(K, Apply(cam_from_target, corners.points[k]), uv)) {
-        return false;
-      }
-      const T ex = corners.pixels[k].x() - uv[0];
-      const T ey = corners.pixels[k].y() - uv[1];
-      residuals[2 * k] = log_cosh ? LogCosh(ex) : ex;
-      residuals[2 * k + 1] = log_cosh ? LogCosh(ey) : ey;
-    }
-    return true;
+    const T* p[] = {q_x, t_x, q_z, t_z};
+    return CornerResiduals(K, CamFromPoints(p), corners, penalty, scale, residuals);
   }
 
   Mat3 K;
   Rigid tool_from_base;
   Corners corners;
-  bool log_cosh;
+  Penalty penalty;
+  double scale = 1.0;
 };
 
 // Rz(yaw) Ry(pitch) Rx(roll) over T, as rwhe::RotationFromYawPitchRoll
@@ -345,39 +368,37 @@ RigidT<T> NoiseTransform(const T* n) {
 // corners.points = W. Parameters (q_x, t_x, q_z, t_z, n_i); residuals 2 per
 // corner (ceres::DYNAMIC). N_i = I gives rp1's residual divided by sigma_px.
 struct NoisyRobotReprojectionCost {
+  static constexpr std::array<int, 5> kBlockSizes = {4, 3, 4, 3, 6};
+
   NoisyRobotReprojectionCost(const Mat3& K, const Rigid& base_from_tool, Corners corners,
                              bool inverse, double sigma_px)
       : K(K),
         tool_from_base(base_from_tool.inverse()),
         corners(std::move(corners)),
         inverse(inverse),
-        inv_sigma(1.0 / sigma_px) {}
+        scale(1.0 / sigma_px) {}
 
+  // cam_from_target = inv(X) inv(A_true_i) Z, inv(A_true_i) through N_i.
+  template <typename T>
+  RigidT<T> CamFromPoints(const T* const* p) const {
+    const RigidT<T> noise = NoiseTransform(p[4]);
+    const RigidT<T> true_tool_from_base =
+        inverse ? noise.Inverse() * Lift<T>(tool_from_base) : Lift<T>(tool_from_base) * noise;
+    return FromParameters(p[0], p[1]).Inverse() * true_tool_from_base * FromParameters(p[2], p[3]);
+  }
   template <typename T>
   bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, const T* n,
                   T* residuals) const {
-    const RigidT<T> x = FromParameters(q_x, t_x);
-    const RigidT<T> z = FromParameters(q_z, t_z);
-    const RigidT<T> noise = NoiseTransform(n);
-    const RigidT<T> true_tool_from_base =
-        inverse ? noise.Inverse() * Lift<T>(tool_from_base) : Lift<T>(tool_from_base) * noise;
-    const RigidT<T> cam_from_target = x.Inverse() * true_tool_from_base * z;
-    for (size_t k = 0; k < corners.points.size(); ++k) {
-      T uv[2];
-      if (!ProjectPinhole(K, Apply(cam_from_target, corners.points[k]), uv)) {
-        return false;
-      }
-      residuals[2 * k] = (corners.pixels[k].x() - uv[0]) * inv_sigma;
-      residuals[2 * k + 1] = (corners.pixels[k].y() - uv[1]) * inv_sigma;
-    }
-    return true;
+    const T* p[] = {q_x, t_x, q_z, t_z, n};
+    return CornerResiduals(K, CamFromPoints(p), corners, penalty, scale, residuals);
   }
 
   Mat3 K;
   Rigid tool_from_base;
   Corners corners;
   bool inverse;
-  double inv_sigma;
+  Penalty penalty = Penalty::kPlain;
+  double scale;
 };
 
 // The Gaussian prior of one view's noise parameters n_i (NoiseTransform):
@@ -451,7 +472,105 @@ struct ViewCameraReprojectionCost {
 };
 
 // ---------------------------------------------------------------------------
-// The cost functions (automatic differentiation), caller owns.
+// The reprojection blocks' Jacobian, by hand where it pays.
+//
+// All corners of a block pass through one transform T = cam_from_points of
+// the parameters (Functor::CamFromPoints). Automatic differentiation of the
+// whole functor carries a Jet of every parameter through each corner's
+// transform and projection (kuka_1's rp1: 14-wide Jets through 476 corners
+// per view, most of its solve time). Here T and dT/dparameters come from one
+// Jet evaluation per block, and each corner's chain is written out in
+// doubles: c = R W + t, dc = sum_j W_j dR(:, j) + dt, and the projection's
+// derivative d(K c / (K c)_z) / dc. The values are the functor's own, bit
+// for bit; the tests hold the Jacobians against numeric differences.
+template <class Functor>
+class CornerReprojectionCost final : public ceres::CostFunction {
+ public:
+  static constexpr int kBlocks = static_cast<int>(Functor::kBlockSizes.size());
+  static constexpr int kParameters = [] {
+    int n = 0;
+    for (int size : Functor::kBlockSizes) n += size;
+    return n;
+  }();
+
+  explicit CornerReprojectionCost(Functor functor) : f_(std::move(functor)) {
+    set_num_residuals(f_.corners.NumResiduals());
+    mutable_parameter_block_sizes()->assign(Functor::kBlockSizes.begin(),
+                                            Functor::kBlockSizes.end());
+  }
+
+  bool Evaluate(const double* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (!jacobians) {
+      return CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty, f_.scale,
+                             residuals);
+    }
+    using Jet = ceres::Jet<double, kParameters>;
+    std::array<Jet, kParameters> jets;
+    std::array<const Jet*, kBlocks> blocks;
+    for (int b = 0, offset = 0; b < kBlocks; offset += Functor::kBlockSizes[b++]) {
+      for (int k = 0; k < Functor::kBlockSizes[b]; ++k) {
+        jets[offset + k] = Jet(parameters[b][k], offset + k);
+      }
+      blocks[b] = jets.data() + offset;
+    }
+    // The values from the double chain, as without Jacobians (bit for bit);
+    // the derivatives from the Jet chain: dR(:, j) and dt, a row of
+    // kParameters per coordinate.
+    const RigidT<double> t = f_.CamFromPoints(parameters);
+    const RigidT<Jet> t_jet = f_.CamFromPoints(blocks.data());
+    Eigen::Matrix<double, 3, kParameters> dR[3], dt;
+    for (int r = 0; r < 3; ++r) {
+      dt.row(r) = t_jet.t(r).v.transpose();
+      for (int j = 0; j < 3; ++j) dR[j].row(r) = t_jet.R(r, j).v.transpose();
+    }
+    const Mat3& K = f_.K;
+    const std::vector<Vec3>& points = f_.corners.points;
+    Eigen::Matrix<double, 2, kParameters> row;
+    for (size_t k = 0; k < points.size(); ++k) {
+      const Vec3& w = points[k];
+      const Vec3 c = Apply(t, w);
+      double uv[2];
+      if (!ProjectPinhole(K, c, uv)) return false;
+      // d(pixel - uv) / dc = -(K(a, :) - uv_a K(2, :)) / (K c)_z.
+      const double inv_z = 1.0 / K.row(2).dot(c);
+      Eigen::Matrix<double, 2, 3> de_dc;
+      de_dc.row(0) = -(K.row(0) - uv[0] * K.row(2)) * inv_z;
+      de_dc.row(1) = -(K.row(1) - uv[1] * K.row(2)) * inv_z;
+      const Eigen::Matrix<double, 3, kParameters> dc =
+          w.x() * dR[0] + w.y() * dR[1] + w.z() * dR[2] + dt;
+      row.noalias() = de_dc * dc;
+      for (int a = 0; a < 2; ++a) {
+        const double e = f_.corners.pixels[k](a) - uv[a];
+        if (f_.penalty == Penalty::kPlain) {
+          residuals[2 * k + a] = f_.scale * e;
+          row.row(a) *= f_.scale;
+          continue;
+        }
+        // LogCosh(e), and its derivative tanh(e) from the same exponential.
+        const double s = std::exp(-2.0 * std::abs(e));
+        residuals[2 * k + a] = f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
+        row.row(a) *= f_.scale * std::copysign((1.0 - s) / (1.0 + s), e);
+      }
+      for (int b = 0, offset = 0; b < kBlocks; offset += Functor::kBlockSizes[b++]) {
+        if (!jacobians[b]) continue;
+        const int size = Functor::kBlockSizes[b];
+        for (int a = 0; a < 2; ++a) {
+          double* out = jacobians[b] + (2 * k + a) * size;
+          for (int col = 0; col < size; ++col) out[col] = row(a, offset + col);
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  Functor f_;
+};
+
+// ---------------------------------------------------------------------------
+// The cost functions, caller owns: automatic differentiation but for the
+// reprojection blocks of rp1, RZ, RX and rp1_ml (CornerReprojectionCost).
 
 template <Residual kResidual, Aggregation kAggregation>
 ceres::CostFunction* NewMotionCost(const Rigid& tool_j_from_tool_i, const Rigid& cam_j_from_cam_i,
@@ -472,26 +591,22 @@ ceres::CostFunction* NewViewCost(const Rigid& base_from_tool, const Rigid& cam_f
 inline ceres::CostFunction* NewMotionReprojectionCost(const Mat3& K,
                                                       const Rigid& tool_j_from_tool_i,
                                                       Corners corners) {
-  const int num_residuals = corners.NumResiduals();
-  return new ceres::AutoDiffCostFunction<MotionReprojectionCost, ceres::DYNAMIC, 4, 3>(
-      new MotionReprojectionCost(K, tool_j_from_tool_i, std::move(corners)), num_residuals);
+  return new CornerReprojectionCost<MotionReprojectionCost>(
+      MotionReprojectionCost(K, tool_j_from_tool_i, std::move(corners)));
 }
 
 inline ceres::CostFunction* NewViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool,
                                                     Corners corners, bool log_cosh) {
-  const int num_residuals = corners.NumResiduals();
-  return new ceres::AutoDiffCostFunction<ViewReprojectionCost, ceres::DYNAMIC, 4, 3, 4, 3>(
-      new ViewReprojectionCost(K, base_from_tool, std::move(corners), log_cosh), num_residuals);
+  return new CornerReprojectionCost<ViewReprojectionCost>(
+      ViewReprojectionCost(K, base_from_tool, std::move(corners), log_cosh));
 }
 
 inline ceres::CostFunction* NewNoisyRobotReprojectionCost(const Mat3& K,
                                                           const Rigid& base_from_tool,
                                                           Corners corners, bool inverse,
                                                           double sigma_px) {
-  const int num_residuals = corners.NumResiduals();
-  return new ceres::AutoDiffCostFunction<NoisyRobotReprojectionCost, ceres::DYNAMIC, 4, 3, 4, 3, 6>(
-      new NoisyRobotReprojectionCost(K, base_from_tool, std::move(corners), inverse, sigma_px),
-      num_residuals);
+  return new CornerReprojectionCost<NoisyRobotReprojectionCost>(
+      NoisyRobotReprojectionCost(K, base_from_tool, std::move(corners), inverse, sigma_px));
 }
 
 inline ceres::CostFunction* NewRobotNoisePrior(const Eigen::Matrix<double, 6, 1>& mean,

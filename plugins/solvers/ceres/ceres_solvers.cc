@@ -69,8 +69,8 @@
 //
 // Uncertainty (Estimate::uncertainty, problem.h's convention: R = R_est
 // Exp(dtheta) about the estimate's own axes, t = t_est + dt) from the
-// Jacobian at the optimum, sigma^2 (J^T J)^-1 by ceres::Covariance (DENSE_SVD;
-// left empty when J is rank-deficient or the computation fails; the solve
+// Jacobian at the optimum, sigma^2 (J^T J)^-1 (JacobianUncertainty; left
+// empty when J is rank-deficient or the computation fails; the solve
 // stands), for the methods with a zero-mean least-squares residual:
 //  - the _block variants, rx (X only for xc*_block and rx), rp1 and rp1k
 //    (X's and Z's blocks of the joint covariance with the camera), with
@@ -114,6 +114,10 @@
 // Every method needs SolverOptions::initial (core runs Traits().default_init
 // first). Summaries start as failure; a solve that does not converge, or
 // converges to a non-finite or non-rigid result, fails with the reason.
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -125,8 +129,6 @@
 #include <unordered_map>
 #include <utility>
 #include <vector>
-
-#include <ceres/ceres.h>
 
 #include "ceres_costs.h"
 #include "rwhe/solver.h"
@@ -300,7 +302,9 @@ std::string Sci(double v, int digits = 3) {
 
 // Runs Levenberg-Marquardt; fills the summary (success only on convergence
 // to a finite cost). Costs are Ceres' 1/2 sum of squared residuals. With a
-// Schur ordering (group 0 eliminated first), DENSE_SCHUR, else DENSE_QR.
+// Schur ordering (group 0 eliminated first), DENSE_SCHUR, else
+// DENSE_NORMAL_CHOLESKY (12 to 21 free parameters over up to ~30000
+// residuals: J^T J is cheaper to form and factor than J's QR).
 bool RunLevenbergMarquardt(
     const MethodInfo& info, const SolverOptions& options, ceres::Problem* problem,
     SolverSummary* summary,
@@ -317,7 +321,7 @@ bool RunLevenbergMarquardt(
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  o.linear_solver_type = schur_ordering ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
+  o.linear_solver_type = schur_ordering ? ceres::DENSE_SCHUR : ceres::DENSE_NORMAL_CHOLESKY;
   o.linear_solver_ordering = std::move(schur_ordering);
   o.max_num_iterations = options.max_iterations;
   // Tight: the registry contract asks for 1e-9 on exact data. The gradient
@@ -405,19 +409,6 @@ bool WriteEstimate(const MethodInfo& info, const Unknowns& u, Estimate* estimate
 // ---------------------------------------------------------------------------
 // Uncertainty from the Jacobian at the optimum (problem.h's Uncertainty).
 
-using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// The tangent sizes of the problem's free parameter blocks.
-int EffectiveParameters(const ceres::Problem& problem) {
-  std::vector<double*> blocks;
-  problem.GetParameterBlocks(&blocks);
-  int n = 0;
-  for (const double* b : blocks) {
-    if (!problem.IsParameterBlockConstant(b)) n += problem.ParameterBlockTangentSize(b);
-  }
-  return n;
-}
-
 // A (q, t) block pair's tangent covariance in problem.h's convention. Ceres
 // 2.1's EigenQuaternionManifold::Plus(q, d) is [cos|d|, sin|d| d / |d|] * q
 // (manifold.h; a left product): R(q + d) = Exp(2 d) R(q), a rotation of
@@ -433,45 +424,73 @@ Mat6 ToOwnAxes(const Mat3& rotation, const Mat6& tangent) {
 // sigma^2 (J^T J)^-1 of X (and of Z with with_z) at the problem's current
 // point, u's arrays being its parameter blocks. With residual_variance,
 // sigma^2 = 2 cost / (residuals - free parameters); otherwise 1 (whitened
-// residuals). Empty when J is rank-deficient (Ceres' DENSE_SVD: a singular
-// value ratio below 1e-7) or the covariance cannot be computed: the solve
-// itself stands.
+// residuals). Empty when J is rank-deficient (the smallest eigenvalue of
+// J^T J, scaled to a unit diagonal, under 1e-14 of the largest: Ceres'
+// DENSE_SVD test) or not finite: the solve itself stands.
+//
+// J^T J is formed densely from the Jacobian in the tangent spaces and
+// Cholesky-solved for the columns of X and Z: these problems have 12 to
+// ~200 free parameters (rp1_ml: 12 + 6 per view), and ceres::Covariance's
+// sparse QR of the 28560-row J of kuka_1 cost more than rp1's whole solve.
 std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Unknowns& u,
                                                bool with_z, bool residual_variance) {
-  std::vector<const double*> blocks = {u.q_x, u.t_x};
-  if (with_z) blocks.insert(blocks.end(), {u.q_z, u.t_z});
-  for (const double* b : blocks) {
+  // Ceres names blocks by mutable pointers; Evaluate does not write them.
+  std::vector<double*> wanted = {const_cast<double*>(u.q_x), const_cast<double*>(u.t_x)};
+  if (with_z) {
+    wanted.insert(wanted.end(), {const_cast<double*>(u.q_z), const_cast<double*>(u.t_z)});
+  }
+  for (const double* b : wanted) {
     if (problem->IsParameterBlockConstant(b)) return std::nullopt;
   }
-  double variance = 1.0;
-  if (residual_variance) {
-    double cost = 0;
-    const int dof = problem->NumResiduals() - EffectiveParameters(*problem);
-    if (dof <= 0 ||
-        !problem->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr)) {
-      return std::nullopt;
+  // The free blocks, X's and Z's first, and their columns.
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = wanted;
+  std::vector<double*> all;
+  problem->GetParameterBlocks(&all);
+  for (double* b : all) {
+    if (std::find(wanted.begin(), wanted.end(), b) == wanted.end() &&
+        !problem->IsParameterBlockConstant(b)) {
+      evaluate.parameter_blocks.push_back(b);
     }
-    variance = 2.0 * cost / dof;
   }
-  std::vector<std::pair<const double*, const double*>> pairs;
-  for (size_t a = 0; a < blocks.size(); ++a) {
-    for (size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);
+  double cost = 0;
+  ceres::CRSMatrix jacobian;
+  if (!problem->Evaluate(evaluate, &cost, nullptr, nullptr, &jacobian)) return std::nullopt;
+  const int n = jacobian.num_cols;
+  const int dof = jacobian.num_rows - n;
+  if (residual_variance && dof <= 0) return std::nullopt;
+  const double variance = residual_variance ? 2.0 * cost / dof : 1.0;
+
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);  // upper triangle
+  for (int r = 0; r < jacobian.num_rows; ++r) {
+    for (int a = jacobian.rows[r]; a < jacobian.rows[r + 1]; ++a) {
+      const double va = jacobian.values[a];
+      const int ca = jacobian.cols[a];
+      for (int b = a; b < jacobian.rows[r + 1]; ++b) {
+        const int cb = jacobian.cols[b];
+        jtj(std::min(ca, cb), std::max(ca, cb)) += va * jacobian.values[b];
+      }
+    }
   }
-  ceres::Covariance::Options o;
-  // Sparse QR of J: DENSE_SVD factorises the whole dense Jacobian (rp1_ml
-  // on kuka_1: 28560 x 192, +1.1 s and +170 MB); sparse QR takes ~ms and
-  // fails Compute on a rank-deficient J, which leaves the bars empty.
-  o.algorithm_type = ceres::SPARSE_QR;
-  o.num_threads = 1;
-  ceres::Covariance covariance(o);
-  const int n = 3 * static_cast<int>(blocks.size());
-  RowMajorMatrix tangent(n, n);
-  if (!covariance.Compute(pairs, problem) ||
-      !covariance.GetCovarianceMatrixInTangentSpace(blocks, tangent.data()) ||
-      !tangent.allFinite()) {
-    return std::nullopt;
-  }
-  tangent *= variance;
+  jtj.triangularView<Eigen::StrictlyLower>() = jtj.transpose();
+  if (!jtj.allFinite()) return std::nullopt;
+  // Scaled to a unit diagonal, so that the rank test does not depend on the
+  // units (radians against metres).
+  const Eigen::VectorXd diagonal = jtj.diagonal();
+  if (!(diagonal.minCoeff() > 0)) return std::nullopt;
+  const Eigen::VectorXd scale = diagonal.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = scale.asDiagonal() * jtj * scale.asDiagonal();
+  const Eigen::VectorXd eigenvalues =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled, Eigen::EigenvaluesOnly).eigenvalues();
+  if (!(eigenvalues(0) > 1e-14 * eigenvalues(n - 1))) return std::nullopt;
+  // The first m columns of (J^T J)^-1 = s S^-1 s (S the scaled matrix, s
+  // the scale), X's and Z's tangents.
+  const int m = 3 * static_cast<int>(wanted.size());
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, m);
+  rhs.topRows(m) = scale.head(m).asDiagonal();
+  const Eigen::MatrixXd columns = scale.asDiagonal() * scaled.llt().solve(rhs);
+  const Eigen::MatrixXd tangent = variance * columns.topRows(m);
+  if (!tangent.allFinite()) return std::nullopt;
   Uncertainty out;
   out.source = UncertaintySource::kJacobian;
   const Rigid x = Unknowns::Read(u.q_x, u.t_x);
@@ -673,9 +692,13 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
       throw std::logic_error("rp1_ml runs through RunRobotNoiseMl");  // programmer error
     case Method::kRP1K: {
       std::string why;
-      if (!InitialCamera(*data.camera, camera_model, u, &why) ||
-          !AddCameraReprojectionCosts(data, *camera_model, options.refine_distortion, u,
-                                      &problem, &corners, &why)) {
+      // The camera starts from the initial guess's refined one when it has
+      // one (the held-out folds pass the full solve's), else the problem's.
+      const Camera& start =
+          options.initial->refined_camera ? *options.initial->refined_camera : *data.camera;
+      if (!InitialCamera(start, camera_model, u, &why) ||
+          !AddCameraReprojectionCosts(data, *camera_model, options.refine_distortion, u, &problem,
+                                      &corners, &why)) {
         return Fail(info, why, summary);
       }
       break;
@@ -786,9 +809,12 @@ std::string CorrectionRms(const std::vector<Vec6>& n) {
 }
 
 // rp1_ml (see the top of this file): rounds of LM, each with a fixed
-// sigma_px, re-estimated after each. u holds the start and gets the end.
+// sigma_px, re-estimated after each; one round when options.pixel_sigma
+// gives it. u holds the start and gets the end; *sigma_px the last round's.
 void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns* u,
-                     SolverSummary* summary, std::optional<Uncertainty>* uncertainty) {
+                     SolverSummary* summary,
+                     std::optional<Uncertainty>* uncertainty /* null: none wanted */,
+                     double* sigma_px_out) {
   const MethodInfo info = Info(Method::kRP1ML);
   if (options.robot_noise) {
     const std::string why = options.robot_noise->Check();
@@ -813,7 +839,8 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
                 "the camera, or non-finite data)",
                 summary);
   }
-  std::vector<double> sigmas = {PixelSigma(initial_squares, residuals, 12)};
+  std::vector<double> sigmas = {options.pixel_sigma ? *options.pixel_sigma
+                                                    : PixelSigma(initial_squares, residuals, 12)};
 
   int iterations = 0;
   bool settled = false;
@@ -865,11 +892,11 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
     *u = next;
     n = n_next;
     sigmas.push_back(PixelSigma(squares, residuals, ml_parameters));
-    settled = std::abs(sigmas.back() - sigma_px) <= kSigmaSettled * sigma_px;
+    settled = options.pixel_sigma || std::abs(sigmas.back() - sigma_px) <= kSigmaSettled * sigma_px;
     // The last round's residuals are whitened by sigma_px (within 1% of its
     // re-estimate when settled) and by the prior's sigmas, which are given,
     // not fitted: (J^T J)^-1 is the covariance as it stands, unscaled.
-    if (settled || static_cast<int>(sigmas.size()) > kMaxNoiseRounds) {
+    if (uncertainty && (settled || static_cast<int>(sigmas.size()) > kMaxNoiseRounds)) {
       *uncertainty = JacobianUncertainty(&problem, next, true, false);
     }
   }
@@ -877,6 +904,7 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
   // The initial guess's cost (N_i at the prior's mean, so its prior terms
   // vanish) in the last round's weights, comparable with its final cost.
   const double last_sigma = sigmas[sigmas.size() - 2];
+  *sigma_px_out = last_sigma;
   *summary = round;
   summary->iterations = iterations;
   summary->initial_cost = 0.5 * initial_squares / (last_sigma * last_sigma);
@@ -888,8 +916,9 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
       " iterations over " + std::to_string(rounds) + (rounds == 1 ? " round" : " rounds") +
       ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) + " (" +
       round.reason + ")" + "; sigma_px " + trail +
-      (settled ? " (settled)"
-               : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
+      (options.pixel_sigma ? " (sigma_px given, held)"
+       : settled           ? " (settled)"
+                 : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
       "; robot pose corrections rms " + CorrectionRms(n) +
       (options.robot_noise ? "" : " (no robot_noise given: the study's sigmas, zero means)");
 }
@@ -913,15 +942,18 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
 
   CameraModel camera_model;
   std::optional<Uncertainty> uncertainty;
+  std::optional<Uncertainty>* wanted = options.uncertainty ? &uncertainty : nullptr;
+  double pixel_sigma = 0;
   if (method == Method::kRP1ML) {
-    RunRobotNoiseMl(options, data, &u, summary, &uncertainty);
+    RunRobotNoiseMl(options, data, &u, summary, wanted, &pixel_sigma);
   } else {
-    RunFrom(method, options, data, &u, &camera_model, summary, &uncertainty);
+    RunFrom(method, options, data, &u, &camera_model, summary, wanted);
   }
   if (!summary->success) return;
   Estimate result;
   if (!WriteEstimate(info, u, &result, summary)) return;
   result.uncertainty = uncertainty;
+  if (method == Method::kRP1ML) result.pixel_sigma = pixel_sigma;
   if (method == Method::kRP1K) {
     if (!Unknowns::Finite(u.intrinsics, 4) || !Unknowns::Finite(u.dist, 5) ||
         u.intrinsics[0] <= 0 || u.intrinsics[1] <= 0) {
