@@ -119,3 +119,30 @@ TEST_CASE("the X-junction fit refuses what it cannot fit", "[detector][chessboar
   REQUIRE(fit.ok);
   CHECK(cv::norm(fit.corner - c.centre) < 0.01);
 }
+
+// The first test's corners (same renders and starts), the rms and worst
+// error with more digits: a kernel change should leave them alone.
+//   rwhe_tests "[xjunction][measure]" -s
+TEST_CASE("X-junction fit accuracy on the renders", "[.][measure][xjunction]") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> offset(-0.5, 0.5), angle(-0.4, 0.4);
+  double worst = 0, sum = 0, iterations = 0;
+  const int trials = 40;
+  for (int t = 0; t < trials; ++t) {
+    const Corner c{cv::Point2d(32 + offset(rng), 32 + offset(rng)), angle(rng),
+                   M_PI / 2 + angle(rng)};
+    const cv::Mat image = Render(c, 0.6 + 0.1 * (t % 5), true);
+    std::vector<cv::Point2f> start{cv::Point2f(c.centre + cv::Point2d(0.3, -0.2))};
+    cv::cornerSubPix(image, start, cv::Size(8, 8), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+    const XJunctionFit fit = FitXJunction(image, GammaCurve(2.2), cv::Point2d(start[0]),
+                                          Direction(c.a1), Direction(c.a2), 12.0);
+    REQUIRE(fit.ok);
+    const double error = cv::norm(fit.corner - c.centre);
+    worst = std::max(worst, error);
+    sum += error * error;
+    iterations += fit.iterations;
+  }
+  std::printf("X-junction renders: %d corners, rms %.6f px, worst %.6f px, %.2f iterations\n",
+              trials, std::sqrt(sum / trials), worst, iterations / trials);
+}

@@ -1,3 +1,6 @@
 add_executable(bench_solvers bench_solvers.cc)
 target_link_libraries(bench_solvers PRIVATE rwhe::core rwhe_tool_common CLI11::CLI11)
 rwhe_link_plugins(bench_solvers)
+add_executable(bench_xjunction bench_xjunction.cc)
+target_link_libraries(bench_xjunction PRIVATE rwhe::core rwhe_tool_common CLI11::CLI11 opencv_imgcodecs opencv_calib3d)
+rwhe_link_plugins(bench_xjunction)
