@@ -25,6 +25,50 @@ struct Sample {
   double x, y, v;
 };
 
+// From this |u| on, erf(u) is +-1 to double precision (erfc(6) = 2e-17) and
+// exp(-u^2) < 3e-16: the profile is flat there.
+constexpr double kSaturated = 6.0;
+
+struct ErfGauss {
+  double erf;    // erf(u)
+  double gauss;  // exp(-u^2): erf'(u) = 2/sqrt(pi) exp(-u^2)
+};
+
+// erf(u) from the exp(-u^2) its derivative needs anyway:
+//   erf(u) = 1 - exp(-u^2) t P(t),  t = 1 / (1 + 0.3 u),  u >= 0,
+// odd in u; P of degree 7, fitted (minimax on [0, 6]) to erfc(u) exp(u^2) / t
+// and evaluated by Estrin's scheme (short dependency chains). Within 1e-10 of
+// std::erf everywhere, far below the 8-bit data's quantisation (4e-3 of full
+// scale); one exp and one division, where std::erf takes up to two exps of
+// its own, and none where it saturates.
+inline ErfGauss ErfAndGauss(double u) {
+  const double a = std::abs(u);
+  if (a >= kSaturated) return {std::copysign(1.0, u), 0.0};
+  const double gauss = std::exp(-a * a);
+  const double t = 1.0 / (1.0 + 0.3 * a), t2 = t * t;
+  const double p = (0.18476394396070428 + 0.006928728972960616 * t) +
+                   t2 * (0.90017724797170817 - 1.7526847169371782 * t) +
+                   t2 * t2 *
+                       ((3.1159336826217365 - 2.7964380057329334 * t) +
+                        t2 * (1.6587436926823156 - 0.31742457344125918 * t));
+  return {std::copysign(1.0 - gauss * t * p, u), gauss};
+}
+
+// The samples are taken kBlock at a time: first their Jacobian rows and
+// residuals, stored as columns of kBlock values, then the block's share of
+// J^T J and J^T r as dot products of those columns.
+constexpr int kBlock = 64;
+
+// sum_i a[i] b[i] over one block, as four interleaved partial sums: SIMD
+// lanes without reassociation, so the compiler vectorises it as it stands.
+double BlockDot(const double* a, const double* b) {
+  double s[4] = {0, 0, 0, 0};
+  for (int i = 0; i < kBlock; i += 4) {
+    for (int q = 0; q < 4; ++q) s[q] += a[i + q] * b[i + q];
+  }
+  return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
 // Sum of squared residuals at theta; with J, also J^T J and J^T r.
 double Evaluate(const std::vector<Sample>& samples, const VecP& theta, MatP* jtj, VecP* jtr) {
   const double cx = theta(0), cy = theta(1);
@@ -35,45 +79,53 @@ double Evaluate(const std::vector<Sample>& samples, const VecP& theta, MatP* jtj
   const double hx = theta(9), hy = theta(10);
   constexpr double kTwoOverSqrtPi = 1.1283791670955126;
   double cost = 0;
-  // The Jacobian's rows and the residuals, for one product at the end.
-  Eigen::Matrix<double, Eigen::Dynamic, kParams> jacobian;
-  Eigen::VectorXd residuals;
-  if (jtj) {
-    jacobian.resize(static_cast<Eigen::Index>(samples.size()), kParams);
-    residuals.resize(static_cast<Eigen::Index>(samples.size()));
-  }
-  Eigen::Index row = 0;
-  for (const Sample& p : samples) {
-    const double dx = p.x - cx, dy = p.y - cy;
-    const double d1 = -s1 * dx + c1 * dy, d2 = -s2 * dx + c2 * dy;
-    const double u1 = d1 * inv_s, u2 = d2 * inv_s;
-    const double e1 = std::erf(u1), e2 = std::erf(u2);
-    const double a = a0 * (1.0 + hx * dx + hy * dy);  // the contrast at p
-    const double r = m + gx * dx + gy * dy + a * e1 * e2 - p.v;
-    cost += r * r;
+  // A block's columns: 0-10 its rows of J, kParams its residuals.
+  double block[kParams + 1][kBlock];
+  // The upper half of [J r]^T [J r] but for r^T r: J^T J, and J^T r in the
+  // last column.
+  double h[kParams][kParams + 1] = {};
+  const int n = static_cast<int>(samples.size());
+  for (int first = 0; first < n; first += kBlock) {
+    const int count = std::min(kBlock, n - first);
+    for (int i = 0; i < count; ++i) {
+      const Sample& p = samples[first + i];
+      const double dx = p.x - cx, dy = p.y - cy;
+      const double d1 = -s1 * dx + c1 * dy, d2 = -s2 * dx + c2 * dy;
+      const ErfGauss f1 = ErfAndGauss(d1 * inv_s), f2 = ErfAndGauss(d2 * inv_s);
+      const double e1 = f1.erf, e2 = f2.erf;
+      const double a = a0 * (1.0 + hx * dx + hy * dy);  // the contrast at p
+      const double r = m + gx * dx + gy * dy + a * e1 * e2 - p.v;
+      cost += r * r;
+      if (!jtj) continue;
+      // d e_k / d d_k = 2/sqrt(pi) exp(-u_k^2) / s.
+      const double g1 = kTwoOverSqrtPi * f1.gauss * inv_s;
+      const double g2 = kTwoOverSqrtPi * f2.gauss * inv_s;
+      const double de1 = a * g1 * e2, de2 = a * e1 * g2;  // d r / d d_k
+      const double e12 = e1 * e2;
+      block[0][i] = -gx - a0 * hx * e12 + de1 * s1 + de2 * s2;  // d d_k / d cx = s_k
+      block[1][i] = -gy - a0 * hy * e12 - de1 * c1 - de2 * c2;  // d d_k / d cy = -c_k
+      block[2][i] = de1 * (-c1 * dx - s1 * dy);
+      block[3][i] = de2 * (-c2 * dx - s2 * dy);
+      block[4][i] = -(de1 * d1 + de2 * d2);  // d d_k/s / d log s = -d_k / s
+      block[5][i] = 1.0;
+      block[6][i] = (1.0 + hx * dx + hy * dy) * e12;
+      block[7][i] = dx;
+      block[8][i] = dy;
+      block[9][i] = a0 * dx * e12;
+      block[10][i] = a0 * dy * e12;
+      block[kParams][i] = r;
+    }
     if (!jtj) continue;
-    // d e_k / d d_k = 2/sqrt(pi) exp(-u_k^2) / s.
-    const double g1 = kTwoOverSqrtPi * std::exp(-u1 * u1) * inv_s;
-    const double g2 = kTwoOverSqrtPi * std::exp(-u2 * u2) * inv_s;
-    const double de1 = a * g1 * e2, de2 = a * e1 * g2;  // d r / d d_k
-    const double e12 = e1 * e2;
-    auto j = jacobian.row(row);
-    residuals(row++) = r;
-    j(0) = -gx - a0 * hx * e12 + de1 * s1 + de2 * s2;  // d d_k / d cx = s_k
-    j(1) = -gy - a0 * hy * e12 - de1 * c1 - de2 * c2;  // d d_k / d cy = -c_k
-    j(2) = de1 * (-c1 * dx - s1 * dy);
-    j(3) = de2 * (-c2 * dx - s2 * dy);
-    j(4) = -(de1 * d1 + de2 * d2);  // d d_k/s / d log s = -d_k / s
-    j(5) = 1.0;
-    j(6) = (1.0 + hx * dx + hy * dy) * e12;
-    j(7) = dx;
-    j(8) = dy;
-    j(9) = a0 * dx * e12;
-    j(10) = a0 * dy * e12;
+    for (int k = 0; k <= kParams; ++k) std::fill(block[k] + count, block[k] + kBlock, 0.0);
+    for (int k = 0; k < kParams; ++k) {
+      for (int l = k; l <= kParams; ++l) h[k][l] += BlockDot(block[k], block[l]);
+    }
   }
   if (jtj) {
-    jtj->noalias() = jacobian.transpose() * jacobian;
-    jtr->noalias() = jacobian.transpose() * residuals;
+    for (int k = 0; k < kParams; ++k) {
+      for (int l = k; l < kParams; ++l) (*jtj)(k, l) = (*jtj)(l, k) = h[k][l];
+      (*jtr)(k) = h[k][kParams];
+    }
   }
   return cost;
 }
@@ -96,10 +148,11 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   const int y1 = static_cast<int>(std::ceil(start.y + radius));
   if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return fit;
   std::vector<Sample> samples;
+  samples.reserve(static_cast<size_t>((x1 - x0 + 1) * (y1 - y0 + 1)));
   for (int y = y0; y <= y1; ++y) {
     const uchar* row = gray8.ptr<uchar>(y);
     for (int x = x0; x <= x1; ++x) {
-      if (std::hypot(x - start.x, y - start.y) <= radius) {
+      if ((x - start.x) * (x - start.x) + (y - start.y) * (y - start.y) <= radius * radius) {
         samples.push_back({double(x), double(y), tone[row[x]]});
       }
     }
@@ -117,8 +170,8 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     const double s2 = std::sin(theta(3)), c2 = std::cos(theta(3));
     for (const Sample& p : samples) {
       const double dx = p.x - start.x, dy = p.y - start.y;
-      const Eigen::Vector4d row(1.0, std::erf(-s1 * dx + c1 * dy) * std::erf(-s2 * dx + c2 * dy),
-                                dx, dy);
+      const Eigen::Vector4d row(
+          1.0, ErfAndGauss(-s1 * dx + c1 * dy).erf * ErfAndGauss(-s2 * dx + c2 * dy).erf, dx, dy);
       ata += row * row.transpose();
       atb += p.v * row;
     }
@@ -139,16 +192,21 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     const VecP step = damped.ldlt().solve(-jtr);
     if (!step.allFinite()) return fit;
     const VecP candidate = theta + step;
-    // The Jacobian comes with the candidate: steps are rarely rejected.
+    // The Jacobian comes with the candidate (steps are rarely rejected),
+    // but for the last step: accepted, it ends the fit.
+    const bool last = step.head<2>().norm() < 1e-5;  // px
     MatP candidate_jtj;
     VecP candidate_jtr;
-    const double candidate_cost = Evaluate(samples, candidate, &candidate_jtj, &candidate_jtr);
+    const double candidate_cost =
+        Evaluate(samples, candidate, last ? nullptr : &candidate_jtj, &candidate_jtr);
     if (candidate_cost < cost) {
       theta = candidate;
-      converged = step.head<2>().norm() < 1e-5;  // px
+      converged = last;
       cost = candidate_cost;
-      jtj = candidate_jtj;
-      jtr = candidate_jtr;
+      if (!last) {
+        jtj = candidate_jtj;
+        jtr = candidate_jtr;
+      }
       lambda = std::max(lambda * 0.1, 1e-9);
     } else {
       lambda *= 10;
@@ -177,28 +235,33 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
                                                starts[k].dir2, starts[k].radius)
                                 : XJunctionFit();
   };
+  // The tone curve: the least mean misfit over every step-th corner. Those
+  // corners keep their fits through the chosen curve.
   const int step = std::max(1, n / 12);
   double best_misfit = 1e300;
   std::optional<ToneCurve> best;
+  std::vector<XJunctionFit> fits(n), trial(n);
   for (double gamma : {1.0, 1.5, 2.2, 2.8}) {
     const ToneCurve tone = GammaCurve(gamma);
     double misfit = 0;
     int fitted = 0;
     for (int k = 0; k < n; k += step) {
-      const XJunctionFit f = fit(tone, k);
-      if (!f.ok) continue;
-      misfit += f.relative_rms * f.relative_rms;
+      trial[k] = fit(tone, k);
+      if (!trial[k].ok) continue;
+      misfit += trial[k].relative_rms * trial[k].relative_rms;
       ++fitted;
     }
     if (fitted > 0 && misfit / fitted < best_misfit) {
       best_misfit = misfit / fitted;
       best = tone;
+      std::swap(fits, trial);
     }
   }
   if (!best) return 0;
-  std::vector<XJunctionFit> fits(n);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
-    for (int k = range.start; k < range.end; ++k) fits[k] = fit(*best, k);
+    for (int k = range.start; k < range.end; ++k) {
+      if (k % step != 0) fits[k] = fit(*best, k);
+    }
   });
   int refined = 0;
   for (int k = 0; k < n; ++k) {
