@@ -41,6 +41,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -439,22 +440,66 @@ struct CameraModel {
     uv[1] = f0 * (intrinsics[1] * yd + intrinsics[3]);
     return true;
   }
+
+  // Project's values (bit for bit) and its derivatives by the camera point
+  // and by the camera's 9 parameters (intrinsics, then dist).
+  bool ProjectWithJacobian(const double* intrinsics, const double* dist, const Vec3& p_cam,
+                           double* uv, Eigen::Matrix<double, 2, 3>* duv_dp,
+                           Eigen::Matrix<double, 2, 9>* duv_dcamera) const {
+    if (!Project(intrinsics, dist, p_cam, uv)) return false;
+    const double k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
+    const double inv_z = 1.0 / p_cam.z();
+    const double x = p_cam.x() * inv_z, y = p_cam.y() * inv_z;
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+    const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+    const double dradial_dr2 = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);
+    // d(xd, yd) / d(x, y).
+    Eigen::Matrix2d dd;
+    dd(0, 0) = radial + 2.0 * x * x * dradial_dr2 + 2.0 * p1 * y + 6.0 * p2 * x;
+    dd(0, 1) = 2.0 * x * y * dradial_dr2 + 2.0 * p1 * x + 2.0 * p2 * y;
+    dd(1, 0) = 2.0 * x * y * dradial_dr2 + 2.0 * p1 * x + 2.0 * p2 * y;
+    dd(1, 1) = radial + 2.0 * y * y * dradial_dr2 + 6.0 * p1 * y + 2.0 * p2 * x;
+    // d(u, v) / d(xd, yd).
+    Eigen::Matrix2d dpix;
+    dpix << f0 * intrinsics[0], skew, 0.0, f0 * intrinsics[1];
+    Eigen::Matrix<double, 2, 3> dxy_dp;
+    dxy_dp << inv_z, 0.0, -x * inv_z, 0.0, inv_z, -y * inv_z;
+    *duv_dp = dpix * dd * dxy_dp;
+    // By fx, fy, cx, cy (in units of f0), then k1 k2 p1 p2 k3.
+    Eigen::Matrix<double, 2, 5> dd_ddist;
+    dd_ddist << x * r2, x * r2 * r2, 2.0 * x * y, r2 + 2.0 * x * x, x * r2 * r2 * r2,  //
+        y * r2, y * r2 * r2, r2 + 2.0 * y * y, 2.0 * x * y, y * r2 * r2 * r2;
+    duv_dcamera->leftCols<4>() << f0 * xd, 0.0, f0, 0.0,  //
+        0.0, f0 * yd, 0.0, f0;
+    duv_dcamera->rightCols<5>() = dpix * dd_ddist;
+    return true;
+  }
 };
 
 // rp1k for one view: raw_p_i - project_distorted(camera, inv(X) inv(A_i) Z W).
 // Parameters (q_x, t_x, q_z, t_z, intrinsics[4], dist[5]); corners.pixels are
 // the raw (distorted) detections.
 struct ViewCameraReprojectionCost {
+  static constexpr std::array<int, 6> kBlockSizes = {4, 3, 4, 3, 4, 5};
+  static constexpr int kChainBlocks = 4;  // then the camera's: intrinsics, dist
+
   ViewCameraReprojectionCost(const CameraModel& model, const Rigid& base_from_tool,
                              Corners corners)
       : model(model), tool_from_base(base_from_tool.inverse()), corners(std::move(corners)) {}
 
+  // cam_from_target = inv(X) inv(A_i) Z, from the first kChainBlocks.
+  template <typename T>
+  RigidT<T> CamFromPoints(const T* const* p) const {
+    return FromParameters(p[0], p[1]).Inverse() * Lift<T>(tool_from_base) *
+           FromParameters(p[2], p[3]);
+  }
   template <typename T>
   bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, const T* intrinsics,
                   const T* dist, T* residuals) const {
-    const RigidT<T> x = FromParameters(q_x, t_x);
-    const RigidT<T> z = FromParameters(q_z, t_z);
-    const RigidT<T> cam_from_target = x.Inverse() * Lift<T>(tool_from_base) * z;
+    const T* p[] = {q_x, t_x, q_z, t_z};
+    const RigidT<T> cam_from_target = CamFromPoints(p);
     for (size_t k = 0; k < corners.points.size(); ++k) {
       T uv[2];
       if (!model.Project(intrinsics, dist, Apply(cam_from_target, corners.points[k]), uv)) {
@@ -469,6 +514,8 @@ struct ViewCameraReprojectionCost {
   CameraModel model;
   Rigid tool_from_base;
   Corners corners;
+  Penalty penalty = Penalty::kPlain;
+  double scale = 1.0;
 };
 
 // ---------------------------------------------------------------------------
@@ -483,15 +530,33 @@ struct ViewCameraReprojectionCost {
 // doubles: c = R W + t, dc = sum_j W_j dR(:, j) + dt, and the projection's
 // derivative d(K c / (K c)_z) / dc. The values are the functor's own, bit
 // for bit; the tests hold the Jacobians against numeric differences.
+// rp1k's functor projects through its CameraModel (intrinsics and
+// distortion as parameters); the others through a fixed pinhole K.
+template <class Functor>
+constexpr bool kProjectsThroughModel = std::is_same_v<Functor, ViewCameraReprojectionCost>;
+template <class Functor>
+constexpr int ChainBlocksOf() {
+  if constexpr (kProjectsThroughModel<Functor>) {
+    return Functor::kChainBlocks;
+  } else {
+    return static_cast<int>(Functor::kBlockSizes.size());
+  }
+}
+
 template <class Functor>
 class CornerReprojectionCost final : public ceres::CostFunction {
  public:
   static constexpr int kBlocks = static_cast<int>(Functor::kBlockSizes.size());
-  static constexpr int kParameters = [] {
+  // The chain's parameters (the first kChainBlocks blocks), and the camera's
+  // after them (rp1k's intrinsics and distortion; none for a pinhole K).
+  static constexpr int kChainBlocks = ChainBlocksOf<Functor>();
+  static constexpr int kChain = [] {
     int n = 0;
-    for (int size : Functor::kBlockSizes) n += size;
+    for (int b = 0; b < kChainBlocks; ++b) n += Functor::kBlockSizes[b];
     return n;
   }();
+  static constexpr int kCamera = kProjectsThroughModel<Functor> ? 9 : 0;
+  static constexpr int kParameters = kChain + kCamera;
 
   explicit CornerReprojectionCost(Functor functor) : f_(std::move(functor)) {
     set_num_residuals(f_.corners.NumResiduals());
@@ -502,44 +567,58 @@ class CornerReprojectionCost final : public ceres::CostFunction {
   bool Evaluate(const double* const* parameters, double* residuals,
                 double** jacobians) const override {
     if (!jacobians) {
-      return CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty, f_.scale,
-                             residuals);
+      if constexpr (HasCamera()) {
+        return f_(parameters[0], parameters[1], parameters[2], parameters[3], parameters[4],
+                  parameters[5], residuals);
+      } else {
+        return CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty, f_.scale,
+                               residuals);
+      }
     }
-    using Jet = ceres::Jet<double, kParameters>;
-    std::array<Jet, kParameters> jets;
-    std::array<const Jet*, kBlocks> blocks;
-    for (int b = 0, offset = 0; b < kBlocks; offset += Functor::kBlockSizes[b++]) {
+    using Jet = ceres::Jet<double, kChain>;
+    std::array<Jet, kChain> jets;
+    std::array<const Jet*, kChainBlocks> blocks;
+    for (int b = 0, offset = 0; b < kChainBlocks; offset += Functor::kBlockSizes[b++]) {
       for (int k = 0; k < Functor::kBlockSizes[b]; ++k) {
         jets[offset + k] = Jet(parameters[b][k], offset + k);
       }
       blocks[b] = jets.data() + offset;
     }
     // The values from the double chain, as without Jacobians (bit for bit);
-    // the derivatives from the Jet chain: dR(:, j) and dt, a row of
-    // kParameters per coordinate.
+    // the derivatives from the Jet chain: dR(:, j) and dt, a row of kChain
+    // per coordinate.
     const RigidT<double> t = f_.CamFromPoints(parameters);
     const RigidT<Jet> t_jet = f_.CamFromPoints(blocks.data());
-    Eigen::Matrix<double, 3, kParameters> dR[3], dt;
+    Eigen::Matrix<double, 3, kChain> dR[3], dt;
     for (int r = 0; r < 3; ++r) {
       dt.row(r) = t_jet.t(r).v.transpose();
       for (int j = 0; j < 3; ++j) dR[j].row(r) = t_jet.R(r, j).v.transpose();
     }
-    const Mat3& K = f_.K;
     const std::vector<Vec3>& points = f_.corners.points;
     Eigen::Matrix<double, 2, kParameters> row;
+    Eigen::Matrix<double, 2, 3> duv_dc;
+    Eigen::Matrix<double, 2, 9> duv_dcamera;
     for (size_t k = 0; k < points.size(); ++k) {
       const Vec3& w = points[k];
       const Vec3 c = Apply(t, w);
       double uv[2];
-      if (!ProjectPinhole(K, c, uv)) return false;
-      // d(pixel - uv) / dc = -(K(a, :) - uv_a K(2, :)) / (K c)_z.
-      const double inv_z = 1.0 / K.row(2).dot(c);
-      Eigen::Matrix<double, 2, 3> de_dc;
-      de_dc.row(0) = -(K.row(0) - uv[0] * K.row(2)) * inv_z;
-      de_dc.row(1) = -(K.row(1) - uv[1] * K.row(2)) * inv_z;
-      const Eigen::Matrix<double, 3, kParameters> dc =
+      if constexpr (HasCamera()) {
+        if (!f_.model.ProjectWithJacobian(parameters[kChainBlocks], parameters[kChainBlocks + 1], c,
+                                          uv, &duv_dc, &duv_dcamera)) {
+          return false;
+        }
+        row.template rightCols<kCamera>() = -duv_dcamera;
+      } else {
+        if (!ProjectPinhole(f_.K, c, uv)) return false;
+        // d uv / dc = (K(a, :) - uv_a K(2, :)) / (K c)_z.
+        const Mat3& K = f_.K;
+        const double inv_z = 1.0 / K.row(2).dot(c);
+        duv_dc.row(0) = (K.row(0) - uv[0] * K.row(2)) * inv_z;
+        duv_dc.row(1) = (K.row(1) - uv[1] * K.row(2)) * inv_z;
+      }
+      const Eigen::Matrix<double, 3, kChain> dc =
           w.x() * dR[0] + w.y() * dR[1] + w.z() * dR[2] + dt;
-      row.noalias() = de_dc * dc;
+      row.template leftCols<kChain>().noalias() = -duv_dc * dc;
       for (int a = 0; a < 2; ++a) {
         const double e = f_.corners.pixels[k](a) - uv[a];
         if (f_.penalty == Penalty::kPlain) {
@@ -565,6 +644,8 @@ class CornerReprojectionCost final : public ceres::CostFunction {
   }
 
  private:
+  static constexpr bool HasCamera() { return kProjectsThroughModel<Functor>; }
+
   Functor f_;
 };
 
@@ -618,10 +699,8 @@ inline ceres::CostFunction* NewRobotNoisePrior(const Eigen::Matrix<double, 6, 1>
 inline ceres::CostFunction* NewViewCameraReprojectionCost(const CameraModel& model,
                                                           const Rigid& base_from_tool,
                                                           Corners corners) {
-  const int num_residuals = corners.NumResiduals();
-  return new ceres::AutoDiffCostFunction<ViewCameraReprojectionCost, ceres::DYNAMIC, 4, 3, 4, 3,
-                                         4, 5>(
-      new ViewCameraReprojectionCost(model, base_from_tool, std::move(corners)), num_residuals);
+  return new CornerReprojectionCost<ViewCameraReprojectionCost>(
+      ViewCameraReprojectionCost(model, base_from_tool, std::move(corners)));
 }
 
 }  // namespace ceres_costs
