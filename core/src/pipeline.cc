@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <iomanip>
 #include <map>
@@ -64,8 +65,8 @@ bool SolveThrough(const Problem& problem, const std::map<int, const BoardView*>&
 // Jacobian of X (rotation vector, translation) with respect to the 9
 // intrinsics by central differences at a tenth of their sigma, the views'
 // poses recomputed through each perturbed camera, and the covariance
-// propagated through it.
-void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>& views,
+// propagated through it. The 18 perturbed solves run on `threads`.
+void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>& views, int threads,
                            CameraCalibration* cal) {
   std::map<int, const BoardView*> by_index;
   for (const BoardView& bv : views) by_index[static_cast<int>(bv.index)] = &bv;
@@ -82,6 +83,29 @@ void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>&
     }
   }
   if (cal->stddev.size() < 9 || cal->covariance.size() != 81) return;
+  // X moved by intrinsic k (2k: +h, 2k + 1: -h), or unset on failure.
+  std::vector<std::optional<Eigen::Matrix<double, 6, 1>>> delta(18);
+#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
+  for (int j = 0; j < 18; ++j) {
+    const int k = j / 2;
+    const double h = 0.1 * cal->stddev[k];
+    if (!(h > 0)) continue;
+    Camera c = cal->camera;
+    const double step = j % 2 == 0 ? h : -h;
+    if (k < 4) {
+      const int r = k == 1 || k == 3, col = k < 2 ? r : 2;
+      c.K(r, col) += step;
+    } else {
+      c.dist.resize(std::max<size_t>(c.dist.size(), 5), 0.0);
+      c.dist[k - 4] += step;
+    }
+    Rigid x;
+    if (!solve(c, &x)) continue;
+    Eigen::Matrix<double, 6, 1> d;
+    d.head<3>() = AxisAngleFromRotation(x0.linear().transpose() * x.linear());
+    d.tail<3>() = x.translation() - x0.translation();
+    delta[j] = d;
+  }
   Eigen::Matrix<double, 6, 9> jac;
   for (int k = 0; k < 9; ++k) {
     const double h = 0.1 * cal->stddev[k];
@@ -89,23 +113,8 @@ void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>&
       jac.col(k).setZero();
       continue;
     }
-    Eigen::Matrix<double, 6, 1> delta[2];
-    for (int side = 0; side < 2; ++side) {
-      Camera c = cal->camera;
-      const double step = side == 0 ? h : -h;
-      if (k < 4) {
-        const int r = k == 1 || k == 3, col = k < 2 ? r : 2;
-        c.K(r, col) += step;
-      } else {
-        c.dist.resize(std::max<size_t>(c.dist.size(), 5), 0.0);
-        c.dist[k - 4] += step;
-      }
-      Rigid x;
-      if (!solve(c, &x)) return;
-      delta[side].head<3>() = AxisAngleFromRotation(x0.linear().transpose() * x.linear());
-      delta[side].tail<3>() = x.translation() - x0.translation();
-    }
-    jac.col(k) = (delta[0] - delta[1]) / (2 * h);
+    if (!delta[2 * k] || !delta[2 * k + 1]) return;
+    jac.col(k) = (*delta[2 * k] - *delta[2 * k + 1]) / (2 * h);
   }
   const Eigen::Map<const Eigen::Matrix<double, 9, 9, Eigen::RowMajor>> cov(cal->covariance.data());
   const Eigen::Matrix<double, 6, 6> cov_x = jac * cov * jac.transpose();
@@ -253,7 +262,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
   if (out.intrinsics) {
     CameraCalibration& cal = *out.intrinsics;
     if (cal.estimated && options.intrinsics_sensitivity) {
-      IntrinsicsSensitivity(out.problem, views, &cal);
+      IntrinsicsSensitivity(out.problem, views, options.threads, &cal);
     }
     // The uncertainty itself is a weakness when it moves X by more than the
     // closed-form methods' typical error on good data (the study's datasets
@@ -377,11 +386,12 @@ class ChainRunner {
     return results_.emplace(name, std::move(result)).first->second;
   }
 
-  // Runs `names` and their seeds as Run does, a level of the chain at a time
-  // (the closed forms, then the methods they seed, ...), each level's
-  // methods in parallel: results do not depend on `threads`.
-  void RunLevels(const std::vector<std::string>& names, int threads) {
+  // Runs `names` and their seeds as Run does, each as soon as its seed is
+  // done, on `threads` (OpenMP tasks with the seed as dependency): results
+  // do not depend on `threads`. An exception in a method is rethrown here.
+  void RunConcurrently(const std::vector<std::string>& names, int threads) {
     std::map<std::string, int> depth;
+    std::map<std::string, std::string> seed_of;
     const std::function<int(const std::string&)> depth_of = [&](const std::string& name) {
       const auto known = depth.find(name);
       if (known != depth.end()) return known->second;
@@ -389,26 +399,48 @@ class ChainRunner {
         throw std::invalid_argument("initialisation chain of '" + name + "' loops back to itself");
       }
       const SolverTraits traits = SolverRegistry().Create(name)->Traits();
-      const int d = traits.needs_initial_guess ? depth_of(SeedOf(name, traits)) + 1 : 0;
+      int d = 0;
+      if (traits.needs_initial_guess) {
+        seed_of[name] = SeedOf(name, traits);
+        d = depth_of(seed_of[name]) + 1;
+      }
       in_progress_.erase(name);
       return depth[name] = d;
     };
-    int levels = 0;
-    for (const std::string& name : names) levels = std::max(levels, depth_of(name) + 1);
-    for (int level = 0; level < levels; ++level) {
-      std::vector<std::string> todo;
-      for (const auto& [name, d] : depth) {
-        if (d == level && !results_.count(name)) todo.push_back(name);
-      }
-      // The slots exist before the loop: the threads write their own and
-      // read the lower levels', and the map does not change shape meanwhile.
-      for (const std::string& name : todo) results_[name];
-#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
-      for (long k = 0; k < static_cast<long>(todo.size()); ++k) {
-        const std::string& name = todo[k];
-        results_.at(name) = Compute(name, SolverRegistry().Create(name)->Traits());
+    for (const std::string& name : names) depth_of(name);
+    // Seeds before what they seed; the slots exist before the tasks, which
+    // write their own and read their seed's while the map keeps its shape.
+    std::vector<std::pair<int, std::string>> order;
+    for (const auto& [name, d] : depth) {
+      if (!results_.count(name)) order.emplace_back(d, name);
+    }
+    std::sort(order.begin(), order.end());
+    for (const auto& item : order) results_[item.second];
+    std::exception_ptr failure;
+    char no_seed = 0;
+#pragma omp parallel num_threads(threads > 0 ? threads : 1)
+#pragma omp single
+    for (const auto& item : order) {
+      const std::string& name = item.second;
+      MethodResult* own = &results_.at(name);
+      const auto seed = seed_of.find(name);
+      const char* after = seed == seed_of.end()
+                              ? &no_seed
+                              : reinterpret_cast<const char*>(&results_.at(seed->second));
+#pragma omp task firstprivate(own, after) shared(name, failure) depend(in                   \
+                                                                       : *after) depend(out \
+                                                                                        : *own)
+      {
+        (void)after;  // only in the dependency
+        try {
+          *own = Compute(name, SolverRegistry().Create(name)->Traits());
+        } catch (...) {
+#pragma omp critical(rwhe_chain_failure)
+          if (!failure) failure = std::current_exception();
+        }
       }
     }
+    if (failure) std::rethrow_exception(failure);
   }
 
  private:
@@ -470,7 +502,7 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
   ChainRunner runner(problem, truth, options);
   std::vector<MethodResult> results;
   if (progress) progress("solving", 0, names.size());
-  runner.RunLevels(names, options.threads);
+  runner.RunConcurrently(names, options.threads);
   for (const std::string& name : names) results.push_back(runner.Run(name));
   if (progress) progress("solving", names.size(), names.size());
   if (options.holdout != RunOptions::Holdout::kOff) {
