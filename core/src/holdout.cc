@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <utility>
 
 #include "rwhe/metrics.h"
@@ -223,10 +224,17 @@ std::vector<HoldoutResult> LeaveViewsOut(const std::vector<HoldoutJob>& jobs,
   for (size_t k : order) {
     for (size_t f = 0; f < methods[k].folds(); ++f) tasks.emplace_back(k, f);
   }
+  std::exception_ptr failure;  // rethrown after the loop, which must not throw
 #pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
   for (long t = 0; t < static_cast<long>(tasks.size()); ++t) {
-    methods[tasks[t].first].Solve(tasks[t].second);
+    try {
+      methods[tasks[t].first].Solve(tasks[t].second);
+    } catch (...) {
+#pragma omp critical(rwhe_holdout_failure)
+      if (!failure) failure = std::current_exception();
+    }
   }
+  if (failure) std::rethrow_exception(failure);
   std::vector<HoldoutResult> out;
   out.reserve(methods.size());
   for (MethodFolds& m : methods) out.push_back(m.Finish());

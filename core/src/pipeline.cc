@@ -83,13 +83,13 @@ void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>&
     }
   }
   if (cal->stddev.size() < 9 || cal->covariance.size() != 81) return;
-  // X moved by intrinsic k (2k: +h, 2k + 1: -h), or unset on failure.
-  std::vector<std::optional<Eigen::Matrix<double, 6, 1>>> delta(18);
-#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
-  for (int j = 0; j < 18; ++j) {
+  // X moved by intrinsic j / 2 (+h for even j, -h for odd), or unset on
+  // failure.
+  using Delta = std::optional<Eigen::Matrix<double, 6, 1>>;
+  const auto perturbed = [&](int j) -> Delta {
     const int k = j / 2;
     const double h = 0.1 * cal->stddev[k];
-    if (!(h > 0)) continue;
+    if (!(h > 0)) return std::nullopt;
     Camera c = cal->camera;
     const double step = j % 2 == 0 ? h : -h;
     if (k < 4) {
@@ -100,12 +100,24 @@ void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>&
       c.dist[k - 4] += step;
     }
     Rigid x;
-    if (!solve(c, &x)) continue;
+    if (!solve(c, &x)) return std::nullopt;
     Eigen::Matrix<double, 6, 1> d;
     d.head<3>() = AxisAngleFromRotation(x0.linear().transpose() * x.linear());
     d.tail<3>() = x.translation() - x0.translation();
-    delta[j] = d;
+    return d;
+  };
+  std::vector<Delta> delta(18);
+  std::exception_ptr failure;  // rethrown after the loop, which must not throw
+#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
+  for (int j = 0; j < 18; ++j) {
+    try {
+      delta[j] = perturbed(j);
+    } catch (...) {
+#pragma omp critical(rwhe_sensitivity_failure)
+      if (!failure) failure = std::current_exception();
+    }
   }
+  if (failure) std::rethrow_exception(failure);
   Eigen::Matrix<double, 6, 9> jac;
   for (int k = 0; k < 9; ++k) {
     const double h = 0.1 * cal->stddev[k];
