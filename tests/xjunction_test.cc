@@ -54,27 +54,44 @@ cv::Mat Render(const Corner& c, double blur, bool encode) {
 
 cv::Point2d Direction(double a) { return cv::Point2d(std::cos(a), std::sin(a)); }
 
+// Trial t of the render tests: lines ~90 deg apart, skewed by up to +-23
+// deg each, as under perspective, the blur cycling through 0.6-1.0 px, and
+// the start where the classic detector's cornerSubPix would leave it.
+struct RenderTrial {
+  Corner corner;
+  double blur;
+  cv::Mat image;
+  cv::Point2d start;
+};
+RenderTrial MakeRenderTrial(int t, std::mt19937* rng) {
+  std::uniform_real_distribution<double> offset(-0.5, 0.5), angle(-0.4, 0.4);
+  RenderTrial r{
+      {cv::Point2d(32 + offset(*rng), 32 + offset(*rng)), angle(*rng), M_PI / 2 + angle(*rng)},
+      0.6 + 0.1 * (t % 5),
+      {},
+      {}};
+  r.image = Render(r.corner, r.blur, true);
+  std::vector<cv::Point2f> start{cv::Point2f(r.corner.centre + cv::Point2d(0.3, -0.2))};
+  cv::cornerSubPix(r.image, start, cv::Size(8, 8), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  r.start = cv::Point2d(start[0]);
+  return r;
+}
+
 }  // namespace
 
 TEST_CASE("the X-junction fit finds rendered corners to a few thousandths of a pixel",
           "[detector][chessboard][xjunction]") {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> offset(-0.5, 0.5), angle(-0.4, 0.4);
   double worst_fit = 0, sum_fit = 0, sum_subpix = 0;
   const int trials = 40;
   for (int t = 0; t < trials; ++t) {
-    // Lines ~90 deg apart, skewed by up to +-23 deg each, as under perspective.
-    const Corner c{cv::Point2d(32 + offset(rng), 32 + offset(rng)), angle(rng),
-                   M_PI / 2 + angle(rng)};
-    const double blur = 0.6 + 0.1 * (t % 5);
-    const cv::Mat image = Render(c, blur, true);
-    // Start where the classic detector's cornerSubPix would leave it.
-    std::vector<cv::Point2f> start{cv::Point2f(c.centre + cv::Point2d(0.3, -0.2))};
-    cv::cornerSubPix(image, start, cv::Size(8, 8), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
-    const cv::Point2d subpix(start[0]);
-    const XJunctionFit fit = FitXJunction(image, GammaCurve(2.2), subpix, Direction(c.a1),
-                                          Direction(c.a2), 12.0);
+    const RenderTrial trial = MakeRenderTrial(t, &rng);
+    const Corner& c = trial.corner;
+    const double blur = trial.blur;
+    const cv::Point2d subpix = trial.start;
+    const XJunctionFit fit =
+        FitXJunction(trial.image, GammaCurve(2.2), subpix, Direction(c.a1), Direction(c.a2), 12.0);
     INFO("trial " << t << ": centre " << c.centre << " blur " << blur);
     REQUIRE(fit.ok);
     const double error = cv::norm(fit.corner - c.centre);
@@ -125,17 +142,12 @@ TEST_CASE("the X-junction fit refuses what it cannot fit", "[detector][chessboar
 //   rwhe_tests "[xjunction][measure]" -s
 TEST_CASE("X-junction fit accuracy on the renders", "[.][measure][xjunction]") {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> offset(-0.5, 0.5), angle(-0.4, 0.4);
   double worst = 0, sum = 0, iterations = 0;
   const int trials = 40;
   for (int t = 0; t < trials; ++t) {
-    const Corner c{cv::Point2d(32 + offset(rng), 32 + offset(rng)), angle(rng),
-                   M_PI / 2 + angle(rng)};
-    const cv::Mat image = Render(c, 0.6 + 0.1 * (t % 5), true);
-    std::vector<cv::Point2f> start{cv::Point2f(c.centre + cv::Point2d(0.3, -0.2))};
-    cv::cornerSubPix(image, start, cv::Size(8, 8), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
-    const XJunctionFit fit = FitXJunction(image, GammaCurve(2.2), cv::Point2d(start[0]),
+    const RenderTrial trial = MakeRenderTrial(t, &rng);
+    const Corner& c = trial.corner;
+    const XJunctionFit fit = FitXJunction(trial.image, GammaCurve(2.2), trial.start,
                                           Direction(c.a1), Direction(c.a2), 12.0);
     REQUIRE(fit.ok);
     const double error = cv::norm(fit.corner - c.centre);
