@@ -213,7 +213,8 @@ TEST_CASE("calibrate: a robot pose 2.5 mm off is named and dropped; --keep-all-v
   fs::remove_all(dir);
 }
 
-TEST_CASE("calibrate --timings: every stage's wall time on stderr and in the JSON", "[cli]") {
+TEST_CASE("calibrate --timings: every stage's wall time and peak RSS on stderr and in the JSON",
+          "[cli]") {
   const fs::path dir = rwhe_test::TempDir("cli_timings");
   const fs::path json_path = dir / "out.json";
   const rwhe_test::ToolRun r = RunCalibrate(
@@ -232,7 +233,12 @@ TEST_CASE("calibrate --timings: every stage's wall time on stderr and in the JSO
   REQUIRE(t.is_array());
   CHECK(t.front()["stage"] == "load");
   CHECK(t.back()["stage"] == "output");
-  for (const auto& s : t) CHECK(s["ms"].get<double>() >= 0);
+  for (const auto& s : t) {
+    CHECK(s["ms"].get<double>() >= 0);
+    REQUIRE(s.contains("peak_rss_mb"));
+    CHECK(s["peak_rss_mb"].get<double>() > 0);
+  }
+  CHECK_THAT(r.err, Catch::Contains(" MB"));
   CHECK(j["results"][1]["holdout"]["time_ms"].get<double>() > 0);
   fs::remove_all(dir);
 }

@@ -90,8 +90,8 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(0, 1000000));
   app.add_flag("--timings", timings,
                "print the wall time of each stage (load, detection with corner refinement, the "
-               "camera, consistency, screening, solving, held-out folds, output) on stderr; the "
-               "JSON has them always (timings_ms)");
+               "camera, consistency, screening, solving, held-out folds, output) and the "
+               "process's peak RSS at its end on stderr; the JSON has them always (timings_ms)");
   app.add_option("--threads", threads,
                  "threads for the image detection and the held-out solves (default: all cores)")
       ->check(CLI::Range(1, 1024));
@@ -202,8 +202,8 @@ int Run(int argc, char** argv) {
     json j = CalibrationJson(dataset, data, results, recommendation, screen, advice);
     timer.Add("output", output_start, rwhe_tools::StageTimer::Clock::now());
     json t = json::array();
-    for (const auto& [stage, ms] : timer.Milliseconds())
-      t.push_back({{"stage", stage}, {"ms", ms}});
+    for (const rwhe_tools::StageTimer::Timing& s : timer.Timings())
+      t.push_back({{"stage", s.stage}, {"ms", s.ms}, {"peak_rss_mb", s.peak_rss_mb}});
     j["timings_ms"] = t;  // in the order the stages ran; each solve's time is in its result
     std::ofstream out(json_path);
     if (!out) {
@@ -213,9 +213,10 @@ int Run(int argc, char** argv) {
     out << j.dump(2) << "\n";
   }
   if (timings) {
-    std::fprintf(stderr, "calibrate: stage times (wall):\n");
-    for (const auto& [stage, ms] : timer.Milliseconds()) {
-      std::fprintf(stderr, "  %-28s %10.1f ms\n", stage.c_str(), ms);
+    std::fprintf(stderr,
+                 "calibrate: stage times (wall) and the process's peak RSS at their end:\n");
+    for (const rwhe_tools::StageTimer::Timing& s : timer.Timings()) {
+      std::fprintf(stderr, "  %-28s %10.1f ms %8.1f MB\n", s.stage.c_str(), s.ms, s.peak_rss_mb);
     }
     for (const rwhe::MethodResult& r : results) {
       std::fprintf(

@@ -12,6 +12,7 @@
 //   int main(int argc, char** argv) { return rwhe_tools::Main("calibrate", Run, argc, argv); }
 #pragma once
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -124,9 +125,17 @@ inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv
   }
 }
 
+// The process's peak resident set so far (getrusage ru_maxrss), MB.
+inline double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // Linux: kilobytes
+}
+
 // Wall time of each stage, for --timings: the stages a ProgressFn reports
 // (from their first report to their last) and the ones added by hand, in
-// the order they started.
+// the order they started; with the process's peak RSS at each stage's end
+// (a high-water mark since the process started, so it never decreases).
 class StageTimer {
  public:
   using Clock = std::chrono::steady_clock;
@@ -141,18 +150,31 @@ class StageTimer {
         state->stages.push_back({stage, now, now});
       }
       state->stages[it->second].end = now;
+      state->stages[it->second].peak_rss_mb = PeakRssMb();
       if (inner) inner(stage, done, total);
     };
   }
   void Add(const std::string& stage, Clock::time_point start, Clock::time_point end) {
     state_->index[stage] = state_->stages.size();
-    state_->stages.push_back({stage, start, end});
+    state_->stages.push_back({stage, start, end, PeakRssMb()});
   }
   // (stage, milliseconds) in the order the stages started.
   std::vector<std::pair<std::string, double>> Milliseconds() const {
     std::vector<std::pair<std::string, double>> out;
+    for (const Timing& t : Timings()) out.emplace_back(t.stage, t.ms);
+    return out;
+  }
+  struct Timing {
+    std::string stage;
+    double ms = 0;
+    double peak_rss_mb = 0;  // the process's peak RSS when the stage ended
+  };
+  // Every stage in the order they started.
+  std::vector<Timing> Timings() const {
+    std::vector<Timing> out;
     for (const Stage& s : state_->stages) {
-      out.emplace_back(s.name, std::chrono::duration<double, std::milli>(s.end - s.start).count());
+      out.push_back({s.name, std::chrono::duration<double, std::milli>(s.end - s.start).count(),
+                     s.peak_rss_mb});
     }
     return out;
   }
@@ -161,6 +183,7 @@ class StageTimer {
   struct Stage {
     std::string name;
     Clock::time_point start, end;
+    double peak_rss_mb = 0;
   };
   struct State {
     std::vector<Stage> stages;
