@@ -469,4 +469,7 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return rwhe_tools::Main("bench_pipeline", Run, argc, argv); }
+// Without KeepLargeBlocksInHeap: the stock pipeline as a plain program runs.
+int main(int argc, char** argv) {
+  return rwhe_tools::Main("bench_pipeline", Run, argc, argv, /*keep_large_blocks=*/false);
+}

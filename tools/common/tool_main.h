@@ -12,6 +12,7 @@
 //   int main(int argc, char** argv) { return rwhe_tools::Main("calibrate", Run, argc, argv); }
 #pragma once
 
+#include <malloc.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -110,7 +111,23 @@ inline rwhe::ProgressFn MakeProgress(const char* tool, bool quiet) {
   };
 }
 
-inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv) {
+// glibc maps every block of 128 KB or more (a decoded image, OpenCV's
+// matrices) with mmap and unmaps it when freed, so the next image's buffer
+// is zero-filled by the kernel page by page again: 0.35 of 1.7 s on
+// kuka_1's detection, in system time. Blocks up to 32 MB (glibc's maximum)
+// come from the heap instead, which is kept rather than trimmed; peak RSS
+// grows by about one image.
+inline void KeepLargeBlocksInHeap() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 32 << 20);
+}
+
+// The tools' main: runs `run`, turning exceptions into one line and an exit
+// code. keep_large_blocks: KeepLargeBlocksInHeap first (bench_pipeline
+// does not, so that its stock pipeline runs as a plain program would).
+inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv,
+                bool keep_large_blocks = true) {
+  if (keep_large_blocks) KeepLargeBlocksInHeap();
   try {
     return run(argc, argv);
   } catch (const rwhe::InputError& e) {
