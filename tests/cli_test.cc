@@ -127,6 +127,37 @@ TEST_CASE("calibrate: pixel methods are skipped on pose-only data, iterative one
   fs::remove_all(dir);
 }
 
+TEST_CASE("calibrate: --methods all leaves visp.handeye out above 60 views, named it runs",
+          "[cli]") {
+  const fs::path dir = rwhe_test::TempDir("cli_visp_cap");
+  rwhe::SceneSpec spec;
+  spec.num_views = 61;
+  const std::string manifest =
+      rwhe_test::WritePoseOnlyDataset(dir.string(), rwhe::MakeSyntheticProblem(spec));
+  const fs::path json_path = dir / "out.json";
+  const rwhe_test::ToolRun all =
+      RunCalibrate("--dataset " + manifest + " --no-holdout --json " + json_path.string());
+  REQUIRE(all.code == 0);
+  CHECK_THAT(all.err, Catch::Contains("visp.handeye left out of --methods all with 61 views"));
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
+  bool has_visp = false, has_park = false;
+  for (const auto& r : j["results"]) {
+    has_visp = has_visp || r["method"] == "visp.handeye";
+    has_park = has_park || r["method"] == "opencv.park";
+  }
+  CHECK_FALSE(has_visp);
+  CHECK(has_park);
+  const rwhe_test::ToolRun named =
+      RunCalibrate("--dataset " + manifest + " --no-holdout --methods visp.handeye --json " +
+                   json_path.string());
+  REQUIRE(named.code == 0);
+  CHECK_THAT(named.err, !Catch::Contains("left out"));
+  const nlohmann::json k = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
+  REQUIRE(k["results"].size() == 1);
+  CHECK(k["results"][0]["status"] == "ok");
+  fs::remove_all(dir);
+}
+
 TEST_CASE("calibrate: every shipped dataset prints a recommendation with error bars",
           "[cli][recommend]") {
   for (const std::string name :

@@ -160,6 +160,24 @@ int Run(int argc, char** argv) {
     if (prep.progress) prep.progress("screening the views", 1, 1);
     if (!screen->note.empty()) data.warnings.push_back("outlier screening: " + screen->note);
   }
+  // ViSP's hand-eye solve stacks the rows of all n (n - 1) / 2 view pairs
+  // onto its matrices one pair at a time, recopying them each time: its
+  // time grows as about n^4 (bench_scaling.sh: 0.06 s at 30 views, 2.6 s at
+  // 100, about 240 s at 300), and it solves again in every held-out fold.
+  // --methods all leaves it out above kVispAllViews views; named, it runs.
+  constexpr size_t kVispAllViews = 60;
+  if (methods_arg == "all" && data.problem.views.size() > kVispAllViews) {
+    const auto visp = std::find(methods.begin(), methods.end(), "visp.handeye");
+    if (visp != methods.end()) {
+      methods.erase(visp);
+      data.warnings.push_back(
+          "visp.handeye left out of --methods all with " +
+          std::to_string(data.problem.views.size()) + " views (more than " +
+          std::to_string(kVispAllViews) +
+          "): ViSP's solve time grows as the 4th power of the views (minutes at 300); name it "
+          "in --methods to run it");
+    }
+  }
   for (const std::string& w : data.warnings)
     std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
 
