@@ -302,9 +302,12 @@ std::string Sci(double v, int digits = 3) {
 
 // Runs Levenberg-Marquardt; fills the summary (success only on convergence
 // to a finite cost). Costs are Ceres' 1/2 sum of squared residuals. With a
-// Schur ordering (group 0 eliminated first), DENSE_SCHUR, else
-// DENSE_NORMAL_CHOLESKY (12 to 21 free parameters over up to ~30000
-// residuals: J^T J is cheaper to form and factor than J's QR).
+// Schur ordering (group 0 eliminated first), DENSE_SCHUR. Else the smooth
+// costs take DENSE_NORMAL_CHOLESKY (12 to 21 free parameters over up to
+// ~30000 residuals: J^T J is cheaper to form and factor than J's QR) and
+// the n(E) costs DENSE_QR: their loss weights a block by 1 + 1 / |e|,
+// without bound near the kinks where they end, and J^T J then fails to
+// factor (seen thousands of times in CS_synthetic_3's noisy trials).
 bool RunLevenbergMarquardt(
     const MethodInfo& info, const SolverOptions& options, ceres::Problem* problem,
     SolverSummary* summary,
@@ -321,7 +324,9 @@ bool RunLevenbergMarquardt(
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  o.linear_solver_type = schur_ordering ? ceres::DENSE_SCHUR : ceres::DENSE_NORMAL_CHOLESKY;
+  o.linear_solver_type = schur_ordering ? ceres::DENSE_SCHUR
+                         : info.nE      ? ceres::DENSE_QR
+                                        : ceres::DENSE_NORMAL_CHOLESKY;
   o.linear_solver_ordering = std::move(schur_ordering);
   o.max_num_iterations = options.max_iterations;
   // Tight: the registry contract asks for 1e-9 on exact data. The gradient
