@@ -429,23 +429,21 @@ class ChainRunner {
     std::sort(order.begin(), order.end());
     for (const auto& item : order) results_[item.second];
     std::exception_ptr failure;
-    char no_seed = 0;
+    const MethodResult no_seed;  // what a root's task "waits" for: nothing writes it
 #pragma omp parallel num_threads(threads > 0 ? threads : 1)
 #pragma omp single
     for (const auto& item : order) {
-      const std::string& name = item.second;
-      MethodResult* own = &results_.at(name);
-      const auto seed = seed_of.find(name);
-      const char* after = seed == seed_of.end()
-                              ? &no_seed
-                              : reinterpret_cast<const char*>(&results_.at(seed->second));
-#pragma omp task firstprivate(own, after) shared(name, failure) depend(in                   \
-                                                                       : *after) depend(out \
-                                                                                        : *own)
+      const std::string* name = &item.second;
+      MethodResult* own = &results_.at(*name);
+      const auto seed = seed_of.find(*name);
+      const MethodResult* after = seed == seed_of.end() ? &no_seed : &results_.at(seed->second);
+      // clang-format off
+#pragma omp task firstprivate(name, own, after) shared(failure) depend(in: *after) depend(out: *own)
+      // clang-format on
       {
         (void)after;  // only in the dependency
         try {
-          *own = Compute(name, SolverRegistry().Create(name)->Traits());
+          *own = Compute(*name, SolverRegistry().Create(*name)->Traits());
         } catch (...) {
 #pragma omp critical(rwhe_chain_failure)
           if (!failure) failure = std::current_exception();
@@ -483,7 +481,6 @@ class ChainRunner {
     return result;
   }
 
- private:
   // The method seeding `name`: its default, with a closed-form root replaced
   // by the chosen one (not for the chosen root itself).
   std::string SeedOf(const std::string& name, const SolverTraits& traits) const {
