@@ -81,8 +81,9 @@ struct XJunctionStart {
 // a corner whose fit fails keeps its value. The tone curve is chosen per
 // image: of the gammas 1.0 (a linear camera), 1.5, 2.2 (sRGB-like encoding:
 // renders, most consumer cameras) and 2.8, the one whose fits leave the
-// least relative misfit on up to 12 corners spread over the list (on
-// CS_synthetic_3 the misfit is lowest at 2.2, and so is the corner error).
+// least relative misfit on every max(1, n / 12)-th of the n corners (12 or
+// 13 of them on a larger board; on CS_synthetic_3 the misfit is lowest at
+// 2.2, and so is the corner error).
 // Returns the number of corners refined (0 for an image that is not 8-bit
 // single-channel: such images keep their corners).
 int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& starts,
