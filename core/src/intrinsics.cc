@@ -201,7 +201,7 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
     object_points.push_back(ToCv(v.target_points));
     image_points.push_back(ToCv(v.raw_pixels));
   }
-  cv::Mat K, dist, std_intrinsics, std_extrinsics, per_view;
+  cv::Mat K, dist;
   std::vector<cv::Mat> rvecs, tvecs;
   CameraCalibration cal;
   cal.views = static_cast<int>(views.size());
@@ -209,10 +209,12 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   cal.source = "Zhang's method over " + std::to_string(views.size()) + " views";
   // CALIB_USE_LU: OpenCV 4.6 solves the normal equations of every LM step
   // by SVD, cubic in the views (73% of the CPU at 300 views); LU gives the
-  // same result (kuka_1: to 1e-12 px) at a fraction of the time.
-  cal.rms_px =
-      cv::calibrateCamera(object_points, image_points, cv::Size(width, height), K, dist, rvecs,
-                          tvecs, std_intrinsics, std_extrinsics, per_view, cv::CALIB_USE_LU);
+  // same result (kuka_1: to 1e-12 px) at a fraction of the time. No
+  // stdDeviations output: OpenCV then inverts the normal matrix of all the
+  // views' poses too, 3-4x the fit itself (kuka_1: 0.7 s against 0.18 s),
+  // where IntrinsicsCovariance below marginalises them view by view.
+  cal.rms_px = cv::calibrateCamera(object_points, image_points, cv::Size(width, height), K, dist,
+                                   rvecs, tvecs, cv::CALIB_USE_LU);
   cal.camera.width = width;
   cal.camera.height = height;
   for (int r = 0; r < 3; ++r)
@@ -221,21 +223,14 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   if (!cal.camera.K.allFinite() || !std::isfinite(cal.rms_px)) {
     throw InputError(source_for_errors + ": camera calibration failed (non-finite result)");
   }
-  for (int k = 0; k < 9 && k < std_intrinsics.rows; ++k) {
-    cal.opencv_stddev.push_back(std_intrinsics.at<double>(k));
-  }
-  cal.stddev = cal.opencv_stddev;
   // Views that leave an intrinsic undetermined (one small board, few
-  // views) make OpenCV's standard deviations NaN: say so, and keep no
-  // covariance to propagate.
-  bool determined = cal.stddev.size() == 9;
-  for (double s : cal.stddev) determined = determined && std::isfinite(s);
-  if (determined) cal.covariance = IntrinsicsCovariance(views, cal.camera, rvecs, tvecs);
-  for (size_t k = 0; k < cal.stddev.size() && cal.covariance.size() == 81; ++k) {
-    cal.stddev[k] = std::sqrt(cal.covariance[k * 9 + k]);
+  // views) leave the covariance singular: say so, and keep no covariance
+  // to propagate.
+  cal.covariance = IntrinsicsCovariance(views, cal.camera, rvecs, tvecs);
+  for (size_t k = 0; k < 9 && cal.covariance.size() == 81; ++k) {
+    cal.stddev.push_back(std::sqrt(cal.covariance[k * 9 + k]));
   }
-  if (!determined || cal.covariance.empty()) {
-    cal.covariance.clear();
+  if (cal.covariance.empty()) {
     cal.weaknesses.push_back(
         "the views do not determine all the intrinsics (their standard "
         "deviations are undefined)");

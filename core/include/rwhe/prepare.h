@@ -83,13 +83,8 @@ struct CameraCalibration {
   // camera) of each view's PnP pose through the given camera.
   double rms_px = kNaN;
   // Estimated only: 1-sigma of fx fy cx cy k1 k2 p1 p2 k3, px and unitless:
-  // the root of the covariance's diagonal below, or OpenCV's when that could
-  // not be formed.
+  // the root of the covariance's diagonal below; empty with it.
   std::vector<double> stddev;
-  // cv::calibrateCamera's own sigmas. They are larger by about sqrt(2):
-  // OpenCV 4.6 divides the residual sum by the number of points less the
-  // parameters, where the residuals (x and y) are twice as many.
-  std::vector<double> opencv_stddev;
   // Estimated only: the 9 x 9 covariance (row-major) of fx .. k3, the
   // Gauss-Newton covariance of Zhang's fit with the views' poses
   // marginalised, sigma^2 = residual sum / (2 points - parameters); empty
