@@ -1,6 +1,8 @@
 // Cost functors of the iterative methods (../shared/reference/methods.md),
-// templated for Ceres automatic differentiation. Only this plugin and its
-// tests include this header.
+// templated for Ceres automatic differentiation; the reprojection functors'
+// Jacobians are also written out (CornerReprojectionCost, at the end), which
+// is what the solvers use. Only this plugin and its tests include this
+// header.
 //
 // Parameter blocks: a rotation as an Eigen-ordered unit quaternion (x, y, z, w)
 // on ceres::EigenQuaternionManifold and a translation in metres:

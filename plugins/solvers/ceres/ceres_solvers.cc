@@ -1,6 +1,7 @@
 // The iterative methods of the study (../shared/reference/methods.md) on
 // Ceres 2.1: Levenberg-Marquardt over unit quaternions (EigenQuaternionManifold)
-// and translations, automatic differentiation, costs in ceres_costs.h.
+// and translations, costs in ceres_costs.h (automatic differentiation, but
+// the reprojection costs' Jacobians written out: CornerReprojectionCost).
 //
 //   name                 form  unknowns  residual                          default start
 //   ceres.xc1            AXXB  X         n(A_ij X - X B_ij)                opencv.li
