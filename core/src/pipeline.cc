@@ -385,29 +385,17 @@ class ChainRunner {
               const RunOptions& options)
       : problem_(problem), truth_(truth), options_(options) {}
 
-  const MethodResult& Run(const std::string& name) {
-    auto done = results_.find(name);
-    if (done != results_.end()) return done->second;
-    if (!in_progress_.insert(name).second) {
-      throw std::invalid_argument("initialisation chain of '" + name + "' loops back to itself");
-    }
-    const SolverTraits traits = SolverRegistry().Create(name)->Traits();
-    if (traits.needs_initial_guess) Run(SeedOf(name, traits));
-    MethodResult result = Compute(name, traits);
-    in_progress_.erase(name);
-    return results_.emplace(name, std::move(result)).first->second;
-  }
-
-  // Runs `names` and their seeds as Run does, each as soon as its seed is
-  // done, on `threads` (OpenMP tasks with the seed as dependency): results
-  // do not depend on `threads`. An exception in a method is rethrown here.
-  void RunConcurrently(const std::vector<std::string>& names, int threads) {
+  // Runs `names` and their seeds, each as soon as its seed is done, on
+  // `threads` (OpenMP tasks with the seed as dependency): results do not
+  // depend on `threads`. An exception in a method is rethrown here.
+  void Run(const std::vector<std::string>& names, int threads) {
     std::map<std::string, int> depth;
     std::map<std::string, std::string> seed_of;
+    std::set<std::string> in_progress;
     const std::function<int(const std::string&)> depth_of = [&](const std::string& name) {
       const auto known = depth.find(name);
       if (known != depth.end()) return known->second;
-      if (!in_progress_.insert(name).second) {
+      if (!in_progress.insert(name).second) {
         throw std::invalid_argument("initialisation chain of '" + name + "' loops back to itself");
       }
       const SolverTraits traits = SolverRegistry().Create(name)->Traits();
@@ -416,16 +404,14 @@ class ChainRunner {
         seed_of[name] = SeedOf(name, traits);
         d = depth_of(seed_of[name]) + 1;
       }
-      in_progress_.erase(name);
+      in_progress.erase(name);
       return depth[name] = d;
     };
     for (const std::string& name : names) depth_of(name);
     // Seeds before what they seed; the slots exist before the tasks, which
     // write their own and read their seed's while the map keeps its shape.
     std::vector<std::pair<int, std::string>> order;
-    for (const auto& [name, d] : depth) {
-      if (!results_.count(name)) order.emplace_back(d, name);
-    }
+    for (const auto& [name, d] : depth) order.emplace_back(d, name);
     std::sort(order.begin(), order.end());
     for (const auto& item : order) results_[item.second];
     std::exception_ptr failure;
@@ -452,6 +438,8 @@ class ChainRunner {
     }
     if (failure) std::rethrow_exception(failure);
   }
+
+  const MethodResult& Result(const std::string& name) const { return results_.at(name); }
 
  private:
   // One method, its seed (if any) already in results_.
@@ -497,7 +485,6 @@ class ChainRunner {
   const std::optional<GroundTruth>& truth_;
   const RunOptions& options_;
   std::map<std::string, MethodResult> results_;
-  std::set<std::string> in_progress_;
 };
 
 }  // namespace
@@ -511,8 +498,8 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
   ChainRunner runner(problem, truth, options);
   std::vector<MethodResult> results;
   if (progress) progress("solving", 0, names.size());
-  runner.RunConcurrently(names, options.threads);
-  for (const std::string& name : names) results.push_back(runner.Run(name));
+  runner.Run(names, options.threads);
+  for (const std::string& name : names) results.push_back(runner.Result(name));
   if (progress) progress("solving", names.size(), names.size());
   if (options.holdout != RunOptions::Holdout::kOff) {
     std::vector<HoldoutJob> jobs;
