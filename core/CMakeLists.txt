@@ -21,6 +21,7 @@ add_library(rwhe_core SHARED
   src/outliers.cc
   src/recommend.cc
   src/pose_advice.cc
+  src/output_file.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC

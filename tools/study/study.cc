@@ -26,6 +26,7 @@
 #include "rwhe/arm.h"
 #include "rwhe/dataset.h"
 #include "rwhe/noise.h"
+#include "rwhe/output_file.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/solver.h"
 #include "study_output.h"
@@ -117,8 +118,8 @@ void CheckOutputs(const std::string& json_path, const std::string& csv_path,
 void WriteOutputs(const json& run, const std::string& json_path, const std::string& csv_path,
                   const std::string& plot_path, bool print_table) {
   if (print_table) std::cout << rwhe_study::SummaryTable(run);
-  if (!json_path.empty()) rwhe_study::WriteFileAtomically(json_path, run.dump(1) + "\n");
-  if (!csv_path.empty()) rwhe_study::WriteFileAtomically(csv_path, rwhe_study::SummaryCsv(run));
+  if (!json_path.empty()) rwhe::WriteFileAtomically(json_path, run.dump(1) + "\n");
+  if (!csv_path.empty()) rwhe::WriteFileAtomically(csv_path, rwhe_study::SummaryCsv(run));
   if (!plot_path.empty()) rwhe_study::PlotFigure7(run, plot_path);
 }
 
@@ -185,7 +186,7 @@ int RunDeriveNoise(int samples, uint64_t seed, const std::string& json_path) {
                       {"seed", seed},
                       {"derived", derived},
                       {"published", NoiseJson(published)}};
-    rwhe_study::WriteFileAtomically(json_path, out.dump(1) + "\n");
+    rwhe::WriteFileAtomically(json_path, out.dump(1) + "\n");
   }
   return 0;
 }

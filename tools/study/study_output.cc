@@ -275,24 +275,6 @@ json MergeShards(const std::vector<json>& shards, const std::vector<std::string>
   return RunJson(header, run, sigmas, 0, 1);
 }
 
-void WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) Fail("cannot write " + path + ": check that its folder exists and is writable");
-    f << text;
-    f.flush();
-    if (!f) Fail("cannot write " + path + " (disk full?)");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    Fail("cannot write " + path + ": " + ec.message());
-  }
-}
-
 std::string SummaryCsv(const json& run) {
   std::ostringstream s;
   s << "pixel_sigma,method,form,ok,failed";

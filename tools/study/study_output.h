@@ -45,10 +45,6 @@ json RunJson(const json& header, const rwhe::StudyRun& run, const std::vector<do
 // without a shard. Throws rwhe::InputError naming the file that does not fit.
 json MergeShards(const std::vector<json>& shards, const std::vector<std::string>& paths);
 
-// Writes `text` to `path` through a temporary file and a rename, so that a
-// crash never leaves a half-written file. Throws rwhe::InputError.
-void WriteFileAtomically(const std::string& path, const std::string& text);
-
 std::string SummaryCsv(const json& run);
 // A fixed-width table of the means, one block per level, for the terminal.
 std::string SummaryTable(const json& run);
