@@ -12,7 +12,8 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   const std::filesystem::path tmp = target.string() + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw InputError("cannot write " + path + ": check that its folder exists and is writable");
+    if (!f)
+      throw InputError("cannot write " + path + ": check that its folder exists and is writable");
     f << text;
     f.flush();
     if (!f) throw InputError("cannot write " + path + " (disk full?)");
