@@ -31,7 +31,8 @@ target_compile_features(rwhe_core PUBLIC cxx_std_17)
 target_link_libraries(rwhe_core
   PUBLIC Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp tinyxml2::tinyxml2
-          OpenMP::OpenMP_CXX)  # study.cc runs trials, holdout.cc folds in parallel
+          OpenMP::OpenMP_CXX  # study.cc runs trials, holdout.cc folds in parallel
+          ${CMAKE_DL_LIBS})  # registry.cc: LoadPlugin
 set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
 

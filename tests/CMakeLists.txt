@@ -24,9 +24,19 @@ catch_discover_tests(rwhe_tests)
 # A solver built outside the tree, loaded at run time with --plugin.
 add_library(rwhe_test_plugin MODULE test_plugin.cc)
 target_link_libraries(rwhe_test_plugin PRIVATE rwhe::core)
-add_dependencies(rwhe_tests rwhe_test_plugin calibrate detect make_dataset study)
+# Plugins that misbehave: solvers that throw or return NaN, a duplicate name.
+add_library(rwhe_test_bad_plugin MODULE test_bad_plugin.cc)
+target_link_libraries(rwhe_test_bad_plugin PRIVATE rwhe::core)
+add_library(rwhe_test_dup_plugin MODULE test_dup_plugin.cc)
+target_link_libraries(rwhe_test_dup_plugin PRIVATE rwhe::core)
+add_dependencies(rwhe_tests rwhe_test_plugin rwhe_test_bad_plugin rwhe_test_dup_plugin calibrate detect
+                 make_dataset study reproduce)
 target_compile_definitions(rwhe_tests PRIVATE
   RWHE_TEST_PLUGIN="$<TARGET_FILE:rwhe_test_plugin>"
+  RWHE_TEST_BAD_PLUGIN="$<TARGET_FILE:rwhe_test_bad_plugin>"
+  RWHE_TEST_DUP_PLUGIN="$<TARGET_FILE:rwhe_test_dup_plugin>"
+  RWHE_MAKE_DATASET="$<TARGET_FILE:make_dataset>"
+  RWHE_REPRODUCE="$<TARGET_FILE:reproduce>"
   RWHE_CALIBRATE="$<TARGET_FILE:calibrate>"
   RWHE_DETECT="$<TARGET_FILE:detect>"
   RWHE_STUDY="$<TARGET_FILE:study>")

@@ -185,9 +185,38 @@ std::vector<ViewRecord> RecordViews(const Dataset& dataset, const PreparedData& 
 
 }  // namespace
 
+namespace {
+
+// No robot reaches, and no camera sees a board at, 100 m: a translation
+// beyond it is a units or format mistake, refused before any solver meets
+// numbers of a magnitude it was not built for (ViSP's GSL SVD aborts the
+// process on 1e100).
+constexpr double kMaxTranslationM = 100.0;
+
+void CheckMagnitudes(const std::vector<Rigid>& poses, const std::string& file,
+                     const std::string& what, const Dataset& dataset) {
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const double t = poses[i].translation().norm();
+    if (!(t <= kMaxTranslationM)) {
+      std::ostringstream s;
+      s << (file.empty() ? dataset.manifest_path : file) << ": " << what << " of "
+        << dataset.ViewName(i) << " is " << std::setprecision(3) << t
+        << " m from the origin, more than " << kMaxTranslationM << " m: "
+        << (t <= 1e3 * kMaxTranslationM ? "the numbers look like millimetres: set units: mm in "
+                                          "the manifest's pose block"
+                                        : "check the pose file's units and format");
+      throw InputError(s.str());
+    }
+  }
+}
+
+}  // namespace
+
 PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& options) {
   PreparedData out;
   out.total_views = dataset.NumViews();
+  CheckMagnitudes(dataset.base_from_tool, dataset.robot_pose_file, "the robot pose", dataset);
+  CheckMagnitudes(dataset.cam_from_target, dataset.camera_pose_file, "the camera pose", dataset);
   // The one place where the setup is translated: solvers always see the
   // eye-in-hand form A_i X B_i = Z. Eye-to-hand (camera fixed, board on the
   // tool) becomes it with A_i = tool_from_base_i, X = base_from_cam and
@@ -309,8 +338,12 @@ const char* MethodStatusName(MethodStatus s) {
   return "?";
 }
 
-MethodResult SolveMethod(const std::string& name, const Problem& problem,
-                         const SolverOptions& options) {
+namespace {
+
+// SolveMethod's work; a throwing solver (a plugin's, or ours on an input
+// its checks missed) is caught by SolveMethod.
+MethodResult SolveMethodOrThrow(const std::string& name, const Problem& problem,
+                                const SolverOptions& options) {
   MethodResult r;
   r.method = name;
   const std::unique_ptr<Solver> solver = SolverRegistry().Create(name);
@@ -351,8 +384,34 @@ MethodResult SolveMethod(const std::string& name, const Problem& problem,
   if (!estimate.base_from_target) {
     estimate.base_from_target = AverageBaseFromTarget(problem, estimate.tool_from_cam);
   }
+  if (estimate.refined_camera && !estimate.refined_camera->CheckModel().empty()) {
+    r.status = MethodStatus::kFailed;
+    r.message = "solver returned an unusable camera: " + estimate.refined_camera->CheckModel();
+    return r;
+  }
   r.estimate = estimate;
   r.status = MethodStatus::kOk;
+  return r;
+}
+
+}  // namespace
+
+MethodResult SolveMethod(const std::string& name, const Problem& problem,
+                         const SolverOptions& options) {
+  std::string why;
+  try {
+    return SolveMethodOrThrow(name, problem, options);
+  } catch (const std::invalid_argument&) {
+    throw;  // an unknown method name: the caller's mistake, not the method's
+  } catch (const std::exception& e) {
+    why = std::string("the solver threw an exception: ") + e.what();
+  } catch (...) {
+    why = "the solver threw an exception that is not a std::exception";
+  }
+  MethodResult r;
+  r.method = name;
+  r.status = MethodStatus::kFailed;
+  r.message = why;
   return r;
 }
 
@@ -372,6 +431,19 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   if (truth) {
     AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axxb);
     AddAbsoluteErrors(estimate.tool_from_cam, *truth, &r.metrics_axzb);
+  }
+  // A rigid, finite X and Z with errors that are not finite (an input of
+  // absurd magnitude): no number of such a result can be trusted.
+  for (const Metrics* m : {&r.metrics_axxb, &r.metrics_axzb}) {
+    const bool finite = std::isfinite(m->e_rR_deg) && std::isfinite(m->e_rt_mm) &&
+                        (!p.HasPixels() || std::isfinite(m->rrmse_px)) &&
+                        (!truth || (std::isfinite(m->e_aR_deg) && std::isfinite(m->e_at_mm)));
+    if (!finite) {
+      r.status = MethodStatus::kFailed;
+      r.message = "its error metrics are not finite (check the input's magnitudes and units)";
+      r.estimate.reset();
+      return r;
+    }
   }
   return r;
 }

@@ -1,5 +1,8 @@
+#include <dlfcn.h>
+
 #include <cmath>
 
+#include "rwhe/dataset.h"
 #include "rwhe/detector.h"
 #include "rwhe/solver.h"
 
@@ -15,6 +18,27 @@ Registry<Solver>& SolverRegistry() {
 Registry<Detector>& DetectorRegistry() {
   static Registry<Detector> registry("detector");
   return registry;
+}
+
+void LoadPlugin(const std::string& path) {
+  SolverRegistry().TakeConflicts();
+  DetectorRegistry().TakeConflicts();
+  if (!dlopen(path.c_str(), RTLD_NOW | RTLD_GLOBAL)) {
+    const char* why = dlerror();
+    throw InputError("cannot load plugin " + path + ": " + (why ? why : "unknown reason"));
+  }
+  std::string taken;
+  for (const std::string& n : SolverRegistry().TakeConflicts()) {
+    taken += std::string(taken.empty() ? "" : ", ") + "solver '" + n + "'";
+  }
+  for (const std::string& n : DetectorRegistry().TakeConflicts()) {
+    taken += std::string(taken.empty() ? "" : ", ") + "detector '" + n + "'";
+  }
+  if (!taken.empty()) {
+    throw InputError("plugin " + path + " registers " + taken +
+                     ", already registered by rwhe or an earlier --plugin: rename it in the "
+                     "plugin (e.g. 'lab.park'), or load only one of the two");
+  }
 }
 
 const char* TerminationName(Termination t) {

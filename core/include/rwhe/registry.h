@@ -1,5 +1,7 @@
 // Self-registering factories, one registry per plugin kind. A duplicate name
-// fails loudly; an unknown name lists the known ones.
+// keeps the first entry and is recorded as a conflict (registration runs in
+// static initialisers, inside dlopen for a plugin, where a throw would end
+// the process): LoadPlugin reports it. An unknown name lists the known ones.
 #pragma once
 
 #include <functional>
@@ -7,6 +9,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rwhe {
@@ -19,23 +22,26 @@ class Registry {
   explicit Registry(std::string kind) : kind_(std::move(kind)) {}
 
   void Register(const std::string& name, Factory factory) {
-    if (!factories_.emplace(name, std::move(factory)).second) {
-      throw std::logic_error("duplicate " + kind_ + " name '" + name + "'");
-    }
+    if (!factories_.emplace(name, std::move(factory)).second) conflicts_.push_back(name);
   }
+  // The names registered twice since the last call (the first entry kept).
+  std::vector<std::string> TakeConflicts() { return std::exchange(conflicts_, {}); }
+  const std::string& kind() const { return kind_; }
   bool Has(const std::string& name) const { return factories_.count(name) > 0; }
   std::vector<std::string> Names() const {
     std::vector<std::string> names;
     for (const auto& kv : factories_) names.push_back(kv.first);
     return names;
   }
-  // Throws std::invalid_argument naming the known entries.
+  // Throws std::invalid_argument naming the known entries (and the name
+  // itself, cut to 80 characters).
   std::unique_ptr<Base> Create(const std::string& name) const {
     auto it = factories_.find(name);
     if (it == factories_.end()) {
       std::string known;
       for (const auto& kv : factories_) known += (known.empty() ? "" : ", ") + kv.first;
-      throw std::invalid_argument("unknown " + kind_ + " '" + name + "' (known: " + known + ")");
+      const std::string shown = name.size() > 80 ? name.substr(0, 77) + "..." : name;
+      throw std::invalid_argument("unknown " + kind_ + " '" + shown + "' (known: " + known + ")");
     }
     return it->second();
   }
@@ -43,7 +49,13 @@ class Registry {
  private:
   std::string kind_;
   std::map<std::string, Factory> factories_;
+  std::vector<std::string> conflicts_;
 };
+
+// Loads a plugin (a shared module whose static registrars add solvers or
+// detectors). Throws rwhe::InputError when it cannot be loaded or when it
+// registers a name that is already taken (by rwhe or an earlier plugin).
+void LoadPlugin(const std::string& path);
 
 namespace internal {
 template <typename Base>

@@ -7,17 +7,17 @@
 // ViSP writes aMb for a_from_b: cMo = cam_from_target, rMe = base_from_tool,
 // eMc = tool_from_cam. The frame translation happens once, in Solve.
 #include <fcntl.h>
+#include <gsl/gsl_errno.h>
 #include <unistd.h>
+#include <visp3/core/vpException.h>
+#include <visp3/core/vpHomogeneousMatrix.h>
+#include <visp3/vision/vpHandEyeCalibration.h>
 
 #include <cstdio>
 #include <iostream>
 #include <mutex>
 #include <string>
 #include <vector>
-
-#include <visp3/core/vpException.h>
-#include <visp3/core/vpHomogeneousMatrix.h>
-#include <visp3/vision/vpHandEyeCalibration.h>
 
 #include "rwhe/solver.h"
 
@@ -105,6 +105,11 @@ class VispHandEyeSolver : public Solver {
     int status = 0;
     try {
       ScopedStdoutSilencer silence;
+      // ViSP's SVD is GSL's, whose default error handler calls abort() (an
+      // SVD that does not converge on absurd numbers): turned off, the
+      // error comes back as a bad transform, refused below. Process-wide,
+      // and set under the silencer's lock like every ViSP call.
+      gsl_set_error_handler_off();
       status = vpHandEyeCalibration::calibrate(c_m_o, r_m_e, e_m_c);
     } catch (const vpException& e) {
       summary->message = std::string("visp.handeye: ViSP failed: ") + e.what();
