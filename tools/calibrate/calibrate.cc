@@ -3,8 +3,6 @@
 //   calibrate --dataset datasets/sim_chessboard/dataset.yaml --methods all --json out.json
 //
 // Exit 0 on success, 2 on bad input with one line on stderr naming the problem.
-#include <dlfcn.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +17,7 @@
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
 #include "rwhe/outliers.h"
+#include "rwhe/output_file.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
@@ -66,7 +65,7 @@ int Run(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress on stderr (warnings and errors still show)");
   app.add_option("--plugin", plugins, "load a solver plugin (shared module) first")->take_all();
   app.add_option("--consistency-tol", consistency_tol, "motion-consistency tolerance, degrees")
-      ->check(CLI::PositiveNumber);
+      ->check(rwhe_tools::PositiveFinite());
   app.add_option("--subpix-fraction", subpix_fraction,
                  "chessboard: cornerSubPix half-window as a fraction of the imaged square "
                  "(capped below half a square)")
@@ -105,12 +104,7 @@ int Run(int argc, char** argv) {
                  folds);
     return 2;
   }
-  for (const std::string& p : plugins) {
-    if (!dlopen(p.c_str(), RTLD_NOW | RTLD_GLOBAL)) {
-      std::fprintf(stderr, "calibrate: cannot load plugin %s: %s\n", p.c_str(), dlerror());
-      return 2;
-    }
-  }
+  for (const std::string& p : plugins) rwhe::LoadPlugin(p);
   if (list_methods) {
     for (const std::string& name : rwhe::SolverRegistry().Names()) {
       const auto traits = rwhe::SolverRegistry().Create(name)->Traits();
@@ -125,9 +119,19 @@ int Run(int argc, char** argv) {
   }
   std::vector<std::string> methods =
       methods_arg == "all" ? rwhe::SolverRegistry().Names() : SplitList(methods_arg);
+  if (methods.empty()) {
+    throw rwhe::InputError("--methods '" + methods_arg +
+                           "' names no method: give all, or names from --list-methods");
+  }
   for (const std::string& m : methods) {
     if (!rwhe::SolverRegistry().Has(m)) {
       rwhe::SolverRegistry().Create(m);  // throws with the list of known names
+    }
+  }
+  for (size_t k = methods.size(); k-- > 0;) {  // a name given twice runs once, where first given
+    if (std::find(methods.begin(), methods.begin() + static_cast<long>(k), methods[k]) !=
+        methods.begin() + static_cast<long>(k)) {
+      methods.erase(methods.begin() + static_cast<long>(k));
     }
   }
   if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
@@ -137,8 +141,11 @@ int Run(int argc, char** argv) {
 
   rwhe_tools::StageTimer timer;
   const auto load_start = rwhe_tools::StageTimer::Clock::now();
-  rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
   if (!intrinsics.empty()) rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics));
+  std::vector<std::pair<std::string, std::string>> inputs = rwhe::DatasetInputs(dataset);
+  inputs.emplace_back("--intrinsics file", intrinsics);
+  rwhe::CheckOutputIsNotInput("--json", json_path, inputs);
   rwhe::PrepareOptions prep;
   prep.detector = detector;
   prep.detector_options.use_sb = use_sb;
@@ -224,12 +231,7 @@ int Run(int argc, char** argv) {
     for (const rwhe_tools::StageTimer::Timing& s : timer.Timings())
       t.push_back({{"stage", s.stage}, {"ms", s.ms}, {"peak_rss_mb", s.peak_rss_mb}});
     j["timings_ms"] = t;  // in the order the stages ran; each solve's time is in its result
-    std::ofstream out(json_path);
-    if (!out) {
-      std::fprintf(stderr, "calibrate: cannot write %s\n", json_path.c_str());
-      return 2;
-    }
-    out << j.dump(2) << "\n";
+    rwhe::WriteFileAtomically(json_path, j.dump(2) + "\n");
   }
   if (timings) {
     std::fprintf(stderr,

@@ -13,20 +13,20 @@
 //
 // Exit 0 when every image was read (a board not found is a result, not an
 // error), 2 on bad input with one line on stderr naming the problem.
-#include "tool_main.h"
-#include <nlohmann/json.hpp>
-#include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
+#include "rwhe/output_file.h"
+#include "tool_main.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -105,13 +105,14 @@ int Run(int argc, char** argv) {
   rwhe::BoardSpec board;
   std::string source;
   if (!dataset_path.empty()) {
-    const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+    const rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
     if (!dataset.board) {
       throw rwhe::InputError(dataset_path + ": a pose-only dataset has no board to detect "
                              "(it gives camera_poses instead of images)");
     }
     board = *dataset.board;
     if (images.empty()) images = dataset.image_files;
+    rwhe::CheckOutputIsNotInput("--json", json_path, rwhe::DatasetInputs(dataset));
     source = dataset_path;
   } else {
     board = rwhe::LoadBoardFile(board_path);
@@ -121,6 +122,11 @@ int Run(int argc, char** argv) {
                    board_path.c_str());
       return 2;
     }
+  }
+  {
+    std::vector<std::pair<std::string, std::string>> inputs{{"--board file", board_path}};
+    for (const std::string& image : images) inputs.emplace_back("image", image);
+    rwhe::CheckOutputIsNotInput("--json", json_path, inputs);
   }
   const std::string detector_name = rwhe::ResolveDetectorName(detector_arg, board, source);
   const std::unique_ptr<rwhe::Detector> detector = rwhe::DetectorRegistry().Create(detector_name);
@@ -183,9 +189,7 @@ int Run(int argc, char** argv) {
 
   if (!json_path.empty()) {
     const json j = {{"detector", detector_name}, {"board", board.Describe()}, {"images", results}};
-    std::ofstream out(json_path);
-    if (!out) throw rwhe::InputError(json_path + ": cannot write the JSON file");
-    out << j.dump(2) << "\n";
+    rwhe::WriteFileAtomically(json_path, j.dump(2) + "\n");
   }
   return 0;
 }

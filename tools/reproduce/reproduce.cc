@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "rwhe/dataset.h"
+#include "rwhe/output_file.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/solver.h"
 #include "tool_main.h"
@@ -179,6 +180,7 @@ int Run(int argc, char** argv) {
   if (!study_path.empty()) {
     std::ifstream in(study_path);
     if (!in) throw rwhe::InputError("cannot read " + study_path + ": check the path");
+    rwhe::CheckOutputIsNotInput("--markdown", markdown_path, {{"--study file", study_path}});
     nlohmann::json run;
     try {
       run = nlohmann::json::parse(in);
@@ -188,9 +190,7 @@ int Run(int argc, char** argv) {
     const std::string md = StudyTable(run, std::filesystem::path(study_path).filename().string());
     std::printf("%s", md.c_str());
     if (!markdown_path.empty()) {
-      std::ofstream out(markdown_path);
-      if (!out) throw rwhe::InputError("cannot write " + markdown_path);
-      out << md;
+      rwhe::WriteFileAtomically(markdown_path, md);
     }
     return 0;
   }
@@ -200,7 +200,8 @@ int Run(int argc, char** argv) {
     return 2;
   }
 
-  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  const rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
+  rwhe::CheckOutputIsNotInput("--markdown", markdown_path, rwhe::DatasetInputs(dataset));
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
   const std::vector<PaperRow>* table = nullptr;
   std::string table_name = "no published table";
@@ -274,12 +275,7 @@ int Run(int argc, char** argv) {
   }
   std::printf("%s", md.str().c_str());
   if (!markdown_path.empty()) {
-    std::ofstream out(markdown_path);
-    if (!out) {
-      std::fprintf(stderr, "reproduce: cannot write %s\n", markdown_path.c_str());
-      return 2;
-    }
-    out << md.str();
+    rwhe::WriteFileAtomically(markdown_path, md.str());
   }
   return 0;
 }

@@ -345,12 +345,12 @@ int Run(int argc, char** argv) {
   options.uncertainty = uncertainty;
   options.jackknife_all = jackknife_all;
   options.run.max_folds = folds;
-  if (!json_path.empty() && json_path == dataset_path) {
-    throw rwhe::InputError("--json " + json_path + " is the dataset manifest; name another file");
-  }
-
   CheckOutputs(json_path, csv_path, plot_path);
-  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  const rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
+  for (const auto& [flag, path] :
+       {std::pair{"--json", json_path}, {"--csv", csv_path}, {"--plot", plot_path}}) {
+    rwhe::CheckOutputIsNotInput(flag, path, rwhe::DatasetInputs(dataset));
+  }
   options.setup = dataset.setup;
   if (!dataset.ground_truth && !quiet) {
     std::fprintf(stderr,
