@@ -187,7 +187,8 @@ void GeneratorOptions::SetDefaultTruth() {
 }
 
 std::string GeneratorOptions::Check() const {
-  if (views < 1) return "--views must be at least 1";
+  // At most 100000: the pose sampler draws 200 candidates per view.
+  if (views < 1 || views > 100000) return "--views must be in 1..100000";
   if (camera.width < 64 || camera.height < 64) return "--width and --height must be at least 64 px";
   if (const std::string why = camera.Check(); !why.empty()) return "camera: " + why;
   const BoardSpec& b = board;

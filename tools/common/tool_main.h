@@ -20,6 +20,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -32,8 +34,44 @@
 
 namespace rwhe_tools {
 
+// The first option of `app` (or of its subcommands) given a number that is
+// not finite ("nan", "inf"): CLI11 reads them as doubles and its range
+// checks let NaN through. Options of a floating type only (type names with
+// FLOAT); "" when there is none.
+inline std::string NonFiniteOption(const CLI::App& app) {
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->get_type_name().find("FLOAT") == std::string::npos) continue;
+    for (const std::string& value : o->results()) {
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      if (end != value.c_str() && !std::isfinite(v)) return o->get_name() + " " + value;
+    }
+  }
+  for (const CLI::App* sub : app.get_subcommands()) {
+    const std::string bad = NonFiniteOption(*sub);
+    if (!bad.empty()) return bad;
+  }
+  return "";
+}
+
+// A check for a positive, finite number (CLI::PositiveNumber prints its
+// range up to DBL_MAX in full, and lets NaN through).
+inline CLI::Validator PositiveFinite() {
+  return CLI::Validator(
+      [](std::string& value) {
+        char* end = nullptr;
+        const double v = std::strtod(value.c_str(), &end);
+        if (end == value.c_str() || *end != '\0' || !std::isfinite(v) || v <= 0) {
+          return value + " is not a positive finite number";
+        }
+        return std::string();
+      },
+      "POSITIVE");
+}
+
 // Parses the command line. Returns -1 to go on, or the exit code to return
-// at once: 0 after --help, 2 after a bad option (reported on one line).
+// at once: 0 after --help, 2 after a bad option (reported on one line),
+// including a number that is not finite.
 inline int Parse(CLI::App& app, int argc, char** argv, const char* tool) {
   try {
     app.parse(argc, argv);
@@ -43,7 +81,27 @@ inline int Parse(CLI::App& app, int argc, char** argv, const char* tool) {
     std::fprintf(stderr, "%s: %s (see --help)\n", tool, e.what());
     return 2;
   }
+  const std::string bad = NonFiniteOption(app);
+  if (!bad.empty()) {
+    std::fprintf(stderr, "%s: %s: give a finite number (see --help)\n", tool, bad.c_str());
+    return 2;
+  }
   return -1;
+}
+
+// --dataset as given, or its dataset.yaml when it names a folder.
+inline std::string ManifestPath(const std::string& given) {
+  std::error_code ec;
+  if (!given.empty() && std::filesystem::is_directory(given, ec)) {
+    const std::filesystem::path manifest = std::filesystem::path(given) / "dataset.yaml";
+    if (!std::filesystem::exists(manifest, ec)) {
+      throw rwhe::InputError(given +
+                             " is a folder without a dataset.yaml: give the manifest's "
+                             "path (--dataset FOLDER/dataset.yaml)");
+    }
+    return manifest.string();
+  }
+  return given;
 }
 
 // A number for a table: fixed-point with `digits` decimals, "-" when not finite.
@@ -135,6 +193,10 @@ inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv
     return 2;
   } catch (const std::invalid_argument& e) {  // unknown method, detector or plugin name
     std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {  // a path the system refuses
+    std::fprintf(stderr, "%s: cannot use %s: %s (check the path)\n", tool,
+                 e.path1().empty() ? "a path" : e.path1().c_str(), e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: internal error: %s\n", tool, e.what());

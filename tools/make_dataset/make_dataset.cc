@@ -163,9 +163,9 @@ int Run(int argc, char** argv) {
   }
 
   const rwhe::GeneratedDataset d = rwhe::GenerateDataset(g, &std::cout);
-  if (!d.ok()) {
+  if (!d.ok()) {  // the options admit no view (a board too large for the image, ...)
     std::cerr << "make_dataset: " << d.error << "\n";
-    return 1;
+    return 2;
   }
   rwhe::RemoveGeneratedFiles(out, files);
   std::vector<std::string> command{"make_dataset"};
