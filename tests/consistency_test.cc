@@ -99,3 +99,25 @@ TEST_CASE("degenerate-motion check: one axis refused, two axes passed, 1000 view
   spec.num_views = 1000;
   CHECK_NOTHROW(CheckMotionNotDegenerate(MakeSyntheticProblem(spec), "robot.txt"));
 }
+
+TEST_CASE("consistency screening at 1000 views: swapped robot poses dropped by name",
+          "[core][consistency][scaling]") {
+  // Beyond 65 views each view is compared with 64 others spread around it
+  // (linear in the views); the swapped pair must still be found.
+  const fs::path dir = rwhe_test::TempDir("swapped_1000");
+  SceneSpec spec;
+  spec.num_views = 1000;
+  Problem p = MakeSyntheticProblem(spec);
+  std::swap(p.views[123].base_from_tool, p.views[877].base_from_tool);
+  const Dataset d = LoadDataset(rwhe_test::WritePoseOnlyDataset(dir.string(), p));
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  REQUIRE(prep.dropped.size() == 2);
+  std::set<std::string> names{prep.dropped[0].image, prep.dropped[1].image};
+  CHECK(names == std::set<std::string>{"pose 124", "pose 878"});
+  REQUIRE(prep.problem.views.size() == 998);
+  for (const View& v : prep.problem.views) {
+    const Rigid z = v.base_from_tool * spec.tool_from_cam * v.cam_from_target;
+    CHECK((z.matrix() - spec.base_from_target.matrix()).norm() < 1e-9);
+  }
+  fs::remove_all(dir);
+}

@@ -12,6 +12,37 @@ namespace rwhe {
 
 namespace {
 
+// The pair checks compare each view with at most kPartners others, so that
+// they stay linear in the views (all pairs of 1000 views is half a million
+// checks per round, and the screening drops views round by round). Up to
+// kPartners + 1 views every pair is compared, as before.
+constexpr size_t kPartners = 64;
+
+// The views compared with view v of n: all the others, or beyond
+// kPartners + 1 views kPartners of them spread evenly around it (offsets
+// 1 + k (n - 1) / kPartners, distinct since n - 1 > kPartners).
+std::vector<size_t> Partners(size_t n, size_t v) {
+  std::vector<size_t> out;
+  if (n <= kPartners + 1) {
+    for (size_t j = 0; j < n; ++j)
+      if (j != v) out.push_back(j);
+    return out;
+  }
+  for (size_t k = 0; k < kPartners; ++k) out.push_back((v + 1 + k * (n - 1) / kPartners) % n);
+  return out;
+}
+
+// Calls fn(i, j) for the pairs of n views the checks compare: every pair
+// i < j once up to kPartners + 1 views, else each view with its Partners.
+template <typename Fn>
+void ForEachPair(size_t n, Fn fn) {
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j : Partners(n, i)) {
+      if (n > kPartners + 1 || j > i) fn(i, j);
+    }
+  }
+}
+
 // Of view v's pairs with the other kept views: how many, how many break,
 // how many of those break the angle, and how many the pitch.
 struct ViewCount {
@@ -25,8 +56,8 @@ struct ViewCount {
 ViewCount CountView(const Problem& p, const std::vector<bool>& kept, size_t v,
                     const ConsistencyOptions& options) {
   ViewCount c;
-  for (size_t j = 0; j < p.views.size(); ++j) {
-    if (j == v || !kept[j]) continue;
+  for (size_t j : Partners(p.views.size(), v)) {
+    if (!kept[j]) continue;
     const PairCheck pc = CheckPair(p.views[v], p.views[j], options);
     ++c.total;
     c.broken += pc.Broken();
@@ -99,16 +130,14 @@ PairCount CountBrokenPairs(const Problem& p, const ConsistencyOptions& options) 
   };
   std::vector<Axes> axes;
   std::vector<bool> broken, angle_broken;
-  for (size_t i = 0; i < p.views.size(); ++i) {
-    for (size_t j = i + 1; j < p.views.size(); ++j) {
-      const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
-      const Rigid a = ToolMotion(p.views[i], p.views[j]);
-      const Rigid b = CameraMotion(p.views[i], p.views[j]);
-      axes.push_back({AxisAngleFromRotation(a.linear()), AxisAngleFromRotation(b.linear())});
-      broken.push_back(pc.Broken());
-      angle_broken.push_back(pc.angle_broken);
-    }
-  }
+  ForEachPair(p.views.size(), [&](size_t i, size_t j) {
+    const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
+    const Rigid a = ToolMotion(p.views[i], p.views[j]);
+    const Rigid b = CameraMotion(p.views[i], p.views[j]);
+    axes.push_back({AxisAngleFromRotation(a.linear()), AxisAngleFromRotation(b.linear())});
+    broken.push_back(pc.Broken());
+    angle_broken.push_back(pc.angle_broken);
+  });
   // Fitted to the pairs that keep the invariants, then twice again to those
   // that also fit, so that a few bad views do not spoil R_X for the rest.
   std::vector<bool> fits(axes.size());
@@ -213,19 +242,17 @@ bool EstimateToolFromCam(const Problem& p, const ConsistencyOptions& options,
   std::vector<Pair> pairs;
   Mat3 h = Mat3::Zero();  // sum of beta alpha^T
   std::vector<Vec3> axes;
-  for (size_t i = 0; i < p.views.size(); ++i) {
-    for (size_t j = i + 1; j < p.views.size(); ++j) {
-      const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
-      if (pc.Broken() || std::min(pc.angle_a, pc.angle_b) < Rad(5.0)) continue;
-      const Rigid a = ToolMotion(p.views[i], p.views[j]);
-      const Rigid b = CameraMotion(p.views[i], p.views[j]);
-      const Vec3 alpha = AxisAngleFromRotation(a.linear());
-      const Vec3 beta = AxisAngleFromRotation(b.linear());
-      h += beta * alpha.transpose();
-      axes.push_back(alpha.normalized());
-      pairs.push_back({a, b});
-    }
-  }
+  ForEachPair(p.views.size(), [&](size_t i, size_t j) {
+    const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
+    if (pc.Broken() || std::min(pc.angle_a, pc.angle_b) < Rad(5.0)) return;
+    const Rigid a = ToolMotion(p.views[i], p.views[j]);
+    const Rigid b = CameraMotion(p.views[i], p.views[j]);
+    const Vec3 alpha = AxisAngleFromRotation(a.linear());
+    const Vec3 beta = AxisAngleFromRotation(b.linear());
+    h += beta * alpha.transpose();
+    axes.push_back(alpha.normalized());
+    pairs.push_back({a, b});
+  });
   double spread = 0;
   for (size_t k = 1; k < axes.size(); ++k) spread = std::max(spread, axes[0].cross(axes[k]).norm());
   if (pairs.size() < 2 || spread < std::sin(Rad(5.0))) return false;
@@ -276,9 +303,8 @@ void DropLoopOutliers(Problem* problem, const ConsistencyOptions& options,
     if (worst_score <= 1.0) return;
     const ViewCount c = CountView(p, std::vector<bool>(p.views.size(), true), worst, options);
     int pitch_compared = 0;
-    for (size_t j = 0; j < p.views.size(); ++j) {
-      if (j != worst)
-        pitch_compared += CheckPair(p.views[worst], p.views[j], options).pitch_compared;
+    for (size_t j : Partners(p.views.size(), worst)) {
+      pitch_compared += CheckPair(p.views[worst], p.views[j], options).pitch_compared;
     }
     std::ostringstream why;
     why << "breaks motion consistency: its loop base_from_tool * X * cam_from_target misses the "
@@ -298,12 +324,10 @@ void DropLoopOutliers(Problem* problem, const ConsistencyOptions& options,
 
 void CheckMotionNotDegenerate(const Problem& p, const std::string& source) {
   std::vector<Vec3> axes;
-  for (size_t i = 0; i < p.views.size(); ++i) {
-    for (size_t j = i + 1; j < p.views.size(); ++j) {
-      const Vec3 aa = AxisAngleFromRotation(ToolMotion(p.views[i], p.views[j]).linear());
-      if (aa.norm() > Rad(2.0)) axes.push_back(aa.normalized());
-    }
-  }
+  ForEachPair(p.views.size(), [&](size_t i, size_t j) {
+    const Vec3 aa = AxisAngleFromRotation(ToolMotion(p.views[i], p.views[j]).linear());
+    if (aa.norm() > Rad(2.0)) axes.push_back(aa.normalized());
+  });
   // The widest angle between two of the axes (as lines), by two sweeps:
   // the axis farthest from the first, then the axis farthest from that one.
   // Linear in the axes (all pairs of them made this quartic in the views:

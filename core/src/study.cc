@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <sstream>
 #include <utility>
 
@@ -165,12 +166,35 @@ StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
   size_t done = 0;
   if (options.progress) options.progress("trials", 0, jobs.size());
   const int n = static_cast<int>(jobs.size());
+  // An exception must not leave the parallel region (that ends the
+  // process): the first is kept, the remaining trials are skipped, and it
+  // is rethrown after the loop.
+  std::exception_ptr failure;
+  bool failure_seen = false;
 #ifdef _OPENMP
   const int threads = options.threads > 0 ? options.threads : omp_get_num_procs();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
 #endif
   for (int k = 0; k < n; ++k) {
-    results[k] = RunTrial(clean, truth, options, jobs[k].first, jobs[k].second, &noise_ms[k]);
+    bool failed = false;
+#ifdef _OPENMP
+#pragma omp atomic read
+#endif
+    failed = failure_seen;
+    if (failed) continue;
+    try {
+      results[k] = RunTrial(clean, truth, options, jobs[k].first, jobs[k].second, &noise_ms[k]);
+    } catch (...) {
+#ifdef _OPENMP
+#pragma omp critical(rwhe_study_failure)
+#endif
+      if (!failure) failure = std::current_exception();
+#ifdef _OPENMP
+#pragma omp atomic write
+#endif
+      failure_seen = true;
+      continue;
+    }
 #ifdef _OPENMP
 #pragma omp critical(rwhe_study_progress)
 #endif
@@ -179,6 +203,7 @@ StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
       if (options.progress) options.progress("trials", done, jobs.size());
     }
   }
+  if (failure) std::rethrow_exception(failure);
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (size_t k = 0; k < jobs.size(); ++k) {
     run.noise_ms += noise_ms[k];
