@@ -1,0 +1,432 @@
+// The catalogue of bad input: each case runs a tool as a user (careless or
+// hostile) would, and asserts the exit code and the one line that names the
+// file or flag and the fix. Exit 2 is the user's mistake; 1 ("internal
+// error") is kept for real bugs, so no case here may end with it, nor with a
+// signal. Cases that must still succeed (exit 0) check what they wrote.
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "rwhe/sim/synthetic.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A bad-input case: `setup` prepares the folder (a valid pose-only dataset is
+// already there: dataset.yaml, robot.txt, cam.txt) and returns the tool's
+// arguments; {D} in them is replaced by the folder.
+struct Case {
+  std::string name;
+  std::string tool;  // binary
+  std::function<std::string(const fs::path& dir)> setup;
+  int code = 2;
+  std::vector<std::string> message;  // parts stderr must contain (exit 2: one line)
+};
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) {
+    s.replace(at, from.size(), to);
+  }
+  return s;
+}
+
+void Write(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// The valid pose-only dataset every case starts from: 8 views with a known X.
+rwhe::Problem Scene() {
+  rwhe::SceneSpec spec;
+  spec.num_views = 8;
+  return rwhe::MakeSyntheticProblem(spec);
+}
+
+// The robot file with view `k`'s pose replaced by `line` (a whole line).
+void ReplaceRobotLine(const fs::path& dir, size_t k, const std::string& line) {
+  std::istringstream in(rwhe_test::ReadFile((dir / "robot.txt").string()));
+  std::string out, l;
+  for (size_t i = 0; std::getline(in, l); ++i) out += (i == k ? line : l) + "\n";
+  Write(dir / "robot.txt", out);
+}
+
+// Runs every case in its own folder, each with its own INFO.
+void RunCases(const std::vector<Case>& cases, const std::string& tag) {
+  const rwhe::Problem scene = Scene();
+  for (const Case& c : cases) {
+    const fs::path dir = rwhe_test::TempDir(tag);
+    rwhe_test::WritePoseOnlyDataset(dir.string(), scene);
+    const std::string args = Replace(c.setup(dir), "{D}", dir.string());
+    const rwhe_test::ToolRun r = rwhe_test::RunTool(c.tool, args);
+    INFO("case: " << c.name << "\nargs: " << args.substr(0, 300)
+                  << "\nstderr: " << r.err.substr(0, 2000));
+    CHECK(r.code == c.code);
+    if (c.code == 2) {
+      CHECK(rwhe_test::CountLines(r.err) == 1);
+      CHECK(r.err.find("internal error") == std::string::npos);
+      CHECK(r.err.size() < 1200);  // never the whole of a huge input echoed back
+    }
+    for (const std::string& part : c.message) {
+      CHECK_THAT(r.err, Catch::Contains(Replace(part, "{D}", dir.string())));
+    }
+    fs::remove_all(dir);
+  }
+}
+
+std::string Dataset() { return "--dataset {D}/dataset.yaml --quiet "; }
+
+}  // namespace
+
+TEST_CASE("bad input catalogue: command-line options", "[catalogue][cli][errors]") {
+  const std::string cal = RWHE_CALIBRATE;
+  const auto args = [](std::string a) { return [a](const fs::path&) { return Dataset() + a; }; };
+  const std::vector<Case> cases = {
+      {"NaN tolerance",
+       cal,
+       args("--consistency-tol nan"),
+       2,
+       {"--consistency-tol", "nan", "finite"}},
+      {"infinite tolerance",
+       cal,
+       args("--consistency-tol inf"),
+       2,
+       {"--consistency-tol", "inf is not a positive finite number"}},
+      {"negative tolerance", cal, args("--consistency-tol -1"), 2, {"--consistency-tol"}},
+      {"NaN subpix fraction", cal, args("--subpix-fraction nan"), 2, {"--subpix-fraction nan"}},
+      {"subpix fraction as words", cal, args("--subpix-fraction half"), 2, {"--subpix-fraction"}},
+      {"empty method list", cal, args("--methods ''"), 2, {"names no method"}},
+      {"method list of commas", cal, args("--methods ,,"), 2, {"names no method"}},
+      {"unknown method",
+       cal,
+       args("--methods opencv.nosuch"),
+       2,
+       {"unknown solver 'opencv.nosuch'"}},
+      {"a 120 KB method name",
+       cal,
+       args("--methods " + std::string(120000, 'x')),
+       2,
+       {"unknown solver 'xxxx", "..."}},
+      {"two folds", cal, args("--folds 2"), 2, {"--folds"}},
+      {"zero threads", cal, args("--threads 0"), 2, {"--threads"}},
+      {"zero iterations", cal, args("--max-iterations 0"), 2, {"--max-iterations"}},
+      {"unknown init", cal, args("--init nosuch"), 2, {"unknown solver 'nosuch'"}},
+      {"unknown flag", cal, args("--bogus"), 2, {"--bogus"}},
+      {"no dataset", cal, [](const fs::path&) { return std::string("--quiet"); }, 2, {"--dataset"}},
+      {"make_dataset NaN square",
+       RWHE_MAKE_DATASET,
+       [](const fs::path& d) { return "--out " + (d / "new").string() + " --square nan"; },
+       2,
+       {"--square nan", "finite"}},
+      {"make_dataset NaN noise",
+       RWHE_MAKE_DATASET,
+       [](const fs::path& d) { return "--out " + (d / "new").string() + " --noise nan"; },
+       2,
+       {"--noise nan"}},
+      {"study NaN pixel sigma",
+       RWHE_STUDY,
+       args("--pixel-sigma nan --trials 1"),
+       2,
+       {"--pixel-sigma"}},
+      {"study NaN in a robot noise option",
+       RWHE_STUDY,
+       args("--trials 1 --robot-noise nan"),
+       2,
+       {"--robot-noise"}},
+  };
+  RunCases(cases, "catalogue_cli");
+}
+
+TEST_CASE("bad input catalogue: output files", "[catalogue][cli][errors][output]") {
+  const std::string cal = RWHE_CALIBRATE;
+  const std::string park = "--methods opencv.park ";
+  std::vector<Case> cases = {
+      {"--json is the manifest",
+       cal,
+       [&](const fs::path&) { return Dataset() + park + "--json {D}/dataset.yaml"; },
+       2,
+       {"--json", "is the dataset manifest", "name another file"}},
+      {"--json is the manifest by another name",
+       cal,
+       [&](const fs::path&) { return Dataset() + park + "--json {D}/./dataset.yaml"; },
+       2,
+       {"is the dataset manifest"}},
+      {"--json is the robot pose file",
+       cal,
+       [&](const fs::path&) { return Dataset() + park + "--json {D}/robot.txt"; },
+       2,
+       {"is the robot pose file"}},
+      {"--json in a missing folder",
+       cal,
+       [&](const fs::path&) { return Dataset() + park + "--json {D}/no/such/out.json"; },
+       2,
+       {"{D}/no/such/out.json", "does not exist"}},
+      {"--json is a folder",
+       cal,
+       [&](const fs::path& d) {
+         fs::create_directory(d / "out.json");
+         return Dataset() + park + "--json {D}/out.json";
+       },
+       2,
+       {"it is a folder"}},
+      {"--json in a read-only folder",
+       cal,
+       [&](const fs::path& d) {
+         fs::create_directory(d / "ro");
+         fs::permissions(d / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+         return Dataset() + park + "--json {D}/ro/out.json";
+       },
+       // root writes anywhere: then the write succeeds
+       getuid() == 0 ? 0 : 2,
+       {}},
+      {"study --csv is the robot pose file",
+       RWHE_STUDY,
+       [&](const fs::path&) { return Dataset() + park + "--trials 1 --csv {D}/robot.txt"; },
+       2,
+       {"--csv", "is the robot pose file"}},
+      {"reproduce --markdown is the manifest",
+       RWHE_REPRODUCE,
+       [&](const fs::path&) { return "--dataset {D}/dataset.yaml --markdown {D}/dataset.yaml"; },
+       2,
+       {"--markdown", "is the dataset manifest"}},
+  };
+  if (fs::exists("/dev/full")) {
+    cases.push_back({"--json to a full disk",
+                     cal,
+                     [&](const fs::path&) { return Dataset() + park + "--json /dev/full"; },
+                     2,
+                     {"cannot write /dev/full", "the disk is full"}});
+  }
+  RunCases(cases, "catalogue_out");
+
+  // The manifest the refused --json named is unchanged, and a good write
+  // leaves the file whole and no temporary file behind.
+  const fs::path dir = rwhe_test::TempDir("catalogue_out_ok");
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), Scene());
+  const std::string before = rwhe_test::ReadFile(manifest);
+  rwhe_test::ToolRun r =
+      rwhe_test::RunTool(cal, "--dataset " + manifest + " --quiet " + park + "--json " + manifest);
+  CHECK(r.code == 2);
+  CHECK(rwhe_test::ReadFile(manifest) == before);
+  r = rwhe_test::RunTool(
+      cal, "--dataset " + manifest + " --quiet " + park + "--json " + (dir / "out.json").string());
+  REQUIRE(r.code == 0);
+  CHECK(nlohmann::json::parse(rwhe_test::ReadFile((dir / "out.json").string()))["results"].size() ==
+        1);
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    CHECK(entry.path().filename().string().find(".tmp") == std::string::npos);
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("bad input catalogue: plugins cannot take the run down", "[catalogue][cli][plugin]") {
+  const std::string cal = RWHE_CALIBRATE;
+  const std::vector<Case> cases = {
+      {"plugin registers an existing name",
+       cal,
+       [](const fs::path&) {
+         return std::string("--list-methods --plugin ") + RWHE_TEST_DUP_PLUGIN;
+       },
+       2,
+       {"registers solver 'opencv.park'", "already registered", "rename it"}},
+      {"plugin that does not exist",
+       cal,
+       [](const fs::path&) { return Dataset() + "--plugin {D}/nosuch.so"; },
+       2,
+       {"cannot load plugin {D}/nosuch.so"}},
+      {"plugin that is not a library",
+       cal,
+       [](const fs::path& d) {
+         Write(d / "fake.so", "not a shared library\n");
+         return Dataset() + "--plugin {D}/fake.so";
+       },
+       2,
+       {"cannot load plugin {D}/fake.so"}},
+  };
+  // {D} is replaced in the message parts too.
+  const rwhe::Problem scene = Scene();
+  for (const Case& c : cases) {
+    const fs::path dir = rwhe_test::TempDir("catalogue_plugin");
+    rwhe_test::WritePoseOnlyDataset(dir.string(), scene);
+    const rwhe_test::ToolRun r =
+        rwhe_test::RunTool(c.tool, Replace(c.setup(dir), "{D}", dir.string()));
+    INFO("case: " << c.name << "\nstderr: " << r.err);
+    CHECK(r.code == c.code);
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+    for (const std::string& part : c.message) {
+      CHECK_THAT(r.err, Catch::Contains(Replace(part, "{D}", dir.string())));
+    }
+    fs::remove_all(dir);
+  }
+
+  // Methods that throw or return NaN fail with the reason; the others and
+  // the JSON carry on.
+  const fs::path dir = rwhe_test::TempDir("catalogue_plugin_bad");
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), scene);
+  const rwhe_test::ToolRun r = rwhe_test::RunTool(
+      cal, "--dataset " + manifest + " --quiet --plugin " + RWHE_TEST_BAD_PLUGIN +
+               " --methods test.throws,opencv.park,test.throws_int,test.nan,ceres.xc1 --json " +
+               (dir / "out.json").string());
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile((dir / "out.json").string()));
+  std::map<std::string, nlohmann::json> by_method;
+  for (const auto& res : j["results"]) by_method[res["method"]] = res;
+  REQUIRE(by_method.size() == 5);
+  CHECK(by_method["test.throws"]["status"] == "failed");
+  CHECK_THAT(by_method["test.throws"]["message"].get<std::string>(),
+             Catch::Contains("threw") && Catch::Contains("deliberate failure"));
+  CHECK(by_method["test.throws_int"]["status"] == "failed");
+  CHECK_THAT(by_method["test.throws_int"]["message"].get<std::string>(),
+             Catch::Contains("not a std::exception"));
+  CHECK(by_method["test.nan"]["status"] == "failed");
+  CHECK_THAT(by_method["test.nan"]["message"].get<std::string>(), Catch::Contains("non-finite"));
+  CHECK(by_method["opencv.park"]["status"] == "ok");
+  CHECK(by_method["ceres.xc1"]["status"] == "ok");  // seeded by the chain root, not by a bad one
+  CHECK(by_method["opencv.park"]["metrics_axzb"]["e_rt_mm"].get<double>() < 1e-6);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("bad input catalogue: datasets, paths and poses", "[catalogue][cli][errors][dataset]") {
+  const std::string cal = RWHE_CALIBRATE;
+  const std::string visp = "--methods visp.handeye,opencv.park ";
+  const std::vector<Case> cases = {
+      {"dataset folder without a manifest",
+       cal,
+       [](const fs::path& d) {
+         fs::create_directory(d / "empty");
+         return std::string("--quiet --dataset {D}/empty");
+       },
+       2,
+       {"{D}/empty", "without a dataset.yaml"}},
+      {"dataset folder with a manifest",
+       cal,
+       [](const fs::path&) { return std::string("--quiet --methods opencv.park --dataset {D}"); },
+       0,
+       {}},
+      {"manifest missing",
+       cal,
+       [](const fs::path&) { return std::string("--quiet --dataset {D}/nosuch.yaml"); },
+       2,
+       {"{D}/nosuch.yaml"}},
+      {"manifest is a symlink loop",
+       cal,
+       [](const fs::path& d) {
+         fs::create_symlink(d / "loop_b.yaml", d / "loop_a.yaml");
+         fs::create_symlink(d / "loop_a.yaml", d / "loop_b.yaml");
+         return std::string("--quiet --dataset {D}/loop_a.yaml");
+       },
+       2,
+       {"loop_a.yaml"}},
+      {"manifest path over NAME_MAX",
+       cal,
+       [](const fs::path&) { return "--quiet --dataset {D}/" + std::string(300, 'n') + ".yaml"; },
+       2,
+       {"nnnn"}},
+      {"manifest is empty",
+       cal,
+       [](const fs::path& d) {
+         Write(d / "dataset.yaml", "");
+         return Dataset();
+       },
+       2,
+       {"dataset.yaml"}},
+      {"manifest is binary garbage",
+       cal,
+       [](const fs::path& d) {
+         Write(d / "dataset.yaml", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR{[:", 20));
+         return Dataset();
+       },
+       2,
+       {"dataset.yaml"}},
+      {"robot pose file missing",
+       cal,
+       [](const fs::path& d) {
+         fs::remove(d / "robot.txt");
+         return Dataset();
+       },
+       2,
+       {"robot.txt"}},
+      {"robot pose file one line short",
+       cal,
+       [](const fs::path& d) {
+         std::string text = rwhe_test::ReadFile((d / "robot.txt").string());
+         text.erase(text.rfind('\n', text.size() - 2) + 1);
+         Write(d / "robot.txt", text);
+         return Dataset();
+       },
+       2,
+       {"robot.txt", "7", "8"}},
+      {"robot pose with NaN",
+       cal,
+       [](const fs::path& d) {
+         ReplaceRobotLine(d, 2, "1 0 0 nan 0 1 0 0 0 0 1 0 0 0 0 1");
+         return Dataset();
+       },
+       2,
+       {"robot.txt"}},
+      {"robot pose not rigid",
+       cal,
+       [](const fs::path& d) {
+         ReplaceRobotLine(d, 2, "2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1");
+         return Dataset();
+       },
+       2,
+       {"robot.txt"}},
+      {"robot translation of 1e100 m (ViSP's GSL SVD aborted)",
+       cal,
+       [&](const fs::path& d) {
+         ReplaceRobotLine(d, 3, "1 0 0 1e100 0 1 0 0 0 0 1 0 0 0 0 1");
+         return Dataset() + visp;
+       },
+       2,
+       {"robot.txt", "m from the origin", "units"}},
+      {"robot units unknown",
+       cal,
+       [](const fs::path& d) {
+         std::string text = rwhe_test::ReadFile((d / "dataset.yaml").string());
+         Write(d / "dataset.yaml",
+               Replace(text, "base_from_tool, units: m}", "base_from_tool, units: km}"));
+         return Dataset();
+       },
+       2,
+       {"units", "km"}},
+      {"robot translations in mm read as m",
+       cal,
+       [](const fs::path& d) {
+         ReplaceRobotLine(d, 1, "1 0 0 850 0 1 0 -120 0 0 1 430 0 0 0 1");
+         return Dataset();
+       },
+       2,
+       {"robot.txt", "look like millimetres", "units: mm"}},
+      {"intrinsics file missing",
+       cal,
+       [](const fs::path&) { return Dataset() + "--intrinsics {D}/nosuch.yaml"; },
+       2,
+       {"{D}/nosuch.yaml"}},
+      {"degenerate motion: rotations about one axis",
+       cal,
+       [](const fs::path& d) {
+         std::string robot, cam;
+         for (int i = 0; i < 6; ++i) {
+           const rwhe::Rigid a =
+               rwhe::MakeRigid(Eigen::AngleAxisd(0.2 * i, rwhe::Vec3::UnitZ()).toRotationMatrix(),
+                               rwhe::Vec3(0.1 * i, 0.05, 0.4));
+           robot += rwhe_test::PoseLine(a);
+           cam += rwhe_test::PoseLine(a.inverse());  // X = Z = identity
+         }
+         Write(d / "robot.txt", robot);
+         Write(d / "cam.txt", cam);
+         return Dataset();
+       },
+       2,
+       {"degenerate robot motion"}},
+  };
+  RunCases(cases, "catalogue_data");
+}
