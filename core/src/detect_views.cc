@@ -6,6 +6,7 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
+#include "rwhe/image_file.h"
 #include "rwhe/prepare.h"
 
 #ifdef _OPENMP
@@ -59,18 +60,14 @@ ImageOutcome DetectImage(const Dataset& dataset, size_t i, const Detector& detec
   ImageOutcome o;
   o.done = true;
   const std::string& file = dataset.image_files[i];
-  const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
-  if (gray.empty()) {
-    o.error = file +
-              ": cannot read the image (not an image file, or unreadable; "
-              "replace it or remove it from 'images' in " +
-              dataset.manifest_path + " together with its line in the pose file)";
-    return o;
-  }
-  if (gray.cols != dataset.image_width || gray.rows != dataset.image_height) {
-    o.error = file + ": image is " + std::to_string(gray.cols) + "x" + std::to_string(gray.rows) +
-              " but image_size in " + dataset.manifest_path + " says " +
-              std::to_string(dataset.image_width) + "x" + std::to_string(dataset.image_height);
+  cv::Mat gray;
+  try {
+    // Size and pixel limit checked from the header before decoding.
+    gray = ReadGrayImage(file, dataset.image_width, dataset.image_height, dataset.manifest_path,
+                         "replace it or remove it from 'images' in " + dataset.manifest_path +
+                             " together with its line in the pose file");
+  } catch (const InputError& e) {
+    o.error = e.what();
     return o;
   }
   const auto start = std::chrono::steady_clock::now();

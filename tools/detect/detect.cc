@@ -27,6 +27,7 @@
 
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
+#include "rwhe/image_file.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -145,11 +146,8 @@ int Run(int argc, char** argv) {
   json results = json::array();
   std::set<std::string> overlay_names;
   for (const std::string& file : images) {
-    if (!fs::is_regular_file(file)) throw rwhe::InputError(file + ": no such image file");
-    const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) {
-      throw rwhe::InputError(file + ": cannot read the image (unreadable or not an image)");
-    }
+    // Folders, devices, cut-short files and the pixel limit checked before decoding.
+    const cv::Mat gray = rwhe::ReadGrayImage(file, 0, 0, source, "");
     const rwhe::Detection det = detector->Detect(gray, board, options);
     json corners = json::array();
     for (size_t i = 0; i < det.ids.size(); ++i) {
