@@ -7,6 +7,7 @@ add_library(rwhe_core SHARED
   src/problem.cc
   src/registry.cc
   src/dataset.cc
+  src/yaml_keys.cc
   src/image_file.cc
   src/metrics.cc
   src/pipeline.cc

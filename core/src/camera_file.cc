@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "rwhe/dataset.h"
+#include "yaml_keys.h"
 
 namespace rwhe {
 
@@ -135,6 +136,32 @@ void NoteSize(KnownCamera* kc, const Fields& f) {
   }
 }
 
+// Camera files come from OpenCV, ROS and ViSP tools that write keys of
+// their own (calibration_time, rectification_matrix, ...), so an unknown
+// key is no error in itself; one that is a near miss of a key read here and
+// not one of the format's own is a typo that would silently drop what it
+// holds (distortion_coeficients: no distortion), and is refused.
+void CheckNearMisses(const Reader& rd, const std::vector<std::string>& keys,
+                     const std::vector<std::string>& read,
+                     const std::vector<std::string>& format_keys) {
+  for (const std::string& key : keys) {
+    if (std::find(read.begin(), read.end(), key) != read.end()) continue;
+    if (std::find(format_keys.begin(), format_keys.end(), key) != format_keys.end()) continue;
+    const std::string near = yaml_keys::Nearest(key, read);
+    if (near.empty()) continue;
+    rd.FailFile("unknown key '" + yaml_keys::Printable(key) + "' (did you mean '" + near +
+                "'? a misspelt key is not read)");
+  }
+}
+
+// The first key given twice in `keys`, or "".
+std::string Repeated(const std::vector<std::string>& keys) {
+  for (size_t i = 0; i < keys.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (keys[i] == keys[j]) return keys[i];
+  return "";
+}
+
 // ---------------------------------------------------------------- OpenCV
 
 int CvSize(const Reader& rd, const cv::FileNode& n, const std::string& field) {
@@ -175,7 +202,26 @@ cv::Mat CvMatrix(const Reader& rd, const cv::FileNode& n, const std::string& fie
   return m;
 }
 
+KnownCamera ReadOpenCvStorage(const Reader& rd, const std::string& text);
+
+// FileStorage asserts (throws cv::Exception) on shapes it does not expect,
+// e.g. fs["key"] on a document that is a list, and its parser can throw
+// std::length_error: one InputError for all.
 KnownCamera ReadOpenCv(const Reader& rd, const std::string& text) {
+  try {
+    return ReadOpenCvStorage(rd, text);
+  } catch (const InputError&) {
+    throw;
+  } catch (const cv::Exception& e) {
+    rd.FailFile("not a readable OpenCV FileStorage camera file (" + e.err + "); " + kAccepted);
+  } catch (const std::exception& e) {
+    // OpenCV 4.6's parser lets std::length_error out of some damaged files.
+    rd.FailFile(std::string("not a readable OpenCV FileStorage camera file (its parser failed: ") +
+                e.what() + "); " + kAccepted);
+  }
+}
+
+KnownCamera ReadOpenCvStorage(const Reader& rd, const std::string& text) {
   const Fields f{"camera_matrix",           "camera_matrix", "camera_matrix",
                  "distortion_coefficients", "image_width",   "image_height"};
   KnownCamera kc;
@@ -187,6 +233,25 @@ KnownCamera ReadOpenCv(const Reader& rd, const std::string& text) {
     rd.FailFile("not a readable OpenCV FileStorage file: " + e.err);
   }
   if (!fs.isOpened()) rd.FailFile("not a readable OpenCV FileStorage file");
+  if (!fs.root().isMap()) {
+    rd.FailFile(
+        "expected keys at the top level (camera_matrix: ..., distortion_coefficients: "
+        "...), as cv::FileStorage writes them");
+  }
+  // FileStorage, like yaml-cpp, keeps the first of two equal keys silently.
+  std::vector<std::string> keys;
+  if (fs.root().isMap()) keys = fs.root().keys();
+  if (const std::string dup = Repeated(keys); !dup.empty()) {
+    rd.FailFile("duplicate key '" + yaml_keys::Printable(dup) +
+                "': only one of them would be read; remove or rename one");
+  }
+  CheckNearMisses(
+      rd, keys, {"camera_matrix", "distortion_coefficients", "image_width", "image_height"},
+      // What OpenCV's calibration sample (and its fisheye variant) writes besides.
+      {"calibration_time", "calibration_Time", "nr_of_frames", "nframes", "board_width",
+       "board_height", "square_size", "marker_size", "aspectRatio", "flags", "flagValue",
+       "fisheye_model", "avg_reprojection_error", "per_view_reprojection_errors",
+       "extrinsic_parameters", "image_points", "grid_points", "nr_of_frames"});
 
   const cv::FileNode kn = fs["camera_matrix"];
   if (kn.empty() || kn.isNone()) {
@@ -272,6 +337,18 @@ int YamlSize(const Reader& rd, const YAML::Node& map, const std::string& key) {
 KnownCamera ReadRos(const Reader& rd, const YAML::Node& root) {
   KnownCamera kc;
   kc.format = "ros";
+  if (const std::string dup = yaml_keys::FindDuplicateKey(root); !dup.empty()) rd.FailFile(dup);
+  std::vector<std::string> keys;
+  for (const auto& kv : root) {
+    if (!kv.first.IsScalar()) rd.FailFile("a key must be a plain name, not a list or mapping");
+    keys.push_back(kv.first.Scalar());
+  }
+  CheckNearMisses(rd, keys,
+                  {"camera_matrix", "distortion_coefficients", "distortion_model", "image_width",
+                   "image_height", "K", "D", "k", "d", "width", "height"},
+                  // The rest of camera_calibration_parsers' file and of CameraInfo.
+                  {"camera_name", "rectification_matrix", "projection_matrix", "header", "R", "P",
+                   "r", "p", "binning_x", "binning_y", "roi"});
   // Two layouts: camera_calibration_parsers' file (camera_matrix: {rows,
   // cols, data}, image_width) and the camera_info message (K, D, width; ROS 2
   // spells them k, d).
@@ -347,6 +424,21 @@ std::string XmlText(const tinyxml2::XMLElement* e, const char* name) {
   return c && c->GetText() ? c->GetText() : "";
 }
 
+// Refuses a second <name> child of e for each of `names`: the reader takes
+// the first, as vpXmlParserCamera does, so a second one would be ignored.
+void CheckSingle(const Reader& rd, const tinyxml2::XMLElement* e, const std::string& where,
+                 const std::vector<const char*>& names) {
+  for (const char* name : names) {
+    const tinyxml2::XMLElement* first = e->FirstChildElement(name);
+    if (first && first->NextSiblingElement(name)) {
+      rd.Fail(where + "/" + name,
+              "given twice (lines " + std::to_string(first->GetLineNum()) + " and " +
+                  std::to_string(first->NextSiblingElement(name)->GetLineNum()) +
+                  "): only the first would be read; remove one");
+    }
+  }
+}
+
 struct VispCamera {
   std::string name;
   int width = 0, height = 0;
@@ -369,6 +461,11 @@ KnownCamera ReadVisp(const Reader& rd, const tinyxml2::XMLElement* root) {
        c = c->NextSiblingElement("camera")) {
     VispCamera vc;
     vc.element = c;
+    CheckSingle(rd, c, "camera", {"name", "image_width", "image_height"});
+    for (const tinyxml2::XMLElement* m = c->FirstChildElement("model"); m;
+         m = m->NextSiblingElement("model")) {
+      CheckSingle(rd, m, "camera/model", {"type", "px", "py", "u0", "v0", "kud", "kdu"});
+    }
     vc.name = XmlText(c, "name");
     const std::string w = XmlText(c, "image_width"), h = XmlText(c, "image_height");
     if (!w.empty()) vc.width = rd.Size(rd.Number(w, "camera/image_width"), "camera/image_width");

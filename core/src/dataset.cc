@@ -9,7 +9,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
+
+#include "rwhe/image_file.h"
+#include "yaml_keys.h"
 
 namespace fs = std::filesystem;
 
@@ -27,7 +31,8 @@ class ManifestReader {
   ManifestReader(std::string path, YAML::Node root) : path_(std::move(path)), root_(root) {}
 
   [[noreturn]] void Fail(const std::string& field, const std::string& what) const {
-    throw InputError(path_ + ": field '" + field + "': " + what);
+    throw InputError(
+        yaml_keys::Printable(path_ + ": field '" + field + "': " + what, std::string::npos));
   }
 
   YAML::Node Get(const YAML::Node& parent, const std::string& parent_name, const std::string& key,
@@ -92,6 +97,42 @@ class ManifestReader {
     return RigidFromMatrix(m);
   }
 
+  // Refuses a key of the mapping `map` (the block `block`, "" for the top
+  // level) that is not in `known`, naming it with its line and suggesting
+  // the nearest known key, else listing them. `hint(key)` may explain a key
+  // that is known elsewhere (another board type, the other setup).
+  template <typename Hint>
+  void CheckKeys(const YAML::Node& map, const std::string& block,
+                 const std::vector<std::string>& known, Hint hint) const {
+    if (!map.IsMap()) return;  // the block's reader says what it expects
+    for (const auto& kv : map) {
+      const int line = yaml_keys::Line(kv.first);
+      const std::string at = path_ + (line > 0 ? ":" + std::to_string(line) : "") + ": ";
+      if (!kv.first.IsScalar()) {
+        throw InputError(at + (block.empty() ? "" : "in '" + block + "': ") +
+                         "a key must be a plain name, not a list or mapping (known keys: " +
+                         yaml_keys::QuotedList(known) + ")");
+      }
+      const std::string key = kv.first.Scalar();
+      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+      const std::string full = yaml_keys::Printable(block.empty() ? key : block + "." + key);
+      const std::string prefix = block.empty() ? "" : block + ".";
+      std::string why = hint(key);
+      if (why.empty()) {
+        const std::string near = yaml_keys::Nearest(key, known);
+        why = near.empty()
+                  ? "known keys" + std::string(block.empty() ? "" : " of '" + block + "'") + ": " +
+                        yaml_keys::QuotedList(known)
+                  : "did you mean '" + prefix + near + "'?";
+      }
+      throw InputError(at + "unknown key '" + full + "' (" + why + ")");
+    }
+  }
+  void CheckKeys(const YAML::Node& map, const std::string& block,
+                 const std::vector<std::string>& known) const {
+    CheckKeys(map, block, known, [](const std::string&) { return std::string(); });
+  }
+
   const std::string& path() const { return path_; }
   const YAML::Node& root() const { return root_; }
 
@@ -122,6 +163,8 @@ std::vector<Rigid> ReadPoseBlock(const ManifestReader& rd, const std::string& di
                                  const std::string& block, const std::string& want,
                                  const std::string& inverse, PoseBlock* out) {
   const YAML::Node node = rd.Get(rd.root(), "", block, true);
+  if (!node.IsMap()) rd.Fail(block, "expected a mapping {file, format, frame, units}");
+  rd.CheckKeys(node, block, {"file", "format", "frame", "units"});
   const std::string file = rd.String(rd.Get(node, block, "file", true), block + ".file");
   const YAML::Node fmt = rd.Get(node, block, "format", false);
   if (fmt.IsDefined() && !fmt.IsNull()) {
@@ -262,6 +305,7 @@ std::string FitCameraToImages(KnownCamera* kc, int width, int height) {
 // The manifest's `camera:` block: inline K/dist or a camera file.
 KnownCamera ReadCameraBlock(const ManifestReader& rd, const YAML::Node& node, const Dataset& d) {
   if (!node.IsMap()) rd.Fail("camera", "expected a mapping with 'K' (and 'dist') or 'file'");
+  rd.CheckKeys(node, "camera", {"K", "dist", "file"});
   const YAML::Node k = node["K"], dist = node["dist"], file = node["file"];
   const bool has_k = k.IsDefined() && !k.IsNull();
   const bool has_file = file.IsDefined() && !file.IsNull();
@@ -272,12 +316,6 @@ KnownCamera ReadCameraBlock(const ManifestReader& rd, const YAML::Node& node, co
     rd.Fail("camera",
             "expected 'K' (with 'dist') or 'file' (a camera file relative to the "
             "manifest)");
-  }
-  for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
-    if (key != "K" && key != "dist" && key != "file") {
-      rd.Fail("camera." + key, "unknown key (expected 'K' and 'dist', or 'file')");
-    }
   }
   KnownCamera kc;
   if (has_file) {
@@ -354,15 +392,65 @@ struct BoardProblem {
   std::string what;
 };
 
-// "" when `v` is a size in metres, 0 < v <= 10 (0 <= v <= 10 with allow_zero).
+// Board sizes are metres whatever the pose files' units: from 0.1 mm (a
+// printed microscope target) to 10 m. Outside that a number is a slip (mm
+// for m) or garbage (1e-300) that would reach the solvers as 0 or infinity.
+constexpr double kMinBoardSize = 1e-4, kMaxBoardSize = 10;
+
+// "" when `v` is a size in metres, kMinBoardSize <= v <= kMaxBoardSize (or
+// 0 <= v <= kMaxBoardSize with allow_zero: a gap).
 std::string SizeProblem(double v, bool allow_zero = false) {
-  if ((v > 0 || (allow_zero && v == 0)) && v <= 10) return "";
-  return std::string("expected a size in metres (") + (allow_zero ? "0 <= " : "0 < ") +
-         "s <= 10), got '" + Num(v) + "'";
+  if (allow_zero) {
+    if (v >= 0 && v <= kMaxBoardSize) return "";
+    return "expected a size in metres (0 <= s <= 10), got '" + Num(v) + "'";
+  }
+  if (v >= kMinBoardSize && v <= kMaxBoardSize) return "";
+  std::string hint;
+  if (v > kMaxBoardSize && v <= 1e4) {
+    hint = " (board sizes are in metres whatever the pose files' units: " + Num(v) + " mm is " +
+           Num(v / 1000) + ")";
+  }
+  return "expected a size in metres (0.0001 <= s <= 10, i.e. 0.1 mm to 10 m), got '" + Num(v) +
+         "'" + hint;
+}
+
+// The most inner corners (chessboard), squares (ChArUco) or tags (AprilTag)
+// a board may have: far above any printed board (a 9x6 chessboard has 54
+// corners, a 12x9 ChArUco 108 squares), and small enough that every count
+// derived from them (4 corners a tag) fits an int.
+constexpr long long kMaxBoardCount = 100000;
+
+// Counts in 64 bits, before anything multiplies them as ints.
+BoardProblem GridProblem(const BoardSpec& b) {
+  const long long cols = b.cols, rows = b.rows;
+  const std::string grid = "[" + std::to_string(b.cols) + ", " + std::to_string(b.rows) + "]";
+  const std::string limit = " (at most " + std::to_string(kMaxBoardCount) + ")";
+  switch (b.type) {
+    case BoardType::kChessboard:
+      if (cols * rows > kMaxBoardCount) {
+        return {"board.inner_corners", grid + " is " + std::to_string(cols * rows) +
+                                           " inner corners, more than any board has" + limit};
+      }
+      return {};
+    case BoardType::kCharuco:
+      if (cols * rows > kMaxBoardCount) {
+        return {"board.squares", grid + " is " + std::to_string(cols * rows) +
+                                     " squares, more than any board has" + limit};
+      }
+      return {};
+    case BoardType::kAprilTag:
+      if (cols * rows > kMaxBoardCount) {
+        return {"board.tags", grid + " is " + std::to_string(cols * rows) +
+                                  " tags, more than any board has" + limit};
+      }
+      return {};
+  }
+  return {};
 }
 
 // The first problem of `b` in the order the manifest's fields are documented.
 BoardProblem FindBoardProblem(const BoardSpec& b) {
+  if (BoardProblem p = GridProblem(b); !p.field.empty()) return p;
   const std::string grid = "[" + std::to_string(b.cols) + ", " + std::to_string(b.rows) + "]";
   switch (b.type) {
     case BoardType::kChessboard:
@@ -447,10 +535,30 @@ BoardProblem FindBoardProblem(const BoardSpec& b) {
 // then BoardSpec's checks (datasets/README.md).
 BoardSpec ReadBoard(const ManifestReader& rd, const YAML::Node& board) {
   BoardSpec b;
+  if (!board.IsMap()) rd.Fail("board", "expected a mapping (type: ..., then the type's fields)");
+  // Every board key first, so that a misspelt 'type' is named as such; then
+  // the keys of the board's type.
+  const std::map<BoardType, std::vector<std::string>> keys{
+      {BoardType::kChessboard, {"type", "inner_corners", "square_size"}},
+      {BoardType::kCharuco, {"type", "squares", "square_size", "marker_size", "dictionary"}},
+      {BoardType::kAprilTag, {"type", "family", "tags", "tag_size", "tag_spacing", "first_id"}}};
+  std::vector<std::string> all;
+  for (const auto& [t, k] : keys)
+    for (const std::string& key : k)
+      if (std::find(all.begin(), all.end(), key) == all.end()) all.push_back(key);
+  rd.CheckKeys(board, "board", all);
   const std::string type = rd.String(rd.Get(board, "board", "type", true), "board.type");
   if (!ParseBoardType(type, &b.type)) {
     rd.Fail("board.type", "expected " + Quoted(BoardSpec::Types()) + ", got '" + type + "'");
   }
+  rd.CheckKeys(board, "board", keys.at(b.type), [&](const std::string& key) {
+    std::vector<std::string> owners;
+    for (const auto& [t, k] : keys)
+      if (std::find(k.begin(), k.end(), key) != k.end()) owners.push_back(BoardTypeName(t));
+    return "a key of " + Quoted(owners) + " boards, not of " + BoardTypeName(b.type) +
+           " boards, whose keys are " + yaml_keys::QuotedList(keys.at(b.type)) +
+           ": remove it or fix board.type";
+  });
   auto get = [&](const std::string& key, bool required) {
     return rd.Get(board, "board", key, required);
   };
@@ -459,6 +567,8 @@ BoardSpec ReadBoard(const ManifestReader& rd, const YAML::Node& board) {
     const std::vector<int> v = rd.IntPair(get(key, true), "board." + key);
     b.cols = v[0];
     b.rows = v[1];
+    const BoardProblem p = GridProblem(b);
+    if (!p.field.empty()) rd.Fail(p.field, p.what);
   };
   auto number = [&](const std::string& key) { return rd.Number(get(key, true), "board." + key); };
   switch (b.type) {
@@ -622,7 +732,7 @@ std::string BoardSpec::Describe() const {
     case BoardType::kAprilTag:
       s << "AprilTag " << family << " grid of " << cols << " x " << rows << " tags of "
         << mm(tag_size) << " (gap " << mm(tag_spacing) << "), ids " << first_id << ".."
-        << first_id + cols * rows - 1;
+        << first_id + static_cast<long long>(cols) * rows - 1;
       break;
   }
   return s.str();
@@ -660,7 +770,16 @@ BoardSpec LoadBoardFile(const std::string& path) {
     throw InputError(path + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping with a 'board:' block");
+  if (const std::string dup = yaml_keys::FindDuplicateKey(root); !dup.empty()) {
+    throw InputError(path + ": " + dup);
+  }
   const ManifestReader rd(path, root);
+  rd.CheckKeys(root, "", {"board", "notes"}, [](const std::string& key) -> std::string {
+    if (key != "images" && key != "robot_poses" && key != "camera_poses" && key != "image_size")
+      return "";
+    return "a board file holds only a 'board:' block (and optional 'notes:'); this looks like a "
+           "dataset manifest: pass it as the dataset instead";
+  });
   return ReadBoard(rd, rd.Get(root, "", "board", true));
 }
 
@@ -853,6 +972,16 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, const std::string& unit
 
 std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
                                 const std::string& units) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::is_directory(st)) {
+    throw InputError(path +
+                     ": is a folder, not a pose file (check the 'file' entry in dataset.yaml)");
+  }
+  if (fs::exists(st) && !fs::is_regular_file(st)) {
+    // /dev/zero or a pipe would be read for ever.
+    throw InputError(path + ": not a regular file (a device, pipe or socket); give a pose file");
+  }
   std::ifstream in(path);
   if (!in) {
     throw InputError(path +
@@ -930,7 +1059,15 @@ Dataset LoadDataset(const std::string& manifest_path) {
     throw InputError(manifest_path + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw InputError(manifest_path + ": expected a YAML mapping at top level");
+  if (const std::string dup = yaml_keys::FindDuplicateKey(root); !dup.empty()) {
+    throw InputError(manifest_path + ": " + dup);
+  }
   const ManifestReader rd(manifest_path, root);
+  // Informative keys are not read; their content is free (datasets/README.md).
+  rd.CheckKeys(root, "",
+               {"name", "setup", "images", "image_size", "robot_poses", "camera_poses", "board",
+                "camera", "ground_truth", "source", "kind", "image_note", "lens_focal_length_mm",
+                "camera_truth", "generator", "notes"});
 
   Dataset d;
   d.manifest_path = manifest_path;
@@ -979,13 +1116,27 @@ Dataset LoadDataset(const std::string& manifest_path) {
       for (size_t i = 0; i < images.size(); ++i) {
         const std::string field = "images[" + std::to_string(i) + "]";
         const fs::path file = fs::path(d.directory) / rd.String(images[i], field);
-        if (!fs::is_regular_file(file)) rd.Fail(field, "image file not found: " + file.string());
+        std::error_code ec;
+        const fs::file_status st = fs::status(file, ec);
+        if (fs::is_directory(st)) {
+          rd.Fail(field, file.string() + " is a folder, not an image file");
+        } else if (fs::exists(st) && !fs::is_regular_file(st)) {
+          rd.Fail(field, file.string() + " is not a regular file (a device, pipe or socket)");
+        } else if (!fs::is_regular_file(st)) {
+          rd.Fail(field, "image file not found: " + file.string());
+        }
         d.image_files.push_back(file.string());
       }
     }
     const std::vector<int> size = rd.IntPair(rd.Get(root, "", "image_size", true), "image_size");
     d.image_width = size[0];
     d.image_height = size[1];
+    if (static_cast<long long>(size[0]) * size[1] > kMaxImagePixels) {
+      rd.Fail("image_size", std::to_string(size[0]) + "x" + std::to_string(size[1]) +
+                                " is more than the limit of " +
+                                std::to_string(kMaxImagePixels / 1000000) +
+                                " megapixels (give the width and height in pixels)");
+    }
     d.board = ReadBoard(rd, rd.Get(root, "", "board", true));
     if (d.image_files.size() != d.base_from_tool.size()) {
       rd.Fail("images", std::to_string(d.image_files.size()) + " images but " +
@@ -1022,6 +1173,14 @@ Dataset LoadDataset(const std::string& manifest_path) {
   if (gt.IsDefined() && !gt.IsNull()) {
     GroundTruth truth;
     const std::string x = HandEyeName(d.setup), z = RobotWorldName(d.setup);
+    if (!gt.IsMap()) rd.Fail("ground_truth", "expected a mapping {" + x + ", " + z + "} or null");
+    const Setup other = d.setup == Setup::kEyeInHand ? Setup::kEyeToHand : Setup::kEyeInHand;
+    rd.CheckKeys(gt, "ground_truth", {x, z}, [&](const std::string& key) -> std::string {
+      if (key != HandEyeName(other) && key != RobotWorldName(other)) return "";
+      return "'" + key + "' is the " + SetupName(other) +
+             " name; with setup: " + SetupName(d.setup) + " the ground truth is '" + x + "' and '" +
+             z + "'";
+    });
     truth.tool_from_cam = rd.Matrix4(rd.Get(gt, "ground_truth", x, true), "ground_truth." + x);
     truth.base_from_target = rd.Matrix4(rd.Get(gt, "ground_truth", z, true), "ground_truth." + z);
     d.ground_truth = truth;

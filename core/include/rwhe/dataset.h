@@ -1,6 +1,7 @@
 // The dataset manifest (dataset.yaml), documented in datasets/README.md.
 // LoadDataset validates every field and throws rwhe::InputError whose message
-// names the file and the field, and says how to fix it.
+// names the file and the field, and says how to fix it. Unknown keys (with
+// the nearest known one suggested) and keys given twice are errors too.
 #pragma once
 
 #include <optional>
@@ -98,8 +99,9 @@ struct BoardSpec {
   // "" when the board is valid, else what is wrong, naming the field as the
   // manifest spells it (datasets/README.md), e.g.
   //   "board.squares: needs at least 3 x 3 squares (...), got [2, 9]".
-  // The checks LoadDataset applies after reading the fields: counts, sizes
-  // (0 < s <= 10 m; tag_spacing may be 0), ChArUco rows odd, markers smaller
+  // The checks LoadDataset applies after reading the fields: counts (in 64
+  // bits: at most 100000 corners, squares or tags), sizes (0.0001 <= s <=
+  // 10 m; tag_spacing 0 <= s <= 10), ChArUco rows odd, markers smaller
   // than squares, the dictionary or family known and large enough, first_id
   // in range. Whether tag_spacing was given at all is the reader's concern.
   std::string Check() const;
