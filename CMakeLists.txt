@@ -11,6 +11,13 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
+# libFuzzer targets of the parsers alone (clang): tests/fuzz/run_fuzz.sh.
+option(RWHE_FUZZ "Build only the parsers' libFuzzer targets (tests/fuzz, clang)" OFF)
+if(RWHE_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 option(RWHE_BUILD_TESTS "Build the test suite" ON)
 
 # Dependencies: Debian 12 packages only (see README).

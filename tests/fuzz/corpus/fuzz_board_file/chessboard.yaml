@@ -1,0 +1,4 @@
+board:
+  type: chessboard
+  inner_corners: [9, 6]
+  square_size: 0.03

@@ -1,0 +1,6 @@
+images: [a.png, b.png, c.png]
+image_size: [80, 60]
+robot_poses: {file: poses.txt, frame: base_from_tool, units: m}
+board: &B {type: chessboard, inner_corners: [9, 6], square_size: 0.03}
+ground_truth: null
+ground_truth: *B

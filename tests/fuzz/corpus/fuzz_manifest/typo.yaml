@@ -1,0 +1,5 @@
+setpu: eye_in_hand
+images: [a.png, b.png, c.png]
+image_size: [80, 60]
+robot_poses: {file: poses.txt, frame: base_from_tool, units: m}
+board: {type: chessboard, inner_corners: [9, 6], squre_size: 0.03}
