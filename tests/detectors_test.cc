@@ -653,6 +653,10 @@ TEST_CASE("ChArUco and AprilTag board fields load and bad ones name the field",
                     "board.squares", "at least 3 x 3");
   CHECK_INPUT_ERROR(load("board: {type: charuco, inner_corners: [11, 8], square_size: 0.06, "
                          "marker_size: 0.045, dictionary: DICT_5X5_100}\n"),
+                    "unknown key 'board.inner_corners'", "a key of 'chessboard' boards",
+                    "'squares'");
+  CHECK_INPUT_ERROR(load("board: {type: charuco, square_size: 0.06, "
+                         "marker_size: 0.045, dictionary: DICT_5X5_100}\n"),
                     "board.squares", "missing");
   CHECK_INPUT_ERROR(load("board: {type: charuco, squares: [12, 9], square_size: 0.06, "
                          "marker_size: 0.06, dictionary: DICT_5X5_100}\n"),

@@ -95,8 +95,8 @@ TEST_CASE("manifest camera block: bad blocks name the field", "[dataset][errors]
                     "field 'camera.K'", "focal lengths must be positive");
   CHECK_INPUT_ERROR(load("camera:\n  dist: [0, 0, 0, 0]\n"), "field 'camera'",
                     "expected 'K' (with 'dist') or 'file'");
-  CHECK_INPUT_ERROR(load(std::string("camera:\n") + kK + "  fx: 600\n"), "field 'camera.fx'",
-                    "unknown key");
+  CHECK_INPUT_ERROR(load(std::string("camera:\n") + kK + "  fx: 600\n"), "unknown key 'camera.fx'",
+                    "'K', 'dist', 'file'");
   CHECK_INPUT_ERROR(load("camera:\n  file: camera.yaml\n  dist: [0, 0, 0, 0]\n"),
                     "field 'camera.dist'", "comes from the camera file");
   CHECK_INPUT_ERROR(load("camera: [600, 600, 320, 240]\n"), "field 'camera'", "expected a mapping");

@@ -774,10 +774,11 @@ BoardSpec LoadBoardFile(const std::string& path) {
     throw InputError(path + ": " + dup);
   }
   const ManifestReader rd(path, root);
-  rd.CheckKeys(root, "", {"board", "notes"}, [](const std::string& key) -> std::string {
+  rd.CheckKeys(root, "", {"board", "name", "notes"}, [](const std::string& key) -> std::string {
     if (key != "images" && key != "robot_poses" && key != "camera_poses" && key != "image_size")
       return "";
-    return "a board file holds only a 'board:' block (and optional 'notes:'); this looks like a "
+    return "a board file holds only a 'board:' block (and optional 'name:', 'notes:'); this looks "
+           "like a "
            "dataset manifest: pass it as the dataset instead";
   });
   return ReadBoard(rd, rd.Get(root, "", "board", true));
