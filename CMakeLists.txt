@@ -12,6 +12,16 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 option(RWHE_BUILD_TESTS "Build the test suite" ON)
+option(RWHE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(RWHE_SANITIZE)
+  # Directory-wide, before the add_subdirectory()s: every target below gets it
+  # (core, sim, plugins, the tools, the tests and the MODULE test plugin).
+  # tools/ci_sanitize.sh builds and runs the suite with it (tests/sanitizers/).
+  set(RWHE_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
+      -fno-sanitize-recover=undefined)
+  add_compile_options(${RWHE_SANITIZE_FLAGS})
+  add_link_options(${RWHE_SANITIZE_FLAGS})
+endif()
 
 # Dependencies: Debian 12 packages only (see README).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
