@@ -30,3 +30,20 @@ target_compile_definitions(rwhe_tests PRIVATE
   RWHE_CALIBRATE="$<TARGET_FILE:calibrate>"
   RWHE_DETECT="$<TARGET_FILE:detect>"
   RWHE_STUDY="$<TARGET_FILE:study>")
+
+# -DRWHE_SANITIZE=ON: every test, and the tools it starts (they inherit the
+# environment), runs with the sanitizer options below; tests/sanitizers/ holds
+# the suppressions (third-party stacks only). The options are prepended, so
+# ones already in the environment win. The test names are known only after
+# discovery, hence a ctest include file that runs after catch's.
+if(RWHE_SANITIZE)
+  set(rwhe_sanitize_env
+    "ASAN_OPTIONS=string_prepend:detect_leaks=1:abort_on_error=1:"
+    "LSAN_OPTIONS=string_prepend:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/lsan.supp:print_suppressions=0:"
+    "UBSAN_OPTIONS=string_prepend:print_stacktrace=1:halt_on_error=1:")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rwhe_tests_sanitize.cmake
+    "if(rwhe_tests_TESTS)\n"
+    "  set_tests_properties(\${rwhe_tests_TESTS} PROPERTIES ENVIRONMENT_MODIFICATION [==[${rwhe_sanitize_env}]==])\n"
+    "endif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/rwhe_tests_sanitize.cmake)
+endif()
