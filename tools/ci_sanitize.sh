@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# CI step after the README's test command: builds rwhe with
+# -DRWHE_SANITIZE=ON (AddressSanitizer + UndefinedBehaviorSanitizer, leaks
+# included) in ./build-asan and runs the test suite under it. The tests pick
+# up tests/sanitizers/lsan.supp themselves (tests/CMakeLists.txt).
+#   tools/ci_sanitize.sh          build + the CI selection (below)
+#   tools/ci_sanitize.sh --all    build + every test
+#   BUILD_DIR=out JOBS=4 tools/ci_sanitize.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+build_dir="${BUILD_DIR:-build-asan}"
+jobs="${JOBS:-2}"
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
+start=$SECONDS
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRWHE_SANITIZE=ON "${launcher[@]}" >/dev/null
+# rwhe_tests depends on the tools and the test plugin it runs; the benchmarks
+# and reproduce are not built.
+cmake --build "$build_dir" -j "$jobs" --target rwhe_tests
+echo "ci_sanitize: build $((SECONDS - start)) s" >&2
+
+# CI selection: every test but the dataset-scale ones, which repeat the
+# code paths of the smaller tests on more data: the reproductions on the
+# shared kuka_* / CS_synthetic_* sets and sim_franka, the study tool's runs,
+# the all-boards generated-dataset matrix, the Monte-Carlo checks and the
+# every-shipped-dataset calibrate run. Under ASan they would take most of the
+# step's time (README, Sanitizers). --all runs them too.
+exclude='^(kuka_[13]|CS_synthetic_[13]|sim_franka|study tool|generated datasets):'
+exclude+='|Monte-Carlo|over seeds and start directions|^rp1_ml (beats|with robot_noise_inverse)'
+exclude+='|every shipped dataset prints'
+[ "${1:-}" = --all ] && exclude=''
+
+start=$SECONDS
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" ${exclude:+-E "$exclude"}
+echo "ci_sanitize: tests $((SECONDS - start)) s" >&2
