@@ -15,7 +15,11 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 
 start=$SECONDS
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRWHE_SANITIZE=ON "${launcher[@]}" >/dev/null
+# -O1 -g1 (line tables: reports still give file:line) compiles in about half
+# the time of RelWithDebInfo's -O2 -g under ASan (opencv_solvers.cc: 24 s of
+# CPU against 45 s; a Release -O3 compile 11 s).
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DRWHE_SANITIZE=ON "${launcher[@]}" >/dev/null
 # rwhe_tests depends on the tools and the test plugin it runs; the benchmarks
 # and reproduce are not built.
 cmake --build "$build_dir" -j "$jobs" --target rwhe_tests
