@@ -49,7 +49,7 @@ TEST_CASE("the KR5 has a spherical wrist and a closed form", "[arm]") {
   CHECK_THAT(why, Catch::Contains("spherical"));
 }
 
-TEST_CASE("every IK solution reproduces its target; the study's targets have 8", "[arm]") {
+TEST_CASE("every IK solution reproduces its target, and the study's targets have 8", "[arm]") {
   const Arm arm = Arm::KukaKr5();
   const DeriveNoiseOptions study;
   REQUIRE(study.targets.size() == 2);

@@ -173,7 +173,7 @@ TEST_CASE("rp1_ml recovers exact data in both noise directions", "[ceres]") {
   }
 }
 
-TEST_CASE("rp1_ml holds an axis of sigma 0 at its mean; all at zero it is rp1", "[ceres]") {
+TEST_CASE("rp1_ml holds an axis of sigma 0 at its mean, and all at zero it is rp1", "[ceres]") {
   SceneSpec spec;
   spec.pixel_noise = 0.3;
   const Problem problem = MakeSyntheticProblem(spec);

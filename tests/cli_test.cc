@@ -208,7 +208,7 @@ TEST_CASE("calibrate: every shipped dataset prints a recommendation with error b
   }
 }
 
-TEST_CASE("calibrate: a robot pose 2.5 mm off is named and dropped; --keep-all-views keeps it",
+TEST_CASE("calibrate: a robot pose 2.5 mm off is named and dropped, and --keep-all-views keeps it",
           "[cli][outliers]") {
   const fs::path dir = rwhe_test::TempDir("cli_outlier");
   rwhe::SceneSpec spec;

@@ -736,7 +736,7 @@ class AnyBoardDetector : public Detector {
 RWHE_REGISTER_DETECTOR(AnyBoardDetector, "test.any_board");
 }  // namespace
 
-TEST_CASE("detector auto is the board's type; a mismatched board type is refused",
+TEST_CASE("detector auto is the board's type, and a mismatched board type is refused",
           "[detector][core]") {
   const BoardSpec charuco = CharucoSpec();
   CHECK(ResolveDetectorName("auto", charuco, "m.yaml") == "charuco");

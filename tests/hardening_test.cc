@@ -98,3 +98,23 @@ TEST_CASE("PrepareProblem: a robot translation of absurd magnitude is an input e
                     "m from the origin");
   fs::remove_all(dir);
 }
+
+TEST_CASE("no test name contains a semicolon (ctest would split it and run nothing)",
+          "[meta]") {
+  // Catch2 v2's test discovery splits names at ';': "A; B" became two ctest
+  // entries that matched no test and passed without running anything.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(RWHE_SOURCE_DIR) / "tests")) {
+    if (e.path().extension() != ".cc") continue;
+    ++files;
+    const std::string text = rwhe_test::ReadFile(e.path().string());
+    for (size_t at = text.find("TEST_CASE(\""); at != std::string::npos;
+         at = text.find("TEST_CASE(\"", at + 1)) {
+      const size_t open = at + 11, close = text.find('"', open);
+      const std::string name = text.substr(open, close - open);
+      INFO(e.path().filename().string() << ": " << name);
+      CHECK(name.find(';') == std::string::npos);
+    }
+  }
+  CHECK(files > 20);
+}

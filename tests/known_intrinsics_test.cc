@@ -210,7 +210,7 @@ TEST_CASE("sim_franka: one camera inline and in every file format gives one X",
   }
 }
 
-TEST_CASE("calibrate --intrinsics gives the manifest block's X; another size is refused",
+TEST_CASE("calibrate --intrinsics gives the manifest block's X, and another size is refused",
           "[camera][pipeline]") {
   const std::string dir = rwhe_test::TempDir("known_intrinsics_cli");
   fs::create_directories(dir + "/bare");

@@ -133,7 +133,7 @@ TEST_CASE("manifest: unknown keys in every block are refused with the nearest kn
   fs::remove_all(dir);
 }
 
-TEST_CASE("manifest: informative keys and notes are accepted; shipped manifests load",
+TEST_CASE("manifest: informative keys and notes are accepted, and shipped manifests load",
           "[parser_hardening][dataset]") {
   const fs::path dir = rwhe_test::TempDir("hard_known");
   const std::string m =

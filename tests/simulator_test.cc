@@ -172,7 +172,7 @@ TEST_CASE("an eye-to-hand dataset loads with its setup and truth, and calibrates
   fs::remove_all(dir);
 }
 
-TEST_CASE("the same options write the same bytes; occluded views keep consistent corners",
+TEST_CASE("the same options write the same bytes, and occluded views keep consistent corners",
           "[simulator]") {
   const fs::path dir = rwhe_test::TempDir("sim_repro");
   GeneratorOptions o = SmallOptions();
@@ -266,7 +266,7 @@ TEST_CASE("make_dataset's requests: board and camera defaults, the output folder
         "make_dataset --out 'a b' --name 'it's' --views 3");
 }
 
-TEST_CASE("make_dataset: same command, same bytes; bad options exit 2 with one line",
+TEST_CASE("make_dataset: same command, same bytes, and bad options exit 2 with one line",
           "[simulator][cli]") {
   const std::string tool = std::string(RWHE_BINARY_DIR) + "/bin/make_dataset";
   if (!fs::exists(tool)) FAIL("build the make_dataset target first: " + tool);
