@@ -58,11 +58,18 @@ void ReplaceRobotLine(const fs::path& dir, size_t k, const std::string& line) {
 }
 
 // Runs every case in its own folder, each with its own INFO.
-void RunCases(const std::vector<Case>& cases, const std::string& tag) {
+// images: the folder holds a copy of datasets/sim_franka (8 images, a
+// camera file) instead of the pose-only dataset.
+void RunCases(const std::vector<Case>& cases, const std::string& tag, bool images = false) {
   const rwhe::Problem scene = Scene();
   for (const Case& c : cases) {
     const fs::path dir = rwhe_test::TempDir(tag);
-    rwhe_test::WritePoseOnlyDataset(dir.string(), scene);
+    if (images) {
+      fs::copy(fs::path(RWHE_SOURCE_DIR) / "datasets" / "sim_franka", dir,
+               fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    } else {
+      rwhe_test::WritePoseOnlyDataset(dir.string(), scene);
+    }
     const std::string args = Replace(c.setup(dir), "{D}", dir.string());
     const rwhe_test::ToolRun r = rwhe_test::RunTool(c.tool, args);
     INFO("case: " << c.name << "\nargs: " << args.substr(0, 300)
@@ -129,6 +136,31 @@ TEST_CASE("bad input catalogue: command-line options", "[catalogue][cli][errors]
        [](const fs::path& d) { return "--out " + (d / "new").string() + " --noise nan"; },
        2,
        {"--noise nan"}},
+      {"make_dataset seed of 2^64",
+       RWHE_MAKE_DATASET,
+       [](const fs::path& d) {
+         return "--out " + (d / "new").string() + " --seed 18446744073709551616";
+       },
+       2,
+       {"--seed", "18446744073709551616 is not a whole number"}},
+      {"make_dataset negative seed",
+       RWHE_MAKE_DATASET,
+       [](const fs::path& d) { return "--out " + (d / "new").string() + " --seed -1"; },
+       2,
+       {"--seed", "-1 is not a whole number"}},
+      {"make_dataset two million views",
+       RWHE_MAKE_DATASET,
+       [](const fs::path& d) { return "--out " + (d / "new").string() + " --views 2000000"; },
+       2,
+       {"--views must be in 1..100000"}},
+      {"make_dataset options that admit no view",
+       RWHE_MAKE_DATASET,
+       [](const fs::path& d) {
+         return "--out " + (d / "new").string() +
+                " --views 2 --width 64 --height 64 --min-distance 0.1 --max-distance 0.1";
+       },
+       2,
+       {"make_dataset:"}},
       {"study NaN pixel sigma",
        RWHE_STUDY,
        args("--pixel-sigma nan --trials 1"),
@@ -429,4 +461,144 @@ TEST_CASE("bad input catalogue: datasets, paths and poses", "[catalogue][cli][er
        {"degenerate robot motion"}},
   };
   RunCases(cases, "catalogue_data");
+}
+
+namespace {
+
+// The manifest in `dir` with `from` replaced by `to` (which must be there).
+void EditManifest(const fs::path& dir, const std::string& from, const std::string& to) {
+  const std::string text = rwhe_test::ReadFile((dir / "dataset.yaml").string());
+  REQUIRE(text.find(from) != std::string::npos);
+  Write(dir / "dataset.yaml", Replace(text, from, to));
+}
+
+// A PNG signature, an IHDR chunk claiming width x height and the IEND
+// chunk: no image data.
+std::string PngHeader(uint32_t width, uint32_t height) {
+  std::string h("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR", 16);
+  for (uint32_t v : {width, height}) {
+    for (int shift = 24; shift >= 0; shift -= 8) h += static_cast<char>((v >> shift) & 0xff);
+  }
+  h += std::string("\x08\x00\x00\x00\x00", 5);           // 8-bit grey
+  h += std::string(4, '\0');                             // CRC (not checked before the size)
+  h += std::string("\0\0\0\0IEND\xae\x42\x60\x82", 12);  // the last chunk
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("bad input catalogue: manifest keys, board sizes and images",
+          "[catalogue][cli][dataset]") {
+  const std::string cal = RWHE_CALIBRATE;
+  const std::string park = "--methods opencv.park ";
+  const std::vector<Case> cases = {
+      {"misspelt top-level key",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "setup: eye_in_hand", "setpu: eye_in_hand");
+         return Dataset() + park;
+       },
+       2,
+       {"dataset.yaml", "unknown key 'setpu'", "did you mean 'setup'?"}},
+      {"misspelt board key",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "square_size:", "sqare_size:");
+         return Dataset() + park;
+       },
+       2,
+       {"sqare_size", "did you mean", "square_size"}},
+      {"duplicate key",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "setup: eye_in_hand", "setup: eye_in_hand\nsetup: eye_to_hand");
+         return Dataset() + park;
+       },
+       2,
+       {"duplicate key 'setup'"}},
+      {"a board of a million by a million corners",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "inner_corners: [9, 6]", "inner_corners: [1000000, 1000000]");
+         return Dataset() + park;
+       },
+       2,
+       {"board.inner_corners", "at most 100000"}},
+      {"square size of 1e-300",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "square_size: 0.025", "square_size: 1e-300");
+         return Dataset() + park;
+       },
+       2,
+       {"square_size", "1e-300"}},
+      {"square size in mm",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "square_size: 0.025", "square_size: 25");
+         return Dataset() + park;
+       },
+       2,
+       {"square_size", "mm"}},
+      {"an image that is a folder",
+       cal,
+       [&](const fs::path& d) {
+         fs::remove(d / "im_03.png");
+         fs::create_directory(d / "im_03.png");
+         return Dataset() + park;
+       },
+       2,
+       {"im_03.png", "is a folder"}},
+      {"an image that is /dev/zero",
+       cal,
+       [&](const fs::path& d) {
+         fs::remove(d / "im_03.png");
+         fs::create_symlink("/dev/zero", d / "im_03.png");
+         return Dataset() + park;
+       },
+       2,
+       {"im_03.png", "not a regular file"}},
+      {"an image of 400 megapixels (not decoded)",
+       cal,
+       [&](const fs::path& d) {
+         Write(d / "im_03.png", PngHeader(20000, 20000));
+         return Dataset() + park;
+       },
+       2,
+       {"im_03.png", "megapixels"}},
+      {"an image of another size than image_size",
+       cal,
+       [&](const fs::path& d) {
+         Write(d / "im_03.png", PngHeader(1, 1));
+         return Dataset() + park;
+       },
+       2,
+       {"im_03.png", "1x1", "image_size"}},
+      {"an image cut short",
+       cal,
+       [&](const fs::path& d) {
+         const std::string png = rwhe_test::ReadFile((d / "im_03.png").string());
+         Write(d / "im_03.png", png.substr(0, png.size() / 2));
+         return Dataset() + park;
+       },
+       2,
+       {"im_03.png", "cut short"}},
+      {"an image that is text",
+       cal,
+       [&](const fs::path& d) {
+         Write(d / "im_03.png", "this is not an image\n");
+         return Dataset() + park;
+       },
+       2,
+       {"im_03.png"}},
+      {"the camera file missing",
+       cal,
+       [&](const fs::path& d) {
+         fs::remove(d / "camera.yaml");
+         return Dataset() + park;
+       },
+       2,
+       {"camera.yaml"}},
+  };
+  RunCases(cases, "catalogue_images", true);
 }

@@ -99,8 +99,7 @@ TEST_CASE("PrepareProblem: a robot translation of absurd magnitude is an input e
   fs::remove_all(dir);
 }
 
-TEST_CASE("no test name contains a semicolon (ctest would split it and run nothing)",
-          "[meta]") {
+TEST_CASE("no test name contains a semicolon (ctest would split it and run nothing)", "[meta]") {
   // Catch2 v2's test discovery splits names at ';': "A; B" became two ctest
   // entries that matched no test and passed without running anything.
   int files = 0;

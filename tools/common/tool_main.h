@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -67,6 +68,22 @@ inline CLI::Validator PositiveFinite() {
         return std::string();
       },
       "POSITIVE");
+}
+
+// A check for an unsigned 64-bit number given in full (CLI11 clamps
+// 2^64 to 2^64 - 1 and wraps -1 round): digits only, at most 2^64 - 1.
+inline CLI::Validator Uint64() {
+  return CLI::Validator(
+      [](std::string& value) {
+        uint64_t v = 0;
+        const char* end = value.data() + value.size();
+        const auto [ptr, ec] = std::from_chars(value.data(), end, v);
+        if (value.empty() || ptr != end || ec != std::errc()) {
+          return value + " is not a whole number from 0 to 18446744073709551615";
+        }
+        return std::string();
+      },
+      "UINT64");
 }
 
 // Parses the command line. Returns -1 to go on, or the exit code to return

@@ -51,6 +51,7 @@ int Run(int argc, char** argv) {
   app.add_option("--name", name, "dataset name (default: the folder's name)");
   app.add_option("--views", g.views, "number of views")->capture_default_str();
   app.add_option("--seed", g.seed, "random seed: poses, occluders and noise")
+      ->check(rwhe_tools::Uint64())
       ->capture_default_str();
   app.add_option("--setup", setup,
                  "eye_in_hand (camera on the tool) or eye_to_hand (camera fixed, board on the "

@@ -250,6 +250,7 @@ int Run(int argc, char** argv) {
   app.add_flag("--hide-noise-model", keep_noise_from_methods,
                "do not tell noise-modelling methods (ceres.rp1_ml) the model the trials use");
   app.add_option("--seed", seed, "trial t at level l draws from (seed, l, t)")
+      ->check(rwhe_tools::Uint64())
       ->capture_default_str();
   app.add_option("--threads", threads, "threads, 0: every core")
       ->check(CLI::Range(0, 4096))
@@ -301,7 +302,9 @@ int Run(int argc, char** argv) {
   derive->add_option("--samples", samples, "joint-noise draws per arm configuration")
       ->check(CLI::Range(1, 100000000))
       ->capture_default_str();
-  derive->add_option("--seed", derive_seed, "seed")->capture_default_str();
+  derive->add_option("--seed", derive_seed, "seed")
+      ->check(rwhe_tools::Uint64())
+      ->capture_default_str();
   derive->add_option("--json", derive_json, "write the derived and published models as JSON");
   app.require_subcommand(0, 1);
   if (const int code = rwhe_tools::Parse(app, argc, argv, "study"); code >= 0) return code;
