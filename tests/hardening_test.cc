@@ -2,6 +2,7 @@
 // thrown inside static initialisers, result files written atomically, an
 // output that would overwrite an input refused, absurd magnitudes refused.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -116,4 +117,29 @@ TEST_CASE("no test name contains a semicolon (ctest would split it and run nothi
     }
   }
   CHECK(files > 20);
+}
+
+TEST_CASE("methods on numbers of absurd magnitude: failed or finite, never an abort or ok NaN",
+          "[core][hardening][solver]") {
+  // PrepareProblem refuses such input; a library user calling RunMethod
+  // directly must still get a result. ViSP's GSL SVD called abort() on
+  // these before its error handler was turned off.
+  rwhe::SceneSpec spec;
+  spec.num_views = 8;
+  rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
+  for (size_t i = 0; i < p.views.size(); ++i) {
+    p.views[i].base_from_tool.translation() *= 1e100;
+  }
+  for (const std::string& method :
+       {"visp.handeye", "opencv.park", "opencv.tsai", "rwhe.li", "ceres.xc1", "ceres.zc1"}) {
+    const rwhe::MethodResult r = rwhe::RunMethod(method, p, std::nullopt);
+    INFO(method << ": " << rwhe::MethodStatusName(r.status) << " " << r.message);
+    if (r.status == rwhe::MethodStatus::kOk) {
+      CHECK(std::isfinite(r.metrics_axzb.e_rt_mm));
+      CHECK(std::isfinite(r.metrics_axxb.e_rR_deg));
+    } else {
+      CHECK(r.status == rwhe::MethodStatus::kFailed);
+      CHECK_FALSE(r.message.empty());
+    }
+  }
 }
