@@ -398,11 +398,11 @@ MethodResult SolveMethodOrThrow(const std::string& name, const Problem& problem,
 
 MethodResult SolveMethod(const std::string& name, const Problem& problem,
                          const SolverOptions& options) {
+  // An unknown name is the caller's mistake, not the method's: it throws.
+  if (!SolverRegistry().Has(name)) SolverRegistry().Create(name);
   std::string why;
   try {
     return SolveMethodOrThrow(name, problem, options);
-  } catch (const std::invalid_argument&) {
-    throw;  // an unknown method name: the caller's mistake, not the method's
   } catch (const std::exception& e) {
     why = std::string("the solver threw an exception: ") + e.what();
   } catch (...) {
