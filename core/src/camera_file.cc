@@ -187,6 +187,14 @@ cv::Mat CvMatrix(const Reader& rd, const cv::FileNode& n, const std::string& fie
             "expected an !!opencv-matrix (rows, cols, dt, data), as cv::FileStorage "
             "writes a cv::Mat");
   }
+  // rows and cols first: a damaged file's huge size would otherwise be
+  // allocated before the data are found to be short (a fuzz finding: 16 GB).
+  const auto small = [](const cv::FileNode& x) {
+    return x.isInt() && static_cast<int>(x) >= 1 && static_cast<int>(x) <= 100;
+  };
+  if (!small(n["rows"]) || !small(n["cols"])) {
+    rd.Fail(field, "the !!opencv-matrix's rows and cols must be whole numbers from 1 to 100");
+  }
   try {
     n >> m;
   } catch (const cv::Exception& e) {
