@@ -381,13 +381,15 @@ MethodResult SolveMethodOrThrow(const std::string& name, const Problem& problem,
     return r;
   }
   r.base_from_target_estimated = traits.estimates_base_from_target && estimate.base_from_target;
+  if (estimate.refined_camera) {
+    if (const std::string why = estimate.refined_camera->CheckModel(); !why.empty()) {
+      r.status = MethodStatus::kFailed;
+      r.message = "solver returned an unusable camera: " + why;
+      return r;
+    }
+  }
   if (!estimate.base_from_target) {
     estimate.base_from_target = AverageBaseFromTarget(problem, estimate.tool_from_cam);
-  }
-  if (estimate.refined_camera && !estimate.refined_camera->CheckModel().empty()) {
-    r.status = MethodStatus::kFailed;
-    r.message = "solver returned an unusable camera: " + estimate.refined_camera->CheckModel();
-    return r;
   }
   r.estimate = estimate;
   r.status = MethodStatus::kOk;

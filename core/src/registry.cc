@@ -28,12 +28,13 @@ void LoadPlugin(const std::string& path) {
     throw InputError("cannot load plugin " + path + ": " + (why ? why : "unknown reason"));
   }
   std::string taken;
-  for (const std::string& n : SolverRegistry().TakeConflicts()) {
-    taken += std::string(taken.empty() ? "" : ", ") + "solver '" + n + "'";
-  }
-  for (const std::string& n : DetectorRegistry().TakeConflicts()) {
-    taken += std::string(taken.empty() ? "" : ", ") + "detector '" + n + "'";
-  }
+  const auto add = [&taken](auto& registry) {
+    for (const std::string& n : registry.TakeConflicts()) {
+      taken += (taken.empty() ? "" : ", ") + registry.kind() + " '" + n + "'";
+    }
+  };
+  add(SolverRegistry());
+  add(DetectorRegistry());
   if (!taken.empty()) {
     throw InputError("plugin " + path + " registers " + taken +
                      ", already registered by rwhe or an earlier --plugin: rename it in the "
