@@ -69,7 +69,8 @@ TEST_CASE("study: a noise-free trial reproduces the clean problem", "[study]") {
   }
 }
 
-TEST_CASE("study: pixel noise has the asked sigma, and robot noise is N * base_from_tool", "[study]") {
+TEST_CASE("study: pixel noise has the asked sigma, and robot noise is N * base_from_tool",
+          "[study]") {
   rwhe::Problem clean = Scene(30);
   // A lens with distortion, and the raw corners it would have detected.
   clean.camera->dist = {-0.1, 0.02, 0.001, -0.0005};

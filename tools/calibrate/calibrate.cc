@@ -32,7 +32,6 @@ using rwhe_calibrate::CameraLine;
 using rwhe_calibrate::PrintRecommendation;
 using rwhe_calibrate::PrintTable;
 using rwhe_tools::MakeProgress;
-using rwhe_tools::SplitList;
 
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe calibrate: robot-world / hand-eye calibration of a dataset"};
@@ -117,23 +116,7 @@ int Run(int argc, char** argv) {
     std::fprintf(stderr, "calibrate: --dataset PATH/dataset.yaml is required (see --help)\n");
     return 2;
   }
-  std::vector<std::string> methods =
-      methods_arg == "all" ? rwhe::SolverRegistry().Names() : SplitList(methods_arg);
-  if (methods.empty()) {
-    throw rwhe::InputError("--methods '" + methods_arg +
-                           "' names no method: give all, or names from --list-methods");
-  }
-  for (const std::string& m : methods) {
-    if (!rwhe::SolverRegistry().Has(m)) {
-      rwhe::SolverRegistry().Create(m);  // throws with the list of known names
-    }
-  }
-  for (size_t k = methods.size(); k-- > 0;) {  // a name given twice runs once, where first given
-    if (std::find(methods.begin(), methods.begin() + static_cast<long>(k), methods[k]) !=
-        methods.begin() + static_cast<long>(k)) {
-      methods.erase(methods.begin() + static_cast<long>(k));
-    }
-  }
+  std::vector<std::string> methods = rwhe_tools::ExpandMethods(methods_arg);
   if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
     rwhe::DetectorRegistry().Create(detector);  // throws with the list of known names
   }

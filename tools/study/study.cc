@@ -36,26 +36,6 @@ namespace {
 
 using rwhe_study::json;
 
-std::vector<std::string> ExpandMethods(const std::string& arg) {
-  std::vector<std::string> out;
-  for (const std::string& item : rwhe_tools::SplitList(arg)) {
-    if (item == "all") {
-      for (const std::string& m : rwhe::SolverRegistry().Names()) out.push_back(m);
-    } else if (item == "study") {
-      for (const std::string& m : rwhe::StudyMethods()) out.push_back(m);
-    } else {
-      if (!rwhe::SolverRegistry().Has(item)) rwhe::SolverRegistry().Create(item);  // throws
-      out.push_back(item);
-    }
-  }
-  std::vector<std::string> unique;
-  for (const std::string& m : out) {
-    if (std::find(unique.begin(), unique.end(), m) == unique.end()) unique.push_back(m);
-  }
-  if (unique.empty()) throw rwhe::InputError("--methods names no method (see --help)");
-  return unique;
-}
-
 std::vector<double> ParseSigmas(const std::string& arg) {
   std::vector<double> out;
   for (const std::string& item : rwhe_tools::SplitList(arg)) {
@@ -329,7 +309,7 @@ int Run(int argc, char** argv) {
     return 2;
   }
   rwhe::StudyOptions options;
-  options.methods = ExpandMethods(methods_arg);
+  options.methods = rwhe_tools::ExpandMethods(methods_arg);
   options.trials = trials;
   options.pixel_sigmas = ParseSigmas(sigmas_arg);
   options.seed = seed;
