@@ -28,6 +28,15 @@ if(RWHE_SANITIZE)
       -fno-sanitize-recover=undefined)
   add_compile_options(${RWHE_SANITIZE_FLAGS})
   add_link_options(${RWHE_SANITIZE_FLAGS})
+  # Eigen 3.4 falls back to its own aligned malloc (an offset byte before each
+  # block) when __SANITIZE_ADDRESS__ is defined, while Debian's libceres,
+  # built without ASan, allocates with plain malloc: a matrix that libceres
+  # allocates and our code frees (ceres::GradientChecker::ProbeResults) is then
+  # freed at the wrong address, a heap-buffer-overflow report in
+  # handmade_aligned_free. glibc's and ASan's malloc both return 16-byte
+  # aligned blocks on x86-64 (Eigen's own assumption without ASan), so keep
+  # one allocator on both sides of the boundary.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # Dependencies: Debian 12 packages only (see README).
