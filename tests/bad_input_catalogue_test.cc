@@ -524,6 +524,15 @@ TEST_CASE("bad input catalogue: manifest keys, board sizes and images",
        },
        2,
        {"board.inner_corners", "at most 100000"}},
+      {"a board too fine for the image (refused before any detection)",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "inner_corners: [9, 6]", "inner_corners: [300, 300]");
+         return Dataset() + park + "--sb";
+       },
+       2,
+       {"dataset.yaml", "board.inner_corners", "board's 301 x 301 squares", "640 x 480 image",
+        "4 x 4 pixels"}},
       {"square size of 1e-300",
        cal,
        [&](const fs::path& d) {

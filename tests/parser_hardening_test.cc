@@ -297,6 +297,36 @@ TEST_CASE("board sizes are counted in 64 bits and limited", "[parser_hardening][
   fs::remove_all(dir);
 }
 
+TEST_CASE("a board whose cells cannot get 4 x 4 pixels of the image is refused",
+          "[parser_hardening][board]") {
+  // Before: handed to the detector, which spent seconds per image
+  // (findChessboardCornersSB: about 3.5 s on 640 x 480) to find nothing.
+  BoardSpec board = rwhe_test::TestBoard("chessboard");
+  board.cols = 9;
+  board.rows = 6;
+  CHECK(board.CheckFitsImage(640, 480).empty());
+  CHECK(board.CheckFitsImage(0, 0).empty());  // no image size known: no verdict
+  // 160 x 120 cells of 4 x 4 pixels fill 640 x 480 exactly; one more row does not fit.
+  board.cols = 159;
+  board.rows = 119;
+  CHECK(board.CheckFitsImage(640, 480).empty());
+  board.rows = 120;
+  CHECK_THAT(board.CheckFitsImage(640, 480),
+             Catch::StartsWith("board.inner_corners: the board's 160 x 121 squares cannot be "
+                               "seen whole in a 640 x 480 image"));
+  BoardSpec charuco = rwhe_test::TestBoard("charuco");
+  charuco.cols = 161;
+  charuco.rows = 121;
+  CHECK_THAT(charuco.CheckFitsImage(640, 480),
+             Catch::StartsWith("board.squares: the board's 161 x 121 squares"));
+  BoardSpec tags = rwhe_test::TestBoard("apriltag");
+  tags.cols = tags.rows = 300;
+  CHECK_THAT(tags.CheckFitsImage(640, 480),
+             Catch::StartsWith("board.tags: the board's 300 x 300 tags"));
+  tags.cols = tags.rows = 100;
+  CHECK(tags.CheckFitsImage(640, 480).empty());
+}
+
 // ---------------------------------------------------------------- 4. images
 
 TEST_CASE("images: the header's size is checked before decoding", "[parser_hardening][image]") {

@@ -641,6 +641,23 @@ std::string BoardSpec::Check() const {
   return problem.field.empty() ? "" : problem.field + ": " + problem.what;
 }
 
+std::string BoardSpec::CheckFitsImage(int width, int height) const {
+  constexpr long long kMinCellPixels = 4 * 4;
+  const SquareGrid squares = Squares();
+  const bool tags = type == BoardType::kAprilTag;
+  const long long across = tags ? cols : squares.cols, down = tags ? rows : squares.rows;
+  if (width <= 0 || height <= 0 || across <= 0 || down <= 0) return "";
+  if (across * down * kMinCellPixels <= static_cast<long long>(width) * height) return "";
+  const char* field = type == BoardType::kChessboard ? "board.inner_corners"
+                      : tags                         ? "board.tags"
+                                                     : "board.squares";
+  return std::string(field) + ": the board's " + std::to_string(across) + " x " +
+         std::to_string(down) + (tags ? " tags" : " squares") + " cannot be seen whole in a " +
+         std::to_string(width) + " x " + std::to_string(height) +
+         " image: each would get under 4 x 4 pixels even if the board filled the image (" +
+         Describe() + "); check the counts against the printed board";
+}
+
 int BoardSpec::NumCorners() const {
   switch (type) {
     case BoardType::kChessboard:

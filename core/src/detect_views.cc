@@ -82,6 +82,9 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
   DetectionResult out;
   if (!dataset.HasImages() || !dataset.board) return out;
   const BoardSpec& board = *dataset.board;
+  // image_size is required with images; every image is checked against it.
+  const std::string misfit = board.CheckFitsImage(dataset.image_width, dataset.image_height);
+  if (!misfit.empty()) throw InputError(dataset.manifest_path + ": " + misfit);
   const std::string detector_name =
       ResolveDetectorName(options.detector, board, dataset.manifest_path);
   const std::unique_ptr<Detector> detector = DetectorRegistry().Create(detector_name);

@@ -106,6 +106,14 @@ struct BoardSpec {
   // in range. Whether tag_spacing was given at all is the reader's concern.
   std::string Check() const;
 
+  // "" when the board, seen whole, can give each of its squares (tags for
+  // AprilTag grids) at least 4 x 4 pixels of a width x height image, else
+  // why not: "board.inner_corners: the board's 301 x 301 squares cannot be
+  // seen whole in a 640 x 480 image ...". No detector finds a board whose
+  // cells get fewer pixels even when the board fills the image, and
+  // cv::findChessboardCornersSB takes seconds per image to give up on one.
+  std::string CheckFitsImage(int width, int height) const;
+
   // The board types' names (BoardTypeName of each), for messages.
   static const std::vector<std::string>& Types();
 };
