@@ -106,6 +106,12 @@ TEST_CASE("chain loops and unknown roots are refused", "[core][chain]") {
   options.init = "opencv.nosuch";
   CHECK_THROWS_WITH(RunMethods({"test.echo1"}, p, std::nullopt, options),
                     Catch::Contains("unknown solver 'opencv.nosuch'"));
+  // Closed-form methods alone need no root: a program that links only the
+  // OpenCV solvers runs them with the default init (rwhe.shah) unknown to it.
+  // Before, the unknown root was refused whatever the methods.
+  const std::vector<MethodResult> closed = RunMethods({"opencv.park"}, p, std::nullopt, options);
+  REQUIRE(closed.size() == 1);
+  CHECK(closed[0].status == rwhe::MethodStatus::kOk);
 }
 
 TEST_CASE("the chain's levels on 2 threads give the results of 1", "[core][chain]") {

@@ -566,7 +566,13 @@ class ChainRunner {
 std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, const Problem& problem,
                                      const std::optional<GroundTruth>& truth,
                                      const RunOptions& options, const ProgressFn& progress) {
-  if (!options.init.empty() && !SolverRegistry().Has(options.init)) {
+  // The chain's root is needed (and must be known) only when an iterative
+  // method is asked for: closed-form methods alone run without it, e.g. in a
+  // program that links one solver plugin.
+  const bool seeded = std::any_of(names.begin(), names.end(), [](const std::string& name) {
+    return SolverRegistry().Create(name)->Traits().needs_initial_guess;
+  });
+  if (seeded && !options.init.empty() && !SolverRegistry().Has(options.init)) {
     SolverRegistry().Create(options.init);  // throws, listing the known names
   }
   ChainRunner runner(problem, truth, options);
