@@ -9,6 +9,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Installed binaries find the installed libraries beside them: the tools in
+# bin/ look in ../lib, the plugins library in its own folder.
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}" "$ORIGIN")
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 # libFuzzer targets of the parsers alone (clang): tests/fuzz/run_fuzz.sh.
@@ -56,6 +60,35 @@ find_package(apriltag 3 REQUIRED)
 add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(tools)
+
+# Installable (cmake --install build --prefix P): the libraries, the headers,
+# the tools, and a package config with which find_package(rwhe) gives
+# rwhe::core, rwhe::plugins (every built-in method and detector) and
+# rwhe::sim. tests/consumer builds a project outside the tree against it.
+include(CMakePackageConfigHelpers)
+install(TARGETS rwhe_core rwhe_sim rwhe_plugins EXPORT rwheTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS calibrate detect make_dataset study reproduce
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY core/include/rwhe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT rwheTargets NAMESPACE rwhe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake.in [=[
+@PACKAGE_INIT@
+include(CMakeFindDependencyMacro)
+find_dependency(Eigen3 NO_MODULE)
+find_dependency(OpenCV COMPONENTS core)
+include("${CMAKE_CURRENT_LIST_DIR}/rwheTargets.cmake")
+]=])
+configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rwheConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/rwheConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)
 
 if(RWHE_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)

@@ -24,18 +24,20 @@ add_library(rwhe_core SHARED
   src/recommend.cc
   src/pose_advice.cc
   src/output_file.cc
+  src/version.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_compile_features(rwhe_core PUBLIC cxx_std_17)
+target_compile_definitions(rwhe_core PRIVATE RWHE_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(rwhe_core
   PUBLIC Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp tinyxml2::tinyxml2
           OpenMP::OpenMP_CXX  # study.cc runs trials, holdout.cc folds in parallel
           ${CMAKE_DL_LIBS})  # registry.cc: LoadPlugin
-set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
 
 # rwhe::sim: scenes with a known answer (sim/synthetic.cc), the ray-cast
@@ -59,28 +61,3 @@ target_link_libraries(rwhe_sim
 set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)
-
-# Installable: find_package(rwhe) gives rwhe::rwhe_core and rwhe::sim.
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
-install(TARGETS rwhe_core rwhe_sim EXPORT rwheTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/rwhe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT rwheTargets NAMESPACE rwhe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake.in [=[
-@PACKAGE_INIT@
-include(CMakeFindDependencyMacro)
-find_dependency(Eigen3 NO_MODULE)
-find_dependency(OpenCV COMPONENTS core)
-include("${CMAKE_CURRENT_LIST_DIR}/rwheTargets.cmake")
-]=])
-configure_package_config_file(${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake.in
-  ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rwheConfigVersion.cmake
-  COMPATIBILITY SameMinorVersion)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rwheConfig.cmake
-  ${CMAKE_CURRENT_BINARY_DIR}/rwheConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)

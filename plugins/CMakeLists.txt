@@ -19,3 +19,18 @@ function(rwhe_link_plugins target)
     target_link_libraries(${target} PRIVATE ${p})
   endforeach()
 endfunction()
+
+# rwhe::plugins, for programs outside the tree: the same objects in one shared
+# library (the tools link the objects themselves, above). A program linking
+# it also compiles link_builtin_plugins.cc, whose reference to the library
+# keeps it needed under --as-needed: its registrars run when it loads.
+add_library(rwhe_plugins SHARED builtin_plugins.cc)
+add_library(rwhe::plugins ALIAS rwhe_plugins)
+target_link_libraries(rwhe_plugins PUBLIC rwhe::core PRIVATE ${RWHE_PLUGIN_TARGETS})
+target_sources(rwhe_plugins INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/link_builtin_plugins.cc>
+  $<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_DATADIR}/rwhe/link_builtin_plugins.cc>)
+install(FILES link_builtin_plugins.cc DESTINATION ${CMAKE_INSTALL_DATADIR}/rwhe)
+set_target_properties(rwhe_plugins PROPERTIES OUTPUT_NAME rwhe_plugins EXPORT_NAME plugins
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(rwhe_plugins PRIVATE -Wall -Wextra)

@@ -41,6 +41,16 @@ target_compile_definitions(rwhe_tests PRIVATE
   RWHE_DETECT="$<TARGET_FILE:detect>"
   RWHE_STUDY="$<TARGET_FILE:study>")
 
+# An outside project against an installed rwhe (tests/consumer): installs
+# this build into a scratch prefix in the build tree, builds the consumer
+# with find_package(rwhe) and runs it and the installed calibrate.
+add_dependencies(rwhe_tests rwhe_plugins)
+add_test(NAME "install: an outside project finds rwhe, sees every method and calibrates"
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+
 # -DRWHE_SANITIZE=ON: every test, and the tools it starts (they inherit the
 # environment), runs with the sanitizer options below; tests/sanitizers/ holds
 # the suppressions (third-party stacks only). The options are prepended, so

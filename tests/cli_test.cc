@@ -1,16 +1,15 @@
 // tools/calibrate as a user runs it: exit codes, one-line errors, JSON, and
 // a solver plugin loaded at run time.
 #include <catch2/catch.hpp>
-
-#include <nlohmann/json.hpp>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "rwhe/sim/synthetic.h"
+#include "rwhe/version.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
@@ -272,4 +271,26 @@ TEST_CASE("calibrate --timings: every stage's wall time and peak RSS on stderr a
   CHECK_THAT(r.err, Catch::Contains(" MB"));
   CHECK(j["results"][1]["holdout"]["time_ms"].get<double>() > 0);
   fs::remove_all(dir);
+}
+
+TEST_CASE("every tool prints its version, and --help shows the options' defaults",
+          "[cli][version]") {
+  // Before: no --version ("The following argument was not expected"), and
+  // --help showed no default but where a tool asked for it option by option.
+  for (const char* tool :
+       {RWHE_CALIBRATE, RWHE_DETECT, RWHE_MAKE_DATASET, RWHE_STUDY, RWHE_REPRODUCE}) {
+    const std::string name = fs::path(tool).filename().string();
+    INFO(name);
+    const rwhe_test::ToolRun version = rwhe_test::RunTool(tool, "--version");
+    CHECK(version.code == 0);
+    CHECK(version.out == name + " " + rwhe::Version() + " (rwhe)\n");
+  }
+  CHECK(std::string(rwhe::Version()) == "0.1.0");
+  const rwhe_test::ToolRun help = rwhe_test::RunTool(RWHE_CALIBRATE, "--help");
+  CHECK(help.code == 0);
+  CHECK_THAT(help.out, Catch::Contains("--methods TEXT=all"));
+  CHECK_THAT(help.out, Catch::Contains("--init TEXT=rwhe.shah"));
+  CHECK_THAT(help.out, Catch::Contains("=10"));  // --folds
+  CHECK_THAT(help.out, Catch::Contains("--version"));
+  CHECK_THAT(help.out, !Catch::Contains("=[]"));  // an empty list shows no default
 }

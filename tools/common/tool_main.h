@@ -35,6 +35,7 @@
 #include "rwhe/prepare.h"
 #include "rwhe/solver.h"
 #include "rwhe/study.h"
+#include "rwhe/version.h"
 
 namespace rwhe_tools {
 
@@ -89,13 +90,28 @@ inline CLI::Validator Uint64() {
       "UINT64");
 }
 
-// Parses the command line. Returns -1 to go on, or the exit code to return
-// at once: 0 after --help, 2 after a bad option (reported on one line),
-// including a number that is not finite.
+// Every option's default (the value bound before parsing) in --help.
+inline void ShowDefaults(CLI::App& app) {
+  for (CLI::Option* o : app.get_options()) {
+    if (o->get_type_size() == 0 || !o->get_default_str().empty()) continue;  // flags
+    o->capture_default_str();
+    if (o->get_default_str() == "[]") o->default_str("");  // an empty list: no default shown
+  }
+  for (CLI::App* sub : app.get_subcommands({})) ShowDefaults(*sub);
+}
+
+// Parses the command line, with --version ("calibrate 0.1.0 (rwhe)") and the
+// options' defaults in --help. Returns -1 to go on, or the exit code to
+// return at once: 0 after --help or --version, 2 after a bad option
+// (reported on one line), including a number that is not finite.
 inline int Parse(CLI::App& app, int argc, char** argv, const char* tool) {
+  app.set_version_flag("--version", std::string(tool) + " " + rwhe::Version() + " (rwhe)");
+  ShowDefaults(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "%s: %s (see --help)\n", tool, e.what());
