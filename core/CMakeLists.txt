@@ -25,6 +25,7 @@ add_library(rwhe_core SHARED
   src/pose_advice.cc
   src/output_file.cc
   src/version.cc
+  src/ros_export.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC

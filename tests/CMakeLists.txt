@@ -8,7 +8,8 @@ if(RWHE_TEST_EXCLUDE)
   list(FILTER RWHE_TEST_SOURCES EXCLUDE REGEX "${RWHE_TEST_EXCLUDE}")
 endif()
 add_executable(rwhe_tests test_main.cc test_util.cc ${RWHE_TEST_SOURCES})
-target_link_libraries(rwhe_tests PRIVATE rwhe::core Catch2::Catch2 nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_calib3d)
+target_link_libraries(rwhe_tests PRIVATE rwhe::core Catch2::Catch2 nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_calib3d
+                      yaml-cpp)  # ros_export_test.cc reads the YAML back
 # detectors_test.cc draws ChArUco boards and AprilTag grids with the libraries' own patterns.
 target_link_libraries(rwhe_tests PRIVATE opencv_aruco apriltag::apriltag apriltag::apriltag-utils)
 target_include_directories(rwhe_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -26,11 +27,20 @@
 
 namespace {
 
+// Two output paths (which need not exist yet) naming one file.
+bool OutputsAreOneFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  const std::filesystem::path pa = std::filesystem::weakly_canonical(a, ec);
+  const std::filesystem::path pb = std::filesystem::weakly_canonical(b, ec);
+  return !ec && pa == pb;
+}
+
 using nlohmann::json;
 using rwhe_calibrate::CalibrationJson;
 using rwhe_calibrate::CameraLine;
 using rwhe_calibrate::PrintRecommendation;
 using rwhe_calibrate::PrintTable;
+using rwhe_calibrate::WriteRos;
 using rwhe_tools::MakeProgress;
 
 int Run(int argc, char** argv) {
@@ -46,6 +56,7 @@ int Run(int argc, char** argv) {
   bool keep_all_views = false, no_holdout = false, timings = false;
   int folds = 10;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::string ros_path, frames_spec, export_method;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--intrinsics", intrinsics,
                  "known camera (OpenCV YAML/XML, ROS camera_info YAML or ViSP XML): Zhang "
@@ -94,6 +105,16 @@ int Run(int argc, char** argv) {
                  "threads for the image detection, the solves and the held-out folds (default: all "
                  "cores)")
       ->check(CLI::Range(1, 1024));
+  app.add_option("--ros", ros_path,
+                 "write the result as easy_handeye's calibration YAML to this file and print the "
+                 "static_transform_publisher commands (ROS 1, ROS 2) and a URDF joint");
+  app.add_option(
+      "--frames", frames_spec,
+      "ROS frame names for --ros, e.g. base=base_link,tool=tool0,cam=camera_optical_frame,"
+      "target=calib_target (the defaults); cam is the camera's optical frame (z along the "
+      "optical axis, x right, y down), not a driver's camera_link");
+  app.add_option("--method", export_method,
+                 "the method whose result --ros exports (default: the recommended one)");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
 
   if (folds == 1 || folds == 2) {
@@ -129,6 +150,19 @@ int Run(int argc, char** argv) {
   std::vector<std::pair<std::string, std::string>> inputs = rwhe::DatasetInputs(dataset);
   inputs.emplace_back("--intrinsics file", intrinsics);
   rwhe::CheckOutputIsNotInput("--json", json_path, inputs);
+  rwhe::CheckOutputIsNotInput("--ros", ros_path, inputs);
+  if (!json_path.empty() && !ros_path.empty() && OutputsAreOneFile(json_path, ros_path)) {
+    throw rwhe::InputError("--json and --ros name the same file, " + ros_path +
+                           ": give each its own");
+  }
+  const rwhe::RosFrames frames = rwhe::ParseRosFrames(frames_spec);
+  if (!export_method.empty()) {
+    if (ros_path.empty()) throw rwhe::InputError("--method chooses what --ros exports: give --ros");
+    if (std::find(methods.begin(), methods.end(), export_method) == methods.end()) {
+      throw rwhe::InputError("--method " + export_method +
+                             " is not among the methods run (--methods): add it there");
+    }
+  }
   rwhe::PrepareOptions prep;
   prep.detector = detector;
   prep.detector_options.use_sb = use_sb;
@@ -206,6 +240,9 @@ int Run(int argc, char** argv) {
   std::printf("\n");
   for (const std::string& line : rwhe::PoseAdviceLines(advice)) std::printf("%s\n", line.c_str());
 
+  if (!ros_path.empty()) {
+    WriteRos(ros_path, export_method, results, recommendation, dataset.setup, frames);
+  }
   if (!json_path.empty()) {
     const auto output_start = rwhe_tools::StageTimer::Clock::now();
     json j = CalibrationJson(dataset, data, results, recommendation, screen, advice);

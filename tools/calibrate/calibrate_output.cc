@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "rwhe/output_file.h"
 #include "tool_main.h"
 
 namespace rwhe_calibrate {
@@ -397,6 +398,39 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
   j["outlier_screening"] = screen ? ScreenJson(*screen) : json(nullptr);
   j["pose_advice"] = PoseAdviceJson(advice);
   return j;
+}
+
+void WriteRos(const std::string& path, const std::string& method,
+              const std::vector<rwhe::MethodResult>& results, const rwhe::Recommendation& rec,
+              rwhe::Setup setup, const rwhe::RosFrames& frames) {
+  const rwhe::MethodResult* chosen = nullptr;
+  for (const rwhe::MethodResult& r : results) {
+    if (method.empty() ? rec.index >= 0 && &r == &results[rec.index] : r.method == method) {
+      chosen = &r;
+    }
+  }
+  if (!chosen) {
+    throw rwhe::InputError("--ros " + path + ": no method is recommended (" + rec.note +
+                           "); choose one with --method NAME");
+  }
+  if (chosen->status != rwhe::MethodStatus::kOk || !chosen->estimate) {
+    throw rwhe::InputError("--ros " + path + ": " + chosen->method + " gave no result (" +
+                           chosen->message + "); choose another with --method NAME");
+  }
+  const rwhe::Estimate& e = *chosen->estimate;
+  const rwhe::Rigid* z = e.base_from_target ? &*e.base_from_target : nullptr;
+  rwhe::WriteFileAtomically(
+      path, rwhe::EasyHandeyeYaml(e.tool_from_cam, z, setup, frames, chosen->method));
+  std::printf("\nROS (%s, %s): %s written\n", chosen->method.c_str(), rwhe::SetupName(setup),
+              path.c_str());
+  const rwhe::RosTransform x = rwhe::HandEyeTransform(e.tool_from_cam, setup, frames);
+  std::printf("X = %s, %s -> %s:\n%s", rwhe::HandEyeName(setup), x.parent.c_str(), x.child.c_str(),
+              rwhe::RosPublishLines(x).c_str());
+  if (z) {
+    const rwhe::RosTransform t = rwhe::RobotWorldTransform(*z, setup, frames);
+    std::printf("Z = %s, %s -> %s:\n%s", rwhe::RobotWorldName(setup), t.parent.c_str(),
+                t.child.c_str(), rwhe::RosPublishLines(t).c_str());
+  }
 }
 
 }  // namespace rwhe_calibrate

@@ -12,6 +12,7 @@
 #include "rwhe/pipeline.h"
 #include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
+#include "rwhe/ros_export.h"
 
 namespace rwhe_calibrate {
 
@@ -43,5 +44,12 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
                      const std::optional<rwhe::ScreenResult>& screen,
                      const rwhe::PoseSetAdvice& advice);
 json PoseAdviceJson(const rwhe::PoseSetAdvice& a);
+// --ros: writes easy_handeye's YAML of `method`'s result (the recommended
+// one when empty) to `path` and prints the static_transform_publisher
+// commands and the URDF joint of X (and of Z) on stdout. Throws InputError
+// when that method has no result to export.
+void WriteRos(const std::string& path, const std::string& method,
+              const std::vector<rwhe::MethodResult>& results, const rwhe::Recommendation& rec,
+              rwhe::Setup setup, const rwhe::RosFrames& frames);
 
 }  // namespace rwhe_calibrate

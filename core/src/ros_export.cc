@@ -1,0 +1,153 @@
+#include "rwhe/ros_export.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+namespace rwhe {
+
+namespace {
+
+bool ValidRosName(const std::string& name) {
+  if (name.empty() || name.size() > 256) return false;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '/';
+    if (!ok) return false;
+  }
+  return !(name[0] >= '0' && name[0] <= '9');
+}
+
+// 17 significant digits: a double read back is the same double.
+std::string Number(double v) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+void EmitTransformation(YAML::Emitter& out, const Rigid& t) {
+  const Eigen::Quaterniond q = CanonicalQuaternion(t.linear());
+  const Vec3 p = t.translation();
+  out << YAML::Key << "transformation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "x" << YAML::Value << p.x();
+  out << YAML::Key << "y" << YAML::Value << p.y();
+  out << YAML::Key << "z" << YAML::Value << p.z();
+  out << YAML::Key << "qx" << YAML::Value << q.x();
+  out << YAML::Key << "qy" << YAML::Value << q.y();
+  out << YAML::Key << "qz" << YAML::Value << q.z();
+  out << YAML::Key << "qw" << YAML::Value << q.w();
+  out << YAML::EndMap;
+}
+
+}  // namespace
+
+RosFrames ParseRosFrames(const std::string& spec) {
+  RosFrames frames;
+  std::set<std::string> seen;
+  std::stringstream in(spec);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) continue;
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : item.substr(eq + 1);
+    std::string* slot = key == "base"     ? &frames.base
+                        : key == "tool"   ? &frames.tool
+                        : key == "cam"    ? &frames.camera
+                        : key == "target" ? &frames.target
+                                          : nullptr;
+    const std::string shown = item.size() > 60 ? item.substr(0, 57) + "..." : item;
+    if (!slot) {
+      throw InputError("--frames: unknown frame '" + shown.substr(0, shown.find('=')) +
+                       "': give base=, tool=, cam= and target=, e.g. "
+                       "--frames base=base_link,tool=tool0,cam=camera_optical_frame");
+    }
+    if (!seen.insert(key).second) throw InputError("--frames: '" + key + "' is given twice");
+    if (!ValidRosName(value)) {
+      throw InputError("--frames: '" + shown +
+                       "' is not a ROS frame name (letters, digits, '_' and '/', not starting "
+                       "with a digit)");
+    }
+    *slot = value;
+  }
+  return frames;
+}
+
+RosTransform HandEyeTransform(const Rigid& hand_eye, Setup setup, const RosFrames& frames) {
+  return {setup == Setup::kEyeInHand ? frames.tool : frames.base, frames.camera, hand_eye};
+}
+
+RosTransform RobotWorldTransform(const Rigid& robot_world, Setup setup, const RosFrames& frames) {
+  return {setup == Setup::kEyeInHand ? frames.base : frames.tool, frames.target, robot_world};
+}
+
+std::string EasyHandeyeYaml(const Rigid& hand_eye, const Rigid* robot_world, Setup setup,
+                            const RosFrames& frames, const std::string& method) {
+  const bool in_hand = setup == Setup::kEyeInHand;
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment(
+      "easy_handeye calibration by rwhe. transformation: the " +
+      std::string(in_hand ? "robot_effector_frame" : "robot_base_frame") +
+      " -> tracking_base_frame transform (parent -> child, parent_from_child), metres, unit "
+      "quaternion (qw >= 0). tracking_base_frame is the camera's optical frame (z along the "
+      "optical axis, x right, y down), not the driver's camera_link");
+  out << YAML::BeginMap;
+  out << YAML::Key << "eye_on_hand" << YAML::Value << in_hand;
+  out << YAML::Key << "robot_base_frame" << YAML::Value << frames.base;
+  out << YAML::Key << "robot_effector_frame" << YAML::Value << frames.tool;
+  out << YAML::Key << "tracking_base_frame" << YAML::Value << frames.camera;
+  out << YAML::Key << "tracking_marker_frame" << YAML::Value << frames.target;
+  EmitTransformation(out, hand_eye);
+  out << YAML::Key << "rwhe" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "method" << YAML::Value << method;
+  out << YAML::Key << "setup" << YAML::Value << SetupName(setup);
+  const RosTransform x = HandEyeTransform(hand_eye, setup, frames);
+  out << YAML::Key << "hand_eye" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << HandEyeName(setup);
+  out << YAML::Key << "parent" << YAML::Value << x.parent;
+  out << YAML::Key << "child" << YAML::Value << x.child;
+  EmitTransformation(out, hand_eye);
+  out << YAML::EndMap;
+  if (robot_world) {
+    const RosTransform z = RobotWorldTransform(*robot_world, setup, frames);
+    out << YAML::Key << "robot_world" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "name" << YAML::Value << RobotWorldName(setup);
+    out << YAML::Key << "parent" << YAML::Value << z.parent;
+    out << YAML::Key << "child" << YAML::Value << z.child;
+    EmitTransformation(out, *robot_world);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string RosPublishLines(const RosTransform& t) {
+  const Eigen::Quaterniond q = CanonicalQuaternion(t.parent_from_child.linear());
+  const Vec3 p = t.parent_from_child.translation();
+  const Vec3 ypr = YawPitchRollFromRotation(t.parent_from_child.linear());
+  const std::string xyz = Number(p.x()) + " " + Number(p.y()) + " " + Number(p.z());
+  const std::string quat =
+      Number(q.x()) + " " + Number(q.y()) + " " + Number(q.z()) + " " + Number(q.w());
+  std::string s;
+  s += "# ROS 1: x y z (m) qx qy qz qw parent child: the transform parent -> child "
+       "(parent_from_child)\n";
+  s += "rosrun tf2_ros static_transform_publisher " + xyz + " " + quat + " " + t.parent + " " +
+       t.child + "\n";
+  s += "# ROS 2 (Humble and later)\n";
+  s += "ros2 run tf2_ros static_transform_publisher --x " + Number(p.x()) + " --y " +
+       Number(p.y()) + " --z " + Number(p.z()) + " --qx " + Number(q.x()) + " --qy " +
+       Number(q.y()) + " --qz " + Number(q.z()) + " --qw " + Number(q.w()) + " --frame-id " +
+       t.parent + " --child-frame-id " + t.child + "\n";
+  s += "# URDF: rpy = roll about x, pitch about y, yaw about z, fixed axes: R = Rz(yaw) Ry(pitch) "
+       "Rx(roll), radians\n";
+  s += "<joint name=\"" + t.parent + "_to_" + t.child + "\" type=\"fixed\"><parent link=\"" +
+       t.parent + "\"/><child link=\"" + t.child + "\"/><origin xyz=\"" + xyz + "\" rpy=\"" +
+       Number(ypr.z()) + " " + Number(ypr.y()) + " " + Number(ypr.x()) + "\"/></joint>\n";
+  return s;
+}
+
+}  // namespace rwhe
