@@ -100,9 +100,12 @@ TEST_CASE("PrepareProblem: a robot translation of absurd magnitude is an input e
   fs::remove_all(dir);
 }
 
-TEST_CASE("no test name contains a semicolon (ctest would split it and run nothing)", "[meta]") {
+TEST_CASE("no test name contains a semicolon or starts with '-' (ctest could not run it)",
+          "[meta]") {
   // Catch2 v2's test discovery splits names at ';': "A; B" became two ctest
-  // entries that matched no test and passed without running anything.
+  // entries that matched no test and passed without running anything. A
+  // name starting with '-' is read as an option by the test binary
+  // ("--frames names what is wrong": "Unrecognised token").
   int files = 0;
   for (const auto& e : fs::directory_iterator(fs::path(RWHE_SOURCE_DIR) / "tests")) {
     if (e.path().extension() != ".cc") continue;
@@ -114,6 +117,7 @@ TEST_CASE("no test name contains a semicolon (ctest would split it and run nothi
       const std::string name = text.substr(open, close - open);
       INFO(e.path().filename().string() << ": " << name);
       CHECK(name.find(';') == std::string::npos);
+      CHECK(name.rfind('-', 0) != 0);
     }
   }
   CHECK(files > 20);

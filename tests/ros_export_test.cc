@@ -106,7 +106,7 @@ TEST_CASE("static_transform_publisher and URDF lines rebuild the transform", "[r
   CHECK_THAT(lines, Catch::Contains("R = Rz(yaw) Ry(pitch) Rx(roll)"));
 }
 
-TEST_CASE("--frames names what is wrong", "[ros][errors]") {
+TEST_CASE("ROS frames: a wrong --frames is named", "[ros][errors]") {
   CHECK_THROWS_WITH(rwhe::ParseRosFrames("camera=cam0"),
                     Catch::Contains("--frames: unknown frame 'camera'"));
   CHECK_THROWS_WITH(rwhe::ParseRosFrames("cam=cam0,cam=cam1"), Catch::Contains("given twice"));
