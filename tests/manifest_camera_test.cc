@@ -166,4 +166,25 @@ TEST_CASE("WriteDataset writes the camera block and the pose format", "[dataset]
   CHECK(d.camera->camera.K == w.camera->K);
   CHECK(d.camera->camera.dist == w.camera->dist);
   CHECK(d.camera->camera.width == 640);
+
+  // Names and files that YAML reads otherwise unquoted ('#' starts a
+  // comment, ': ' a mapping): written by yaml-cpp's emitter, quoted where
+  // needed. Before, a hand-written writer gave "name: lab #2: UR5", read
+  // back as a parse error or as "lab".
+  w.name = "lab #2: UR5";
+  w.source = "[bench] 'A' & \"B\"";
+  w.image_names = {"v 0.png", "#1.png", "- 2.png"};
+  for (const std::string& n : w.image_names) WriteText(dir / n, "x");
+  w.ground_truth = GroundTruth{w.base_from_tool[1], w.base_from_tool[2].inverse()};
+  WriteDataset(dir.string(), w);
+  const Dataset q = LoadDataset((dir / "dataset.yaml").string());
+  CHECK(q.name == "lab #2: UR5");
+  REQUIRE(q.image_files.size() == 3);
+  CHECK(fs::path(q.image_files[1]).filename() == "#1.png");
+  CHECK(fs::path(q.image_files[2]).filename() == "- 2.png");
+  REQUIRE(q.ground_truth.has_value());
+  CHECK((q.ground_truth->tool_from_cam.matrix() - w.base_from_tool[1].matrix()).norm() < 1e-11);
+  CHECK(rwhe_test::ReadFile((dir / "dataset.yaml").string())
+            .find("# the i-th image pairs with the i-th line of the pose file") !=
+        std::string::npos);
 }

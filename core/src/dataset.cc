@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "rwhe/image_file.h"
+#include "rwhe/output_file.h"
 #include "yaml_keys.h"
 
 namespace fs = std::filesystem;
@@ -1208,73 +1209,90 @@ Dataset LoadDataset(const std::string& manifest_path) {
 
 namespace {
 // The `board:` block of the manifest, as ReadBoard reads it.
-void WriteBoardYaml(std::ostream& out, const BoardSpec& b) {
-  out << "board:\n  type: " << BoardTypeName(b.type) << "\n";
+void EmitBoard(YAML::Emitter& out, const BoardSpec& b) {
+  const auto pair = [&](const char* key, int cols, int rows) {
+    out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << cols << rows
+        << YAML::EndSeq;
+  };
+  out << YAML::Key << "board" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "type" << YAML::Value << BoardTypeName(b.type);
   switch (b.type) {
     case BoardType::kChessboard:
-      out << "  inner_corners: [" << b.cols << ", " << b.rows
-          << "]\n  square_size: " << b.square_size << "\n";
+      pair("inner_corners", b.cols, b.rows);
+      out << YAML::Key << "square_size" << YAML::Value << b.square_size;
       break;
     case BoardType::kCharuco:
-      out << "  squares: [" << b.cols << ", " << b.rows << "]\n  square_size: " << b.square_size
-          << "\n  marker_size: " << b.marker_size << "\n  dictionary: " << b.dictionary << "\n";
+      pair("squares", b.cols, b.rows);
+      out << YAML::Key << "square_size" << YAML::Value << b.square_size;
+      out << YAML::Key << "marker_size" << YAML::Value << b.marker_size;
+      out << YAML::Key << "dictionary" << YAML::Value << b.dictionary;
       break;
     case BoardType::kAprilTag:
-      out << "  family: " << b.family << "\n  tags: [" << b.cols << ", " << b.rows
-          << "]\n  tag_size: " << b.tag_size << "\n  tag_spacing: " << b.tag_spacing
-          << "\n  first_id: " << b.first_id << "\n";
+      out << YAML::Key << "family" << YAML::Value << b.family;
+      pair("tags", b.cols, b.rows);
+      out << YAML::Key << "tag_size" << YAML::Value << b.tag_size;
+      out << YAML::Key << "tag_spacing" << YAML::Value << b.tag_spacing;
+      out << YAML::Key << "first_id" << YAML::Value << b.first_id;
       break;
   }
+  out << YAML::EndMap;
 }
 
-void WriteMatrixYaml(std::ostream& out, const Rigid& t, const std::string& indent) {
-  const Mat4 m = t.matrix();
-  for (int r = 0; r < 4; ++r) {
-    out << indent << "- [";
-    for (int c = 0; c < 4; ++c) out << (c ? ", " : "") << m(r, c);
-    out << "]\n";
+// Rows of numbers, one flow sequence each.
+void EmitRows(YAML::Emitter& out, const Eigen::MatrixXd& m) {
+  out << YAML::BeginSeq;
+  for (int r = 0; r < m.rows(); ++r) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (int c = 0; c < m.cols(); ++c) out << m(r, c);
+    out << YAML::EndSeq;
   }
+  out << YAML::EndSeq;
 }
 }  // namespace
 
 void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
   fs::create_directories(directory);
   const fs::path manifest = fs::path(directory) / "dataset.yaml";
-  std::ofstream out(manifest);
-  if (!out) throw InputError(manifest.string() + ": cannot write");
-  out << std::setprecision(12);
-  out << "name: " << spec.name << "\n";
-  if (!spec.source.empty()) out << "source: " << spec.source << "\n";
-  if (!spec.kind.empty()) out << "kind: " << spec.kind << "\n";
-  out << "setup: " << SetupName(spec.setup) << "\n";
-  out << "images: [";
-  for (size_t i = 0; i < spec.image_names.size(); ++i)
-    out << (i ? ", " : "") << spec.image_names[i];
-  out << "]\n";
-  out << "# the i-th image pairs with the i-th line of the pose file\n";
-  out << "image_size: [" << spec.image_width << ", " << spec.image_height << "]\n";
-  out << "robot_poses:\n  file: " << spec.pose_file_name
-      << "\n  format: " << PoseFormatName(spec.pose_format)
-      << "\n  frame: base_from_tool\n  units: m\n";
-  WriteBoardYaml(out, spec.board);
+  // yaml-cpp's emitter quotes what needs it (a name such as "lab #2: UR5").
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << spec.name;
+  if (!spec.source.empty()) out << YAML::Key << "source" << YAML::Value << spec.source;
+  if (!spec.kind.empty()) out << YAML::Key << "kind" << YAML::Value << spec.kind;
+  out << YAML::Key << "setup" << YAML::Value << SetupName(spec.setup);
+  out << YAML::Key << "images" << YAML::Value << YAML::Flow << spec.image_names;
+  out << YAML::Newline << YAML::Comment("the i-th image pairs with the i-th line of the pose file");
+  out << YAML::Key << "image_size" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << spec.image_width << spec.image_height << YAML::EndSeq;
+  out << YAML::Key << "robot_poses" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "file" << YAML::Value << spec.pose_file_name;
+  out << YAML::Key << "format" << YAML::Value << PoseFormatName(spec.pose_format);
+  out << YAML::Key << "frame" << YAML::Value << "base_from_tool";
+  out << YAML::Key << "units" << YAML::Value << "m";
+  out << YAML::EndMap;
+  EmitBoard(out, spec.board);
   if (spec.camera) {
     const Camera& c = *spec.camera;
-    out << "camera:   # known intrinsics: Zhang calibration is skipped\n  K:\n";
-    for (int r = 0; r < 3; ++r) {
-      out << "    - [" << c.K(r, 0) << ", " << c.K(r, 1) << ", " << c.K(r, 2) << "]\n";
-    }
-    out << "  dist: [";
-    for (size_t i = 0; i < c.dist.size(); ++i) out << (i ? ", " : "") << c.dist[i];
-    out << "]\n";
+    out << YAML::Key << "camera" << YAML::Value;
+    out << YAML::Comment("known intrinsics: Zhang calibration is skipped");
+    out << YAML::BeginMap << YAML::Key << "K" << YAML::Value;
+    EmitRows(out, c.K);
+    out << YAML::Key << "dist" << YAML::Value << YAML::Flow << c.dist << YAML::EndMap;
   }
+  out << YAML::Key << "ground_truth" << YAML::Value;
   if (spec.ground_truth) {
-    out << "ground_truth:\n  " << HandEyeName(spec.setup) << ":\n";
-    WriteMatrixYaml(out, spec.ground_truth->tool_from_cam, "    ");
-    out << "  " << RobotWorldName(spec.setup) << ":\n";
-    WriteMatrixYaml(out, spec.ground_truth->base_from_target, "    ");
+    out << YAML::BeginMap << YAML::Key << HandEyeName(spec.setup) << YAML::Value;
+    EmitRows(out, spec.ground_truth->tool_from_cam.matrix());
+    out << YAML::Key << RobotWorldName(spec.setup) << YAML::Value;
+    EmitRows(out, spec.ground_truth->base_from_target.matrix());
+    out << YAML::EndMap;
   } else {
-    out << "ground_truth: null\n";
+    out << YAML::Null;
   }
+  out << YAML::EndMap;
+  if (!out.good()) throw std::logic_error("WriteDataset: " + out.GetLastError());
+  WriteFileAtomically(manifest.string(), std::string(out.c_str()) + "\n");
   std::ofstream poses(fs::path(directory) / spec.pose_file_name);
   poses << std::setprecision(15);
   for (const Rigid& p : spec.base_from_tool) {
