@@ -24,7 +24,8 @@ add_library(rwhe_fuzz_parsers STATIC
   ${core}/src/camera_file.cc
   ${core}/src/yaml_keys.cc
   ${core}/src/rigid.cc
-  ${core}/src/camera.cc)
+  ${core}/src/camera.cc
+  ${core}/src/output_file.cc)  # dataset.cc's writers: WriteFileAtomically
 target_include_directories(rwhe_fuzz_parsers PUBLIC ${core}/include PRIVATE ${core}/src)
 target_compile_options(rwhe_fuzz_parsers PUBLIC ${RWHE_FUZZ_COMPILE}
                        -fsanitize=fuzzer-no-link,${RWHE_FUZZ_SANITIZERS})
