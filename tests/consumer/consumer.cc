@@ -8,6 +8,7 @@
 
 #include "rwhe/detector.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/plugins.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
 
@@ -29,6 +30,7 @@ double Gap(const rwhe::Rigid& a, const rwhe::Rigid& b) {
 }  // namespace
 
 int main() {
+  Check(rwhe::BuiltinPluginsLoaded(), "rwhe::BuiltinPluginsLoaded()");
   const std::vector<std::string> solvers = rwhe::SolverRegistry().Names();
   const std::vector<std::string> detectors = rwhe::DetectorRegistry().Names();
   Check(solvers.size() >= 20, "solvers registered: " + std::to_string(solvers.size()));

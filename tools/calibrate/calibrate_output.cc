@@ -409,6 +409,10 @@ void WriteRos(const std::string& path, const std::string& method,
       chosen = &r;
     }
   }
+  if (!chosen && !method.empty()) {
+    throw rwhe::InputError("--ros " + path + ": --method " + method +
+                           " did not run (left out of --methods all); name it in --methods");
+  }
   if (!chosen) {
     throw rwhe::InputError("--ros " + path + ": no method is recommended (" + rec.note +
                            "); choose one with --method NAME");
