@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "board_options.h"
 #include "rwhe/dataset.h"
 #include "rwhe/sim/render.h"
 #include "rwhe/sim/simulator.h"
@@ -34,10 +35,9 @@ namespace {
 int Run(int argc, char** argv) {
   rwhe::GeneratorOptions g;
   rwhe::CameraRequest camera;
-  rwhe::BoardRequest board;
+  rwhe_tools::BoardFlags board;
   std::string out;
   std::string name;
-  std::string board_type = "chessboard";
   std::string setup = "eye_in_hand";
   std::string pose_format = "matrix4x4_rowmajor";
   std::string camera_file;  // "": none
@@ -70,28 +70,7 @@ int Run(int argc, char** argv) {
       ->expected(4, 5)
       ->capture_default_str();
   // Board (the manifest's board fields, datasets/README.md).
-  app.add_option("--board", board_type, "board type: chessboard, charuco or apriltag")
-      ->check(CLI::IsMember(rwhe::BoardSpec::Types()))
-      ->capture_default_str();
-  app.add_option("--cols", board.cols,
-                 "along x: inner corners (chessboard, default 9), squares (charuco, 7), tags "
-                 "(apriltag, 4)");
-  app.add_option("--rows", board.rows,
-                 "along y: inner corners (chessboard, 6), squares (charuco, odd, 5), tags "
-                 "(apriltag, 3)");
-  app.add_option("--square", board.square, "square side, m (chessboard 0.03, charuco 0.04)");
-  app.add_option("--marker", board.marker, "charuco: marker side, m (default 0.75 of --square)");
-  app.add_option("--dictionary", board.dictionary, "charuco: ArUco dictionary (OpenCV's name)")
-      ->capture_default_str();
-  app.add_option("--family", board.family,
-                 "apriltag: tag36h11, tag25h9, tag16h5 or tagStandard41h12")
-      ->capture_default_str();
-  app.add_option("--tag-size", board.tag_size,
-                 "apriltag: side of the detected square, m (default 0.05; datasets/README.md)");
-  app.add_option("--tag-spacing", board.tag_spacing,
-                 "apriltag: gap between neighbouring tags' squares, m (default 0.3 of --tag-size)");
-  app.add_option("--first-id", board.first_id, "apriltag: id of the top-left tag")
-      ->capture_default_str();
+  board.Add(app);
   // Rendering.
   app.add_option("--noise", g.render.noise_sigma, "Gaussian sensor noise sigma, grey levels")
       ->capture_default_str();
@@ -150,7 +129,6 @@ int Run(int argc, char** argv) {
     files.camera_file = camera_file;
   }
   g.camera = camera.Make();
-  rwhe::ParseBoardType(board_type, &board.type);  // one of BoardSpec::Types(): CLI::IsMember
   g.board = board.Make();
   g.setup = setup == "eye_to_hand" ? rwhe::Setup::kEyeToHand : rwhe::Setup::kEyeInHand;
   g.SetDefaultTruth();
