@@ -72,9 +72,9 @@ TEST_CASE("calibrate: pose-only dataset, JSON output, plugin solver recovers X",
   const rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
   const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), p);
   const fs::path json_path = dir / "out.json";
-  const rwhe_test::ToolRun r = RunCalibrate("--dataset " + manifest + " --plugin " +
-                                   RWHE_TEST_PLUGIN + " --methods test.external_park,opencv.park --json " +
-                                   json_path.string() + " --quiet");
+  const rwhe_test::ToolRun r = RunCalibrate(
+      "--dataset " + manifest + " --plugin " + RWHE_TEST_PLUGIN +
+      " --methods test.external_park,opencv.park --json " + json_path.string() + " --quiet");
   REQUIRE(r.code == 0);
   CHECK(r.err.empty());  // --quiet: no progress lines
   const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
@@ -107,9 +107,9 @@ TEST_CASE("calibrate: pixel methods are skipped on pose-only data, iterative one
   const std::string manifest =
       rwhe_test::WritePoseOnlyDataset(dir.string(), rwhe::MakeSyntheticProblem(spec));
   const fs::path json_path = dir / "out.json";
-  const rwhe_test::ToolRun r = RunCalibrate("--dataset " + manifest +
-                                   " --methods ceres.rp1,ceres.zc2_block --init opencv.shah --json " +
-                                   json_path.string());
+  const rwhe_test::ToolRun r = RunCalibrate(
+      "--dataset " + manifest + " --methods ceres.rp1,ceres.zc2_block --init opencv.shah --json " +
+      json_path.string());
   REQUIRE(r.code == 0);
   const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
   REQUIRE(j["results"].size() == 2);
@@ -289,8 +289,13 @@ TEST_CASE("every tool prints its version, and --help shows the options' defaults
   const rwhe_test::ToolRun help = rwhe_test::RunTool(RWHE_CALIBRATE, "--help");
   CHECK(help.code == 0);
   CHECK_THAT(help.out, Catch::Contains("--methods TEXT=all"));
-  CHECK_THAT(help.out, Catch::Contains("--init TEXT=rwhe.shah"));
-  CHECK_THAT(help.out, Catch::Contains("=10"));  // --folds
+  CHECK_THAT(help.out, Catch::Contains("[0.01 - 0.5]=0.3"));    // --subpix-fraction
+  CHECK_THAT(help.out, Catch::Contains("[1 - 1000000]=1000"));  // --max-iterations
+  // A default the help text gives in words is not repeated as a placeholder.
+  const rwhe_test::ToolRun gen_help = rwhe_test::RunTool(RWHE_MAKE_DATASET, "--help");
+  CHECK_THAT(gen_help.out, Catch::Contains("--views INT=12"));
+  CHECK_THAT(gen_help.out, !Catch::Contains("--fy FLOAT=0"));
+  CHECK_THAT(gen_help.out, !Catch::Contains("--square FLOAT=0"));
   CHECK_THAT(help.out, Catch::Contains("--version"));
   CHECK_THAT(help.out, !Catch::Contains("=[]"));  // an empty list shows no default
 }

@@ -90,10 +90,13 @@ inline CLI::Validator Uint64() {
       "UINT64");
 }
 
-// Every option's default (the value bound before parsing) in --help.
+// Every option's default (the value bound before parsing) in --help, but
+// where the help text says it in words ("(default: fx)"): there the bound
+// value is a placeholder (0, -1) that means "the type's default".
 inline void ShowDefaults(CLI::App& app) {
   for (CLI::Option* o : app.get_options()) {
     if (o->get_type_size() == 0 || !o->get_default_str().empty()) continue;  // flags
+    if (o->get_description().find("default") != std::string::npos) continue;
     o->capture_default_str();
     if (o->get_default_str() == "[]") o->default_str("");  // an empty list: no default shown
   }
