@@ -56,6 +56,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)  # GCC's libgomp: the study's trial
 # libapriltag-dev: its config imports apriltag::apriltag and apriltag::apriltag-utils
 # (image_u8_destroy and friends live in the latter).
 find_package(apriltag 3 REQUIRED)
+find_package(ZLIB REQUIRED)  # zlib1g-dev: crc32 for the PNG written by make_board
 
 add_subdirectory(core)
 add_subdirectory(plugins)
@@ -70,7 +71,7 @@ install(TARGETS rwhe_core rwhe_sim rwhe_plugins EXPORT rwheTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS calibrate detect make_dataset study reproduce
+install(TARGETS calibrate detect make_dataset make_board study reproduce
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY core/include/rwhe DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT rwheTargets NAMESPACE rwhe:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rwhe)

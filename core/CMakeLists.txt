@@ -52,13 +52,15 @@ add_library(rwhe_sim SHARED
   sim/synthetic.cc
   sim/render.cc
   sim/simulator.cc
+  sim/printable_board.cc
 )
 add_library(rwhe::sim ALIAS rwhe_sim)
 target_compile_features(rwhe_sim PUBLIC cxx_std_17)
 target_link_libraries(rwhe_sim
   PUBLIC rwhe::core opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
-          apriltag::apriltag apriltag::apriltag-utils)
+          apriltag::apriltag apriltag::apriltag-utils
+          ZLIB::ZLIB)  # printable_board.cc: the PNG pHYs chunk's CRC
 set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)

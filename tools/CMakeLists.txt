@@ -5,6 +5,7 @@ target_link_libraries(rwhe_tool_common INTERFACE rwhe::core CLI11::CLI11)
 
 add_subdirectory(calibrate)
 add_subdirectory(make_dataset)
+add_subdirectory(make_board)
 add_subdirectory(reproduce)
 add_subdirectory(benchmark)
 add_subdirectory(detect)

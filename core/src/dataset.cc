@@ -1250,6 +1250,15 @@ void EmitRows(YAML::Emitter& out, const Eigen::MatrixXd& m) {
 }
 }  // namespace
 
+void WriteBoardFile(const std::string& path, const BoardSpec& board) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  EmitBoard(out, board);
+  out << YAML::EndMap;
+  WriteFileAtomically(path, std::string(out.c_str()) + "\n");
+}
+
 void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
   fs::create_directories(directory);
   const fs::path manifest = fs::path(directory) / "dataset.yaml";

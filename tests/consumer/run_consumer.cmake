@@ -21,7 +21,7 @@ endfunction()
 
 step("install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
 foreach(f lib/cmake/rwhe/rwheConfig.cmake include/rwhe/pipeline.h include/rwhe/plugins.h
-          bin/calibrate bin/make_dataset bin/study bin/detect bin/reproduce)
+          bin/calibrate bin/make_dataset bin/make_board bin/study bin/detect bin/reproduce)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "consumer test: ${f} is not installed in ${prefix}")
   endif()

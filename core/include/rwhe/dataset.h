@@ -254,5 +254,8 @@ struct DatasetWriteSpec {
   std::optional<Camera> camera;  // written as the inline `camera:` block (known intrinsics)
 };
 void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec);
+// Writes a board file: the manifest's `board:` block alone, as LoadBoardFile
+// and `detect --board` read it (make_board writes one beside each image).
+void WriteBoardFile(const std::string& path, const BoardSpec& board);
 
 }  // namespace rwhe
