@@ -64,10 +64,10 @@ add_subdirectory(tools)
 
 # Installable (cmake --install build --prefix P): the libraries, the headers,
 # the tools, and a package config with which find_package(rwhe) gives
-# rwhe::core, rwhe::plugins (every built-in method and detector) and
-# rwhe::sim. tests/consumer builds a project outside the tree against it.
+# rwhe::core, rwhe::plugins (every built-in method and detector), rwhe::sim
+# and rwhe::report. tests/consumer builds a project outside the tree against it.
 include(CMakePackageConfigHelpers)
-install(TARGETS rwhe_core rwhe_sim rwhe_plugins EXPORT rwheTargets
+install(TARGETS rwhe_core rwhe_sim rwhe_report rwhe_plugins EXPORT rwheTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

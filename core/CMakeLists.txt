@@ -64,3 +64,18 @@ target_link_libraries(rwhe_sim
 set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)
+
+# rwhe::report: the HTML report of a calibration (rwhe/report/*.h) and the
+# gnuplot back end of every plot (the study's Figure 7 too). Plots need
+# gnuplot-nox at run time; images are drawn with OpenCV.
+add_library(rwhe_report SHARED
+  report/gnuplot.cc
+)
+add_library(rwhe::report ALIAS rwhe_report)
+target_compile_features(rwhe_report PUBLIC cxx_std_17)
+target_link_libraries(rwhe_report
+  PUBLIC rwhe::core opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs)
+set_target_properties(rwhe_report PROPERTIES OUTPUT_NAME rwhe_report EXPORT_NAME report
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(rwhe_report PRIVATE -Wall -Wextra)

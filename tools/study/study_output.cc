@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "rwhe/report/gnuplot.h"
 #include "tool_main.h"
 
 namespace rwhe_study {
@@ -399,11 +400,7 @@ void PlotFigure7(const json& run, const std::string& path) {
   std::ostringstream g;
   g << (ext == ".svg" ? "set terminal svg size 1500,900 dynamic noenhanced font 'sans,11'\n"
                       : "set terminal pngcairo size 1500,900 noenhanced font 'sans,10'\n");
-  std::string quoted = path;
-  for (size_t k = 0; (k = quoted.find('\'', k)) != std::string::npos; k += 2) {
-    quoted.insert(k, "'");
-  }
-  g << "set output '" << quoted << "'\n";
+  g << "set output " << rwhe::GnuplotQuote(path) << "\n";
   g << "set datafile missing 'NaN'\n";
   // One data block per method: pixel sigma and the five means.
   for (size_t i = 0; i < methods.size(); ++i) {
@@ -451,14 +448,7 @@ void PlotFigure7(const json& run, const std::string& path) {
     g << (i ? ", " : "") << "NaN " << style(i) << " title '" << methods[i] << "'";
   }
   g << "\nunset multiplot\n";
-  FILE* pipe = popen("gnuplot 2>&1", "w");
-  if (!pipe) Fail("--plot: cannot run gnuplot (install gnuplot-nox; tools/setup.sh does)");
-  std::fputs(g.str().c_str(), pipe);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    Fail("--plot " + path +
-         ": gnuplot failed (is gnuplot-nox installed? tools/setup.sh installs it)");
-  }
+  rwhe::RunGnuplot(g.str(), "--plot " + path);
 }
 
 }  // namespace rwhe_study
