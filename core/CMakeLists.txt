@@ -70,6 +70,9 @@ target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)
 # gnuplot-nox at run time; images are drawn with OpenCV.
 add_library(rwhe_report SHARED
   report/gnuplot.cc
+  report/html.cc
+  report/view_image.cc
+  report/calibration_report.cc
 )
 add_library(rwhe::report ALIAS rwhe_report)
 target_compile_features(rwhe_report PUBLIC cxx_std_17)

@@ -18,6 +18,7 @@ target_compile_definitions(rwhe_tests PRIVATE
   RWHE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 rwhe_link_plugins(rwhe_tests)
 target_link_libraries(rwhe_tests PRIVATE rwhe::sim)  # scenes, renderer, generator (core/sim)
+target_link_libraries(rwhe_tests PRIVATE rwhe::report)  # report_test.cc: the HTML report's parts
 # camera_file_test.cc writes ViSP camera XML with vpXmlParserCamera.
 target_link_libraries(rwhe_tests PRIVATE visp_core)
 catch_discover_tests(rwhe_tests)

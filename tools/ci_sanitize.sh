@@ -33,7 +33,7 @@ echo "ci_sanitize: build $((SECONDS - start)) s" >&2
 # step's time (README, Sanitizers). --all runs them too.
 exclude='^(kuka_[13]|CS_synthetic_[13]|sim_franka|study tool|generated datasets):'
 exclude+='|Monte-Carlo|over seeds and start directions|^rp1_ml (beats|with robot_noise_inverse)'
-exclude+='|every shipped dataset prints'
+exclude+='|every shipped dataset prints|every shipped dataset.s report'
 # The install test builds a project without the sanitizer flags against the
 # installed (instrumented) libraries: it cannot link; it runs in the main suite.
 exclude+='|^install: '

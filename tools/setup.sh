@@ -9,7 +9,8 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake ninja-build pkg-config
   libeigen3-dev libopencv-dev libopencv-contrib-dev libvisp-dev libceres-dev
   libapriltag-dev libgsl-dev zlib1g-dev catch2 libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev libcli11-dev
-  gnuplot-nox jq  # gnuplot-nox: study --plot (Figure 7); jq: tools/benchmark/bench_scaling.sh
+  gnuplot-nox jq  # gnuplot-nox: every plot (study --plot, calibrate --report); jq: tools/benchmark/bench_scaling.sh
+  chromium  # the report tests render report.html in headless Chromium (tests/report_test.cc)
   clang libclang-rt-14-dev)  # the fuzz targets (tests/fuzz, libFuzzer); ASan/UBSan for gcc come with build-essential
 
 missing=()

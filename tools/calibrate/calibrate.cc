@@ -22,6 +22,7 @@
 #include "rwhe/pipeline.h"
 #include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
+#include "rwhe/report/calibration_report.h"
 #include "rwhe/solver.h"
 #include "tool_main.h"
 
@@ -56,7 +57,7 @@ int Run(int argc, char** argv) {
   bool keep_all_views = false, no_holdout = false, timings = false;
   int folds = 10;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::string ros_path, frames_spec, export_method;
+  std::string ros_path, frames_spec, export_method, report_dir;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--intrinsics", intrinsics,
                  "known camera (OpenCV YAML/XML, ROS camera_info YAML or ViSP XML): Zhang "
@@ -113,6 +114,10 @@ int Run(int argc, char** argv) {
       "ROS frame names for --ros, e.g. base=base_link,tool=tool0,cam=camera_optical_frame,"
       "target=calib_target (the defaults); cam is the camera's optical frame (z along the "
       "optical axis, x right, y down), not a driver's camera_link");
+  app.add_option("--report", report_dir,
+                 "write DIR/report.html: one self-contained page (images inline) with the "
+                 "methods, the recommendation, per-view residuals, each view's corners and "
+                 "error vectors, the poses in 3-D and the pose-set advice (plots: gnuplot)");
   app.add_option("--method", export_method,
                  "the method whose result --ros exports (default: the recommended one)");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "calibrate"); code >= 0) return code;
@@ -151,6 +156,9 @@ int Run(int argc, char** argv) {
   inputs.emplace_back("--intrinsics file", intrinsics);
   rwhe::CheckOutputIsNotInput("--json", json_path, inputs);
   rwhe::CheckOutputIsNotInput("--ros", ros_path, inputs);
+  const std::string report_path =
+      report_dir.empty() ? "" : (std::filesystem::path(report_dir) / "report.html").string();
+  rwhe::CheckOutputIsNotInput("--report", report_path, inputs);
   if (!json_path.empty() && !ros_path.empty() && OutputsAreOneFile(json_path, ros_path)) {
     throw rwhe::InputError("--json and --ros name the same file, " + ros_path +
                            ": give each its own");
@@ -242,6 +250,13 @@ int Run(int argc, char** argv) {
 
   if (!ros_path.empty()) {
     WriteRos(ros_path, export_method, results, recommendation, dataset.setup, frames);
+  }
+  if (!report_dir.empty()) {
+    const auto report_start = rwhe_tools::StageTimer::Clock::now();
+    const std::string path = rwhe::WriteCalibrationReport(
+        report_dir, {dataset, data, results, recommendation, advice, screen});
+    timer.Add("report", report_start, rwhe_tools::StageTimer::Clock::now());
+    if (!quiet) std::fprintf(stderr, "calibrate: report written to %s\n", path.c_str());
   }
   if (!json_path.empty()) {
     const auto output_start = rwhe_tools::StageTimer::Clock::now();

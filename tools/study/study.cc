@@ -28,6 +28,7 @@
 #include "rwhe/noise.h"
 #include "rwhe/output_file.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/report/html.h"
 #include "rwhe/solver.h"
 #include "study_output.h"
 #include "tool_main.h"
@@ -96,11 +97,16 @@ void CheckOutputs(const std::string& json_path, const std::string& csv_path,
 }
 
 void WriteOutputs(const json& run, const std::string& json_path, const std::string& csv_path,
-                  const std::string& plot_path, bool print_table) {
+                  const std::string& plot_path, bool print_table,
+                  const std::string& report_dir = "") {
   if (print_table) std::cout << rwhe_study::SummaryTable(run);
   if (!json_path.empty()) rwhe::WriteFileAtomically(json_path, run.dump(1) + "\n");
   if (!csv_path.empty()) rwhe::WriteFileAtomically(csv_path, rwhe_study::SummaryCsv(run));
   if (!plot_path.empty()) rwhe_study::PlotFigure7(run, plot_path);
+  if (!report_dir.empty()) {
+    const std::string path = rwhe::WriteReportPage(report_dir, rwhe_study::StudyReportHtml(run));
+    if (print_table) std::fprintf(stderr, "study: report written to %s\n", path.c_str());
+  }
 }
 
 json ReadJson(const std::string& path) {
@@ -255,6 +261,10 @@ int Run(int argc, char** argv) {
   app.add_option("--json", json_path, "write the results as JSON");
   app.add_option("--csv", csv_path, "write the summaries as CSV");
   app.add_option("--plot", plot_path, "draw Figure 7's five panels (.svg or .png, gnuplot)");
+  std::string report_dir;
+  app.add_option("--report", report_dir,
+                 "write DIR/report.html: the run on one self-contained page (Figure 7's five "
+                 "panels inline, the summary per level)");
   app.add_flag("--quiet", quiet, "no progress and no table");
 
   CLI::App* merge = app.add_subcommand("merge", "merge the JSON of every shard of one run");
@@ -266,6 +276,8 @@ int Run(int argc, char** argv) {
   merge->add_option("--plot", merge_plot, "draw Figure 7 (.svg or .png)");
   bool merge_quiet = false;
   merge->add_flag("--quiet", merge_quiet, "no table");
+  std::string merge_report;
+  merge->add_option("--report", merge_report, "write DIR/report.html of the merged run");
 
   CLI::App* replot = app.add_subcommand("plot", "draw a finished run's JSON again (and its CSV)");
   std::string replot_json, replot_path, replot_csv;
@@ -294,7 +306,7 @@ int Run(int argc, char** argv) {
     std::vector<json> shards;
     for (const std::string& p : shard_paths) shards.push_back(ReadJson(p));
     const json run = rwhe_study::MergeShards(shards, shard_paths);
-    WriteOutputs(run, merge_json, merge_csv, merge_plot, !merge_quiet);
+    WriteOutputs(run, merge_json, merge_csv, merge_plot, !merge_quiet, merge_report);
     return 0;
   }
   if (replot->parsed()) {
@@ -331,7 +343,12 @@ int Run(int argc, char** argv) {
   CheckOutputs(json_path, csv_path, plot_path);
   const rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
   for (const auto& [flag, path] :
-       {std::pair{"--json", json_path}, {"--csv", csv_path}, {"--plot", plot_path}}) {
+       {std::pair{"--json", json_path},
+        {"--csv", csv_path},
+        {"--plot", plot_path},
+        {"--report", report_dir.empty()
+                         ? std::string()
+                         : (std::filesystem::path(report_dir) / "report.html").string()}}) {
     rwhe::CheckOutputIsNotInput(flag, path, rwhe::DatasetInputs(dataset));
   }
   options.setup = dataset.setup;
@@ -366,7 +383,7 @@ int Run(int argc, char** argv) {
   if (!quiet) std::fputs(TimeReport(run, options).c_str(), stderr);
   const json out = rwhe_study::RunJson(rwhe_study::HeaderJson(h), run, options.pixel_sigmas,
                                        options.shard_index, options.shard_count);
-  WriteOutputs(out, json_path, csv_path, plot_path, !quiet);
+  WriteOutputs(out, json_path, csv_path, plot_path, !quiet, report_dir);
   return 0;
 }
 

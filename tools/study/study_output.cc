@@ -1,5 +1,7 @@
 #include "study_output.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +12,8 @@
 #include <sstream>
 
 #include "rwhe/report/gnuplot.h"
+#include "rwhe/report/html.h"
+#include "rwhe/version.h"
 #include "tool_main.h"
 
 namespace rwhe_study {
@@ -449,6 +453,91 @@ void PlotFigure7(const json& run, const std::string& path) {
   }
   g << "\nunset multiplot\n";
   rwhe::RunGnuplot(g.str(), "--plot " + path);
+}
+
+const std::vector<std::string>& StudyReportSections() {
+  static const std::vector<std::string> ids = {"summary", "panels", "table"};
+  return ids;
+}
+
+std::string StudyReportHtml(const json& run) {
+  namespace fs = std::filesystem;
+  // Figure 7 as a PNG through a temporary folder.
+  char folder[] = "/tmp/rwhe_study_report_XXXXXX";
+  if (!::mkdtemp(folder)) Fail("--report: cannot create a temporary folder in /tmp");
+  std::string png;
+  try {
+    const std::string path = (fs::path(folder) / "figure7.png").string();
+    PlotFigure7(run, path);
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    png = bytes.str();
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(folder, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::remove_all(folder, ec);
+
+  const std::string dataset = run.at("dataset").get<std::string>();
+  rwhe::HtmlPage page(dataset + ": noise study");
+  page.SetSubtitle("rwhe " + std::string(rwhe::Version()) + "; study tool");
+  std::vector<std::string> methods;
+  for (const auto& [method, m] : run.at("levels").at(0).at("methods").items()) {
+    methods.push_back(method);
+  }
+  std::string sigmas;
+  for (const json& level : run.at("levels")) {
+    sigmas +=
+        (sigmas.empty() ? "" : ", ") + rwhe_tools::Fixed(level.at("pixel_sigma").get<double>(), 3);
+  }
+  std::string method_list;
+  for (const std::string& m : methods) method_list += (method_list.empty() ? "" : ", ") + m;
+  const json& noise = run.at("robot_noise");
+  std::vector<std::vector<std::string>> rows = {
+      {"dataset", rwhe::HtmlEscape(dataset)},
+      {"trials per level", std::to_string(run.at("trials").get<int>())},
+      {"seed", rwhe::HtmlEscape(run.at("seed").dump())},
+      {"pixel noise sigma (px)", sigmas},
+      {"robot noise",
+       rwhe::HtmlEscape(noise.at("model").get<std::string>()) +
+           (noise.contains("applied") ? " (" + rwhe::HtmlEscape(noise.at("applied").dump()) + ")"
+                                      : std::string())},
+      {"methods", rwhe::HtmlEscape(method_list)},
+  };
+  if (run.contains("shard")) rows.push_back({"shard", rwhe::HtmlEscape(run.at("shard").dump())});
+  page.AddSection("summary", "Summary", rwhe::HtmlTable({"", ""}, rows));
+  page.AddSection("panels", "Figure 7: the metrics against the pixel noise",
+                  rwhe::InlineImage(png, "Figure 7 panels") +
+                      "<p>The mean of each metric over the trials at each pixel noise sigma, "
+                      "one line per method; a log scale where the means spread over more than "
+                      "a decade.</p>");
+  std::string tables;
+  for (const json& level : run.at("levels")) {
+    tables += "<h3>pixel sigma " + rwhe_tools::Fixed(level.at("pixel_sigma").get<double>(), 3) +
+              " px: mean (median)</h3>\n";
+    std::vector<std::string> header = {"method", "form", "failed"};
+    for (const rwhe::MetricField& f : Fields()) header.push_back(rwhe::HtmlEscape(f.header));
+    std::vector<std::vector<std::string>> body;
+    for (const auto& [method, m] : level.at("methods").items()) {
+      std::vector<std::string> row = {rwhe::HtmlEscape(method),
+                                      rwhe::HtmlEscape(m.at("form").get<std::string>()),
+                                      std::to_string(m.at("failed").get<int>())};
+      for (const rwhe::MetricField& f : Fields()) {
+        const double mean = FromNum(m.at(f.key).at("mean"));
+        const double median = FromNum(m.at(f.key).at("median"));
+        const int digits = std::isfinite(mean) && std::abs(mean) < 1.0 ? 4 : 3;
+        row.push_back(rwhe_tools::Fixed(mean, digits) + " (" + rwhe_tools::Fixed(median, digits) +
+                      ")");
+      }
+      body.push_back(row);
+    }
+    tables += "<div class=\"scroll\">" + rwhe::HtmlTable(header, body) + "</div>\n";
+  }
+  page.AddSection("table", "Summary per level", tables);
+  return page.Render();
 }
 
 }  // namespace rwhe_study

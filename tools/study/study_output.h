@@ -53,5 +53,11 @@ std::string SummaryTable(const json& run);
 // than a decade. SVG or PNG by the extension. Throws rwhe::InputError when
 // gnuplot is missing or fails.
 void PlotFigure7(const json& run, const std::string& path);
+// The run as one self-contained HTML page (study --report DIR): sections
+// "summary" (dataset, trials, noise, methods), "panels" (Figure 7's five
+// panels, inline) and "table" (each level's mean and median per method).
+// The ids of its sections, in order.
+const std::vector<std::string>& StudyReportSections();
+std::string StudyReportHtml(const json& run);
 
 }  // namespace rwhe_study

@@ -1,0 +1,639 @@
+#include "rwhe/report/calibration_report.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "rwhe/report/gnuplot.h"
+#include "rwhe/report/html.h"
+#include "rwhe/report/view_image.h"
+#include "rwhe/version.h"
+
+namespace rwhe {
+namespace {
+
+// A number with `digits` decimals, or an en dash where it does not apply.
+std::string Num(double v, int digits) {
+  if (!std::isfinite(v)) return "&ndash;";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string Triple(const Vec3& v, int digits) {
+  return Num(v[0], digits) + " " + Num(v[1], digits) + " " + Num(v[2], digits);
+}
+
+// A datablock line's first column: a quoted label gnuplot reads as one.
+std::string Label(std::string name) {
+  std::replace(name.begin(), name.end(), '"', '\'');
+  return "\"" + name + "\"";
+}
+
+std::string G(double v) {
+  if (!std::isfinite(v)) return "NaN";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// The method whose views and residuals the report shows.
+int ShownMethod(const CalibrationRun& run) {
+  if (run.recommendation.index >= 0) return run.recommendation.index;
+  for (size_t k = 0; k < run.results.size(); ++k) {
+    const MethodResult& r = run.results[k];
+    if (r.status == MethodStatus::kOk && r.estimate && r.estimate->base_from_target) {
+      return static_cast<int>(k);
+    }
+  }
+  return -1;
+}
+
+std::string SummarySection(const CalibrationRun& run) {
+  const Dataset& d = run.dataset;
+  std::vector<std::vector<std::string>> rows = {
+      {"dataset", HtmlEscape(d.name)},
+      {"manifest", HtmlEscape(d.manifest_path)},
+      {"setup", std::string(SetupName(d.setup)) + " (X = " + HandEyeName(d.setup) +
+                    ", Z = " + RobotWorldName(d.setup) + ")"},
+      {"views used", std::to_string(run.data.problem.views.size()) + " of " +
+                         std::to_string(run.data.total_views)},
+  };
+  if (d.board) rows.push_back({"board", HtmlEscape(d.board->Describe())});
+  if (run.data.intrinsics) {
+    const CameraCalibration& c = *run.data.intrinsics;
+    const Camera& cam = c.camera;
+    std::string line = "fx " + Num(cam.fx(), 2) + ", fy " + Num(cam.fy(), 2) + ", cx " +
+                       Num(cam.cx(), 2) + ", cy " + Num(cam.cy(), 2) + " px; " +
+                       std::to_string(cam.dist.size()) + " distortion coefficients; " +
+                       std::to_string(cam.width) + " x " + std::to_string(cam.height);
+    rows.push_back({"camera", line});
+    std::string source = (c.estimated ? "estimated, " : "known, ") + HtmlEscape(c.source) +
+                         "; rms " + Num(c.rms_px, 4) + " px";
+    if (c.stddev.size() >= 4) {
+      source += "; 1-sigma fx " + Num(c.stddev[0], 2) + ", fy " + Num(c.stddev[1], 2) + ", cx " +
+                Num(c.stddev[2], 2) + ", cy " + Num(c.stddev[3], 2) + " px";
+    }
+    rows.push_back({"camera from", source});
+  } else {
+    rows.push_back({"camera", "none (pose-only data: the camera poses are given)"});
+  }
+  if (d.ground_truth) rows.push_back({"ground truth", "given (e_aR and e_at are against it)"});
+  std::string html = HtmlTable({"", ""}, rows);
+  if (!run.data.warnings.empty()) {
+    html += "<h3>Warnings</h3>\n<ul>\n";
+    for (const std::string& w : run.data.warnings) {
+      html += "<li class=\"warning\">" + HtmlEscape(w) + "</li>\n";
+    }
+    html += "</ul>\n";
+  }
+  if (!run.data.dropped.empty()) {
+    html += "<h3>Views not used</h3>\n<ul>\n";
+    for (const DroppedView& v : run.data.dropped) {
+      html += "<li>" + HtmlEscape(v.image) + ": " + HtmlEscape(v.reason) + "</li>\n";
+    }
+    html += "</ul>\n";
+  }
+  if (!run.data.corrected.empty()) {
+    html += "<h3>Views corrected</h3>\n<ul>\n";
+    for (const CorrectedView& v : run.data.corrected) {
+      html += "<li>" + HtmlEscape(v.image) + ": " + HtmlEscape(v.what) + "</li>\n";
+    }
+    html += "</ul>\n";
+  }
+  return html;
+}
+
+std::string MethodsSection(const CalibrationRun& run) {
+  const bool truth = run.dataset.ground_truth.has_value();
+  std::vector<std::string> header = {"method", "form", "status"};
+  for (const MetricField& f : MetricFields()) {
+    if (!f.needs_truth || truth) header.push_back(HtmlEscape(f.header));
+  }
+  header.insert(header.end(), {"held-out px", "held-out mm", "1-sigma X rotation deg (x y z)",
+                               "1-sigma X translation mm (x y z)", "error bars", "time ms"});
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> classes;
+  for (size_t k = 0; k < run.results.size(); ++k) {
+    const MethodResult& r = run.results[k];
+    const bool best = static_cast<int>(k) == run.recommendation.index;
+    std::vector<std::string> row = {(best ? "&#9733; " : "") + HtmlEscape(r.method),
+                                    FormulationName(r.form), MethodStatusName(r.status)};
+    const Metrics& m = r.OwnMetrics();
+    for (const MetricField& f : MetricFields()) {
+      if (!f.needs_truth || truth) row.push_back(Num(m.*f.value, f.digits));
+    }
+    const PredictionError cv = r.holdout ? r.holdout->axzb : PredictionError();
+    row.push_back(Num(cv.rrmse_px, 4));
+    row.push_back(Num(cv.mm, 3));
+    if (r.uncertainty) {
+      const Eigen::Matrix<double, 6, 1> s = SigmaDegMm(r.uncertainty->tool_from_cam);
+      row.push_back(Triple(s.head<3>(), 4));
+      row.push_back(Triple(s.tail<3>(), 3));
+      row.push_back(UncertaintySourceName(r.uncertainty->source));
+    } else {
+      row.insert(row.end(), {"&ndash;", "&ndash;", "none"});
+    }
+    row.push_back(Num(r.time_ms, 2));
+    rows.push_back(row);
+    classes.push_back(best                            ? "best"
+                      : r.status == MethodStatus::kOk ? ""
+                                                      : MethodStatusName(r.status));
+  }
+  std::string html = "<div class=\"scroll\">" + HtmlTable(header, rows, classes) + "</div>\n";
+  html +=
+      "<p>Metrics in each method's own form (AXXB: consecutive motions; AXZB: absolute views); "
+      "held out: the AXZB error at the board's corners of each view predicted through the "
+      "robot by a solve without it. Error bars are 1-sigma: jackknife over the held-out folds, "
+      "or the Jacobian at the optimum. &#9733; recommended.</p>\n";
+  std::string notes;
+  for (const MethodResult& r : run.results) {
+    if (r.status != MethodStatus::kOk) {
+      notes += "<li>" + HtmlEscape(r.method) + ": " + MethodStatusName(r.status) + ": " +
+               HtmlEscape(r.message) + "</li>\n";
+    }
+  }
+  if (!notes.empty()) html += "<ul>\n" + notes + "</ul>\n";
+  return html;
+}
+
+std::string PoseBlock(const std::string& name, const Rigid& t,
+                      const std::optional<Mat6>& covariance) {
+  const PoseReport p = MakePoseReport(t, covariance);
+  std::string html = "<h3>" + HtmlEscape(name) + "</h3>\n<pre>";
+  const Mat4 m = t.matrix();
+  for (int r = 0; r < 4; ++r) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "[%12.8f %12.8f %12.8f %14.8f]\n", m(r, 0), m(r, 1), m(r, 2),
+                  m(r, 3));
+    html += buf;
+  }
+  html += "</pre>\n";
+  const auto pm = [](const std::optional<Vec3>& s, int digits) {
+    return s ? " &plusmn; " + Triple(*s, digits) : std::string(" (no error bars)");
+  };
+  std::vector<std::vector<std::string>> rows = {
+      {"translation mm", Triple(p.translation_mm, 3) + pm(p.sigma_translation_mm, 3)},
+      {"quaternion x y z w", Num(p.quaternion.x(), 8) + " " + Num(p.quaternion.y(), 8) + " " +
+                                 Num(p.quaternion.z(), 8) + " " + Num(p.quaternion.w(), 8)},
+      {"roll pitch yaw deg", Triple(p.rpy_deg, 4) + pm(p.sigma_rpy_deg, 4)},
+  };
+  if (p.sigma_rotation_deg) {
+    rows.push_back({"rotation deg", "&plusmn; " + Triple(*p.sigma_rotation_deg, 4) +
+                                        " (about its own x y z axes)"});
+  }
+  return html + HtmlTable({"", ""}, rows);
+}
+
+std::string RecommendationSection(const CalibrationRun& run) {
+  const Recommendation& rec = run.recommendation;
+  if (rec.index < 0)
+    return "<p class=\"warning\">No recommendation: " + HtmlEscape(rec.note) + "</p>";
+  const MethodResult& r = run.results[rec.index];
+  std::string html = "<p><b>" + HtmlEscape(r.method) + "</b> (" + HtmlEscape(rec.rule) + ": " +
+                     Num(rec.value, 4) + " " + HtmlEscape(rec.unit) + ")";
+  if (r.holdout) {
+    html += "; held-out error " + Num(r.holdout->axzb.rrmse_px, 3) + " px, " +
+            Num(r.holdout->axzb.mm, 3) + " mm at the board's corners (" +
+            std::to_string(r.holdout->folds_solved) + " of " + std::to_string(r.holdout->folds) +
+            " folds)";
+  }
+  html += ".</p>\n<p>Error bars: ";
+  const std::optional<Uncertainty>& u = r.uncertainty;
+  html += u ? (u->source == UncertaintySource::kJacobian ? "from the Jacobian at the optimum"
+                                                         : "jackknife over the held-out folds")
+            : "none";
+  html += "; 1-sigma. Roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll), URDF's rpy.</p>\n";
+  const Setup s = run.dataset.setup;
+  html += PoseBlock(std::string("X = ") + HandEyeName(s), r.estimate->tool_from_cam,
+                    u ? std::optional<Mat6>(u->tool_from_cam) : std::nullopt);
+  html += PoseBlock(std::string("Z = ") + RobotWorldName(s) +
+                        (r.base_from_target_estimated ? "" : " (chordal average)"),
+                    *r.estimate->base_from_target, u ? u->base_from_target : std::nullopt);
+  return html;
+}
+
+// The reprojected corners of problem view k through inv(X) inv(A_k) Z, in
+// the image's own (distorted) pixels, paired with the detected ones. Through
+// the method's refined camera where it has one, as its metrics are.
+std::vector<CornerPair> ViewCorners(const Problem& problem, size_t k, const Estimate& e) {
+  std::vector<CornerPair> pairs;
+  const View& v = problem.views[k];
+  if (!problem.camera || !e.base_from_target) return pairs;
+  const Camera& camera = e.refined_camera ? *e.refined_camera : *problem.camera;
+  const Rigid cam_from_target =
+      e.tool_from_cam.inverse() * v.base_from_tool.inverse() * *e.base_from_target;
+  for (size_t j = 0; j < v.target_points.size() && j < v.raw_pixels.size(); ++j) {
+    Vec2 pixel;
+    if (camera.Project(cam_from_target * v.target_points[j], &pixel)) {
+      pairs.push_back({v.raw_pixels[j], pixel});
+    }
+  }
+  return pairs;
+}
+
+// Translation (mm) and rotation (deg) of inv(Z) A_k X B_k: how far view k's
+// board pose, through the robot and X, lands from Z.
+std::pair<double, double> PoseResidual(const View& v, const Estimate& e) {
+  const Rigid d =
+      e.base_from_target->inverse() * v.base_from_tool * e.tool_from_cam * v.cam_from_target;
+  return {1e3 * d.translation().norm(), RotationAngle(d.rotation()) * 180 / kPi};
+}
+
+// Every drawn view's corners, detected and reprojected by the shown method.
+struct Reprojection {
+  std::vector<std::vector<CornerPair>> views;  // problem views 0 .. drawn - 1
+  double scale = 1.0;                          // of the error vectors
+};
+
+Reprojection Reproject(const CalibrationRun& run, int shown, const ReportOptions& options) {
+  Reprojection out;
+  const Problem& p = run.data.problem;
+  if (shown < 0 || !p.HasPixels()) return out;
+  const Estimate& e = *run.results[shown].estimate;
+  const size_t n = std::min<size_t>(p.views.size(), static_cast<size_t>(options.max_views));
+  std::vector<double> lengths;
+  for (size_t k = 0; k < n; ++k) {
+    out.views.push_back(ViewCorners(p, k, e));
+    for (const CornerPair& c : out.views.back()) {
+      lengths.push_back((c.reprojected - c.detected).norm());
+    }
+  }
+  // The 95th percentile error drawn at about the spacing of the corners in
+  // the image (the median distance of a corner to its nearest neighbour),
+  // at most 4% of the image's width: longer vectors would cross the next
+  // corners'.
+  std::vector<double> spacing;
+  for (const std::vector<CornerPair>& view : out.views) {
+    for (size_t a = 0; a < view.size(); ++a) {
+      double nearest = HUGE_VAL;
+      for (size_t b = 0; b < view.size(); ++b) {
+        if (a != b) nearest = std::min(nearest, (view[a].detected - view[b].detected).norm());
+      }
+      if (std::isfinite(nearest)) spacing.push_back(nearest);
+    }
+  }
+  double target = 0.04 * run.dataset.image_width;
+  if (!spacing.empty()) {
+    std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
+    target = std::min(target, spacing[spacing.size() / 2]);
+  }
+  out.scale = ErrorVectorScale(lengths, target);
+  return out;
+}
+
+// Every corner's error vector in one plot: a bias (the cloud off centre) or
+// a direction (an elongated cloud) shows here that rms figures hide.
+std::string ErrorScatter(const Reprojection& rep, const std::string& method) {
+  std::ostringstream data;
+  double sum = 0;
+  size_t count = 0;
+  for (const std::vector<CornerPair>& view : rep.views) {
+    for (const CornerPair& c : view) {
+      const Vec2 d = c.reprojected - c.detected;
+      data << G(d.x()) << " " << G(d.y()) << "\n";
+      sum += d.squaredNorm();
+      ++count;
+    }
+  }
+  if (count == 0) return "";
+  const double rms = std::sqrt(sum / count);
+  std::ostringstream g;
+  g << "set size ratio -1\nset grid\nset key top right\nset yrange [*:*] reverse\n"
+       "set xlabel 'x error (px, image right)'\nset ylabel 'y error (px, image down)'\n"
+       "set parametric\nset trange [0:2*pi]\n";
+  g << "set title " << GnuplotQuote(method + ": every corner's error, reprojected - detected")
+    << "\n";
+  g << "$e << EOD\n" << data.str() << "EOD\n";
+  g << "plot $e using 1:2 with points pt 7 ps 0.25 lc rgb '#1f77b4' title '" << count
+    << " corners', " << G(rms) << "*cos(t), " << G(rms) << "*sin(t) with lines lw 2 lc rgb "
+    << "'#d62728' title 'rms " << Num(rms, 3) << " px'\n";
+  return InlineImage(GnuplotPng(g.str(), 560, 520, "--report: the error scatter"),
+                     "error vectors of " + method);
+}
+
+std::string ResidualsSection(const CalibrationRun& run, int shown, const Reprojection& rep) {
+  if (shown < 0) return "<p>No method gave a result: there are no residuals to show.</p>";
+  const MethodResult& r = run.results[shown];
+  const Problem& p = run.data.problem;
+  const bool pixels = p.HasPixels();
+  const size_t n = p.views.size();
+  std::ostringstream data;
+  for (size_t k = 0; k < n; ++k) {
+    double in = kNaN, out = kNaN;
+    if (pixels) {
+      if (k < r.view_rrmse_px.size()) in = r.view_rrmse_px[k];
+      if (r.holdout && k < r.holdout->views.size() && r.holdout->views[k].solved) {
+        out = r.holdout->views[k].axzb.rrmse_px;
+      }
+    } else {
+      in = PoseResidual(p.views[k], *r.estimate).first;
+      if (r.holdout && k < r.holdout->views.size() && r.holdout->views[k].solved) {
+        out = r.holdout->views[k].axzb.mm;
+      }
+    }
+    data << Label(p.views[k].name) << " " << G(in) << " " << G(out) << "\n";
+  }
+  const size_t every = std::max<size_t>(1, (n + 59) / 60);  // at most 60 labels
+  const int width = static_cast<int>(std::clamp<size_t>(60 + 22 * n, 900, 2400));
+  std::ostringstream g;
+  g << "set datafile missing 'NaN'\n"
+       "set style data histograms\nset style histogram clustered gap 1\n"
+       "set style fill solid 0.85 border -1\nset boxwidth 0.9\nset grid ytics\n"
+       "set key top left\nset yrange [0:*]\nset xtics rotate by -60 scale 0 font ',8'\n"
+       "set bmargin 7\n";
+  g << "set ylabel "
+    << GnuplotQuote(pixels ? "rms reprojection error (px)"
+                           : "board position error |t(inv(Z) A X B)| (mm)")
+    << "\nset title "
+    << GnuplotQuote(r.method + (pixels ? ": each view's reprojection error, " +
+                                             std::string(FormulationName(r.form)) +
+                                             " form in-sample, AXZB held out"
+                                       : ": each view's pose residual"))
+    << "\n";
+  g << "$views << EOD\n" << data.str() << "EOD\n";
+  g << "plot $views using 2:xtic(int($0) % " << every
+    << " == 0 ? stringcolumn(1) : '') title 'in-sample' lc rgb '#1f77b4', "
+       "$views using 3 title 'held out (view left out of the solve)' lc rgb '#ff7f0e'\n";
+  const std::string png = GnuplotPng(g.str(), width, 420, "--report: the residual bars");
+  std::string html = InlineImage(png, "per-view residuals of " + r.method) + "<br>\n";
+  html += ErrorScatter(rep, r.method);
+  html += "<p>Bars per view of " + HtmlEscape(r.method) +
+          (pixels ? ": the rms distance (px) between the detected corners and the board "
+                    "reprojected by the calibration (in-sample, the method's own form), and the "
+                    "same for the view predicted by a solve that left it out (AXZB)."
+                  : ": the distance (mm) between Z and the board pose the view gives through "
+                    "the robot and X (A_i X B_i), in-sample and held out.") +
+          " A view far above the others is the first to check.</p>\n";
+  if (run.screen && !run.screen->outliers.empty()) {
+    html += "<p>Dropped by the outlier screening (" + HtmlEscape(run.screen->method) + "):</p><ul>";
+    for (const OutlierView& o : run.screen->outliers) {
+      html += "<li>" + HtmlEscape(o.name) + ": " + HtmlEscape(o.reason) + "</li>";
+    }
+    html += "</ul>\n";
+  }
+  return html;
+}
+
+std::string ViewsSection(const CalibrationRun& run, int shown, const Reprojection& rep,
+                         int image_width) {
+  const Problem& p = run.data.problem;
+  if (!run.dataset.HasImages() || !p.HasPixels()) {
+    return "<p>Pose-only dataset: there are no images (the camera poses are given).</p>";
+  }
+  if (shown < 0) return "<p>No method gave a result: there is nothing to reproject.</p>";
+  const MethodResult& r = run.results[shown];
+  const size_t n = rep.views.size();
+  const std::vector<std::vector<CornerPair>>& corners = rep.views;
+  const double scale = rep.scale;
+  char scale_text[32];
+  std::snprintf(scale_text, sizeof scale_text, "%g", scale);
+  std::string html =
+      "<p class=\"legend\"><span><span class=\"swatch\" style=\"border:2px solid #3cc83c;"
+      "border-radius:50%;width:0.7em\"></span>detected corner</span>"
+      "<span><span class=\"swatch\" style=\"background:#e62828;height:2px\"></span>"
+      "reprojected: inv(X) inv(A<sub>i</sub>) Z through the camera</span>"
+      "<span><span class=\"swatch\" style=\"background:#ffe600\"></span>error vector, drawn " +
+      std::string(scale_text) + "x its length</span></p>\n<p>" + HtmlEscape(r.method) +
+      "'s X and Z" +
+      (r.estimate->refined_camera ? std::string(" and its refined camera") : std::string()) +
+      "; the same factor in every view (the scale bar in each image gives its "
+      "length in pixels of error).</p>\n<div class=\"views\">\n";
+  for (size_t k = 0; k < n; ++k) {
+    const View& v = p.views[k];
+    const int index = v.dataset_index;
+    const std::string file = index >= 0 && index < static_cast<int>(run.dataset.image_files.size())
+                                 ? run.dataset.image_files[index]
+                                 : "";
+    const cv::Mat image = file.empty() ? cv::Mat() : cv::imread(file, cv::IMREAD_UNCHANGED);
+    double sum = 0, worst = 0;
+    for (const CornerPair& c : corners[k]) {
+      const double e = (c.reprojected - c.detected).norm();
+      sum += e * e;
+      worst = std::max(worst, e);
+    }
+    const double rms = corners[k].empty() ? kNaN : std::sqrt(sum / corners[k].size());
+    html += "<figure>";
+    if (image.empty()) {
+      html += "<p class=\"warning\">" + HtmlEscape(file) + ": cannot be read now</p>";
+    } else {
+      const cv::Mat drawn = DrawCornerErrors(image, corners[k], scale, image_width);
+      html += InlineImage(EncodeJpeg(drawn), v.name, std::min(drawn.cols, 580));
+    }
+    html += "<figcaption>" + HtmlEscape(v.name) + ": " + std::to_string(corners[k].size()) +
+            " corners, rms " + Num(rms, 3) + " px, largest " + Num(worst, 3) + " px</figcaption>";
+    html += "</figure>\n";
+  }
+  html += "</div>\n";
+  if (p.views.size() > n) {
+    html += "<p>" + std::to_string(p.views.size() - n) +
+            " more views are not drawn (--report "
+            "draws the first " +
+            std::to_string(n) + ").</p>\n";
+  }
+  return html;
+}
+
+// Appends the three axes of `frame` (length `len`, mm) to a vectors block.
+void Axes(const Rigid& frame, double len, std::ostringstream* out) {
+  static const char* const kColour[3] = {"0xd62728", "0x2ca02c", "0x1f77b4"};
+  const Vec3 o = 1e3 * frame.translation();
+  for (int a = 0; a < 3; ++a) {
+    const Vec3 d = len * frame.rotation().col(a);
+    *out << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << " " << G(d.x()) << " " << G(d.y())
+         << " " << G(d.z()) << " " << kColour[a] << "\n";
+  }
+}
+
+std::string PosesSection(const CalibrationRun& run, int shown) {
+  if (shown < 0) return "<p>No method gave a result: there are no poses to draw.</p>";
+  const MethodResult& r = run.results[shown];
+  const Problem& p = run.data.problem;
+  const bool eye_in_hand = run.dataset.setup == Setup::kEyeInHand;
+  const Rigid& x = r.estimate->tool_from_cam;
+  const Rigid& z = *r.estimate->base_from_target;
+  // Everything in the robot's base frame. Eye-in-hand: A_i = base_from_tool,
+  // the camera at A_i X, the board at Z. Eye-to-hand: A_i = tool_from_base,
+  // X = base_from_cam, Z = tool_from_target: the board at inv(A_i) Z.
+  std::vector<Rigid> tools, cams, boards, seen;
+  for (const View& v : p.views) {
+    const Rigid base_from_tool = eye_in_hand ? v.base_from_tool : v.base_from_tool.inverse();
+    tools.push_back(base_from_tool);
+    if (eye_in_hand) {
+      cams.push_back(v.base_from_tool * x);
+      seen.push_back(v.base_from_tool * x * v.cam_from_target);
+    } else {
+      boards.push_back(base_from_tool * z);
+      seen.push_back(x * v.cam_from_target);
+    }
+  }
+  if (eye_in_hand) boards.push_back(z);
+  if (!eye_in_hand) cams.push_back(x);
+  // The scene's size sets the axes' length.
+  Eigen::AlignedBox3d box;
+  box.extend(Vec3::Zero());
+  for (const auto* set : {&tools, &cams, &boards}) {
+    for (const Rigid& t : *set) box.extend(1e3 * t.translation());
+  }
+  const double extent = std::max(1.0, box.diagonal().norm());
+  const double len = 0.06 * extent;
+  std::ostringstream axes, frusta, outline, tool_line, seen_points;
+  Axes(Rigid::Identity(), 2 * len, &axes);
+  for (const Rigid& t : tools) {
+    const Vec3 o = 1e3 * t.translation();
+    tool_line << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << "\n";
+  }
+  for (const Rigid& c : cams) Axes(c, len, &axes);
+  // A pyramid per camera from its centre to the image's corners at depth 1.5 len.
+  const double depth = 1.5 * len;
+  std::vector<Vec3> rays;
+  if (p.camera) {
+    const Camera& cam = *p.camera;
+    for (const Vec2& px :
+         {Vec2(0, 0), Vec2(cam.width, 0), Vec2(cam.width, cam.height), Vec2(0, cam.height)}) {
+      rays.push_back(Vec3((px.x() - cam.cx()) / cam.fx(), (px.y() - cam.cy()) / cam.fy(), 1));
+    }
+  } else {
+    rays = {Vec3(-0.5, -0.4, 1), Vec3(0.5, -0.4, 1), Vec3(0.5, 0.4, 1), Vec3(-0.5, 0.4, 1)};
+  }
+  for (const Rigid& c : cams) {
+    const Vec3 o = 1e3 * c.translation();
+    std::vector<Vec3> corners;
+    for (const Vec3& ray : rays) corners.push_back(o + c.rotation() * (depth * ray));
+    for (const Vec3& q : corners) {
+      frusta << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << "\n"
+             << G(q.x()) << " " << G(q.y()) << " " << G(q.z()) << "\n\n";
+    }
+    for (int k = 0; k <= 4; ++k) {
+      const Vec3& q = corners[k % 4];
+      frusta << G(q.x()) << " " << G(q.y()) << " " << G(q.z()) << "\n";
+    }
+    frusta << "\n";
+  }
+  // The board's outline in its own frame: the bounding box of its corners.
+  std::vector<Vec3> rim;
+  if (run.dataset.board) {
+    const BoardSpec& b = *run.dataset.board;
+    Eigen::AlignedBox3d bb;
+    for (int id = 0; id < b.NumCorners(); ++id) bb.extend(b.CornerPoint(id));
+    rim = {bb.min(), Vec3(bb.max().x(), bb.min().y(), 0), bb.max(),
+           Vec3(bb.min().x(), bb.max().y(), 0)};
+  } else {
+    const double s = len / 1e3;
+    rim = {Vec3(0, 0, 0), Vec3(s, 0, 0), Vec3(s, s, 0), Vec3(0, s, 0)};
+  }
+  for (const Rigid& b : boards) {
+    for (int k = 0; k <= 4; ++k) {
+      const Vec3 q = 1e3 * (b * rim[k % 4]);
+      outline << G(q.x()) << " " << G(q.y()) << " " << G(q.z()) << "\n";
+    }
+    outline << "\n";
+  }
+  for (const Rigid& s : seen) {
+    const Vec3 o = 1e3 * s.translation();
+    seen_points << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << "\n";
+  }
+  std::ostringstream g;
+  g << "$axes << EOD\n" << axes.str() << "EOD\n";
+  g << "$frusta << EOD\n" << frusta.str() << "EOD\n";
+  g << "$outline << EOD\n" << outline.str() << "EOD\n";
+  g << "$tools << EOD\n" << tool_line.str() << "EOD\n";
+  g << "$seen << EOD\n" << seen_points.str() << "EOD\n";
+  g << "set view equal xyz\nset xyplane 0.05\nset grid\nset key off\nset ticslevel 0\n"
+       "set xlabel 'x (mm)'\nset ylabel 'y (mm)'\nset zlabel 'z (mm)' rotate parallel\n";
+  g << "set multiplot title "
+    << GnuplotQuote(std::string("robot base frame, ") + r.method + "'s X and Z (" +
+                    SetupName(run.dataset.setup) + ")")
+    << "\n";
+  const std::string plot =
+      "splot $tools using 1:2:3 with linespoints lc rgb '#888888' pt 7 ps 0.4, $axes using "
+      "1:2:3:4:5:6:7 with vectors nohead lw 2 lc rgb variable, $frusta using 1:2:3 with lines lc "
+      "rgb '#1f77b4', $outline using 1:2:3 with lines lw 2 lc rgb '#000000', $seen using 1:2:3 "
+      "with points pt 1 ps 0.8 lc rgb '#d62728'\n";
+  g << "set origin 0,0\nset size 0.62,0.95\nset view 62,35,1.35\nset title 'perspective'\n" << plot;
+  g << "set origin 0.6,0\nset size 0.4,0.95\nset view 0,0,1.2\nunset ztics\nunset zlabel\n"
+       "set title 'from above (down the base z axis)'\n"
+    << plot;
+  g << "unset multiplot\n";
+  const std::string png = GnuplotPng(g.str(), 1200, 620, "--report: the pose plot");
+  std::string html = InlineImage(png, "camera and board poses");
+  html +=
+      "<p class=\"legend\"><span><span class=\"swatch\" style=\"background:#888\"></span>"
+      "tool (flange) positions</span><span><span class=\"swatch\" style=\"background:#1f77b4;"
+      "height:2px\"></span>camera (its image's corners at a fixed depth)</span><span><span "
+      "class=\"swatch\" style=\"background:#000;height:3px\"></span>board (Z)</span><span>"
+      "<b style=\"color:#d62728\">+</b> board origin seen from each view</span><span>axes: "
+      "<b style=\"color:#d62728\">x</b> <b style=\"color:#2ca02c\">y</b> <b "
+      "style=\"color:#1f77b4\">z</b> (the base's twice as long)</span></p>\n";
+  html += std::string("<p>The robot's base frame (mm). ") +
+          (eye_in_hand ? "The camera at A<sub>i</sub> X in each view, the board at Z; "
+                       : "The camera fixed at X, the board at A<sub>i</sub><sup>-1</sup> Z in "
+                         "each view; ") +
+          "the red crosses are the board's origin as each view sees it through the robot and "
+          "X: a cross far from the board's corner is a view that does not fit.</p>\n";
+  return html;
+}
+
+std::string AdviceSection(const CalibrationRun& run) {
+  std::string html = "<pre>";
+  for (const std::string& line : PoseAdviceLines(run.advice)) html += HtmlEscape(line) + "\n";
+  html += "</pre>\n";
+  if (run.advice.warnings.empty()) {
+    html += "<p>No weakness found in the pose set.</p>\n";
+  } else {
+    html += "<ul>\n";
+    for (const PoseWarning& w : run.advice.warnings) {
+      html += "<li class=\"warning\"><b>" + HtmlEscape(w.message) +
+              "</b>: " + HtmlEscape(w.advice) + "</li>\n";
+    }
+    html += "</ul>\n";
+  }
+  return html;
+}
+
+std::string UtcNow() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
+}  // namespace
+
+const std::vector<std::string>& CalibrationReportSections() {
+  static const std::vector<std::string> ids = {"summary", "methods", "recommendation", "residuals",
+                                               "views",   "poses",   "advice"};
+  return ids;
+}
+
+std::string CalibrationReportHtml(const CalibrationRun& run, const ReportOptions& options) {
+  const int shown = ShownMethod(run);
+  HtmlPage page(run.dataset.name + ": calibration report");
+  page.SetSubtitle("rwhe " + std::string(Version()) + ", " + UtcNow() + "; " +
+                   std::to_string(run.data.problem.views.size()) + " views, " +
+                   std::to_string(run.results.size()) + " methods");
+  const std::vector<std::string>& ids = CalibrationReportSections();
+  page.AddSection(ids[0], "Summary", SummarySection(run));
+  page.AddSection(ids[1], "Methods", MethodsSection(run));
+  page.AddSection(ids[2], "Recommendation", RecommendationSection(run));
+  const Reprojection rep = Reproject(run, shown, options);
+  page.AddSection(ids[3], "Residuals per view", ResidualsSection(run, shown, rep));
+  page.AddSection(ids[4], "Views: detected and reprojected corners",
+                  ViewsSection(run, shown, rep, options.image_width));
+  page.AddSection(ids[5], "Poses", PosesSection(run, shown));
+  page.AddSection(ids[6], "Pose-set advice", AdviceSection(run));
+  return page.Render();
+}
+
+std::string WriteCalibrationReport(const std::string& dir, const CalibrationRun& run,
+                                   const ReportOptions& options) {
+  return WriteReportPage(dir, CalibrationReportHtml(run, options));
+}
+
+}  // namespace rwhe
