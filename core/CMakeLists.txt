@@ -26,6 +26,7 @@ add_library(rwhe_core SHARED
   src/output_file.cc
   src/version.cc
   src/ros_export.cc
+  src/calibration.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC
@@ -78,7 +79,8 @@ add_library(rwhe::report ALIAS rwhe_report)
 target_compile_features(rwhe_report PUBLIC cxx_std_17)
 target_link_libraries(rwhe_report
   PUBLIC rwhe::core opencv_core
-  PRIVATE opencv_imgproc opencv_imgcodecs)
+  PRIVATE opencv_imgproc opencv_imgcodecs
+          OpenMP::OpenMP_CXX)  # calibration_report.cc draws the views in parallel
 set_target_properties(rwhe_report PROPERTIES OUTPUT_NAME rwhe_report EXPORT_NAME report
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_report PRIVATE -Wall -Wextra)

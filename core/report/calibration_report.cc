@@ -16,6 +16,16 @@
 namespace rwhe {
 namespace {
 
+// The pieces of a run the sections read.
+struct CalibrationRun {
+  const Dataset& dataset;
+  const PreparedData& data;
+  const std::vector<MethodResult>& results;
+  const Recommendation& recommendation;
+  const PoseSetAdvice& advice;
+  const std::optional<ScreenResult>& screen;
+};
+
 // A number with `digits` decimals, or an en dash where it does not apply.
 std::string Num(double v, int digits) {
   if (!std::isfinite(v)) return "&ndash;";
@@ -380,7 +390,7 @@ std::string ResidualsSection(const CalibrationRun& run, int shown, const Reproje
 }
 
 std::string ViewsSection(const CalibrationRun& run, int shown, const Reprojection& rep,
-                         int image_width) {
+                         int image_width, int threads) {
   const Problem& p = run.data.problem;
   if (!run.dataset.HasImages() || !p.HasPixels()) {
     return "<p>Pose-only dataset: there are no images (the camera poses are given).</p>";
@@ -403,7 +413,12 @@ std::string ViewsSection(const CalibrationRun& run, int shown, const Reprojectio
       (r.estimate->refined_camera ? std::string(" and its refined camera") : std::string()) +
       "; the same factor in every view (the scale bar in each image gives its "
       "length in pixels of error).</p>\n<div class=\"views\">\n";
+  // Decoding, drawing and encoding each view is most of the report's time:
+  // the views in parallel, each into its own string.
+  std::vector<std::string> figures(n);
+#pragma omp parallel for schedule(dynamic) num_threads(std::max(1, threads))
   for (size_t k = 0; k < n; ++k) {
+    std::string& figure = figures[k];
     const View& v = p.views[k];
     const int index = v.dataset_index;
     const std::string file = index >= 0 && index < static_cast<int>(run.dataset.image_files.size())
@@ -417,17 +432,18 @@ std::string ViewsSection(const CalibrationRun& run, int shown, const Reprojectio
       worst = std::max(worst, e);
     }
     const double rms = corners[k].empty() ? kNaN : std::sqrt(sum / corners[k].size());
-    html += "<figure>";
+    figure += "<figure>";
     if (image.empty()) {
-      html += "<p class=\"warning\">" + HtmlEscape(file) + ": cannot be read now</p>";
+      figure += "<p class=\"warning\">" + HtmlEscape(file) + ": cannot be read now</p>";
     } else {
       const cv::Mat drawn = DrawCornerErrors(image, corners[k], scale, image_width);
-      html += InlineImage(EncodeJpeg(drawn), v.name, std::min(drawn.cols, 580));
+      figure += InlineImage(EncodeJpeg(drawn), v.name, std::min(drawn.cols, 580));
     }
-    html += "<figcaption>" + HtmlEscape(v.name) + ": " + std::to_string(corners[k].size()) +
-            " corners, rms " + Num(rms, 3) + " px, largest " + Num(worst, 3) + " px</figcaption>";
-    html += "</figure>\n";
+    figure += "<figcaption>" + HtmlEscape(v.name) + ": " + std::to_string(corners[k].size()) +
+              " corners, rms " + Num(rms, 3) + " px, largest " + Num(worst, 3) + " px</figcaption>";
+    figure += "</figure>\n";
   }
+  for (const std::string& f : figures) html += f;
   html += "</div>\n";
   if (p.views.size() > n) {
     html += "<p>" + std::to_string(p.views.size() - n) +
@@ -612,7 +628,14 @@ const std::vector<std::string>& CalibrationReportSections() {
   return ids;
 }
 
-std::string CalibrationReportHtml(const CalibrationRun& run, const ReportOptions& options) {
+std::string CalibrationReportHtml(const Dataset& dataset, const Calibration& calibration,
+                                  const ReportOptions& options) {
+  const CalibrationRun run{dataset,
+                           calibration.data,
+                           calibration.results,
+                           calibration.recommendation,
+                           calibration.advice,
+                           calibration.screen};
   const int shown = ShownMethod(run);
   HtmlPage page(run.dataset.name + ": calibration report");
   page.SetSubtitle("rwhe " + std::string(Version()) + ", " + UtcNow() + "; " +
@@ -625,15 +648,15 @@ std::string CalibrationReportHtml(const CalibrationRun& run, const ReportOptions
   const Reprojection rep = Reproject(run, shown, options);
   page.AddSection(ids[3], "Residuals per view", ResidualsSection(run, shown, rep));
   page.AddSection(ids[4], "Views: detected and reprojected corners",
-                  ViewsSection(run, shown, rep, options.image_width));
+                  ViewsSection(run, shown, rep, options.image_width, options.threads));
   page.AddSection(ids[5], "Poses", PosesSection(run, shown));
   page.AddSection(ids[6], "Pose-set advice", AdviceSection(run));
   return page.Render();
 }
 
-std::string WriteCalibrationReport(const std::string& dir, const CalibrationRun& run,
-                                   const ReportOptions& options) {
-  return WriteReportPage(dir, CalibrationReportHtml(run, options));
+std::string WriteCalibrationReport(const std::string& dir, const Dataset& dataset,
+                                   const Calibration& calibration, const ReportOptions& options) {
+  return WriteReportPage(dir, CalibrationReportHtml(dataset, calibration, options));
 }
 
 }  // namespace rwhe

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "calibrate_output.h"
+#include "rwhe/calibration.h"
 #include "rwhe/camera_file.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
@@ -171,7 +172,8 @@ int Run(int argc, char** argv) {
                              " is not among the methods run (--methods): add it there");
     }
   }
-  rwhe::PrepareOptions prep;
+  rwhe::CalibrationOptions options;
+  rwhe::PrepareOptions& prep = options.prepare;
   prep.detector = detector;
   prep.detector_options.use_sb = use_sb;
   prep.detector_options.subpix_window_fraction = subpix_fraction;
@@ -182,54 +184,30 @@ int Run(int argc, char** argv) {
   prep.threads = threads;
   timer.Add("load", load_start, rwhe_tools::StageTimer::Clock::now());
   prep.progress = timer.Wrap(MakeProgress("calibrate", quiet));
-  rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
-  std::optional<rwhe::ScreenResult> screen;
-  if (!keep_all_views) {
-    rwhe::ScreenOptions screen_options;
-    screen_options.threads = threads;
-    if (prep.progress) prep.progress("screening the views", 0, 1);
-    screen = rwhe::DropOutlierViews(&data, screen_options);
-    if (prep.progress) prep.progress("screening the views", 1, 1);
-    if (!screen->note.empty()) data.warnings.push_back("outlier screening: " + screen->note);
-  }
-  // ViSP's hand-eye solve stacks the rows of all n (n - 1) / 2 view pairs
-  // onto its matrices one pair at a time, recopying them each time: its
-  // time grows as about n^4 (bench_scaling.sh: 0.06 s at 30 views, 2.6 s at
-  // 100, about 240 s at 300), and it solves again in every held-out fold.
-  // --methods all leaves it out above kVispAllViews views; named, it runs.
-  constexpr size_t kVispAllViews = 60;
-  if (methods_arg == "all" && data.problem.views.size() > kVispAllViews) {
-    const auto visp = std::find(methods.begin(), methods.end(), "visp.handeye");
-    if (visp != methods.end()) {
-      methods.erase(visp);
-      data.warnings.push_back(
-          "visp.handeye left out of --methods all with " +
-          std::to_string(data.problem.views.size()) + " views (more than " +
-          std::to_string(kVispAllViews) +
-          "): ViSP's solve time grows as the 4th power of the views (minutes at 300); name it "
-          "in --methods to run it");
-    }
-  }
-  for (const std::string& w : data.warnings)
-    std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
-
-  const rwhe::PoseSetAdvice advice = rwhe::AdvisePoseSet(data.problem);
-  for (const rwhe::PoseWarning& w : advice.warnings) {
-    std::fprintf(stderr, "calibrate: warning: weak pose set: %s: %s\n", w.message.c_str(),
-                 w.advice.c_str());
-  }
-
-  rwhe::RunOptions run_options;
-  run_options.init = init;
-  run_options.solver.max_iterations = max_iterations;
-  run_options.holdout =
+  options.screen_outliers = !keep_all_views;
+  options.methods = methods;
+  options.methods_are_all = methods_arg == "all";
+  options.run.init = init;
+  options.run.solver.max_iterations = max_iterations;
+  options.run.holdout =
       no_holdout ? rwhe::RunOptions::Holdout::kOff : rwhe::RunOptions::Holdout::kAll;
-  run_options.threads = threads;
-  run_options.max_folds = folds;
-  // Robot noise is in the file's base_from_tool; eye-to-hand solvers see its inverse.
-  run_options.solver.robot_noise_inverse = dataset.setup == rwhe::Setup::kEyeToHand;
-  const std::vector<rwhe::MethodResult> results =
-      rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options, prep.progress);
+  options.run.threads = threads;
+  options.run.max_folds = folds;
+  // Before the solves, which may take minutes: what the user should know now.
+  options.before_solving = [](const rwhe::Calibration& c) {
+    for (const std::string& w : c.data.warnings)
+      std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
+    for (const rwhe::PoseWarning& w : c.advice.warnings) {
+      std::fprintf(stderr, "calibrate: warning: weak pose set: %s: %s\n", w.message.c_str(),
+                   w.advice.c_str());
+    }
+  };
+  const rwhe::Calibration calibration = rwhe::CalibrateDataset(dataset, options);
+  const rwhe::PreparedData& data = calibration.data;
+  const std::optional<rwhe::ScreenResult>& screen = calibration.screen;
+  const rwhe::PoseSetAdvice& advice = calibration.advice;
+  const std::vector<rwhe::MethodResult>& results = calibration.results;
+  const rwhe::Recommendation& recommendation = calibration.recommendation;
 
   std::printf("dataset %s (%s; X = %s, Z = %s): %zu of %zu views used", dataset.name.c_str(),
               rwhe::SetupName(dataset.setup), rwhe::HandEyeName(dataset.setup),
@@ -241,7 +219,6 @@ int Run(int argc, char** argv) {
     std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
   for (const auto& c : data.corrected)
     std::printf("  corrected %s: %s\n", c.image.c_str(), c.what.c_str());
-  const rwhe::Recommendation recommendation = rwhe::Recommend(results, data.problem.HasPixels());
   PrintTable(results, dataset.ground_truth.has_value(), recommendation.index);
   PrintRecommendation(results, recommendation, rwhe::HandEyeName(dataset.setup),
                       rwhe::RobotWorldName(dataset.setup));
@@ -253,8 +230,10 @@ int Run(int argc, char** argv) {
   }
   if (!report_dir.empty()) {
     const auto report_start = rwhe_tools::StageTimer::Clock::now();
-    const std::string path = rwhe::WriteCalibrationReport(
-        report_dir, {dataset, data, results, recommendation, advice, screen});
+    rwhe::ReportOptions report_options;
+    report_options.threads = threads;
+    const std::string path =
+        rwhe::WriteCalibrationReport(report_dir, dataset, calibration, report_options);
     timer.Add("report", report_start, rwhe_tools::StageTimer::Clock::now());
     if (!quiet) std::fprintf(stderr, "calibrate: report written to %s\n", path.c_str());
   }

@@ -17,23 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/calibration.h"
 #include "rwhe/dataset.h"
-#include "rwhe/outliers.h"
-#include "rwhe/pipeline.h"
-#include "rwhe/pose_advice.h"
-#include "rwhe/recommend.h"
 
 namespace rwhe {
-
-// What a run has at its end (the pieces calibrate prints and writes).
-struct CalibrationRun {
-  const Dataset& dataset;
-  const PreparedData& data;
-  const std::vector<MethodResult>& results;
-  const Recommendation& recommendation;
-  const PoseSetAdvice& advice;
-  const std::optional<ScreenResult>& screen;
-};
 
 // The ids of the report's sections, in order.
 const std::vector<std::string>& CalibrationReportSections();
@@ -41,16 +28,18 @@ const std::vector<std::string>& CalibrationReportSections();
 struct ReportOptions {
   int image_width = 960;  // views reduced to at most this width (pixels)
   int max_views = 200;    // views drawn; the rest are listed
+  int threads = 1;        // views drawn in parallel
 };
 
 // The page. The views and the residuals are those of the recommended
 // method, or of the first method with a result when none is recommended.
 // Throws InputError when gnuplot is missing or fails.
-std::string CalibrationReportHtml(const CalibrationRun& run,
+std::string CalibrationReportHtml(const Dataset& dataset, const Calibration& calibration,
                                   const ReportOptions& options = ReportOptions());
 
 // Writes DIR/report.html (DIR created when missing) and returns its path.
-std::string WriteCalibrationReport(const std::string& dir, const CalibrationRun& run,
+std::string WriteCalibrationReport(const std::string& dir, const Dataset& dataset,
+                                   const Calibration& calibration,
                                    const ReportOptions& options = ReportOptions());
 
 }  // namespace rwhe

@@ -1,0 +1,61 @@
+// One calibration of a dataset from its loaded manifest to the recommended
+// method: what tools/calibrate, the Python module (core/python) and the
+// report (rwhe/report/calibration_report.h) share.
+//
+//   rwhe::CalibrationOptions options;
+//   options.methods = {"opencv.park", "ceres.rp1"};
+//   const rwhe::Calibration c = rwhe::CalibrateDataset(dataset, options);
+//   if (c.recommendation.index >= 0) use(c.results[c.recommendation.index]);
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rwhe/dataset.h"
+#include "rwhe/outliers.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/pose_advice.h"
+#include "rwhe/recommend.h"
+
+namespace rwhe {
+
+struct Calibration {
+  PreparedData data;                   // the problem and what preparing it found
+  std::optional<ScreenResult> screen;  // absent with screen_outliers off
+  PoseSetAdvice advice;
+  std::vector<std::string> methods;   // those run, in order (after the leave-outs)
+  std::vector<MethodResult> results;  // one per method run
+  Recommendation recommendation;
+};
+
+struct CalibrationOptions {
+  PrepareOptions prepare;
+  // Outlier screening (rwhe/outliers.h): views that do not fit the others
+  // leave the problem before the solves. Its threads follow prepare.threads.
+  bool screen_outliers = true;
+  // The methods to run; RunOptions as RunMethods takes them (its
+  // solver.robot_noise_inverse is set from the dataset's setup).
+  std::vector<std::string> methods;
+  RunOptions run;
+  // The methods are "all" registered ones: visp.handeye, whose solve time
+  // grows as the 4th power of the views, is left out above
+  // kVispAllViews views (with a warning in data.warnings).
+  bool methods_are_all = false;
+  // Called once the problem is prepared and screened, before the solves
+  // (calibrate prints its warnings there); may be empty.
+  std::function<void(const Calibration&)> before_solving;
+};
+
+// ViSP's hand-eye solve stacks the rows of all n (n - 1) / 2 view pairs onto
+// its matrices one pair at a time, recopying them each time: its time grows
+// as about n^4 (bench_scaling.sh: 0.06 s at 30 views, 2.6 s at 100, about
+// 240 s at 300), and it solves again in every held-out fold.
+constexpr size_t kVispAllViews = 60;
+
+// PrepareProblem, the outlier screening, the pose-set advice, RunMethods
+// and Recommend. Throws InputError as PrepareProblem does.
+Calibration CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options);
+
+}  // namespace rwhe
