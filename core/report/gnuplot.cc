@@ -52,19 +52,17 @@ void RunGnuplot(const std::string& script, const std::string& what) {
   }
 }
 
-std::string GnuplotPng(const std::string& body, int width, int height, const std::string& what) {
+std::string PlotBytes(const std::string& file_name,
+                      const std::function<void(const std::string& path)>& draw,
+                      const std::string& what) {
   namespace fs = std::filesystem;
   char folder[] = "/tmp/rwhe_plot_XXXXXX";
   if (!::mkdtemp(folder)) throw InputError(what + ": cannot create a temporary folder in /tmp");
-  const fs::path png = fs::path(folder) / "plot.png";
-  std::ostringstream script;
-  script << "set terminal pngcairo size " << width << "," << height
-         << " noenhanced font 'sans,10'\nset output " << GnuplotQuote(png.string()) << "\n"
-         << body << "\nunset output\n";
   std::string bytes;
   try {
-    RunGnuplot(script.str(), what);
-    std::ifstream in(png, std::ios::binary);
+    const fs::path path = fs::path(folder) / file_name;
+    draw(path.string());
+    std::ifstream in(path, std::ios::binary);
     std::ostringstream data;
     data << in.rdbuf();
     bytes = data.str();
@@ -75,8 +73,21 @@ std::string GnuplotPng(const std::string& body, int width, int height, const std
   }
   std::error_code ec;
   fs::remove_all(folder, ec);
-  if (bytes.size() < 8) throw InputError(what + ": gnuplot wrote no PNG");
+  if (bytes.size() < 8) throw InputError(what + ": the plot came out empty");
   return bytes;
+}
+
+std::string GnuplotPng(const std::string& body, int width, int height, const std::string& what) {
+  return PlotBytes(
+      "plot.png",
+      [&](const std::string& png) {
+        std::ostringstream script;
+        script << "set terminal pngcairo size " << width << "," << height
+               << " noenhanced font 'sans,10'\nset output " << GnuplotQuote(png) << "\n"
+               << body << "\nunset output\n";
+        RunGnuplot(script.str(), what);
+      },
+      what);
 }
 
 }  // namespace rwhe

@@ -1,7 +1,5 @@
 #include "study_output.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -461,25 +459,8 @@ const std::vector<std::string>& StudyReportSections() {
 }
 
 std::string StudyReportHtml(const json& run) {
-  namespace fs = std::filesystem;
-  // Figure 7 as a PNG through a temporary folder.
-  char folder[] = "/tmp/rwhe_study_report_XXXXXX";
-  if (!::mkdtemp(folder)) Fail("--report: cannot create a temporary folder in /tmp");
-  std::string png;
-  try {
-    const std::string path = (fs::path(folder) / "figure7.png").string();
-    PlotFigure7(run, path);
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    png = bytes.str();
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(folder, ec);
-    throw;
-  }
-  std::error_code ec;
-  fs::remove_all(folder, ec);
+  const std::string png = rwhe::PlotBytes(
+      "figure7.png", [&](const std::string& path) { PlotFigure7(run, path); }, "--report");
 
   const std::string dataset = run.at("dataset").get<std::string>();
   rwhe::HtmlPage page(dataset + ": noise study");

@@ -5,6 +5,7 @@
 //   const std::string png = rwhe::GnuplotPng("plot sin(x)\n", 800, 400, "the test plot");
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace rwhe {
@@ -16,6 +17,13 @@ std::string GnuplotQuote(const std::string& text);
 // cannot be started or fails (with the hint to install gnuplot-nox and the
 // first line gnuplot printed).
 void RunGnuplot(const std::string& script, const std::string& what);
+
+// The bytes a plot writes: `draw` is called with the path of `file_name` in
+// a temporary folder, which is removed again (also when `draw` throws).
+// Throws InputError naming `what` when nothing was written.
+std::string PlotBytes(const std::string& file_name,
+                      const std::function<void(const std::string& path)>& draw,
+                      const std::string& what);
 
 // `body` (everything after the terminal and the output) drawn by the
 // pngcairo terminal at width x height pixels; returns the PNG's bytes. The
