@@ -61,6 +61,15 @@ find_package(ZLIB REQUIRED)  # zlib1g-dev: crc32 for the PNG written by make_boa
 add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(tools)
+# The Python package rwhe (pybind11, core/python; installed with the rest).
+# Off under RWHE_SANITIZE: an ASan-instrumented extension cannot be loaded
+# into an uninstrumented python.
+include(CMakeDependentOption)
+cmake_dependent_option(RWHE_PYTHON "Build the Python module rwhe (pybind11-dev, python3-dev)" ON
+                       "NOT RWHE_SANITIZE" OFF)
+if(RWHE_PYTHON)
+  add_subdirectory(core/python)
+endif()
 
 # Installable (cmake --install build --prefix P): the libraries, the headers,
 # the tools, and a package config with which find_package(rwhe) gives

@@ -54,6 +54,36 @@ add_test(NAME "install: an outside project finds rwhe, sees every method and cal
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 
+# The Python module (core/python, -DRWHE_PYTHON=ON, not built with
+# RWHE_SANITIZE): its pytest suite against the build tree's module, with
+# the interpreter it was built for; and, like the consumer, from a prefix
+# of its own (tests/python/run_install.cmake). pytest keeps no cache and
+# Python writes no bytecode in the source tree; its tmp_path folders go
+# under this build folder.
+if(TARGET rwhe_python)
+  add_dependencies(rwhe_tests rwhe_python)
+  set(rwhe_python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" PYTHONDONTWRITEBYTECODE=1
+      PYTHONNOUSERSITE=1 "RWHE_CALIBRATE=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/calibrate")
+  add_test(NAME "python: import rwhe from the build tree"
+    COMMAND ${Python3_EXECUTABLE} -c "import rwhe; print('rwhe', rwhe.__version__)")
+  add_test(NAME "python: pytest tests/python (methods, pose-only and image calibration, bad input)"
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+            --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_tmp
+            ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rwhe.py)
+  set_tests_properties("python: import rwhe from the build tree"
+    "python: pytest tests/python (methods, pose-only and image calibration, bad input)"
+    PROPERTIES ENVIRONMENT "${rwhe_python_env}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME "install: python imports rwhe from an installed prefix and calibrates"
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/python_install_work
+            -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_DIR=${RWHE_PYTHON_INSTALL_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/python/run_install.cmake)
+  # Both install tests install this build (and write its install_manifest.txt): one at a time.
+  set_tests_properties("install: an outside project finds rwhe, sees every method and calibrates"
+    "install: python imports rwhe from an installed prefix and calibrates"
+    PROPERTIES RESOURCE_LOCK rwhe_install)
+endif()
+
 # -DRWHE_SANITIZE=ON: every test, and the tools it starts (they inherit the
 # environment), runs with the sanitizer options below; tests/sanitizers/ holds
 # the suppressions (third-party stacks only). The options are prepended, so

@@ -37,6 +37,9 @@ exclude+='|every shipped dataset prints|every shipped dataset.s report'
 # The install test builds a project without the sanitizer flags against the
 # installed (instrumented) libraries: it cannot link; it runs in the main suite.
 exclude+='|^install: '
+# The Python module is not built with RWHE_SANITIZE (an instrumented
+# extension cannot load into an uninstrumented python): no python tests.
+exclude+='|^python: '
 [ "${1:-}" = --all ] && exclude=''
 
 start=$SECONDS

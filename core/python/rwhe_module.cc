@@ -1,0 +1,696 @@
+// rwhe._rwhe: the Python bindings (pybind11). The package rwhe
+// (core/python/rwhe/__init__.py) re-exports everything; see its docstring
+// and the README's "Python" section for the API.
+//
+// Matrices cross as numpy float64 arrays: a pose is 4x4, a list of poses is
+// (N, 4, 4), a_from_b as everywhere in rwhe (x_in_a = a_from_b @ x_in_b),
+// metres and radians. Results come back as dicts of numpy arrays, numbers
+// and strings. Bad input raises rwhe.InputError (a ValueError) with the
+// library's message; an unknown method or detector name raises ValueError
+// listing the known ones.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "rwhe/calibration.h"
+#include "rwhe/camera_file.h"
+#include "rwhe/dataset.h"
+#include "rwhe/detector.h"
+#include "rwhe/outliers.h"
+#include "rwhe/output_file.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/plugins.h"
+#include "rwhe/pose_advice.h"
+#include "rwhe/recommend.h"
+#include "rwhe/report/calibration_report.h"
+#include "rwhe/solver.h"
+#include "rwhe/study.h"
+#include "rwhe/version.h"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// Rotation rows of a rigid matrix may be this far from orthonormal, as in a
+// pose file (rwhe::ReadPoseFile); accepted ones are re-orthonormalised.
+constexpr double kRigidTolerance = 1e-3;
+
+py::array_t<double> MatrixArray(const rwhe::Mat4& m) {
+  py::array_t<double> out(std::vector<py::ssize_t>{4, 4});
+  auto a = out.mutable_unchecked<2>();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) a(r, c) = m(r, c);
+  }
+  return out;
+}
+
+py::array_t<double> Mat6Array(const rwhe::Mat6& m, const double* scale) {
+  py::array_t<double> out(std::vector<py::ssize_t>{6, 6});
+  auto a = out.mutable_unchecked<2>();
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) a(r, c) = m(r, c) * scale[r] * scale[c];
+  }
+  return out;
+}
+
+py::object RigidArray(const rwhe::Rigid& t) { return MatrixArray(t.matrix()); }
+
+py::array_t<double> PoseStack(const std::vector<rwhe::Rigid>& poses) {
+  py::array_t<double> out(std::vector<py::ssize_t>{static_cast<py::ssize_t>(poses.size()), 4, 4});
+  auto a = out.mutable_unchecked<3>();
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const rwhe::Mat4 m = poses[i].matrix();
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) a(static_cast<py::ssize_t>(i), r, c) = m(r, c);
+    }
+  }
+  return out;
+}
+
+py::array_t<double> VectorArray(const std::vector<double>& v) {
+  py::array_t<double> out(static_cast<py::ssize_t>(v.size()));
+  auto a = out.mutable_unchecked<1>();
+  for (size_t i = 0; i < v.size(); ++i) a(static_cast<py::ssize_t>(i)) = v[i];
+  return out;
+}
+
+std::string ShapeText(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t k = 0; k < a.ndim(); ++k) {
+    s += (k ? ", " : "") + std::to_string(a.shape(k));
+  }
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// Any array-like of numbers as a C-contiguous float64 array; InputError
+// naming `what` when numpy cannot read it as one.
+DoubleArray NumberArray(const py::handle& obj, const std::string& what) {
+  if (obj.is_none()) throw rwhe::InputError(what + ": got None, give an array of 4x4 matrices");
+  try {
+    py::object a = py::module_::import("numpy").attr("asarray")(obj, "dtype"_a = "float64");
+    return DoubleArray::ensure(a);
+  } catch (py::error_already_set& e) {
+    throw rwhe::InputError(what + ": cannot be read as an array of numbers (" +
+                           std::string(py::str(e.value())) + ")");
+  }
+}
+
+rwhe::Rigid CheckedRigid(const double* p, const std::string& what) {
+  rwhe::Mat4 m;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) m(r, c) = p[4 * r + c];
+  }
+  std::string why;
+  if (!rwhe::IsRigidMatrix(m, kRigidTolerance, &why)) {
+    throw rwhe::InputError(what + " is not a rigid transform: " + why);
+  }
+  return rwhe::RigidFromMatrix(m);
+}
+
+// A (N, 4, 4) array-like of rigid transforms; InputError naming `what` (and
+// the index of a bad matrix) otherwise.
+std::vector<rwhe::Rigid> PosesFromArray(const py::handle& obj, const std::string& what) {
+  const DoubleArray a = NumberArray(obj, what);
+  const bool single = a.ndim() == 2 && a.shape(0) == 4 && a.shape(1) == 4;
+  if (a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4) {
+    throw rwhe::InputError(what + ": expected shape (N, 4, 4), a list of 4x4 matrices, got " +
+                           ShapeText(a) +
+                           (single ? ": a single 4x4 matrix, wrap it in a list" : ""));
+  }
+  if (a.shape(0) == 0) throw rwhe::InputError(what + ": no poses (shape " + ShapeText(a) + ")");
+  std::vector<rwhe::Rigid> out;
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+    out.push_back(CheckedRigid(a.data(i, 0, 0), what + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+rwhe::Rigid PoseFromArray(const py::handle& obj, const std::string& what) {
+  const DoubleArray a = NumberArray(obj, what);
+  if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4) {
+    throw rwhe::InputError(what + ": expected a 4x4 matrix, got shape " + ShapeText(a));
+  }
+  return CheckedRigid(a.data(0, 0), what);
+}
+
+rwhe::Setup ParseSetup(const std::string& setup) {
+  if (setup == "eye_in_hand") return rwhe::Setup::kEyeInHand;
+  if (setup == "eye_to_hand") return rwhe::Setup::kEyeToHand;
+  throw rwhe::InputError(
+      "setup: expected 'eye_in_hand' (camera on the tool) or 'eye_to_hand' "
+      "(camera fixed, board on the tool), got '" +
+      setup + "'");
+}
+
+std::vector<std::string> SplitCommas(const std::string& s) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= s.size()) {
+    const size_t end = std::min(s.find(',', start), s.size());
+    if (end > start) out.push_back(s.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+// methods: None (every registered method), a string ("all", "study", or
+// comma-separated names) or a list of names (each may be "all" or "study").
+// Unknown names raise ValueError listing the known ones.
+std::vector<std::string> ExpandMethods(const py::object& methods) {
+  std::vector<std::string> items;
+  if (methods.is_none()) {
+    items = {"all"};
+  } else if (py::isinstance<py::str>(methods)) {
+    items = SplitCommas(methods.cast<std::string>());
+  } else {
+    try {
+      items = methods.cast<std::vector<std::string>>();
+    } catch (const py::cast_error&) {
+      throw rwhe::InputError(
+          "methods: expected a list of method names or a string such as 'all' or "
+          "'opencv.park,ceres.rp1', got " +
+          std::string(py::str(py::type::of(methods).attr("__name__"))));
+    }
+  }
+  std::vector<std::string> out;
+  const auto add = [&out](const std::string& m) {
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  };
+  for (const std::string& item : items) {
+    if (item == "all") {
+      for (const std::string& m : rwhe::SolverRegistry().Names()) add(m);
+    } else if (item == "study") {
+      for (const std::string& m : rwhe::StudyMethods()) add(m);
+    } else {
+      if (!rwhe::SolverRegistry().Has(item)) rwhe::SolverRegistry().Create(item);  // throws
+      add(item);
+    }
+  }
+  if (out.empty()) {
+    throw rwhe::InputError(
+        "methods: names no method; give 'all', 'study' or names from "
+        "rwhe.methods()");
+  }
+  return out;
+}
+
+int Threads(int threads) {
+  if (threads < 0)
+    throw rwhe::InputError("threads: expected 0 (all cores) or more, got " +
+                           std::to_string(threads));
+  if (threads == 0) return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return threads;
+}
+
+// The pipeline's knobs shared by calibrate() and calibrate_poses().
+struct Options {
+  std::vector<std::string> methods;
+  bool holdout = true;
+  int folds = 10;
+  int threads = 1;
+  bool keep_all_views = false;
+  std::string init = rwhe::RunOptions().init;
+  int max_iterations = rwhe::SolverOptions().max_iterations;
+  std::string detector = "auto";
+  std::string report_dir;  // "": no report
+};
+
+Options MakeOptions(const py::object& methods, bool holdout, int folds, int threads,
+                    bool keep_all_views, const std::string& init, int max_iterations) {
+  Options o;
+  o.methods = ExpandMethods(methods);
+  o.holdout = holdout;
+  if (folds < 0 || folds == 1 || folds == 2) {
+    throw rwhe::InputError("folds: expected 0 (one view left out at a time) or at least 3, got " +
+                           std::to_string(folds));
+  }
+  o.folds = folds;
+  o.threads = Threads(threads);
+  o.keep_all_views = keep_all_views;
+  if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
+  o.init = init;
+  if (max_iterations < 1) {
+    throw rwhe::InputError("max_iterations: expected at least 1, got " +
+                           std::to_string(max_iterations));
+  }
+  o.max_iterations = max_iterations;
+  return o;
+}
+
+py::dict MetricsDict(const rwhe::Metrics& m) {
+  py::dict d;
+  for (const rwhe::MetricField& f : rwhe::MetricFields()) d[f.key] = m.*(f.value);
+  return d;
+}
+
+py::dict PredictionDict(const rwhe::PredictionError& p) {
+  return py::dict("rrmse_px"_a = p.rrmse_px, "mm"_a = p.mm, "deg"_a = p.deg,
+                  "corners"_a = p.corners, "predictions"_a = p.predictions);
+}
+
+const double kDegMm[6] = {180 / rwhe::kPi, 180 / rwhe::kPi, 180 / rwhe::kPi, 1e3, 1e3, 1e3};
+
+py::object SigmaArray(const rwhe::Mat6& c) {
+  const Eigen::Matrix<double, 6, 1> s = rwhe::SigmaDegMm(c);
+  return VectorArray(std::vector<double>(s.data(), s.data() + 6));
+}
+
+// Error bars: per unknown the 1-sigma [rx ry rz deg about the estimate's own
+// axes, tx ty tz mm] and the 6x6 covariance in deg and mm.
+py::object UncertaintyDict(const std::optional<rwhe::Uncertainty>& u) {
+  if (!u) return py::none();
+  py::dict sigma, covariance;
+  sigma["X"] = SigmaArray(u->tool_from_cam);
+  covariance["X"] = Mat6Array(u->tool_from_cam, kDegMm);
+  sigma["Z"] = u->base_from_target ? SigmaArray(*u->base_from_target) : py::object(py::none());
+  covariance["Z"] = u->base_from_target ? py::object(Mat6Array(*u->base_from_target, kDegMm))
+                                        : py::object(py::none());
+  return py::dict("source"_a = rwhe::UncertaintySourceName(u->source), "sigma"_a = sigma,
+                  "covariance"_a = covariance);
+}
+
+// One method's result. Per-view arrays follow the problem's views (the
+// result's "view_names").
+py::dict ResultDict(const rwhe::MethodResult& r, const rwhe::Problem& problem, rwhe::Setup setup) {
+  py::dict d;
+  d["method"] = r.method;
+  d["formulation"] = rwhe::FormulationName(r.form);
+  d["status"] = rwhe::MethodStatusName(r.status);
+  d["message"] = r.message;
+  d["init"] = r.init;
+  d["time_ms"] = r.time_ms;
+  d["iterations"] = r.summary.iterations;
+  d["termination"] = rwhe::TerminationName(r.summary.termination);
+  py::object X = py::none(), Z = py::none();
+  std::vector<double> view_deg, view_mm;
+  if (r.estimate) {
+    X = RigidArray(r.estimate->tool_from_cam);
+    if (r.estimate->base_from_target) {
+      Z = RigidArray(*r.estimate->base_from_target);
+      // Each view's AX=ZB residual in the solvers' form: A_i^-1 Z against X B_i.
+      const rwhe::Rigid& x = r.estimate->tool_from_cam;
+      const rwhe::Rigid& z = *r.estimate->base_from_target;
+      for (const rwhe::View& v : problem.views) {
+        const rwhe::Rigid predicted = v.base_from_tool.inverse() * z;  // tool_from_target
+        const rwhe::Rigid seen = x * v.cam_from_target;                // tool_from_target
+        view_deg.push_back(rwhe::Deg(rwhe::GeodesicAngle(predicted.linear(), seen.linear())));
+        view_mm.push_back(1e3 * (predicted.translation() - seen.translation()).norm());
+      }
+    }
+  }
+  d["X"] = X;
+  d["Z"] = Z;
+  d[rwhe::HandEyeName(setup)] = X;
+  d[rwhe::RobotWorldName(setup)] = Z;
+  d["Z_estimated"] = r.base_from_target_estimated;
+  d["metrics"] =
+      py::dict("AXXB"_a = MetricsDict(r.metrics_axxb), "AXZB"_a = MetricsDict(r.metrics_axzb));
+  d["view_rrmse_px"] = VectorArray(r.view_rrmse_px);
+  d["view_error_deg"] = VectorArray(view_deg);
+  d["view_error_mm"] = VectorArray(view_mm);
+  if (r.holdout) {
+    const rwhe::HoldoutResult& h = *r.holdout;
+    std::vector<double> px, mm;
+    for (const rwhe::HeldOutView& v : h.views) {
+      px.push_back(v.axzb.rrmse_px);
+      mm.push_back(v.axzb.mm);
+    }
+    d["holdout"] = py::dict("folds"_a = h.folds, "folds_solved"_a = h.folds_solved,
+                            "AXZB"_a = PredictionDict(h.axzb), "AXXB"_a = PredictionDict(h.axxb),
+                            "view_rrmse_px"_a = VectorArray(px), "view_mm"_a = VectorArray(mm));
+  } else {
+    d["holdout"] = py::none();
+  }
+  d["cv_rrmse_px"] = r.CvRrmsePx();
+  d["uncertainty"] = UncertaintyDict(r.uncertainty);
+  d["uncertainty_jacobian"] = UncertaintyDict(r.uncertainty_jacobian);
+  py::object sigma = py::none();
+  if (r.uncertainty) sigma = UncertaintyDict(r.uncertainty)["sigma"];
+  d["sigma"] = sigma;
+  return d;
+}
+
+py::object CameraDict(const rwhe::Camera& c) {
+  py::array_t<double> K(std::vector<py::ssize_t>{3, 3});
+  auto k = K.mutable_unchecked<2>();
+  for (int r = 0; r < 3; ++r) {
+    for (int col = 0; col < 3; ++col) k(r, col) = c.K(r, col);
+  }
+  return py::dict("K"_a = K, "dist"_a = VectorArray(c.dist), "width"_a = c.width,
+                  "height"_a = c.height);
+}
+
+py::dict BoardDict(const rwhe::BoardSpec& b) {
+  py::dict d("type"_a = rwhe::BoardTypeName(b.type), "cols"_a = b.cols, "rows"_a = b.rows,
+             "corners"_a = b.NumCorners(), "description"_a = b.Describe());
+  switch (b.type) {
+    case rwhe::BoardType::kChessboard:
+      d["square_size"] = b.square_size;
+      break;
+    case rwhe::BoardType::kCharuco:
+      d["square_size"] = b.square_size;
+      d["marker_size"] = b.marker_size;
+      d["dictionary"] = b.dictionary;
+      break;
+    case rwhe::BoardType::kAprilTag:
+      d["family"] = b.family;
+      d["tag_size"] = b.tag_size;
+      d["tag_spacing"] = b.tag_spacing;
+      d["first_id"] = b.first_id;
+      break;
+  }
+  return d;
+}
+
+py::object TruthDict(const std::optional<rwhe::GroundTruth>& truth, rwhe::Setup setup) {
+  if (!truth) return py::none();
+  py::object X = RigidArray(truth->tool_from_cam), Z = RigidArray(truth->base_from_target);
+  py::dict d("X"_a = X, "Z"_a = Z);
+  d[rwhe::HandEyeName(setup)] = X;
+  d[rwhe::RobotWorldName(setup)] = Z;
+  return d;
+}
+
+// A str or os.PathLike argument as a path; InputError naming `what` otherwise.
+std::string PathArg(const py::handle& obj, const std::string& what) {
+  try {
+    return py::str(py::module_::import("os").attr("fspath")(obj)).cast<std::string>();
+  } catch (py::error_already_set&) {
+    throw rwhe::InputError(what + ": expected a path (str or os.PathLike), got " +
+                           std::string(py::str(py::type::of(obj).attr("__name__"))));
+  }
+}
+
+// A manifest path, or a folder holding dataset.yaml (as calibrate --dataset).
+std::string ManifestPath(const std::string& given) {
+  std::error_code ec;
+  if (!given.empty() && std::filesystem::is_directory(given, ec)) {
+    const std::filesystem::path manifest = std::filesystem::path(given) / "dataset.yaml";
+    if (!std::filesystem::exists(manifest, ec)) {
+      throw rwhe::InputError(given +
+                             " is a folder without a dataset.yaml: give the manifest's path");
+    }
+    return manifest.string();
+  }
+  return given;
+}
+
+py::dict DatasetDict(const rwhe::Dataset& d) {
+  py::list images, names;
+  for (const std::string& f : d.image_files) images.append(f);
+  for (size_t i = 0; i < d.NumViews(); ++i) names.append(d.ViewName(i));
+  py::dict out;
+  out["name"] = d.name;
+  out["manifest_path"] = d.manifest_path;
+  out["directory"] = d.directory;
+  out["setup"] = rwhe::SetupName(d.setup);
+  out["X_name"] = rwhe::HandEyeName(d.setup);
+  out["Z_name"] = rwhe::RobotWorldName(d.setup);
+  out["num_views"] = d.NumViews();
+  out["view_names"] = names;
+  out["base_from_tool"] = PoseStack(d.base_from_tool);
+  out["cam_from_target"] =
+      d.cam_from_target.empty() ? py::object(py::none()) : py::object(PoseStack(d.cam_from_target));
+  out["image_files"] = images;
+  out["image_size"] = d.HasImages() ? py::object(py::make_tuple(d.image_width, d.image_height))
+                                    : py::object(py::none());
+  out["board"] = d.board ? py::object(BoardDict(*d.board)) : py::object(py::none());
+  out["camera"] = d.camera ? CameraDict(d.camera->camera) : py::object(py::none());
+  out["ground_truth"] = TruthDict(d.ground_truth, d.setup);
+  return out;
+}
+
+py::dict LoadDatasetPy(const py::object& path) {
+  const std::string manifest = PathArg(path, "path");
+  rwhe::Dataset d;
+  {
+    py::gil_scoped_release release;
+    d = rwhe::LoadDataset(ManifestPath(manifest));
+  }
+  return DatasetDict(d);
+}
+
+// The pipeline after loading, as tools/calibrate runs it: PrepareProblem
+// (detection, the camera, PnP, the consistency checks), outlier screening,
+// RunMethods, Recommend; then everything as a dict.
+py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
+  rwhe::Calibration c;
+  std::string report_path;
+  {
+    py::gil_scoped_release release;
+    if (!o.report_dir.empty()) {
+      rwhe::CheckOutputIsNotInput("report",
+                                  (std::filesystem::path(o.report_dir) / "report.html").string(),
+                                  rwhe::DatasetInputs(dataset));
+    }
+    rwhe::CalibrationOptions options;
+    options.prepare.threads = o.threads;
+    options.prepare.detector = o.detector;
+    options.screen_outliers = !o.keep_all_views;
+    options.methods = o.methods;
+    options.run.init = o.init;
+    options.run.solver.max_iterations = o.max_iterations;
+    options.run.holdout =
+        o.holdout ? rwhe::RunOptions::Holdout::kAll : rwhe::RunOptions::Holdout::kOff;
+    options.run.max_folds = o.folds;
+    options.run.threads = o.threads;
+    c = rwhe::CalibrateDataset(dataset, options);
+    if (!o.report_dir.empty()) {
+      rwhe::ReportOptions report_options;
+      report_options.threads = o.threads;
+      report_path = rwhe::WriteCalibrationReport(o.report_dir, dataset, c, report_options);
+    }
+  }
+  const rwhe::PreparedData& data = c.data;
+  const std::optional<rwhe::ScreenResult>& screen = c.screen;
+  const std::vector<rwhe::MethodResult>& results = c.results;
+  const rwhe::Recommendation& rec = c.recommendation;
+
+  const rwhe::Setup setup = dataset.setup;
+  py::dict out;
+  out["dataset"] = dataset.name;
+  out["setup"] = rwhe::SetupName(setup);
+  out["X_name"] = rwhe::HandEyeName(setup);
+  out["Z_name"] = rwhe::RobotWorldName(setup);
+  out["total_views"] = data.total_views;
+  out["views_used"] = data.problem.views.size();
+  py::list view_names;
+  for (const rwhe::View& v : data.problem.views) view_names.append(v.name);
+  out["view_names"] = view_names;
+  py::list views;
+  for (const rwhe::ViewRecord& v : data.views) {
+    views.append(py::dict("name"_a = v.image, "used"_a = v.used, "reason"_a = v.reason,
+                          "base_from_tool"_a = RigidArray(v.base_from_tool),
+                          "cam_from_target"_a = v.cam_from_target ? RigidArray(*v.cam_from_target)
+                                                                  : py::object(py::none()),
+                          "corners"_a = v.corners));
+  }
+  out["views"] = views;
+  py::list dropped, corrected, warnings;
+  for (const rwhe::DroppedView& v : data.dropped)
+    dropped.append(py::dict("name"_a = v.image, "reason"_a = v.reason));
+  for (const rwhe::CorrectedView& v : data.corrected)
+    corrected.append(py::dict("name"_a = v.image, "what"_a = v.what));
+  for (const std::string& w : data.warnings) warnings.append(w);
+  out["dropped"] = dropped;
+  out["corrected"] = corrected;
+  out["warnings"] = warnings;
+  if (screen) {
+    py::list outliers;
+    for (const rwhe::OutlierView& v : screen->outliers) {
+      outliers.append(py::dict("name"_a = v.name, "score"_a = v.score, "reason"_a = v.reason));
+    }
+    out["screening"] = py::dict("method"_a = screen->method, "unit"_a = screen->unit,
+                                "scores"_a = VectorArray(screen->scores), "outliers"_a = outliers,
+                                "note"_a = screen->note);
+  } else {
+    out["screening"] = py::none();
+  }
+  if (data.intrinsics) {
+    py::dict cam = CameraDict(data.intrinsics->camera);
+    cam["estimated"] = data.intrinsics->estimated;
+    cam["source"] = data.intrinsics->source;
+    cam["rms_px"] = data.intrinsics->rms_px;
+    cam["stddev"] = VectorArray(data.intrinsics->stddev);
+    out["camera"] = cam;
+  } else {
+    out["camera"] = py::none();
+  }
+  out["ground_truth"] = TruthDict(dataset.ground_truth, setup);
+  py::list list;
+  for (const rwhe::MethodResult& r : results) list.append(ResultDict(r, data.problem, setup));
+  out["results"] = list;
+  py::list advice_lines, advice_warnings;
+  for (const std::string& line : rwhe::PoseAdviceLines(c.advice)) advice_lines.append(line);
+  for (const rwhe::PoseWarning& w : c.advice.warnings) {
+    advice_warnings.append(py::dict("kind"_a = rwhe::PoseWarningKindName(w.kind),
+                                    "message"_a = w.message, "advice"_a = w.advice));
+  }
+  out["pose_advice"] = py::dict("lines"_a = advice_lines, "warnings"_a = advice_warnings);
+  out["report"] = report_path.empty() ? py::object(py::none()) : py::object(py::str(report_path));
+  out["recommended"] = py::dict(
+      "method"_a = rec.index >= 0 ? py::object(py::str(rec.method)) : py::object(py::none()),
+      "index"_a = rec.index >= 0 ? py::object(py::int_(rec.index)) : py::object(py::none()),
+      "value"_a = rec.value, "unit"_a = rec.unit, "rule"_a = rec.rule, "note"_a = rec.note);
+  return out;
+}
+
+py::dict CalibrateManifest(const py::object& manifest, const py::object& methods,
+                           const py::object& intrinsics, bool holdout, int folds, int threads,
+                           bool keep_all_views, const std::string& init, int max_iterations,
+                           const std::string& detector, const py::object& report) {
+  Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
+  if (!report.is_none()) o.report_dir = PathArg(report, "report");
+  if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
+    rwhe::DetectorRegistry().Create(detector);  // throws, listing the known ones
+  }
+  o.detector = detector;
+  rwhe::Dataset dataset;
+  {
+    const std::string manifest_path = PathArg(manifest, "manifest");
+    const std::string intrinsics_path =
+        intrinsics.is_none() ? std::string() : PathArg(intrinsics, "intrinsics");
+    py::gil_scoped_release release;
+    dataset = rwhe::LoadDataset(ManifestPath(manifest_path));
+    if (!intrinsics_path.empty()) {
+      rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics_path));
+    }
+  }
+  return RunPipeline(dataset, o);
+}
+
+py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_from_target,
+                        const std::string& setup, const py::object& methods,
+                        const py::object& ground_truth, bool holdout, int folds, int threads,
+                        bool keep_all_views, const std::string& init, int max_iterations,
+                        const py::object& report) {
+  rwhe::Dataset d;
+  d.setup = ParseSetup(setup);
+  d.name = "calibrate_poses";
+  d.manifest_path = "calibrate_poses";
+  d.robot_pose_file = "calibrate_poses: base_from_tool";
+  d.camera_pose_file = "calibrate_poses: cam_from_target";
+  d.robot_pose_frame = "base_from_tool";
+  d.camera_pose_frame = "cam_from_target";
+  d.robot_pose_units = d.camera_pose_units = "m";
+  d.base_from_tool = PosesFromArray(base_from_tool, "base_from_tool");
+  d.cam_from_target = PosesFromArray(cam_from_target, "cam_from_target");
+  if (d.base_from_tool.size() != d.cam_from_target.size()) {
+    throw rwhe::InputError("base_from_tool has " + std::to_string(d.base_from_tool.size()) +
+                           " poses and cam_from_target " +
+                           std::to_string(d.cam_from_target.size()) +
+                           ": give one of each per view, in the same order");
+  }
+  if (d.base_from_tool.size() < 3) {
+    throw rwhe::InputError("calibrate_poses: " + std::to_string(d.base_from_tool.size()) +
+                           " views given; at least 3 are needed");
+  }
+  if (!ground_truth.is_none()) {
+    py::sequence pair;
+    if (py::isinstance<py::sequence>(ground_truth)) pair = ground_truth;
+    if (!pair || pair.size() != 2) {
+      throw rwhe::InputError("ground_truth: expected a pair (X, Z) of 4x4 matrices (X = " +
+                             std::string(rwhe::HandEyeName(d.setup)) +
+                             ", Z = " + rwhe::RobotWorldName(d.setup) + ")");
+    }
+    d.ground_truth = rwhe::GroundTruth{PoseFromArray(pair[0], "ground_truth X"),
+                                       PoseFromArray(pair[1], "ground_truth Z")};
+  }
+  Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
+  if (!report.is_none()) o.report_dir = PathArg(report, "report");
+  try {
+    return RunPipeline(d, o);
+  } catch (const rwhe::InputError& e) {
+    // The checks speak of a manifest's fields; say what they mean here.
+    const std::string what = e.what();
+    const bool manifest_fix = what.find("frame:") != std::string::npos ||
+                              what.find("units:") != std::string::npos ||
+                              what.find("setup:") != std::string::npos;
+    if (!manifest_fix) throw;
+    throw rwhe::InputError(what +
+                           " (calibrate_poses: a manifest's frame: tool_from_base / "
+                           "target_from_cam means pass the inverses, units: mm means "
+                           "give the translations in metres, setup: is the setup argument)");
+  }
+}
+
+py::list MethodsPy() {
+  py::list out;
+  for (const std::string& name : rwhe::SolverRegistry().Names()) {
+    const rwhe::SolverTraits t = rwhe::SolverRegistry().Create(name)->Traits();
+    out.append(py::dict("name"_a = name, "formulation"_a = rwhe::FormulationName(t.formulation),
+                        "needs_pixels"_a = t.needs_pixels,
+                        "needs_initial_guess"_a = t.needs_initial_guess,
+                        "estimates_base_from_target"_a = t.estimates_base_from_target,
+                        "min_views"_a = t.min_views, "default_init"_a = t.default_init));
+  }
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_rwhe, m) {
+  m.doc() = "rwhe's C++ library (robot-world / hand-eye calibration); use the package rwhe";
+  // Subclass of ValueError: `except ValueError` catches it too.
+  py::register_exception<rwhe::InputError>(m, "InputError", PyExc_ValueError);
+  m.attr("__version__") = rwhe::Version();
+
+  m.def("builtin_plugins_loaded", &rwhe::BuiltinPluginsLoaded,
+        "True when every built-in solver and detector is registered (librwhe_plugins).");
+  m.def("methods", &MethodsPy,
+        "The registered methods: a list of dicts with name, formulation ('AXXB' or 'AXZB'), "
+        "needs_pixels, needs_initial_guess, estimates_base_from_target, min_views, "
+        "default_init.");
+  m.def(
+      "detectors", [] { return rwhe::DetectorRegistry().Names(); },
+      "The registered board detectors' names.");
+  m.def("load_dataset", &LoadDatasetPy, "path"_a,
+        "Reads a dataset manifest (dataset.yaml, or its folder) as a dict: name, setup, "
+        "X_name, Z_name, num_views, view_names, base_from_tool (N, 4, 4), cam_from_target "
+        "(N, 4, 4) or None, image_files, image_size, board, camera, ground_truth ({'X', 'Z'} "
+        "or None). Raises rwhe.InputError naming the file and the field.");
+  m.def("calibrate", &CalibrateManifest, "manifest"_a, py::kw_only(), "methods"_a = py::none(),
+        "intrinsics"_a = py::none(), "holdout"_a = true, "folds"_a = 10, "threads"_a = 0,
+        "keep_all_views"_a = false, "init"_a = rwhe::RunOptions().init,
+        "max_iterations"_a = rwhe::SolverOptions().max_iterations, "detector"_a = "auto",
+        "report"_a = py::none(),
+        R"(Calibrates a dataset manifest end to end, as tools/calibrate does.
+
+manifest: dataset.yaml (or its folder). Board detection, the camera (Zhang's
+method unless the manifest's camera: block or `intrinsics`, an OpenCV, ROS or
+ViSP camera file, gives it), PnP, the motion-consistency checks, outlier
+screening (keep_all_views=True skips it), the methods, the recommendation.
+methods: None or "all", "study", "a,b" or a list of names. holdout: the
+held-out folds (folds=0: one view at a time) for held-out errors, jackknife
+error bars and the recommendation. threads=0: all cores. init: the closed
+form at the root of the iterative methods' chain. detector: "auto" (the one
+board.type names) or a name from rwhe.detectors(). report: a folder for
+report.html, the page calibrate --report writes (its path in result["report"]).
+Returns a dict (see help(rwhe)); raises rwhe.InputError on bad input.)");
+  m.def("calibrate_poses", &CalibratePoses, "base_from_tool"_a, "cam_from_target"_a, py::kw_only(),
+        "setup"_a = "eye_in_hand", "methods"_a = py::none(), "ground_truth"_a = py::none(),
+        "holdout"_a = true, "folds"_a = 10, "threads"_a = 0, "keep_all_views"_a = false,
+        "init"_a = rwhe::RunOptions().init,
+        "max_iterations"_a = rwhe::SolverOptions().max_iterations, "report"_a = py::none(),
+        R"(Calibrates from robot and camera poses alone, without pixels.
+
+base_from_tool, cam_from_target: (N, 4, 4) array-likes, metres, one pair per
+view in the same order: the robot's tool pose and the board's pose in the
+camera. setup="eye_in_hand" (camera on the tool): X = tool_from_cam,
+Z = base_from_target. setup="eye_to_hand" (camera fixed, board on the tool):
+X = base_from_cam, Z = tool_from_target, with base_from_tool still the
+robot's own poses. ground_truth=(X, Z) adds the errors against it. The same
+checks and options as calibrate(); the methods that need board corners are
+"skipped". report: a folder for report.html, as for calibrate(). Returns a dict (see help(rwhe)); raises rwhe.InputError on bad
+input (shapes, NaN or non-rigid matrices, counts that differ).)");
+}

@@ -1,0 +1,401 @@
+"""pytest suite of the Python module rwhe (core/python).
+
+ctest runs it with the build tree's module on PYTHONPATH (tests/CMakeLists.txt):
+    PYTHONPATH=build/python /usr/bin/python3 -m pytest tests/python
+"""
+
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import rwhe
+
+SOURCE_DIR = pathlib.Path(__file__).resolve().parents[2]
+SIM_CHESSBOARD = SOURCE_DIR / "datasets" / "sim_chessboard" / "dataset.yaml"
+
+
+def rotation(rng, min_angle=0.3, max_angle=np.pi - 0.1):
+    """A random rotation: a uniform axis, an angle in [min_angle, max_angle]."""
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    angle = rng.uniform(min_angle, max_angle)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def rigid(r, t):
+    m = np.eye(4)
+    m[:3, :3] = r
+    m[:3, 3] = t
+    return m
+
+
+def random_rigid(rng, scale=0.5):
+    return rigid(rotation(rng), rng.uniform(-scale, scale, 3))
+
+
+def eye_in_hand_scene(rng, views=10):
+    """Exact poses of a known X = tool_from_cam and Z = base_from_target:
+    A_i X B_i = Z with A_i = base_from_tool_i, B_i = cam_from_target_i."""
+    tool_from_cam = rigid(rotation(rng), [0.05, -0.03, 0.09])
+    base_from_target = rigid(rotation(rng), [0.8, 0.1, 0.05])
+    base_from_tool = np.array([random_rigid(rng) for _ in range(views)])
+    cam_from_target = np.array(
+        [np.linalg.inv(tool_from_cam) @ np.linalg.inv(a) @ base_from_target for a in base_from_tool]
+    )
+    return base_from_tool, cam_from_target, tool_from_cam, base_from_target
+
+
+def by_method(result):
+    return {r["method"]: r for r in result["results"]}
+
+
+def max_gap(a, b):
+    return float(np.abs(np.asarray(a) - np.asarray(b)).max())
+
+
+def rotation_deg(a, b):
+    c = (np.trace(a[:3, :3].T @ b[:3, :3]) - 1) / 2
+    return float(np.degrees(np.arccos(np.clip(c, -1, 1))))
+
+
+# --- import, version, registries -------------------------------------------
+
+
+def test_import_and_version():
+    assert isinstance(rwhe.__version__, str)
+    assert rwhe.__version__.count(".") == 2
+    assert all(p.isdigit() for p in rwhe.__version__.split("."))
+    assert rwhe.builtin_plugins_loaded()
+    assert issubclass(rwhe.InputError, ValueError)
+    assert rwhe.calibrate.__doc__ and rwhe.__doc__
+
+
+def test_methods_list_every_builtin_solver():
+    methods = {m["name"]: m for m in rwhe.methods()}
+    assert len(methods) >= 20
+    for name in ("opencv.park", "opencv.tsai", "opencv.li", "visp.handeye", "rwhe.shah",
+                 "rwhe.li", "ceres.rp1", "ceres.rx"):
+        assert name in methods, name
+    assert methods["opencv.park"]["formulation"] == "AXXB"
+    assert methods["opencv.park"]["needs_pixels"] is False
+    assert methods["rwhe.li"]["formulation"] == "AXZB"
+    assert methods["ceres.rp1"]["formulation"] == "AXZB"
+    assert methods["ceres.rp1"]["needs_pixels"] is True
+    assert methods["ceres.rp1"]["needs_initial_guess"] is True
+    assert {m["formulation"] for m in methods.values()} == {"AXXB", "AXZB"}
+
+
+def test_methods_match_the_calibrate_tool():
+    """The module registers exactly the solvers calibrate --list-methods shows."""
+    calibrate = os.environ.get("RWHE_CALIBRATE", "")
+    if not os.path.isfile(calibrate):
+        pytest.skip("RWHE_CALIBRATE (the calibrate tool) not given")
+    listing = subprocess.run([calibrate, "--list-methods"], check=True, capture_output=True,
+                             text=True).stdout
+    tool = {line.split()[0]: line.split()[1] for line in listing.splitlines() if line.strip()}
+    assert tool == {m["name"]: m["formulation"] for m in rwhe.methods()}
+
+
+def test_detectors_list_every_builtin_detector():
+    assert {"chessboard", "charuco", "apriltag"} <= set(rwhe.detectors())
+
+
+# --- datasets ---------------------------------------------------------------
+
+
+def test_load_dataset_manifest():
+    d = rwhe.load_dataset(SIM_CHESSBOARD)
+    assert d["name"] == "sim_chessboard"
+    assert d["setup"] == "eye_in_hand"
+    assert d["X_name"] == "tool_from_cam" and d["Z_name"] == "base_from_target"
+    assert d["num_views"] == 12
+    assert d["base_from_tool"].shape == (12, 4, 4)
+    np.testing.assert_allclose(d["base_from_tool"][:, 3, :], np.tile([0, 0, 0, 1], (12, 1)))
+    assert d["cam_from_target"] is None  # an image dataset
+    assert len(d["image_files"]) == 12 and all(os.path.isfile(f) for f in d["image_files"])
+    assert d["image_size"] == (1024, 768)
+    assert d["board"]["type"] == "chessboard" and (d["board"]["cols"], d["board"]["rows"]) == (9, 6)
+    truth = d["ground_truth"]
+    assert truth["X"].shape == (4, 4)
+    np.testing.assert_allclose(truth["X"][:3, 3], [0.05, -0.03, 0.09])
+    np.testing.assert_allclose(truth["tool_from_cam"], truth["X"])
+    np.testing.assert_allclose(truth["base_from_target"][:3, 3], [0.8, 0.1, 0.05])
+    # A folder holding dataset.yaml reads the same.
+    assert rwhe.load_dataset(str(SIM_CHESSBOARD.parent))["num_views"] == 12
+
+
+# --- pose-only calibration --------------------------------------------------
+
+
+def test_pose_only_recovers_x_and_z():
+    base_from_tool, cam_from_target, X, Z = eye_in_hand_scene(np.random.default_rng(7))
+    methods = ["opencv.park", "rwhe.li", "opencv.shah", "ceres.zc2_block", "ceres.rp1"]
+    out = rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=methods,
+                               ground_truth=(X, Z))
+    assert out["setup"] == "eye_in_hand" and out["X_name"] == "tool_from_cam"
+    assert out["views_used"] == 10 and out["total_views"] == 10
+    assert out["camera"] is None
+    results = by_method(out)
+    assert list(results) == methods
+    for name in ("opencv.park", "rwhe.li", "opencv.shah", "ceres.zc2_block"):
+        r = results[name]
+        assert r["status"] == "ok", r["message"]
+        assert r["X"].shape == (4, 4) and r["Z"].shape == (4, 4)
+        assert max_gap(r["X"], X) < 1e-6, name
+        assert max_gap(r["Z"], Z) < 1e-6, name
+        np.testing.assert_allclose(r["tool_from_cam"], r["X"])
+        np.testing.assert_allclose(r["base_from_target"], r["Z"])
+        assert r["metrics"]["AXZB"]["e_at_mm"] < 1e-6  # against ground_truth
+        assert r["metrics"]["AXZB"]["e_rt_mm"] < 1e-6
+        assert r["view_error_mm"].shape == (10,) and r["view_error_mm"].max() < 1e-6
+        assert np.isnan(r["metrics"]["AXZB"]["rrmse_px"])  # no pixels
+    assert results["opencv.park"]["formulation"] == "AXXB"
+    assert results["rwhe.li"]["formulation"] == "AXZB"
+    assert results["rwhe.li"]["Z_estimated"] and not results["opencv.park"]["Z_estimated"]
+    # The reprojection methods need corners: skipped, saying why.
+    assert results["ceres.rp1"]["status"] == "skipped"
+    assert "corners" in results["ceres.rp1"]["message"]
+    assert results["ceres.rp1"]["X"] is None
+    rec = out["recommended"]
+    assert rec["method"] in methods and rec["unit"] == "mm"
+    assert out["results"][rec["index"]]["method"] == rec["method"]
+
+
+def test_report_and_pose_advice(tmp_path):
+    """report= writes the page calibrate --report writes (the browser checks
+    are in tests/report_test.cc); the pose advice comes with the result."""
+    base_from_tool, cam_from_target, X, Z = eye_in_hand_scene(np.random.default_rng(3))
+    out = rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=["opencv.park"],
+                               holdout=False, report=tmp_path / "rep")
+    page = (tmp_path / "rep" / "report.html").read_text()
+    assert out["report"] == str(tmp_path / "rep" / "report.html")
+    for section in ("summary", "methods", "recommendation", "residuals", "views", "poses",
+                    "advice"):
+        assert f'<section id="{section}">' in page
+    assert "Pose-only dataset: there are no images" in page
+    assert out["pose_advice"]["lines"][0].startswith("pose set: 10 views")
+    assert out["pose_advice"]["warnings"] == []
+    assert rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=["opencv.park"],
+                                holdout=False)["report"] is None
+    (tmp_path / "a_file").write_text("x")
+    with pytest.raises(rwhe.InputError, match="a_file is a file: give a folder"):
+        rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=["opencv.park"],
+                             holdout=False, report=tmp_path / "a_file")
+
+
+def test_pose_only_lists_of_matrices_and_holdout():
+    base_from_tool, cam_from_target, X, Z = eye_in_hand_scene(np.random.default_rng(11), views=8)
+    out = rwhe.calibrate_poses([m.tolist() for m in base_from_tool], list(cam_from_target),
+                               methods="opencv.park,rwhe.shah", holdout=True, folds=0)
+    for r in out["results"]:
+        assert r["status"] == "ok", r["message"]
+        assert max_gap(r["X"], X) < 1e-6
+        assert r["holdout"]["folds"] == 8 and r["holdout"]["folds_solved"] == 8
+        assert r["uncertainty"]["source"] == "jackknife"
+        assert r["sigma"]["X"].shape == (6,) and r["sigma"]["X"].max() < 1e-6
+        assert r["uncertainty"]["covariance"]["X"].shape == (6, 6)
+    assert "held-out" in out["recommended"]["rule"]
+
+
+def test_pose_only_noisy_gives_error_bars():
+    rng = np.random.default_rng(5)
+    base_from_tool, cam_from_target, X, Z = eye_in_hand_scene(rng, views=15)
+    noisy = np.array([rigid(m[:3, :3] @ rotation(rng, 0, 1e-3), m[:3, 3] + rng.normal(0, 1e-4, 3))
+                      for m in cam_from_target])
+    out = rwhe.calibrate_poses(base_from_tool, noisy, methods=["ceres.zc2_block", "rwhe.li"],
+                               holdout=True, threads=2)
+    for r in out["results"]:
+        assert r["status"] == "ok", r["message"]
+        assert max_gap(r["X"][:3, 3], X[:3, 3]) < 1e-3  # 0.1 mm noise per pose
+        assert rotation_deg(r["X"], X) < 0.1
+        sigma = r["sigma"]["X"]
+        assert np.all(sigma > 0) and np.all(sigma[3:] < 1.0)  # mm
+    assert out["results"][0]["uncertainty_jacobian"]["source"] == "jacobian"
+
+
+def test_pose_only_eye_to_hand():
+    rng = np.random.default_rng(3)
+    base_from_cam = rigid(rotation(rng), [1.0, 0.2, 0.6])
+    tool_from_target = rigid(rotation(rng), [0.0, 0.02, 0.1])
+    base_from_tool = np.array([random_rigid(rng) for _ in range(10)])
+    cam_from_target = np.array(
+        [np.linalg.inv(base_from_cam) @ a @ tool_from_target for a in base_from_tool]
+    )
+    out = rwhe.calibrate_poses(base_from_tool, cam_from_target, setup="eye_to_hand",
+                               methods=["opencv.park", "rwhe.li"])
+    assert out["setup"] == "eye_to_hand"
+    assert out["X_name"] == "base_from_cam" and out["Z_name"] == "tool_from_target"
+    for r in out["results"]:
+        assert r["status"] == "ok", r["message"]
+        assert max_gap(r["X"], base_from_cam) < 1e-6, r["method"]
+        assert max_gap(r["Z"], tool_from_target) < 1e-6, r["method"]
+        np.testing.assert_allclose(r["base_from_cam"], r["X"])
+        np.testing.assert_allclose(r["tool_from_target"], r["Z"])
+    # The same data read as eye-in-hand does not fit: refused, saying so.
+    with pytest.raises(rwhe.InputError, match=r"motions disagree|eye_to_hand"):
+        rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=["opencv.park"])
+
+
+def test_inverted_robot_poses_are_named():
+    a, b, _, _ = eye_in_hand_scene(np.random.default_rng(2), views=8)
+    with pytest.raises(rwhe.InputError, match=r"tool_from_base.*pass the inverses"):
+        rwhe.calibrate_poses(np.linalg.inv(a), b, methods=["opencv.park"])
+
+
+# --- image calibration ------------------------------------------------------
+
+
+def test_calibrate_manifest_recovers_ground_truth():
+    out = rwhe.calibrate(SIM_CHESSBOARD, methods=["opencv.park", "ceres.rp1"], holdout=False,
+                         threads=2)
+    assert out["dataset"] == "sim_chessboard"
+    assert out["views_used"] == 12 and out["total_views"] == 12
+    assert len(out["view_names"]) == 12 and len(out["views"]) == 12
+    assert all(v["used"] and v["corners"] == 54 for v in out["views"])
+    cam = out["camera"]
+    assert cam["estimated"] and cam["K"].shape == (3, 3)
+    assert abs(cam["K"][0, 0] - 900) < 1.0 and abs(cam["K"][0, 2] - 512) < 1.0  # renderer's K
+    truth = rwhe.load_dataset(SIM_CHESSBOARD)["ground_truth"]
+    results = by_method(out)
+    for name, r in results.items():
+        assert r["status"] == "ok", r["message"]
+        # Measured: X within 0.04 mm and 0.0012 deg of the truth, both methods.
+        assert 1e3 * np.linalg.norm(r["X"][:3, 3] - truth["X"][:3, 3]) < 0.3, name
+        assert rotation_deg(r["X"], truth["X"]) < 0.01, name
+        assert 1e3 * np.linalg.norm(r["Z"][:3, 3] - truth["Z"][:3, 3]) < 0.5, name
+        assert r["metrics"]["AXZB"]["e_at_mm"] < 0.3
+        assert r["view_rrmse_px"].shape == (12,)
+        assert r["metrics"]["AXZB"]["rrmse_px"] < 0.05  # measured 0.005 px
+        assert r["holdout"] is None
+    # rp1 gives Jacobian error bars without folds; Park none.
+    assert results["ceres.rp1"]["uncertainty"]["source"] == "jacobian"
+    assert results["ceres.rp1"]["sigma"]["X"].shape == (6,)
+    assert results["opencv.park"]["sigma"] is None
+    rec = out["recommended"]
+    assert rec["method"] in results and rec["unit"] == "px"
+    assert "in-sample" in rec["rule"]
+
+
+def test_calibrate_manifest_with_known_intrinsics(tmp_path):
+    camera = tmp_path / "camera.yaml"
+    camera.write_text(
+        "%YAML:1.0\n---\n"
+        "image_width: 1024\nimage_height: 768\n"
+        "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+        "   data: [900., 0., 512., 0., 900., 384., 0., 0., 1.]\n"
+        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+        "   data: [-0.15, 0.05, 0.001, -0.0005, 0.]\n"
+    )
+    out = rwhe.calibrate(SIM_CHESSBOARD, methods="opencv.park", intrinsics=camera, holdout=False,
+                         keep_all_views=True, threads=2)
+    assert out["camera"]["estimated"] is False
+    np.testing.assert_allclose(out["camera"]["K"][0], [900, 0, 512])
+    assert out["screening"] is None
+    truth = rwhe.load_dataset(SIM_CHESSBOARD)["ground_truth"]
+    r = out["results"][0]
+    assert r["status"] == "ok", r["message"]
+    assert 1e3 * np.linalg.norm(r["X"][:3, 3] - truth["X"][:3, 3]) < 0.3
+
+
+# --- bad input --------------------------------------------------------------
+
+
+def scene():
+    return eye_in_hand_scene(np.random.default_rng(1), views=6)[:2]
+
+
+def test_wrong_shape_raises():
+    a, b = scene()
+    with pytest.raises(rwhe.InputError, match=r"base_from_tool: expected shape \(N, 4, 4\).*\(6, 4, 3\)"):
+        rwhe.calibrate_poses(a[:, :, :3], b)
+    with pytest.raises(rwhe.InputError, match=r"cam_from_target.*single 4x4 matrix"):
+        rwhe.calibrate_poses(a, b[0])
+    with pytest.raises(ValueError, match=r"cannot be read as an array of numbers"):
+        rwhe.calibrate_poses([[1, 2], [3]], b)
+    with pytest.raises(rwhe.InputError, match=r"base_from_tool.*got None"):
+        rwhe.calibrate_poses(None, b)
+
+
+def test_nan_and_non_rigid_raise():
+    a, b = scene()
+    bad = a.copy()
+    bad[3, 0, 1] = np.nan
+    with pytest.raises(rwhe.InputError, match=r"base_from_tool\[3\] is not a rigid transform.*NaN"):
+        rwhe.calibrate_poses(bad, b)
+    scaled = b.copy()
+    scaled[2, :3, :3] *= 1.1
+    with pytest.raises(rwhe.InputError, match=r"cam_from_target\[2\].*not orthonormal"):
+        rwhe.calibrate_poses(a, scaled)
+    mirrored = b.copy()
+    mirrored[1, :3, 0] *= -1
+    with pytest.raises(rwhe.InputError, match=r"cam_from_target\[1\].*reflection"):
+        rwhe.calibrate_poses(a, mirrored)
+
+
+def test_counts_that_differ_raise():
+    a, b = scene()
+    with pytest.raises(rwhe.InputError, match=r"base_from_tool has 6 poses and cam_from_target 5"):
+        rwhe.calibrate_poses(a, b[:5])
+    with pytest.raises(rwhe.InputError, match=r"at least 3"):
+        rwhe.calibrate_poses(a[:2], b[:2])
+
+
+def test_bad_options_raise():
+    a, b = scene()
+    with pytest.raises(ValueError, match=r"unknown solver 'nosuch'.*opencv\.park"):
+        rwhe.calibrate_poses(a, b, methods=["nosuch"])
+    with pytest.raises(rwhe.InputError, match=r"setup: expected 'eye_in_hand'.*'eye_on_hand'"):
+        rwhe.calibrate_poses(a, b, setup="eye_on_hand")
+    with pytest.raises(rwhe.InputError, match=r"folds"):
+        rwhe.calibrate_poses(a, b, folds=2)
+    with pytest.raises(rwhe.InputError, match=r"ground_truth"):
+        rwhe.calibrate_poses(a, b, ground_truth=np.eye(4))
+    with pytest.raises(rwhe.InputError, match=r"methods: expected a list"):
+        rwhe.calibrate_poses(a, b, methods=3)
+
+
+def test_degenerate_motion_raises():
+    a, b = scene()
+    # The tool only translates: X's rotation is undetermined.
+    a_translating = np.array([rigid(np.eye(3), m[:3, 3]) for m in a])
+    b_translating = np.array([rigid(np.eye(3), m[:3, 3]) for m in b])
+    with pytest.raises(rwhe.InputError, match=r"degenerate robot motion"):
+        rwhe.calibrate_poses(a_translating, b_translating)
+
+
+def test_missing_files_raise(tmp_path):
+    missing = tmp_path / "nowhere" / "dataset.yaml"
+    with pytest.raises(rwhe.InputError, match=r"nowhere/dataset\.yaml: no such file"):
+        rwhe.load_dataset(missing)
+    with pytest.raises(rwhe.InputError, match=r"nowhere/dataset\.yaml: no such file"):
+        rwhe.calibrate(missing, methods="opencv.park")
+    with pytest.raises(rwhe.InputError, match=r"folder without a dataset\.yaml"):
+        rwhe.calibrate(tmp_path)
+    with pytest.raises(rwhe.InputError, match=r"nocamera\.yaml: camera file not found"):
+        rwhe.calibrate(SIM_CHESSBOARD, intrinsics=tmp_path / "nocamera.yaml")
+    with pytest.raises(rwhe.InputError, match=r"manifest: expected a path"):
+        rwhe.calibrate(3)
+    with pytest.raises(ValueError, match=r"unknown detector 'nosuch'.*chessboard"):
+        rwhe.calibrate(SIM_CHESSBOARD, detector="nosuch")
+    with pytest.raises(rwhe.InputError, match=r"charuco"):
+        rwhe.calibrate(SIM_CHESSBOARD, detector="charuco", methods="opencv.park")
+
+
+def test_bad_manifest_raises_with_the_field(tmp_path):
+    manifest = tmp_path / "dataset.yaml"
+    manifest.write_text(SIM_CHESSBOARD.read_text().replace("square_size: 0.03", "square_size: -1"))
+    # The pose file is missing from the copy: named first.
+    with pytest.raises(rwhe.InputError, match=r"RobotPosesVec\.txt: cannot open the pose file"):
+        rwhe.load_dataset(manifest)
+    poses = SIM_CHESSBOARD.parent / "RobotPosesVec.txt"
+    (tmp_path / "RobotPosesVec.txt").write_text(poses.read_text())
+    with pytest.raises(rwhe.InputError, match=r"'images\[0\]': image file not found: .*im_01\.png"):
+        rwhe.load_dataset(manifest)
+    for image in sorted(SIM_CHESSBOARD.parent.glob("im_*.png")):
+        (tmp_path / image.name).symlink_to(image)
+    with pytest.raises(rwhe.InputError, match=r"square_size"):
+        rwhe.load_dataset(manifest)
