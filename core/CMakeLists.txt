@@ -61,7 +61,8 @@ target_link_libraries(rwhe_sim
   PUBLIC rwhe::core opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
           apriltag::apriltag apriltag::apriltag-utils
-          ZLIB::ZLIB)  # printable_board.cc: the PNG pHYs chunk's CRC
+          ZLIB::ZLIB  # printable_board.cc: the PNG pHYs chunk's CRC
+          yaml-cpp)  # simulator.cc: make_dataset's manifest blocks
 set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)

@@ -266,6 +266,25 @@ TEST_CASE("make_dataset's requests: board and camera defaults, the output folder
         "make_dataset --out 'a b' --name 'it's' --views 3");
 }
 
+TEST_CASE("make_dataset: a camera file name that YAML must quote reads back", "[simulator][cli]") {
+  // The manifest's camera: block is written by yaml-cpp's emitter: "cam #1:
+  // a.yaml" unquoted would read as "cam" (a comment after it) or not at all.
+  const std::string tool = std::string(RWHE_BINARY_DIR) + "/bin/make_dataset";
+  const fs::path dir = rwhe_test::TempDir("sim_cli_quote");
+  const rwhe_test::ToolRun r = rwhe_test::RunTool(
+      tool, "--out " + (dir / "d").string() +
+                " --views 3 --width 320 --height 240 --fx 300 --camera-file 'cam #1: a.yaml'");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(rwhe_test::ReadFile((dir / "d" / "dataset.yaml").string()),
+             Catch::Contains("file: \"cam #1: a.yaml\""));
+  const Dataset d = LoadDataset((dir / "d" / "dataset.yaml").string());
+  REQUIRE(d.camera);
+  CHECK_THAT(d.camera->source, Catch::Contains("cam #1: a.yaml"));
+  CHECK(d.camera->camera.fx() == 300.0);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("make_dataset: same command, same bytes, and bad options exit 2 with one line",
           "[simulator][cli]") {
   const std::string tool = std::string(RWHE_BINARY_DIR) + "/bin/make_dataset";
