@@ -84,6 +84,10 @@ TEST_CASE("CheckOutputIsNotInput: the same file by any name is refused",
   CHECK_INPUT_ERROR(rwhe::CheckOutputIsNotInput("--json", (dir / "link.yaml").string(), inputs),
                     "is the dataset manifest");
   CHECK_NOTHROW(rwhe::CheckOutputIsNotInput("--json", (dir / "out.json").string(), inputs));
+  // Two outputs that do not exist yet, by two names of one path.
+  CHECK_INPUT_ERROR(rwhe::CheckOutputIsNotInput("--ros", (dir / "sub" / ".." / "a.yaml").string(),
+                                                {{"--json file", (dir / "a.yaml").string()}}),
+                    "--ros", "is the --json file");
   fs::remove_all(dir);
 }
 

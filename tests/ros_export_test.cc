@@ -168,7 +168,7 @@ TEST_CASE("calibrate --ros writes the chosen method's X, read back to 1e-9", "[r
   refused("--ros " + ros + " --method ceres.rp1", "not among the methods run");
   refused("--method opencv.park", "give --ros");
   refused("--ros " + ros + " --frames cam=a,cam=b", "given twice");
-  refused("--ros " + ros + " --json " + ros, "the same file");
+  refused("--ros " + ros + " --json " + ros, "is the --json file");
   refused("--ros " + manifest, "it would be overwritten");
   fs::remove_all(dir);
 }

@@ -81,8 +81,14 @@ void CheckOutputIsNotInput(const std::string& flag, const std::string& path,
   if (path.empty()) return;
   for (const auto& [what, input] : inputs) {
     if (input.empty()) continue;
-    std::error_code ec;
-    if (fs::equivalent(path, input, ec) && !ec) {
+    // One file by any name (a link, "./"); and two outputs that do not
+    // exist yet by the same absolute path.
+    std::error_code ec, ec_path, ec_input;
+    const bool same =
+        (fs::equivalent(path, input, ec) && !ec) ||
+        (fs::weakly_canonical(path, ec_path) == fs::weakly_canonical(input, ec_input) && !ec_path &&
+         !ec_input);
+    if (same) {
       throw InputError(flag + " " + path + " is the " + what + " (" + input +
                        "): it would be overwritten; name another file");
     }

@@ -29,14 +29,6 @@
 
 namespace {
 
-// Two output paths (which need not exist yet) naming one file.
-bool OutputsAreOneFile(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  const std::filesystem::path pa = std::filesystem::weakly_canonical(a, ec);
-  const std::filesystem::path pb = std::filesystem::weakly_canonical(b, ec);
-  return !ec && pa == pb;
-}
-
 using nlohmann::json;
 using rwhe_calibrate::CalibrationJson;
 using rwhe_calibrate::CameraLine;
@@ -156,14 +148,12 @@ int Run(int argc, char** argv) {
   std::vector<std::pair<std::string, std::string>> inputs = rwhe::DatasetInputs(dataset);
   inputs.emplace_back("--intrinsics file", intrinsics);
   rwhe::CheckOutputIsNotInput("--json", json_path, inputs);
+  inputs.emplace_back("--json file", json_path);  // the outputs must differ too
   rwhe::CheckOutputIsNotInput("--ros", ros_path, inputs);
+  inputs.emplace_back("--ros file", ros_path);
   const std::string report_path =
       report_dir.empty() ? "" : (std::filesystem::path(report_dir) / "report.html").string();
   rwhe::CheckOutputIsNotInput("--report", report_path, inputs);
-  if (!json_path.empty() && !ros_path.empty() && OutputsAreOneFile(json_path, ros_path)) {
-    throw rwhe::InputError("--json and --ros name the same file, " + ros_path +
-                           ": give each its own");
-  }
   const rwhe::RosFrames frames = rwhe::ParseRosFrames(frames_spec);
   if (!export_method.empty()) {
     if (ros_path.empty()) throw rwhe::InputError("--method chooses what --ros exports: give --ros");

@@ -32,8 +32,7 @@ int Run(int argc, char** argv) {
   app.add_option("--out", out, "the PNG to write (board.yaml goes beside it)")->required();
   board_flags.Add(app);
   app.add_option("--dpi", dpi, "printer resolution, dots per inch (50 to 2400)")
-      ->check(CLI::Range(50.0, 2400.0))
-      ->capture_default_str();
+      ->check(CLI::Range(50.0, 2400.0));
   app.add_option("--margin", margin,
                  "white paper around the pattern, m (default: one square, or one tag pitch)");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "make_board"); code >= 0) return code;

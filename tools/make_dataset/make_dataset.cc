@@ -49,51 +49,40 @@ int Run(int argc, char** argv) {
   app.add_option("--out", out, "output folder (new or empty; --force replaces a dataset)")
       ->required();
   app.add_option("--name", name, "dataset name (default: the folder's name)");
-  app.add_option("--views", g.views, "number of views")->capture_default_str();
+  app.add_option("--views", g.views, "number of views");
   app.add_option("--seed", g.seed, "random seed: poses, occluders and noise")
-      ->check(rwhe_tools::Uint64())
-      ->capture_default_str();
+      ->check(rwhe_tools::Uint64());
   app.add_option("--setup", setup,
                  "eye_in_hand (camera on the tool) or eye_to_hand (camera fixed, board on the "
                  "tool)")
-      ->check(CLI::IsMember({"eye_in_hand", "eye_to_hand"}))
-      ->capture_default_str();
+      ->check(CLI::IsMember({"eye_in_hand", "eye_to_hand"}));
   // Camera.
-  app.add_option("--width", camera.width, "image width, px")->capture_default_str();
-  app.add_option("--height", camera.height, "image height, px")->capture_default_str();
-  app.add_option("--fx", camera.fx, "focal length along x, px")->capture_default_str();
+  app.add_option("--width", camera.width, "image width, px");
+  app.add_option("--height", camera.height, "image height, px");
+  app.add_option("--fx", camera.fx, "focal length along x, px");
   app.add_option("--fy", camera.fy, "focal length along y, px (default: fx)");
   app.add_option("--cx", camera.cx, "principal point x, px (default: width / 2)");
   app.add_option("--cy", camera.cy, "principal point y, px (default: height / 2)");
   app.add_option("--dist", camera.dist, "distortion k1,k2,p1,p2[,k3] (OpenCV model)")
       ->delimiter(',')
-      ->expected(4, 5)
-      ->capture_default_str();
+      ->expected(4, 5);
   // Board (the manifest's board fields, datasets/README.md).
   board.Add(app);
   // Rendering.
-  app.add_option("--noise", g.render.noise_sigma, "Gaussian sensor noise sigma, grey levels")
-      ->capture_default_str();
-  app.add_option("--blur", g.render.blur_sigma, "Gaussian blur sigma, px (0: none)")
-      ->capture_default_str();
-  app.add_option("--supersample", g.render.supersample, "n x n rays per edge pixel (anti-aliasing)")
-      ->capture_default_str();
+  app.add_option("--noise", g.render.noise_sigma, "Gaussian sensor noise sigma, grey levels");
+  app.add_option("--blur", g.render.blur_sigma, "Gaussian blur sigma, px (0: none)");
+  app.add_option("--supersample", g.render.supersample,
+                 "n x n rays per edge pixel (anti-aliasing)");
   app.add_option("--occlusion", g.occlusion,
                  "fraction of the views with a grey card over part of the board (charuco and "
-                 "apriltag only)")
-      ->capture_default_str();
+                 "apriltag only)");
   // Poses.
-  app.add_option("--min-distance", g.min_distance, "camera to board centre, min, m")
-      ->capture_default_str();
-  app.add_option("--max-distance", g.max_distance, "camera to board centre, max, m")
-      ->capture_default_str();
-  app.add_option("--max-tilt", g.max_tilt_deg, "optical axis to board normal, max, degrees")
-      ->capture_default_str();
-  app.add_option("--max-roll", g.max_roll_deg, "spin about the optical axis, max (+-), degrees")
-      ->capture_default_str();
+  app.add_option("--min-distance", g.min_distance, "camera to board centre, min, m");
+  app.add_option("--max-distance", g.max_distance, "camera to board centre, max, m");
+  app.add_option("--max-tilt", g.max_tilt_deg, "optical axis to board normal, max, degrees");
+  app.add_option("--max-roll", g.max_roll_deg, "spin about the optical axis, max (+-), degrees");
   app.add_option("--edge-margin", g.edge_margin,
-                 "every corner at least this far inside the image, px")
-      ->capture_default_str();
+                 "every corner at least this far inside the image, px");
   app.add_flag("--check,!--no-check", g.check,
                "detect each view and skip those not read as they should (default: on)");
   // Files.
@@ -102,8 +91,7 @@ int Run(int argc, char** argv) {
     format_names += (format_names.empty() ? "" : ", ") + std::string(rwhe::PoseFormatName(f));
   }
   app.add_option("--pose-format", pose_format,
-                 "layout of the robot pose file (datasets/README.md): " + format_names)
-      ->capture_default_str();
+                 "layout of the robot pose file (datasets/README.md): " + format_names);
   app.add_option("--camera-file", camera_file,
                  "also write the true camera to this file beside the manifest (OpenCV "
                  "FileStorage, .yaml or .xml) and name it in the manifest's camera: block "

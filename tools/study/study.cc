@@ -218,32 +218,22 @@ int Run(int argc, char** argv) {
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml), with ground truth");
   app.add_option("--methods", methods_arg,
                  "study (the study's 12), all (every registered), or a comma-separated list; "
-                 "mix them: study,ceres.rp1_ml")
-      ->capture_default_str();
-  app.add_option("--trials", trials, "trials per pixel sigma")
-      ->check(CLI::Range(1, 100000000))
-      ->capture_default_str();
-  app.add_option("--pixel-sigma", sigmas_arg, "pixel noise sigmas, px, comma-separated")
-      ->capture_default_str();
+                 "mix them: study,ceres.rp1_ml");
+  app.add_option("--trials", trials, "trials per pixel sigma")->check(CLI::Range(1, 100000000));
+  app.add_option("--pixel-sigma", sigmas_arg, "pixel noise sigmas, px, comma-separated");
   app.add_option("--robot-noise", noise_arg,
                  "robot pose noise: study (published), derived (from the KR5 arm), none")
-      ->check(CLI::IsMember({"study", "derived", "none"}))
-      ->capture_default_str();
+      ->check(CLI::IsMember({"study", "derived", "none"}));
   app.add_option("--robot-noise-side", side_arg,
                  "where N acts: base (N * base_from_tool, the study) or tool (base_from_tool * N)")
-      ->check(CLI::IsMember({"base", "tool"}))
-      ->capture_default_str();
+      ->check(CLI::IsMember({"base", "tool"}));
   app.add_flag("--hide-noise-model", keep_noise_from_methods,
                "do not tell noise-modelling methods (ceres.rp1_ml) the model the trials use");
   app.add_option("--seed", seed, "trial t at level l draws from (seed, l, t)")
-      ->check(rwhe_tools::Uint64())
-      ->capture_default_str();
-  app.add_option("--threads", threads, "threads, 0: every core")
-      ->check(CLI::Range(0, 4096))
-      ->capture_default_str();
+      ->check(rwhe_tools::Uint64());
+  app.add_option("--threads", threads, "threads, 0: every core")->check(CLI::Range(0, 4096));
   app.add_option("--shard", shard_arg, "run every N-th trial, from the K-th: K/N (merge them)");
-  app.add_option("--init", init, "closed-form root of the iterative methods' chain")
-      ->capture_default_str();
+  app.add_option("--init", init, "closed-form root of the iterative methods' chain");
   CLI::Option* uncertainty_flag = app.add_flag(
       "--uncertainty", uncertainty,
       "check each method's error bars against the truth (uncertainty_check in the "
@@ -256,8 +246,7 @@ int Run(int argc, char** argv) {
   app.add_option("--folds", folds,
                  "with --uncertainty: the jackknife's folds, 0: one view left out per fold")
       ->check(CLI::Range(0, 100000))
-      ->needs(uncertainty_flag)
-      ->capture_default_str();
+      ->needs(uncertainty_flag);
   app.add_option("--json", json_path, "write the results as JSON");
   app.add_option("--csv", csv_path, "write the summaries as CSV");
   app.add_option("--plot", plot_path, "draw Figure 7's five panels (.svg or .png, gnuplot)");
@@ -292,11 +281,8 @@ int Run(int argc, char** argv) {
   uint64_t derive_seed = 1;
   std::string derive_json;
   derive->add_option("--samples", samples, "joint-noise draws per arm configuration")
-      ->check(CLI::Range(1, 100000000))
-      ->capture_default_str();
-  derive->add_option("--seed", derive_seed, "seed")
-      ->check(rwhe_tools::Uint64())
-      ->capture_default_str();
+      ->check(CLI::Range(1, 100000000));
+  derive->add_option("--seed", derive_seed, "seed")->check(rwhe_tools::Uint64());
   derive->add_option("--json", derive_json, "write the derived and published models as JSON");
   app.require_subcommand(0, 1);
   if (const int code = rwhe_tools::Parse(app, argc, argv, "study"); code >= 0) return code;
