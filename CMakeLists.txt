@@ -58,6 +58,35 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)  # GCC's libgomp: the study's trial
 find_package(apriltag 3 REQUIRED)
 find_package(ZLIB REQUIRED)  # zlib1g-dev: crc32 for the PNG written by make_board
 
+# The project's targets are declared through these helpers (STYLE.md,
+# point 9): one warning set for every target, the tests and the benchmarks
+# included.
+set(RWHE_WARNINGS -Wall -Wextra)
+function(rwhe_warnings target)
+  target_compile_options(${target} PRIVATE ${RWHE_WARNINGS})
+endfunction()
+# rwhe_add_plugin(NAME SOURCES s... [LIBS l...]): a built-in plugin, an
+# OBJECT library on rwhe::core whose registrars join every program that
+# links it (plugins/CMakeLists.txt lists them in RWHE_PLUGIN_TARGETS).
+function(rwhe_add_plugin name)
+  cmake_parse_arguments(arg "" "" "SOURCES;LIBS" ${ARGN})
+  add_library(${name} OBJECT ${arg_SOURCES})
+  target_link_libraries(${name} PUBLIC rwhe::core ${arg_LIBS})
+  rwhe_warnings(${name})
+endfunction()
+# rwhe_add_tool(NAME SOURCES s... [LIBS l...] [PLUGINS]): a program of
+# tools/ on rwhe::core and the tools' command-line helpers (tools/common);
+# PLUGINS links every built-in solver and detector.
+function(rwhe_add_tool name)
+  cmake_parse_arguments(arg "PLUGINS" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${arg_SOURCES})
+  target_link_libraries(${name} PRIVATE rwhe::core rwhe_tool_common ${arg_LIBS})
+  if(arg_PLUGINS)
+    rwhe_link_plugins(${name})
+  endif()
+  rwhe_warnings(${name})
+endfunction()
+
 add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(tools)

@@ -40,7 +40,7 @@ target_link_libraries(rwhe_core
           OpenMP::OpenMP_CXX  # study.cc runs trials, holdout.cc folds in parallel
           ${CMAKE_DL_LIBS})  # registry.cc: LoadPlugin
 set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(rwhe_core PRIVATE -Wall -Wextra)
+rwhe_warnings(rwhe_core)
 
 # rwhe::sim: scenes with a known answer (sim/synthetic.cc), the ray-cast
 # renderer of the boards (sim/render.cc) and the dataset generator behind
@@ -65,7 +65,7 @@ target_link_libraries(rwhe_sim
           yaml-cpp)  # simulator.cc: make_dataset's manifest blocks
 set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(rwhe_sim PRIVATE -Wall -Wextra)
+rwhe_warnings(rwhe_sim)
 
 # rwhe::report: the HTML report of a calibration (rwhe/report/*.h) and the
 # gnuplot back end of every plot (the study's Figure 7 too). Plots need
@@ -84,4 +84,4 @@ target_link_libraries(rwhe_report
           OpenMP::OpenMP_CXX)  # calibration_report.cc draws the views in parallel
 set_target_properties(rwhe_report PROPERTIES OUTPUT_NAME rwhe_report EXPORT_NAME report
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(rwhe_report PRIVATE -Wall -Wextra)
+rwhe_warnings(rwhe_report)

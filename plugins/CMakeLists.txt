@@ -33,4 +33,4 @@ target_sources(rwhe_plugins INTERFACE
 install(FILES link_builtin_plugins.cc DESTINATION ${CMAKE_INSTALL_DATADIR}/rwhe)
 set_target_properties(rwhe_plugins PROPERTIES OUTPUT_NAME rwhe_plugins EXPORT_NAME plugins
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-target_compile_options(rwhe_plugins PRIVATE -Wall -Wextra)
+rwhe_warnings(rwhe_plugins)

@@ -21,16 +21,20 @@ target_link_libraries(rwhe_tests PRIVATE rwhe::sim)  # scenes, renderer, generat
 target_link_libraries(rwhe_tests PRIVATE rwhe::report)  # report_test.cc: the HTML report's parts
 # camera_file_test.cc writes ViSP camera XML with vpXmlParserCamera.
 target_link_libraries(rwhe_tests PRIVATE visp_core)
+rwhe_warnings(rwhe_tests)
 catch_discover_tests(rwhe_tests)
 
 # A solver built outside the tree, loaded at run time with --plugin.
 add_library(rwhe_test_plugin MODULE test_plugin.cc)
 target_link_libraries(rwhe_test_plugin PRIVATE rwhe::core)
+rwhe_warnings(rwhe_test_plugin)
 # Plugins that misbehave: solvers that throw or return NaN, a duplicate name.
 add_library(rwhe_test_bad_plugin MODULE test_bad_plugin.cc)
 target_link_libraries(rwhe_test_bad_plugin PRIVATE rwhe::core)
+rwhe_warnings(rwhe_test_bad_plugin)
 add_library(rwhe_test_dup_plugin MODULE test_dup_plugin.cc)
 target_link_libraries(rwhe_test_dup_plugin PRIVATE rwhe::core)
+rwhe_warnings(rwhe_test_dup_plugin)
 add_dependencies(rwhe_tests rwhe_test_plugin rwhe_test_bad_plugin rwhe_test_dup_plugin calibrate detect
                  make_dataset make_board study reproduce)
 target_compile_definitions(rwhe_tests PRIVATE

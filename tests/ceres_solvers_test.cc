@@ -268,7 +268,7 @@ TEST_CASE("reprojection methods pair corners by id, not by list position", "[sol
     }
     v = w;
   }
-  for (const std::string& name :
+  for (const std::string name :
        {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml"}) {
     Estimate estimate;
     const SolverSummary summary = Run(name, WithStart(PerturbedStart(spec)), problem, &estimate);
@@ -290,7 +290,7 @@ TEST_CASE("ceres.rp1k refines K, and the distortion when asked, on raw pixels", 
   for (View& v : problem.views) {
     v.raw_pixels.clear();
     for (const Vec3& w : v.target_points) {
-      double uv[2];
+      double uv[2] = {0.0, 0.0};
       REQUIRE(model.Project(intrinsics, dist.data(), Vec3(v.cam_from_target * w), uv));
       v.raw_pixels.emplace_back(uv[0], uv[1]);
     }
@@ -555,7 +555,7 @@ TEST_CASE("ceres solvers fail cleanly, with a one-line reason", "[solver][ceres]
       v.target_points.clear();
       v.pixels.clear();
     }
-    for (const std::string& name :
+    for (const std::string name :
          {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml"}) {
       Estimate estimate;
       check_failure(name, Run(name, WithStart(PerturbedStart(spec)), poses_only, &estimate),
@@ -585,7 +585,7 @@ TEST_CASE("ceres solvers fail cleanly, with a one-line reason", "[solver][ceres]
     Estimate start = PerturbedStart(spec);
     start.tool_from_cam =
         start.tool_from_cam * MakeRigid(RotationFromAxisAngle(Vec3(kPi, 0, 0)), Vec3::Zero());
-    for (const std::string& name :
+    for (const std::string name :
          {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml"}) {
       Estimate estimate;
       check_failure(name, Run(name, WithStart(start), problem, &estimate),

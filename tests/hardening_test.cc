@@ -138,7 +138,7 @@ TEST_CASE("methods on numbers of absurd magnitude: failed or finite, never an ab
   for (size_t i = 0; i < p.views.size(); ++i) {
     p.views[i].base_from_tool.translation() *= 1e100;
   }
-  for (const std::string& method :
+  for (const std::string method :
        {"visp.handeye", "opencv.park", "opencv.tsai", "rwhe.li", "ceres.xc1", "ceres.zc1"}) {
     const rwhe::MethodResult r = rwhe::RunMethod(method, p, std::nullopt);
     INFO(method << ": " << rwhe::MethodStatusName(r.status) << " " << r.message);

@@ -33,7 +33,7 @@ pybind11_add_module(rwhe_python MODULE NO_EXTRAS rwhe_module.cc)
 # interface source keeps it needed, and its registrars fill the registries
 # when the module loads.
 target_link_libraries(rwhe_python PRIVATE rwhe::core rwhe::plugins rwhe::report)
-target_compile_options(rwhe_python PRIVATE -Wall -Wextra)
+rwhe_warnings(rwhe_python)
 # The installed module in <prefix>/<python dir>/rwhe finds <prefix>/<libdir>.
 file(RELATIVE_PATH rwhe_python_to_lib "/prefix/${RWHE_PYTHON_INSTALL_DIR}/rwhe"
      "/prefix/${CMAKE_INSTALL_LIBDIR}")

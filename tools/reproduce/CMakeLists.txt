@@ -1,3 +1,1 @@
-add_executable(reproduce reproduce.cc)
-target_link_libraries(reproduce PRIVATE rwhe::core rwhe_tool_common CLI11::CLI11 nlohmann_json::nlohmann_json)
-rwhe_link_plugins(reproduce)
+rwhe_add_tool(reproduce SOURCES reproduce.cc PLUGINS LIBS nlohmann_json::nlohmann_json)

@@ -1,3 +1,1 @@
-add_library(rwhe_detector_chessboard OBJECT chessboard_detector.cc chessboard_grid.cc)
-target_link_libraries(rwhe_detector_chessboard PUBLIC rwhe::core rwhe_xjunction opencv_core opencv_imgproc opencv_calib3d)
-target_compile_options(rwhe_detector_chessboard PRIVATE -Wall -Wextra)
+rwhe_add_plugin(rwhe_detector_chessboard SOURCES chessboard_detector.cc chessboard_grid.cc LIBS rwhe_xjunction opencv_core opencv_imgproc opencv_calib3d)

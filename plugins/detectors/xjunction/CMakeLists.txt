@@ -3,4 +3,4 @@
 add_library(rwhe_xjunction OBJECT xjunction.cc)
 target_include_directories(rwhe_xjunction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rwhe_xjunction PUBLIC opencv_core opencv_imgproc Eigen3::Eigen)
-target_compile_options(rwhe_xjunction PRIVATE -Wall -Wextra)
+rwhe_warnings(rwhe_xjunction)

@@ -1,3 +1,1 @@
-add_library(rwhe_solvers_rwhe OBJECT rwhe_closed_forms.cc)
-target_link_libraries(rwhe_solvers_rwhe PUBLIC rwhe::core)
-target_compile_options(rwhe_solvers_rwhe PRIVATE -Wall -Wextra)
+rwhe_add_plugin(rwhe_solvers_rwhe SOURCES rwhe_closed_forms.cc)
