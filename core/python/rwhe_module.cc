@@ -223,12 +223,16 @@ struct Options {
   int max_iterations = rwhe::SolverOptions().max_iterations;
   std::string detector = "auto";
   std::string report_dir;  // "": no report
+  bool methods_are_all = false;
 };
 
 Options MakeOptions(const py::object& methods, bool holdout, int folds, int threads,
                     bool keep_all_views, const std::string& init, int max_iterations) {
   Options o;
   o.methods = ExpandMethods(methods);
+  // "all", as calibrate --methods all: visp.handeye left out above kVispAllViews views.
+  o.methods_are_all = methods.is_none() ||
+                      (py::isinstance<py::str>(methods) && methods.cast<std::string>() == "all");
   o.holdout = holdout;
   if (folds < 0 || folds == 1 || folds == 2) {
     throw rwhe::InputError("folds: expected 0 (one view left out at a time) or at least 3, got " +
@@ -458,6 +462,7 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
     options.prepare.detector = o.detector;
     options.screen_outliers = !o.keep_all_views;
     options.methods = o.methods;
+    options.methods_are_all = o.methods_are_all;
     options.run.init = o.init;
     options.run.solver.max_iterations = o.max_iterations;
     options.run.holdout =
