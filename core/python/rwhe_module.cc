@@ -473,6 +473,7 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
     if (!o.report_dir.empty()) {
       rwhe::ReportOptions report_options;
       report_options.threads = o.threads;
+      report_options.flag = "report=";
       report_path = rwhe::WriteCalibrationReport(o.report_dir, dataset, c, report_options);
     }
   }

@@ -93,7 +93,7 @@ std::string SummarySection(const CalibrationRun& run) {
     rows.push_back({"camera", "none (pose-only data: the camera poses are given)"});
   }
   if (d.ground_truth) rows.push_back({"ground truth", "given (e_aR and e_at are against it)"});
-  std::string html = HtmlTable({"", ""}, rows);
+  std::string html = KeyValueTable(rows);
   if (!run.data.warnings.empty()) {
     html += "<h3>Warnings</h3>\n<ul>\n";
     for (const std::string& w : run.data.warnings) {
@@ -196,7 +196,7 @@ std::string PoseBlock(const std::string& name, const Rigid& t,
     rows.push_back({"rotation deg", "&plusmn; " + Triple(*p.sigma_rotation_deg, 4) +
                                         " (about its own x y z axes)"});
   }
-  return html + HtmlTable({"", ""}, rows);
+  return html + KeyValueTable(rows);
 }
 
 std::string RecommendationSection(const CalibrationRun& run) {
@@ -313,7 +313,7 @@ std::string ErrorScatter(const Reprojection& rep, const std::string& method) {
   if (count == 0) return "";
   const double rms = std::sqrt(sum / count);
   std::ostringstream g;
-  g << "set size ratio -1\nset grid\nset key top right\nset yrange [*:*] reverse\n"
+  g << "set size ratio -1\nset grid\nset key below horizontal\nset yrange [*:*] reverse\n"
        "set xlabel 'x error (px, image right)'\nset ylabel 'y error (px, image down)'\n"
        "set parametric\nset trange [0:2*pi]\n";
   g << "set title " << GnuplotQuote(method + ": every corner's error, reprojected - detected")
@@ -354,7 +354,7 @@ std::string ResidualsSection(const CalibrationRun& run, int shown, const Reproje
   g << "set datafile missing 'NaN'\n"
        "set style data histograms\nset style histogram clustered gap 1\n"
        "set style fill solid 0.85 border -1\nset boxwidth 0.9\nset grid ytics\n"
-       "set key top left\nset yrange [0:*]\nset xtics rotate by -60 scale 0 font ',8'\n"
+       "set key below horizontal\nset yrange [0:*]\nset xtics rotate by -60 scale 0 font ',8'\n"
        "set bmargin 7\n";
   g << "set ylabel "
     << GnuplotQuote(pixels ? "rms reprojection error (px)"
@@ -656,7 +656,7 @@ std::string CalibrationReportHtml(const Dataset& dataset, const Calibration& cal
 
 std::string WriteCalibrationReport(const std::string& dir, const Dataset& dataset,
                                    const Calibration& calibration, const ReportOptions& options) {
-  return WriteReportPage(dir, CalibrationReportHtml(dataset, calibration, options));
+  return WriteReportPage(dir, CalibrationReportHtml(dataset, calibration, options), options.flag);
 }
 
 }  // namespace rwhe

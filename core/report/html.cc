@@ -86,6 +86,16 @@ std::string HtmlTable(const std::vector<std::string>& header,
   return t + "</tbody>\n</table>\n";
 }
 
+std::string KeyValueTable(const std::vector<std::vector<std::string>>& rows) {
+  std::string t = "<table class=\"kv\">\n<tbody>\n";
+  for (const std::vector<std::string>& row : rows) {
+    t += "<tr>";
+    for (const std::string& c : row) t += "<td>" + c + "</td>";
+    t += "</tr>\n";
+  }
+  return t + "</tbody>\n</table>\n";
+}
+
 std::string WriteReportPage(const std::string& dir, const std::string& html,
                             const std::string& flag) {
   namespace fs = std::filesystem;
@@ -127,6 +137,8 @@ table { border-collapse: collapse; font-size: 0.9em; margin: 0.5em 0; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; white-space: nowrap; }
 th { background: #eee; }
 td:first-child, th:first-child { text-align: left; }
+table.kv td { text-align: left; }
+table.kv td:first-child { background: #f4f4f4; }
 tr.best { background: #e5f3e5; font-weight: bold; }
 tr.failed { color: #a00; }
 tr.skipped { color: #888; }

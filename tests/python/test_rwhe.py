@@ -182,7 +182,7 @@ def test_report_and_pose_advice(tmp_path):
     assert rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=["opencv.park"],
                                 holdout=False)["report"] is None
     (tmp_path / "a_file").write_text("x")
-    with pytest.raises(rwhe.InputError, match="a_file is a file: give a folder"):
+    with pytest.raises(rwhe.InputError, match="report= .*a_file is a file: give a folder"):
         rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=["opencv.park"],
                              holdout=False, report=tmp_path / "a_file")
 

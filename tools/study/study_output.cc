@@ -489,7 +489,7 @@ std::string StudyReportHtml(const json& run) {
       {"methods", rwhe::HtmlEscape(method_list)},
   };
   if (run.contains("shard")) rows.push_back({"shard", rwhe::HtmlEscape(run.at("shard").dump())});
-  page.AddSection("summary", "Summary", rwhe::HtmlTable({"", ""}, rows));
+  page.AddSection("summary", "Summary", rwhe::KeyValueTable(rows));
   page.AddSection("panels", "Figure 7: the metrics against the pixel noise",
                   rwhe::InlineImage(png, "Figure 7 panels") +
                       "<p>The mean of each metric over the trials at each pixel noise sigma, "

@@ -26,9 +26,10 @@ namespace rwhe {
 const std::vector<std::string>& CalibrationReportSections();
 
 struct ReportOptions {
-  int image_width = 960;  // views reduced to at most this width (pixels)
-  int max_views = 200;    // views drawn; the rest are listed
-  int threads = 1;        // views drawn in parallel
+  int image_width = 960;          // views reduced to at most this width (pixels)
+  int max_views = 200;            // views drawn; the rest are listed
+  int threads = 1;                // views drawn in parallel
+  std::string flag = "--report";  // how errors name the folder's option
 };
 
 // The page. The views and the residuals are those of the recommended

@@ -40,6 +40,10 @@ std::string HtmlTable(const std::vector<std::string>& header,
 std::string WriteReportPage(const std::string& dir, const std::string& html,
                             const std::string& flag = "--report");
 
+// A two-column table of names and values (HTML) without a header row, the
+// values left-aligned.
+std::string KeyValueTable(const std::vector<std::vector<std::string>>& rows);
+
 class HtmlPage {
  public:
   explicit HtmlPage(std::string title);
