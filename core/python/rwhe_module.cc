@@ -395,20 +395,6 @@ std::string PathArg(const py::handle& obj, const std::string& what) {
   }
 }
 
-// A manifest path, or a folder holding dataset.yaml (as calibrate --dataset).
-std::string ManifestPath(const std::string& given) {
-  std::error_code ec;
-  if (!given.empty() && std::filesystem::is_directory(given, ec)) {
-    const std::filesystem::path manifest = std::filesystem::path(given) / "dataset.yaml";
-    if (!std::filesystem::exists(manifest, ec)) {
-      throw rwhe::InputError(given +
-                             " is a folder without a dataset.yaml: give the manifest's path");
-    }
-    return manifest.string();
-  }
-  return given;
-}
-
 py::dict DatasetDict(const rwhe::Dataset& d) {
   py::list images, names;
   for (const std::string& f : d.image_files) images.append(f);
@@ -439,7 +425,7 @@ py::dict LoadDatasetPy(const py::object& path) {
   rwhe::Dataset d;
   {
     py::gil_scoped_release release;
-    d = rwhe::LoadDataset(ManifestPath(manifest));
+    d = rwhe::LoadDataset(manifest);
   }
   return DatasetDict(d);
 }
@@ -567,7 +553,7 @@ py::dict CalibrateManifest(const py::object& manifest, const py::object& methods
     const std::string intrinsics_path =
         intrinsics.is_none() ? std::string() : PathArg(intrinsics, "intrinsics");
     py::gil_scoped_release release;
-    dataset = rwhe::LoadDataset(ManifestPath(manifest_path));
+    dataset = rwhe::LoadDataset(manifest_path);
     if (!intrinsics_path.empty()) {
       rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics_path));
     }

@@ -1065,7 +1065,17 @@ void SetKnownCamera(Dataset* d, const KnownCamera& cam) {
   d->camera = kc;
 }
 
-Dataset LoadDataset(const std::string& manifest_path) {
+Dataset LoadDataset(const std::string& given_path) {
+  std::string manifest_path = given_path;
+  std::error_code ec;
+  if (!given_path.empty() && fs::is_directory(given_path, ec)) {
+    manifest_path = (fs::path(given_path) / "dataset.yaml").string();
+    if (!fs::exists(manifest_path, ec)) {
+      throw InputError(given_path +
+                       " is a folder without a dataset.yaml: give the path of the dataset's "
+                       "manifest (dataset.yaml)");
+    }
+  }
   if (!fs::exists(manifest_path)) {
     throw InputError(manifest_path + ": no such file (pass --dataset PATH/dataset.yaml)");
   }

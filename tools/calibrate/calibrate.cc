@@ -143,7 +143,7 @@ int Run(int argc, char** argv) {
 
   rwhe_tools::StageTimer timer;
   const auto load_start = rwhe_tools::StageTimer::Clock::now();
-  rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
+  rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   if (!intrinsics.empty()) rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics));
   std::vector<std::pair<std::string, std::string>> inputs = rwhe::DatasetInputs(dataset);
   inputs.emplace_back("--intrinsics file", intrinsics);

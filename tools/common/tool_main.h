@@ -128,21 +128,6 @@ inline int Parse(CLI::App& app, int argc, char** argv, const char* tool) {
   return -1;
 }
 
-// --dataset as given, or its dataset.yaml when it names a folder.
-inline std::string ManifestPath(const std::string& given) {
-  std::error_code ec;
-  if (!given.empty() && std::filesystem::is_directory(given, ec)) {
-    const std::filesystem::path manifest = std::filesystem::path(given) / "dataset.yaml";
-    if (!std::filesystem::exists(manifest, ec)) {
-      throw rwhe::InputError(given +
-                             " is a folder without a dataset.yaml: give the manifest's "
-                             "path (--dataset FOLDER/dataset.yaml)");
-    }
-    return manifest.string();
-  }
-  return given;
-}
-
 // A number for a table: fixed-point with `digits` decimals, "-" when not finite.
 inline std::string Fixed(double v, int digits) {
   if (!std::isfinite(v)) return "-";

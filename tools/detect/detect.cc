@@ -106,7 +106,7 @@ int Run(int argc, char** argv) {
   rwhe::BoardSpec board;
   std::string source;
   if (!dataset_path.empty()) {
-    const rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
+    const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
     if (!dataset.board) {
       throw rwhe::InputError(dataset_path + ": a pose-only dataset has no board to detect "
                              "(it gives camera_poses instead of images)");

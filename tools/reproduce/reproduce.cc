@@ -200,7 +200,7 @@ int Run(int argc, char** argv) {
     return 2;
   }
 
-  const rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
+  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   rwhe::CheckOutputIsNotInput("--markdown", markdown_path, rwhe::DatasetInputs(dataset));
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
   const std::vector<PaperRow>* table = nullptr;

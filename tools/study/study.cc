@@ -327,7 +327,7 @@ int Run(int argc, char** argv) {
   options.jackknife_all = jackknife_all;
   options.run.max_folds = folds;
   CheckOutputs(json_path, csv_path, plot_path);
-  const rwhe::Dataset dataset = rwhe::LoadDataset(rwhe_tools::ManifestPath(dataset_path));
+  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   for (const auto& [flag, path] :
        {std::pair{"--json", json_path},
         {"--csv", csv_path},

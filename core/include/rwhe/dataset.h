@@ -218,6 +218,8 @@ struct Dataset {
   std::string ViewName(size_t i) const;
 };
 
+// manifest_path: dataset.yaml, or a folder holding one (then
+// Dataset::manifest_path is that folder's dataset.yaml).
 Dataset LoadDataset(const std::string& manifest_path);
 
 // Reads a pose file: one pose per line in `format` (numbers separated by
