@@ -23,6 +23,14 @@ const std::vector<rwhe::MetricField>& Fields() { return rwhe::MetricFields(); }
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 double FromNum(const json& j) { return j.is_number() ? j.get<double>() : rwhe::kNaN; }
 
+// A summary cell of a method's metric: "mean (median)", 4 decimals below 1.
+std::string MeanMedian(const json& method, const rwhe::MetricField& f) {
+  const double mean = FromNum(method.at(f.key).at("mean"));
+  const double median = FromNum(method.at(f.key).at("median"));
+  const int digits = std::isfinite(mean) && std::abs(mean) < 1.0 ? 4 : 3;
+  return rwhe_tools::Fixed(mean, digits) + " (" + rwhe_tools::Fixed(median, digits) + ")";
+}
+
 json Vec3Json(const rwhe::Vec3& v) { return json::array({v[0], v[1], v[2]}); }
 
 json StatJson(const rwhe::Stat& s) {
@@ -365,14 +373,7 @@ std::string SummaryTable(const json& run) {
                     m.at("form").get<std::string>().c_str(), m.at("failed").get<int>());
       s << line;
       for (const rwhe::MetricField& f : Fields()) {
-        const char* metric = f.key;
-        const double mean = FromNum(m.at(metric).at("mean"));
-        const double median = FromNum(m.at(metric).at("median"));
-        const int digits = std::isfinite(mean) && std::abs(mean) < 1.0 ? 4 : 3;
-        std::snprintf(
-            line, sizeof line, " %18s",
-            (rwhe_tools::Fixed(mean, digits) + " (" + rwhe_tools::Fixed(median, digits) + ")")
-                .c_str());
+        std::snprintf(line, sizeof line, " %18s", MeanMedian(m, f).c_str());
         s << line;
       }
       s << '\n';
@@ -506,13 +507,7 @@ std::string StudyReportHtml(const json& run) {
       std::vector<std::string> row = {rwhe::HtmlEscape(method),
                                       rwhe::HtmlEscape(m.at("form").get<std::string>()),
                                       std::to_string(m.at("failed").get<int>())};
-      for (const rwhe::MetricField& f : Fields()) {
-        const double mean = FromNum(m.at(f.key).at("mean"));
-        const double median = FromNum(m.at(f.key).at("median"));
-        const int digits = std::isfinite(mean) && std::abs(mean) < 1.0 ? 4 : 3;
-        row.push_back(rwhe_tools::Fixed(mean, digits) + " (" + rwhe_tools::Fixed(median, digits) +
-                      ")");
-      }
+      for (const rwhe::MetricField& f : Fields()) row.push_back(MeanMedian(m, f));
       body.push_back(row);
     }
     tables += "<div class=\"scroll\">" + rwhe::HtmlTable(header, body) + "</div>\n";
