@@ -16,14 +16,10 @@
 namespace rwhe {
 namespace {
 
-// The pieces of a run the sections read.
+// What the sections read: the dataset and its calibration.
 struct CalibrationRun {
   const Dataset& dataset;
-  const PreparedData& data;
-  const std::vector<MethodResult>& results;
-  const Recommendation& recommendation;
-  const PoseSetAdvice& advice;
-  const std::optional<ScreenResult>& screen;
+  const Calibration& c;
 };
 
 // A number with `digits` decimals, or an en dash where it does not apply.
@@ -53,9 +49,9 @@ std::string G(double v) {
 
 // The method whose views and residuals the report shows.
 int ShownMethod(const CalibrationRun& run) {
-  if (run.recommendation.index >= 0) return run.recommendation.index;
-  for (size_t k = 0; k < run.results.size(); ++k) {
-    const MethodResult& r = run.results[k];
+  if (run.c.recommendation.index >= 0) return run.c.recommendation.index;
+  for (size_t k = 0; k < run.c.results.size(); ++k) {
+    const MethodResult& r = run.c.results[k];
     if (r.status == MethodStatus::kOk && r.estimate && r.estimate->base_from_target) {
       return static_cast<int>(k);
     }
@@ -70,12 +66,12 @@ std::string SummarySection(const CalibrationRun& run) {
       {"manifest", HtmlEscape(d.manifest_path)},
       {"setup", std::string(SetupName(d.setup)) + " (X = " + HandEyeName(d.setup) +
                     ", Z = " + RobotWorldName(d.setup) + ")"},
-      {"views used", std::to_string(run.data.problem.views.size()) + " of " +
-                         std::to_string(run.data.total_views)},
+      {"views used", std::to_string(run.c.data.problem.views.size()) + " of " +
+                         std::to_string(run.c.data.total_views)},
   };
   if (d.board) rows.push_back({"board", HtmlEscape(d.board->Describe())});
-  if (run.data.intrinsics) {
-    const CameraCalibration& c = *run.data.intrinsics;
+  if (run.c.data.intrinsics) {
+    const CameraCalibration& c = *run.c.data.intrinsics;
     const Camera& cam = c.camera;
     std::string line = "fx " + Num(cam.fx(), 2) + ", fy " + Num(cam.fy(), 2) + ", cx " +
                        Num(cam.cx(), 2) + ", cy " + Num(cam.cy(), 2) + " px; " +
@@ -94,23 +90,23 @@ std::string SummarySection(const CalibrationRun& run) {
   }
   if (d.ground_truth) rows.push_back({"ground truth", "given (e_aR and e_at are against it)"});
   std::string html = KeyValueTable(rows);
-  if (!run.data.warnings.empty()) {
+  if (!run.c.data.warnings.empty()) {
     html += "<h3>Warnings</h3>\n<ul>\n";
-    for (const std::string& w : run.data.warnings) {
+    for (const std::string& w : run.c.data.warnings) {
       html += "<li class=\"warning\">" + HtmlEscape(w) + "</li>\n";
     }
     html += "</ul>\n";
   }
-  if (!run.data.dropped.empty()) {
+  if (!run.c.data.dropped.empty()) {
     html += "<h3>Views not used</h3>\n<ul>\n";
-    for (const DroppedView& v : run.data.dropped) {
+    for (const DroppedView& v : run.c.data.dropped) {
       html += "<li>" + HtmlEscape(v.image) + ": " + HtmlEscape(v.reason) + "</li>\n";
     }
     html += "</ul>\n";
   }
-  if (!run.data.corrected.empty()) {
+  if (!run.c.data.corrected.empty()) {
     html += "<h3>Views corrected</h3>\n<ul>\n";
-    for (const CorrectedView& v : run.data.corrected) {
+    for (const CorrectedView& v : run.c.data.corrected) {
       html += "<li>" + HtmlEscape(v.image) + ": " + HtmlEscape(v.what) + "</li>\n";
     }
     html += "</ul>\n";
@@ -128,9 +124,9 @@ std::string MethodsSection(const CalibrationRun& run) {
                                "1-sigma X translation mm (x y z)", "error bars", "time ms"});
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> classes;
-  for (size_t k = 0; k < run.results.size(); ++k) {
-    const MethodResult& r = run.results[k];
-    const bool best = static_cast<int>(k) == run.recommendation.index;
+  for (size_t k = 0; k < run.c.results.size(); ++k) {
+    const MethodResult& r = run.c.results[k];
+    const bool best = static_cast<int>(k) == run.c.recommendation.index;
     std::vector<std::string> row = {(best ? "&#9733; " : "") + HtmlEscape(r.method),
                                     FormulationName(r.form), MethodStatusName(r.status)};
     const Metrics& m = r.OwnMetrics();
@@ -161,7 +157,7 @@ std::string MethodsSection(const CalibrationRun& run) {
       "robot by a solve without it. Error bars are 1-sigma: jackknife over the held-out folds, "
       "or the Jacobian at the optimum. &#9733; recommended.</p>\n";
   std::string notes;
-  for (const MethodResult& r : run.results) {
+  for (const MethodResult& r : run.c.results) {
     if (r.status != MethodStatus::kOk) {
       notes += "<li>" + HtmlEscape(r.method) + ": " + MethodStatusName(r.status) + ": " +
                HtmlEscape(r.message) + "</li>\n";
@@ -200,10 +196,10 @@ std::string PoseBlock(const std::string& name, const Rigid& t,
 }
 
 std::string RecommendationSection(const CalibrationRun& run) {
-  const Recommendation& rec = run.recommendation;
+  const Recommendation& rec = run.c.recommendation;
   if (rec.index < 0)
     return "<p class=\"warning\">No recommendation: " + HtmlEscape(rec.note) + "</p>";
-  const MethodResult& r = run.results[rec.index];
+  const MethodResult& r = run.c.results[rec.index];
   std::string html = "<p><b>" + HtmlEscape(r.method) + "</b> (" + HtmlEscape(rec.rule) + ": " +
                      Num(rec.value, 4) + " " + HtmlEscape(rec.unit) + ")";
   if (r.holdout) {
@@ -262,9 +258,9 @@ struct Reprojection {
 
 Reprojection Reproject(const CalibrationRun& run, int shown, const ReportOptions& options) {
   Reprojection out;
-  const Problem& p = run.data.problem;
+  const Problem& p = run.c.data.problem;
   if (shown < 0 || !p.HasPixels()) return out;
-  const Estimate& e = *run.results[shown].estimate;
+  const Estimate& e = *run.c.results[shown].estimate;
   const size_t n = std::min<size_t>(p.views.size(), static_cast<size_t>(options.max_views));
   std::vector<double> lengths;
   for (size_t k = 0; k < n; ++k) {
@@ -328,8 +324,8 @@ std::string ErrorScatter(const Reprojection& rep, const std::string& method) {
 
 std::string ResidualsSection(const CalibrationRun& run, int shown, const Reprojection& rep) {
   if (shown < 0) return "<p>No method gave a result: there are no residuals to show.</p>";
-  const MethodResult& r = run.results[shown];
-  const Problem& p = run.data.problem;
+  const MethodResult& r = run.c.results[shown];
+  const Problem& p = run.c.data.problem;
   const bool pixels = p.HasPixels();
   const size_t n = p.views.size();
   std::ostringstream data;
@@ -379,9 +375,10 @@ std::string ResidualsSection(const CalibrationRun& run, int shown, const Reproje
                   : ": the distance (mm) between Z and the board pose the view gives through "
                     "the robot and X (A_i X B_i), in-sample and held out.") +
           " A view far above the others is the first to check.</p>\n";
-  if (run.screen && !run.screen->outliers.empty()) {
-    html += "<p>Dropped by the outlier screening (" + HtmlEscape(run.screen->method) + "):</p><ul>";
-    for (const OutlierView& o : run.screen->outliers) {
+  if (run.c.screen && !run.c.screen->outliers.empty()) {
+    html +=
+        "<p>Dropped by the outlier screening (" + HtmlEscape(run.c.screen->method) + "):</p><ul>";
+    for (const OutlierView& o : run.c.screen->outliers) {
       html += "<li>" + HtmlEscape(o.name) + ": " + HtmlEscape(o.reason) + "</li>";
     }
     html += "</ul>\n";
@@ -391,12 +388,12 @@ std::string ResidualsSection(const CalibrationRun& run, int shown, const Reproje
 
 std::string ViewsSection(const CalibrationRun& run, int shown, const Reprojection& rep,
                          int image_width, int threads) {
-  const Problem& p = run.data.problem;
+  const Problem& p = run.c.data.problem;
   if (!run.dataset.HasImages() || !p.HasPixels()) {
     return "<p>Pose-only dataset: there are no images (the camera poses are given).</p>";
   }
   if (shown < 0) return "<p>No method gave a result: there is nothing to reproject.</p>";
-  const MethodResult& r = run.results[shown];
+  const MethodResult& r = run.c.results[shown];
   const size_t n = rep.views.size();
   const std::vector<std::vector<CornerPair>>& corners = rep.views;
   const double scale = rep.scale;
@@ -467,8 +464,8 @@ void Axes(const Rigid& frame, double len, std::ostringstream* out) {
 
 std::string PosesSection(const CalibrationRun& run, int shown) {
   if (shown < 0) return "<p>No method gave a result: there are no poses to draw.</p>";
-  const MethodResult& r = run.results[shown];
-  const Problem& p = run.data.problem;
+  const MethodResult& r = run.c.results[shown];
+  const Problem& p = run.c.data.problem;
   const bool eye_in_hand = run.dataset.setup == Setup::kEyeInHand;
   const Rigid& x = r.estimate->tool_from_cam;
   const Rigid& z = *r.estimate->base_from_target;
@@ -596,13 +593,13 @@ std::string PosesSection(const CalibrationRun& run, int shown) {
 
 std::string AdviceSection(const CalibrationRun& run) {
   std::string html = "<pre>";
-  for (const std::string& line : PoseAdviceLines(run.advice)) html += HtmlEscape(line) + "\n";
+  for (const std::string& line : PoseAdviceLines(run.c.advice)) html += HtmlEscape(line) + "\n";
   html += "</pre>\n";
-  if (run.advice.warnings.empty()) {
+  if (run.c.advice.warnings.empty()) {
     html += "<p>No weakness found in the pose set.</p>\n";
   } else {
     html += "<ul>\n";
-    for (const PoseWarning& w : run.advice.warnings) {
+    for (const PoseWarning& w : run.c.advice.warnings) {
       html += "<li class=\"warning\"><b>" + HtmlEscape(w.message) +
               "</b>: " + HtmlEscape(w.advice) + "</li>\n";
     }
@@ -630,17 +627,12 @@ const std::vector<std::string>& CalibrationReportSections() {
 
 std::string CalibrationReportHtml(const Dataset& dataset, const Calibration& calibration,
                                   const ReportOptions& options) {
-  const CalibrationRun run{dataset,
-                           calibration.data,
-                           calibration.results,
-                           calibration.recommendation,
-                           calibration.advice,
-                           calibration.screen};
+  const CalibrationRun run{dataset, calibration};
   const int shown = ShownMethod(run);
   HtmlPage page(run.dataset.name + ": calibration report");
   page.SetSubtitle("rwhe " + std::string(Version()) + ", " + UtcNow() + "; " +
-                   std::to_string(run.data.problem.views.size()) + " views, " +
-                   std::to_string(run.results.size()) + " methods");
+                   std::to_string(run.c.data.problem.views.size()) + " views, " +
+                   std::to_string(run.c.results.size()) + " methods");
   const std::vector<std::string>& ids = CalibrationReportSections();
   page.AddSection(ids[0], "Summary", SummarySection(run));
   page.AddSection(ids[1], "Methods", MethodsSection(run));
