@@ -34,6 +34,10 @@ struct PrepareOptions {
   // counts as a broken pair.
   double consistency_tol_deg = 1.0;
   bool check_consistency = true;
+  // A user who knows better (calibrate --accept-inconsistent): what the
+  // diagnosis would refuse (motions that disagree, a board scale or a known
+  // camera that the views contradict) becomes a warning, and the run goes on.
+  bool accept_inconsistent = false;
   // Estimated intrinsics: how far X moves with their 1-sigma (opencv.park,
   // 9 extra PnP and solve rounds, a few ms each).
   bool intrinsics_sensitivity = true;
