@@ -72,8 +72,12 @@ ViewCount CountView(const Problem& p, const std::vector<bool>& kept, size_t v,
 Rigid ToolMotion(const View& vi, const View& vj) {
   return vj.base_from_tool.inverse() * vi.base_from_tool;
 }
-Rigid CameraMotion(const View& vi, const View& vj) {
-  return vj.cam_from_target * vi.cam_from_target.inverse();
+// camera_scale: ConsistencyOptions::camera_scale (the translation scales
+// with the board, the rotation does not).
+Rigid CameraMotion(const View& vi, const View& vj, double camera_scale) {
+  Rigid b = vj.cam_from_target * vi.cam_from_target.inverse();
+  b.translation() *= camera_scale;
+  return b;
 }
 
 // Kabsch: the rotation R minimising sum |alpha - R beta|^2, from
@@ -93,7 +97,7 @@ Screw ScrewOf(const Rigid& motion) {
 
 PairCheck CheckPair(const View& vi, const View& vj, const ConsistencyOptions& options) {
   const Rigid a = ToolMotion(vi, vj);
-  const Rigid b = CameraMotion(vi, vj);
+  const Rigid b = CameraMotion(vi, vj, options.camera_scale);
   const Screw sa = ScrewOf(a), sb = ScrewOf(b);
   PairCheck c;
   c.angle_a = sa.angle;
@@ -133,7 +137,7 @@ PairCount CountBrokenPairs(const Problem& p, const ConsistencyOptions& options) 
   ForEachPair(p.views.size(), [&](size_t i, size_t j) {
     const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
     const Rigid a = ToolMotion(p.views[i], p.views[j]);
-    const Rigid b = CameraMotion(p.views[i], p.views[j]);
+    const Rigid b = CameraMotion(p.views[i], p.views[j], options.camera_scale);
     axes.push_back({AxisAngleFromRotation(a.linear()), AxisAngleFromRotation(b.linear())});
     broken.push_back(pc.Broken());
     angle_broken.push_back(pc.angle_broken);
@@ -246,7 +250,7 @@ bool EstimateToolFromCam(const Problem& p, const ConsistencyOptions& options,
     const PairCheck pc = CheckPair(p.views[i], p.views[j], options);
     if (pc.Broken() || std::min(pc.angle_a, pc.angle_b) < Rad(5.0)) return;
     const Rigid a = ToolMotion(p.views[i], p.views[j]);
-    const Rigid b = CameraMotion(p.views[i], p.views[j]);
+    const Rigid b = CameraMotion(p.views[i], p.views[j], options.camera_scale);
     const Vec3 alpha = AxisAngleFromRotation(a.linear());
     const Vec3 beta = AxisAngleFromRotation(b.linear());
     h += beta * alpha.transpose();
@@ -269,13 +273,23 @@ bool EstimateToolFromCam(const Problem& p, const ConsistencyOptions& options,
   return tool_from_cam->matrix().allFinite();
 }
 
-LoopResiduals ComputeLoopResiduals(const Problem& p, const Rigid& tool_from_cam) {
+LoopResiduals ComputeLoopResiduals(const Problem& problem, const Rigid& tool_from_cam,
+                                   double camera_scale) {
+  Problem scaled;
+  const Problem* pp = &problem;
+  if (camera_scale != 1.0) {
+    scaled.views = problem.views;
+    for (View& v : scaled.views) v.cam_from_target.translation() *= camera_scale;
+    pp = &scaled;
+  }
+  const Problem& p = *pp;
   const Rigid z = AverageBaseFromTarget(p, tool_from_cam);
   LoopResiduals r;
   for (const View& v : p.views) {
     Vec3 centre = Vec3::Zero();
     for (const Vec3& w : v.target_points) centre += w;
-    if (!v.target_points.empty()) centre /= static_cast<double>(v.target_points.size());
+    if (!v.target_points.empty())
+      centre *= camera_scale / static_cast<double>(v.target_points.size());
     const Rigid zi = v.base_from_tool * tool_from_cam * v.cam_from_target;
     r.translation.push_back((zi * centre - z * centre).norm());
     r.rotation.push_back(GeodesicAngle(zi.linear(), z.linear()));
@@ -290,7 +304,7 @@ void DropLoopOutliers(Problem* problem, const ConsistencyOptions& options,
   for (size_t drops = 0; drops < max_drops && p.views.size() >= 5; ++drops) {
     Rigid x;
     if (!EstimateToolFromCam(p, options, &x)) return;
-    const LoopResiduals r = ComputeLoopResiduals(p, x);
+    const LoopResiduals r = ComputeLoopResiduals(p, x, options.camera_scale);
     const double limit_t = RobustLimit(r.translation, options.loop_sigmas, options.loop_floor_m);
     const double limit_r =
         RobustLimit(r.rotation, options.loop_sigmas, Rad(options.loop_floor_deg));
@@ -320,6 +334,122 @@ void DropLoopOutliers(Problem* problem, const ConsistencyOptions& options,
     dropped->push_back({p.views[worst].name, why.str()});
     p.views.erase(p.views.begin() + static_cast<long>(worst));
   }
+}
+
+namespace {
+
+// The weighted median of `values` (weights > 0): the minimiser of
+// sum w |v - m|.
+double WeightedMedian(std::vector<std::pair<double, double>> value_weight) {
+  std::sort(value_weight.begin(), value_weight.end());
+  double total = 0;
+  for (const auto& vw : value_weight) total += vw.second;
+  double run = 0;
+  for (const auto& vw : value_weight) {
+    run += vw.second;
+    if (run >= 0.5 * total) return vw.first;
+  }
+  return value_weight.empty() ? kNaN : value_weight.back().first;
+}
+
+}  // namespace
+
+ScaleFit FitCameraScale(const Problem& p, const ConsistencyOptions& options) {
+  ScaleFit fit;
+  const size_t n = p.views.size();
+  if (n < 3) return fit;
+  struct Pair {
+    size_t i, j;
+    Rigid a, b;
+    double pitch_a, pitch_b, translation_b;
+  };
+  std::vector<Pair> pairs;
+  Mat3 h = Mat3::Zero();  // sum of beta alpha^T (Kabsch)
+  const double lo = Rad(options.pitch_min_angle_deg), hi = Rad(170.0);
+  ForEachPair(n, [&](size_t i, size_t j) {
+    const Rigid a = ToolMotion(p.views[i], p.views[j]);
+    const Rigid b = CameraMotion(p.views[i], p.views[j], 1.0);
+    const Screw sa = ScrewOf(a), sb = ScrewOf(b);
+    if (std::abs(sa.angle - sb.angle) > Rad(options.angle_tol_deg)) return;
+    if (std::min(sa.angle, sb.angle) <= lo || std::max(sa.angle, sb.angle) >= hi) return;
+    h += (sb.angle * sb.axis) * (sa.angle * sa.axis).transpose();
+    pairs.push_back({i, j, a, b, sa.pitch, sb.pitch, b.translation().norm()});
+  });
+  fit.pairs = static_cast<int>(pairs.size());
+  if (pairs.size() < 6) return fit;
+  const Mat3 r = KabschRotation(h);
+  // Pitch tolerance of a pair with the camera's translations divided by f.
+  const auto agrees = [&](const Pair& q, double f) {
+    return std::abs(q.pitch_b / f - q.pitch_a) <=
+           options.pitch_tol_m + options.pitch_tol_rel * q.translation_b / f;
+  };
+  std::vector<std::pair<double, double>> ratios;
+  for (const Pair& q : pairs) {
+    if (std::abs(q.pitch_a) < 1e-6) continue;
+    const double tol = options.pitch_tol_m + options.pitch_tol_rel * q.translation_b;
+    ratios.push_back({q.pitch_b / q.pitch_a, std::abs(q.pitch_a) / tol});
+  }
+  double f = WeightedMedian(ratios);
+  if (!(f > 0) || !std::isfinite(f)) return fit;
+  // Normal equations of (R_A - I) t_X - lambda R_X t_B = -t_A, unknowns
+  // (t_X, lambda = 1 / f), each pair weighted by its pitch tolerance; per
+  // view too, for the jackknife.
+  using Mat4x4 = Eigen::Matrix4d;
+  using Vec4 = Eigen::Vector4d;
+  Mat4x4 normal;
+  Vec4 rhs;
+  std::vector<Mat4x4> view_normal(n);
+  std::vector<Vec4> view_rhs(n);
+  std::vector<int> view_pairs(n);
+  for (int round = 0; round < 2; ++round) {
+    normal.setZero();
+    rhs.setZero();
+    for (size_t v = 0; v < n; ++v)
+      view_normal[v].setZero(), view_rhs[v].setZero(), view_pairs[v] = 0;
+    for (const Pair& q : pairs) {
+      if (!agrees(q, f)) continue;
+      const double w = 1.0 / (options.pitch_tol_m + options.pitch_tol_rel * q.translation_b / f);
+      Eigen::Matrix<double, 3, 4> m;
+      m.leftCols<3>() = q.a.linear() - Mat3::Identity();
+      m.col(3) = -(r * q.b.translation());
+      const Mat4x4 nn = w * w * m.transpose() * m;
+      const Vec4 g = -w * w * m.transpose() * q.a.translation();
+      normal += nn;
+      rhs += g;
+      for (size_t v : {q.i, q.j}) view_normal[v] += nn, view_rhs[v] += g, ++view_pairs[v];
+    }
+    const Vec4 u = normal.ldlt().solve(rhs);
+    if (!u.allFinite() || !(u(3) > 0)) return fit;
+    f = 1.0 / u(3);
+  }
+  fit.factor = f;
+  for (const Pair& q : pairs) {
+    fit.agree += agrees(q, f);
+    fit.agree_given += agrees(q, 1.0);
+  }
+  // Jackknife over the views that have pairs in the fit.
+  std::vector<double> leave_one_out;
+  for (size_t v = 0; v < n; ++v) {
+    if (view_pairs[v] == 0) continue;
+    const Vec4 u = (normal - view_normal[v]).ldlt().solve(rhs - view_rhs[v]);
+    if (u.allFinite() && u(3) > 0) leave_one_out.push_back(1.0 / u(3));
+  }
+  const double m = static_cast<double>(leave_one_out.size());
+  if (m >= 3) {
+    double mean = 0;
+    for (double x : leave_one_out) mean += x;
+    mean /= m;
+    double ss = 0;
+    for (double x : leave_one_out) ss += (x - mean) * (x - mean);
+    fit.sigma = std::sqrt((m - 1) / m * ss);
+  }
+  // t_X at f and at f = 1 (lambda fixed).
+  const Vec4 u = normal.ldlt().solve(rhs);
+  const Vec3 t_fixed =
+      normal.topLeftCorner<3, 3>().ldlt().solve(rhs.head<3>() - normal.topRightCorner<3, 1>());
+  fit.x_shift_m = (u.head<3>() - t_fixed).norm();
+  fit.valid = fit.agree >= 6 && std::isfinite(fit.sigma);
+  return fit;
 }
 
 void CheckMotionNotDegenerate(const Problem& p, const std::string& source) {

@@ -37,6 +37,11 @@ struct ConsistencyOptions {
   double loop_sigmas = 6.0;
   double loop_floor_m = 0.008;
   double loop_floor_deg = 0.5;
+  // The camera's translations are multiplied by this before every check
+  // (the pairs' pitches, the X of EstimateToolFromCam, the loop residuals),
+  // so that views are judged as if the board's size were right: 1 / the
+  // factor of FitCameraScale when the board's scale is off, 1 otherwise.
+  double camera_scale = 1.0;
 };
 
 // The screw of a rigid motion: rotation angle (rad, [0, pi]), unit axis (any
@@ -112,7 +117,10 @@ struct LoopResiduals {
   std::vector<double> translation;
   std::vector<double> rotation;
 };
-LoopResiduals ComputeLoopResiduals(const Problem& problem, const Rigid& tool_from_cam);
+// camera_scale: as ConsistencyOptions::camera_scale (the board's corners
+// and the camera's translations scaled by it).
+LoopResiduals ComputeLoopResiduals(const Problem& problem, const Rigid& tool_from_cam,
+                                   double camera_scale = 1.0);
 
 // The loop-residual rule (options.check_loop): X from EstimateToolFromCam,
 // Z by the chordal average; drops the view with the largest residual over
@@ -121,6 +129,35 @@ LoopResiduals ComputeLoopResiduals(const Problem& problem, const Rigid& tool_fro
 // the views). Removes the dropped views from `problem`.
 void DropLoopOutliers(Problem* problem, const ConsistencyOptions& options,
                       std::vector<DroppedView>* dropped);
+
+// The board's scale as the motions see it. For a rigid X the camera's
+// translations are the robot's seen from another frame: with the board's
+// size wrong by a factor f (a square_size mistyped, a board printed at the
+// wrong scale) every camera translation is f times the truth, so along each
+// motion's screw axis pitch(B_ij) = f pitch(A_ij), and in full
+// (R_A - I) t_X + t_A = R_X t_B / f. The fit: R_X by Kabsch on the motions'
+// rotation axes (scale-free), a robust start from the pitches (the weighted
+// median of pitch(B) / pitch(A), weights |pitch(A)| over the pitch
+// tolerance), then (t_X, 1 / f) by least squares on the pairs whose pitches
+// agree at that start, twice. Its 1-sigma is the jackknife over the views
+// (the pairs share views and are not independent). Pairs turning less than
+// pitch_min_angle_deg or more than 170 deg, or whose angles disagree, are
+// not used. Unobservable when every motion orbits one point (the distance
+// to it trades against the scale): the sigma then says so.
+//   Example: sim_franka with square_size 0.045 (1.8 x 0.025): factor 1.80,
+//   square_size / factor = 0.0250.
+struct ScaleFit {
+  bool valid = false;   // at least 3 views and 6 pairs with pitches to fit
+  double factor = 1.0;  // f: the camera's translations are f times the robot's
+  double sigma = kNaN;  // 1-sigma of f
+  int pairs = 0;        // pairs whose pitches were compared
+  int agree = 0;        // of them, pitches agreeing (within the tolerance) at f
+  int agree_given = 0;  // of them, pitches agreeing at f = 1
+  // t_X (eye-in-hand form) fitted with f and with f = 1: how far the board's
+  // scale moves X's translation, metres.
+  double x_shift_m = kNaN;
+};
+ScaleFit FitCameraScale(const Problem& problem, const ConsistencyOptions& options);
 
 // Throws InputError (naming `source`) when the robot's rotations cannot
 // determine X: fewer than two motions rotating about non-parallel axes.
