@@ -12,6 +12,7 @@ add_library(rwhe_core SHARED
   src/metrics.cc
   src/pipeline.cc
   src/detect_views.cc
+  src/board_check.cc
   src/intrinsics.cc
   src/consistency.cc
   src/diagnosis.cc

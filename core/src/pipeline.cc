@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "rwhe/board_check.h"
 #include "rwhe/diagnosis.h"
 #include "text.h"
 
@@ -247,6 +248,10 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     DetectionResult det = DetectBoards(dataset, detect);
     views = std::move(det.views);
     out.dropped = std::move(det.dropped);
+    // A board given transposed is refused before the camera is fitted to it.
+    for (std::string& note : CheckBoardLayout(dataset, views, detect)) {
+      out.warnings.push_back(std::move(note));
+    }
     CameraCalibration cal = PrepareCamera(dataset, &views, &out, options.progress);
     out.problem.camera = cal.camera;
     std::vector<BoardView> posed;
