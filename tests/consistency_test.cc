@@ -55,17 +55,25 @@ TEST_CASE("consistency check catches swapped robot poses", "[core][consistency]"
   CHECK(r.bad_views[1] == 10);
 }
 
-TEST_CASE("pipeline drops swapped views by name and keeps the rest aligned", "[core][consistency]") {
+TEST_CASE("pipeline refuses swapped views by name, or accepted drops them and keeps the rest aligned", "[core][consistency]") {
   const fs::path dir = rwhe_test::TempDir("swapped");
   SceneSpec spec;
   spec.num_views = 12;
   Problem p = MakeSyntheticProblem(spec);
   std::swap(p.views[2].base_from_tool, p.views[8].base_from_tool);
   const Dataset d = LoadDataset(rwhe_test::WritePoseOnlyDataset(dir.string(), p));
-  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  // A swap is a mistake in the lists: refused, naming both views.
+  CHECK_INPUT_ERROR(PrepareProblem(d, PrepareOptions()), "pose 3 and pose 9 look swapped",
+                    "the 3rd and 9th poses of");
+  // Accepted, the two views are dropped and the rest kept.
+  PrepareOptions accept;
+  accept.accept_inconsistent = true;
+  const PreparedData prep = PrepareProblem(d, accept);
   REQUIRE(prep.dropped.size() == 2);
   std::set<std::string> names{prep.dropped[0].image, prep.dropped[1].image};
   CHECK(names == std::set<std::string>{"pose 3", "pose 9"});
+  REQUIRE(prep.warnings.size() == 1);
+  CHECK_THAT(prep.warnings[0], Catch::Contains("look swapped"));
   CHECK_THAT(prep.dropped[0].reason, Catch::Contains("motion consistency"));
   REQUIRE(prep.problem.views.size() == 10);
   // Every kept view still closes the loop with the truth: poses stayed paired.
@@ -100,7 +108,7 @@ TEST_CASE("degenerate-motion check: one axis refused, two axes passed, 1000 view
   CHECK_NOTHROW(CheckMotionNotDegenerate(MakeSyntheticProblem(spec), "robot.txt"));
 }
 
-TEST_CASE("consistency screening at 1000 views: swapped robot poses dropped by name",
+TEST_CASE("consistency screening at 1000 views: swapped robot poses named, or accepted dropped",
           "[core][consistency][scaling]") {
   // Beyond 65 views each view is compared with 64 others spread around it
   // (linear in the views); the swapped pair must still be found.
@@ -110,7 +118,10 @@ TEST_CASE("consistency screening at 1000 views: swapped robot poses dropped by n
   Problem p = MakeSyntheticProblem(spec);
   std::swap(p.views[123].base_from_tool, p.views[877].base_from_tool);
   const Dataset d = LoadDataset(rwhe_test::WritePoseOnlyDataset(dir.string(), p));
-  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  CHECK_INPUT_ERROR(PrepareProblem(d, PrepareOptions()), "pose 124 and pose 878 look swapped");
+  PrepareOptions accept;
+  accept.accept_inconsistent = true;
+  const PreparedData prep = PrepareProblem(d, accept);
   REQUIRE(prep.dropped.size() == 2);
   std::set<std::string> names{prep.dropped[0].image, prep.dropped[1].image};
   CHECK(names == std::set<std::string>{"pose 124", "pose 878"});

@@ -1,10 +1,13 @@
 #include "rwhe/diagnosis.h"
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <sstream>
 #include <vector>
+
+#include "text.h"
 
 namespace rwhe {
 
@@ -27,6 +30,58 @@ std::string OtherFrame(const std::string& frame, const std::string& a, const std
   return frame == b ? a : b;
 }
 
+// "1st", "2nd", "3rd", "4th", ... for the position n (from 1).
+std::string Ordinal(size_t n) {
+  const size_t mod100 = n % 100, mod10 = n % 10;
+  const char* suffix = (mod100 >= 11 && mod100 <= 13) ? "th"
+                       : mod10 == 1                   ? "st"
+                       : mod10 == 2                   ? "nd"
+                       : mod10 == 3                   ? "rd"
+                                                      : "th";
+  return std::to_string(n) + suffix;
+}
+
+// A length in metres with 4 significant digits ("0.01950 m").
+std::string Metres(double v) {
+  std::ostringstream s;
+  s << std::setprecision(4) << std::showpoint << v << " m";
+  return s.str();
+}
+
+// "board.square_size is probably 0.01950 m (you gave 0.03500 m): the
+// camera's translations are 1.795 +- 0.004 times the robot's": the board
+// size that the motions give, for a message.
+std::string ScaleMessage(const Dataset& d, const ScaleFit& fit) {
+  std::ostringstream m;
+  const double f = fit.factor;
+  // The sigma to two significant digits, the factor to the same decimals
+  // (at least 3).
+  const int digits =
+      fit.sigma > 0 ? std::max(3, 1 - static_cast<int>(std::floor(std::log10(fit.sigma)))) : 3;
+  const std::string times = FixedText(f, std::min(digits, 6)) + " +- " +
+                            FixedText(fit.sigma, std::min(digits, 6)) + " times";
+  if (!d.HasImages() || !d.board) {
+    m << (d.camera_pose_file.empty() ? d.manifest_path : d.camera_pose_file)
+      << ": the camera translations are " << times << " the robot's: the camera poses look "
+      << "computed with a board size " << FixedText(f, 3) << " times the true one: recompute "
+      << "them with the board's true size, or scale their translations by " << FixedText(1 / f, 4);
+    return m.str();
+  }
+  const BoardSpec& b = *d.board;
+  const bool tags = b.type == BoardType::kAprilTag;
+  const std::string field = tags ? "board.tag_size" : "board.square_size";
+  const double given = tags ? b.tag_size : b.square_size;
+  std::string also;
+  if (b.type == BoardType::kCharuco) also = " and board.marker_size " + Metres(b.marker_size / f);
+  if (tags && b.tag_spacing > 0) also = " and board.tag_spacing " + Metres(b.tag_spacing / f);
+  m << d.manifest_path << ": " << field << " is probably " << Metres(given / f) << " (you gave "
+    << Metres(given) << "): the camera's translations are " << times
+    << " the robot's: measure a printed " << (tags ? "tag" : "square") << " and set " << field
+    << " " << Metres(given / f) << also << " in " << d.manifest_path
+    << ", or calibrate --fit-board-scale for a board printed at an unknown scale";
+  return m.str();
+}
+
 Rigid Scaled(const Rigid& t, double s) {
   Rigid out = t;
   out.translation() *= s;
@@ -44,6 +99,8 @@ struct Hypothesis {
   // solvers' form (empty: as given).
   std::vector<Rigid> robot_poses;
   std::vector<Rigid> camera_poses;
+  // Image i pairs with robot pose i + shift (views without a partner leave).
+  int shift = 0;
 };
 
 bool OtherQuaternionOrder(PoseFormat f, PoseFormat* other) {
@@ -67,9 +124,98 @@ std::vector<Rigid> Reread(const std::string& file, PoseFormat format, const std:
   }
 }
 
-Problem Apply(const Problem& p, const Hypothesis& h) {
+// The numbers of each pose line of `file` as written, translations times
+// `to_metres`; empty when the file cannot be read so or a line does not hold
+// `count` numbers. Lines as ReadPoseFile reads them (blank and '#' lines
+// skipped; numbers separated by white space, commas or semicolons).
+std::vector<std::vector<double>> RawRows(const std::string& file, size_t count, double to_metres) {
+  std::ifstream in(file);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    for (char& c : line)
+      if (c == ',' || c == ';') c = ' ';
+    std::istringstream fields(line);
+    std::vector<double> row;
+    double x;
+    while (fields >> x) row.push_back(x);
+    if (row.empty()) continue;
+    if (row.size() != count || !fields.eof()) return {};
+    for (int k = 0; k < 3; ++k) row[k] *= to_metres;
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// Another reading of the robot file's angles: the fix's name and how a
+// line's numbers become a pose.
+struct AngleReading {
+  std::string fix;
+  std::function<bool(std::vector<double>, Rigid*)> pose;
+};
+
+// The readings of the angles that a pose file in `format` is commonly
+// mistaken for: rotation vectors in degrees or a KUKA line as a rotation
+// vector; KUKA angles in radians, in C B A order, or a rotation vector.
+std::vector<AngleReading> AngleReadings(PoseFormat format) {
+  const auto as = [](PoseFormat f) {
+    return [f](std::vector<double> row, Rigid* pose) {
+      std::string why;
+      return PoseFromRow(row, f, pose, &why);
+    };
+  };
+  const auto kuka = [](bool radians, bool cba) {
+    return [radians, cba](std::vector<double> row, Rigid* pose) {
+      if (radians) {
+        for (int k = 3; k < 6; ++k) row[k] = Deg(row[k]);
+      }
+      if (cba) std::swap(row[3], row[5]);
+      std::string why;
+      return PoseFromRow(row, PoseFormat::kXyzAbcKuka, pose, &why);
+    };
+  };
+  std::vector<AngleReading> out;
+  if (format == PoseFormat::kXyzRotvec) {
+    out.push_back({"rotvec_degrees", [](std::vector<double> row, Rigid* pose) {
+                     for (int k = 3; k < 6; ++k) row[k] = Rad(row[k]);
+                     std::string why;
+                     return PoseFromRow(row, PoseFormat::kXyzRotvec, pose, &why);
+                   }});
+    out.push_back({"format_kuka", as(PoseFormat::kXyzAbcKuka)});
+    out.push_back({"format_rpy", kuka(true, true)});
+  } else if (format == PoseFormat::kXyzAbcKuka) {
+    out.push_back({"kuka_radians", kuka(true, false)});
+    out.push_back({"kuka_cba", kuka(false, true)});
+    out.push_back({"kuka_cba_radians", kuka(true, true)});
+    out.push_back({"format_rotvec", as(PoseFormat::kXyzRotvec)});
+  }
+  return out;
+}
+
+// The dataset's robot poses in the solvers' form (eye-to-hand inverted, as
+// PrepareProblem does).
+std::vector<Rigid> RobotForm(const Dataset& d) {
+  std::vector<Rigid> robot = d.base_from_tool;
+  if (d.setup == Setup::kEyeToHand) {
+    for (Rigid& a : robot) a = a.inverse();
+  }
+  return robot;
+}
+
+Problem Apply(const Problem& p, const Hypothesis& h, const std::vector<Rigid>& robot_form) {
   Problem q;
-  q.views = p.views;
+  for (const View& view : p.views) {
+    View v = view;
+    if (h.shift != 0) {
+      const long j = v.dataset_index + h.shift;
+      if (j < 0 || j >= static_cast<long>(robot_form.size())) continue;
+      v.base_from_tool = robot_form[static_cast<size_t>(j)];
+    }
+    q.views.push_back(v);
+  }
   for (View& v : q.views) {
     const size_t i = static_cast<size_t>(v.dataset_index);
     if (i < h.robot_poses.size()) v.base_from_tool = h.robot_poses[i];
@@ -139,11 +285,47 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
                             dataset.camera_pose_frame == "target_from_cam");
     if (h.camera_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
   }
+  // The board's size off by a factor that is not a unit's: the camera's
+  // translations f times the robot's.
+  const ScaleFit scale = FitCameraScale(problem, options);
+  const bool scale_off = scale.factor > 1.05 || scale.factor < 1 / 1.05;
+  if (scale.valid && scale_off && scale.factor > 0.05 && scale.factor < 20) {
+    hypotheses.push_back({"board_scale", false, false, 1.0, 1.0 / scale.factor, {}, {}});
+  }
+  // The images and poses paired one or two lines apart.
+  for (int shift : {1, -1, 2, -2}) {
+    if (dataset.NumViews() < static_cast<size_t>(std::abs(shift)) + 4) continue;
+    Hypothesis h{"pose_shift", false, false, 1.0, 1.0, {}, {}};
+    h.shift = shift;
+    hypotheses.push_back(std::move(h));
+  }
+  // The robot file's angles read another way.
+  const size_t count = static_cast<size_t>(PoseFormatCount(dataset.robot_pose_format));
+  const std::vector<std::vector<double>> rows =
+      AngleReadings(dataset.robot_pose_format).empty()
+          ? std::vector<std::vector<double>>()
+          : RawRows(dataset.robot_pose_file, count, dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
+  const bool invert_read =
+      (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand);
+  for (const AngleReading& reading : AngleReadings(dataset.robot_pose_format)) {
+    if (rows.size() != dataset.NumViews()) break;
+    Hypothesis h{reading.fix, false, false, 1.0, 1.0, {}, {}};
+    for (const std::vector<double>& row : rows) {
+      Rigid a;
+      if (!reading.pose(row, &a)) break;
+      h.robot_poses.push_back(invert_read ? a.inverse() : a);
+    }
+    if (h.robot_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
+  }
+  const std::vector<Rigid> robot_form = RobotForm(dataset);
   const Hypothesis* best = nullptr;
   Problem best_problem;
+  double camera_frame_agree = 0.0;  // pose-only: the camera poses inverted
   for (const Hypothesis& h : hypotheses) {
-    Problem q = Apply(problem, h);
+    Problem q = Apply(problem, h, robot_form);
+    if (q.views.size() < 3) continue;
     const double agree = 1.0 - CountBrokenPairs(q, options).Fraction();
+    if (h.fix == "camera_frame") camera_frame_agree = agree;
     if (agree >= 0.8 && agree > d.fixed_agree) {
       d.fixed_agree = agree;
       best = &h;
@@ -170,6 +352,73 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     return d;
   }
   d.fix = best->fix;
+  const std::string robot_file =
+      dataset.robot_pose_file.empty() ? "the robot pose file" : dataset.robot_pose_file;
+  if (d.fix == "board_scale") {
+    d.scale = scale.factor;
+    m << ScaleMessage(dataset, scale) << "; with that size " << Percent(d.fixed_agree)
+      << " of the motion pairs agree, against " << Percent(d.given_agree) << " as given";
+    d.message = m.str();
+    return d;
+  }
+  if (d.fix == "pose_shift") {
+    d.shift = best->shift;
+    const int k = std::abs(best->shift);
+    const std::string what = pose_only ? "camera pose" : "image";
+    const std::string lines = k == 1 ? "pose" : std::to_string(k) + " poses";
+    const std::string items = k == 1 ? what : std::to_string(k) + " " + what + "s";
+    m << manifest << ": the " << what << "s and the robot poses look paired " << k
+      << (k == 1 ? " line" : " lines") << " apart: the i-th " << what << " fits the "
+      << (best->shift > 0 ? "(i+" : "(i-") << k << ")-th pose of " << robot_file << " (read so, "
+      << odds << "): ";
+    const std::string has = k == 1 ? " has" : " have";
+    if (best->shift > 0) {
+      m << "the first " << lines << " of " << robot_file << has << " no " << what << ": remove "
+        << (k == 1 ? "it" : "them") << " (and the last " << items << ", which then" << has
+        << " no pose), or add the missing first " << items;
+    } else {
+      m << "the first " << items << has << " no robot pose: remove " << (k == 1 ? "it" : "them")
+        << " from " << (pose_only ? dataset.camera_pose_file : "images: in " + manifest)
+        << " (and the last " << lines << " of " << robot_file << "), or add the missing first "
+        << lines;
+    }
+    d.message = m.str();
+    return d;
+  }
+  const std::string given_format = PoseFormatName(dataset.robot_pose_format);
+  const std::string read_so = " (read so, " + odds + ")";
+  if (d.fix == "rotvec_degrees") {
+    m << robot_file << ": the robot poses' rotation vectors look like degrees, and "
+      << "robot_poses.format " << given_format << " takes radians (as UR and ViSP give them): "
+      << "convert rx ry rz to radians (times pi/180)" << read_so;
+  } else if (d.fix == "format_kuka") {
+    m << manifest << ": the robot poses look like KUKA X Y Z A B C in degrees, not rotation "
+      << "vectors: set robot_poses.format: xyz_abc_kuka in " << manifest << " (given "
+      << given_format << read_so << ")";
+  } else if (d.fix == "format_rpy") {
+    m << robot_file << ": the robot poses' last three numbers look like roll pitch yaw in "
+      << "radians (R = Rz(yaw) Ry(pitch) Rx(roll)), not a rotation vector: robot_poses.format "
+      << given_format << " takes a rotation vector; write them as xyz_abc_kuka (A = yaw, B = "
+      << "pitch, C = roll, in degrees) and set robot_poses.format: xyz_abc_kuka" << read_so;
+  } else if (d.fix == "kuka_radians") {
+    m << robot_file << ": the robot poses' A B C look like radians, and robot_poses.format "
+      << given_format << " takes degrees (as the KUKA pendant shows them): convert A B C to "
+      << "degrees (times 180/pi)" << read_so;
+  } else if (d.fix == "kuka_cba" || d.fix == "kuka_cba_radians") {
+    const bool radians = d.fix == "kuka_cba_radians";
+    m << robot_file << ": the robot poses' angles look like C B A (about x, y, z"
+      << (radians ? ", in radians" : "") << "), and robot_poses.format " << given_format
+      << " takes A B C in degrees (R = Rz(A) Ry(B) Rx(C)): swap the 4th and 6th numbers of "
+      << "every line" << (radians ? " and convert them to degrees" : "") << read_so;
+  } else if (d.fix == "format_rotvec") {
+    m << manifest << ": the robot poses look like rotation vectors (radians), not KUKA A B C: "
+      << "set robot_poses.format: xyz_rotvec in " << manifest << " (given " << given_format
+      << read_so << ")";
+  }
+  if (!m.str().empty()) {
+    d.message = m.str();
+    return d;
+  }
   const std::string robot_frame =
       OtherFrame(dataset.robot_pose_frame, "base_from_tool", "tool_from_base");
   const std::string camera_frame =
@@ -225,6 +474,12 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
         << (in_hand ? "fixed and the board on the tool" : "on the tool")
         << ", setup: " << other_setup << units;
     }
+    // Camera poses inverted fit as well as robot poses inverted (the two
+    // readings trade X for Z); only the sizes of X and Z tell them apart.
+    if (pose_only && camera_frame_agree >= d.fixed_agree) {
+      m << "; or, if the robot poses and the setup are right, the camera poses are inverted: "
+        << "camera_poses.frame: " << camera_frame;
+    }
   } else if (best->robot_scale != 1.0) {
     m << manifest << ": the robot translations look "
       << (best->robot_scale > 1 ? "1000 times too small" : "1000 times too large")
@@ -260,6 +515,159 @@ void ThrowIfMotionsInconsistent(const Dataset& dataset, const Problem& problem,
                                 const ConsistencyOptions& options) {
   const Diagnosis d = DiagnoseMotions(dataset, problem, options);
   if (d.inconsistent) throw InputError(d.message);
+}
+
+namespace {
+
+// The same pose within rounding (a pose file's line given twice, a PnP on
+// the same image).
+bool SamePose(const Rigid& a, const Rigid& b) {
+  return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() < 1e-9;
+}
+
+// A pair of views whose robot poses, exchanged, make both fit the others:
+// their images (or pose lines) are swapped. Looks among the views that
+// break with most others; false when none.
+bool FindSwap(const Problem& p, const ConsistencyOptions& options, size_t* a, size_t* b) {
+  const ConsistencyReport bad = CheckMotionConsistency(p, options);
+  if (bad.bad_views.size() < 2 || bad.bad_views.size() > 12) return false;
+  const std::vector<bool> kept(p.views.size(), true);
+  for (size_t x = 0; x < bad.bad_views.size(); ++x) {
+    for (size_t y = x + 1; y < bad.bad_views.size(); ++y) {
+      const size_t i = static_cast<size_t>(bad.bad_views[x]);
+      const size_t j = static_cast<size_t>(bad.bad_views[y]);
+      Problem q = p;
+      std::swap(q.views[i].base_from_tool, q.views[j].base_from_tool);
+      if (BrokenFraction(q, kept, i, options) <= 0.2 &&
+          BrokenFraction(q, kept, j, options) <= 0.2) {
+        *a = i;
+        *b = j;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
+                         const ConsistencyOptions& consistency, const MotionCheckOptions& options) {
+  MotionCheck out;
+  const auto refuse = [&](const std::string& message) {
+    if (!options.accept_inconsistent) throw InputError(message);
+    out.warnings.push_back(message + " [accepted: --accept-inconsistent]");
+  };
+  const Diagnosis d = DiagnoseMotions(dataset, problem, consistency);
+  if (d.inconsistent) {
+    if (d.fix == "board_scale") {
+      out.scale = FitCameraScale(problem, consistency);
+      out.camera_scale = 1.0 / d.scale;
+      if (!options.fit_board_scale) refuse(d.message);
+    } else {
+      refuse(d.message);
+      out.skip_screening = true;
+      out.warnings.back() += "; no view was dropped for motion consistency";
+    }
+    return out;
+  }
+  // The board's scale, on data that mostly agree.
+  out.scale = FitCameraScale(problem, consistency);
+  const ScaleFit& s = out.scale;
+  const double off = std::abs(s.factor - 1.0);
+  if (s.valid && off > 4 * s.sigma && off > 0.01) {
+    out.camera_scale = 1.0 / s.factor;
+    if (!options.fit_board_scale) {
+      std::ostringstream m;
+      m << ScaleMessage(dataset, s) << "; at that size X's translation moves by "
+        << FixedText(1e3 * s.x_shift_m, 1) << " mm, and " << s.agree << " of " << s.pairs
+        << " pairs' pitches agree, against " << s.agree_given << " as given";
+      if (off > 0.05) {
+        refuse(m.str());
+      } else {
+        out.warnings.push_back(m.str() + " (the views were screened at that size)");
+      }
+    }
+  }
+  ConsistencyOptions scaled = consistency;
+  scaled.camera_scale = out.camera_scale;
+  const bool pose_only = !dataset.HasImages();
+  const std::string what = pose_only ? "camera pose" : "image";
+  const std::string robot_file =
+      dataset.robot_pose_file.empty() ? "the robot pose file" : dataset.robot_pose_file;
+  const std::string list =
+      pose_only ? dataset.camera_pose_file : "images: in " + dataset.manifest_path;
+  const auto position = [&](size_t v) {
+    return Ordinal(static_cast<size_t>(problem.views[v].dataset_index) + 1);
+  };
+  // Two views swapped.
+  size_t a = 0, b = 0;
+  if (FindSwap(problem, scaled, &a, &b)) {
+    std::ostringstream m;
+    m << dataset.manifest_path << ": " << problem.views[a].name << " and " << problem.views[b].name
+      << " look swapped: each fits the other's robot pose (the " << position(a) << " and "
+      << position(b) << " poses of " << robot_file << "), not its own: exchange them in " << list
+      << ", or exchange the two lines of " << robot_file;
+    refuse(m.str());
+  }
+  // An image (a camera pose) or a robot pose given for two views.
+  const std::vector<bool> kept(problem.views.size(), true);
+  const auto breaks = [&](size_t v) { return BrokenFraction(problem, kept, v, scaled) > 0.5; };
+  for (size_t i = 0; i < problem.views.size(); ++i) {
+    for (size_t j = i + 1; j < problem.views.size(); ++j) {
+      const View& vi = problem.views[i];
+      const View& vj = problem.views[j];
+      const size_t di = static_cast<size_t>(vi.dataset_index);
+      const size_t dj = static_cast<size_t>(vj.dataset_index);
+      const bool same_image =
+          SamePose(vi.cam_from_target, vj.cam_from_target) ||
+          (!pose_only && di < dataset.image_files.size() && dj < dataset.image_files.size() &&
+           dataset.image_files[di] == dataset.image_files[dj]);
+      const bool same_robot = SamePose(vi.base_from_tool, vj.base_from_tool);
+      if (!same_image && !same_robot) continue;
+      const bool broken = breaks(i) || breaks(j);
+      const size_t odd = breaks(j) || !breaks(i) ? j : i;
+      std::ostringstream m;
+      if (same_image && same_robot) {
+        m << dataset.manifest_path << ": the " << position(i) << " and " << position(j)
+          << " views (" << vi.name << ", " << vj.name << ") are the same " << what
+          << " with the same robot pose: "
+          << "the view counts twice in every fit: remove one from " << list << " and "
+          << robot_file;
+        out.warnings.push_back(m.str());
+      } else if (same_image) {
+        m << dataset.manifest_path << ": "
+          << (pose_only
+                  ? "the " + position(i) + " and " + position(j) + " camera poses are the same"
+                  : vi.name + " is given twice (the " + position(i) + " and " + position(j) +
+                        " images)")
+          << " with different robot poses"
+          << (broken ? ", and the " + position(odd) + " view's robot pose does not fit it: the " +
+                           position(odd) + " entry of " + list + " should be another " + what +
+                           " (the list may be shifted from there)"
+                     : ": remove the one that is not the " + what + " of its pose");
+        if (broken) {
+          refuse(m.str());
+        } else {
+          out.warnings.push_back(m.str());
+        }
+      } else {
+        m << robot_file << ": the " << position(i) << " and " << position(j)
+          << " robot poses are the same";
+        if (broken) {
+          m << ", and the " << position(odd) << " does not fit its " << what << " ("
+            << problem.views[odd].name << "): a line was repeated, or the robot did not move "
+            << "between two " << what << "s: give each " << what << " the pose it was taken at";
+          refuse(m.str());
+        } else {
+          m << " and so are their " << what << "s: the robot did not move between them, so the "
+            << "view counts twice: remove one";
+          out.warnings.push_back(m.str());
+        }
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace rwhe

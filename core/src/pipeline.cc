@@ -287,13 +287,33 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
       return ViewPose(ReverseCornerOrder(views[v]), *out.problem.camera, other);
     };
     if (options.progress) options.progress("checking motion consistency", 0, 1);
-    // Most pairs broken: the data are read wrongly (frame, units, setup); say how.
-    ThrowIfMotionsInconsistent(dataset, out.problem, consistency);
-    EnforceConsistency(&out.problem, consistency, flip,
-                       "corner order reversed: the board was detected from the opposite corner "
-                       "(flipped), which broke motion consistency",
-                       &out.dropped, &out.corrected);
-    DropLoopOutliers(&out.problem, consistency, &out.dropped);
+    // Most pairs broken: the data are read wrongly (frame, units, setup,
+    // order, angles); say how. Then the board's scale, swaps, duplicates.
+    MotionCheckOptions check_options;
+    check_options.accept_inconsistent = options.accept_inconsistent;
+    const MotionCheck check = CheckMotions(dataset, out.problem, consistency, check_options);
+    out.warnings.insert(out.warnings.end(), check.warnings.begin(), check.warnings.end());
+    out.board_scale = check.scale;
+    // Views are judged at the board scale the motions give, so that a size
+    // a few percent off drops no good view.
+    consistency.camera_scale = check.camera_scale;
+    if (!check.skip_screening) {
+      EnforceConsistency(&out.problem, consistency, flip,
+                         "corner order reversed: the board was detected from the opposite "
+                         "corner (flipped), which broke motion consistency",
+                         &out.dropped, &out.corrected);
+      DropLoopOutliers(&out.problem, consistency, &out.dropped);
+    }
+    // A view corrected (flipped) and then dropped by the loop rule is
+    // listed as dropped only, its reason saying it was corrected first.
+    for (DroppedView& d : out.dropped) {
+      for (auto it = out.corrected.begin(); it != out.corrected.end(); ++it) {
+        if (it->image != d.image) continue;
+        d.reason += " (after its correction: " + it->what + ")";
+        out.corrected.erase(it);
+        break;
+      }
+    }
     if (options.progress) options.progress("checking motion consistency", 1, 1);
     for (const View& v : out.problem.views) poses[v.dataset_index] = v.cam_from_target;
   }

@@ -47,7 +47,7 @@ int Run(int argc, char** argv) {
   int max_iterations = rwhe::SolverOptions().max_iterations;
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
   std::string corner_refine = "model";
-  bool keep_all_views = false, no_holdout = false, timings = false;
+  bool keep_all_views = false, no_holdout = false, timings = false, accept_inconsistent = false;
   int folds = 10;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string ros_path, frames_spec, export_method, report_dir;
@@ -82,6 +82,11 @@ int Run(int argc, char** argv) {
       "--keep-all-views", keep_all_views,
       "do not drop the views that do not fit the others (outlier screening: each view "
       "predicted by rwhe.li from the rest, dropped above median + 5 MAD and 3x the median)");
+  app.add_flag("--accept-inconsistent", accept_inconsistent,
+               "run although the motion diagnosis refuses the data (motions that disagree, a "
+               "board size off, swapped or repeated views, a known camera the views "
+               "contradict): its finding becomes a warning in the table, the JSON and the "
+               "report; inconsistent data are then solved with no view dropped for it");
   app.add_flag(
       "--no-holdout", no_holdout,
       "skip the held-out solves (held-out error, jackknife error bars; one solve per fold "
@@ -171,6 +176,7 @@ int Run(int argc, char** argv) {
       corner_refine == "model" ? rwhe::DetectorOptions::CornerRefinement::kModel
                                : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
   prep.consistency_tol_deg = consistency_tol;
+  prep.accept_inconsistent = accept_inconsistent;
   prep.threads = threads;
   timer.Add("load", load_start, rwhe_tools::StageTimer::Clock::now());
   prep.progress = timer.Wrap(MakeProgress("calibrate", quiet));

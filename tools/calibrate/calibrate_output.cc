@@ -352,6 +352,18 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
                 {"list", list}};
   j["intrinsics"] = data.intrinsics ? CameraJson(*data.intrinsics) : json(nullptr);
   j["warnings"] = data.warnings;
+  // The board's scale from the motions (rwhe::FitCameraScale): the camera's
+  // translations are `factor` times the robot's; 1 within sigma when
+  // board.square_size is right.
+  const rwhe::ScaleFit& scale = data.board_scale;
+  j["board_scale_from_motions"] = scale.valid
+                                      ? json{{"factor", scale.factor},
+                                             {"sigma", scale.sigma},
+                                             {"pairs", scale.pairs},
+                                             {"pairs_agreeing", scale.agree},
+                                             {"pairs_agreeing_as_given", scale.agree_given},
+                                             {"x_translation_shift_mm", 1e3 * scale.x_shift_m}}
+                                      : json(nullptr);
   json rs = json::array();
   for (const rwhe::MethodResult& r : results) {
     json e;

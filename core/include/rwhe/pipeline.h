@@ -53,6 +53,10 @@ struct PreparedData {
   std::vector<DroppedView> dropped;
   std::vector<CorrectedView> corrected;
   std::vector<ViewRecord> views;  // every view of the dataset
+  // The board's scale as the robot and camera motions see it (CheckMotions):
+  // factor 1 within its sigma when the board's size is right. Invalid
+  // without the consistency check or with too few rotating pairs.
+  ScaleFit board_scale;
   // Things the user should know before trusting the result (a weak camera
   // estimate, a known camera that does not fit), one line each.
   std::vector<std::string> warnings;
