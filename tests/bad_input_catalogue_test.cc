@@ -91,6 +91,137 @@ std::string Dataset() { return "--dataset {D}/dataset.yaml --quiet "; }
 
 }  // namespace
 
+TEST_CASE("bad input catalogue 2: pose-file text", "[catalogue][cli][errors][dataset]") {
+  const std::string cal = RWHE_CALIBRATE;
+  // robot.txt's line k (0-based) rewritten by `edit`.
+  const auto edit_line = [](const fs::path& dir, size_t k,
+                            const std::function<std::string(std::string)>& edit) {
+    std::istringstream in(rwhe_test::ReadFile((dir / "robot.txt").string()));
+    std::string line;
+    for (size_t i = 0; i <= k; ++i) std::getline(in, line);
+    ReplaceRobotLine(dir, k, edit(line));
+  };
+  const auto decimal_commas = [](std::string line, char separator) {
+    for (char& c : line) c = c == '.' ? ',' : c == ' ' ? separator : c;
+    return line;
+  };
+  const std::vector<Case> cases = {
+      {"decimal commas between semicolons",
+       cal,
+       [&](const fs::path& d) {
+         edit_line(d, 2, [&](std::string l) { return decimal_commas(l, ';'); });
+         return Dataset();
+       },
+       2,
+       {"{D}/robot.txt:3: '", "is written with a decimal comma", "write '",
+        "replace every ',' in the file by '.'"}},
+      {"decimal commas between spaces",
+       cal,
+       [&](const fs::path& d) {
+         edit_line(d, 2, [&](std::string l) { return decimal_commas(l, ' '); });
+         return Dataset();
+       },
+       2,
+       {"{D}/robot.txt:3: '", "is written with a decimal comma", "'.' as the decimal separator"}},
+      {"a thousands separator",
+       cal,
+       [](const fs::path& d) {
+         ReplaceRobotLine(d, 2, "1 0 0 1,234.5 0 1 0 0 0 0 1 0 0 0 0 1");
+         return Dataset();
+       },
+       2,
+       {"{D}/robot.txt:3: '1,234.5' is written with a thousands separator",
+        "would read as more than one number", "write '1234.5'", "without digit grouping"}},
+      {"a comma that is a decimal comma or a thousands separator",
+       cal,
+       [](const fs::path& d) {
+         ReplaceRobotLine(d, 2, "1 0 0 1,234 0 1 0 0 0 0 1 0 0 0 0 1");
+         return Dataset();
+       },
+       2,
+       {"{D}/robot.txt:3: '1,234' has a comma inside a number",
+        "a decimal comma or a thousands separator", "write '1.234' or '1234'"}},
+      {"a note after the numbers without '#'",
+       cal,
+       [&](const fs::path& d) {
+         edit_line(d, 2, [](std::string l) { return l + " view 3"; });
+         return Dataset();
+       },
+       2,
+       {"{D}/robot.txt:3: 'view' is not a number", "a note after the numbers must start with '#'"}},
+      {"a UTF-16 pose file",
+       cal,
+       [](const fs::path& d) {
+         const std::string text = rwhe_test::ReadFile((d / "robot.txt").string());
+         std::string utf16 = "\xFF\xFE";
+         for (char c : text) utf16 += std::string{c, '\0'};
+         Write(d / "robot.txt", utf16);
+         return Dataset();
+       },
+       2,
+       {"{D}/robot.txt:1: the file is UTF-16 text", "save it as UTF-8"}},
+  };
+  RunCases(cases, "catalogue_text");
+
+  // Read as written, with the same X as the plain file.
+  rwhe::SceneSpec spec;
+  spec.num_views = 8;
+  const auto every_line = [](const fs::path& dir, const std::string& file,
+                             const std::function<std::string(std::string)>& edit) {
+    std::istringstream in(rwhe_test::ReadFile((dir / file).string()));
+    std::string out, line;
+    while (std::getline(in, line)) out += edit(line);
+    Write(dir / file, out);
+  };
+  const std::vector<std::pair<std::string, std::function<void(const fs::path&)>>> read = {
+      {"a UTF-8 BOM",
+       [](const fs::path& d) {
+         Write(d / "robot.txt", "\xEF\xBB\xBF" + rwhe_test::ReadFile((d / "robot.txt").string()));
+       }},
+      {"a UTF-8 BOM before a header comment",
+       [](const fs::path& d) {
+         Write(d / "robot.txt", "\xEF\xBB\xBF# r11 r12 r13 tx ...\r\n" +
+                                    rwhe_test::ReadFile((d / "robot.txt").string()));
+       }},
+      {"a trailing # note on every line",
+       [&](const fs::path& d) {
+         every_line(d, "robot.txt", [](std::string l) { return l + "  # view, as noted\n"; });
+         every_line(d, "cam.txt", [](std::string l) { return l + "#seen\n"; });
+       }},
+      {"CRLF, tabs, semicolons and trailing separators",
+       [&](const fs::path& d) {
+         every_line(d, "robot.txt", [](std::string l) {
+           for (char& c : l) c = c == ' ' ? '\t' : c;
+           return l + "\t\r\n";
+         });
+         every_line(d, "cam.txt", [](std::string l) {
+           for (char& c : l) c = c == ' ' ? ';' : c;
+           return l + ";\r\n";
+         });
+       }},
+  };
+  for (const auto& [name, setup] : read) {
+    const fs::path dir = rwhe_test::TempDir("catalogue_text_ok");
+    rwhe_test::WritePoseOnlyDataset(dir.string(), rwhe::MakeSyntheticProblem(spec));
+    setup(dir);
+    const rwhe_test::ToolRun r = rwhe_test::RunTool(
+        cal, "--quiet --methods opencv.park --json " + (dir / "out.json").string() + " --dataset " +
+                 (dir / "dataset.yaml").string());
+    INFO("case: " << name << "\nstderr: " << r.err.substr(0, 2000));
+    REQUIRE(r.code == 0);
+    const nlohmann::json j =
+        nlohmann::json::parse(rwhe_test::ReadFile((dir / "out.json").string()));
+    CHECK(j["views"]["used"] == 8);
+    const auto& x = j["results"].at(0)["tool_from_cam"];
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b < 4; ++b) {
+        CHECK(x[a][b].get<double>() == Approx(spec.tool_from_cam.matrix()(a, b)).margin(1e-9));
+      }
+    }
+    fs::remove_all(dir);
+  }
+}
+
 TEST_CASE("bad input catalogue: command-line options", "[catalogue][cli][errors]") {
   const std::string cal = RWHE_CALIBRATE;
   const auto args = [](std::string a) { return [a](const fs::path&) { return Dataset() + a; }; };

@@ -2,6 +2,7 @@
 // glob of the manifest: round trips, the conventions against hand-built
 // rotations, the error messages, and the image pipeline on the shipped
 // dataset with its poses in every format.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -238,6 +239,82 @@ TEST_CASE("bad pose lines name the file, the line and the fix", "[dataset][error
   CHECK_INPUT_ERROR(LoadDataset((dir / "dataset.yaml").string()), "dataset.yaml",
                     "'robot_poses.format'", "unknown pose format 'xyz_quat'",
                     "matrix4x4_rowmajor, xyz_quat_xyzw, xyz_quat_wxyz, xyz_rotvec, xyz_abc_kuka");
+}
+
+TEST_CASE("pose text as spreadsheets write it is read, or refused with the fix",
+          "[dataset][errors]") {
+  const fs::path dir = rwhe_test::TempDir("posetext");
+  const std::string file = (dir / "poses.txt").string();
+  auto read = [&](const std::string& text, PoseFormat f = PoseFormat::kXyzQuatXyzw,
+                  const std::string& units = "m") {
+    WriteText(file, text);
+    return ReadPoseFile(file, f, units);
+  };
+  const double h = std::sqrt(0.5);
+  const Rigid want = MakeRigid(Rz(kPi / 2), Vec3(0.512, -0.113, 0.25));
+  auto same = [&](const std::vector<Rigid>& got, size_t n) {
+    REQUIRE(got.size() == n);
+    for (const Rigid& p : got) CHECK(MaxDiff(p, want) < 1e-9);
+  };
+  std::ostringstream q;  // x y z qx qy qz qw
+  q << std::setprecision(17) << "0.512 -0.113 0.25 0 0 " << h << " " << h;
+  const std::string line = q.str();
+  std::string semis = line, tabs = line;
+  std::replace(semis.begin(), semis.end(), ' ', ';');
+  std::replace(tabs.begin(), tabs.end(), ' ', '\t');
+
+  // Read: a UTF-8 BOM (before a number or a comment), CRLF, tabs, semicolons,
+  // trailing separators, CSV with and without spaces, a trailing "# note".
+  same(read("\xEF\xBB\xBF" + line + "\n"), 1);
+  same(read("\xEF\xBB\xBF# x y z qx qy qz qw\r\n" + line + "\r\n"), 1);
+  same(read(tabs + "\t\r\n" + semis + ";\r\n" + semis + ";;\n"), 3);
+  same(read(Line(PoseToRow(want, PoseFormat::kXyzQuatXyzw), ",") + line + ",\n"), 2);
+  same(read(line + " # view 1, after the lens cap came off\n" + line + "# note\n" + semis +
+            ";# note\n" + line + "#note; 0,5\n"),
+       4);
+  // Integer CSV fields in groups of three are numbers, not digit groups.
+  const std::vector<Rigid> kuka = read("100,200,300,0,0,0\n", PoseFormat::kXyzAbcKuka, "mm");
+  REQUIRE(kuka.size() == 1);
+  CHECK((kuka[0].translation() - Vec3(0.1, 0.2, 0.3)).norm() < 1e-15);
+
+  // Refused, each with the file, the line, what was found and the fix.
+  const std::string at1s = file + ":1:", at2s = file + ":2:";
+  const char *at1 = at1s.c_str(), *at2 = at2s.c_str();
+  CHECK_INPUT_ERROR(read("0,512;-0,113;0,25;0;0;0,7071068;0,7071068\n"), at1,
+                    "'0,512' is written with a decimal comma", "write '0.512'",
+                    "replace every ',' in the file by '.'");
+  CHECK_INPUT_ERROR(read(line + "\n0,512 -0,113 0,25 0 0 0,7071068 0,7071068\n"), at2,
+                    "'0,512' is written with a decimal comma", "'.' as the decimal separator");
+  CHECK_INPUT_ERROR(read("0.5\t-0,113e-1\t0.2 0 0 0 1\n"), at1, "'-0,113e-1'", "decimal comma",
+                    "write '-0.113e-1'");
+  CHECK_INPUT_ERROR(read("1,234.5 -300 850 0 0 0 1\n", PoseFormat::kXyzQuatXyzw, "mm"), at1,
+                    "'1,234.5' is written with a thousands separator",
+                    "would read as more than one number", "write '1234.5'",
+                    "without digit grouping");
+  CHECK_INPUT_ERROR(read("-1,234,567.25;0;0;0;0;0;1\n", PoseFormat::kXyzQuatXyzw, "mm"), at1,
+                    "'-1,234,567.25'", "thousands separator", "write '-1234567.25'");
+  CHECK_INPUT_ERROR(read("1,234 -300 850 0 0 0 1\n", PoseFormat::kXyzQuatXyzw, "mm"), at1,
+                    "'1,234' has a comma inside a number",
+                    "a decimal comma or a thousands separator", "write '1.234' or '1234'");
+  CHECK_INPUT_ERROR(read(line + " view 1\n"), at1, "'view' is not a number",
+                    "a note after the numbers must start with '#'");
+  CHECK_INPUT_ERROR(read("x y z qx qy qz qw\n" + line + "\n"), at1, "'x' is not a number",
+                    "comment out header lines with '#'");
+  // MSVC's infinity is not a number followed by a comment.
+  CHECK_INPUT_ERROR(read("0 0 0 0 0 0 1.#INF\n"), at1, "'1.#INF' is not a number");
+  CHECK_INPUT_ERROR(read(std::string("\xFF\xFE"
+                                     "0\0 \0",
+                                     6) +
+                         "\n"),
+                    at1, "UTF-16", "save it as UTF-8");
+  // A huge token is shown shortened.
+  try {
+    read(std::string(100000, '7') + "x 0 0 0 0 0 1\n");
+    FAIL("no InputError");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).size() < 300);
+    CHECK_THAT(e.what(), Catch::Contains("7777...' is not a number"));
+  }
 }
 
 TEST_CASE("pose-only manifest records the format, frame and units of each block", "[dataset]") {

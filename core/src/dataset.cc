@@ -857,20 +857,128 @@ Vec3 KukaAbcFromRotation(const Mat3& r) {
   return Vec3(Deg(a), Deg(b), Deg(c));
 }
 
-// Splits a line at whitespace and commas.
-std::vector<std::string> Tokens(const std::string& line) {
-  std::vector<std::string> out;
-  std::string tok;
-  for (char ch : line) {
-    if (ch == ' ' || ch == '\t' || ch == '\r' || ch == ',' || ch == ';') {
-      if (!tok.empty()) out.push_back(tok);
-      tok.clear();
-    } else {
-      tok += ch;
+// A field of a pose line for a message: at most 40 characters.
+std::string Shown(const std::string& field) {
+  return "'" + (field.size() <= 40 ? field : field.substr(0, 37) + "...") + "'";
+}
+
+bool IsDigits(const std::string& s, size_t min_size = 1, size_t max_size = std::string::npos) {
+  if (s.size() < min_size || s.size() > max_size) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// "e-3", "E+12" or "": the exponent a number may end with.
+bool IsExponent(const std::string& s) {
+  if (s.empty()) return true;
+  if (s[0] != 'e' && s[0] != 'E') return false;
+  const size_t digits = s.size() > 1 && (s[1] == '+' || s[1] == '-') ? 2 : 1;
+  return IsDigits(s.substr(digits));
+}
+
+// A field with a comma between digits, as a spreadsheet writes a number:
+// "0,512" (a decimal comma), "1,234.5" or "1,234,567" (thousands
+// separators), "1,234" (either). Returns why it cannot be read, "" when
+// the commas in `field` separate numbers (CSV). Only asked of a field that
+// whitespace or semicolons delimit, so "1,0,0,0.5" stays four numbers.
+std::string CommaInNumber(const std::string& field) {
+  const size_t sign = !field.empty() && (field[0] == '-' || field[0] == '+') ? 1 : 0;
+  std::vector<std::string> parts;
+  for (size_t at = sign;;) {
+    const size_t comma = field.find(',', at);
+    parts.push_back(field.substr(at, comma == std::string::npos ? comma : comma - at));
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  if (parts.size() < 2) return "";
+  // The last part: digits, then ".digits" (thousands only) and an exponent.
+  const std::string& last = parts.back();
+  const size_t digits_end = std::min(last.find_first_not_of("0123456789"), last.size());
+  const std::string last_digits = last.substr(0, digits_end);
+  std::string rest = last.substr(digits_end);
+  bool point = false;
+  if (!rest.empty() && rest[0] == '.') {
+    point = true;
+    const size_t fraction = std::min(rest.find_first_not_of("0123456789", 1), rest.size());
+    rest = rest.substr(fraction);
+  }
+  if (!IsExponent(rest)) return "";
+  const bool decimal = parts.size() == 2 && IsDigits(parts[0]) && IsDigits(last_digits) && !point;
+  bool thousands = IsDigits(parts[0], 1, 3) && (parts[0][0] != '0') && last_digits.size() == 3;
+  for (size_t k = 1; k + 1 < parts.size(); ++k) thousands = thousands && IsDigits(parts[k], 3, 3);
+  std::string dotted = field, grouped;
+  std::replace(dotted.begin(), dotted.end(), ',', '.');
+  for (char c : field)
+    if (c != ',') grouped += c;
+  if (decimal && !thousands) {
+    return Shown(field) +
+           " is written with a decimal comma (in a pose file a comma separates numbers): write " +
+           Shown(dotted) +
+           " (export with '.' as the decimal separator, or replace every ',' in the file by '.' "
+           "when the numbers are separated by spaces, tabs or semicolons)";
+  }
+  if (thousands && !decimal) {
+    return Shown(field) +
+           " is written with a thousands separator (in a pose file a comma separates numbers, "
+           "so it would read as more than one number): write " +
+           Shown(grouped) + " (export the numbers without digit grouping)";
+  }
+  if (decimal && thousands) {
+    return Shown(field) +
+           " has a comma inside a number, a decimal comma or a thousands separator (in a pose "
+           "file a comma separates numbers): write " +
+           Shown(dotted) + " or " + Shown(grouped) +
+           " (export with '.' as the decimal separator and without digit grouping)";
+  }
+  return "";
+}
+
+// Splits a pose-file line into its numbers' tokens: whitespace, semicolons
+// and commas separate them (a trailing one too), and a '#' starts a comment
+// to the end of the line ("... 1  # note"), except after a '.' (MSVC's
+// "1.#INF" stays one token, refused as not a number). A number written with
+// a comma inside it is refused: returns false with the reason.
+bool PoseLineTokens(std::string line, std::vector<std::string>* tokens, std::string* why) {
+  const auto separator = [](char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f' || c == ';' || c == ',';
+  };
+  for (size_t at = line.find('#'); at != std::string::npos; at = line.find('#', at + 1)) {
+    if (at == 0 || line[at - 1] != '.') {
+      line.erase(at);
+      break;
     }
   }
-  if (!tok.empty()) out.push_back(tok);
-  return out;
+  // Fields between whitespace and semicolons, stripped of commas at their ends.
+  std::vector<std::string> fields;
+  std::string field;
+  const auto flush = [&] {
+    const size_t first = field.find_first_not_of(',');
+    if (first != std::string::npos) {
+      fields.push_back(field.substr(first, field.find_last_not_of(',') - first + 1));
+    }
+    field.clear();
+  };
+  for (char c : line) {
+    if (separator(c) && c != ',') {
+      flush();
+    } else {
+      field += c;
+    }
+  }
+  flush();
+  tokens->clear();
+  for (const std::string& f : fields) {
+    if (fields.size() > 1) {
+      *why = CommaInNumber(f);
+      if (!why->empty()) return false;
+    }
+    size_t at = 0;
+    while (at <= f.size()) {
+      const size_t comma = std::min(f.find(',', at), f.size());
+      if (comma > at) tokens->push_back(f.substr(at, comma - at));
+      at = comma + 1;
+    }
+  }
+  return true;
 }
 
 // "; a line of 7 numbers is format xyz_quat_xyzw or xyz_quat_wxyz"
@@ -1019,21 +1127,34 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
   while (std::getline(in, line)) {
     ++line_no;
     const std::string where = path + ":" + std::to_string(line_no) + ": ";
+    if (line_no == 1) {
+      // A spreadsheet's "UTF-8 with BOM" starts with EF BB BF: not text to read.
+      if (line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);
+      if (line.compare(0, 2, "\xFF\xFE") == 0 || line.compare(0, 2, "\xFE\xFF") == 0) {
+        throw InputError(where +
+                         "the file is UTF-16 text (it starts with a UTF-16 byte order mark): "
+                         "save it as UTF-8 or plain text");
+      }
+    }
     const size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
+    std::vector<std::string> tokens;
+    std::string why;
+    if (!PoseLineTokens(line, &tokens, &why)) throw InputError(where + why);
     std::vector<double> v;
-    for (const std::string& tok : Tokens(line)) {
+    for (const std::string& tok : tokens) {
       char* end = nullptr;
       const double x = std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0') {
-        throw InputError(where + "'" + tok + "' is not a number (" + fmt + " expects " +
-                         std::to_string(count) +
-                         " numbers per line; comment out header lines "
-                         "with '#')");
+        throw InputError(where + Shown(tok) + " is not a number (" + fmt + " expects " +
+                         std::to_string(count) + " numbers per line; " +
+                         (v.empty() ? "comment out header lines with '#'"
+                                    : "a note after the numbers must start with '#'") +
+                         ")");
       }
       if (!std::isfinite(x)) {
-        throw InputError(where + "'" + tok +
-                         "' is not a finite number (a NaN or infinity: fix or remove the pose)");
+        throw InputError(where + Shown(tok) +
+                         " is not a finite number (a NaN or infinity: fix or remove the pose)");
       }
       v.push_back(x);
     }
@@ -1045,7 +1166,6 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
                        std::to_string(v.size()) + hint);
     }
     Rigid pose;
-    std::string why;
     if (!PoseFromRow(v, format, &pose, &why)) throw InputError(where + why);
     pose.translation() *= scale;
     poses.push_back(pose);
