@@ -5,16 +5,19 @@
 // Matrices cross as numpy float64 arrays: a pose is 4x4, a list of poses is
 // (N, 4, 4), a_from_b as everywhere in rwhe (x_in_a = a_from_b @ x_in_b),
 // metres and radians. Results come back as dicts of numpy arrays, numbers
-// and strings. Bad input raises rwhe.InputError (a ValueError) with the
-// library's message; an unknown method or detector name raises ValueError
-// listing the known ones.
+// and strings. Every bad argument raises rwhe.InputError (a ValueError)
+// naming the argument; the library's messages, written for the tools, have
+// their flags translated into the arguments' names (PythonWords).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <iomanip>
 #include <optional>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,6 +26,7 @@
 #include "rwhe/camera_file.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
+#include "rwhe/diagnosis.h"
 #include "rwhe/outliers.h"
 #include "rwhe/output_file.h"
 #include "rwhe/pipeline.h"
@@ -40,6 +44,95 @@ using namespace pybind11::literals;
 namespace {
 
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// The type of a Python object, for messages: "str", "float", "NoneType".
+std::string TypeName(const py::handle& obj) {
+  return py::str(py::type::of(obj).attr("__name__")).cast<std::string>();
+}
+
+// An int argument (a Python or numpy integer, not a bool or a float);
+// InputError naming `what` otherwise.
+int IntArg(const py::handle& obj, const std::string& what) {
+  if (py::isinstance<py::bool_>(obj) || !py::hasattr(obj, "__index__")) {
+    throw rwhe::InputError(what + ": expected an integer, got " + TypeName(obj) + " " +
+                           std::string(py::repr(obj)).substr(0, 80));
+  }
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(
+      py::module_::import("operator").attr("index")(obj).ptr(), &overflow);
+  if (PyErr_Occurred()) PyErr_Clear();
+  if (overflow != 0 || v < -(1LL << 31) || v >= (1LL << 31)) {
+    throw rwhe::InputError(what + ": " + std::string(py::repr(obj)).substr(0, 80) +
+                           " is out of range");
+  }
+  return static_cast<int>(v);
+}
+
+// True or False (or a numpy bool); InputError naming `what` otherwise: a
+// string such as "no" would otherwise count as true.
+bool BoolArg(const py::handle& obj, const std::string& what) {
+  if (py::isinstance<py::bool_>(obj)) return obj.cast<bool>();
+  if (TypeName(obj) == "bool_" || TypeName(obj) == "bool") return PyObject_IsTrue(obj.ptr()) == 1;
+  throw rwhe::InputError(what + ": expected True or False, got " + TypeName(obj) + " " +
+                         std::string(py::repr(obj)).substr(0, 80));
+}
+
+std::string StrArg(const py::handle& obj, const std::string& what, const std::string& expected) {
+  if (!py::isinstance<py::str>(obj)) {
+    throw rwhe::InputError(what + ": expected " + expected + " (a str), got " + TypeName(obj));
+  }
+  return obj.cast<std::string>();
+}
+
+// A name the registry must know; InputError naming `what` and listing the
+// known names otherwise (the registry's own error is std::invalid_argument).
+template <typename Registry>
+void CheckRegistered(const Registry& registry, const std::string& name, const std::string& what) {
+  if (registry.Has(name)) return;
+  try {
+    registry.Create(name);
+  } catch (const std::invalid_argument& e) {
+    throw rwhe::InputError(what + ": " + e.what());
+  }
+}
+
+// The library's messages are written for the tools: their flags become the
+// arguments of the Python function that called it ("--methods all" is
+// methods='all'). `manifest_arg` names the argument that takes the manifest
+// (load_dataset's path, calibrate's manifest).
+std::string PythonWords(std::string text, const std::string& manifest_arg) {
+  struct Rule {
+    const char* pattern;
+    std::string replacement;
+  };
+  const Rule rules[] = {
+      {"pass --dataset PATH/dataset\\.yaml",
+       "pass " + manifest_arg + "=, the path of a dataset.yaml or of its folder"},
+      {"use --detector auto or ([A-Za-z0-9_.]+)\\)", "use detector='auto' or detector='$1')"},
+      {"--detector ([A-Za-z0-9_.]+)", "detector='$1'"},
+      {"--methods all", "methods='all'"},
+      {"calibrate --intrinsics FILE", "intrinsics=FILE"},
+      // CheckMagnitudes (pipeline.cc) names the block by what it checked.
+      {"(the (robot|camera) pose of .*)set units: mm in the manifest's pose block",
+       "$1set $2_poses.units: mm in the manifest"},
+      {"--no-holdout", "holdout=False"},
+      {"--keep-all-views", "keep_all_views=True"},
+      {"--max-iterations", "max_iterations="},
+      {"--(dataset|methods|intrinsics|detector|report|threads|folds|init)\\b", "$1="},
+  };
+  for (const Rule& r : rules) text = std::regex_replace(text, std::regex(r.pattern), r.replacement);
+  return text;
+}
+
+// Runs `body`, its InputErrors in Python words.
+template <typename Body>
+auto InPythonWords(const std::string& manifest_arg, Body body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const rwhe::InputError& e) {
+    throw rwhe::InputError(PythonWords(e.what(), manifest_arg));
+  }
+}
 
 // Rotation rows of a rigid matrix may be this far from orthonormal, as in a
 // pose file (rwhe::ReadPoseFile); accepted ones are re-orthonormalised.
@@ -165,7 +258,7 @@ std::vector<std::string> SplitCommas(const std::string& s) {
 
 // methods: None (every registered method), a string ("all", "study", or
 // comma-separated names) or a list of names (each may be "all" or "study").
-// Unknown names raise ValueError listing the known ones.
+// Unknown names raise InputError listing the known ones.
 std::vector<std::string> ExpandMethods(const py::object& methods) {
   std::vector<std::string> items;
   if (methods.is_none()) {
@@ -179,7 +272,7 @@ std::vector<std::string> ExpandMethods(const py::object& methods) {
       throw rwhe::InputError(
           "methods: expected a list of method names or a string such as 'all' or "
           "'opencv.park,ceres.rp1', got " +
-          std::string(py::str(py::type::of(methods).attr("__name__"))));
+          TypeName(methods));
     }
   }
   std::vector<std::string> out;
@@ -192,7 +285,7 @@ std::vector<std::string> ExpandMethods(const py::object& methods) {
     } else if (item == "study") {
       for (const std::string& m : rwhe::StudyMethods()) add(m);
     } else {
-      if (!rwhe::SolverRegistry().Has(item)) rwhe::SolverRegistry().Create(item);  // throws
+      CheckRegistered(rwhe::SolverRegistry(), item, "methods");
       add(item);
     }
   }
@@ -204,7 +297,8 @@ std::vector<std::string> ExpandMethods(const py::object& methods) {
   return out;
 }
 
-int Threads(int threads) {
+int Threads(const py::object& arg) {
+  const int threads = IntArg(arg, "threads");
   if (threads < 0)
     throw rwhe::InputError("threads: expected 0 (all cores) or more, got " +
                            std::to_string(threads));
@@ -226,9 +320,15 @@ struct Options {
   bool methods_are_all = false;
 };
 
-Options MakeOptions(const py::object& methods, bool holdout, int folds, int threads,
-                    bool keep_all_views, const std::string& init, int max_iterations) {
+Options MakeOptions(const py::object& methods, const py::object& holdout_arg,
+                    const py::object& folds_arg, const py::object& threads,
+                    const py::object& keep_all_views, const py::object& init_arg,
+                    const py::object& max_iterations_arg) {
   Options o;
+  const bool holdout = BoolArg(holdout_arg, "holdout");
+  const int folds = IntArg(folds_arg, "folds");
+  const std::string init = StrArg(init_arg, "init", "a method name");
+  const int max_iterations = IntArg(max_iterations_arg, "max_iterations");
   o.methods = ExpandMethods(methods);
   // "all", as calibrate --methods all: visp.handeye left out above kVispAllViews views.
   o.methods_are_all = methods.is_none() ||
@@ -240,8 +340,8 @@ Options MakeOptions(const py::object& methods, bool holdout, int folds, int thre
   }
   o.folds = folds;
   o.threads = Threads(threads);
-  o.keep_all_views = keep_all_views;
-  if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
+  o.keep_all_views = BoolArg(keep_all_views, "keep_all_views");
+  if (!init.empty()) CheckRegistered(rwhe::SolverRegistry(), init, "init");
   o.init = init;
   if (max_iterations < 1) {
     throw rwhe::InputError("max_iterations: expected at least 1, got " +
@@ -390,8 +490,7 @@ std::string PathArg(const py::handle& obj, const std::string& what) {
   try {
     return py::str(py::module_::import("os").attr("fspath")(obj)).cast<std::string>();
   } catch (py::error_already_set&) {
-    throw rwhe::InputError(what + ": expected a path (str or os.PathLike), got " +
-                           std::string(py::str(py::type::of(obj).attr("__name__"))));
+    throw rwhe::InputError(what + ": expected a path (str or os.PathLike), got " + TypeName(obj));
   }
 }
 
@@ -421,13 +520,15 @@ py::dict DatasetDict(const rwhe::Dataset& d) {
 }
 
 py::dict LoadDatasetPy(const py::object& path) {
-  const std::string manifest = PathArg(path, "path");
-  rwhe::Dataset d;
-  {
-    py::gil_scoped_release release;
-    d = rwhe::LoadDataset(manifest);
-  }
-  return DatasetDict(d);
+  return InPythonWords("path", [&] {
+    const std::string manifest = PathArg(path, "path");
+    rwhe::Dataset d;
+    {
+      py::gil_scoped_release release;
+      d = rwhe::LoadDataset(manifest);
+    }
+    return DatasetDict(d);
+  });
 }
 
 // The pipeline after loading, as tools/calibrate runs it: PrepareProblem
@@ -490,10 +591,10 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
   out["views"] = views;
   py::list dropped, corrected, warnings;
   for (const rwhe::DroppedView& v : data.dropped)
-    dropped.append(py::dict("name"_a = v.image, "reason"_a = v.reason));
+    dropped.append(py::dict("name"_a = v.image, "reason"_a = PythonWords(v.reason, "manifest")));
   for (const rwhe::CorrectedView& v : data.corrected)
     corrected.append(py::dict("name"_a = v.image, "what"_a = v.what));
-  for (const std::string& w : data.warnings) warnings.append(w);
+  for (const std::string& w : data.warnings) warnings.append(PythonWords(w, "manifest"));
   out["dropped"] = dropped;
   out["corrected"] = corrected;
   out["warnings"] = warnings;
@@ -538,36 +639,135 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
 }
 
 py::dict CalibrateManifest(const py::object& manifest, const py::object& methods,
-                           const py::object& intrinsics, bool holdout, int folds, int threads,
-                           bool keep_all_views, const std::string& init, int max_iterations,
-                           const std::string& detector, const py::object& report) {
-  Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
-  if (!report.is_none()) o.report_dir = PathArg(report, "report");
-  if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
-    rwhe::DetectorRegistry().Create(detector);  // throws, listing the known ones
-  }
-  o.detector = detector;
-  rwhe::Dataset dataset;
-  {
-    const std::string manifest_path = PathArg(manifest, "manifest");
-    const std::string intrinsics_path =
-        intrinsics.is_none() ? std::string() : PathArg(intrinsics, "intrinsics");
-    py::gil_scoped_release release;
-    dataset = rwhe::LoadDataset(manifest_path);
-    if (!intrinsics_path.empty()) {
-      rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics_path));
+                           const py::object& intrinsics, const py::object& holdout,
+                           const py::object& folds, const py::object& threads,
+                           const py::object& keep_all_views, const py::object& init,
+                           const py::object& max_iterations, const py::object& detector_arg,
+                           const py::object& report) {
+  return InPythonWords("manifest", [&] {
+    Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
+    if (!report.is_none()) o.report_dir = PathArg(report, "report");
+    const std::string detector =
+        StrArg(detector_arg, "detector", "'auto' or a name from rwhe.detectors()");
+    if (detector != "auto") CheckRegistered(rwhe::DetectorRegistry(), detector, "detector");
+    o.detector = detector;
+    rwhe::Dataset dataset;
+    {
+      const std::string manifest_path = PathArg(manifest, "manifest");
+      const std::string intrinsics_path =
+          intrinsics.is_none() ? std::string() : PathArg(intrinsics, "intrinsics");
+      py::gil_scoped_release release;
+      dataset = rwhe::LoadDataset(manifest_path);
+      if (!intrinsics_path.empty()) {
+        rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics_path));
+      }
     }
+    return RunPipeline(dataset, o);
+  });
+}
+
+// PrepareProblem refuses translations beyond this (pipeline.cc,
+// kMaxTranslationM); checked here first to name the array and its index.
+constexpr double kMaxTranslationM = 100.0;
+
+void CheckTranslations(const std::vector<rwhe::Rigid>& poses, const std::string& what) {
+  for (size_t i = 0; i < poses.size(); ++i) {
+    const double t = poses[i].translation().norm();
+    if (t <= kMaxTranslationM) continue;
+    std::ostringstream s;
+    s << what << "[" << i << "]: the translation is " << std::setprecision(3) << t
+      << " m from the origin, more than " << kMaxTranslationM << " m: "
+      << (t <= 1e3 * kMaxTranslationM ? "the numbers look like millimetres: give the "
+                                        "translations in metres (" +
+                                            what + "[:, :3, 3] / 1000)"
+                                      : "give the translations in metres");
+    throw rwhe::InputError(s.str());
   }
-  return RunPipeline(dataset, o);
+}
+
+std::string Percent(double share) { return std::to_string(static_cast<int>(100 * share)) + "%"; }
+
+// calibrate_poses has no manifest: the diagnosis of motions that disagree
+// ("set robot_poses.frame: base_from_tool in <manifest>") said again for its
+// arguments, from the diagnosis' verdict (rwhe::Diagnosis::fix). "" when
+// `library_message` is not the diagnosis or its verdict is not one known here.
+std::string PosesDiagnosis(const rwhe::Dataset& d, const std::string& library_message) {
+  const bool in_hand = d.setup == rwhe::Setup::kEyeInHand;
+  rwhe::Problem problem;  // as PrepareProblem builds it from pose-only data
+  for (size_t i = 0; i < d.NumViews(); ++i) {
+    rwhe::View v;
+    v.name = d.ViewName(i);
+    v.dataset_index = static_cast<int>(i);
+    v.base_from_tool = in_hand ? d.base_from_tool[i] : d.base_from_tool[i].inverse();
+    v.cam_from_target = d.cam_from_target[i];
+    problem.views.push_back(v);
+  }
+  const rwhe::Diagnosis diag = rwhe::DiagnoseMotions(d, problem, rwhe::ConsistencyOptions());
+  if (!diag.inconsistent || diag.message != library_message) return "";
+  const std::string odds = Percent(diag.fixed_agree) + " of the motion pairs agree, against " +
+                           Percent(diag.given_agree) + " as given";
+  const std::string other_setup = in_hand ? "eye_to_hand" : "eye_in_hand";
+  // The verdict's units: millimetres given as metres, or the reverse.
+  const bool shrink = library_message.find("units: mm") != std::string::npos ||
+                      library_message.find("1000 times too large") != std::string::npos;
+  const auto rescaled = [shrink](const std::string& what) {
+    return shrink ? " with the translations in metres (they look like millimetres: " + what +
+                        "[:, :3, 3] / 1000)"
+                  : " with the translations in metres (they look 1000 times too small: " + what +
+                        "[:, :3, 3] * 1000)";
+  };
+  // The pairs' invariants cannot tell inverted robot poses (or the other
+  // setup) from inverted camera poses: with images the camera poses are
+  // rwhe's own, here they are an argument like the robot's.
+  const std::string camera_too =
+      "; or, if cam_from_target holds target_from_cam, pass np.linalg.inv(cam_from_target)";
+  const std::string& fix = diag.fix;
+  std::ostringstream m;
+  m << "calibrate_poses: ";
+  if (fix.empty()) {
+    m << "the robot and camera motions disagree for " << Percent(1.0 - diag.given_agree)
+      << " of the motion pairs, and none of the usual mistakes (base_from_tool or "
+         "cam_from_target inverted, translations in millimetres, the other setup) explains it: "
+         "check that base_from_tool[i] and cam_from_target[i] were recorded at the same moment "
+         "for every i, and that the camera did not move on its mount";
+  } else if (fix == "robot_frame" || fix == "robot_frame+units") {
+    const std::string units = fix == "robot_frame" ? "" : rescaled("base_from_tool");
+    m << "base_from_tool looks inverted, as if it held tool_from_base: pass "
+         "np.linalg.inv(base_from_tool)"
+      << units << " (" << odds << "); or, if the camera is "
+      << (in_hand ? "fixed and the board on the tool" : "on the tool") << ", setup='" << other_setup
+      << "'" << camera_too;
+  } else if (fix == "setup" || fix == "setup+units") {
+    const std::string units = fix == "setup" ? "" : rescaled("base_from_tool");
+    m << "the motions fit the other setup: pass setup='" << other_setup << "'" << units
+      << " (the camera looks " << (in_hand ? "fixed in the base frame" : "mounted on the tool")
+      << "; " << odds << "); or, if the camera is " << (in_hand ? "on the tool" : "fixed")
+      << ", pass np.linalg.inv(base_from_tool)" << camera_too;
+  } else if (fix == "robot_units") {
+    m << "base_from_tool's translations are not in metres: pass base_from_tool"
+      << rescaled("base_from_tool") << " (" << odds << ")";
+  } else if (fix == "camera_frame" || fix == "camera_frame+units") {
+    const std::string units = fix == "camera_frame" ? "" : rescaled("cam_from_target");
+    m << "cam_from_target looks inverted, as if it held target_from_cam: pass "
+         "np.linalg.inv(cam_from_target)"
+      << units << " (" << odds << ")";
+  } else if (fix == "camera_units") {
+    m << "cam_from_target's translations are not in metres: pass cam_from_target"
+      << rescaled("cam_from_target") << " (" << odds << ")";
+  } else {
+    return "";
+  }
+  return m.str();
 }
 
 py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_from_target,
-                        const std::string& setup, const py::object& methods,
-                        const py::object& ground_truth, bool holdout, int folds, int threads,
-                        bool keep_all_views, const std::string& init, int max_iterations,
-                        const py::object& report) {
+                        const py::object& setup, const py::object& methods,
+                        const py::object& ground_truth, const py::object& holdout,
+                        const py::object& folds, const py::object& threads,
+                        const py::object& keep_all_views, const py::object& init,
+                        const py::object& max_iterations, const py::object& report) {
   rwhe::Dataset d;
-  d.setup = ParseSetup(setup);
+  d.setup = ParseSetup(StrArg(setup, "setup", "'eye_in_hand' or 'eye_to_hand'"));
   d.name = "calibrate_poses";
   d.manifest_path = "calibrate_poses";
   d.robot_pose_file = "calibrate_poses: base_from_tool";
@@ -587,6 +787,8 @@ py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_
     throw rwhe::InputError("calibrate_poses: " + std::to_string(d.base_from_tool.size()) +
                            " views given; at least 3 are needed");
   }
+  CheckTranslations(d.base_from_tool, "base_from_tool");
+  CheckTranslations(d.cam_from_target, "cam_from_target");
   if (!ground_truth.is_none()) {
     py::sequence pair;
     if (py::isinstance<py::sequence>(ground_truth)) pair = ground_truth;
@@ -603,13 +805,15 @@ py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_
   try {
     return RunPipeline(d, o);
   } catch (const rwhe::InputError& e) {
-    // The checks speak of a manifest's fields; say what they mean here.
     const std::string what = e.what();
+    const std::string said = PosesDiagnosis(d, what);
+    if (!said.empty()) throw rwhe::InputError(said);
+    // Another check that speaks of a manifest's fields: say what they mean here.
     const bool manifest_fix = what.find("frame:") != std::string::npos ||
                               what.find("units:") != std::string::npos ||
                               what.find("setup:") != std::string::npos;
-    if (!manifest_fix) throw;
-    throw rwhe::InputError(what +
+    if (!manifest_fix) throw rwhe::InputError(PythonWords(what, "manifest"));
+    throw rwhe::InputError(PythonWords(what, "manifest") +
                            " (calibrate_poses: a manifest's frame: tool_from_base / "
                            "target_from_cam means pass the inverses, units: mm means "
                            "give the translations in metres, setup: is the setup argument)");
@@ -637,6 +841,8 @@ PYBIND11_MODULE(_rwhe, m) {
   py::register_exception<rwhe::InputError>(m, "InputError", PyExc_ValueError);
   m.attr("__version__") = rwhe::Version();
 
+  m.def("_python_words", &PythonWords, "text"_a, "manifest_arg"_a,
+        "The library's message `text` with its flags as the arguments' names (for the tests).");
   m.def("builtin_plugins_loaded", &rwhe::BuiltinPluginsLoaded,
         "True when every built-in solver and detector is registered (librwhe_plugins).");
   m.def("methods", &MethodsPy,

@@ -6,6 +6,7 @@ ctest runs it with the build tree's module on PYTHONPATH (tests/CMakeLists.txt):
 
 import os
 import pathlib
+import re
 import subprocess
 
 import numpy as np
@@ -242,8 +243,67 @@ def test_pose_only_eye_to_hand():
 
 def test_inverted_robot_poses_are_named():
     a, b, _, _ = eye_in_hand_scene(np.random.default_rng(2), views=8)
-    with pytest.raises(rwhe.InputError, match=r"tool_from_base.*pass the inverses"):
+    with pytest.raises(rwhe.InputError) as e:
         rwhe.calibrate_poses(np.linalg.inv(a), b, methods=["opencv.park"])
+    message = str(e.value)
+    assert message.startswith("calibrate_poses: "), message
+    assert "pass np.linalg.inv(base_from_tool)" in message, message
+    assert "of the motion pairs agree" in message, message
+    # In the arguments' words, not the manifest's.
+    for manifest_word in ("robot_poses", "dataset.yaml", "manifest", "--"):
+        assert manifest_word not in message, message
+
+
+def test_pose_diagnosis_speaks_of_the_arguments():
+    """Every verdict of the motion diagnosis in calibrate_poses' terms."""
+    a, b, _, _ = eye_in_hand_scene(np.random.default_rng(2), views=8)
+    # Robot translations in mm: refused before the solve, naming the array
+    # and the (0-based) index.
+    millimetres = a.copy()
+    millimetres[:, :3, 3] *= 1000
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate_poses(millimetres, b, methods=["opencv.park"])
+    message = str(e.value)
+    assert re.match(r"base_from_tool\[\d\]: the translation is .* m from the origin", message)
+    assert "look like millimetres" in message and "base_from_tool[:, :3, 3] / 1000" in message
+    # The camera poses inverted: the motion pairs cannot tell it from the
+    # other setup, so both are named.
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate_poses(a, np.linalg.inv(b), methods=["opencv.park"])
+    message = str(e.value)
+    assert message.startswith("calibrate_poses: "), message
+    assert ("if cam_from_target holds target_from_cam, pass np.linalg.inv(cam_from_target)"
+            in message), message
+    assert "robot_poses" not in message and "camera_poses" not in message, message
+    assert "manifest" not in message and "dataset.yaml" not in message, message
+    # The other setup: eye-to-hand poses given as eye-in-hand.
+    rng = np.random.default_rng(5)
+    base_from_cam = rigid(rotation(rng), [1.2, 0.3, 0.6])
+    tool_from_target = rigid(rotation(rng), [0.0, 0.02, 0.1])
+    a2 = np.array([random_rigid(rng) for _ in range(8)])
+    b2 = np.array([np.linalg.inv(base_from_cam) @ t @ tool_from_target for t in a2])
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate_poses(a2, b2, methods=["opencv.park"])
+    message = str(e.value)
+    assert "setup='eye_to_hand'" in message, message
+    assert "set setup:" not in message and "manifest" not in message, message
+    out = rwhe.calibrate_poses(a2, b2, setup="eye_to_hand", methods=["opencv.park"])
+    assert max_gap(out["results"][0]["X"], base_from_cam) < 1e-6
+    # Robot translations 1000 times too small (given in km): the diagnosis' verdict.
+    kilometres = a.copy()
+    kilometres[:, :3, 3] /= 1000
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate_poses(kilometres, b, methods=["opencv.park"])
+    message = str(e.value)
+    assert "base_from_tool's translations are not in metres" in message, message
+    assert "base_from_tool[:, :3, 3] * 1000" in message, message
+    # Motions that nothing explains: the pairing of the arrays.
+    shuffled = b[[1, 0, 3, 2, 5, 4, 7, 6]]
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate_poses(a, shuffled, methods=["opencv.park"])
+    message = str(e.value)
+    assert "base_from_tool[i] and cam_from_target[i]" in message, message
+    assert "robot_poses" not in message and "line of" not in message, message
 
 
 # --- image calibration ------------------------------------------------------
@@ -345,17 +405,99 @@ def test_counts_that_differ_raise():
 
 
 def test_bad_options_raise():
+    """Every bad argument is an rwhe.InputError naming the argument."""
     a, b = scene()
-    with pytest.raises(ValueError, match=r"unknown solver 'nosuch'.*opencv\.park"):
-        rwhe.calibrate_poses(a, b, methods=["nosuch"])
-    with pytest.raises(rwhe.InputError, match=r"setup: expected 'eye_in_hand'.*'eye_on_hand'"):
-        rwhe.calibrate_poses(a, b, setup="eye_on_hand")
-    with pytest.raises(rwhe.InputError, match=r"folds"):
-        rwhe.calibrate_poses(a, b, folds=2)
-    with pytest.raises(rwhe.InputError, match=r"ground_truth"):
-        rwhe.calibrate_poses(a, b, ground_truth=np.eye(4))
-    with pytest.raises(rwhe.InputError, match=r"methods: expected a list"):
-        rwhe.calibrate_poses(a, b, methods=3)
+    bad = [
+        (dict(methods=["nosuch"]), [r"^methods: unknown solver 'nosuch'", r"opencv\.park"]),
+        (dict(methods="opencv.park,nosuch"), [r"^methods: unknown solver 'nosuch'"]),
+        (dict(methods=3), [r"^methods: expected a list", "got int"]),
+        (dict(methods=""), [r"^methods: names no method"]),
+        (dict(init="nosuch"), [r"^init: unknown solver 'nosuch'", r"known: "]),
+        (dict(init=3), [r"^init: expected a method name \(a str\), got int"]),
+        (dict(setup="eye_on_hand"), [r"^setup: expected 'eye_in_hand'", "'eye_on_hand'"]),
+        (dict(setup=None), [r"^setup: expected 'eye_in_hand' or 'eye_to_hand' \(a str\)"]),
+        (dict(folds=2), [r"^folds: expected 0 .* at least 3, got 2"]),
+        (dict(folds=-1), [r"^folds: "]),
+        (dict(folds=2.5), [r"^folds: expected an integer, got float 2\.5"]),
+        (dict(folds="10"), [r"^folds: expected an integer, got str"]),
+        (dict(folds=2**40), [r"^folds: 1099511627776 is out of range"]),
+        (dict(threads=-1), [r"^threads: expected 0 \(all cores\) or more, got -1"]),
+        (dict(threads=True), [r"^threads: expected an integer, got bool"]),
+        (dict(max_iterations=0), [r"^max_iterations: expected at least 1, got 0"]),
+        (dict(holdout="no"), [r"^holdout: expected True or False, got str"]),
+        (dict(keep_all_views=1), [r"^keep_all_views: expected True or False, got int"]),
+        (dict(ground_truth=np.eye(4)), [r"^ground_truth: expected a pair \(X, Z\)"]),
+        (dict(ground_truth=(np.eye(4), np.eye(3))), [r"^ground_truth Z: expected a 4x4 matrix"]),
+        (dict(report=3), [r"^report: expected a path"]),
+    ]
+    for kwargs, parts in bad:
+        with pytest.raises(rwhe.InputError) as e:
+            rwhe.calibrate_poses(a, b, **kwargs)
+        for part in parts:
+            assert re.search(part, str(e.value)), (kwargs, str(e.value))
+    # numpy integers and bools are arguments like Python's.
+    out = rwhe.calibrate_poses(a, b, methods="opencv.park", folds=np.int64(3), threads=np.int32(1),
+                               holdout=np.bool_(True), keep_all_views=np.bool_(True))
+    assert out["results"][0]["holdout"]["folds"] == 3
+
+
+def test_calibrate_arguments_raise_in_python_words(tmp_path):
+    """calibrate() and load_dataset(): InputError naming the argument, never a flag."""
+    bad = [
+        (dict(methods="nosuch"), [r"^methods: unknown solver 'nosuch'"]),
+        (dict(detector="nosuch"), [r"^detector: unknown detector 'nosuch'", "chessboard"]),
+        (dict(detector=None), [r"^detector: expected 'auto' or a name"]),
+        (dict(detector="charuco", methods="opencv.park"),
+         [r"^detector='charuco' cannot read board\.type 'chessboard'",
+          r"use detector='auto' or detector='chessboard'"]),
+        (dict(folds=1), [r"^folds: "]),
+        (dict(intrinsics=3), [r"^intrinsics: expected a path"]),
+        (dict(report=[]), [r"^report: expected a path"]),
+    ]
+    for kwargs, parts in bad:
+        with pytest.raises(rwhe.InputError) as e:
+            rwhe.calibrate(SIM_CHESSBOARD, **kwargs)
+        for part in parts:
+            assert re.search(part, str(e.value)), (kwargs, str(e.value))
+        assert "--" not in str(e.value), (kwargs, str(e.value))
+    missing = tmp_path / "nowhere" / "dataset.yaml"
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.load_dataset(missing)
+    assert "dataset.yaml: no such file (pass path=, the path of a dataset.yaml" in str(e.value)
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate(missing)
+    assert "dataset.yaml: no such file (pass manifest=, the path of a dataset.yaml" in str(e.value)
+    # A pose file in millimetres declared in metres: the block to set, not a flag.
+    (tmp_path / "robot.txt").write_text("1 0 0 850 0 1 0 -120 0 0 1 430 0 0 0 1\n" * 4)
+    (tmp_path / "cam.txt").write_text("1 0 0 0 0 1 0 0 0 0 1 0.5 0 0 0 1\n" * 4)
+    (tmp_path / "dataset.yaml").write_text(
+        "robot_poses: {file: robot.txt, frame: base_from_tool, units: m}\n"
+        "camera_poses: {file: cam.txt, frame: cam_from_target, units: m}\n")
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate(tmp_path / "dataset.yaml", methods="opencv.park")
+    assert "look like millimetres: set robot_poses.units: mm in the manifest" in str(e.value)
+    assert "--" not in str(e.value) and "pose block" not in str(e.value)
+
+
+def test_python_words_translate_every_flag():
+    """The table that turns the library's flags into arguments (core/python)."""
+    words = rwhe._rwhe._python_words
+    assert words("x.yaml: no such file (pass --dataset PATH/dataset.yaml)", "path") == (
+        "x.yaml: no such file (pass path=, the path of a dataset.yaml or of its folder)")
+    assert words("visp.handeye left out of --methods all with 40 views; name it in --methods to "
+                 "run it", "manifest") == (
+        "visp.handeye left out of methods='all' with 40 views; name it in methods= to run it")
+    assert words("supply a camera: block in d.yaml or calibrate --intrinsics FILE", "manifest") \
+        == "supply a camera: block in d.yaml or intrinsics=FILE"
+    assert words("check the board and --detector", "manifest") == "check the board and detector="
+    for flag, argument in (("--threads", "threads="), ("--folds", "folds="), ("--init", "init="),
+                           ("--report", "report="), ("--no-holdout", "holdout=False"),
+                           ("--keep-all-views", "keep_all_views=True"),
+                           ("--max-iterations", "max_iterations=")):
+        assert words("use " + flag + " 3", "manifest") == "use " + argument + " 3"
+    # What a message quotes from the user's files is left alone.
+    assert words("robot.txt:3: '--abc' is not a number", "manifest") == (
+        "robot.txt:3: '--abc' is not a number")
 
 
 def test_degenerate_motion_raises():

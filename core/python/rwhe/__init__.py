@@ -57,9 +57,10 @@ residual), holdout, cv_rrmse_px, sigma ({"X": [rx ry rz deg, tx ty tz mm],
 "Z": ...} 1-sigma, or None), uncertainty (source, sigma, 6x6 covariance in
 deg and mm), uncertainty_jacobian, time_ms, iterations, termination.
 
-Bad input raises rwhe.InputError (a subclass of ValueError) with the
-library's message; an unknown method name raises ValueError listing the
-known ones.
+Every bad argument raises rwhe.InputError (a subclass of ValueError)
+naming the argument (an unknown method, init or detector name lists the
+known ones; a wrong type or value says what was expected); the library's
+messages name the arguments (methods=, report=, ...), not calibrate's flags.
 """
 
 from ._rwhe import (  # noqa: F401
