@@ -110,6 +110,7 @@ std::string PythonWords(std::string text, const std::string& manifest_arg) {
        "pass " + manifest_arg + "=, the path of a dataset.yaml or of its folder"},
       {"use --detector auto or ([A-Za-z0-9_.]+)\\)", "use detector='auto' or detector='$1')"},
       {"--detector ([A-Za-z0-9_.]+)", "detector='$1'"},
+      {"and --detector\\b", "and the detector= argument"},
       {"--methods all", "methods='all'"},
       {"calibrate --intrinsics FILE", "intrinsics=FILE"},
       // CheckMagnitudes (pipeline.cc) names the block by what it checked.

@@ -489,7 +489,8 @@ def test_python_words_translate_every_flag():
         "visp.handeye left out of methods='all' with 40 views; name it in methods= to run it")
     assert words("supply a camera: block in d.yaml or calibrate --intrinsics FILE", "manifest") \
         == "supply a camera: block in d.yaml or intrinsics=FILE"
-    assert words("check the board and --detector", "manifest") == "check the board and detector="
+    assert words("check the board and --detector.", "manifest") == (
+        "check the board and the detector= argument.")
     for flag, argument in (("--threads", "threads="), ("--folds", "folds="), ("--init", "init="),
                            ("--report", "report="), ("--no-holdout", "holdout=False"),
                            ("--keep-all-views", "keep_all_views=True"),
