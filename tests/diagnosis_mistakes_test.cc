@@ -413,6 +413,24 @@ TEST_CASE("bad input catalogue 2: the diagnosis names the mistake in one line",
     std::ofstream out(dir / "RobotPosesVec.txt", std::ios::trunc);
     for (const std::string& l : lines) out << l << "\n";
   };
+  // The robot poses rewritten in `format`, angles in degrees for a rotation
+  // vector (`degrees`) or in C B A order for KUKA (`cba`), the manifest
+  // saying `format`.
+  const Dataset franka = LoadDataset(Shipped("sim_franka"));
+  const auto write_poses = [&](const fs::path& dir, PoseFormat format, bool degrees, bool cba) {
+    std::ofstream out(dir / "RobotPosesVec.txt", std::ios::trunc);
+    for (const Rigid& a : franka.base_from_tool) {
+      std::vector<double> row = PoseToRow(a, format);
+      if (degrees) {
+        for (int k = 3; k < 6; ++k) row[k] = Deg(row[k]);
+      }
+      if (cba) std::swap(row[3], row[5]);
+      for (double x : row) out << rwhe_test::Num17(x) << " ";
+      out << "\n";
+    }
+    out.close();
+    edit_manifest(dir, "format: xyz_quat_xyzw", std::string("format: ") + PoseFormatName(format));
+  };
   const std::vector<Case> cases = {
       {"board size 1.8x too large",
        [&](const fs::path& d) { edit_manifest(d, "square_size: 0.025", "square_size: 0.045"); },
@@ -446,6 +464,13 @@ TEST_CASE("bad input catalogue 2: the diagnosis names the mistake in one line",
          });
        },
        {"robot_poses.format: xyz_quat_wxyz"}},
+      {"rotation vectors in degrees",
+       [&](const fs::path& d) { write_poses(d, PoseFormat::kXyzRotvec, true, false); },
+       {"RobotPosesVec.txt: the robot poses' rotation vectors look like degrees",
+        "robot_poses.format xyz_rotvec takes radians"}},
+      {"KUKA angles in C B A order",
+       [&](const fs::path& d) { write_poses(d, PoseFormat::kXyzAbcKuka, false, true); },
+       {"look like C B A", "robot_poses.format xyz_abc_kuka takes A B C"}},
   };
   for (const Case& c : cases) {
     const fs::path dir = rwhe_test::TempDir("catalogue2_diag");

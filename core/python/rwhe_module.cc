@@ -118,6 +118,7 @@ std::string PythonWords(std::string text, const std::string& manifest_arg) {
        "$1set $2_poses.units: mm in the manifest"},
       {"--no-holdout", "holdout=False"},
       {"--keep-all-views", "keep_all_views=True"},
+      {"--accept-inconsistent", "accept_inconsistent=True"},
       {"--max-iterations", "max_iterations="},
       {"--(dataset|methods|intrinsics|detector|report|threads|folds|init)\\b", "$1="},
   };
@@ -319,6 +320,7 @@ struct Options {
   std::string detector = "auto";
   std::string report_dir;  // "": no report
   bool methods_are_all = false;
+  bool accept_inconsistent = false;  // PrepareOptions::accept_inconsistent
 };
 
 Options MakeOptions(const py::object& methods, const py::object& holdout_arg,
@@ -549,6 +551,7 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
     options.prepare.threads = o.threads;
     options.prepare.detector = o.detector;
     options.screen_outliers = !o.keep_all_views;
+    options.prepare.accept_inconsistent = o.accept_inconsistent;
     options.methods = o.methods;
     options.methods_are_all = o.methods_are_all;
     options.run.init = o.init;
@@ -644,9 +647,10 @@ py::dict CalibrateManifest(const py::object& manifest, const py::object& methods
                            const py::object& folds, const py::object& threads,
                            const py::object& keep_all_views, const py::object& init,
                            const py::object& max_iterations, const py::object& detector_arg,
-                           const py::object& report) {
+                           const py::object& report, const py::object& accept_inconsistent) {
   return InPythonWords("manifest", [&] {
     Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
+    o.accept_inconsistent = BoolArg(accept_inconsistent, "accept_inconsistent");
     if (!report.is_none()) o.report_dir = PathArg(report, "report");
     const std::string detector =
         StrArg(detector_arg, "detector", "'auto' or a name from rwhe.detectors()");
@@ -755,6 +759,20 @@ std::string PosesDiagnosis(const rwhe::Dataset& d, const std::string& library_me
   } else if (fix == "camera_units") {
     m << "cam_from_target's translations are not in metres: pass cam_from_target"
       << rescaled("cam_from_target") << " (" << odds << ")";
+  } else if (fix == "board_scale") {
+    m << std::setprecision(4) << "cam_from_target's translations are " << diag.scale
+      << " times the robot's: the camera poses look computed with a board size " << diag.scale
+      << " times the true one: recompute them with the board's true size, or pass "
+         "cam_from_target with its translations divided by "
+      << diag.scale << " (" << odds << ")";
+  } else if (fix == "pose_shift") {
+    const int k = std::abs(diag.shift);
+    const std::string ks = std::to_string(k);
+    m << "cam_from_target[i] fits base_from_tool[i " << (diag.shift > 0 ? "+ " : "- ") << k
+      << "]: the arrays are shifted by " << k << ": pass "
+      << (diag.shift > 0 ? "base_from_tool[" + ks + ":] and cam_from_target[:-" + ks + "]"
+                         : "base_from_tool[:-" + ks + "] and cam_from_target[" + ks + ":]")
+      << " (" << odds << ")";
   } else {
     return "";
   }
@@ -766,7 +784,8 @@ py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_
                         const py::object& ground_truth, const py::object& holdout,
                         const py::object& folds, const py::object& threads,
                         const py::object& keep_all_views, const py::object& init,
-                        const py::object& max_iterations, const py::object& report) {
+                        const py::object& max_iterations, const py::object& report,
+                        const py::object& accept_inconsistent) {
   rwhe::Dataset d;
   d.setup = ParseSetup(StrArg(setup, "setup", "'eye_in_hand' or 'eye_to_hand'"));
   d.name = "calibrate_poses";
@@ -802,6 +821,7 @@ py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_
                                        PoseFromArray(pair[1], "ground_truth Z")};
   }
   Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
+  o.accept_inconsistent = BoolArg(accept_inconsistent, "accept_inconsistent");
   if (!report.is_none()) o.report_dir = PathArg(report, "report");
   try {
     return RunPipeline(d, o);
@@ -862,7 +882,7 @@ PYBIND11_MODULE(_rwhe, m) {
         "intrinsics"_a = py::none(), "holdout"_a = true, "folds"_a = 10, "threads"_a = 0,
         "keep_all_views"_a = false, "init"_a = rwhe::RunOptions().init,
         "max_iterations"_a = rwhe::SolverOptions().max_iterations, "detector"_a = "auto",
-        "report"_a = py::none(),
+        "report"_a = py::none(), "accept_inconsistent"_a = false,
         R"(Calibrates a dataset manifest end to end, as tools/calibrate does.
 
 manifest: dataset.yaml (or its folder). Board detection, the camera (Zhang's
@@ -875,12 +895,16 @@ error bars and the recommendation. threads=0: all cores. init: the closed
 form at the root of the iterative methods' chain. detector: "auto" (the one
 board.type names) or a name from rwhe.detectors(). report: a folder for
 report.html, the page calibrate --report writes (its path in result["report"]).
+accept_inconsistent=True: run although the diagnosis refuses the data (a board
+size off, swapped or repeated views, motions that disagree); its finding is
+then in result["warnings"].
 Returns a dict (see help(rwhe)); raises rwhe.InputError on bad input.)");
   m.def("calibrate_poses", &CalibratePoses, "base_from_tool"_a, "cam_from_target"_a, py::kw_only(),
         "setup"_a = "eye_in_hand", "methods"_a = py::none(), "ground_truth"_a = py::none(),
         "holdout"_a = true, "folds"_a = 10, "threads"_a = 0, "keep_all_views"_a = false,
         "init"_a = rwhe::RunOptions().init,
         "max_iterations"_a = rwhe::SolverOptions().max_iterations, "report"_a = py::none(),
+        "accept_inconsistent"_a = false,
         R"(Calibrates from robot and camera poses alone, without pixels.
 
 base_from_tool, cam_from_target: (N, 4, 4) array-likes, metres, one pair per

@@ -1097,8 +1097,7 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, const std::string& unit
   return ReadPoseFile(path, PoseFormat::kMatrix4x4RowMajor, units);
 }
 
-std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
-                                const std::string& units) {
+std::vector<PoseRow> ReadPoseRows(const std::string& path, PoseFormat format) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
   if (fs::is_directory(st)) {
@@ -1115,13 +1114,9 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
                      ": cannot open the pose file (check the 'file' entry in "
                      "dataset.yaml and that the file exists and is readable)");
   }
-  if (units != "m" && units != "mm") {
-    throw std::invalid_argument("ReadPoseFile: units must be 'm' or 'mm', got '" + units + "'");
-  }
-  const double scale = units == "mm" ? 1e-3 : 1.0;
   const size_t count = PoseFormatCount(format);
   const std::string fmt = std::string("format ") + PoseFormatName(format);
-  std::vector<Rigid> poses;
+  std::vector<PoseRow> rows;
   std::string line;
   int line_no = 0;
   while (std::getline(in, line)) {
@@ -1165,12 +1160,28 @@ std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
                        PoseFormatFields(format) + ": " + fmt + "), found " +
                        std::to_string(v.size()) + hint);
     }
+    rows.push_back({line_no, std::move(v)});
+  }
+  if (rows.empty()) throw InputError(path + ": the pose file has no poses");
+  return rows;
+}
+
+std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
+                                const std::string& units) {
+  if (units != "m" && units != "mm") {
+    throw std::invalid_argument("ReadPoseFile: units must be 'm' or 'mm', got '" + units + "'");
+  }
+  const double scale = units == "mm" ? 1e-3 : 1.0;
+  std::vector<Rigid> poses;
+  for (const PoseRow& row : ReadPoseRows(path, format)) {
     Rigid pose;
-    if (!PoseFromRow(v, format, &pose, &why)) throw InputError(where + why);
+    std::string why;
+    if (!PoseFromRow(row.numbers, format, &pose, &why)) {
+      throw InputError(path + ":" + std::to_string(row.line) + ": " + why);
+    }
     pose.translation() *= scale;
     poses.push_back(pose);
   }
-  if (poses.empty()) throw InputError(path + ": the pose file has no poses");
   return poses;
 }
 

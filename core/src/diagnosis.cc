@@ -1,7 +1,6 @@
 #include "rwhe/diagnosis.h"
 
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <sstream>
@@ -125,27 +124,17 @@ std::vector<Rigid> Reread(const std::string& file, PoseFormat format, const std:
 }
 
 // The numbers of each pose line of `file` as written, translations times
-// `to_metres`; empty when the file cannot be read so or a line does not hold
-// `count` numbers. Lines as ReadPoseFile reads them (blank and '#' lines
-// skipped; numbers separated by white space, commas or semicolons).
-std::vector<std::vector<double>> RawRows(const std::string& file, size_t count, double to_metres) {
-  std::ifstream in(file);
+// `to_metres`; empty when the file cannot be read in `format`.
+std::vector<std::vector<double>> RawRows(const std::string& file, PoseFormat format,
+                                         double to_metres) {
   std::vector<std::vector<double>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
-    const size_t hash = line.find('#');
-    if (hash != std::string::npos) line.erase(hash);
-    for (char& c : line)
-      if (c == ',' || c == ';') c = ' ';
-    std::istringstream fields(line);
-    std::vector<double> row;
-    double x;
-    while (fields >> x) row.push_back(x);
-    if (row.empty()) continue;
-    if (row.size() != count || !fields.eof()) return {};
-    for (int k = 0; k < 3; ++k) row[k] *= to_metres;
-    rows.push_back(std::move(row));
+  try {
+    for (PoseRow& row : ReadPoseRows(file, format)) {
+      for (int k = 0; k < 3; ++k) row.numbers[k] *= to_metres;
+      rows.push_back(std::move(row.numbers));
+    }
+  } catch (const InputError&) {
+    return {};
   }
   return rows;
 }
@@ -300,11 +289,11 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     hypotheses.push_back(std::move(h));
   }
   // The robot file's angles read another way.
-  const size_t count = static_cast<size_t>(PoseFormatCount(dataset.robot_pose_format));
   const std::vector<std::vector<double>> rows =
       AngleReadings(dataset.robot_pose_format).empty()
           ? std::vector<std::vector<double>>()
-          : RawRows(dataset.robot_pose_file, count, dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
+          : RawRows(dataset.robot_pose_file, dataset.robot_pose_format,
+                    dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
   const bool invert_read =
       (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand);
   for (const AngleReading& reading : AngleReadings(dataset.robot_pose_format)) {

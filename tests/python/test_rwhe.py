@@ -306,6 +306,36 @@ def test_pose_diagnosis_speaks_of_the_arguments():
     assert "robot_poses" not in message and "line of" not in message, message
 
 
+def test_pose_diagnosis_scale_shift_and_accept():
+    """A board size off, arrays shifted by one, and accept_inconsistent."""
+    a, b, x, _ = eye_in_hand_scene(np.random.default_rng(4), views=10)
+    # The camera poses computed with a board 1.8 times too large.
+    scaled = b.copy()
+    scaled[:, :3, 3] *= 1.8
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate_poses(a, scaled, methods=["opencv.park"], holdout=False)
+    message = str(e.value)
+    assert "cam_from_target's translations are 1.8 times the robot's" in message, message
+    assert "divided by 1.8" in message, message
+    # The arrays shifted by one: camera pose i belongs to robot pose i + 1.
+    with pytest.raises(rwhe.InputError) as e:
+        rwhe.calibrate_poses(a[:-1], b[1:], methods=["opencv.park"], holdout=False)
+    message = str(e.value)
+    assert "cam_from_target[i] fits base_from_tool[i + 1]" in message, message
+    assert "base_from_tool[1:] and cam_from_target[:-1]" in message, message
+    # accept_inconsistent: the run goes on, the finding among the warnings.
+    out = rwhe.calibrate_poses(a, scaled, methods=["opencv.park"], holdout=False,
+                               accept_inconsistent=True)
+    assert any("accept_inconsistent=True" in w for w in out["warnings"]), out["warnings"]
+    with pytest.raises(rwhe.InputError, match="accept_inconsistent"):
+        rwhe.calibrate_poses(a, b, accept_inconsistent="yes")
+    # A size 3% off: a warning with the estimate, X still solved.
+    near = b.copy()
+    near[:, :3, 3] *= 1.03
+    out = rwhe.calibrate_poses(a, near, methods=["opencv.park"], holdout=False)
+    assert any("1.03" in w and "times the robot's" in w for w in out["warnings"]), out["warnings"]
+
+
 # --- image calibration ------------------------------------------------------
 
 

@@ -229,6 +229,15 @@ Dataset LoadDataset(const std::string& manifest_path);
 // rotations are normalised. Throws InputError naming the file and the line.
 std::vector<Rigid> ReadPoseFile(const std::string& path, PoseFormat format,
                                 const std::string& units);
+// The pose lines of a file in `format` as written: each line's number and
+// its PoseFormatCount numbers, before any conversion (no units, no angle
+// reading), with ReadPoseFile's checks of the text. For readers that try
+// another reading of the same numbers (the diagnosis: angles in degrees).
+struct PoseRow {
+  int line = 0;
+  std::vector<double> numbers;
+};
+std::vector<PoseRow> ReadPoseRows(const std::string& path, PoseFormat format);
 // The same for matrix4x4_rowmajor.
 std::vector<Rigid> ReadPoseFile(const std::string& path, const std::string& units);
 

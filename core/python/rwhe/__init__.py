@@ -25,14 +25,14 @@ Functions:
   load_dataset(path)   a manifest as a dict (poses as numpy arrays, images, ground truth)
   calibrate(manifest, *, methods=None, intrinsics=None, holdout=True, folds=10,
             threads=0, keep_all_views=False, init="rwhe.shah", max_iterations=1000,
-            detector="auto", report=None)
+            detector="auto", report=None, accept_inconsistent=False)
       the pipeline of tools/calibrate: board detection, the camera (Zhang's method
       unless the manifest or `intrinsics`, a camera file, gives it), PnP, the motion
       consistency checks, outlier screening, every method, the recommendation
   calibrate_poses(base_from_tool, cam_from_target, *, setup="eye_in_hand",
                   methods=None, ground_truth=None, holdout=True, folds=10, threads=0,
                   keep_all_views=False, init="rwhe.shah", max_iterations=1000,
-                  report=None)
+                  report=None, accept_inconsistent=False)
       the same from poses alone (no pixels: the reprojection methods are skipped);
       ground_truth=(X, Z) adds the errors against it (e_aR_deg, e_at_mm)
 
@@ -41,7 +41,9 @@ comma-separated string or a list of names. threads=0: all cores. folds=0:
 one view left out at a time; holdout=False skips the held-out solves (the
 recommendation then uses the in-sample error). report: a folder for
 report.html, the self-contained page of calibrate --report (its path in
-result["report"]).
+result["report"]). accept_inconsistent=True runs although the diagnosis
+refuses the data (calibrate --accept-inconsistent); its finding is then in
+result["warnings"].
 
 calibrate() and calibrate_poses() return a dict: dataset, setup, X_name,
 Z_name, total_views, views_used, view_names (the order of every per-view
