@@ -28,6 +28,15 @@ std::vector<Motion> ConsecutiveMotions(const Problem& problem) {
   return motions;
 }
 
+Problem ScaleBoard(const Problem& problem, double s) {
+  Problem scaled = problem;
+  for (View& v : scaled.views) {
+    for (Vec3& p : v.target_points) p *= s;
+    v.cam_from_target.translation() *= s;
+  }
+  return scaled;
+}
+
 Rigid AverageBaseFromTarget(const Problem& problem, const Rigid& tool_from_cam) {
   std::vector<Rigid> base_from_target;
   for (const View& v : problem.views) {

@@ -55,6 +55,8 @@ struct Uncertainty {
   UncertaintySource source = UncertaintySource::kJacobian;
   Mat6 tool_from_cam = Mat6::Zero();
   std::optional<Mat6> base_from_target;  // absent when the method does not estimate Z
+  // The variance of Estimate::board_scale, when the method fitted it.
+  std::optional<double> board_scale_variance;
 };
 
 // The two unknowns. Solvers of the AX=XB kind leave base_from_target empty;
@@ -71,6 +73,12 @@ struct Estimate {
   // Methods that estimate the pixel noise (ceres.rp1_ml): the sigma, in
   // pixels, they settled at.
   std::optional<double> pixel_sigma;
+  // With SolverOptions::fit_board_scale, the methods that can fit it
+  // (ceres.*): the board's scale s, its true size over the size its views
+  // were computed with (the manifest's). The views' target points and camera
+  // translations are then s times too small: the estimate holds for the
+  // problem ScaleBoard(problem, s). Absent: not fitted (s = 1 assumed).
+  std::optional<double> board_scale;
 };
 
 // Relative motion of consecutive views i -> j = i + 1:
@@ -83,6 +91,12 @@ struct Motion {
   Rigid cam_j_from_cam_i;    // B_ij
 };
 std::vector<Motion> ConsecutiveMotions(const Problem& problem);
+
+// The problem with a board s times the size its views were computed with
+// (s > 0): every view's target points and cam_from_target translation times
+// s (PnP on points s W gives the rotation of PnP on W and s times its
+// translation); pixels, robot poses and the camera unchanged.
+Problem ScaleBoard(const Problem& problem, double s);
 
 // Z from X alone: chordal mean of base_from_tool_i * X * cam_from_target_i.
 Rigid AverageBaseFromTarget(const Problem& problem, const Rigid& tool_from_cam);

@@ -52,6 +52,12 @@ struct SolverOptions {
   // Methods that can fill Estimate::uncertainty (from their Jacobian) do so;
   // false skips it (the held-out folds, which need the estimate only).
   bool uncertainty = true;
+  // The board's scale s as one more unknown (a board printed at the wrong
+  // scale, a square size measured wrongly): the methods that can (ceres.*)
+  // solve with target points s W and camera translations s t(B_i), start s
+  // from initial->board_scale (else 1) and report it in
+  // Estimate::board_scale; the closed forms cannot and ignore it.
+  bool fit_board_scale = false;
   bool verbose = false;
   bool IsValid(std::string* error) const;
 };

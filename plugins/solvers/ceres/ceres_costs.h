@@ -11,6 +11,12 @@
 // views i -> j: A_ij = inv(A_j) A_i, B_ij = B_j inv(B_i).
 // rp1_ml adds one block n_i per view: the robot pose noise N_i as ZYX angles
 // (radians) and a translation (metres), see NoiseTransform.
+// With the board's scale fitted (SolverOptions::fit_board_scale), one more
+// block s of size 1: the true board is s times the one the data were
+// computed with, so the board points W become s W and the camera
+// translations t(B_i) become s t(B_i) (PnP on W of a board s times larger
+// gives t(B_i) / s). The pose costs take it first (BoardScaled), the
+// reprojection costs last (CornerReprojectionCost's fit_board_scale).
 //
 //   // n(A_ij X - X B_ij) for a motion (the paper's Xc1): the residual e
 //   // with the loss that makes its cost 1/2 n(E)^2.
@@ -171,16 +177,24 @@ struct MotionCost {
 
   template <typename T>
   bool operator()(const T* q_x, const T* t_x, T* residuals) const {
+    return Scaled(T(1.0), q_x, t_x, residuals);
+  }
+
+  // The residual with B_ij's translation times the board scale s (the
+  // motion of cameras whose translations are all s times larger).
+  template <typename T>
+  bool Scaled(const T& s, const T* q_x, const T* t_x, T* residuals) const {
     const RigidT<T> x = FromParameters(q_x, t_x);
     const RigidT<T> a_ij = Lift<T>(a);
-    const RigidT<T> b_ij = Lift<T>(b);
+    RigidT<T> b_ij = Lift<T>(b);
+    b_ij.t *= s;
     RigidT<T> lhs, rhs;
     if (kResidual == Residual::kXc1) {
       lhs = a_ij * x;  // A_ij X
       rhs = x * b_ij;  // X B_ij
     } else {
-      lhs = a_ij;                       // A_ij
-      rhs = x * b_ij * x.Inverse();     // X B_ij inv(X)
+      lhs = a_ij;                    // A_ij
+      rhs = x * b_ij * x.Inverse();  // X B_ij inv(X)
     }
     Aggregate<kAggregation>(Mat3T<T>(lhs.R - rhs.R), Vec3T<T>(lhs.t - rhs.t), inv_length_scale,
                             residuals);
@@ -204,17 +218,25 @@ struct ViewCost {
 
   template <typename T>
   bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, T* residuals) const {
+    return Scaled(T(1.0), q_x, t_x, q_z, t_z, residuals);
+  }
+
+  // The residual with B_i's translation times the board scale s.
+  template <typename T>
+  bool Scaled(const T& s, const T* q_x, const T* t_x, const T* q_z, const T* t_z,
+              T* residuals) const {
     const RigidT<T> x = FromParameters(q_x, t_x);
     const RigidT<T> z = FromParameters(q_z, t_z);
     const RigidT<T> a_inv = Lift<T>(tool_from_base);
-    const RigidT<T> b_i = Lift<T>(b);
+    RigidT<T> b_i = Lift<T>(b);
+    b_i.t *= s;
     RigidT<T> lhs, rhs;
     if (kResidual == Residual::kZc1) {
       lhs = a_inv * z;  // inv(A_i) Z
       rhs = x * b_i;    // X B_i
     } else {
-      lhs = a_inv;                    // inv(A_i)
-      rhs = x * b_i * z.Inverse();    // X B_i inv(Z)
+      lhs = a_inv;                  // inv(A_i)
+      rhs = x * b_i * z.Inverse();  // X B_i inv(Z)
     }
     Aggregate<kAggregation>(Mat3T<T>(lhs.R - rhs.R), Vec3T<T>(lhs.t - rhs.t), inv_length_scale,
                             residuals);
@@ -223,6 +245,18 @@ struct ViewCost {
 
   Rigid tool_from_base, b;
   double inv_length_scale;
+};
+
+// A pose cost (MotionCost, ViewCost) with the board scale s as a first
+// parameter block of size 1: parameters (s, then the cost's own).
+template <class Cost>
+struct BoardScaled {
+  static constexpr int kNumResiduals = Cost::kNumResiduals;
+  template <typename T, typename... Rest>
+  bool operator()(const T* s, Rest... rest) const {
+    return cost.Scaled(s[0], rest...);
+  }
+  Cost cost;
 };
 
 // m * p for a data point p: Jet-times-double products only (half the work
@@ -264,14 +298,15 @@ struct Corners {
 enum class Penalty { kPlain, kLogCosh };
 
 // The residuals of corners seen through one transform cam_from_points:
-// scale * penalty(pixel - project(K, cam_from_points * point)), 2 per corner.
-// False for a point at or behind the camera.
+// scale * penalty(pixel - project(K, cam_from_points * (board_scale *
+// point))), 2 per corner. False for a point at or behind the camera.
 template <typename T>
 bool CornerResiduals(const Mat3& K, const RigidT<T>& cam_from_points, const Corners& corners,
-                     Penalty penalty, double scale, T* residuals) {
+                     Penalty penalty, double scale, T* residuals, double board_scale = 1.0) {
   for (size_t k = 0; k < corners.points.size(); ++k) {
     T uv[2];
-    if (!ProjectPinhole(K, Apply(cam_from_points, corners.points[k]), uv)) return false;
+    const Vec3 point = board_scale * corners.points[k];
+    if (!ProjectPinhole(K, Apply(cam_from_points, point), uv)) return false;
     for (int c = 0; c < 2; ++c) {
       const T e = corners.pixels[k](c) - uv[c];
       residuals[2 * k + c] = scale * (penalty == Penalty::kLogCosh ? LogCosh(e) : e);
@@ -487,8 +522,7 @@ struct ViewCameraReprojectionCost {
   static constexpr std::array<int, 6> kBlockSizes = {4, 3, 4, 3, 4, 5};
   static constexpr int kChainBlocks = 4;  // then the camera's: intrinsics, dist
 
-  ViewCameraReprojectionCost(const CameraModel& model, const Rigid& base_from_tool,
-                             Corners corners)
+  ViewCameraReprojectionCost(const CameraModel& model, const Rigid& base_from_tool, Corners corners)
       : model(model), tool_from_base(base_from_tool.inverse()), corners(std::move(corners)) {}
 
   // cam_from_target = inv(X) inv(A_i) Z, from the first kChainBlocks.
@@ -532,6 +566,9 @@ struct ViewCameraReprojectionCost {
 // doubles: c = R W + t, dc = sum_j W_j dR(:, j) + dt, and the projection's
 // derivative d(K c / (K c)_z) / dc. The values are the functor's own, bit
 // for bit; the tests hold the Jacobians against numeric differences.
+// With fit_board_scale, one more block of size 1 after the functor's: the
+// board scale s, points s W (RX: s B_i W, since B_i's translation scales
+// with W), dc/ds = R W.
 // rp1k's functor projects through its CameraModel (intrinsics and
 // distortion as parameters); the others through a fixed pinhole K.
 template <class Functor>
@@ -560,14 +597,35 @@ class CornerReprojectionCost final : public ceres::CostFunction {
   static constexpr int kCamera = kProjectsThroughModel<Functor> ? 9 : 0;
   static constexpr int kParameters = kChain + kCamera;
 
-  explicit CornerReprojectionCost(Functor functor) : f_(std::move(functor)) {
+  explicit CornerReprojectionCost(Functor functor, bool fit_board_scale = false)
+      : f_(std::move(functor)), fit_board_scale_(fit_board_scale) {
     set_num_residuals(f_.corners.NumResiduals());
     mutable_parameter_block_sizes()->assign(Functor::kBlockSizes.begin(),
                                             Functor::kBlockSizes.end());
+    if (fit_board_scale_) mutable_parameter_block_sizes()->push_back(1);
   }
 
   bool Evaluate(const double* const* parameters, double* residuals,
                 double** jacobians) const override {
+    const double board_scale = fit_board_scale_ ? parameters[kBlocks][0] : 1.0;
+    if (!jacobians && fit_board_scale_) {
+      const RigidT<double> t = f_.CamFromPoints(parameters);
+      if constexpr (HasCamera()) {
+        for (size_t k = 0; k < f_.corners.points.size(); ++k) {
+          double uv[2];
+          const Vec3 point = board_scale * f_.corners.points[k];
+          if (!f_.model.Project(parameters[kChainBlocks], parameters[kChainBlocks + 1],
+                                Apply(t, point), uv)) {
+            return false;
+          }
+          residuals[2 * k] = f_.corners.pixels[k].x() - uv[0];
+          residuals[2 * k + 1] = f_.corners.pixels[k].y() - uv[1];
+        }
+        return true;
+      } else {
+        return CornerResiduals(f_.K, t, f_.corners, f_.penalty, f_.scale, residuals, board_scale);
+      }
+    }
     if (!jacobians) {
       if constexpr (HasCamera()) {
         return f_(parameters[0], parameters[1], parameters[2], parameters[3], parameters[4],
@@ -600,8 +658,9 @@ class CornerReprojectionCost final : public ceres::CostFunction {
     Eigen::Matrix<double, 2, kParameters> row;
     Eigen::Matrix<double, 2, 3> duv_dc;
     Eigen::Matrix<double, 2, 9> duv_dcamera;
+    Eigen::Vector2d duv_ds = Eigen::Vector2d::Zero();  // by the board scale
     for (size_t k = 0; k < points.size(); ++k) {
-      const Vec3& w = points[k];
+      const Vec3 w = board_scale * points[k];
       const Vec3 c = Apply(t, w);
       double uv[2];
       if constexpr (HasCamera()) {
@@ -621,17 +680,24 @@ class CornerReprojectionCost final : public ceres::CostFunction {
       const Eigen::Matrix<double, 3, kChain> dc =
           w.x() * dR[0] + w.y() * dR[1] + w.z() * dR[2] + dt;
       row.template leftCols<kChain>().noalias() = -duv_dc * dc;
+      if (fit_board_scale_) duv_ds = -duv_dc * (t.R * points[k]);
       for (int a = 0; a < 2; ++a) {
         const double e = f_.corners.pixels[k](a) - uv[a];
+        double factor = f_.scale;
         if (f_.penalty == Penalty::kPlain) {
           residuals[2 * k + a] = f_.scale * e;
-          row.row(a) *= f_.scale;
-          continue;
+        } else {
+          // LogCosh(e), and its derivative tanh(e) from the same exponential.
+          const double s = std::exp(-2.0 * std::abs(e));
+          residuals[2 * k + a] = f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
+          factor *= std::copysign((1.0 - s) / (1.0 + s), e);
         }
-        // LogCosh(e), and its derivative tanh(e) from the same exponential.
-        const double s = std::exp(-2.0 * std::abs(e));
-        residuals[2 * k + a] = f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
-        row.row(a) *= f_.scale * std::copysign((1.0 - s) / (1.0 + s), e);
+        row.row(a) *= factor;
+        duv_ds(a) *= factor;
+      }
+      if (fit_board_scale_ && jacobians[kBlocks]) {
+        jacobians[kBlocks][2 * k] = duv_ds(0);
+        jacobians[kBlocks][2 * k + 1] = duv_ds(1);
       }
       for (int b = 0, offset = 0; b < kBlocks; offset += Functor::kBlockSizes[b++]) {
         if (!jacobians[b]) continue;
@@ -649,6 +715,7 @@ class CornerReprojectionCost final : public ceres::CostFunction {
   static constexpr bool HasCamera() { return kProjectsThroughModel<Functor>; }
 
   Functor f_;
+  bool fit_board_scale_;
 };
 
 // ---------------------------------------------------------------------------
@@ -663,6 +730,15 @@ ceres::CostFunction* NewMotionCost(const Rigid& tool_j_from_tool_i, const Rigid&
       new Cost(tool_j_from_tool_i, cam_j_from_cam_i, length_scale));
 }
 
+// The same with the board scale s as a first parameter block of size 1.
+template <Residual kResidual, Aggregation kAggregation>
+ceres::CostFunction* NewScaledMotionCost(const Rigid& tool_j_from_tool_i,
+                                         const Rigid& cam_j_from_cam_i, double length_scale = 1.0) {
+  using Cost = BoardScaled<MotionCost<kResidual, kAggregation>>;
+  return new ceres::AutoDiffCostFunction<Cost, Cost::kNumResiduals, 1, 4, 3>(
+      new Cost{{tool_j_from_tool_i, cam_j_from_cam_i, length_scale}});
+}
+
 template <Residual kResidual, Aggregation kAggregation>
 ceres::CostFunction* NewViewCost(const Rigid& base_from_tool, const Rigid& cam_from_target,
                                  double length_scale = 1.0) {
@@ -671,25 +747,40 @@ ceres::CostFunction* NewViewCost(const Rigid& base_from_tool, const Rigid& cam_f
       new Cost(base_from_tool, cam_from_target, length_scale));
 }
 
+// The same with the board scale s as a first parameter block of size 1.
+template <Residual kResidual, Aggregation kAggregation>
+ceres::CostFunction* NewScaledViewCost(const Rigid& base_from_tool, const Rigid& cam_from_target,
+                                       double length_scale = 1.0) {
+  using Cost = BoardScaled<ViewCost<kResidual, kAggregation>>;
+  return new ceres::AutoDiffCostFunction<Cost, Cost::kNumResiduals, 1, 4, 3, 4, 3>(
+      new Cost{{base_from_tool, cam_from_target, length_scale}});
+}
+
+// The reprojection costs below take the board scale s as a last parameter
+// block of size 1 when fit_board_scale is set.
 inline ceres::CostFunction* NewMotionReprojectionCost(const Mat3& K,
                                                       const Rigid& tool_j_from_tool_i,
-                                                      Corners corners) {
+                                                      Corners corners,
+                                                      bool fit_board_scale = false) {
   return new CornerReprojectionCost<MotionReprojectionCost>(
-      MotionReprojectionCost(K, tool_j_from_tool_i, std::move(corners)));
+      MotionReprojectionCost(K, tool_j_from_tool_i, std::move(corners)), fit_board_scale);
 }
 
 inline ceres::CostFunction* NewViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool,
-                                                    Corners corners, bool log_cosh) {
+                                                    Corners corners, bool log_cosh,
+                                                    bool fit_board_scale = false) {
   return new CornerReprojectionCost<ViewReprojectionCost>(
-      ViewReprojectionCost(K, base_from_tool, std::move(corners), log_cosh));
+      ViewReprojectionCost(K, base_from_tool, std::move(corners), log_cosh), fit_board_scale);
 }
 
 inline ceres::CostFunction* NewNoisyRobotReprojectionCost(const Mat3& K,
                                                           const Rigid& base_from_tool,
                                                           Corners corners, bool inverse,
-                                                          double sigma_px) {
+                                                          double sigma_px,
+                                                          bool fit_board_scale = false) {
   return new CornerReprojectionCost<NoisyRobotReprojectionCost>(
-      NoisyRobotReprojectionCost(K, base_from_tool, std::move(corners), inverse, sigma_px));
+      NoisyRobotReprojectionCost(K, base_from_tool, std::move(corners), inverse, sigma_px),
+      fit_board_scale);
 }
 
 inline ceres::CostFunction* NewRobotNoisePrior(const Eigen::Matrix<double, 6, 1>& mean,
@@ -700,9 +791,10 @@ inline ceres::CostFunction* NewRobotNoisePrior(const Eigen::Matrix<double, 6, 1>
 
 inline ceres::CostFunction* NewViewCameraReprojectionCost(const CameraModel& model,
                                                           const Rigid& base_from_tool,
-                                                          Corners corners) {
+                                                          Corners corners,
+                                                          bool fit_board_scale = false) {
   return new CornerReprojectionCost<ViewCameraReprojectionCost>(
-      ViewCameraReprojectionCost(model, base_from_tool, std::move(corners)));
+      ViewCameraReprojectionCost(model, base_from_tool, std::move(corners)), fit_board_scale);
 }
 
 }  // namespace ceres_costs

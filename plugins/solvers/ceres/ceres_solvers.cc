@@ -112,6 +112,18 @@
 // with DENSE_SCHUR, the N_i eliminated first. On exact data with a zero-mean
 // prior, N_i = I and the truth give zero cost: the contract holds.
 //
+// The board scale (SolverOptions::fit_board_scale, issue 22): a board
+// printed at another scale, or a square size measured wrongly, makes every
+// PnP translation t(B_i) the true one divided by s (true size = s x the
+// manifest's): a camera at (R, t) sees R (s W) + t = s (R W + t / s), so PnP
+// on the nominal W gives (R, t / s). Every method then takes s as one more
+// parameter (a block of size 1, started at initial->board_scale, else 1):
+// the pose costs use s t(B_i) (and s t(B_ij), the translation of a relative
+// motion scaling with its views'), the reprojection costs the points s W
+// (RX: s B_i W). Robot translations fix the metric, so s is observable from
+// any two motions with distinct rotation axes; its variance is the last
+// column of the Jacobian covariance (Uncertainty::board_scale_variance).
+//
 // Every method needs SolverOptions::initial (core runs Traits().default_init
 // first). Summaries start as failure; a solve that does not converge, or
 // converges to a non-finite or non-rigid result, fails with the reason.
@@ -201,6 +213,10 @@ struct Unknowns {
   double q_z[4], t_z[3];  // Z = base_from_target
   double intrinsics[4];   // rp1k: fx, fy, cx, cy divided by CameraModel::f0
   double dist[5];         // rp1k: k1 k2 p1 p2 k3
+  // SolverOptions::fit_board_scale: the board scale s is a parameter block
+  // of every residual (see the top of this file).
+  bool fit_board_scale = false;
+  double board_scale[1] = {1.0};
 
   static void Write(const Rigid& a_from_b, double* q, double* t) {
     const Eigen::Quaterniond quaternion = CanonicalQuaternion(a_from_b.linear());
@@ -247,8 +263,10 @@ bool CheckInputs(const MethodInfo& info, const SolverOptions& options, const Pro
     return false;
   }
   if (!options.initial) {
-    Fail(info, std::string("needs an initial guess (SolverOptions::initial; the study's chain "
-                           "starts it from ") + info.default_init + ")",
+    Fail(info,
+         std::string("needs an initial guess (SolverOptions::initial; the study's chain "
+                     "starts it from ") +
+             info.default_init + ")",
          summary);
     return false;
   }
@@ -317,8 +335,9 @@ bool RunLevenbergMarquardt(
   if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
                          nullptr) ||
       !std::isfinite(initial_cost)) {
-    Fail(info, "the cost cannot be evaluated at the initial guess (board corners behind the "
-               "camera, or non-finite data)",
+    Fail(info,
+         "the cost cannot be evaluated at the initial guess (board corners behind the "
+         "camera, or non-finite data)",
          summary);
     return false;
   }
@@ -445,6 +464,9 @@ std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Un
   if (with_z) {
     wanted.insert(wanted.end(), {const_cast<double*>(u.q_z), const_cast<double*>(u.t_z)});
   }
+  // The board scale's column (a tangent of 1) after X's and Z's (3 each).
+  const int rigid_columns = 3 * static_cast<int>(wanted.size());
+  if (u.fit_board_scale) wanted.push_back(const_cast<double*>(u.board_scale));
   for (const double* b : wanted) {
     if (problem->IsParameterBlockConstant(b)) return std::nullopt;
   }
@@ -490,8 +512,8 @@ std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Un
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(eigenvalues(0) > 1e-14 * eigenvalues(n - 1))) return std::nullopt;
   // The first m columns of (J^T J)^-1 = s S^-1 s (S the scaled matrix, s
-  // the scale), X's and Z's tangents.
-  const int m = 3 * static_cast<int>(wanted.size());
+  // the scale), X's and Z's tangents (and the board scale's).
+  const int m = rigid_columns + (u.fit_board_scale ? 1 : 0);
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, m);
   rhs.topRows(m) = scale.head(m).asDiagonal();
   const Eigen::MatrixXd columns = scale.asDiagonal() * scaled.llt().solve(rhs);
@@ -503,8 +525,9 @@ std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Un
   out.tool_from_cam = ToOwnAxes(x.linear(), tangent.topLeftCorner<6, 6>());
   if (with_z) {
     const Rigid z = Unknowns::Read(u.q_z, u.t_z);
-    out.base_from_target = ToOwnAxes(z.linear(), tangent.bottomRightCorner<6, 6>());
+    out.base_from_target = ToOwnAxes(z.linear(), tangent.block<6, 6>(6, 6));
   }
+  if (u.fit_board_scale) out.board_scale_variance = tangent(rigid_columns, rigid_columns);
   return out;
 }
 
@@ -523,6 +546,12 @@ template <Residual kResidual, Aggregation kAggregation>
 void AddMotionCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
   const double length_scale = ViewingDistance(data);
   for (const Motion& m : ConsecutiveMotions(data)) {
+    if (u->fit_board_scale) {
+      problem->AddResidualBlock(ceres_costs::NewScaledMotionCost<kResidual, kAggregation>(
+                                    m.tool_j_from_tool_i, m.cam_j_from_cam_i, length_scale),
+                                NewLoss<kAggregation>(), u->board_scale, u->q_x, u->t_x);
+      continue;
+    }
     problem->AddResidualBlock(ceres_costs::NewMotionCost<kResidual, kAggregation>(
                                   m.tool_j_from_tool_i, m.cam_j_from_cam_i, length_scale),
                               NewLoss<kAggregation>(), u->q_x, u->t_x);
@@ -533,10 +562,24 @@ template <Residual kResidual, Aggregation kAggregation>
 void AddViewCosts(const Problem& data, Unknowns* u, ceres::Problem* problem) {
   const double length_scale = ViewingDistance(data);
   for (const View& v : data.views) {
+    if (u->fit_board_scale) {
+      problem->AddResidualBlock(ceres_costs::NewScaledViewCost<kResidual, kAggregation>(
+                                    v.base_from_tool, v.cam_from_target, length_scale),
+                                NewLoss<kAggregation>(), u->board_scale, u->q_x, u->t_x, u->q_z,
+                                u->t_z);
+      continue;
+    }
     problem->AddResidualBlock(ceres_costs::NewViewCost<kResidual, kAggregation>(
                                   v.base_from_tool, v.cam_from_target, length_scale),
                               NewLoss<kAggregation>(), u->q_x, u->t_x, u->q_z, u->t_z);
   }
+}
+
+// The parameter blocks of a reprojection cost: `blocks`, then the board
+// scale when it is fitted.
+std::vector<double*> WithBoardScale(std::vector<double*> blocks, Unknowns* u) {
+  if (u->fit_board_scale) blocks.push_back(u->board_scale);
+  return blocks;
 }
 
 // RX: for each motion i -> j, view i's corners (in cam_i, through B_i) that
@@ -557,9 +600,10 @@ size_t AddMotionReprojectionCosts(const Problem& data, Unknowns* u, ceres::Probl
     }
     if (corners.points.empty()) continue;
     count += corners.points.size();
-    problem->AddResidualBlock(ceres_costs::NewMotionReprojectionCost(
-                                  data.camera->K, m.tool_j_from_tool_i, std::move(corners)),
-                              nullptr, u->q_x, u->t_x);
+    problem->AddResidualBlock(
+        ceres_costs::NewMotionReprojectionCost(data.camera->K, m.tool_j_from_tool_i,
+                                               std::move(corners), u->fit_board_scale),
+        nullptr, WithBoardScale({u->q_x, u->t_x}, u));
   }
   return count;
 }
@@ -572,9 +616,10 @@ size_t AddViewReprojectionCosts(const Problem& data, bool log_cosh, Unknowns* u,
     if (v.corner_ids.empty()) continue;
     Corners corners{v.target_points, v.pixels};
     count += corners.points.size();
-    problem->AddResidualBlock(ceres_costs::NewViewReprojectionCost(
-                                  data.camera->K, v.base_from_tool, std::move(corners), log_cosh),
-                              nullptr, u->q_x, u->t_x, u->q_z, u->t_z);
+    problem->AddResidualBlock(
+        ceres_costs::NewViewReprojectionCost(data.camera->K, v.base_from_tool, std::move(corners),
+                                             log_cosh, u->fit_board_scale),
+        nullptr, WithBoardScale({u->q_x, u->t_x, u->q_z, u->t_z}, u));
   }
   return count;
 }
@@ -582,8 +627,7 @@ size_t AddViewReprojectionCosts(const Problem& data, bool log_cosh, Unknowns* u,
 // rp1k's starting camera from Problem::camera. Fails (with *why) for a
 // distortion model other than OpenCV's k1 k2 p1 p2 k3 (longer vectors are
 // accepted when their extra terms are zero).
-bool InitialCamera(const Camera& camera, CameraModel* model, Unknowns* u,
-                   std::string* why) {
+bool InitialCamera(const Camera& camera, CameraModel* model, Unknowns* u, std::string* why) {
   const Mat3& K = camera.K;
   if (!K.allFinite() || K(0, 0) <= 0 || K(1, 1) <= 0 || K(1, 0) != 0 || K(2, 0) != 0 ||
       K(2, 1) != 0 || K(2, 2) != 1) {
@@ -640,8 +684,9 @@ bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, b
     }
     *count += corners.points.size();
     problem->AddResidualBlock(
-        ceres_costs::NewViewCameraReprojectionCost(model, v.base_from_tool, std::move(corners)),
-        nullptr, u->q_x, u->t_x, u->q_z, u->t_z, u->intrinsics, u->dist);
+        ceres_costs::NewViewCameraReprojectionCost(model, v.base_from_tool, std::move(corners),
+                                                   u->fit_board_scale),
+        nullptr, WithBoardScale({u->q_x, u->t_x, u->q_z, u->t_z, u->intrinsics, u->dist}, u));
   }
   if (*count > 0 && !refine_dist) problem->SetParameterBlockConstant(u->dist);
   return true;
@@ -661,6 +706,7 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
   ceres::Problem problem;
   AddRigidBlock(u->q_x, u->t_x, &problem);
   if (info.z_in_cost) AddRigidBlock(u->q_z, u->t_z, &problem);
+  if (u->fit_board_scale) problem.AddParameterBlock(u->board_scale, 1);
   // zc1's residual does not depend on Z's rotation (see the top of this
   // file): held at its start rather than left to LM's damping alone.
   if (method == Method::kZc1) problem.SetParameterBlockConstant(u->q_z);
@@ -691,9 +737,15 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
     case Method::kZc2Block:
       AddViewCosts<Residual::kZc2, Aggregation::kBlock>(data, u, &problem);
       break;
-    case Method::kRX: corners = AddMotionReprojectionCosts(data, u, &problem); break;
-    case Method::kRP1: corners = AddViewReprojectionCosts(data, false, u, &problem); break;
-    case Method::kRZ: corners = AddViewReprojectionCosts(data, true, u, &problem); break;
+    case Method::kRX:
+      corners = AddMotionReprojectionCosts(data, u, &problem);
+      break;
+    case Method::kRP1:
+      corners = AddViewReprojectionCosts(data, false, u, &problem);
+      break;
+    case Method::kRZ:
+      corners = AddViewReprojectionCosts(data, true, u, &problem);
+      break;
     case Method::kRP1ML:
       throw std::logic_error("rp1_ml runs through RunRobotNoiseMl");  // programmer error
     case Method::kRP1K: {
@@ -728,6 +780,7 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
     ceres::Problem rp1;
     AddRigidBlock(at.q_x, at.t_x, &rp1);
     AddRigidBlock(at.q_z, at.t_z, &rp1);
+    if (at.fit_board_scale) rp1.AddParameterBlock(at.board_scale, 1);
     AddViewReprojectionCosts(data, false, &at, &rp1);
     *uncertainty = JacobianUncertainty(&rp1, at, true, true);
   } else {
@@ -788,7 +841,11 @@ bool PixelResiduals(const Problem& data, const Unknowns& u, const std::vector<Ve
     const ceres_costs::NoisyRobotReprojectionCost cost(
         data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels}, inverse, 1.0);
     std::vector<double> r(2 * v.target_points.size());
-    if (!cost(u.q_x, u.t_x, u.q_z, u.t_z, n[i].data(), r.data())) return false;
+    const double* p[] = {u.q_x, u.t_x, u.q_z, u.t_z, n[i].data()};
+    if (!ceres_costs::CornerResiduals(data.camera->K, cost.CamFromPoints(p), cost.corners,
+                                      cost.penalty, cost.scale, r.data(), u.board_scale[0])) {
+      return false;
+    }
     for (double e : r) *sum_squares += e * e;
     *count += r.size();
   }
@@ -834,7 +891,8 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
   size_t views_with_corners = 0;
   for (const View& v : data.views) views_with_corners += v.corner_ids.empty() ? 0 : 1;
   if (views_with_corners == 0) return Fail(info, "no view has board corners", summary);
-  const size_t ml_parameters = 12 + (6 - fixed_axes.size()) * views_with_corners;
+  const size_t ml_parameters =
+      12 + (u->fit_board_scale ? 1 : 0) + (6 - fixed_axes.size()) * views_with_corners;
 
   std::vector<Vec6> n(data.views.size(), prior.mean);
   double initial_squares = 0;
@@ -858,18 +916,20 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
     ceres::Problem problem;
     AddRigidBlock(next.q_x, next.t_x, &problem);
     AddRigidBlock(next.q_z, next.t_z, &problem);
+    if (next.fit_board_scale) problem.AddParameterBlock(next.board_scale, 1);
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (double* global : {next.q_x, next.t_x, next.q_z, next.t_z}) {
+    for (double* global : WithBoardScale({next.q_x, next.t_x, next.q_z, next.t_z}, &next)) {
       ordering->AddElementToGroup(global, 1);
     }
     for (size_t i = 0; i < data.views.size(); ++i) {
       const View& v = data.views[i];
       if (v.corner_ids.empty()) continue;
       double* n_i = n_next[i].data();
-      problem.AddResidualBlock(ceres_costs::NewNoisyRobotReprojectionCost(
-                                   data.camera->K, v.base_from_tool,
-                                   Corners{v.target_points, v.pixels}, inverse, sigma_px),
-                               nullptr, next.q_x, next.t_x, next.q_z, next.t_z, n_i);
+      problem.AddResidualBlock(
+          ceres_costs::NewNoisyRobotReprojectionCost(data.camera->K, v.base_from_tool,
+                                                     Corners{v.target_points, v.pixels}, inverse,
+                                                     sigma_px, next.fit_board_scale),
+          nullptr, WithBoardScale({next.q_x, next.t_x, next.q_z, next.t_z, n_i}, &next));
       problem.AddResidualBlock(ceres_costs::NewRobotNoisePrior(prior.mean, inv_sigma), nullptr,
                                n_i);
       if (fixed_axes.size() == 6) {
@@ -945,6 +1005,9 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
   Unknowns::Write(options.initial->base_from_target ? *options.initial->base_from_target
                                                     : AverageBaseFromTarget(data, x0),
                   u.q_z, u.t_z);
+  u.fit_board_scale = options.fit_board_scale;
+  u.board_scale[0] =
+      options.fit_board_scale && options.initial->board_scale ? *options.initial->board_scale : 1.0;
 
   CameraModel camera_model;
   std::optional<Uncertainty> uncertainty;
@@ -959,6 +1022,16 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
   Estimate result;
   if (!WriteEstimate(info, u, &result, summary)) return;
   result.uncertainty = uncertainty;
+  if (u.fit_board_scale) {
+    if (!std::isfinite(u.board_scale[0]) || !(u.board_scale[0] > 0)) {
+      return Fail(info,
+                  "LM returned a board scale that is not positive (" + Sci(u.board_scale[0]) +
+                      "): the motions do not determine it",
+                  summary);
+    }
+    result.board_scale = u.board_scale[0];
+    summary->message += "; board scale " + Sci(u.board_scale[0], 6);
+  }
   if (method == Method::kRP1ML) result.pixel_sigma = pixel_sigma;
   if (method == Method::kRP1K) {
     if (!Unknowns::Finite(u.intrinsics, 4) || !Unknowns::Finite(u.dist, 5) ||
@@ -968,7 +1041,7 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
     Camera camera = *data.camera;
     const double f0 = camera_model.f0;
     camera.K << f0 * u.intrinsics[0], camera_model.skew, f0 * u.intrinsics[2],  //
-        0, f0 * u.intrinsics[1], f0 * u.intrinsics[3],                           //
+        0, f0 * u.intrinsics[1], f0 * u.intrinsics[3],                          //
         0, 0, 1;
     camera.dist.assign(u.dist, u.dist + 5);
     result.refined_camera = camera;
