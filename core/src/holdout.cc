@@ -143,11 +143,16 @@ class MethodFolds {
     const MethodResult r = SolveMethod(job_.method, WithoutFold(problem_, f, folds_), options_);
     const bool ok = r.status == MethodStatus::kOk && r.estimate;
     if (ok) fold_[f] = r.estimate;
-    // A method that refined the camera predicts with it, as it is scored.
-    const Problem rescored = ok && r.estimate->refined_camera
-                                 ? WithCamera(problem_, *r.estimate->refined_camera)
-                                 : Problem();
-    const Problem& scored = ok && r.estimate->refined_camera ? rescored : problem_;
+    // A method that refined the camera predicts with it, and one that
+    // fitted the board scale on the board it found, as it is scored.
+    const bool rescore = ok && (r.estimate->refined_camera || r.estimate->board_scale);
+    Problem rescored;
+    if (rescore) {
+      rescored =
+          r.estimate->refined_camera ? WithCamera(problem_, *r.estimate->refined_camera) : problem_;
+      if (r.estimate->board_scale) rescored = ScaleBoard(rescored, *r.estimate->board_scale);
+    }
+    const Problem& scored = rescore ? rescored : problem_;
     for (size_t i = f; i < problem_.views.size(); i += folds_) {
       HeldOutView& h = out_.views[i];
       h.view = static_cast<int>(i);
@@ -173,11 +178,13 @@ class MethodFolds {
       all_axxb.Add(axxb_[i]);
     }
     std::vector<Rigid> folds_x, folds_z;
+    std::vector<double> folds_scale;
     for (const std::optional<Estimate>& e : fold_) {
       if (!e) continue;
       ++out_.folds_solved;
       folds_x.push_back(e->tool_from_cam);
       folds_z.push_back(*e->base_from_target);
+      if (e->board_scale) folds_scale.push_back(*e->board_scale);
     }
     out_.axzb = all_axzb.Finish();
     out_.axxb = all_axxb.Finish();
@@ -187,6 +194,14 @@ class MethodFolds {
       u.tool_from_cam = JackknifeCovariance(job_.full.tool_from_cam, folds_x);
       if (job_.full.base_from_target) {
         u.base_from_target = JackknifeCovariance(*job_.full.base_from_target, folds_z);
+      }
+      // The fitted board scale's: (n - 1) / n times the folds' spread.
+      if (job_.full.board_scale && folds_scale.size() == folds_x.size()) {
+        const double n = static_cast<double>(folds_scale.size());
+        double mean = 0, squares = 0;
+        for (double v : folds_scale) mean += v / n;
+        for (double v : folds_scale) squares += (v - mean) * (v - mean);
+        u.board_scale_variance = (n - 1) / n * squares;
       }
       out_.jackknife = u;
     }

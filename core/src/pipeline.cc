@@ -389,7 +389,10 @@ MethodResult SolveMethodOrThrow(const std::string& name, const Problem& problem,
     }
   }
   if (!estimate.base_from_target) {
-    estimate.base_from_target = AverageBaseFromTarget(problem, estimate.tool_from_cam);
+    // With a fitted board scale, the camera poses of the board it found.
+    estimate.base_from_target = AverageBaseFromTarget(
+        estimate.board_scale ? ScaleBoard(problem, *estimate.board_scale) : problem,
+        estimate.tool_from_cam);
   }
   r.estimate = estimate;
   r.status = MethodStatus::kOk;
@@ -424,9 +427,14 @@ MethodResult RunMethod(const std::string& name, const Problem& problem,
   const Estimate& estimate = *r.estimate;
   // A method that refined the camera is scored with its own camera: the raw
   // corners undistorted again by it (pose metrics use the same B_i as all).
-  const Problem scored =
-      estimate.refined_camera ? WithCamera(problem, *estimate.refined_camera) : Problem();
-  const Problem& p = estimate.refined_camera ? scored : problem;
+  // A method that fitted the board scale is scored on the board it found.
+  const bool rescored = estimate.refined_camera || estimate.board_scale;
+  Problem scored;
+  if (rescored) {
+    scored = estimate.refined_camera ? WithCamera(problem, *estimate.refined_camera) : problem;
+    if (estimate.board_scale) scored = ScaleBoard(scored, *estimate.board_scale);
+  }
+  const Problem& p = rescored ? scored : problem;
   r.metrics_axxb = MetricsAXXB(p, estimate.tool_from_cam);
   r.metrics_axzb = MetricsAXZB(p, estimate.tool_from_cam, *estimate.base_from_target);
   r.view_rrmse_px = PerViewRrmse(p, r.form, estimate.tool_from_cam, *estimate.base_from_target);
