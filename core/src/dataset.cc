@@ -540,9 +540,11 @@ BoardSpec ReadBoard(const ManifestReader& rd, const YAML::Node& board) {
   // Every board key first, so that a misspelt 'type' is named as such; then
   // the keys of the board's type.
   const std::map<BoardType, std::vector<std::string>> keys{
-      {BoardType::kChessboard, {"type", "inner_corners", "square_size"}},
-      {BoardType::kCharuco, {"type", "squares", "square_size", "marker_size", "dictionary"}},
-      {BoardType::kAprilTag, {"type", "family", "tags", "tag_size", "tag_spacing", "first_id"}}};
+      {BoardType::kChessboard, {"type", "inner_corners", "square_size", "fit_scale"}},
+      {BoardType::kCharuco,
+       {"type", "squares", "square_size", "marker_size", "dictionary", "fit_scale"}},
+      {BoardType::kAprilTag,
+       {"type", "family", "tags", "tag_size", "tag_spacing", "first_id", "fit_scale"}}};
   std::vector<std::string> all;
   for (const auto& [t, k] : keys)
     for (const std::string& key : k)
@@ -571,7 +573,25 @@ BoardSpec ReadBoard(const ManifestReader& rd, const YAML::Node& board) {
     const BoardProblem p = GridProblem(b);
     if (!p.field.empty()) rd.Fail(p.field, p.what);
   };
-  auto number = [&](const std::string& key) { return rd.Number(get(key, true), "board." + key); };
+  auto number = [&](const std::string& key) {
+    const YAML::Node node = get(key, true);
+    if (node.IsScalar() && node.as<std::string>() == "fit") {
+      rd.Fail("board." + key,
+              "'fit' needs the nominal size as well (the board's pose in each image is found "
+              "with it): give the size as printed or measured, in metres, and 'fit_scale: "
+              "true' in the board block, e.g. " +
+                  key + ": 0.025 and fit_scale: true");
+    }
+    return rd.Number(node, "board." + key);
+  };
+  const YAML::Node fit_scale = get("fit_scale", false);
+  if (given(fit_scale)) {
+    const std::string text = rd.String(fit_scale, "board.fit_scale");
+    if (text != "true" && text != "false") {
+      rd.Fail("board.fit_scale", "expected true or false, got '" + text + "'");
+    }
+    b.fit_scale = text == "true";
+  }
   switch (b.type) {
     case BoardType::kChessboard:
       grid("inner_corners");
@@ -1167,6 +1187,7 @@ Dataset LoadDataset(const std::string& given_path) {
                                 " megapixels (give the width and height in pixels)");
     }
     d.board = ReadBoard(rd, rd.Get(root, "", "board", true));
+    d.fit_board_scale = d.board->fit_scale;
     if (d.image_files.size() != d.base_from_tool.size()) {
       rd.Fail("images", std::to_string(d.image_files.size()) + " images but " +
                             std::to_string(d.base_from_tool.size()) + " robot poses in " +
@@ -1245,6 +1266,7 @@ void EmitBoard(YAML::Emitter& out, const BoardSpec& b) {
       out << YAML::Key << "first_id" << YAML::Value << b.first_id;
       break;
   }
+  if (b.fit_scale) out << YAML::Key << "fit_scale" << YAML::Value << true;
   out << YAML::EndMap;
 }
 

@@ -36,7 +36,9 @@ struct CalibrationOptions {
   // leave the problem before the solves. Its threads follow prepare.threads.
   bool screen_outliers = true;
   // The methods to run; RunOptions as RunMethods takes them (its
-  // solver.robot_noise_inverse is set from the dataset's setup).
+  // solver.robot_noise_inverse is set from the dataset's setup, and its
+  // solver.fit_board_scale from Dataset::fit_board_scale: the manifest's
+  // board.fit_scale or calibrate --fit-board-scale).
   std::vector<std::string> methods;
   RunOptions run;
   // The methods are "all" registered ones: visp.handeye, whose solve time

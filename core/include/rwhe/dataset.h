@@ -69,6 +69,10 @@ struct BoardSpec {
   double tag_size = 0.0;
   double tag_spacing = 0.0;  // metres: gap between the detected squares of neighbours
   int first_id = 0;          // the id of the tag at column 0, row 0
+  // The manifest's `fit_scale: true`: the sizes above are nominal, and the
+  // board's true scale s (true size = s x nominal) is fitted by the methods
+  // that can (Dataset::fit_board_scale).
+  bool fit_scale = false;
 
   // Target-frame coordinates of corner `id` (0 <= id < NumCorners()).
   Vec3 CornerPoint(int id) const;
@@ -211,6 +215,11 @@ struct Dataset {
   // Known intrinsics (the manifest's `camera:` block, or SetKnownCamera):
   // Zhang calibration is skipped. Its width/height equal image_width/height.
   std::optional<KnownCamera> camera;
+  // The board's scale is one more unknown of the iterative methods (a board
+  // printed at another scale, a size measured wrongly): the manifest's
+  // board.fit_scale, or calibrate --fit-board-scale. The views' checks must
+  // then not refuse a scale error the fit absorbs.
+  bool fit_board_scale = false;
 
   bool HasImages() const { return !image_files.empty(); }
   size_t NumViews() const { return base_from_tool.size(); }
