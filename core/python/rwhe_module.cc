@@ -13,6 +13,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -341,6 +342,20 @@ py::dict ResultDict(const rwhe::MethodResult& r, const rwhe::Problem& problem, r
   py::object sigma = py::none();
   if (r.uncertainty) sigma = UncertaintyDict(r.uncertainty)["sigma"];
   d["sigma"] = sigma;
+  // The fitted board scale (the manifest's board.fit_scale): true size =
+  // value x the manifest's; None when not fitted.
+  py::object board_scale = py::none();
+  if (r.estimate && r.estimate->board_scale) {
+    double variance = std::nan("");
+    for (const auto* u : {&r.uncertainty, &r.uncertainty_jacobian}) {
+      if (*u && (*u)->board_scale_variance) {
+        variance = *(*u)->board_scale_variance;
+        break;
+      }
+    }
+    board_scale = py::dict("value"_a = *r.estimate->board_scale, "sigma"_a = std::sqrt(variance));
+  }
+  d["board_scale"] = board_scale;
   return d;
 }
 

@@ -47,7 +47,7 @@ int Run(int argc, char** argv) {
   int max_iterations = rwhe::SolverOptions().max_iterations;
   double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
   std::string corner_refine = "model";
-  bool keep_all_views = false, no_holdout = false, timings = false;
+  bool keep_all_views = false, no_holdout = false, timings = false, fit_board_scale = false;
   int folds = 10;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string ros_path, frames_spec, export_method, report_dir;
@@ -78,6 +78,10 @@ int Run(int argc, char** argv) {
                  "chessboard: final sub-pixel step, model (a blurred X-junction fitted to each "
                  "corner, default) or cornersubpix (cv::cornerSubPix alone)")
       ->check(CLI::IsMember({"model", "cornersubpix"}));
+  app.add_flag("--fit-board-scale", fit_board_scale,
+               "fit the board's scale s (true size = s x the manifest's; a board printed at "
+               "another scale, a square size measured wrongly) with the iterative methods, "
+               "reported with its 1-sigma; the same as board.fit_scale: true in the manifest");
   app.add_flag(
       "--keep-all-views", keep_all_views,
       "do not drop the views that do not fit the others (outlier screening: each view "
@@ -145,6 +149,7 @@ int Run(int argc, char** argv) {
   const auto load_start = rwhe_tools::StageTimer::Clock::now();
   rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   if (!intrinsics.empty()) rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics));
+  if (fit_board_scale) dataset.fit_board_scale = true;
   std::vector<std::pair<std::string, std::string>> inputs = rwhe::DatasetInputs(dataset);
   inputs.emplace_back("--intrinsics file", intrinsics);
   rwhe::CheckOutputIsNotInput("--json", json_path, inputs);

@@ -23,6 +23,26 @@ json MetricsJson(const rwhe::Metrics& m) {
   return j;
 }
 
+namespace {
+
+// The 1-sigma of a fitted board scale: from the result's error bars, else
+// its Jacobian's (the jackknife may not have it); NaN without either.
+double BoardScaleSigma(const rwhe::MethodResult& r) {
+  for (const std::optional<rwhe::Uncertainty>* u : {&r.uncertainty, &r.uncertainty_jacobian}) {
+    if (*u && (*u)->board_scale_variance) return std::sqrt(*(*u)->board_scale_variance);
+  }
+  return rwhe::kNaN;
+}
+
+// "1.02998 +- 0.00012", or "1.02998" without a sigma.
+std::string BoardScaleText(const rwhe::MethodResult& r) {
+  const double sigma = BoardScaleSigma(r);
+  return rwhe_tools::Fixed(*r.estimate->board_scale, 5) +
+         (std::isfinite(sigma) ? " +- " + rwhe_tools::Fixed(sigma, 5) : "");
+}
+
+}  // namespace
+
 void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth, int recommended) {
   std::printf("  %-20s %-5s %-7s", "method", "form", "status");
   for (const rwhe::MetricField& f : rwhe::MetricFields()) {
@@ -47,6 +67,15 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth, 
       "  (metrics in each method's own form; cv: held-out AXZB error at the board's "
       "corners, each view predicted through the robot by a solve without it; "
       "* recommended)\n");
+  bool scale_header = false;
+  for (const rwhe::MethodResult& r : results) {
+    if (!r.estimate || !r.estimate->board_scale) continue;
+    if (!scale_header) {
+      std::printf("  board scale s fitted (true size = s x the manifest's; 1-sigma):\n");
+      scale_header = true;
+    }
+    std::printf("    %-20s %s\n", r.method.c_str(), BoardScaleText(r).c_str());
+  }
   for (const rwhe::MethodResult& r : results) {
     if (r.status != rwhe::MethodStatus::kOk)
       std::printf("  %s: %s: %s\n", r.method.c_str(), rwhe::MethodStatusName(r.status),
@@ -115,6 +144,9 @@ void PrintRecommendation(const std::vector<rwhe::MethodResult>& results,
         "  (its Jacobian, which sees the pixels' spread alone, would give X +- %s mm, "
         "%s deg)\n",
         Triple(s.tail<3>(), 3).c_str(), Triple(s.head<3>(), 4).c_str());
+  }
+  if (r.estimate->board_scale) {
+    std::printf("  board scale: %s (true size = s x the manifest's)\n", BoardScaleText(r).c_str());
   }
   PrintPose(hand_eye + " (X)", r.estimate->tool_from_cam,
             u ? std::optional<rwhe::Mat6>(u->tool_from_cam) : std::nullopt);
@@ -387,6 +419,12 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
       e["termination"] = rwhe::TerminationName(r.summary.termination);
       e["termination_reason"] = r.summary.reason;
     }
+    // The fitted board scale (true size = value x the manifest's), null when
+    // not fitted (the fit off, or a closed form).
+    e["board_scale"] =
+        r.estimate && r.estimate->board_scale
+            ? json{{"value", *r.estimate->board_scale}, {"sigma", NumberOrNull(BoardScaleSigma(r))}}
+            : json(nullptr);
     if (r.estimate && r.estimate->refined_camera) {
       const rwhe::Camera& cam = *r.estimate->refined_camera;
       e["refined_intrinsics"] = {{"K", Matrix3Json(cam.K)}, {"dist", cam.dist}};
