@@ -35,8 +35,9 @@ Calibration CalibrateDataset(const Dataset& dataset, const CalibrationOptions& o
   // Robot noise is in the file's base_from_tool; eye-to-hand solvers see its inverse.
   run.solver.robot_noise_inverse = dataset.setup == Setup::kEyeToHand;
   // The board's scale as one more unknown (ceres.*; the closed forms solve
-  // at the manifest's size and seed them).
-  run.solver.fit_board_scale = dataset.fit_board_scale;
+  // at the manifest's size and seed them). Dataset::fit_board_scale is the
+  // switch PrepareProblem sees too; a caller's run.solver setting stands.
+  run.solver.fit_board_scale = run.solver.fit_board_scale || dataset.fit_board_scale;
   c.results = RunMethods(c.methods, c.data.problem, dataset.ground_truth, run, progress);
   c.recommendation = Recommend(c.results, c.data.problem.HasPixels());
   return c;
