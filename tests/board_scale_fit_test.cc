@@ -43,11 +43,23 @@ Problem MisprintedProblem(double true_scale, uint64_t seed, int views = 12) {
 }
 
 const std::vector<std::string> kMethods = {"ceres.xc1", "ceres.zc2_block", "ceres.rx", "ceres.rp1"};
+// Every ceres method; the reprojection kind see the board in every corner.
+const std::vector<std::string> kAllCeres = {
+    "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2", "ceres.xc1_block",
+    "ceres.xc2_block", "ceres.zc1_block", "ceres.zc2_block", "ceres.rx",  "ceres.rp1",
+    "ceres.rz",        "ceres.rp1k",      "ceres.rp1_ml"};
+bool IsReprojection(const std::string& method) {
+  for (const char* name : {"ceres.rx", "ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml"}) {
+    if (method == name) return true;
+  }
+  return false;
+}
 
-std::vector<MethodResult> Solve(const Problem& problem, bool fit) {
+std::vector<MethodResult> Solve(const Problem& problem, bool fit,
+                                const std::vector<std::string>& methods = kMethods) {
   RunOptions run;
   run.solver.fit_board_scale = fit;
-  return RunMethods(kMethods, problem, std::nullopt, run);
+  return RunMethods(methods, problem, std::nullopt, run);
 }
 
 double ScaleSigma(const MethodResult& r) {
@@ -125,18 +137,21 @@ TEST_CASE("a board printed 3% too large is recovered to 0.1%, a true board stays
   // (their sigma about 2e-4). The pose methods see it only through the PnP
   // translations, whose depth is the least certain part of a board pose:
   // zc2_block's sigma is about 1.7e-3, and it lands within 4 of them;
-  // xc1 (n(E), no error bars of its own) within 0.5%.
+  // the n(E) methods (no error bars of their own) within 0.5%.
   for (const double truth : {1.03, 1.0}) {
-    const std::vector<MethodResult> results = Solve(MisprintedProblem(truth, 11), true);
+    const std::vector<MethodResult> results = Solve(MisprintedProblem(truth, 11), true, kAllCeres);
     for (const MethodResult& r : results) {
       INFO(r.method << " " << r.message);
       REQUIRE(r.status == MethodStatus::kOk);
       REQUIRE(r.estimate->board_scale);
       const double s = *r.estimate->board_scale;
       const double sigma = ScaleSigma(r);
-      const bool reprojection = r.method == "ceres.rx" || r.method == "ceres.rp1";
+      const bool reprojection = IsReprojection(r.method);
       CHECK(std::abs(s / truth - 1.0) < (reprojection ? 1e-3 : 5e-3));
-      if (r.method != "ceres.xc1") {  // n(E) methods have no Jacobian error bars
+      // n(E) methods have no Jacobian error bars; rp1_ml's are whitened by
+      // the study's robot noise prior, which these exact robot poses lack.
+      const bool nE = r.method.find("_block") == std::string::npos && !reprojection;
+      if (!nE && r.method != "ceres.rp1_ml") {
         REQUIRE(std::isfinite(sigma));
         CHECK(sigma < (reprojection ? 5e-4 : 3e-3));
         CHECK(std::abs(s - truth) < 4 * sigma);
