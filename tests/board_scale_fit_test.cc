@@ -11,6 +11,7 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -254,5 +255,28 @@ TEST_CASE("board.fit_scale in the manifest, and square_size: fit refused with th
     REQUIRE(dataset.ground_truth);
     CHECK(rwhe_test::TranslationError(r.estimate->tool_from_cam,
                                       dataset.ground_truth->tool_from_cam) < 1e-3);
+  }
+
+  SECTION("calibrate --fit-board-scale: the table, the recommendation and --json") {
+    const std::string manifest_path = write("square_size: 0.0291");
+    const std::string json_path = dir + "/out.json";
+    const rwhe_test::ToolRun run =
+        rwhe_test::RunTool(RWHE_CALIBRATE, "--dataset " + manifest_path +
+                                               " --methods rwhe.shah,ceres.rp1 --no-holdout "
+                                               "--quiet --fit-board-scale --json " +
+                                               json_path);
+    INFO(run.out << run.err);
+    REQUIRE(run.code == 0);
+    CHECK(run.out.find("board scale s fitted") != std::string::npos);
+    CHECK(run.out.find("board scale: 1.0309") != std::string::npos);
+    const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path));
+    const nlohmann::json& results = j["results"];
+    REQUIRE(results.size() == 2);
+    CHECK(results[0]["board_scale"].is_null());  // rwhe.shah: a closed form
+    const nlohmann::json& scale = results[1]["board_scale"];
+    REQUIRE(scale.is_object());
+    CHECK(std::abs(scale["value"].get<double>() / (0.03 / 0.0291) - 1.0) < 1e-3);
+    CHECK(scale["sigma"].get<double>() > 0);
+    CHECK(scale["sigma"].get<double>() < 1e-3);
   }
 }
