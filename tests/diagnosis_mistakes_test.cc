@@ -61,17 +61,6 @@ std::string PrepareError(const Dataset& d, const PrepareOptions& o = PrepareOpti
   return "";
 }
 
-// The problem of a shipped dataset before the checks, detected once.
-const Problem& Unchecked(const std::string& name) {
-  static std::map<std::string, Problem> cache;
-  auto it = cache.find(name);
-  if (it != cache.end()) return it->second;
-  PrepareOptions o;
-  o.check_consistency = false;
-  o.intrinsics_sensitivity = false;
-  return cache.emplace(name, PrepareProblem(LoadDataset(Shipped(name)), o).problem).first->second;
-}
-
 // A pose-only scene with a robot that is not perfect (0.3 mm and 0.02 deg
 // per pose, a camera 0.3 mm), as a real arm and board give it.
 Problem NoisyScene(int views, uint64_t seed) {
@@ -172,7 +161,7 @@ TEST_CASE("board scale: 2.5% off drops no view and warns with the estimate",
 TEST_CASE("order: images and poses a line apart, swapped, or given twice name the fix",
           "[consistency][diagnosis][order]") {
   const Dataset shipped = LoadDataset(Shipped("sim_chessboard"));
-  const Problem& clean = Unchecked("sim_chessboard");
+  const Problem& clean = rwhe_test::UncheckedProblem(Shipped("sim_chessboard"));
   REQUIRE(clean.views.size() == 12);
   const ConsistencyOptions consistency;
   const MotionCheckOptions options;

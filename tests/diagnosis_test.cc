@@ -24,17 +24,6 @@ std::string Shipped(const std::string& name) {
   return std::string(RWHE_SOURCE_DIR) + "/datasets/" + name + "/dataset.yaml";
 }
 
-// The problem of a dataset before the consistency check, detected once.
-const Problem& Unchecked(const std::string& manifest) {
-  static std::map<std::string, Problem> cache;
-  auto it = cache.find(manifest);
-  if (it != cache.end()) return it->second;
-  PrepareOptions o;
-  o.check_consistency = false;
-  o.intrinsics_sensitivity = false;
-  return cache.emplace(manifest, PrepareProblem(LoadDataset(manifest), o).problem).first->second;
-}
-
 // A copy of a shipped image dataset in a temp dir: the manifest with each
 // `edits` key's line replaced (and the images by absolute path), the pose
 // file rewritten by `poses` when given. Returns the manifest's path.
@@ -133,7 +122,7 @@ TEST_CASE("diagnosis: robot poses given in the wrong frame name robot_poses.fram
   std::ofstream(manifest) << text;
   const Dataset d = LoadDataset(manifest);
   // The loader inverted the poses: the problem PrepareProblem would see.
-  const Problem p = Transformed(Unchecked(Shipped("sim_chessboard")), true, 1.0);
+  const Problem p = Transformed(rwhe_test::UncheckedProblem(Shipped("sim_chessboard")), true, 1.0);
   const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
   INFO(diag.message);
   CHECK(diag.inconsistent);
@@ -153,7 +142,8 @@ TEST_CASE("diagnosis: units: mm on metre data names robot_poses.units", "[consis
   const std::string text = Replace(rwhe_test::ReadFile(manifest), "units: m", "units: mm");
   std::ofstream(manifest) << text;
   const Dataset d = LoadDataset(manifest);
-  const Problem p = Transformed(Unchecked(Shipped("sim_chessboard")), false, 1e-3);
+  const Problem p =
+      Transformed(rwhe_test::UncheckedProblem(Shipped("sim_chessboard")), false, 1e-3);
   const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
   INFO(diag.message);
   CHECK(diag.inconsistent);
@@ -184,7 +174,7 @@ TEST_CASE("diagnosis: eye-to-hand data given as eye_in_hand name the setup", "[c
   const Dataset d = LoadDataset(manifest);
   REQUIRE(d.setup == Setup::kEyeInHand);
   // The shipped problem has A_i = tool_from_base_i; as eye_in_hand it would not.
-  const Problem p = Transformed(Unchecked(Shipped("sim_eye_to_hand")), true, 1.0);
+  const Problem p = Transformed(rwhe_test::UncheckedProblem(Shipped("sim_eye_to_hand")), true, 1.0);
   const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
   INFO(diag.message);
   CHECK(diag.fix == "setup");
@@ -200,7 +190,8 @@ TEST_CASE("diagnosis: eye-to-hand data given as eye_in_hand name the setup", "[c
   std::ofstream(manifest2) << text;
   const Dataset d2 = LoadDataset(manifest2);
   const Diagnosis diag2 = DiagnoseMotions(
-      d2, Transformed(Unchecked(Shipped("sim_chessboard")), true, 1.0), ConsistencyOptions());
+      d2, Transformed(rwhe_test::UncheckedProblem(Shipped("sim_chessboard")), true, 1.0),
+      ConsistencyOptions());
   INFO(diag2.message);
   CHECK(diag2.fix == "setup");
   CHECK_THAT(diag2.message, Catch::Contains("set setup: eye_in_hand"));
@@ -210,7 +201,7 @@ TEST_CASE("diagnosis: eye-to-hand data given as eye_in_hand name the setup", "[c
 
 TEST_CASE("diagnosis: misaligned poses are not explained by any usual mistake", "[consistency]") {
   const Dataset d = LoadDataset(Shipped("sim_chessboard"));
-  Problem p = Unchecked(Shipped("sim_chessboard"));
+  Problem p = rwhe_test::UncheckedProblem(Shipped("sim_chessboard"));
   CHECK_FALSE(DiagnoseMotions(d, p, ConsistencyOptions()).inconsistent);
   // Images shifted by 5 against the poses.
   std::vector<Rigid> a;
@@ -225,7 +216,7 @@ TEST_CASE("diagnosis: misaligned poses are not explained by any usual mistake", 
 }
 
 TEST_CASE("few views broken: one robot pose off by 2 cm is dropped by name", "[consistency]") {
-  const Problem& clean = Unchecked(Shipped("sim_chessboard"));
+  const Problem& clean = rwhe_test::UncheckedProblem(Shipped("sim_chessboard"));
   REQUIRE(clean.views.size() == 12);
   CHECK(FewViewsDropped(clean).empty());
   for (size_t v : {size_t(0), size_t(4), size_t(11)}) {
@@ -256,7 +247,7 @@ TEST_CASE("kuka_1: wrong frame diagnosed, a 2 cm pose error dropped, clean data 
   if (!rwhe_test::RequireShared("kuka_1")) return;
   const std::string manifest = rwhe_test::SharedDataset("kuka_1");
   const Dataset d = LoadDataset(manifest);
-  const Problem& clean = Unchecked(manifest);
+  const Problem& clean = rwhe_test::UncheckedProblem(manifest);
   REQUIRE(clean.views.size() == 30);
   CHECK_FALSE(DiagnoseMotions(d, clean, ConsistencyOptions()).inconsistent);
   CHECK(FewViewsDropped(clean).empty());
@@ -294,7 +285,7 @@ TEST_CASE("diagnosis: quaternions in the other order name robot_poses.format", "
   REQUIRE(d.robot_pose_format == PoseFormat::kXyzQuatXyzw);
   // The same images as the shipped set, so its detections serve; the robot
   // poses are the misread ones.
-  Problem p = Unchecked(Shipped("sim_chessboard"));
+  Problem p = rwhe_test::UncheckedProblem(Shipped("sim_chessboard"));
   for (View& v : p.views) v.base_from_tool = d.base_from_tool[v.dataset_index];
   const Diagnosis diag = DiagnoseMotions(d, p, ConsistencyOptions());
   INFO(diag.message);

@@ -9,14 +9,27 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <random>
 #include <sstream>
 
+#include "rwhe/pipeline.h"
 #include "rwhe/solver.h"
 
 namespace fs = std::filesystem;
 
 namespace rwhe_test {
+
+const rwhe::Problem& UncheckedProblem(const std::string& manifest) {
+  static std::map<std::string, rwhe::Problem> cache;
+  auto it = cache.find(manifest);
+  if (it != cache.end()) return it->second;
+  rwhe::PrepareOptions o;
+  o.check_consistency = false;
+  o.intrinsics_sensitivity = false;
+  return cache.emplace(manifest, rwhe::PrepareProblem(rwhe::LoadDataset(manifest), o).problem)
+      .first->second;
+}
 
 std::string SharedDataset(const std::string& name) {
   const char* env = std::getenv("RWHE_SHARED_DIR");

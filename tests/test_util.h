@@ -35,6 +35,11 @@ std::vector<std::string> ProjectSolvers();
 // AprilTag tag36h11 4x3 tags of 50 mm, 15 mm apart.
 rwhe::BoardSpec TestBoard(const std::string& type);
 
+// The problem PrepareProblem builds from a manifest before the consistency
+// checks (no view dropped, no intrinsics sensitivity), detected once per
+// manifest for the whole test run.
+const rwhe::Problem& UncheckedProblem(const std::string& manifest);
+
 // One line of a pose file: the row-major 4x4 matrix, full precision.
 std::string PoseLine(const rwhe::Rigid& a_from_b);
 // Writes a pose-only dataset (robot.txt, cam.txt, dataset.yaml) of the

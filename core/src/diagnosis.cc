@@ -77,7 +77,8 @@ std::string ScaleMessage(const Dataset& d, const ScaleFit& fit) {
     << Metres(given) << "): the camera's translations are " << times
     << " the robot's: measure a printed " << (tags ? "tag" : "square") << " and set " << field
     << " " << Metres(given / f) << also << " in " << d.manifest_path
-    << ", or calibrate --fit-board-scale for a board printed at an unknown scale";
+    << ", or, for a board printed at an unknown scale, let the methods fit it: board.fit_scale: "
+       "true (calibrate --fit-board-scale)";
   return m.str();
 }
 
