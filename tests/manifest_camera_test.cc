@@ -121,7 +121,14 @@ TEST_CASE("SetKnownCamera (--intrinsics) checks the size against image_size", "[
                     "describes a 1280x720 camera but image_size is 640x480", "another resolution");
   CHECK(d.camera->camera.fx() == 600);  // the manifest's block is left as it was
 
-  kc.camera.width = kc.camera.height = 0;  // a file without a size takes image_size
+  // A file without a size takes image_size, and is checked at it: this K of
+  // 1280x720 images puts the principal point outside 640x480 ones.
+  kc.camera.width = kc.camera.height = 0;
+  CHECK_INPUT_ERROR(SetKnownCamera(&d, kc), "calib/camera.yaml",
+                    "unusable camera for 640x480 images", "principal point", "(640.0, 360.0)",
+                    "outside the 640x480 image");
+  kc.camera.K(0, 2) = 320;
+  kc.camera.K(1, 2) = 240;
   SetKnownCamera(&d, kc);
   REQUIRE(d.camera.has_value());
   CHECK(d.camera->camera.fx() == 1000);

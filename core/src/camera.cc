@@ -1,6 +1,9 @@
 #include "rwhe/camera.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 namespace rwhe {
 
@@ -36,6 +39,25 @@ Vec2 DistortWithJacobian(const std::vector<double>& d, const Vec2& p, Eigen::Mat
   }
   return out;
 }
+
+// The radial part of the distortion as a map of the undistorted normalised
+// radius: r_d = r (1 + k1 r^2 + k2 r^4 + k3 r^6) / (1 + k4 r^2 + k5 r^4 + k6 r^6).
+double RadialMap(const std::vector<double>& d, double r) {
+  auto c = [&](size_t i) { return i < d.size() ? d[i] : 0.0; };
+  const double r2 = r * r;
+  const double num = 1 + r2 * (c(0) + r2 * (c(1) + r2 * c(4)));
+  const double den = d.size() > 5 ? 1 + r2 * (c(5) + r2 * (c(6) + r2 * c(7))) : 1.0;
+  if (!(den > 0)) return kNaN;  // the rational model's pole: no image beyond it
+  return r * num / den;
+}
+
+std::string Num(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string Size(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
 }  // namespace
 
@@ -108,6 +130,100 @@ std::string Camera::Check() const {
         }
       }
     }
+  }
+  return "";
+}
+
+std::string Camera::CheckImage(bool* distortion) const {
+  if (distortion) *distortion = false;
+  if (std::string why = CheckModel(); !why.empty()) return why;
+  const double w = width, h = height;
+  const std::string size = Size(width, height);
+  // Focal lengths: in pixels, of a real lens.
+  const double fov_x = 2 * std::atan(w / (2 * fx())) * 180 / M_PI;
+  const double fov_y = 2 * std::atan(h / (2 * fy())) * 180 / M_PI;
+  const std::string fxfy = "fx " + Num(fx(), 1) + " fy " + Num(fy(), 1) + " px";
+  if (fov_x > 170 || fov_y > 170) {
+    return "the focal lengths " + fxfy + " give a field of view of " +
+           Num(std::max(fov_x, fov_y), 1) + " deg on the " + size +
+           " image, which a lens of OpenCV's model cannot have: focal lengths are in pixels (about "
+           "the image width for a normal lens; millimetres divided by the pixel pitch in mm)";
+  }
+  if (fov_x < 0.5 || fov_y < 0.5) {
+    return "the focal lengths " + fxfy + " give a field of view of " +
+           Num(std::min(fov_x, fov_y), 3) + " deg on the " + size +
+           " image, narrower than any lens a board can be calibrated with: check fx and fy "
+           "(K[0][0], K[1][1]; in pixels, about the image width for a normal lens)";
+  }
+  if (fx() / fy() > 2.5 || fy() / fx() > 2.5) {
+    return "fx " + Num(fx(), 1) + " and fy " + Num(fy(), 1) + " px differ by a factor of " +
+           Num(std::max(fx() / fy(), fy() / fx()), 2) +
+           ", where a camera's pixels are square to within a few percent: check fx and fy "
+           "(K[0][0], K[1][1])";
+  }
+  // The principal point: inside the image and off its border.
+  const double off_x = std::abs(cx() - 0.5 * (w - 1)) / w;
+  const double off_y = std::abs(cy() - 0.5 * (h - 1)) / h;
+  if (off_x > 0.45 || off_y > 0.45) {
+    const bool outside = cx() < -0.5 || cx() > w - 0.5 || cy() < -0.5 || cy() > h - 0.5;
+    std::string why = "the principal point (cx, cy) = (" + Num(cx(), 1) + ", " + Num(cy(), 1) +
+                      ") lies " + (outside ? "outside the " : "on the border of the ") + size +
+                      " image (its centre is (" + Num(0.5 * (w - 1), 1) + ", " +
+                      Num(0.5 * (h - 1), 1) + ")): ";
+    // A K of another resolution: one factor s that puts the principal
+    // point at the centre of both axes.
+    const double sx = 0.5 * w / (cx() + 0.5), sy = 0.5 * h / (cy() + 0.5);
+    if (sx > 0 && sy > 0 && std::abs(sx / sy - 1) < 0.05 && (sx < 0.8 || sx > 1.25)) {
+      // The principal point is near, not at, the centre: the factor is
+      // taken as the nearest of the usual ratios of resolutions.
+      double s = 0.5 * (sx + sy);
+      for (double nice : {0.25, 1 / 3.0, 0.5, 2 / 3.0, 0.75, 1.5, 2.0, 3.0, 4.0}) {
+        if (std::abs(s / nice - 1) < 0.12) s = nice;
+      }
+      const std::string other =
+          Size(static_cast<int>(std::lround(w / s)), static_cast<int>(std::lround(h / s)));
+      return why + "this K is that of " + other +
+             " images (its principal point at their centre): the camera was calibrated at " +
+             other + ": calibrate at " + size + " or scale K by " + Num(s, 3) +
+             " (fx, fy, and cx + 0.5, cy + 0.5, times the factor)";
+    }
+    return why +
+           "a lens's principal point lies near the image centre: check cx and cy (K[0][2], "
+           "K[1][2]) and that K belongs to " +
+           size + " images";
+  }
+  // The radial distortion: r -> r_d strictly increasing until r_d reaches
+  // the farthest corner of the image (pixel borders at -0.5 and w - 0.5).
+  double corner = 0;  // distorted normalised radius of the farthest corner
+  for (double u : {-0.5, w - 0.5})
+    for (double v : {-0.5, h - 0.5})
+      corner = std::max(corner, std::hypot((u - cx()) / fx(), (v - cy()) / fy()));
+  const double step = corner / 2000;
+  double r = 0, rd = 0;
+  while (rd < corner) {
+    // Fine steps out to the corner's radius, then 0.1% of r (a strong
+    // barrel distortion reaches the corner only far out).
+    const double next_r = r + std::max(step, 1e-3 * r);
+    const double next_rd = RadialMap(dist, next_r);
+    if (!(next_rd > rd) || next_r > 100) {
+      if (distortion) *distortion = true;
+      std::string coeffs;
+      for (size_t i = 0; i < dist.size(); ++i) {
+        coeffs += (i ? ", " : "") + Num(dist[i], 6);
+      }
+      const std::string where =
+          next_r > 100 ? ""
+                       : " " + Num(rd * std::min(fx(), fy()), 0) + " px from the principal point";
+      return "the distortion [" + coeffs + "] folds over inside the " + size +
+             " image: its radial map r -> r_d (normalised) stops increasing at r_d = " +
+             Num(rd, 3) + where + ", short of the farthest corner's " + Num(corner, 3) + " (" +
+             Num(corner * std::min(fx(), fy()), 0) +
+             " px), so pixels beyond have no ray or two: coefficients fitted to a board that "
+             "never reached the image's edges; calibrate again with the board near the corners "
+             "too, or check that these coefficients belong to this camera";
+    }
+    r = next_r;
+    rd = next_rd;
   }
   return "";
 }

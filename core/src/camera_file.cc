@@ -93,6 +93,13 @@ std::string Str(double v) {
   return s.str();
 }
 
+std::string Factor(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
 // "3x3 matrix (9 numbers), got 3x2 (6 numbers)"
 std::string MatrixShapeError(int rows, int cols, size_t n) {
   return "expected a 3x3 matrix (9 numbers) [[fx, 0, cx], [0, fy, cy], [0, 0, 1]], got " +
@@ -127,6 +134,13 @@ void Validate(const Reader& rd, const Fields& f, const Camera& cam) {
   if (sized.width == 0) sized.width = 1;
   if (sized.height == 0) sized.height = 1;
   if (const std::string why = sized.CheckModel(); !why.empty()) rd.FailFile(why);
+  // A file that states its image size: the camera must be one of such images.
+  if (cam.width > 0 && cam.height > 0) {
+    bool in_dist = false;
+    if (const std::string why = cam.CheckImage(&in_dist); !why.empty()) {
+      rd.Fail(in_dist ? f.dist : f.matrix, why);
+    }
+  }
 }
 
 void NoteSize(KnownCamera* kc, const Fields& f) {
@@ -578,6 +592,45 @@ KnownCamera ReadVisp(const Reader& rd, const tinyxml2::XMLElement* root) {
 }
 
 }  // namespace
+
+std::string FitKnownCameraToImages(KnownCamera* kc, int width, int height, bool* distortion) {
+  if (distortion) *distortion = false;
+  Camera& cam = kc->camera;
+  const std::string have = std::to_string(width) + "x" + std::to_string(height);
+  if (cam.width == 0 && cam.height == 0) {
+    cam.width = width;
+    cam.height = height;
+    if (kc->format != "inline")
+      kc->notes.push_back("image size " + have + " taken from image_size");
+  } else if (cam.width != width || cam.height != height) {
+    const std::string own = std::to_string(cam.width) + "x" + std::to_string(cam.height);
+    const std::string why = "describes a " + own + " camera but image_size is " + have + ": ";
+    // Resized images: one factor for both axes, and K scaled by it a camera
+    // of these images.
+    const double sx = double(width) / cam.width, sy = double(height) / cam.height;
+    Camera scaled = cam;
+    scaled.width = width;
+    scaled.height = height;
+    scaled.K(0, 0) *= sx;
+    scaled.K(1, 1) *= sy;
+    scaled.K(0, 2) = (cam.cx() + 0.5) * sx - 0.5;
+    scaled.K(1, 2) = (cam.cy() + 0.5) * sy - 0.5;
+    if (std::abs(sx / sy - 1) < 0.01 && scaled.CheckImage().empty()) {
+      return why + "the camera was calibrated at " + own + ": calibrate at " + have +
+             " or, for images resized from " + own + ", scale K by " + Factor(sx) +
+             " (fx, fy, and cx + 0.5, cy + 0.5, times the factor)";
+    }
+    return why + "the intrinsics belong to another resolution; give the intrinsics calibrated at " +
+           have +
+           " (a K for another resolution is not valid here, and a resized or cropped "
+           "image needs its own K)";
+  }
+  std::string why = cam.CheckModel();
+  if (!why.empty()) return "unusable camera model: " + why;
+  why = cam.CheckImage(distortion);
+  if (!why.empty()) return "unusable camera for " + have + " images: " + why;
+  return "";
+}
 
 KnownCamera ReadCameraFile(const std::string& path) {
   const Reader rd(path);

@@ -280,27 +280,9 @@ std::vector<std::string> GlobImages(const ManifestReader& rd, const std::string&
   return files;
 }
 
-// Checks known intrinsics against an image size; a camera without a size
-// takes it. Returns "" or the reason (for the message after the source).
-std::string FitCameraToImages(KnownCamera* kc, int width, int height) {
-  Camera& cam = kc->camera;
-  const std::string have = std::to_string(width) + "x" + std::to_string(height);
-  if (cam.width == 0 && cam.height == 0) {
-    cam.width = width;
-    cam.height = height;
-    if (kc->format != "inline")
-      kc->notes.push_back("image size " + have + " taken from image_size");
-  } else if (cam.width != width || cam.height != height) {
-    return "describes a " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
-           " camera but image_size is " + have +
-           ": the intrinsics belong to another resolution; give the intrinsics calibrated at " +
-           have +
-           " (a K for another resolution is not valid here, and a resized or cropped "
-           "image needs its own K)";
-  }
-  const std::string why = cam.CheckModel();
-  if (!why.empty()) return "unusable camera model: " + why;
-  return "";
+// Checks known intrinsics against an image size (camera_file.h).
+std::string FitCameraToImages(KnownCamera* kc, int width, int height, bool* distortion = nullptr) {
+  return FitKnownCameraToImages(kc, width, height, distortion);
 }
 
 // The manifest's `camera:` block: inline K/dist or a camera file.
@@ -352,8 +334,9 @@ KnownCamera ReadCameraBlock(const ManifestReader& rd, const YAML::Node& node, co
       kc.camera.dist.push_back(rd.Number(dist[i], "camera.dist[" + std::to_string(i) + "]"));
     }
   }
-  const std::string why = FitCameraToImages(&kc, d.image_width, d.image_height);
-  if (!why.empty()) rd.Fail("camera.K", why);
+  bool in_dist = false;
+  const std::string why = FitCameraToImages(&kc, d.image_width, d.image_height, &in_dist);
+  if (!why.empty()) rd.Fail(in_dist ? "camera.dist" : "camera.K", why);
   return kc;
 }
 

@@ -44,6 +44,20 @@ struct Camera {
   // CheckModel, and a distortion that is one-to-one over the whole image
   // (the renderer needs one ray per pixel).
   std::string Check() const;
+  // CheckModel, and a camera that can have taken images of its width x
+  // height (what a known camera must pass before it is used):
+  //  - the principal point inside the image and off its border (within 45%
+  //    of the width and height from the centre); a K that would fit a
+  //    multiple of the size (a K of 1280x960 on 640x480 images) is named;
+  //  - focal lengths of a real lens: a horizontal and a vertical field of
+  //    view between 0.5 and 170 deg, and fx / fy between 0.4 and 2.5;
+  //  - a radial distortion map r -> r_d (normalised, undistorted to
+  //    distorted radius) strictly increasing out to the farthest image
+  //    corner, sampled numerically (a map that folds over gives two rays
+  //    for some pixels of the image and none for others).
+  // "" when it can; otherwise the reason and the fix, and *distortion tells
+  // whether the distortion coefficients (rather than K) are at fault.
+  std::string CheckImage(bool* distortion = nullptr) const;
 
   // Undistorted normalised (x/z, y/z) -> distorted normalised coordinates.
   Vec2 Distort(const Vec2& xy) const;

@@ -24,6 +24,15 @@ struct KnownCamera {
 // (camera_matrix: {rows, cols, data}, distortion_coefficients: {data},
 // image_width, image_height) and ViSP's camera XML (vpXmlParserCamera).
 // Throws rwhe::InputError naming the file and the field, and how to fix it.
+// A file that states its image size is checked at it (Camera::CheckImage).
 KnownCamera ReadCameraFile(const std::string& path);
+
+// A known camera against the images it is to be used on: a camera without a
+// size takes width x height; one of another size is refused (with, when its
+// K scaled to this size would be a camera of these images, the factor);
+// then Camera::CheckImage. Returns "" or the reason, to follow the camera's
+// source in a message; *distortion tells whether the distortion is at fault.
+std::string FitKnownCameraToImages(KnownCamera* kc, int width, int height,
+                                   bool* distortion = nullptr);
 
 }  // namespace rwhe
