@@ -136,32 +136,35 @@ std::vector<std::string> Weaknesses(const CameraCalibration& cal,
   return out;
 }
 
-// The Gauss-Newton covariance of Zhang's fit for the 9 intrinsics, with the
-// views' poses marginalised (Schur complement):
+// The Gauss-Newton covariance of Zhang's fit for the intrinsics (fx fy cx
+// cy and the distortion: k1 k2 p1 p2 k3, or the rational model's 8 terms
+// when the camera has them), with the views' poses marginalised (Schur
+// complement):
 //   S = U - sum_i W_i V_i^-1 W_i^T,  Cov = sigma^2 S^-1,
 // U, W_i, V_i the intrinsics, cross and pose blocks of J^T J, sigma^2 the
-// residual variance. Empty when a block is singular.
+// residual variance. n x n row-major (n = 9 or 12); empty when a block is
+// singular.
 std::vector<double> IntrinsicsCovariance(const std::vector<BoardView>& views, const Camera& camera,
                                          const std::vector<cv::Mat>& rvecs,
                                          const std::vector<cv::Mat>& tvecs) {
-  using Mat9 = Eigen::Matrix<double, 9, 9>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
-  Mat9 schur = Mat9::Zero();
+  std::vector<double> dist = camera.dist;
+  dist.resize(dist.size() > 5 ? 8 : 5, 0.0);
+  const int n_par = 4 + static_cast<int>(dist.size());
+  Eigen::MatrixXd schur = Eigen::MatrixXd::Zero(n_par, n_par);
   double rss = 0;
   size_t residuals = 0;
-  std::vector<double> dist = camera.dist;
-  dist.resize(5, 0.0);
   for (size_t v = 0; v < views.size(); ++v) {
     std::vector<cv::Point2d> projected;
-    cv::Mat jac;  // 2n x (3 rot, 3 t, 2 f, 2 c, 5 dist)
+    cv::Mat jac;  // 2n x (3 rot, 3 t, 2 f, 2 c, 5 or 8 dist)
     std::vector<cv::Point3d> object;
     for (const Vec3& p : views[v].target_points) object.emplace_back(p.x(), p.y(), p.z());
     cv::projectPoints(object, rvecs[v], tvecs[v], ToCv(camera.K), dist, projected, jac);
     const int n = static_cast<int>(projected.size());
-    Eigen::MatrixXd jp(2 * n, 6), jc(2 * n, 9);
+    Eigen::MatrixXd jp(2 * n, 6), jc(2 * n, n_par);
     for (int r = 0; r < 2 * n; ++r) {
       for (int c = 0; c < 6; ++c) jp(r, c) = jac.at<double>(r, c);
-      for (int c = 0; c < 9; ++c) jc(r, c) = jac.at<double>(r, 6 + c);
+      for (int c = 0; c < n_par; ++c) jc(r, c) = jac.at<double>(r, 6 + c);
     }
     for (int k = 0; k < n; ++k) {
       rss += std::pow(projected[k].x - views[v].raw_pixels[k].x(), 2) +
@@ -169,20 +172,20 @@ std::vector<double> IntrinsicsCovariance(const std::vector<BoardView>& views, co
     }
     residuals += 2 * n;
     const Mat6 vv = jp.transpose() * jp;
-    const Eigen::Matrix<double, 9, 6> w = jc.transpose() * jp;
+    const Eigen::MatrixXd w = jc.transpose() * jp;
     Eigen::LDLT<Mat6> ldlt(vv);
     if (ldlt.info() != Eigen::Success) return {};
     schur += jc.transpose() * jc - w * ldlt.solve(w.transpose());
   }
-  const double dof = static_cast<double>(residuals) - 9.0 - 6.0 * views.size();
+  const double dof = static_cast<double>(residuals) - n_par - 6.0 * views.size();
   if (dof <= 0) return {};
-  Eigen::FullPivLU<Mat9> lu(schur);
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(schur);
   if (!lu.isInvertible()) return {};
-  const Mat9 cov = (rss / dof) * lu.inverse();
+  const Eigen::MatrixXd cov = (rss / dof) * lu.inverse();
   if (!cov.allFinite()) return {};
-  std::vector<double> out(81);
-  for (int r = 0; r < 9; ++r)
-    for (int c = 0; c < 9; ++c) out[r * 9 + c] = cov(r, c);
+  std::vector<double> out(n_par * n_par);
+  for (int r = 0; r < n_par; ++r)
+    for (int c = 0; c < n_par; ++c) out[r * n_par + c] = cov(r, c);
   return out;
 }
 
@@ -272,6 +275,146 @@ CameraCalibration UseKnownCamera(const KnownCamera& known, const std::vector<Boa
                            "this camera, lens and resolution");
   }
   return cal;
+}
+
+namespace {
+
+// r_d - r of the radial distortion at the undistorted normalised radius r
+// (Camera's model), and its gradient with respect to k1 k2 k3.
+double RadialShift(const std::vector<double>& dist, double r, Eigen::Vector3d* grad = nullptr) {
+  std::vector<double> radial = dist;  // without p1 p2
+  for (size_t k = 2; k < 4 && k < radial.size(); ++k) radial[k] = 0;
+  const Camera c = Camera::Make(1, 1, 1, 1, 0, 0, radial);
+  const double rd = c.Distort(Vec2(r, 0)).x();
+  if (grad) {
+    const std::vector<double> d8 = c.Coefficients8();
+    const double r2 = r * r;
+    const double den = dist.size() > 5 ? 1 + r2 * (d8[5] + r2 * (d8[6] + r2 * d8[7])) : 1.0;
+    *grad = Eigen::Vector3d(r * r2, r * r2 * r2, r * r2 * r2 * r2) / den;
+  }
+  return rd - r;
+}
+
+std::string Px(double v) { return FixedText(v, std::abs(v) < 10 ? 2 : 1); }
+std::string Sigma(double v) { return FixedText(v, v < 1 ? 2 : 1); }
+
+}  // namespace
+
+void CheckKnownCamera(const std::vector<BoardView>& views, bool accept_inconsistent,
+                      CameraCalibration* cal) {
+  const Camera& given = cal->camera;
+  if (views.size() < 3 || given.width <= 0 || given.height <= 0) return;
+  std::vector<std::vector<cv::Point3f>> object_points;
+  std::vector<std::vector<cv::Point2f>> image_points;
+  for (const BoardView& v : views) {
+    object_points.push_back(ToCv(v.target_points));
+    image_points.push_back(ToCv(v.raw_pixels));
+  }
+  // One fit, started from the given camera, in its model (the rational one
+  // when it has 8 terms, else k1 k2 p1 p2 k3, as CalibrateFromViews).
+  const bool rational = given.dist.size() > 5;
+  std::vector<double> seed = given.dist;
+  seed.resize(rational ? 8 : 5, 0.0);
+  cv::Mat K(ToCv(given.K)), dist(seed, true);
+  std::vector<cv::Mat> rvecs, tvecs;
+  int flags = cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_USE_LU;
+  if (rational) flags |= cv::CALIB_RATIONAL_MODEL;
+  double rms = kNaN;
+  try {
+    rms = cv::calibrateCamera(object_points, image_points, cv::Size(given.width, given.height), K,
+                              dist, rvecs, tvecs, flags);
+  } catch (const cv::Exception&) {
+    rms = kNaN;
+  }
+  Camera refit = given;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) refit.K(r, c) = K.at<double>(r, c);
+  refit.dist.assign(dist.begin<double>(), dist.end<double>());
+  const std::vector<double> cov = std::isfinite(rms) && refit.CheckModel().empty()
+                                      ? IntrinsicsCovariance(views, refit, rvecs, tvecs)
+                                      : std::vector<double>();
+  if (cov.empty()) {
+    cal->notes.push_back(
+        "the known camera could not be checked against the views (their refit " +
+        std::string(std::isfinite(rms) ? "leaves some intrinsics undetermined" : "failed") + ")");
+    return;
+  }
+  const size_t n = refit.dist.size() + 4;
+  std::vector<double> sigma;
+  for (size_t k = 0; k < n; ++k) sigma.push_back(std::sqrt(cov[k * n + k]));
+  cal->refit = refit;
+  cal->refit_stddev = sigma;
+
+  // The rule: a quantity contradicts the views when it is both beyond 4 of
+  // the refit's sigmas and beyond a practical floor (the Gauss-Newton sigma
+  // sees only the corners' noise, not a detector's bias or the model's
+  // limits): 1.5% for a focal length, 2% of the image diagonal for the
+  // principal point, and for the distortion's effect on the image (its
+  // radial shift of the outermost corner the views saw) 2 px or 0.25% of
+  // the diagonal.
+  const double kSigmas = 4.0;
+  const double diag = std::hypot(given.width, given.height);
+  auto beyond = [&](double given_v, double refit_v, double s, double floor) {
+    const double d = std::abs(given_v - refit_v);
+    return d > kSigmas * s && d > floor;
+  };
+  const std::string views_give = "where the " + std::to_string(views.size()) + " views give ";
+  std::vector<std::string> found;
+  const bool f_bad = beyond(given.fx(), refit.fx(), sigma[0], 0.015 * refit.fx()) ||
+                     beyond(given.fy(), refit.fy(), sigma[1], 0.015 * refit.fy());
+  if (f_bad) {
+    const double rel =
+        std::max(std::abs(given.fx() / refit.fx() - 1), std::abs(given.fy() / refit.fy() - 1));
+    const double z = std::max(std::abs(given.fx() - refit.fx()) / sigma[0],
+                              std::abs(given.fy() - refit.fy()) / sigma[1]);
+    found.push_back("its focal lengths fx " + FixedText(given.fx(), 1) + " fy " +
+                    FixedText(given.fy(), 1) + " px, " + views_give + "fx " +
+                    FixedText(refit.fx(), 1) + " +- " + Sigma(sigma[0]) + " fy " +
+                    FixedText(refit.fy(), 1) + " +- " + Sigma(sigma[1]) + " px (" +
+                    FixedText(100 * rel, 1) + "%, " + FixedText(z, 0) + " sigma apart)");
+  }
+  const bool c_bad = beyond(given.cx(), refit.cx(), sigma[2], 0.02 * diag) ||
+                     beyond(given.cy(), refit.cy(), sigma[3], 0.02 * diag);
+  if (c_bad) {
+    found.push_back("its principal point (" + FixedText(given.cx(), 1) + ", " +
+                    FixedText(given.cy(), 1) + ") px, " + views_give + "(" +
+                    FixedText(refit.cx(), 1) + " +- " + Sigma(sigma[2]) + ", " +
+                    FixedText(refit.cy(), 1) + " +- " + Sigma(sigma[3]) + ")");
+  }
+  // The distortion at the outermost corner seen (normalised radius through
+  // the refit), as a radial shift in pixels; its sigma from k1 k2 k3's
+  // covariance (rows 4, 5, 8).
+  double reach = 0;
+  for (const BoardView& v : views)
+    for (const Vec2& p : v.raw_pixels) {
+      Vec3 ray;
+      if (refit.PixelRay(p, &ray)) reach = std::max(reach, ray.head<2>().norm());
+    }
+  Eigen::Vector3d grad;
+  const double shift_given = given.fx() * RadialShift(given.dist, reach);
+  const double shift_refit = refit.fx() * RadialShift(refit.dist, reach, &grad);
+  Eigen::Matrix3d ck;
+  const int idx[3] = {4, 5, 8};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) ck(a, b) = cov[idx[a] * n + idx[b]];
+  const double shift_sigma = refit.fx() * std::sqrt(std::max(0.0, grad.dot(ck * grad)));
+  if (!f_bad && beyond(shift_given, shift_refit, shift_sigma, std::max(2.0, 0.0025 * diag))) {
+    found.push_back("its distortion shifts the outermost corners seen (" +
+                    FixedText(reach * refit.fx(), 0) + " px from the principal point) by " +
+                    Px(shift_given) + " px, " + views_give + Px(shift_refit) + " +- " +
+                    Sigma(shift_sigma) + " px");
+  }
+  if (found.empty()) return;
+  std::string what;
+  for (size_t i = 0; i < found.size(); ++i) what += (i ? "; and " : "") + found[i];
+  const std::string message =
+      cal->source + ": the views contradict the known camera: " + what +
+      " (Zhang's method refitted to the views, 1-sigma; the limit is " + FixedText(kSigmas, 0) +
+      " sigma and 1.5% in f, 2% of the diagonal in the principal point, 2 px in the "
+      "distortion): check that the camera file belongs to this camera, lens and resolution, or "
+      "remove camera: (or --intrinsics) to let rwhe estimate the intrinsics from the views";
+  if (!accept_inconsistent) throw InputError(message);
+  cal->warnings.push_back(message + "; going on with the given camera, as asked");
 }
 
 bool RejectFarCorners(const Dataset& dataset, const Camera& camera, std::vector<BoardView>* views,

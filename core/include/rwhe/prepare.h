@@ -107,6 +107,11 @@ struct CameraCalibration {
   // views", "principal point 24 px from the image centre"); PrepareProblem
   // turns them into one warning with the sensitivity above.
   std::vector<std::string> weaknesses;
+  // Known only (CheckKnownCamera): the views' own estimate of the camera,
+  // in the given camera's model, and the 1-sigma of fx fy cx cy and its
+  // distortion terms; absent / empty when not checked.
+  std::optional<Camera> refit;
+  std::vector<double> refit_stddev;
   std::vector<std::string> warnings;  // a weak estimate, or a known camera that does not fit
   std::vector<std::string> notes;     // conversions and assumptions (e.g. ViSP's model)
 };
@@ -122,6 +127,21 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
 // A camera the user gave; checks it against the views (PnP rms) and warns
 // when it does not fit them.
 CameraCalibration UseKnownCamera(const KnownCamera& known, const std::vector<BoardView>& views);
+
+// A known camera (cal from UseKnownCamera) checked against the views' own
+// estimate, as the robot's motions are checked against the camera's: one
+// Zhang fit (cv::calibrateCamera) of the views, started from the given
+// camera and in its model, with the Gauss-Newton covariance of
+// CalibrateFromViews. A focal length, the principal point or the
+// distortion's shift of the outermost corners seen that differs from the
+// refit by more than 4 of its sigmas and by more than a practical floor
+// (1.5% of f; 2% of the image diagonal; 2 px or 0.25% of the diagonal)
+// contradicts the views: InputError naming the camera's source, what it
+// gives, what the views give (1-sigma) and the fix; with
+// accept_inconsistent a warning in cal->warnings instead. Fewer than 3
+// views or an undetermined refit: not checked (a note). Sets cal->refit.
+void CheckKnownCamera(const std::vector<BoardView>& views, bool accept_inconsistent,
+                      CameraCalibration* cal);
 
 // Corners far from the camera's reprojection of their view's PnP pose (a
 // detector caught by an occluder's edge or a reflection) are removed, with
