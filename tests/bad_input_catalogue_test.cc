@@ -611,3 +611,88 @@ TEST_CASE("bad input catalogue: manifest keys, board sizes and images",
   };
   RunCases(cases, "catalogue_images", true);
 }
+
+TEST_CASE("bad input catalogue 2: cameras", "[catalogue][cli][dataset][camera_check]") {
+  const std::string cal = RWHE_CALIBRATE;
+  const std::string park = "--methods opencv.park ";
+  // sim_franka's camera file with its focal lengths (605.1, 604.8) replaced.
+  const auto focal = [](const fs::path& d, const std::string& fx, const std::string& fy) {
+    const std::string text = rwhe_test::ReadFile((d / "camera.yaml").string());
+    Write(d / "camera.yaml",
+          Replace(Replace(text, "6.0510000000000002e+02", fx), "6.0479999999999995e+02", fy));
+  };
+  const std::string inline_k = "  K: [[605.1, 0, 325.5], [0, 604.8, 244.9], [0, 0, 1]]\n";
+  const std::vector<Case> cases = {
+      {"a camera whose focal lengths are 10% too large",
+       cal,
+       [&](const fs::path& d) {
+         focal(d, "665.61", "665.28");
+         return Dataset() + park;
+       },
+       2,
+       {"{D}/camera.yaml: the views contradict the known camera",
+        "its focal lengths fx 665.6 fy 665.3 px", "where the 8 views give fx 60",
+        "check that the camera file belongs to this camera", "remove camera:"}},
+      {"the same camera given by --intrinsics",
+       cal,
+       [&](const fs::path& d) {
+         fs::copy_file(d / "camera.yaml", d / "true.yaml");
+         focal(d, "665.61", "665.28");  // camera.yaml, then the manifest's again the true one
+         fs::rename(d / "camera.yaml", d / "other.yaml");
+         fs::rename(d / "true.yaml", d / "camera.yaml");
+         return Dataset() + park + "--intrinsics {D}/other.yaml";
+       },
+       2,
+       {"{D}/other.yaml: the views contradict the known camera", "fx 665.6"}},
+      {"a camera file of 1280x960 on 640x480 images",
+       cal,
+       [&](const fs::path& d) {
+         focal(d, "1210.2", "1209.6");
+         const std::string text = rwhe_test::ReadFile((d / "camera.yaml").string());
+         Write(d / "camera.yaml",
+               Replace(Replace(Replace(Replace(text, "image_width: 640", "image_width: 1280"),
+                                       "image_height: 480", "image_height: 960"),
+                               "3.2550000000000000e+02", "651.5"),
+                       "2.4490000000000001e+02", "490.3"));
+         return Dataset() + park;
+       },
+       2,
+       {"dataset.yaml", "camera.file", "describes a 1280x960 camera but image_size is 640x480",
+        "the camera was calibrated at 1280x960: calibrate at 640x480", "scale K by 0.5"}},
+      {"an inline K of 1280x960",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "  file: camera.yaml\n",
+                      "  K: [[1210.2, 0, 651.5], [0, 1209.6, 490.3], [0, 0, 1]]\n");
+         return Dataset() + park;
+       },
+       2,
+       {"dataset.yaml", "field 'camera.K'", "principal point", "calibrated at 1280x960"}},
+      {"a principal point outside the image",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "  file: camera.yaml\n",
+                      "  K: [[605.1, 0, 700], [0, 604.8, 244.9], [0, 0, 1]]\n");
+         return Dataset() + park;
+       },
+       2,
+       {"dataset.yaml", "field 'camera.K'", "(700.0, 244.9)", "outside the 640x480 image"}},
+      {"a distortion that folds over inside the image",
+       cal,
+       [&](const fs::path& d) {
+         EditManifest(d, "  file: camera.yaml\n", inline_k + "  dist: [-0.6, 0, 0, 0, 0]\n");
+         return Dataset() + park;
+       },
+       2,
+       {"dataset.yaml", "field 'camera.dist'", "folds over inside the 640x480 image"}},
+      {"a focal length in millimetres",
+       cal,
+       [&](const fs::path& d) {
+         focal(d, "4.0", "4.0");
+         return Dataset() + park;
+       },
+       2,
+       {"camera.yaml", "camera_matrix", "field of view", "focal lengths are in pixels"}},
+  };
+  RunCases(cases, "catalogue_cameras", true);
+}
