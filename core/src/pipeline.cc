@@ -20,8 +20,7 @@ namespace {
 // The camera stage: a known camera, or Zhang's method over the detected
 // views; far corners are removed (and an estimated camera fitted again).
 CameraCalibration PrepareCamera(const Dataset& dataset, std::vector<BoardView>* views,
-                                PreparedData* out, const ProgressFn& progress,
-                                bool accept_inconsistent) {
+                                PreparedData* out, const ProgressFn& progress) {
   const char* stage = dataset.camera ? "checking the known camera" : "calibrating the camera";
   if (progress) progress(stage, 0, 1);
   auto fit = [&]() {
@@ -38,7 +37,6 @@ CameraCalibration PrepareCamera(const Dataset& dataset, std::vector<BoardView>* 
     }
     cal = fit();
   }
-  if (dataset.camera) CheckKnownCamera(*views, accept_inconsistent, &cal);
   if (progress) progress(stage, 1, 1);
   return cal;
 }
@@ -249,9 +247,9 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     DetectionResult det = DetectBoards(dataset, detect);
     views = std::move(det.views);
     out.dropped = std::move(det.dropped);
-    CameraCalibration cal =
-        PrepareCamera(dataset, &views, &out, options.progress, options.accept_inconsistent);
+    CameraCalibration cal = PrepareCamera(dataset, &views, &out, options.progress);
     out.problem.camera = cal.camera;
+    if (dataset.camera) CheckKnownCamera(views, options.accept_inconsistent, &cal);
     std::vector<BoardView> posed;
     for (const BoardView& bv : views) {
       View v;
