@@ -4,6 +4,7 @@
 //   CalibrateFromViews  corners -> the camera by Zhang's method, with its
 //                       standard deviations and the warnings of a weak fit
 //   UseKnownCamera      a camera the user gave (the manifest's camera:)
+//   CheckKnownCamera    ... refused when the views' own Zhang fit contradicts it
 //   RejectFarCorners    corners far from the camera's reprojection removed
 //   ViewPoses           corners -> undistorted pixels and cam_from_target (PnP)
 //   (consistency.h)     views whose robot and camera motions disagree
