@@ -268,6 +268,8 @@ TEST_CASE("camera file errors name the file and the field", "[camera]") {
   CHECK_INPUT_ERROR(ReadCameraFile(dir + "/noise.bin"), "noise.bin", "OpenCV", "ROS", "ViSP");
   WriteText(dir + "/empty.yaml", "\n");
   CHECK_INPUT_ERROR(ReadCameraFile(dir + "/empty.yaml"), "empty.yaml", "empty file");
+  WriteText(dir + "/zero.yaml", "");  // 0 bytes: was "cannot read the file (permissions?)"
+  CHECK_INPUT_ERROR(ReadCameraFile(dir + "/zero.yaml"), "zero.yaml", "empty file");
   WriteText(dir + "/other.xml", "<?xml version=\"1.0\"?>\n<svg><g/></svg>\n");
   CHECK_INPUT_ERROR(ReadCameraFile(dir + "/other.xml"), "other.xml", "<svg>", "ViSP");
   WriteText(dir + "/broken.xml", "<root><camera><name>x</camera>");

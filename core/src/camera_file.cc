@@ -641,7 +641,11 @@ KnownCamera ReadCameraFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) rd.FailFile("not a regular file");
   std::ifstream in(path, std::ios::binary);
   std::stringstream buf;
-  if (!in || !(buf << in.rdbuf())) rd.FailFile("cannot read the file (permissions?)");
+  if (!in) rd.FailFile("cannot read the file (permissions?)");
+  // An empty file inserts nothing, which sets buf's failbit: not a read error.
+  if (in.peek() != std::ifstream::traits_type::eof() && !(buf << in.rdbuf())) {
+    rd.FailFile("cannot read the file (permissions?)");
+  }
   std::string text = buf.str();
   if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);  // UTF-8 BOM
   const size_t start = text.find_first_not_of(" \t\r\n");
