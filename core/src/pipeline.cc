@@ -254,6 +254,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     }
     CameraCalibration cal = PrepareCamera(dataset, &views, &out, options.progress);
     out.problem.camera = cal.camera;
+    if (dataset.camera) CheckKnownCamera(views, options.accept_inconsistent, &cal);
     std::vector<BoardView> posed;
     for (const BoardView& bv : views) {
       View v;
