@@ -439,6 +439,7 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
   {
     py::gil_scoped_release release;
     if (!o.report_dir.empty()) {
+      rwhe::CheckOutputPath("report=", o.report_dir, rwhe::OutputKind::kFolder, "report.html");
       rwhe::CheckOutputIsNotInput("report",
                                   (std::filesystem::path(o.report_dir) / "report.html").string(),
                                   rwhe::DatasetInputs(dataset));

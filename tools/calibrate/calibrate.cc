@@ -135,6 +135,11 @@ int Run(int argc, char** argv) {
     std::fprintf(stderr, "calibrate: --dataset PATH/dataset.yaml is required (see --help)\n");
     return 2;
   }
+  // Every output before any work: a folder missing, a file where a folder
+  // goes, a device, /proc; detection and solving may take minutes.
+  rwhe::CheckOutputPath("--json", json_path);
+  rwhe::CheckOutputPath("--ros", ros_path);
+  rwhe::CheckOutputPath("--report", report_dir, rwhe::OutputKind::kFolder, "report.html");
   std::vector<std::string> methods = rwhe_tools::ExpandMethods(methods_arg);
   if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
     rwhe::DetectorRegistry().Create(detector);  // throws with the list of known names

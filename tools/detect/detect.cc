@@ -53,8 +53,8 @@ cv::Mat Overlay(const cv::Mat& gray, const rwhe::Detection& det) {
                           static_cast<int>(det.pixels[i].y()) - radius - 1),
                 cv::FONT_HERSHEY_SIMPLEX, 0.5 * scale, cv::Scalar(255, 80, 0), thick, cv::LINE_AA);
   }
-  const std::string caption = det.found ? std::to_string(det.ids.size()) + " corners"
-                                        : "not found: " + det.reason;
+  const std::string caption =
+      det.found ? std::to_string(det.ids.size()) + " corners" : "not found: " + det.reason;
   cv::putText(out, caption, cv::Point(10, static_cast<int>(30 * scale) + 10),
               cv::FONT_HERSHEY_SIMPLEX, 0.9 * scale, colour, thick + 1, cv::LINE_AA);
   return out;
@@ -102,13 +102,16 @@ int Run(int argc, char** argv) {
   if (detector_arg != "auto" && !rwhe::DetectorRegistry().Has(detector_arg)) {
     rwhe::DetectorRegistry().Create(detector_arg);  // throws, listing the known names
   }
+  rwhe::CheckOutputPath("--json", json_path);
+  rwhe::CheckOutputPath("--overlay", overlay_dir, rwhe::OutputKind::kFolder);
 
   rwhe::BoardSpec board;
   std::string source;
   if (!dataset_path.empty()) {
     const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
     if (!dataset.board) {
-      throw rwhe::InputError(dataset_path + ": a pose-only dataset has no board to detect "
+      throw rwhe::InputError(dataset_path +
+                             ": a pose-only dataset has no board to detect "
                              "(it gives camera_poses instead of images)");
     }
     board = *dataset.board;
@@ -162,8 +165,8 @@ int Run(int argc, char** argv) {
                          {"px", {det.pixels[i].x(), det.pixels[i].y()}},
                          {"target", {t.x(), t.y(), t.z()}}});
     }
-    results.push_back({{"image", file}, {"detected", det.found}, {"reason", det.reason},
-                       {"corners", corners}});
+    results.push_back(
+        {{"image", file}, {"detected", det.found}, {"reason", det.reason}, {"corners", corners}});
     const std::string name = fs::path(file).filename().string();
     if (det.found) {
       std::printf("%s: %zu corners\n", name.c_str(), det.ids.size());

@@ -50,6 +50,10 @@ int Run(int argc, char** argv) {
     throw rwhe::InputError("--out " + out + ": give a file name ending in .png");
   }
   const std::filesystem::path yaml = std::filesystem::path(png).replace_extension(".yaml");
+  // Both files checked before either is written: a PNG without its board
+  // file is a board nobody can detect.
+  rwhe::CheckOutputPath("--out", png.string());
+  rwhe::CheckOutputPath("--out", yaml.string());
   cv::Mat image;
   try {
     image = rwhe::RenderPrintableBoard(board, dpi, margin);

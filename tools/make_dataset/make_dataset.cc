@@ -26,6 +26,8 @@
 
 #include "board_options.h"
 #include "rwhe/dataset.h"
+#include "rwhe/image_file.h"
+#include "rwhe/output_file.h"
 #include "rwhe/sim/render.h"
 #include "rwhe/sim/simulator.h"
 #include "tool_main.h"
@@ -128,6 +130,7 @@ int Run(int argc, char** argv) {
     std::cerr << "make_dataset: " << why << "\n";
     return 2;
   }
+  rwhe::CheckOutputPath("--out", out, rwhe::OutputKind::kFolder, "dataset.yaml");
 
   const rwhe::GeneratedDataset d = rwhe::GenerateDataset(g, &std::cout);
   if (!d.ok()) {  // the options admit no view (a board too large for the image, ...)

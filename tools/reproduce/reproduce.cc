@@ -177,6 +177,7 @@ int Run(int argc, char** argv) {
                  "root of the iterative methods' initialisation chain (default rwhe.shah; "
                  "the study used opencv.li)");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "reproduce"); code >= 0) return code;
+  rwhe::CheckOutputPath("--markdown", markdown_path);
   if (!study_path.empty()) {
     std::ifstream in(study_path);
     if (!in) throw rwhe::InputError("cannot read " + study_path + ": check the path");
