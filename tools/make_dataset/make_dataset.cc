@@ -101,6 +101,14 @@ int Run(int argc, char** argv) {
   app.add_flag("--force", force, "replace a dataset already in --out");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "make_dataset"); code >= 0) return code;
 
+  // Bounded as calibrate bounds a manifest's image_size (rwhe/image_file.h).
+  if (camera.width < 1 || camera.height < 1 ||
+      static_cast<long long>(camera.width) * camera.height > rwhe::kMaxImagePixels) {
+    std::cerr << "make_dataset: --width " << camera.width << " --height " << camera.height
+              << ": give a positive size of at most " << rwhe::kMaxImagePixels / 1000000
+              << " megapixels (e.g. --width 1024 --height 768)\n";
+    return 2;
+  }
   if (const std::string why = camera.Check(); !why.empty()) {
     std::cerr << "make_dataset: " << why << "\n";
     return 2;
