@@ -190,6 +190,7 @@ int Run(int argc, char** argv) {
   options.run.max_folds = folds;
   // Before the solves, which may take minutes: what the user should know now.
   options.before_solving = [](const rwhe::Calibration& c) {
+    rwhe_tools::ClearProgressLine();
     for (const std::string& w : c.data.warnings)
       std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
     for (const rwhe::PoseWarning& w : c.advice.warnings) {
@@ -198,6 +199,7 @@ int Run(int argc, char** argv) {
     }
   };
   const rwhe::Calibration calibration = rwhe::CalibrateDataset(dataset, options);
+  rwhe_tools::FinishProgress();  // before the results on stdout
   const rwhe::PreparedData& data = calibration.data;
   const std::optional<rwhe::ScreenResult>& screen = calibration.screen;
   const rwhe::PoseSetAdvice& advice = calibration.advice;

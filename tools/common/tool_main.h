@@ -183,21 +183,60 @@ inline std::string Duration(double seconds) {
   return std::to_string(s / 3600) + " h " + std::to_string(s / 60 % 60) + " min";
 }
 
+// The progress line of this process (MakeProgress), kept in one place so
+// that whatever else writes to stderr can take it down first
+// (ClearProgressLine) and the run can end it (FinishProgress).
+struct ProgressLine {
+  bool tty = isatty(fileno(stderr));
+  bool open = false;  // a terminal: a line is up, without its newline
+  std::string tool, stage;
+  size_t done = 0, total = 0;
+  std::chrono::steady_clock::time_point start, last;
+};
+inline ProgressLine& TheProgressLine() {
+  static ProgressLine line;
+  return line;
+}
+
+// Takes the progress line down on a terminal, so that a warning or an error
+// printed next starts a line of its own (the next progress report puts it
+// back). Nothing elsewhere: a log keeps its lines.
+inline void ClearProgressLine() {
+  ProgressLine& p = TheProgressLine();
+  if (!p.open) return;
+  std::fputs("\r\033[K", stderr);
+  std::fflush(stderr);
+  p.open = false;
+}
+
+// The work is over (call it before printing the results): on a terminal the
+// progress line is erased, so only results and warnings stay; in a log, whose
+// lines cannot be taken back, the last stage gets its closing line
+// ("calibrate: held-out views 24/24, done in 3 s") so that the log does not
+// end in a step that reads as unfinished. Nothing when no stage was reported.
+inline void FinishProgress() {
+  ProgressLine& p = TheProgressLine();
+  if (p.tty) return ClearProgressLine();
+  if (p.stage.empty() || p.done != p.total) return;
+  const double elapsed = std::chrono::duration<double>(p.last - p.start).count();
+  std::fprintf(stderr, "%s: %s %zu/%zu, done%s\n", p.tool.c_str(), p.stage.c_str(), p.done, p.total,
+               elapsed >= 1.0 ? (" in " + Duration(elapsed)).c_str() : "");
+  p.stage.clear();
+}
+
 // Progress on stderr (empty when quiet): on a terminal one line rewritten in
-// place, elsewhere a line when a stage starts and, for a stage that takes
-// long, one every 10 s; both with the elapsed time and an estimate of the
-// rest once a stage has run for a second.
+// place, stage after stage, and erased by FinishProgress; elsewhere a line
+// when a stage starts and, for a stage that takes long, one every 10 s, and
+// the last stage's end (FinishProgress); both with the elapsed time and an
+// estimate of the rest once a stage has run for a second.
 inline rwhe::ProgressFn MakeProgress(const char* tool, bool quiet) {
   if (quiet) return {};
-  struct State {
-    bool tty = isatty(fileno(stderr));
-    std::chrono::steady_clock::time_point start, last;
-  };
-  auto state = std::make_shared<State>();
-  return [tool, state](const std::string& stage, size_t done, size_t total) {
+  return [tool](const std::string& stage, size_t done, size_t total) {
+    ProgressLine& p = TheProgressLine();
     const auto now = std::chrono::steady_clock::now();
-    if (done == 0) state->start = state->last = now;
-    const double elapsed = std::chrono::duration<double>(now - state->start).count();
+    if (done == 0) p.start = p.last = now;
+    p.tool = tool, p.stage = stage, p.done = done, p.total = total;
+    const double elapsed = std::chrono::duration<double>(now - p.start).count();
     std::string eta;
     if (done > 0 && done < total && elapsed >= 1.0) {
       eta = ", " + Duration(elapsed) + " elapsed, about " +
@@ -205,17 +244,18 @@ inline rwhe::ProgressFn MakeProgress(const char* tool, bool quiet) {
     } else if (done == total && elapsed >= 1.0) {
       eta = ", " + Duration(elapsed);
     }
-    if (state->tty) {
+    if (p.tty) {
       std::fprintf(stderr, "\r%s: %s %zu/%zu%s\033[K", tool, stage.c_str(), done, total,
                    eta.c_str());
-      if (done == total) std::fprintf(stderr, "\n");
       std::fflush(stderr);
+      p.open = true;
     } else if (done == 0) {
       std::fprintf(stderr, "%s: %s (%zu)\n", tool, stage.c_str(), total);
-    } else if (done < total && std::chrono::duration<double>(now - state->last).count() >= 10.0) {
-      state->last = now;
+    } else if (done < total && std::chrono::duration<double>(now - p.last).count() >= 10.0) {
+      p.last = now;
       std::fprintf(stderr, "%s: %s %zu/%zu%s\n", tool, stage.c_str(), done, total, eta.c_str());
     }
+    if (done == total) p.last = now;
   };
 }
 
@@ -239,16 +279,20 @@ inline int Main(const char* tool, int (*run)(int, char**), int argc, char** argv
   try {
     return run(argc, argv);
   } catch (const rwhe::InputError& e) {
+    ClearProgressLine();  // the error gets a line of its own
     std::fprintf(stderr, "%s: %s\n", tool, e.what());
     return 2;
   } catch (const std::invalid_argument& e) {  // unknown method, detector or plugin name
+    ClearProgressLine();                      // the error gets a line of its own
     std::fprintf(stderr, "%s: %s\n", tool, e.what());
     return 2;
   } catch (const std::filesystem::filesystem_error& e) {  // a path the system refuses
+    ClearProgressLine();                                  // the error gets a line of its own
     std::fprintf(stderr, "%s: cannot use %s: %s (check the path)\n", tool,
                  e.path1().empty() ? "a path" : e.path1().c_str(), e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
+    ClearProgressLine();  // the error gets a line of its own
     std::fprintf(stderr, "%s: internal error: %s\n", tool, e.what());
     return 1;
   }
