@@ -6,6 +6,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "rwhe/sim/synthetic.h"
@@ -412,4 +414,63 @@ TEST_CASE("study tool: --uncertainty adds uncertainty_check, merged shards give 
     }
   }
   CHECK(j == plain);
+}
+
+TEST_CASE("study: what cannot be run is refused before the trials", "[study][errors]") {
+  rwhe::StudyOptions o;
+  o.methods = {"opencv.park", "ceres.rp1"};
+  o.pixel_sigmas = {0.0, 0.5};
+  o.trials = 100;
+  CHECK(o.Check().empty());
+  const double hundred = rwhe::StudyMemoryBytes(o);
+  o.trials = 200;
+  CHECK(rwhe::StudyMemoryBytes(o) == Approx(2 * hundred).epsilon(1e-9));
+  // Inside --trials' range, but no machine holds the outcomes.
+  o.trials = 100000000;
+  CHECK_THAT(o.Check(), Catch::Contains("100000000 trials x 2 pixel sigmas x 2 methods") &&
+                            Catch::Contains("GB") && Catch::Contains("give at most"));
+  // Pixel noise on camera poses only: never applied, so refused.
+  rwhe::Problem poses = Scene(8);
+  poses.camera.reset();
+  for (rwhe::View& v : poses.views) v.pixels.clear();
+  o.trials = 2;
+  CHECK(rwhe::PixelNoiseProblem(Scene(8), o).empty());
+  CHECK_THAT(rwhe::PixelNoiseProblem(poses, o), Catch::Contains("pixel sigma of 0.5 px"));
+  CHECK_INPUT_ERROR(rwhe::RunStudy(poses, std::nullopt, o), "pixel sigma of 0.5", "images");
+  o.pixel_sigmas = {0.0};
+  CHECK(rwhe::PixelNoiseProblem(poses, o).empty());
+}
+
+TEST_CASE("study tool: pose-only pixel levels, a run too large, malformed JSON: one line",
+          "[study][cli][errors]") {
+  const std::string dir = rwhe_test::TempDir("study_refused");
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir, Scene(8));
+  const std::string base = "--dataset " + manifest + " --methods opencv.park --quiet ";
+  rwhe_test::ToolRun r = rwhe_test::RunTool(RWHE_STUDY, base + "--trials 2 --pixel-sigma 0,5");
+  CHECK(r.code == 2);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
+  CHECK_THAT(r.err, Catch::Contains("--pixel-sigma 0,5") && Catch::Contains("camera poses only") &&
+                        Catch::Contains("--robot-noise"));
+  // Not given: pose-only data runs its one level, robot noise alone.
+  r = rwhe_test::RunTool(RWHE_STUDY, base + "--trials 2 --json " + dir + "/run.json");
+  REQUIRE(r.code == 0);
+  const nlohmann::json run = nlohmann::json::parse(rwhe_test::ReadFile(dir + "/run.json"));
+  CHECK(run.at("levels").size() == 1);
+  r = rwhe_test::RunTool(RWHE_STUDY, base + "--trials 100000000 --pixel-sigma 0");
+  CHECK(r.code == 2);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
+  CHECK_THAT(r.err, Catch::Contains("GB") && Catch::Contains("give at most"));
+  std::ofstream(dir + "/not_run.json") << "{\"a\": 1}";
+  std::ofstream(dir + "/levels.json") << "{\"levels\": [1, 2]}";
+  for (const std::string& args :
+       {"plot " + dir + "/not_run.json --plot " + dir + "/p.svg",
+        "plot " + dir + "/levels.json --plot " + dir + "/p.svg",
+        "merge " + dir + "/not_run.json --quiet", "merge " + dir + "/levels.json --quiet"}) {
+    INFO(args);
+    r = rwhe_test::RunTool(RWHE_STUDY, args);
+    CHECK(r.code == 2);
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+    CHECK_THAT(r.err, Catch::Contains(dir) && !Catch::Contains("internal error"));
+  }
+  std::filesystem::remove_all(dir);
 }

@@ -1,9 +1,12 @@
 #include "rwhe/study.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <sstream>
 #include <utility>
 
@@ -38,7 +41,37 @@ std::string StudyOptions::Check() const {
   if (shard_count <= 0 || shard_index < 0 || shard_index >= shard_count) {
     return "shard must be K/N with 1 <= K <= N";
   }
+  // Bounded up front: the outcomes are kept until the end.
+  const double pages = static_cast<double>(::sysconf(_SC_PHYS_PAGES));
+  const double machine = pages > 0 ? pages * static_cast<double>(::sysconf(_SC_PAGE_SIZE)) : 0.0;
+  const double need = StudyMemoryBytes(*this);
+  if (machine > 0 && need > 0.5 * machine) {
+    const double per_trial = need / trials;
+    const long long fit = static_cast<long long>(0.5 * machine / per_trial);
+    std::ostringstream s;
+    s.precision(3);
+    s << trials << " trials x " << pixel_sigmas.size() << " pixel sigmas x " << methods.size()
+      << " methods keep about " << need / 1e9 << " GB of outcomes in memory, more than half of "
+      << "this machine's " << machine / 1e9 << " GB: give at most " << fit
+      << " trials, or fewer pixel sigmas or methods";
+    return s.str();
+  }
   return "";
+}
+
+double StudyMemoryBytes(const StudyOptions& o) {
+  const double shards = std::max(1, o.shard_count);
+  const double trials = std::ceil(std::max(0, o.trials) / shards);
+  const double jobs = trials * static_cast<double>(o.pixel_sigmas.size());
+  // Per (trial, level): the job, its outcome map and its noise time. Per
+  // outcome: a map node with its key, twice (the trials' maps and the
+  // levels' vectors while they are filled), and a shard's JSON row (six
+  // numbers and the trial as nlohmann::json values, about 250 bytes).
+  const double per_job =
+      sizeof(std::pair<int, int>) + sizeof(std::map<std::string, TrialOutcome>) + sizeof(double);
+  const double per_outcome =
+      2.0 * (sizeof(TrialOutcome) + 96.0) + (o.shard_count > 1 || o.shard_index > 0 ? 250.0 : 0.0);
+  return jobs * (per_job + per_outcome * static_cast<double>(o.methods.size()));
 }
 
 Problem NoisyProblem(const Problem& clean, double pixel_sigma, const StudyOptions& options,
@@ -96,6 +129,20 @@ std::optional<ErrorAndSigma> Check(const Rigid& estimate, const Rigid& truth,
 
 }  // namespace
 
+std::string PixelNoiseProblem(const Problem& clean, const StudyOptions& options) {
+  if (clean.HasPixels()) return "";
+  for (double sigma : options.pixel_sigmas) {
+    if (sigma > 0) {
+      std::ostringstream s;
+      s << "a pixel sigma of " << sigma
+        << " px on camera poses only (no image corners to add it to) would be a level without "
+           "pixel noise: give pixel sigma 0 with robot pose noise, or a dataset with images";
+      return s.str();
+    }
+  }
+  return "";
+}
+
 std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
                                              const std::optional<GroundTruth>& truth,
                                              const StudyOptions& options, int level, int trial,
@@ -147,6 +194,9 @@ std::map<std::string, TrialOutcome> RunTrial(const Problem& clean,
 StudyRun RunStudy(const Problem& clean, const std::optional<GroundTruth>& truth,
                   const StudyOptions& options) {
   if (const std::string why = options.Check(); !why.empty()) {
+    throw InputError("study: " + why);
+  }
+  if (const std::string why = PixelNoiseProblem(clean, options); !why.empty()) {
     throw InputError("study: " + why);
   }
   std::vector<std::pair<int, int>> jobs;  // (level, trial)

@@ -75,19 +75,15 @@ void ParseShard(const std::string& arg, int* index, int* count) {
   throw rwhe::InputError("--shard " + arg + ": give K/N with 1 <= K <= N, e.g. --shard 2/8");
 }
 
-// Output files are checked before hours of trials, not after: the folder
-// exists, and a plot is .svg or .png.
+// Output files are checked before hours of trials, not after
+// (rwhe::CheckOutputPath: the folder exists and is writable, no folder
+// where a file goes, no device, ...), and a plot is .svg or .png.
 void CheckOutputs(const std::string& json_path, const std::string& csv_path,
-                  const std::string& plot_path) {
-  for (const std::string& p : {json_path, csv_path, plot_path}) {
-    if (p.empty()) continue;
-    const std::filesystem::path parent = std::filesystem::absolute(p).parent_path();
-    std::error_code ec;
-    if (!std::filesystem::is_directory(parent, ec)) {
-      throw rwhe::InputError("cannot write " + p + ": its folder " + parent.string() +
-                             " does not exist; create it first");
-    }
-  }
+                  const std::string& plot_path, const std::string& report_dir = "") {
+  rwhe::CheckOutputPath("--json", json_path);
+  rwhe::CheckOutputPath("--csv", csv_path);
+  rwhe::CheckOutputPath("--plot", plot_path);
+  rwhe::CheckOutputPath("--report", report_dir, rwhe::OutputKind::kFolder, "report.html");
   if (!plot_path.empty()) {
     const std::string ext = std::filesystem::path(plot_path).extension().string();
     if (ext != ".svg" && ext != ".png") {
@@ -117,6 +113,32 @@ json ReadJson(const std::string& path) {
   } catch (const json::exception& e) {
     throw rwhe::InputError(path + " is not a study JSON file: " + e.what());
   }
+}
+
+// Which of `files` (parsed JSON, with their paths) lacks what a study run's
+// JSON holds, after reading them failed with `e` (a key missing, a number
+// where an object goes): "PATH is not a study run's JSON (key 'levels' not
+// found)". The first file that fails alone is named; else all of them.
+std::string NotAStudyFile(const std::vector<json>& files, const std::vector<std::string>& paths,
+                          const json::exception& e) {
+  const std::string why = e.what();
+  const std::string reason = why.substr(why.find(']') == std::string::npos ? 0 : why.find(']') + 2);
+  for (size_t k = 0; k < files.size() && files.size() > 1; ++k) {
+    try {
+      rwhe_study::SummaryCsv(files[k]);
+      rwhe_study::MergeShards({files[k]}, {paths[k]});
+    } catch (const json::exception& alone) {
+      const std::string w = alone.what();
+      return paths[k] + " is not a study run's JSON (" +
+             w.substr(w.find(']') == std::string::npos ? 0 : w.find(']') + 2) + ")";
+    } catch (const std::exception&) {  // a shard of several: fine alone
+    }
+  }
+  std::string names;
+  for (const std::string& p : paths) names += (names.empty() ? "" : ", ") + p;
+  return names +
+         (paths.size() > 1 ? " are not study runs' JSON (" : " is not a study run's JSON (") +
+         reason + ")";
 }
 
 // The orientation noise of section 3.3, derived from the KR5 arm.
@@ -220,7 +242,9 @@ int Run(int argc, char** argv) {
                  "study (the study's 12), all (every registered), or a comma-separated list; "
                  "mix them: study,ceres.rp1_ml");
   app.add_option("--trials", trials, "trials per pixel sigma")->check(CLI::Range(1, 100000000));
-  app.add_option("--pixel-sigma", sigmas_arg, "pixel noise sigmas, px, comma-separated");
+  const CLI::Option* sigmas_flag = app.add_option(
+      "--pixel-sigma", sigmas_arg,
+      "pixel noise sigmas, px, comma-separated (default 0,0.25,0.5; 0 on camera poses only)");
   app.add_option("--robot-noise", noise_arg,
                  "robot pose noise: study (published), derived (from the KR5 arm), none")
       ->check(CLI::IsMember({"study", "derived", "none"}));
@@ -288,19 +312,34 @@ int Run(int argc, char** argv) {
   if (const int code = rwhe_tools::Parse(app, argc, argv, "study"); code >= 0) return code;
 
   if (merge->parsed()) {
-    CheckOutputs(merge_json, merge_csv, merge_plot);
+    CheckOutputs(merge_json, merge_csv, merge_plot, merge_report);
     std::vector<json> shards;
     for (const std::string& p : shard_paths) shards.push_back(ReadJson(p));
-    const json run = rwhe_study::MergeShards(shards, shard_paths);
-    WriteOutputs(run, merge_json, merge_csv, merge_plot, !merge_quiet, merge_report);
+    json run;
+    try {
+      run = rwhe_study::MergeShards(shards, shard_paths);
+      WriteOutputs(run, merge_json, merge_csv, merge_plot, !merge_quiet, merge_report);
+    } catch (const json::exception& e) {
+      throw rwhe::InputError(NotAStudyFile(shards, shard_paths, e) +
+                             ": give the files study --shard K/N --json wrote");
+    }
     return 0;
   }
   if (replot->parsed()) {
     CheckOutputs("", replot_csv, replot_path);
-    WriteOutputs(ReadJson(replot_json), "", replot_csv, replot_path, false);
+    const json run = ReadJson(replot_json);
+    try {
+      WriteOutputs(run, "", replot_csv, replot_path, false);
+    } catch (const json::exception& e) {
+      throw rwhe::InputError(NotAStudyFile({run}, {replot_json}, e) +
+                             ": give the file study --json or study merge --json wrote");
+    }
     return 0;
   }
-  if (derive->parsed()) return RunDeriveNoise(samples, derive_seed, derive_json);
+  if (derive->parsed()) {
+    rwhe::CheckOutputPath("--json", derive_json);
+    return RunDeriveNoise(samples, derive_seed, derive_json);
+  }
 
   if (dataset_path.empty()) {
     std::fprintf(stderr, "study: --dataset PATH/dataset.yaml is required (see --help)\n");
@@ -326,8 +365,24 @@ int Run(int argc, char** argv) {
   options.uncertainty = uncertainty;
   options.jackknife_all = jackknife_all;
   options.run.max_folds = folds;
-  CheckOutputs(json_path, csv_path, plot_path);
+  CheckOutputs(json_path, csv_path, plot_path, report_dir);
+  // Before the detection: a run too large for the memory, ...
+  if (const std::string why = options.Check(); !why.empty()) throw rwhe::InputError(why);
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  // ... and pixel noise on camera poses, where it cannot be applied.
+  if (!dataset.board && sigmas_flag->count() == 0) options.pixel_sigmas = {0.0};
+  if (!dataset.board) {
+    for (double sigma : options.pixel_sigmas) {
+      if (sigma == 0) continue;
+      std::ostringstream level;
+      level << sigma;
+      throw rwhe::InputError(
+          "--pixel-sigma " + sigmas_arg + ": " + dataset_path +
+          " gives camera poses only (no images), so the " + level.str() +
+          " px level would show robot noise alone: give --pixel-sigma 0 with --robot-noise "
+          "study or derived, or a dataset with images");
+    }
+  }
   for (const auto& [flag, path] :
        {std::pair{"--json", json_path},
         {"--csv", csv_path},
@@ -347,10 +402,12 @@ int Run(int argc, char** argv) {
   prep.intrinsics_sensitivity = false;
   prep.progress = rwhe_tools::MakeProgress("study", quiet);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
+  rwhe_tools::ClearProgressLine();
   for (const std::string& w : data.warnings)
     std::fprintf(stderr, "study: warning: %s\n", w.c_str());
   options.progress = prep.progress;
   const rwhe::StudyRun run = rwhe::RunStudy(data.problem, dataset.ground_truth, options);
+  rwhe_tools::FinishProgress();
 
   rwhe_study::Header h;
   h.dataset = dataset.name;

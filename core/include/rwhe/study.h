@@ -86,9 +86,23 @@ struct StudyOptions {
   bool jackknife_all = false;
   RunOptions run;
   ProgressFn progress;  // ("trials", done, total), from one thread at a time
-  // "" when valid, else a message naming the option.
+  // "" when valid, else a message naming the option; among them a run whose
+  // outcomes would not fit in this machine's memory (StudyMemoryBytes).
   std::string Check() const;
 };
+
+// What RunStudy holds for `options` until its end (every trial's outcome per
+// method and level, kept for the medians, with the JSON of a shard's
+// samples), bytes: an estimate from trials x levels x methods, so that a run
+// that cannot fit is refused before it starts rather than ending in
+// std::bad_alloc after hours.
+double StudyMemoryBytes(const StudyOptions& options);
+
+// "" unless options.pixel_sigmas has a level above 0 and `clean` has no
+// image corners (camera poses only), where pixel noise cannot be applied
+// (every such level would repeat the robot-noise-only one); RunStudy
+// refuses it.
+std::string PixelNoiseProblem(const Problem& clean, const StudyOptions& options);
 
 // One unknown in one trial of the uncertainty check: the error d_k and the
 // predicted 1-sigma s_k (above), [rotation deg x y z, translation mm x y z],
