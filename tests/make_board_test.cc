@@ -102,3 +102,35 @@ TEST_CASE("make_board prints each board type at its dpi, detectable where its ge
   refused("--dpi 300", "--out");
   fs::remove_all(dir);
 }
+
+TEST_CASE("make_board refuses a board too small to print at its dpi, and a negative margin",
+          "[make_board][cli][errors]") {
+  const fs::path dir = rwhe_test::TempDir("make_board_refused");
+  const std::string out = " --out " + (dir / "b.png").string();
+  struct Refused {
+    std::string args;
+    std::vector<std::string> parts;
+  };
+  const std::vector<Refused> cases = {
+      // 0.1 mm squares are 0.2 dots at 50 dpi; no printer's dpi is enough.
+      {"--square 0.0001 --dpi 50", {"0.197 dots", "at least 10", "larger --square"}},
+      // 2 mm squares: 3.9 dots at 50 dpi, 10 from 127 dpi.
+      {"--square 0.002 --dpi 50", {"squares of 2 mm", "--dpi 127 or more"}},
+      {"--board charuco --square 0.01 --marker 0.007 --dpi 50",
+       {"markers' bits of 1 mm", "at least 2", "--dpi 51 or more"}},
+      {"--board apriltag --tag-size 0.005 --dpi 50", {"tags of 5 mm", "--dpi 51 or more"}},
+      {"--margin -5", {"--margin -5", "0 or more"}},
+  };
+  for (const Refused& c : cases) {
+    INFO(c.args);
+    const rwhe_test::ToolRun r = rwhe_test::RunTool(RWHE_MAKE_BOARD, c.args + out);
+    CHECK(r.code == 2);
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+    for (const std::string& part : c.parts) CHECK_THAT(r.err, Catch::Contains(part));
+    CHECK_FALSE(fs::exists(dir / "b.png"));
+  }
+  // The same small squares at a dpi that prints them, and a margin of 0.
+  CHECK(rwhe_test::RunTool(RWHE_MAKE_BOARD, "--square 0.002 --dpi 130 --margin 0" + out).code == 0);
+  CHECK(fs::exists(dir / "b.yaml"));
+  fs::remove_all(dir);
+}

@@ -6,12 +6,17 @@
 // white margin) and board.yaml (the manifest's board: block, as `detect
 // --board` and dataset.yaml read it), and says how large the print must
 // come out. Exit 0 on success, 2 on bad input with one line on stderr.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <opencv2/core.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "board_options.h"
 #include "rwhe/output_file.h"
@@ -20,6 +25,77 @@
 #include "tool_main.h"
 
 namespace {
+
+// The fewest printer dots that keep a board's elements detectable once
+// printed: a square (chessboard, ChArUco) or a tag's detected square across
+// 10 dots, and a marker's or tag's bit across 2 (one dot per bit blurs into
+// its neighbours in print).
+constexpr double kMinDotsPerSquare = 10;
+constexpr double kMinDotsPerBit = 2;
+
+// Bits across an ArUco marker, its one-bit black border included
+// (DICT_5X5_100: 5 + 2); 0 when the name does not say.
+int MarkerCells(const std::string& dictionary) {
+  if (dictionary == "DICT_ARUCO_ORIGINAL") return 5 + 2;
+  for (const auto& [tag, bits] : std::initializer_list<std::pair<const char*, int>>{
+           {"16h5", 4}, {"25h9", 5}, {"36h10", 6}, {"36h11", 6}}) {
+    if (dictionary.find(tag) != std::string::npos) return bits + 2;
+  }
+  const size_t x = dictionary.find('X');
+  if (x != std::string::npos && x > 0 &&
+      std::isdigit(static_cast<unsigned char>(dictionary[x - 1])))
+    return dictionary[x - 1] - '0' + 2;
+  return 0;
+}
+
+// Bits across an AprilTag's detected square (rwhe::BoardSpec::tag_size).
+int TagCells(const std::string& family) {
+  if (family == "tag25h9") return 7;
+  if (family == "tag16h5") return 6;
+  if (family == "tagStandard41h12") return 5;
+  return 8;  // tag36h11
+}
+
+// Refuses a board whose squares, tags or bits come out too few dots wide at
+// `dpi` to be printed and detected, with the dpi they need (or the size, when
+// no printer's dpi is enough).
+void CheckPrintable(const rwhe::BoardSpec& board, double dpi) {
+  struct Element {
+    const char* what;
+    const char* flag;
+    double size_m;
+    double min_dots;
+  };
+  std::vector<Element> elements;
+  if (board.type == rwhe::BoardType::kAprilTag) {
+    elements.push_back({"tags", "--tag-size", board.tag_size, kMinDotsPerSquare});
+    elements.push_back(
+        {"tags' bits", "--tag-size", board.tag_size / TagCells(board.family), kMinDotsPerBit});
+  } else {
+    elements.push_back({"squares", "--square", board.square_size, kMinDotsPerSquare});
+  }
+  if (board.type == rwhe::BoardType::kCharuco && MarkerCells(board.dictionary) > 0) {
+    elements.push_back({"markers' bits", "--marker",
+                        board.marker_size / MarkerCells(board.dictionary), kMinDotsPerBit});
+  }
+  for (const Element& e : elements) {
+    const double dots = e.size_m / 0.0254 * dpi;
+    if (dots >= e.min_dots) continue;
+    const double need_dpi = std::ceil(e.min_dots * 0.0254 / e.size_m);
+    std::ostringstream s;
+    s.precision(3);
+    s << "at " << static_cast<long>(std::lround(dpi)) << " dpi the " << e.what << " of "
+      << e.size_m * 1000 << " mm are " << dots
+      << " dots wide, too few to print and detect (at least " << e.min_dots << "): ";
+    if (need_dpi <= 2400) {
+      s << "give --dpi " << need_dpi << " or more";
+    } else {
+      s << "give a larger " << e.flag << " (2400 dpi, the most, needs "
+        << e.min_dots * 0.0254 / 2400 * 1000 << " mm " << e.what << ")";
+    }
+    throw rwhe::InputError(s.str());
+  }
+}
 
 int Run(int argc, char** argv) {
   CLI::App app{
@@ -33,16 +109,23 @@ int Run(int argc, char** argv) {
   board_flags.Add(app);
   app.add_option("--dpi", dpi, "printer resolution, dots per inch (50 to 2400)")
       ->check(CLI::Range(50.0, 2400.0));
-  app.add_option("--margin", margin,
-                 "white paper around the pattern, m (default: one square, or one tag pitch)");
+  const CLI::Option* margin_flag =
+      app.add_option("--margin", margin,
+                     "white paper around the pattern, m (default: one square, or one tag pitch)");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "make_board"); code >= 0) return code;
 
   const rwhe::BoardSpec board = board_flags.Make();
   if (const std::string why = board.Check(); !why.empty()) {
     throw rwhe::InputError("make_board: " + why);
   }
+  if (margin_flag->count() > 0 && margin < 0) {
+    throw rwhe::InputError("--margin " + margin_flag->as<std::string>() +
+                           ": give the white paper around the pattern in metres, 0 or more "
+                           "(default: one square, or one tag pitch)");
+  }
   if (margin < 0)
     margin = board.type == rwhe::BoardType::kAprilTag ? board.TagPitch() : board.square_size;
+  CheckPrintable(board, dpi);
   if (!(margin <= 1))
     throw rwhe::InputError("--margin " + std::to_string(margin) + ": at most 1 m");
   const std::filesystem::path png(out);
