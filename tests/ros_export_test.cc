@@ -115,6 +115,16 @@ TEST_CASE("ROS frames: a wrong --frames is named", "[ros][errors]") {
   CHECK_THROWS_WITH(rwhe::ParseRosFrames("tool=\"/><evil"),
                     Catch::Contains("not a ROS frame name"));
   CHECK(rwhe::ParseRosFrames("").camera == "camera_optical_frame");
+  // What tf2 refuses (ros2/geometry2 tf2/src/buffer_core.cpp): a leading '/'
+  // (validateFrameId) and a transform from a frame to itself.
+  CHECK_THROWS_WITH(rwhe::ParseRosFrames("base=/world"),
+                    Catch::Contains("cannot start with a '/'") && Catch::Contains("base=world"));
+  CHECK_THROWS_WITH(rwhe::ParseRosFrames("tool=link,cam=link"),
+                    Catch::Contains("tool and cam are both 'link'"));
+  CHECK_THROWS_WITH(rwhe::ParseRosFrames("target=tool0"),  // the default tool's name
+                    Catch::Contains("tool and target are both 'tool0'"));
+  CHECK(rwhe::ParseRosFrames("base=robot1/base_link,tool=robot1/tool0").base ==
+        "robot1/base_link");  // '/' inside a name: a namespace, accepted
 }
 
 TEST_CASE("calibrate --ros writes the chosen method's X, read back to 1e-9", "[ros][cli]") {
@@ -168,6 +178,9 @@ TEST_CASE("calibrate --ros writes the chosen method's X, read back to 1e-9", "[r
   refused("--ros " + ros + " --method ceres.rp1", "not among the methods run");
   refused("--method opencv.park", "give --ros");
   refused("--ros " + ros + " --frames cam=a,cam=b", "given twice");
+  refused("--ros " + ros + " --frames base=/world", "tf2 frame ids cannot start with a '/'");
+  refused("--ros " + ros + " --frames tool=link,cam=link", "both 'link'");
+  refused("--frames tool=flange", "--frames names the frames of the --ros file: give --ros");
   refused("--ros " + ros + " --json " + ros, "is the --json file");
   refused("--ros " + manifest, "it would be overwritten");
   fs::remove_all(dir);

@@ -5,11 +5,13 @@
 #include <cstdio>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace rwhe {
 
 namespace {
 
+// A ROS frame name: letters, digits, '_' and '/', not starting with a digit.
 bool ValidRosName(const std::string& name) {
   if (name.empty() || name.size() > 256) return false;
   for (const char c : name) {
@@ -70,7 +72,33 @@ RosFrames ParseRosFrames(const std::string& spec) {
                        "' is not a ROS frame name (letters, digits, '_' and '/', not starting "
                        "with a digit)");
     }
+    // tf2's rule (ros2/geometry2, tf2/src/buffer_core.cpp,
+    // BufferCore::validateFrameId): "in tf2 frame_ids cannot start with a
+    // '/'" (nor be empty, checked above); ROS 1's tf prefix is gone.
+    if (value[0] == '/') {
+      throw InputError("--frames: '" + shown +
+                       "': tf2 frame ids cannot start with a '/' (tf2's validateFrameId refuses "
+                       "them): give " +
+                       key + "=" + value.substr(value.find_first_not_of('/')));
+    }
     *slot = value;
+  }
+  // One name per frame. tf2 ignores a transform whose parent and child are
+  // one frame (BufferCore::setTransformImpl, TF_SELF_TRANSFORM), and two of
+  // the four frames under one name give that frame two parents in the tree.
+  const std::pair<const char*, const std::string*> named[] = {{"base", &frames.base},
+                                                              {"tool", &frames.tool},
+                                                              {"cam", &frames.camera},
+                                                              {"target", &frames.target}};
+  for (size_t a = 0; a < 4; ++a) {
+    for (size_t b = a + 1; b < 4; ++b) {
+      if (*named[a].second != *named[b].second) continue;
+      throw InputError(std::string("--frames: ") + named[a].first + " and " + named[b].first +
+                       " are both '" + *named[a].second +
+                       "': tf2 needs one name per frame (a transform from a frame to itself is "
+                       "ignored, TF_SELF_TRANSFORM); give each of base, tool, cam and target its "
+                       "own name");
+    }
   }
   return frames;
 }

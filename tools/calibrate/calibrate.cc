@@ -159,6 +159,11 @@ int Run(int argc, char** argv) {
   const std::string report_path =
       report_dir.empty() ? "" : (std::filesystem::path(report_dir) / "report.html").string();
   rwhe::CheckOutputIsNotInput("--report", report_path, inputs);
+  // Refused rather than ignored, as --method is: frames typed for a file that
+  // is not written mean the user thinks they went somewhere.
+  if (!frames_spec.empty() && ros_path.empty()) {
+    throw rwhe::InputError("--frames names the frames of the --ros file: give --ros FILE.yaml");
+  }
   const rwhe::RosFrames frames = rwhe::ParseRosFrames(frames_spec);
   if (!export_method.empty()) {
     if (ros_path.empty()) throw rwhe::InputError("--method chooses what --ros exports: give --ros");

@@ -33,7 +33,10 @@ struct RosFrames {
 // "base=base_link,tool=flange,cam=camera_optical,target=board": the names
 // given replace the defaults. Throws InputError (naming --frames) on an
 // unknown key, an empty or invalid name (ROS names: letters, digits, '_',
-// '/'), or a name given twice.
+// '/'), a key given twice, and what tf2 refuses (ros2/geometry2
+// tf2/src/buffer_core.cpp): a name starting with '/' (validateFrameId) and
+// two of the four frames under one name (a transform from a frame to itself,
+// TF_SELF_TRANSFORM, or a frame with two parents).
 RosFrames ParseRosFrames(const std::string& spec);
 
 // The transform to publish: X with its parent and child frames.
