@@ -299,3 +299,35 @@ TEST_CASE("every tool prints its version, and --help shows the options' defaults
   CHECK_THAT(help.out, Catch::Contains("--version"));
   CHECK_THAT(help.out, !Catch::Contains("=[]"));  // an empty list shows no default
 }
+
+TEST_CASE("calibrate: a log ends with the last stage's end, not its start", "[cli]") {
+  const fs::path dir = rwhe_test::TempDir("cli_progress_end");
+  rwhe::SceneSpec spec;
+  spec.num_views = 8;
+  const std::string manifest =
+      rwhe_test::WritePoseOnlyDataset(dir.string(), rwhe::MakeSyntheticProblem(spec));
+  const rwhe_test::ToolRun r = RunCalibrate("--dataset " + manifest + " --methods opencv.park");
+  REQUIRE(r.code == 0);
+  // Not a terminal: a line as each stage starts, then the last one's end.
+  CHECK_THAT(r.err, Catch::Contains("calibrate: held-out views (1)\n") &&
+                        Catch::EndsWith("calibrate: held-out views 1/1, done\n"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("calibrate: an output that cannot be written is refused before the detection",
+          "[cli][errors][output]") {
+  const fs::path dir = rwhe_test::TempDir("cli_outputs_first");
+  fs::copy(fs::path(RWHE_SOURCE_DIR) / "datasets" / "sim_franka", dir, fs::copy_options::recursive);
+  const std::string base = "--dataset " + (dir / "dataset.yaml").string() + " ";
+  for (const std::string& args :
+       {"--json " + (dir / "no" / "out.json").string(), "--ros " + dir.string(),
+        "--report " + (dir / "dataset.yaml").string(), std::string("--json /proc/version")}) {
+    INFO(args);
+    const rwhe_test::ToolRun r = RunCalibrate(base + args);
+    CHECK(r.code == 2);
+    // One line and no progress line before it: no image was read.
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+    CHECK_THAT(r.err, !Catch::Contains("detecting boards"));
+  }
+  fs::remove_all(dir);
+}
