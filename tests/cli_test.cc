@@ -331,3 +331,38 @@ TEST_CASE("calibrate: an output that cannot be written is refused before the det
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("calibrate --json: every warning with a stable code, a dropped view included",
+          "[cli][json]") {
+  const fs::path dir = rwhe_test::TempDir("cli_warning_codes");
+  rwhe::SceneSpec spec;
+  spec.num_views = 10;
+  rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
+  // View 5's robot pose turned by 20 deg: it no longer fits its camera pose.
+  p.views[4].base_from_tool.linear() =
+      p.views[4].base_from_tool.linear() *
+      Eigen::AngleAxisd(20 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), p);
+  const fs::path json_path = dir / "out.json";
+  const rwhe_test::ToolRun r = RunCalibrate(
+      "--dataset " + manifest + " --methods opencv.park --quiet --json " + json_path.string());
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
+  REQUIRE(j["views"]["dropped"].size() == 1);
+  const std::string image = j["views"]["dropped"][0]["image"];
+  const nlohmann::json& warnings = j["warnings"];
+  REQUIRE(warnings.is_array());
+  int dropped = 0;
+  for (const nlohmann::json& w : warnings) {
+    INFO(w.dump());
+    REQUIRE(w["code"].is_string());
+    REQUIRE(w["message"].is_string());
+    if (w["code"] == "view_dropped") {
+      ++dropped;
+      CHECK(w["image"] == image);
+      CHECK_THAT(w["message"].get<std::string>(), Catch::Contains(image));
+    }
+  }
+  CHECK(dropped == 1);
+  fs::remove_all(dir);
+}

@@ -267,7 +267,9 @@ TEST_CASE("single-tag eye-to-hand: weak self-calibration warns to give camera:",
   const PreparedData p = PrepareProblem(d, PrepareOptions());
   REQUIRE(p.intrinsics);
   CHECK(p.intrinsics->estimated);
-  const std::string warnings = Joined(p.warnings);
+  std::vector<std::string> messages;
+  for (const rwhe::Warning& w : p.warnings) messages.push_back(w.message);
+  const std::string warnings = Joined(messages);
   INFO(warnings);
   REQUIRE_FALSE(p.warnings.empty());
   CHECK_THAT(warnings, Catch::Contains("camera:"));

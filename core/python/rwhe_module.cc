@@ -494,7 +494,7 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
     dropped.append(py::dict("name"_a = v.image, "reason"_a = v.reason));
   for (const rwhe::CorrectedView& v : data.corrected)
     corrected.append(py::dict("name"_a = v.image, "what"_a = v.what));
-  for (const std::string& w : data.warnings) warnings.append(w);
+  for (const rwhe::Warning& w : data.warnings) warnings.append(w.message);
   out["dropped"] = dropped;
   out["corrected"] = corrected;
   out["warnings"] = warnings;

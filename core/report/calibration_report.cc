@@ -92,8 +92,8 @@ std::string SummarySection(const CalibrationRun& run) {
   std::string html = KeyValueTable(rows);
   if (!run.c.data.warnings.empty()) {
     html += "<h3>Warnings</h3>\n<ul>\n";
-    for (const std::string& w : run.c.data.warnings) {
-      html += "<li class=\"warning\">" + HtmlEscape(w) + "</li>\n";
+    for (const Warning& w : run.c.data.warnings) {
+      html += "<li class=\"warning\">" + HtmlEscape(w.message) + "</li>\n";
     }
     html += "</ul>\n";
   }

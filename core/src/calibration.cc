@@ -14,7 +14,8 @@ Calibration CalibrateDataset(const Dataset& dataset, const CalibrationOptions& o
     if (progress) progress("screening the views", 0, 1);
     c.screen = DropOutlierViews(&c.data, screen_options);
     if (progress) progress("screening the views", 1, 1);
-    if (!c.screen->note.empty()) c.data.warnings.push_back("outlier screening: " + c.screen->note);
+    if (!c.screen->note.empty())
+      c.data.warnings.push_back({"outlier_screening", "outlier screening: " + c.screen->note});
   }
   c.methods = options.methods;
   if (options.methods_are_all && c.data.problem.views.size() > kVispAllViews) {
@@ -22,11 +23,12 @@ Calibration CalibrateDataset(const Dataset& dataset, const CalibrationOptions& o
     if (visp != c.methods.end()) {
       c.methods.erase(visp);
       c.data.warnings.push_back(
-          "visp.handeye left out of --methods all with " +
-          std::to_string(c.data.problem.views.size()) + " views (more than " +
-          std::to_string(kVispAllViews) +
-          "): ViSP's solve time grows as the 4th power of the views (minutes at 300); name it "
-          "in --methods to run it");
+          {"method_left_out",
+           "visp.handeye left out of --methods all with " +
+               std::to_string(c.data.problem.views.size()) + " views (more than " +
+               std::to_string(kVispAllViews) +
+               "): ViSP's solve time grows as the 4th power of the views (minutes at 300); name "
+               "it in --methods to run it"});
     }
   }
   c.advice = AdvisePoseSet(c.data.problem);

@@ -312,7 +312,9 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
       cal.weaknesses.push_back("an uncertainty that alone moves X by more than 1 mm or 0.1 deg");
     }
     if (!cal.weaknesses.empty()) cal.warnings.push_back(WeakIntrinsicsWarning(dataset, cal));
-    out.warnings.insert(out.warnings.end(), cal.warnings.begin(), cal.warnings.end());
+    // An estimate's warning says it is weak; a known camera's, that it does not fit.
+    for (const std::string& w : cal.warnings)
+      out.warnings.push_back({cal.estimated ? "weak_intrinsics" : "camera_mismatch", w});
   }
   out.views = RecordViews(dataset, out, poses, corners);
   return out;

@@ -196,8 +196,8 @@ int Run(int argc, char** argv) {
   // Before the solves, which may take minutes: what the user should know now.
   options.before_solving = [](const rwhe::Calibration& c) {
     rwhe_tools::ClearProgressLine();
-    for (const std::string& w : c.data.warnings)
-      std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
+    for (const rwhe::Warning& w : c.data.warnings)
+      std::fprintf(stderr, "calibrate: warning: %s\n", w.message.c_str());
     for (const rwhe::PoseWarning& w : c.advice.warnings) {
       std::fprintf(stderr, "calibrate: warning: weak pose set: %s: %s\n", w.message.c_str(),
                    w.advice.c_str());
@@ -216,7 +216,7 @@ int Run(int argc, char** argv) {
               rwhe::RobotWorldName(dataset.setup), data.problem.views.size(), data.total_views);
   if (data.intrinsics) std::printf(", %s", CameraLine(*data.intrinsics).c_str());
   std::printf("\n");
-  for (const std::string& w : data.warnings) std::printf("  warning: %s\n", w.c_str());
+  for (const rwhe::Warning& w : data.warnings) std::printf("  warning: %s\n", w.message.c_str());
   for (const auto& d : data.dropped)
     std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
   for (const auto& c : data.corrected)

@@ -296,6 +296,34 @@ json PoseAdviceJson(const rwhe::PoseSetAdvice& a) {
           {"warnings", warnings}};
 }
 
+// The JSON's "warnings": every warning of the run, each with its stable code
+// (rwhe::Warning, rwhe/pipeline.h, lists them) and the line printed: the
+// prepared data's, one per dropped and per corrected view (with its image),
+// and one per weakness of the pose set (with the advice's kind), so that a
+// pipeline reading only "warnings" sees them all.
+json WarningsJson(const rwhe::PreparedData& data, const rwhe::PoseSetAdvice& advice) {
+  json out = json::array();
+  for (const rwhe::Warning& w : data.warnings) {
+    out.push_back({{"code", w.code}, {"message", w.message}});
+  }
+  for (const rwhe::DroppedView& d : data.dropped) {
+    out.push_back({{"code", "view_dropped"},
+                   {"message", "dropped " + d.image + ": " + d.reason},
+                   {"image", d.image}});
+  }
+  for (const rwhe::CorrectedView& c : data.corrected) {
+    out.push_back({{"code", "view_corrected"},
+                   {"message", "corrected " + c.image + ": " + c.what},
+                   {"image", c.image}});
+  }
+  for (const rwhe::PoseWarning& w : advice.warnings) {
+    out.push_back({{"code", "weak_pose_set"},
+                   {"message", "weak pose set: " + w.message + ": " + w.advice},
+                   {"kind", rwhe::PoseWarningKindName(w.kind)}});
+  }
+  return out;
+}
+
 json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
                      const std::vector<rwhe::MethodResult>& results,
                      const rwhe::Recommendation& recommendation,
@@ -351,7 +379,7 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
                 {"corrected", corrected},
                 {"list", list}};
   j["intrinsics"] = data.intrinsics ? CameraJson(*data.intrinsics) : json(nullptr);
-  j["warnings"] = data.warnings;
+  j["warnings"] = WarningsJson(data, advice);
   json rs = json::array();
   for (const rwhe::MethodResult& r : results) {
     json e;

@@ -403,8 +403,8 @@ int Run(int argc, char** argv) {
   prep.progress = rwhe_tools::MakeProgress("study", quiet);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
   rwhe_tools::ClearProgressLine();
-  for (const std::string& w : data.warnings)
-    std::fprintf(stderr, "study: warning: %s\n", w.c_str());
+  for (const rwhe::Warning& w : data.warnings)
+    std::fprintf(stderr, "study: warning: %s\n", w.message.c_str());
   options.progress = prep.progress;
   const rwhe::StudyRun run = rwhe::RunStudy(data.problem, dataset.ground_truth, options);
   rwhe_tools::FinishProgress();

@@ -45,6 +45,29 @@ struct PrepareOptions {
   ProgressFn progress;  // may be empty; called from one thread at a time
 };
 
+// A warning for the user, with a stable code per kind that a program can
+// switch on (calibrate --json: "warnings": [{"code", "message"}, ...]);
+// message is the line printed. The codes, all in this one place (a new kind
+// of warning gets its code here):
+//   view_dropped       a view left out: board not found, robot pose not
+//                      fitting its image, an outlier (one per view; from
+//                      PreparedData::dropped)
+//   view_corrected     a view's detection corrected, e.g. its corner order
+//                      reversed (one per view; from PreparedData::corrected)
+//   weak_intrinsics    the camera estimated from the views is weak
+//   camera_mismatch    a known camera (camera:, --intrinsics) does not fit
+//                      the views
+//   weak_pose_set      a weakness of the pose set (one per
+//                      PoseSetAdvice::warnings)
+//   outlier_screening  the outlier screening's note
+//   method_left_out    a method of --methods all left out (visp.handeye on
+//                      many views)
+//   other              anything else
+struct Warning {
+  std::string code;
+  std::string message;
+};
+
 struct PreparedData {
   Problem problem;
   // The camera and its provenance; absent for pose-only data.
@@ -54,8 +77,9 @@ struct PreparedData {
   std::vector<CorrectedView> corrected;
   std::vector<ViewRecord> views;  // every view of the dataset
   // Things the user should know before trusting the result (a weak camera
-  // estimate, a known camera that does not fit), one line each.
-  std::vector<std::string> warnings;
+  // estimate, a known camera that does not fit), one line each, with their
+  // codes (Warning).
+  std::vector<Warning> warnings;
 };
 
 // The stages of prepare.h in order: detection, the camera (known or Zhang's
