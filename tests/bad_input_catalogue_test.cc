@@ -611,3 +611,224 @@ TEST_CASE("bad input catalogue: manifest keys, board sizes and images",
   };
   RunCases(cases, "catalogue_images", true);
 }
+
+TEST_CASE("bad input catalogue 2: outputs, study, make_board, frames",
+          "[catalogue][cli][errors][output2]") {
+  const std::string cal = RWHE_CALIBRATE;
+  const std::string study = RWHE_STUDY;
+  const std::string park = "--methods opencv.park ";
+  // Every output refused before any work: the images' dataset without
+  // --quiet, so that a single stderr line also says that no progress line
+  // (detection) came first.
+  const auto images = [&](std::string a) {
+    return [a](const fs::path&) { return "--dataset {D}/dataset.yaml " + a; };
+  };
+  const std::vector<Case> outputs = {
+      {"--json into a missing folder",
+       cal,
+       images(park + "--json {D}/no/such/out.json"),
+       2,
+       {"--json {D}/no/such/out.json", "its folder {D}/no/such does not exist", "mkdir -p"}},
+      {"--json is a folder",
+       cal,
+       [](const fs::path& d) {
+         fs::create_directory(d / "out.json");
+         return "--dataset {D}/dataset.yaml --methods opencv.park --json {D}/out.json";
+       },
+       2,
+       {"--json {D}/out.json", "it is a folder", "name a file in it"}},
+      {"--json /proc/version", cal, images(park + "--json /proc/version"), 2, {"--json", "/proc"}},
+      {"--json into /proc", cal, images(park + "--json /proc/out.json"), 2, {"--json", "/proc"}},
+      {"--ros into a missing folder",
+       cal,
+       images(park + "--ros {D}/no/handeye.yaml"),
+       2,
+       {"--ros {D}/no/handeye.yaml", "does not exist"}},
+      {"--ros is a folder", cal, images(park + "--ros {D}"), 2, {"--ros", "it is a folder"}},
+      {"--report is a file",
+       cal,
+       images(park + "--json {D}/out.json --ros {D}/h.yaml --report {D}/dataset.yaml"),
+       2,
+       {"--report {D}/dataset.yaml", "is a file, not a folder", "report.html goes in it"}},
+      {"--report under a file",
+       cal,
+       images(park + "--report {D}/dataset.yaml/rep"),
+       2,
+       {"--report", "{D}/dataset.yaml is a file"}},
+      {"--report whose report.html is a folder",
+       cal,
+       [](const fs::path& d) {
+         fs::create_directories(d / "rep" / "report.html");
+         return "--dataset {D}/dataset.yaml --methods opencv.park --report {D}/rep";
+       },
+       2,
+       {"--report {D}/rep/report.html", "it is a folder"}},
+      {"--report in /proc", cal, images(park + "--report /proc/rep"), 2, {"--report", "/proc"}},
+  };
+  RunCases(outputs, "catalogue2_out", true);
+  std::vector<Case> more = {
+      {"study --report is a file",
+       study,
+       [](const fs::path&) {
+         return Dataset() +
+                "--methods opencv.park --trials 2 --json {D}/s.json --csv {D}/s.csv "
+                "--report {D}/robot.txt";
+       },
+       2,
+       {"--report {D}/robot.txt", "is a file, not a folder"}},
+      {"study --json is a folder",
+       study,
+       [](const fs::path&) { return Dataset() + "--trials 2 --json {D}"; },
+       2,
+       {"--json {D}", "it is a folder"}},
+      {"study merge --csv into a missing folder",
+       study,
+       [](const fs::path&) { return "merge {D}/a.json --csv {D}/no/s.csv"; },
+       2,
+       {"--csv {D}/no/s.csv", "does not exist"}},
+      {"detect --json into /proc",
+       RWHE_DETECT,
+       [](const fs::path&) { return "--board {D}/dataset.yaml {D}/robot.txt --json /proc/d.json"; },
+       2,
+       {"--json /proc/d.json", "/proc"}},
+      {"make_board: the board file's path is a folder",
+       RWHE_MAKE_BOARD,
+       [](const fs::path& d) {
+         fs::create_directory(d / "board.yaml");
+         return "--out {D}/board.png";
+       },
+       2,
+       {"--out {D}/board.yaml", "it is a folder"}},
+      {"make_dataset --out in /proc",
+       RWHE_MAKE_DATASET,
+       [](const fs::path&) { return "--out /proc/rwhe_dataset"; },
+       2,
+       {"--out /proc/rwhe_dataset", "/proc"}},
+  };
+  if (fs::exists("/dev/full")) {
+    more.push_back({"study --csv /dev/full",
+                    study,
+                    [](const fs::path&) { return Dataset() + "--trials 2 --csv /dev/full"; },
+                    2,
+                    {"--csv /dev/full", "the disk is full", "device"}});
+  }
+  RunCases(more, "catalogue2_out_more");
+
+  // make_dataset's image size, study's levels, runs and JSON, make_board's
+  // print, and --frames.
+  const auto poses = [](std::string a) { return [a](const fs::path&) { return Dataset() + a; }; };
+  const auto board = [](std::string a) {
+    return [a](const fs::path&) { return "--out {D}/b.png " + a; };
+  };
+  std::vector<Case> tools = {
+      {"make_dataset 40000 x 40000 pixels",
+       RWHE_MAKE_DATASET,
+       [](const fs::path&) { return std::string("--out {D}/new --width 40000 --height 40000"); },
+       2,
+       {"--width 40000 --height 40000", "150 megapixels"}},
+      {"make_dataset zero width",
+       RWHE_MAKE_DATASET,
+       [](const fs::path&) { return std::string("--out {D}/new --width 0"); },
+       2,
+       {"--width 0", "positive size"}},
+      {"study: pixel noise on camera poses",
+       study,
+       poses("--methods opencv.park --trials 2 --pixel-sigma 0,5"),
+       2,
+       {"--pixel-sigma 0,5", "camera poses only", "5 px level", "--pixel-sigma 0",
+        "dataset with images"}},
+      {"study: 10^8 trials",
+       study,
+       poses("--trials 100000000 --pixel-sigma 0"),
+       2,
+       {"100000000 trials", "GB", "give at most"}},
+      {"study merge: JSON that is not a run",
+       study,
+       [](const fs::path& d) {
+         Write(d / "x.json", "{\"levels\": 3}");
+         return std::string("merge {D}/x.json");
+       },
+       2,
+       {"{D}/x.json"}},
+      {"study plot: JSON that is not a run",
+       study,
+       [](const fs::path& d) {
+         Write(d / "x.json", "[1, 2, 3]");
+         return std::string("plot {D}/x.json --plot {D}/p.svg");
+       },
+       2,
+       {"{D}/x.json", "is not a study run's JSON"}},
+      {"study plot: JSON cut short",
+       study,
+       [](const fs::path& d) {
+         Write(d / "x.json", "{\"levels\": [");
+         return std::string("plot {D}/x.json --plot {D}/p.svg");
+       },
+       2,
+       {"{D}/x.json", "is not a study JSON file"}},
+      {"make_board: 0.1 mm squares at 50 dpi",
+       RWHE_MAKE_BOARD,
+       board("--square 0.0001 --dpi 50"),
+       2,
+       {"squares of 0.1 mm", "dots wide", "at least 10", "larger --square"}},
+      {"make_board: 5 mm squares at 50 dpi",
+       RWHE_MAKE_BOARD,
+       board("--square 0.005 --dpi 50"),
+       2,
+       {"squares of 5 mm", "--dpi 51 or more"}},
+      {"make_board: negative margin", RWHE_MAKE_BOARD, board("--margin -5"), 2, {"--margin -5"}},
+      {"make_board: the PNG's path is a folder",
+       RWHE_MAKE_BOARD,
+       [](const fs::path& d) {
+         fs::create_directory(d / "b.png");
+         return std::string("--out {D}/b.png");
+       },
+       2,
+       {"--out {D}/b.png", "it is a folder"}},
+      {"--frames base=/world",
+       cal,
+       poses(park + "--ros {D}/h.yaml --frames base=/world"),
+       2,
+       {"--frames", "base=/world", "cannot start with a '/'", "base=world"}},
+      {"--frames tool=link,cam=link",
+       cal,
+       poses(park + "--ros {D}/h.yaml --frames tool=link,cam=link"),
+       2,
+       {"--frames", "tool and cam are both 'link'"}},
+      {"--frames base=tool0 (the default tool's name)",
+       cal,
+       poses(park + "--ros {D}/h.yaml --frames base=tool0"),
+       2,
+       {"base and tool are both 'tool0'"}},
+      {"--frames without --ros",
+       cal,
+       poses(park + "--frames tool=flange"),
+       2,
+       {"--frames", "give --ros"}},
+  };
+  RunCases(tools, "catalogue2_tools");
+
+  // What was written: nothing, when one output is refused (calibrate's --ros
+  // and --json are not written before a --report that cannot be; study's
+  // JSON and CSV not before its --report; make_board's PNG not without its
+  // YAML).
+  const fs::path dir = rwhe_test::TempDir("catalogue2_written");
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), Scene());
+  rwhe_test::ToolRun r = rwhe_test::RunTool(
+      cal, "--dataset " + manifest + " --methods opencv.park --json " + (dir / "o.json").string() +
+               " --ros " + (dir / "h.yaml").string() + " --report " + manifest);
+  CHECK(r.code == 2);
+  CHECK(rwhe_test::CountLines(r.err) == 1);
+  CHECK_FALSE(fs::exists(dir / "o.json"));
+  CHECK_FALSE(fs::exists(dir / "h.yaml"));
+  r = rwhe_test::RunTool(study, "--dataset " + manifest +
+                                    " --methods opencv.park --trials 2 --json " +
+                                    (dir / "s.json").string() + " --report " + manifest);
+  CHECK(r.code == 2);
+  CHECK_FALSE(fs::exists(dir / "s.json"));
+  fs::create_directory(dir / "b.yaml");
+  r = rwhe_test::RunTool(RWHE_MAKE_BOARD, "--out " + (dir / "b.png").string());
+  CHECK(r.code == 2);
+  CHECK_FALSE(fs::exists(dir / "b.png"));
+  fs::remove_all(dir);
+}
