@@ -80,7 +80,7 @@ void CheckOutputPath(const std::string& flag, const std::string& path, OutputKin
     if (exists) {
       if (!S_ISDIR(st.st_mode)) {
         throw InputError(
-            head + "it is a file, not a folder; give a folder (" +
+            flag + " " + path + " is a file: give a folder (" +
             (file_in_folder.empty() ? std::string("the files go") : file_in_folder + " goes") +
             " in it)");
       }
