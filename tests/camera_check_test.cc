@@ -224,8 +224,9 @@ TEST_CASE("camera check: focal lengths 10% too large refused with the views' est
   // accept_inconsistent: the same words as a warning, and a result.
   const PreparedData p = PrepareProblem(d, Quiet(true));
   REQUIRE(p.warnings.size() == 1);
-  CHECK_THAT(p.warnings[0], Catch::Contains("the views contradict the known camera"));
-  CHECK_THAT(p.warnings[0], Catch::Contains("going on with the given camera"));
+  CHECK(p.warnings[0].code == "camera_mismatch");
+  CHECK_THAT(p.warnings[0].message, Catch::Contains("the views contradict the known camera"));
+  CHECK_THAT(p.warnings[0].message, Catch::Contains("going on with the given camera"));
   REQUIRE(p.intrinsics->refit);
   CHECK(p.intrinsics->refit->fx() == Approx(kTrueFx).epsilon(0.02));
   CHECK(p.intrinsics->camera.fx() == Approx(kTrueFx * 1.1));  // the given camera is used
@@ -323,7 +324,8 @@ TEST_CASE("camera check: measurements", "[.][camera_check_measure]") {
                 << half.refit->fx() << " +- " << half.refit_stddev[0] << " fy " << half.refit->fy()
                 << " cx " << half.refit->cx() << " +- " << half.refit_stddev[2] << " cy "
                 << half.refit->cy() << " +- " << half.refit_stddev[3] << "; warnings "
-                << half.warnings.size() << (half.warnings.empty() ? "" : ": " + half.warnings[0]));
+                << half.warnings.size()
+                << (half.warnings.empty() ? "" : ": " + half.warnings[0].message));
     }
     CameraCalibration cal = UseKnownCamera(known, views);
     t0 = std::chrono::steady_clock::now();

@@ -299,3 +299,70 @@ TEST_CASE("every tool prints its version, and --help shows the options' defaults
   CHECK_THAT(help.out, Catch::Contains("--version"));
   CHECK_THAT(help.out, !Catch::Contains("=[]"));  // an empty list shows no default
 }
+
+TEST_CASE("calibrate: a log ends with the last stage's end, not its start", "[cli]") {
+  const fs::path dir = rwhe_test::TempDir("cli_progress_end");
+  rwhe::SceneSpec spec;
+  spec.num_views = 8;
+  const std::string manifest =
+      rwhe_test::WritePoseOnlyDataset(dir.string(), rwhe::MakeSyntheticProblem(spec));
+  const rwhe_test::ToolRun r = RunCalibrate("--dataset " + manifest + " --methods opencv.park");
+  REQUIRE(r.code == 0);
+  // Not a terminal: a line as each stage starts, then the last one's end.
+  CHECK_THAT(r.err, Catch::Contains("calibrate: held-out views (1)\n") &&
+                        Catch::EndsWith("calibrate: held-out views 1/1, done\n"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("calibrate: an output that cannot be written is refused before the detection",
+          "[cli][errors][output]") {
+  const fs::path dir = rwhe_test::TempDir("cli_outputs_first");
+  fs::copy(fs::path(RWHE_SOURCE_DIR) / "datasets" / "sim_franka", dir, fs::copy_options::recursive);
+  const std::string base = "--dataset " + (dir / "dataset.yaml").string() + " ";
+  for (const std::string& args :
+       {"--json " + (dir / "no" / "out.json").string(), "--ros " + dir.string(),
+        "--report " + (dir / "dataset.yaml").string(), std::string("--json /proc/version")}) {
+    INFO(args);
+    const rwhe_test::ToolRun r = RunCalibrate(base + args);
+    CHECK(r.code == 2);
+    // One line and no progress line before it: no image was read.
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+    CHECK_THAT(r.err, !Catch::Contains("detecting boards"));
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("calibrate --json: every warning with a stable code, a dropped view included",
+          "[cli][json]") {
+  const fs::path dir = rwhe_test::TempDir("cli_warning_codes");
+  rwhe::SceneSpec spec;
+  spec.num_views = 10;
+  rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
+  // View 5's robot pose turned by 20 deg: it no longer fits its camera pose.
+  p.views[4].base_from_tool.linear() =
+      p.views[4].base_from_tool.linear() *
+      Eigen::AngleAxisd(20 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), p);
+  const fs::path json_path = dir / "out.json";
+  const rwhe_test::ToolRun r = RunCalibrate(
+      "--dataset " + manifest + " --methods opencv.park --quiet --json " + json_path.string());
+  REQUIRE(r.code == 0);
+  const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile(json_path.string()));
+  REQUIRE(j["views"]["dropped"].size() == 1);
+  const std::string image = j["views"]["dropped"][0]["image"];
+  const nlohmann::json& warnings = j["warnings"];
+  REQUIRE(warnings.is_array());
+  int dropped = 0;
+  for (const nlohmann::json& w : warnings) {
+    INFO(w.dump());
+    REQUIRE(w["code"].is_string());
+    REQUIRE(w["message"].is_string());
+    if (w["code"] == "view_dropped") {
+      ++dropped;
+      CHECK(w["image"] == image);
+      CHECK_THAT(w["message"].get<std::string>(), Catch::Contains(image));
+    }
+  }
+  CHECK(dropped == 1);
+  fs::remove_all(dir);
+}

@@ -2,7 +2,6 @@
 // angle(A_ij) == angle(B_ij); the pipeline names such views, fixes flips and
 // drops the rest together with their poses.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -55,7 +54,9 @@ TEST_CASE("consistency check catches swapped robot poses", "[core][consistency]"
   CHECK(r.bad_views[1] == 10);
 }
 
-TEST_CASE("pipeline refuses swapped views by name, or accepted drops them and keeps the rest aligned", "[core][consistency]") {
+TEST_CASE(
+    "pipeline refuses swapped views by name, or accepted drops them and keeps the rest aligned",
+    "[core][consistency]") {
   const fs::path dir = rwhe_test::TempDir("swapped");
   SceneSpec spec;
   spec.num_views = 12;
@@ -73,7 +74,7 @@ TEST_CASE("pipeline refuses swapped views by name, or accepted drops them and ke
   std::set<std::string> names{prep.dropped[0].image, prep.dropped[1].image};
   CHECK(names == std::set<std::string>{"pose 3", "pose 9"});
   REQUIRE(prep.warnings.size() == 1);
-  CHECK_THAT(prep.warnings[0], Catch::Contains("look swapped"));
+  CHECK_THAT(prep.warnings[0].message, Catch::Contains("look swapped"));
   CHECK_THAT(prep.dropped[0].reason, Catch::Contains("motion consistency"));
   REQUIRE(prep.problem.views.size() == 10);
   // Every kept view still closes the loop with the truth: poses stayed paired.

@@ -121,7 +121,8 @@ TEST_CASE("board scale: a size 1.8x or 0.88x off is refused with the size the mo
     accept.accept_inconsistent = true;
     const PreparedData prep = PrepareProblem(d, accept);
     REQUIRE(prep.warnings.size() >= 1);
-    CHECK_THAT(prep.warnings[0],
+    CHECK(prep.warnings[0].code == "inconsistent_accepted");
+    CHECK_THAT(prep.warnings[0].message,
                Catch::Contains("board.square_size is probably") && Catch::Contains("accepted"));
     CHECK(prep.problem.views.size() == 8);
     fs::remove_all(fs::path(manifest).parent_path());
@@ -143,16 +144,16 @@ TEST_CASE("board scale: 2.5% off drops no view and warns with the estimate",
     REQUIRE(prep.board_scale.valid);
     CHECK(prep.board_scale.factor == Approx(1.025).epsilon(0.005));
     std::string warning;
-    for (const std::string& w : prep.warnings)
-      if (w.find("board.square_size is probably") != std::string::npos) warning = w;
+    for (const Warning& w : prep.warnings)
+      if (w.code == "board_scale") warning = w.message;
     INFO(warning);
     CHECK(NumberAfter(warning, "is probably ") == Approx(truth).epsilon(0.005));
     CHECK_THAT(warning, Catch::Contains("X's translation moves by") &&
                             Catch::Contains("screened at that size"));
     // At the true size: no warning, factor 1.
     const PreparedData right = PrepareProblem(LoadDataset(Shipped(name)), PrepareOptions());
-    for (const std::string& w : right.warnings)
-      CHECK(w.find("board.square_size") == std::string::npos);
+    for (const Warning& w : right.warnings)
+      CHECK(w.message.find("board.square_size") == std::string::npos);
     CHECK(right.board_scale.factor == Approx(1.0).epsilon(0.002));
     fs::remove_all(fs::path(manifest).parent_path());
   }
@@ -220,7 +221,9 @@ TEST_CASE("order: images and poses a line apart, swapped, or given twice name th
     accept.accept_inconsistent = true;
     const MotionCheck check = CheckMotions(d, p, consistency, accept);
     REQUIRE(check.warnings.size() == 1);
-    CHECK_THAT(check.warnings[0], Catch::Contains("look swapped") && Catch::Contains("accepted"));
+    CHECK(check.warnings[0].code == "inconsistent_accepted");
+    CHECK_THAT(check.warnings[0].message,
+               Catch::Contains("look swapped") && Catch::Contains("accepted"));
     CHECK_FALSE(check.skip_screening);
   }
   SECTION("an image given twice, in place of the next") {
@@ -252,7 +255,8 @@ TEST_CASE("order: images and poses a line apart, swapped, or given twice name th
     p.views[5].dataset_index = 5;
     const MotionCheck check = CheckMotions(d, p, consistency, options);
     REQUIRE(check.warnings.size() == 1);
-    CHECK_THAT(check.warnings[0],
+    CHECK(check.warnings[0].code == "duplicate_view");
+    CHECK_THAT(check.warnings[0].message,
                Catch::Contains("the 5th and 6th views") && Catch::Contains("counts twice"));
   }
 }
@@ -354,9 +358,10 @@ TEST_CASE("board layout: a ChArUco or AprilTag board given transposed is refused
   o.intrinsics_sensitivity = false;
   const PreparedData prep = PrepareProblem(LoadDataset(m), o);
   REQUIRE(prep.warnings.size() == 1);
-  CHECK_THAT(prep.warnings[0], Catch::Contains("board.inner_corners [6, 9]") &&
-                                   Catch::Contains("turns by 90 deg") &&
-                                   Catch::Contains("set board.inner_corners: [9, 6]"));
+  CHECK(prep.warnings[0].code == "board_frame");
+  CHECK_THAT(prep.warnings[0].message, Catch::Contains("board.inner_corners [6, 9]") &&
+                                           Catch::Contains("turns by 90 deg") &&
+                                           Catch::Contains("set board.inner_corners: [9, 6]"));
   fs::remove_all(fs::path(m).parent_path());
   // The boards as shipped fit their planes to a hundredth of a pitch.
   for (const char* name : {"sim_charuco", "sim_apriltag", "sim_franka"}) {

@@ -558,6 +558,7 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
   {
     py::gil_scoped_release release;
     if (!o.report_dir.empty()) {
+      rwhe::CheckOutputPath("report=", o.report_dir, rwhe::OutputKind::kFolder, "report.html");
       rwhe::CheckOutputIsNotInput("report",
                                   (std::filesystem::path(o.report_dir) / "report.html").string(),
                                   rwhe::DatasetInputs(dataset));
@@ -613,7 +614,7 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
     dropped.append(py::dict("name"_a = v.image, "reason"_a = PythonWords(v.reason, "manifest")));
   for (const rwhe::CorrectedView& v : data.corrected)
     corrected.append(py::dict("name"_a = v.image, "what"_a = v.what));
-  for (const std::string& w : data.warnings) warnings.append(PythonWords(w, "manifest"));
+  for (const rwhe::Warning& w : data.warnings) warnings.append(PythonWords(w.message, "manifest"));
   out["dropped"] = dropped;
   out["corrected"] = corrected;
   out["warnings"] = warnings;

@@ -546,7 +546,8 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
   MotionCheck out;
   const auto refuse = [&](const std::string& message) {
     if (!options.accept_inconsistent) throw InputError(message);
-    out.warnings.push_back(message + " [accepted: --accept-inconsistent]");
+    out.warnings.push_back(
+        {"inconsistent_accepted", message + " [accepted: --accept-inconsistent]"});
   };
   const Diagnosis d = DiagnoseMotions(dataset, problem, consistency);
   if (d.inconsistent) {
@@ -557,7 +558,7 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
     } else {
       refuse(d.message);
       out.skip_screening = true;
-      out.warnings.back() += "; no view was dropped for motion consistency";
+      out.warnings.back().message += "; no view was dropped for motion consistency";
     }
     return out;
   }
@@ -575,7 +576,8 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
       if (off > 0.05) {
         refuse(m.str());
       } else {
-        out.warnings.push_back(m.str() + " (the views were screened at that size)");
+        out.warnings.push_back(
+            {"board_scale", m.str() + " (the views were screened at that size)"});
       }
     }
   }
@@ -624,7 +626,7 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
           << " with the same robot pose: "
           << "the view counts twice in every fit: remove one from " << list << " and "
           << robot_file;
-        out.warnings.push_back(m.str());
+        out.warnings.push_back({"duplicate_view", m.str()});
       } else if (same_image) {
         m << dataset.manifest_path << ": "
           << (pose_only
@@ -639,7 +641,7 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
         if (broken) {
           refuse(m.str());
         } else {
-          out.warnings.push_back(m.str());
+          out.warnings.push_back({"duplicate_view", m.str()});
         }
       } else {
         m << robot_file << ": the " << position(i) << " and " << position(j)
@@ -652,7 +654,7 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
         } else {
           m << " and so are their " << what << "s: the robot did not move between them, so the "
             << "view counts twice: remove one";
-          out.warnings.push_back(m.str());
+          out.warnings.push_back({"duplicate_view", m.str()});
         }
       }
     }

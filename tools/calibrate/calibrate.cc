@@ -145,6 +145,11 @@ int Run(int argc, char** argv) {
     std::fprintf(stderr, "calibrate: --dataset PATH/dataset.yaml is required (see --help)\n");
     return 2;
   }
+  // Every output before any work: a folder missing, a file where a folder
+  // goes, a device, /proc; detection and solving may take minutes.
+  rwhe::CheckOutputPath("--json", json_path);
+  rwhe::CheckOutputPath("--ros", ros_path);
+  rwhe::CheckOutputPath("--report", report_dir, rwhe::OutputKind::kFolder, "report.html");
   std::vector<std::string> methods = rwhe_tools::ExpandMethods(methods_arg);
   if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
     rwhe::DetectorRegistry().Create(detector);  // throws with the list of known names
@@ -165,6 +170,11 @@ int Run(int argc, char** argv) {
   const std::string report_path =
       report_dir.empty() ? "" : (std::filesystem::path(report_dir) / "report.html").string();
   rwhe::CheckOutputIsNotInput("--report", report_path, inputs);
+  // Refused rather than ignored, as --method is: frames typed for a file that
+  // is not written mean the user thinks they went somewhere.
+  if (!frames_spec.empty() && ros_path.empty()) {
+    throw rwhe::InputError("--frames names the frames of the --ros file: give --ros FILE.yaml");
+  }
   const rwhe::RosFrames frames = rwhe::ParseRosFrames(frames_spec);
   if (!export_method.empty()) {
     if (ros_path.empty()) throw rwhe::InputError("--method chooses what --ros exports: give --ros");
@@ -197,14 +207,16 @@ int Run(int argc, char** argv) {
   options.run.max_folds = folds;
   // Before the solves, which may take minutes: what the user should know now.
   options.before_solving = [](const rwhe::Calibration& c) {
-    for (const std::string& w : c.data.warnings)
-      std::fprintf(stderr, "calibrate: warning: %s\n", w.c_str());
+    rwhe_tools::ClearProgressLine();
+    for (const rwhe::Warning& w : c.data.warnings)
+      std::fprintf(stderr, "calibrate: warning: %s\n", w.message.c_str());
     for (const rwhe::PoseWarning& w : c.advice.warnings) {
       std::fprintf(stderr, "calibrate: warning: weak pose set: %s: %s\n", w.message.c_str(),
                    w.advice.c_str());
     }
   };
   const rwhe::Calibration calibration = rwhe::CalibrateDataset(dataset, options);
+  rwhe_tools::FinishProgress();  // before the results on stdout
   const rwhe::PreparedData& data = calibration.data;
   const std::optional<rwhe::ScreenResult>& screen = calibration.screen;
   const rwhe::PoseSetAdvice& advice = calibration.advice;
@@ -216,7 +228,7 @@ int Run(int argc, char** argv) {
               rwhe::RobotWorldName(dataset.setup), data.problem.views.size(), data.total_views);
   if (data.intrinsics) std::printf(", %s", CameraLine(*data.intrinsics).c_str());
   std::printf("\n");
-  for (const std::string& w : data.warnings) std::printf("  warning: %s\n", w.c_str());
+  for (const rwhe::Warning& w : data.warnings) std::printf("  warning: %s\n", w.message.c_str());
   for (const auto& d : data.dropped)
     std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
   for (const auto& c : data.corrected)

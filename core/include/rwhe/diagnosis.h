@@ -28,6 +28,7 @@
 #include "rwhe/consistency.h"
 #include "rwhe/dataset.h"
 #include "rwhe/problem.h"
+#include "rwhe/warning.h"
 
 namespace rwhe {
 
@@ -70,7 +71,8 @@ struct MotionCheckOptions {
 };
 
 struct MotionCheck {
-  std::vector<std::string> warnings;
+  // Codes board_scale, duplicate_view, inconsistent_accepted (warning.h).
+  std::vector<Warning> warnings;
   // For the screening that follows (ConsistencyOptions::camera_scale): 1 /
   // the board scale the motions give when it is off, else 1.
   double camera_scale = 1.0;

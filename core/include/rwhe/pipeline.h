@@ -14,6 +14,7 @@
 #include "rwhe/prepare.h"
 #include "rwhe/problem.h"
 #include "rwhe/solver.h"
+#include "rwhe/warning.h"
 
 namespace rwhe {
 
@@ -58,8 +59,9 @@ struct PreparedData {
   // without the consistency check or with too few rotating pairs.
   ScaleFit board_scale;
   // Things the user should know before trusting the result (a weak camera
-  // estimate, a known camera that does not fit), one line each.
-  std::vector<std::string> warnings;
+  // estimate, a known camera that does not fit), one line each, with their
+  // codes (Warning).
+  std::vector<Warning> warnings;
 };
 
 // The stages of prepare.h in order: detection, the camera (known or Zhang's
