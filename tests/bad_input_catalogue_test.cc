@@ -826,6 +826,8 @@ TEST_CASE("bad input catalogue 2: cameras", "[catalogue][cli][dataset][camera_ch
        {"camera.yaml", "camera_matrix", "field of view", "focal lengths are in pixels"}},
   };
   RunCases(cases, "catalogue_cameras", true);
+}
+
 TEST_CASE("bad input catalogue 2: outputs, study, make_board, frames",
           "[catalogue][cli][errors][output2]") {
   const std::string cal = RWHE_CALIBRATE;

@@ -324,8 +324,7 @@ TEST_CASE("camera check: measurements", "[.][camera_check_measure]") {
                 << half.refit->fx() << " +- " << half.refit_stddev[0] << " fy " << half.refit->fy()
                 << " cx " << half.refit->cx() << " +- " << half.refit_stddev[2] << " cy "
                 << half.refit->cy() << " +- " << half.refit_stddev[3] << "; warnings "
-                << half.warnings.size()
-                << (half.warnings.empty() ? "" : ": " + half.warnings[0].message));
+                << half.warnings.size() << (half.warnings.empty() ? "" : ": " + half.warnings[0]));
     }
     CameraCalibration cal = UseKnownCamera(known, views);
     t0 = std::chrono::steady_clock::now();
