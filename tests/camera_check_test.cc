@@ -222,11 +222,16 @@ TEST_CASE("camera check: focal lengths 10% too large refused with the views' est
   CHECK(std::abs(fy / kTrueFy - 1) < 0.02);
 
   // accept_inconsistent: the same words as a warning, and a result.
+  // The wrong focal length also scales the camera's depths, which the motion
+  // diagnosis sees as a board scale: its warning points at the camera.
   const PreparedData p = PrepareProblem(d, Quiet(true));
-  REQUIRE(p.warnings.size() == 1);
-  CHECK(p.warnings[0].code == "camera_mismatch");
-  CHECK_THAT(p.warnings[0].message, Catch::Contains("the views contradict the known camera"));
-  CHECK_THAT(p.warnings[0].message, Catch::Contains("going on with the given camera"));
+  REQUIRE(p.warnings.size() == 2);
+  CHECK(p.warnings[0].code == "inconsistent_accepted");
+  CHECK_THAT(p.warnings[0].message, Catch::Contains("board.square_size is probably") &&
+                                        Catch::Contains("fix the camera first"));
+  CHECK(p.warnings[1].code == "camera_mismatch");
+  CHECK_THAT(p.warnings[1].message, Catch::Contains("the views contradict the known camera"));
+  CHECK_THAT(p.warnings[1].message, Catch::Contains("going on with the given camera"));
   REQUIRE(p.intrinsics->refit);
   CHECK(p.intrinsics->refit->fx() == Approx(kTrueFx).epsilon(0.02));
   CHECK(p.intrinsics->camera.fx() == Approx(kTrueFx * 1.1));  // the given camera is used

@@ -549,12 +549,19 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
     out.warnings.push_back(
         {"inconsistent_accepted", message + " [accepted: --accept-inconsistent]"});
   };
+  // A wrong focal length scales the camera's depths as a wrong board size
+  // scales its translations.
+  const std::string camera_note =
+      options.camera_contradicted
+          ? "; but the known camera, which the views contradict (see its warning), scales the "
+            "camera's translations too: fix the camera first"
+          : "";
   const Diagnosis d = DiagnoseMotions(dataset, problem, consistency);
   if (d.inconsistent) {
     if (d.fix == "board_scale") {
       out.scale = FitCameraScale(problem, consistency);
       out.camera_scale = 1.0 / d.scale;
-      if (!options.fit_board_scale) refuse(d.message);
+      if (!options.fit_board_scale) refuse(d.message + camera_note);
     } else {
       refuse(d.message);
       out.skip_screening = true;
@@ -572,7 +579,7 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
       std::ostringstream m;
       m << ScaleMessage(dataset, s) << "; at that size X's translation moves by "
         << FixedText(1e3 * s.x_shift_m, 1) << " mm, and " << s.agree << " of " << s.pairs
-        << " pairs' pitches agree, against " << s.agree_given << " as given";
+        << " pairs' pitches agree, against " << s.agree_given << " as given" << camera_note;
       if (off > 0.05) {
         refuse(m.str());
       } else {

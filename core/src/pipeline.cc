@@ -293,6 +293,8 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     MotionCheckOptions check_options;
     check_options.accept_inconsistent = options.accept_inconsistent;
     check_options.fit_board_scale = dataset.fit_board_scale;
+    check_options.camera_contradicted =
+        out.intrinsics && !out.intrinsics->estimated && !out.intrinsics->warnings.empty();
     const MotionCheck check = CheckMotions(dataset, out.problem, consistency, check_options);
     out.warnings.insert(out.warnings.end(), check.warnings.begin(), check.warnings.end());
     out.board_scale = check.scale;

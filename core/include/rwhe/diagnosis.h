@@ -68,6 +68,10 @@ struct MotionCheckOptions {
   // expected, neither refused nor warned about; the views are screened at
   // the scale the motions give.
   bool fit_board_scale = false;
+  // A known camera the views contradict was accepted (its focal length
+  // scales the camera's translations as a board size does): the scale's
+  // messages say so.
+  bool camera_contradicted = false;
 };
 
 struct MotionCheck {
