@@ -26,23 +26,6 @@ constexpr double kTrueFx = 605.1, kTrueFy = 604.8;
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
-// A 640x480 image dataset of 3 placeholder images (not decoded by
-// LoadDataset) with `camera` appended.
-std::string PlaceholderManifest(const fs::path& dir, const std::string& camera) {
-  std::string poses;
-  for (int i = 1; i <= 3; ++i) {
-    WriteText(dir / ("im" + std::to_string(i) + ".png"), "x");
-    poses += rwhe_test::PoseLine(Rigid::Identity());
-  }
-  WriteText(dir / "poses.txt", poses);
-  WriteText(dir / "dataset.yaml",
-            "images: \"im*.png\"\nimage_size: [640, 480]\n"
-            "robot_poses: {file: poses.txt, frame: base_from_tool, units: m}\n"
-            "board: {type: chessboard, inner_corners: [9, 6], square_size: 0.03}\n" +
-                camera);
-  return (dir / "dataset.yaml").string();
-}
-
 // An OpenCV camera file.
 std::string OpenCvCamera(int width, int height, double fx, double fy, double cx, double cy,
                          const std::string& dist = "-0.05, 0, 0, 0, 0") {
@@ -109,7 +92,7 @@ double NumberAfter(const std::string& text, const std::string& key, size_t from 
 TEST_CASE("camera check: impossible cameras refused at load", "[camera_check][dataset]") {
   const fs::path dir = rwhe_test::TempDir("camcheck_load");
   auto load = [&](const std::string& camera) {
-    return LoadDataset(PlaceholderManifest(dir, camera));
+    return LoadDataset(rwhe_test::WritePlaceholderImageDataset(dir, camera));
   };
   const std::string manifest = (dir / "dataset.yaml").string();
   const char* m = manifest.c_str();

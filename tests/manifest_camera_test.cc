@@ -16,32 +16,16 @@ namespace {
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
-// An image dataset of 3 (placeholder) images 640x480 with `camera` appended.
-std::string WriteManifest(const fs::path& dir, const std::string& camera) {
-  std::string poses;
-  for (int i = 1; i <= 3; ++i) {
-    WriteText(dir / ("im" + std::to_string(i) + ".png"), "x");
-    poses += rwhe_test::PoseLine(Rigid::Identity());
-  }
-  WriteText(dir / "poses.txt", poses);
-  WriteText(dir / "dataset.yaml",
-            "images: \"im*.png\"\nimage_size: [640, 480]\n"
-            "robot_poses: {file: poses.txt, frame: base_from_tool, units: m}\n"
-            "board: {type: chessboard, inner_corners: [9, 6], square_size: 0.03}\n" +
-                camera);
-  return (dir / "dataset.yaml").string();
-}
-
 const char* kK = "  K: [[600, 0, 319.5], [0, 601, 239.5], [0, 0, 1]]\n";
 
 }  // namespace
 
 TEST_CASE("manifest camera block: inline K and dist", "[dataset]") {
   const fs::path dir = rwhe_test::TempDir("mcam");
-  const Dataset none = LoadDataset(WriteManifest(dir, ""));
+  const Dataset none = LoadDataset(rwhe_test::WritePlaceholderImageDataset(dir, ""));
   CHECK_FALSE(none.camera.has_value());
 
-  const std::string m = WriteManifest(
+  const std::string m = rwhe_test::WritePlaceholderImageDataset(
       dir, std::string("camera:\n") + kK + "  dist: [-0.1, 0.02, 0.001, -0.002, 0.003]\n");
   const Dataset d = LoadDataset(m);
   REQUIRE(d.camera.has_value());
@@ -64,7 +48,8 @@ TEST_CASE("manifest camera block: inline K and dist", "[dataset]") {
       {"  dist: [0.1, 0.2, 0, 0, 0.3, 0.01, 0.02, 0.03]\n", 8}};
   for (const auto& [dist, n] : dists) {
     INFO(dist);
-    const Dataset e = LoadDataset(WriteManifest(dir, std::string("camera:\n") + kK + dist));
+    const Dataset e = LoadDataset(
+        rwhe_test::WritePlaceholderImageDataset(dir, std::string("camera:\n") + kK + dist));
     REQUIRE(e.camera.has_value());
     CHECK(e.camera->camera.dist.size() == n);
   }
@@ -72,7 +57,9 @@ TEST_CASE("manifest camera block: inline K and dist", "[dataset]") {
 
 TEST_CASE("manifest camera block: bad blocks name the field", "[dataset][errors]") {
   const fs::path dir = rwhe_test::TempDir("mcamerr");
-  auto load = [&](const std::string& camera) { return LoadDataset(WriteManifest(dir, camera)); };
+  auto load = [&](const std::string& camera) {
+    return LoadDataset(rwhe_test::WritePlaceholderImageDataset(dir, camera));
+  };
   const std::string manifest = (dir / "dataset.yaml").string();
   const char* m = manifest.c_str();  // CHECK_INPUT_ERROR's parts share one type
   CHECK_INPUT_ERROR(load(std::string("camera:\n") + kK + "  dist: [0.1, 0.2, 0.3]\n"), m,
@@ -112,7 +99,8 @@ TEST_CASE("manifest camera block: bad blocks name the field", "[dataset][errors]
 
 TEST_CASE("SetKnownCamera (--intrinsics) checks the size against image_size", "[dataset]") {
   const fs::path dir = rwhe_test::TempDir("setcam");
-  Dataset d = LoadDataset(WriteManifest(dir, std::string("camera:\n") + kK));
+  Dataset d =
+      LoadDataset(rwhe_test::WritePlaceholderImageDataset(dir, std::string("camera:\n") + kK));
   KnownCamera kc;
   kc.camera = Camera::Make(1280, 720, 1000, 1000, 640, 360, {0.1, -0.05, 0, 0, 0});
   kc.source = "calib/camera.yaml";

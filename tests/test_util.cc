@@ -158,6 +158,21 @@ std::string WriteEyeToHandPoseOnlyDataset(const std::string& dir, const rwhe::Pr
   return manifest;
 }
 
+std::string WritePlaceholderImageDataset(const std::string& dir, const std::string& extra) {
+  std::string poses;
+  for (int i = 1; i <= 3; ++i) {
+    std::ofstream(fs::path(dir) / ("im" + std::to_string(i) + ".png")) << "x";
+    poses += PoseLine(rwhe::Rigid::Identity());
+  }
+  std::ofstream(fs::path(dir) / "poses.txt") << poses;
+  std::ofstream(fs::path(dir) / "dataset.yaml")
+      << "images: \"im*.png\"\nimage_size: [640, 480]\n"
+         "robot_poses: {file: poses.txt, frame: base_from_tool, units: m}\n"
+         "board: {type: chessboard, inner_corners: [9, 6], square_size: 0.03}\n"
+      << extra;
+  return (fs::path(dir) / "dataset.yaml").string();
+}
+
 std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
                                  const std::string& extra) {
   std::string robot, cam;

@@ -47,6 +47,11 @@ std::string PoseLine(const rwhe::Rigid& a_from_b);
 // the manifest's path.
 std::string WritePoseOnlyDataset(const std::string& dir, const rwhe::Problem& problem,
                                  const std::string& extra = "");
+// A 640x480 image dataset of 3 placeholder images (files "x": LoadDataset
+// does not decode them), identity robot poses, a 9x6 chessboard of 30 mm,
+// with `extra` (e.g. a camera: block) appended to the manifest. Returns the
+// manifest's path.
+std::string WritePlaceholderImageDataset(const std::string& dir, const std::string& extra);
 // The same for an eye-to-hand scene given in the solvers' form (view
 // base_from_tool = tool_from_base_i, X = base_from_cam, Z = tool_from_target):
 // the robot file gets the robot's own base_from_tool_i, and the manifest the
