@@ -501,12 +501,6 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
   return d;
 }
 
-void ThrowIfMotionsInconsistent(const Dataset& dataset, const Problem& problem,
-                                const ConsistencyOptions& options) {
-  const Diagnosis d = DiagnoseMotions(dataset, problem, options);
-  if (d.inconsistent) throw InputError(d.message);
-}
-
 namespace {
 
 // The same pose within rounding (a pose file's line given twice, a PnP on

@@ -57,10 +57,6 @@ struct Diagnosis {
 Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
                           const ConsistencyOptions& options);
 
-// Throws InputError with the diagnosis when more than half of the pairs break.
-void ThrowIfMotionsInconsistent(const Dataset& dataset, const Problem& problem,
-                                const ConsistencyOptions& options);
-
 struct MotionCheckOptions {
   // Refusals become warnings (calibrate --accept-inconsistent).
   bool accept_inconsistent = false;
