@@ -120,6 +120,7 @@ std::string PythonWords(std::string text, const std::string& manifest_arg) {
       {"--no-holdout", "holdout=False"},
       {"--keep-all-views", "keep_all_views=True"},
       {"--accept-inconsistent", "accept_inconsistent=True"},
+      {"calibrate --fit-board-scale", "fit_board_scale=True"},
       {"--max-iterations", "max_iterations="},
       {"--(dataset|methods|intrinsics|detector|report|threads|folds|init)\\b", "$1="},
   };
@@ -663,8 +664,10 @@ py::dict CalibrateManifest(const py::object& manifest, const py::object& methods
                            const py::object& folds, const py::object& threads,
                            const py::object& keep_all_views, const py::object& init,
                            const py::object& max_iterations, const py::object& detector_arg,
-                           const py::object& report, const py::object& accept_inconsistent) {
+                           const py::object& report, const py::object& accept_inconsistent,
+                           const py::object& fit_board_scale) {
   return InPythonWords("manifest", [&] {
+    const bool fit_scale = BoolArg(fit_board_scale, "fit_board_scale");
     Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
     o.accept_inconsistent = BoolArg(accept_inconsistent, "accept_inconsistent");
     if (!report.is_none()) o.report_dir = PathArg(report, "report");
@@ -683,6 +686,8 @@ py::dict CalibrateManifest(const py::object& manifest, const py::object& methods
         rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics_path));
       }
     }
+    // calibrate --fit-board-scale: as the manifest's board.fit_scale: true.
+    if (fit_scale) dataset.fit_board_scale = true;
     return RunPipeline(dataset, o);
   });
 }
@@ -898,7 +903,7 @@ PYBIND11_MODULE(_rwhe, m) {
         "intrinsics"_a = py::none(), "holdout"_a = true, "folds"_a = 10, "threads"_a = 0,
         "keep_all_views"_a = false, "init"_a = rwhe::RunOptions().init,
         "max_iterations"_a = rwhe::SolverOptions().max_iterations, "detector"_a = "auto",
-        "report"_a = py::none(), "accept_inconsistent"_a = false,
+        "report"_a = py::none(), "accept_inconsistent"_a = false, "fit_board_scale"_a = false,
         R"(Calibrates a dataset manifest end to end, as tools/calibrate does.
 
 manifest: dataset.yaml (or its folder). Board detection, the camera (Zhang's
@@ -913,7 +918,8 @@ board.type names) or a name from rwhe.detectors(). report: a folder for
 report.html, the page calibrate --report writes (its path in result["report"]).
 accept_inconsistent=True: run although the diagnosis refuses the data (a board
 size off, swapped or repeated views, motions that disagree); its finding is
-then in result["warnings"].
+then in result["warnings"]. fit_board_scale=True: the iterative methods fit
+the board's scale (as board.fit_scale: true; result["results"][i]["board_scale"]).
 Returns a dict (see help(rwhe)); raises rwhe.InputError on bad input.)");
   m.def("calibrate_poses", &CalibratePoses, "base_from_tool"_a, "cam_from_target"_a, py::kw_only(),
         "setup"_a = "eye_in_hand", "methods"_a = py::none(), "ground_truth"_a = py::none(),

@@ -391,6 +391,28 @@ def test_calibrate_manifest_with_known_intrinsics(tmp_path):
     assert 1e3 * np.linalg.norm(r["X"][:3, 3] - truth["X"][:3, 3]) < 0.3
 
 
+def test_calibrate_board_size_off_warns_and_fit_board_scale_fits_it(tmp_path):
+    """sim_chessboard with square_size 2.5% too large: a warning with the size
+    the motions give; fit_board_scale=True: rp1 fits the scale and X."""
+    import shutil
+    folder = tmp_path / "off"
+    shutil.copytree(SIM_CHESSBOARD.parent, folder)
+    manifest = folder / "dataset.yaml"
+    manifest.write_text(manifest.read_text().replace("square_size: 0.03", "square_size: 0.03075"))
+    out = rwhe.calibrate(manifest, methods="opencv.park", holdout=False, threads=2)
+    assert any("board.square_size is probably 0.03000 m" in w and "fit_board_scale=True" in w
+               for w in out["warnings"]), out["warnings"]
+    truth = rwhe.load_dataset(SIM_CHESSBOARD)["ground_truth"]
+    fit = rwhe.calibrate(manifest, methods="opencv.park,ceres.rp1", holdout=False, threads=2,
+                         fit_board_scale=True)
+    rp1 = by_method(fit)["ceres.rp1"]
+    assert rp1["board_scale"]["value"] == pytest.approx(1 / 1.025, abs=2e-3), rp1["board_scale"]
+    assert 1e3 * np.linalg.norm(rp1["X"][:3, 3] - truth["X"][:3, 3]) < 0.5
+    assert not any("board.square_size" in w for w in fit["warnings"]), fit["warnings"]
+    with pytest.raises(rwhe.InputError, match="fit_board_scale"):
+        rwhe.calibrate(manifest, fit_board_scale="yes")
+
+
 # --- bad input --------------------------------------------------------------
 
 

@@ -25,7 +25,8 @@ Functions:
   load_dataset(path)   a manifest as a dict (poses as numpy arrays, images, ground truth)
   calibrate(manifest, *, methods=None, intrinsics=None, holdout=True, folds=10,
             threads=0, keep_all_views=False, init="rwhe.shah", max_iterations=1000,
-            detector="auto", report=None, accept_inconsistent=False)
+            detector="auto", report=None, accept_inconsistent=False,
+            fit_board_scale=False)
       the pipeline of tools/calibrate: board detection, the camera (Zhang's method
       unless the manifest or `intrinsics`, a camera file, gives it), PnP, the motion
       consistency checks, outlier screening, every method, the recommendation
