@@ -720,11 +720,12 @@ std::string Percent(double share) { return std::to_string(static_cast<int>(100 *
 std::string PosesDiagnosis(const rwhe::Dataset& d, const std::string& library_message) {
   const bool in_hand = d.setup == rwhe::Setup::kEyeInHand;
   rwhe::Problem problem;  // as PrepareProblem builds it from pose-only data
+  const std::vector<rwhe::Rigid> robot = d.SolverRobotPoses();
   for (size_t i = 0; i < d.NumViews(); ++i) {
     rwhe::View v;
     v.name = d.ViewName(i);
     v.dataset_index = static_cast<int>(i);
-    v.base_from_tool = in_hand ? d.base_from_tool[i] : d.base_from_tool[i].inverse();
+    v.base_from_tool = robot[i];
     v.cam_from_target = d.cam_from_target[i];
     problem.views.push_back(v);
   }
@@ -781,11 +782,12 @@ std::string PosesDiagnosis(const rwhe::Dataset& d, const std::string& library_me
     m << "cam_from_target's translations are not in metres: pass cam_from_target"
       << rescaled("cam_from_target") << " (" << odds << ")";
   } else if (fix == "board_scale") {
-    m << std::setprecision(4) << "cam_from_target's translations are " << diag.scale
-      << " times the robot's: the camera poses look computed with a board size " << diag.scale
+    m << std::setprecision(4) << "cam_from_target's translations are " << diag.scale.factor
+      << " times the robot's: the camera poses look computed with a board size "
+      << diag.scale.factor
       << " times the true one: recompute them with the board's true size, or pass "
          "cam_from_target with its translations divided by "
-      << diag.scale << " (" << odds << ")";
+      << diag.scale.factor << " (" << odds << ")";
   } else if (fix == "pose_shift") {
     const int k = std::abs(diag.shift);
     const std::string ks = std::to_string(k);

@@ -275,21 +275,15 @@ bool EstimateToolFromCam(const Problem& p, const ConsistencyOptions& options,
 
 LoopResiduals ComputeLoopResiduals(const Problem& problem, const Rigid& tool_from_cam,
                                    double camera_scale) {
-  Problem scaled;
-  const Problem* pp = &problem;
-  if (camera_scale != 1.0) {
-    scaled.views = problem.views;
-    for (View& v : scaled.views) v.cam_from_target.translation() *= camera_scale;
-    pp = &scaled;
-  }
-  const Problem& p = *pp;
+  const bool scaled = camera_scale != 1.0;
+  const Problem rescaled = scaled ? ScaleBoard(problem, camera_scale) : Problem();
+  const Problem& p = scaled ? rescaled : problem;
   const Rigid z = AverageBaseFromTarget(p, tool_from_cam);
   LoopResiduals r;
   for (const View& v : p.views) {
     Vec3 centre = Vec3::Zero();
     for (const Vec3& w : v.target_points) centre += w;
-    if (!v.target_points.empty())
-      centre *= camera_scale / static_cast<double>(v.target_points.size());
+    if (!v.target_points.empty()) centre /= static_cast<double>(v.target_points.size());
     const Rigid zi = v.base_from_tool * tool_from_cam * v.cam_from_target;
     r.translation.push_back((zi * centre - z * centre).norm());
     r.rotation.push_back(GeodesicAngle(zi.linear(), z.linear()));

@@ -805,6 +805,14 @@ BoardSpec LoadBoardFile(const std::string& path) {
   return ReadBoard(rd, rd.Get(root, "", "board", true));
 }
 
+std::vector<Rigid> Dataset::SolverRobotPoses() const {
+  std::vector<Rigid> robot = base_from_tool;
+  if (setup == Setup::kEyeToHand) {
+    for (Rigid& a : robot) a = a.inverse();
+  }
+  return robot;
+}
+
 std::string Dataset::ViewName(size_t i) const {
   if (i < image_files.size()) return fs::path(image_files[i]).filename().string();
   return "pose " + std::to_string(i + 1);

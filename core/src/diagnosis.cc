@@ -185,16 +185,6 @@ std::vector<AngleReading> AngleReadings(PoseFormat format) {
   return out;
 }
 
-// The dataset's robot poses in the solvers' form (eye-to-hand inverted, as
-// PrepareProblem does).
-std::vector<Rigid> RobotForm(const Dataset& d) {
-  std::vector<Rigid> robot = d.base_from_tool;
-  if (d.setup == Setup::kEyeToHand) {
-    for (Rigid& a : robot) a = a.inverse();
-  }
-  return robot;
-}
-
 Problem Apply(const Problem& p, const Hypothesis& h, const std::vector<Rigid>& robot_form) {
   Problem q;
   for (const View& view : p.views) {
@@ -260,13 +250,14 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     for (double s : {1e-3, 1e3})
       hypotheses.push_back({"board_units", false, false, 1.0, s, {}, {}});
   }
+  // The robot file re-read, in the problem's form: the manifest's frame,
+  // then the setup's inversion.
+  const bool invert_read =
+      (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand);
   PoseFormat other;
   if (OtherQuaternionOrder(dataset.robot_pose_format, &other)) {
     Hypothesis h{"robot_quaternion_order", false, false, 1.0, 1.0, {}, {}};
-    // In the problem's form: the manifest's frame, then the setup's inversion.
-    h.robot_poses = Reread(
-        dataset.robot_pose_file, other, dataset.robot_pose_units,
-        (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand));
+    h.robot_poses = Reread(dataset.robot_pose_file, other, dataset.robot_pose_units, invert_read);
     if (h.robot_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
   }
   if (pose_only && OtherQuaternionOrder(dataset.camera_pose_format, &other)) {
@@ -277,7 +268,8 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
   }
   // The board's size off by a factor that is not a unit's: the camera's
   // translations f times the robot's.
-  const ScaleFit scale = FitCameraScale(problem, options);
+  d.scale = FitCameraScale(problem, options);
+  const ScaleFit& scale = d.scale;
   const bool scale_off = scale.factor > 1.05 || scale.factor < 1 / 1.05;
   if (scale.valid && scale_off && scale.factor > 0.05 && scale.factor < 20) {
     hypotheses.push_back({"board_scale", false, false, 1.0, 1.0 / scale.factor, {}, {}});
@@ -290,14 +282,12 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     hypotheses.push_back(std::move(h));
   }
   // The robot file's angles read another way.
+  const std::vector<AngleReading> readings = AngleReadings(dataset.robot_pose_format);
   const std::vector<std::vector<double>> rows =
-      AngleReadings(dataset.robot_pose_format).empty()
-          ? std::vector<std::vector<double>>()
-          : RawRows(dataset.robot_pose_file, dataset.robot_pose_format,
-                    dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
-  const bool invert_read =
-      (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand);
-  for (const AngleReading& reading : AngleReadings(dataset.robot_pose_format)) {
+      readings.empty() ? std::vector<std::vector<double>>()
+                       : RawRows(dataset.robot_pose_file, dataset.robot_pose_format,
+                                 dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
+  for (const AngleReading& reading : readings) {
     if (rows.size() != dataset.NumViews()) break;
     Hypothesis h{reading.fix, false, false, 1.0, 1.0, {}, {}};
     for (const std::vector<double>& row : rows) {
@@ -307,7 +297,7 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     }
     if (h.robot_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
   }
-  const std::vector<Rigid> robot_form = RobotForm(dataset);
+  const std::vector<Rigid> robot_form = dataset.SolverRobotPoses();
   const Hypothesis* best = nullptr;
   Problem best_problem;
   double camera_frame_agree = 0.0;  // pose-only: the camera poses inverted
@@ -345,7 +335,6 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
   const std::string robot_file =
       dataset.robot_pose_file.empty() ? "the robot pose file" : dataset.robot_pose_file;
   if (d.fix == "board_scale") {
-    d.scale = scale.factor;
     m << ScaleMessage(dataset, scale) << "; with that size " << Percent(d.fixed_agree)
       << " of the motion pairs agree, against " << Percent(d.given_agree) << " as given";
     d.message = m.str();
@@ -553,8 +542,8 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
   const Diagnosis d = DiagnoseMotions(dataset, problem, consistency);
   if (d.inconsistent) {
     if (d.fix == "board_scale") {
-      out.scale = FitCameraScale(problem, consistency);
-      out.camera_scale = 1.0 / d.scale;
+      out.scale = d.scale;
+      out.camera_scale = 1.0 / d.scale.factor;
       if (!options.fit_board_scale) refuse(d.message + camera_note);
     } else {
       refuse(d.message);
@@ -563,7 +552,8 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
     }
     return out;
   }
-  // The board's scale, on data that mostly agree.
+  // The board's scale, on data that mostly agree (DiagnoseMotions fits it
+  // only for data that do not).
   out.scale = FitCameraScale(problem, consistency);
   const ScaleFit& s = out.scale;
   const double off = std::abs(s.factor - 1.0);
@@ -618,8 +608,9 @@ MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
            dataset.image_files[di] == dataset.image_files[dj]);
       const bool same_robot = SamePose(vi.base_from_tool, vj.base_from_tool);
       if (!same_image && !same_robot) continue;
-      const bool broken = breaks(i) || breaks(j);
-      const size_t odd = breaks(j) || !breaks(i) ? j : i;
+      const bool breaks_i = breaks(i), breaks_j = breaks(j);
+      const bool broken = breaks_i || breaks_j;
+      const size_t odd = breaks_j || !breaks_i ? j : i;
       std::ostringstream m;
       if (same_image && same_robot) {
         m << dataset.manifest_path << ": the " << position(i) << " and " << position(j)

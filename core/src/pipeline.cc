@@ -218,14 +218,10 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
   out.total_views = dataset.NumViews();
   CheckMagnitudes(dataset.base_from_tool, dataset.robot_pose_file, "the robot pose", dataset);
   CheckMagnitudes(dataset.cam_from_target, dataset.camera_pose_file, "the camera pose", dataset);
-  // The one place where the setup is translated: solvers always see the
-  // eye-in-hand form A_i X B_i = Z. Eye-to-hand (camera fixed, board on the
-  // tool) becomes it with A_i = tool_from_base_i, X = base_from_cam and
-  // Z = tool_from_target; nothing needs undoing on the result.
-  std::vector<Rigid> robot = dataset.base_from_tool;
-  if (dataset.setup == Setup::kEyeToHand) {
-    for (Rigid& a : robot) a = a.inverse();
-  }
+  // Solvers always see the eye-in-hand form A_i X B_i = Z (eye-to-hand with
+  // A_i = tool_from_base_i, X = base_from_cam, Z = tool_from_target);
+  // nothing needs undoing on the result.
+  const std::vector<Rigid> robot = dataset.SolverRobotPoses();
   std::vector<BoardView> views;  // image datasets: the detected corners
   std::map<int, Rigid> poses;    // cam_from_target of every view that has one
   std::map<int, int> corners;

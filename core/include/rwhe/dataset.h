@@ -223,6 +223,11 @@ struct Dataset {
 
   bool HasImages() const { return !image_files.empty(); }
   size_t NumViews() const { return base_from_tool.size(); }
+  // The robot's poses in the solvers' eye-in-hand form A_i X B_i = Z (the
+  // one place where the setup is translated): base_from_tool as given for
+  // eye-in-hand; for eye-to-hand its inverses, tool_from_base_i, so that
+  // X = base_from_cam and Z = tool_from_target.
+  std::vector<Rigid> SolverRobotPoses() const;
   // A short display name for view i (image file name or "pose <i+1>").
   std::string ViewName(size_t i) const;
 };

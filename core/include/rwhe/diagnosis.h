@@ -44,10 +44,11 @@ struct Diagnosis {
   std::string fix;
   double fixed_agree = 0.0;  // share of pairs agreeing once fixed
   std::string message;       // for InputError, names the manifest and the field
-  // fix == board_scale: the factor the camera's translations are off by
-  // (ConsistencyOptions::camera_scale = 1 / it); pose_shift: image i pairs
-  // with pose i + shift.
-  double scale = 1.0;
+  // Inconsistent data: the board's scale as the motions see it (with fix ==
+  // board_scale, the camera's translations are scale.factor times the
+  // robot's: ConsistencyOptions::camera_scale = 1 / it). pose_shift: image i
+  // pairs with pose i + shift.
+  ScaleFit scale;
   int shift = 0;
 };
 
