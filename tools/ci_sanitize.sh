@@ -12,7 +12,12 @@ cd "$(dirname "$0")/.."
 build_dir="${BUILD_DIR:-build-asan}"
 jobs="${JOBS:-2}"
 launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+# As in setup.sh: cache hits across checkouts in other folders. -g1 would
+# put the build folder into the hash (hash_dir); the debug info's
+# compilation folder is then that of the first build, which no report uses
+# (they give file:line, relative to the checkout).
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}" CCACHE_NOHASHDIR=true
 
 start=$SECONDS
 # -O1 -g1 (line tables: reports still give file:line) compiles in about half

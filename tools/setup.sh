@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(build-essential cmake ninja-build pkg-config
+packages=(build-essential cmake ninja-build pkg-config ccache
   libeigen3-dev libopencv-dev libopencv-contrib-dev libvisp-dev libceres-dev
   libapriltag-dev libgsl-dev zlib1g-dev catch2 libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox jq  # gnuplot-nox: every plot (study --plot, calibrate --report); jq: tools/benchmark/bench_scaling.sh
@@ -27,5 +27,11 @@ if ((${#missing[@]})); then
 fi
 
 build_dir="${BUILD_DIR:-build}"
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# ccache (compiler cache): a rebuild, or CI's fresh clone of the same tree in
+# another folder, compiles only what changed. Paths are hashed relative to
+# the checkout (CCACHE_BASEDIR), so the clone's folder does not matter.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
