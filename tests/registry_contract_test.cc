@@ -1,6 +1,8 @@
 // The registry contract: every registered solver recovers the truth on a
 // noise-free synthetic problem, scored in both formulations.
 #include <catch2/catch.hpp>
+#include <fstream>
+#include <string>
 
 #include "rwhe/pipeline.h"
 #include "rwhe/sim/synthetic.h"
@@ -20,12 +22,12 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
     if (SolverRegistry().Create(name)->Traits().needs_initial_guess) {
       // Iterative methods start from a perturbed truth (10 deg, 50 mm).
       Estimate init;
-      init.tool_from_cam = spec.tool_from_cam *
-                           MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(1, 1, 0).normalized()),
-                                     Vec3(0.05, 0, 0));
-      init.base_from_target = spec.base_from_target *
-                              MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(0, 1, 1).normalized()),
-                                        Vec3(0, 0.05, 0));
+      init.tool_from_cam =
+          spec.tool_from_cam *
+          MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(1, 1, 0).normalized()), Vec3(0.05, 0, 0));
+      init.base_from_target =
+          spec.base_from_target *
+          MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(0, 1, 1).normalized()), Vec3(0, 0.05, 0));
       options.initial = init;
     }
     const MethodResult r = RunMethod(name, problem, truth, options);
@@ -47,4 +49,35 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
       CHECK(m->e_at_mm < 1000 * tol);
     }
   }
+}
+
+namespace {
+// Whether a shared object whose path contains `name` is loaded in this process.
+bool Loaded(const std::string& name) {
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    if (line.find(name) != std::string::npos) return true;
+  }
+  return false;
+}
+}  // namespace
+
+TEST_CASE("visp.handeye loads ViSP's vision library on its first use only", "[solver][visp]") {
+  // Each test case runs in its own process (ctest), so nothing has created
+  // visp.handeye yet: its name is registered, ViSP's vision library (and the
+  // hundred libraries it brings) is not loaded.
+  REQUIRE(SolverRegistry().Has("visp.handeye"));
+  CHECK_FALSE(Loaded("libvisp_vision"));
+  CHECK_FALSE(Loaded("librwhe_solvers_visp"));
+  SceneSpec spec;
+  spec.num_views = 8;
+  const Problem problem = MakeSyntheticProblem(spec);
+  const MethodResult r =
+      RunMethod("visp.handeye", problem, GroundTruth{spec.tool_from_cam, spec.base_from_target});
+  INFO(r.message);
+  REQUIRE(r.status == MethodStatus::kOk);
+  CHECK((r.estimate->tool_from_cam.translation() - spec.tool_from_cam.translation()).norm() < 1e-6);
+  CHECK(Loaded("librwhe_solvers_visp"));
+  CHECK(Loaded("libvisp_vision"));
 }

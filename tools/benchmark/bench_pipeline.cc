@@ -396,18 +396,22 @@ int Run(int argc, char** argv) {
             [](const StockResult& a, const StockResult& b) { return a.total_s < b.total_s; });
   const StockResult& median_stock = stock[stock.size() / 2];
 
-  const std::string study =
-      "opencv.tsai,opencv.horaud,opencv.park,opencv.li,opencv.shah,ceres.xc1,ceres.xc2,"
-      "ceres.zc1,ceres.zc2,ceres.rx,ceres.rp1,ceres.rz";
+  // The stock pipeline's own work done by calibrate: its corners
+  // (cornerSubPix), OpenCV's 7 methods, no held-out folds.
+  const std::string opencv7 =
+      "opencv.tsai,opencv.park,opencv.horaud,opencv.andreff,opencv.daniilidis,opencv.shah,"
+      "opencv.li";
   std::vector<Config> configs = {
       {"stock OpenCV (whole process)", {self, "--stock-only", "--dataset", dataset_path}, false},
-      {"calibrate start-up (--list-methods)", {calibrate, "--list-methods"}, false},
+      {"calibrate start-up (--version)", {calibrate, "--version"}, false},
+      {"calibrate OpenCV's 7 cornersubpix --no-holdout",
+       {"--methods", opencv7, "--corner-refine", "cornersubpix", "--no-holdout"}},
       {"calibrate all", {"--methods", "all"}},
       {"calibrate all --no-holdout", {"--methods", "all", "--no-holdout"}},
       {"calibrate all cornersubpix", {"--methods", "all", "--corner-refine", "cornersubpix"}},
       {"calibrate all cornersubpix --no-holdout",
        {"--methods", "all", "--corner-refine", "cornersubpix", "--no-holdout"}},
-      {"calibrate study 12", {"--methods", study}},
+      {"calibrate study", {"--methods", "study"}},
   };
   TempDir tmp;
   for (int k = 0; k < repeat; ++k) {
@@ -441,13 +445,14 @@ int Run(int argc, char** argv) {
       dataset_path.c_str(), repeat, load1, load5, load15, sysconf(_SC_NPROCESSORS_ONLN));
   PrintStock(median_stock);
   std::printf("\n");
-  const double stock_wall = Median([&] {
-    std::vector<double> v;
-    for (const ChildRun& r : configs[0].runs) v.push_back(r.wall_s);
-    return v;
-  }());
-  std::printf("  %-42s %8s %8s %8s %9s\n", "configuration (whole process)", "wall s", "cpu s",
-              "x stock", "peak MB");
+  std::vector<double> stock_walls, stock_cpus;
+  for (const ChildRun& r : configs[0].runs) {
+    stock_walls.push_back(r.wall_s);
+    stock_cpus.push_back(r.cpu_s);
+  }
+  const double stock_wall = Median(stock_walls), stock_cpu = Median(stock_cpus);
+  std::printf("  %-48s %8s %8s %8s %8s %9s\n", "configuration (whole process)", "wall s", "cpu s",
+              "x wall", "x cpu", "peak MB");
   for (const Config& c : configs) {
     std::vector<double> wall, cpu, rss;
     for (const ChildRun& r : c.runs) {
@@ -455,14 +460,17 @@ int Run(int argc, char** argv) {
       cpu.push_back(r.cpu_s);
       rss.push_back(r.rss_mb);
     }
-    std::printf("  %-42s %8.2f %8.2f %8.2f %9.1f\n", c.name.c_str(), Median(wall), Median(cpu),
-                Median(wall) / stock_wall, Median(rss));
+    std::printf("  %-48s %8.2f %8.2f %8.2f %8.2f %9.1f\n", c.name.c_str(), Median(wall),
+                Median(cpu), Median(wall) / stock_wall, Median(cpu) / stock_cpu, Median(rss));
   }
+  std::printf("  (x wall, x cpu: to the stock pipeline's whole process)\n");
   std::printf("\n");
   for (const Config& c : configs) PrintStages(c);
   if (!skip_methods) {
     std::printf("\n");
-    PrintMethods(configs[2]);
+    for (const Config& c : configs) {
+      if (c.name == "calibrate all") PrintMethods(c);
+    }
   }
   return 0;
 }

@@ -6,6 +6,9 @@
 //
 // ViSP writes aMb for a_from_b: cMo = cam_from_target, rMe = base_from_tool,
 // eMc = tool_from_cam. The frame translation happens once, in Solve.
+//
+// Built as the module librwhe_solvers_visp.so, loaded on first use by the
+// registered "visp.handeye" (visp_loader.cc) through the one function below.
 #include <fcntl.h>
 #include <gsl/gsl_errno.h>
 #include <unistd.h>
@@ -134,7 +137,10 @@ class VispHandEyeSolver : public Solver {
 };
 
 }  // namespace
-
-RWHE_REGISTER_SOLVER(VispHandEyeSolver, "visp.handeye");
-
 }  // namespace rwhe
+
+// The module's entry point (visp_loader.cc): a new solver, owned by the
+// caller. The module stays loaded for the process's life.
+extern "C" __attribute__((visibility("default"))) rwhe::Solver* rwhe_create_visp_handeye_solver() {
+  return new rwhe::VispHandEyeSolver();
+}
