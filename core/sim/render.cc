@@ -359,6 +359,34 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
     if (!occluder.empty() && InsideConvexPolygon(occluder, Vec2(u, v))) return kOccluder;
     return (static_cast<int64_t>(pattern.CellX(u)) << 32) | static_cast<int64_t>(pattern.CellY(v));
   };
+  // The same region for a ray inside a pixel whose four corner rays hit
+  // cells (none off the plane or on the occluder): its (u, v) lies in the
+  // hull of the corners' (the pixel's footprint is convex), so its cell is
+  // searched for among the corners' cells and one beyond on each side. An
+  // answer on the edge of that range is not certain (rounding) and is
+  // searched for again among all the cuts: the result is region()'s.
+  struct CellRange {
+    size_t x_lo, x_hi, y_lo, y_hi;  // searched: cuts [lo, hi)
+  };
+  auto bounded = [](const std::vector<double>& cuts, size_t lo, size_t hi, double w) {
+    const size_t i = static_cast<size_t>(std::upper_bound(cuts.begin() + lo, cuts.begin() + hi, w) -
+                                         cuts.begin());
+    if ((i == lo && lo > 0) || (i == hi && hi < cuts.size())) {
+      return static_cast<size_t>(std::upper_bound(cuts.begin(), cuts.end(), w) - cuts.begin());
+    }
+    return i;
+  };
+  auto region_in = [&](const Vec2& ray, const CellRange& cells) -> int64_t {
+    const Vec3 dir = rot * Vec3(ray.x(), ray.y(), 1.0);
+    const double lambda = -origin.z() / dir.z();
+    if (!(lambda > 0) || !std::isfinite(lambda)) return kNoHit;
+    const double u = (origin.x() + lambda * dir.x()) / unit;
+    const double v = (origin.y() + lambda * dir.y()) / unit;
+    if (!std::isfinite(u) || !std::isfinite(v)) return kNoHit;
+    if (!occluder.empty() && InsideConvexPolygon(occluder, Vec2(u, v))) return kOccluder;
+    return (static_cast<int64_t>(bounded(pattern.xs, cells.x_lo, cells.x_hi, u)) << 32) |
+           static_cast<int64_t>(bounded(pattern.ys, cells.y_lo, cells.y_hi, v));
+  };
   auto colour = [&](int64_t key) -> double {
     if (key == kNoHit) return options.background;
     if (key == kOccluder) return options.occluder_grey;
@@ -436,11 +464,32 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
         }
         const Vec2 &r00 = corner_rays[k00], &r10 = corner_rays[k10];
         const Vec2 &r01 = corner_rays[k01], &r11 = corner_rays[k11];
+        const int64_t corners[4] = {r, corner_region[k10], corner_region[k01], corner_region[k11]};
+        bool cells = true;
+        CellRange range{~size_t{0}, 0, ~size_t{0}, 0};
+        for (const int64_t c : corners) {
+          if (c < 0) {  // kNoHit or kOccluder
+            cells = false;
+            break;
+          }
+          const size_t i = static_cast<size_t>(c >> 32), j = static_cast<size_t>(c & 0xffffffff);
+          range.x_lo = std::min(range.x_lo, i);
+          range.x_hi = std::max(range.x_hi, i);
+          range.y_lo = std::min(range.y_lo, j);
+          range.y_hi = std::max(range.y_hi, j);
+        }
+        if (cells) {  // cells i .. i' hold u in [xs[i - 1], xs[i']): search cuts i - 2 .. i' + 1
+          range.x_lo = range.x_lo >= 2 ? range.x_lo - 2 : 0;
+          range.y_lo = range.y_lo >= 2 ? range.y_lo - 2 : 0;
+          range.x_hi = std::min(range.x_hi + 1, pattern.xs.size());
+          range.y_hi = std::min(range.y_hi + 1, pattern.ys.size());
+        }
         double sum = 0.0;
         for (const Vec2& ab : offsets) {
           const Vec2 left = (1 - ab.y()) * r00 + ab.y() * r01;
           const Vec2 right = (1 - ab.y()) * r10 + ab.y() * r11;
-          sum += colour(region((1 - ab.x()) * left + ab.x() * right));
+          const Vec2 ray = (1 - ab.x()) * left + ab.x() * right;
+          sum += colour(cells ? region_in(ray, range) : region(ray));
         }
         row[x] = sum / offsets.size();
       }
