@@ -67,6 +67,11 @@ target_link_libraries(rwhe_sim
 set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 rwhe_warnings(rwhe_sim)
+if(RWHE_SANITIZE)
+  # The renderer's per-pixel loop is most of the rendered-view tests' time:
+  # optimised as in Release (still instrumented) under the sanitizer build's -O1.
+  set_source_files_properties(sim/render.cc PROPERTIES COMPILE_OPTIONS -O2)
+endif()
 
 # rwhe::report: the HTML report of a calibration (rwhe/report/*.h) and the
 # gnuplot back end of every plot (the study's Figure 7 too). Plots need

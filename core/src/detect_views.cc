@@ -1,5 +1,6 @@
 // DetectBoards: the detection stage of PrepareProblem (prepare.h).
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <exception>
 #include <map>
@@ -56,7 +57,7 @@ struct ImageOutcome {
 };
 
 ImageOutcome DetectImage(const Dataset& dataset, size_t i, const Detector& detector,
-                         const DetectOptions& options) {
+                         const DetectorOptions& detector_options) {
   ImageOutcome o;
   o.done = true;
   const std::string& file = dataset.image_files[i];
@@ -71,7 +72,7 @@ ImageOutcome DetectImage(const Dataset& dataset, size_t i, const Detector& detec
     return o;
   }
   const auto start = std::chrono::steady_clock::now();
-  o.detection = detector.Detect(gray, *dataset.board, options.detector_options);
+  o.detection = detector.Detect(gray, *dataset.board, detector_options);
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return o;
 }
@@ -98,6 +99,7 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
 #endif
   std::vector<ImageOutcome> outcomes(n);
   size_t reported = 0;
+  std::atomic<bool> board_seen{false};  // DetectorOptions::board_seen
   // Detects images [from, to) in parallel, one detector per thread (the
   // first thread's is `detector`); an exception ends the batch with it.
   const auto detect_batch = [&](size_t from, size_t to) {
@@ -112,7 +114,10 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
 #pragma omp for schedule(dynamic, 1)
       for (long i = static_cast<long>(from); i < static_cast<long>(to); ++i) {
         try {
-          outcomes[i] = DetectImage(dataset, i, d, options);
+          DetectorOptions detector_options = options.detector_options;
+          detector_options.board_seen = board_seen.load();
+          outcomes[i] = DetectImage(dataset, i, d, detector_options);
+          if (outcomes[i].detection.found) board_seen = true;
         } catch (...) {
 #pragma omp critical(rwhe_detect_failure)
           if (!failure) failure = std::current_exception();

@@ -2,11 +2,10 @@
 // option), cv::cornerSubPix with a window scaled to the imaged square, and
 // then (by default) a blurred X-junction model fitted to each corner
 // (xjunction.h) in linear light.
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "chessboard_grid.h"
@@ -129,10 +128,12 @@ class ChessboardDetector : public Detector {
     const cv::Size pattern(board.cols, board.rows);
     const std::string not_found = "chessboard with " + std::to_string(board.cols) + "x" +
                                   std::to_string(board.rows) + " inner corners not found";
-    if (!options.use_sb) {
+    if (!options.use_sb && !options.board_seen) {
       // cv::findChessboardCorners takes seconds of CPU to give up on a
-      // board of another size; the grid count (under 0.1 s on 1928 x 1208)
-      // skips it when the whole board is in view and plainly has another size.
+      // board of another size; the grid count (5-9 ms of CPU on 1928 x 1208)
+      // skips it when the whole board is in view and plainly has another
+      // size. Once the board has been found in another image, its size is
+      // not wrong, and the count is not made.
       ChessboardGrid grid;
       try {
         grid = FindChessboardGrid(gray);
@@ -150,8 +151,8 @@ class ChessboardDetector : public Detector {
       found = cv::findChessboardCornersSB(gray, pattern, corners,
                                           cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     } else {
-      found = cv::findChessboardCorners(gray, pattern, corners,
-                                        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      found = cv::findChessboardCorners(
+          gray, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     }
     if (!found || static_cast<int>(corners.size()) != board.NumCorners()) {
       det.reason = not_found;
@@ -165,8 +166,8 @@ class ChessboardDetector : public Detector {
       for (int k = 0; k < board.NumCorners(); ++k) {
         const double side = LocalSquareSide(corners, board.cols, board.rows, k);
         const int half_limit = std::max(1, static_cast<int>(std::ceil(0.5 * side)) - 1);
-        const int half = std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1,
-                                    half_limit);
+        const int half =
+            std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1, half_limit);
         std::vector<cv::Point2f> one{corners[k]};
         cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
         corners[k] = one[0];
