@@ -1,25 +1,25 @@
 // Tests of the classical solver plugins (opencv.*, visp.handeye): the truth on
 // noise-free data, clean failures, and reproductions of the OpenCV 4.6
-// hand-eye defects that the OpenCV adapter guards against (opencv issue
-// 24871 / PR 24897). Each defect test calls cv::calibrateHandEye directly to
-// show the defect on its input, then runs our plugin on the same input.
-#include <catch2/catch.hpp>
-
+// hand-eye defects (opencv issue 24871 / PR 24897). Each defect test calls
+// cv::calibrateHandEye directly to show the defect on its input, checks that
+// opencv.* returns exactly that and notes the defect with its number, and
+// that rwhe's guarded form (rwhe.tsai, rwhe.horaud, rwhe.daniilidis) is exact.
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <opencv2/calib3d.hpp>
-
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <opencv2/calib3d.hpp>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "../plugins/solvers/rwhe/hand_eye_closed_forms.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
 #include "test_util.h"
@@ -32,8 +32,8 @@ using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
 using rwhe_test::TranslationError;
 
-const std::vector<std::string> kHandEyeSolvers = {"opencv.tsai",    "opencv.park",
-                                                  "opencv.horaud",  "opencv.andreff",
+const std::vector<std::string> kHandEyeSolvers = {"opencv.tsai",       "opencv.park",
+                                                  "opencv.horaud",     "opencv.andreff",
                                                   "opencv.daniilidis", "visp.handeye"};
 const std::vector<std::string> kRobotWorldSolvers = {"opencv.shah", "opencv.li"};
 
@@ -240,19 +240,31 @@ TEST_CASE("visp.handeye keeps stdout clean", "[solver]") {
 
 // Defect 1: Tsai's tan(angle / 2) rotation parameter is singular at a
 // 180-degree X. The CS_synthetic_* datasets have X = diag(1, -1, -1).
-TEST_CASE("opencv.tsai recovers a 180-degree hand-eye rotation (OpenCV 4.6 defect 1)",
+// opencv.tsai is OpenCV's result and says so; rwhe.tsai is exact.
+TEST_CASE("a 180-degree hand-eye rotation: opencv.tsai notes OpenCV 4.6 defect 1, rwhe.tsai exact",
           "[solver]") {
   SceneSpec spec;
   spec.tool_from_cam = MakeRigid(Mat3(Vec3(1, -1, -1).asDiagonal()), Vec3(0.05, -0.03, 0.09));
   const Problem problem = MakeSyntheticProblem(spec);
   REQUIRE(problem.views.size() == 12);
 
-  // Measured: raw Tsai is 180 degrees and 0.69 m off.
+  // Measured: raw Tsai is 180 degrees and 0.69 m off; opencv.tsai is it.
   const Rigid raw = RawOpenCvHandEye(problem, cv::CALIB_HAND_EYE_TSAI);
   CHECK(RotationError(raw, spec.tool_from_cam) > Rad(90));
+  Estimate estimate;
+  const SolverSummary summary = RunSolver("opencv.tsai", problem, &estimate);
+  INFO(summary.message);
+  REQUIRE(summary.success);
+  CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-9);
+  CHECK(TranslationError(estimate.tool_from_cam, raw) < 1e-9);
+  CHECK_THAT(summary.message, Catch::Contains("OpenCV 4.6 defect: X turns 180.0 deg"));
 
-  // Measured: ours ~1e-16 rad and m; every other classical solver ~1e-15.
+  // Measured: rwhe.tsai ~1e-16 rad and m; every other solver ~1e-15.
+  std::vector<std::string> exact = {"rwhe.tsai", "rwhe.horaud", "rwhe.daniilidis", "rwhe.park"};
   for (const std::string& name : AllClassicalSolvers()) {
+    if (name != "opencv.tsai") exact.push_back(name);
+  }
+  for (const std::string& name : exact) {
     INFO(name);
     const Rigid x = SolveToolFromCam(name, problem);
     CHECK(RotationError(x, spec.tool_from_cam) < 1e-9);
@@ -260,17 +272,20 @@ TEST_CASE("opencv.tsai recovers a 180-degree hand-eye rotation (OpenCV 4.6 defec
   }
 
   // Pose noise (0.05 deg, 0.1 mm) moves the data off the exact singularity,
-  // yet raw Tsai stays far off. Measured: raw 1.9 deg, ours 0.053 deg, Park
-  // 0.052 deg.
+  // yet raw Tsai stays far off. Measured: raw 1.9 deg, rwhe.tsai 0.053 deg,
+  // Park 0.052 deg.
   const Problem noisy = WithPoseNoise(problem, Rad(0.05), 1e-4, 7);
-  const double raw_noisy = RotationError(RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI),
-                                         spec.tool_from_cam);
+  const double raw_noisy =
+      RotationError(RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI), spec.tool_from_cam);
   const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
-  const double tsai = RotationError(SolveToolFromCam("opencv.tsai", noisy), spec.tool_from_cam);
+  const double tsai = RotationError(SolveToolFromCam("rwhe.tsai", noisy), spec.tool_from_cam);
+  INFO("raw " << Deg(raw_noisy) << " deg, rwhe.tsai " << Deg(tsai) << ", park " << Deg(park));
   CHECK(raw_noisy > Rad(1));
   CHECK(raw_noisy > 10 * tsai);
   CHECK(tsai < Rad(0.1));
   CHECK(tsai < 2 * park + 1e-6);
+  CHECK(RotationError(SolveToolFromCam("opencv.tsai", noisy),
+                      RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI)) < 1e-9);
 }
 
 // Defect 2: OpenCV's rot2quat takes the quaternion sign from the branch it
@@ -280,9 +295,9 @@ TEST_CASE("opencv.tsai recovers a 180-degree hand-eye rotation (OpenCV 4.6 defec
 // disagree (22 of 66 here); Daniilidis and Tsai break on any disagreement,
 // Horaud only when there are many (a disagreeing pair keeps the true
 // quaternion an eigenvector of Horaud's matrix, with eigenvalue 4 instead of
-// 0, so a few do not move the smallest one).
-TEST_CASE("quaternion methods survive motions over 120 degrees (OpenCV 4.6 defect 2)",
-          "[solver]") {
+// 0, so a few do not move the smallest one). opencv.* keep OpenCV's result
+// and count the pairs; rwhe.* are exact.
+TEST_CASE("motions over 120 degrees: opencv.* note OpenCV 4.6 defect 2, rwhe.* exact", "[solver]") {
   SceneSpec spec;
   spec.max_roll_deg = 180.0;
   spec.tool_from_cam =
@@ -295,24 +310,28 @@ TEST_CASE("quaternion methods survive motions over 120 degrees (OpenCV 4.6 defec
     cv::HandEyeCalibrationMethod method;
   };
   // Measured raw errors on this input: Tsai 101 deg, Horaud 180 deg,
-  // Daniilidis 167 deg. Ours: ~2e-16 rad, ~3e-16 m.
-  for (const Case& c : {Case{"opencv.tsai", cv::CALIB_HAND_EYE_TSAI},
-                        Case{"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD},
-                        Case{"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS}}) {
+  // Daniilidis 167 deg. rwhe.*: ~2e-16 rad, ~3e-16 m.
+  for (const Case& c :
+       {Case{"tsai", cv::CALIB_HAND_EYE_TSAI}, Case{"horaud", cv::CALIB_HAND_EYE_HORAUD},
+        Case{"daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS}}) {
     INFO(c.name);
-    CHECK(RotationError(RawOpenCvHandEye(problem, c.method), spec.tool_from_cam) > Rad(60));
+    const Rigid raw = RawOpenCvHandEye(problem, c.method);
+    CHECK(RotationError(raw, spec.tool_from_cam) > Rad(60));
     Estimate estimate;
-    const SolverSummary summary = RunSolver(c.name, problem, &estimate);
+    const SolverSummary summary = RunSolver("opencv." + c.name, problem, &estimate);
     INFO(summary.message);
     REQUIRE(summary.success);
-    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK_THAT(summary.message, Catch::Contains("conditioned frames"));
-    if (c.name != "opencv.tsai") {  // Tsai is always conditioned, without a count
-      CHECK_THAT(summary.message, Catch::Contains("with opposite quaternion signs"));
-    }
+    CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-9);
+    CHECK(TranslationError(estimate.tool_from_cam, raw) < 1e-9);
+    CHECK_THAT(summary.message,
+               Catch::Contains("OpenCV 4.6 defect: 22 of 66 motion pairs with opposite "
+                               "quaternion signs") &&
+                   Catch::Contains("rwhe." + c.name));
+    const Rigid ours = SolveToolFromCam("rwhe." + c.name, problem);
+    CHECK(RotationError(ours, spec.tool_from_cam) < 1e-9);
+    CHECK(TranslationError(ours, spec.tool_from_cam) < 1e-9);
   }
-  for (const std::string& name : AllClassicalSolvers()) {
+  for (const std::string name : {"opencv.park", "opencv.andreff", "rwhe.park"}) {
     INFO(name);
     CHECK(RotationError(SolveToolFromCam(name, problem), spec.tool_from_cam) < 1e-9);
   }
@@ -321,35 +340,31 @@ TEST_CASE("quaternion methods survive motions over 120 degrees (OpenCV 4.6 defec
   // Measured: Tsai and Horaud 0.053 deg, Daniilidis 0.052 deg, Park 0.055 deg.
   const Problem noisy = WithPoseNoise(problem, Rad(0.05), 1e-4, 11);
   const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
-  for (const std::string name : {"opencv.tsai", "opencv.horaud", "opencv.daniilidis"}) {
-    INFO(name);
+  for (const std::string name : {"rwhe.tsai", "rwhe.horaud", "rwhe.daniilidis"}) {
     const double ours = RotationError(SolveToolFromCam(name, noisy), spec.tool_from_cam);
+    INFO(name << " " << Deg(ours) << " deg, park " << Deg(park));
     CHECK(ours < Rad(0.1));
     CHECK(ours < 2 * park + 1e-6);
   }
 }
 
-// Defect 3, "Tsai goes wrong on motions with tiny rotation" (PR 24897 drops
-// such pairs). OpenCV forms all pairs of views, so the input here has many
-// pure-translation pairs (three views per orientation) and small rotations
-// between the five orientations (within 2 degrees), with pose noise. What
-// breaks is not the tiny pairs themselves: keeping one view per orientation
-// (no tiny pair left) does not help raw Tsai. It is the noise in small
-// motions, amplified by Tsai's tan(angle / 2) parameter when X turns far
-// (here 175 degrees); with X' ~ I after conditioning Tsai matches Park. (No
-// method that takes X's rotation from the motion rotations alone can do much
-// better on such data; Andreff and Daniilidis also use the translations.)
-TEST_CASE("opencv.tsai on tiny-rotation motions with noise (OpenCV 4.6 defect 3)", "[solver]") {
-  const Rigid tool_from_cam =
-      MakeRigid(RotationFromAxisAngle(Vec3(0.3, -0.5, 0.8).normalized() * Rad(175)),
-                Vec3(0.05, -0.03, 0.09));
+// "Tsai goes wrong on motions with tiny rotation": OpenCV forms all pairs of
+// views, so the input here has many pure-translation pairs (three views per
+// orientation) and small rotations between the five orientations (within 2
+// degrees), with pose noise, and X turns 175 degrees. Raw Tsai is far off;
+// opencv.tsai is it and notes X's angle. rwhe.tsai, with OpenCV 4.10's
+// filter, finds no pair turning 17.3 degrees or more and refuses; without
+// the filter, its turned frames bring it to Park's level (the noise of small
+// motions is what tan(angle / 2) amplifies near 180 degrees).
+TEST_CASE("Tsai on tiny-rotation motions with noise", "[solver]") {
+  const Rigid tool_from_cam = MakeRigid(
+      RotationFromAxisAngle(Vec3(0.3, -0.5, 0.8).normalized() * Rad(175)), Vec3(0.05, -0.03, 0.09));
   const Rigid base_from_target = DefaultBaseFromTarget();
-  double raw_sum = 0, kept_one_per_orientation_sum = 0, ours_sum = 0;
+  double raw_sum = 0, unfiltered_sum = 0;
   for (uint64_t seed = 1; seed <= 8; ++seed) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> uni(-1.0, 1.0);
     std::vector<Rigid> target_from_cam;
-    Problem one_per_orientation;
     for (int orientation = 0; orientation < 5; ++orientation) {
       // Camera 0.5 m in front of the board, turned by up to 2 degrees.
       const Vec3 axis = Vec3(uni(rng), uni(rng), uni(rng)).normalized();
@@ -361,75 +376,78 @@ TEST_CASE("opencv.tsai on tiny-rotation motions with noise (OpenCV 4.6 defect 3)
       }
     }
     const Problem exact = ProblemFromCameraPoses(target_from_cam, tool_from_cam, base_from_target);
-    // Noise-free, raw Tsai and ours are both exact: noise is the trigger.
+    // Noise-free, raw Tsai is exact: noise is the trigger.
     CHECK(RotationError(RawOpenCvHandEye(exact, cv::CALIB_HAND_EYE_TSAI), tool_from_cam) < 1e-6);
-    CHECK(RotationError(SolveToolFromCam("opencv.tsai", exact), tool_from_cam) < 1e-9);
-    CHECK(TranslationError(SolveToolFromCam("opencv.tsai", exact), tool_from_cam) < 1e-9);
 
     const Problem noisy = WithPoseNoise(exact, Rad(0.02), 1e-4, 100 + seed);
-    for (size_t i = 0; i < noisy.views.size(); i += 3) {
-      one_per_orientation.views.push_back(noisy.views[i]);
-    }
-    const double raw =
-        RotationError(RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI), tool_from_cam);
-    const double kept = RotationError(
-        RawOpenCvHandEye(one_per_orientation, cv::CALIB_HAND_EYE_TSAI), tool_from_cam);
-    const double ours = RotationError(SolveToolFromCam("opencv.tsai", noisy), tool_from_cam);
+    const Rigid raw = RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI);
+    Estimate estimate;
+    const SolverSummary cv_summary = RunSolver("opencv.tsai", noisy, &estimate);
+    INFO(cv_summary.message);
+    REQUIRE(cv_summary.success);
+    CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-9);
+    CHECK_THAT(cv_summary.message, Catch::Contains("OpenCV 4.6 defect: X turns 17"));
+
+    const SolverSummary rw_summary = RunSolver("rwhe.tsai", noisy, &estimate);
+    INFO(rw_summary.message);
+    CHECK_FALSE(rw_summary.success);
+    CHECK_THAT(rw_summary.message, Catch::Contains("only 0 of 105 motion pairs turn between"));
+
+    hand_eye::TsaiOptions unfiltered;
+    unfiltered.filter_pairs = false;
+    hand_eye::HandEyeResult r;
+    std::string why;
+    REQUIRE(hand_eye::Tsai(hand_eye::AllPairMotions(noisy), unfiltered, &r, &why));
     Estimate park;
     if (RunSolver("opencv.park", noisy, &park).success) {
-      CHECK(ours < 1.05 * RotationError(park.tool_from_cam, tool_from_cam) + 1e-6);
+      CHECK(RotationError(r.tool_from_cam, tool_from_cam) <
+            1.05 * RotationError(park.tool_from_cam, tool_from_cam) + 1e-6);
     }
-    raw_sum += raw;
-    kept_one_per_orientation_sum += kept;
-    ours_sum += ours;
+    raw_sum += RotationError(raw, tool_from_cam);
+    unfiltered_sum += RotationError(r.tool_from_cam, tool_from_cam);
   }
-  // Measured over the 8 seeds (mean): raw Tsai 4.1 deg, raw Tsai on one view
-  // per orientation 3.7 deg, ours 0.93 deg (= Park).
-  INFO("mean raw " << Deg(raw_sum / 8) << " deg, one view per orientation "
-                   << Deg(kept_one_per_orientation_sum / 8) << " deg, ours "
-                   << Deg(ours_sum / 8) << " deg");
-  CHECK(raw_sum > 2.5 * ours_sum);
-  CHECK(kept_one_per_orientation_sum > 2.5 * ours_sum);
-  CHECK(ours_sum / 8 < Rad(2));
+  // Measured over the 8 seeds (mean): raw Tsai 4.1 deg, unfiltered turned
+  // rwhe Tsai 0.93 deg (= Park).
+  INFO("mean raw " << Deg(raw_sum / 8) << " deg, unfiltered rwhe Tsai " << Deg(unfiltered_sum / 8)
+                   << " deg");
+  CHECK(raw_sum > 2.5 * unfiltered_sum);
+  CHECK(unfiltered_sum / 8 < Rad(2));
 }
 
-// The guards must not change the methods on benign data. Horaud and
-// Daniilidis run in the given frames unless some pair's quaternion signs
-// disagree (none do here), so they return OpenCV's own numbers; Park and
-// Andreff are never conditioned. Tsai always runs conditioned (its
-// tan(angle / 2) parameter degrades continuously towards 180 degrees) and
-// moves within the noise (measured over 5 seeds: <= 0.03 deg and <= 0.1 mm,
-// at 0.05 deg pose noise, where its own error is 0.02..0.11 deg).
-TEST_CASE("the guards leave benign data alone", "[solver]") {
+// opencv.* are OpenCV's own numbers on any data (no change of frames, no
+// pair dropped): on benign noisy data, every one equals the direct call and
+// carries no defect note.
+TEST_CASE("opencv.* hand-eye methods are OpenCV's own results", "[solver]") {
   struct Case {
     std::string name;
     cv::HandEyeCalibrationMethod method;
-    double rotation_tol;
-    double translation_tol;
   };
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     SceneSpec spec;
     spec.seed = seed;
     const Problem noisy = WithPoseNoise(MakeSyntheticProblem(spec), Rad(0.05), 1e-4, seed);
-    for (const Case& c : {Case{"opencv.park", cv::CALIB_HAND_EYE_PARK, 1e-12, 1e-12},
-                          Case{"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD, 1e-12, 1e-12},
-                          Case{"opencv.andreff", cv::CALIB_HAND_EYE_ANDREFF, 1e-12, 1e-12},
-                          Case{"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS, 1e-12, 1e-12},
-                          Case{"opencv.tsai", cv::CALIB_HAND_EYE_TSAI, Rad(0.05), 2e-4}}) {
-      INFO(c.name << " seed " << seed);
+    for (const Case& c : {Case{"opencv.park", cv::CALIB_HAND_EYE_PARK},
+                          Case{"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD},
+                          Case{"opencv.andreff", cv::CALIB_HAND_EYE_ANDREFF},
+                          Case{"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS},
+                          Case{"opencv.tsai", cv::CALIB_HAND_EYE_TSAI}}) {
+      Estimate estimate;
+      const SolverSummary summary = RunSolver(c.name, noisy, &estimate);
+      INFO(c.name << " seed " << seed << ": " << summary.message);
+      REQUIRE(summary.success);
       const Rigid raw = RawOpenCvHandEye(noisy, c.method);
-      const Rigid ours = SolveToolFromCam(c.name, noisy);
-      CHECK(RotationError(ours, raw) < c.rotation_tol);
-      CHECK(TranslationError(ours, raw) < c.translation_tol);
+      CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-12);
+      CHECK(TranslationError(estimate.tool_from_cam, raw) < 1e-12);
+      CHECK(summary.message.find("defect") == std::string::npos);
     }
   }
 }
 
-// Under strong noise a motion near a rot2quat branch boundary (e.g. 120
-// degrees) can keep opposite quaternion signs under every frame change tried.
-// With X' ~ I such a pair carries almost no weight, so the solve goes on and
-// says so in the message; the result stays at the level of Park.
-TEST_CASE("residual quaternion sign disagreements are reported, not fatal", "[solver]") {
+// Under strong noise (1 deg, 1 mm) a motion near 180 degrees has a
+// quaternion sign that the noise decides. rwhe.horaud and rwhe.daniilidis set such pairs' signs
+// from a first solve without them and say so; the result stays at the level
+// of Park.
+TEST_CASE("rwhe's quaternion methods sign motions near 180 degrees by a first solve", "[solver]") {
   SceneSpec spec;
   spec.max_roll_deg = 180.0;
   spec.tool_from_cam =
@@ -439,14 +457,15 @@ TEST_CASE("residual quaternion sign disagreements are reported, not fatal", "[so
     spec.seed = seed;
     const Problem noisy = WithPoseNoise(MakeSyntheticProblem(spec), Rad(1.0), 1e-3, seed);
     const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
-    for (const std::string name : {"opencv.tsai", "opencv.horaud", "opencv.daniilidis"}) {
+    for (const std::string name : {"rwhe.horaud", "rwhe.daniilidis"}) {
       Estimate estimate;
       const SolverSummary summary = RunSolver(name, noisy, &estimate);
       INFO(name << " seed " << seed << ": " << summary.message);
       REQUIRE(summary.success);
-      if (summary.message.find("opposite quaternion signs") != std::string::npos) ++reported;
+      if (summary.message.find("signs come from a first solve") != std::string::npos) ++reported;
       CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 2 * park + Rad(0.2));
     }
   }
-  CHECK(reported > 0);  // the path is exercised (measured: 2 problems x 3 methods)
+  INFO(reported << " reports");
+  CHECK(reported > 0);  // the path is exercised
 }

@@ -1,5 +1,7 @@
 // Tests of rwhe's own closed forms (plugins/solvers/rwhe): rwhe.shah, rwhe.li,
-// rwhe.andreff. Exact recovery, clean failures, and the joint-solve defect of
+// rwhe.andreff, and the registry contract of rwhe.tsai, rwhe.park,
+// rwhe.horaud, rwhe.daniilidis (their agreement with OpenCV and the defect
+// guards: rwhe_hand_eye_test.cc). Exact recovery, clean failures, and the joint-solve defect of
 // OpenCV 4.6's Li and Andreff (methods.md, "Known defects of the joint linear
 // solves") shown on a near-circular pose set, where the rwhe.* forms, whose
 // translations are solved with the rotations fixed, stay close.
@@ -22,7 +24,10 @@ using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
 using rwhe_test::TranslationError;
 
-const std::vector<std::string> kClosedForms = {"rwhe.shah", "rwhe.li", "rwhe.andreff"};
+const std::vector<std::string> kClosedForms = {"rwhe.shah",      "rwhe.li",   "rwhe.andreff",
+                                               "rwhe.tsai",      "rwhe.park", "rwhe.horaud",
+                                               "rwhe.daniilidis"};
+bool IsAxzb(const std::string& name) { return name == "rwhe.shah" || name == "rwhe.li"; }
 
 // Camera looking at the target origin from `centre_in_target`, rolled by
 // `roll` about its optical axis (z forward, x right, y down): target_from_cam.
@@ -82,7 +87,7 @@ TEST_CASE("rwhe closed forms are registered with their traits", "[classical][sol
     INFO(name);
     REQUIRE(SolverRegistry().Has(name));
     const SolverTraits traits = SolverRegistry().Create(name)->Traits();
-    const bool axzb = name != "rwhe.andreff";
+    const bool axzb = IsAxzb(name);
     CHECK(traits.formulation == (axzb ? Formulation::kAXZB : Formulation::kAXXB));
     CHECK(traits.estimates_base_from_target == axzb);
     CHECK_FALSE(traits.needs_initial_guess);
@@ -101,7 +106,7 @@ TEST_CASE("rwhe closed forms recover the truth on noise-free data", "[classical]
     REQUIRE(summary.success);
     CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
     CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    if (name == "rwhe.andreff") {
+    if (!IsAxzb(name)) {
       CHECK_FALSE(estimate.base_from_target.has_value());
     } else {
       REQUIRE(estimate.base_from_target.has_value());

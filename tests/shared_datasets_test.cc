@@ -88,8 +88,12 @@ TEST_CASE("CS_synthetic_3: classical methods against ground truth", "[dataset][s
   const MethodResult& li = Result(run, "opencv.li");
   INFO("li e_at " << li.OwnMetrics().e_at_mm);
   CHECK(li.OwnMetrics().e_at_mm <= 1.5);
-  // X is a 180-degree rotation here, where Tsai's parametrisation is singular.
-  const MethodResult& tsai = Result(run, "opencv.tsai");
+  // X is a 180-degree rotation here, where Tsai's parametrisation is
+  // singular: OpenCV 4.6's Tsai (opencv.tsai) is 180 degrees off and says
+  // so; rwhe.tsai is guarded.
+  CHECK_THAT(Result(run, "opencv.tsai").message,
+             Catch::Contains("OpenCV 4.6 defect: X turns 180.0 deg"));
+  const MethodResult& tsai = Result(run, "rwhe.tsai");
   INFO("tsai e_aR " << tsai.OwnMetrics().e_aR_deg << " e_at " << tsai.OwnMetrics().e_at_mm);
   CHECK(tsai.OwnMetrics().e_aR_deg < 2.0);
   CHECK(tsai.OwnMetrics().e_at_mm < 25.0);

@@ -8,40 +8,31 @@
 // OpenCV's x2y names mean y_from_x. The frame translation happens once per
 // entry point, one commented line per argument.
 //
-// Guards for OpenCV 4.6 defects (fixed upstream in 4.10, opencv issue 24871 /
-// PR 24897). calibrateHandEye builds every pair i < j of the absolute poses
-// internally, so the guards act on its inputs, for Tsai, Horaud, Daniilidis:
+// These are OpenCV 4.6's own results, on the poses as given: no change of
+// frames, no pair dropped. Where OpenCV 4.6's known defects (fixed upstream
+// in 4.10, opencv issue 24871 / PR 24897) bite, the result is kept and the
+// summary's message says so, with the number that shows it:
 //
 //  1. Tsai parametrises X's rotation by tan(angle / 2) * axis: singular at a
-//     180-degree X (raw Tsai is then off by 180 degrees) and an amplifier of
-//     the noise near it.
-//  2. Horaud, Daniilidis and Tsai need the quaternions of the tool and camera
-//     motion of each pair to agree in sign, but OpenCV's rot2quat takes the
-//     sign from the branch it picks (trace or largest diagonal), so motions
-//     over 120 degrees can come out with opposite signs.
-//  3. "Tsai fails on motions with tiny rotation": with all pairs formed, the
-//     tiny pairs themselves are harmless (dropping them does not help, see
-//     the tests); what goes wrong is 1's amplification of the noise in small
-//     motions when X turns far. Dropping views would only cost information.
+//     180-degree X and an amplifier of noise near it. Noted when a
+//     sign-free estimate of X turns more than 150 degrees, with its angle.
+//  2. Tsai, Horaud and Daniilidis need the quaternions of the tool and
+//     camera motion of each pair to agree in sign, but OpenCV's rot2quat
+//     takes the sign from the branch it picks (trace or largest diagonal),
+//     so motions over 120 degrees can come out with opposite signs. Noted
+//     with the number of pairs that disagree (a replica of rot2quat).
 //
-// One change of frames cures all three (ChooseFrames): it makes the unknown
-// X' ~ I, far from 180 degrees, and makes the tool and camera rotations of
-// every pair nearly equal, so that rot2quat takes the same branch for both.
-// Tsai always runs in such frames. Horaud and Daniilidis do only when some
-// pair's quaternion signs disagree in the given frames (checked with a
-// replica of rot2quat), so on benign data they return OpenCV's own numbers.
-// In the new frames the signs are checked again; should a pair still
-// disagree (a motion at a branch boundary, under noise), further fixed frame
-// changes are tried, and what remains is reported in the summary. Park and
-// Andreff need no guard.
+// The guarded methods are rwhe's own: rwhe.tsai, rwhe.horaud,
+// rwhe.daniilidis (plugins/solvers/rwhe). Park and Andreff have neither
+// defect.
+#include <Eigen/SVD>
 #include <cmath>
+#include <cstdio>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/SVD>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core.hpp>
 
 #include "rwhe/solver.h"
 
@@ -95,7 +86,7 @@ bool RigidFromCv(const cv::Mat& rotation, const cv::Mat& translation, Rigid* a_f
 }
 
 // ---------------------------------------------------------------------------
-// Conditioning by a change of frames.
+// The defects' numbers.
 
 // The poses (A_i, B_i) of one view, without the pixels.
 struct ViewPoses {
@@ -109,29 +100,6 @@ std::vector<ViewPoses> PosesOf(const Problem& problem) {
   for (const View& v : problem.views) poses.push_back({v.base_from_tool, v.cam_from_target});
   return poses;
 }
-
-// New tool and camera frames (tool2, cam2). The data move to them as
-//   base_from_tool2 = base_from_tool * tool_from_tool2,
-//   cam2_from_target = inv(cam_from_cam2) * cam_from_target,
-// so A_i X B_i = Z holds with X2 = tool2_from_cam2 = inv(tool_from_tool2) X cam_from_cam2,
-// and the solution moves back as X = tool_from_tool2 * X2 * inv(cam_from_cam2).
-struct FrameChange {
-  Rigid tool_from_tool2 = Rigid::Identity();
-  Rigid cam_from_cam2 = Rigid::Identity();
-
-  std::vector<ViewPoses> Apply(const std::vector<ViewPoses>& poses) const {
-    std::vector<ViewPoses> moved;
-    moved.reserve(poses.size());
-    const Rigid cam2_from_cam = cam_from_cam2.inverse();
-    for (const ViewPoses& p : poses) {
-      moved.push_back({p.base_from_tool * tool_from_tool2, cam2_from_cam * p.cam_from_target});
-    }
-    return moved;
-  }
-  Rigid Undo(const Rigid& tool2_from_cam2) const {
-    return tool_from_tool2 * tool2_from_cam2 * cam_from_cam2.inverse();
-  }
-};
 
 // Relative motions of the pair (i, j) as OpenCV forms them:
 //   tool_j_from_tool_i = inv(A_j) A_i,  cam_j_from_cam_i = B_j inv(B_i).
@@ -151,7 +119,8 @@ Vec3 SkewVector(const Mat3& r) {
 // A quick, sign-robust estimate of X's rotation. A_ij X = X B_ij gives
 // R_Aij = R_X R_Bij R_X^T, so the skew vectors satisfy a_ij = R_X b_ij for
 // every pair; R_X is the Kabsch fit, the rotation nearest to sum a b^T.
-// Only used to pick a frame change, so its accuracy is not critical.
+// Used to check that X is observable and for the defects' numbers, never
+// for the result, so its accuracy is not critical.
 // Fails (with *why) when the skew vectors do not span two directions:
 // no rotation at all, rotations about one axis only, or (contrived) every
 // motion within rounding of 180 degrees.
@@ -198,7 +167,6 @@ Eigen::Vector4d OpenCvRot2Quat(const Mat3& m) {
 // OpenCV's rot2quat computes them, disagree in sign. R_B = R_X^T R_A R_X
 // means q_cam = +-conj(q_X) q_tool q_X, so each q_cam is compared with the
 // q_tool carried through the estimate of X's rotation (dot <= 0: disagree).
-// Valid in any frames; in conditioned ones (X2 ~ I) it is q_tool . q_cam.
 int CountQuaternionSignFlips(const std::vector<ViewPoses>& poses,
                              const Mat3& tool_from_cam_rotation) {
   const Eigen::Quaterniond q_x(tool_from_cam_rotation);
@@ -215,93 +183,18 @@ int CountQuaternionSignFlips(const std::vector<ViewPoses>& poses,
   return flips;
 }
 
-// Fixed rotations tried, in order, as a common change of the tool and camera
-// frames (X2 = D^T X' D stays ~ I): each moves the motion axes, and so the
-// rot2quat branches, differently. The first is the identity.
-std::vector<Mat3> FallbackRotations() {
-  std::vector<Mat3> rotations = {Mat3::Identity()};
-  const Vec3 axes[] = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), Vec3(1, 1, 1).normalized(),
-                       Vec3(1, -2, 3).normalized()};
-  for (const Vec3& axis : axes) {
-    rotations.push_back(RotationFromAxisAngle(axis * (kPi / 2)));
-    rotations.push_back(RotationFromAxisAngle(axis * (2 * kPi / 3)));
-  }
-  return rotations;
-}
-
-// When a method runs in conditioned frames.
-enum class Conditioning {
-  kNever,        // Park (log maps), Andreff (Kronecker): no defect to guard
-  kAlways,       // Tsai: its tan(angle / 2) parameter degrades continuously
-  kOnSignFlips,  // Horaud, Daniilidis: only quaternion signs matter
-};
-
 std::string PairCount(int count, size_t num_views) {
   return std::to_string(count) + " of " + std::to_string(num_views * (num_views - 1) / 2) +
          " motion pairs";
 }
 
-// The frames a method runs in. Conditioned frames make X2 ~ I; among
-// FallbackRotations() the first under which no pair (or else the fewest)
-// has quaternions of opposite sign is taken. Pairs that still disagree are
-// motions at a rot2quat branch boundary under noise; with X2 ~ I they carry
-// almost no weight (their Tsai row skew(P_tool + P_cam) vanishes, Horaud
-// keeps the solution an eigenvector), so a few are tolerated and reported in
-// *note. Fails (with *why) when X is not observable, or when more than a
-// tenth of the pairs disagree: then X2 ~ I cannot be trusted.
-bool ChooseFrames(const std::vector<ViewPoses>& poses, Conditioning conditioning,
-                  FrameChange* change, std::string* note, std::string* why) {
-  *change = FrameChange();
-  if (conditioning == Conditioning::kNever) return true;
-  Mat3 tool_from_cam_rotation;
-  if (!QuickToolFromCamRotation(poses, &tool_from_cam_rotation, why)) return false;
-  if (conditioning == Conditioning::kOnSignFlips) {
-    const int given_flips = CountQuaternionSignFlips(poses, tool_from_cam_rotation);
-    if (given_flips == 0) return true;  // frames as given: OpenCV's own result
-    *note = PairCount(given_flips, poses.size()) +
-            " with opposite quaternion signs in the given frames; ";
-  }
-  int fewest_flips = -1;
-  size_t best = 0;
-  const std::vector<Mat3> candidates = FallbackRotations();
-  for (size_t k = 0; k < candidates.size() && fewest_flips != 0; ++k) {
-    FrameChange candidate;
-    // tool_from_tool2 = D; cam_from_cam2 = R_X^T D, so X2 = D^T (X R_X^T) D ~ I.
-    candidate.tool_from_tool2 = MakeRigid(candidates[k], Vec3::Zero());
-    candidate.cam_from_cam2 =
-        MakeRigid(tool_from_cam_rotation.transpose() * candidates[k], Vec3::Zero());
-    const int flips = CountQuaternionSignFlips(candidate.Apply(poses), Mat3::Identity());
-    if (fewest_flips < 0 || flips < fewest_flips) {
-      fewest_flips = flips;
-      best = k;
-      *change = candidate;
-    }
-  }
-  if (static_cast<size_t>(10 * fewest_flips) > poses.size() * (poses.size() - 1) / 2) {
-    *why = PairCount(fewest_flips, poses.size()) +
-           " keep quaternions of opposite sign under OpenCV's rot2quat after every frame "
-           "change tried: the motions do not fit one X (the result would be wrong)";
-    return false;
-  }
-  *note += "conditioned frames";
-  if (best > 0) *note += " (fallback " + std::to_string(best) + ")";
-  if (fewest_flips > 0) {
-    *note += ", in which " + PairCount(fewest_flips, poses.size()) +
-             " keep opposite quaternion signs (motions at a rot2quat branch boundary; "
-             "negligible weight once X' ~ I)";
-  }
-  return true;
-}
-
 // ---------------------------------------------------------------------------
 // Shared solve steps.
-
 
 // One line for a cv::Exception (what() spans several lines).
 std::string CvErrorMessage(const cv::Exception& e) {
   return "OpenCV failed in " + e.func + ": " + e.err;
 }
-
 
 // ---------------------------------------------------------------------------
 // AX = XB: cv::calibrateHandEye.
@@ -311,23 +204,60 @@ enum class HandEyeMethod { kTsai, kPark, kHoraud, kAndreff, kDaniilidis };
 struct HandEyeMethodInfo {
   const char* name;
   cv::HandEyeCalibrationMethod cv_method;
-  Conditioning conditioning;
+  bool tan_half_angle;  // defect 1: Tsai's parameter
+  bool quaternions;     // defect 2: needs quaternion signs that agree
 };
 
 HandEyeMethodInfo Info(HandEyeMethod method) {
   switch (method) {
     case HandEyeMethod::kTsai:
-      return {"opencv.tsai", cv::CALIB_HAND_EYE_TSAI, Conditioning::kAlways};
+      return {"opencv.tsai", cv::CALIB_HAND_EYE_TSAI, true, true};
     case HandEyeMethod::kPark:
-      return {"opencv.park", cv::CALIB_HAND_EYE_PARK, Conditioning::kNever};
+      return {"opencv.park", cv::CALIB_HAND_EYE_PARK, false, false};
     case HandEyeMethod::kHoraud:
-      return {"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD, Conditioning::kOnSignFlips};
+      return {"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD, false, true};
     case HandEyeMethod::kAndreff:
-      return {"opencv.andreff", cv::CALIB_HAND_EYE_ANDREFF, Conditioning::kNever};
+      return {"opencv.andreff", cv::CALIB_HAND_EYE_ANDREFF, false, false};
     case HandEyeMethod::kDaniilidis:
-      return {"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS, Conditioning::kOnSignFlips};
+      return {"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS, false, true};
   }
   throw std::logic_error("unknown HandEyeMethod");  // programmer error
+}
+
+// Defect 1 is noted past this angle of X (Tsai's noise gain 1 / cos^2(angle
+// / 2) is 15 there; kuka_1's X, at 121 degrees, is not noted).
+constexpr double kNear180Deg = 150.0;
+
+// The status note of OpenCV 4.6's defects that bite on these poses (empty:
+// none). The result stays OpenCV's; the note says how far to trust it.
+std::string DefectNote(const HandEyeMethodInfo& info, const std::vector<ViewPoses>& poses,
+                       const Mat3& tool_from_cam_rotation) {
+  std::string note;
+  const auto add = [&note](const std::string& s) { note += (note.empty() ? "" : "; ") + s; };
+  const std::string guarded = std::string("rwhe.") + (info.name + 7);  // "opencv.x" -> "rwhe.x"
+  if (info.tan_half_angle) {
+    const double angle = Deg(RotationAngle(tool_from_cam_rotation));
+    if (angle > kNear180Deg) {
+      char deg[32];
+      std::snprintf(deg, sizeof deg, "%.1f", angle);
+      add(std::string("OpenCV 4.6 defect: X turns ") + deg +
+          " deg, where Tsai's tan(angle / 2) parameter is ill-conditioned (singular at 180 "
+          "deg); this is OpenCV's result, " +
+          guarded + " is guarded (opencv issue 24871)");
+    }
+  }
+  if (info.quaternions) {
+    const int flips = CountQuaternionSignFlips(poses, tool_from_cam_rotation);
+    if (flips > 0) {
+      add("OpenCV 4.6 defect: " + PairCount(flips, poses.size()) +
+          " with opposite quaternion signs under OpenCV's rot2quat (motions over 120 deg); "
+          "this is OpenCV's result, " +
+          guarded +
+          " keeps the signs consistent (opencv "
+          "issue 24871)");
+    }
+  }
+  return note;
 }
 
 // Runs cv::calibrateHandEye on the views' poses; returns X or fails with *why.
@@ -340,9 +270,8 @@ bool CalibrateHandEye(const std::vector<ViewPoses>& poses, cv::HandEyeCalibratio
   }
   cv::Mat cam2gripper_r, cam2gripper_t;  // R_cam2gripper = tool_from_cam (X)
   try {
-    cv::calibrateHandEye(gripper2base.rotations, gripper2base.translations,
-                         target2cam.rotations, target2cam.translations, cam2gripper_r,
-                         cam2gripper_t, method);
+    cv::calibrateHandEye(gripper2base.rotations, gripper2base.translations, target2cam.rotations,
+                         target2cam.translations, cam2gripper_r, cam2gripper_t, method);
   } catch (const cv::Exception& e) {
     *why = CvErrorMessage(e);
     return false;
@@ -365,21 +294,24 @@ class OpenCvHandEyeSolver : public Solver {
     const HandEyeMethodInfo info = Info(kMethod);
     if (!CheckViewCount(problem, Traits().min_views, info.name, summary)) return;
     const std::vector<ViewPoses> poses = PosesOf(problem);
-    FrameChange change;
     std::string note, why;
-    if (!ChooseFrames(poses, info.conditioning, &change, &note, &why)) {
+    if (info.tan_half_angle || info.quaternions) {
+      // Tsai and Horaud return an arbitrary rotation, Daniilidis NaNs, where
+      // X is not observable: a failure that says why. The same sign-free
+      // estimate of X gives the defects' numbers.
+      Mat3 tool_from_cam_rotation;
+      if (!QuickToolFromCamRotation(poses, &tool_from_cam_rotation, &why)) {
+        return SetFailure(info.name, why, summary);
+      }
+      note = DefectNote(info, poses, tool_from_cam_rotation);
+    }
+    if (!CalibrateHandEye(poses, info.cv_method, &estimate->tool_from_cam, &why)) {
       return SetFailure(info.name, why, summary);
     }
-    Rigid tool2_from_cam2;
-    if (!CalibrateHandEye(change.Apply(poses), info.cv_method, &tool2_from_cam2, &why)) {
-      return SetFailure(info.name, why, summary);
-    }
-    estimate->tool_from_cam = change.Undo(tool2_from_cam2);
     estimate->base_from_target.reset();
     summary->success = true;
-    summary->message = std::string(info.name) + ": closed form on " +
-                       std::to_string(poses.size()) + " views" +
-                       (note.empty() ? "" : "; " + note);
+    summary->message = std::string(info.name) + ": closed form on " + std::to_string(poses.size()) +
+                       " views" + (note.empty() ? "" : "; " + note);
   }
 };
 
@@ -429,8 +361,8 @@ class OpenCvRobotWorldSolver : public Solver {
     estimate->tool_from_cam = cam_from_tool.inverse();
     estimate->base_from_target = target_from_base.inverse();
     summary->success = true;
-    summary->message = std::string(name) + ": closed form on " +
-                       std::to_string(problem.views.size()) + " views";
+    summary->message =
+        std::string(name) + ": closed form on " + std::to_string(problem.views.size()) + " views";
   }
 };
 
