@@ -20,9 +20,11 @@
 namespace rwhe {
 
 const std::vector<std::string>& StudyMethods() {
+  // The paper's methods as rwhe implements them (issue 23): its closed forms
+  // in Eigen, guarded where OpenCV 4.6's break; opencv.* stay selectable.
   static const std::vector<std::string> methods = {
-      "opencv.tsai", "opencv.horaud", "opencv.park", "opencv.li", "opencv.shah", "ceres.xc1",
-      "ceres.xc2",   "ceres.zc1",     "ceres.zc2",   "ceres.rx",  "ceres.rp1",   "ceres.rz"};
+      "rwhe.tsai", "rwhe.horaud", "rwhe.park", "rwhe.li",  "rwhe.shah", "ceres.xc1",
+      "ceres.xc2", "ceres.zc1",   "ceres.zc2", "ceres.rx", "ceres.rp1", "ceres.rz"};
   return methods;
 }
 

@@ -396,9 +396,6 @@ int Run(int argc, char** argv) {
             [](const StockResult& a, const StockResult& b) { return a.total_s < b.total_s; });
   const StockResult& median_stock = stock[stock.size() / 2];
 
-  const std::string study =
-      "opencv.tsai,opencv.horaud,opencv.park,opencv.li,opencv.shah,ceres.xc1,ceres.xc2,"
-      "ceres.zc1,ceres.zc2,ceres.rx,ceres.rp1,ceres.rz";
   std::vector<Config> configs = {
       {"stock OpenCV (whole process)", {self, "--stock-only", "--dataset", dataset_path}, false},
       {"calibrate start-up (--list-methods)", {calibrate, "--list-methods"}, false},
@@ -407,7 +404,7 @@ int Run(int argc, char** argv) {
       {"calibrate all cornersubpix", {"--methods", "all", "--corner-refine", "cornersubpix"}},
       {"calibrate all cornersubpix --no-holdout",
        {"--methods", "all", "--corner-refine", "cornersubpix", "--no-holdout"}},
-      {"calibrate study 12", {"--methods", study}},
+      {"calibrate study 12", {"--methods", "study"}},
   };
   TempDir tmp;
   for (int k = 0; k < repeat; ++k) {

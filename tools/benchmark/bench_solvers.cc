@@ -9,14 +9,14 @@
 // included), the sum over the study's 12 methods, and the median of the
 // whole RunMethods call (the named methods and their initialisation chain
 // together, scoring included). One thread: run it alone on the machine.
-#include "tool_main.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
 
 #include "rwhe/pipeline.h"
+#include "rwhe/study.h"
+#include "tool_main.h"
 
 namespace {
 
@@ -37,9 +37,7 @@ int Run(int argc, char** argv) {
   if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_solvers"); code >= 0) return code;
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
-  const std::vector<std::string> study = {
-      "opencv.tsai", "opencv.horaud", "opencv.park", "opencv.li", "opencv.shah", "ceres.xc1",
-      "ceres.xc2",   "ceres.zc1",     "ceres.zc2",   "ceres.rx",  "ceres.rp1",   "ceres.rz"};
+  const std::vector<std::string>& study = rwhe::StudyMethods();
   const std::vector<std::string> methods = methods_arg == "all" ? rwhe::SolverRegistry().Names()
                                            : methods_arg == "study"
                                                ? study

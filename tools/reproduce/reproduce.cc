@@ -25,7 +25,9 @@ namespace {
 
 using rwhe_tools::Fixed;
 
-// One published row: the paper's method name, our registry name, and its
+// One published row: the paper's method name, our registry name (the
+// study's method, rwhe::StudyMethods(); the opencv.* baselines follow as
+// methods the paper did not have), and its
 // metrics in the order of rwhe::MetricFields() (NaN where the paper failed or
 // gives none).
 struct PaperRow {
@@ -39,11 +41,11 @@ constexpr double kNaN = rwhe::kNaN;
 
 // Table 2: kuka_1 (real; no ground truth).
 const std::vector<PaperRow> kTable2 = {
-    {"Tsai", "opencv.tsai", "AXXB", 0.051508, 1.1855, 2.5386, kNaN, kNaN},
-    {"Horaud-Dornaika", "opencv.horaud", "AXXB", 0.051082, 1.0673, 2.5102, kNaN, kNaN},
-    {"Park-Martin", "opencv.park", "AXXB", 0.051046, 1.0669, 2.5091, kNaN, kNaN},
-    {"Li", "opencv.li", "AXZB", 0.043268, 1.6106, 2.5135, kNaN, kNaN},
-    {"Shah", "opencv.shah", "AXZB", 0.042594, 1.5907, 2.4828, kNaN, kNaN},
+    {"Tsai", "rwhe.tsai", "AXXB", 0.051508, 1.1855, 2.5386, kNaN, kNaN},
+    {"Horaud-Dornaika", "rwhe.horaud", "AXXB", 0.051082, 1.0673, 2.5102, kNaN, kNaN},
+    {"Park-Martin", "rwhe.park", "AXXB", 0.051046, 1.0669, 2.5091, kNaN, kNaN},
+    {"Li", "rwhe.li", "AXZB", 0.043268, 1.6106, 2.5135, kNaN, kNaN},
+    {"Shah", "rwhe.shah", "AXZB", 0.042594, 1.5907, 2.4828, kNaN, kNaN},
     {"Xc1", "ceres.xc1", "AXXB", 0.11619, 7.0582, 17.806, kNaN, kNaN},
     {"Xc2", "ceres.xc2", "AXXB", 0.075211, 0.71369, 3.3834, kNaN, kNaN},
     {"Tabb Zc1", "ceres.zc1", "AXXB", 0.051092, 1.1315, 2.5796, kNaN, kNaN},
@@ -55,11 +57,11 @@ const std::vector<PaperRow> kTable2 = {
 
 // Table 4: CS_synthetic_3 (synthetic, no added noise; ground truth).
 const std::vector<PaperRow> kTable4 = {
-    {"Tsai", "opencv.tsai", "AXXB", 0.65051, 50.062, 20.423, 1.1567, 8.2512},
-    {"Horaud-Dornaika", "opencv.horaud", "AXXB", 0.049173, 6.2428, 0.60685, 0.028066, 2.0674},
-    {"Park-Martin", "opencv.park", "AXXB", kNaN, kNaN, kNaN, kNaN, kNaN},  // failed in the paper
-    {"Li", "opencv.li", "AXZB", 0.031909, 3.6514, 0.44024, 0.012108, 1.0889},
-    {"Shah", "opencv.shah", "AXZB", 0.032997, 1.5195, 0.18418, 0.021235, 1.0213},
+    {"Tsai", "rwhe.tsai", "AXXB", 0.65051, 50.062, 20.423, 1.1567, 8.2512},
+    {"Horaud-Dornaika", "rwhe.horaud", "AXXB", 0.049173, 6.2428, 0.60685, 0.028066, 2.0674},
+    {"Park-Martin", "rwhe.park", "AXXB", kNaN, kNaN, kNaN, kNaN, kNaN},  // failed in the paper
+    {"Li", "rwhe.li", "AXZB", 0.031909, 3.6514, 0.44024, 0.012108, 1.0889},
+    {"Shah", "rwhe.shah", "AXZB", 0.032997, 1.5195, 0.18418, 0.021235, 1.0213},
     {"Xc1", "ceres.xc1", "AXXB", 0.051304, 5.7074, 0.50083, 0.0079584, 0.73682},
     {"Xc2", "ceres.xc2", "AXXB", 0.051239, 5.7076, 0.493, 0.0075352, 0.75278},
     {"Tabb Zc1", "ceres.zc1", "AXXB", 0.049653, 5.8363, 0.45621, 0.01299, 0.97462},
@@ -71,11 +73,11 @@ const std::vector<PaperRow> kTable4 = {
 
 // Table 5: CS_synthetic_3 with robot pose noise and visual noise.
 const std::vector<PaperRow> kTable5 = {
-    {"Tsai", "opencv.tsai", "AXXB", 34.925, 2476.4, 99190, 28.04, 747.48},
-    {"Horaud-Dornaika", "opencv.horaud", "AXXB", 1.723, 199.92, 18.764, 0.43124, 47.913},
-    {"Park-Martin", "opencv.park", "AXXB", 1.7208, 199.98, 18.916, 0.43819, 47.733},
-    {"Li", "opencv.li", "AXZB", 1.177, 80.061, 7.8757, 0.0029485, 23.272},
-    {"Shah", "opencv.shah", "AXZB", 1.1767, 58.552, 8.5123, 0.51765, 8.3389},
+    {"Tsai", "rwhe.tsai", "AXXB", 34.925, 2476.4, 99190, 28.04, 747.48},
+    {"Horaud-Dornaika", "rwhe.horaud", "AXXB", 1.723, 199.92, 18.764, 0.43124, 47.913},
+    {"Park-Martin", "rwhe.park", "AXXB", 1.7208, 199.98, 18.916, 0.43819, 47.733},
+    {"Li", "rwhe.li", "AXZB", 1.177, 80.061, 7.8757, 0.0029485, 23.272},
+    {"Shah", "rwhe.shah", "AXZB", 1.1767, 58.552, 8.5123, 0.51765, 8.3389},
     {"Xc1", "ceres.xc1", "AXXB", 1.7752, 192.86, 17.442, 0.12827, 37.068},
     {"Xc2", "ceres.xc2", "AXXB", 1.8026, 193.22, 19.031, 0.20831, 40.4},
     {"Tabb Zc1", "ceres.zc1", "AXXB", 1.7989, 206.01, 13.445, 0.0042828, 11.368},
