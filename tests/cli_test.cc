@@ -366,3 +366,18 @@ TEST_CASE("calibrate --json: every warning with a stable code, a dropped view in
   CHECK(dropped == 1);
   fs::remove_all(dir);
 }
+
+TEST_CASE("calibrate: an opencv.* row that a defect of OpenCV 4.6 bites carries its note",
+          "[cli][classical]") {
+  // sim_eye_to_hand's X turns 157.7 deg: opencv.tsai keeps OpenCV's result
+  // and the table says why it may be off; rwhe.tsai is guarded and has no note.
+  const rwhe_test::ToolRun r =
+      RunCalibrate("--dataset " + std::string(RWHE_SOURCE_DIR) +
+                   "/datasets/sim_eye_to_hand/dataset.yaml --methods opencv.tsai,rwhe.tsai "
+                   "--no-holdout --quiet");
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("opencv.tsai: note: OpenCV 4.6 defect: X turns 157.7 deg"));
+  CHECK_THAT(r.out, Catch::Contains("rwhe.tsai is guarded"));
+  CHECK_THAT(r.out, !Catch::Contains("rwhe.tsai: note"));
+}

@@ -77,9 +77,13 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth, 
     std::printf("    %-20s %s\n", r.method.c_str(), BoardScaleText(r).c_str());
   }
   for (const rwhe::MethodResult& r : results) {
-    if (r.status != rwhe::MethodStatus::kOk)
+    if (r.status != rwhe::MethodStatus::kOk) {
       std::printf("  %s: %s: %s\n", r.method.c_str(), rwhe::MethodStatusName(r.status),
                   r.message.c_str());
+    } else if (const size_t at = r.message.find("OpenCV 4.6 defect"); at != std::string::npos) {
+      // An opencv.* row keeps OpenCV's result; its note says where a defect bit.
+      std::printf("  %s: note: %s\n", r.method.c_str(), r.message.substr(at).c_str());
+    }
   }
 }
 
