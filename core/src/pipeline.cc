@@ -42,11 +42,12 @@ CameraCalibration PrepareCamera(const Dataset& dataset, std::vector<BoardView>* 
   return cal;
 }
 
-// X by opencv.park with every view's pose recomputed through `camera`;
+// X by rwhe.park (Park-Martin in Eigen: OpenCV's Park to 1e-14, a hundredth of its
+// time) with every view's pose recomputed through `camera`;
 // false when the method is not registered or fails.
 bool SolveThrough(const Problem& problem, const std::map<int, const BoardView*>& by_index,
                   const Camera& camera, Rigid* x) {
-  const std::string method = "opencv.park";
+  const std::string method = "rwhe.park";
   if (!SolverRegistry().Has(method)) return false;
   Problem p;
   p.camera = camera;
@@ -62,7 +63,7 @@ bool SolveThrough(const Problem& problem, const std::map<int, const BoardView*>&
   return true;
 }
 
-// How far X (opencv.park) may move with the intrinsics' uncertainty: the
+// How far X (rwhe.park) may move with the intrinsics' uncertainty: the
 // Jacobian of X (rotation vector, translation) with respect to the 9
 // intrinsics by central differences at a tenth of their sigma, the views'
 // poses recomputed through each perturbed camera, and the covariance
