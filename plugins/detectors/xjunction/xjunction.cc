@@ -2,12 +2,12 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-
-#include <opencv2/core/utility.hpp>
-
 #include <algorithm>
-#include <optional>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <opencv2/core/utility.hpp>
+#include <optional>
 #include <vector>
 
 namespace rwhe {
@@ -21,113 +21,183 @@ constexpr int kParams = 11;
 using VecP = Eigen::Matrix<double, kParams, 1>;
 using MatP = Eigen::Matrix<double, kParams, kParams>;
 
-struct Sample {
-  double x, y, v;
+// The disc's pixels, structure of arrays: x and y relative to the
+// reference pixel (the start rounded), small integers and so exact in
+// float, and the values through the tone curve. Padded with zero pixels
+// to a multiple of kLanes; a thread's buffers are reused from fit to fit.
+constexpr int kLanes = 16;
+struct Disc {
+  int n = 0;  // pixels, before the padding
+  std::vector<float> x, y, v;
 };
 
-// From this |u| on, erf(u) is +-1 to double precision (erfc(6) = 2e-17) and
-// exp(-u^2) < 3e-16: the profile is flat there.
-constexpr double kSaturated = 6.0;
-
-struct ErfGauss {
-  double erf;    // erf(u)
-  double gauss;  // exp(-u^2): erf'(u) = 2/sqrt(pi) exp(-u^2)
+// The model at one theta in the kernel's float terms: the corner relative
+// to the reference pixel, the lines' sines and cosines, 1 / s.
+struct Model {
+  float cx, cy, s1, c1, s2, c2, inv_s, m, a0, gx, gy, hx, hy;
 };
+
+// The kernel's passes: [J r]^T [J r] (J^T J, J^T r and the cost r^T r);
+// the start's linear least squares, [1 e1e2 dx dy v]^T [1 e1e2 dx dy v] at
+// the model's geometry.
+enum class Pass { kNormal, kPhotometric };
+constexpr int kColumns = kParams + 1;
+
+// The samples are taken kBlock at a time: first their Jacobian rows and
+// residuals, stored as columns of kBlock floats, then the block's share of
+// the products as dot products of those columns, into kLanes partial sums
+// per product (float; added up in double at the end). Every loop is
+// branch-free over plain arrays, so the compiler vectorises it as it stands.
+constexpr int kBlock = 256;
+
+// sums[q] += sum_j a[j kLanes + q] b[j kLanes + q] over len (a multiple of
+// kLanes) values: SIMD lanes without reassociation.
+inline void AccumulateDot(const float* a, const float* b, int len, float* sums) {
+  float s[kLanes];
+  for (int q = 0; q < kLanes; ++q) s[q] = sums[q];
+  for (int i = 0; i < len; i += kLanes) {
+    for (int q = 0; q < kLanes; ++q) s[q] += a[i + q] * b[i + q];
+  }
+  for (int q = 0; q < kLanes; ++q) sums[q] = s[q];
+}
 
 // erf(u) from the exp(-u^2) its derivative needs anyway:
 //   erf(u) = 1 - exp(-u^2) t P(t),  t = 1 / (1 + 0.3 u),  u >= 0,
 // odd in u; P of degree 7, fitted (minimax on [0, 6]) to erfc(u) exp(u^2) / t
-// and evaluated by Estrin's scheme (short dependency chains). Within 1e-10 of
-// std::erf everywhere, far below the 8-bit data's quantisation (4e-3 of full
-// scale); one exp and one division, where std::erf takes up to two exps of
-// its own, and none where it saturates.
-inline ErfGauss ErfAndGauss(double u) {
-  const double a = std::abs(u);
-  if (a >= kSaturated) return {std::copysign(1.0, u), 0.0};
-  const double gauss = std::exp(-a * a);
-  const double t = 1.0 / (1.0 + 0.3 * a), t2 = t * t;
-  const double p = (0.18476394396070428 + 0.006928728972960616 * t) +
-                   t2 * (0.90017724797170817 - 1.7526847169371782 * t) +
-                   t2 * t2 *
-                       ((3.1159336826217365 - 2.7964380057329334 * t) +
-                        t2 * (1.6587436926823156 - 0.31742457344125918 * t));
-  return {std::copysign(1.0 - gauss * t * p, u), gauss};
+// and evaluated by Estrin's scheme. Within 1e-10 of std::erf in exact
+// arithmetic; in float within a few 1e-7, far below the 8-bit data's
+// quantisation (4e-3 of full scale). |u| is clamped at 9, where erf is 1 and
+// exp(-u^2) 7e-36 in float (still a normal number, so no branch is needed).
+// exp by 2^k exp(r), |r| <= ln 2 / 2, r's series to degree 6 (relative error
+// 1.2e-7).
+inline void ErfAndGauss(float u, float* erf, float* gauss) {
+  const float a = std::min(std::abs(u), 9.0f);
+  const float x = -a * a;  // in [-81, 0]
+  constexpr float kLog2e = 1.44269504f, kLn2Hi = 0.693145752f, kLn2Lo = 1.42860677e-06f;
+  constexpr float kRound = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
+  const float k = (x * kLog2e + kRound) - kRound;
+  const float r = (x - k * kLn2Hi) - k * kLn2Lo;
+  const float r2 = r * r;
+  const float series =
+      (1.0f + r) +
+      r2 * ((0.5f + r * (1.0f / 6)) + r2 * ((1.0f / 24 + r * (1.0f / 120)) + r2 * (1.0f / 720)));
+  const std::int32_t bits = (static_cast<std::int32_t>(k) + 127) << 23;
+  float scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  const float g = scale * series;
+  const float t = 1.0f / (1.0f + 0.3f * a), t2 = t * t;
+  const float p =
+      (0.184763944f + 0.00692872897f * t) + t2 * (0.900177248f - 1.75268472f * t) +
+      t2 * t2 * ((3.11593368f - 2.79643801f * t) + t2 * (1.65874369f - 0.317424573f * t));
+  const float e = 1.0f - g * t * p;
+  *erf = std::copysign(e, u);
+  *gauss = g;
 }
 
-// The samples are taken kBlock at a time: first their Jacobian rows and
-// residuals, stored as columns of kBlock values, then the block's share of
-// J^T J and J^T r as dot products of those columns.
-constexpr int kBlock = 64;
-
-// sum_i a[i] b[i] over one block, as four interleaved partial sums: SIMD
-// lanes without reassociation, so the compiler vectorises it as it stands.
-double BlockDot(const double* a, const double* b) {
-  double s[4] = {0, 0, 0, 0};
-  for (int i = 0; i < kBlock; i += 4) {
-    for (int q = 0; q < 4; ++q) s[q] += a[i + q] * b[i + q];
+// One pass over the disc's pixels (see Pass). out: the upper triangle of
+// the pass's product matrix, row-major (kColumns x kColumns for kNormal,
+// 5 x 5 for kPhotometric). Cloned
+// for x86-64-v3 (AVX2, FMA) where the compiler can, picked at load time.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
+  constexpr float kTwoOverSqrtPi = 1.12837917f;
+  alignas(64) float col[kColumns][kBlock];
+  alignas(64) float sums[kColumns * kColumns][kLanes] = {};
+  const int columns = pass == Pass::kNormal ? kColumns : 5;
+  const int padded = static_cast<int>(disc.x.size());
+  const float* __restrict xs = disc.x.data();
+  const float* __restrict ys = disc.y.data();
+  const float* __restrict vs = disc.v.data();
+  for (int first = 0; first < padded; first += kBlock) {
+    const int len = std::min(kBlock, padded - first);
+    const float* __restrict x = xs + first;
+    const float* __restrict y = ys + first;
+    const float* __restrict v = vs + first;
+    if (pass == Pass::kPhotometric) {
+      for (int i = 0; i < len; ++i) {
+        const float dx = x[i] - p.cx, dy = y[i] - p.cy;
+        float e1, e2, g1, g2;
+        ErfAndGauss((-p.s1 * dx + p.c1 * dy) * p.inv_s, &e1, &g1);
+        ErfAndGauss((-p.s2 * dx + p.c2 * dy) * p.inv_s, &e2, &g2);
+        col[0][i] = 1.0f;
+        col[1][i] = e1 * e2;
+        col[2][i] = dx;
+        col[3][i] = dy;
+        col[4][i] = v[i];
+      }
+    } else {
+      for (int i = 0; i < len; ++i) {
+        const float dx = x[i] - p.cx, dy = y[i] - p.cy;
+        const float d1 = -p.s1 * dx + p.c1 * dy, d2 = -p.s2 * dx + p.c2 * dy;
+        float e1, e2, g1, g2;
+        ErfAndGauss(d1 * p.inv_s, &e1, &g1);
+        ErfAndGauss(d2 * p.inv_s, &e2, &g2);
+        const float shade = 1.0f + p.hx * dx + p.hy * dy;
+        const float a = p.a0 * shade;  // the contrast at the pixel
+        const float e12 = e1 * e2;
+        col[kParams][i] = p.m + p.gx * dx + p.gy * dy + a * e12 - v[i];
+        // d e_k / d d_k = 2/sqrt(pi) exp(-u_k^2) / s.
+        const float de1 = a * (kTwoOverSqrtPi * p.inv_s) * g1 * e2;  // d r / d d_k
+        const float de2 = a * (kTwoOverSqrtPi * p.inv_s) * g2 * e1;
+        col[0][i] = -p.gx - p.a0 * p.hx * e12 + de1 * p.s1 + de2 * p.s2;  // d d_k / d cx = s_k
+        col[1][i] = -p.gy - p.a0 * p.hy * e12 - de1 * p.c1 - de2 * p.c2;  // d d_k / d cy = -c_k
+        col[2][i] = de1 * (-p.c1 * dx - p.s1 * dy);
+        col[3][i] = de2 * (-p.c2 * dx - p.s2 * dy);
+        col[4][i] = -(de1 * d1 + de2 * d2);  // d d_k/s / d log s = -d_k / s
+        col[5][i] = 1.0f;
+        col[6][i] = shade * e12;
+        col[7][i] = dx;
+        col[8][i] = dy;
+        col[9][i] = p.a0 * dx * e12;
+        col[10][i] = p.a0 * dy * e12;
+      }
+    }
+    // The padding's pixels add nothing.
+    const int valid = std::max(0, std::min(len, disc.n - first));
+    for (int k = 0; k < columns; ++k) std::fill(col[k] + valid, col[k] + len, 0.0f);
+    for (int k = 0; k < columns; ++k) {
+      for (int l = k; l < columns; ++l) AccumulateDot(col[k], col[l], len, sums[k * columns + l]);
+    }
   }
-  return (s[0] + s[1]) + (s[2] + s[3]);
+  for (int k = 0; k < columns; ++k) {
+    for (int l = k; l < columns; ++l) {
+      double sum = 0;
+      for (int q = 0; q < kLanes; ++q) sum += sums[k * columns + l][q];
+      out[k * columns + l] = sum;
+    }
+  }
 }
 
-// Sum of squared residuals at theta; with J, also J^T J and J^T r.
-double Evaluate(const std::vector<Sample>& samples, const VecP& theta, MatP* jtj, VecP* jtr) {
-  const double cx = theta(0), cy = theta(1);
-  const double s1 = std::sin(theta(2)), c1 = std::cos(theta(2));
-  const double s2 = std::sin(theta(3)), c2 = std::cos(theta(3));
-  const double inv_s = std::exp(-theta(4));
-  const double m = theta(5), a0 = theta(6), gx = theta(7), gy = theta(8);
-  const double hx = theta(9), hy = theta(10);
-  constexpr double kTwoOverSqrtPi = 1.1283791670955126;
-  double cost = 0;
-  // A block's columns: 0-10 its rows of J, kParams its residuals.
-  double block[kParams + 1][kBlock];
-  // The upper half of [J r]^T [J r] but for r^T r: J^T J, and J^T r in the
-  // last column.
-  double h[kParams][kParams + 1] = {};
-  const int n = static_cast<int>(samples.size());
-  for (int first = 0; first < n; first += kBlock) {
-    const int count = std::min(kBlock, n - first);
-    for (int i = 0; i < count; ++i) {
-      const Sample& p = samples[first + i];
-      const double dx = p.x - cx, dy = p.y - cy;
-      const double d1 = -s1 * dx + c1 * dy, d2 = -s2 * dx + c2 * dy;
-      const ErfGauss f1 = ErfAndGauss(d1 * inv_s), f2 = ErfAndGauss(d2 * inv_s);
-      const double e1 = f1.erf, e2 = f2.erf;
-      const double a = a0 * (1.0 + hx * dx + hy * dy);  // the contrast at p
-      const double r = m + gx * dx + gy * dy + a * e1 * e2 - p.v;
-      cost += r * r;
-      if (!jtj) continue;
-      // d e_k / d d_k = 2/sqrt(pi) exp(-u_k^2) / s.
-      const double g1 = kTwoOverSqrtPi * f1.gauss * inv_s;
-      const double g2 = kTwoOverSqrtPi * f2.gauss * inv_s;
-      const double de1 = a * g1 * e2, de2 = a * e1 * g2;  // d r / d d_k
-      const double e12 = e1 * e2;
-      block[0][i] = -gx - a0 * hx * e12 + de1 * s1 + de2 * s2;  // d d_k / d cx = s_k
-      block[1][i] = -gy - a0 * hy * e12 - de1 * c1 - de2 * c2;  // d d_k / d cy = -c_k
-      block[2][i] = de1 * (-c1 * dx - s1 * dy);
-      block[3][i] = de2 * (-c2 * dx - s2 * dy);
-      block[4][i] = -(de1 * d1 + de2 * d2);  // d d_k/s / d log s = -d_k / s
-      block[5][i] = 1.0;
-      block[6][i] = (1.0 + hx * dx + hy * dy) * e12;
-      block[7][i] = dx;
-      block[8][i] = dy;
-      block[9][i] = a0 * dx * e12;
-      block[10][i] = a0 * dy * e12;
-      block[kParams][i] = r;
-    }
-    if (!jtj) continue;
-    for (int k = 0; k <= kParams; ++k) std::fill(block[k] + count, block[k] + kBlock, 0.0);
-    for (int k = 0; k < kParams; ++k) {
-      for (int l = k; l <= kParams; ++l) h[k][l] += BlockDot(block[k], block[l]);
-    }
+Model MakeModel(const VecP& theta, const cv::Point2d& reference) {
+  Model p;
+  p.cx = static_cast<float>(theta(0) - reference.x);
+  p.cy = static_cast<float>(theta(1) - reference.y);
+  p.s1 = static_cast<float>(std::sin(theta(2)));
+  p.c1 = static_cast<float>(std::cos(theta(2)));
+  p.s2 = static_cast<float>(std::sin(theta(3)));
+  p.c2 = static_cast<float>(std::cos(theta(3)));
+  p.inv_s = static_cast<float>(std::exp(-theta(4)));
+  p.m = static_cast<float>(theta(5));
+  p.a0 = static_cast<float>(theta(6));
+  p.gx = static_cast<float>(theta(7));
+  p.gy = static_cast<float>(theta(8));
+  p.hx = static_cast<float>(theta(9));
+  p.hy = static_cast<float>(theta(10));
+  return p;
+}
+
+// Sum of squared residuals at theta, and J^T J and J^T r there.
+double Evaluate(const Disc& disc, const cv::Point2d& reference, const VecP& theta, MatP* jtj,
+                VecP* jtr) {
+  double h[kColumns * kColumns];
+  Kernel(Pass::kNormal, MakeModel(theta, reference), disc, h);
+  for (int k = 0; k < kParams; ++k) {
+    for (int l = k; l < kParams; ++l) (*jtj)(k, l) = (*jtj)(l, k) = h[k * kColumns + l];
+    (*jtr)(k) = h[k * kColumns + kParams];
   }
-  if (jtj) {
-    for (int k = 0; k < kParams; ++k) {
-      for (int l = k; l < kParams; ++l) (*jtj)(k, l) = (*jtj)(l, k) = h[k][l];
-      (*jtr)(k) = h[k][kParams];
-    }
-  }
-  return cost;
+  return h[kParams * kColumns + kParams];
 }
 
 }  // namespace
@@ -147,16 +217,26 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   const int y0 = static_cast<int>(std::floor(start.y - radius));
   const int y1 = static_cast<int>(std::ceil(start.y + radius));
   if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return fit;
-  std::vector<Sample> samples;
-  samples.reserve(static_cast<size_t>((x1 - x0 + 1) * (y1 - y0 + 1)));
+  thread_local Disc disc;
+  disc.x.clear();
+  disc.y.clear();
+  disc.v.clear();
+  const cv::Point2d reference(std::round(start.x), std::round(start.y));
   for (int y = y0; y <= y1; ++y) {
     const uchar* row = gray8.ptr<uchar>(y);
     for (int x = x0; x <= x1; ++x) {
       if ((x - start.x) * (x - start.x) + (y - start.y) * (y - start.y) <= radius * radius) {
-        samples.push_back({double(x), double(y), tone[row[x]]});
+        disc.x.push_back(static_cast<float>(x - reference.x));
+        disc.y.push_back(static_cast<float>(y - reference.y));
+        disc.v.push_back(static_cast<float>(tone[row[x]]));
       }
     }
   }
+  disc.n = static_cast<int>(disc.x.size());
+  const size_t padded = (disc.x.size() + kLanes - 1) / kLanes * kLanes;
+  disc.x.resize(padded, 0.0f);
+  disc.y.resize(padded, 0.0f);
+  disc.v.resize(padded, 0.0f);
 
   // Start: the given corner and lines, blur 1 px, the photometric terms by
   // linear least squares for that geometry.
@@ -164,16 +244,13 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   theta << start.x, start.y, std::atan2(dir1.y, dir1.x), std::atan2(dir2.y, dir2.x), 0.0, 0, 0, 0,
       0, 0, 0;
   {
-    Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d atb = Eigen::Vector4d::Zero();
-    const double s1 = std::sin(theta(2)), c1 = std::cos(theta(2));
-    const double s2 = std::sin(theta(3)), c2 = std::cos(theta(3));
-    for (const Sample& p : samples) {
-      const double dx = p.x - start.x, dy = p.y - start.y;
-      const Eigen::Vector4d row(
-          1.0, ErfAndGauss(-s1 * dx + c1 * dy).erf * ErfAndGauss(-s2 * dx + c2 * dy).erf, dx, dy);
-      ata += row * row.transpose();
-      atb += p.v * row;
+    double h[5 * 5];
+    Kernel(Pass::kPhotometric, MakeModel(theta, reference), disc, h);
+    Eigen::Matrix4d ata;
+    Eigen::Vector4d atb;
+    for (int k = 0; k < 4; ++k) {
+      for (int l = k; l < 4; ++l) ata(k, l) = ata(l, k) = h[k * 5 + l];
+      atb(k) = h[k * 5 + 4];
     }
     const Eigen::Vector4d photo = ata.ldlt().solve(atb);
     if (!photo.allFinite() || photo(1) == 0) return fit;
@@ -183,7 +260,7 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   // Levenberg-Marquardt on the 11 parameters, analytic Jacobian.
   MatP jtj;
   VecP jtr;
-  double cost = Evaluate(samples, theta, &jtj, &jtr);
+  double cost = Evaluate(disc, reference, theta, &jtj, &jtr);
   double lambda = 1e-3;
   bool converged = false;
   for (fit.iterations = 0; fit.iterations < 50 && !converged; ++fit.iterations) {
@@ -192,21 +269,27 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     const VecP step = damped.ldlt().solve(-jtr);
     if (!step.allFinite()) return fit;
     const VecP candidate = theta + step;
-    // The Jacobian comes with the candidate (steps are rarely rejected),
-    // but for the last step: accepted, it ends the fit.
-    const bool last = step.head<2>().norm() < 1e-5;  // px
+    // A step that moves the corner by less than 1e-5 px ends the fit: it is
+    // taken as it is, without evaluating the model there (the cost, known
+    // to float precision, no longer tells such steps apart). The Jacobian
+    // comes with every other candidate (steps are rarely rejected).
+    if (step.head<2>().norm() < 1e-5) {  // px
+      theta = candidate;
+      converged = true;
+      ++fit.iterations;
+      break;
+    }
     MatP candidate_jtj;
     VecP candidate_jtr;
     const double candidate_cost =
-        Evaluate(samples, candidate, last ? nullptr : &candidate_jtj, &candidate_jtr);
-    if (candidate_cost < cost) {
+        Evaluate(disc, reference, candidate, &candidate_jtj, &candidate_jtr);
+    // Summed in float, the cost is known to about 1e-6 of itself: a step
+    // that raises it by less than 1e-5 is no worse.
+    if (candidate_cost < cost * (1 + 1e-5)) {
       theta = candidate;
-      converged = last;
       cost = candidate_cost;
-      if (!last) {
-        jtj = candidate_jtj;
-        jtr = candidate_jtr;
-      }
+      jtj = candidate_jtj;
+      jtr = candidate_jtr;
       lambda = std::max(lambda * 0.1, 1e-9);
     } else {
       lambda *= 10;
@@ -216,12 +299,12 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   fit.corner = cv::Point2d(theta(0), theta(1));
   fit.blur = std::exp(theta(4));
   fit.contrast = std::abs(theta(6));
-  fit.relative_rms = fit.contrast > 0 ? std::sqrt(cost / samples.size()) / fit.contrast : 0;
+  fit.relative_rms = fit.contrast > 0 ? std::sqrt(cost / disc.n) / fit.contrast : 0;
   // A contrast under a thousandth of full scale (about a grey level) is no
   // junction: on a flat patch the misfit vanishes with the contrast.
   fit.ok = converged && theta.allFinite() && fit.contrast > 1e-3 &&
-           std::hypot(theta(0) - start.x, theta(1) - start.y) <= 0.25 * radius &&
-           fit.blur > 0.05 && fit.blur < radius && fit.relative_rms < 0.2;
+           std::hypot(theta(0) - start.x, theta(1) - start.y) <= 0.25 * radius && fit.blur > 0.05 &&
+           fit.blur < radius && fit.relative_rms < 0.2;
   return fit;
 }
 
