@@ -23,11 +23,12 @@ using MatP = Eigen::Matrix<double, kParams, kParams>;
 
 // The disc's pixels, structure of arrays: x and y relative to the
 // reference pixel (the start rounded), small integers and so exact in
-// float, and the values through the tone curve. Padded with zero pixels
-// to a multiple of kLanes; a thread's buffers are reused from fit to fit.
+// float, and the values through the tone curve; padded with zero pixels
+// to a multiple of kLanes.
 constexpr int kLanes = 16;
 struct Disc {
-  int n = 0;  // pixels, before the padding
+  int n = 0;       // pixels
+  int padded = 0;  // n rounded up to a multiple of kLanes
   std::vector<float> x, y, v;
 };
 
@@ -104,9 +105,11 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
   constexpr float kTwoOverSqrtPi = 1.12837917f;
   alignas(64) float col[kColumns][kBlock];
-  alignas(64) float sums[kColumns * kColumns][kLanes] = {};
   const int columns = pass == Pass::kNormal ? kColumns : 5;
-  const int padded = static_cast<int>(disc.x.size());
+  // The partial sums of the products k <= l, in that order.
+  alignas(64) float sums[kColumns * (kColumns + 1) / 2][kLanes];
+  std::fill(sums[0], sums[columns * (columns + 1) / 2], 0.0f);
+  const int padded = disc.padded;
   const float* __restrict xs = disc.x.data();
   const float* __restrict ys = disc.y.data();
   const float* __restrict vs = disc.v.data();
@@ -157,14 +160,14 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
     // The padding's pixels add nothing.
     const int valid = std::max(0, std::min(len, disc.n - first));
     for (int k = 0; k < columns; ++k) std::fill(col[k] + valid, col[k] + len, 0.0f);
-    for (int k = 0; k < columns; ++k) {
-      for (int l = k; l < columns; ++l) AccumulateDot(col[k], col[l], len, sums[k * columns + l]);
+    for (int k = 0, pair = 0; k < columns; ++k) {
+      for (int l = k; l < columns; ++l) AccumulateDot(col[k], col[l], len, sums[pair++]);
     }
   }
-  for (int k = 0; k < columns; ++k) {
-    for (int l = k; l < columns; ++l) {
+  for (int k = 0, pair = 0; k < columns; ++k) {
+    for (int l = k; l < columns; ++l, ++pair) {
       double sum = 0;
-      for (int q = 0; q < kLanes; ++q) sum += sums[k * columns + l][q];
+      for (int q = 0; q < kLanes; ++q) sum += sums[pair][q];
       out[k * columns + l] = sum;
     }
   }
@@ -217,26 +220,37 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   const int y0 = static_cast<int>(std::floor(start.y - radius));
   const int y1 = static_cast<int>(std::ceil(start.y + radius));
   if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return fit;
+  // A thread's buffers grow to the largest disc it has fitted and stay.
   thread_local Disc disc;
-  disc.x.clear();
-  disc.y.clear();
-  disc.v.clear();
+  const size_t box = static_cast<size_t>((x1 - x0 + 1) * (y1 - y0 + 1)) + kLanes;
+  if (disc.x.size() < box) {
+    disc.x.resize(box);
+    disc.y.resize(box);
+    disc.v.resize(box);
+  }
+  float* const xs = disc.x.data();
+  float* const ys = disc.y.data();
+  float* const vs = disc.v.data();
   const cv::Point2d reference(std::round(start.x), std::round(start.y));
+  int n = 0;
   for (int y = y0; y <= y1; ++y) {
     const uchar* row = gray8.ptr<uchar>(y);
+    const double dy2 = (y - start.y) * (y - start.y);
+    const float fy = static_cast<float>(y - reference.y);
     for (int x = x0; x <= x1; ++x) {
-      if ((x - start.x) * (x - start.x) + (y - start.y) * (y - start.y) <= radius * radius) {
-        disc.x.push_back(static_cast<float>(x - reference.x));
-        disc.y.push_back(static_cast<float>(y - reference.y));
-        disc.v.push_back(static_cast<float>(tone[row[x]]));
+      if ((x - start.x) * (x - start.x) + dy2 <= radius * radius) {
+        xs[n] = static_cast<float>(x - reference.x);
+        ys[n] = fy;
+        vs[n] = static_cast<float>(tone[row[x]]);
+        ++n;
       }
     }
   }
-  disc.n = static_cast<int>(disc.x.size());
-  const size_t padded = (disc.x.size() + kLanes - 1) / kLanes * kLanes;
-  disc.x.resize(padded, 0.0f);
-  disc.y.resize(padded, 0.0f);
-  disc.v.resize(padded, 0.0f);
+  disc.n = n;
+  disc.padded = (n + kLanes - 1) / kLanes * kLanes;
+  std::fill(xs + n, xs + disc.padded, 0.0f);
+  std::fill(ys + n, ys + disc.padded, 0.0f);
+  std::fill(vs + n, vs + disc.padded, 0.0f);
 
   // Start: the given corner and lines, blur 1 px, the photometric terms by
   // linear least squares for that geometry.
@@ -266,7 +280,11 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   for (fit.iterations = 0; fit.iterations < 50 && !converged; ++fit.iterations) {
     MatP damped = jtj;
     damped.diagonal() *= 1.0 + lambda;
-    const VecP step = damped.ldlt().solve(-jtr);
+    // Damped, J^T J is positive definite unless a parameter has no effect
+    // at all (then the fit fails).
+    const Eigen::LLT<MatP> llt(damped);
+    if (llt.info() != Eigen::Success) return fit;
+    const VecP step = llt.solve(-jtr);
     if (!step.allFinite()) return fit;
     const VecP candidate = theta + step;
     // A step that moves the corner by less than 1e-5 px ends the fit: it is
