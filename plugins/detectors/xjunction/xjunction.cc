@@ -41,7 +41,7 @@ struct Model {
 // The kernel's passes: [J r]^T [J r] (J^T J, J^T r and the cost r^T r);
 // the start's linear least squares, [1 e1e2 dx dy v]^T [1 e1e2 dx dy v] at
 // the model's geometry.
-enum class Pass { kNormal, kPhotometric };
+enum class Pass { kNormal, kGradient, kPhotometric };
 constexpr int kColumns = kParams + 1;
 
 // The samples are taken kBlock at a time: first their Jacobian rows and
@@ -105,7 +105,7 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
   constexpr float kTwoOverSqrtPi = 1.12837917f;
   alignas(64) float col[kColumns][kBlock];
-  const int columns = pass == Pass::kNormal ? kColumns : 5;
+  const int columns = pass == Pass::kPhotometric ? 5 : kColumns;
   // The partial sums of the products k <= l, in that order.
   alignas(64) float sums[kColumns * (kColumns + 1) / 2][kLanes];
   std::fill(sums[0], sums[columns * (columns + 1) / 2], 0.0f);
@@ -160,9 +160,21 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
     // The padding's pixels add nothing.
     const int valid = std::max(0, std::min(len, disc.n - first));
     for (int k = 0; k < columns; ++k) std::fill(col[k] + valid, col[k] + len, 0.0f);
+    if (pass == Pass::kGradient) {
+      for (int k = 0; k < kColumns; ++k) AccumulateDot(col[k], col[kParams], len, sums[k]);
+      continue;
+    }
     for (int k = 0, pair = 0; k < columns; ++k) {
       for (int l = k; l < columns; ++l) AccumulateDot(col[k], col[l], len, sums[pair++]);
     }
+  }
+  if (pass == Pass::kGradient) {
+    for (int k = 0; k < kColumns; ++k) {
+      double sum = 0;
+      for (int q = 0; q < kLanes; ++q) sum += sums[k][q];
+      out[k * kColumns + kParams] = sum;
+    }
+    return;
   }
   for (int k = 0, pair = 0; k < columns; ++k) {
     for (int l = k; l < columns; ++l, ++pair) {
@@ -191,13 +203,17 @@ Model MakeModel(const VecP& theta, const cv::Point2d& reference) {
   return p;
 }
 
-// Sum of squared residuals at theta, and J^T J and J^T r there.
+constexpr int kHessianSteps = 2;
+
+// Sum of squared residuals at theta, and J^T r there; with jtj, J^T J too.
 double Evaluate(const Disc& disc, const cv::Point2d& reference, const VecP& theta, MatP* jtj,
                 VecP* jtr) {
   double h[kColumns * kColumns];
-  Kernel(Pass::kNormal, MakeModel(theta, reference), disc, h);
+  Kernel(jtj ? Pass::kNormal : Pass::kGradient, MakeModel(theta, reference), disc, h);
   for (int k = 0; k < kParams; ++k) {
-    for (int l = k; l < kParams; ++l) (*jtj)(k, l) = (*jtj)(l, k) = h[k * kColumns + l];
+    if (jtj) {
+      for (int l = k; l < kParams; ++l) (*jtj)(k, l) = (*jtj)(l, k) = h[k * kColumns + l];
+    }
     (*jtr)(k) = h[k * kColumns + kParams];
   }
   return h[kParams * kColumns + kParams];
@@ -271,7 +287,12 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     theta.segment<4>(5) = photo;
   }
 
-  // Levenberg-Marquardt on the 11 parameters, analytic Jacobian.
+  // Levenberg-Marquardt on the 11 parameters, analytic Jacobian. J^T J is
+  // evaluated at the start and after the first kHessianSteps steps only,
+  // and kept from there on: the fixed point, J^T r = 0, is the same, and by
+  // then J^T J has settled (on kuka_1 the fits take as many steps as with a
+  // fresh J^T J each step; after one step only, 3% more), while J^T r alone
+  // costs 12 products per pixel instead of 78.
   MatP jtj;
   VecP jtr;
   double cost = Evaluate(disc, reference, theta, &jtj, &jtr);
@@ -299,14 +320,15 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     }
     MatP candidate_jtj;
     VecP candidate_jtr;
+    const bool hessian = fit.iterations < kHessianSteps;
     const double candidate_cost =
-        Evaluate(disc, reference, candidate, &candidate_jtj, &candidate_jtr);
+        Evaluate(disc, reference, candidate, hessian ? &candidate_jtj : nullptr, &candidate_jtr);
     // Summed in float, the cost is known to about 1e-6 of itself: a step
     // that raises it by less than 1e-5 is no worse.
     if (candidate_cost < cost * (1 + 1e-5)) {
       theta = candidate;
       cost = candidate_cost;
-      jtj = candidate_jtj;
+      if (hessian) jtj = candidate_jtj;
       jtr = candidate_jtr;
       lambda = std::max(lambda * 0.1, 1e-9);
     } else {
