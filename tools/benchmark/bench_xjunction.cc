@@ -13,7 +13,9 @@
 // prints the largest shift against it. --camera fx,cx,cy (square pixels, no
 // distortion, e.g. a render's true camera): each view's board pose by PnP
 // with that camera, and the rms distance of the refined corners to the
-// reprojected board.
+// reprojected board (the corner error against the truth on a render: on
+// CS_synthetic_3 with 1080,959.5,539.5), of cornerSubPix's and of the
+// --compare file's.
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
@@ -168,6 +170,8 @@ int Run(int argc, char** argv) {
       }
     }
   }
+  // The --compare file's corners, where it has them (the others: ours).
+  std::vector<std::vector<cv::Point2f>> compared = refined;
   if (!compare_path.empty()) {
     std::ifstream in(compare_path);
     std::string name;
@@ -179,6 +183,7 @@ int Run(int argc, char** argv) {
       if (v == views.size() || i >= refined[v].size()) {
         throw rwhe::InputError(compare_path + ": corners of other images");
       }
+      compared[v][i] = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
       const double shift = std::hypot(refined[v][i].x - x, refined[v][i].y - y);
       worst = std::max(worst, shift);
       sum2 += shift * shift;
@@ -193,25 +198,31 @@ int Run(int argc, char** argv) {
     if (f.size() != 3) throw rwhe::InputError("--camera: give fx,cx,cy");
     const cv::Matx33d K(std::stod(f[0]), 0, std::stod(f[1]), 0, std::stod(f[0]), std::stod(f[2]), 0,
                         0, 1);
-    double sum2 = 0, sum2_start = 0;
-    size_t n = 0;
-    for (size_t v = 0; v < views.size(); ++v) {
-      // Each set of corners against its own best board pose.
-      for (const auto* pixels : {&refined[v], &views[v].corners}) {
+    // The rms distance of one set of corners to the board reprojected with
+    // each view's own best pose for that set.
+    const auto rms = [&](const std::vector<std::vector<cv::Point2f>>& corners) {
+      double sum2 = 0;
+      size_t n = 0;
+      for (size_t v = 0; v < views.size(); ++v) {
         cv::Vec3d rvec, tvec;
-        cv::solvePnP(views[v].target, *pixels, K, cv::noArray(), rvec, tvec);
-        cv::solvePnPRefineLM(views[v].target, *pixels, K, cv::noArray(), rvec, tvec);
+        cv::solvePnP(views[v].target, corners[v], K, cv::noArray(), rvec, tvec);
+        cv::solvePnPRefineLM(views[v].target, corners[v], K, cv::noArray(), rvec, tvec);
         std::vector<cv::Point2f> projected;
         cv::projectPoints(views[v].target, rvec, tvec, K, cv::noArray(), projected);
         for (size_t i = 0; i < projected.size(); ++i) {
-          const cv::Point2f d = (*pixels)[i] - projected[i];
-          (pixels == &refined[v] ? sum2 : sum2_start) += d.dot(d);
+          const cv::Point2f d = corners[v][i] - projected[i];
+          sum2 += d.dot(d);
         }
+        n += projected.size();
       }
-      n += refined[v].size();
-    }
-    std::printf("  corners against PnP with camera %s: rms %.5f px (cornerSubPix %.5f px)\n",
-                camera_arg.c_str(), std::sqrt(sum2 / n), std::sqrt(sum2_start / n));
+      return std::sqrt(sum2 / n);
+    };
+    std::vector<std::vector<cv::Point2f>> subpix;
+    for (const View& v : views) subpix.push_back(v.corners);
+    std::printf("  corners against PnP with camera %s: rms %.6f px (cornerSubPix %.6f px",
+                camera_arg.c_str(), rms(refined), rms(subpix));
+    if (!compare_path.empty()) std::printf(", %s %.6f px", compare_path.c_str(), rms(compared));
+    std::printf(")\n");
   }
   return 0;
 }
