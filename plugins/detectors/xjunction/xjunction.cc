@@ -288,11 +288,15 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   }
 
   // Levenberg-Marquardt on the 11 parameters, analytic Jacobian. J^T J is
-  // evaluated at the start and after the first kHessianSteps steps only,
-  // and kept from there on: the fixed point, J^T r = 0, is the same, and by
-  // then J^T J has settled (on kuka_1 the fits take as many steps as with a
-  // fresh J^T J each step; after one step only, 3% more), while J^T r alone
-  // costs 12 products per pixel instead of 78.
+  // evaluated at the start, after the first kHessianSteps steps and after
+  // any step that moves the corner by more than 0.01 px or the blur by more
+  // than 1%, and kept otherwise: the fixed point, J^T r = 0, is the same,
+  // and J^T r alone costs 12 products per pixel instead of 78. On kuka_1
+  // the fits take as many steps as with a fresh J^T J at every step, 53% of
+  // the evaluations with a kept one. (The blur's rule keeps the fits on
+  // sharp renders, whose blur shrinks far below a pixel over many steps, on
+  // the same path: without it the worst corner of render_test's sharp
+  // chessboard views ends 0.072 px from the truth instead of 0.063.)
   MatP jtj;
   VecP jtr;
   double cost = Evaluate(disc, reference, theta, &jtj, &jtr);
@@ -310,8 +314,8 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     const VecP candidate = theta + step;
     // A step that moves the corner by less than 1e-5 px ends the fit: it is
     // taken as it is, without evaluating the model there (the cost, known
-    // to float precision, no longer tells such steps apart). The Jacobian
-    // comes with every other candidate (steps are rarely rejected).
+    // to float precision, no longer tells such steps apart). J^T r comes
+    // with every other candidate (steps are rarely rejected).
     if (step.head<2>().norm() < 1e-5) {  // px
       theta = candidate;
       converged = true;
@@ -320,7 +324,8 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     }
     MatP candidate_jtj;
     VecP candidate_jtr;
-    const bool hessian = fit.iterations < kHessianSteps;
+    const bool hessian =
+        fit.iterations < kHessianSteps || step.head<2>().norm() > 0.01 || std::abs(step(4)) > 0.01;
     const double candidate_cost =
         Evaluate(disc, reference, candidate, hessian ? &candidate_jtj : nullptr, &candidate_jtr);
     // Summed in float, the cost is known to about 1e-6 of itself: a step
