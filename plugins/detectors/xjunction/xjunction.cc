@@ -52,10 +52,11 @@ constexpr int kColumns = kParams + 1;
 constexpr int kBlock = 256;
 
 // sums[q] += sum_j a[j kLanes + q] b[j kLanes + q] over len (a multiple of
-// kLanes) values: SIMD lanes without reassociation.
-inline void AccumulateDot(const float* a, const float* b, int len, float* sums) {
+// kLanes) values, or = for the first block: SIMD lanes without
+// reassociation.
+inline void AccumulateDot(const float* a, const float* b, int len, bool first, float* sums) {
   float s[kLanes];
-  for (int q = 0; q < kLanes; ++q) s[q] = sums[q];
+  for (int q = 0; q < kLanes; ++q) s[q] = first ? 0.0f : sums[q];
   for (int i = 0; i < len; i += kLanes) {
     for (int q = 0; q < kLanes; ++q) s[q] += a[i + q] * b[i + q];
   }
@@ -108,7 +109,6 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
   const int columns = pass == Pass::kPhotometric ? 5 : kColumns;
   // The partial sums of the products k <= l, in that order.
   alignas(64) float sums[kColumns * (kColumns + 1) / 2][kLanes];
-  std::fill(sums[0], sums[columns * (columns + 1) / 2], 0.0f);
   const int padded = disc.padded;
   const float* __restrict xs = disc.x.data();
   const float* __restrict ys = disc.y.data();
@@ -161,11 +161,13 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
     const int valid = std::max(0, std::min(len, disc.n - first));
     for (int k = 0; k < columns; ++k) std::fill(col[k] + valid, col[k] + len, 0.0f);
     if (pass == Pass::kGradient) {
-      for (int k = 0; k < kColumns; ++k) AccumulateDot(col[k], col[kParams], len, sums[k]);
+      for (int k = 0; k < kColumns; ++k)
+        AccumulateDot(col[k], col[kParams], len, first == 0, sums[k]);
       continue;
     }
     for (int k = 0, pair = 0; k < columns; ++k) {
-      for (int l = k; l < columns; ++l) AccumulateDot(col[k], col[l], len, sums[pair++]);
+      for (int l = k; l < columns; ++l)
+        AccumulateDot(col[k], col[l], len, first == 0, sums[pair++]);
     }
   }
   if (pass == Pass::kGradient) {
@@ -204,6 +206,37 @@ Model MakeModel(const VecP& theta, const cv::Point2d& reference) {
 }
 
 constexpr int kHessianSteps = 2;
+
+// Solves a x = b by Cholesky's factorisation of a symmetric positive
+// definite a (its lower triangle is read); false when a is not.
+// Written out for the 11 x 11 normal equations, where Eigen's LLT spends
+// more time in its general blocks than in the arithmetic.
+bool CholeskySolve(const MatP& a, const VecP& b, VecP* x) {
+  double l[kParams][kParams];
+  for (int j = 0; j < kParams; ++j) {
+    double d = a(j, j);
+    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+    if (!(d > 0)) return false;
+    l[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < kParams; ++i) {
+      double s = a(i, j);
+      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
+      l[i][j] = s / l[j][j];
+    }
+  }
+  double y[kParams];
+  for (int i = 0; i < kParams; ++i) {
+    double s = b(i);
+    for (int k = 0; k < i; ++k) s -= l[i][k] * y[k];
+    y[i] = s / l[i][i];
+  }
+  for (int i = kParams - 1; i >= 0; --i) {
+    double s = y[i];
+    for (int k = i + 1; k < kParams; ++k) s -= l[k][i] * (*x)(k);
+    (*x)(i) = s / l[i][i];
+  }
+  return true;
+}
 
 // Sum of squared residuals at theta, and J^T r there; with jtj, J^T J too.
 double Evaluate(const Disc& disc, const cv::Point2d& reference, const VecP& theta, MatP* jtj,
@@ -307,10 +340,8 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     damped.diagonal() *= 1.0 + lambda;
     // Damped, J^T J is positive definite unless a parameter has no effect
     // at all (then the fit fails).
-    const Eigen::LLT<MatP> llt(damped);
-    if (llt.info() != Eigen::Success) return fit;
-    const VecP step = llt.solve(-jtr);
-    if (!step.allFinite()) return fit;
+    VecP step;
+    if (!CholeskySolve(damped, -jtr, &step) || !step.allFinite()) return fit;
     const VecP candidate = theta + step;
     // A step that moves the corner by less than 1e-5 px ends the fit: it is
     // taken as it is, without evaluating the model there (the cost, known
