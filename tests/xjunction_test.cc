@@ -2,14 +2,12 @@
 // xjunction.h) on corners rendered with a known centre: supersampled
 // (box-filtered) X-junctions with perspective-like skewed lines, Gaussian
 // blur, a tone curve and 8-bit quantisation, against cv::cornerSubPix.
-#include <catch2/catch.hpp>
-
-#include <opencv2/imgproc.hpp>
-
-#include <cmath>
-#include <random>
-
 #include "xjunction.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
 
 using namespace rwhe;
 
@@ -45,7 +43,8 @@ cv::Mat Render(const Corner& c, double blur, bool encode) {
   cv::Mat out(size, size, CV_8U);
   for (int y = 0; y < size; ++y) {
     for (int x = 0; x < size; ++x) {
-      const double v = encode ? std::pow(linear.at<double>(y, x), 1 / 2.2) : linear.at<double>(y, x);
+      const double v =
+          encode ? std::pow(linear.at<double>(y, x), 1 / 2.2) : linear.at<double>(y, x);
       out.at<uchar>(y, x) = cv::saturate_cast<uchar>(std::lround(255 * v));
     }
   }
@@ -157,4 +156,33 @@ TEST_CASE("X-junction fit accuracy on the renders", "[.][measure][xjunction]") {
   }
   std::printf("X-junction renders: %d corners, rms %.6f px, worst %.6f px, %.2f iterations\n",
               trials, std::sqrt(sum / trials), worst, iterations / trials);
+}
+
+// Sharp renders (no blur but the pixel box): the fitted blur shrinks
+// below half a pixel over the steps, where the model's erf profile is far
+// from the box-filtered edge. Measured: rms 0.0174 px, worst 0.072 px,
+// blurs up to 0.46 px (the same with J^T J evaluated at every step).
+TEST_CASE("the X-junction fit finds sharp rendered corners", "[detector][chessboard][xjunction]") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> offset(-0.5, 0.5), angle(-0.4, 0.4);
+  double worst = 0, sum = 0, blur = 0;
+  const int trials = 20;
+  for (int t = 0; t < trials; ++t) {
+    const Corner c{cv::Point2d(32 + offset(rng), 32 + offset(rng)), angle(rng),
+                   M_PI / 2 + angle(rng)};
+    const cv::Mat image = Render(c, 0.0, true);
+    const XJunctionFit fit = FitXJunction(image, GammaCurve(2.2), c.centre + cv::Point2d(0.2, -0.1),
+                                          Direction(c.a1), Direction(c.a2), 12.0);
+    INFO("trial " << t << ": centre " << c.centre);
+    REQUIRE(fit.ok);
+    const double error = cv::norm(fit.corner - c.centre);
+    worst = std::max(worst, error);
+    sum += error * error;
+    blur = std::max(blur, fit.blur);
+  }
+  const double rms = std::sqrt(sum / trials);
+  INFO("rms " << rms << " px, worst " << worst << " px, largest blur " << blur << " px");
+  CHECK(rms < 0.025);
+  CHECK(worst < 0.1);
+  CHECK(blur < 0.6);
 }
