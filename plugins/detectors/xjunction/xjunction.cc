@@ -39,8 +39,8 @@ struct Model {
 };
 
 // The kernel's passes: [J r]^T [J r] (J^T J, J^T r and the cost r^T r);
-// the start's linear least squares, [1 e1e2 dx dy v]^T [1 e1e2 dx dy v] at
-// the model's geometry.
+// [J r]^T r alone (J^T r and the cost); the start's linear least squares,
+// [1 e1e2 dx dy v]^T [1 e1e2 dx dy v] at the model's geometry.
 enum class Pass { kNormal, kGradient, kPhotometric };
 constexpr int kColumns = kParams + 1;
 
@@ -98,8 +98,10 @@ inline void ErfAndGauss(float u, float* erf, float* gauss) {
 
 // One pass over the disc's pixels (see Pass). out: the upper triangle of
 // the pass's product matrix, row-major (kColumns x kColumns for kNormal,
-// 5 x 5 for kPhotometric). Cloned
-// for x86-64-v3 (AVX2, FMA) where the compiler can, picked at load time.
+// of which kGradient fills the last column; 5 x 5 for kPhotometric).
+// Cloned for x86-64-v3 (AVX2, FMA) where the compiler can, the clone
+// picked at load time: 8 float lanes instead of SSE2's 4 (on kuka_1 the
+// fits take 0.45x the time of the SSE2 code).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
