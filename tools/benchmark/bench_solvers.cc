@@ -2,21 +2,36 @@
 // detection and intrinsics excluded (they run once, before timing).
 //
 //   bench_solvers --dataset ../shared/datasets/kuka_1/dataset.yaml --repeat 20
-//   bench_solvers --dataset ... --methods study      (the study's 12 methods)
+//   bench_solvers --dataset ... --methods study      (the study's methods)
 //   bench_solvers --dataset ... --methods ceres.rp1,ceres.rz
+//   bench_solvers --dataset ../shared/datasets/CS_synthetic_3/dataset.yaml --methods study
+//     --trials 200 --pixel-sigma 0.5 --robot-noise study --no-uncertainty
+//                                   (the study's trials: its noisy problems, seed 1)
 //
-// Prints each method's median solve time (its Jacobian error bars
-// included), the sum over the study's 12 methods, and the median of the
-// whole RunMethods call (the named methods and their initialisation chain
-// together, scoring included). One thread: run it alone on the machine.
-#include "tool_main.h"
+// Each method is timed alone, from its seed's estimate (the chain is run
+// once, untimed, for the seeds), in wall time and in the thread's CPU time:
+// the CPU time is what a loaded machine does not inflate. Prints each
+// method's median (clean problem, --repeat times) or mean (--trials noisy
+// problems) solve time, its Jacobian error bars included unless
+// --no-uncertainty (the study's trials skip them); with --trials also the
+// noisy problem's own time (noise and PnP); the sum over the study's
+// methods; and the median of the whole RunMethods call (the named methods
+// and their initialisation chain together, scoring included). --dump FILE
+// writes every method's X and Z (and the metrics) at full precision, one
+// line per problem and method, to compare builds. One thread: run it alone
+// on the machine, or read the CPU columns.
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <map>
+#include <set>
 
 #include "rwhe/pipeline.h"
+#include "rwhe/study.h"
+#include "tool_main.h"
 
 namespace {
 
@@ -25,62 +40,174 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / v.size();
+}
+
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+
+double WallMs() {
+  return std::chrono::duration<double, std::milli>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// The method that seeds `name` in RunMethods' chain (options.init replacing
+// a closed-form root), "" for a closed form.
+std::string SeedOf(const std::string& name, const rwhe::RunOptions& options) {
+  const rwhe::SolverTraits traits = rwhe::SolverRegistry().Create(name)->Traits();
+  if (!traits.needs_initial_guess) return "";
+  const std::string& seed = traits.default_init;
+  if (options.init.empty() || name == options.init) return seed;
+  const bool root = !rwhe::SolverRegistry().Create(seed)->Traits().needs_initial_guess;
+  return root ? options.init : seed;
+}
+
+void DumpRigid(std::FILE* f, const rwhe::Rigid& t) {
+  const rwhe::Mat4 m = t.matrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) std::fprintf(f, " %.17g", m(r, c));
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe bench_solvers: solve time of every method on a dataset"};
-  std::string dataset_path, methods_arg = "all";
-  int repeat = 10;
+  std::string dataset_path, methods_arg = "all", noise_arg = "none", dump_path;
+  int repeat = 10, trials = 0;
+  double pixel_sigma = 0.0;
+  bool no_uncertainty = false;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)")->required();
-  app.add_option("--repeat", repeat, "timed repetitions")->check(CLI::Range(1, 10000));
+  app.add_option("--repeat", repeat, "timed repetitions of the clean problem")
+      ->check(CLI::Range(1, 10000));
   app.add_option("--methods", methods_arg,
                  "comma-separated methods, 'all' (every registered one) or 'study' (the "
-                 "study's 12)");
+                 "study's methods)");
+  app.add_option("--trials", trials,
+                 "time the study's noisy problems of trials 0..N-1 (seed 1) instead of the "
+                 "clean one")
+      ->check(CLI::Range(0, 100000));
+  app.add_option("--pixel-sigma", pixel_sigma, "with --trials: the pixel noise, px")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--robot-noise", noise_arg, "with --trials: robot pose noise, none or study")
+      ->check(CLI::IsMember({"none", "study"}));
+  app.add_flag("--no-uncertainty", no_uncertainty,
+               "skip the Jacobian error bars (SolverOptions::uncertainty), as the study's "
+               "trials do");
+  app.add_option("--dump", dump_path, "write every estimate at full precision to this file");
   if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_solvers"); code >= 0) return code;
   const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
-  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
-  const std::vector<std::string> study = {
-      "opencv.tsai", "opencv.horaud", "opencv.park", "opencv.li", "opencv.shah", "ceres.xc1",
-      "ceres.xc2",   "ceres.zc1",     "ceres.zc2",   "ceres.rx",  "ceres.rp1",   "ceres.rz"};
-  const std::vector<std::string> methods = methods_arg == "all" ? rwhe::SolverRegistry().Names()
-                                           : methods_arg == "study"
-                                               ? study
-                                               : rwhe_tools::SplitList(methods_arg);
-  for (const std::string& m : methods) {
-    if (!rwhe::SolverRegistry().Has(m)) rwhe::SolverRegistry().Create(m);  // throws, naming them
+  rwhe::PrepareOptions prepare;
+  prepare.intrinsics_sensitivity = trials == 0;
+  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prepare);
+  const std::vector<std::string>& study = rwhe::StudyMethods();
+  const std::vector<std::string> methods = rwhe_tools::ExpandMethods(methods_arg);
+
+  rwhe::RunOptions run;
+  run.solver.uncertainty = !no_uncertainty;
+  rwhe::StudyOptions noise;
+  noise.methods = methods;
+  noise.pixel_sigmas = {pixel_sigma};
+  if (noise_arg == "study") noise.robot_noise = rwhe::RobotPoseNoise::Study();
+  noise.setup = dataset.setup;
+  if (trials > 0) {
+    run.solver.robot_noise = noise.robot_noise;  // as the study tells the methods
+    run.solver.robot_noise_inverse = noise.setup == rwhe::Setup::kEyeToHand;
+    if (noise.robot_noise.IsZero()) run.solver.robot_noise.reset();
+  }
+  // The chain: the named methods and every seed they need.
+  std::vector<std::string> chain = methods;
+  for (size_t k = 0; k < chain.size(); ++k) {
+    const std::string seed = SeedOf(chain[k], run);
+    if (!seed.empty() && std::find(chain.begin(), chain.end(), seed) == chain.end()) {
+      chain.push_back(seed);
+    }
   }
 
-  std::map<std::string, std::vector<double>> per_method;
+  std::FILE* dump = dump_path.empty() ? nullptr : std::fopen(dump_path.c_str(), "w");
+  if (!dump_path.empty() && !dump) throw rwhe::InputError("--dump: cannot write " + dump_path);
+  std::map<std::string, std::vector<double>> wall, cpu;
   std::map<std::string, std::string> status;
-  std::vector<double> totals;
-  for (int k = 0; k < repeat; ++k) {
-    const auto start = std::chrono::steady_clock::now();
+  std::vector<double> totals, noise_cpu;
+  const int problems = trials > 0 ? trials : repeat;
+  for (int k = 0; k < problems; ++k) {
+    rwhe::Problem noisy;
+    if (trials > 0) {
+      const double c0 = ThreadCpuMs();
+      rwhe::NoiseRng rng(noise.seed, 0, static_cast<uint64_t>(k));
+      noisy = rwhe::NoisyProblem(data.problem, pixel_sigma, noise, &rng);
+      noise_cpu.push_back(ThreadCpuMs() - c0);
+    }
+    const rwhe::Problem& problem = trials > 0 ? noisy : data.problem;
+    const double t0 = WallMs();
     const std::vector<rwhe::MethodResult> results =
-        rwhe::RunMethods(methods, data.problem, dataset.ground_truth);
-    totals.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-            .count());
-    for (const rwhe::MethodResult& r : results) {
-      per_method[r.method].push_back(r.time_ms);
-      status[r.method] = rwhe::MethodStatusName(r.status);
+        rwhe::RunMethods(chain, problem, dataset.ground_truth, run);
+    totals.push_back(WallMs() - t0);
+    std::map<std::string, const rwhe::MethodResult*> by_name;
+    for (const rwhe::MethodResult& r : results) by_name[r.method] = &r;
+    for (const std::string& m : methods) {
+      rwhe::SolverOptions options = run.solver;
+      const std::string seed = SeedOf(m, run);
+      if (!seed.empty()) {
+        const rwhe::MethodResult& s = *by_name.at(seed);
+        if (s.status != rwhe::MethodStatus::kOk || !s.estimate) continue;
+        options.initial = *s.estimate;
+        options.initial->refined_camera.reset();
+        options.initial->uncertainty.reset();
+        options.initial->pixel_sigma.reset();
+      }
+      const double w0 = WallMs(), c0 = ThreadCpuMs();
+      const rwhe::MethodResult r = rwhe::SolveMethod(m, problem, options);
+      cpu[m].push_back(ThreadCpuMs() - c0);
+      wall[m].push_back(WallMs() - w0);
+      status[m] = rwhe::MethodStatusName(by_name.at(m)->status);
+      if (dump) {
+        const rwhe::MethodResult& full = *by_name.at(m);
+        std::fprintf(dump, "%d %s %s", k, m.c_str(), rwhe::MethodStatusName(full.status));
+        if (full.estimate) {
+          DumpRigid(dump, full.estimate->tool_from_cam);
+          if (full.estimate->base_from_target) DumpRigid(dump, *full.estimate->base_from_target);
+          const rwhe::Metrics& own = full.OwnMetrics();
+          std::fprintf(dump, " | %.17g %.17g %.17g %.17g %.17g %d", own.e_rR_deg, own.e_rt_mm,
+                       own.rrmse_px, own.e_aR_deg, own.e_at_mm, full.summary.iterations);
+        }
+        std::fprintf(dump, "\n");
+      }
     }
   }
-  std::printf("dataset %s: %zu views, %zu methods, %d repetitions (median times)\n",
-              dataset.name.c_str(), data.problem.views.size(), methods.size(), repeat);
-  double sum = 0, study_sum = 0;
+  if (dump) std::fclose(dump);
+  const bool noisy = trials > 0;
+  std::printf("dataset %s: %zu views, %zu methods, %s (%s times per %s)\n", dataset.name.c_str(),
+              data.problem.views.size(), methods.size(),
+              noisy ? (std::to_string(trials) + " noisy trials").c_str()
+                    : (std::to_string(repeat) + " repetitions").c_str(),
+              noisy ? "mean" : "median", noisy ? "trial" : "solve");
+  const auto stat = [&](const std::vector<double>& v) { return noisy ? Mean(v) : Median(v); };
+  std::printf("  %-22s %10s %10s\n", "", "wall ms", "cpu ms");
+  if (noisy) std::printf("  %-22s %10s %10.3f\n", "noise and PnP", "", Mean(noise_cpu));
+  double sum = 0, sum_cpu = 0, study_sum = 0, study_cpu = 0;
   size_t study_count = 0;
   for (const std::string& m : methods) {
-    const double t = Median(per_method[m]);
+    const double t = stat(wall[m]), c = stat(cpu[m]);
     sum += t;
+    sum_cpu += c;
     if (std::find(study.begin(), study.end(), m) != study.end()) {
       study_sum += t;
+      study_cpu += c;
       ++study_count;
     }
-    std::printf("  %-22s %9.3f ms  %s\n", m.c_str(), t, status[m].c_str());
+    std::printf("  %-22s %10.3f %10.3f  %s\n", m.c_str(), t, c, status[m].c_str());
   }
-  std::printf("  %-22s %9.3f ms\n", "sum of solves", sum);
+  std::printf("  %-22s %10.3f %10.3f\n", "sum of solves", sum, sum_cpu);
   if (study_count == study.size()) {
-    std::printf("  %-22s %9.3f ms\n", "the study's 12", study_sum);
+    std::printf("  %-22s %10.3f %10.3f\n", "the study's methods", study_sum, study_cpu);
   }
-  std::printf("  %-22s %9.3f ms  (RunMethods, scoring included)\n", "all together", Median(totals));
+  std::printf("  %-22s %10.3f %10s  (RunMethods with the seeds, scoring included)\n",
+              "all together", Median(totals), "");
   return 0;
 }
 
