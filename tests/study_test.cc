@@ -127,6 +127,51 @@ TEST_CASE("study: pixel noise has the asked sigma, and robot noise is N * base_f
   CHECK(rwhe::Deg(rwhe::YawPitchRollFromRotation(n_0.linear())[0]) == Approx(0.5).epsilon(1e-9));
 }
 
+namespace {
+
+// The sum of squared reprojection errors of a view's pixels at a pose.
+double ReprojectionCost(const rwhe::View& v, const rwhe::Mat3& K, const rwhe::Rigid& pose) {
+  double cost = 0;
+  for (size_t k = 0; k < v.target_points.size(); ++k) {
+    const rwhe::Vec3 h = K * (pose * v.target_points[k]);
+    cost += (v.pixels[k] - h.head<2>() / h.z()).squaredNorm();
+  }
+  return cost;
+}
+
+}  // namespace
+
+TEST_CASE("study: a noisy view's PnP ends where OpenCV's IPPE + LM does, lower", "[study]") {
+  // The trials refine each pose by Gauss-Newton from the clean one. OpenCV's
+  // solvePnP (IPPE) + solvePnPRefineLM stops at FLT_EPSILON steps: the two
+  // poses agree to its precision, and ours never costs more.
+  const rwhe::Problem clean = Scene(30);
+  rwhe::StudyOptions o;
+  o.robot_noise = rwhe::RobotPoseNoise::Study();
+  double worst_angle = 0, worst_mm = 0;
+  for (const double sigma : {0.25, 1.0, 3.0}) {
+    rwhe::NoiseRng rng(11);
+    const rwhe::Problem p = rwhe::NoisyProblem(clean, sigma, o, &rng);
+    for (size_t i = 0; i < p.views.size(); ++i) {
+      const rwhe::View& v = p.views[i];
+      const rwhe::Mat3& K = p.camera->K;
+      rwhe::Rigid cv_pose;
+      REQUIRE(rwhe::PoseFromPixels(v.target_points, v.pixels, K, &cv_pose));
+      // Moved by the noise, by much more than the agreement asked below.
+      CHECK(rwhe::GeodesicAngle(v.cam_from_target.linear(),
+                                clean.views[i].cam_from_target.linear()) > 1e-5);
+      const double ours = ReprojectionCost(v, K, v.cam_from_target);
+      CHECK(ours <= ReprojectionCost(v, K, cv_pose) * (1 + 1e-13));
+      worst_angle =
+          std::max(worst_angle, rwhe::GeodesicAngle(v.cam_from_target.linear(), cv_pose.linear()));
+      worst_mm = std::max(worst_mm,
+                          1e3 * (v.cam_from_target.translation() - cv_pose.translation()).norm());
+    }
+  }
+  CHECK(worst_angle < 1e-6);
+  CHECK(worst_mm < 1e-4);
+}
+
 TEST_CASE("study: the same seed gives the same numbers on 1 and 2 threads", "[study]") {
   const rwhe::Problem clean = Scene();
   rwhe::StudyOptions o;

@@ -78,7 +78,7 @@ void DumpRigid(std::FILE* f, const rwhe::Rigid& t) {
 int Run(int argc, char** argv) {
   CLI::App app{"rwhe bench_solvers: solve time of every method on a dataset"};
   std::string dataset_path, methods_arg = "all", noise_arg = "none", dump_path;
-  int repeat = 10, trials = 0;
+  int repeat = 10, trials = 0, solve_repeat = 1;
   double pixel_sigma = 0.0;
   bool no_uncertainty = false;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)")->required();
@@ -91,6 +91,9 @@ int Run(int argc, char** argv) {
                  "time the study's noisy problems of trials 0..N-1 (seed 1) instead of the "
                  "clean one")
       ->check(CLI::Range(0, 100000));
+  app.add_option("--solve-repeat", solve_repeat,
+                 "solve each method this many times per problem (the time is their mean)")
+      ->check(CLI::Range(1, 10000));
   app.add_option("--pixel-sigma", pixel_sigma, "with --trials: the pixel noise, px")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--robot-noise", noise_arg, "with --trials: robot pose noise, none or study")
@@ -161,9 +164,9 @@ int Run(int argc, char** argv) {
         options.initial->pixel_sigma.reset();
       }
       const double w0 = WallMs(), c0 = ThreadCpuMs();
-      const rwhe::MethodResult r = rwhe::SolveMethod(m, problem, options);
-      cpu[m].push_back(ThreadCpuMs() - c0);
-      wall[m].push_back(WallMs() - w0);
+      for (int s = 0; s < solve_repeat; ++s) rwhe::SolveMethod(m, problem, options);
+      cpu[m].push_back((ThreadCpuMs() - c0) / solve_repeat);
+      wall[m].push_back((WallMs() - w0) / solve_repeat);
       status[m] = rwhe::MethodStatusName(by_name.at(m)->status);
       if (dump) {
         const rwhe::MethodResult& full = *by_name.at(m);
