@@ -7,20 +7,18 @@
 #include <ceres/ceres.h>
 #include <ceres/gradient_checker.h>
 #undef CHECK
-#include <catch2/catch.hpp>
-
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
 #include <string>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "ceres_costs.h"
-#include "test_util.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
+#include "test_util.h"
 
 using namespace rwhe;
 namespace cc = rwhe::ceres_costs;
@@ -32,10 +30,9 @@ using rwhe_test::TranslationError;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 const std::vector<std::string> kAllCeres = {
-    "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2",
-    "ceres.xc1_block", "ceres.xc2_block", "ceres.zc1_block", "ceres.zc2_block",
-    "ceres.rx",        "ceres.rp1",       "ceres.rz",        "ceres.rp1k",
-    "ceres.rp1_ml"};
+    "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2", "ceres.xc1_block",
+    "ceres.xc2_block", "ceres.zc1_block", "ceres.zc2_block", "ceres.rx",  "ceres.rp1",
+    "ceres.rz",        "ceres.rp1k",      "ceres.rp1_ml"};
 
 // The registry contract's start: the truth perturbed by 10 deg and 50 mm.
 Estimate PerturbedStart(const SceneSpec& spec) {
@@ -120,12 +117,11 @@ double Probe(const ceres::CostFunction& cost, const std::vector<const double*>& 
 
 // A generic (non-truth) point: 3 deg and 20 mm off on X and Z.
 Point GenericPoint(const SceneSpec& spec) {
-  return Point(spec.tool_from_cam *
-                   MakeRigid(RotationFromAxisAngle(Rad(3) * Vec3(1, -2, 1).normalized()),
-                             Vec3(0.02, -0.01, 0.005)),
-               spec.base_from_target *
-                   MakeRigid(RotationFromAxisAngle(Rad(3) * Vec3(2, 1, -1).normalized()),
-                             Vec3(-0.01, 0.02, 0.01)));
+  return Point(
+      spec.tool_from_cam * MakeRigid(RotationFromAxisAngle(Rad(3) * Vec3(1, -2, 1).normalized()),
+                                     Vec3(0.02, -0.01, 0.005)),
+      spec.base_from_target * MakeRigid(RotationFromAxisAngle(Rad(3) * Vec3(2, 1, -1).normalized()),
+                                        Vec3(-0.01, 0.02, 0.01)));
 }
 
 }  // namespace
@@ -297,7 +293,7 @@ TEST_CASE("ceres.rp1k refines K, and the distortion when asked, on raw pixels", 
   }
   // The problem's camera, the start, is off by 1% in f and 3 px in c.
   problem.camera->K << 1.01 * spec.camera.K(0, 0), 0, spec.camera.K(0, 2) + 3,  //
-      0, 0.995 * spec.camera.K(1, 1), spec.camera.K(1, 2) - 2,                   //
+      0, 0.995 * spec.camera.K(1, 1), spec.camera.K(1, 2) - 2,                  //
       0, 0, 1;
   SECTION("distortion held at the problem's") {
     problem.camera->dist = dist;
@@ -410,6 +406,33 @@ TEST_CASE("n(E) as released: 1 + |e|, as the residual e with a loss, blind to th
   REQUIRE(zc2_off(off.q_x, off.t_x, off.q_z, off.t_z, e_off));
   REQUIRE(zc2_off(spun.q_x, spun.t_x, spun.q_z, spun.t_z, e_spun));
   for (int k = 0; k < 3; ++k) CHECK(e_spun[k] == Approx(e_off[k]).margin(1e-14));
+  // So ceres.zc2 solves on that 3-vector, the base origin in the target
+  // frame p = -R_Z^T t_Z: the same residual, also with a board scale.
+  const Vec3 origin = -(z_off.linear().transpose() * z_off.translation());
+  const cc::Zc2OriginCost zc2_origin(v.base_from_tool, v.cam_from_target);
+  double e_origin[3];
+  REQUIRE(zc2_origin(off.q_x, off.t_x, origin.data(), e_origin));
+  for (int k = 0; k < 3; ++k) CHECK(e_origin[k] == Approx(e_off[k]).margin(1e-14));
+  const double s = 1.03;
+  REQUIRE(zc2_off.Scaled(s, off.q_x, off.t_x, off.q_z, off.t_z, e_off));
+  REQUIRE(zc2_origin.Scaled(s, off.q_x, off.t_x, origin.data(), e_origin));
+  for (int k = 0; k < 3; ++k) CHECK(e_origin[k] == Approx(e_off[k]).margin(1e-14));
+  // The translation-only n(E) residuals equal the full 3x4 difference's
+  // translation column (the _block residual's last 3 entries times L).
+  double block[12];
+  const cc::ViewCost<cc::Residual::kZc2, cc::Aggregation::kBlock> zc2_block(v.base_from_tool,
+                                                                            v.cam_from_target);
+  REQUIRE(zc2_block(off.q_x, off.t_x, off.q_z, off.t_z, block));
+  REQUIRE(zc2_off(off.q_x, off.t_x, off.q_z, off.t_z, e_off));
+  for (int k = 0; k < 3; ++k) CHECK(e_off[k] == Approx(block[9 + k]).margin(1e-14));
+  const cc::MotionCost<cc::Residual::kXc2, cc::Aggregation::kTranslation> xc2(m.tool_j_from_tool_i,
+                                                                              m.cam_j_from_cam_i);
+  const cc::MotionCost<cc::Residual::kXc2, cc::Aggregation::kBlock> xc2_block(m.tool_j_from_tool_i,
+                                                                              m.cam_j_from_cam_i);
+  REQUIRE(xc2(off.q_x, off.t_x, e_off));
+  REQUIRE(xc2_block(off.q_x, off.t_x, block));
+  CHECK(Vec3(e_off[0], e_off[1], e_off[2]).norm() > 1e-3);
+  for (int k = 0; k < 3; ++k) CHECK(e_off[k] == Approx(block[9 + k]).margin(1e-14));
 }
 
 TEST_CASE("one LM run of the released n(E) reaches the truth of exact data", "[solver][ceres]") {

@@ -84,6 +84,19 @@ RigidT<T> FromParameters(const T* q, const T* t) {
   return {quaternion.toRotationMatrix(), Eigen::Map<const Vec3T<T>>(t)};
 }
 
+// R(q) v for an Eigen-ordered unit quaternion q = (x, y, z, w) and
+// R(q)^T v (inverse): v + w t + u x t with u = (x, y, z), t = 2 u x v (w
+// negated for the inverse). The translation-only residuals use it in
+// place of a rotation matrix: far fewer Jet products than R(q) times R(q').
+template <typename T, typename V>
+Vec3T<T> Rotate(const T* q, const V& v, bool inverse = false) {
+  const Vec3T<T> u(q[0], q[1], q[2]);
+  const T w = inverse ? T(-q[3]) : q[3];
+  const Vec3T<T> vt = v.template cast<T>();
+  const Vec3T<T> t = T(2.0) * u.cross(vt);
+  return vt + w * t + u.cross(t);
+}
+
 // A data transform lifted to T.
 template <typename T>
 RigidT<T> Lift(const Rigid& a_from_b) {
@@ -184,6 +197,23 @@ struct MotionCost {
   // motion of cameras whose translations are all s times larger).
   template <typename T>
   bool Scaled(const T& s, const T* q_x, const T* t_x, T* residuals) const {
+    if constexpr (kAggregation == Aggregation::kTranslation) {
+      // The translation column only (n(E) reads nothing else):
+      //   xc1: e = R_A t_X + t_A - R_X s t_B - t_X
+      //   xc2: e = t_A - (R_X (s t_B - R_B R_X^T t_X) + t_X)
+      const Eigen::Map<const Vec3T<T>> tx(t_x);
+      const Vec3T<T> tb = s * b.translation().cast<T>();
+      Vec3T<T> e;
+      if (kResidual == Residual::kXc1) {
+        e = a.linear().cast<T>() * tx + a.translation().cast<T>() - Rotate(q_x, tb) - tx;
+      } else {
+        const Vec3T<T> back = Rotate(q_x, tx, true);
+        e = a.translation().cast<T>() -
+            (Rotate(q_x, Vec3T<T>(tb - b.linear().cast<T>() * back)) + tx);
+      }
+      for (int r = 0; r < 3; ++r) residuals[r] = e(r);
+      return true;
+    }
     const RigidT<T> x = FromParameters(q_x, t_x);
     const RigidT<T> a_ij = Lift<T>(a);
     RigidT<T> b_ij = Lift<T>(b);
@@ -225,6 +255,24 @@ struct ViewCost {
   template <typename T>
   bool Scaled(const T& s, const T* q_x, const T* t_x, const T* q_z, const T* t_z,
               T* residuals) const {
+    if constexpr (kAggregation == Aggregation::kTranslation) {
+      // The translation column only (n(E) reads nothing else), with
+      // inv(A_i) = (R_a, t_a):
+      //   zc1: e = R_a t_Z + t_a - (R_X s t_B + t_X)
+      //   zc2: e = t_a - (R_X (s t_B - R_B R_Z^T t_Z) + t_X)
+      const Eigen::Map<const Vec3T<T>> tx(t_x), tz(t_z);
+      const Vec3T<T> tb = s * b.translation().cast<T>();
+      const Vec3T<T> ta = tool_from_base.translation().cast<T>();
+      Vec3T<T> e;
+      if (kResidual == Residual::kZc1) {
+        e = tool_from_base.linear().cast<T>() * tz + ta - (Rotate(q_x, tb) + tx);
+      } else {
+        const Vec3T<T> back = Rotate(q_z, tz, true);
+        e = ta - (Rotate(q_x, Vec3T<T>(tb - b.linear().cast<T>() * back)) + tx);
+      }
+      for (int r = 0; r < 3; ++r) residuals[r] = e(r);
+      return true;
+    }
     const RigidT<T> x = FromParameters(q_x, t_x);
     const RigidT<T> z = FromParameters(q_z, t_z);
     const RigidT<T> a_inv = Lift<T>(tool_from_base);
@@ -245,6 +293,34 @@ struct ViewCost {
 
   Rigid tool_from_base, b;
   double inv_length_scale;
+};
+
+// zc2's n(E) residual e = t_a - (R_X (s t_B + R_B p) + t_X) for one view,
+// inv(A_i) = (R_a, t_a), on the only part of Z it depends on: p = -R_Z^T t_Z,
+// the base origin in the target frame (the translation of inv(Z)). The
+// same cost as ViewCost<kZc2, kTranslation> over (X, Z), without the three
+// directions of Z it cannot see, which left LM's Jacobian rank-deficient and
+// its end in X loose to ~1e-6 m. Parameters (q_x, t_x, p).
+struct Zc2OriginCost {
+  static constexpr int kNumResiduals = 3;
+
+  Zc2OriginCost(const Rigid& base_from_tool, const Rigid& cam_from_target)
+      : tool_from_base(base_from_tool.inverse()), b(cam_from_target) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, const T* p, T* residuals) const {
+    return Scaled(T(1.0), q_x, t_x, p, residuals);
+  }
+  template <typename T>
+  bool Scaled(const T& s, const T* q_x, const T* t_x, const T* p, T* residuals) const {
+    const Eigen::Map<const Vec3T<T>> tx(t_x), origin(p);
+    const Vec3T<T> in_cam = s * b.translation().cast<T>() + b.linear().cast<T>() * origin;
+    const Vec3T<T> e = tool_from_base.translation().cast<T>() - (Rotate(q_x, in_cam) + tx);
+    for (int r = 0; r < 3; ++r) residuals[r] = e(r);
+    return true;
+  }
+
+  Rigid tool_from_base, b;
 };
 
 // A pose cost (MotionCost, ViewCost) with the board scale s as a first
@@ -754,6 +830,17 @@ ceres::CostFunction* NewScaledViewCost(const Rigid& base_from_tool, const Rigid&
   using Cost = BoardScaled<ViewCost<kResidual, kAggregation>>;
   return new ceres::AutoDiffCostFunction<Cost, Cost::kNumResiduals, 1, 4, 3, 4, 3>(
       new Cost{{base_from_tool, cam_from_target, length_scale}});
+}
+
+inline ceres::CostFunction* NewZc2OriginCost(const Rigid& base_from_tool,
+                                             const Rigid& cam_from_target, bool scaled) {
+  if (scaled) {
+    using Cost = BoardScaled<Zc2OriginCost>;
+    return new ceres::AutoDiffCostFunction<Cost, 3, 1, 4, 3, 3>(
+        new Cost{{base_from_tool, cam_from_target}});
+  }
+  return new ceres::AutoDiffCostFunction<Zc2OriginCost, 3, 4, 3, 3>(
+      new Zc2OriginCost(base_from_tool, cam_from_target));
 }
 
 // The reprojection costs below take the board scale s as a last parameter

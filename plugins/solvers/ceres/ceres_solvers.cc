@@ -39,7 +39,12 @@
 //    (Traits().estimates_base_from_target false) and core gives them the
 //    chordal average of A_i X B_i, as for every AX=XB method; that is how
 //    the paper can score Zc1 in the AXXB form, and Zc2's AXZB figures rest
-//    on a Z the cost does not determine.
+//    on a Z the cost does not determine. zc2 is solved on that 3-vector
+//    itself (ceres_costs::Zc2OriginCost: X and p = -R_Z^T t_Z, 9 free
+//    parameters, a full-rank Jacobian): the same cost, at a third of the
+//    time of the 12 with 3 null directions (the four shared datasets' X
+//    within 6e-10 m of the earlier end). The n(E) residuals compute the
+//    translation column only (ceres_costs::Rotate), which is all they read.
 //  - n is 1 at the truth, not 0, and kinked there: 1 + |e| is not
 //    differentiable at e = 0, the minimum on exact data. Handed to LM as that
 //    one residual, Gauss-Newton's model J^T J misses |e|'s curvature
@@ -217,6 +222,9 @@ struct Unknowns {
   // of every residual (see the top of this file).
   bool fit_board_scale = false;
   double board_scale[1] = {1.0};
+  // zc2: the base origin in the target frame, -R_Z^T t_Z, its only unknown
+  // of Z (ceres_costs::Zc2OriginCost).
+  double target_origin[3];
 
   static void Write(const Rigid& a_from_b, double* q, double* t) {
     const Eigen::Quaterniond quaternion = CanonicalQuaternion(a_from_b.linear());
@@ -705,7 +713,8 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
   const MethodInfo info = Info(method);
   ceres::Problem problem;
   AddRigidBlock(u->q_x, u->t_x, &problem);
-  if (info.z_in_cost) AddRigidBlock(u->q_z, u->t_z, &problem);
+  // zc2 sees Z only through the base origin in the target frame (below).
+  if (info.z_in_cost && method != Method::kZc2) AddRigidBlock(u->q_z, u->t_z, &problem);
   if (u->fit_board_scale) problem.AddParameterBlock(u->board_scale, 1);
   // zc1's residual does not depend on Z's rotation (see the top of this
   // file): held at its start rather than left to LM's damping alone.
@@ -722,9 +731,25 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
     case Method::kZc1:
       AddViewCosts<Residual::kZc1, Aggregation::kTranslation>(data, u, &problem);
       break;
-    case Method::kZc2:
-      AddViewCosts<Residual::kZc2, Aggregation::kTranslation>(data, u, &problem);
+    case Method::kZc2: {
+      // The origin of the base in the target frame from the start's Z.
+      const Rigid z = Unknowns::Read(u->q_z, u->t_z);
+      Eigen::Map<Vec3>(u->target_origin) = -(z.linear().transpose() * z.translation());
+      problem.AddParameterBlock(u->target_origin, 3);
+      for (const View& v : data.views) {
+        if (u->fit_board_scale) {
+          problem.AddResidualBlock(
+              ceres_costs::NewZc2OriginCost(v.base_from_tool, v.cam_from_target, true),
+              NewLoss<Aggregation::kTranslation>(), u->board_scale, u->q_x, u->t_x,
+              u->target_origin);
+        } else {
+          problem.AddResidualBlock(
+              ceres_costs::NewZc2OriginCost(v.base_from_tool, v.cam_from_target, false),
+              NewLoss<Aggregation::kTranslation>(), u->q_x, u->t_x, u->target_origin);
+        }
+      }
       break;
+    }
     case Method::kXc1Block:
       AddMotionCosts<Residual::kXc1, Aggregation::kBlock>(data, u, &problem);
       break;
