@@ -707,10 +707,17 @@ class CornerReprojectionCost final : public ceres::CostFunction {
         return f_(parameters[0], parameters[1], parameters[2], parameters[3], parameters[4],
                   parameters[5], residuals);
       } else {
-        return CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty, f_.scale,
-                               residuals);
+        const bool ok = CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty,
+                                        f_.scale, residuals);
+        if (f_.penalty == Penalty::kLogCosh) Remember(ok, parameters, residuals);
+        return ok;
       }
     }
+    // RZ: LM evaluates the residuals alone at each trial step, then, when it
+    // takes the step, the Jacobian at the same point: its log(cosh(.))
+    // values (a log1p each, a fifth of RZ's time) are those just computed.
+    const bool remembered = f_.penalty == Penalty::kLogCosh && !fit_board_scale_ && !HasCamera() &&
+                            Remembers(parameters);
     using Jet = ceres::Jet<double, kChain>;
     std::array<Jet, kChain> jets;
     std::array<const Jet*, kChainBlocks> blocks;
@@ -765,7 +772,9 @@ class CornerReprojectionCost final : public ceres::CostFunction {
         } else {
           // LogCosh(e), and its derivative tanh(e) from the same exponential.
           const double s = std::exp(-2.0 * std::abs(e));
-          residuals[2 * k + a] = f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
+          residuals[2 * k + a] =
+              remembered ? remembered_residuals_[2 * k + a]
+                         : f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
           factor *= std::copysign((1.0 - s) / (1.0 + s), e);
         }
         row.row(a) *= factor;
@@ -790,8 +799,34 @@ class CornerReprojectionCost final : public ceres::CostFunction {
  private:
   static constexpr bool HasCamera() { return kProjectsThroughModel<Functor>; }
 
+  // The last residual-only evaluation (RZ's): its chain parameters and
+  // residuals. Each residual block owns its cost function, and Ceres
+  // evaluates a block from one thread at a time.
+  void Remember(bool ok, const double* const* parameters, const double* residuals) const {
+    remembered_ok_ = ok;
+    if (!ok) return;
+    for (int b = 0, offset = 0; b < kChainBlocks; offset += Functor::kBlockSizes[b++]) {
+      std::copy(parameters[b], parameters[b] + Functor::kBlockSizes[b],
+                remembered_parameters_.begin() + offset);
+    }
+    remembered_residuals_.assign(residuals, residuals + num_residuals());
+  }
+  bool Remembers(const double* const* parameters) const {
+    if (!remembered_ok_) return false;
+    for (int b = 0, offset = 0; b < kChainBlocks; offset += Functor::kBlockSizes[b++]) {
+      if (!std::equal(parameters[b], parameters[b] + Functor::kBlockSizes[b],
+                      remembered_parameters_.begin() + offset)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
   Functor f_;
   bool fit_board_scale_;
+  mutable bool remembered_ok_ = false;
+  mutable std::array<double, kChain> remembered_parameters_{};
+  mutable std::vector<double> remembered_residuals_;
 };
 
 // ---------------------------------------------------------------------------
