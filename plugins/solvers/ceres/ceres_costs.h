@@ -84,6 +84,19 @@ RigidT<T> FromParameters(const T* q, const T* t) {
   return {quaternion.toRotationMatrix(), Eigen::Map<const Vec3T<T>>(t)};
 }
 
+// R(q) v for an Eigen-ordered unit quaternion q = (x, y, z, w) and
+// R(q)^T v (inverse): v + w t + u x t with u = (x, y, z), t = 2 u x v (w
+// negated for the inverse). The translation-only residuals use it in
+// place of a rotation matrix: far fewer Jet products than R(q) times R(q').
+template <typename T, typename V>
+Vec3T<T> Rotate(const T* q, const V& v, bool inverse = false) {
+  const Vec3T<T> u(q[0], q[1], q[2]);
+  const T w = inverse ? T(-q[3]) : q[3];
+  const Vec3T<T> vt = v.template cast<T>();
+  const Vec3T<T> t = T(2.0) * u.cross(vt);
+  return vt + w * t + u.cross(t);
+}
+
 // A data transform lifted to T.
 template <typename T>
 RigidT<T> Lift(const Rigid& a_from_b) {
@@ -184,6 +197,23 @@ struct MotionCost {
   // motion of cameras whose translations are all s times larger).
   template <typename T>
   bool Scaled(const T& s, const T* q_x, const T* t_x, T* residuals) const {
+    if constexpr (kAggregation == Aggregation::kTranslation) {
+      // The translation column only (n(E) reads nothing else):
+      //   xc1: e = R_A t_X + t_A - R_X s t_B - t_X
+      //   xc2: e = t_A - (R_X (s t_B - R_B R_X^T t_X) + t_X)
+      const Eigen::Map<const Vec3T<T>> tx(t_x);
+      const Vec3T<T> tb = s * b.translation().cast<T>();
+      Vec3T<T> e;
+      if (kResidual == Residual::kXc1) {
+        e = a.linear().cast<T>() * tx + a.translation().cast<T>() - Rotate(q_x, tb) - tx;
+      } else {
+        const Vec3T<T> back = Rotate(q_x, tx, true);
+        e = a.translation().cast<T>() -
+            (Rotate(q_x, Vec3T<T>(tb - b.linear().cast<T>() * back)) + tx);
+      }
+      for (int r = 0; r < 3; ++r) residuals[r] = e(r);
+      return true;
+    }
     const RigidT<T> x = FromParameters(q_x, t_x);
     const RigidT<T> a_ij = Lift<T>(a);
     RigidT<T> b_ij = Lift<T>(b);
@@ -225,6 +255,24 @@ struct ViewCost {
   template <typename T>
   bool Scaled(const T& s, const T* q_x, const T* t_x, const T* q_z, const T* t_z,
               T* residuals) const {
+    if constexpr (kAggregation == Aggregation::kTranslation) {
+      // The translation column only (n(E) reads nothing else), with
+      // inv(A_i) = (R_a, t_a):
+      //   zc1: e = R_a t_Z + t_a - (R_X s t_B + t_X)
+      //   zc2: e = t_a - (R_X (s t_B - R_B R_Z^T t_Z) + t_X)
+      const Eigen::Map<const Vec3T<T>> tx(t_x), tz(t_z);
+      const Vec3T<T> tb = s * b.translation().cast<T>();
+      const Vec3T<T> ta = tool_from_base.translation().cast<T>();
+      Vec3T<T> e;
+      if (kResidual == Residual::kZc1) {
+        e = tool_from_base.linear().cast<T>() * tz + ta - (Rotate(q_x, tb) + tx);
+      } else {
+        const Vec3T<T> back = Rotate(q_z, tz, true);
+        e = ta - (Rotate(q_x, Vec3T<T>(tb - b.linear().cast<T>() * back)) + tx);
+      }
+      for (int r = 0; r < 3; ++r) residuals[r] = e(r);
+      return true;
+    }
     const RigidT<T> x = FromParameters(q_x, t_x);
     const RigidT<T> z = FromParameters(q_z, t_z);
     const RigidT<T> a_inv = Lift<T>(tool_from_base);
@@ -245,6 +293,34 @@ struct ViewCost {
 
   Rigid tool_from_base, b;
   double inv_length_scale;
+};
+
+// zc2's n(E) residual e = t_a - (R_X (s t_B + R_B p) + t_X) for one view,
+// inv(A_i) = (R_a, t_a), on the only part of Z it depends on: p = -R_Z^T t_Z,
+// the base origin in the target frame (the translation of inv(Z)). The
+// same cost as ViewCost<kZc2, kTranslation> over (X, Z), without the three
+// directions of Z it cannot see, which left LM's Jacobian rank-deficient and
+// its end in X loose to ~1e-6 m. Parameters (q_x, t_x, p).
+struct Zc2OriginCost {
+  static constexpr int kNumResiduals = 3;
+
+  Zc2OriginCost(const Rigid& base_from_tool, const Rigid& cam_from_target)
+      : tool_from_base(base_from_tool.inverse()), b(cam_from_target) {}
+
+  template <typename T>
+  bool operator()(const T* q_x, const T* t_x, const T* p, T* residuals) const {
+    return Scaled(T(1.0), q_x, t_x, p, residuals);
+  }
+  template <typename T>
+  bool Scaled(const T& s, const T* q_x, const T* t_x, const T* p, T* residuals) const {
+    const Eigen::Map<const Vec3T<T>> tx(t_x), origin(p);
+    const Vec3T<T> in_cam = s * b.translation().cast<T>() + b.linear().cast<T>() * origin;
+    const Vec3T<T> e = tool_from_base.translation().cast<T>() - (Rotate(q_x, in_cam) + tx);
+    for (int r = 0; r < 3; ++r) residuals[r] = e(r);
+    return true;
+  }
+
+  Rigid tool_from_base, b;
 };
 
 // A pose cost (MotionCost, ViewCost) with the board scale s as a first
@@ -631,10 +707,17 @@ class CornerReprojectionCost final : public ceres::CostFunction {
         return f_(parameters[0], parameters[1], parameters[2], parameters[3], parameters[4],
                   parameters[5], residuals);
       } else {
-        return CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty, f_.scale,
-                               residuals);
+        const bool ok = CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty,
+                                        f_.scale, residuals);
+        if (f_.penalty == Penalty::kLogCosh) Remember(ok, parameters, residuals);
+        return ok;
       }
     }
+    // RZ: LM evaluates the residuals alone at each trial step, then, when it
+    // takes the step, the Jacobian at the same point: its log(cosh(.))
+    // values (a log1p each, a fifth of RZ's time) are those just computed.
+    const bool remembered = f_.penalty == Penalty::kLogCosh && !fit_board_scale_ && !HasCamera() &&
+                            Remembers(parameters);
     using Jet = ceres::Jet<double, kChain>;
     std::array<Jet, kChain> jets;
     std::array<const Jet*, kChainBlocks> blocks;
@@ -689,7 +772,9 @@ class CornerReprojectionCost final : public ceres::CostFunction {
         } else {
           // LogCosh(e), and its derivative tanh(e) from the same exponential.
           const double s = std::exp(-2.0 * std::abs(e));
-          residuals[2 * k + a] = f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
+          residuals[2 * k + a] =
+              remembered ? remembered_residuals_[2 * k + a]
+                         : f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
           factor *= std::copysign((1.0 - s) / (1.0 + s), e);
         }
         row.row(a) *= factor;
@@ -714,8 +799,34 @@ class CornerReprojectionCost final : public ceres::CostFunction {
  private:
   static constexpr bool HasCamera() { return kProjectsThroughModel<Functor>; }
 
+  // The last residual-only evaluation (RZ's): its chain parameters and
+  // residuals. Each residual block owns its cost function, and Ceres
+  // evaluates a block from one thread at a time.
+  void Remember(bool ok, const double* const* parameters, const double* residuals) const {
+    remembered_ok_ = ok;
+    if (!ok) return;
+    for (int b = 0, offset = 0; b < kChainBlocks; offset += Functor::kBlockSizes[b++]) {
+      std::copy(parameters[b], parameters[b] + Functor::kBlockSizes[b],
+                remembered_parameters_.begin() + offset);
+    }
+    remembered_residuals_.assign(residuals, residuals + num_residuals());
+  }
+  bool Remembers(const double* const* parameters) const {
+    if (!remembered_ok_) return false;
+    for (int b = 0, offset = 0; b < kChainBlocks; offset += Functor::kBlockSizes[b++]) {
+      if (!std::equal(parameters[b], parameters[b] + Functor::kBlockSizes[b],
+                      remembered_parameters_.begin() + offset)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
   Functor f_;
   bool fit_board_scale_;
+  mutable bool remembered_ok_ = false;
+  mutable std::array<double, kChain> remembered_parameters_{};
+  mutable std::vector<double> remembered_residuals_;
 };
 
 // ---------------------------------------------------------------------------
@@ -754,6 +865,17 @@ ceres::CostFunction* NewScaledViewCost(const Rigid& base_from_tool, const Rigid&
   using Cost = BoardScaled<ViewCost<kResidual, kAggregation>>;
   return new ceres::AutoDiffCostFunction<Cost, Cost::kNumResiduals, 1, 4, 3, 4, 3>(
       new Cost{{base_from_tool, cam_from_target, length_scale}});
+}
+
+inline ceres::CostFunction* NewZc2OriginCost(const Rigid& base_from_tool,
+                                             const Rigid& cam_from_target, bool scaled) {
+  if (scaled) {
+    using Cost = BoardScaled<Zc2OriginCost>;
+    return new ceres::AutoDiffCostFunction<Cost, 3, 1, 4, 3, 3>(
+        new Cost{{base_from_tool, cam_from_target}});
+  }
+  return new ceres::AutoDiffCostFunction<Zc2OriginCost, 3, 4, 3, 3>(
+      new Zc2OriginCost(base_from_tool, cam_from_target));
 }
 
 // The reprojection costs below take the board scale s as a last parameter
