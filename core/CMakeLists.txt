@@ -14,6 +14,7 @@ add_library(rwhe_core SHARED
   src/detect_views.cc
   src/board_check.cc
   src/intrinsics.cc
+  src/pose_refine.cc
   src/consistency.cc
   src/diagnosis.cc
   src/detector_select.cc

@@ -159,6 +159,15 @@ bool ViewPose(const BoardView& board_view, const Camera& camera, View* view);
 // undistorted pixels through the pinhole K (IPPE, then LM).
 bool PoseFromPixels(const std::vector<Vec3>& target_points, const std::vector<Vec2>& pixels,
                     const Mat3& K, Rigid* cam_from_target);
+// The same optimum from a nearby start (*cam_from_target, a fraction of a
+// pixel off): Gauss-Newton on the 6 pose parameters, each step halved until
+// the reprojection cost does not rise, at a tenth of PoseFromPixels' time
+// (cv::solvePnP's Mat copies and CvLevMarq). It ends where PoseFromPixels'
+// LM ends, closer: its cost is never above LM's, which stops at FLT_EPSILON
+// steps, up to ~2e-7 rad away along the pose's flattest direction
+// (study_test). False when it fails (then fall back to PoseFromPixels).
+bool RefinePoseFromPixels(const std::vector<Vec3>& target_points, const std::vector<Vec2>& pixels,
+                          const Mat3& K, Rigid* cam_from_target);
 
 // The same corners with the board's corner order reversed (id k <-> N-1-k):
 // what a chessboard detector returns when it starts from the opposite corner.
