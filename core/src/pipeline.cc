@@ -42,20 +42,21 @@ CameraCalibration PrepareCamera(const Dataset& dataset, std::vector<BoardView>* 
   return cal;
 }
 
-// X by rwhe.park (Park-Martin in Eigen: OpenCV's Park to 1e-14, a hundredth of its
-// time) with every view's pose recomputed through `camera`;
-// false when the method is not registered or fails.
-bool SolveThrough(const Problem& problem, const std::map<int, const BoardView*>& by_index,
-                  const Camera& camera, Rigid* x) {
+// X by rwhe.park (Park-Martin in Eigen: OpenCV's Park to 1e-14, a hundredth
+// of its time) with every view's pose recomputed through `camera`, a camera
+// near the problem's: each pose refined from the problem's by Gauss-Newton
+// (RefinePoseFromPixels; IPPE + LM where that fails). False when the method
+// is not registered or fails.
+bool SolveThrough(const Problem& problem, const Camera& camera, Rigid* x) {
   const std::string method = "rwhe.park";
   if (!SolverRegistry().Has(method)) return false;
-  Problem p;
-  p.camera = camera;
-  for (const View& v : problem.views) {
-    View w = v;
-    auto it = by_index.find(v.dataset_index);
-    if (it == by_index.end() || !ViewPose(*it->second, camera, &w)) return false;
-    p.views.push_back(std::move(w));
+  Problem p = WithCamera(problem, camera);
+  for (View& v : p.views) {
+    if (v.raw_pixels.empty()) return false;
+    if (!RefinePoseFromPixels(v.target_points, v.pixels, camera.K, &v.cam_from_target) &&
+        !PoseFromPixels(v.target_points, v.pixels, camera.K, &v.cam_from_target)) {
+      return false;
+    }
   }
   const MethodResult r = RunMethod(method, p, std::nullopt);
   if (r.status != MethodStatus::kOk) return false;
@@ -68,12 +69,9 @@ bool SolveThrough(const Problem& problem, const std::map<int, const BoardView*>&
 // intrinsics by central differences at a tenth of their sigma, the views'
 // poses recomputed through each perturbed camera, and the covariance
 // propagated through it. The 18 perturbed solves run on `threads`.
-void IntrinsicsSensitivity(const Problem& problem, const std::vector<BoardView>& views, int threads,
-                           CameraCalibration* cal) {
-  std::map<int, const BoardView*> by_index;
-  for (const BoardView& bv : views) by_index[static_cast<int>(bv.index)] = &bv;
+void IntrinsicsSensitivity(const Problem& problem, int threads, CameraCalibration* cal) {
   const auto solve = [&](const Camera& camera, Rigid* x) {
-    return SolveThrough(problem, by_index, camera, x);
+    return SolveThrough(problem, camera, x);
   };
   Rigid x0;
   if (!solve(cal->camera, &x0)) return;
@@ -329,7 +327,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
   if (out.intrinsics) {
     CameraCalibration& cal = *out.intrinsics;
     if (cal.estimated && options.intrinsics_sensitivity) {
-      IntrinsicsSensitivity(out.problem, views, options.threads, &cal);
+      IntrinsicsSensitivity(out.problem, options.threads, &cal);
     }
     // The uncertainty itself is a weakness when it moves X by more than the
     // closed-form methods' typical error on good data (the study's datasets
