@@ -131,6 +131,147 @@ TEST_CASE("holdout: rp1_ml's folds hold the pixel sigma its full solve settled a
   CHECK_THAT(bad.message, Catch::Contains("pixel_sigma must be positive"));
 }
 
+TEST_CASE("holdout: the fold plan", "[holdout]") {
+  using rwhe::FoldSolve;
+  using rwhe::PlanFolds;
+  // Smooth Ceres costs: capped steps, the folds asked.
+  for (const char* m :
+       {"ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml", "ceres.rx", "ceres.zc2_block"}) {
+    INFO(m);
+    const rwhe::FoldPlan plan = PlanFolds(m, 30, 10);
+    CHECK(plan.folds == 10);
+    CHECK(plan.max_steps == (std::string(m) == "ceres.rz" ? rwhe::kRzFoldSteps : 1));
+    CHECK_THAT(plan.note, Catch::Contains("from the full estimate"));
+    const rwhe::FoldPlan exact = PlanFolds(m, 30, 10, FoldSolve::kExact);
+    CHECK(exact.folds == 10);
+    CHECK(exact.max_steps == 0);
+    CHECK(exact.note.empty());
+  }
+  // n(E) methods and closed forms re-solve; one fold per view when 0 or more than the views are
+  // asked.
+  CHECK(PlanFolds("ceres.zc1", 30, 10).max_steps == 0);
+  CHECK(PlanFolds("opencv.park", 30, 10).max_steps == 0);
+  CHECK(PlanFolds("opencv.park", 30, 10).note.empty());
+  CHECK(PlanFolds("rwhe.li", 12, 0).folds == 12);
+  CHECK(PlanFolds("rwhe.li", 12, 40).folds == 12);
+  // ViSP: fewer folds, said.
+  const rwhe::FoldPlan visp = PlanFolds("visp.handeye", 30, 10);
+  CHECK(visp.folds == rwhe::kVispFolds);
+  CHECK_THAT(visp.note, Catch::Contains("3 folds of 10 asked"));
+  CHECK(PlanFolds("visp.handeye", 30, 10, FoldSolve::kExact).folds == 10);
+  CHECK(PlanFolds("visp.handeye", 30, 3).note.empty());
+}
+
+TEST_CASE("holdout: accept_iteration_limit keeps the point LM reached", "[holdout]") {
+  const Problem p = Noisy(Scene(10, 6), 0.5, 4);
+  rwhe::SolverOptions o;
+  o.initial = Solve("opencv.park", p);
+  o.max_iterations = 1;
+  const rwhe::MethodResult failed = rwhe::SolveMethod("ceres.rp1", p, o);
+  CHECK(failed.status == rwhe::MethodStatus::kFailed);
+  CHECK_THAT(failed.message, Catch::Contains("did not converge"));
+  o.accept_iteration_limit = true;
+  const rwhe::MethodResult one = rwhe::SolveMethod("ceres.rp1", p, o);
+  INFO(one.message);
+  REQUIRE(one.status == rwhe::MethodStatus::kOk);
+  CHECK(one.summary.termination == rwhe::Termination::kNoConvergence);
+  CHECK(one.summary.iterations == 1);
+  CHECK_THAT(one.message, Catch::Contains("iteration limit, as asked"));
+  CHECK(one.summary.final_cost < one.summary.initial_cost);
+}
+
+namespace {
+
+// Planned / exact of a, b (1 when neither is finite).
+double Ratio(double a, double b) { return std::isfinite(a) || std::isfinite(b) ? a / b : 1.0; }
+
+}  // namespace
+
+TEST_CASE("holdout: capped folds give the exact folds' held-out error and jackknife", "[holdout]") {
+  // 12 generated views, 0.5 px of pixel noise and the study's robot noise,
+  // board poses by PnP; every smooth Ceres method, one view per fold and
+  // 4 grouped folds.
+  const Problem p = Noisy(Scene(12, 8), 0.5, 3);
+  const std::vector<std::string> methods = {"ceres.rp1", "ceres.rz",        "ceres.rp1k",
+                                            "ceres.rx",  "ceres.zc2_block", "ceres.rp1_ml"};
+  const std::vector<rwhe::MethodResult> results = rwhe::RunMethods(methods, p, std::nullopt);
+  for (const rwhe::MethodResult& r : results) {
+    REQUIRE(r.status == rwhe::MethodStatus::kOk);
+    for (const int folds : {0, 4}) {
+      const rwhe::HoldoutResult exact =
+          rwhe::LeaveOneViewOut(r.method, p, *r.estimate, {}, 1, folds, rwhe::FoldSolve::kExact);
+      const rwhe::HoldoutResult planned =
+          rwhe::LeaveOneViewOut(r.method, p, *r.estimate, {}, 1, folds);
+      INFO(r.method << ", " << folds << " folds");
+      CHECK(planned.max_steps == (r.method == "ceres.rz" ? rwhe::kRzFoldSteps : 1));
+      CHECK(planned.folds == exact.folds);
+      CHECK(planned.folds_solved == exact.folds);
+      for (const auto& [a, b] : {std::pair{planned.axzb, exact.axzb}, {planned.axxb, exact.axxb}}) {
+        CHECK(Ratio(a.rrmse_px, b.rrmse_px) == Approx(1).margin(0.05));
+        CHECK(Ratio(a.mm, b.mm) == Approx(1).margin(0.05));
+        CHECK(Ratio(a.deg, b.deg) == Approx(1).margin(0.05));
+      }
+      REQUIRE(planned.jackknife);
+      REQUIRE(exact.jackknife);
+      const Eigen::Matrix<double, 6, 1> sp = rwhe::SigmaDegMm(planned.jackknife->tool_from_cam);
+      const Eigen::Matrix<double, 6, 1> se = rwhe::SigmaDegMm(exact.jackknife->tool_from_cam);
+      for (int k = 0; k < 6; ++k) {
+        INFO("X sigma component " << k << ": planned " << sp[k] << ", exact " << se[k]);
+        CHECK(sp[k] / se[k] == Approx(1).margin(0.05));
+      }
+    }
+  }
+}
+
+TEST_CASE("holdout: rp1's jackknife from capped folds agrees with the Monte-Carlo spread",
+          "[holdout][mc]") {
+  // As Park's below, for an iterative method: 12 views, 0.5 px pixel noise,
+  // board poses by PnP; 40 trials. The capped folds' sigmas within 5% of
+  // the exact folds', and both cover the truth as the spread says.
+  const Problem clean = Scene(12, 9);
+  const Rigid truth = rwhe::DefaultToolFromCam();
+  const int trials = 40;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, trials), planned(6, trials), exact(6, trials);
+  int covered = 0;
+  for (int t = 0; t < trials; ++t) {
+    const Problem p = Noisy(clean, 0.5, 100 + t);
+    const std::vector<rwhe::MethodResult> r = rwhe::RunMethods({"ceres.rp1"}, p, std::nullopt);
+    REQUIRE(r[0].status == rwhe::MethodStatus::kOk);
+    const rwhe::Estimate& e = *r[0].estimate;
+    const rwhe::HoldoutResult hp = rwhe::LeaveOneViewOut("ceres.rp1", p, e);
+    const rwhe::HoldoutResult he =
+        rwhe::LeaveOneViewOut("ceres.rp1", p, e, {}, 1, 0, rwhe::FoldSolve::kExact);
+    REQUIRE(hp.jackknife);
+    REQUIRE(he.jackknife);
+    errors.col(t) = rwhe::PerturbationOf(e.tool_from_cam, truth);
+    for (int k = 0; k < 6; ++k) {
+      planned(k, t) = std::sqrt(hp.jackknife->tool_from_cam(k, k));
+      exact(k, t) = std::sqrt(he.jackknife->tool_from_cam(k, k));
+      if (std::abs(errors(k, t)) < 1.96 * planned(k, t)) ++covered;
+    }
+  }
+  for (int k = 0; k < 6; ++k) {
+    const double mean = errors.row(k).mean();
+    const double empirical =
+        std::sqrt((errors.row(k).array() - mean).square().sum() / (trials - 1));
+    const double rms_planned = std::sqrt(planned.row(k).array().square().mean());
+    const double rms_exact = std::sqrt(exact.row(k).array().square().mean());
+    const double worst_trial =
+        ((planned.row(k).array() / exact.row(k).array()) - 1).abs().maxCoeff();
+    INFO("component " << k << ": planned " << rms_planned << ", exact " << rms_exact
+                      << ", empirical " << empirical << "; worst trial's planned / exact - 1 "
+                      << worst_trial);
+    CHECK(rms_planned / rms_exact == Approx(1).margin(0.05));
+    CHECK(worst_trial < 0.05);
+    CHECK(rms_planned / empirical > 0.7);
+    CHECK(rms_planned / empirical < 1.4);
+  }
+  const double coverage = covered / (6.0 * trials);
+  INFO("coverage95 " << coverage);
+  CHECK(coverage >= 0.90);
+  CHECK(coverage <= 0.995);
+}
+
 TEST_CASE("holdout: Park's jackknife sigma agrees with the Monte-Carlo spread", "[holdout][mc]") {
   // 12 views, 0.5 px pixel noise, board poses by PnP; 60 trials.
   const Problem clean = Scene(12, 7);

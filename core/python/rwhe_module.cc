@@ -434,9 +434,11 @@ py::dict ResultDict(const rwhe::MethodResult& r, const rwhe::Problem& problem, r
       px.push_back(v.axzb.rrmse_px);
       mm.push_back(v.axzb.mm);
     }
-    d["holdout"] = py::dict("folds"_a = h.folds, "folds_solved"_a = h.folds_solved,
-                            "AXZB"_a = PredictionDict(h.axzb), "AXXB"_a = PredictionDict(h.axxb),
-                            "view_rrmse_px"_a = VectorArray(px), "view_mm"_a = VectorArray(mm));
+    d["holdout"] =
+        py::dict("folds"_a = h.folds, "folds_solved"_a = h.folds_solved,
+                 "folds_asked"_a = h.folds_asked, "max_steps"_a = h.max_steps, "note"_a = h.note,
+                 "AXZB"_a = PredictionDict(h.axzb), "AXXB"_a = PredictionDict(h.axxb),
+                 "view_rrmse_px"_a = VectorArray(px), "view_mm"_a = VectorArray(mm));
   } else {
     d["holdout"] = py::none();
   }

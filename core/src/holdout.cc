@@ -51,7 +51,7 @@ void Accumulate(const Problem& problem, const View& source, const View& target,
   }
   const Mat3& K = problem.camera->K;
   const double focal = 0.5 * (K(0, 0) + K(1, 1));
-  ForEachPairedCorner(source, target, predicted, [&](const Vec3& p, const Vec2& pixel) {
+  const auto score = [&](const Vec3& p, const Vec2& pixel) {
     const Vec3 h = K * p;
     if (!(h.z() > 0)) return;  // behind the camera: not a pixel
     const double px_sq = (pixel - h.head<2>() / h.z()).squaredNorm();
@@ -60,7 +60,16 @@ void Accumulate(const Problem& problem, const View& source, const View& target,
     // The same miss at the corner's depth, in metres across the line of sight.
     s->mm_sq += px_sq * std::pow(p.z() / focal, 2);
     ++s->mm_count;
-  });
+  };
+  if (source.corner_ids == target.corner_ids) {
+    // The same corners in the same order (the view itself, or a whole board
+    // in both): paired by position, as ForEachPairedCorner would by id.
+    for (size_t k = 0; k < source.corner_ids.size(); ++k) {
+      score(predicted * source.target_points[k], target.pixels[k]);
+    }
+    return;
+  }
+  ForEachPairedCorner(source, target, predicted, score);
 }
 
 // The fold's predictions of view i of `problem` (AXZB) and of the motions
@@ -105,6 +114,33 @@ Problem WithoutFold(const Problem& problem, size_t fold, size_t folds) {
   return p;
 }
 
+FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds, FoldSolve solve) {
+  FoldPlan plan;
+  const size_t asked =
+      max_folds <= 0 || static_cast<size_t>(max_folds) >= views ? views : max_folds;
+  plan.folds = static_cast<int>(asked);
+  if (solve == FoldSolve::kExact) return plan;
+  // The Ceres methods whose cost is smooth at its minimum (not n(E)), and
+  // their steps (holdout.h).
+  static const std::pair<const char*, int> kSteps[] = {
+      {"ceres.rp1", 1},       {"ceres.rp1k", 1},          {"ceres.rp1_ml", 1},
+      {"ceres.rx", 1},        {"ceres.rz", kRzFoldSteps}, {"ceres.xc1_block", 1},
+      {"ceres.xc2_block", 1}, {"ceres.zc1_block", 1},     {"ceres.zc2_block", 1}};
+  for (const auto& [name, steps] : kSteps) {
+    if (method != name) continue;
+    plan.max_steps = steps;
+    plan.note = "each fold " + std::to_string(steps) +
+                (steps == 1 ? " Gauss-Newton step" : " Gauss-Newton steps") +
+                " from the full estimate";
+  }
+  if (method == "visp.handeye" && asked > static_cast<size_t>(kVispFolds)) {
+    plan.folds = kVispFolds;
+    plan.note = std::to_string(kVispFolds) + " folds of " + std::to_string(asked) +
+                " asked (ViSP cannot start from the full estimate; each fold is a whole solve)";
+  }
+  return plan;
+}
+
 namespace {
 
 // One method's folds: set up before the parallel loop, each fold solved
@@ -112,12 +148,15 @@ namespace {
 class MethodFolds {
  public:
   MethodFolds(const HoldoutJob& job, const Problem& problem, const SolverOptions& options,
-              int max_folds)
+              int max_folds, FoldSolve solve)
       : job_(job), problem_(problem) {
     const size_t n = problem.views.size();
-    folds_ =
-        max_folds <= 0 || static_cast<size_t>(max_folds) >= n ? n : static_cast<size_t>(max_folds);
-    out_.folds = static_cast<int>(folds_);
+    const FoldPlan plan = PlanFolds(job.method, n, max_folds, solve);
+    folds_ = static_cast<size_t>(plan.folds);
+    out_.folds = plan.folds;
+    out_.folds_asked = PlanFolds(job.method, n, max_folds, FoldSolve::kExact).folds;
+    out_.max_steps = plan.max_steps;
+    out_.note = plan.note;
     out_.views.resize(n);
     axzb_.resize(n);
     axxb_.resize(n);
@@ -132,6 +171,12 @@ class MethodFolds {
       options_.initial = job.full;
       options_.initial->uncertainty.reset();
       if (job.full.pixel_sigma) options_.pixel_sigma = job.full.pixel_sigma;
+      // A few steps from there, kept where they stop (the plan's), or the
+      // fold's own convergence.
+      if (plan.max_steps > 0) {
+        options_.max_iterations = plan.max_steps;
+        options_.accept_iteration_limit = true;
+      }
     }
   }
 
@@ -140,17 +185,43 @@ class MethodFolds {
   // Fold f's solve and its predictions; folds may run concurrently.
   void Solve(size_t f) {
     const auto start = std::chrono::steady_clock::now();
-    const MethodResult r = SolveMethod(job_.method, WithoutFold(problem_, f, folds_), options_);
+    // rp1_ml's robot pose corrections start at the full solve's, less the
+    // left-out views'.
+    std::optional<SolverOptions> own;
+    const std::vector<Vec6>& corrections = job_.full.robot_pose_corrections;
+    if (options_.initial && corrections.size() == problem_.views.size()) {
+      own = options_;
+      own->initial->robot_pose_corrections.clear();
+      for (size_t k = 0; k < corrections.size(); ++k) {
+        if (k % folds_ != f) own->initial->robot_pose_corrections.push_back(corrections[k]);
+      }
+    }
+    const MethodResult r =
+        SolveMethod(job_.method, WithoutFold(problem_, f, folds_), own ? *own : options_);
     const bool ok = r.status == MethodStatus::kOk && r.estimate;
     if (ok) fold_[f] = r.estimate;
     // A method that refined the camera predicts with it, and one that
-    // fitted the board scale on the board it found, as it is scored.
+    // fitted the board scale on the board it found, as it is scored: the
+    // views the fold predicts (the left-out ones and their neighbours in
+    // the motions), the others left empty.
     const bool rescore = ok && (r.estimate->refined_camera || r.estimate->board_scale);
     Problem rescored;
     if (rescore) {
-      rescored =
-          r.estimate->refined_camera ? WithCamera(problem_, *r.estimate->refined_camera) : problem_;
-      if (r.estimate->board_scale) rescored = ScaleBoard(rescored, *r.estimate->board_scale);
+      const size_t n = problem_.views.size();
+      std::vector<size_t> used;
+      for (size_t i = f; i < n; i += folds_) {
+        for (size_t j = i > 0 ? i - 1 : i; j <= i + 1 && j < n; ++j) {
+          if (used.empty() || used.back() < j) used.push_back(j);
+        }
+      }
+      Problem part;
+      part.camera = problem_.camera;
+      for (size_t j : used) part.views.push_back(problem_.views[j]);
+      if (r.estimate->refined_camera) part = WithCamera(part, *r.estimate->refined_camera);
+      if (r.estimate->board_scale) part = ScaleBoard(part, *r.estimate->board_scale);
+      rescored.camera = part.camera;
+      rescored.views.resize(n);
+      for (size_t k = 0; k < used.size(); ++k) rescored.views[used[k]] = std::move(part.views[k]);
     }
     const Problem& scored = rescore ? rescored : problem_;
     for (size_t i = f; i < problem_.views.size(); i += folds_) {
@@ -225,10 +296,10 @@ class MethodFolds {
 
 std::vector<HoldoutResult> LeaveViewsOut(const std::vector<HoldoutJob>& jobs,
                                          const Problem& problem, const SolverOptions& options,
-                                         int threads, int max_folds) {
+                                         int threads, int max_folds, FoldSolve solve) {
   std::vector<MethodFolds> methods;
   methods.reserve(jobs.size());
-  for (const HoldoutJob& job : jobs) methods.emplace_back(job, problem, options, max_folds);
+  for (const HoldoutJob& job : jobs) methods.emplace_back(job, problem, options, max_folds, solve);
   // Every (method, fold), the methods with the slowest full solve first, so
   // that the longest folds do not come last.
   std::vector<size_t> order(jobs.size());
@@ -258,8 +329,8 @@ std::vector<HoldoutResult> LeaveViewsOut(const std::vector<HoldoutJob>& jobs,
 
 HoldoutResult LeaveOneViewOut(const std::string& method, const Problem& problem,
                               const Estimate& full, const SolverOptions& options, int threads,
-                              int max_folds) {
-  return LeaveViewsOut({HoldoutJob{method, full, 0.0}}, problem, options, threads, max_folds)
+                              int max_folds, FoldSolve solve) {
+  return LeaveViewsOut({HoldoutJob{method, full, 0.0}}, problem, options, threads, max_folds, solve)
       .front();
 }
 

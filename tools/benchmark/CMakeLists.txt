@@ -4,3 +4,5 @@ rwhe_add_tool(bench_xjunction SOURCES bench_xjunction.cc PLUGINS
 rwhe_add_tool(bench_pipeline SOURCES bench_pipeline.cc
               LIBS nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_compile_definitions(bench_pipeline PRIVATE RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rwhe_add_tool(bench_folds SOURCES bench_folds.cc PLUGINS)
+target_compile_definitions(bench_folds PRIVATE RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

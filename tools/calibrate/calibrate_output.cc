@@ -1,5 +1,6 @@
 #include "calibrate_output.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -67,6 +68,22 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth, 
       "  (metrics in each method's own form; cv: held-out AXZB error at the board's "
       "corners, each view predicted through the robot by a solve without it; "
       "* recommended)\n");
+  // How the folds were solved where not exactly as asked (rwhe/holdout.h,
+  // PlanFolds), the methods with the same note on one line.
+  std::vector<std::pair<std::string, std::string>> notes;  // note, methods
+  for (const rwhe::MethodResult& r : results) {
+    if (!r.holdout || r.holdout->note.empty()) continue;
+    auto it = std::find_if(notes.begin(), notes.end(),
+                           [&](const auto& n) { return n.first == r.holdout->note; });
+    if (it == notes.end()) {
+      notes.emplace_back(r.holdout->note, r.method);
+    } else {
+      it->second += ", " + r.method;
+    }
+  }
+  for (const auto& [note, methods] : notes) {
+    std::printf("  cv of %s: %s\n", methods.c_str(), note.c_str());
+  }
   bool scale_header = false;
   for (const rwhe::MethodResult& r : results) {
     if (!r.estimate || !r.estimate->board_scale) continue;
@@ -216,6 +233,9 @@ json PredictionJson(const rwhe::PredictionError& e) {
 
 json HoldoutJson(const rwhe::HoldoutResult& h) {
   return {{"folds", h.folds},
+          {"folds_asked", h.folds_asked},
+          {"max_steps", h.max_steps},
+          {"note", h.note},
           {"folds_solved", h.folds_solved},
           {"time_ms", h.time_ms},
           {"axzb", PredictionJson(h.axzb)},

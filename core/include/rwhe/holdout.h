@@ -50,8 +50,15 @@ struct HeldOutView {
 
 struct HoldoutResult {
   std::vector<HeldOutView> views;  // one per view of the problem
-  int folds = 0;
+  int folds = 0;                   // folds run
+  int folds_asked = 0;             // folds asked for (more than `folds` when the plan cut them)
   int folds_solved = 0;
+  // An iterative method's LM steps per fold from the full estimate, kept
+  // where they stop; 0: each fold solved to convergence (or a closed form).
+  int max_steps = 0;
+  // How the folds depart from exact folds as asked (capped steps, fewer
+  // folds), for the output; empty when they do not.
+  std::string note;
   PredictionError axzb;  // pooled over the solved folds
   PredictionError axxb;
   // Jackknife covariance of the K fold estimates about the full estimate:
@@ -72,6 +79,52 @@ Problem WithoutView(const Problem& problem, size_t left_out);
 // kept).
 Problem WithoutFold(const Problem& problem, size_t fold, size_t folds);
 
+// How the folds of a method are solved.
+enum class FoldSolve {
+  // Each method's plan (PlanFolds), the default: folds as cheap as their
+  // results allow.
+  kPlanned,
+  // Every fold solved to convergence from the full estimate, as many folds
+  // as asked: the reference the plan is checked against
+  // (tools/benchmark/bench_folds).
+  kExact,
+};
+
+// A method's folds as LeaveViewsOut runs them.
+struct FoldPlan {
+  int folds = 0;      // folds run (views i % folds == k left out in fold k)
+  int max_steps = 0;  // LM steps per fold from the full estimate; 0: to convergence
+  std::string note;   // as HoldoutResult::note
+};
+
+// The plan of `method` on `views` views with `max_folds` asked (0: one per
+// view). kExact: the folds asked, each to convergence. kPlanned:
+//  - the Ceres methods with a smooth cost take a few steps from the full
+//    estimate (the pixel sigma held at the full solve's for rp1_ml, its
+//    robot pose corrections started at the full solve's), kept where they
+//    stop (SolverOptions::accept_iteration_limit, under which LM starts as
+//    Gauss-Newton): one for rp1, rp1k, rp1_ml, rx and the _block variants,
+//    kRzFoldSteps for rz (its log cosh is far from quadratic). At the full
+//    optimum a fold's gradient is minus the left-out views' own, and one
+//    Gauss-Newton step from there is the one-step influence update.
+//    Measured against exact folds (tools/benchmark/bench_folds) on the four
+//    study datasets: held-out px, mm, deg and the jackknife sigmas of X
+//    agree to well within 5% (the worst, 1-2%: the report's table), at a
+//    quarter of the exact folds' CPU time;
+//  - the n(E) methods (xc1, xc2, zc1, zc2) are solved to convergence: their
+//    cost is kinked at its minimum and a few steps fall short of the fold's
+//    optimum (10-25% off in the jackknife on kuka_1 after 3-6 steps), while
+//    their exact folds cost a few ms each;
+//  - visp.handeye, which cannot start from an estimate and whose solve
+//    grows as the 4th power of the views (each fold a whole solve), runs at
+//    most kVispFolds folds (its held-out error and grouped jackknife are
+//    then those of 3 folds, said in the note);
+//  - the closed forms re-solve each fold (a fold costs no more than a solve).
+FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds,
+                   FoldSolve solve = FoldSolve::kPlanned);
+constexpr int kRzFoldSteps = 3;
+constexpr int kVispFolds = 3;
+
 // Runs the folds of one method: `max_folds` 0 (or at least the number of
 // views) leaves out one view at a time; fewer folds leave out the views
 // i % folds == k together (fold k), each view still predicted by a solve
@@ -80,14 +133,17 @@ Problem WithoutFold(const Problem& problem, size_t fold, size_t folds);
 // An iterative method starts each fold from
 // `full` (the method's estimate on all views, its refined camera included),
 // not from its chain: for a cost with one minimum near it this is the
-// fold's optimum at a fraction of the chain's time. A method that estimates
-// the pixel noise (rp1_ml) holds it at the full solve's in every fold. The
+// fold's optimum at a fraction of the chain's time, and with `solve`
+// kPlanned the fold takes only the plan's steps towards it (PlanFolds). A
+// method that estimates the pixel noise (rp1_ml) holds it at the full
+// solve's in every fold, and starts its robot pose corrections there. The
 // folds compute no error bars of their own and are not scored beyond the
 // prediction. `threads` > 1 runs folds in parallel (OpenMP); results do not
 // depend on it.
 HoldoutResult LeaveOneViewOut(const std::string& method, const Problem& problem,
                               const Estimate& full, const SolverOptions& options = SolverOptions(),
-                              int threads = 1, int max_folds = 0);
+                              int threads = 1, int max_folds = 0,
+                              FoldSolve solve = FoldSolve::kPlanned);
 
 // One method for LeaveViewsOut: its estimate on all views, and the time
 // that took (the slowest methods' folds are started first).
@@ -102,7 +158,8 @@ struct HoldoutJob {
 // core idle at its end). Results in the order of `jobs`, as each alone.
 std::vector<HoldoutResult> LeaveViewsOut(const std::vector<HoldoutJob>& jobs,
                                          const Problem& problem, const SolverOptions& options,
-                                         int threads, int max_folds);
+                                         int threads, int max_folds,
+                                         FoldSolve solve = FoldSolve::kPlanned);
 
 // The jackknife covariance of a set of transforms about `center`, in the
 // convention of Uncertainty (radians about center's own axes, metres).

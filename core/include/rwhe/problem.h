@@ -73,6 +73,13 @@ struct Estimate {
   // Methods that estimate the pixel noise (ceres.rp1_ml): the sigma, in
   // pixels, they settled at.
   std::optional<double> pixel_sigma;
+  // Methods that correct the robot poses (ceres.rp1_ml): each view's
+  // correction N_i (yaw, pitch, roll in radians, x, y, z in metres), in the
+  // problem's view order. As SolverOptions::initial, one per view of the
+  // problem solved starts the corrections there (the held-out folds pass the
+  // full solve's, less the left-out views'); otherwise they start at the
+  // prior's mean.
+  std::vector<Vec6> robot_pose_corrections;
   // With SolverOptions::fit_board_scale, the methods that can fit it
   // (ceres.*): the board's scale s, its true size over the size its views
   // were computed with (the manifest's). The views' target points and camera

@@ -38,6 +38,12 @@ struct SolverOptions {
   // The study's n(E) costs crawl (up to ~900 iterations seen on kuka_1 and
   // CS_synthetic_1); a smooth cost converges in a few.
   int max_iterations = 1000;
+  // Iterative methods that honour it (ceres.*): reaching max_iterations
+  // ends the solve as a usable one at the point it reached (summary
+  // termination kNoConvergence, success true) instead of failing. The
+  // held-out folds take a few steps from the full estimate this way
+  // (rwhe/holdout.h); a method that ignores it fails there as before.
+  bool accept_iteration_limit = false;
   bool refine_distortion = false;  // methods that refine the camera
   // The robot pose noise of the data, for methods that model it (the others
   // ignore it): each measured A_i is N_i * A_i with N_i drawn from this model

@@ -356,6 +356,11 @@ bool RunLevenbergMarquardt(
   o.function_tolerance = 1e-12;
   o.gradient_tolerance = 1e-20;
   o.parameter_tolerance = 1e-12;
+  // A few steps from (next to) the optimum, the held-out folds: LM starts as
+  // Gauss-Newton. Ceres' default radius (1e4) damps each direction by 1e-4 of
+  // its diagonal, which holds back the weakly determined ones (rp1_ml's
+  // common robot pose correction, rp1k's camera) for many steps.
+  if (options.accept_iteration_limit) o.initial_trust_region_radius = 1e12;
   o.num_threads = 1;
   o.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   o.minimizer_progress_to_stdout = options.verbose;
@@ -383,6 +388,13 @@ bool RunLevenbergMarquardt(
       info.nE && !s.iterations.empty()
           ? "; n(E) is non-smooth, final |gradient| " + Sci(s.iterations.back().gradient_max_norm)
           : "";
+  if (s.termination_type == ceres::NO_CONVERGENCE && options.accept_iteration_limit &&
+      s.IsSolutionUsable() && std::isfinite(s.final_cost)) {
+    summary->success = true;  // asked for: a few steps from a good start (held-out folds)
+    summary->message = std::string(info.name) + ": LM stopped at the iteration limit, as asked, " +
+                       "after " + steps + costs;
+    return true;
+  }
   if (s.termination_type == ceres::NO_CONVERGENCE) {
     Fail(info, "LM did not converge in " + steps + costs + " (" + summary->reason + fold + ")",
          summary);
@@ -877,7 +889,7 @@ std::string CorrectionRms(const std::vector<Vec6>& n) {
 void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns* u,
                      SolverSummary* summary,
                      std::optional<Uncertainty>* uncertainty /* null: none wanted */,
-                     double* sigma_px_out) {
+                     double* sigma_px_out, std::vector<Vec6>* corrections_out) {
   const MethodInfo info = Info(Method::kRP1ML);
   if (options.robot_noise) {
     const std::string why = options.robot_noise->Check();
@@ -895,6 +907,9 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
       12 + (u->fit_board_scale ? 1 : 0) + (6 - fixed_axes.size()) * views_with_corners;
 
   std::vector<Vec6> n(data.views.size(), prior.mean);
+  if (options.initial->robot_pose_corrections.size() == n.size()) {
+    n = options.initial->robot_pose_corrections;  // a warm start (the held-out folds)
+  }
   double initial_squares = 0;
   size_t residuals = 0;
   if (!PixelResiduals(data, *u, n, inverse, &initial_squares, &residuals)) {
@@ -971,6 +986,7 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
   // vanish) in the last round's weights, comparable with its final cost.
   const double last_sigma = sigmas[sigmas.size() - 2];
   *sigma_px_out = last_sigma;
+  *corrections_out = n;
   *summary = round;
   summary->iterations = iterations;
   summary->initial_cost = 0.5 * initial_squares / (last_sigma * last_sigma);
@@ -1013,8 +1029,9 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
   std::optional<Uncertainty> uncertainty;
   std::optional<Uncertainty>* wanted = options.uncertainty ? &uncertainty : nullptr;
   double pixel_sigma = 0;
+  std::vector<Vec6> corrections;
   if (method == Method::kRP1ML) {
-    RunRobotNoiseMl(options, data, &u, summary, wanted, &pixel_sigma);
+    RunRobotNoiseMl(options, data, &u, summary, wanted, &pixel_sigma, &corrections);
   } else {
     RunFrom(method, options, data, &u, &camera_model, summary, wanted);
   }
@@ -1032,7 +1049,10 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
     result.board_scale = u.board_scale[0];
     summary->message += "; board scale " + Sci(u.board_scale[0], 6);
   }
-  if (method == Method::kRP1ML) result.pixel_sigma = pixel_sigma;
+  if (method == Method::kRP1ML) {
+    result.pixel_sigma = pixel_sigma;
+    result.robot_pose_corrections = std::move(corrections);
+  }
   if (method == Method::kRP1K) {
     if (!Unknowns::Finite(u.intrinsics, 4) || !Unknowns::Finite(u.dist, 5) ||
         u.intrinsics[0] <= 0 || u.intrinsics[1] <= 0) {

@@ -1,0 +1,194 @@
+// bench_folds: the held-out folds as planned (rwhe/holdout.h, PlanFolds:
+// capped LM steps from the full estimate, fewer folds for ViSP) against
+// exact folds (each solved to convergence, as many as asked), per dataset
+// and method: held-out px, mm and deg, the jackknife sigmas of X, the
+// folds' time, and the ratios planned / exact.
+//
+//   bench_folds                                   (the four study datasets, 10 folds)
+//   bench_folds --datasets ../shared/datasets/kuka_1/dataset.yaml --folds 0
+//   bench_folds --methods ceres.rp1,ceres.rz --threads 2
+//
+// Each dataset is prepared as calibrate prepares it (detection, the camera,
+// outlier screening), every method solved once on all views, then both
+// kinds of folds run from those estimates. A ratio outside [1 - tol, 1 + tol]
+// (--tol, default 0.05) is marked '!' and makes the exit status 1, for the
+// methods whose plan differs from exact folds (same folds, capped steps);
+// the methods with fewer folds (visp.handeye) are shown, not judged: their
+// grouped jackknife is another estimate. The times are the folds' process
+// CPU time (with --threads 1, the default, one fold at a time), each
+// method's folds run alone.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include "rwhe/calibration.h"
+#include "rwhe/holdout.h"
+#include "rwhe/pipeline.h"
+#include "tool_main.h"
+
+namespace {
+
+// sqrt of the trace of X's rotation (deg) and translation (mm) covariance
+// blocks, and the six component sigmas.
+struct Sigmas {
+  double rot_deg = rwhe::kNaN, trans_mm = rwhe::kNaN;
+  Eigen::Matrix<double, 6, 1> components = Eigen::Matrix<double, 6, 1>::Constant(rwhe::kNaN);
+};
+
+Sigmas SigmasOf(const rwhe::HoldoutResult& h) {
+  Sigmas s;
+  if (!h.jackknife) return s;
+  s.components = rwhe::SigmaDegMm(h.jackknife->tool_from_cam);
+  s.rot_deg = s.components.head<3>().norm();
+  s.trans_mm = s.components.tail<3>().norm();
+  return s;
+}
+
+// The process's CPU time (user + system), ms.
+double CpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+
+double Ratio(double cheap, double exact) {
+  if (!std::isfinite(cheap) && !std::isfinite(exact)) return 1.0;  // neither has it
+  return cheap / exact;
+}
+
+std::string RatioText(double r, double tol, bool judged, bool* bad) {
+  const bool off = !(std::abs(r - 1.0) <= tol);
+  if (off && judged) *bad = true;
+  return rwhe_tools::Fixed(r, 4) + (off && judged ? "!" : " ");
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe bench_folds: planned (cheap) held-out folds against exact ones"};
+  const std::string root = std::string(RWHE_SOURCE_DIR) + "/../shared/datasets/";
+  std::string datasets_arg = root + "kuka_1/dataset.yaml," + root + "kuka_3/dataset.yaml," + root +
+                             "CS_synthetic_1/dataset.yaml," + root + "CS_synthetic_3/dataset.yaml";
+  std::string methods_arg = "all";
+  int folds = 10, threads = 1;
+  double tol = 0.05;
+  app.add_option("--datasets", datasets_arg, "comma-separated dataset manifests");
+  app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
+  app.add_option("--folds", folds, "folds asked (calibrate's default 10; 0: one per view)")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--threads", threads, "threads for the solves and folds")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--tol", tol, "relative tolerance of the ratios")->check(CLI::Range(0.0, 1.0));
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_folds"); code >= 0) return code;
+
+  bool bad = false;
+  double total_exact_ms = 0, total_planned_ms = 0;
+  for (const std::string& path : rwhe_tools::SplitList(datasets_arg)) {
+    const rwhe::Dataset dataset = rwhe::LoadDataset(path);
+    rwhe::CalibrationOptions options;
+    options.prepare.threads = threads;
+    options.methods = rwhe_tools::ExpandMethods(methods_arg);
+    options.methods_are_all = methods_arg == "all";
+    options.run.threads = threads;
+    options.run.holdout = rwhe::RunOptions::Holdout::kOff;
+    const rwhe::Calibration c = rwhe::CalibrateDataset(dataset, options);
+    const rwhe::Problem& problem = c.data.problem;
+    // The folds' solver options as RunMethods passes them.
+    rwhe::SolverOptions solver = options.run.solver;
+    solver.robot_noise_inverse = dataset.setup == rwhe::Setup::kEyeToHand;
+    solver.fit_board_scale = dataset.fit_board_scale;
+
+    std::vector<rwhe::HoldoutJob> jobs;
+    for (const rwhe::MethodResult& r : c.results) {
+      if (r.status == rwhe::MethodStatus::kOk) jobs.push_back({r.method, *r.estimate, r.time_ms});
+    }
+    // Each method's folds alone, timed in the process's CPU time.
+    std::vector<rwhe::HoldoutResult> exact, planned;
+    std::vector<double> exact_cpu, planned_cpu;
+    for (const rwhe::HoldoutJob& job : jobs) {
+      for (const rwhe::FoldSolve solve : {rwhe::FoldSolve::kExact, rwhe::FoldSolve::kPlanned}) {
+        const double start = CpuMs();
+        rwhe::HoldoutResult h =
+            rwhe::LeaveOneViewOut(job.method, problem, job.full, solver, threads, folds, solve);
+        const double cpu = CpuMs() - start;
+        if (solve == rwhe::FoldSolve::kExact) {
+          exact.push_back(std::move(h));
+          exact_cpu.push_back(cpu);
+        } else {
+          planned.push_back(std::move(h));
+          planned_cpu.push_back(cpu);
+        }
+      }
+    }
+
+    std::printf(
+        "\n%s: %zu views, %d folds asked; held-out AXZB px / mm / deg and the jackknife sigma of "
+        "X (rotation deg, translation mm: root sum of squares of the 3 axes), planned / exact; "
+        "worst: the largest |ratio - 1| over both forms' px, mm, deg and X's 6 sigmas\n",
+        dataset.name.c_str(), problem.views.size(), folds);
+    std::printf("  %-18s %5s %5s %8s %8s %8s %8s %8s %8s %8s %8s %9s %9s %7s\n", "method", "folds",
+                "steps", "px", "ratio", "mm", "ratio", "deg", "ratio", "sig.rot", "ratio", "sig.mm",
+                "ratio", "worst");
+    double dataset_exact_ms = 0, dataset_planned_ms = 0;
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      const rwhe::HoldoutResult& e = exact[k];
+      const rwhe::HoldoutResult& p = planned[k];
+      // Judged: the plans with the same folds (capped steps, or exact).
+      const bool judged = p.folds == e.folds;
+      const Sigmas se = SigmasOf(e), sp = SigmasOf(p);
+      double worst = 0;
+      for (const auto& [a, b] :
+           std::vector<std::pair<double, double>>{{p.axzb.rrmse_px, e.axzb.rrmse_px},
+                                                  {p.axzb.mm, e.axzb.mm},
+                                                  {p.axzb.deg, e.axzb.deg},
+                                                  {p.axxb.rrmse_px, e.axxb.rrmse_px},
+                                                  {p.axxb.mm, e.axxb.mm},
+                                                  {p.axxb.deg, e.axxb.deg}}) {
+        const double r = Ratio(a, b);
+        worst = std::max(worst, std::isfinite(r) ? std::abs(r - 1.0) : 1e9);
+      }
+      for (int i = 0; i < 6; ++i) {
+        const double r = Ratio(sp.components[i], se.components[i]);
+        worst = std::max(worst, std::isfinite(r) ? std::abs(r - 1.0) : 1e9);
+      }
+      bool row_bad = false;
+      std::printf("  %-18s %2d/%-2d %5d %8s %8s %8s %8s %8s %8s %8s %8s %9s %9s %6.2f%%%s\n",
+                  jobs[k].method.c_str(), p.folds, e.folds, p.max_steps,
+                  rwhe_tools::Fixed(p.axzb.rrmse_px, 4).c_str(),
+                  RatioText(Ratio(p.axzb.rrmse_px, e.axzb.rrmse_px), tol, judged, &row_bad).c_str(),
+                  rwhe_tools::Fixed(p.axzb.mm, 3).c_str(),
+                  RatioText(Ratio(p.axzb.mm, e.axzb.mm), tol, judged, &row_bad).c_str(),
+                  rwhe_tools::Fixed(p.axzb.deg, 4).c_str(),
+                  RatioText(Ratio(p.axzb.deg, e.axzb.deg), tol, judged, &row_bad).c_str(),
+                  rwhe_tools::Fixed(sp.rot_deg, 5).c_str(),
+                  RatioText(Ratio(sp.rot_deg, se.rot_deg), tol, judged, &row_bad).c_str(),
+                  rwhe_tools::Fixed(sp.trans_mm, 4).c_str(),
+                  RatioText(Ratio(sp.trans_mm, se.trans_mm), tol, judged, &row_bad).c_str(),
+                  100 * worst, judged && worst > tol ? "!" : (judged ? "" : " (fewer folds)"));
+      if (judged && worst > tol) bad = true;
+      bad = bad || row_bad;
+    }
+    std::printf(
+        "  folds' CPU time (ms), planned / exact, and the full solve's (wall, ms); the plan:\n");
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      std::printf("    %-18s %8.1f / %8.1f ms  (solve %7.1f ms)%s%s\n", jobs[k].method.c_str(),
+                  planned_cpu[k], exact_cpu[k], jobs[k].full_time_ms,
+                  planned[k].note.empty() ? "" : "  ", planned[k].note.c_str());
+      dataset_planned_ms += planned_cpu[k];
+      dataset_exact_ms += exact_cpu[k];
+    }
+    std::printf("    %-18s %8.1f / %8.1f ms\n", "all", dataset_planned_ms, dataset_exact_ms);
+    total_exact_ms += dataset_exact_ms;
+    total_planned_ms += dataset_planned_ms;
+  }
+  std::printf("\nall datasets: folds %.1f ms planned, %.1f ms exact; %s (tolerance %.0f%%)\n",
+              total_planned_ms, total_exact_ms,
+              bad ? "SOME RATIOS OUTSIDE THE TOLERANCE" : "every judged ratio within the tolerance",
+              100 * tol);
+  return bad ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return rwhe_tools::Main("bench_folds", Run, argc, argv); }
