@@ -135,31 +135,27 @@ TEST_CASE("holdout: the fold plan", "[holdout]") {
   using rwhe::FoldSolve;
   using rwhe::PlanFolds;
   // Smooth Ceres costs: capped steps, the folds asked.
-  for (const char* m :
-       {"ceres.rp1", "ceres.rz", "ceres.rp1k", "ceres.rp1_ml", "ceres.rx", "ceres.zc2_block"}) {
+  for (const char* m : {"ceres.rp1", "ceres.rp1k", "ceres.rp1_ml", "ceres.rx", "ceres.zc2_block"}) {
     INFO(m);
     const rwhe::FoldPlan plan = PlanFolds(m, 30, 10);
     CHECK(plan.folds == 10);
-    CHECK(plan.max_steps == (std::string(m) == "ceres.rz" ? rwhe::kRzFoldSteps : 1));
+    CHECK(plan.max_steps == 1);
     CHECK_THAT(plan.note, Catch::Contains("from the full estimate"));
     const rwhe::FoldPlan exact = PlanFolds(m, 30, 10, FoldSolve::kExact);
     CHECK(exact.folds == 10);
     CHECK(exact.max_steps == 0);
     CHECK(exact.note.empty());
   }
-  // n(E) methods and closed forms re-solve; one fold per view when 0 or more than the views are
-  // asked.
+  // n(E) methods, rz, ViSP and closed forms re-solve; one fold per view when 0 or more than the
+  // views are asked.
   CHECK(PlanFolds("ceres.zc1", 30, 10).max_steps == 0);
+  CHECK(PlanFolds("ceres.rz", 30, 10).max_steps == 0);
+  CHECK(PlanFolds("visp.handeye", 30, 10).folds == 10);
+  CHECK(PlanFolds("visp.handeye", 30, 10).note.empty());
   CHECK(PlanFolds("opencv.park", 30, 10).max_steps == 0);
   CHECK(PlanFolds("opencv.park", 30, 10).note.empty());
   CHECK(PlanFolds("rwhe.li", 12, 0).folds == 12);
   CHECK(PlanFolds("rwhe.li", 12, 40).folds == 12);
-  // ViSP: fewer folds, said.
-  const rwhe::FoldPlan visp = PlanFolds("visp.handeye", 30, 10);
-  CHECK(visp.folds == rwhe::kVispFolds);
-  CHECK_THAT(visp.note, Catch::Contains("3 folds of 10 asked"));
-  CHECK(PlanFolds("visp.handeye", 30, 10, FoldSolve::kExact).folds == 10);
-  CHECK(PlanFolds("visp.handeye", 30, 3).note.empty());
 }
 
 TEST_CASE("holdout: accept_iteration_limit keeps the point LM reached", "[holdout]") {
@@ -192,8 +188,8 @@ TEST_CASE("holdout: capped folds give the exact folds' held-out error and jackkn
   // board poses by PnP; every smooth Ceres method, one view per fold and
   // 4 grouped folds.
   const Problem p = Noisy(Scene(12, 8), 0.5, 3);
-  const std::vector<std::string> methods = {"ceres.rp1", "ceres.rz",        "ceres.rp1k",
-                                            "ceres.rx",  "ceres.zc2_block", "ceres.rp1_ml"};
+  const std::vector<std::string> methods = {"ceres.rp1", "ceres.rp1k", "ceres.rx",
+                                            "ceres.zc2_block", "ceres.rp1_ml"};
   const std::vector<rwhe::MethodResult> results = rwhe::RunMethods(methods, p, std::nullopt);
   for (const rwhe::MethodResult& r : results) {
     REQUIRE(r.status == rwhe::MethodStatus::kOk);
@@ -203,7 +199,7 @@ TEST_CASE("holdout: capped folds give the exact folds' held-out error and jackkn
       const rwhe::HoldoutResult planned =
           rwhe::LeaveOneViewOut(r.method, p, *r.estimate, {}, 1, folds);
       INFO(r.method << ", " << folds << " folds");
-      CHECK(planned.max_steps == (r.method == "ceres.rz" ? rwhe::kRzFoldSteps : 1));
+      CHECK(planned.max_steps == 1);
       CHECK(planned.folds == exact.folds);
       CHECK(planned.folds_solved == exact.folds);
       for (const auto& [a, b] : {std::pair{planned.axzb, exact.axzb}, {planned.axxb, exact.axxb}}) {

@@ -120,23 +120,18 @@ FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds, FoldS
       max_folds <= 0 || static_cast<size_t>(max_folds) >= views ? views : max_folds;
   plan.folds = static_cast<int>(asked);
   if (solve == FoldSolve::kExact) return plan;
-  // The Ceres methods whose cost is smooth at its minimum (not n(E)), and
-  // their steps (holdout.h).
+  // The Ceres methods whose cost is smooth and nearly quadratic at its
+  // minimum (not n(E), not rz), and their steps (holdout.h).
   static const std::pair<const char*, int> kSteps[] = {
-      {"ceres.rp1", 1},       {"ceres.rp1k", 1},          {"ceres.rp1_ml", 1},
-      {"ceres.rx", 1},        {"ceres.rz", kRzFoldSteps}, {"ceres.xc1_block", 1},
-      {"ceres.xc2_block", 1}, {"ceres.zc1_block", 1},     {"ceres.zc2_block", 1}};
+      {"ceres.rp1", 1},       {"ceres.rp1k", 1},      {"ceres.rp1_ml", 1},
+      {"ceres.rx", 1},        {"ceres.xc1_block", 1}, {"ceres.xc2_block", 1},
+      {"ceres.zc1_block", 1}, {"ceres.zc2_block", 1}};
   for (const auto& [name, steps] : kSteps) {
     if (method != name) continue;
     plan.max_steps = steps;
     plan.note = "each fold " + std::to_string(steps) +
                 (steps == 1 ? " Gauss-Newton step" : " Gauss-Newton steps") +
                 " from the full estimate";
-  }
-  if (method == "visp.handeye" && asked > static_cast<size_t>(kVispFolds)) {
-    plan.folds = kVispFolds;
-    plan.note = std::to_string(kVispFolds) + " folds of " + std::to_string(asked) +
-                " asked (ViSP cannot start from the full estimate; each fold is a whole solve)";
   }
   return plan;
 }

@@ -99,31 +99,29 @@ struct FoldPlan {
 
 // The plan of `method` on `views` views with `max_folds` asked (0: one per
 // view). kExact: the folds asked, each to convergence. kPlanned:
-//  - the Ceres methods with a smooth cost take a few steps from the full
-//    estimate (the pixel sigma held at the full solve's for rp1_ml, its
-//    robot pose corrections started at the full solve's), kept where they
-//    stop (SolverOptions::accept_iteration_limit, under which LM starts as
-//    Gauss-Newton): one for rp1, rp1k, rp1_ml, rx and the _block variants,
-//    kRzFoldSteps for rz (its log cosh is far from quadratic). At the full
-//    optimum a fold's gradient is minus the left-out views' own, and one
-//    Gauss-Newton step from there is the one-step influence update.
-//    Measured against exact folds (tools/benchmark/bench_folds) on the four
-//    study datasets: held-out px, mm, deg and the jackknife sigmas of X
-//    agree to well within 5% (the worst, 1-2%: the report's table), at a
-//    quarter of the exact folds' CPU time;
-//  - the n(E) methods (xc1, xc2, zc1, zc2) are solved to convergence: their
-//    cost is kinked at its minimum and a few steps fall short of the fold's
-//    optimum (10-25% off in the jackknife on kuka_1 after 3-6 steps), while
-//    their exact folds cost a few ms each;
-//  - visp.handeye, which cannot start from an estimate and whose solve
-//    grows as the 4th power of the views (each fold a whole solve), runs at
-//    most kVispFolds folds (its held-out error and grouped jackknife are
-//    then those of 3 folds, said in the note);
-//  - the closed forms re-solve each fold (a fold costs no more than a solve).
+//  - rp1, rp1k, rp1_ml, rx and the _block variants, whose costs are smooth
+//    and nearly quadratic at their minimum, take one Gauss-Newton step from
+//    the full estimate (the pixel sigma held at the full solve's for rp1_ml,
+//    its robot pose corrections started at the full solve's), kept where it
+//    stops (SolverOptions::accept_iteration_limit, under which LM starts as
+//    Gauss-Newton). At the full optimum a fold's gradient is minus the
+//    left-out views' own, and that step is the one-step influence update.
+//    Measured against exact folds (tools/benchmark/bench_folds, 10 folds) on
+//    the four study datasets: held-out px, mm, deg and the six jackknife
+//    sigmas of X agree within 1.1% (rx on kuka_1; the others within 0.4%),
+//    at a third to a sixth of the exact folds' CPU time;
+//  - the others are solved to convergence: the n(E) methods (xc1, xc2, zc1,
+//    zc2), whose cost is kinked at its minimum (a few steps fall 10-25%
+//    short in the jackknife on kuka_1, while their exact folds cost a few
+//    ms each); rz, whose log cosh is far from quadratic near a zero residual
+//    (3 steps: within 1.1% on kuka_1 and kuka_3, but 12% and 88% off on
+//    CS_synthetic_3 and _1); visp.handeye, which cannot start from an
+//    estimate (fewer folds would be cheaper, but its 3-fold held-out error,
+//    2.625 against 2.727 px on kuka_1, wins the recommendation that its
+//    10-fold error does not: not comparable with the others'); the closed
+//    forms, which re-solve each fold.
 FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds,
                    FoldSolve solve = FoldSolve::kPlanned);
-constexpr int kRzFoldSteps = 3;
-constexpr int kVispFolds = 3;
 
 // Runs the folds of one method: `max_folds` 0 (or at least the number of
 // views) leaves out one view at a time; fewer folds leave out the views
