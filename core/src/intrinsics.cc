@@ -2,9 +2,11 @@
 // uncertainty, a known camera checked against the views, far-corner
 // rejection, and per-view PnP.
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <iomanip>
 #include <opencv2/calib3d.hpp>
+#include <optional>
 #include <sstream>
 
 #include "rwhe/prepare.h"
@@ -189,6 +191,274 @@ std::vector<double> IntrinsicsCovariance(const std::vector<BoardView>& views, co
   return out;
 }
 
+// Zhang's refinement as cv::calibrateCamera (OpenCV 4.6) runs it, with the
+// normal equations solved through their Schur complement instead of as one
+// dense system. OpenCV's Levenberg-Marquardt (CvLevMarq) solves the damped
+// normal equations of the intrinsics and every view's pose at once, a
+// (6n + 9)^2 matrix by LU: cubic in the views (10 s and +75 MB at 300
+// views). The views' poses couple only through the intrinsics, so with
+// U the intrinsics' block of J^T J, V_i view i's pose block and W_i their
+// cross block, the step is
+//   (U - sum_i W_i V_i^-1 W_i^T) d_c = g_c - sum_i W_i V_i^-1 g_i,
+//   d_i = V_i^-1 (g_i - W_i^T d_c),
+// linear in the views. Everything else is OpenCV's: the start (its
+// closed-form K, cv::initCameraMatrix2D, and each view's pose by
+// cvFindExtrinsicCameraParams2, which is solvePnP's ITERATIVE method), its
+// projection and Jacobian (cv::projectPoints), its damping (the diagonal
+// times 1 + 10^l, l from -3, up one per rejected step up to 16, down one per
+// iteration) and its stop (30 iterations, or a step below DBL_EPSILON of the
+// parameters), so that the result is calibrateCamera's to rounding.
+struct ZhangFit {
+  cv::Matx33d K;
+  std::vector<double> dist;
+  std::vector<cv::Mat> rvecs, tvecs;  // 3x1 CV_64F, per view
+  double rms_px = kNaN;
+};
+
+struct ZhangModel {
+  // Start from `guess` (CALIB_USE_INTRINSIC_GUESS) instead of the closed form.
+  std::optional<Camera> guess;
+  bool rational = false;   // k1 k2 p1 p2 k3 k4 k5 k6 (CALIB_RATIONAL_MODEL)
+  bool fix_k2_k3 = false;  // k2 = k3 = 0 (CALIB_FIX_K2 | CALIB_FIX_K3, no guess)
+};
+
+class ZhangProblem {
+ public:
+  ZhangProblem(const std::vector<BoardView>& views, int width, int height, const ZhangModel& model)
+      : width_(width), height_(height), model_(model) {
+    for (size_t v = 0; v < views.size(); ++v) {
+      const BoardView& bv = views[v];
+      if (bv.target_points.size() < 4) {
+        CV_Error_(cv::Error::StsOutOfRange,
+                  ("The number of points in the view #%d is < 4", static_cast<int>(v)));
+      }
+      // As calibrateCamera reads them: the corners as floats (as they were
+      // passed to it), widened to double. (Through float buffers: GCC 12 at
+      // -O2 folds a double -> float -> double round trip in registers away.)
+      const cv::Mat object32 = cv::Mat(ToCv(bv.target_points), true);
+      const cv::Mat image32 = cv::Mat(ToCv(bv.raw_pixels), true);
+      cv::Mat object, image;
+      object32.convertTo(object, CV_64F);
+      image32.convertTo(image, CV_64F);
+      objects32_.push_back(object32);
+      images32_.push_back(image32);
+      objects_.push_back(object);
+      images_.push_back(image);
+      points_ += object.rows;
+    }
+    n_dist_ = model.rational ? 8 : 5;
+    n_intr_ = 4 + n_dist_;
+    for (int j = 0; j < n_intr_; ++j) {
+      if (model.fix_k2_k3 && (j == 5 || j == 8)) continue;
+      free_.push_back(j);
+    }
+  }
+
+  // OpenCV's start: the intrinsics (closed form or the guess) and each
+  // view's pose through them.
+  void Start(Eigen::VectorXd* params) const {
+    const int n = static_cast<int>(objects_.size());
+    params->setZero(n_intr_ + 6 * n);
+    cv::Mat K;
+    if (model_.guess) {
+      const Camera& g = *model_.guess;
+      if (!(g.fx() > 0) || !(g.fy() > 0)) {
+        CV_Error(cv::Error::StsOutOfRange, "Focal length (fx and fy) must be positive");
+      }
+      if (!(g.cx() >= 0 && g.cx() < width_ && g.cy() >= 0 && g.cy() < height_)) {
+        CV_Error(cv::Error::StsOutOfRange, "Principal point must be within the image");
+      }
+      (*params)(0) = g.fx();
+      (*params)(1) = g.fy();
+      (*params)(2) = g.cx();
+      (*params)(3) = g.cy();
+      for (int k = 0; k < n_dist_ && k < static_cast<int>(g.dist.size()); ++k) {
+        (*params)(4 + k) = g.dist[k];
+      }
+    } else {
+      double mean = 0, sq = 0;
+      for (const cv::Mat& o : objects_)
+        for (int k = 0; k < o.rows; ++k) mean += o.at<cv::Point3d>(k).z;
+      mean /= points_;
+      for (const cv::Mat& o : objects_)
+        for (int k = 0; k < o.rows; ++k) sq += std::pow(o.at<cv::Point3d>(k).z - mean, 2);
+      if (std::abs(mean) > 1e-5 || std::sqrt(sq / points_) > 1e-5) {
+        CV_Error(cv::Error::StsBadArg,
+                 "For non-planar calibration rigs the initial intrinsic matrix must be specified");
+      }
+      const cv::Mat k0 =
+          cv::initCameraMatrix2D(objects32_, images32_, cv::Size(width_, height_), 0.0);
+      (*params)(0) = k0.at<double>(0, 0);
+      (*params)(1) = k0.at<double>(1, 1);
+      (*params)(2) = k0.at<double>(0, 2);
+      (*params)(3) = k0.at<double>(1, 2);
+    }
+    const cv::Mat k_mat = CameraMatrix(*params);
+    const cv::Mat dist = Distortion(*params);
+    for (int v = 0; v < n; ++v) {
+      cv::Mat r, t;
+      cv::solvePnP(objects_[v], images_[v], k_mat, dist, r, t, false, cv::SOLVEPNP_ITERATIVE);
+      for (int k = 0; k < 3; ++k) {
+        (*params)(n_intr_ + 6 * v + k) = r.at<double>(k);
+        (*params)(n_intr_ + 6 * v + 3 + k) = t.at<double>(k);
+      }
+    }
+  }
+
+  // Levenberg-Marquardt from `params` (Start's); returns the sum of squared
+  // residuals at the result.
+  double Refine(Eigen::VectorXd* params) {
+    int lambda_lg10 = -3;
+    double err = Evaluate(*params, true);
+    for (int iter = 0;;) {
+      const Eigen::VectorXd prev = *params;
+      const double prev_err = err;
+      Step(prev, lambda_lg10, params);
+      err = Evaluate(*params, false);
+      while (err > prev_err && ++lambda_lg10 <= 16) {
+        Step(prev, lambda_lg10, params);
+        err = Evaluate(*params, false);
+      }
+      lambda_lg10 = std::max(lambda_lg10 - 1, -16);
+      if (++iter >= 30 || (*params - prev).norm() < DBL_EPSILON * prev.norm()) return err;
+      err = Evaluate(*params, true);
+    }
+  }
+
+  ZhangFit Result(const Eigen::VectorXd& params, double err) const {
+    ZhangFit fit;
+    fit.K = cv::Matx33d(params(0), 0, params(2), 0, params(1), params(3), 0, 0, 1);
+    fit.dist.assign(params.data() + 4, params.data() + n_intr_);
+    for (size_t v = 0; v < objects_.size(); ++v) {
+      const int at = n_intr_ + 6 * static_cast<int>(v);
+      fit.rvecs.push_back((cv::Mat_<double>(3, 1) << params(at), params(at + 1), params(at + 2)));
+      fit.tvecs.push_back(
+          (cv::Mat_<double>(3, 1) << params(at + 3), params(at + 4), params(at + 5)));
+    }
+    fit.rms_px = std::sqrt(err / points_);
+    return fit;
+  }
+
+ private:
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  cv::Mat CameraMatrix(const Eigen::VectorXd& p) const {
+    return (cv::Mat_<double>(3, 3) << p(0), 0, p(2), 0, p(1), p(3), 0, 0, 1);
+  }
+  cv::Mat Distortion(const Eigen::VectorXd& p) const {
+    cv::Mat d(n_dist_, 1, CV_64F);
+    for (int k = 0; k < n_dist_; ++k) d.at<double>(k) = p(4 + k);
+    return d;
+  }
+
+  // The squared residuals at `p`; with `jacobian`, the blocks of J^T J and
+  // J^T e (the free intrinsics only).
+  double Evaluate(const Eigen::VectorXd& p, bool jacobian) {
+    const int n = static_cast<int>(objects_.size());
+    const int m = static_cast<int>(free_.size());
+    const cv::Mat k_mat = CameraMatrix(p), dist = Distortion(p);
+    if (jacobian) {
+      u_.setZero(m, m);
+      gc_.setZero(m);
+      w_.resize(n);
+      v_.resize(n);
+      gp_.resize(n);
+    }
+    double err = 0;
+    cv::Mat projected, jac;
+    for (int v = 0; v < n; ++v) {
+      const int at = n_intr_ + 6 * v;
+      const cv::Mat r = (cv::Mat_<double>(3, 1) << p(at), p(at + 1), p(at + 2));
+      const cv::Mat t = (cv::Mat_<double>(3, 1) << p(at + 3), p(at + 4), p(at + 5));
+      if (jacobian) {
+        cv::projectPoints(objects_[v], r, t, k_mat, dist, projected, jac);
+      } else {
+        cv::projectPoints(objects_[v], r, t, k_mat, dist, projected);
+      }
+      const int rows = 2 * objects_[v].rows;
+      const Eigen::Map<const Eigen::VectorXd> seen(images_[v].ptr<double>(), rows);
+      const Eigen::VectorXd e =
+          Eigen::Map<const Eigen::VectorXd>(projected.ptr<double>(), rows) - seen;
+      err += e.squaredNorm();
+      if (!jacobian) continue;
+      // jac: 2n x (3 rotation, 3 translation, fx fy, cx cy, distortion).
+      const Eigen::Map<const RowMajor> full(jac.ptr<double>(), rows, jac.cols);
+      Eigen::MatrixXd ji(rows, m);
+      for (int c = 0; c < m; ++c) ji.col(c) = full.col(6 + free_[c]);
+      const Eigen::Matrix<double, Eigen::Dynamic, 6> je = full.leftCols<6>();
+      u_.noalias() += ji.transpose() * ji;
+      gc_.noalias() += ji.transpose() * e;
+      w_[v].noalias() = ji.transpose() * je;
+      v_[v].noalias() = je.transpose() * je;
+      gp_[v].noalias() = je.transpose() * e;
+    }
+    return err;
+  }
+
+  // params = prev - the damped Gauss-Newton step (OpenCV: the diagonal of
+  // J^T J times 1 + 10^lambda_lg10); no step when the system is singular
+  // (cv::solve's zero solution).
+  void Step(const Eigen::VectorXd& prev, int lambda_lg10, Eigen::VectorXd* params) const {
+    const int n = static_cast<int>(objects_.size());
+    const double scale = 1.0 + std::exp(lambda_lg10 * std::log(10.0));
+    Eigen::MatrixXd s = u_;
+    s.diagonal() *= scale;
+    Eigen::VectorXd rhs = gc_;
+    std::vector<Eigen::PartialPivLU<Mat6>> lu(n);
+    bool ok = true;
+    for (int v = 0; v < n && ok; ++v) {
+      Mat6 vd = v_[v];
+      vd.diagonal() *= scale;
+      lu[v].compute(vd);
+      const double det = lu[v].determinant();
+      ok = std::isfinite(det) && det != 0.0;
+      if (!ok) break;
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> y = lu[v].solve(w_[v].transpose());
+      s.noalias() -= w_[v] * y;
+      rhs.noalias() -= y.transpose() * gp_[v];
+    }
+    Eigen::VectorXd dc;
+    if (ok) {
+      const Eigen::PartialPivLU<Eigen::MatrixXd> lu_s(s);
+      const double det = lu_s.determinant();
+      ok = std::isfinite(det) && det != 0.0;
+      if (ok) dc = lu_s.solve(rhs);
+    }
+    *params = prev;
+    if (!ok || !dc.allFinite()) return;
+    for (size_t c = 0; c < free_.size(); ++c) (*params)(free_[c]) -= dc(c);
+    for (int v = 0; v < n; ++v) {
+      const Vec6 dp = lu[v].solve(gp_[v] - w_[v].transpose() * dc);
+      params->segment<6>(n_intr_ + 6 * v) -= dp;
+    }
+  }
+
+  int width_, height_;
+  ZhangModel model_;
+  std::vector<cv::Mat> objects32_, images32_;  // per view, CV_32FC3 / CV_32FC2 (n x 1)
+  std::vector<cv::Mat> objects_, images_;      // the same in CV_64FC3 / CV_64FC2
+  int points_ = 0;
+  int n_dist_ = 5, n_intr_ = 9;
+  std::vector<int> free_;  // the intrinsics that move, indices into fx .. k6
+  Eigen::MatrixXd u_;
+  Eigen::VectorXd gc_;
+  std::vector<Eigen::Matrix<double, Eigen::Dynamic, 6>> w_;
+  std::vector<Mat6> v_;
+  std::vector<Vec6> gp_;
+};
+
+// The fit of `model` to the views from OpenCV's start.
+ZhangFit FitZhang(const std::vector<BoardView>& views, int width, int height,
+                  const ZhangModel& model) {
+  ZhangProblem problem(views, width, height, model);
+  Eigen::VectorXd params;
+  problem.Start(&params);
+  const double err = problem.Refine(&params);
+  return problem.Result(params, err);
+}
+
 }  // namespace
 
 const std::vector<std::string>& IntrinsicNames() {
@@ -198,38 +468,28 @@ const std::vector<std::string>& IntrinsicNames() {
 
 CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int width, int height,
                                      const std::string& source_for_errors) {
-  std::vector<std::vector<cv::Point3f>> object_points;
-  std::vector<std::vector<cv::Point2f>> image_points;
-  for (const BoardView& v : views) {
-    object_points.push_back(ToCv(v.target_points));
-    image_points.push_back(ToCv(v.raw_pixels));
-  }
-  cv::Mat K, dist;
-  std::vector<cv::Mat> rvecs, tvecs;
   CameraCalibration cal;
   cal.views = static_cast<int>(views.size());
   cal.estimated = true;
   cal.source = "Zhang's method over " + std::to_string(views.size()) + " views";
-  // CALIB_USE_LU: OpenCV 4.6 solves the normal equations of every LM step
-  // by SVD, cubic in the views (73% of the CPU at 300 views); LU gives the
-  // same result (kuka_1: to 1e-12 px) at a fraction of the time. No
-  // stdDeviations output: OpenCV then inverts the normal matrix of all the
-  // views' poses too, 3-4x the fit itself (kuka_1: 0.7 s against 0.18 s),
-  // where IntrinsicsCovariance below marginalises them view by view.
-  cal.rms_px = cv::calibrateCamera(object_points, image_points, cv::Size(width, height), K, dist,
-                                   rvecs, tvecs, cv::CALIB_USE_LU);
+  // calibrateCamera's fit (flags 0: k1 k2 p1 p2 k3), linear in the views
+  // (FitZhang). IntrinsicsCovariance below marginalises the poses view by
+  // view, where calibrateCamera's stdDeviations would invert the normal
+  // matrix of all of them.
+  const ZhangFit fit = FitZhang(views, width, height, ZhangModel());
+  cal.rms_px = fit.rms_px;
   cal.camera.width = width;
   cal.camera.height = height;
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) cal.camera.K(r, c) = K.at<double>(r, c);
-  cal.camera.dist.assign(dist.begin<double>(), dist.end<double>());
+    for (int c = 0; c < 3; ++c) cal.camera.K(r, c) = fit.K(r, c);
+  cal.camera.dist = fit.dist;
   if (!cal.camera.K.allFinite() || !std::isfinite(cal.rms_px)) {
     throw InputError(source_for_errors + ": camera calibration failed (non-finite result)");
   }
   // Views that leave an intrinsic undetermined (one small board, few
   // views) leave the covariance singular: say so, and keep no covariance
   // to propagate.
-  cal.covariance = IntrinsicsCovariance(views, cal.camera, rvecs, tvecs);
+  cal.covariance = IntrinsicsCovariance(views, cal.camera, fit.rvecs, fit.tvecs);
   for (size_t k = 0; k < 9 && cal.covariance.size() == 81; ++k) {
     cal.stddev.push_back(std::sqrt(cal.covariance[k * 9 + k]));
   }
@@ -241,16 +501,15 @@ CameraCalibration CalibrateFromViews(const std::vector<BoardView>& views, int wi
   std::vector<std::string> weak = Weaknesses(cal, views);
   cal.weaknesses.insert(cal.weaknesses.begin(), weak.begin(), weak.end());
   if (!cal.weaknesses.empty()) {
-    cv::Mat k2 = K.clone(), d2 = dist.clone();
-    std::vector<cv::Mat> r2, t2;
-    const double rms =
-        cv::calibrateCamera(object_points, image_points, cv::Size(width, height), k2, d2, r2, t2,
-                            cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_USE_LU);
+    // calibrateCamera with CALIB_FIX_K2 | CALIB_FIX_K3 (and no guess: k2 = k3 = 0).
+    ZhangModel reduced_model;
+    reduced_model.fix_k2_k3 = true;
+    const ZhangFit r = FitZhang(views, width, height, reduced_model);
     Camera reduced = cal.camera;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) reduced.K(r, c) = k2.at<double>(r, c);
-    reduced.dist.assign(d2.begin<double>(), d2.end<double>());
-    if (std::isfinite(rms) && reduced.CheckModel().empty()) cal.reduced = reduced;
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 3; ++c) reduced.K(i, c) = r.K(i, c);
+    reduced.dist = r.dist;
+    if (std::isfinite(r.rms_px) && reduced.CheckModel().empty()) cal.reduced = reduced;
   }
   return cal;
 }
@@ -304,27 +563,29 @@ void CheckKnownCamera(const std::vector<BoardView>& views, bool accept_inconsist
                       CameraCalibration* cal) {
   const Camera& given = cal->camera;
   if (views.size() < 3 || given.width <= 0 || given.height <= 0) return;
-  std::vector<std::vector<cv::Point3f>> object_points;
-  std::vector<std::vector<cv::Point2f>> image_points;
-  for (const BoardView& v : views) {
-    object_points.push_back(ToCv(v.target_points));
-    image_points.push_back(ToCv(v.raw_pixels));
-  }
   // One fit, started from the given camera, in its model (the rational one
-  // when it has 8 terms, else k1 k2 p1 p2 k3, as CalibrateFromViews).
-  const bool rational = given.dist.size() > 5;
-  std::vector<double> seed = given.dist;
-  seed.resize(rational ? 8 : 5, 0.0);
-  cv::Mat K(ToCv(given.K)), dist(seed, true);
-  std::vector<cv::Mat> rvecs, tvecs;
-  int flags = cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_USE_LU;
-  if (rational) flags |= cv::CALIB_RATIONAL_MODEL;
+  // when it has 8 terms, else k1 k2 p1 p2 k3, as CalibrateFromViews):
+  // calibrateCamera with CALIB_USE_INTRINSIC_GUESS, linear in the views
+  // (FitZhang).
+  ZhangModel model;
+  model.guess = given;
+  model.rational = given.dist.size() > 5;
+  ZhangFit fit;
   double rms = kNaN;
   try {
-    rms = cv::calibrateCamera(object_points, image_points, cv::Size(given.width, given.height), K,
-                              dist, rvecs, tvecs, flags);
+    fit = FitZhang(views, given.width, given.height, model);
+    rms = fit.rms_px;
   } catch (const cv::Exception&) {
     rms = kNaN;
+  }
+  const std::vector<cv::Mat>& rvecs = fit.rvecs;
+  const std::vector<cv::Mat>& tvecs = fit.tvecs;
+  cv::Mat K(fit.K), dist(fit.dist, true);
+  if (!std::isfinite(rms)) {
+    K = cv::Mat(ToCv(given.K));
+    std::vector<double> seed = given.dist;
+    seed.resize(model.rational ? 8 : 5, 0.0);
+    dist = cv::Mat(seed, true);
   }
   Camera refit = given;
   for (int r = 0; r < 3; ++r)
