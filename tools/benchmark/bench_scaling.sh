@@ -14,6 +14,8 @@
 #   --width, --height  image size (default 1280 x 960; fx scales with the width)
 #   --keep DIR    render the datasets into DIR (kept) instead of a temporary folder
 #
+# The outlier screening on 3000 pose-only views: bench_screening.sh.
+#
 # Needs build/bin/{make_dataset,calibrate}, jq and /usr/bin/time. The
 # calibrate runs use every core (its default); others' load on the machine
 # shows in the wall times, so the load average is printed with the table.
