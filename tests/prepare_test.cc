@@ -99,7 +99,10 @@ TEST_CASE("CalibrateFromViews: covariance, standard deviations and weaknesses",
   std::vector<cv::Mat> rvecs, tvecs;
   cv::calibrateCamera(object, image, cv::Size(1024, 768), K, dist, rvecs, tvecs, opencv_stddev,
                       extrinsics_stddev, per_view, cv::CALIB_USE_LU);
-  CHECK(K.at<double>(0, 0) == Approx(cal.camera.fx()).epsilon(1e-12));
+  // rwhe's fit (FitZhang: the same LM, its steps through the Schur
+  // complement of the views' poses) ends where calibrateCamera does, to
+  // rounding of the other linear algebra (1.4e-12 relative here).
+  CHECK(K.at<double>(0, 0) == Approx(cal.camera.fx()).epsilon(1e-10));
   const double opencv_scale = std::sqrt((648.0 - 81) / (1296.0 - 81));
   for (int k = 0; k < 9; ++k) {
     INFO(IntrinsicNames()[k]);

@@ -349,22 +349,12 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
   // kOccluder, or kNoHit for rays that miss the plane.
   constexpr int64_t kNoHit = std::numeric_limits<int64_t>::min();
   constexpr int64_t kOccluder = -1;
-  auto region = [&](const Vec2& ray) -> int64_t {
-    const Vec3 dir = rot * Vec3(ray.x(), ray.y(), 1.0);
-    const double lambda = -origin.z() / dir.z();
-    if (!(lambda > 0) || !std::isfinite(lambda)) return kNoHit;
-    const double u = (origin.x() + lambda * dir.x()) / unit;
-    const double v = (origin.y() + lambda * dir.y()) / unit;
-    if (!std::isfinite(u) || !std::isfinite(v)) return kNoHit;
-    if (!occluder.empty() && InsideConvexPolygon(occluder, Vec2(u, v))) return kOccluder;
-    return (static_cast<int64_t>(pattern.CellX(u)) << 32) | static_cast<int64_t>(pattern.CellY(v));
-  };
-  // The same region for a ray inside a pixel whose four corner rays hit
-  // cells (none off the plane or on the occluder): its (u, v) lies in the
-  // hull of the corners' (the pixel's footprint is convex), so its cell is
-  // searched for among the corners' cells and one beyond on each side. An
-  // answer on the edge of that range is not certain (rounding) and is
-  // searched for again among all the cuts: the result is region()'s.
+  // A ray inside a pixel whose four corner rays hit cells (none off the
+  // plane or on the occluder) has its (u, v) in the hull of the corners'
+  // (the pixel's footprint is convex), so its cell is searched for among the
+  // corners' cells and one beyond on each side (`cells`). An answer on the
+  // edge of that range is not certain (rounding) and is searched for again
+  // among all the cuts: the result is that of the full search.
   struct CellRange {
     size_t x_lo, x_hi, y_lo, y_hi;  // searched: cuts [lo, hi)
   };
@@ -376,7 +366,9 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
     }
     return i;
   };
-  auto region_in = [&](const Vec2& ray, const CellRange& cells) -> int64_t {
+  // The region a ray hits; its cell searched for among all the cuts, or in
+  // `cells` when given.
+  auto region = [&](const Vec2& ray, const CellRange* cells = nullptr) -> int64_t {
     const Vec3 dir = rot * Vec3(ray.x(), ray.y(), 1.0);
     const double lambda = -origin.z() / dir.z();
     if (!(lambda > 0) || !std::isfinite(lambda)) return kNoHit;
@@ -384,8 +376,9 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
     const double v = (origin.y() + lambda * dir.y()) / unit;
     if (!std::isfinite(u) || !std::isfinite(v)) return kNoHit;
     if (!occluder.empty() && InsideConvexPolygon(occluder, Vec2(u, v))) return kOccluder;
-    return (static_cast<int64_t>(bounded(pattern.xs, cells.x_lo, cells.x_hi, u)) << 32) |
-           static_cast<int64_t>(bounded(pattern.ys, cells.y_lo, cells.y_hi, v));
+    const size_t i = cells ? bounded(pattern.xs, cells->x_lo, cells->x_hi, u) : pattern.CellX(u);
+    const size_t j = cells ? bounded(pattern.ys, cells->y_lo, cells->y_hi, v) : pattern.CellY(v);
+    return (static_cast<int64_t>(i) << 32) | static_cast<int64_t>(j);
   };
   auto colour = [&](int64_t key) -> double {
     if (key == kNoHit) return options.background;
@@ -489,7 +482,7 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
           const Vec2 left = (1 - ab.y()) * r00 + ab.y() * r01;
           const Vec2 right = (1 - ab.y()) * r10 + ab.y() * r11;
           const Vec2 ray = (1 - ab.x()) * left + ab.x() * right;
-          sum += colour(cells ? region_in(ray, range) : region(ray));
+          sum += colour(region(ray, cells ? &range : nullptr));
         }
         row[x] = sum / offsets.size();
       }
