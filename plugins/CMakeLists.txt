@@ -18,6 +18,9 @@ function(rwhe_link_plugins target)
   foreach(p ${RWHE_PLUGIN_TARGETS})
     target_link_libraries(${target} PRIVATE ${p})
   endforeach()
+  # visp.handeye's module, loaded at run time (solvers/visp): built with any
+  # program that can run it (linking the loader's objects does not order it).
+  add_dependencies(${target} rwhe_solvers_visp_module)
 endfunction()
 
 # rwhe::plugins, for programs outside the tree: the same objects in one shared
@@ -27,6 +30,7 @@ endfunction()
 add_library(rwhe_plugins SHARED builtin_plugins.cc)
 add_library(rwhe::plugins ALIAS rwhe_plugins)
 target_link_libraries(rwhe_plugins PUBLIC rwhe::core PRIVATE ${RWHE_PLUGIN_TARGETS})
+add_dependencies(rwhe_plugins rwhe_solvers_visp_module)
 target_sources(rwhe_plugins INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/link_builtin_plugins.cc>
   $<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_DATADIR}/rwhe/link_builtin_plugins.cc>)

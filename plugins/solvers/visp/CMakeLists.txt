@@ -12,5 +12,4 @@ rwhe_warnings(rwhe_solvers_visp_module)
 install(TARGETS rwhe_solvers_visp_module LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/rwhe)
 
 rwhe_add_plugin(rwhe_solvers_visp SOURCES visp_loader.cc LIBS ${CMAKE_DL_LIBS})
-# Whatever links the loader can run visp.handeye: the module is built first.
-add_dependencies(rwhe_solvers_visp rwhe_solvers_visp_module)
+# Whatever links the loader builds the module too (rwhe_link_plugins, rwhe_plugins).
