@@ -2,7 +2,6 @@
 // published tables (Ali et al., Sensors 2019). Skips with a message where
 // ../shared is absent; CI (RWHE_REQUIRE_SHARED=1) insists on it.
 #include <catch2/catch.hpp>
-
 #include <map>
 
 #include "rwhe/pipeline.h"
@@ -27,8 +26,8 @@ const DatasetRun& Run(const std::string& name) {
   run.dataset = LoadDataset(rwhe_test::SharedDataset(name));
   run.data = PrepareProblem(run.dataset, PrepareOptions());
   // Every method, iterative ones seeded along the default chain.
-  for (MethodResult& r : RunMethods(rwhe_test::ProjectSolvers(), run.data.problem,
-                                    run.dataset.ground_truth)) {
+  for (MethodResult& r :
+       RunMethods(rwhe_test::ProjectSolvers(), run.data.problem, run.dataset.ground_truth)) {
     run.results[r.method] = std::move(r);
   }
   return cache.emplace(name, std::move(run)).first->second;
@@ -52,8 +51,10 @@ TEST_CASE("kuka_1: classical methods match Table 2", "[dataset][shared][kuka_1]"
   REQUIRE(run.data.intrinsics.has_value());
   CHECK(run.data.intrinsics->rms_px < 0.2);
   // Table 2 rrmse in each method's own form; ours within 5% or better.
-  const std::map<std::string, double> table2 = {{"opencv.tsai", 2.5386}, {"opencv.horaud", 2.5102},
-                                                {"opencv.park", 2.5091}, {"opencv.shah", 2.4828}};
+  const std::map<std::string, double> table2 = {{"opencv.tsai", 2.5386},
+                                                {"opencv.horaud", 2.5102},
+                                                {"opencv.park", 2.5091},
+                                                {"opencv.shah", 2.4828}};
   for (const auto& [method, paper] : table2) {
     const MethodResult& r = Result(run, method);
     INFO(method << " rrmse " << r.OwnMetrics().rrmse_px << " px, paper " << paper);
@@ -103,8 +104,9 @@ TEST_CASE("CS_synthetic_1: every classical method solves", "[dataset][shared][cs
   if (!rwhe_test::RequireShared("CS_synthetic_1")) return;
   const DatasetRun& run = Run("CS_synthetic_1");
   CHECK(run.data.problem.views.size() + run.data.dropped.size() == 15);
-  for (const std::string method : {"opencv.tsai", "opencv.park", "opencv.horaud", "opencv.andreff",
-                                   "opencv.daniilidis", "opencv.shah", "opencv.li", "visp.handeye"}) {
+  for (const std::string method :
+       {"opencv.tsai", "opencv.park", "opencv.horaud", "opencv.andreff", "opencv.daniilidis",
+        "opencv.shah", "opencv.li", "visp.handeye"}) {
     const MethodResult& r = Result(run, method);
     INFO(method << " e_aR " << r.OwnMetrics().e_aR_deg << " e_at " << r.OwnMetrics().e_at_mm);
     CHECK(r.OwnMetrics().e_aR_deg < 1.0);
@@ -116,7 +118,9 @@ TEST_CASE("kuka_1: reprojection methods reach Table 2's figures", "[dataset][sha
   const DatasetRun& run = Run("kuka_1");
   // rrmse in each method's own form (Table 2: RX 2.3673, rp1 2.4004, RZ 2.4114).
   const std::map<std::string, double> bound = {
-      {"ceres.rx", 2.37}, {"ceres.rp1", 2.41}, {"ceres.rz", 2.42},
+      {"ceres.rx", 2.37},
+      {"ceres.rp1", 2.41},
+      {"ceres.rz", 2.42},
       // rp1k refines K as well and should not overfit: ~2.38 px expected.
       {"ceres.rp1k", 2.40}};
   for (const auto& [method, limit] : bound) {
