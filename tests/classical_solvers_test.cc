@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "../plugins/solvers/rwhe/hand_eye_closed_forms.h"
+#include "hand_eye_direct.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
 #include "test_util.h"
@@ -28,9 +29,12 @@ using namespace rwhe;
 
 namespace {
 
+using rwhe_test::DirectHandEye;
+using rwhe_test::ProblemFromCameraPoses;
 using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
 using rwhe_test::TranslationError;
+using rwhe_test::WithPoseNoise;
 
 const std::vector<std::string> kHandEyeSolvers = {"opencv.tsai",       "opencv.park",
                                                   "opencv.horaud",     "opencv.andreff",
@@ -50,74 +54,6 @@ Rigid SolveToolFromCam(const std::string& name, const Problem& problem) {
   INFO(name << ": " << summary.message);
   REQUIRE(summary.success);
   return estimate.tool_from_cam;
-}
-
-cv::Mat CvRotation(const Rigid& t) {
-  cv::Mat r(3, 3, CV_64F);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r.at<double>(i, j) = t.linear()(i, j);
-  return r;
-}
-cv::Mat CvTranslation(const Rigid& t) {
-  cv::Mat v(3, 1, CV_64F);
-  for (int i = 0; i < 3; ++i) v.at<double>(i) = t.translation()(i);
-  return v;
-}
-
-// cv::calibrateHandEye called directly on the views, without our guards:
-// R_gripper2base = base_from_tool, R_target2cam = cam_from_target, and
-// R_cam2gripper = tool_from_cam.
-Rigid RawOpenCvHandEye(const Problem& problem, cv::HandEyeCalibrationMethod method) {
-  std::vector<cv::Mat> r_gripper2base, t_gripper2base, r_target2cam, t_target2cam;
-  for (const View& v : problem.views) {
-    r_gripper2base.push_back(CvRotation(v.base_from_tool));
-    t_gripper2base.push_back(CvTranslation(v.base_from_tool));
-    r_target2cam.push_back(CvRotation(v.cam_from_target));
-    t_target2cam.push_back(CvTranslation(v.cam_from_target));
-  }
-  cv::Mat r, t;
-  cv::calibrateHandEye(r_gripper2base, t_gripper2base, r_target2cam, t_target2cam, r, t, method);
-  Mat3 rotation;
-  Vec3 translation;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
-    translation(i) = t.at<double>(i);
-  }
-  return MakeRigid(rotation, translation);
-}
-
-// Pose-only problem from camera poses around the target: exact robot poses
-// A_i = Z inv(B_i) inv(X) close the loop A_i X B_i = Z.
-Problem ProblemFromCameraPoses(const std::vector<Rigid>& target_from_cam,
-                               const Rigid& tool_from_cam, const Rigid& base_from_target) {
-  Problem problem;
-  for (size_t i = 0; i < target_from_cam.size(); ++i) {
-    View v;
-    v.name = "pose " + std::to_string(i + 1);
-    v.cam_from_target = target_from_cam[i].inverse();
-    v.base_from_tool = base_from_target * target_from_cam[i] * tool_from_cam.inverse();
-    problem.views.push_back(v);
-  }
-  return problem;
-}
-
-// Perturbs every A_i and B_i by a random rigid motion: rotation about a
-// random axis with N(0, rotation_sigma) per component, translation
-// N(0, translation_sigma) per component.
-Problem WithPoseNoise(Problem problem, double rotation_sigma, double translation_sigma,
-                      uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  auto noise = [&]() {
-    const Vec3 w(gauss(rng), gauss(rng), gauss(rng));
-    const Vec3 t(gauss(rng), gauss(rng), gauss(rng));
-    return MakeRigid(RotationFromAxisAngle(rotation_sigma * w), translation_sigma * t);
-  };
-  for (View& v : problem.views) {
-    v.base_from_tool = v.base_from_tool * noise();
-    v.cam_from_target = noise() * v.cam_from_target;
-  }
-  return problem;
 }
 
 // Captures what is written to file descriptor 1 while `fn` runs.
@@ -249,7 +185,7 @@ TEST_CASE("a 180-degree hand-eye rotation: opencv.tsai notes OpenCV 4.6 defect 1
   REQUIRE(problem.views.size() == 12);
 
   // Measured: raw Tsai is 180 degrees and 0.69 m off; opencv.tsai is it.
-  const Rigid raw = RawOpenCvHandEye(problem, cv::CALIB_HAND_EYE_TSAI);
+  const Rigid raw = DirectHandEye(problem, cv::CALIB_HAND_EYE_TSAI);
   CHECK(RotationError(raw, spec.tool_from_cam) > Rad(90));
   Estimate estimate;
   const SolverSummary summary = RunSolver("opencv.tsai", problem, &estimate);
@@ -276,7 +212,7 @@ TEST_CASE("a 180-degree hand-eye rotation: opencv.tsai notes OpenCV 4.6 defect 1
   // Park 0.052 deg.
   const Problem noisy = WithPoseNoise(problem, Rad(0.05), 1e-4, 7);
   const double raw_noisy =
-      RotationError(RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI), spec.tool_from_cam);
+      RotationError(DirectHandEye(noisy, cv::CALIB_HAND_EYE_TSAI), spec.tool_from_cam);
   const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
   const double tsai = RotationError(SolveToolFromCam("rwhe.tsai", noisy), spec.tool_from_cam);
   INFO("raw " << Deg(raw_noisy) << " deg, rwhe.tsai " << Deg(tsai) << ", park " << Deg(park));
@@ -285,7 +221,7 @@ TEST_CASE("a 180-degree hand-eye rotation: opencv.tsai notes OpenCV 4.6 defect 1
   CHECK(tsai < Rad(0.1));
   CHECK(tsai < 2 * park + 1e-6);
   CHECK(RotationError(SolveToolFromCam("opencv.tsai", noisy),
-                      RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI)) < 1e-9);
+                      DirectHandEye(noisy, cv::CALIB_HAND_EYE_TSAI)) < 1e-9);
 }
 
 // Defect 2: OpenCV's rot2quat takes the quaternion sign from the branch it
@@ -315,7 +251,7 @@ TEST_CASE("motions over 120 degrees: opencv.* note OpenCV 4.6 defect 2, rwhe.* e
        {Case{"tsai", cv::CALIB_HAND_EYE_TSAI}, Case{"horaud", cv::CALIB_HAND_EYE_HORAUD},
         Case{"daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS}}) {
     INFO(c.name);
-    const Rigid raw = RawOpenCvHandEye(problem, c.method);
+    const Rigid raw = DirectHandEye(problem, c.method);
     CHECK(RotationError(raw, spec.tool_from_cam) > Rad(60));
     Estimate estimate;
     const SolverSummary summary = RunSolver("opencv." + c.name, problem, &estimate);
@@ -377,10 +313,10 @@ TEST_CASE("Tsai on tiny-rotation motions with noise", "[solver]") {
     }
     const Problem exact = ProblemFromCameraPoses(target_from_cam, tool_from_cam, base_from_target);
     // Noise-free, raw Tsai is exact: noise is the trigger.
-    CHECK(RotationError(RawOpenCvHandEye(exact, cv::CALIB_HAND_EYE_TSAI), tool_from_cam) < 1e-6);
+    CHECK(RotationError(DirectHandEye(exact, cv::CALIB_HAND_EYE_TSAI), tool_from_cam) < 1e-6);
 
     const Problem noisy = WithPoseNoise(exact, Rad(0.02), 1e-4, 100 + seed);
-    const Rigid raw = RawOpenCvHandEye(noisy, cv::CALIB_HAND_EYE_TSAI);
+    const Rigid raw = DirectHandEye(noisy, cv::CALIB_HAND_EYE_TSAI);
     Estimate estimate;
     const SolverSummary cv_summary = RunSolver("opencv.tsai", noisy, &estimate);
     INFO(cv_summary.message);
@@ -435,7 +371,7 @@ TEST_CASE("opencv.* hand-eye methods are OpenCV's own results", "[solver]") {
       const SolverSummary summary = RunSolver(c.name, noisy, &estimate);
       INFO(c.name << " seed " << seed << ": " << summary.message);
       REQUIRE(summary.success);
-      const Rigid raw = RawOpenCvHandEye(noisy, c.method);
+      const Rigid raw = DirectHandEye(noisy, c.method);
       CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-12);
       CHECK(TranslationError(estimate.tool_from_cam, raw) < 1e-12);
       CHECK(summary.message.find("defect") == std::string::npos);

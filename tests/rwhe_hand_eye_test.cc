@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../plugins/solvers/rwhe/hand_eye_closed_forms.h"
+#include "hand_eye_direct.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
@@ -23,9 +24,15 @@ using namespace rwhe;
 
 namespace {
 
+using rwhe_test::CvRotation;
+using rwhe_test::CvTranslation;
+using rwhe_test::DirectHandEye;
+using rwhe_test::ProblemFromCameraPoses;
+using rwhe_test::RigidFromCv;
 using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
 using rwhe_test::TranslationError;
+using rwhe_test::WithPoseNoise;
 
 struct CvMethod {
   std::string name;
@@ -36,42 +43,6 @@ const std::vector<CvMethod> kHandEye = {{"opencv.tsai", cv::CALIB_HAND_EYE_TSAI}
                                         {"opencv.horaud", cv::CALIB_HAND_EYE_HORAUD},
                                         {"opencv.andreff", cv::CALIB_HAND_EYE_ANDREFF},
                                         {"opencv.daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS}};
-
-cv::Mat CvRotation(const Rigid& t) {
-  cv::Mat r(3, 3, CV_64F);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r.at<double>(i, j) = t.linear()(i, j);
-  return r;
-}
-cv::Mat CvTranslation(const Rigid& t) {
-  cv::Mat v(3, 1, CV_64F);
-  for (int i = 0; i < 3; ++i) v.at<double>(i) = t.translation()(i);
-  return v;
-}
-Rigid FromCv(const cv::Mat& r, const cv::Mat& t) {
-  Mat3 rotation;
-  Vec3 translation;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rotation(i, j) = r.at<double>(i, j);
-    translation(i) = t.at<double>(i);
-  }
-  return MakeRigid(rotation, translation);
-}
-
-// cv::calibrateHandEye called directly: R_gripper2base = base_from_tool,
-// R_target2cam = cam_from_target, R_cam2gripper = tool_from_cam.
-Rigid DirectHandEye(const Problem& problem, cv::HandEyeCalibrationMethod method) {
-  std::vector<cv::Mat> r_g2b, t_g2b, r_t2c, t_t2c;
-  for (const View& v : problem.views) {
-    r_g2b.push_back(CvRotation(v.base_from_tool));
-    t_g2b.push_back(CvTranslation(v.base_from_tool));
-    r_t2c.push_back(CvRotation(v.cam_from_target));
-    t_t2c.push_back(CvTranslation(v.cam_from_target));
-  }
-  cv::Mat r, t;
-  cv::calibrateHandEye(r_g2b, t_g2b, r_t2c, t_t2c, r, t, method);
-  return FromCv(r, t);
-}
 
 // cv::calibrateRobotWorldHandEye called directly: R_world2cam =
 // cam_from_target, R_base2gripper = tool_from_base; out R_base2world =
@@ -88,8 +59,8 @@ void DirectRobotWorld(const Problem& problem, cv::RobotWorldHandEyeCalibrationMe
   }
   cv::Mat r_b2w, t_b2w, r_g2c, t_g2c;
   cv::calibrateRobotWorldHandEye(r_w2c, t_w2c, r_b2g, t_b2g, r_b2w, t_b2w, r_g2c, t_g2c, method);
-  *tool_from_cam = FromCv(r_g2c, t_g2c).inverse();
-  *base_from_target = FromCv(r_b2w, t_b2w).inverse();
+  *tool_from_cam = RigidFromCv(r_g2c, t_g2c).inverse();
+  *base_from_target = RigidFromCv(r_b2w, t_b2w).inverse();
 }
 
 Estimate Solve(const std::string& name, const Problem& problem, SolverSummary* summary) {
@@ -160,22 +131,6 @@ Rigid CheckRwheIsOpenCv(const Problem& problem, double tol) {
   return Solve("rwhe.tsai", problem, &summary).tool_from_cam;
 }
 
-Problem WithPoseNoise(Problem problem, double rotation_sigma, double translation_sigma,
-                      uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  auto noise = [&]() {
-    const Vec3 w(gauss(rng), gauss(rng), gauss(rng));
-    const Vec3 t(gauss(rng), gauss(rng), gauss(rng));
-    return MakeRigid(RotationFromAxisAngle(rotation_sigma * w), translation_sigma * t);
-  };
-  for (View& v : problem.views) {
-    v.base_from_tool = v.base_from_tool * noise();
-    v.cam_from_target = noise() * v.cam_from_target;
-  }
-  return problem;
-}
-
 // Seven camera orientations, the board's normal and six turns of 40 degrees
 // about +-x, +-y, +-z of it: every pair of views turns between 40 and 80
 // degrees, inside the Tsai filter's 17.3..116.4, so rwhe.tsai keeps all.
@@ -188,18 +143,13 @@ Problem WideMotionProblem(uint64_t seed, const Rigid& tool_from_cam) {
   for (int axis = 0; axis < 3; ++axis) {
     for (const double sign : {1.0, -1.0}) turns.push_back(sign * Rad(40) * Vec3::Unit(axis));
   }
-  Problem problem;
-  for (size_t i = 0; i < turns.size(); ++i) {
-    const Rigid target_from_cam =
-        MakeRigid(facing * RotationFromAxisAngle(turns[i]),
-                  Vec3(0.1 * uni(rng), 0.1 * uni(rng), -0.6 + 0.1 * uni(rng)));
-    View v;
-    v.name = "pose " + std::to_string(i + 1);
-    v.cam_from_target = target_from_cam.inverse();
-    v.base_from_tool = base_from_target * target_from_cam * tool_from_cam.inverse();
-    problem.views.push_back(v);
+  std::vector<Rigid> target_from_cam;
+  for (const Vec3& turn : turns) {
+    target_from_cam.push_back(
+        MakeRigid(facing * RotationFromAxisAngle(turn),
+                  Vec3(0.1 * uni(rng), 0.1 * uni(rng), -0.6 + 0.1 * uni(rng))));
   }
-  return problem;
+  return ProblemFromCameraPoses(target_from_cam, tool_from_cam, base_from_target);
 }
 
 }  // namespace
