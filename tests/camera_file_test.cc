@@ -275,6 +275,17 @@ TEST_CASE("camera file errors name the file and the field", "[camera]") {
   WriteText(dir + "/broken.xml", "<root><camera><name>x</camera>");
   CHECK_INPUT_ERROR(ReadCameraFile(dir + "/broken.xml"), "broken.xml", "not well-formed XML");
 
+  // OpenCV 4.6's parser never returns on these (a fuzz finding): refused first.
+  WriteText(dir + "/dedent.yaml", "%YAML:1.0\n s:1\ntav-\n ");
+  CHECK_INPUT_ERROR(ReadCameraFile(dir + "/dedent.yaml"), "dedent.yaml", "line 3",
+                    "indented less than line 2");
+  WriteText(dir + "/after_end.yaml", "%YAML:1.0\n---\ncamera_matrix: 1\n...\n-\n");
+  CHECK_INPUT_ERROR(ReadCameraFile(dir + "/after_end.yaml"), "after_end.yaml", "line 5",
+                    "after the end of the document ('...' on line 4)");
+  WriteText(dir + "/two_docs.yaml", "%YAML:1.0\n---\ncamera_matrix: 1\n---\nx: 1\n");
+  CHECK_INPUT_ERROR(ReadCameraFile(dir + "/two_docs.yaml"), "two_docs.yaml", "line 4",
+                    "second YAML document");
+
   SECTION("3x2 camera_matrix") {
     WriteOpenCvSample(dir + "/k32.yaml", cv::Mat::ones(3, 2, CV_64F) * 500, dist5, kW, kH);
     CHECK_INPUT_ERROR(ReadCameraFile(dir + "/k32.yaml"), "k32.yaml", "field 'camera_matrix'", "3x3",

@@ -243,7 +243,47 @@ KnownCamera ReadOpenCv(const Reader& rd, const std::string& text) {
   }
 }
 
+// OpenCV 4.6's YAML parser loops forever once its first document has ended
+// and what follows starts with '-' but not "---" (a fuzz finding): text after a
+// '...' line, or a line indented less than the top-level keys, which ends the
+// document early. A camera file is one document whose top-level keys line up;
+// the rest is refused here, by line, before FileStorage sees it.
+void CheckOneYamlDocument(const Reader& rd, const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  int number = 0, first = 0, end = 0;
+  size_t indent = std::string::npos;
+  while (std::getline(in, line)) {
+    ++number;
+    const size_t b = line.find_first_not_of(' ');
+    if (b == std::string::npos || line[b] == '#' || line[b] == '\r') continue;
+    const std::string at = "line " + std::to_string(number) + ": ";
+    if (indent == std::string::npos) {
+      if (line[b] == '%' || line.compare(b, 3, "---") == 0) continue;  // directive, start
+      indent = b;
+      first = number;
+      continue;
+    }
+    if (end != 0) {
+      rd.FailFile(at + "text after the end of the document ('...' on line " + std::to_string(end) +
+                  "); a camera file holds one YAML document");
+    }
+    if (line.compare(b, 3, "...") == 0) {
+      end = number;
+    } else if (line.compare(b, 3, "---") == 0) {
+      rd.FailFile(at + "a second YAML document ('---'); a camera file holds one");
+    } else if (b < indent) {
+      rd.FailFile(at + "indented less than line " + std::to_string(first) +
+                  ", where the top-level keys begin; indent every top-level key alike");
+    }
+  }
+}
+
 KnownCamera ReadOpenCvStorage(const Reader& rd, const std::string& text) {
+  const size_t start = text.find_first_not_of(" \t\r\n");
+  if (start != std::string::npos && text[start] != '<' && text[start] != '{') {
+    CheckOneYamlDocument(rd, text);
+  }
   const Fields f{"camera_matrix",           "camera_matrix", "camera_matrix",
                  "distortion_coefficients", "image_width",   "image_height"};
   KnownCamera kc;
