@@ -48,6 +48,22 @@ target_compile_definitions(rwhe_tests PRIVATE
   RWHE_DETECT="$<TARGET_FILE:detect>"
   RWHE_STUDY="$<TARGET_FILE:study>")
 
+# ROS files (tests/ros): calibrate --ros/--ros2 loaded by loaders written
+# from easy_handeye's and easy_handeye2's own code, and check_urdf on a
+# camera_link description. Debian's python3 (numpy, yaml, pytest); not the
+# module, so it runs in every build.
+set(rwhe_ros_python /usr/bin/python3)
+if(DEFINED Python3_EXECUTABLE)
+  set(rwhe_ros_python ${Python3_EXECUTABLE})
+endif()
+add_test(NAME "ros: easy_handeye and easy_handeye2 load calibrate's files; camera_link stays a tree"
+  COMMAND ${rwhe_ros_python} -m pytest -q -p no:cacheprovider
+          --basetemp=${CMAKE_CURRENT_BINARY_DIR}/ros_tmp ${CMAKE_CURRENT_SOURCE_DIR}/ros/test_ros_files.py)
+set_tests_properties("ros: easy_handeye and easy_handeye2 load calibrate's files; camera_link stays a tree"
+  PROPERTIES ENVIRONMENT
+  "RWHE_CALIBRATE=$<TARGET_FILE:calibrate>;RWHE_DATASETS=${PROJECT_SOURCE_DIR}/datasets;PYTHONDONTWRITEBYTECODE=1;PYTHONNOUSERSITE=1"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
 # An outside project against an installed rwhe (tests/consumer): installs
 # this build into a scratch prefix in the build tree, builds the consumer
 # with find_package(rwhe) and runs it and the installed calibrate.

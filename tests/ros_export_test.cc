@@ -54,12 +54,18 @@ TEST_CASE("easy_handeye YAML reads back to X and Z with the frames named", "[ros
   for (const rwhe::Setup setup : {rwhe::Setup::kEyeInHand, rwhe::Setup::kEyeToHand}) {
     const bool in_hand = setup == rwhe::Setup::kEyeInHand;
     INFO(rwhe::SetupName(setup));
-    const YAML::Node doc = YAML::Load(rwhe::EasyHandeyeYaml(x, &z, setup, frames, "ceres.rp1"));
-    CHECK(doc["eye_on_hand"].as<bool>() == in_hand);
-    CHECK(doc["robot_base_frame"].as<std::string>() == "world");
-    CHECK(doc["robot_effector_frame"].as<std::string>() == "flange");
-    CHECK(doc["tracking_base_frame"].as<std::string>() == "cam0");
-    CHECK(doc["tracking_marker_frame"].as<std::string>() == "calib_target");
+    const YAML::Node doc =
+        YAML::Load(rwhe::EasyHandeyeYaml(x, &z, setup, frames, "ceres.rp1", "my_calib"));
+    // easy_handeye's layout since v0.3.0: the frames under parameters:
+    // (tests/ros loads it as easy_handeye does).
+    const YAML::Node p = doc["parameters"];
+    CHECK(p["namespace"].as<std::string>() == "/my_calib/");
+    CHECK(p["eye_on_hand"].as<bool>() == in_hand);
+    CHECK(p["robot_base_frame"].as<std::string>() == "world");
+    CHECK(p["robot_effector_frame"].as<std::string>() == "flange");
+    CHECK(p["tracking_base_frame"].as<std::string>() == "cam0");
+    CHECK(p["tracking_marker_frame"].as<std::string>() == "calib_target");
+    CHECK(p.size() == 8);  // HandeyeCalibrationParameters' keywords, no more
     CHECK(Gap(FromYaml(doc["transformation"]), x) < 1e-15);
     const YAML::Node own = doc["rwhe"];
     CHECK(own["method"].as<std::string>() == "ceres.rp1");
@@ -106,6 +112,35 @@ TEST_CASE("static_transform_publisher and URDF lines rebuild the transform", "[r
   CHECK_THAT(lines, Catch::Contains("R = Rz(yaw) Ry(pitch) Rx(roll)"));
 }
 
+TEST_CASE("REP 103: camera_link and its optical frame; the camera frame named", "[ros]") {
+  // Optical z (forward) is the link's x, optical x (right) its -y, optical y
+  // (down) its -z.
+  rwhe::Mat3 expected;
+  expected << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  CHECK((rwhe::Rep103LinkFromOptical().linear() - expected).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK(rwhe::Rep103LinkFromOptical().translation().norm() == 0);
+
+  rwhe::RosFrames frames = rwhe::ParseRosFrames("cam=camera_color_optical_frame");
+  CHECK(rwhe::SetCameraFrame(&frames, "", false).empty());
+  CHECK_FALSE(frames.camera_is_link);
+  frames = rwhe::ParseRosFrames("cam=camera_link");
+  CHECK_THROWS_WITH(rwhe::SetCameraFrame(&frames, "", false),
+                    Catch::Contains("--frames cam=camera_link") &&
+                        Catch::Contains("--camera-link-from-optical") &&
+                        Catch::Contains("--camera-frame-is-optical"));
+  const std::vector<std::string> notes = rwhe::SetCameraFrame(&frames, "rep103", false);
+  REQUIRE(notes.size() == 1);
+  CHECK_THAT(notes[0], Catch::Contains("REP 103"));
+  const Rigid x = SomeTransform();
+  const rwhe::RosTransform t = rwhe::HandEyeTransform(x, rwhe::Setup::kEyeInHand, frames);
+  CHECK(t.child == "camera_link");
+  CHECK(Gap(t.parent_from_child * rwhe::Rep103LinkFromOptical(), x) < 1e-15);
+  frames = rwhe::ParseRosFrames("cam=cam0");
+  CHECK(rwhe::SetCameraFrame(&frames, "", true).empty());
+  CHECK_THROWS_WITH(rwhe::SetCameraFrame(&frames, "0,0,0,0,0,0,2", false),
+                    Catch::Contains("x,y,z,qx,qy,qz,qw"));
+}
+
 TEST_CASE("ROS frames: a wrong --frames is named", "[ros][errors]") {
   CHECK_THROWS_WITH(rwhe::ParseRosFrames("camera=cam0"),
                     Catch::Contains("--frames: unknown frame 'camera'"));
@@ -136,7 +171,7 @@ TEST_CASE("calibrate --ros writes the chosen method's X, read back to 1e-9", "[r
   const std::string ros = (dir / "handeye.yaml").string(), js = (dir / "out.json").string();
   const std::string base =
       "--dataset " + manifest + " --quiet --no-holdout --methods opencv.park,ceres.xc2 ";
-  const std::string common = base + "--frames base=world,tool=flange,cam=cam0 ";
+  const std::string common = base + "--frames base=world,tool=flange,cam=cam0_optical ";
   const rwhe_test::ToolRun run =
       rwhe_test::RunTool(RWHE_CALIBRATE, common + "--ros " + ros + " --json " + js);
   INFO(run.err);
@@ -151,14 +186,14 @@ TEST_CASE("calibrate --ros writes the chosen method's X, read back to 1e-9", "[r
   }
   const YAML::Node doc = YAML::LoadFile(ros);
   CHECK(doc["rwhe"]["method"].as<std::string>() == recommended);
-  CHECK(doc["eye_on_hand"].as<bool>());
-  CHECK(doc["robot_effector_frame"].as<std::string>() == "flange");
+  CHECK(doc["parameters"]["eye_on_hand"].as<bool>());
+  CHECK(doc["parameters"]["robot_effector_frame"].as<std::string>() == "flange");
   CHECK((FromYaml(doc["transformation"]).matrix() - m).cwiseAbs().maxCoeff() < 1e-9);
   CHECK((FromYaml(doc["transformation"]).matrix() - spec.tool_from_cam.matrix())
             .cwiseAbs()
             .maxCoeff() < 1e-6);
   CHECK_THAT(run.out, Catch::Contains("rosrun tf2_ros static_transform_publisher"));
-  CHECK_THAT(run.out, Catch::Contains("flange cam0\n"));
+  CHECK_THAT(run.out, Catch::Contains("flange cam0_optical\n"));
   CHECK_THAT(run.out, Catch::Contains("world calib_target\n"));  // Z: base_from_target
 
   // --method chooses another; its name is in the file.
@@ -181,6 +216,8 @@ TEST_CASE("calibrate --ros writes the chosen method's X, read back to 1e-9", "[r
   refused("--ros " + ros + " --frames base=/world", "tf2 frame ids cannot start with a '/'");
   refused("--ros " + ros + " --frames tool=link,cam=link", "both 'link'");
   refused("--frames tool=flange", "--frames names the frames of the --ros file: give --ros");
+  refused("--ros " + ros + " --frames cam=cam0", "does not say optical");
+  refused("--ros " + (dir / "hand-eye.yaml").string(), "a calibration name is a ROS name");
   refused("--ros " + ros + " --json " + ros, "is the --json file");
   refused("--ros " + manifest, "it would be overwritten");
   fs::remove_all(dir);

@@ -2,7 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -43,7 +46,118 @@ void EmitTransformation(YAML::Emitter& out, const Rigid& t) {
   out << YAML::EndMap;
 }
 
+void EmitTranslationRotation(YAML::Emitter& out, const Rigid& t) {
+  const Eigen::Quaterniond q = CanonicalQuaternion(t.linear());
+  const Vec3 p = t.translation();
+  out << YAML::Key << "translation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "x" << YAML::Value << p.x();
+  out << YAML::Key << "y" << YAML::Value << p.y();
+  out << YAML::Key << "z" << YAML::Value << p.z();
+  out << YAML::EndMap;
+  out << YAML::Key << "rotation" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "x" << YAML::Value << q.x();
+  out << YAML::Key << "y" << YAML::Value << q.y();
+  out << YAML::Key << "z" << YAML::Value << q.z();
+  out << YAML::Key << "w" << YAML::Value << q.w();
+  out << YAML::EndMap;
+}
+
+// What the transformation is, for the files' first comment.
+std::string TransformComment(const RosFrames& frames, const char* parent_key,
+                             const char* child_key) {
+  std::string s = std::string("the ") + parent_key + " -> " + child_key +
+                  " transform (parent -> child, parent_from_child), metres, unit quaternion "
+                  "(w >= 0). ";
+  if (frames.camera_is_link) {
+    s += std::string(child_key) + " '" + frames.camera +
+         "' is the camera's body frame (x forward, z up): rwhe's optical X times "
+         "inverse(link_from_optical)";
+  } else {
+    s += std::string(child_key) +
+         " is the camera's optical frame (z along the optical axis, x right, y down), not the "
+         "driver's camera_link";
+  }
+  return s;
+}
+
 }  // namespace
+
+Rigid Rep103LinkFromOptical() {
+  return MakeRigid(RotationFromYawPitchRoll(Vec3(-M_PI / 2, 0, -M_PI / 2)), Vec3::Zero());
+}
+
+std::vector<std::string> SetCameraFrame(RosFrames* frames, const std::string& from_optical,
+                                        bool is_optical) {
+  const std::string& cam = frames->camera;
+  if (!from_optical.empty() && is_optical) {
+    throw InputError(
+        "--camera-link-from-optical and --camera-frame-is-optical contradict each other: the "
+        "camera frame '" +
+        cam + "' is either the optical frame or the body frame");
+  }
+  if (from_optical.empty()) {
+    if (is_optical || cam.find("optical") != std::string::npos) return {};
+    throw InputError(
+        "--frames cam=" + cam +
+        ": rwhe's X ends in the camera's optical frame (z along the optical axis, x right, y "
+        "down; REP 103 names it *_optical_frame), and '" +
+        cam +
+        "' does not say optical: a camera_link is a body frame (x forward, z up), 90 deg "
+        "off. Name the driver's optical frame (e.g. cam=camera_color_optical_frame), or add "
+        "--camera-link-from-optical to publish X to '" +
+        cam + "' (REP 103), or --camera-frame-is-optical if '" + cam + "' is an optical frame");
+  }
+  frames->camera_is_link = true;
+  if (from_optical == "rep103") {
+    frames->link_from_optical = Rep103LinkFromOptical();
+    return {
+        "camera frame '" + cam +
+        "' is a body frame: X is published to it by REP 103 (optical = link turned by rpy(-pi/2, "
+        "0, -pi/2), same origin); if the driver puts its optical frame off the link (tf2_echo " +
+        cam +
+        " OPTICAL shows a translation), give that transform: --camera-link-from-optical "
+        "x,y,z,qx,qy,qz,qw"};
+  }
+  std::vector<double> v;
+  std::stringstream in(from_optical);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const char* begin = item.c_str();
+    char* end = nullptr;
+    const double d = std::strtod(begin, &end);
+    if (item.empty() || end == begin || *end != '\0' || !std::isfinite(d)) {
+      v.clear();
+      break;
+    }
+    v.push_back(d);
+  }
+  const Eigen::Quaterniond q =
+      v.size() == 7 ? Eigen::Quaterniond(v[6], v[3], v[4], v[5]) : Eigen::Quaterniond(0, 0, 0, 0);
+  if (v.size() != 7 || std::abs(q.norm() - 1.0) > 1e-6) {
+    throw InputError("--camera-link-from-optical '" + from_optical +
+                     "': expected 'rep103' or x,y,z,qx,qy,qz,qw (metres and a unit quaternion, "
+                     "as tf2_echo LINK OPTICAL prints link_from_optical)");
+  }
+  frames->link_from_optical = MakeRigid(q.normalized(), Vec3(v[0], v[1], v[2]));
+  return {"camera frame '" + cam + "' is a body frame: X is published to it through the given " +
+          "link_from_optical"};
+}
+
+std::string RosCalibrationName(const std::string& option, const std::string& path) {
+  const std::string name = std::filesystem::path(path).stem().string();
+  bool ok = !name.empty() && !(name[0] >= '0' && name[0] <= '9');
+  for (const char c : name) {
+    ok = ok &&
+         ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_');
+  }
+  if (!ok) {
+    throw InputError(option + " " + path +
+                     ": easy_handeye names the calibration after the file ('" + name +
+                     "'), and a calibration name is a ROS name: letters, digits and '_', not "
+                     "starting with a digit; rename the file");
+  }
+  return name;
+}
 
 RosFrames ParseRosFrames(const std::string& spec) {
   RosFrames frames;
@@ -104,7 +218,9 @@ RosFrames ParseRosFrames(const std::string& spec) {
 }
 
 RosTransform HandEyeTransform(const Rigid& hand_eye, Setup setup, const RosFrames& frames) {
-  return {setup == Setup::kEyeInHand ? frames.tool : frames.base, frames.camera, hand_eye};
+  const Rigid published =
+      frames.camera_is_link ? Rigid(hand_eye * frames.link_from_optical.inverse()) : hand_eye;
+  return {setup == Setup::kEyeInHand ? frames.tool : frames.base, frames.camera, published};
 }
 
 RosTransform RobotWorldTransform(const Rigid& robot_world, Setup setup, const RosFrames& frames) {
@@ -112,33 +228,42 @@ RosTransform RobotWorldTransform(const Rigid& robot_world, Setup setup, const Ro
 }
 
 std::string EasyHandeyeYaml(const Rigid& hand_eye, const Rigid* robot_world, Setup setup,
-                            const RosFrames& frames, const std::string& method) {
+                            const RosFrames& frames, const std::string& method,
+                            const std::string& name) {
   const bool in_hand = setup == Setup::kEyeInHand;
+  const RosTransform x = HandEyeTransform(hand_eye, setup, frames);
   YAML::Emitter out;
   out.SetDoublePrecision(17);
-  out << YAML::Comment(
-      "easy_handeye calibration by rwhe. transformation: the " +
-      std::string(in_hand ? "robot_effector_frame" : "robot_base_frame") +
-      " -> tracking_base_frame transform (parent -> child, parent_from_child), metres, unit "
-      "quaternion (qw >= 0). tracking_base_frame is the camera's optical frame (z along the "
-      "optical axis, x right, y down), not the driver's camera_link");
+  out << YAML::Comment("easy_handeye calibration by rwhe (" + method + "). transformation: " +
+                       TransformComment(frames,
+                                        in_hand ? "robot_effector_frame" : "robot_base_frame",
+                                        "tracking_base_frame"));
   out << YAML::BeginMap;
+  out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "namespace" << YAML::Value << "/" + name + "/";
+  out << YAML::Key << "move_group_namespace" << YAML::Value << "/";
+  out << YAML::Key << "move_group" << YAML::Value << "manipulator";
   out << YAML::Key << "eye_on_hand" << YAML::Value << in_hand;
   out << YAML::Key << "robot_base_frame" << YAML::Value << frames.base;
   out << YAML::Key << "robot_effector_frame" << YAML::Value << frames.tool;
   out << YAML::Key << "tracking_base_frame" << YAML::Value << frames.camera;
   out << YAML::Key << "tracking_marker_frame" << YAML::Value << frames.target;
-  EmitTransformation(out, hand_eye);
+  out << YAML::EndMap;
+  EmitTransformation(out, x.parent_from_child);
   out << YAML::Key << "rwhe" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "method" << YAML::Value << method;
   out << YAML::Key << "setup" << YAML::Value << SetupName(setup);
-  const RosTransform x = HandEyeTransform(hand_eye, setup, frames);
   out << YAML::Key << "hand_eye" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << HandEyeName(setup);
   out << YAML::Key << "parent" << YAML::Value << x.parent;
   out << YAML::Key << "child" << YAML::Value << x.child;
-  EmitTransformation(out, hand_eye);
+  EmitTransformation(out, x.parent_from_child);
   out << YAML::EndMap;
+  if (frames.camera_is_link) {
+    out << YAML::Key << "link_from_optical" << YAML::Value << YAML::BeginMap;
+    EmitTransformation(out, frames.link_from_optical);
+    out << YAML::EndMap;
+  }
   if (robot_world) {
     const RosTransform z = RobotWorldTransform(*robot_world, setup, frames);
     out << YAML::Key << "robot_world" << YAML::Value << YAML::BeginMap;
@@ -148,6 +273,39 @@ std::string EasyHandeyeYaml(const Rigid& hand_eye, const Rigid* robot_world, Set
     EmitTransformation(out, *robot_world);
     out << YAML::EndMap;
   }
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string EasyHandeye2Calib(const Rigid& hand_eye, Setup setup, const RosFrames& frames,
+                              const std::string& method, const std::string& name) {
+  const bool in_hand = setup == Setup::kEyeInHand;
+  const RosTransform x = HandEyeTransform(hand_eye, setup, frames);
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("easy_handeye2 calibration by rwhe (" + method + ", " +
+                       std::string(HandEyeName(setup)) + "). transform: " +
+                       TransformComment(frames,
+                                        in_hand ? "robot_effector_frame" : "robot_base_frame",
+                                        "tracking_base_frame") +
+                       ". easy_handeye2 loads ~/.ros2/easy_handeye2/calibrations/" + name +
+                       ".calib (ros2 launch easy_handeye2 publish.launch.py name:=" + name + ")");
+  out << YAML::BeginMap;
+  out << YAML::Key << "parameters" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << name;
+  out << YAML::Key << "calibration_type" << YAML::Value
+      << (in_hand ? "eye_in_hand" : "eye_on_base");
+  out << YAML::Key << "robot_base_frame" << YAML::Value << frames.base;
+  out << YAML::Key << "robot_effector_frame" << YAML::Value << frames.tool;
+  out << YAML::Key << "tracking_base_frame" << YAML::Value << frames.camera;
+  out << YAML::Key << "tracking_marker_frame" << YAML::Value << frames.target;
+  out << YAML::Key << "freehand_robot_movement" << YAML::Value << false;
+  out << YAML::Key << "move_group_namespace" << YAML::Value << "/";
+  out << YAML::Key << "move_group" << YAML::Value << "manipulator";
+  out << YAML::EndMap;
+  out << YAML::Key << "transform" << YAML::Value << YAML::BeginMap;
+  EmitTranslationRotation(out, x.parent_from_child);
   out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

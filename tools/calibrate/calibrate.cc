@@ -51,7 +51,8 @@ int Run(int argc, char** argv) {
   bool fit_board_scale = false;
   int folds = 10;
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::string ros_path, frames_spec, export_method, report_dir;
+  std::string ros_path, ros2_path, frames_spec, export_method, report_dir, link_from_optical;
+  bool camera_is_optical = false;
   app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
   app.add_option("--intrinsics", intrinsics,
                  "known camera (OpenCV YAML/XML, ROS camera_info YAML or ViSP XML): Zhang "
@@ -112,11 +113,23 @@ int Run(int argc, char** argv) {
   app.add_option("--ros", ros_path,
                  "write the result as easy_handeye's calibration YAML to this file and print the "
                  "static_transform_publisher commands (ROS 1, ROS 2) and a URDF joint");
+  app.add_option("--ros2", ros2_path,
+                 "write the result as easy_handeye2's NAME.calib to this file (ROS 2; copy it to "
+                 "~/.ros2/easy_handeye2/calibrations/, where easy_handeye2 loads it) and print "
+                 "the same commands");
   app.add_option(
       "--frames", frames_spec,
-      "ROS frame names for --ros, e.g. base=base_link,tool=tool0,cam=camera_optical_frame,"
-      "target=calib_target (the defaults); cam is the camera's optical frame (z along the "
-      "optical axis, x right, y down), not a driver's camera_link");
+      "ROS frame names for --ros/--ros2, e.g. base=base_link,tool=tool0,"
+      "cam=camera_optical_frame,target=calib_target (the defaults); cam is the camera's "
+      "optical frame (z along the optical axis, x right, y down): a name without 'optical' is "
+      "refused unless --camera-link-from-optical or --camera-frame-is-optical says what it is");
+  app.add_option("--camera-link-from-optical", link_from_optical,
+                 "the --frames cam= frame is the camera's body frame (camera_link, x forward, z "
+                 "up): publish X to it through link_from_optical, 'rep103' (REP 103: the optical "
+                 "frame turned by rpy(-pi/2, 0, -pi/2), same origin) or x,y,z,qx,qy,qz,qw as "
+                 "tf2_echo LINK OPTICAL prints it");
+  app.add_flag("--camera-frame-is-optical", camera_is_optical,
+               "the --frames cam= frame is an optical frame although its name does not say so");
   app.add_option("--report", report_dir,
                  "write DIR/report.html: one self-contained page (images inline) with the "
                  "methods, the recommendation, per-view residuals, each view's corners and "
@@ -149,6 +162,7 @@ int Run(int argc, char** argv) {
   // goes, a device, /proc; detection and solving may take minutes.
   rwhe::CheckOutputPath("--json", json_path);
   rwhe::CheckOutputPath("--ros", ros_path);
+  rwhe::CheckOutputPath("--ros2", ros2_path);
   rwhe::CheckOutputPath("--report", report_dir, rwhe::OutputKind::kFolder, "report.html");
   std::vector<std::string> methods = rwhe_tools::ExpandMethods(methods_arg);
   if (detector != "auto" && !rwhe::DetectorRegistry().Has(detector)) {
@@ -167,17 +181,36 @@ int Run(int argc, char** argv) {
   inputs.emplace_back("--json file", json_path);  // the outputs must differ too
   rwhe::CheckOutputIsNotInput("--ros", ros_path, inputs);
   inputs.emplace_back("--ros file", ros_path);
+  rwhe::CheckOutputIsNotInput("--ros2", ros2_path, inputs);
+  inputs.emplace_back("--ros2 file", ros2_path);
   const std::string report_path =
       report_dir.empty() ? "" : (std::filesystem::path(report_dir) / "report.html").string();
   rwhe::CheckOutputIsNotInput("--report", report_path, inputs);
   // Refused rather than ignored, as --method is: frames typed for a file that
   // is not written mean the user thinks they went somewhere.
-  if (!frames_spec.empty() && ros_path.empty()) {
-    throw rwhe::InputError("--frames names the frames of the --ros file: give --ros FILE.yaml");
+  const bool ros = !ros_path.empty() || !ros2_path.empty();
+  if (!ros && (!frames_spec.empty() || !link_from_optical.empty() || camera_is_optical)) {
+    throw rwhe::InputError(std::string(!frames_spec.empty() ? "--frames"
+                                       : camera_is_optical  ? "--camera-frame-is-optical"
+                                                            : "--camera-link-from-optical") +
+                           " names the frames of the --ros file: give --ros FILE.yaml (or "
+                           "--ros2 NAME.calib)");
   }
-  const rwhe::RosFrames frames = rwhe::ParseRosFrames(frames_spec);
+  if (!ros2_path.empty() && std::filesystem::path(ros2_path).extension() != ".calib") {
+    throw rwhe::InputError("--ros2 " + ros2_path +
+                           ": easy_handeye2 loads only NAME.calib files "
+                           "(~/.ros2/easy_handeye2/calibrations/NAME.calib): give a .calib file");
+  }
+  if (!ros_path.empty()) rwhe::RosCalibrationName("--ros", ros_path);
+  if (!ros2_path.empty()) rwhe::RosCalibrationName("--ros2", ros2_path);
+  rwhe::RosFrames frames = rwhe::ParseRosFrames(frames_spec);
+  const std::vector<std::string> frame_notes =
+      ros ? rwhe::SetCameraFrame(&frames, link_from_optical, camera_is_optical)
+          : std::vector<std::string>();
+  for (const std::string& note : frame_notes)
+    std::fprintf(stderr, "calibrate: warning: %s\n", note.c_str());
   if (!export_method.empty()) {
-    if (ros_path.empty()) throw rwhe::InputError("--method chooses what --ros exports: give --ros");
+    if (!ros) throw rwhe::InputError("--method chooses what --ros exports: give --ros");
     if (std::find(methods.begin(), methods.end(), export_method) == methods.end()) {
       throw rwhe::InputError("--method " + export_method +
                              " is not among the methods run (--methods): add it there");
@@ -239,8 +272,8 @@ int Run(int argc, char** argv) {
   std::printf("\n");
   for (const std::string& line : rwhe::PoseAdviceLines(advice)) std::printf("%s\n", line.c_str());
 
-  if (!ros_path.empty()) {
-    WriteRos(ros_path, export_method, results, recommendation, dataset.setup, frames);
+  if (ros) {
+    WriteRos(ros_path, ros2_path, export_method, results, recommendation, dataset.setup, frames);
   }
   if (!report_dir.empty()) {
     const auto report_start = rwhe_tools::StageTimer::Clock::now();

@@ -502,9 +502,10 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
   return j;
 }
 
-void WriteRos(const std::string& path, const std::string& method,
+void WriteRos(const std::string& ros_path, const std::string& ros2_path, const std::string& method,
               const std::vector<rwhe::MethodResult>& results, const rwhe::Recommendation& rec,
               rwhe::Setup setup, const rwhe::RosFrames& frames) {
+  const std::string option = ros_path.empty() ? "--ros2 " + ros2_path : "--ros " + ros_path;
   const rwhe::MethodResult* chosen = nullptr;
   for (const rwhe::MethodResult& r : results) {
     if (method.empty() ? rec.index >= 0 && &r == &results[rec.index] : r.method == method) {
@@ -512,26 +513,42 @@ void WriteRos(const std::string& path, const std::string& method,
     }
   }
   if (!chosen && !method.empty()) {
-    throw rwhe::InputError("--ros " + path + ": --method " + method +
+    throw rwhe::InputError(option + ": --method " + method +
                            " did not run (left out of --methods all); name it in --methods");
   }
   if (!chosen) {
-    throw rwhe::InputError("--ros " + path + ": no method is recommended (" + rec.note +
+    throw rwhe::InputError(option + ": no method is recommended (" + rec.note +
                            "); choose one with --method NAME");
   }
   if (chosen->status != rwhe::MethodStatus::kOk || !chosen->estimate) {
-    throw rwhe::InputError("--ros " + path + ": " + chosen->method + " gave no result (" +
-                           chosen->message + "); choose another with --method NAME");
+    throw rwhe::InputError(option + ": " + chosen->method + " gave no result (" + chosen->message +
+                           "); choose another with --method NAME");
   }
   const rwhe::Estimate& e = *chosen->estimate;
   const rwhe::Rigid* z = e.base_from_target ? &*e.base_from_target : nullptr;
-  rwhe::WriteFileAtomically(
-      path, rwhe::EasyHandeyeYaml(e.tool_from_cam, z, setup, frames, chosen->method));
-  std::printf("\nROS (%s, %s): %s written\n", chosen->method.c_str(), rwhe::SetupName(setup),
-              path.c_str());
+  std::printf("\n");
+  if (!ros_path.empty()) {
+    rwhe::WriteFileAtomically(
+        ros_path, rwhe::EasyHandeyeYaml(e.tool_from_cam, z, setup, frames, chosen->method,
+                                        rwhe::RosCalibrationName("--ros", ros_path)));
+    std::printf("ROS (%s, %s): easy_handeye's %s written\n", chosen->method.c_str(),
+                rwhe::SetupName(setup), ros_path.c_str());
+  }
+  if (!ros2_path.empty()) {
+    const std::string name = rwhe::RosCalibrationName("--ros2", ros2_path);
+    rwhe::WriteFileAtomically(
+        ros2_path, rwhe::EasyHandeye2Calib(e.tool_from_cam, setup, frames, chosen->method, name));
+    std::printf(
+        "ROS 2 (%s, %s): easy_handeye2's %s written; it loads "
+        "~/.ros2/easy_handeye2/calibrations/%s.calib (ros2 launch easy_handeye2 "
+        "publish.launch.py name:=%s)\n",
+        chosen->method.c_str(), rwhe::SetupName(setup), ros2_path.c_str(), name.c_str(),
+        name.c_str());
+  }
   const rwhe::RosTransform x = rwhe::HandEyeTransform(e.tool_from_cam, setup, frames);
-  std::printf("X = %s, %s -> %s:\n%s", rwhe::HandEyeName(setup), x.parent.c_str(), x.child.c_str(),
-              rwhe::RosPublishLines(x).c_str());
+  std::printf("X = %s%s, %s -> %s:\n%s", rwhe::HandEyeName(setup),
+              frames.camera_is_link ? " * inverse(link_from_optical)" : "", x.parent.c_str(),
+              x.child.c_str(), rwhe::RosPublishLines(x).c_str());
   if (z) {
     const rwhe::RosTransform t = rwhe::RobotWorldTransform(*z, setup, frames);
     std::printf("Z = %s, %s -> %s:\n%s", rwhe::RobotWorldName(setup), t.parent.c_str(),

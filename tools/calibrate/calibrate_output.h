@@ -44,11 +44,12 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
                      const std::optional<rwhe::ScreenResult>& screen,
                      const rwhe::PoseSetAdvice& advice);
 json PoseAdviceJson(const rwhe::PoseSetAdvice& a);
-// --ros: writes easy_handeye's YAML of `method`'s result (the recommended
-// one when empty) to `path` and prints the static_transform_publisher
+// --ros, --ros2: writes easy_handeye's YAML (ros_path) and easy_handeye2's
+// .calib (ros2_path), either may be empty, of `method`'s result (the
+// recommended one when empty) and prints the static_transform_publisher
 // commands and the URDF joint of X (and of Z) on stdout. Throws InputError
 // when that method has no result to export.
-void WriteRos(const std::string& path, const std::string& method,
+void WriteRos(const std::string& ros_path, const std::string& ros2_path, const std::string& method,
               const std::vector<rwhe::MethodResult>& results, const rwhe::Recommendation& rec,
               rwhe::Setup setup, const rwhe::RosFrames& frames);
 

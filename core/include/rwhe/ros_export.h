@@ -12,6 +12,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "rwhe/dataset.h"
 #include "rwhe/rigid.h"
@@ -28,7 +29,29 @@ struct RosFrames {
   std::string tool = "tool0";
   std::string camera = "camera_optical_frame";
   std::string target = "calib_target";
+  // The camera frame is a body frame (camera_link), reached from the optical
+  // frame by link_from_optical: X is published to it as
+  // parent_from_link = parent_from_optical * inverse(link_from_optical).
+  bool camera_is_link = false;
+  Rigid link_from_optical = Rigid::Identity();
 };
+
+// REP 103: a camera's body frame (x forward, y left, z up) and its optical
+// frame (z forward, x right, y down) share their origin, the optical frame
+// turned by rpy(-pi/2, 0, -pi/2): link_from_optical.
+Rigid Rep103LinkFromOptical();
+
+// What the camera frame --frames names is: the optical frame (rwhe's X ends
+// there) unless from_optical is given. from_optical: "" (not given), "rep103"
+// (REP 103's turn, no offset) or "x,y,z,qx,qy,qz,qw" (link_from_optical as
+// tf2_echo LINK OPTICAL prints it: metres, unit quaternion). A camera name
+// without "optical" in it is refused (InputError naming --frames and both
+// ways out) unless declared optical (is_optical) or a link (from_optical):
+// publishing the optical X under camera_link's name puts the camera 90 deg
+// off and gives the optical frame a second parent. Returns the notes to print
+// (the convention used), empty for an optical frame.
+std::vector<std::string> SetCameraFrame(RosFrames* frames, const std::string& from_optical,
+                                        bool is_optical);
 
 // "base=base_link,tool=flange,cam=camera_optical,target=board": the names
 // given replace the defaults. Throws InputError (naming --frames) on an
@@ -53,8 +76,35 @@ RosTransform RobotWorldTransform(const Rigid& robot_world, Setup setup, const Ro
 // with qw >= 0), plus an rwhe: block with the method, the setup, the
 // conventions and Z (robot_world) when given. Numbers with 17 significant
 // digits: read back, they rebuild X to rounding.
+//
+// The layout is easy_handeye's since v0.3.0 (IFL-CAMP/easy_handeye,
+// handeye_calibration.py, HandeyeCalibration.from_dict): parameters: holds
+// HandeyeCalibrationParameters' constructor arguments (namespace,
+// move_group_namespace, move_group, eye_on_hand and the four frames; nothing
+// else, or the constructor refuses it) and transformation: the transform.
+// `name` is the calibration's name, easy_handeye's namespace: its
+// publish.launch finds ~/.ros/easy_handeye/NAME.yaml.
 std::string EasyHandeyeYaml(const Rigid& hand_eye, const Rigid* robot_world, Setup setup,
-                            const RosFrames& frames, const std::string& method);
+                            const RosFrames& frames, const std::string& method,
+                            const std::string& name);
+
+// easy_handeye2's calibration file (marcoesposito1988/easy_handeye2,
+// handeye_calibration.py load_calibration: yaml.full_load, then
+// rosidl_runtime_py's set_message_fields into an
+// easy_handeye2_msgs/HandeyeCalibration): parameters: {name,
+// calibration_type: eye_in_hand | eye_on_base, the four frames,
+// freehand_robot_movement, move_group_namespace, move_group} and transform:
+// {translation: {x, y, z}, rotation: {x, y, z, w}}. No other key (the
+// message has none): rwhe's notes are comments. easy_handeye2 loads
+// ~/.ros2/easy_handeye2/calibrations/NAME.calib.
+std::string EasyHandeye2Calib(const Rigid& hand_eye, Setup setup, const RosFrames& frames,
+                              const std::string& method, const std::string& name);
+
+// The calibration name a --ros/--ros2 file gives easy_handeye(2): its file
+// name without the extension. Throws InputError (naming `option`) when it is
+// not a ROS name (letters, digits and '_', not starting with a digit), which
+// easy_handeye could not store as a namespace.
+std::string RosCalibrationName(const std::string& option, const std::string& path);
 
 // The commands and the URDF joint for X, one per line, each preceded by a
 // comment line with its convention:
