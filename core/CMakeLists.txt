@@ -24,6 +24,7 @@ add_library(rwhe_core SHARED
   src/holdout.cc
   src/outliers.cc
   src/recommend.cc
+  src/verdict.cc
   src/pose_advice.cc
   src/output_file.cc
   src/version.cc

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
@@ -72,8 +73,10 @@ Rendered Render(const std::string& html, int width = 1280, int height = 2400) {
                  "--window-size=" + std::to_string(width) + "," + std::to_string(height) +
                  " --screenshot=" + (dir / "shot.png").string() + " '" + url + "' > " +
                  (dir / "log").string() + " 2>&1");
-  const int dom_code = Shell("timeout 120 " + Chromium() + flags + "--dump-dom '" + url + "' > " +
-                             (dir / "dom").string() + " 2> /dev/null");
+  const int dom_code =
+      Shell("timeout 120 " + Chromium() + flags + "--window-size=" + std::to_string(width) + "," +
+            std::to_string(height) + " --dump-dom '" + url + "' > " + (dir / "dom").string() +
+            " 2> /dev/null");
   if (dom_code != 0) r.code = dom_code;
   std::istringstream log(rwhe_test::ReadFile((dir / "log").string()));
   for (std::string line; std::getline(log, line);) {
@@ -107,7 +110,7 @@ void CheckNotBlank(const cv::Mat& shot) {
 
 // Everything a report must be when it opens: exit 0, silent console, every
 // image decoded (`images` of them), the sections in order, no blank shot.
-void CheckOpens(const std::string& html, const std::vector<std::string>& sections, int images) {
+Rendered CheckOpens(const std::string& html, const std::vector<std::string>& sections, int images) {
   const Rendered r = Render(html);
   INFO(html);
   REQUIRE(r.code == 0);
@@ -122,6 +125,31 @@ void CheckOpens(const std::string& html, const std::vector<std::string>& section
   const std::string page = rwhe_test::ReadFile(html);
   CHECK(page.find("src=\"http") == std::string::npos);
   CHECK(std::regex_search(page, std::regex("src=\"(?!data:)")) == false);
+  return r;
+}
+
+// The first screen at 1280 px wide: X with its 1-sigma, the held-out error
+// and the verdict end within the first 900 px, in that DOM order after the
+// verdict, before the methods' table, which fits without a scrollbar.
+void CheckFirstScreen(const Rendered& r) {
+  const std::string bottoms = Attribute(r.body, "key-bottoms");
+  INFO("data-key-bottoms: " << bottoms);
+  std::map<std::string, int> at;
+  std::vector<std::string> order;
+  std::istringstream in(bottoms);
+  for (std::string item; in >> item;) {
+    const size_t colon = item.find(':');
+    order.push_back(item.substr(0, colon));
+    at[order.back()] = std::stoi(item.substr(colon + 1));
+  }
+  CHECK(order == std::vector<std::string>{"verdict", "x", "heldout"});
+  for (const char* key : {"verdict", "x", "heldout"}) {
+    INFO(key);
+    REQUIRE(at.count(key));
+    CHECK(at[key] > 0);
+    CHECK(at[key] <= 900);
+  }
+  CHECK(Attribute(r.body, "overflow").empty());
 }
 
 // calibrate --report into a fresh folder; returns the page's path.
@@ -235,8 +263,12 @@ TEST_CASE("report: calibrate --report of sim_chessboard opens in Chromium with e
                       "sim_chessboard", "--methods opencv.park,rwhe.shah,ceres.rp1");
   const std::string page = rwhe_test::ReadFile(html);
   // 12 views, the residual bars, the error scatter and the pose plot.
-  CheckOpens(html, rwhe::CalibrationReportSections(), 12 + 3);
+  CheckFirstScreen(CheckOpens(html, rwhe::CalibrationReportSections(), 12 + 3));
   CHECK(Count(page, "<figure>") == 12);
+  // Noise-free renders: the corners' own noise is all there is, and the ROS
+  // lines of X are on the page.
+  CHECK_THAT(page, Catch::Contains("limited by the corners&#39; own noise"));
+  CHECK_THAT(page, Catch::Contains("static_transform_publisher"));
   CHECK_THAT(page, Catch::Contains("&#9733; ceres.rp1"));             // the recommended row
   CHECK_THAT(page, Catch::Contains("&plusmn; "));                     // its error bars
   CHECK_THAT(page, Catch::Contains("rotation axes (camera frame)"));  // the pose advice
@@ -299,7 +331,11 @@ TEST_CASE("kuka_1: the report opens in Chromium with every section", "[report][b
   const std::string html = CalibrateReport(rwhe_test::SharedDataset("kuka_1"), "kuka_1");
   const std::string page = rwhe_test::ReadFile(html);
   CHECK(Count(page, "<figure>") == 30);
-  CheckOpens(html, rwhe::CalibrationReportSections(), 30 + 3);
+  // 24 methods: the table still fits 1280 px, X and the verdict come first,
+  // and the verdict names kuka_1's limit: its corners fit each view's own
+  // pose to a fraction of a pixel and the robot's chain to ~2.5 px.
+  CheckFirstScreen(CheckOpens(html, rwhe::CalibrationReportSections(), 30 + 3));
+  CHECK_THAT(page, Catch::Contains("limited by the robot&#39;s pose error"));
 }
 
 TEST_CASE("study tool: --report opens in Chromium with Figure 7's panels", "[report][browser]") {

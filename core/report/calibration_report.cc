@@ -11,6 +11,8 @@
 #include "rwhe/report/gnuplot.h"
 #include "rwhe/report/html.h"
 #include "rwhe/report/view_image.h"
+#include "rwhe/ros_export.h"
+#include "rwhe/verdict.h"
 #include "rwhe/version.h"
 
 namespace rwhe {
@@ -57,6 +59,52 @@ int ShownMethod(const CalibrationRun& run) {
     }
   }
   return -1;
+}
+
+// The first screen: the verdict with its reason and what to do next, X with
+// its 1-sigma (mm and deg) and the held-out error.
+std::string AnswerSection(const CalibrationRun& run) {
+  const Verdict v = JudgeCalibration(run.c);
+  std::string html = "<p class=\"verdict grade-" + HtmlEscape(v.grade) +
+                     "\" data-key=\"verdict\"><b>" + HtmlEscape(v.headline) + "</b></p>\n";
+  html += "<p>" + HtmlEscape(v.reason) + ".</p>\n";
+  if (!v.next.empty()) {
+    html += "<p>Next:</p><ul>\n";
+    for (const std::string& n : v.next) html += "<li>" + HtmlEscape(n) + "</li>\n";
+    html += "</ul>\n";
+  }
+  const Recommendation& rec = run.c.recommendation;
+  if (rec.index < 0 || !run.c.results[rec.index].estimate) return html;
+  const MethodResult& r = run.c.results[rec.index];
+  const Setup s = run.dataset.setup;
+  const PoseReport x = MakePoseReport(
+      r.estimate->tool_from_cam,
+      r.uncertainty ? std::optional<Mat6>(r.uncertainty->tool_from_cam) : std::nullopt);
+  const auto pm = [](const std::optional<Vec3>& sigma, int digits) {
+    return sigma ? " &plusmn; " + Triple(*sigma, digits) : std::string(" (no error bars)");
+  };
+  std::vector<std::vector<std::string>> rows = {
+      {"translation mm (x y z)", Triple(x.translation_mm, 2) + pm(x.sigma_translation_mm, 2)},
+      {"roll pitch yaw deg", Triple(x.rpy_deg, 3) + pm(x.sigma_rpy_deg, 3)},
+      {"quaternion x y z w", Num(x.quaternion.x(), 6) + " " + Num(x.quaternion.y(), 6) + " " +
+                                 Num(x.quaternion.z(), 6) + " " + Num(x.quaternion.w(), 6)}};
+  html += "<div data-key=\"x\"><h3>X = " + std::string(HandEyeName(s)) + " (" +
+          HtmlEscape(r.method) + ", recommended; 1-sigma)</h3>\n" + KeyValueTable(rows) +
+          "</div>\n";
+  std::string held = "held-out error: ";
+  if (r.holdout) {
+    held += Num(r.holdout->axzb.rrmse_px, 3) + " px, " + Num(r.holdout->axzb.mm, 3) +
+            " mm at the board's corners (each view predicted through the robot by a solve "
+            "without it; " +
+            std::to_string(r.holdout->folds_solved) + " of " + std::to_string(r.holdout->folds) +
+            " folds)";
+  } else {
+    held += "none (folds off)";
+  }
+  html += "<p data-key=\"heldout\">" + held +
+          ". The matrix, Z, the ROS lines and every method "
+          "are below.</p>\n";
+  return html;
 }
 
 std::string SummarySection(const CalibrationRun& run) {
@@ -120,9 +168,13 @@ std::string MethodsSection(const CalibrationRun& run) {
   for (const MetricField& f : MetricFields()) {
     if (!f.needs_truth || truth) header.push_back(HtmlEscape(f.header));
   }
-  header.insert(header.end(), {"held-out px", "held-out mm", "1-sigma X rotation deg (x y z)",
-                               "1-sigma X translation mm (x y z)", "error bars", "time ms"});
-  std::vector<std::vector<std::string>> rows;
+  // The main table fits a 1280 px window; the per-axis 1-sigma and the
+  // error bars' source fold away below it.
+  header.insert(header.end(),
+                {"held-out px", "held-out mm", "1-sigma X deg", "1-sigma X mm", "time ms"});
+  const std::vector<std::string> axes_header = {"method", "1-sigma X rotation deg (x y z)",
+                                                "1-sigma X translation mm (x y z)", "error bars"};
+  std::vector<std::vector<std::string>> rows, axes_rows;
   std::vector<std::string> classes;
   for (size_t k = 0; k < run.c.results.size(); ++k) {
     const MethodResult& r = run.c.results[k];
@@ -136,26 +188,37 @@ std::string MethodsSection(const CalibrationRun& run) {
     const PredictionError cv = r.holdout ? r.holdout->axzb : PredictionError();
     row.push_back(Num(cv.rrmse_px, 4));
     row.push_back(Num(cv.mm, 3));
+    std::vector<std::string> axes = {HtmlEscape(r.method)};
     if (r.uncertainty) {
-      const Eigen::Matrix<double, 6, 1> s = SigmaDegMm(r.uncertainty->tool_from_cam);
-      row.push_back(Triple(s.head<3>(), 4));
-      row.push_back(Triple(s.tail<3>(), 3));
-      row.push_back(UncertaintySourceName(r.uncertainty->source));
+      const Eigen::Matrix<double, 6, 1> sd = SigmaDegMm(r.uncertainty->tool_from_cam);
+      row.push_back(Num(sd.head<3>().norm(), 4));
+      row.push_back(Num(sd.tail<3>().norm(), 3));
+      axes.insert(axes.end(), {Triple(sd.head<3>(), 4), Triple(sd.tail<3>(), 3),
+                               UncertaintySourceName(r.uncertainty->source)});
     } else {
-      row.insert(row.end(), {"&ndash;", "&ndash;", "none"});
+      row.insert(row.end(), {"&ndash;", "&ndash;"});
+      axes.insert(axes.end(), {"&ndash;", "&ndash;", "none"});
     }
     row.push_back(Num(r.time_ms, 2));
     rows.push_back(row);
+    axes_rows.push_back(axes);
     classes.push_back(best                            ? "best"
                       : r.status == MethodStatus::kOk ? ""
                                                       : MethodStatusName(r.status));
   }
-  std::string html = "<div class=\"scroll\">" + HtmlTable(header, rows, classes) + "</div>\n";
+  std::string html =
+      "<div class=\"scroll\" data-fit=\"methods\">" + HtmlTable(header, rows, classes) + "</div>\n";
   html +=
       "<p>Metrics in each method's own form (AXXB: consecutive motions; AXZB: absolute views); "
       "held out: the AXZB error at the board's corners of each view predicted through the "
-      "robot by a solve without it. Error bars are 1-sigma: jackknife over the held-out folds, "
-      "or the Jacobian at the optimum. &#9733; recommended.</p>\n";
+      "robot by a solve without it. 1-sigma X: the length of X's rotation (deg) and "
+      "translation (mm) 1-sigma vectors; per axis, and whether from the jackknife over the "
+      "held-out folds or the Jacobian at the optimum, in the folded table. &#9733; "
+      "recommended.</p>\n";
+  html +=
+      "<details><summary>1-sigma of X per axis, and where each method's error bars come "
+      "from</summary>\n<div class=\"scroll\">" +
+      HtmlTable(axes_header, axes_rows, classes) + "</div></details>\n";
   std::string notes;
   for (const MethodResult& r : run.c.results) {
     if (r.status != MethodStatus::kOk) {
@@ -170,12 +233,15 @@ std::string MethodsSection(const CalibrationRun& run) {
 std::string PoseBlock(const std::string& name, const Rigid& t,
                       const std::optional<Mat6>& covariance) {
   const PoseReport p = MakePoseReport(t, covariance);
-  std::string html = "<h3>" + HtmlEscape(name) + "</h3>\n<pre>";
+  // In mm like every other figure of the page (the JSON and the ROS lines
+  // are in metres).
+  std::string html =
+      "<h3>" + HtmlEscape(name) + "</h3>\n<p>4x4, translation column in mm:</p><pre>";
   const Mat4 m = t.matrix();
   for (int r = 0; r < 4; ++r) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "[%12.8f %12.8f %12.8f %14.8f]\n", m(r, 0), m(r, 1), m(r, 2),
-                  m(r, 3));
+    std::snprintf(buf, sizeof buf, "[%12.8f %12.8f %12.8f %14.5f]\n", m(r, 0), m(r, 1), m(r, 2),
+                  r < 3 ? 1e3 * m(r, 3) : m(r, 3));
     html += buf;
   }
   html += "</pre>\n";
@@ -220,6 +286,15 @@ std::string RecommendationSection(const CalibrationRun& run) {
   html += PoseBlock(std::string("Z = ") + RobotWorldName(s) +
                         (r.base_from_target_estimated ? "" : " (chordal average)"),
                     *r.estimate->base_from_target, u ? u->base_from_target : std::nullopt);
+  // What a ROS user pastes, in rwhe's default frame names (calibrate --ros
+  // --frames writes easy_handeye's files with theirs).
+  const RosFrames frames;
+  html +=
+      "<h3>ROS</h3>\n<p>X in ROS's default frame names (metres; calibrate --ros "
+      "NAME.yaml / --ros2 NAME.calib with --frames writes easy_handeye's and easy_handeye2's "
+      "files with yours):</p>\n<pre>" +
+      HtmlEscape(RosPublishLines(HandEyeTransform(r.estimate->tool_from_cam, s, frames))) +
+      "</pre>\n";
   return html;
 }
 
@@ -620,8 +695,8 @@ std::string UtcNow() {
 }  // namespace
 
 const std::vector<std::string>& CalibrationReportSections() {
-  static const std::vector<std::string> ids = {"summary", "methods", "recommendation", "residuals",
-                                               "views",   "poses",   "advice"};
+  static const std::vector<std::string> ids = {"answer",    "summary", "methods", "recommendation",
+                                               "residuals", "views",   "poses",   "advice"};
   return ids;
 }
 
@@ -634,15 +709,16 @@ std::string CalibrationReportHtml(const Dataset& dataset, const Calibration& cal
                    std::to_string(run.c.data.problem.views.size()) + " views, " +
                    std::to_string(run.c.results.size()) + " methods");
   const std::vector<std::string>& ids = CalibrationReportSections();
-  page.AddSection(ids[0], "Summary", SummarySection(run));
-  page.AddSection(ids[1], "Methods", MethodsSection(run));
-  page.AddSection(ids[2], "Recommendation", RecommendationSection(run));
+  page.AddSection(ids[0], "The answer", AnswerSection(run));
+  page.AddSection(ids[1], "Summary", SummarySection(run));
+  page.AddSection(ids[2], "Methods", MethodsSection(run));
+  page.AddSection(ids[3], "Recommendation", RecommendationSection(run));
   const Reprojection rep = Reproject(run, shown, options);
-  page.AddSection(ids[3], "Residuals per view", ResidualsSection(run, shown, rep));
-  page.AddSection(ids[4], "Views: detected and reprojected corners",
+  page.AddSection(ids[4], "Residuals per view", ResidualsSection(run, shown, rep));
+  page.AddSection(ids[5], "Views: detected and reprojected corners",
                   ViewsSection(run, shown, rep, options.image_width, options.threads));
-  page.AddSection(ids[5], "Poses", PosesSection(run, shown));
-  page.AddSection(ids[6], "Pose-set advice", AdviceSection(run));
+  page.AddSection(ids[6], "Poses", PosesSection(run, shown));
+  page.AddSection(ids[7], "Pose-set advice", AdviceSection(run));
   return page.Render();
 }
 

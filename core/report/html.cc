@@ -135,7 +135,7 @@ nav { background: #f4f4f4; padding: 0.5em 0.8em; border-radius: 4px; }
 nav a { margin-right: 1.1em; }
 table { border-collapse: collapse; font-size: 0.9em; margin: 0.5em 0; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; white-space: nowrap; }
-th { background: #eee; }
+th { background: #eee; white-space: normal; vertical-align: bottom; }
 td:first-child, th:first-child { text-align: left; }
 table.kv td { text-align: left; }
 table.kv td:first-child { background: #f4f4f4; }
@@ -145,6 +145,10 @@ tr.skipped { color: #888; }
 div.scroll { overflow-x: auto; }
 pre { background: #f7f7f7; padding: 0.5em; overflow-x: auto; font-size: 0.88em; }
 .warning { color: #8a4b00; }
+p.verdict { font-size: 1.15em; padding: 0.4em 0.6em; border-radius: 4px; }
+p.grade-good { background: #e5f3e5; }
+p.grade-usable { background: #fff4d6; }
+p.grade-poor { background: #fbe3e3; }
 .views { display: flex; flex-wrap: wrap; gap: 12px; }
 figure { margin: 0; }
 figcaption { font-size: 0.85em; color: #444; max-width: 580px; }
@@ -165,6 +169,19 @@ window.addEventListener('load', function () {
   for (var k = 0; k < sections.length; ++k) ids.push(sections[k].id);
   document.body.setAttribute('data-images', (images.length - bad.length) + '/' + images.length);
   document.body.setAttribute('data-sections', ids.join(' '));
+  // Where the page's key elements end (px from the top) and whether a wide
+  // table overflows its box: what a reader sees on the first screen.
+  var keys = document.querySelectorAll('[data-key]'), at = [];
+  for (var j = 0; j < keys.length; ++j) {
+    at.push(keys[j].getAttribute('data-key') + ':' +
+            Math.round(keys[j].getBoundingClientRect().bottom + window.scrollY));
+  }
+  document.body.setAttribute('data-key-bottoms', at.join(' '));
+  var fits = document.querySelectorAll('[data-fit]'), wide = [];
+  for (var f = 0; f < fits.length; ++f) {
+    if (fits[f].scrollWidth > fits[f].clientWidth + 1) wide.push(fits[f].getAttribute('data-fit'));
+  }
+  document.body.setAttribute('data-overflow', wide.join(' '));
   if (bad.length) console.error('report: ' + bad.length + ' image(s) did not decode: ' + bad.join(', '));
 });
 )js";

@@ -25,6 +25,7 @@
 #include "rwhe/recommend.h"
 #include "rwhe/report/calibration_report.h"
 #include "rwhe/solver.h"
+#include "rwhe/verdict.h"
 #include "tool_main.h"
 
 namespace {
@@ -34,6 +35,7 @@ using rwhe_calibrate::CalibrationJson;
 using rwhe_calibrate::CameraLine;
 using rwhe_calibrate::PrintRecommendation;
 using rwhe_calibrate::PrintTable;
+using rwhe_calibrate::VerdictJson;
 using rwhe_calibrate::WriteRos;
 using rwhe_tools::MakeProgress;
 
@@ -269,6 +271,9 @@ int Run(int argc, char** argv) {
   PrintTable(results, dataset.ground_truth.has_value(), recommendation.index);
   PrintRecommendation(results, recommendation, rwhe::HandEyeName(dataset.setup),
                       rwhe::RobotWorldName(dataset.setup));
+  const rwhe::Verdict verdict = rwhe::JudgeCalibration(calibration);
+  std::printf("\nverdict: %s\n  %s\n", verdict.headline.c_str(), verdict.reason.c_str());
+  for (const std::string& n : verdict.next) std::printf("  next: %s\n", n.c_str());
   std::printf("\n");
   for (const std::string& line : rwhe::PoseAdviceLines(advice)) std::printf("%s\n", line.c_str());
 
@@ -287,6 +292,7 @@ int Run(int argc, char** argv) {
   if (!json_path.empty()) {
     const auto output_start = rwhe_tools::StageTimer::Clock::now();
     json j = CalibrationJson(dataset, data, results, recommendation, screen, advice);
+    j["verdict"] = VerdictJson(verdict);
     timer.Add("output", output_start, rwhe_tools::StageTimer::Clock::now());
     json t = json::array();
     for (const rwhe_tools::StageTimer::Timing& s : timer.Timings())

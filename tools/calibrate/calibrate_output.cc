@@ -502,6 +502,20 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
   return j;
 }
 
+json VerdictJson(const rwhe::Verdict& v) {
+  const auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  return {{"grade", v.grade},
+          {"limit", v.limit},
+          {"headline", v.headline},
+          {"reason", v.reason},
+          {"next", v.next},
+          {"pnp_rms_px", number(v.pnp_rms_px)},
+          {"chain_rms_px", number(v.chain_rms_px)},
+          {"per_view_share", number(v.per_view_share)},
+          {"error_mm", number(v.error_mm)},
+          {"error_held_out", v.error_held_out}};
+}
+
 void WriteRos(const std::string& ros_path, const std::string& ros2_path, const std::string& method,
               const std::vector<rwhe::MethodResult>& results, const rwhe::Recommendation& rec,
               rwhe::Setup setup, const rwhe::RosFrames& frames) {

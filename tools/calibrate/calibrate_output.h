@@ -13,6 +13,7 @@
 #include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
 #include "rwhe/ros_export.h"
+#include "rwhe/verdict.h"
 
 namespace rwhe_calibrate {
 
@@ -44,6 +45,9 @@ json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& dat
                      const std::optional<rwhe::ScreenResult>& screen,
                      const rwhe::PoseSetAdvice& advice);
 json PoseAdviceJson(const rwhe::PoseSetAdvice& a);
+// The verdict (rwhe/verdict.h): grade, limit, headline, reason, next and
+// the numbers behind them (null where they do not apply).
+json VerdictJson(const rwhe::Verdict& v);
 // --ros, --ros2: writes easy_handeye's YAML (ros_path) and easy_handeye2's
 // .calib (ros2_path), either may be empty, of `method`'s result (the
 // recommended one when empty) and prints the static_transform_publisher

@@ -1,9 +1,12 @@
 // The HTML report of a calibration run (calibrate --report DIR): one
 // self-contained report.html with
+//   answer          first screen: the verdict (rwhe/verdict.h) with its reason
+//                   and what to do next, X with its 1-sigma, the held-out error
 //   summary         dataset, setup, views used, the camera, warnings, dropped views
 //   methods         every method's metrics, held-out error and error bars, the
-//                   recommended one marked
-//   recommendation  X and Z of the recommended method with their 1-sigma
+//                   recommended one marked (fits 1280 px; per-axis 1-sigma folded)
+//   recommendation  X and Z of the recommended method with their 1-sigma, and
+//                   the ROS lines of X
 //   residuals       per-view reprojection error (in-sample and held out) as bars
 //                   (pose-only data: per-view pose residuals of A_i X B_i against Z)
 //   views           every used view's image with its detected and reprojected
