@@ -146,12 +146,15 @@ TEST_CASE("holdout: the fold plan", "[holdout]") {
     CHECK(exact.max_steps == 0);
     CHECK(exact.note.empty());
   }
-  // n(E) methods, rz, ViSP and closed forms re-solve; one fold per view when 0 or more than the
+  // ViSP: capped Gauss-Newton steps on its VVS cost (tests/visp_folds_test.cc).
+  CHECK(PlanFolds("visp.handeye", 30, 10).folds == 10);
+  CHECK(PlanFolds("visp.handeye", 30, 10).max_steps == 3);
+  CHECK_THAT(PlanFolds("visp.handeye", 30, 10).note, Catch::Contains("ViSP's VVS cost"));
+  CHECK(PlanFolds("visp.handeye", 30, 10, FoldSolve::kExact).note.empty());
+  // n(E) methods, rz and closed forms re-solve; one fold per view when 0 or more than the
   // views are asked.
   CHECK(PlanFolds("ceres.zc1", 30, 10).max_steps == 0);
   CHECK(PlanFolds("ceres.rz", 30, 10).max_steps == 0);
-  CHECK(PlanFolds("visp.handeye", 30, 10).folds == 10);
-  CHECK(PlanFolds("visp.handeye", 30, 10).note.empty());
   CHECK(PlanFolds("opencv.park", 30, 10).max_steps == 0);
   CHECK(PlanFolds("opencv.park", 30, 10).note.empty());
   CHECK(PlanFolds("rwhe.li", 12, 0).folds == 12);

@@ -133,6 +133,17 @@ FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds, FoldS
                 (steps == 1 ? " Gauss-Newton step" : " Gauss-Newton steps") +
                 " from the full estimate";
   }
+  // visp.handeye: ViSP's calibrate refines its best closed form on its VVS
+  // cost to the minimum; each fold instead takes Gauss-Newton steps on that
+  // cost from ViSP's full estimate (the solver's Eigen copy of the cost,
+  // plugins/solvers/visp/visp_vvs.h), ViSP's calibrate not called.
+  if (method == "visp.handeye") {
+    constexpr int kVispSteps = 3;
+    plan.max_steps = kVispSteps;
+    plan.note = "each fold at most " + std::to_string(kVispSteps) +
+                " Gauss-Newton steps on ViSP's VVS cost from ViSP's full estimate (ViSP's "
+                "calibrate gives the full result only)";
+  }
   return plan;
 }
 
@@ -162,7 +173,8 @@ class MethodFolds {
     // Iterative methods start from the full solve, its refined camera
     // included, and hold the pixel noise it settled at (rp1_ml): each fold
     // then takes a few steps to its own optimum rather than the whole path.
-    if (SolverRegistry().Create(job.method)->Traits().needs_initial_guess) {
+    // A closed form with capped steps (visp.handeye) starts there too.
+    if (SolverRegistry().Create(job.method)->Traits().needs_initial_guess || plan.max_steps > 0) {
       options_.initial = job.full;
       options_.initial->uncertainty.reset();
       if (job.full.pixel_sigma) options_.pixel_sigma = job.full.pixel_sigma;

@@ -1,8 +1,10 @@
 // bench_folds: the held-out folds as planned (rwhe/holdout.h, PlanFolds:
-// capped LM steps from the full estimate, fewer folds for ViSP) against
-// exact folds (each solved to convergence, as many as asked), per dataset
-// and method: held-out px, mm and deg, the jackknife sigmas of X, the
-// folds' time, and the ratios planned / exact.
+// capped LM steps from the full estimate; for visp.handeye Gauss-Newton
+// steps on ViSP's VVS cost instead of ViSP's calibrate) against exact folds
+// (each solved to convergence, as many as asked), per dataset and method:
+// held-out px, mm and deg, the jackknife sigmas of X, the folds' time, and
+// the ratios planned / exact; for visp.handeye also each fold's X against
+// ViSP's own on the fold's views (the largest angle and distance).
 //
 //   bench_folds                                   (the four study datasets, 10 folds)
 //   bench_folds --datasets ../shared/datasets/kuka_1/dataset.yaml --folds 0
@@ -13,7 +15,7 @@
 // kinds of folds run from those estimates. A ratio outside [1 - tol, 1 + tol]
 // (--tol, default 0.05) is marked '!' and makes the exit status 1, for the
 // methods whose plan differs from exact folds (same folds, capped steps);
-// the methods with fewer folds (visp.handeye) are shown, not judged: their
+// a method with fewer folds than asked would be shown, not judged: its
 // grouped jackknife is another estimate. The times are the folds' process
 // CPU time (with --threads 1, the default, one fold at a time), each
 // method's folds run alone.
@@ -179,6 +181,38 @@ int Run(int argc, char** argv) {
       dataset_exact_ms += exact_cpu[k];
     }
     std::printf("    %-18s %8.1f / %8.1f ms\n", "all", dataset_planned_ms, dataset_exact_ms);
+    // visp.handeye's folds start from its full estimate although it is no
+    // iterative method: each planned fold's X against ViSP's calibrate on
+    // the same views, solved here again as LeaveOneViewOut solves them.
+    for (const rwhe::HoldoutJob& job : jobs) {
+      if (job.method != "visp.handeye") continue;
+      const rwhe::FoldPlan plan = rwhe::PlanFolds(job.method, problem.views.size(), folds);
+      if (plan.max_steps == 0) continue;
+      rwhe::SolverOptions capped = solver;
+      capped.uncertainty = false;
+      capped.initial = job.full;
+      capped.initial->uncertainty.reset();
+      capped.max_iterations = plan.max_steps;
+      capped.accept_iteration_limit = true;
+      double worst_deg = 0, worst_mm = 0;
+      int compared = 0, steps_max = 0;
+      for (int f = 0; f < plan.folds; ++f) {
+        const rwhe::Problem part = rwhe::WithoutFold(problem, f, plan.folds);
+        const rwhe::MethodResult e = rwhe::SolveMethod(job.method, part, solver);
+        const rwhe::MethodResult p = rwhe::SolveMethod(job.method, part, capped);
+        if (e.status != rwhe::MethodStatus::kOk || p.status != rwhe::MethodStatus::kOk) continue;
+        ++compared;
+        steps_max = std::max(steps_max, p.summary.iterations);
+        const rwhe::Rigid& xe = e.estimate->tool_from_cam;
+        const rwhe::Rigid& xp = p.estimate->tool_from_cam;
+        worst_deg = std::max(worst_deg, rwhe::Deg(rwhe::GeodesicAngle(xe.linear(), xp.linear())));
+        worst_mm = std::max(worst_mm, 1e3 * (xe.translation() - xp.translation()).norm());
+      }
+      std::printf(
+          "    %s: %d of %d folds compared, planned fold X from ViSP's own fold X at most "
+          "%.3g deg, %.3g mm (steps taken at most %d)\n",
+          job.method.c_str(), compared, plan.folds, worst_deg, worst_mm, steps_max);
+    }
     total_exact_ms += dataset_exact_ms;
     total_planned_ms += dataset_planned_ms;
   }

@@ -4,6 +4,12 @@
 //                  Tsai and Procrustes closed forms, the best one refined by
 //                  virtual visual servoing.
 //
+// With SolverOptions::initial and accept_iteration_limit (the held-out
+// folds' way, rwhe/holdout.h) it does not call ViSP: it takes at most
+// max_iterations Gauss-Newton steps on ViSP's VVS cost from the initial X
+// (visp_vvs.h, Eigen), kept where they stop. Otherwise (every full solve)
+// the result is ViSP's own calibrate, the initial estimate ignored.
+//
 // ViSP writes aMb for a_from_b: cMo = cam_from_target, rMe = base_from_tool,
 // eMc = tool_from_cam. The frame translation happens once, in Solve.
 //
@@ -16,6 +22,7 @@
 #include <visp3/core/vpHomogeneousMatrix.h>
 #include <visp3/vision/vpHandEyeCalibration.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <mutex>
@@ -23,6 +30,7 @@
 #include <vector>
 
 #include "rwhe/solver.h"
+#include "visp_vvs.h"
 
 namespace rwhe {
 namespace {
@@ -89,7 +97,7 @@ class VispHandEyeSolver : public Solver {
     return traits;
   }
 
-  void Solve(const SolverOptions& /*options*/, const Problem& problem, Estimate* estimate,
+  void Solve(const SolverOptions& options, const Problem& problem, Estimate* estimate,
              SolverSummary* summary) const override {
     summary->success = false;
     summary->iterations = 0;
@@ -97,6 +105,10 @@ class VispHandEyeSolver : public Solver {
     if (n < Traits().min_views) {
       summary->message = "visp.handeye: needs at least " + std::to_string(Traits().min_views) +
                          " views, got " + std::to_string(n);
+      return;
+    }
+    if (options.initial && options.accept_iteration_limit) {
+      StepsFrom(options, problem, estimate, summary);
       return;
     }
     std::vector<vpHomogeneousMatrix> c_m_o, r_m_e;
@@ -133,6 +145,43 @@ class VispHandEyeSolver : public Solver {
     estimate->base_from_target.reset();
     summary->success = true;
     summary->message = "visp.handeye: closed form + VVS on " + std::to_string(n) + " views";
+  }
+
+ private:
+  // Gauss-Newton steps on ViSP's VVS cost from options.initial's X: ViSP's
+  // calibrate of these views refines its best closed form on the same cost
+  // to its minimum, and from an X near that minimum (the full estimate, for
+  // a fold) a few steps reach it. No ViSP call, so no lock.
+  static void StepsFrom(const SolverOptions& options, const Problem& problem, Estimate* estimate,
+                        SolverSummary* summary) {
+    const Rigid& start = options.initial->tool_from_cam;
+    if (!start.matrix().allFinite()) {
+      summary->message = "visp.handeye: the initial estimate is not finite";
+      return;
+    }
+    const std::vector<visp_vvs::MotionPair> pairs = visp_vvs::MotionPairs(problem);
+    const visp_vvs::StepsResult r =
+        visp_vvs::Steps(pairs, start, /*gain=*/1.0, std::max(options.max_iterations, 0));
+    summary->iterations = r.steps;
+    summary->initial_cost = r.initial_cost;
+    summary->final_cost = r.final_cost;
+    if (r.rank_deficient) {
+      summary->termination = Termination::kFailure;
+      summary->message =
+          "visp.handeye: the VVS Jacobian has rank below 6 on these views (ViSP's VVS fails "
+          "there too)";
+      return;
+    }
+    summary->termination = r.converged ? Termination::kConvergence : Termination::kNoConvergence;
+    summary->reason = r.converged ? "step below 1e-7 (ViSP's VVS rule)" : "iteration limit";
+    estimate->tool_from_cam = r.tool_from_cam;
+    estimate->base_from_target.reset();
+    summary->success = true;
+    summary->message = "visp.handeye: " + std::to_string(r.steps) +
+                       " Gauss-Newton steps on ViSP's VVS cost from the given X on " +
+                       std::to_string(problem.views.size()) + " views (" +
+                       (r.converged ? "converged" : "iteration limit, as asked") +
+                       "; ViSP's calibrate not called)";
   }
 };
 
