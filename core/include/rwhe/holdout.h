@@ -115,11 +115,11 @@ struct FoldPlan {
 //    short in the jackknife on kuka_1, while their exact folds cost a few
 //    ms each); rz, whose log cosh is far from quadratic near a zero residual
 //    (3 steps: within 1.1% on kuka_1 and kuka_3, but 12% and 88% off on
-//    CS_synthetic_3 and _1); visp.handeye, which cannot start from an
-//    estimate (fewer folds would be cheaper, but its 3-fold held-out error,
-//    2.625 against 2.727 px on kuka_1, wins the recommendation that its
-//    10-fold error does not: not comparable with the others'); the closed
-//    forms, which re-solve each fold.
+//    CS_synthetic_3 and _1); the closed forms, which re-solve each fold;
+//  - visp.handeye takes at most 3 Gauss-Newton steps on ViSP's VVS cost
+//    from ViSP's full estimate (its Eigen copy; ViSP's calibrate, ~50 ms a
+//    fold, is not called): fold X within 1.4e-6 deg and 3e-5 mm of ViSP's
+//    own, px, mm, deg and sigmas within 0.02%, on the four study datasets.
 FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds,
                    FoldSolve solve = FoldSolve::kPlanned);
 
