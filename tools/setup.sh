@@ -1,19 +1,33 @@
 #!/usr/bin/env bash
 # Installs what is missing (Debian 12 packages), then configures and builds
 # rwhe in ./build (Release, binaries in build/bin). Safe to run again.
-#   tools/setup.sh            install + build
+#   tools/setup.sh            the libraries and the tools: what calibrate needs
+#   tools/setup.sh --tests    also the test tools (Catch2, Chromium, clang,
+#                             pytest, ...), the Python module, the benchmarks
+#                             and the test suite (README, command 2)
 #   BUILD_DIR=out tools/setup.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+tests=0
+case "${1:-}" in
+  --tests) tests=1 ;;
+  "") ;;
+  *) echo "setup: unknown option '$1' (tools/setup.sh [--tests])" >&2; exit 2 ;;
+esac
+
 packages=(build-essential cmake ninja-build pkg-config ccache
   libeigen3-dev libopencv-dev libopencv-contrib-dev libvisp-dev libceres-dev
-  libapriltag-dev libgsl-dev zlib1g-dev catch2 libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev libcli11-dev
-  gnuplot-nox jq  # gnuplot-nox: every plot (study --plot, calibrate --report); jq: tools/benchmark/bench_scaling.sh
-  chromium  # the report tests render report.html in headless Chromium (tests/report_test.cc)
-  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest  # the Python module rwhe (core/python) and its tests
-  python3-yaml liburdfdom-tools  # tests/ros: easy_handeye's loaders (PyYAML) and check_urdf
-  clang libclang-rt-14-dev)  # the fuzz targets (tests/fuzz, libFuzzer); ASan/UBSan for gcc come with build-essential
+  libapriltag-dev libgsl-dev zlib1g-dev libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev libcli11-dev
+  gnuplot-nox)  # gnuplot-nox: every plot (study --plot, calibrate --report)
+if ((tests)); then
+  packages+=(catch2
+    jq  # tools/benchmark/bench_scaling.sh
+    chromium  # the report tests render report.html in headless Chromium (tests/report_test.cc)
+    pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest  # the Python module rwhe (core/python) and its tests
+    python3-yaml liburdfdom-tools  # tests/ros: easy_handeye's loaders (PyYAML) and check_urdf
+    clang libclang-rt-14-dev)  # the fuzz targets (tests/fuzz, libFuzzer); ASan/UBSan for gcc come with build-essential
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -34,5 +48,13 @@ build_dir="${BUILD_DIR:-build}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >/dev/null
+# Without --tests a new build folder gets the libraries and the tools only;
+# one that --tests configured keeps its tests (command 1 after command 2).
+options=()
+if ((tests)); then
+  options=(-DRWHE_BUILD_TESTS=ON -DRWHE_PYTHON=ON -DRWHE_BUILD_BENCHMARKS=ON)
+elif [ ! -f "$build_dir/CMakeCache.txt" ]; then
+  options=(-DRWHE_BUILD_TESTS=OFF -DRWHE_PYTHON=OFF -DRWHE_BUILD_BENCHMARKS=OFF)
+fi
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "${options[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
