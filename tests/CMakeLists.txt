@@ -64,6 +64,25 @@ set_tests_properties("ros: easy_handeye and easy_handeye2 load calibrate's files
   "RWHE_CALIBRATE=$<TARGET_FILE:calibrate>;RWHE_DATASETS=${PROJECT_SOURCE_DIR}/datasets;PYTHONDONTWRITEBYTECODE=1;PYTHONNOUSERSITE=1"
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
+# bag2dataset (tests/bag): ROS 1 .bag and ROS 2 .mcap/.db3 bags written with
+# rosbags from sim_franka (the arm dwelling and moving, tf through static and
+# moving edges) read back into datasets that give its poses to 1e-9 and its X
+# to 1e-6 m; bad input. Runs with the build's venv (tools/setup_venv.sh,
+# which tools/setup.sh runs); without it the test skips, saying so, except
+# under CI=true, where it fails. Not under RWHE_SANITIZE (no venv there, and
+# the tool is Python).
+if(NOT RWHE_SANITIZE)
+  set(rwhe_bag_test "bag2dataset: ROS 1 bag, ROS 2 mcap and db3 made from sim_franka give its poses and X")
+  add_test(NAME "${rwhe_bag_test}"
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bag/run_pytest.sh ${PROJECT_BINARY_DIR}/venv/bin/python
+            -q -p no:cacheprovider -rs --basetemp=${CMAKE_CURRENT_BINARY_DIR}/bag_tmp
+            ${CMAKE_CURRENT_SOURCE_DIR}/bag/test_bag2dataset.py)
+  set_tests_properties("${rwhe_bag_test}" PROPERTIES
+    ENVIRONMENT "RWHE_BAG2DATASET=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/bag2dataset;RWHE_CALIBRATE=$<TARGET_FILE:calibrate>;RWHE_DATASETS=${PROJECT_SOURCE_DIR}/datasets;RWHE_BINARY_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1;PYTHONNOUSERSITE=1"
+    SKIP_REGULAR_EXPRESSION "SKIPPED \\[[0-9]+\\].*venv is missing"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()
+
 # An outside project against an installed rwhe (tests/consumer): installs
 # this build into a scratch prefix in the build tree, builds the consumer
 # with find_package(rwhe) and runs it and the installed calibrate.

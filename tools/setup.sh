@@ -36,3 +36,8 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
+
+# --- bag2dataset's Python venv (build/venv): rosbags from PyPI over Debian's
+# python3, which is left as it is (tools/setup_venv.sh; a no-op once made).
+# Nothing compiled needs it; tests/bag and build/bin/bag2dataset do.
+tools/setup_venv.sh "$build_dir"
