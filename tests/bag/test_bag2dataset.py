@@ -12,6 +12,7 @@ rosbags; skipped without it, except under CI (CI=true), where the README's
 test command has made it. Environment: RWHE_BAG2DATASET, RWHE_CALIBRATE,
 RWHE_DATASETS, RWHE_BINARY_DIR."""
 import json
+import math
 import os
 import re
 import shutil
@@ -211,9 +212,7 @@ def test_path_up_and_down_and_eye_to_hand(bags, franka, tmp_path):
 
 def test_bgr_and_rgb_images_keep_their_colours(tmp_path):
     """image_file on synthetic colour messages: the PNG holds R, G, B."""
-    sys.path.insert(0, os.path.join(ROOT, 'tools', 'bag2dataset'))
-    import bag2dataset
-
+    bag2dataset = tool_module()
     rgb = np.random.default_rng(3).integers(0, 256, (5, 7, 3), dtype=np.uint8)
 
     class Msg:
@@ -233,6 +232,56 @@ def test_bgr_and_rgb_images_keep_their_colours(tmp_path):
         (tmp_path / 'c.png').write_bytes(data)
         assert (ext, w, h) == ('png', 7, 5)
         assert np.array_equal(bw.read_png(tmp_path / 'c.png'), rgb), enc
+
+
+def tool_module():
+    sys.path.insert(0, os.path.join(ROOT, 'tools', 'bag2dataset'))
+    import bag2dataset
+
+    return bag2dataset
+
+
+def test_interpolation_between_tf_samples_is_slerp_and_lerp():
+    """Two moving edges turning about z (and a static one): at a stamp 30%
+    of the way between samples the tool has turned 30% of each edge's step,
+    and slid 30% of the way; a gap over --max-tf-gap refuses the stamp."""
+    b2d = tool_module()
+
+    class Tf:
+        def __init__(self, parent, child, t, xyz, angle):
+            self.header = type('H', (), {})()
+            self.header.frame_id, self.child_frame_id = parent, child
+            self.header.stamp = type('S', (), {'sec': t // 10**9, 'nanosec': t % 10**9})()
+            v = type('V', (), {})()
+            v.x, v.y, v.z = xyz
+            q = type('Q', (), {})()
+            q.x, q.y, q.z, q.w = 0.0, 0.0, math.sin(angle / 2), math.cos(angle / 2)
+            self.transform = type('T', (), {'translation': v, 'rotation': q})()
+
+    tree = b2d.TfTree()
+    s = 10**9
+    tree.add(Tf('base', 'a', 5 * s, (0, 0, 0), 0.0), static=False)
+    tree.add(Tf('base', 'a', 6 * s, (1, 0, 0), 1.0), static=False)
+    tree.add(Tf('base', 'a', 9 * s, (1, 0, 0), 1.0), static=False)  # 3 s later: a gap
+    tree.add(Tf('a', 'b', 5 * s, (0, 0, 0), 0.5), static=False)
+    tree.add(Tf('a', 'b', 6 * s, (0, 0, 2), -1.5), static=False)
+    tree.add(Tf('b', 'tool', 0, (0, 0, 0), 0.25), static=True)
+    for e in tree.edges.values():
+        e.finish()
+    chain = b2d.Chain(tree, 'base', 'tool', 3 * s // 2)
+    (t, q), why = chain.at(5 * s + 3 * s // 10)
+    assert why is None
+    angle = 0.3 * 1.0 + (0.5 + 0.3 * (-1.5 - 0.5)) + 0.25
+    want_q = (0, 0, math.sin(angle / 2), math.cos(angle / 2))
+    assert max(abs(a - b) for a, b in zip(q, want_q)) < 1e-15
+    # a's origin at (0.3, 0, 0); b's 0.6 m above it (a turned about z: z stays)
+    assert max(abs(a - b) for a, b in zip(t, (0.3, 0, 0.6))) < 1e-15
+    pose, why = chain.at(7 * s)
+    assert pose is None and 'no tf within 1.5 s' in why and "'base' -> 'a'" in why
+    # The speed is the interpolated motion's: the tool slides 1 m/s along x
+    # (a) and rises 2 m/s (b), and turns 1 - 2 = -1 rad/s about z.
+    v, w = chain.speed(5 * s + s // 2, chain.at(5 * s + s // 2)[0], s // 4)
+    assert abs(v - math.sqrt(5)) < 1e-9 and abs(w - 1) < 1e-9
 
 
 def test_the_venv_missing_says_how_to_make_it(tmp_path):
