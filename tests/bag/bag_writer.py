@@ -10,7 +10,8 @@ where base_link -> link1 turns with the arm and link1 -> flange makes up the
 rest, so that base_from_tool is the dataset's pose during each dwell. Images:
 each dwell's (the dataset's image, stamped 625 ms into the dwell, between two
 tf samples), one in the middle of each move, one 0.3 s before the first tf
-sample and one in a 0.4 s hole left in the tf of the sixth dwell.
+sample, one in a 0.4 s hole left in the tf of the sixth dwell and two more
+in the third dwell, before and after its image.
 """
 import math
 import struct
@@ -104,13 +105,15 @@ class Recording:
         gap = (self.dwell[GAP_DWELL], self.dwell[GAP_DWELL] + 400_000_000)
         self.gap = gap
         self.tf_stamps = [t for t in range(T0, self.end + 1, TF_STEP) if not gap[0] < t < gap[1]]
-        # (stamp, image index in the dataset, what): what is 'dwell', 'moving', 'no tf', 'gap'
+        # (stamp, image index in the dataset, what): 'dwell', 'moving', 'no tf', 'gap', 'again'
         self.shots = [(T0 - 300_000_000, 0, 'no tf')]
         for k in range(n):
             self.shots.append((self.dwell[k] + 625_000_000, k, 'dwell'))
             if k + 1 < n:
                 self.shots.append((self.dwell[k] + DWELL + MOVE // 2 + 13_000_000, k, 'moving'))
         self.shots.append((gap[0] + 100_000_000, GAP_DWELL, 'gap'))
+        for dt in (362_000_000, 913_000_000):  # more still images in dwell 2: one is kept
+            self.shots.append((self.dwell[2] + dt, 2, 'again'))
         self.shots.sort()
 
     def state(self, t):

@@ -16,6 +16,7 @@ import math
 import os
 import re
 import shutil
+import struct
 import subprocess
 import sys
 
@@ -144,6 +145,9 @@ def test_bag_gives_back_the_dataset(bags, franka, franka_x, tmp_path, fmt):
             assert ': dropped, moving: ' in line and 'mm/s' in line, line
             speed = float(re.search(r'moving: ([0-9.]+) mm/s', line).group(1))
             assert speed > 50  # mid-move, well above the 2 mm/s bound
+        elif what == 'again':
+            n = 1 + rec.shots.index(next(x for x in rec.shots if x[1:] == (idx, 'dwell')))
+            assert f': dropped, same standstill as image {n} (one image per pose' in line, line
         elif what == 'no tf':
             assert ": dropped, no tf: before the first sample of 'base_link' -> 'link1'" in line
         else:
@@ -284,6 +288,36 @@ def test_interpolation_between_tf_samples_is_slerp_and_lerp():
     assert abs(v - math.sqrt(5)) < 1e-9 and abs(w - 1) < 1e-9
 
 
+def test_jpeg_and_png_sizes_and_camera_info_refusals():
+    b2d = tool_module()
+    sof = struct.pack('>BHHB', 8, 480, 640, 3) + bytes(9)
+    jpeg = (b'\xff\xd8' + b'\xff\xe0' + struct.pack('>H', 16) + b'JFIF\x00' + bytes(9) +
+            b'\xff\xc0' + struct.pack('>H', 2 + len(sof)) + sof + b'\xff\xd9')
+    assert b2d.encoded_size(jpeg) == ('jpg', 640, 480)
+    png = b2d.png_bytes(np.zeros((3, 5), np.uint8))
+    assert b2d.encoded_size(png) == ('png', 5, 3)
+    assert b2d.encoded_size(b'GIF89a') is None
+
+    class Info:  # ROS 2 spelling; ROS 1's K, D, R, P are read too
+        width, height, distortion_model = 640, 480, 'plumb_bob'
+        k = [600, 0, 320, 0, 600, 240, 0, 0, 1]
+        d = [0.1, 0, 0, 0, 0]
+        r, p = [1, 0, 0, 0, 1, 0, 0, 0, 1], [600, 0, 320, 0, 0, 600, 240, 0, 0, 0, 1, 0]
+        header = type('H', (), {'frame_id': 'cam'})()
+
+    assert 'distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [0.1, 0.0' in b2d.camera_yaml(
+        Info(), '/ci', (640, 480))
+    for change, words in ((dict(k=[0.0] * 9), 'the camera is not calibrated'),
+                          (dict(distortion_model='equidistant', d=[0.1] * 4), 'fisheye'),
+                          (dict(width=1280, height=720), 'camera_info is 1280x720 but the images '
+                                                         'are 640x480')):
+        info = Info()
+        for key, value in change.items():
+            setattr(info, key, value)
+        with pytest.raises(b2d.InputError, match=words):
+            b2d.camera_yaml(info, '/ci', (640, 480))
+
+
 def test_the_venv_missing_says_how_to_make_it(tmp_path):
     text = open(BAG2DATASET).read()
     venv = re.search(r'^venv="(.*)"$', text, re.M).group(1)
@@ -327,8 +361,12 @@ def test_errors_name_the_topic_frame_or_file_and_the_fix(bags, tmp_path):
     assert "no tf path between base 'map' and tool 'tool0'" in e
     assert "roots 'map' and 'world'" in e
 
+    e = error(bags, tmp_path, '--base-frame', 'flange')
+    assert 'the tf chain flange -[static]-> tool0 has no moving transform' in e
+    assert "record the robot's /tf" in e
+
     e = error(bags, tmp_path, '--max-tf-gap', '0.01')
-    assert 'no image of /camera/image_raw kept (17 dropped' in e and 'no tf within 0.01 s' in e
+    assert f'no image of /camera/image_raw kept ({len(bags[0].shots)} dropped' in e and 'no tf within 0.01 s' in e
     assert '--max-tf-gap' in e
 
     e = error(bags, tmp_path, '--max-tf-gap', 'soon')

@@ -450,16 +450,93 @@ def read_bag(args):
         if info_conns and info is None:
             raise InputError(f"{args.bag}: topic {args.camera_info_topic} has no messages")
 
-        images = []
-        for c, t, raw in reader.messages(connections=image_conns):
-            msg = reader.deserialize(raw, c.msgtype)
-            images.append((stamp_ns(msg, t), msg, c.msgtype))
-        if not images:
+        if not chain.moving:
+            raise InputError(
+                f"{args.bag}: the tf chain {chain.describe(frame_name(args.base_frame))} has no "
+                "moving transform: the tool never moves in tf; record the robot's /tf (its "
+                "joint_states through robot_state_publisher) with the images")
+
+        # Pass 1: the stamps (the images are read again, only the kept ones, in pass 2).
+        stamps = []
+        for pos, (c, t, raw) in enumerate(reader.messages(connections=image_conns)):
+            stamps.append((stamp_ns(reader.deserialize(raw, c.msgtype), t), pos))
+        if not stamps:
             raise InputError(f"{args.bag}: topic {args.image_topic} has no messages")
+        stamps.sort()
+        chosen, lines = choose(args, chain, stamps)
+
+        images = {}  # pos -> (n, ext, bytes, width, height)
+        size = None
+        for pos, (c, t, raw) in enumerate(reader.messages(connections=image_conns)):
+            if pos not in chosen:
+                continue
+            n = chosen[pos]
+            ext, data, w, h = image_file(reader.deserialize(raw, c.msgtype), c.msgtype,
+                                         args.image_topic, n)
+            if size is None:
+                size = (w, h)
+            elif size != (w, h):
+                raise InputError(f"topic {args.image_topic}: image {n} is {w}x{h}, image "
+                                 f"{min(v[0] for v in images.values())} {size[0]}x{size[1]}; a "
+                                 "dataset has one image size")
+            images[pos] = (n, ext, data)
     finally:
         reader.close()
-    images.sort(key=lambda x: x[0])
-    return chain, info, images
+    kept, files = [], {}
+    for t, pos in stamps:
+        if pos in images:
+            n, ext, data = images[pos]
+            files[n] = f"img_{n:04d}.{ext}"
+            kept.append((files[n], data, chain.at(t)[0], t))
+    lines = [text.replace("{file}", files.get(n, "")) for n, text in lines]
+    return chain, info, kept, lines, size, len(stamps)
+
+
+def choose(args, chain, stamps):
+    """({pos: n} of the images to keep, the report's lines); n numbers the
+    images in stamp order from 1."""
+    window = round(args.still_window * 1e9)
+    max_w = math.radians(args.max_angular_speed)
+    lines, still = [], []  # still: (n, pos, pose, line index)
+    for n, (t, pos) in enumerate(stamps, 1):
+        name = f"image {n} (t = {Seconds(t)} s)"
+        pose, why = chain.at(t)
+        if pose is not None:
+            v, w = chain.speed(t, pose, window)
+            if v > args.max_speed or w > max_w:
+                why = (f"moving: {v * 1e3:.1f} mm/s, {math.degrees(w):.2f} deg/s within "
+                       f"+-{args.still_window:g} s (bounds --max-speed {args.max_speed * 1e3:g} "
+                       f"mm/s, --max-angular-speed {args.max_angular_speed:g} deg/s)")
+        if why:
+            lines.append((n, f"{name}: dropped, {why}"))
+            continue
+        still.append((n, pos, pose, len(lines)))
+        lines.append((n, f"{name}: kept as {{file}} ({v * 1e3:.2f} mm/s, "
+                         f"{math.degrees(w):.3f} deg/s)"))
+    # One image per standstill: consecutive still images at the same pose
+    # (within 1 mm and 0.1 deg) are one view; the middle one is kept.
+    groups = []
+    for s in still:
+        if groups and not args.all_still_images:
+            d, a = motion(groups[-1][-1][2], s[2])
+            if d < SAME_POSE_M and a < SAME_POSE_RAD:
+                groups[-1].append(s)
+                continue
+        groups.append([s])
+    chosen = {}
+    for g in groups:
+        keep = g[(len(g) - 1) // 2]
+        chosen[keep[1]] = keep[0]
+        for s in g:
+            if s is not keep:
+                lines[s[3]] = (s[0], lines[s[3]][1].split(": kept", 1)[0] +
+                               f": dropped, same standstill as image {keep[0]} (one image per "
+                               "pose; --all-still-images keeps them all)")
+    return chosen, lines
+
+
+SAME_POSE_M = 1e-3
+SAME_POSE_RAD = math.radians(0.1)
 
 
 # ---------------------------------------------------------------- output
@@ -534,39 +611,13 @@ def board_block(path):
     return yaml.safe_dump({"board": doc}, default_flow_style=None, sort_keys=False)
 
 
-def write_dataset(args, board, chain, info, images):
+def write_dataset(args, board, chain, info, kept, lines, size, total):
     out = args.out
-    window = round(args.still_window * 1e9)
-    max_w = math.radians(args.max_angular_speed)
-    kept, lines = [], []
-    size = None
-    for n, (t, msg, msgtype) in enumerate(images, 1):
-        name = f"image {n} (t = {Seconds(t)} s)"
-        pose, why = chain.at(t)
-        if pose is not None:
-            v, w = chain.speed(t, pose, window)
-            if v > args.max_speed or w > max_w:
-                why = (f"moving: {v * 1e3:.1f} mm/s, {math.degrees(w):.2f} deg/s within "
-                       f"+-{args.still_window:g} s (bounds --max-speed {args.max_speed * 1e3:g} "
-                       f"mm/s, --max-angular-speed {args.max_angular_speed:g} deg/s)")
-        if pose is None or why:
-            lines.append(f"{name}: dropped, {why}")
-            continue
-        ext, data, w_px, h_px = image_file(msg, msgtype, args.image_topic, n)
-        if size is None:
-            size = (w_px, h_px)
-        elif size != (w_px, h_px):
-            raise InputError(f"topic {args.image_topic}: image {n} is {w_px}x{h_px}, earlier "
-                             f"ones {size[0]}x{size[1]}; a dataset has one image size")
-        file = f"img_{n:04d}.{ext}"
-        kept.append((file, data, pose, t))
-        lines.append(f"{name}: kept as {file} ({v * 1e3:.2f} mm/s, {math.degrees(w):.3f} deg/s)")
-
-    summary = f"{len(kept)} of {len(images)} images kept"
+    summary = f"{len(kept)} of {total} images kept"
     if not kept:
         reasons = sorted({ln.split(", ", 1)[1].split(":")[0] for ln in lines})
         raise InputError(
-            f"{args.bag}: no image of {args.image_topic} kept ({len(images)} dropped: "
+            f"{args.bag}: no image of {args.image_topic} kept ({total} dropped: "
             f"{'; '.join(reasons)}). First: {lines[0]}. If the arm dwelt at each pose, raise "
             "--max-speed/--max-angular-speed or --max-tf-gap; check --base-frame/--tool-frame")
     camera = camera_yaml(info, args.camera_info_topic, size) if info is not None else None
@@ -682,13 +733,15 @@ def main(argv=None):
                     help="m/s: the largest tool speed counted as still (default 0.002)")
     ap.add_argument("--max-angular-speed", type=positive, default=0.2, metavar="DEG_PER_S",
                     help="deg/s: the largest tool rotation speed counted as still (default 0.2)")
+    ap.add_argument("--all-still-images", action="store_true",
+                    help="keep every still image (default: one per standstill, the middle one)")
     ap.add_argument("--force", action="store_true", help="write into a non-empty --out")
     args = ap.parse_args(argv)
     try:
         board = board_block(args.board_file)
         check_out(args.out, args.force)
-        chain, info, images = read_bag(args)
-        report, kept = write_dataset(args, board, chain, info, images)
+        chain, info, kept, lines, size, total = read_bag(args)
+        report, kept = write_dataset(args, board, chain, info, kept, lines, size, total)
     except InputError as e:
         print(f"bag2dataset: {e}", file=sys.stderr)
         return 2
@@ -697,8 +750,12 @@ def main(argv=None):
             raise
         print(f"bag2dataset: {args.bag}: {type(e).__name__}: {e}", file=sys.stderr)
         return 2
-    print("\n".join(report))
-    print(f"wrote {args.out}/dataset.yaml; calibrate it with: calibrate {args.out}")
+    try:
+        print("\n".join(report))
+        print(f"wrote {args.out}/dataset.yaml; calibrate it with: calibrate --dataset "
+              f"{os.path.join(args.out, 'dataset.yaml')}", flush=True)
+    except BrokenPipeError:  # | head: the dataset is written, the rest of the report not shown
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     if len(kept) < 3:
         print(f"bag2dataset: warning: only {len(kept)} images kept; calibrate needs at least 3 "
               "views with rotations about two axes", file=sys.stderr)
