@@ -151,17 +151,17 @@ class Edge:
         if i == 0 or i == len(s):
             side = "before the first" if i == 0 else "after the last"
             return None, (f"no tf: {side} sample of {self.name()} "
-                          f"({Seconds(s[0])} .. {Seconds(s[-1])} s)")
+                          f"({seconds(s[0])} .. {seconds(s[-1])} s)")
         t0, t1 = s[i - 1], s[i]
         if t1 - t0 > max_gap:
             return None, (f"no tf within {max_gap / 1e9:g} s: {self.name()} has samples at "
-                          f"{Seconds(t0)} and {Seconds(t1)} s around it (--max-tf-gap)")
+                          f"{seconds(t0)} and {seconds(t1)} s around it (--max-tf-gap)")
         u = (t - t0) / (t1 - t0)
         (a, qa), (b, qb) = self.poses[i - 1], self.poses[i]
         return (tuple(x + u * (y - x) for x, y in zip(a, b)), slerp(qa, qb, u)), None
 
 
-def Seconds(ns):
+def seconds(ns):
     return f"{ns / 1e9:.3f}"
 
 
@@ -230,6 +230,9 @@ class TfTree:
         return down(pb), down(pt)
 
 
+MAX_SPEED_SAMPLES = 41
+
+
 class Chain:
     def __init__(self, tree, base, tool, max_gap):
         self.to_base, self.to_tool = tree.chain(base, tool)
@@ -278,6 +281,9 @@ class Chain:
             i, j = bisect.bisect_right(e.stamps, lo), bisect.bisect_left(e.stamps, hi)
             times.update(e.stamps[i:j])
         times = sorted(times)
+        if len(times) > MAX_SPEED_SAMPLES:  # tf at 1 kHz: every 1/40 of the window is enough
+            k = (len(times) - 1) / (MAX_SPEED_SAMPLES - 1)
+            times = sorted({times[round(i * k)] for i in range(MAX_SPEED_SAMPLES)} | {t})
         # (times in a tf gap have no pose: the motion across it is averaged)
         track = [(s, pose if s == t else self.at(s)[0]) for s in times]
         track = [(s, p) for s, p in track if p is not None]
@@ -499,7 +505,7 @@ def choose(args, chain, stamps):
     max_w = math.radians(args.max_angular_speed)
     lines, still = [], []  # still: (n, pos, pose, line index)
     for n, (t, pos) in enumerate(stamps, 1):
-        name = f"image {n} (t = {Seconds(t)} s)"
+        name = f"image {n} (t = {seconds(t)} s)"
         pose, why = chain.at(t)
         if pose is not None:
             v, w = chain.speed(t, pose, window)
@@ -634,7 +640,7 @@ def write_dataset(args, board, chain, info, kept, lines, size, total):
         f.write(f"# x y z qx qy qz qw: base_from_tool ('{base}' -> '{tool}' in tf), metres, at "
                 "each image's stamp; written by rwhe bag2dataset\n")
         for file, _, (p, q), t in kept:
-            f.write(" ".join(map(repr, p + q)) + f"  # {file} t = {Seconds(t)}\n")
+            f.write(" ".join(map(repr, p + q)) + f"  # {file} t = {seconds(t)}\n")
     if camera is not None:
         with open(os.path.join(out, "camera.yaml"), "w", encoding="utf-8") as f:
             f.write(camera)
