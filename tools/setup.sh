@@ -58,3 +58,8 @@ elif [ ! -f "$build_dir/CMakeCache.txt" ]; then
 fi
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "${options[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
+
+# --- bag2dataset's Python venv (build/venv): rosbags from PyPI over Debian's
+# python3, which is left as it is (tools/setup_venv.sh; a no-op once made).
+# Nothing compiled needs it; tests/bag and build/bin/bag2dataset do.
+tools/setup_venv.sh "$build_dir"
