@@ -61,5 +61,8 @@ cmake --build "$build_dir" -j "$(nproc)"
 
 # --- bag2dataset's Python venv (build/venv): rosbags from PyPI over Debian's
 # python3, which is left as it is (tools/setup_venv.sh; a no-op once made).
-# Nothing compiled needs it; tests/bag and build/bin/bag2dataset do.
-tools/setup_venv.sh "$build_dir"
+# Nothing compiled needs it; tests/bag and build/bin/bag2dataset do. With
+# --tests, or once asked for (build/bin/bag2dataset names the command).
+if ((tests)); then
+  tools/setup_venv.sh "$build_dir"
+fi
