@@ -4,13 +4,20 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <utility>
 
+#include "rwhe/fold_replica.h"
 #include "rwhe/metrics.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/prepare.h"
 
 namespace rwhe {
+
+Registry<FoldReplica>& FoldReplicaRegistry() {
+  static Registry<FoldReplica> registry("fold replica");
+  return registry;
+}
 
 namespace {
 
@@ -173,6 +180,20 @@ class MethodFolds {
         options_.accept_iteration_limit = true;
       }
     }
+    // A closed form with an exact replica (fold_replica.h) that equals it
+    // on all views: the replica solves the folds, the fold note says so.
+    if (solve == FoldSolve::kPlanned && FoldReplicaRegistry().Has(job.method)) {
+      const auto start = std::chrono::steady_clock::now();
+      std::unique_ptr<FoldReplica> replica = FoldReplicaRegistry().Create(job.method);
+      std::string note;
+      if (replica->Prepare(problem, job.full, &note)) {
+        replica_ = std::move(replica);
+        out_.note = note;
+      }
+      prepare_ms_ =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+    }
   }
 
   size_t folds() const { return folds_; }
@@ -191,8 +212,9 @@ class MethodFolds {
         if (k % folds_ != f) own->initial->robot_pose_corrections.push_back(corrections[k]);
       }
     }
-    const MethodResult r =
-        SolveMethod(job_.method, WithoutFold(problem_, f, folds_), own ? *own : options_);
+    const MethodResult r = replica_ ? SolveByReplica(f)
+                                    : SolveMethod(job_.method, WithoutFold(problem_, f, folds_),
+                                                  own ? *own : options_);
     const bool ok = r.status == MethodStatus::kOk && r.estimate;
     if (ok) fold_[f] = r.estimate;
     // A method that refined the camera predicts with it, and one that
@@ -236,6 +258,24 @@ class MethodFolds {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   }
 
+  // Fold f by the replica, as SolveMethod would give the method's (Z the
+  // fold's chordal average for a method of X only); by the method where the
+  // replica declines.
+  MethodResult SolveByReplica(size_t f) const {
+    std::vector<char> keep(problem_.views.size());
+    for (size_t k = 0; k < keep.size(); ++k) keep[k] = k % folds_ != f;
+    Estimate e;
+    std::string why;
+    const Problem fold = WithoutFold(problem_, f, folds_);
+    if (!replica_->Solve(keep, &e, &why)) return SolveMethod(job_.method, fold, options_);
+    if (!e.base_from_target) e.base_from_target = AverageBaseFromTarget(fold, e.tool_from_cam);
+    MethodResult r;
+    r.method = job_.method;
+    r.status = MethodStatus::kOk;
+    r.estimate = std::move(e);
+    return r;
+  }
+
   HoldoutResult Finish() {
     Sums all_axzb, all_axxb;
     for (size_t i = 0; i < out_.views.size(); ++i) {
@@ -271,7 +311,7 @@ class MethodFolds {
       }
       out_.jackknife = u;
     }
-    out_.time_ms = 0;
+    out_.time_ms = prepare_ms_;
     for (double ms : fold_ms_) out_.time_ms += ms;
     return out_;
   }
@@ -285,6 +325,8 @@ class MethodFolds {
   std::vector<Sums> axzb_, axxb_;
   std::vector<std::optional<Estimate>> fold_;
   std::vector<double> fold_ms_;
+  std::unique_ptr<FoldReplica> replica_;  // set when it stands in for the method
+  double prepare_ms_ = 0;                 // its check on all views
 };
 
 }  // namespace

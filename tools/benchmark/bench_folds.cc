@@ -17,6 +17,14 @@
 // grouped jackknife is another estimate. The times are the folds' process
 // CPU time (with --threads 1, the default, one fold at a time), each
 // method's folds run alone.
+//
+// The opencv.* methods whose folds are solved by rwhe's replica of OpenCV
+// 4.6 (plugins/solvers/opencv/opencv_hand_eye_replica.h; the plan's note
+// says so) should give the exact folds' numbers, not merely near them: they
+// are judged at --replica-tol (default 1e-6 relative) and their worst ratio
+// is printed in full.
+//
+//   bench_folds --methods opencv.tsai,opencv.park,opencv.horaud,opencv.andreff,opencv.daniilidis
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -72,7 +80,7 @@ int Run(int argc, char** argv) {
                              "CS_synthetic_1/dataset.yaml," + root + "CS_synthetic_3/dataset.yaml";
   std::string methods_arg = "all";
   int folds = 10, threads = 1;
-  double tol = 0.05;
+  double tol = 0.05, replica_tol = 1e-6;
   app.add_option("--datasets", datasets_arg, "comma-separated dataset manifests");
   app.add_option("--methods", methods_arg, "all, or a comma-separated list of method names");
   app.add_option("--folds", folds, "folds asked (calibrate's default 10; 0: one per view)")
@@ -80,6 +88,9 @@ int Run(int argc, char** argv) {
   app.add_option("--threads", threads, "threads for the solves and folds")
       ->check(CLI::Range(1, 1024));
   app.add_option("--tol", tol, "relative tolerance of the ratios")->check(CLI::Range(0.0, 1.0));
+  app.add_option("--replica-tol", replica_tol,
+                 "relative tolerance of the ratios of folds by a replica (opencv.*)")
+      ->check(CLI::Range(0.0, 1.0));
   if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_folds"); code >= 0) return code;
 
   bool bad = false;
@@ -134,8 +145,11 @@ int Run(int argc, char** argv) {
     for (size_t k = 0; k < jobs.size(); ++k) {
       const rwhe::HoldoutResult& e = exact[k];
       const rwhe::HoldoutResult& p = planned[k];
-      // Judged: the plans with the same folds (capped steps, or exact).
+      // Judged: the plans with the same folds (capped steps, or exact); a
+      // replica's folds against the replica tolerance.
       const bool judged = p.folds == e.folds;
+      const bool replica = p.note.rfind("folds by rwhe's replica", 0) == 0;
+      const double row_tol = replica ? replica_tol : tol;
       const Sigmas se = SigmasOf(e), sp = SigmasOf(p);
       double worst = 0;
       for (const auto& [a, b] :
@@ -153,20 +167,22 @@ int Run(int argc, char** argv) {
         worst = std::max(worst, std::isfinite(r) ? std::abs(r - 1.0) : 1e9);
       }
       bool row_bad = false;
-      std::printf("  %-18s %2d/%-2d %5d %8s %8s %8s %8s %8s %8s %8s %8s %9s %9s %6.2f%%%s\n",
-                  jobs[k].method.c_str(), p.folds, e.folds, p.max_steps,
-                  rwhe_tools::Fixed(p.axzb.rrmse_px, 4).c_str(),
-                  RatioText(Ratio(p.axzb.rrmse_px, e.axzb.rrmse_px), tol, judged, &row_bad).c_str(),
-                  rwhe_tools::Fixed(p.axzb.mm, 3).c_str(),
-                  RatioText(Ratio(p.axzb.mm, e.axzb.mm), tol, judged, &row_bad).c_str(),
-                  rwhe_tools::Fixed(p.axzb.deg, 4).c_str(),
-                  RatioText(Ratio(p.axzb.deg, e.axzb.deg), tol, judged, &row_bad).c_str(),
-                  rwhe_tools::Fixed(sp.rot_deg, 5).c_str(),
-                  RatioText(Ratio(sp.rot_deg, se.rot_deg), tol, judged, &row_bad).c_str(),
-                  rwhe_tools::Fixed(sp.trans_mm, 4).c_str(),
-                  RatioText(Ratio(sp.trans_mm, se.trans_mm), tol, judged, &row_bad).c_str(),
-                  100 * worst, judged && worst > tol ? "!" : (judged ? "" : " (fewer folds)"));
-      if (judged && worst > tol) bad = true;
+      std::printf(
+          "  %-18s %2d/%-2d %5d %8s %8s %8s %8s %8s %8s %8s %8s %9s %9s %6.2f%%%s\n",
+          jobs[k].method.c_str(), p.folds, e.folds, p.max_steps,
+          rwhe_tools::Fixed(p.axzb.rrmse_px, 4).c_str(),
+          RatioText(Ratio(p.axzb.rrmse_px, e.axzb.rrmse_px), row_tol, judged, &row_bad).c_str(),
+          rwhe_tools::Fixed(p.axzb.mm, 3).c_str(),
+          RatioText(Ratio(p.axzb.mm, e.axzb.mm), row_tol, judged, &row_bad).c_str(),
+          rwhe_tools::Fixed(p.axzb.deg, 4).c_str(),
+          RatioText(Ratio(p.axzb.deg, e.axzb.deg), row_tol, judged, &row_bad).c_str(),
+          rwhe_tools::Fixed(sp.rot_deg, 5).c_str(),
+          RatioText(Ratio(sp.rot_deg, se.rot_deg), row_tol, judged, &row_bad).c_str(),
+          rwhe_tools::Fixed(sp.trans_mm, 4).c_str(),
+          RatioText(Ratio(sp.trans_mm, se.trans_mm), row_tol, judged, &row_bad).c_str(),
+          100 * worst, judged && worst > row_tol ? "!" : (judged ? "" : " (fewer folds)"));
+      if (replica) std::printf("  %-18s replica folds: worst |ratio - 1| %.1e\n", "", worst);
+      if (judged && worst > row_tol) bad = true;
       bad = bad || row_bad;
     }
     std::printf(

@@ -25,15 +25,26 @@
 // The guarded methods are rwhe's own: rwhe.tsai, rwhe.horaud,
 // rwhe.daniilidis (plugins/solvers/rwhe). Park and Andreff have neither
 // defect.
+//
+// Their held-out folds (rwhe/holdout.h) are solved by rwhe's Eigen replica
+// of OpenCV 4.6's algorithm (opencv_hand_eye_replica.h, registered as each
+// method's FoldReplica below) when, on the full data, the replica equals
+// OpenCV's result to 1e-9 and none of the defects above is noted: a fold's
+// motion pairs are a subset of the full data's, so a defect absent there is
+// absent in every fold. Otherwise the folds are OpenCV's own.
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "opencv_hand_eye_replica.h"
+#include "rwhe/fold_replica.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
@@ -315,6 +326,96 @@ class OpenCvHandEyeSolver : public Solver {
   }
 };
 
+// The folds of opencv.<method> by rwhe's replica (the header's comment).
+template <HandEyeMethod kMethod>
+class OpenCvHandEyeFoldReplica : public FoldReplica {
+ public:
+  bool Prepare(const Problem& problem, const Estimate& full, std::string* note) override {
+    const HandEyeMethodInfo info = Info(kMethod);
+    const char* paper = info.name + 7;  // "opencv.park" -> "park"
+    poses_ = PosesOf(problem);
+    if (info.tan_half_angle || info.quaternions) {
+      Mat3 rotation;
+      std::string why;
+      if (!QuickToolFromCamRotation(poses_, &rotation, &why)) {
+        *note = why;
+        return false;
+      }
+      if (const std::string defect = DefectNote(info, poses_, rotation); !defect.empty()) {
+        *note = "OpenCV's own folds: " + defect;
+        return false;
+      }
+    }
+    replica_.emplace(Replicated(), problem);
+    if (replica_->fragile_pairs() > 0) {
+      *note = "OpenCV's own folds: " + PairCount(replica_->fragile_pairs(), poses_.size()) +
+              " where rounding could decide OpenCV's conversion branch";
+      return false;
+    }
+    Rigid x;
+    std::string why;
+    if (!replica_->Solve({}, &x, &why)) {
+      *note = "OpenCV's own folds: the replica declines the full data: " + why;
+      return false;
+    }
+    const double diff =
+        std::max((x.linear() - full.tool_from_cam.linear()).cwiseAbs().maxCoeff(),
+                 (x.translation() - full.tool_from_cam.translation()).cwiseAbs().maxCoeff());
+    char diff_text[32];
+    std::snprintf(diff_text, sizeof diff_text, "%.0e", diff);
+    if (!(diff <= kReplicaTolerance)) {
+      *note = std::string("OpenCV's own folds: the replica is ") + diff_text +
+              " from OpenCV on the full data";
+      return false;
+    }
+    std::string name = paper;
+    name[0] = static_cast<char>(name[0] - 'a' + 'A');
+    *note = "folds by rwhe's replica of OpenCV's " + name +
+            ", equal to OpenCV on the full data to " + diff_text;
+    return true;
+  }
+
+  bool Solve(const std::vector<char>& keep, Estimate* estimate, std::string* why) const override {
+    const HandEyeMethodInfo info = Info(kMethod);
+    if (info.tan_half_angle || info.quaternions) {
+      // The solver's own observability check, on the fold's views.
+      std::vector<ViewPoses> kept;
+      for (size_t k = 0; k < poses_.size(); ++k) {
+        if (keep[k]) kept.push_back(poses_[k]);
+      }
+      Mat3 rotation;
+      if (!QuickToolFromCamRotation(kept, &rotation, why)) return false;
+    }
+    if (!replica_->Solve(keep, &estimate->tool_from_cam, why)) return false;
+    estimate->base_from_target.reset();
+    return true;
+  }
+
+ private:
+  // The replica's largest difference from OpenCV's X on the full data (the
+  // rotation's entries, the translation's in metres).
+  static constexpr double kReplicaTolerance = 1e-9;
+
+  static OpenCvHandEye Replicated() {
+    switch (kMethod) {
+      case HandEyeMethod::kTsai:
+        return OpenCvHandEye::kTsai;
+      case HandEyeMethod::kPark:
+        return OpenCvHandEye::kPark;
+      case HandEyeMethod::kHoraud:
+        return OpenCvHandEye::kHoraud;
+      case HandEyeMethod::kAndreff:
+        return OpenCvHandEye::kAndreff;
+      case HandEyeMethod::kDaniilidis:
+        return OpenCvHandEye::kDaniilidis;
+    }
+    throw std::logic_error("unknown HandEyeMethod");  // programmer error
+  }
+
+  std::vector<ViewPoses> poses_;
+  std::optional<OpenCvHandEyeReplica> replica_;
+};
+
 // ---------------------------------------------------------------------------
 // AX = ZB: cv::calibrateRobotWorldHandEye.
 
@@ -371,6 +472,11 @@ using ParkSolver = OpenCvHandEyeSolver<HandEyeMethod::kPark>;
 using HoraudSolver = OpenCvHandEyeSolver<HandEyeMethod::kHoraud>;
 using AndreffSolver = OpenCvHandEyeSolver<HandEyeMethod::kAndreff>;
 using DaniilidisSolver = OpenCvHandEyeSolver<HandEyeMethod::kDaniilidis>;
+using TsaiFolds = OpenCvHandEyeFoldReplica<HandEyeMethod::kTsai>;
+using ParkFolds = OpenCvHandEyeFoldReplica<HandEyeMethod::kPark>;
+using HoraudFolds = OpenCvHandEyeFoldReplica<HandEyeMethod::kHoraud>;
+using AndreffFolds = OpenCvHandEyeFoldReplica<HandEyeMethod::kAndreff>;
+using DaniilidisFolds = OpenCvHandEyeFoldReplica<HandEyeMethod::kDaniilidis>;
 using ShahSolver = OpenCvRobotWorldSolver<RobotWorldMethod::kShah>;
 using LiSolver = OpenCvRobotWorldSolver<RobotWorldMethod::kLi>;
 
@@ -383,5 +489,10 @@ RWHE_REGISTER_SOLVER(AndreffSolver, "opencv.andreff");
 RWHE_REGISTER_SOLVER(DaniilidisSolver, "opencv.daniilidis");
 RWHE_REGISTER_SOLVER(ShahSolver, "opencv.shah");
 RWHE_REGISTER_SOLVER(LiSolver, "opencv.li");
+RWHE_REGISTER_FOLD_REPLICA(TsaiFolds, "opencv.tsai");
+RWHE_REGISTER_FOLD_REPLICA(ParkFolds, "opencv.park");
+RWHE_REGISTER_FOLD_REPLICA(HoraudFolds, "opencv.horaud");
+RWHE_REGISTER_FOLD_REPLICA(AndreffFolds, "opencv.andreff");
+RWHE_REGISTER_FOLD_REPLICA(DaniilidisFolds, "opencv.daniilidis");
 
 }  // namespace rwhe
