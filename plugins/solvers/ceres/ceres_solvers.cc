@@ -509,18 +509,24 @@ std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Un
   if (residual_variance && dof <= 0) return std::nullopt;
   const double variance = residual_variance ? 2.0 * cost / dof : 1.0;
 
-  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);  // upper triangle
+  // Accumulated into the lower triangle, column ca's entries contiguous
+  // (Eigen's column-major storage), each entry's products in the same order
+  // as before: the same sums, at a fraction of the strided writes' time.
+  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);  // lower triangle
+  double* const jtj_data = jtj.data();
   for (int r = 0; r < jacobian.num_rows; ++r) {
-    for (int a = jacobian.rows[r]; a < jacobian.rows[r + 1]; ++a) {
+    const int end = jacobian.rows[r + 1];
+    for (int a = jacobian.rows[r]; a < end; ++a) {
       const double va = jacobian.values[a];
       const int ca = jacobian.cols[a];
-      for (int b = a; b < jacobian.rows[r + 1]; ++b) {
+      for (int b = a; b < end; ++b) {
         const int cb = jacobian.cols[b];
-        jtj(std::min(ca, cb), std::max(ca, cb)) += va * jacobian.values[b];
+        jtj_data[static_cast<size_t>(std::min(ca, cb)) * n + std::max(ca, cb)] +=
+            va * jacobian.values[b];
       }
     }
   }
-  jtj.triangularView<Eigen::StrictlyLower>() = jtj.transpose();
+  jtj.triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
   if (!jtj.allFinite()) return std::nullopt;
   // Scaled to a unit diagonal, so that the rank test does not depend on the
   // units (radians against metres).
@@ -868,16 +874,19 @@ NoisePrior PriorOf(const SolverOptions& options) {
 
 // The (unweighted) pixel residuals of every view at (u, n): their sum of
 // squares and count. False when a corner falls at or behind a camera.
-bool PixelResiduals(const Problem& data, const Unknowns& u, const std::vector<Vec6>& n,
-                    bool inverse, double* sum_squares, size_t* count) {
+// `costs` holds each view's cost at sigma_px 1 (views without corners: none),
+// built once per solve: no copy of the corners, one residual buffer.
+bool PixelResiduals(
+    const Problem& data,
+    const std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>>& costs,
+    const Unknowns& u, const std::vector<Vec6>& n, double* sum_squares, size_t* count) {
   *sum_squares = 0;
   *count = 0;
+  std::vector<double> r;
   for (size_t i = 0; i < data.views.size(); ++i) {
-    const View& v = data.views[i];
-    if (v.corner_ids.empty()) continue;
-    const ceres_costs::NoisyRobotReprojectionCost cost(
-        data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels}, inverse, 1.0);
-    std::vector<double> r(2 * v.target_points.size());
+    if (!costs[i]) continue;
+    const ceres_costs::NoisyRobotReprojectionCost& cost = *costs[i];
+    r.resize(2 * cost.corners.points.size());
     const double* p[] = {u.q_x, u.t_x, u.q_z, u.t_z, n[i].data()};
     if (!ceres_costs::CornerResiduals(data.camera->K, cost.CamFromPoints(p), cost.corners,
                                       cost.penalty, cost.scale, r.data(), u.board_scale[0])) {
@@ -931,13 +940,21 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
   const size_t ml_parameters =
       12 + (u->fit_board_scale ? 1 : 0) + (6 - fixed_axes.size()) * views_with_corners;
 
+  std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>> pixel_costs(
+      data.views.size());
+  for (size_t i = 0; i < data.views.size(); ++i) {
+    const View& v = data.views[i];
+    if (v.corner_ids.empty()) continue;
+    pixel_costs[i].emplace(data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels},
+                           inverse, 1.0);
+  }
   std::vector<Vec6> n(data.views.size(), prior.mean);
   if (options.initial->robot_pose_corrections.size() == n.size()) {
     n = options.initial->robot_pose_corrections;  // a warm start (the held-out folds)
   }
   double initial_squares = 0;
   size_t residuals = 0;
-  if (!PixelResiduals(data, *u, n, inverse, &initial_squares, &residuals)) {
+  if (!PixelResiduals(data, pixel_costs, *u, n, &initial_squares, &residuals)) {
     return Fail(info,
                 "the cost cannot be evaluated at the initial guess (board corners behind "
                 "the camera, or non-finite data)",
@@ -967,8 +984,8 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
       double* n_i = n_next[i].data();
       problem.AddResidualBlock(
           ceres_costs::NewNoisyRobotReprojectionCost(data.camera->K, v.base_from_tool,
-                                                     Corners{v.target_points, v.pixels}, inverse,
-                                                     sigma_px, next.fit_board_scale),
+                                                     pixel_costs[i]->corners, inverse, sigma_px,
+                                                     next.fit_board_scale),
           nullptr, WithBoardScale({next.q_x, next.t_x, next.q_z, next.t_z, n_i}, &next));
       problem.AddResidualBlock(ceres_costs::NewRobotNoisePrior(prior.mean, inv_sigma), nullptr,
                                n_i);
@@ -992,7 +1009,7 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
       return;
     }
     double squares = 0;
-    if (!PixelResiduals(data, next, n_next, inverse, &squares, &residuals)) {
+    if (!PixelResiduals(data, pixel_costs, next, n_next, &squares, &residuals)) {
       return Fail(info, which + "the solution puts board corners behind the camera", summary);
     }
     *u = next;
