@@ -112,7 +112,7 @@ TEST_CASE("static_transform_publisher and URDF lines rebuild the transform", "[r
   CHECK_THAT(lines, Catch::Contains("R = Rz(yaw) Ry(pitch) Rx(roll)"));
 }
 
-TEST_CASE("REP 103: camera_link and its optical frame; the camera frame named", "[ros]") {
+TEST_CASE("REP 103: camera_link and its optical frame, and the camera frame named", "[ros]") {
   // Optical z (forward) is the link's x, optical x (right) its -y, optical y
   // (down) its -z.
   rwhe::Mat3 expected;
