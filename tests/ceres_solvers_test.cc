@@ -817,3 +817,102 @@ TEST_CASE("least-squares methods report a Jacobian covariance, n(E) methods none
     }
   }
 }
+
+TEST_CASE("rz's cost of one pixel coordinate, 1/2 log cosh^2, with its exact derivatives",
+          "[solver][ceres][rz]") {
+  // psi(e) = 1/2 L^2, psi' = L tanh, psi'' = tanh^2 + L sech^2, L = log cosh e.
+  for (double e : {-45.0, -20.0, -19.99, -3.0, -1.0, -0.2, -1e-3, 1e-3, 0.7, 0.999, 1.001, 5.0,
+                   19.99, 20.0, 45.0}) {
+    INFO("e = " << e);
+    const cc::LogCoshSquared psi = cc::LogCoshSquaredOf(e);
+    const double l = std::log(std::cosh(e)), t = std::tanh(e);
+    // Against the direct formulas (log(cosh) itself loses digits below 1e-2).
+    const double tolerance = std::abs(e) < 1e-2 ? 1e-9 : 1e-13;
+    CHECK(psi.value == Approx(0.5 * l * l).epsilon(tolerance));
+    CHECK(psi.first == Approx(l * t).epsilon(tolerance));
+    CHECK(psi.second == Approx(t * t + l * (1.0 - t * t)).epsilon(tolerance));
+    CHECK(psi.second > 0);
+    // Each the derivative of the one before (central differences).
+    const double h = 1e-5 * std::max(1.0, std::abs(e));
+    const cc::LogCoshSquared up = cc::LogCoshSquaredOf(e + h), down = cc::LogCoshSquaredOf(e - h);
+    CHECK((up.value - down.value) / (2 * h) == Approx(psi.first).epsilon(1e-7).margin(1e-12));
+    CHECK((up.first - down.first) / (2 * h) == Approx(psi.second).epsilon(1e-7).margin(1e-12));
+  }
+  // Near 0: the series e^2 / 8 (value), e^3 / 2, 3 e^2 / 2, without cancellation.
+  for (double e : {1e-8, -1e-5}) {
+    const cc::LogCoshSquared psi = cc::LogCoshSquaredOf(e);
+    CHECK(psi.value == Approx(e * e * e * e / 8).epsilon(1e-9));
+    CHECK(psi.first == Approx(e * e * e / 2).epsilon(1e-9));
+    CHECK(psi.second == Approx(1.5 * e * e).epsilon(1e-9));
+  }
+  const cc::LogCoshSquared zero = cc::LogCoshSquaredOf(0.0);
+  CHECK(zero.value == 0.0);
+  CHECK(zero.first == 0.0);
+  CHECK(zero.second == 0.0);
+  CHECK(std::isfinite(cc::LogCoshSquaredOf(1e300).value));
+  CHECK(std::isnan(cc::LogCoshSquaredOf(kNaN).value));
+}
+
+TEST_CASE("ceres.rz's Newton solve ends at the minimum of Ceres' LM on the log cosh residuals",
+          "[solver][ceres][rz]") {
+  // RZ's estimator as the paper states it: the residuals log cosh(e), squared
+  // again by the least-squares solver. Ceres' LM on that problem, started at
+  // ceres.rz's end, finds no lower cost and does not move it; rz gets there
+  // from the registry contract's start in a few Newton steps.
+  SceneSpec spec;
+  const Problem exact = MakeSyntheticProblem(spec);
+  std::mt19937_64 rng(23);
+  for (const double sigma : {0.3, 2.0}) {
+    for (const bool fit_scale : {false, true}) {
+      INFO("sigma " << sigma << " px, fit_board_scale " << fit_scale);
+      const Problem noisy = WithPixelNoise(exact, sigma, &rng);
+      SolverOptions options = WithStart(PerturbedStart(spec));
+      options.fit_board_scale = fit_scale;
+      Estimate estimate;
+      const SolverSummary summary = Run("ceres.rz", options, noisy, &estimate);
+      INFO(summary.message);
+      REQUIRE(summary.success);
+      REQUIRE(estimate.base_from_target);
+      CHECK(summary.iterations <= 15);
+      CHECK(estimate.board_scale.has_value() == fit_scale);
+
+      Point at(estimate.tool_from_cam, *estimate.base_from_target);
+      double scale[1] = {fit_scale ? *estimate.board_scale : 1.0};
+      ceres::Problem problem;
+      for (double* q : {at.q_x, at.q_z}) {
+        problem.AddParameterBlock(q, 4, new ceres::EigenQuaternionManifold);
+      }
+      std::vector<double*> blocks = {at.q_x, at.t_x, at.q_z, at.t_z};
+      if (fit_scale) blocks.push_back(scale);
+      for (const View& v : noisy.views) {
+        problem.AddResidualBlock(
+            cc::NewViewReprojectionCost(noisy.camera->K, v.base_from_tool,
+                                        cc::Corners{v.target_points, v.pixels}, true, fit_scale),
+            nullptr, blocks);
+      }
+      double cost_at_rz = 0;
+      REQUIRE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost_at_rz, nullptr, nullptr,
+                               nullptr));
+      CHECK(cost_at_rz == Approx(summary.final_cost).epsilon(1e-12));  // the same cost
+      ceres::Solver::Options o;
+      o.linear_solver_type = ceres::DENSE_QR;
+      o.max_num_iterations = 200;
+      o.function_tolerance = 1e-15;
+      o.gradient_tolerance = 1e-20;
+      o.parameter_tolerance = 1e-15;
+      ceres::Solver::Summary lm;
+      ceres::Solve(o, &problem, &lm);
+      INFO(lm.BriefReport());
+      CHECK(lm.final_cost >= cost_at_rz * (1 - 1e-12));
+      const auto read = [](const double* q, const double* t) {
+        return MakeRigid(Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(q)),
+                         Vec3(Eigen::Map<const Vec3>(t)));
+      };
+      CHECK(RotationError(read(at.q_x, at.t_x), estimate.tool_from_cam) < 1e-7);
+      CHECK(TranslationError(read(at.q_x, at.t_x), estimate.tool_from_cam) < 1e-7);
+      CHECK(RotationError(read(at.q_z, at.t_z), *estimate.base_from_target) < 1e-7);
+      CHECK(TranslationError(read(at.q_z, at.t_z), *estimate.base_from_target) < 1e-7);
+      if (fit_scale) CHECK(scale[0] == Approx(*estimate.board_scale).epsilon(1e-9));
+    }
+  }
+}

@@ -830,6 +830,44 @@ class CornerReprojectionCost final : public ceres::CostFunction {
 };
 
 // ---------------------------------------------------------------------------
+// RZ's cost of one pixel coordinate e, for its Newton solve (the solvers'
+// RzObjective): Gauss-Newton on the residual log cosh(e) sees the curvature
+// tanh^2(e) of 1/2 (log cosh e)^2, not tanh^2(e) + log cosh(e) sech^2(e),
+// half of it near e = 0 where the cost is quartic, and LM then converges
+// only linearly.
+
+// psi(e) = 1/2 (log cosh e)^2 and its first two derivatives in e: RZ's
+// cost of one pixel coordinate. psi' = L tanh, psi'' = tanh^2 + L sech^2 >
+// 0 with L = log cosh e. From one exponential, accurate near 0 as well: with
+// a = |e|, p = exp(-a) and m = p - 1 (expm1 below a = 1), cosh a - 1 = m^2 / (2 (1 + m)) and
+// tanh a = -m (2 + m) / (1 + (1 + m)^2), without cancellation; beyond a =
+// 20, tanh a is 1 in double, sech^2 a under 2e-17 and L = a - log 2.
+struct LogCoshSquared {
+  double value, first, second;
+};
+inline LogCoshSquared LogCoshSquaredOf(double e) {
+  const double a = std::abs(e);
+  if (!(a < 20.0)) {
+    const double l = a - 0.69314718055994530942;
+    return {0.5 * l * l, std::copysign(l, e), 1.0};
+  }
+  // p = exp(-a) and m = p - 1, each from the other where that is exact.
+  double m, p;
+  if (a < 1.0) {
+    m = std::expm1(-a);
+    p = 1.0 + m;
+  } else {
+    p = std::exp(-a);
+    m = p - 1.0;
+  }
+  const double l = std::log1p(m * m / (2.0 * p));
+  const double inv = 1.0 / (1.0 + p * p);
+  const double t = -m * (2.0 + m) * inv;  // tanh a
+  const double sech = 2.0 * p * inv;
+  return {0.5 * l * l, std::copysign(l * t, e), t * t + l * sech * sech};
+}
+
+// ---------------------------------------------------------------------------
 // The cost functions, caller owns: automatic differentiation but for the
 // reprojection blocks of rp1, RZ, RX and rp1_ml (CornerReprojectionCost).
 
