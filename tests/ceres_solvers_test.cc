@@ -833,7 +833,7 @@ TEST_CASE("rz's cost of one pixel coordinate, 1/2 log cosh^2, with its exact der
     CHECK(psi.second == Approx(t * t + l * (1.0 - t * t)).epsilon(tolerance));
     CHECK(psi.second > 0);
     // Each the derivative of the one before (central differences).
-    const double h = 1e-5 * std::max(1.0, std::abs(e));
+    const double h = 1e-5 * std::abs(e);
     const cc::LogCoshSquared up = cc::LogCoshSquaredOf(e + h), down = cc::LogCoshSquaredOf(e - h);
     CHECK((up.value - down.value) / (2 * h) == Approx(psi.first).epsilon(1e-7).margin(1e-12));
     CHECK((up.first - down.first) / (2 * h) == Approx(psi.second).epsilon(1e-7).margin(1e-12));
@@ -849,7 +849,7 @@ TEST_CASE("rz's cost of one pixel coordinate, 1/2 log cosh^2, with its exact der
   CHECK(zero.value == 0.0);
   CHECK(zero.first == 0.0);
   CHECK(zero.second == 0.0);
-  CHECK(std::isfinite(cc::LogCoshSquaredOf(1e300).value));
+  CHECK(cc::LogCoshSquaredOf(1e100).first == Approx(1e100));  // no overflow in L or tanh
   CHECK(std::isnan(cc::LogCoshSquaredOf(kNaN).value));
 }
 

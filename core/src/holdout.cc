@@ -121,7 +121,13 @@ FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds, FoldS
   plan.folds = static_cast<int>(asked);
   if (solve == FoldSolve::kExact) return plan;
   // The Ceres methods whose cost is smooth and nearly quadratic at its
-  // minimum (not n(E), not rz), and their steps (holdout.h).
+  // minimum (not n(E), not rz), and their steps (holdout.h). rz's exact
+  // folds are a few Newton steps from the full estimate (ceres_solvers.cc);
+  // capped at 1 to 4 steps they kept kuka_1's, kuka_3's and CS_synthetic_3's
+  // held-out error and jackknife sigma within 0.3% (2 steps) but missed
+  // CS_synthetic_1's by 20% and 70-80% (bench_folds): at its 0.07 px
+  // residuals (log cosh e)^2 is quartic, and a Newton step covers about a
+  // third of the way.
   static const std::pair<const char*, int> kSteps[] = {
       {"ceres.rp1", 1},       {"ceres.rp1k", 1},      {"ceres.rp1_ml", 1},
       {"ceres.rx", 1},        {"ceres.xc1_block", 1}, {"ceres.xc2_block", 1},
