@@ -113,9 +113,9 @@ struct FoldPlan {
 //  - the others are solved to convergence: the n(E) methods (xc1, xc2, zc1,
 //    zc2), whose cost is kinked at its minimum (a few steps fall 10-25%
 //    short in the jackknife on kuka_1, while their exact folds cost a few
-//    ms each); rz, whose log cosh is far from quadratic near a zero residual
-//    (3 steps: within 1.1% on kuka_1 and kuka_3, but 12% and 88% off on
-//    CS_synthetic_3 and _1); the closed forms, which re-solve each fold;
+//    ms each); rz, whose (log cosh)^2 is quartic near a zero residual (its
+//    Newton folds: 2-4 steps within 0.3% on three sets, ~80% off on _1);
+//    closed forms re-solve each fold (opencv.*'s by fold_replica.h's copy);
 //  - visp.handeye takes at most 3 Gauss-Newton steps on ViSP's VVS cost
 //    from ViSP's full estimate (its Eigen copy; ViSP's calibrate, ~50 ms a
 //    fold, is not called): fold X within 1.4e-6 deg and 3e-5 mm of ViSP's
