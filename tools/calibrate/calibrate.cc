@@ -156,8 +156,12 @@ int Run(int argc, char** argv) {
   }
   if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
 
+  // The CPU the process spent before reaching here: the dynamic linker's
+  // loading and relocations, static initialisers, the options' parsing.
+  const double startup_cpu = rwhe_tools::ProcessCpuMs();
   rwhe_tools::StageTimer timer;
   const auto load_start = rwhe_tools::StageTimer::Clock::now();
+  const double load_cpu = rwhe_tools::ProcessCpuMs();
   rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
   if (!intrinsics.empty()) rwhe::SetKnownCamera(&dataset, rwhe::ReadCameraFile(intrinsics));
   if (fit_board_scale) dataset.fit_board_scale = true;
@@ -194,7 +198,7 @@ int Run(int argc, char** argv) {
   prep.consistency_tol_deg = consistency_tol;
   prep.accept_inconsistent = accept_inconsistent;
   prep.threads = threads;
-  timer.Add("load", load_start, rwhe_tools::StageTimer::Clock::now());
+  timer.Add("load", load_start, load_cpu, rwhe_tools::StageTimer::Clock::now());
   prep.progress = timer.Wrap(MakeProgress("calibrate", quiet));
   options.screen_outliers = !keep_all_views;
   options.methods = methods;
@@ -244,29 +248,37 @@ int Run(int argc, char** argv) {
   }
   if (!report_dir.empty()) {
     const auto report_start = rwhe_tools::StageTimer::Clock::now();
+    const double report_cpu = rwhe_tools::ProcessCpuMs();
     rwhe::ReportOptions report_options;
     report_options.threads = threads;
     const std::string path =
         rwhe::WriteCalibrationReport(report_dir, dataset, calibration, report_options);
-    timer.Add("report", report_start, rwhe_tools::StageTimer::Clock::now());
+    timer.Add("report", report_start, report_cpu, rwhe_tools::StageTimer::Clock::now());
     if (!quiet) std::fprintf(stderr, "calibrate: report written to %s\n", path.c_str());
   }
   if (!json_path.empty()) {
     const auto output_start = rwhe_tools::StageTimer::Clock::now();
+    const double output_cpu = rwhe_tools::ProcessCpuMs();
     json j = CalibrationJson(dataset, data, results, recommendation, screen, advice);
-    timer.Add("output", output_start, rwhe_tools::StageTimer::Clock::now());
+    timer.Add("output", output_start, output_cpu, rwhe_tools::StageTimer::Clock::now());
     json t = json::array();
     for (const rwhe_tools::StageTimer::Timing& s : timer.Timings())
-      t.push_back({{"stage", s.stage}, {"ms", s.ms}, {"peak_rss_mb", s.peak_rss_mb}});
+      t.push_back(
+          {{"stage", s.stage}, {"ms", s.ms}, {"cpu_ms", s.cpu_ms}, {"peak_rss_mb", s.peak_rss_mb}});
     j["timings_ms"] = t;  // in the order the stages ran; each solve's time is in its result
+    j["startup_cpu_ms"] = startup_cpu;
     rwhe::WriteFileAtomically(json_path, j.dump(2) + "\n");
   }
   if (timings) {
     std::fprintf(stderr,
-                 "calibrate: stage times (wall) and the process's peak RSS at their end:\n");
+                 "calibrate: stage times (wall; the process's CPU, every thread) and the "
+                 "process's peak RSS at their end:\n");
     for (const rwhe_tools::StageTimer::Timing& s : timer.Timings()) {
-      std::fprintf(stderr, "  %-28s %10.1f ms %8.1f MB\n", s.stage.c_str(), s.ms, s.peak_rss_mb);
+      std::fprintf(stderr, "  %-28s %10.1f ms %10.1f ms CPU %8.1f MB\n", s.stage.c_str(), s.ms,
+                   s.cpu_ms, s.peak_rss_mb);
     }
+    std::fprintf(stderr, "  %-28s %10s    %10.1f ms CPU\n", "(start-up before the load)", "",
+                 startup_cpu);
     for (const rwhe::MethodResult& r : results) {
       std::fprintf(
           stderr, "  solve %-22s %10.2f ms%s\n", r.method.c_str(), r.time_ms,

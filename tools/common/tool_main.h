@@ -305,10 +305,19 @@ inline double PeakRssMb() {
   return usage.ru_maxrss / 1024.0;  // Linux: kilobytes
 }
 
+// The process's CPU time so far (user + system, every thread), ms.
+inline double ProcessCpuMs() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return 1e3 * (usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-3 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 // Wall time of each stage, for --timings: the stages a ProgressFn reports
 // (from their first report to their last) and the ones added by hand, in
-// the order they started; with the process's peak RSS at each stage's end
-// (a high-water mark since the process started, so it never decreases).
+// the order they started; with the process's CPU time over the stage (every
+// thread's) and its peak RSS at each stage's end (a high-water mark since
+// the process started, so it never decreases).
 class StageTimer {
  public:
   using Clock = std::chrono::steady_clock;
@@ -317,19 +326,24 @@ class StageTimer {
     auto state = state_;
     return [state, inner](const std::string& stage, size_t done, size_t total) {
       const Clock::time_point now = Clock::now();
+      const double cpu = ProcessCpuMs();
       auto it = state->index.find(stage);
       if (it == state->index.end()) {
         it = state->index.emplace(stage, state->stages.size()).first;
-        state->stages.push_back({stage, now, now});
+        state->stages.push_back({stage, now, now, cpu, cpu});
       }
       state->stages[it->second].end = now;
+      state->stages[it->second].cpu_end_ms = cpu;
       state->stages[it->second].peak_rss_mb = PeakRssMb();
       if (inner) inner(stage, done, total);
     };
   }
-  void Add(const std::string& stage, Clock::time_point start, Clock::time_point end) {
+  // A stage timed by hand: from `start` (and the process CPU time cpu_start_ms,
+  // ProcessCpuMs()) to `end`, now.
+  void Add(const std::string& stage, Clock::time_point start, double cpu_start_ms,
+           Clock::time_point end) {
     state_->index[stage] = state_->stages.size();
-    state_->stages.push_back({stage, start, end, PeakRssMb()});
+    state_->stages.push_back({stage, start, end, cpu_start_ms, ProcessCpuMs(), PeakRssMb()});
   }
   // (stage, milliseconds) in the order the stages started.
   std::vector<std::pair<std::string, double>> Milliseconds() const {
@@ -340,6 +354,7 @@ class StageTimer {
   struct Timing {
     std::string stage;
     double ms = 0;
+    double cpu_ms = 0;       // the process's CPU time (every thread) over the stage
     double peak_rss_mb = 0;  // the process's peak RSS when the stage ended
   };
   // Every stage in the order they started.
@@ -347,7 +362,7 @@ class StageTimer {
     std::vector<Timing> out;
     for (const Stage& s : state_->stages) {
       out.push_back({s.name, std::chrono::duration<double, std::milli>(s.end - s.start).count(),
-                     s.peak_rss_mb});
+                     s.cpu_end_ms - s.cpu_start_ms, s.peak_rss_mb});
     }
     return out;
   }
@@ -356,6 +371,7 @@ class StageTimer {
   struct Stage {
     std::string name;
     Clock::time_point start, end;
+    double cpu_start_ms = 0, cpu_end_ms = 0;
     double peak_rss_mb = 0;
   };
   struct State {

@@ -162,7 +162,16 @@ class ChessboardDetector : public Detector {
       // Each corner is refined with its own window: a fraction of the local
       // square side, always below half a square so that the window never
       // reaches a neighbouring corner (perspective shrinks far squares).
-      const cv::TermCriteria stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4);
+      // The stop is OpenCV's tutorial's (30 iterations, or a step under
+      // sqrt(0.001) = 0.03 px; cornerSubPix compares eps with the squared
+      // step), as the stock pipeline has it: 100 iterations and 1e-4 (0.01
+      // px) cost 1.7x the CPU on kuka_1 (247 against 142 ms over its 30
+      // images) and buy nothing measurable: CS_synthetic_3's corners are
+      // 0.03876 px rms from the truth with either (cornerSubPix alone; the
+      // X-junction fit started from them, 0.007681 px with either), the
+      // corners move by at most 0.0016 px (kuka_1; the fitted ones by
+      // 0.0034 px, CS_synthetic_3's by 0.00012 px).
+      const cv::TermCriteria stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-3);
       for (int k = 0; k < board.NumCorners(); ++k) {
         const double side = LocalSquareSide(corners, board.cols, board.rows, k);
         const int half_limit = std::max(1, static_cast<int>(std::ceil(0.5 * side)) - 1);
