@@ -58,7 +58,10 @@ bool SolveThrough(const Problem& problem, const Camera& camera, Rigid* x) {
       return false;
     }
   }
-  const MethodResult r = RunMethod(method, p, std::nullopt);
+  // Only X is wanted: SolveMethod, not RunMethod, whose scoring of the
+  // result (the AX=XB and AX=ZB metrics and each view's error) was half of
+  // this function's CPU.
+  const MethodResult r = SolveMethod(method, p, SolverOptions());
   if (r.status != MethodStatus::kOk) return false;
   *x = r.estimate->tool_from_cam;
   return true;
@@ -327,7 +330,10 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
   if (out.intrinsics) {
     CameraCalibration& cal = *out.intrinsics;
     if (cal.estimated && options.intrinsics_sensitivity) {
+      const char* stage = "the intrinsics' sensitivity";
+      if (options.progress) options.progress(stage, 0, 1);
       IntrinsicsSensitivity(out.problem, options.threads, &cal);
+      if (options.progress) options.progress(stage, 1, 1);
     }
     // The uncertainty itself is a weakness when it moves X by more than the
     // closed-form methods' typical error on good data (the study's datasets
