@@ -267,7 +267,11 @@ TEST_CASE("calibrate --timings: every stage's wall time and peak RSS on stderr a
     CHECK(s["ms"].get<double>() >= 0);
     REQUIRE(s.contains("peak_rss_mb"));
     CHECK(s["peak_rss_mb"].get<double>() > 0);
+    REQUIRE(s.contains("cpu_ms"));
+    CHECK(s["cpu_ms"].get<double>() >= 0);
   }
+  CHECK(j["startup_cpu_ms"].get<double>() > 0);
+  CHECK_THAT(r.err, Catch::Contains("the intrinsics' sensitivity"));
   CHECK_THAT(r.err, Catch::Contains(" MB"));
   CHECK(j["results"][1]["holdout"]["time_ms"].get<double>() > 0);
   fs::remove_all(dir);
