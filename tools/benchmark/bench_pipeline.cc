@@ -314,22 +314,25 @@ class TempDir {
 };
 
 // Per stage of the configuration's runs (in the first run's order): the
-// median ms and the median peak RSS at the stage's end.
+// median wall and CPU time (the process's, every thread) and the median peak
+// RSS at the stage's end.
 void PrintStages(const Config& c) {
   if (c.jsons.empty()) return;
   std::printf("  %s: calibrate's stages (median of %zu runs)\n", c.name.c_str(), c.jsons.size());
   const nlohmann::json& first = c.jsons.front()["timings_ms"];
   for (size_t k = 0; k < first.size(); ++k) {
     const std::string stage = first[k]["stage"];
-    std::vector<double> ms, rss;
+    std::vector<double> ms, cpu, rss;
     for (const nlohmann::json& j : c.jsons) {
       for (const nlohmann::json& s : j["timings_ms"]) {
         if (s["stage"] != stage) continue;
         ms.push_back(s["ms"].get<double>());
+        if (s.contains("cpu_ms")) cpu.push_back(s["cpu_ms"].get<double>());
         if (s.contains("peak_rss_mb")) rss.push_back(s["peak_rss_mb"].get<double>());
       }
     }
-    std::printf("    %-28s %9.3f s %8s MB\n", stage.c_str(), Median(ms) / 1000,
+    std::printf("    %-28s %9.3f s %9s s CPU %8s MB\n", stage.c_str(), Median(ms) / 1000,
+                cpu.empty() ? "-" : rwhe_tools::Fixed(Median(cpu) / 1000, 3).c_str(),
                 rss.empty() ? "-" : rwhe_tools::Fixed(Median(rss), 1).c_str());
   }
 }
