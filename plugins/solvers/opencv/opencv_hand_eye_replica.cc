@@ -35,25 +35,6 @@ Mat3 Skew(const Vec3& v) {
   return s;
 }
 
-// rot2quat: (w, x, y, z), the sign from the branch taken.
-Vec4 Rot2Quat(const Mat3& m) {
-  const double trace = m(0, 0) + m(1, 1) + m(2, 2);
-  if (trace > 0) {
-    const double s = std::sqrt(trace + 1.0) * 2;
-    return {0.25 * s, (m(2, 1) - m(1, 2)) / s, (m(0, 2) - m(2, 0)) / s, (m(1, 0) - m(0, 1)) / s};
-  }
-  if (m(0, 0) > m(1, 1) && m(0, 0) > m(2, 2)) {
-    const double s = std::sqrt(1.0 + m(0, 0) - m(1, 1) - m(2, 2)) * 2;
-    return {(m(2, 1) - m(1, 2)) / s, 0.25 * s, (m(0, 1) + m(1, 0)) / s, (m(0, 2) + m(2, 0)) / s};
-  }
-  if (m(1, 1) > m(2, 2)) {
-    const double s = std::sqrt(1.0 + m(1, 1) - m(0, 0) - m(2, 2)) * 2;
-    return {(m(0, 2) - m(2, 0)) / s, (m(0, 1) + m(1, 0)) / s, 0.25 * s, (m(1, 2) + m(2, 1)) / s};
-  }
-  const double s = std::sqrt(1.0 + m(2, 2) - m(0, 0) - m(1, 1)) * 2;
-  return {(m(1, 0) - m(0, 1)) / s, (m(0, 2) + m(2, 0)) / s, (m(1, 2) + m(2, 1)) / s, 0.25 * s};
-}
-
 // Rounding of the pair's matrix (~1e-16 here and in OpenCV, in other orders)
 // could pick another branch of rot2quat, and with it the other sign: the
 // trace within this of 0, or two diagonal entries within it of each other
@@ -69,7 +50,7 @@ bool NearRot2QuatBranch(const Mat3& m) {
 }
 
 // rot2quatMinimal: rot2quat's (x, y, z), same branches and signs.
-Vec3 Rot2QuatMinimal(const Mat3& m) { return Rot2Quat(m).tail<3>(); }
+Vec3 Rot2QuatMinimal(const Mat3& m) { return OpenCvRot2Quat(m).tail<3>(); }
 
 // quat2rot of (w, x, y, z), as written there (not normalised).
 Mat3 Quat2Rot(const Vec4& q) {
@@ -125,7 +106,7 @@ Vec3 Rodrigues(const Mat3& r, bool* fragile) {
 
 // homogeneous2dualQuaternion: q = rot2quat(R), q' = 0.5 qmult((0, t), q).
 void DualQuaternion(const Mat3& r, const Vec3& t, Vec4* q, Vec4* q_dual) {
-  *q = Rot2Quat(r);
+  *q = OpenCvRot2Quat(r);
   *q_dual = 0.5 * QMult(Vec4(0, t.x(), t.y(), t.z()), *q);
 }
 
@@ -186,6 +167,24 @@ bool NormalizeRotation(const Mat3& r_in, Mat3* r, std::string* why) {
 
 }  // namespace
 
+Eigen::Vector4d OpenCvRot2Quat(const Mat3& m) {
+  const double trace = m(0, 0) + m(1, 1) + m(2, 2);
+  if (trace > 0) {
+    const double s = std::sqrt(trace + 1.0) * 2;
+    return {0.25 * s, (m(2, 1) - m(1, 2)) / s, (m(0, 2) - m(2, 0)) / s, (m(1, 0) - m(0, 1)) / s};
+  }
+  if (m(0, 0) > m(1, 1) && m(0, 0) > m(2, 2)) {
+    const double s = std::sqrt(1.0 + m(0, 0) - m(1, 1) - m(2, 2)) * 2;
+    return {(m(2, 1) - m(1, 2)) / s, 0.25 * s, (m(0, 1) + m(1, 0)) / s, (m(0, 2) + m(2, 0)) / s};
+  }
+  if (m(1, 1) > m(2, 2)) {
+    const double s = std::sqrt(1.0 + m(1, 1) - m(0, 0) - m(2, 2)) * 2;
+    return {(m(0, 2) - m(2, 0)) / s, (m(0, 1) + m(1, 0)) / s, 0.25 * s, (m(1, 2) + m(2, 1)) / s};
+  }
+  const double s = std::sqrt(1.0 + m(2, 2) - m(0, 0) - m(1, 1)) * 2;
+  return {(m(1, 0) - m(0, 1)) / s, (m(0, 2) + m(2, 0)) / s, (m(1, 2) + m(2, 1)) / s, 0.25 * s};
+}
+
 OpenCvHandEyeReplica::OpenCvHandEyeReplica(OpenCvHandEye method, const Problem& problem)
     : method_(method), views_(static_cast<int>(problem.views.size())) {
   const size_t n = problem.views.size();
@@ -232,7 +231,7 @@ OpenCvHandEyeReplica::OpenCvHandEyeReplica(OpenCvHandEye method, const Problem& 
         }
         case OpenCvHandEye::kHoraud: {
           if (NearRot2QuatBranch(rg) || NearRot2QuatBranch(rc)) ++fragile_pairs_;
-          const Vec4 qg = Rot2Quat(rg), qc = Rot2Quat(rc);
+          const Vec4 qg = OpenCvRot2Quat(rg), qc = OpenCvRot2Quat(rc);
           // Q(qg) and W(qc), Appendix A.
           Mat4d q, w;
           q << qg(0), -qg(1), -qg(2), -qg(3), qg(1), qg(0), -qg(3), qg(2), qg(2), qg(3), qg(0),

@@ -31,6 +31,10 @@
 
 namespace rwhe {
 
+// OpenCV 4.6's rot2quat: (w, x, y, z), its sign from the branch taken (the
+// trace, or the largest diagonal entry), not from w >= 0.
+Eigen::Vector4d OpenCvRot2Quat(const Mat3& m);
+
 enum class OpenCvHandEye { kTsai, kPark, kHoraud, kAndreff, kDaniilidis };
 
 class OpenCvHandEyeReplica {

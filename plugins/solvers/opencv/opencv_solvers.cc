@@ -154,26 +154,6 @@ bool QuickToolFromCamRotation(const std::vector<ViewPoses>& poses, Mat3* rotatio
   return true;
 }
 
-// Replica of OpenCV 4.6 rot2quat (calibration_handeye.cpp): (w, x, y, z)
-// whose sign comes from the branch taken, not from w >= 0.
-Eigen::Vector4d OpenCvRot2Quat(const Mat3& m) {
-  const double trace = m.trace();
-  if (trace > 0) {
-    const double s = std::sqrt(trace + 1.0) * 2;
-    return {0.25 * s, (m(2, 1) - m(1, 2)) / s, (m(0, 2) - m(2, 0)) / s, (m(1, 0) - m(0, 1)) / s};
-  }
-  if (m(0, 0) > m(1, 1) && m(0, 0) > m(2, 2)) {
-    const double s = std::sqrt(1.0 + m(0, 0) - m(1, 1) - m(2, 2)) * 2;
-    return {(m(2, 1) - m(1, 2)) / s, 0.25 * s, (m(0, 1) + m(1, 0)) / s, (m(0, 2) + m(2, 0)) / s};
-  }
-  if (m(1, 1) > m(2, 2)) {
-    const double s = std::sqrt(1.0 + m(1, 1) - m(0, 0) - m(2, 2)) * 2;
-    return {(m(0, 2) - m(2, 0)) / s, (m(0, 1) + m(1, 0)) / s, 0.25 * s, (m(1, 2) + m(2, 1)) / s};
-  }
-  const double s = std::sqrt(1.0 + m(2, 2) - m(0, 0) - m(1, 1)) * 2;
-  return {(m(1, 0) - m(0, 1)) / s, (m(0, 2) + m(2, 0)) / s, (m(1, 2) + m(2, 1)) / s, 0.25 * s};
-}
-
 // Number of view pairs i < j whose tool and camera motion quaternions, as
 // OpenCV's rot2quat computes them, disagree in sign. R_B = R_X^T R_A R_X
 // means q_cam = +-conj(q_X) q_tool q_X, so each q_cam is compared with the
