@@ -29,6 +29,7 @@ add_library(rwhe_core SHARED
   src/version.cc
   src/ros_export.cc
   src/calibration.cc
+  src/cancel.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
 target_include_directories(rwhe_core PUBLIC

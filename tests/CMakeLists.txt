@@ -90,14 +90,35 @@ if(TARGET rwhe_python)
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
             --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_tmp
             ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rwhe.py)
+  # The package's Python side: version, the stub against the module, labelled
+  # sigma, to_json, write_ros read by easy_handeye's loaders (tests/ros),
+  # progress, and Ctrl-C on kuka_1 (../shared) within 0.5 s.
+  add_test(NAME "python: package (version, types, sigma, to_json, write_ros, progress, Ctrl-C)"
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -rs
+            --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_package_tmp
+            ${CMAKE_CURRENT_SOURCE_DIR}/python/test_package.py)
   set_tests_properties("python: import rwhe from the build tree"
     "python: pytest tests/python (methods, pose-only and image calibration, bad input)"
+    "python: package (version, types, sigma, to_json, write_ros, progress, Ctrl-C)"
     PROPERTIES ENVIRONMENT "${rwhe_python_env}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   add_test(NAME "install: python imports rwhe from an installed prefix and calibrates"
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/python_install_work
             -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_DIR=${RWHE_PYTHON_INSTALL_DIR}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/python/run_install.cmake)
+  # pip install . into a fresh venv (pyproject.toml, scikit-build-core): it
+  # builds the module and its libraries again (minutes on 2 cores from cold,
+  # ccache and build-wheel/ make a repeat fast), so it is not in the default
+  # run: only `ctest -C pip` runs it (.ci/run does). Needs PyPI for the build
+  # requirements and numpy.
+  add_test(NAME "python: pip install . into a fresh venv, then import rwhe and calibrate"
+    CONFIGURATIONS pip
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider
+            --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_pip_tmp
+            ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pip_install.py)
+  set_tests_properties("python: pip install . into a fresh venv, then import rwhe and calibrate"
+    PROPERTIES ENVIRONMENT "RWHE_VENV_PYTHON=${Python3_EXECUTABLE};PYTHONDONTWRITEBYTECODE=1"
+               WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 3000)
   # Both install tests install this build (and write its install_manifest.txt): one at a time.
   set_tests_properties("install: an outside project finds rwhe, sees every method and calibrates"
     "install: python imports rwhe from an installed prefix and calibrates"

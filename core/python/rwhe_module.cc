@@ -13,9 +13,15 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
+#include <mutex>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -25,6 +31,7 @@
 
 #include "rwhe/calibration.h"
 #include "rwhe/camera_file.h"
+#include "rwhe/cancel.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
 #include "rwhe/diagnosis.h"
@@ -35,6 +42,7 @@
 #include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
 #include "rwhe/report/calibration_report.h"
+#include "rwhe/ros_export.h"
 #include "rwhe/solver.h"
 #include "rwhe/study.h"
 #include "rwhe/version.h"
@@ -118,6 +126,12 @@ std::string PythonWords(std::string text, const std::string& manifest_arg) {
       {"(the (robot|camera) pose of .*)set units: mm in the manifest's pose block",
        "$1set $2_poses.units: mm in the manifest"},
       {"--no-holdout", "holdout=False"},
+      // rwhe/ros_export.h's messages, for write_ros.
+      {"--camera-link-from-optical and --camera-frame-is-optical",
+       "camera_link_from_optical= and camera_frame_is_optical=True"},
+      {"--camera-link-from-optical", "camera_link_from_optical="},
+      {"--camera-frame-is-optical", "camera_frame_is_optical=True"},
+      {"--frames\\b", "frames="},
       {"--keep-all-views", "keep_all_views=True"},
       {"--accept-inconsistent", "accept_inconsistent=True"},
       {"calibrate --fit-board-scale", "fit_board_scale=True"},
@@ -369,19 +383,44 @@ py::dict PredictionDict(const rwhe::PredictionError& p) {
 
 const double kDegMm[6] = {180 / rwhe::kPi, 180 / rwhe::kPi, 180 / rwhe::kPi, 1e3, 1e3, 1e3};
 
-py::object SigmaArray(const rwhe::Mat6& c) {
+py::array_t<double> Vec3Array(const rwhe::Vec3& v) { return VectorArray({v[0], v[1], v[2]}); }
+
+// A covariance's 1-sigma, labelled with its units: rotation_deg about the
+// estimate's own x y z axes, translation_mm in the parent frame.
+py::object SigmaDict(const rwhe::Mat6& c) {
   const Eigen::Matrix<double, 6, 1> s = rwhe::SigmaDegMm(c);
-  return VectorArray(std::vector<double>(s.data(), s.data() + 6));
+  return py::dict("rotation_deg"_a = VectorArray({s[0], s[1], s[2]}),
+                  "translation_mm"_a = VectorArray({s[3], s[4], s[5]}));
 }
 
-// Error bars: per unknown the 1-sigma [rx ry rz deg about the estimate's own
-// axes, tx ty tz mm] and the 6x6 covariance in deg and mm.
+// A transform as calibrate's JSON gives it (PoseJson, rwhe::MakePoseReport):
+// translation mm, the unit quaternion x y z w (w >= 0), roll pitch yaw deg
+// (URDF's, R = Rz(yaw) Ry(pitch) Rx(roll)), and their 1-sigma when the
+// covariance is known (None otherwise).
+py::dict PoseDict(const rwhe::Rigid& t, const std::optional<rwhe::Mat6>& covariance) {
+  const rwhe::PoseReport p = rwhe::MakePoseReport(t, covariance);
+  const auto opt = [](const std::optional<rwhe::Vec3>& v) {
+    return v ? py::object(Vec3Array(*v)) : py::object(py::none());
+  };
+  return py::dict(
+      "translation_mm"_a = Vec3Array(p.translation_mm),
+      "quaternion_xyzw"_a =
+          VectorArray({p.quaternion.x(), p.quaternion.y(), p.quaternion.z(), p.quaternion.w()}),
+      "rpy_deg"_a = Vec3Array(p.rpy_deg),
+      "rpy_convention"_a = "R = Rz(yaw) Ry(pitch) Rx(roll) (URDF rpy, fixed axes x, y, z)",
+      "sigma_translation_mm"_a = opt(p.sigma_translation_mm),
+      "sigma_rotation_deg"_a = opt(p.sigma_rotation_deg), "sigma_rpy_deg"_a = opt(p.sigma_rpy_deg));
+}
+
+// Error bars: per unknown the 1-sigma {rotation_deg: [rx ry rz] about the
+// estimate's own axes, translation_mm: [tx ty tz]} and the 6x6 covariance in
+// deg and mm (rows and columns rx ry rz tx ty tz).
 py::object UncertaintyDict(const std::optional<rwhe::Uncertainty>& u) {
   if (!u) return py::none();
   py::dict sigma, covariance;
-  sigma["X"] = SigmaArray(u->tool_from_cam);
+  sigma["X"] = SigmaDict(u->tool_from_cam);
   covariance["X"] = Mat6Array(u->tool_from_cam, kDegMm);
-  sigma["Z"] = u->base_from_target ? SigmaArray(*u->base_from_target) : py::object(py::none());
+  sigma["Z"] = u->base_from_target ? SigmaDict(*u->base_from_target) : py::object(py::none());
   covariance["Z"] = u->base_from_target ? py::object(Mat6Array(*u->base_from_target, kDegMm))
                                         : py::object(py::none());
   return py::dict("source"_a = rwhe::UncertaintySourceName(u->source), "sigma"_a = sigma,
@@ -393,6 +432,7 @@ py::object UncertaintyDict(const std::optional<rwhe::Uncertainty>& u) {
 py::dict ResultDict(const rwhe::MethodResult& r, const rwhe::Problem& problem, rwhe::Setup setup) {
   py::dict d;
   d["method"] = r.method;
+  d["setup"] = rwhe::SetupName(setup);
   d["formulation"] = rwhe::FormulationName(r.form);
   d["status"] = rwhe::MethodStatusName(r.status);
   d["message"] = r.message;
@@ -448,6 +488,19 @@ py::dict ResultDict(const rwhe::MethodResult& r, const rwhe::Problem& problem, r
   py::object sigma = py::none();
   if (r.uncertainty) sigma = UncertaintyDict(r.uncertainty)["sigma"];
   d["sigma"] = sigma;
+  // X and Z as the CLI's JSON gives them: quaternion, rpy, their 1-sigma.
+  py::object pose = py::none();
+  if (r.estimate) {
+    const std::optional<rwhe::Uncertainty>& u = r.uncertainty;
+    pose =
+        py::dict("X"_a = PoseDict(r.estimate->tool_from_cam,
+                                  u ? std::optional<rwhe::Mat6>(u->tool_from_cam) : std::nullopt),
+                 "Z"_a = r.estimate->base_from_target
+                             ? py::object(PoseDict(*r.estimate->base_from_target,
+                                                   u ? u->base_from_target : std::nullopt))
+                             : py::object(py::none()));
+  }
+  d["pose"] = pose;
   // The fitted board scale (the manifest's board.fit_scale): true size =
   // value x the manifest's; None when not fitted.
   py::object board_scale = py::none();
@@ -552,14 +605,114 @@ py::dict LoadDatasetPy(const py::object& path) {
   });
 }
 
+// Runs body(progress_fn) on a worker thread while the calling (Python)
+// thread waits without the GIL and, every 20 ms or when the worker reports,
+// takes the GIL to call `progress` (a callable(stage: str, fraction: float),
+// or None) with the stages the pipeline reported and to run Python's signal
+// handlers (PyErr_CheckSignals: Ctrl-C's KeyboardInterrupt, on the main
+// thread). An exception there (KeyboardInterrupt, or one the callable
+// raised) sets the worker's cancel flag (rwhe/cancel.h): the pipeline stops
+// at its next check, and the exception is raised here once the worker has
+// ended. The body runs without the GIL: it must not touch Python objects.
+template <typename Body>
+auto RunWatched(const py::object& progress, Body body) -> decltype(body(rwhe::ProgressFn())) {
+  using Result = decltype(body(rwhe::ProgressFn()));
+  struct Event {
+    std::string stage;
+    size_t done, total;
+  };
+  struct Shared {
+    std::mutex mutex;
+    std::condition_variable wake;
+    std::deque<Event> events;
+    bool done = false;
+    std::atomic<bool> cancel{false};
+  };
+  const auto shared = std::make_shared<Shared>();
+  rwhe::ProgressFn report;
+  if (!progress.is_none()) {
+    report = [shared](const std::string& stage, size_t done, size_t total) {
+      {
+        const std::lock_guard<std::mutex> lock(shared->mutex);
+        shared->events.push_back({stage, done, total});
+      }
+      shared->wake.notify_one();
+    };
+  }
+  std::optional<Result> result;
+  std::exception_ptr worker_error, python_error;
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        const rwhe::CancelScope scope(&shared->cancel);
+        result.emplace(body(report));
+      } catch (...) {
+        worker_error = std::current_exception();
+      }
+      {
+        const std::lock_guard<std::mutex> lock(shared->mutex);
+        shared->done = true;
+      }
+      shared->wake.notify_one();
+    });
+    std::unique_lock<std::mutex> lock(shared->mutex);
+    for (;;) {
+      shared->wake.wait_for(lock, std::chrono::milliseconds(20),
+                            [&] { return shared->done || !shared->events.empty(); });
+      // The worker reports before it is done: once `done` is seen, every
+      // event is in this batch.
+      const bool done = shared->done;
+      std::deque<Event> events;
+      events.swap(shared->events);
+      lock.unlock();
+      {
+        py::gil_scoped_acquire gil;
+        try {
+          for (const Event& e : events) {
+            const double fraction =
+                e.total > 0 ? static_cast<double>(e.done) / static_cast<double>(e.total) : 1.0;
+            progress(e.stage, fraction);
+          }
+          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        } catch (...) {
+          python_error = std::current_exception();
+        }
+      }
+      if (python_error) {
+        shared->cancel = true;
+        break;
+      }
+      if (done) break;
+      lock.lock();
+    }
+    worker.join();
+  }
+  if (python_error) std::rethrow_exception(python_error);
+  if (worker_error) {
+    try {
+      std::rethrow_exception(worker_error);
+    } catch (const rwhe::Cancelled&) {
+      // Only this thread sets the flag, after a Python error; kept for safety.
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+      throw py::error_already_set();
+    }
+  }
+  return std::move(*result);
+}
+
 // The pipeline after loading, as tools/calibrate runs it: PrepareProblem
 // (detection, the camera, PnP, the consistency checks), outlier screening,
 // RunMethods, Recommend; then everything as a dict.
-py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
-  rwhe::Calibration c;
+py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o, const py::object& progress) {
+  if (!progress.is_none() && !PyCallable_Check(progress.ptr())) {
+    throw rwhe::InputError(
+        "progress: expected a callable(stage: str, fraction: float) or None, got " +
+        TypeName(progress));
+  }
   std::string report_path;
-  {
-    py::gil_scoped_release release;
+  rwhe::Calibration c = RunWatched(progress, [&](const rwhe::ProgressFn& report) {
+    rwhe::Calibration c;
     if (!o.report_dir.empty()) {
       rwhe::CheckOutputPath("report=", o.report_dir, rwhe::OutputKind::kFolder, "report.html");
       rwhe::CheckOutputIsNotInput("report",
@@ -579,14 +732,18 @@ py::dict RunPipeline(const rwhe::Dataset& dataset, const Options& o) {
         o.holdout ? rwhe::RunOptions::Holdout::kAll : rwhe::RunOptions::Holdout::kOff;
     options.run.max_folds = o.folds;
     options.run.threads = o.threads;
+    options.prepare.progress = report;
     c = rwhe::CalibrateDataset(dataset, options);
     if (!o.report_dir.empty()) {
+      if (report) report("writing the report", 0, 1);
       rwhe::ReportOptions report_options;
       report_options.threads = o.threads;
       report_options.flag = "report=";
       report_path = rwhe::WriteCalibrationReport(o.report_dir, dataset, c, report_options);
+      if (report) report("writing the report", 1, 1);
     }
-  }
+    return c;
+  });
   const rwhe::PreparedData& data = c.data;
   const std::optional<rwhe::ScreenResult>& screen = c.screen;
   const std::vector<rwhe::MethodResult>& results = c.results;
@@ -667,7 +824,7 @@ py::dict CalibrateManifest(const py::object& manifest, const py::object& methods
                            const py::object& keep_all_views, const py::object& init,
                            const py::object& max_iterations, const py::object& detector_arg,
                            const py::object& report, const py::object& accept_inconsistent,
-                           const py::object& fit_board_scale) {
+                           const py::object& fit_board_scale, const py::object& progress) {
   return InPythonWords("manifest", [&] {
     const bool fit_scale = BoolArg(fit_board_scale, "fit_board_scale");
     Options o = MakeOptions(methods, holdout, folds, threads, keep_all_views, init, max_iterations);
@@ -690,7 +847,7 @@ py::dict CalibrateManifest(const py::object& manifest, const py::object& methods
     }
     // calibrate --fit-board-scale: as the manifest's board.fit_scale: true.
     if (fit_scale) dataset.fit_board_scale = true;
-    return RunPipeline(dataset, o);
+    return RunPipeline(dataset, o, progress);
   });
 }
 
@@ -810,7 +967,7 @@ py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_
                         const py::object& folds, const py::object& threads,
                         const py::object& keep_all_views, const py::object& init,
                         const py::object& max_iterations, const py::object& report,
-                        const py::object& accept_inconsistent) {
+                        const py::object& accept_inconsistent, const py::object& progress) {
   rwhe::Dataset d;
   d.setup = ParseSetup(StrArg(setup, "setup", "'eye_in_hand' or 'eye_to_hand'"));
   d.name = "calibrate_poses";
@@ -849,7 +1006,7 @@ py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_
   o.accept_inconsistent = BoolArg(accept_inconsistent, "accept_inconsistent");
   if (!report.is_none()) o.report_dir = PathArg(report, "report");
   try {
-    return RunPipeline(d, o);
+    return RunPipeline(d, o, progress);
   } catch (const rwhe::InputError& e) {
     const std::string what = e.what();
     const std::string said = PosesDiagnosis(d, what);
@@ -864,6 +1021,51 @@ py::dict CalibratePoses(const py::object& base_from_tool, const py::object& cam_
                            "target_from_cam means pass the inverses, units: mm means "
                            "give the translations in metres, setup: is the setup argument)");
   }
+}
+
+// write_ros's C++ side (rwhe.write_ros picks the method's X and Z from a
+// result): easy_handeye's YAML (flavour "easy_handeye", ROS 1) or
+// easy_handeye2's .calib (flavour "easy_handeye2", ROS 2) written to `path`
+// by the CLI's own writers (rwhe/ros_export.h); returns the notes on the
+// camera frame and the static_transform_publisher and URDF lines for X and Z.
+std::string WriteRosPy(const py::object& X, const py::object& Z, const std::string& setup_name,
+                       const py::object& path_arg, const std::string& flavour,
+                       const std::string& frames_spec, const std::string& method,
+                       const std::string& camera_link_from_optical, bool camera_frame_is_optical) {
+  return InPythonWords("path", [&] {
+    const rwhe::Setup setup = ParseSetup(setup_name);
+    const std::string path = PathArg(path_arg, "path");
+    const rwhe::Rigid x = PoseFromArray(X, "X");
+    std::optional<rwhe::Rigid> z;
+    if (!Z.is_none()) z = PoseFromArray(Z, "Z");
+    if (flavour != "easy_handeye" && flavour != "easy_handeye2") {
+      throw rwhe::InputError(
+          "flavour: expected 'easy_handeye' (ROS 1, NAME.yaml) or "
+          "'easy_handeye2' (ROS 2, NAME.calib), got '" +
+          flavour + "'");
+    }
+    const bool ros2 = flavour == "easy_handeye2";
+    if (ros2 && std::filesystem::path(path).extension() != ".calib") {
+      throw rwhe::InputError("path: " + path +
+                             ": easy_handeye2 loads NAME.calib (from "
+                             "~/.ros2/easy_handeye2/calibrations/): give a .calib file");
+    }
+    const std::string name = rwhe::RosCalibrationName("path:", path);
+    rwhe::RosFrames frames = rwhe::ParseRosFrames(frames_spec);
+    std::string text;
+    for (const std::string& note :
+         rwhe::SetCameraFrame(&frames, camera_link_from_optical, camera_frame_is_optical)) {
+      text += "# " + note + "\n";
+    }
+    rwhe::CheckOutputPath("path", path);
+    const std::string file =
+        ros2 ? rwhe::EasyHandeye2Calib(x, setup, frames, method, name)
+             : rwhe::EasyHandeyeYaml(x, z ? &*z : nullptr, setup, frames, method, name);
+    rwhe::WriteFileAtomically(path, file);
+    text += rwhe::RosPublishLines(rwhe::HandEyeTransform(x, setup, frames));
+    if (z) text += rwhe::RosPublishLines(rwhe::RobotWorldTransform(*z, setup, frames));
+    return text;
+  });
 }
 
 py::list MethodsPy() {
@@ -889,6 +1091,10 @@ PYBIND11_MODULE(_rwhe, m) {
 
   m.def("_python_words", &PythonWords, "text"_a, "manifest_arg"_a,
         "The library's message `text` with its flags as the arguments' names (for the tests).");
+  m.def("_write_ros", &WriteRosPy, "X"_a, "Z"_a, "setup"_a, "path"_a, "flavour"_a, "frames"_a,
+        "method"_a, "camera_link_from_optical"_a, "camera_frame_is_optical"_a,
+        "The file of rwhe.write_ros for the transforms X and Z (None) of `method`; returns the "
+        "static_transform_publisher and URDF lines.");
   m.def("builtin_plugins_loaded", &rwhe::BuiltinPluginsLoaded,
         "True when every built-in solver and detector is registered (librwhe_plugins).");
   m.def("methods", &MethodsPy,
@@ -908,6 +1114,7 @@ PYBIND11_MODULE(_rwhe, m) {
         "keep_all_views"_a = false, "init"_a = rwhe::RunOptions().init,
         "max_iterations"_a = rwhe::SolverOptions().max_iterations, "detector"_a = "auto",
         "report"_a = py::none(), "accept_inconsistent"_a = false, "fit_board_scale"_a = false,
+        "progress"_a = py::none(),
         R"(Calibrates a dataset manifest end to end, as tools/calibrate does.
 
 manifest: dataset.yaml (or its folder). Board detection, the camera (Zhang's
@@ -930,7 +1137,7 @@ Returns a dict (see help(rwhe)); raises rwhe.InputError on bad input.)");
         "holdout"_a = true, "folds"_a = 10, "threads"_a = 0, "keep_all_views"_a = false,
         "init"_a = rwhe::RunOptions().init,
         "max_iterations"_a = rwhe::SolverOptions().max_iterations, "report"_a = py::none(),
-        "accept_inconsistent"_a = false,
+        "accept_inconsistent"_a = false, "progress"_a = py::none(),
         R"(Calibrates from robot and camera poses alone, without pixels.
 
 base_from_tool, cam_from_target: (N, 4, 4) array-likes, metres, one pair per

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 
+#include "rwhe/cancel.h"
+
 namespace rwhe {
 
 Calibration CalibrateDataset(const Dataset& dataset, const CalibrationOptions& options) {
   Calibration c;
   const ProgressFn& progress = options.prepare.progress;
   c.data = PrepareProblem(dataset, options.prepare);
+  ThrowIfCancelled();  // rwhe/cancel.h: the stages check it between their steps
   if (options.screen_outliers) {
     ScreenOptions screen_options;
     screen_options.threads = options.prepare.threads;
@@ -32,6 +35,7 @@ Calibration CalibrateDataset(const Dataset& dataset, const CalibrationOptions& o
     }
   }
   c.advice = AdvisePoseSet(c.data.problem);
+  ThrowIfCancelled();
   if (options.before_solving) options.before_solving(c);
   RunOptions run = options.run;
   // Robot noise is in the file's base_from_tool; eye-to-hand solvers see its inverse.

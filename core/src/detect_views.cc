@@ -7,6 +7,7 @@
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 
+#include "rwhe/cancel.h"
 #include "rwhe/image_file.h"
 #include "rwhe/prepare.h"
 
@@ -71,6 +72,7 @@ ImageOutcome DetectImage(const Dataset& dataset, size_t i, const Detector& detec
     o.error = e.what();
     return o;
   }
+  ThrowIfCancelled();  // decoding took a while
   const auto start = std::chrono::steady_clock::now();
   o.detection = detector.Detect(gray, *dataset.board, detector_options);
   o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -102,6 +104,7 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
   std::atomic<bool> board_seen{false};  // DetectorOptions::board_seen
   // Detects images [from, to) in parallel, one detector per thread (the
   // first thread's is `detector`); an exception ends the batch with it.
+  const std::atomic<bool>* cancel = CancelFlag();  // passed on to the workers
   const auto detect_batch = [&](size_t from, size_t to) {
     std::exception_ptr failure;
 #pragma omp parallel num_threads(threads)
@@ -114,6 +117,8 @@ DetectionResult DetectBoards(const Dataset& dataset, const DetectOptions& option
 #pragma omp for schedule(dynamic, 1)
       for (long i = static_cast<long>(from); i < static_cast<long>(to); ++i) {
         try {
+          const CancelScope scope(cancel);
+          ThrowIfCancelled();
           DetectorOptions detector_options = options.detector_options;
           detector_options.board_seen = board_seen.load();
           outcomes[i] = DetectImage(dataset, i, d, detector_options);

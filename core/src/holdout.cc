@@ -6,6 +6,7 @@
 #include <exception>
 #include <utility>
 
+#include "rwhe/cancel.h"
 #include "rwhe/metrics.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/prepare.h"
@@ -305,10 +306,13 @@ std::vector<HoldoutResult> LeaveViewsOut(const std::vector<HoldoutJob>& jobs,
   for (size_t k : order) {
     for (size_t f = 0; f < methods[k].folds(); ++f) tasks.emplace_back(k, f);
   }
-  std::exception_ptr failure;  // rethrown after the loop, which must not throw
+  std::exception_ptr failure;                      // rethrown after the loop, which must not throw
+  const std::atomic<bool>* cancel = CancelFlag();  // passed on to the workers
 #pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
   for (long t = 0; t < static_cast<long>(tasks.size()); ++t) {
     try {
+      const CancelScope scope(cancel);
+      ThrowIfCancelled();
       methods[tasks[t].first].Solve(tasks[t].second);
     } catch (...) {
 #pragma omp critical(rwhe_holdout_failure)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 
+#include "rwhe/cancel.h"
 #include "rwhe/holdout.h"
 #include "rwhe/metrics.h"
 #include "rwhe/pipeline.h"
@@ -180,10 +181,13 @@ std::vector<HeldOutView> LiHeldOut(const std::string& method, const Problem& p, 
   LiSums all;
   for (const View& v : p.views) all.Add(LiSums::Of(v), 1.0);
   std::vector<HeldOutView> out(n);
-  std::exception_ptr failure;  // rethrown after the loop, which must not throw
+  std::exception_ptr failure;                      // rethrown after the loop, which must not throw
+  const std::atomic<bool>* cancel = CancelFlag();  // passed on to the workers
 #pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : 1)
   for (long i = 0; i < n; ++i) {
     try {
+      const CancelScope scope(cancel);
+      ThrowIfCancelled();
       LiSums fold = all;
       fold.Add(LiSums::Of(p.views[i]), -1.0);
       Rigid x, z;

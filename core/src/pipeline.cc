@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "rwhe/board_check.h"
+#include "rwhe/cancel.h"
 #include "rwhe/diagnosis.h"
 #include "text.h"
 
@@ -108,9 +109,12 @@ void IntrinsicsSensitivity(const Problem& problem, int threads, CameraCalibratio
   };
   std::vector<Delta> delta(18);
   std::exception_ptr failure;  // rethrown after the loop, which must not throw
+  const std::atomic<bool>* cancel = CancelFlag();
 #pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : 1)
   for (int j = 0; j < 18; ++j) {
     try {
+      const CancelScope scope(cancel);
+      ThrowIfCancelled();
       delta[j] = perturbed(j);
     } catch (...) {
 #pragma omp critical(rwhe_sensitivity_failure)
@@ -241,6 +245,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
     detect.progress = options.progress;
     detect.threads = options.threads;
     DetectionResult det = DetectBoards(dataset, detect);
+    ThrowIfCancelled();
     views = std::move(det.views);
     out.dropped = std::move(det.dropped);
     // A board given transposed is refused before the camera is fitted to it.
@@ -248,6 +253,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
       out.warnings.push_back({"board_frame", std::move(note)});
     }
     CameraCalibration cal = PrepareCamera(dataset, &views, &out, options.progress);
+    ThrowIfCancelled();
     out.problem.camera = cal.camera;
     if (dataset.camera) CheckKnownCamera(views, options.accept_inconsistent, &cal);
     std::vector<BoardView> posed;
@@ -524,6 +530,7 @@ class ChainRunner {
     for (const auto& item : order) results_[item.second];
     std::exception_ptr failure;
     const MethodResult no_seed;  // what a root's task "waits" for: nothing writes it
+    const std::atomic<bool>* cancel = CancelFlag();  // passed on to the tasks
 #pragma omp parallel num_threads(threads > 0 ? threads : 1)
 #pragma omp single
     for (const auto& item : order) {
@@ -532,11 +539,13 @@ class ChainRunner {
       const auto seed = seed_of.find(*name);
       const MethodResult* after = seed == seed_of.end() ? &no_seed : &results_.at(seed->second);
       // clang-format off
-#pragma omp task firstprivate(name, own, after) shared(failure) depend(in: *after) depend(out: *own)
+#pragma omp task firstprivate(name, own, after, cancel) shared(failure) depend(in: *after) depend(out: *own)
       // clang-format on
       {
         (void)after;  // only in the dependency
         try {
+          const CancelScope scope(cancel);
+          ThrowIfCancelled();
           *own = Compute(*name, SolverRegistry().Create(*name)->Traits());
         } catch (...) {
 #pragma omp critical(rwhe_chain_failure)
@@ -613,6 +622,7 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
   std::vector<MethodResult> results;
   if (progress) progress("solving", 0, names.size());
   runner.Run(names, options.threads);
+  ThrowIfCancelled();
   for (const std::string& name : names) results.push_back(runner.Result(name));
   if (progress) progress("solving", names.size(), names.size());
   if (options.holdout != RunOptions::Holdout::kOff) {
@@ -630,6 +640,7 @@ std::vector<MethodResult> RunMethods(const std::vector<std::string>& names, cons
     if (progress) progress("held-out views", 0, jobs.size());
     std::vector<HoldoutResult> held_out =
         LeaveViewsOut(jobs, problem, options.solver, options.threads, options.max_folds);
+    ThrowIfCancelled();
     for (size_t j = 0; j < jobs.size(); ++j) results[of_job[j]].holdout = std::move(held_out[j]);
     if (progress) progress("held-out views", jobs.size(), jobs.size());
   }

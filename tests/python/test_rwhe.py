@@ -197,7 +197,9 @@ def test_pose_only_lists_of_matrices_and_holdout():
         assert max_gap(r["X"], X) < 1e-6
         assert r["holdout"]["folds"] == 8 and r["holdout"]["folds_solved"] == 8
         assert r["uncertainty"]["source"] == "jackknife"
-        assert r["sigma"]["X"].shape == (6,) and r["sigma"]["X"].max() < 1e-6
+        assert set(r["sigma"]["X"]) == {"rotation_deg", "translation_mm"}
+        assert r["sigma"]["X"]["rotation_deg"].shape == (3,)
+        assert r["sigma"]["X"]["translation_mm"].max() < 1e-6
         assert r["uncertainty"]["covariance"]["X"].shape == (6, 6)
     assert "held-out" in out["recommended"]["rule"]
 
@@ -214,7 +216,8 @@ def test_pose_only_noisy_gives_error_bars():
         assert max_gap(r["X"][:3, 3], X[:3, 3]) < 1e-3  # 0.1 mm noise per pose
         assert rotation_deg(r["X"], X) < 0.1
         sigma = r["sigma"]["X"]
-        assert np.all(sigma > 0) and np.all(sigma[3:] < 1.0)  # mm
+        assert np.all(sigma["rotation_deg"] > 0) and np.all(sigma["translation_mm"] > 0)
+        assert np.all(sigma["translation_mm"] < 1.0)  # mm
     assert out["results"][0]["uncertainty_jacobian"]["source"] == "jacobian"
 
 
@@ -363,7 +366,7 @@ def test_calibrate_manifest_recovers_ground_truth():
         assert r["holdout"] is None
     # rp1 gives Jacobian error bars without folds; Park none.
     assert results["ceres.rp1"]["uncertainty"]["source"] == "jacobian"
-    assert results["ceres.rp1"]["sigma"]["X"].shape == (6,)
+    assert results["ceres.rp1"]["sigma"]["X"]["translation_mm"].shape == (3,)
     assert results["opencv.park"]["sigma"] is None
     rec = out["recommended"]
     assert rec["method"] in results and rec["unit"] == "px"

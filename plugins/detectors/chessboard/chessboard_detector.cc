@@ -9,6 +9,7 @@
 #include <string>
 
 #include "chessboard_grid.h"
+#include "rwhe/cancel.h"
 #include "rwhe/detector.h"
 #include "xjunction.h"
 
@@ -158,6 +159,7 @@ class ChessboardDetector : public Detector {
       det.reason = not_found;
       return det;
     }
+    ThrowIfCancelled();  // rwhe/cancel.h: the refinements below take as long again
     if (!options.use_sb) {
       // Each corner is refined with its own window: a fraction of the local
       // square side, always below half a square so that the window never
@@ -174,6 +176,7 @@ class ChessboardDetector : public Detector {
       }
     }
     if (options.corner_refinement == DetectorOptions::CornerRefinement::kModel) {
+      ThrowIfCancelled();
       RefineByModel(gray, board, &corners);
     }
     det.found = true;

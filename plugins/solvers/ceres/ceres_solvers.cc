@@ -149,6 +149,7 @@
 #include <vector>
 
 #include "ceres_costs.h"
+#include "rwhe/cancel.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
@@ -158,6 +159,16 @@ using ceres_costs::Aggregation;
 using ceres_costs::CameraModel;
 using ceres_costs::Corners;
 using ceres_costs::Residual;
+
+// Ends a solve (USER_FAILURE) once the caller cancels (rwhe/cancel.h): a
+// rp1_ml solve takes about a second, longer than Ctrl-C may wait. Runs on
+// the thread calling ceres::Solve (num_threads 1), inside the caller's scope.
+class CancelCallback : public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return CancelRequested() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+};
 
 enum class Method {
   kXc1,
@@ -377,8 +388,12 @@ bool RunLevenbergMarquardt(
     Fail(info, "invalid Ceres options: " + error, summary);
     return false;
   }
+  CancelCallback cancel;
+  if (CancelFlag() != nullptr) o.callbacks.push_back(&cancel);
   ceres::Solver::Summary s;
+  ThrowIfCancelled();
   ceres::Solve(o, problem, &s);
+  ThrowIfCancelled();  // the result of an aborted solve is not one
   // s.iterations holds iteration 0 (the initial evaluation) and every step.
   summary->iterations = s.iterations.empty() ? 0 : static_cast<int>(s.iterations.size()) - 1;
   summary->initial_cost = s.initial_cost;
