@@ -1131,6 +1131,9 @@ accept_inconsistent=True: run although the diagnosis refuses the data (a board
 size off, swapped or repeated views, motions that disagree); its finding is
 then in result["warnings"]. fit_board_scale=True: the iterative methods fit
 the board's scale (as board.fit_scale: true; result["results"][i]["board_scale"]).
+progress: a callable(stage, fraction), called on this thread as the stages
+advance; Ctrl-C, or an exception raised by progress, stops the call within a
+fraction of a second (KeyboardInterrupt, or that exception).
 Returns a dict (see help(rwhe)); raises rwhe.InputError on bad input.)");
   m.def("calibrate_poses", &CalibratePoses, "base_from_tool"_a, "cam_from_target"_a, py::kw_only(),
         "setup"_a = "eye_in_hand", "methods"_a = py::none(), "ground_truth"_a = py::none(),
@@ -1147,6 +1150,7 @@ Z = base_from_target. setup="eye_to_hand" (camera fixed, board on the tool):
 X = base_from_cam, Z = tool_from_target, with base_from_tool still the
 robot's own poses. ground_truth=(X, Z) adds the errors against it. The same
 checks and options as calibrate(); the methods that need board corners are
-"skipped". report: a folder for report.html, as for calibrate(). Returns a dict (see help(rwhe)); raises rwhe.InputError on bad
-input (shapes, NaN or non-rigid matrices, counts that differ).)");
+"skipped". report: a folder for report.html, as for calibrate(). progress:
+as for calibrate(). Returns a dict (see help(rwhe)); raises rwhe.InputError
+on bad input (shapes, NaN or non-rigid matrices, counts that differ).)");
 }

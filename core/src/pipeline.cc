@@ -440,6 +440,8 @@ MethodResult SolveMethod(const std::string& name, const Problem& problem,
   std::string why;
   try {
     return SolveMethodOrThrow(name, problem, options);
+  } catch (const Cancelled&) {
+    throw;  // not the method's failure: the caller stopped (rwhe/cancel.h)
   } catch (const std::exception& e) {
     why = std::string("the solver threw an exception: ") + e.what();
   } catch (...) {
