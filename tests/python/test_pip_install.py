@@ -7,7 +7,10 @@ Slow (it builds the module with scikit-build-core: pyproject.toml): not in
 the default ctest run but its own, `ctest --test-dir build -C pip` (.ci/run
 runs it). ccache is used when present (CMAKE_*_COMPILER_LAUNCHER in the
 build's environment); the wheel's build folder stays in build-wheel/, so a
-second install compiles only what changed.
+second install compiles only what changed. Measured on the 2-core machine:
+from cold (no build-wheel/, nothing in ccache) 1562-1777 s wall at load
+7-17 (461 s of CPU); ccache warm and no build-wheel/ (a fresh clone) 33 s;
+build-wheel/ kept 31 s (load 2.5-3.4; most of it the venv and numpy).
     /usr/bin/python3 -m pytest -s tests/python/test_pip_install.py
 """
 
