@@ -167,7 +167,9 @@ TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as befor
   PrepareOptions named;
   named.detector = "chessboard";
   // cv::cornerSubPix alone: recorded with the chessboard frontend before
-  // the other frontends landed.
+  // the other frontends landed; e_at re-recorded when cornerSubPix took the
+  // stock pipeline's criteria (30 iterations, 1e-3 px, for 100 and 1e-4:
+  // corners within 0.0034 px, e_at 0.9656 -> 0.9644 mm).
   named.detector_options.corner_refinement = DetectorOptions::CornerRefinement::kCornerSubPix;
   {
     const PreparedData subpix = PrepareProblem(d, named);
@@ -176,7 +178,7 @@ TEST_CASE("CS_synthetic_3: --detector chessboard gives the same results as befor
     CHECK(subpix.intrinsics->camera.K(0, 0) == Approx(1080.1748).margin(1e-3));
     const MethodResult park = RunMethod("opencv.park", subpix.problem, d.ground_truth);
     REQUIRE(park.status == rwhe::MethodStatus::kOk);
-    CHECK(park.OwnMetrics().e_at_mm == Approx(0.9656).margin(5e-4));
+    CHECK(park.OwnMetrics().e_at_mm == Approx(0.9644).margin(5e-4));
     CHECK(park.OwnMetrics().rrmse_px == Approx(0.2037).margin(5e-4));
   }
   // The default, the X-junction model fit: recorded when it landed. The
