@@ -90,7 +90,8 @@ Verdict JudgeCalibration(const Calibration& c) {
     sigma = "X is known to " + Fixed(s.tail<3>().norm(), 2) + " mm and " +
             Fixed(s.head<3>().norm(), 3) + " deg (1-sigma, all axes together); ";
   }
-  const std::string error = Fixed(out.error_mm, 2) + " mm " +
+  // Two decimals, more below 0.1 mm (a noise-free render's 0.004 mm is not 0.00).
+  const std::string error = Fixed(out.error_mm, out.error_mm < 0.1 ? 4 : 2) + " mm " +
                             (out.error_held_out ? "held out" : "in-sample (folds off)") +
                             " at the board's corners";
 
