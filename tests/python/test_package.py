@@ -34,21 +34,7 @@ SIM_CHESSBOARD = SOURCE_DIR / "datasets" / "sim_chessboard" / "dataset.yaml"
 KUKA_1 = SOURCE_DIR.parent / "shared" / "datasets" / "kuka_1" / "dataset.yaml"
 
 sys.path.insert(0, str(SOURCE_DIR / "tests" / "ros"))
-
-
-def rotation(rng, min_angle=0.3, max_angle=np.pi - 0.1):
-    axis = rng.normal(size=3)
-    axis /= np.linalg.norm(axis)
-    angle = rng.uniform(min_angle, max_angle)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
-
-
-def rigid(r, t):
-    m = np.eye(4)
-    m[:3, :3] = r
-    m[:3, 3] = t
-    return m
+from pose_math import quaternion_matrix, rigid, rotation, rpy_rotation  # noqa: E402
 
 
 def noisy_scene(seed=5, views=15, setup="eye_in_hand"):
@@ -66,21 +52,8 @@ def noisy_scene(seed=5, views=15, setup="eye_in_hand"):
     return A, B, X, Z
 
 
-def quaternion_matrix(q):
-    x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-
-
 def rpy_matrix(rpy_deg):
-    r, p, y = np.radians(rpy_deg)
-    rx = np.array([[1, 0, 0], [0, np.cos(r), -np.sin(r)], [0, np.sin(r), np.cos(r)]])
-    ry = np.array([[np.cos(p), 0, np.sin(p)], [0, 1, 0], [-np.sin(p), 0, np.cos(p)]])
-    rz = np.array([[np.cos(y), -np.sin(y), 0], [np.sin(y), np.cos(y), 0], [0, 0, 1]])
-    return rz @ ry @ rx
+    return rpy_rotation(np.radians(rpy_deg))
 
 
 # --- version and metadata ---------------------------------------------------

@@ -13,25 +13,10 @@ import numpy as np
 import pytest
 
 import rwhe
+from pose_math import rigid, rotation
 
 SOURCE_DIR = pathlib.Path(__file__).resolve().parents[2]
 SIM_CHESSBOARD = SOURCE_DIR / "datasets" / "sim_chessboard" / "dataset.yaml"
-
-
-def rotation(rng, min_angle=0.3, max_angle=np.pi - 0.1):
-    """A random rotation: a uniform axis, an angle in [min_angle, max_angle]."""
-    axis = rng.normal(size=3)
-    axis /= np.linalg.norm(axis)
-    angle = rng.uniform(min_angle, max_angle)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
-
-
-def rigid(r, t):
-    m = np.eye(4)
-    m[:3, :3] = r
-    m[:3, 3] = t
-    return m
 
 
 def random_rigid(rng, scale=0.5):

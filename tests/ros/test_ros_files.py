@@ -12,11 +12,15 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 import easy_handeye_loaders as loaders
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', 'python'))
+from pose_math import quaternion_matrix, rigid, rpy_rotation  # noqa: E402
 
 CALIBRATE = os.environ.get('RWHE_CALIBRATE', 'calibrate')
 DATASETS = os.environ.get('RWHE_DATASETS',
@@ -24,29 +28,13 @@ DATASETS = os.environ.get('RWHE_DATASETS',
 
 
 def matrix(translation, xyzw):
-    x, y, z, w = xyzw
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    assert abs(n - 1) < 1e-15
-    x, y, z, w = x / n, y / n, z / n, w / n
-    r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    m = np.eye(4)
-    m[:3, :3] = r
-    m[:3, 3] = translation
-    return m
+    assert abs(np.linalg.norm(xyzw) - 1) < 1e-15
+    return rigid(quaternion_matrix(np.asarray(xyzw) / np.linalg.norm(xyzw)), translation)
 
 
 def rpy_matrix(xyz, rpy):
     """URDF's origin: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = rpy
-    rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
-    ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
-    rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
-    m = np.eye(4)
-    m[:3, :3] = rz @ ry @ rx
-    m[:3, 3] = xyz
-    return m
+    return rigid(rpy_rotation(rpy), xyz)
 
 
 def run(args, expect=0):
