@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "fold_check.h"
 #include "rwhe/noise.h"
 #include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
@@ -179,13 +180,6 @@ TEST_CASE("holdout: accept_iteration_limit keeps the point LM reached", "[holdou
   CHECK(one.summary.final_cost < one.summary.initial_cost);
 }
 
-namespace {
-
-// Planned / exact of a, b (1 when neither is finite).
-double Ratio(double a, double b) { return std::isfinite(a) || std::isfinite(b) ? a / b : 1.0; }
-
-}  // namespace
-
 TEST_CASE("holdout: capped folds give the exact folds' held-out error and jackknife", "[holdout]") {
   // 12 generated views, 0.5 px of pixel noise and the study's robot noise,
   // board poses by PnP; every smooth Ceres method, one view per fold and
@@ -205,19 +199,7 @@ TEST_CASE("holdout: capped folds give the exact folds' held-out error and jackkn
       CHECK(planned.max_steps == 1);
       CHECK(planned.folds == exact.folds);
       CHECK(planned.folds_solved == exact.folds);
-      for (const auto& [a, b] : {std::pair{planned.axzb, exact.axzb}, {planned.axxb, exact.axxb}}) {
-        CHECK(Ratio(a.rrmse_px, b.rrmse_px) == Approx(1).margin(0.05));
-        CHECK(Ratio(a.mm, b.mm) == Approx(1).margin(0.05));
-        CHECK(Ratio(a.deg, b.deg) == Approx(1).margin(0.05));
-      }
-      REQUIRE(planned.jackknife);
-      REQUIRE(exact.jackknife);
-      const Eigen::Matrix<double, 6, 1> sp = rwhe::SigmaDegMm(planned.jackknife->tool_from_cam);
-      const Eigen::Matrix<double, 6, 1> se = rwhe::SigmaDegMm(exact.jackknife->tool_from_cam);
-      for (int k = 0; k < 6; ++k) {
-        INFO("X sigma component " << k << ": planned " << sp[k] << ", exact " << se[k]);
-        CHECK(sp[k] / se[k] == Approx(1).margin(0.05));
-      }
+      rwhe_test::CheckSameHeldOut(planned, exact, 0.05);
     }
   }
 }

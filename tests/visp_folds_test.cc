@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "fold_check.h"
 #include "rwhe/holdout.h"
 #include "rwhe/noise.h"
 #include "rwhe/pipeline.h"
@@ -64,8 +65,6 @@ double DistanceMm(const Rigid& a, const Rigid& b) {
   return 1e3 * (a.translation() - b.translation()).norm();
 }
 
-double Ratio(double a, double b) { return std::isfinite(a) || std::isfinite(b) ? a / b : 1.0; }
-
 // Planned (capped) against exact folds of visp.handeye on p: the held-out
 // error and the jackknife sigmas of X within `tol`, and each fold's X
 // within `deg` and `mm` of ViSP's own fold X.
@@ -82,19 +81,7 @@ void CheckFolds(const Problem& p, int folds, double tol, double deg, double mm) 
   REQUIRE(planned.folds == exact.folds);
   CHECK(planned.folds_solved == exact.folds);
   CHECK(exact.folds_solved == exact.folds);
-  for (const auto& [a, b] : {std::pair{planned.axzb, exact.axzb}, {planned.axxb, exact.axxb}}) {
-    CHECK(Ratio(a.rrmse_px, b.rrmse_px) == Approx(1).margin(tol));
-    CHECK(Ratio(a.mm, b.mm) == Approx(1).margin(tol));
-    CHECK(Ratio(a.deg, b.deg) == Approx(1).margin(tol));
-  }
-  REQUIRE(planned.jackknife);
-  REQUIRE(exact.jackknife);
-  const Eigen::Matrix<double, 6, 1> sp = rwhe::SigmaDegMm(planned.jackknife->tool_from_cam);
-  const Eigen::Matrix<double, 6, 1> se = rwhe::SigmaDegMm(exact.jackknife->tool_from_cam);
-  for (int k = 0; k < 6; ++k) {
-    INFO("X sigma component " << k << ": planned " << sp[k] << ", exact " << se[k]);
-    CHECK(sp[k] / se[k] == Approx(1).margin(tol));
-  }
+  rwhe_test::CheckSameHeldOut(planned, exact, tol);
   // Fold by fold, the X itself.
   for (int f = 0; f < exact.folds; ++f) {
     const Problem part = rwhe::WithoutFold(p, f, exact.folds);
