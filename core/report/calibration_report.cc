@@ -36,6 +36,11 @@ std::string Triple(const Vec3& v, int digits) {
   return Num(v[0], digits) + " " + Num(v[1], digits) + " " + Num(v[2], digits);
 }
 
+// " &plusmn; x y z" of a 1-sigma, or that there is none.
+std::string PlusMinus(const std::optional<Vec3>& sigma, int digits) {
+  return sigma ? " &plusmn; " + Triple(*sigma, digits) : std::string(" (no error bars)");
+}
+
 // A datablock line's first column: a quoted label gnuplot reads as one.
 std::string Label(std::string name) {
   std::replace(name.begin(), name.end(), '"', '\'');
@@ -80,12 +85,10 @@ std::string AnswerSection(const CalibrationRun& run) {
   const PoseReport x = MakePoseReport(
       r.estimate->tool_from_cam,
       r.uncertainty ? std::optional<Mat6>(r.uncertainty->tool_from_cam) : std::nullopt);
-  const auto pm = [](const std::optional<Vec3>& sigma, int digits) {
-    return sigma ? " &plusmn; " + Triple(*sigma, digits) : std::string(" (no error bars)");
-  };
   std::vector<std::vector<std::string>> rows = {
-      {"translation mm (x y z)", Triple(x.translation_mm, 2) + pm(x.sigma_translation_mm, 2)},
-      {"roll pitch yaw deg", Triple(x.rpy_deg, 3) + pm(x.sigma_rpy_deg, 3)},
+      {"translation mm (x y z)",
+       Triple(x.translation_mm, 2) + PlusMinus(x.sigma_translation_mm, 2)},
+      {"roll pitch yaw deg", Triple(x.rpy_deg, 3) + PlusMinus(x.sigma_rpy_deg, 3)},
       {"quaternion x y z w", Num(x.quaternion.x(), 6) + " " + Num(x.quaternion.y(), 6) + " " +
                                  Num(x.quaternion.z(), 6) + " " + Num(x.quaternion.w(), 6)}};
   html += "<div data-key=\"x\"><h3>X = " + std::string(HandEyeName(s)) + " (" +
@@ -245,14 +248,11 @@ std::string PoseBlock(const std::string& name, const Rigid& t,
     html += buf;
   }
   html += "</pre>\n";
-  const auto pm = [](const std::optional<Vec3>& s, int digits) {
-    return s ? " &plusmn; " + Triple(*s, digits) : std::string(" (no error bars)");
-  };
   std::vector<std::vector<std::string>> rows = {
-      {"translation mm", Triple(p.translation_mm, 3) + pm(p.sigma_translation_mm, 3)},
+      {"translation mm", Triple(p.translation_mm, 3) + PlusMinus(p.sigma_translation_mm, 3)},
       {"quaternion x y z w", Num(p.quaternion.x(), 8) + " " + Num(p.quaternion.y(), 8) + " " +
                                  Num(p.quaternion.z(), 8) + " " + Num(p.quaternion.w(), 8)},
-      {"roll pitch yaw deg", Triple(p.rpy_deg, 4) + pm(p.sigma_rpy_deg, 4)},
+      {"roll pitch yaw deg", Triple(p.rpy_deg, 4) + PlusMinus(p.sigma_rpy_deg, 4)},
   };
   if (p.sigma_rotation_deg) {
     rows.push_back({"rotation deg", "&plusmn; " + Triple(*p.sigma_rotation_deg, 4) +
