@@ -366,7 +366,8 @@ std::string Sci(double v, int digits = 3) {
 bool RunLevenbergMarquardt(
     const MethodInfo& info, const SolverOptions& options, ceres::Problem* problem,
     SolverSummary* summary,
-    std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering = nullptr) {
+    std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering = nullptr,
+    bool from_optimum = false) {
   double initial_cost = 0;
   if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
                          nullptr) ||
@@ -392,11 +393,12 @@ bool RunLevenbergMarquardt(
   o.function_tolerance = 1e-12;
   o.gradient_tolerance = 1e-20;
   o.parameter_tolerance = 1e-12;
-  // A few steps from (next to) the optimum, the held-out folds: LM starts as
-  // Gauss-Newton. Ceres' default radius (1e4) damps each direction by 1e-4 of
-  // its diagonal, which holds back the weakly determined ones (rp1_ml's
-  // common robot pose correction, rp1k's camera) for many steps.
-  if (options.accept_iteration_limit) o.initial_trust_region_radius = 1e12;
+  // A few steps from (next to) the optimum, the held-out folds and rp1_ml's
+  // later rounds (from_optimum): LM starts as Gauss-Newton. Ceres' default
+  // radius (1e4) damps each direction by 1e-4 of its diagonal, which holds
+  // back the weakly determined ones (rp1_ml's common robot pose correction,
+  // rp1k's camera) for many steps.
+  if (options.accept_iteration_limit || from_optimum) o.initial_trust_region_radius = 1e12;
   o.num_threads = 1;
   o.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   o.minimizer_progress_to_stdout = options.verbose;
@@ -1312,7 +1314,12 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
       ordering->AddElementToGroup(n_i, 0);
     }
     round = SolverSummary();
-    RunLevenbergMarquardt(info, options, &problem, &round, std::move(ordering));
+    // Every round after the first starts at the previous one's optimum
+    // under weights a few percent to a factor ~16 apart: Gauss-Newton from
+    // there (kuka_1: 5, 3, 2, 2 iterations where Ceres' default start took
+    // 5, 8, 9, 8; X and Z within 5e-10 m, 310 -> 138 ms).
+    RunLevenbergMarquardt(info, options, &problem, &round, std::move(ordering),
+                          sigmas.size() > 1);
     iterations += round.iterations;
     const std::string which =
         "round " + std::to_string(sigmas.size()) + " (sigma_px " + Sci(sigma_px) + "): ";
