@@ -20,22 +20,9 @@
 //                                        block instead of n(E)             as their twins
 // (core replaces the closed-form root of the chain with RunOptions::init.)
 //
-// rz is not handed to Ceres' minimiser (RunRzNewton). Its cost, the
-// paper's, is 1/2 sum over corner coordinates of (log cosh e)^2, e rp1's
-// pixel residual (methods.md: the least-squares solver squares log cosh
-// again). Given to LM as the residual log cosh(e), Gauss-Newton's J^T J
-// weighs each row by tanh^2(e), where the cost's second derivative in e is
-// tanh^2(e) + log cosh(e) sech^2(e): about half of it at the study's
-// sub-pixel residuals, and LM converged linearly at a rate near 1/2 (kuka_1:
-// 11 iterations, CS_synthetic_3's noisy trials 12.7 on average). Ceres can
-// see that curvature only through a loss on one-dimensional residual blocks
-// (the element-wise estimator; a loss on a view's block would take the
-// norm), two blocks per corner: measured on kuka_1, 5 iterations but 130 ms
-// against 68 ms, the blocks' overhead. So rz runs Levenberg-Marquardt on the
-// exact Newton matrix in e itself, from Ceres' per-view rp1 costs (their
-// residuals and analytic Jacobians) and the quaternions' Ceres manifold:
-// the same minimum (costs within the 1e-12 tolerance) in 5-6 iterations,
-// kuka_1 28 ms, a study trial 3.6 ms (was 9.5).
+// rz's Newton solve (ceres_rz.cc), rp1_ml's rounds (ceres_rp1_ml.cc) and the
+// Jacobian error bars (ceres_uncertainty.cc) are described in their files;
+// ceres_solver_internal.h is what the files share.
 //
 // n(E), as the study released it (ProposedAXXB.m, AXZB.m; methods.md), is
 // 1 + |e| for E = [D e; 0 0]: its quaternion term is the constant 1, so
@@ -90,50 +77,6 @@
 // the motion-translation RMS, 0.40 m, as L gives xc1_block 2.87 px against
 // 2.56 px with this L; 1 m gives 2.60 px.)
 //
-// Uncertainty (Estimate::uncertainty, problem.h's convention: R = R_est
-// Exp(dtheta) about the estimate's own axes, t = t_est + dt) from the
-// Jacobian at the optimum, sigma^2 (J^T J)^-1 (JacobianUncertainty; left
-// empty when J is rank-deficient or the computation fails; the solve
-// stands), for the methods with a zero-mean least-squares residual:
-//  - the _block variants, rx (X only for xc*_block and rx), rp1 and rp1k
-//    (X's and Z's blocks of the joint covariance with the camera), with
-//    sigma^2 = 2 cost / (residuals - free parameters): the residuals are
-//    unweighted, their variance is estimated from the fit;
-//  - rz: its log(cosh(e)) residuals are not Gaussian and their Gauss-Newton
-//    matrix is not an inverse covariance; the covariance is rp1's (plain
-//    pixel residuals, scaled as above) at RZ's optimum;
-//  - rp1_ml: unscaled, its residuals being whitened already (the pixels by
-//    the sigma_px re-estimated from them, the N_i by the prior's given
-//    sigmas, which a common scale would wrongly stretch).
-// n(E) methods get none: 1 + |e| is not a zero-mean residual (core
-// jackknifes them). Measured on 12 generated views with 0.5 px noise (80
-// trials): rp1's predicted sigma of the 6 components of X within 0.97-1.14
-// of the Monte-Carlo spread (Z 0.88-1.18), 95% intervals covering 96% (Z 95%).
-//
-// rp1_ml (not in the study) is the maximum-likelihood form of rp1 under the
-// study's robot pose noise (../shared/reference/noise_model.md): each
-// measured A_i is N_i A_true_i, N_i a small rigid transform with Gaussian ZYX
-// angles and translation. rp1 takes A_i as exact, so a rotation error of
-// ~0.016 deg about the base origin, with the tool metres away, lands in the
-// fit as a mm-scale error weighted like a pixel. rp1_ml adds per view the six
-// parameters of N_i (yaw, pitch, roll in radians, x, y, z in metres; the
-// model's own parameters, so the prior is exactly Gaussian in them) and
-// minimises
-//   sum_i sum_k |p_ik - project(K, inv(X) inv(A_i) N_i Z W_k)|^2 / sigma_px^2
-//     + sum_i sum_axes ((n_i - mean) / sigma)^2
-// (with SolverOptions::robot_noise_inverse, eye-to-hand data whose A_i is
-// A_true_i inv(N_i): inv(X) inv(N_i) inv(A_i) Z). The model is
-// SolverOptions::robot_noise; absent, the study's sigmas with zero means. An
-// axis of sigma 0 is held at its mean. The pixel sigma is unknown: the first
-// round uses the residual rms at the initial guess (rp1's optimum by default,
-// which overestimates it, since the robot noise is in it too); after every
-// round sigma_px is re-estimated as the rms of the joint solution's pixel
-// residuals over 2 * corners - (12 + 6 * views) degrees of freedom (floor
-// 1e-3 px, so that exact data work), until it changes by under 1% (at most
-// 4 rounds). X and Z are global and each N_i touches one view, so LM solves
-// with DENSE_SCHUR, the N_i eliminated first. On exact data with a zero-mean
-// prior, N_i = I and the truth give zero cost: the contract holds.
-//
 // The board scale (SolverOptions::fit_board_scale, issue 22): a board
 // printed at another scale, or a square size measured wrongly, makes every
 // PnP translation t(B_i) the true one divided by s (true size = s x the
@@ -152,7 +95,6 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -166,16 +108,12 @@
 #include <vector>
 
 #include "ceres_costs.h"
+#include "ceres_solver_internal.h"
 #include "rwhe/cancel.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
-namespace {
-
-using ceres_costs::Aggregation;
-using ceres_costs::CameraModel;
-using ceres_costs::Corners;
-using ceres_costs::Residual;
+namespace ceres_solver {
 
 // Ends a solve (USER_FAILURE) once the caller cancels (rwhe/cancel.h): a
 // rp1_ml solve takes about a second, longer than Ctrl-C may wait. Runs on
@@ -185,33 +123,6 @@ class CancelCallback : public ceres::IterationCallback {
   ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
     return CancelRequested() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
   }
-};
-
-enum class Method {
-  kXc1,
-  kXc2,
-  kZc1,
-  kZc2,
-  kXc1Block,
-  kXc2Block,
-  kZc1Block,
-  kZc2Block,
-  kRX,
-  kRP1,
-  kRZ,
-  kRP1K,
-  kRP1ML,
-};
-
-struct MethodInfo {
-  const char* name;
-  Formulation form;
-  bool needs_pixels;
-  bool z_in_cost;    // Z = base_from_target is a parameter of the cost
-  bool estimates_z;  // ... and the method reports it (zc1: not, see the top)
-  bool nE;           // the released n(E) = 1 + |e| (xc1, xc2, zc1, zc2)
-  bool jacobian;     // fills Estimate::uncertainty from its Jacobian
-  const char* default_init;
 };
 
 MethodInfo Info(Method method) {
@@ -237,38 +148,6 @@ MethodInfo Info(Method method) {
   // clang-format on
   throw std::logic_error("unknown ceres Method");  // programmer error
 }
-
-// ---------------------------------------------------------------------------
-// The unknowns as Ceres parameter blocks.
-
-struct Unknowns {
-  double q_x[4], t_x[3];  // X = tool_from_cam: Eigen quaternion (x, y, z, w), metres
-  double q_z[4], t_z[3];  // Z = base_from_target
-  double intrinsics[4];   // rp1k: fx, fy, cx, cy divided by CameraModel::f0
-  double dist[5];         // rp1k: k1 k2 p1 p2 k3
-  // SolverOptions::fit_board_scale: the board scale s is a parameter block
-  // of every residual (see the top of this file).
-  bool fit_board_scale = false;
-  double board_scale[1] = {1.0};
-  // zc2: the base origin in the target frame, -R_Z^T t_Z, its only unknown
-  // of Z (ceres_costs::Zc2OriginCost).
-  double target_origin[3];
-
-  static void Write(const Rigid& a_from_b, double* q, double* t) {
-    const Eigen::Quaterniond quaternion = CanonicalQuaternion(a_from_b.linear());
-    Eigen::Map<Eigen::Quaterniond> q_map(q);
-    Eigen::Map<Vec3> t_map(t);
-    q_map = quaternion;
-    t_map = a_from_b.translation();
-  }
-  static Rigid Read(const double* q, const double* t) {
-    return MakeRigid(Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(q)),
-                     Vec3(Eigen::Map<const Vec3>(t)));
-  }
-  static bool Finite(const double* v, int n) {
-    return std::all_of(v, v + n, [](double x) { return std::isfinite(x); });
-  }
-};
 
 void AddRigidBlock(double* q, double* t, ceres::Problem* problem) {
   problem->AddParameterBlock(q, 4, new ceres::EigenQuaternionManifold);
@@ -349,7 +228,7 @@ std::string Reason(const std::string& ceres_message) {
   return reason;
 }
 
-std::string Sci(double v, int digits = 3) {
+std::string Sci(double v, int digits) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.*g", digits, v);
   return buffer;
@@ -363,11 +242,10 @@ std::string Sci(double v, int digits = 3) {
 // the n(E) costs DENSE_QR: their loss weights a block by 1 + 1 / |e|,
 // without bound near the kinks where they end, and J^T J then fails to
 // factor (seen thousands of times in CS_synthetic_3's noisy trials).
-bool RunLevenbergMarquardt(
-    const MethodInfo& info, const SolverOptions& options, ceres::Problem* problem,
-    SolverSummary* summary,
-    std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering = nullptr,
-    bool from_optimum = false) {
+bool RunLevenbergMarquardt(const MethodInfo& info, const SolverOptions& options,
+                           ceres::Problem* problem, SolverSummary* summary,
+                           std::shared_ptr<ceres::ParameterBlockOrdering> schur_ordering,
+                           bool from_optimum) {
   double initial_cost = 0;
   if (!problem->Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
                          nullptr) ||
@@ -486,112 +364,6 @@ bool WriteEstimate(const MethodInfo& info, const Unknowns& u, Estimate* estimate
 }
 
 // ---------------------------------------------------------------------------
-// Uncertainty from the Jacobian at the optimum (problem.h's Uncertainty).
-
-// A (q, t) block pair's tangent covariance in problem.h's convention. Ceres
-// 2.1's EigenQuaternionManifold::Plus(q, d) is [cos|d|, sin|d| d / |d|] * q
-// (manifold.h; a left product): R(q + d) = Exp(2 d) R(q), a rotation of
-// angle 2 |d| about d in the parent frame. problem.h perturbs R on the
-// right, about its own axes: Exp(2 d) R = R Exp(2 R^T d), so dtheta = 2 R^T d
-// (the translation's tangent is dt itself).
-Mat6 ToOwnAxes(const Mat3& rotation, const Mat6& tangent) {
-  Mat6 map = Mat6::Identity();
-  map.topLeftCorner<3, 3>() = 2.0 * rotation.transpose();
-  return map * tangent * map.transpose();
-}
-
-// sigma^2 (J^T J)^-1 of X (and of Z with with_z) at the problem's current
-// point, u's arrays being its parameter blocks. With residual_variance,
-// sigma^2 = 2 cost / (residuals - free parameters); otherwise 1 (whitened
-// residuals). Empty when J is rank-deficient (the smallest eigenvalue of
-// J^T J, scaled to a unit diagonal, under 1e-14 of the largest: Ceres'
-// DENSE_SVD test) or not finite: the solve itself stands.
-//
-// J^T J is formed densely from the Jacobian in the tangent spaces and
-// Cholesky-solved for the columns of X and Z: these problems have 12 to
-// ~200 free parameters (rp1_ml: 12 + 6 per view), and ceres::Covariance's
-// sparse QR of the 28560-row J of kuka_1 cost more than rp1's whole solve.
-std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Unknowns& u,
-                                               bool with_z, bool residual_variance) {
-  // Ceres names blocks by mutable pointers; Evaluate does not write them.
-  std::vector<double*> wanted = {const_cast<double*>(u.q_x), const_cast<double*>(u.t_x)};
-  if (with_z) {
-    wanted.insert(wanted.end(), {const_cast<double*>(u.q_z), const_cast<double*>(u.t_z)});
-  }
-  // The board scale's column (a tangent of 1) after X's and Z's (3 each).
-  const int rigid_columns = 3 * static_cast<int>(wanted.size());
-  if (u.fit_board_scale) wanted.push_back(const_cast<double*>(u.board_scale));
-  for (const double* b : wanted) {
-    if (problem->IsParameterBlockConstant(b)) return std::nullopt;
-  }
-  // The free blocks, X's and Z's first, and their columns.
-  ceres::Problem::EvaluateOptions evaluate;
-  evaluate.parameter_blocks = wanted;
-  std::vector<double*> all;
-  problem->GetParameterBlocks(&all);
-  for (double* b : all) {
-    if (std::find(wanted.begin(), wanted.end(), b) == wanted.end() &&
-        !problem->IsParameterBlockConstant(b)) {
-      evaluate.parameter_blocks.push_back(b);
-    }
-  }
-  double cost = 0;
-  ceres::CRSMatrix jacobian;
-  if (!problem->Evaluate(evaluate, &cost, nullptr, nullptr, &jacobian)) return std::nullopt;
-  const int n = jacobian.num_cols;
-  const int dof = jacobian.num_rows - n;
-  if (residual_variance && dof <= 0) return std::nullopt;
-  const double variance = residual_variance ? 2.0 * cost / dof : 1.0;
-
-  // Accumulated into the lower triangle, column ca's entries contiguous
-  // (Eigen's column-major storage), each entry's products in the same order
-  // as before: the same sums, at a fraction of the strided writes' time.
-  Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(n, n);  // lower triangle
-  double* const jtj_data = jtj.data();
-  for (int r = 0; r < jacobian.num_rows; ++r) {
-    const int end = jacobian.rows[r + 1];
-    for (int a = jacobian.rows[r]; a < end; ++a) {
-      const double va = jacobian.values[a];
-      const int ca = jacobian.cols[a];
-      for (int b = a; b < end; ++b) {
-        const int cb = jacobian.cols[b];
-        jtj_data[static_cast<size_t>(std::min(ca, cb)) * n + std::max(ca, cb)] +=
-            va * jacobian.values[b];
-      }
-    }
-  }
-  jtj.triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
-  if (!jtj.allFinite()) return std::nullopt;
-  // Scaled to a unit diagonal, so that the rank test does not depend on the
-  // units (radians against metres).
-  const Eigen::VectorXd diagonal = jtj.diagonal();
-  if (!(diagonal.minCoeff() > 0)) return std::nullopt;
-  const Eigen::VectorXd scale = diagonal.cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd scaled = scale.asDiagonal() * jtj * scale.asDiagonal();
-  const Eigen::VectorXd eigenvalues =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled, Eigen::EigenvaluesOnly).eigenvalues();
-  if (!(eigenvalues(0) > 1e-14 * eigenvalues(n - 1))) return std::nullopt;
-  // The first m columns of (J^T J)^-1 = s S^-1 s (S the scaled matrix, s
-  // the scale), X's and Z's tangents (and the board scale's).
-  const int m = rigid_columns + (u.fit_board_scale ? 1 : 0);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, m);
-  rhs.topRows(m) = scale.head(m).asDiagonal();
-  const Eigen::MatrixXd columns = scale.asDiagonal() * scaled.llt().solve(rhs);
-  const Eigen::MatrixXd tangent = variance * columns.topRows(m);
-  if (!tangent.allFinite()) return std::nullopt;
-  Uncertainty out;
-  out.source = UncertaintySource::kJacobian;
-  const Rigid x = Unknowns::Read(u.q_x, u.t_x);
-  out.tool_from_cam = ToOwnAxes(x.linear(), tangent.topLeftCorner<6, 6>());
-  if (with_z) {
-    const Rigid z = Unknowns::Read(u.q_z, u.t_z);
-    out.base_from_target = ToOwnAxes(z.linear(), tangent.block<6, 6>(6, 6));
-  }
-  if (u.fit_board_scale) out.board_scale_variance = tangent(rigid_columns, rigid_columns);
-  return out;
-}
-
-// ---------------------------------------------------------------------------
 // Residual blocks of each method.
 
 // The loss of an aggregation: n(E)'s through the translation, none else.
@@ -686,283 +458,6 @@ size_t AddViewReprojectionCosts(const Problem& data, bool log_cosh, Unknowns* u,
   return count;
 }
 
-// ---------------------------------------------------------------------------
-// RZ by damped Newton in the pixel residuals (see the top of this file).
-
-// RZ's cost, 1/2 sum over the corner coordinates of (log cosh e)^2 with e
-// rp1's pixel residual, Ceres' cost of the residuals log cosh(e) (the same
-// value), from rp1's per-view costs (CornerReprojectionCost, plain). The
-// parameters are u's (q_x, t_x, q_z, t_z[, s]); the gradient and the Newton
-// matrix sum psi'(e) J^T and psi''(e) J^T J (psi = 1/2 log cosh^2, psi'' =
-// tanh^2 + log cosh sech^2 > 0: the exact second derivative in e, of which
-// Gauss-Newton on the residual log cosh(e) sees only tanh^2), taken in the
-// manifolds' tangent spaces (q's: ceres::EigenQuaternionManifold).
-class RzObjective {
- public:
-  RzObjective(const Problem& data, bool fit_board_scale)
-      : ambient_(fit_board_scale ? 15 : 14), tangent_(fit_board_scale ? 13 : 12) {
-    for (const View& v : data.views) {
-      if (v.corner_ids.empty()) continue;
-      corners_ += v.corner_ids.size();
-      costs_.emplace_back(ceres_costs::NewViewReprojectionCost(data.camera->K, v.base_from_tool,
-                                                               Corners{v.target_points, v.pixels},
-                                                               false, fit_board_scale));
-      rows_ = std::max(rows_, costs_.back()->num_residuals());
-    }
-    residuals_.resize(rows_);
-    const int sizes[] = {4, 3, 4, 3, 1};
-    for (int b = 0; b < (fit_board_scale ? 5 : 4); ++b) blocks_.emplace_back(rows_ * sizes[b]);
-    for (std::vector<double>& block : blocks_) block_pointers_.push_back(block.data());
-    jacobian_.resize(rows_, ambient_);
-    weighted_.resize(rows_, ambient_);
-    first_.resize(rows_);
-    root_.resize(rows_);
-    ambient_gradient_.resize(ambient_);
-    ambient_hessian_.resize(ambient_, ambient_);
-  }
-  size_t corners() const { return corners_; }
-  int tangent_size() const { return tangent_; }
-
-  // The cost at u; with gradient (and hessian) when they are given. False
-  // when a corner falls at or behind a camera, or the cost is not finite.
-  bool Evaluate(const Unknowns& u, double* cost, Eigen::VectorXd* gradient,
-                Eigen::MatrixXd* hessian) {
-    const double* parameters[] = {u.q_x, u.t_x, u.q_z, u.t_z, u.board_scale};
-    const bool derivatives = gradient != nullptr;
-    Eigen::VectorXd& g = ambient_gradient_;
-    Eigen::MatrixXd& h = ambient_hessian_;
-    g.setZero();
-    h.setZero();
-    Eigen::VectorXd& first = first_;
-    Eigen::VectorXd& root = root_;
-    double sum = 0;
-    for (const std::unique_ptr<ceres::CostFunction>& cost_function : costs_) {
-      const int n = cost_function->num_residuals();
-      if (!cost_function->Evaluate(parameters, residuals_.data(),
-                                   derivatives ? block_pointers_.data() : nullptr)) {
-        return false;
-      }
-      for (int k = 0; k < n; ++k) {
-        const ceres_costs::LogCoshSquared psi = ceres_costs::LogCoshSquaredOf(residuals_[k]);
-        sum += psi.value;
-        first(k) = psi.first;
-        root(k) = std::sqrt(psi.second);
-      }
-      if (!derivatives) continue;
-      // The view's Jacobian, the blocks side by side.
-      for (int b = 0, column = 0; b < static_cast<int>(blocks_.size()); ++b) {
-        const int size = cost_function->parameter_block_sizes()[b];
-        jacobian_.block(0, column, n, size) =
-            Eigen::Map<const RowMatrix>(blocks_[b].data(), n, size);
-        column += size;
-      }
-      const auto j = jacobian_.topRows(n);
-      g.noalias() += j.transpose() * first.head(n);
-      weighted_.topRows(n).noalias() = root.head(n).asDiagonal() * j;
-      h.selfadjointView<Eigen::Lower>().rankUpdate(weighted_.topRows(n).transpose());
-    }
-    if (!std::isfinite(sum)) return false;
-    *cost = sum;
-    if (!derivatives) return true;
-    h.triangularView<Eigen::StrictlyUpper>() = h.transpose();
-    // Ambient -> tangent: q's PlusJacobian (4 x 3), identity elsewhere.
-    Eigen::MatrixXd plus = Eigen::MatrixXd::Zero(ambient_, tangent_);
-    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> q_plus;
-    const ceres::EigenQuaternionManifold quaternion;
-    quaternion.PlusJacobian(u.q_x, q_plus.data());
-    plus.block<4, 3>(0, 0) = q_plus;
-    plus.block<3, 3>(4, 3).setIdentity();
-    quaternion.PlusJacobian(u.q_z, q_plus.data());
-    plus.block<4, 3>(7, 6) = q_plus;
-    plus.block<3, 3>(11, 9).setIdentity();
-    if (ambient_ == 15) plus(14, 12) = 1.0;
-    *gradient = plus.transpose() * g;
-    *hessian = plus.transpose() * h * plus;
-    return gradient->allFinite() && hessian->allFinite();
-  }
-
-  // u moved by a tangent step: the quaternions by their manifold's Plus.
-  static Unknowns Plus(const Unknowns& u, const Eigen::VectorXd& step) {
-    Unknowns out = u;
-    const ceres::EigenQuaternionManifold quaternion;
-    quaternion.Plus(u.q_x, step.data(), out.q_x);
-    quaternion.Plus(u.q_z, step.data() + 6, out.q_z);
-    for (int k = 0; k < 3; ++k) {
-      out.t_x[k] += step(3 + k);
-      out.t_z[k] += step(9 + k);
-    }
-    if (u.fit_board_scale) out.board_scale[0] += step(12);
-    return out;
-  }
-  // The norm of u's parameters (ambient), as Ceres' parameter test takes it.
-  static double Norm(const Unknowns& u) {
-    double sum = 0;
-    for (const double* block : {u.q_x, u.q_z})
-      for (int k = 0; k < 4; ++k) sum += block[k] * block[k];
-    for (const double* block : {u.t_x, u.t_z})
-      for (int k = 0; k < 3; ++k) sum += block[k] * block[k];
-    if (u.fit_board_scale) sum += u.board_scale[0] * u.board_scale[0];
-    return std::sqrt(sum);
-  }
-
- private:
-  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  int ambient_, tangent_;
-  size_t corners_ = 0;
-  int rows_ = 0;
-  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
-  std::vector<double> residuals_;
-  std::vector<std::vector<double>> blocks_;
-  std::vector<double*> block_pointers_;
-  // Buffers of Evaluate, sized once.
-  RowMatrix jacobian_, weighted_;
-  Eigen::VectorXd first_, root_, ambient_gradient_;
-  Eigen::MatrixXd ambient_hessian_;
-};
-
-// RZ's solve: Levenberg-Marquardt on RzObjective's Newton matrix, with
-// Ceres' LM rules (the region radius 1e4 at the start, 1e12 for a few steps
-// from an optimum; a step taken when it achieves 1e-3 of the model's
-// decrease; the radius then scaled by 1 / max(1/3, 1 - (2 ratio - 1)^3),
-// else halved, and halved again for each failure in a row) and
-// RunLevenbergMarquardt's tolerances (function 1e-12 relative, parameter
-// 1e-12, gradient 1e-20) and messages. u holds the start and gets the end.
-void RunRzNewton(const SolverOptions& options, const Problem& data, Unknowns* u,
-                 SolverSummary* summary) {
-  const MethodInfo info = Info(Method::kRZ);
-  RzObjective objective(data, u->fit_board_scale);
-  if (objective.corners() == 0) return Fail(info, "no view has board corners", summary);
-  double cost = 0;
-  Eigen::VectorXd gradient;
-  Eigen::MatrixXd hessian;
-  if (!objective.Evaluate(*u, &cost, &gradient, &hessian)) {
-    return Fail(info,
-                "the cost cannot be evaluated at the initial guess (board corners behind the "
-                "camera, or non-finite data)",
-                summary);
-  }
-  constexpr double kFunctionTolerance = 1e-12, kParameterTolerance = 1e-12;
-  constexpr double kGradientTolerance = 1e-20, kMinRadius = 1e-32;
-  constexpr double kMinRelativeDecrease = 1e-3;
-  constexpr int kMaxInvalidSteps = 5;
-  double radius = options.accept_iteration_limit ? 1e12 : 1e4;
-  double decrease_factor = 2.0;
-  int iterations = 0, invalid_steps = 0;
-  summary->initial_cost = cost;
-  Termination termination = Termination::kNoConvergence;
-  std::string reason = "maximum number of iterations reached";
-  const int n = objective.tangent_size();
-  bool stale = false;  // u moved; its gradient and Newton matrix not yet evaluated
-  while (true) {
-    if (stale && iterations < options.max_iterations) {
-      if (!objective.Evaluate(*u, &cost, &gradient, &hessian)) {
-        return Fail(info,
-                    "the Newton matrix cannot be evaluated after " + std::to_string(iterations) +
-                        " iterations",
-                    summary);
-      }
-      stale = false;
-    }
-    if (!stale && gradient.lpNorm<Eigen::Infinity>() <= kGradientTolerance) {
-      termination = Termination::kConvergence;
-      reason = "gradient tolerance reached";
-      break;
-    }
-    if (iterations >= options.max_iterations) break;
-    ++iterations;
-    // (H + D / radius) step = -g, D the diagonal of H clamped to [1e-6, 1e32].
-    Eigen::MatrixXd damped = hessian;
-    for (int k = 0; k < n; ++k) {
-      damped(k, k) += std::clamp(hessian(k, k), 1e-6, 1e32) / radius;
-    }
-    const Eigen::LLT<Eigen::MatrixXd> llt(damped);
-    Eigen::VectorXd step;
-    bool valid = llt.info() == Eigen::Success;
-    if (valid) {
-      step = llt.solve(-gradient);
-      valid = step.allFinite();
-    }
-    double candidate_cost = 0;
-    Unknowns candidate;
-    if (valid) {
-      if (step.norm() <= kParameterTolerance * (RzObjective::Norm(*u) + kParameterTolerance)) {
-        termination = Termination::kConvergence;
-        reason = "parameter tolerance reached";
-        break;
-      }
-      candidate = RzObjective::Plus(*u, step);
-      valid = objective.Evaluate(candidate, &candidate_cost, nullptr, nullptr);
-    }
-    if (!valid) {
-      if (++invalid_steps >= kMaxInvalidSteps) {
-        termination = Termination::kFailure;
-        reason = "too many consecutive invalid steps";
-        break;
-      }
-      radius /= decrease_factor;
-      decrease_factor *= 2.0;
-      continue;
-    }
-    invalid_steps = 0;
-    const double change = cost - candidate_cost;
-    const double model = -(gradient.dot(step) + 0.5 * step.dot(hessian * step));
-    // A Newton step that promises less than the function tolerance: the
-    // cost's own rounding (a sum of ~1e4 terms) is of that order, and the
-    // steps after it would be taken or refused by that noise.
-    const bool settled = model >= 0 && model <= kFunctionTolerance * cost;
-    if (options.verbose) {
-      std::printf("ceres.rz %3d: cost %.12e -> %.12e, |step| %.3e, radius %.3e\n", iterations, cost,
-                  candidate_cost, step.norm(), radius);
-    }
-    if (std::abs(change) <= kFunctionTolerance * cost || settled) {
-      if (change > 0) {
-        *u = candidate;
-        cost = candidate_cost;
-      }
-      termination = Termination::kConvergence;
-      reason = "function tolerance reached";
-      break;
-    }
-    const double ratio = model > 0 ? change / model : -1.0;
-    if (ratio > kMinRelativeDecrease) {
-      *u = candidate;
-      cost = candidate_cost;
-      stale = true;  // evaluated at the next iteration, if there is one
-      radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3)));
-      decrease_factor = 2.0;
-    } else {
-      radius /= decrease_factor;
-      decrease_factor *= 2.0;
-      if (radius < kMinRadius) {
-        termination = Termination::kConvergence;
-        reason = "minimum trust region radius reached";
-        break;
-      }
-    }
-  }
-  summary->iterations = iterations;
-  summary->final_cost = cost;
-  summary->termination = termination;
-  summary->reason = reason;
-  const std::string costs = ", cost " + Sci(summary->initial_cost) + " -> " + Sci(cost);
-  const std::string steps = std::to_string(iterations) + " iterations";
-  if (termination == Termination::kNoConvergence && options.accept_iteration_limit) {
-    summary->success = true;  // asked for: a few steps from a good start (held-out folds)
-    summary->message = std::string(info.name) + ": LM stopped at the iteration limit, as asked, " +
-                       "after " + steps + costs;
-    return;
-  }
-  if (termination == Termination::kNoConvergence) {
-    return Fail(info, "LM did not converge in " + steps + costs + " (" + reason + ")", summary);
-  }
-  if (termination == Termination::kFailure) {
-    return Fail(info, "LM failed after " + steps + " (" + reason + ")", summary);
-  }
-  summary->success = true;
-  summary->message = std::string(info.name) + ": LM converged in " + steps + costs + " (" + reason +
-                     "; Newton in the pixel residuals)";
-}
-
 // rp1k's starting camera from Problem::camera. Fails (with *why) for a
 // distortion model other than OpenCV's k1 k2 p1 p2 k3 (longer vectors are
 // accepted when their extra terms are zero).
@@ -1029,19 +524,6 @@ bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, b
   }
   if (*count > 0 && !refine_dist) problem->SetParameterBlockConstant(u->dist);
   return true;
-}
-
-// rz's covariance: log(cosh(e)) is not a zero-mean Gaussian residual, and
-// its Newton matrix is not the inverse covariance: the covariance is that of
-// rp1's plain pixel residuals, at RZ's optimum u.
-std::optional<Uncertainty> RzUncertainty(const Problem& data, const Unknowns& u) {
-  Unknowns at = u;
-  ceres::Problem rp1;
-  AddRigidBlock(at.q_x, at.t_x, &rp1);
-  AddRigidBlock(at.q_z, at.t_z, &rp1);
-  if (at.fit_board_scale) rp1.AddParameterBlock(at.board_scale, 1);
-  AddViewReprojectionCosts(data, false, &at, &rp1);
-  return JacobianUncertainty(&rp1, at, true, true);
 }
 
 // ---------------------------------------------------------------------------
@@ -1150,226 +632,6 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
 }
 
 // ---------------------------------------------------------------------------
-// rp1_ml: rp1 with the robot pose noise N_i of every view as unknowns.
-
-constexpr int kMaxNoiseRounds = 4;
-constexpr double kSigmaSettled = 0.01;  // relative change of sigma_px that ends the rounds
-constexpr double kMinSigmaPx = 1e-3;
-
-// The prior on a view's noise parameters (yaw, pitch, roll, x, y, z; radians
-// and metres): SolverOptions::robot_noise, or the study's sigmas with zero
-// means.
-struct NoisePrior {
-  Vec6 mean = Vec6::Zero();
-  Vec6 sigma = Vec6::Zero();
-  std::vector<int> FixedAxes() const {
-    std::vector<int> fixed;
-    for (int k = 0; k < 6; ++k)
-      if (!(sigma(k) > 0)) fixed.push_back(k);
-    return fixed;
-  }
-  Vec6 InverseSigma() const {
-    Vec6 inv;
-    for (int k = 0; k < 6; ++k) inv(k) = sigma(k) > 0 ? 1.0 / sigma(k) : 0.0;
-    return inv;
-  }
-};
-
-NoisePrior PriorOf(const SolverOptions& options) {
-  RobotPoseNoise model = RobotPoseNoise::Study();
-  if (options.robot_noise) {
-    model = *options.robot_noise;
-  } else {
-    model.rot_mean_deg.setZero();
-    model.trans_mean_m.setZero();
-  }
-  NoisePrior prior;
-  prior.mean << model.rot_mean_deg * (kPi / 180.0), model.trans_mean_m;
-  prior.sigma << model.rot_sigma_deg * (kPi / 180.0), model.trans_sigma_m;
-  return prior;
-}
-
-// The (unweighted) pixel residuals of every view at (u, n): their sum of
-// squares and count. False when a corner falls at or behind a camera.
-// `costs` holds each view's cost at sigma_px 1 (views without corners: none),
-// built once per solve: no copy of the corners, one residual buffer.
-bool PixelResiduals(
-    const Problem& data,
-    const std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>>& costs,
-    const Unknowns& u, const std::vector<Vec6>& n, double* sum_squares, size_t* count) {
-  *sum_squares = 0;
-  *count = 0;
-  std::vector<double> r;
-  for (size_t i = 0; i < data.views.size(); ++i) {
-    if (!costs[i]) continue;
-    const ceres_costs::NoisyRobotReprojectionCost& cost = *costs[i];
-    r.resize(2 * cost.corners.points.size());
-    const double* p[] = {u.q_x, u.t_x, u.q_z, u.t_z, n[i].data()};
-    if (!ceres_costs::CornerResiduals(data.camera->K, cost.CamFromPoints(p), cost.corners,
-                                      cost.penalty, cost.scale, r.data(), u.board_scale[0])) {
-      return false;
-    }
-    for (double e : r) *sum_squares += e * e;
-    *count += r.size();
-  }
-  return std::isfinite(*sum_squares);
-}
-
-// The pixel sigma from a sum of squared residuals over its degrees of freedom.
-double PixelSigma(double sum_squares, size_t residuals, size_t parameters) {
-  const double dof = residuals > parameters ? static_cast<double>(residuals - parameters)
-                                            : static_cast<double>(residuals);
-  return std::max(kMinSigmaPx, std::sqrt(sum_squares / std::max(dof, 1.0)));
-}
-
-// The rms rotation angle (deg) and translation (mm) of the noise corrections.
-std::string CorrectionRms(const std::vector<Vec6>& n) {
-  double angle = 0, shift = 0;
-  for (const Vec6& v : n) {
-    const Vec3 ypr = v.head<3>();
-    angle += std::pow(GeodesicAngle(RotationFromYawPitchRoll(ypr), Mat3::Identity()), 2);
-    shift += v.tail<3>().squaredNorm();
-  }
-  const double m = std::max<size_t>(n.size(), 1);
-  return Sci(Deg(std::sqrt(angle / m))) + " deg, " + Sci(1e3 * std::sqrt(shift / m)) + " mm";
-}
-
-// rp1_ml (see the top of this file): rounds of LM, each with a fixed
-// sigma_px, re-estimated after each; one round when options.pixel_sigma
-// gives it. u holds the start and gets the end; *sigma_px the last round's.
-void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns* u,
-                     SolverSummary* summary,
-                     std::optional<Uncertainty>* uncertainty /* null: none wanted */,
-                     double* sigma_px_out, std::vector<Vec6>* corrections_out) {
-  const MethodInfo info = Info(Method::kRP1ML);
-  if (options.robot_noise) {
-    const std::string why = options.robot_noise->Check();
-    if (!why.empty()) return Fail(info, "invalid robot_noise: " + why, summary);
-  }
-  const NoisePrior prior = PriorOf(options);
-  const std::vector<int> fixed_axes = prior.FixedAxes();
-  const Vec6 inv_sigma = prior.InverseSigma();
-  const bool inverse = options.robot_noise_inverse;
-
-  size_t views_with_corners = 0;
-  for (const View& v : data.views) views_with_corners += v.corner_ids.empty() ? 0 : 1;
-  if (views_with_corners == 0) return Fail(info, "no view has board corners", summary);
-  const size_t ml_parameters =
-      12 + (u->fit_board_scale ? 1 : 0) + (6 - fixed_axes.size()) * views_with_corners;
-
-  std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>> pixel_costs(
-      data.views.size());
-  for (size_t i = 0; i < data.views.size(); ++i) {
-    const View& v = data.views[i];
-    if (v.corner_ids.empty()) continue;
-    pixel_costs[i].emplace(data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels},
-                           inverse, 1.0);
-  }
-  std::vector<Vec6> n(data.views.size(), prior.mean);
-  if (options.initial->robot_pose_corrections.size() == n.size()) {
-    n = options.initial->robot_pose_corrections;  // a warm start (the held-out folds)
-  }
-  double initial_squares = 0;
-  size_t residuals = 0;
-  if (!PixelResiduals(data, pixel_costs, *u, n, &initial_squares, &residuals)) {
-    return Fail(info,
-                "the cost cannot be evaluated at the initial guess (board corners behind "
-                "the camera, or non-finite data)",
-                summary);
-  }
-  std::vector<double> sigmas = {options.pixel_sigma ? *options.pixel_sigma
-                                                    : PixelSigma(initial_squares, residuals, 12)};
-
-  int iterations = 0;
-  bool settled = false;
-  SolverSummary round;
-  while (!settled && static_cast<int>(sigmas.size()) <= kMaxNoiseRounds) {
-    const double sigma_px = sigmas.back();
-    Unknowns next = *u;
-    std::vector<Vec6> n_next = n;
-    ceres::Problem problem;
-    AddRigidBlock(next.q_x, next.t_x, &problem);
-    AddRigidBlock(next.q_z, next.t_z, &problem);
-    if (next.fit_board_scale) problem.AddParameterBlock(next.board_scale, 1);
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (double* global : WithBoardScale({next.q_x, next.t_x, next.q_z, next.t_z}, &next)) {
-      ordering->AddElementToGroup(global, 1);
-    }
-    for (size_t i = 0; i < data.views.size(); ++i) {
-      const View& v = data.views[i];
-      if (v.corner_ids.empty()) continue;
-      double* n_i = n_next[i].data();
-      problem.AddResidualBlock(
-          ceres_costs::NewNoisyRobotReprojectionCost(data.camera->K, v.base_from_tool,
-                                                     pixel_costs[i]->corners, inverse, sigma_px,
-                                                     next.fit_board_scale),
-          nullptr, WithBoardScale({next.q_x, next.t_x, next.q_z, next.t_z, n_i}, &next));
-      problem.AddResidualBlock(ceres_costs::NewRobotNoisePrior(prior.mean, inv_sigma), nullptr,
-                               n_i);
-      if (fixed_axes.size() == 6) {
-        problem.SetParameterBlockConstant(n_i);
-      } else if (!fixed_axes.empty()) {
-        problem.SetManifold(n_i, new ceres::SubsetManifold(6, fixed_axes));
-      }
-      ordering->AddElementToGroup(n_i, 0);
-    }
-    round = SolverSummary();
-    // Every round after the first starts at the previous one's optimum
-    // under weights a few percent to a factor ~16 apart: Gauss-Newton from
-    // there (kuka_1: 5, 3, 2, 2 iterations where Ceres' default start took
-    // 5, 8, 9, 8; X and Z within 5e-10 m, 310 -> 138 ms).
-    RunLevenbergMarquardt(info, options, &problem, &round, std::move(ordering),
-                          sigmas.size() > 1);
-    iterations += round.iterations;
-    const std::string which =
-        "round " + std::to_string(sigmas.size()) + " (sigma_px " + Sci(sigma_px) + "): ";
-    if (!round.success) {
-      *summary = round;
-      summary->iterations = iterations;
-      summary->message = std::string(info.name) + ": " + which +
-                         round.message.substr(std::string(info.name).size() + 2);
-      return;
-    }
-    double squares = 0;
-    if (!PixelResiduals(data, pixel_costs, next, n_next, &squares, &residuals)) {
-      return Fail(info, which + "the solution puts board corners behind the camera", summary);
-    }
-    *u = next;
-    n = n_next;
-    sigmas.push_back(PixelSigma(squares, residuals, ml_parameters));
-    settled = options.pixel_sigma || std::abs(sigmas.back() - sigma_px) <= kSigmaSettled * sigma_px;
-    // The last round's residuals are whitened by sigma_px (within 1% of its
-    // re-estimate when settled) and by the prior's sigmas, which are given,
-    // not fitted: (J^T J)^-1 is the covariance as it stands, unscaled.
-    if (uncertainty && (settled || static_cast<int>(sigmas.size()) > kMaxNoiseRounds)) {
-      *uncertainty = JacobianUncertainty(&problem, next, true, false);
-    }
-  }
-
-  // The initial guess's cost (N_i at the prior's mean, so its prior terms
-  // vanish) in the last round's weights, comparable with its final cost.
-  const double last_sigma = sigmas[sigmas.size() - 2];
-  *sigma_px_out = last_sigma;
-  *corrections_out = n;
-  *summary = round;
-  summary->iterations = iterations;
-  summary->initial_cost = 0.5 * initial_squares / (last_sigma * last_sigma);
-  const int rounds = static_cast<int>(sigmas.size()) - 1;
-  std::string trail;
-  for (size_t k = 0; k < sigmas.size(); ++k) trail += (k ? " -> " : "") + Sci(sigmas[k]);
-  summary->message =
-      std::string(info.name) + ": LM converged in " + std::to_string(iterations) +
-      " iterations over " + std::to_string(rounds) + (rounds == 1 ? " round" : " rounds") +
-      ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) + " (" +
-      round.reason + ")" + "; sigma_px " + trail +
-      (options.pixel_sigma ? " (sigma_px given, held)"
-       : settled           ? " (settled)"
-                 : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
-      "; robot pose corrections rms " + CorrectionRms(n) +
-      (options.robot_noise ? "" : " (no robot_noise given: the study's sigmas, zero means)");
-}
-
-// ---------------------------------------------------------------------------
 // The solve, shared by every method.
 
 void SolveMethod(Method method, const SolverOptions& options, const Problem& data,
@@ -1432,6 +694,12 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
   }
   *estimate = result;
 }
+
+}  // namespace ceres_solver
+
+namespace {
+
+using namespace ceres_solver;
 
 template <Method kMethod>
 class CeresSolver final : public Solver {
