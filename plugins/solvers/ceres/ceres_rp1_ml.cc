@@ -120,7 +120,77 @@ std::string CorrectionRms(const std::vector<Vec6>& n) {
   return Sci(Deg(std::sqrt(angle / m))) + " deg, " + Sci(1e3 * std::sqrt(shift / m)) + " mm";
 }
 
+// rp1_ml's problem at one pixel sigma: X, Z (and the board scale) of u,
+// and n[i], view i's N_i, for every view with corners (their residual
+// blocks, the view's pixels then its prior, in view order; block_views gets
+// the view of each). Returns the Schur ordering, the N_i eliminated first.
+std::shared_ptr<ceres::ParameterBlockOrdering> AddNoiseMlCosts(
+    const Problem& data, const NoisePrior& prior, bool inverse, double sigma_px, Unknowns* u,
+    std::vector<Vec6>* n, ceres::Problem* problem, std::vector<int>* block_views) {
+  const std::vector<int> fixed_axes = prior.FixedAxes();
+  const Vec6 inv_sigma = prior.InverseSigma();
+  AddRigidBlock(u->q_x, u->t_x, problem);
+  AddRigidBlock(u->q_z, u->t_z, problem);
+  if (u->fit_board_scale) problem->AddParameterBlock(u->board_scale, 1);
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (double* global : WithBoardScale({u->q_x, u->t_x, u->q_z, u->t_z}, u)) {
+    ordering->AddElementToGroup(global, 1);
+  }
+  for (size_t i = 0; i < data.views.size(); ++i) {
+    const View& v = data.views[i];
+    if (v.corner_ids.empty()) continue;
+    double* n_i = (*n)[i].data();
+    problem->AddResidualBlock(
+        ceres_costs::NewNoisyRobotReprojectionCost(data.camera->K, v.base_from_tool,
+                                                   Corners{v.target_points, v.pixels}, inverse,
+                                                   sigma_px, u->fit_board_scale),
+        nullptr, WithBoardScale({u->q_x, u->t_x, u->q_z, u->t_z, n_i}, u));
+    problem->AddResidualBlock(ceres_costs::NewRobotNoisePrior(prior.mean, inv_sigma), nullptr, n_i);
+    if (block_views) block_views->insert(block_views->end(), 2, static_cast<int>(i));
+    if (fixed_axes.size() == 6) {
+      problem->SetParameterBlockConstant(n_i);
+    } else if (!fixed_axes.empty()) {
+      problem->SetManifold(n_i, new ceres::SubsetManifold(6, fixed_axes));
+    }
+    ordering->AddElementToGroup(n_i, 0);
+  }
+  return ordering;
+}
+
+// The N_i to start from: options.initial's, or the prior's mean.
+std::vector<Vec6> StartCorrections(const SolverOptions& options, const Problem& data,
+                                   const NoisePrior& prior) {
+  std::vector<Vec6> n(data.views.size(), prior.mean);
+  if (options.initial->robot_pose_corrections.size() == n.size()) {
+    n = options.initial->robot_pose_corrections;  // a warm start (the held-out folds)
+  }
+  return n;
+}
+
 }  // namespace
+
+bool BuildNoiseMlProblem(const SolverOptions& options, const Problem& data, Unknowns* u,
+                         std::vector<Vec6>* n, ceres::Problem* problem,
+                         std::vector<int>* block_views, SolverSummary* summary) {
+  const MethodInfo info = Info(Method::kRP1ML);
+  if (!options.pixel_sigma) {
+    Fail(info, "the problem of one round needs the pixel sigma (SolverOptions::pixel_sigma)",
+         summary);
+    return false;
+  }
+  if (options.robot_noise) {
+    const std::string why = options.robot_noise->Check();
+    if (!why.empty()) {
+      Fail(info, "invalid robot_noise: " + why, summary);
+      return false;
+    }
+  }
+  const NoisePrior prior = PriorOf(options);
+  *n = StartCorrections(options, data, prior);
+  AddNoiseMlCosts(data, prior, options.robot_noise_inverse, *options.pixel_sigma, u, n, problem,
+                  block_views);
+  return true;
+}
 
 // rp1_ml (see the top of this file): rounds of LM, each with a fixed
 // sigma_px, re-estimated after each; one round when options.pixel_sigma
@@ -136,7 +206,6 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
   }
   const NoisePrior prior = PriorOf(options);
   const std::vector<int> fixed_axes = prior.FixedAxes();
-  const Vec6 inv_sigma = prior.InverseSigma();
   const bool inverse = options.robot_noise_inverse;
 
   size_t views_with_corners = 0;
@@ -153,10 +222,7 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
     pixel_costs[i].emplace(data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels},
                            inverse, 1.0);
   }
-  std::vector<Vec6> n(data.views.size(), prior.mean);
-  if (options.initial->robot_pose_corrections.size() == n.size()) {
-    n = options.initial->robot_pose_corrections;  // a warm start (the held-out folds)
-  }
+  std::vector<Vec6> n = StartCorrections(options, data, prior);
   double initial_squares = 0;
   size_t residuals = 0;
   if (!PixelResiduals(data, pixel_costs, *u, n, &initial_squares, &residuals)) {
@@ -176,31 +242,8 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
     Unknowns next = *u;
     std::vector<Vec6> n_next = n;
     ceres::Problem problem;
-    AddRigidBlock(next.q_x, next.t_x, &problem);
-    AddRigidBlock(next.q_z, next.t_z, &problem);
-    if (next.fit_board_scale) problem.AddParameterBlock(next.board_scale, 1);
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (double* global : WithBoardScale({next.q_x, next.t_x, next.q_z, next.t_z}, &next)) {
-      ordering->AddElementToGroup(global, 1);
-    }
-    for (size_t i = 0; i < data.views.size(); ++i) {
-      const View& v = data.views[i];
-      if (v.corner_ids.empty()) continue;
-      double* n_i = n_next[i].data();
-      problem.AddResidualBlock(
-          ceres_costs::NewNoisyRobotReprojectionCost(data.camera->K, v.base_from_tool,
-                                                     pixel_costs[i]->corners, inverse, sigma_px,
-                                                     next.fit_board_scale),
-          nullptr, WithBoardScale({next.q_x, next.t_x, next.q_z, next.t_z, n_i}, &next));
-      problem.AddResidualBlock(ceres_costs::NewRobotNoisePrior(prior.mean, inv_sigma), nullptr,
-                               n_i);
-      if (fixed_axes.size() == 6) {
-        problem.SetParameterBlockConstant(n_i);
-      } else if (!fixed_axes.empty()) {
-        problem.SetManifold(n_i, new ceres::SubsetManifold(6, fixed_axes));
-      }
-      ordering->AddElementToGroup(n_i, 0);
-    }
+    std::shared_ptr<ceres::ParameterBlockOrdering> ordering =
+        AddNoiseMlCosts(data, prior, inverse, sigma_px, &next, &n_next, &problem, nullptr);
     round = SolverSummary();
     // Every round after the first starts at the previous one's optimum
     // under weights a few percent to a factor ~16 apart: Gauss-Newton from

@@ -109,8 +109,27 @@ std::vector<double*> WithBoardScale(std::vector<double*> blocks, Unknowns* u);
 
 // rp1's per-view costs (log_cosh: rz's residuals log cosh(e) instead).
 // Returns the number of corners.
+// block_views (may be null) gets the view index of each block added.
 size_t AddViewReprojectionCosts(const Problem& data, bool log_cosh, Unknowns* u,
-                                ceres::Problem* problem);
+                                ceres::Problem* problem, std::vector<int>* block_views = nullptr);
+
+// The unknowns at options.initial (Z: its chordal average where the
+// initial guess has none; the board scale when fitted).
+Unknowns StartUnknowns(const SolverOptions& options, const Problem& data);
+
+// The problem a method's LM solves (not rz's, not rp1_ml's), on u (the
+// start; for rp1k *camera_model is filled): what SolveMethod minimises.
+// block_views (may be null) gets the view index of each residual block, in
+// their order, for the methods whose blocks are per view (rp1, rp1k).
+// False, with the summary's message, when it cannot be built.
+bool BuildProblem(Method method, const SolverOptions& options, const Problem& data, Unknowns* u,
+                  CameraModel* camera_model, ceres::Problem* problem, std::vector<int>* block_views,
+                  SolverSummary* summary);
+
+// The estimate from solved unknowns (X, Z, the board scale, rp1k's camera),
+// checked; false with the summary's message when they are not valid.
+bool WriteResult(Method method, const Unknowns& u, const CameraModel& camera_model,
+                 const Problem& data, Estimate* estimate, SolverSummary* summary);
 
 // sigma^2 (J^T J)^-1 of X (and of Z with with_z) at the problem's current
 // point (ceres_uncertainty.cc).
@@ -129,6 +148,13 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
                      SolverSummary* summary,
                      std::optional<Uncertainty>* uncertainty /* null: none wanted */,
                      double* sigma_px_out, std::vector<Vec6>* corrections_out);
+// rp1_ml's problem of one round at options.pixel_sigma (required) from
+// options.initial: u's X, Z and *n, the N_i (from
+// initial->robot_pose_corrections, else the prior's mean); block_views as
+// BuildProblem's (two blocks per view: its pixels, its prior).
+bool BuildNoiseMlProblem(const SolverOptions& options, const Problem& data, Unknowns* u,
+                         std::vector<Vec6>* n, ceres::Problem* problem,
+                         std::vector<int>* block_views, SolverSummary* summary);
 
 }  // namespace ceres_solver
 }  // namespace rwhe

@@ -444,10 +444,12 @@ size_t AddMotionReprojectionCosts(const Problem& data, Unknowns* u, ceres::Probl
 // cosh(e), RZ's cost as a least-squares problem, which RunRzNewton
 // minimises by Newton instead). Returns the number of corners.
 size_t AddViewReprojectionCosts(const Problem& data, bool log_cosh, Unknowns* u,
-                                ceres::Problem* problem) {
+                                ceres::Problem* problem, std::vector<int>* block_views) {
   size_t count = 0;
-  for (const View& v : data.views) {
+  for (size_t i = 0; i < data.views.size(); ++i) {
+    const View& v = data.views[i];
     if (v.corner_ids.empty()) continue;
+    if (block_views) block_views->push_back(static_cast<int>(i));
     Corners corners{v.target_points, v.pixels};
     count += corners.points.size();
     problem->AddResidualBlock(
@@ -501,7 +503,7 @@ bool InitialCamera(const Camera& camera, CameraModel* model, Unknowns* u, std::s
 // number of corners in *count.
 bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, bool refine_dist,
                                 Unknowns* u, ceres::Problem* problem, size_t* count,
-                                std::string* why) {
+                                std::vector<int>* block_views, std::string* why) {
   const bool distorted = std::any_of(u->dist, u->dist + 5, [](double k) { return k != 0; });
   *count = 0;
   for (size_t i = 0; i < data.views.size(); ++i) {
@@ -517,6 +519,7 @@ bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, b
       corners.pixels = v.pixels;  // no distortion: raw and undistorted pixels coincide
     }
     *count += corners.points.size();
+    if (block_views) block_views->push_back(static_cast<int>(i));
     problem->AddResidualBlock(
         ceres_costs::NewViewCameraReprojectionCost(model, v.base_from_tool, std::move(corners),
                                                    u->fit_board_scale),
@@ -529,20 +532,14 @@ bool AddCameraReprojectionCosts(const Problem& data, const CameraModel& model, b
 // ---------------------------------------------------------------------------
 // One LM run.
 
-// Builds the method's problem on u (which holds the start) and runs LM; u
-// gets the end. For rp1k, *camera_model is filled. With uncertainty, a
-// method with a Jacobian covariance (MethodInfo::jacobian) gets it there
-// (left empty when it cannot be computed).
-void RunFrom(Method method, const SolverOptions& options, const Problem& data, Unknowns* u,
-             CameraModel* camera_model, SolverSummary* summary,
-             std::optional<Uncertainty>* uncertainty = nullptr) {
+bool BuildProblem(Method method, const SolverOptions& options, const Problem& data, Unknowns* u,
+                  CameraModel* camera_model, ceres::Problem* problem_out,
+                  std::vector<int>* block_views, SolverSummary* summary) {
   const MethodInfo info = Info(method);
   if (method == Method::kRZ) {
-    RunRzNewton(options, data, u, summary);
-    if (summary->success && uncertainty) *uncertainty = RzUncertainty(data, *u);
-    return;
+    throw std::logic_error("rz runs through RunRzNewton");  // programmer error
   }
-  ceres::Problem problem;
+  ceres::Problem& problem = *problem_out;
   AddRigidBlock(u->q_x, u->t_x, &problem);
   // zc2 sees Z only through the base origin in the target frame (below).
   if (info.z_in_cost && method != Method::kZc2) AddRigidBlock(u->q_z, u->t_z, &problem);
@@ -597,7 +594,7 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
       corners = AddMotionReprojectionCosts(data, u, &problem);
       break;
     case Method::kRP1:
-      corners = AddViewReprojectionCosts(data, false, u, &problem);
+      corners = AddViewReprojectionCosts(data, false, u, &problem, block_views);
       break;
     case Method::kRZ:
       throw std::logic_error("rz runs through RunRzNewton");  // programmer error
@@ -611,19 +608,38 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
           options.initial->refined_camera ? *options.initial->refined_camera : *data.camera;
       if (!InitialCamera(start, camera_model, u, &why) ||
           !AddCameraReprojectionCosts(data, *camera_model, options.refine_distortion, u, &problem,
-                                      &corners, &why)) {
-        return Fail(info, why, summary);
+                                      &corners, block_views, &why)) {
+        Fail(info, why, summary);
+        return false;
       }
       break;
     }
   }
   if (info.needs_pixels && corners == 0) {
-    return Fail(info,
-                method == Method::kRX
-                    ? "no board corner is seen in both views of any consecutive motion"
-                    : "no view has board corners",
-                summary);
+    Fail(info,
+         method == Method::kRX ? "no board corner is seen in both views of any consecutive motion"
+                               : "no view has board corners",
+         summary);
+    return false;
   }
+  return true;
+}
+
+// Builds the method's problem on u (which holds the start) and runs LM; u
+// gets the end. For rp1k, *camera_model is filled. With uncertainty, a
+// method with a Jacobian covariance (MethodInfo::jacobian) gets it there
+// (left empty when it cannot be computed).
+void RunFrom(Method method, const SolverOptions& options, const Problem& data, Unknowns* u,
+             CameraModel* camera_model, SolverSummary* summary,
+             std::optional<Uncertainty>* uncertainty = nullptr) {
+  const MethodInfo info = Info(method);
+  if (method == Method::kRZ) {
+    RunRzNewton(options, data, u, summary);
+    if (summary->success && uncertainty) *uncertainty = RzUncertainty(data, *u);
+    return;
+  }
+  ceres::Problem problem;
+  if (!BuildProblem(method, options, data, u, camera_model, &problem, nullptr, summary)) return;
   if (!RunLevenbergMarquardt(info, options, &problem, summary) || !uncertainty || !info.jacobian) {
     return;
   }
@@ -634,13 +650,7 @@ void RunFrom(Method method, const SolverOptions& options, const Problem& data, U
 // ---------------------------------------------------------------------------
 // The solve, shared by every method.
 
-void SolveMethod(Method method, const SolverOptions& options, const Problem& data,
-                 Estimate* estimate, SolverSummary* summary) {
-  const MethodInfo info = Info(method);
-  *summary = SolverSummary();
-  summary->success = false;
-  if (!CheckInputs(info, options, data, summary)) return;
-
+Unknowns StartUnknowns(const SolverOptions& options, const Problem& data) {
   Unknowns u{};
   const Rigid& x0 = options.initial->tool_from_cam;
   Unknowns::Write(x0, u.q_x, u.t_x);
@@ -650,7 +660,51 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
   u.fit_board_scale = options.fit_board_scale;
   u.board_scale[0] =
       options.fit_board_scale && options.initial->board_scale ? *options.initial->board_scale : 1.0;
+  return u;
+}
 
+bool WriteResult(Method method, const Unknowns& u, const CameraModel& camera_model,
+                 const Problem& data, Estimate* estimate, SolverSummary* summary) {
+  const MethodInfo info = Info(method);
+  Estimate result;
+  if (!WriteEstimate(info, u, &result, summary)) return false;
+  if (u.fit_board_scale) {
+    if (!std::isfinite(u.board_scale[0]) || !(u.board_scale[0] > 0)) {
+      Fail(info,
+           "LM returned a board scale that is not positive (" + Sci(u.board_scale[0]) +
+               "): the motions do not determine it",
+           summary);
+      return false;
+    }
+    result.board_scale = u.board_scale[0];
+    summary->message += "; board scale " + Sci(u.board_scale[0], 6);
+  }
+  if (method == Method::kRP1K) {
+    if (!Unknowns::Finite(u.intrinsics, 4) || !Unknowns::Finite(u.dist, 5) ||
+        u.intrinsics[0] <= 0 || u.intrinsics[1] <= 0) {
+      Fail(info, "LM returned an invalid camera", summary);
+      return false;
+    }
+    Camera camera = *data.camera;
+    const double f0 = camera_model.f0;
+    camera.K << f0 * u.intrinsics[0], camera_model.skew, f0 * u.intrinsics[2],  //
+        0, f0 * u.intrinsics[1], f0 * u.intrinsics[3],                          //
+        0, 0, 1;
+    camera.dist.assign(u.dist, u.dist + 5);
+    result.refined_camera = camera;
+  }
+  *estimate = std::move(result);
+  return true;
+}
+
+void SolveMethod(Method method, const SolverOptions& options, const Problem& data,
+                 Estimate* estimate, SolverSummary* summary) {
+  const MethodInfo info = Info(method);
+  *summary = SolverSummary();
+  summary->success = false;
+  if (!CheckInputs(info, options, data, summary)) return;
+
+  Unknowns u = StartUnknowns(options, data);
   CameraModel camera_model;
   std::optional<Uncertainty> uncertainty;
   std::optional<Uncertainty>* wanted = options.uncertainty ? &uncertainty : nullptr;
@@ -663,34 +717,11 @@ void SolveMethod(Method method, const SolverOptions& options, const Problem& dat
   }
   if (!summary->success) return;
   Estimate result;
-  if (!WriteEstimate(info, u, &result, summary)) return;
+  if (!WriteResult(method, u, camera_model, data, &result, summary)) return;
   result.uncertainty = uncertainty;
-  if (u.fit_board_scale) {
-    if (!std::isfinite(u.board_scale[0]) || !(u.board_scale[0] > 0)) {
-      return Fail(info,
-                  "LM returned a board scale that is not positive (" + Sci(u.board_scale[0]) +
-                      "): the motions do not determine it",
-                  summary);
-    }
-    result.board_scale = u.board_scale[0];
-    summary->message += "; board scale " + Sci(u.board_scale[0], 6);
-  }
   if (method == Method::kRP1ML) {
     result.pixel_sigma = pixel_sigma;
     result.robot_pose_corrections = std::move(corrections);
-  }
-  if (method == Method::kRP1K) {
-    if (!Unknowns::Finite(u.intrinsics, 4) || !Unknowns::Finite(u.dist, 5) ||
-        u.intrinsics[0] <= 0 || u.intrinsics[1] <= 0) {
-      return Fail(info, "LM returned an invalid camera", summary);
-    }
-    Camera camera = *data.camera;
-    const double f0 = camera_model.f0;
-    camera.K << f0 * u.intrinsics[0], camera_model.skew, f0 * u.intrinsics[2],  //
-        0, f0 * u.intrinsics[1], f0 * u.intrinsics[3],                          //
-        0, 0, 1;
-    camera.dist.assign(u.dist, u.dist + 5);
-    result.refined_camera = camera;
   }
   *estimate = result;
 }
