@@ -75,7 +75,8 @@ void CheckPlannedIsExact(const Problem& problem, int max_folds, double rel) {
     const HoldoutResult planned =
         LeaveOneViewOut(m.name, problem, *full.estimate, SolverOptions(), 1, max_folds);
     std::string declined;
-    FoldReplicaRegistry().Create(m.name)->Prepare(problem, *full.estimate, &declined);
+    FoldReplicaRegistry().Create(m.name)->Prepare(problem, *full.estimate, SolverOptions(),
+                                                  &declined);
     INFO(planned.note << " (the replica's Prepare: " << declined << ")");
     CHECK_THAT(planned.note, Catch::StartsWith("folds by rwhe's replica of OpenCV's " + m.paper +
                                                ", equal to OpenCV on the full data to "));
@@ -165,7 +166,7 @@ TEST_CASE("opencv.* folds stay OpenCV's own where the full data show an OpenCV 4
       // The replica declines, saying why.
       const std::unique_ptr<FoldReplica> replica = FoldReplicaRegistry().Create(name);
       std::string note;
-      CHECK_FALSE(replica->Prepare(c.problem, *full.estimate, &note));
+      CHECK_FALSE(replica->Prepare(c.problem, *full.estimate, SolverOptions(), &note));
       INFO(note);
       CHECK_THAT(note, Catch::StartsWith("OpenCV's own folds: OpenCV 4.6 defect") &&
                            Catch::Contains(c.defect));

@@ -205,7 +205,7 @@ class MethodFolds {
       const auto start = std::chrono::steady_clock::now();
       std::unique_ptr<FoldReplica> replica = FoldReplicaRegistry().Create(job.method);
       std::string note;
-      if (replica->Prepare(problem, job.full, &note)) {
+      if (replica->Prepare(problem, job.full, options_, &note)) {
         replica_ = std::move(replica);
         out_.note = note;
       }

@@ -7,7 +7,7 @@
 // A plugin registers one under the method's name:
 //   RWHE_REGISTER_FOLD_REPLICA(ParkReplica, "opencv.park");
 // and LeaveViewsOut (FoldSolve::kPlanned) then calls, once per run,
-//   replica->Prepare(problem, full_estimate, &note)
+//   replica->Prepare(problem, full_estimate, fold_options, &note)
 // and, if it agreed, replica->Solve(keep, &estimate, &why) for each fold; a
 // fold the replica declines is solved by the method.
 #pragma once
@@ -17,6 +17,7 @@
 
 #include "rwhe/problem.h"
 #include "rwhe/registry.h"
+#include "rwhe/solver.h"
 
 namespace rwhe {
 
@@ -30,10 +31,12 @@ class FoldReplica {
   // On the whole problem and the method's own estimate on it: whether the
   // replica may solve the folds (it equals the method there, and none of
   // the conditions under which it could part from the method in a fold
-  // holds). *note: the fold note when true ("folds by rwhe's replica of
-  // OpenCV's Park, equal to OpenCV on the full data to 3e-12"), why not
-  // when false.
-  virtual bool Prepare(const Problem& problem, const Estimate& full, std::string* note) = 0;
+  // holds). options: what each fold would be solved with (the fold plan's:
+  // the start, the step cap). *note: the fold note when true ("folds by
+  // rwhe's replica of OpenCV's Park, equal to OpenCV on the full data to
+  // 3e-12"), why not when false.
+  virtual bool Prepare(const Problem& problem, const Estimate& full, const SolverOptions& options,
+                       std::string* note) = 0;
   // The fold on the views i of the prepared problem with keep[i] != 0: X
   // (and Z, for a method that estimates it; otherwise left unset). False,
   // with *why, where the replica declines this fold. Called concurrently.

@@ -102,14 +102,14 @@ struct FoldPlan {
 //  - rp1, rp1k, rp1_ml, rx and the _block variants, whose costs are smooth
 //    and nearly quadratic at their minimum, take one Gauss-Newton step from
 //    the full estimate (the pixel sigma held at the full solve's for rp1_ml,
-//    its robot pose corrections started at the full solve's), kept where it
-//    stops (SolverOptions::accept_iteration_limit, under which LM starts as
-//    Gauss-Newton). At the full optimum a fold's gradient is minus the
-//    left-out views' own, and that step is the one-step influence update.
-//    Measured against exact folds (tools/benchmark/bench_folds, 10 folds) on
+//    its robot pose corrections started at the full solve's; rp1, rp1k and
+//    rp1_ml from the full data's per-view normal equations, one Jacobian for
+//    all folds: plugins/solvers/ceres/ceres_fold_steps.cc), the influence
+//    update (at the full optimum a fold's gradient is minus the left-out
+//    views' own). Measured against exact folds (bench_folds, 10 folds) on
 //    the four study datasets: held-out px, mm, deg and the six jackknife
 //    sigmas of X agree within 1.1% (rx on kuka_1; the others within 0.4%),
-//    at a third to a sixth of the exact folds' CPU time;
+//    at a third to a fiftieth of the exact folds' CPU time;
 //  - the others are solved to convergence: the n(E) methods (xc1, xc2, zc1,
 //    zc2), whose cost is kinked at its minimum (a few steps fall 10-25%
 //    short in the jackknife on kuka_1, while their exact folds cost a few

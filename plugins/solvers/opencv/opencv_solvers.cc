@@ -310,7 +310,8 @@ class OpenCvHandEyeSolver : public Solver {
 template <HandEyeMethod kMethod>
 class OpenCvHandEyeFoldReplica : public FoldReplica {
  public:
-  bool Prepare(const Problem& problem, const Estimate& full, std::string* note) override {
+  bool Prepare(const Problem& problem, const Estimate& full, const SolverOptions& /*options*/,
+               std::string* note) override {
     const HandEyeMethodInfo info = Info(kMethod);
     const char* paper = info.name + 7;  // "opencv.park" -> "park"
     poses_ = PosesOf(problem);
