@@ -5,7 +5,6 @@
 #include "rwhe/sim/simulator.h"
 
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -41,7 +40,8 @@ double LoopError(const Rigid& a, const Rigid& b) { return (a.matrix() - b.matrix
 
 TEST_CASE("sampled robot poses close the loop of either setup exactly", "[simulator]") {
   for (const Setup setup : {Setup::kEyeInHand, Setup::kEyeToHand}) {
-    for (const BoardSpec& board : {GeneratorOptions().board, rwhe_test::TestBoard("charuco"), rwhe_test::TestBoard("apriltag")}) {
+    for (const BoardSpec& board : {GeneratorOptions().board, rwhe_test::TestBoard("charuco"),
+                                   rwhe_test::TestBoard("apriltag")}) {
       GeneratorOptions o = SmallOptions();
       o.board = board;
       o.setup = setup;
@@ -57,8 +57,8 @@ TEST_CASE("sampled robot poses close the loop of either setup exactly", "[simula
         } else {
           // inv(A_i) X' B_i = Z':
           // tool_from_base * base_from_cam * cam_from_target = tool_from_target.
-          worst = std::max(worst,
-                           LoopError(p.base_from_tool.inverse() * o.x * p.cam_from_target, o.z));
+          worst =
+              std::max(worst, LoopError(p.base_from_tool.inverse() * o.x * p.cam_from_target, o.z));
         }
         // The camera sees the board from its front (target z points away).
         CHECK(p.cam_from_target.translation().z() > 0.2);
@@ -146,7 +146,7 @@ TEST_CASE("an eye-to-hand dataset loads with its setup and truth, and calibrates
   const Dataset d = LoadDataset((dir / "dataset.yaml").string());
   CHECK(d.setup == Setup::kEyeToHand);
   REQUIRE(d.ground_truth);
-  CHECK(LoopError(d.ground_truth->tool_from_cam, DefaultBaseFromCam()) < 1e-9);     // X
+  CHECK(LoopError(d.ground_truth->tool_from_cam, DefaultBaseFromCam()) < 1e-9);        // X
   CHECK(LoopError(d.ground_truth->base_from_target, DefaultToolFromTarget()) < 1e-9);  // Z
   REQUIRE(d.NumViews() == 6u);
   for (size_t i = 0; i < d.NumViews(); ++i) {
@@ -328,5 +328,104 @@ TEST_CASE("make_dataset: same command, same bytes, and bad options exit 2 with o
     CHECK(rwhe_test::CountLines(r.err) == 1);
     CHECK_FALSE(fs::exists(dir / "c" / "dataset.yaml"));
   }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("given robot poses render the sampler's views again, in either setup", "[simulator]") {
+  for (const Setup setup : {Setup::kEyeInHand, Setup::kEyeToHand}) {
+    INFO(SetupName(setup));
+    GeneratorOptions o = SmallOptions();
+    o.setup = setup;
+    o.SetDefaultTruth();
+    o.views = 4;
+    o.render.noise_sigma = 0;  // the noise seed follows the candidate's index
+    const GeneratedDataset sampled = GenerateDataset(o, nullptr);
+    REQUIRE(sampled.ok());
+    GeneratorOptions given = o;
+    given.views = 1;  // not used with robot poses
+    for (const GeneratedView& v : sampled.views) given.robot_poses.push_back(v.base_from_tool);
+    const GeneratedDataset again = GenerateDataset(given, nullptr);
+    INFO(again.error);
+    REQUIRE(again.ok());
+    REQUIRE(again.views.size() == sampled.views.size());
+    for (size_t i = 0; i < again.views.size(); ++i) {
+      CHECK(LoopError(again.views[i].cam_from_target, sampled.views[i].cam_from_target) < 1e-12);
+      CHECK(again.views[i].base_from_tool.matrix() == sampled.views[i].base_from_tool.matrix());
+      CHECK(CamFromTarget(setup, o.x, o.z, sampled.views[i].base_from_tool)
+                .isApprox(sampled.views[i].cam_from_target, 1e-12));
+      // The same pixels: the same camera pose, board and rendering.
+      CHECK(cv::norm(again.views[i].image, sampled.views[i].image, cv::NORM_INF) <= 1);
+      CHECK(again.views[i].image_name == sampled.views[i].image_name);
+    }
+  }
+}
+
+TEST_CASE("a given robot pose that does not show the board is named", "[simulator]") {
+  GeneratorOptions o = SmallOptions();
+  o.SetDefaultTruth();
+  o.views = 2;
+  const GeneratedDataset sampled = GenerateDataset(o, nullptr);
+  REQUIRE(sampled.ok());
+  GeneratorOptions given = o;
+  given.robot_poses = {sampled.views[0].base_from_tool, sampled.views[1].base_from_tool};
+  // The second pose 0.5 m sideways along the tool's x axis: the board leaves the image.
+  given.robot_poses[1].translation() += given.robot_poses[1].linear().col(0) * 0.5;
+  const GeneratedDataset d = GenerateDataset(given, nullptr);
+  CHECK_FALSE(d.ok());
+  CHECK_THAT(d.error, Catch::StartsWith("robot pose 2 of 2: the camera does not see the whole "
+                                        "board at least 20 px inside the image"));
+  given.robot_poses[1].linear() *= 2.0;
+  CHECK_THAT(given.Check(), Catch::Contains("pose 2 is not a finite rigid transform"));
+}
+
+TEST_CASE("make_dataset --robot-poses renders a pose file, and names a bad one",
+          "[simulator][cli]") {
+  const std::string tool = std::string(RWHE_BINARY_DIR) + "/bin/make_dataset";
+  if (!fs::exists(tool)) FAIL("build the make_dataset target first: " + tool);
+  const fs::path dir = rwhe_test::TempDir("sim_robot_poses");
+  const std::string scene =
+      " --width 480 --height 360 --fx 420 --seed 3 --pose-format xyz_quat_xyzw";
+  rwhe_test::ToolRun r =
+      rwhe_test::RunTool(tool, "--out " + (dir / "a").string() + scene + " --views 3");
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const std::string poses = (dir / "a" / "RobotPosesVec.txt").string();
+  r = rwhe_test::RunTool(tool, "--out " + (dir / "b").string() + scene + " --robot-poses " + poses);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("wrote 3 views"));
+  const Dataset a = LoadDataset((dir / "a" / "dataset.yaml").string());
+  const Dataset b = LoadDataset((dir / "b" / "dataset.yaml").string());
+  REQUIRE(b.base_from_tool.size() == 3u);
+  REQUIRE(b.ground_truth);
+  for (size_t i = 0; i < 3; ++i) {
+    CHECK(LoopError(b.base_from_tool[i], a.base_from_tool[i]) < 1e-12);
+  }
+  CHECK(LoopError(b.ground_truth->tool_from_cam, a.ground_truth->tool_from_cam) == 0.0);
+  CHECK(LoopError(b.ground_truth->base_from_target, a.ground_truth->base_from_target) == 0.0);
+  CHECK_THAT(rwhe_test::ReadFile((dir / "b" / "dataset.yaml").string()),
+             Catch::Contains("--robot-poses " + poses));
+
+  // Bad input: one line each, exit 2, nothing written.
+  {
+    std::ofstream(dir / "short.txt") << "0.1 0.2 0.3 0 0 0\n";  // 6 numbers, xyz_quat_xyzw has 7
+  }
+  for (const std::string& bad :
+       {" --robot-poses " + (dir / "missing.txt").string(),
+        " --robot-poses " + (dir / "short.txt").string(), " --robot-poses " + poses + " --views 3",
+        " --robot-poses " + poses + " --robot-pose-units mm"}) {
+    INFO(bad);
+    r = rwhe_test::RunTool(tool, "--out " + (dir / "c").string() + scene + bad);
+    INFO(r.err);
+    CHECK(r.code == 2);
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+    CHECK_FALSE(fs::exists(dir / "c" / "dataset.yaml"));
+  }
+  // In mm, the poses are a thousandth as far: the camera is inside the board.
+  r = rwhe_test::RunTool(tool, "--out " + (dir / "c").string() + scene + " --robot-poses " + poses +
+                                   " --robot-pose-units mm");
+  CHECK_THAT(r.err, Catch::Contains("--robot-poses " + poses +
+                                    ": robot pose 1 of 3: the camera "
+                                    "does not see the whole board"));
   fs::remove_all(dir);
 }

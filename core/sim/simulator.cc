@@ -185,7 +185,13 @@ void GeneratorOptions::SetDefaultTruth() {
 
 std::string GeneratorOptions::Check() const {
   // At most 100000: the pose sampler draws 200 candidates per view.
-  if (views < 1 || views > 100000) return "--views must be in 1..100000";
+  if (robot_poses.empty() && (views < 1 || views > 100000)) return "--views must be in 1..100000";
+  if (robot_poses.size() > 100000) return "--robot-poses: at most 100000 poses";
+  for (size_t i = 0; i < robot_poses.size(); ++i) {
+    if (!IsRigidMatrix(robot_poses[i].matrix(), 1e-6, nullptr)) {
+      return "--robot-poses: pose " + std::to_string(i + 1) + " is not a finite rigid transform";
+    }
+  }
   if (camera.width < 64 || camera.height < 64) return "--width and --height must be at least 64 px";
   if (const std::string why = camera.Check(); !why.empty()) return "camera: " + why;
   const BoardSpec& b = board;
@@ -297,6 +303,11 @@ std::vector<PoseSample> SamplePoses(const GeneratorOptions& o, int count) {
   return out;
 }
 
+Rigid CamFromTarget(Setup setup, const Rigid& x, const Rigid& z, const Rigid& base_from_tool) {
+  return setup == Setup::kEyeInHand ? x.inverse() * base_from_tool.inverse() * z
+                                    : x.inverse() * base_from_tool * z;
+}
+
 // ---------------------------------------------------------------------------
 // Occlusion
 
@@ -348,7 +359,21 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
   const BoardPattern pattern = BoardPattern::Make(o.board, o.render);
   // Candidates in the sampler's order; the first views do not depend on how
   // many are asked for, so the result depends on the options only.
-  const std::vector<PoseSample> candidates = SamplePoses(o, 200 * o.views);
+  // Given robot poses are the candidates themselves, every one a view.
+  const bool given = !o.robot_poses.empty();
+  std::vector<PoseSample> candidates;
+  if (given) {
+    for (const Rigid& base_from_tool : o.robot_poses) {
+      candidates.push_back({CamFromTarget(o.setup, o.x, o.z, base_from_tool), base_from_tool});
+    }
+  } else {
+    candidates = SamplePoses(o, 200 * o.views);
+  }
+  const int wanted = given ? static_cast<int>(candidates.size()) : o.views;
+  const auto given_error = [&](size_t c, const std::string& why) {
+    out.error = "robot pose " + std::to_string(c + 1) + " of " + std::to_string(candidates.size()) +
+                ": " + why;
+  };
   std::unique_ptr<Detector> detector;
   if (o.check && o.board.type != BoardType::kChessboard) {
     detector = DetectorRegistry().Create(BoardTypeName(o.board.type));
@@ -363,10 +388,16 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
   }();
 
   for (size_t c = 0; c < candidates.size(); ++c) {
-    if (static_cast<int>(out.views.size()) == o.views) break;
+    if (static_cast<int>(out.views.size()) == wanted) break;
     const PoseSample& pose = candidates[c];
     if (!BoardFullyVisible(o.camera, o.board, pose.cam_from_target, o.edge_margin)) {
       ++out.skipped_visibility;
+      if (given) {
+        given_error(c, "the camera does not see the whole board at least " + Num(o.edge_margin) +
+                           " px inside the image (--edge-margin); move the pose, or check the "
+                           "file's --pose-format and units");
+        return out;
+      }
       continue;
     }
     const size_t index = out.views.size();
@@ -429,6 +460,10 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
       }
       if (!fail.empty()) {
         ++out.skipped_detection;
+        if (given) {
+          given_error(c, "the rendered view fails the check: " + fail);
+          return out;
+        }
         if (log) *log << "  skipped a view: " << fail << "\n";
         continue;
       }
@@ -454,12 +489,12 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
     }
     out.views.push_back(std::move(view));
   }
-  if (static_cast<int>(out.views.size()) < o.views) {
-    out.error =
-        "found only " + std::to_string(out.views.size()) + " of " + std::to_string(o.views) +
-        " views that show the whole board (" + std::to_string(out.skipped_visibility) +
-        " poses left part of it outside the image, " + std::to_string(out.skipped_detection) +
-        " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
+  if (static_cast<int>(out.views.size()) < wanted) {
+    out.error = "found only " + std::to_string(out.views.size()) + " of " + std::to_string(wanted) +
+                " views that show the whole board (" + std::to_string(out.skipped_visibility) +
+                " poses left part of it outside the image, " +
+                std::to_string(out.skipped_detection) +
+                " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
   }
   return out;
 }

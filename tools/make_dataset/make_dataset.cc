@@ -12,6 +12,8 @@
 //                --tag-spacing 0.015 --setup eye_to_hand
 //   make_dataset --out /tmp/f --width 640 --height 480 --camera-file camera.yaml
 //                --pose-format xyz_quat_xyzw      (known intrinsics, ROS pose order)
+//   make_dataset --out /tmp/p --robot-poses plan.txt --pose-format xyz_quat_xyzw
+//                (the views at these robot poses, in the scene the other options give)
 //
 // This file only reads the flags and prints: the board and camera defaults,
 // the output folder's checks, poses, rendering, occlusion, the per-view check
@@ -43,6 +45,8 @@ int Run(int argc, char** argv) {
   std::string setup = "eye_in_hand";
   std::string pose_format = "matrix4x4_rowmajor";
   std::string camera_file;  // "": none
+  std::string robot_poses;  // "": sampled poses
+  std::string robot_pose_units = "m";
   bool force = false;
   CLI::App app{
       "Renders a calibration board (chessboard, ChArUco, AprilTag grid) seen from sampled "
@@ -51,7 +55,7 @@ int Run(int argc, char** argv) {
   app.add_option("--out", out, "output folder (new or empty; --force replaces a dataset)")
       ->required();
   app.add_option("--name", name, "dataset name (default: the folder's name)");
-  app.add_option("--views", g.views, "number of views");
+  CLI::Option* views = app.add_option("--views", g.views, "number of views");
   app.add_option("--seed", g.seed, "random seed: poses, occluders and noise")
       ->check(rwhe_tools::Uint64());
   app.add_option("--setup", setup,
@@ -85,6 +89,14 @@ int Run(int argc, char** argv) {
   app.add_option("--max-roll", g.max_roll_deg, "spin about the optical axis, max (+-), degrees");
   app.add_option("--edge-margin", g.edge_margin,
                  "every corner at least this far inside the image, px");
+  app.add_option("--robot-poses", robot_poses,
+                 "render one view at each robot pose (base_from_tool) of this file, in the "
+                 "--pose-format layout, instead of sampled poses; the scene (X, Z, board, "
+                 "camera, noise) is the one the other options give")
+      ->excludes(views);
+  app.add_option("--robot-pose-units", robot_pose_units,
+                 "units of the --robot-poses translations (m or mm)")
+      ->check(CLI::IsMember({"m", "mm"}));
   app.add_flag("--check,!--no-check", g.check,
                "detect each view and skip those not read as they should (default: on)");
   // Files.
@@ -130,6 +142,15 @@ int Run(int argc, char** argv) {
   g.board = board.Make();
   g.setup = setup == "eye_to_hand" ? rwhe::Setup::kEyeToHand : rwhe::Setup::kEyeInHand;
   g.SetDefaultTruth();
+  if (!robot_poses.empty()) {
+    // ReadPoseFile throws an InputError naming the file and the line.
+    g.robot_poses = rwhe::ReadPoseFile(robot_poses, files.pose_format, robot_pose_units);
+    if (g.robot_poses.empty()) {
+      std::cerr << "make_dataset: --robot-poses " << robot_poses
+                << ": no pose in the file (one pose per line, " << pose_format << ")\n";
+      return 2;
+    }
+  }
   if (const std::string why = g.Check(); !why.empty()) {
     std::cerr << "make_dataset: " << why << "\n";
     return 2;
@@ -142,7 +163,9 @@ int Run(int argc, char** argv) {
 
   const rwhe::GeneratedDataset d = rwhe::GenerateDataset(g, &std::cout);
   if (!d.ok()) {  // the options admit no view (a board too large for the image, ...)
-    std::cerr << "make_dataset: " << d.error << "\n";
+    std::cerr << "make_dataset: "
+              << (robot_poses.empty() ? "" : "--robot-poses " + robot_poses + ": ") << d.error
+              << "\n";
     return 2;
   }
   rwhe::RemoveGeneratedFiles(out, files);

@@ -65,6 +65,13 @@ struct GeneratorOptions {
   // check_tolerance_px of the truth, all of them in a view without occluder.
   bool check = true;
   double check_tolerance_px = 0.5;
+  // Non-empty: the views are rendered at these robot poses (base_from_tool,
+  // as a pose file gives them; make_dataset --robot-poses), one view each
+  // in their order, instead of sampled ones: `views` and the sampler's
+  // bounds (distances, tilt, roll) are not used. A pose that leaves part of
+  // the board outside the image (edge_margin) or fails the check is an
+  // error naming it, not a skipped view.
+  std::vector<Rigid> robot_poses;
 
   GeneratorOptions();
   void SetDefaultTruth();  // x and z for `setup`
@@ -80,6 +87,9 @@ Rigid DefaultToolFromTarget();
 // Robot pose of a view: eye-in-hand Z * inv(B) * inv(X), eye-to-hand
 // X * B * inv(Z) (both the robot's base_from_tool).
 Rigid RobotPose(Setup setup, const Rigid& x, const Rigid& z, const Rigid& cam_from_target);
+// Its inverse, the board's pose in the camera at a robot pose: eye-in-hand
+// inv(X) * inv(base_from_tool) * Z, eye-to-hand inv(X) * base_from_tool * Z.
+Rigid CamFromTarget(Setup setup, const Rigid& x, const Rigid& z, const Rigid& base_from_tool);
 
 // Candidate views in the sampler's order (before the visibility filter); the
 // first ones do not depend on `count`.
