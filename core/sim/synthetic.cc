@@ -27,10 +27,6 @@ Rigid DefaultBaseFromTarget() {
   return MakeRigid(r, Vec3(0.8, 0.1, 0.05));
 }
 
-namespace {
-
-// Camera looking at `target_point` from `eye` (both in target frame), optical
-// axis +z, with a roll about it.
 Rigid TargetFromCamLookAt(const Vec3& eye, const Vec3& target_point, double roll) {
   const Vec3 z = (target_point - eye).normalized();
   Vec3 helper = std::abs(z.y()) < 0.9 ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
@@ -43,6 +39,8 @@ Rigid TargetFromCamLookAt(const Vec3& eye, const Vec3& target_point, double roll
   r = r * Eigen::AngleAxisd(roll, Vec3::UnitZ()).toRotationMatrix();
   return MakeRigid(r, eye);
 }
+
+namespace {
 
 bool Project(const Camera& cam, const Vec3& p_cam, Vec2* px) {
   if (p_cam.z() <= 1e-6) return false;

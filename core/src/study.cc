@@ -102,16 +102,17 @@ Problem NoisyProblem(const Problem& clean, double pixel_sigma, const StudyOption
   if (!options.robot_noise.IsZero()) {
     for (View& v : p.views) {
       const Rigid n = options.robot_noise.Draw(rng);
-      const Rigid& a = v.base_from_tool;  // the problem's A_i
-      const bool base = options.noise_side == NoiseSide::kBase;
-      if (options.setup == Setup::kEyeInHand) {
-        v.base_from_tool = base ? n * a : a * n;
-      } else {  // A_i = tool_from_base_i
-        v.base_from_tool = base ? a * n.inverse() : n.inverse() * a;
-      }
+      // v.base_from_tool holds the problem's A_i.
+      v.base_from_tool = NoisyRobotPose(v.base_from_tool, n, options.setup, options.noise_side);
     }
   }
   return p;
+}
+
+Rigid NoisyRobotPose(const Rigid& a, const Rigid& n, Setup setup, NoiseSide side) {
+  const bool base = side == NoiseSide::kBase;
+  if (setup == Setup::kEyeInHand) return base ? n * a : a * n;
+  return base ? a * n.inverse() : n.inverse() * a;  // a = tool_from_base_i
 }
 
 namespace {

@@ -60,6 +60,10 @@ const std::vector<std::string>& StudyMethods();
 // study: a rotation about the base origin) or on its right (about the TCP).
 enum class NoiseSide { kBase, kTool };
 const char* NoiseSideName(NoiseSide side);  // "base" | "tool"
+// A problem's robot pose `a` (the solvers' A_i) as measured under the noise
+// draw n on `side` (NoisyProblem's rule): eye-in-hand n a (base) or a n
+// (tool); eye-to-hand, a = tool_from_base, a inv(n) or inv(n) a.
+Rigid NoisyRobotPose(const Rigid& a, const Rigid& n, Setup setup, NoiseSide side);
 
 struct StudyOptions {
   std::vector<std::string> methods;

@@ -32,6 +32,10 @@ struct SceneSpec {
 Rigid DefaultToolFromCam();
 Rigid DefaultBaseFromTarget();
 
+// A camera looking at `target_point` from `eye` (both in the target frame),
+// optical axis +z, turned by `roll` (radians) about it: target_from_cam.
+Rigid TargetFromCamLookAt(const Vec3& eye, const Vec3& target_point, double roll);
+
 // Problem with views whose poses are exact (noise-free A and B) and whose
 // pixels are the projections of every corner (plus pixel_noise), all of them
 // inside the image.
