@@ -58,6 +58,7 @@ add_library(rwhe_sim SHARED
   sim/render.cc
   sim/simulator.cc
   sim/printable_board.cc
+  sim/plan.cc
 )
 add_library(rwhe::sim ALIAS rwhe_sim)
 target_compile_features(rwhe_sim PUBLIC cxx_std_17)

@@ -6,3 +6,4 @@ rwhe_add_tool(bench_pipeline SOURCES bench_pipeline.cc
 target_compile_definitions(bench_pipeline PRIVATE RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rwhe_add_tool(bench_folds SOURCES bench_folds.cc PLUGINS)
 target_compile_definitions(bench_folds PRIVATE RWHE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rwhe_add_tool(bench_plan SOURCES bench_plan.cc PLUGINS LIBS rwhe::sim)

@@ -1,0 +1,157 @@
+// The pose planner (rwhe/sim/plan.h): its predicted covariance of X
+// against the Monte-Carlo spread of ceres.rp1, planned poses that render
+// and read back inside the reach, the plan against the sampler's random
+// poses, the next-pose proposal, and its errors.
+#include "rwhe/sim/plan.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "rwhe/noise.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/sim/render.h"
+#include "rwhe/study.h"
+#include "test_util.h"
+
+using namespace rwhe;
+
+namespace {
+
+// make_dataset's default eye-in-hand scene, without lens distortion.
+GeneratorOptions Scene() {
+  GeneratorOptions o;
+  o.camera.dist.clear();
+  o.SetDefaultTruth();
+  return o;
+}
+
+// ceres.rp1 from rwhe.park's X (the chain's zc2 start can stall at its
+// n(E) kink on a few of these sets; rp1 itself is what the plan predicts).
+MethodResult Rp1(const Problem& noisy, const GeneratorOptions& scene) {
+  const GroundTruth truth{scene.x, scene.z};
+  const MethodResult park = RunMethod("rwhe.park", noisy, truth);
+  REQUIRE(park.status == MethodStatus::kOk);
+  SolverOptions o;
+  o.initial = park.estimate;
+  o.initial->base_from_target = AverageBaseFromTarget(noisy, park.estimate->tool_from_cam);
+  return RunMethod("ceres.rp1", noisy, truth, o);
+}
+
+PlanOptions Options(int views, uint64_t seed) {
+  PlanOptions o;
+  o.views = views;
+  o.seed = seed;
+  o.candidates = 600;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("plan: the predicted sigma of X is rp1's Monte-Carlo spread", "[plan]") {
+  const GeneratorOptions scene = Scene();
+  const PlanNoise noise;  // 0.5 px, the study's robot noise on the base side
+  const PosePlan plan = PlanPoses(scene, noise, Options(8, 3));
+  INFO(plan.error);
+  REQUIRE(plan.ok());
+  REQUIRE(plan.poses.size() == 8u);
+  const Problem clean = ProblemAtPoses(scene, plan.poses);
+  StudyOptions study;
+  study.robot_noise = RobotPoseNoise::Study();
+  constexpr int kDraws = 150;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> d(6, kDraws);
+  for (int t = 0; t < kDraws; ++t) {
+    NoiseRng rng(11, 0, t);
+    const Problem noisy = NoisyProblem(clean, noise.pixel_sigma, study, &rng);
+    const MethodResult r = Rp1(noisy, scene);
+    INFO(r.message);
+    REQUIRE(r.status == MethodStatus::kOk);
+    d.col(t) = PerturbationOf(scene.x, r.estimate->tool_from_cam);
+  }
+  const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
+  const Mat6 spread = (d.colwise() - mean) * (d.colwise() - mean).transpose() / (kDraws - 1);
+  const Mat6 predicted = plan.prediction.ToolFromCam();
+  for (int k = 0; k < 6; ++k) {
+    INFO("component " << k << ": predicted " << std::sqrt(predicted(k, k)) << ", spread "
+                      << std::sqrt(spread(k, k)));
+    // 150 draws estimate a sigma within about 6% (1 sigma).
+    CHECK(std::sqrt(predicted(k, k) / spread(k, k)) == Approx(1).margin(0.3));
+  }
+}
+
+TEST_CASE("plan: every planned pose shows the whole board within the reach, and renders",
+          "[plan][render]") {
+  GeneratorOptions scene = Scene();
+  scene.camera = Camera::Make(640, 480, 560, 560, 320, 240, {});
+  const PosePlan plan = PlanPoses(scene, PlanNoise(), Options(6, 5));
+  INFO(plan.error);
+  REQUIRE(plan.ok());
+  REQUIRE(plan.poses.size() == 6u);
+  const Vec3 centre(0.5 * (scene.board.cols - 1) * scene.board.square_size,
+                    0.5 * (scene.board.rows - 1) * scene.board.square_size, 0.0);
+  GeneratorOptions render = scene;
+  for (const PlannedPose& p : plan.poses) {
+    CHECK(BoardFullyVisible(scene.camera, scene.board, p.cam_from_target, scene.edge_margin));
+    CHECK(CamFromTarget(scene.setup, scene.x, scene.z, p.base_from_tool)
+              .isApprox(p.cam_from_target, 1e-12));
+    const Rigid target_from_cam = p.cam_from_target.inverse();
+    const double distance = (target_from_cam.translation() - centre).norm();
+    CHECK(distance >= scene.min_distance - 0.05);  // the sampler aims near the centre
+    CHECK(distance <= scene.max_distance + 0.05);
+    const double tilt = Deg(std::acos(std::abs(target_from_cam.rotation()(2, 2))));
+    CHECK(tilt <= scene.max_tilt_deg + 5);
+    render.robot_poses.push_back(p.base_from_tool);
+  }
+  // make_dataset's check: each view rendered, the chessboard found and its
+  // corners within 0.5 px of the truth.
+  const GeneratedDataset d = GenerateDataset(render, nullptr);
+  INFO(d.error);
+  REQUIRE(d.ok());
+  CHECK(d.views.size() == 6u);
+  CHECK(plan.path_m > 0);
+}
+
+TEST_CASE("plan: the planned set is predicted better than the sampler's, the next poses too",
+          "[plan]") {
+  const GeneratorOptions scene = Scene();
+  const PlanNoise noise;
+  for (uint64_t seed : {1, 2, 3}) {
+    const PosePlan plan = PlanPoses(scene, noise, Options(10, seed));
+    REQUIRE(plan.ok());
+    const std::vector<PlannedPose> pool = ReachablePoses(scene, 600, seed);
+    const std::vector<PlannedPose> random(pool.begin(), pool.begin() + 10);
+    const PosePrediction r = PredictPoseSet(scene, noise, random);
+    REQUIRE(r.ok);
+    INFO("seed " << seed << ": planned " << plan.prediction.criterion << ", random "
+                 << r.criterion);
+    CHECK(plan.prediction.criterion < 0.5 * r.criterion);
+    // The prediction of a set does not depend on its order.
+    const PosePrediction again = PredictPoseSet(scene, noise, plan.poses);
+    CHECK(again.criterion == Approx(plan.prediction.criterion).epsilon(1e-9));
+
+    // From 5 random poses: the 3 proposed lower the criterion more than
+    // the next 3 random ones, and each proposal lowers it.
+    const std::vector<PlannedPose> have(pool.begin(), pool.begin() + 5);
+    const NextPoses next = PlanNextPoses(scene, noise, have, 3, Options(3, seed + 10));
+    REQUIRE(next.ok());
+    REQUIRE(next.poses.size() == 3u);
+    std::vector<PlannedPose> plus_random(pool.begin(), pool.begin() + 8);
+    const double before = PredictPoseSet(scene, noise, have).criterion;
+    CHECK(next.predictions[0].criterion < before);
+    CHECK(next.predictions[2].criterion < next.predictions[1].criterion);
+    CHECK(next.predictions[2].criterion < PredictPoseSet(scene, noise, plus_random).criterion);
+  }
+}
+
+TEST_CASE("plan: too few views or no reach are named", "[plan]") {
+  GeneratorOptions scene = Scene();
+  PosePlan plan = PlanPoses(scene, PlanNoise(), Options(2, 1));
+  CHECK_THAT(plan.error, Catch::Contains("--views must be at least 3"));
+  // A board larger than the image at every distance of the reach.
+  scene.board.square_size = 0.2;
+  plan = PlanPoses(scene, PlanNoise(), Options(6, 1));
+  CHECK_THAT(plan.error, Catch::Contains("sampled poses show the whole board"));
+  // One pose cannot determine X and Z.
+  scene = Scene();
+  const std::vector<PlannedPose> one(1, ReachablePoses(scene, 50, 1).front());
+  CHECK_FALSE(PredictPoseSet(scene, PlanNoise(), one).ok);
+}

@@ -1,0 +1,270 @@
+// bench_plan: pose sets planned by rwhe::PlanPoses (rwhe/sim/plan.h) against
+// random poses from the same reach and against easy_handeye's pattern, under
+// the study's noise, by the error of ceres.rp1's X (issue 25).
+//
+//   bench_plan                              (N = 6, 10, 15; 100 seeds each)
+//   bench_plan --views 10 --seeds 20 --mc 200
+//
+// The scene is make_dataset's default eye-in-hand one (rwhe::GeneratorOptions:
+// 1024 x 768 camera, f = 900 px, without its lens distortion; a 9 x 6
+// chessboard of 30 mm; camera 0.35-0.6 m from the board, tilt up to 35 deg,
+// roll up to 45 deg, every corner 20 px inside the image). For each N and
+// seed s:
+//  - planned: PlanPoses with seed s (1500 candidates from the reach);
+//  - random: the first N poses of the sampler with seed s that show the
+//    whole board (make_dataset's own poses);
+//  - pattern: easy_handeye's (rqt_easy_handeye, rqt_calibrationmovements.py,
+//    CalibrationMovements.compute_poses_around_current_state): from a start
+//    pose, the tool turned about its own x, y, z axes by +-25 deg, then by
+//    +-12.5 deg (interleaved: +x, -x, +y, -y, +z, -z), then moved along the
+//    base's x by +-0.05 m, y by +-0.1 m and z by +0.033 m: 17 poses, the
+//    first N of them that show the whole board. The start pose: the camera
+//    looking straight at the board's centre from the middle distance (0.475
+//    m), its image axes along the board's. The same poses for every seed.
+// Each set's problem gets one draw of the noise (seed s): 0.5 px on every
+// corner, the board poses by PnP, and the study's robot pose noise
+// (noise_model.md) on the base side. ceres.rp1 (from rwhe.park) solves it,
+// and e_at / e_aR of X against the truth are kept. Printed per N and set:
+// the median and 95th percentile, and the planned set's ratios.
+//
+// --mc M: for the planned set of N = --views and seed 1, M noise draws: the
+// spread of rp1's X (its 6 tangent components, problem.h's convention)
+// against the predicted sigma (PosePrediction).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "rwhe/noise.h"
+#include "rwhe/pipeline.h"
+#include "rwhe/sim/plan.h"
+#include "rwhe/study.h"
+#include "tool_main.h"
+
+namespace {
+
+using rwhe::PlannedPose;
+using rwhe::Rigid;
+using rwhe::Vec3;
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double at = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(at));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (at - lo) * (v[hi] - v[lo]);
+}
+
+// Rotation about a unit axis by `deg` degrees.
+rwhe::Mat3 Turn(const Vec3& axis, double deg) {
+  return Eigen::AngleAxisd(rwhe::Rad(deg), axis).toRotationMatrix();
+}
+
+// easy_handeye's 17 poses around the start pose (see the top of the file).
+std::vector<PlannedPose> EasyHandeyePattern(const rwhe::GeneratorOptions& scene, double angle_deg,
+                                            double translation_m) {
+  const Vec3 centre(0.5 * (scene.board.cols - 1) * scene.board.square_size,
+                    0.5 * (scene.board.rows - 1) * scene.board.square_size, 0.0);
+  const double distance = 0.5 * (scene.min_distance + scene.max_distance);
+  // Camera axes along the board's, optical axis +z into the board (the
+  // board's z points away from the camera).
+  const Rigid target_from_cam =
+      rwhe::MakeRigid(rwhe::Mat3::Identity(), Vec3(centre - Vec3(0, 0, distance)));
+  const Rigid start = rwhe::RobotPose(scene.setup, scene.x, scene.z, target_from_cam.inverse());
+  std::vector<Rigid> tool;
+  for (double scale : {1.0, 0.5}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      for (double sign : {1.0, -1.0}) {
+        Rigid t = start;
+        t.linear() = start.linear() * Turn(Vec3::Unit(axis), sign * scale * angle_deg);
+        tool.push_back(t);
+      }
+    }
+  }
+  const double moves[5][3] = {{translation_m / 2, 0, 0},
+                              {-translation_m / 2, 0, 0},
+                              {0, translation_m, 0},
+                              {0, -translation_m, 0},
+                              {0, 0, translation_m / 3}};
+  for (const auto& m : moves) {
+    Rigid t = start;
+    t.translation() += Vec3(m[0], m[1], m[2]);
+    tool.push_back(t);
+  }
+  std::vector<PlannedPose> out;
+  for (const Rigid& base_from_tool : tool) {
+    out.push_back(
+        {base_from_tool, rwhe::CamFromTarget(scene.setup, scene.x, scene.z, base_from_tool)});
+  }
+  return out;
+}
+
+// The first n poses that show the whole board.
+std::vector<PlannedPose> Visible(const rwhe::GeneratorOptions& scene,
+                                 const std::vector<PlannedPose>& poses, size_t n) {
+  std::vector<PlannedPose> out;
+  for (const PlannedPose& p : poses) {
+    if (out.size() == n) break;
+    if (rwhe::BoardFullyVisible(scene.camera, scene.board, p.cam_from_target, scene.edge_margin)) {
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+struct Errors {
+  std::vector<double> at_mm, ar_deg;
+  std::vector<double> predicted_mm;  // sqrt of the predicted trace of X's translation covariance
+  int failed = 0;
+};
+
+// One noise draw on the set, ceres.rp1's estimate (nullopt when it failed).
+std::optional<rwhe::Estimate> SolveNoisy(const rwhe::GeneratorOptions& scene,
+                                         const std::vector<PlannedPose>& poses,
+                                         const rwhe::StudyOptions& noise, double pixel_sigma,
+                                         uint64_t seed, rwhe::Metrics* metrics) {
+  const rwhe::Problem clean = rwhe::ProblemAtPoses(scene, poses);
+  rwhe::NoiseRng rng(seed, 25, 0);
+  const rwhe::Problem noisy = rwhe::NoisyProblem(clean, pixel_sigma, noise, &rng);
+  const rwhe::GroundTruth truth{scene.x, scene.z};
+  // From rwhe.park's X: the chain's zc2 start stalls at its n(E) kink on a
+  // few planned sets (LM's 1000 iterations), and rp1 is what is compared.
+  const rwhe::MethodResult park = rwhe::RunMethod("rwhe.park", noisy, truth);
+  if (park.status != rwhe::MethodStatus::kOk) return std::nullopt;
+  rwhe::SolverOptions o;
+  o.initial = park.estimate;
+  o.initial->base_from_target = rwhe::AverageBaseFromTarget(noisy, park.estimate->tool_from_cam);
+  const rwhe::MethodResult r = rwhe::RunMethod("ceres.rp1", noisy, truth, o);
+  if (r.status != rwhe::MethodStatus::kOk) return std::nullopt;
+  if (metrics) *metrics = r.OwnMetrics();
+  return r.estimate;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{
+      "rwhe bench_plan: planned pose sets against random poses and easy_handeye's pattern"};
+  std::vector<int> views = {6, 10, 15};
+  int seeds = 100, mc = 0, candidates = 1500;
+  double pixel_sigma = 0.5, pattern_deg = 15.0, pattern_m = 0.1, length_m = 0;
+  std::string robot_noise = "study";
+  app.add_option("--views", views, "pose set sizes")->delimiter(',');
+  app.add_option("--seeds", seeds, "seeds per size (1..N)")->check(CLI::Range(1, 100000));
+  app.add_option("--candidates", candidates, "planner candidates")->check(CLI::Range(10, 100000));
+  app.add_option("--pixel-sigma", pixel_sigma, "pixel noise, px")->check(CLI::Range(0.0, 10.0));
+  app.add_option("--robot-noise", robot_noise, "robot pose noise: study or none")
+      ->check(CLI::IsMember({"study", "none"}));
+  app.add_option("--pattern-deg", pattern_deg, "easy_handeye's rotation_delta_degrees");
+  app.add_option("--pattern-m", pattern_m, "easy_handeye's translation_delta_meters");
+  app.add_option("--length", length_m, "the criterion's length L, m (0: the planner's default)");
+  app.add_option("--mc", mc, "noise draws for the predicted-sigma check (0: none)")
+      ->check(CLI::Range(0, 100000));
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_plan"); code >= 0) return code;
+
+  rwhe::GeneratorOptions scene;
+  scene.camera.dist.clear();
+  scene.SetDefaultTruth();
+  rwhe::PlanNoise plan_noise;
+  plan_noise.pixel_sigma = pixel_sigma;
+  rwhe::StudyOptions noise;
+  if (robot_noise == "study") {
+    noise.robot_noise = rwhe::RobotPoseNoise::Study();
+  } else {
+    plan_noise.robot_noise = rwhe::RobotPoseNoise();
+  }
+  const std::vector<PlannedPose> pattern_all = EasyHandeyePattern(scene, pattern_deg, pattern_m);
+  std::printf("bench_plan: %d seeds, %.2f px, robot noise %s; ceres.rp1's X against the truth\n",
+              seeds, pixel_sigma, robot_noise.c_str());
+  std::printf("  %3s %-8s %6s %10s %10s %10s %10s %9s %10s\n", "N", "set", "views", "e_at med",
+              "e_at p95", "e_aR med", "e_aR p95", "failed", "pred. mm");
+  for (int n : views) {
+    Errors planned, random, pattern;
+    double planned_views = 0, pattern_views = 0;
+    const std::vector<PlannedPose> pattern_set = Visible(scene, pattern_all, n);
+    for (int s = 1; s <= seeds; ++s) {
+      rwhe::PlanOptions po;
+      po.views = n;
+      po.seed = static_cast<uint64_t>(s);
+      po.candidates = candidates;
+      po.length_m = length_m;
+      const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
+      const std::vector<PlannedPose> random_set =
+          rwhe::ReachablePoses(scene, 200 * n, static_cast<uint64_t>(s));
+      const std::pair<Errors*, std::vector<PlannedPose>> sets[] = {
+          {&planned, plan.poses},
+          {&random,
+           std::vector<PlannedPose>(random_set.begin(),
+                                    random_set.begin() + std::min<size_t>(n, random_set.size()))},
+          {&pattern, pattern_set}};
+      planned_views += plan.poses.size();
+      pattern_views += pattern_set.size();
+      for (const auto& [errors, set] : sets) {
+        const rwhe::PosePrediction p = rwhe::PredictPoseSet(scene, plan_noise, set);
+        if (p.ok) errors->predicted_mm.push_back(1e3 * std::sqrt(p.criterion));
+        rwhe::Metrics m;
+        if (set.size() < 3 || !SolveNoisy(scene, set, noise, pixel_sigma, s, &m)) {
+          ++errors->failed;
+          continue;
+        }
+        errors->at_mm.push_back(m.e_at_mm);
+        errors->ar_deg.push_back(m.e_aR_deg);
+      }
+    }
+    const auto row = [&](const char* name, const Errors& e, double set_views) {
+      std::printf("  %3d %-8s %6.1f %10.3f %10.3f %10.4f %10.4f %9d %10.3f\n", n, name, set_views,
+                  Quantile(e.at_mm, 0.5), Quantile(e.at_mm, 0.95), Quantile(e.ar_deg, 0.5),
+                  Quantile(e.ar_deg, 0.95), e.failed, Quantile(e.predicted_mm, 0.5));
+    };
+    row("planned", planned, planned_views / seeds);
+    row("random", random, n);
+    row("pattern", pattern, pattern_views / seeds);
+    std::printf(
+        "      planned / random: e_at median %.2fx, p95 %.2fx; planned / pattern: median "
+        "%.2fx, p95 %.2fx\n",
+        Quantile(planned.at_mm, 0.5) / Quantile(random.at_mm, 0.5),
+        Quantile(planned.at_mm, 0.95) / Quantile(random.at_mm, 0.95),
+        Quantile(planned.at_mm, 0.5) / Quantile(pattern.at_mm, 0.5),
+        Quantile(planned.at_mm, 0.95) / Quantile(pattern.at_mm, 0.95));
+  }
+  if (mc > 0) {
+    rwhe::PlanOptions po;
+    po.views = views.front();
+    po.candidates = candidates;
+    po.length_m = length_m;
+    const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
+    if (!plan.ok()) {
+      std::fprintf(stderr, "bench_plan: %s\n", plan.error.c_str());
+      return 1;
+    }
+    Eigen::Matrix<double, 6, Eigen::Dynamic> d(6, mc);
+    int solved = 0;
+    for (int t = 0; t < mc; ++t) {
+      const std::optional<rwhe::Estimate> e =
+          SolveNoisy(scene, plan.poses, noise, pixel_sigma, 1000 + t, nullptr);
+      if (!e) continue;
+      d.col(solved++) = rwhe::PerturbationOf(scene.x, e->tool_from_cam);
+    }
+    d.conservativeResize(6, solved);
+    const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
+    const Eigen::Matrix<double, 6, 6> cov =
+        (d.colwise() - mean) * (d.colwise() - mean).transpose() / std::max(1, solved - 1);
+    std::printf(
+        "predicted sigma of X against %d noise draws (N = %d, seed 1; rotation deg about "
+        "X's own axes, translation mm):\n",
+        solved, po.views);
+    std::printf("  %-10s %10s %10s %8s\n", "component", "predicted", "spread", "ratio");
+    const char* names[] = {"rot x", "rot y", "rot z", "trans x", "trans y", "trans z"};
+    const rwhe::Mat6 predicted = plan.prediction.ToolFromCam();
+    for (int k = 0; k < 6; ++k) {
+      const double unit = k < 3 ? 180.0 / rwhe::kPi : 1e3;
+      const double p = std::sqrt(predicted(k, k)) * unit, e = std::sqrt(cov(k, k)) * unit;
+      std::printf("  %-10s %10.4f %10.4f %8.3f\n", names[k], p, e, p / e);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return rwhe_tools::Main("bench_plan", Run, argc, argv); }
