@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <cstring>
 #include <opencv2/core/utility.hpp>
-#include <optional>
 #include <vector>
 
 namespace rwhe {
@@ -63,6 +62,41 @@ inline void AccumulateDot(const float* a, const float* b, int len, bool first, f
   for (int q = 0; q < kLanes; ++q) sums[q] = s[q];
 }
 
+// The 2 x 4 products of columns a0, a1 with b[0..3] over len values (a
+// multiple of kTileLanes) into sums[2][4][kTileLanes], or = for the first
+// block: 8 accumulators, 6 loads for 8 multiply-adds (a dot product at a
+// time loads 2 for 1).
+constexpr int kTileLanes = 8;
+typedef float Lanes8 __attribute__((vector_size(32), aligned(4), may_alias));
+#define LOAD8(p) (*reinterpret_cast<const Lanes8*>(p))
+inline void AccumulateTile(const float* a0, const float* a1, const float (*b)[kBlock], int len,
+                           bool first, float (*sums)[4][kTileLanes]) {
+  Lanes8 s00, s01, s02, s03, s10, s11, s12, s13;
+  if (first) {
+    s00 = s01 = s02 = s03 = s10 = s11 = s12 = s13 = Lanes8{0, 0, 0, 0, 0, 0, 0, 0};
+  } else {
+    s00 = LOAD8(sums[0][0]), s01 = LOAD8(sums[0][1]), s02 = LOAD8(sums[0][2]),
+    s03 = LOAD8(sums[0][3]);
+    s10 = LOAD8(sums[1][0]), s11 = LOAD8(sums[1][1]), s12 = LOAD8(sums[1][2]),
+    s13 = LOAD8(sums[1][3]);
+  }
+  for (int i = 0; i < len; i += kTileLanes) {
+    const Lanes8 x0 = LOAD8(a0 + i), x1 = LOAD8(a1 + i);
+    const Lanes8 b0 = LOAD8(b[0] + i), b1 = LOAD8(b[1] + i), b2 = LOAD8(b[2] + i),
+                 b3 = LOAD8(b[3] + i);
+    s00 += x0 * b0, s01 += x0 * b1, s02 += x0 * b2, s03 += x0 * b3;
+    s10 += x1 * b0, s11 += x1 * b1, s12 += x1 * b2, s13 += x1 * b3;
+  }
+  *reinterpret_cast<Lanes8*>(sums[0][0]) = s00;
+  *reinterpret_cast<Lanes8*>(sums[0][1]) = s01;
+  *reinterpret_cast<Lanes8*>(sums[0][2]) = s02;
+  *reinterpret_cast<Lanes8*>(sums[0][3]) = s03;
+  *reinterpret_cast<Lanes8*>(sums[1][0]) = s10;
+  *reinterpret_cast<Lanes8*>(sums[1][1]) = s11;
+  *reinterpret_cast<Lanes8*>(sums[1][2]) = s12;
+  *reinterpret_cast<Lanes8*>(sums[1][3]) = s13;
+}
+
 // erf(u) from the exp(-u^2) its derivative needs anyway:
 //   erf(u) = 1 - exp(-u^2) t P(t),  t = 1 / (1 + 0.3 u),  u >= 0,
 // odd in u; P of degree 7, fitted (minimax on [0, 6]) to erfc(u) exp(u^2) / t
@@ -72,8 +106,7 @@ inline void AccumulateDot(const float* a, const float* b, int len, bool first, f
 // exp(-u^2) 7e-36 in float (still a normal number, so no branch is needed).
 // exp by 2^k exp(r), |r| <= ln 2 / 2, r's series to degree 6 (relative error
 // 1.2e-7).
-inline void ErfAndGauss(float u, float* erf, float* gauss) {
-  const float a = std::min(std::abs(u), 9.0f);
+inline float Gauss(float a) {
   const float x = -a * a;  // in [-81, 0]
   constexpr float kLog2e = 1.44269504f, kLn2Hi = 0.693145752f, kLn2Lo = 1.42860677e-06f;
   constexpr float kRound = 12582912.0f;  // 1.5 * 2^23: adding it rounds to an integer
@@ -86,14 +119,32 @@ inline void ErfAndGauss(float u, float* erf, float* gauss) {
   const std::int32_t bits = (static_cast<std::int32_t>(k) + 127) << 23;
   float scale;
   std::memcpy(&scale, &bits, sizeof scale);
-  const float g = scale * series;
-  const float t = 1.0f / (1.0f + 0.3f * a), t2 = t * t;
+  return scale * series;
+}
+
+// erfc(a) exp(a^2) for a >= 0 from t = 1 / (1 + 0.3 a).
+inline float ErfcScaled(float t) {
+  const float t2 = t * t;
   const float p =
       (0.184763944f + 0.00692872897f * t) + t2 * (0.900177248f - 1.75268472f * t) +
       t2 * t2 * ((3.11593368f - 2.79643801f * t) + t2 * (1.65874369f - 0.317424573f * t));
-  const float e = 1.0f - g * t * p;
-  *erf = std::copysign(e, u);
-  *gauss = g;
+  return t * p;
+}
+
+// erf and exp(-u^2) at the two lines' u1 and u2 at once: both t from one
+// division, t1 = (1 + 0.3 a2) / ((1 + 0.3 a1)(1 + 0.3 a2)) and likewise t2
+// (a few float ulps where a division each gives half of one; the divisions
+// were a tenth of the kernel's time).
+inline void ErfAndGauss2(float u1, float u2, float* erf1, float* gauss1, float* erf2,
+                         float* gauss2) {
+  const float a1 = std::min(std::abs(u1), 9.0f), a2 = std::min(std::abs(u2), 9.0f);
+  const float q1 = 1.0f + 0.3f * a1, q2 = 1.0f + 0.3f * a2;
+  const float inv = 1.0f / (q1 * q2);
+  const float g1 = Gauss(a1), g2 = Gauss(a2);
+  *erf1 = std::copysign(1.0f - g1 * ErfcScaled(inv * q2), u1);
+  *erf2 = std::copysign(1.0f - g2 * ErfcScaled(inv * q1), u2);
+  *gauss1 = g1;
+  *gauss2 = g2;
 }
 
 // One pass over the disc's pixels (see Pass). out: the upper triangle of
@@ -111,6 +162,7 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
   const int columns = pass == Pass::kPhotometric ? 5 : kColumns;
   // The partial sums of the products k <= l, in that order.
   alignas(64) float sums[kColumns * (kColumns + 1) / 2][kLanes];
+  alignas(64) float tile_sums[kColumns / 2][kColumns / 4][2][4][kTileLanes];
   const int padded = disc.padded;
   const float* __restrict xs = disc.x.data();
   const float* __restrict ys = disc.y.data();
@@ -124,8 +176,8 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
       for (int i = 0; i < len; ++i) {
         const float dx = x[i] - p.cx, dy = y[i] - p.cy;
         float e1, e2, g1, g2;
-        ErfAndGauss((-p.s1 * dx + p.c1 * dy) * p.inv_s, &e1, &g1);
-        ErfAndGauss((-p.s2 * dx + p.c2 * dy) * p.inv_s, &e2, &g2);
+        ErfAndGauss2((-p.s1 * dx + p.c1 * dy) * p.inv_s, (-p.s2 * dx + p.c2 * dy) * p.inv_s, &e1,
+                     &g1, &e2, &g2);
         col[0][i] = 1.0f;
         col[1][i] = e1 * e2;
         col[2][i] = dx;
@@ -137,8 +189,7 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
         const float dx = x[i] - p.cx, dy = y[i] - p.cy;
         const float d1 = -p.s1 * dx + p.c1 * dy, d2 = -p.s2 * dx + p.c2 * dy;
         float e1, e2, g1, g2;
-        ErfAndGauss(d1 * p.inv_s, &e1, &g1);
-        ErfAndGauss(d2 * p.inv_s, &e2, &g2);
+        ErfAndGauss2(d1 * p.inv_s, d2 * p.inv_s, &e1, &g1, &e2, &g2);
         const float shade = 1.0f + p.hx * dx + p.hy * dy;
         const float a = p.a0 * shade;  // the contrast at the pixel
         const float e12 = e1 * e2;
@@ -167,10 +218,29 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
         AccumulateDot(col[k], col[kParams], len, first == 0, sums[k]);
       continue;
     }
+    if (pass == Pass::kNormal) {
+      for (int r = 0; r < kColumns; r += 2) {
+        for (int c = r / 4 * 4; c < kColumns; c += 4) {
+          AccumulateTile(col[r], col[r + 1], col + c, len, first == 0, tile_sums[r / 2][c / 4]);
+        }
+      }
+      continue;
+    }
     for (int k = 0, pair = 0; k < columns; ++k) {
       for (int l = k; l < columns; ++l)
         AccumulateDot(col[k], col[l], len, first == 0, sums[pair++]);
     }
+  }
+  if (pass == Pass::kNormal) {
+    for (int k = 0; k < kColumns; ++k) {
+      for (int l = k; l < kColumns; ++l) {
+        const float* lanes = tile_sums[k / 2][l / 4][k % 2][l % 4];
+        double sum = 0;
+        for (int q = 0; q < kTileLanes; ++q) sum += lanes[q];
+        out[k * kColumns + l] = sum;
+      }
+    }
+    return;
   }
   if (pass == Pass::kGradient) {
     for (int k = 0; k < kColumns; ++k) {
@@ -207,35 +277,39 @@ Model MakeModel(const VecP& theta, const cv::Point2d& reference) {
   return p;
 }
 
-constexpr int kHessianSteps = 2;
+constexpr int kHessianSteps = 1;
+constexpr double kHessianStep = 0.03;
+constexpr double kMaxMixing = 2.0;
+constexpr double kStopStep = 3e-4;  // px
 
 // Solves a x = b by Cholesky's factorisation of a symmetric positive
 // definite a (its lower triangle is read); false when a is not.
 // Written out for the 11 x 11 normal equations, where Eigen's LLT spends
 // more time in its general blocks than in the arithmetic.
 bool CholeskySolve(const MatP& a, const VecP& b, VecP* x) {
-  double l[kParams][kParams];
+  double l[kParams][kParams], inv[kParams];  // inv: 1 / l[j][j]
   for (int j = 0; j < kParams; ++j) {
     double d = a(j, j);
     for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
     if (!(d > 0)) return false;
     l[j][j] = std::sqrt(d);
+    inv[j] = 1.0 / l[j][j];
     for (int i = j + 1; i < kParams; ++i) {
       double s = a(i, j);
       for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
-      l[i][j] = s / l[j][j];
+      l[i][j] = s * inv[j];
     }
   }
   double y[kParams];
   for (int i = 0; i < kParams; ++i) {
     double s = b(i);
     for (int k = 0; k < i; ++k) s -= l[i][k] * y[k];
-    y[i] = s / l[i][i];
+    y[i] = s * inv[i];
   }
   for (int i = kParams - 1; i >= 0; --i) {
     double s = y[i];
     for (int k = i + 1; k < kParams; ++k) s -= l[k][i] * (*x)(k);
-    (*x)(i) = s / l[i][i];
+    (*x)(i) = s * inv[i];
   }
   return true;
 }
@@ -262,15 +336,33 @@ ToneCurve GammaCurve(double gamma) {
   return curve;
 }
 
-XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start,
-                          const cv::Point2d& dir1, const cv::Point2d& dir2, double radius) {
+namespace {
+
+// Where a fit starts: the corner, the lines' angles, the blur.
+struct Start {
+  cv::Point2d corner;
+  double angle1, angle2, blur;
+};
+
+// A fit and its lines' angles.
+struct Fitted {
   XJunctionFit fit;
+  double angle1 = 0, angle2 = 0;
+};
+
+// FitXJunction's fit of the disc of radius about start (the disc, and the
+// quarter radius the corner may move, are start's), its iterations started
+// from from.
+Fitted Fit(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start, const Start& from,
+           double radius) {
+  Fitted fitted;
+  XJunctionFit& fit = fitted.fit;
   CV_Assert(gray8.type() == CV_8UC1);
   const int x0 = static_cast<int>(std::floor(start.x - radius));
   const int x1 = static_cast<int>(std::ceil(start.x + radius));
   const int y0 = static_cast<int>(std::floor(start.y - radius));
   const int y1 = static_cast<int>(std::ceil(start.y + radius));
-  if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return fit;
+  if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return fitted;
   // A thread's buffers grow to the largest disc it has fitted and stay.
   thread_local Disc disc;
   const size_t box = static_cast<size_t>((x1 - x0 + 1) * (y1 - y0 + 1)) + kLanes;
@@ -282,19 +374,40 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   float* const xs = disc.x.data();
   float* const ys = disc.y.data();
   float* const vs = disc.v.data();
+  float tone_f[256];
+  for (int v = 0; v < 256; ++v) tone_f[v] = static_cast<float>(tone[v]);
   const cv::Point2d reference(std::round(start.x), std::round(start.y));
+  // Each row's span of the disc: from the square root, then the exact test
+  // at its two ends (the pixels between pass it too), so that no pixel of
+  // the box is tested (the test and the double to float conversions of the
+  // tone curve's values were a fifth of the fit's time outside the kernel).
+  const double r2 = radius * radius;
+  thread_local std::vector<std::array<int, 2>> span;
+  span.resize(static_cast<size_t>(y1 - y0 + 1));
   int n = 0;
   for (int y = y0; y <= y1; ++y) {
-    const uchar* row = gray8.ptr<uchar>(y);
+    std::array<int, 2>& ends = span[y - y0];
     const double dy2 = (y - start.y) * (y - start.y);
+    ends[0] = 1;
+    ends[1] = 0;
+    if (dy2 > r2) continue;
+    const double w = std::sqrt(r2 - dy2);
+    int xa = std::max(x0, static_cast<int>(std::floor(start.x - w)));
+    int xb = std::min(x1, static_cast<int>(std::ceil(start.x + w)));
+    while (xa <= xb && (xa - start.x) * (xa - start.x) + dy2 > r2) ++xa;
+    while (xb >= xa && (xb - start.x) * (xb - start.x) + dy2 > r2) --xb;
+    ends[0] = xa;
+    ends[1] = xb;
+  }
+  for (int y = y0; y <= y1; ++y) {
+    const int xa = span[y - y0][0], xb = span[y - y0][1];
+    const uchar* row = gray8.ptr<uchar>(y);
     const float fy = static_cast<float>(y - reference.y);
-    for (int x = x0; x <= x1; ++x) {
-      if ((x - start.x) * (x - start.x) + dy2 <= radius * radius) {
-        xs[n] = static_cast<float>(x - reference.x);
-        ys[n] = fy;
-        vs[n] = static_cast<float>(tone[row[x]]);
-        ++n;
-      }
+    for (int x = xa; x <= xb; ++x) {
+      xs[n] = static_cast<float>(x - reference.x);
+      ys[n] = fy;
+      vs[n] = tone_f[row[x]];
+      ++n;
     }
   }
   disc.n = n;
@@ -303,11 +416,11 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   std::fill(ys + n, ys + disc.padded, 0.0f);
   std::fill(vs + n, vs + disc.padded, 0.0f);
 
-  // Start: the given corner and lines, blur 1 px, the photometric terms by
-  // linear least squares for that geometry.
+  // Start: from's corner, lines and blur, the photometric terms by linear
+  // least squares for that geometry.
   VecP theta;
-  theta << start.x, start.y, std::atan2(dir1.y, dir1.x), std::atan2(dir2.y, dir2.x), 0.0, 0, 0, 0,
-      0, 0, 0;
+  theta << from.corner.x, from.corner.y, from.angle1, from.angle2, std::log(from.blur), 0, 0, 0, 0,
+      0, 0;
   {
     double h[5 * 5];
     Kernel(Pass::kPhotometric, MakeModel(theta, reference), disc, h);
@@ -318,38 +431,63 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
       atb(k) = h[k * 5 + 4];
     }
     const Eigen::Vector4d photo = ata.ldlt().solve(atb);
-    if (!photo.allFinite() || photo(1) == 0) return fit;
+    if (!photo.allFinite() || photo(1) == 0) return fitted;
     theta.segment<4>(5) = photo;
   }
 
   // Levenberg-Marquardt on the 11 parameters, analytic Jacobian. J^T J is
   // evaluated at the start, after the first kHessianSteps steps and after
-  // any step that moves the corner by more than 0.01 px or the blur by more
-  // than 1%, and kept otherwise: the fixed point, J^T r = 0, is the same,
-  // and J^T r alone costs 12 products per pixel instead of 78. On kuka_1
-  // the fits take as many steps as with a fresh J^T J at every step, 53% of
-  // the evaluations with a kept one. (The blur's rule keeps the fits on
-  // sharp renders, whose blur shrinks far below a pixel over many steps, on
-  // the same path: without it the worst corner of render_test's sharp
-  // chessboard views ends 0.072 px from the truth instead of 0.063.)
+  // any step that moves the corner or the blur by more than kHessianStep
+  // (px, log blur), and kept otherwise: the fixed point, J^T r = 0, is the
+  // same, and J^T r alone costs 12 products per pixel instead of 78 (about
+  // half the time of a pass with J^T J). Near the end the steps shrink
+  // linearly, by a factor of 0.2-0.45 each, often alternating in sign
+  // (the misfit's curvature, which Gauss-Newton leaves out: a fresh J^T J
+  // at every step takes as many), and such a sequence is extrapolated
+  // (Anderson's mixing of the last two steps, in J^T J's metric); a step
+  // that moves the corner by less than kStopStep ends the fit. On kuka_1
+  // the fits take 4.0 steps on average (they took 6.3 with a threshold of
+  // 0.01 for J^T J, no extrapolation and a stop at 1e-5 px), 2.3 passes
+  // with J^T J each (3.1), and the corners move by at most 0.0016 px (rms
+  // 8e-5 px). (The blur's rule keeps the fits on sharp renders, whose blur
+  // shrinks far below a pixel over many steps, on the same path: without it
+  // the worst corner of render_test's sharp chessboard views ends 0.072 px
+  // from the truth instead of 0.063.)
   MatP jtj;
   VecP jtr;
   double cost = Evaluate(disc, reference, theta, &jtj, &jtr);
   double lambda = 1e-3;
   bool converged = false;
+  // The last accepted step: as solved (raw) and as taken.
+  bool history = false;
+  VecP last_raw = VecP::Zero(), last_taken = VecP::Zero();
   for (fit.iterations = 0; fit.iterations < 50 && !converged; ++fit.iterations) {
     MatP damped = jtj;
     damped.diagonal() *= 1.0 + lambda;
     // Damped, J^T J is positive definite unless a parameter has no effect
     // at all (then the fit fails).
-    VecP step;
-    if (!CholeskySolve(damped, -jtr, &step) || !step.allFinite()) return fit;
+    VecP raw;
+    if (!CholeskySolve(damped, -jtr, &raw) || !raw.allFinite()) return fitted;
+    const bool small = raw.head<2>().norm() <= kHessianStep && std::abs(raw(4)) <= kHessianStep;
+    // Extrapolated: the step minus gamma times the change of the step and
+    // of theta since the last, gamma the least-squares fit of the step by
+    // the step's change; within +-kMaxMixing of it (else the step as it is).
+    VecP step = raw;
+    if (history && small) {
+      const VecP change = raw - last_raw;
+      const VecP metric_change = jtj * change;
+      const double norm2 = change.dot(metric_change);
+      if (norm2 > 0) {
+        const double gamma = metric_change.dot(raw) / norm2;
+        if (std::abs(gamma) < kMaxMixing) step = raw - gamma * (last_taken + change);
+      }
+    }
     const VecP candidate = theta + step;
-    // A step that moves the corner by less than 1e-5 px ends the fit: it is
-    // taken as it is, without evaluating the model there (the cost, known
-    // to float precision, no longer tells such steps apart). J^T r comes
-    // with every other candidate (steps are rarely rejected).
-    if (step.head<2>().norm() < 1e-5) {  // px
+    // A step that moves the corner by less than kStopStep ends the fit: it
+    // is taken as it is, without evaluating the model there (the cost,
+    // known to float precision, no longer tells such steps apart). J^T r
+    // comes with every other candidate (steps are rarely rejected).
+    if (step.head<2>().norm() < kStopStep) {
       theta = candidate;
       converged = true;
       ++fit.iterations;
@@ -357,19 +495,22 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
     }
     MatP candidate_jtj;
     VecP candidate_jtr;
-    const bool hessian =
-        fit.iterations < kHessianSteps || step.head<2>().norm() > 0.01 || std::abs(step(4)) > 0.01;
+    const bool hessian = fit.iterations < kHessianSteps || !small;
     const double candidate_cost =
         Evaluate(disc, reference, candidate, hessian ? &candidate_jtj : nullptr, &candidate_jtr);
     // Summed in float, the cost is known to about 1e-6 of itself: a step
     // that raises it by less than 1e-5 is no worse.
     if (candidate_cost < cost * (1 + 1e-5)) {
+      history = true;
+      last_raw = raw;
+      last_taken = step;
       theta = candidate;
       cost = candidate_cost;
       if (hessian) jtj = candidate_jtj;
       jtr = candidate_jtr;
       lambda = std::max(lambda * 0.1, 1e-9);
     } else {
+      history = false;
       lambda *= 10;
       converged = lambda > 1e8;  // no descent left: theta is a minimum
     }
@@ -383,7 +524,18 @@ XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv:
   fit.ok = converged && theta.allFinite() && fit.contrast > 1e-3 &&
            std::hypot(theta(0) - start.x, theta(1) - start.y) <= 0.25 * radius && fit.blur > 0.05 &&
            fit.blur < radius && fit.relative_rms < 0.2;
-  return fit;
+  fitted.angle1 = theta(2);
+  fitted.angle2 = theta(3);
+  return fitted;
+}
+
+}  // namespace
+
+XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start,
+                          const cv::Point2d& dir1, const cv::Point2d& dir2, double radius) {
+  return Fit(gray8, tone, start,
+             {start, std::atan2(dir1.y, dir1.x), std::atan2(dir2.y, dir2.x), 1.0}, radius)
+      .fit;
 }
 
 int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& starts,
@@ -391,37 +543,70 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
   CV_Assert(starts.size() == corners->size());
   if (gray8.type() != CV_8UC1) return 0;  // the tone curves are tabulated for 8 bits
   const int n = static_cast<int>(corners->size());
-  const auto fit = [&](const ToneCurve& tone, int k) {
-    return starts[k].radius > 0 ? FitXJunction(gray8, tone, (*corners)[k], starts[k].dir1,
-                                               starts[k].dir2, starts[k].radius)
-                                : XJunctionFit();
+  const auto cold = [&](int k, double blur) {
+    const XJunctionStart& s = starts[k];
+    const cv::Point2d corner((*corners)[k]);
+    return Start{corner, std::atan2(s.dir1.y, s.dir1.x), std::atan2(s.dir2.y, s.dir2.x), blur};
+  };
+  const auto fit = [&](const ToneCurve& tone, int k, const Start& from) {
+    return starts[k].radius > 0
+               ? Fit(gray8, tone, cv::Point2d((*corners)[k]), from, starts[k].radius)
+               : Fitted();
   };
   // The tone curve: the least mean misfit over every step-th corner. Those
-  // corners keep their fits through the chosen curve.
+  // corners keep their fits through the chosen curve. They are fitted
+  // through 2.2 first, from their starts, and through the other curves
+  // from those fits (the same fixed points, in fewer steps: on kuka_1 the
+  // tone curve's fits cost 7% of the image's instead of 11%).
   const int step = std::max(1, n / 12);
-  double best_misfit = 1e300;
-  std::optional<ToneCurve> best;
-  std::vector<XJunctionFit> fits(n), trial(n);
-  for (double gamma : {1.0, 1.5, 2.2, 2.8}) {
-    const ToneCurve tone = GammaCurve(gamma);
-    double misfit = 0;
-    int fitted = 0;
+  constexpr double kGammas[] = {1.0, 1.5, 2.2, 2.8};
+  constexpr int kFirst = 2;
+  std::vector<Fitted> trial[4];
+  double misfit[4];
+  int fitted[4];
+  for (int g : {kFirst, 0, 1, 3}) {
+    const ToneCurve tone = GammaCurve(kGammas[g]);
+    trial[g].resize(n);
+    misfit[g] = 0;
+    fitted[g] = 0;
     for (int k = 0; k < n; k += step) {
-      trial[k] = fit(tone, k);
-      if (!trial[k].ok) continue;
-      misfit += trial[k].relative_rms * trial[k].relative_rms;
-      ++fitted;
-    }
-    if (fitted > 0 && misfit / fitted < best_misfit) {
-      best_misfit = misfit / fitted;
-      best = tone;
-      std::swap(fits, trial);
+      const Fitted& first = trial[kFirst][k];
+      trial[g][k] = fit(tone, k,
+                        g != kFirst && first.fit.ok
+                            ? Start{first.fit.corner, first.angle1, first.angle2, first.fit.blur}
+                            : cold(k, 1.0));
+      const XJunctionFit& f = trial[g][k].fit;
+      if (!f.ok) continue;
+      misfit[g] += f.relative_rms * f.relative_rms;
+      ++fitted[g];
     }
   }
-  if (!best) return 0;
+  int best = -1;
+  double best_misfit = 1e300;
+  for (int g = 0; g < 4; ++g) {
+    if (fitted[g] > 0 && misfit[g] / fitted[g] < best_misfit) {
+      best_misfit = misfit[g] / fitted[g];
+      best = g;
+    }
+  }
+  if (best < 0) return 0;
+  std::vector<XJunctionFit> fits(n);
+  std::vector<double> blurs;
+  for (int k = 0; k < n; k += step) {
+    fits[k] = trial[best][k].fit;
+    if (fits[k].ok) blurs.push_back(fits[k].blur);
+  }
+  // The other corners' fits start from the median blur of those (instead of
+  // 1 px: on CS_synthetic_3, whose renders are sharp, 12% less work).
+  double blur = 1.0;
+  if (!blurs.empty()) {
+    std::nth_element(blurs.begin(), blurs.begin() + blurs.size() / 2, blurs.end());
+    blur = blurs[blurs.size() / 2];
+  }
+  const ToneCurve tone = GammaCurve(kGammas[best]);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
-      if (k % step != 0) fits[k] = fit(*best, k);
+      if (k % step != 0) fits[k] = fit(tone, k, cold(k, blur)).fit;
     }
   });
   int refined = 0;
