@@ -446,9 +446,10 @@ Fitted Fit(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start
   // at every step takes as many), and such a sequence is extrapolated
   // (Anderson's mixing of the last two steps, in J^T J's metric); a step
   // that moves the corner by less than kStopStep ends the fit. On kuka_1
-  // the fits take 4.0 steps on average (they took 6.3 with a threshold of
-  // 0.01 for J^T J, no extrapolation and a stop at 1e-5 px), 2.3 passes
-  // with J^T J each (3.1), and the corners move by at most 0.0016 px (rms
+  // the fits take 4.2 steps on average, 2.25 passes with J^T J and 2.0
+  // without (they took 6.3 steps, 3.1 and 3.7 passes, with a threshold of
+  // 0.01 for J^T J, two first steps with it, no extrapolation and a stop at
+  // 1e-5 px); the corners move by at most 0.0016 px (rms
   // 8e-5 px). (The blur's rule keeps the fits on sharp renders, whose blur
   // shrinks far below a pixel over many steps, on the same path: without it
   // the worst corner of render_test's sharp chessboard views ends 0.072 px
@@ -556,8 +557,7 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
   // The tone curve: the least mean misfit over every step-th corner. Those
   // corners keep their fits through the chosen curve. They are fitted
   // through 2.2 first, from their starts, and through the other curves
-  // from those fits (the same fixed points, in fewer steps: on kuka_1 the
-  // tone curve's fits cost 7% of the image's instead of 11%).
+  // from those fits (the same fixed points, in fewer steps).
   const int step = std::max(1, n / 12);
   constexpr double kGammas[] = {1.0, 1.5, 2.2, 2.8};
   constexpr int kFirst = 2;
@@ -596,8 +596,12 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
     fits[k] = trial[best][k].fit;
     if (fits[k].ok) blurs.push_back(fits[k].blur);
   }
+  // The samples keep their fits when those started from their own starts
+  // (a warm start may stop elsewhere on a flat cost: on kuka_3 one corner
+  // 0.003 px away); through another curve they are fitted again.
+  const bool keep_samples = best == kFirst;
   // The other corners' fits start from the median blur of those (instead of
-  // 1 px: on CS_synthetic_3, whose renders are sharp, 12% less work).
+  // 1 px: on CS_synthetic_3, whose renders are sharp, a tenth less work).
   double blur = 1.0;
   if (!blurs.empty()) {
     std::nth_element(blurs.begin(), blurs.begin() + blurs.size() / 2, blurs.end());
@@ -606,7 +610,7 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
   const ToneCurve tone = GammaCurve(kGammas[best]);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
-      if (k % step != 0) fits[k] = fit(tone, k, cold(k, blur)).fit;
+      if (!keep_samples || k % step != 0) fits[k] = fit(tone, k, cold(k, blur)).fit;
     }
   });
   int refined = 0;
