@@ -65,8 +65,11 @@ inline void AccumulateDot(const float* a, const float* b, int len, bool first, f
 // The 2 x 4 products of columns a0, a1 with b[0..3] over len values (a
 // multiple of kTileLanes) into sums[2][4][kTileLanes], or = for the first
 // block: 8 accumulators, 6 loads for 8 multiply-adds (a dot product at a
-// time loads 2 for 1).
+// time loads 2 for 1). With GCC's vector types, which keep the 8 in
+// registers (as plain arrays the compiler spills them); on kuka_1 the
+// kernel takes 0.85x the time of AccumulateDot's J^T J.
 constexpr int kTileLanes = 8;
+#if defined(__GNUC__)
 typedef float Lanes8 __attribute__((vector_size(32), aligned(4), may_alias));
 #define LOAD8(p) (*reinterpret_cast<const Lanes8*>(p))
 inline void AccumulateTile(const float* a0, const float* a1, const float (*b)[kBlock], int len,
@@ -96,6 +99,22 @@ inline void AccumulateTile(const float* a0, const float* a1, const float (*b)[kB
   *reinterpret_cast<Lanes8*>(sums[1][2]) = s12;
   *reinterpret_cast<Lanes8*>(sums[1][3]) = s13;
 }
+#undef LOAD8
+#else
+inline void AccumulateTile(const float* a0, const float* a1, const float (*b)[kBlock], int len,
+                           bool first, float (*sums)[4][kTileLanes]) {
+  const float* a[2] = {a0, a1};
+  for (int r = 0; r < 2; ++r) {
+    for (int j = 0; j < 4; ++j) {
+      float* s = sums[r][j];
+      for (int q = 0; q < kTileLanes; ++q) s[q] = first ? 0.0f : s[q];
+      for (int i = 0; i < len; i += kTileLanes) {
+        for (int q = 0; q < kTileLanes; ++q) s[q] += a[r][i + q] * b[j][i + q];
+      }
+    }
+  }
+}
+#endif
 
 // erf(u) from the exp(-u^2) its derivative needs anyway:
 //   erf(u) = 1 - exp(-u^2) t P(t),  t = 1 / (1 + 0.3 u),  u >= 0,
@@ -134,7 +153,7 @@ inline float ErfcScaled(float t) {
 // erf and exp(-u^2) at the two lines' u1 and u2 at once: both t from one
 // division, t1 = (1 + 0.3 a2) / ((1 + 0.3 a1)(1 + 0.3 a2)) and likewise t2
 // (a few float ulps where a division each gives half of one; the divisions
-// were a tenth of the kernel's time).
+// were the kernel's costliest instructions).
 inline void ErfAndGauss2(float u1, float u2, float* erf1, float* gauss1, float* erf2,
                          float* gauss2) {
   const float a1 = std::min(std::abs(u1), 9.0f), a2 = std::min(std::abs(u2), 9.0f);
@@ -338,6 +357,14 @@ ToneCurve GammaCurve(double gamma) {
 
 namespace {
 
+// A tone curve in the kernel's floats.
+using ToneTable = std::array<float, 256>;
+ToneTable Table(const ToneCurve& tone) {
+  ToneTable table;
+  for (int v = 0; v < 256; ++v) table[v] = static_cast<float>(tone[v]);
+  return table;
+}
+
 // Where a fit starts: the corner, the lines' angles, the blur.
 struct Start {
   cv::Point2d corner;
@@ -353,7 +380,7 @@ struct Fitted {
 // FitXJunction's fit of the disc of radius about start (the disc, and the
 // quarter radius the corner may move, are start's), its iterations started
 // from from.
-Fitted Fit(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start, const Start& from,
+Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start, const Start& from,
            double radius) {
   Fitted fitted;
   XJunctionFit& fit = fitted.fit;
@@ -374,13 +401,11 @@ Fitted Fit(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start
   float* const xs = disc.x.data();
   float* const ys = disc.y.data();
   float* const vs = disc.v.data();
-  float tone_f[256];
-  for (int v = 0; v < 256; ++v) tone_f[v] = static_cast<float>(tone[v]);
   const cv::Point2d reference(std::round(start.x), std::round(start.y));
   // Each row's span of the disc: from the square root, then the exact test
   // at its two ends (the pixels between pass it too), so that no pixel of
-  // the box is tested (the test and the double to float conversions of the
-  // tone curve's values were a fifth of the fit's time outside the kernel).
+  // the box is tested (the test and the conversions of the tone curve's
+  // doubles to float were a fifth of the fit's time outside the kernel).
   const double r2 = radius * radius;
   thread_local std::vector<std::array<int, 2>> span;
   span.resize(static_cast<size_t>(y1 - y0 + 1));
@@ -406,7 +431,7 @@ Fitted Fit(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start
     for (int x = xa; x <= xb; ++x) {
       xs[n] = static_cast<float>(x - reference.x);
       ys[n] = fy;
-      vs[n] = tone_f[row[x]];
+      vs[n] = tone[row[x]];
       ++n;
     }
   }
@@ -449,11 +474,11 @@ Fitted Fit(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start
   // the fits take 4.2 steps on average, 2.25 passes with J^T J and 2.0
   // without (they took 6.3 steps, 3.1 and 3.7 passes, with a threshold of
   // 0.01 for J^T J, two first steps with it, no extrapolation and a stop at
-  // 1e-5 px); the corners move by at most 0.0016 px (rms
-  // 8e-5 px). (The blur's rule keeps the fits on sharp renders, whose blur
-  // shrinks far below a pixel over many steps, on the same path: without it
-  // the worst corner of render_test's sharp chessboard views ends 0.072 px
-  // from the truth instead of 0.063.)
+  // 1e-5 px); the corners move by at most 0.0016 px (rms 8e-5 px). (The
+  // blur's rule keeps the fits on sharp renders, whose blur shrinks far
+  // below a pixel over many steps, on the same path: without it the worst
+  // corner of render_test's sharp chessboard views ends 0.072 px from the
+  // truth instead of 0.063.)
   MatP jtj;
   VecP jtr;
   double cost = Evaluate(disc, reference, theta, &jtj, &jtr);
@@ -534,7 +559,7 @@ Fitted Fit(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start
 
 XJunctionFit FitXJunction(const cv::Mat& gray8, const ToneCurve& tone, const cv::Point2d& start,
                           const cv::Point2d& dir1, const cv::Point2d& dir2, double radius) {
-  return Fit(gray8, tone, start,
+  return Fit(gray8, Table(tone), start,
              {start, std::atan2(dir1.y, dir1.x), std::atan2(dir2.y, dir2.x), 1.0}, radius)
       .fit;
 }
@@ -549,7 +574,7 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
     const cv::Point2d corner((*corners)[k]);
     return Start{corner, std::atan2(s.dir1.y, s.dir1.x), std::atan2(s.dir2.y, s.dir2.x), blur};
   };
-  const auto fit = [&](const ToneCurve& tone, int k, const Start& from) {
+  const auto fit = [&](const ToneTable& tone, int k, const Start& from) {
     return starts[k].radius > 0
                ? Fit(gray8, tone, cv::Point2d((*corners)[k]), from, starts[k].radius)
                : Fitted();
@@ -565,7 +590,7 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
   double misfit[4];
   int fitted[4];
   for (int g : {kFirst, 0, 1, 3}) {
-    const ToneCurve tone = GammaCurve(kGammas[g]);
+    const ToneTable tone = Table(GammaCurve(kGammas[g]));
     trial[g].resize(n);
     misfit[g] = 0;
     fitted[g] = 0;
@@ -607,7 +632,7 @@ int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& st
     std::nth_element(blurs.begin(), blurs.begin() + blurs.size() / 2, blurs.end());
     blur = blurs[blurs.size() / 2];
   }
-  const ToneCurve tone = GammaCurve(kGammas[best]);
+  const ToneTable tone = Table(GammaCurve(kGammas[best]));
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k) {
       if (!keep_samples || k % step != 0) fits[k] = fit(tone, k, cold(k, blur)).fit;
