@@ -301,37 +301,44 @@ constexpr double kHessianStep = 0.03;
 constexpr double kMaxMixing = 2.0;
 constexpr double kStopStep = 3e-4;  // px
 
-// Solves a x = b by Cholesky's factorisation of a symmetric positive
-// definite a (its lower triangle is read); false when a is not.
-// Written out for the 11 x 11 normal equations, where Eigen's LLT spends
-// more time in its general blocks than in the arithmetic.
-bool CholeskySolve(const MatP& a, const VecP& b, VecP* x) {
+// Cholesky's factorisation a = L L^T of a symmetric positive definite a
+// (its lower triangle is read), and the solution of a x = b from it; false
+// when a is not positive definite. Written out for the 11 x 11 normal
+// equations, where Eigen's LLT spends more time in its general blocks than
+// in the arithmetic.
+struct Cholesky {
   double l[kParams][kParams], inv[kParams];  // inv: 1 / l[j][j]
-  for (int j = 0; j < kParams; ++j) {
-    double d = a(j, j);
-    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
-    if (!(d > 0)) return false;
-    l[j][j] = std::sqrt(d);
-    inv[j] = 1.0 / l[j][j];
-    for (int i = j + 1; i < kParams; ++i) {
-      double s = a(i, j);
-      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
-      l[i][j] = s * inv[j];
+
+  bool Factor(const MatP& a) {
+    for (int j = 0; j < kParams; ++j) {
+      double d = a(j, j);
+      for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+      if (!(d > 0)) return false;
+      l[j][j] = std::sqrt(d);
+      inv[j] = 1.0 / l[j][j];
+      for (int i = j + 1; i < kParams; ++i) {
+        double s = a(i, j);
+        for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
+        l[i][j] = s * inv[j];
+      }
+    }
+    return true;
+  }
+
+  void Solve(const VecP& b, VecP* x) const {
+    double y[kParams];
+    for (int i = 0; i < kParams; ++i) {
+      double s = b(i);
+      for (int k = 0; k < i; ++k) s -= l[i][k] * y[k];
+      y[i] = s * inv[i];
+    }
+    for (int i = kParams - 1; i >= 0; --i) {
+      double s = y[i];
+      for (int k = i + 1; k < kParams; ++k) s -= l[k][i] * (*x)(k);
+      (*x)(i) = s * inv[i];
     }
   }
-  double y[kParams];
-  for (int i = 0; i < kParams; ++i) {
-    double s = b(i);
-    for (int k = 0; k < i; ++k) s -= l[i][k] * y[k];
-    y[i] = s * inv[i];
-  }
-  for (int i = kParams - 1; i >= 0; --i) {
-    double s = y[i];
-    for (int k = i + 1; k < kParams; ++k) s -= l[k][i] * (*x)(k);
-    (*x)(i) = s * inv[i];
-  }
-  return true;
-}
+};
 
 // Sum of squared residuals at theta, and J^T r there; with jtj, J^T J too.
 double Evaluate(const Disc& disc, const cv::Point2d& reference, const VecP& theta, MatP* jtj,
@@ -484,16 +491,25 @@ Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start
   double cost = Evaluate(disc, reference, theta, &jtj, &jtr);
   double lambda = 1e-3;
   bool converged = false;
+  Cholesky cholesky;
+  bool factored = false;
   // The last accepted step: as solved (raw) and as taken.
   bool history = false;
   VecP last_raw = VecP::Zero(), last_taken = VecP::Zero();
   for (fit.iterations = 0; fit.iterations < 50 && !converged; ++fit.iterations) {
-    MatP damped = jtj;
-    damped.diagonal() *= 1.0 + lambda;
     // Damped, J^T J is positive definite unless a parameter has no effect
-    // at all (then the fit fails).
+    // at all (then the fit fails). Its factorisation is kept with J^T J
+    // while the steps are accepted (lambda only falls then, from 1e-4 of
+    // the diagonal: the step is as good).
+    if (!factored) {
+      MatP damped = jtj;
+      damped.diagonal() *= 1.0 + lambda;
+      if (!cholesky.Factor(damped)) return fitted;
+      factored = true;
+    }
     VecP raw;
-    if (!CholeskySolve(damped, -jtr, &raw) || !raw.allFinite()) return fitted;
+    cholesky.Solve(-jtr, &raw);
+    if (!raw.allFinite()) return fitted;
     const bool small = raw.head<2>().norm() <= kHessianStep && std::abs(raw(4)) <= kHessianStep;
     // Extrapolated: the step minus gamma times the change of the step and
     // of theta since the last, gamma the least-squares fit of the step by
@@ -532,12 +548,16 @@ Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start
       last_taken = step;
       theta = candidate;
       cost = candidate_cost;
-      if (hessian) jtj = candidate_jtj;
+      if (hessian) {
+        jtj = candidate_jtj;
+        factored = false;
+      }
       jtr = candidate_jtr;
       lambda = std::max(lambda * 0.1, 1e-9);
     } else {
       history = false;
       lambda *= 10;
+      factored = false;
       converged = lambda > 1e8;  // no descent left: theta is a minimum
     }
   }
