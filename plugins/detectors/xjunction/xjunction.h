@@ -85,11 +85,12 @@ struct XJunctionStart {
 // 2.2, and so is the corner error). Those corners are fitted through 2.2
 // from their starts and through the other curves from those fits; the
 // other corners' fits start from the median blur of the chosen curve's.
-// On kuka_1 (30 images, 14280 corners, one thread) this takes 0.60x the
-// CPU of the code before issue 23 (~315 against ~525 ms, machine loaded),
-// on CS_synthetic_3 0.67x (73 against 110 ms); the corners move by at most
-// 0.0016 px (kuka_1), 0.0006 px (kuka_3) and 0.00014 px (CS_synthetic_3,
-// whose rms error against the truth stays 0.00768 px).
+// On kuka_1 (30 images, 14280 corners, one thread; bench_xjunction) this
+// takes 0.58-0.63x the CPU of the fit before issue 23 (medians of about
+// 315 against 505-545 ms, the machine loaded), on CS_synthetic_3 about
+// 0.65x (73 against 110 ms); the corners move by at most 0.0016 px
+// (kuka_1), 0.0006 px (kuka_3) and 0.00014 px (CS_synthetic_3, whose rms
+// error against the truth stays 0.00768 px).
 // Returns the number of corners refined (0 for an image that is not 8-bit
 // single-channel: such images keep their corners).
 int RefineXJunctions(const cv::Mat& gray8, const std::vector<XJunctionStart>& starts,
