@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "board_options.h"
+#include "reach_options.h"
 #include "rwhe/dataset.h"
 #include "rwhe/image_file.h"
 #include "rwhe/output_file.h"
@@ -83,12 +84,7 @@ int Run(int argc, char** argv) {
                  "fraction of the views with a grey card over part of the board (charuco and "
                  "apriltag only)");
   // Poses.
-  app.add_option("--min-distance", g.min_distance, "camera to board centre, min, m");
-  app.add_option("--max-distance", g.max_distance, "camera to board centre, max, m");
-  app.add_option("--max-tilt", g.max_tilt_deg, "optical axis to board normal, max, degrees");
-  app.add_option("--max-roll", g.max_roll_deg, "spin about the optical axis, max (+-), degrees");
-  app.add_option("--edge-margin", g.edge_margin,
-                 "every corner at least this far inside the image, px");
+  rwhe_tools::AddReachFlags(app, &g);
   app.add_option("--robot-poses", robot_poses,
                  "render one view at each robot pose (base_from_tool) of this file, in the "
                  "--pose-format layout, instead of sampled poses; the scene (X, Z, board, "
