@@ -36,12 +36,13 @@ add_library(rwhe_test_dup_plugin MODULE test_dup_plugin.cc)
 target_link_libraries(rwhe_test_dup_plugin PRIVATE rwhe::core)
 rwhe_warnings(rwhe_test_dup_plugin)
 add_dependencies(rwhe_tests rwhe_test_plugin rwhe_test_bad_plugin rwhe_test_dup_plugin calibrate detect
-                 make_dataset make_board study reproduce)
+                 make_dataset make_board study reproduce plan)
 target_compile_definitions(rwhe_tests PRIVATE
   RWHE_TEST_PLUGIN="$<TARGET_FILE:rwhe_test_plugin>"
   RWHE_TEST_BAD_PLUGIN="$<TARGET_FILE:rwhe_test_bad_plugin>"
   RWHE_TEST_DUP_PLUGIN="$<TARGET_FILE:rwhe_test_dup_plugin>"
   RWHE_MAKE_DATASET="$<TARGET_FILE:make_dataset>"
+  RWHE_PLAN="$<TARGET_FILE:plan>"
   RWHE_MAKE_BOARD="$<TARGET_FILE:make_board>"
   RWHE_REPRODUCE="$<TARGET_FILE:reproduce>"
   RWHE_CALIBRATE="$<TARGET_FILE:calibrate>"

@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 
 #include "rwhe/noise.h"
 #include "rwhe/pipeline.h"
@@ -154,4 +155,50 @@ TEST_CASE("plan: too few views or no reach are named", "[plan]") {
   scene = Scene();
   const std::vector<PlannedPose> one(1, ReachablePoses(scene, 50, 1).front());
   CHECK_FALSE(PredictPoseSet(scene, PlanNoise(), one).ok);
+}
+
+TEST_CASE("plan: the tool writes poses that make_dataset renders, and names bad input",
+          "[plan][cli]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = rwhe_test::TempDir("plan_cli");
+  const std::string dataset = std::string(RWHE_SOURCE_DIR) + "/datasets/sim_chessboard";
+  const std::string poses = (dir / "poses.txt").string();
+  rwhe_test::ToolRun r = rwhe_test::RunTool(
+      RWHE_PLAN, "--dataset " + dataset + " --views 8 --candidates 400 --out " + poses +
+                     " --pose-format xyz_quat_xyzw --json " + (dir / "plan.json").string());
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("plan for sim_chessboard: 8 poses") &&
+                        Catch::Contains("X and Z from the manifest's ground_truth") &&
+                        Catch::Contains("predicted 1-sigma (ceres.rp1, 0.50 px"));
+  CHECK(ReadPoseFile(poses, PoseFormat::kXyzQuatXyzw, "m").size() == 8u);
+  CHECK_THAT(rwhe_test::ReadFile((dir / "plan.json").string()),
+             Catch::Contains("\"predicted_sigma\""));
+  // Rendered in sim_chessboard's scene (make_dataset's defaults), every
+  // pose shows the board and reads back.
+  r = rwhe_test::RunTool(RWHE_MAKE_DATASET, "--out " + (dir / "rendered").string() +
+                                                " --pose-format xyz_quat_xyzw --robot-poses " +
+                                                poses);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("wrote 8 views"));
+
+  // The next 2 poses for the dataset's own 12 views.
+  r = rwhe_test::RunTool(RWHE_PLAN, "--dataset " + dataset + " --next 2 --candidates 400 --out " +
+                                        (dir / "next.txt").string());
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("12 views") && Catch::Contains("+ pose 2: X"));
+  CHECK(ReadPoseFile((dir / "next.txt").string(), PoseFormat::kMatrix4x4RowMajor, "m").size() ==
+        2u);
+
+  for (const std::string& bad :
+       {std::string(" --views 2 --out ") + poses, std::string(" --views 5 --next 2 --out ") + poses,
+        std::string(" --views 5 --out ") + dataset + "/dataset.yaml"}) {
+    INFO(bad);
+    r = rwhe_test::RunTool(RWHE_PLAN, "--dataset " + dataset + bad);
+    CHECK(r.code == 2);
+    CHECK(rwhe_test::CountLines(r.err) == 1);
+  }
+  fs::remove_all(dir);
 }

@@ -6,6 +6,7 @@ target_link_libraries(rwhe_tool_common INTERFACE rwhe::core CLI11::CLI11)
 add_subdirectory(calibrate)
 add_subdirectory(make_dataset)
 add_subdirectory(make_board)
+add_subdirectory(plan)
 add_subdirectory(reproduce)
 # The benchmarks against the stock pipeline and of each stage (README, Speed).
 option(RWHE_BUILD_BENCHMARKS "Build tools/benchmark" ON)

@@ -15,12 +15,14 @@
 //    whole board (make_dataset's own poses);
 //  - pattern: easy_handeye's (rqt_easy_handeye, rqt_calibrationmovements.py,
 //    CalibrationMovements.compute_poses_around_current_state): from a start
-//    pose, the tool turned about its own x, y, z axes by +-25 deg, then by
-//    +-12.5 deg (interleaved: +x, -x, +y, -y, +z, -z), then moved along the
-//    base's x by +-0.05 m, y by +-0.1 m and z by +0.033 m: 17 poses, the
-//    first N of them that show the whole board. The start pose: the camera
-//    looking straight at the board's centre from the middle distance (0.475
-//    m), its image axes along the board's. The same poses for every seed.
+//    pose, the tool turned about its own x, y, z axes by +-a, then by +-a/2
+//    (interleaved: +x, -x, +y, -y, +z, -z), then moved along the base's x by
+//    +-t/2, y by +-t and z by +t/3: 17 poses, the first N of them that show
+//    the whole board. easy_handeye's defaults are a = 25 deg, t = 0.1 m; at
+//    25 deg only 6 of the 17 keep this scene's board in view, so a is 15 deg
+//    here (--pattern-deg; the "+-15 to 30 deg"). The start pose: the
+//    camera looking straight at the board's centre from the middle distance
+//    (0.475 m), its image axes along the board's. The same poses every seed.
 // Each set's problem gets one draw of the noise (seed s): 0.5 px on every
 // corner, the board poses by PnP, and the study's robot pose noise
 // (noise_model.md) on the base side. ceres.rp1 (from rwhe.park) solves it,

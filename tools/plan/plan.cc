@@ -1,0 +1,243 @@
+// plan: which robot poses to take (issue 25). From a dataset's scene (its
+// setup, board and camera, and a rough X and Z), the N robot poses whose
+// calibration is predicted to be the most certain (rwhe/sim/plan.h), or the
+// K poses to add to the dataset's own views.
+//
+//   plan --dataset datasets/sim_chessboard --views 10 --out poses.txt
+//   plan --dataset D --next 3 --out next.txt --pose-format xyz_quat_xyzw --json next.json
+//
+// The scene: the manifest's setup and board; its camera (the `camera:`
+// block), else the one calibrated from its images; X and Z from its
+// ground_truth, else from calibrating it (ceres.rp1, or opencv.park when
+// rp1 fails). The reach: make_dataset's bounds (--min-distance ...). The
+// noise: --pixel-sigma and --robot-noise. Writes the poses (base_from_tool,
+// in path order) in --pose-format, prints the predicted 1-sigma of X and Z,
+// the set's pose advice, and with --json the plan. `make_dataset
+// --robot-poses` renders the poses in the same scene.
+#include "rwhe/sim/plan.h"
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "reach_options.h"
+#include "rwhe/calibration.h"
+#include "rwhe/dataset.h"
+#include "rwhe/output_file.h"
+#include "rwhe/pose_advice.h"
+#include "tool_main.h"
+
+namespace {
+
+using rwhe::PlannedPose;
+
+// The 1-sigma of a 6 x 6 tangent covariance: rotation deg, translation mm.
+std::string Sigmas(const rwhe::Mat6& c) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(4) << "rotation deg";
+  for (int k = 0; k < 3; ++k) s << " " << rwhe::Deg(std::sqrt(c(k, k)));
+  s << std::setprecision(3) << ", translation mm";
+  for (int k = 3; k < 6; ++k) s << " " << 1e3 * std::sqrt(c(k, k));
+  return s.str();
+}
+
+nlohmann::json SigmaJson(const rwhe::Mat6& c) {
+  nlohmann::json j;
+  for (int k = 0; k < 3; ++k) j["rotation_deg"].push_back(rwhe::Deg(std::sqrt(c(k, k))));
+  for (int k = 3; k < 6; ++k) j["translation_mm"].push_back(1e3 * std::sqrt(c(k, k)));
+  return j;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{
+      "Plans robot poses for a calibration: the N poses whose X is predicted to be the most "
+      "certain (or, with --next K, the K poses to add to the dataset's views), from the "
+      "dataset's setup, board, camera and a rough X and Z."};
+  std::string dataset_path, out, json_path, pose_format = "matrix4x4_rowmajor";
+  std::string robot_noise = "study";
+  rwhe::PlanOptions options;
+  rwhe::PlanNoise noise;
+  rwhe::GeneratorOptions scene;
+  int next = 0;
+  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml) or its folder")
+      ->required();
+  CLI::Option* views =
+      app.add_option("--views", options.views, "poses to plan")->check(CLI::Range(3, 1000));
+  app.add_option("--next", next, "plan this many poses to add to the dataset's own views")
+      ->check(CLI::Range(1, 1000))
+      ->excludes(views);
+  app.add_option("--out", out, "the poses' file (base_from_tool, one per line)")->required();
+  std::string format_names;
+  for (rwhe::PoseFormat f : rwhe::PoseFormats()) {
+    format_names += (format_names.empty() ? "" : ", ") + std::string(rwhe::PoseFormatName(f));
+  }
+  app.add_option("--pose-format", pose_format, "layout of --out: " + format_names);
+  app.add_option("--json", json_path, "also write the plan as JSON");
+  rwhe_tools::AddReachFlags(app, &scene);
+  app.add_option("--pixel-sigma", noise.pixel_sigma, "corner noise planned for, px")
+      ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--robot-noise", robot_noise,
+                 "robot pose noise planned for: study (the study's model) or none")
+      ->check(CLI::IsMember({"study", "none"}));
+  app.add_option("--candidates", options.candidates, "poses drawn from the reach")
+      ->check(CLI::Range(10, 1000000));
+  app.add_option("--seed", options.seed, "seed of the drawn poses")->check(rwhe_tools::Uint64());
+  app.add_option("--length", options.length_m,
+                 "criterion: X's translation variance plus its rotation variance times L^2 "
+                 "(L in m; default 0, translation only)")
+      ->check(CLI::Range(0.0, 100.0));
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "plan"); code >= 0) return code;
+
+  rwhe::PoseFormat format;
+  if (!rwhe::ParsePoseFormat(pose_format, &format)) {
+    std::cerr << "plan: --pose-format " << pose_format << " is not one of " << format_names << "\n";
+    return 2;
+  }
+  if (robot_noise == "none") noise.robot_noise = rwhe::RobotPoseNoise();
+  const rwhe::Dataset d = rwhe::LoadDataset(dataset_path);
+  if (!d.HasImages() || !d.board) {
+    std::cerr << "plan: " << d.manifest_path
+              << " has no images and board: a plan needs the board and the camera (a pose-only "
+                 "dataset has neither)\n";
+    return 2;
+  }
+  rwhe::CheckOutputPath("--out", out);
+  rwhe::CheckOutputPath("--json", json_path);
+  rwhe::CheckOutputIsNotInput("--out", out, rwhe::DatasetInputs(d));
+  rwhe::CheckOutputIsNotInput("--json", json_path, rwhe::DatasetInputs(d));
+
+  // The scene: setup, board, camera, X and Z.
+  scene.setup = d.setup;
+  scene.board = *d.board;
+  std::string source;
+  std::optional<rwhe::Calibration> calibration;
+  if (!d.camera || !d.ground_truth || next > 0) {
+    rwhe::CalibrationOptions c;
+    c.methods = {"opencv.park", "ceres.rp1"};
+    calibration = rwhe::CalibrateDataset(d, c);
+  }
+  if (d.camera) {
+    scene.camera = d.camera->camera;
+  } else if (calibration && calibration->data.intrinsics) {
+    scene.camera = calibration->data.intrinsics->camera;
+  }
+  if (d.ground_truth) {
+    scene.x = d.ground_truth->tool_from_cam;
+    scene.z = d.ground_truth->base_from_target;
+    source = "the manifest's ground_truth";
+  } else {
+    const rwhe::MethodResult* pick = nullptr;
+    for (const rwhe::MethodResult& r : calibration->results) {
+      if (r.status == rwhe::MethodStatus::kOk && (!pick || r.method == "ceres.rp1")) pick = &r;
+    }
+    if (!pick || !pick->estimate || !pick->estimate->base_from_target) {
+      std::cerr << "plan: " << d.manifest_path
+                << ": no method calibrated it, so X and Z are unknown; give ground_truth in the "
+                   "manifest\n";
+      return 2;
+    }
+    scene.x = pick->estimate->tool_from_cam;
+    scene.z = *pick->estimate->base_from_target;
+    source = pick->method + "'s calibration of the dataset";
+  }
+  if (const std::string why = scene.Check(); !why.empty()) {
+    std::cerr << "plan: " << why << "\n";
+    return 2;
+  }
+
+  std::vector<PlannedPose> poses;
+  rwhe::PosePrediction prediction;
+  std::vector<rwhe::PosePrediction> steps;
+  double path_m = 0;
+  if (next > 0) {
+    std::vector<PlannedPose> have;
+    for (const rwhe::View& v : calibration->data.problem.views) {
+      // The problem's A_i in the solvers' form: the robot's pose back.
+      const rwhe::Rigid base_from_tool =
+          d.setup == rwhe::Setup::kEyeInHand ? v.base_from_tool : v.base_from_tool.inverse();
+      have.push_back(
+          {base_from_tool, rwhe::CamFromTarget(scene.setup, scene.x, scene.z, base_from_tool)});
+    }
+    const rwhe::PosePrediction before = rwhe::PredictPoseSet(scene, noise, have, options.length_m);
+    const rwhe::NextPoses n = rwhe::PlanNextPoses(scene, noise, have, next, options);
+    if (!n.ok()) {
+      std::cerr << "plan: " << n.error << "\n";
+      return 2;
+    }
+    poses = n.poses;
+    steps = n.predictions;
+    prediction = steps.back();
+    std::cout << "dataset " << d.name << ": " << have.size() << " views; X and Z from " << source
+              << "\n";
+    if (before.ok) std::cout << "  now: X " << Sigmas(before.ToolFromCam()) << "\n";
+    for (size_t k = 0; k < steps.size(); ++k) {
+      std::cout << "  + pose " << k + 1 << ": X " << Sigmas(steps[k].ToolFromCam()) << "\n";
+    }
+  } else {
+    const rwhe::PosePlan p = rwhe::PlanPoses(scene, noise, options);
+    if (!p.ok()) {
+      std::cerr << "plan: " << p.error << "\n";
+      return 2;
+    }
+    poses = p.poses;
+    prediction = p.prediction;
+    path_m = p.path_m;
+    std::cout << "plan for " << d.name << ": " << poses.size() << " poses from " << p.candidates
+              << " candidates; X and Z from " << source << "\n";
+    std::cout << "  tool path " << std::fixed << std::setprecision(2) << path_m
+              << " m through them in order (1 rad of turn counted as "
+              << 0.5 * (scene.min_distance + scene.max_distance) << " m)\n";
+  }
+  std::cout << "predicted 1-sigma (ceres.rp1, " << noise.pixel_sigma << " px, robot noise "
+            << robot_noise << "):\n  X " << Sigmas(prediction.ToolFromCam()) << "\n  Z "
+            << Sigmas(prediction.BaseFromTarget()) << "\n";
+  const rwhe::PoseSetAdvice advice = rwhe::AdvisePoseSet(rwhe::ProblemAtPoses(scene, poses));
+  std::cout << "pose set:\n";
+  for (const std::string& line : rwhe::PoseAdviceLines(advice)) std::cout << "  " << line << "\n";
+
+  std::ostringstream file;
+  file << "# " << (next > 0 ? "next poses" : "planned poses") << " for " << d.manifest_path
+       << ", base_from_tool, " << rwhe::PoseFormatName(format) << ", metres\n"
+       << std::setprecision(17);
+  for (const PlannedPose& p : poses) {
+    const std::vector<double> row = rwhe::PoseToRow(p.base_from_tool, format);
+    for (size_t k = 0; k < row.size(); ++k) file << (k ? " " : "") << row[k];
+    file << "\n";
+  }
+  rwhe::WriteFileAtomically(out, file.str());
+  std::cout << "wrote " << poses.size() << " poses to " << out << "\n";
+  if (!json_path.empty()) {
+    nlohmann::json j;
+    j["dataset"] = d.manifest_path;
+    j["x_and_z_from"] = source;
+    j["pixel_sigma"] = noise.pixel_sigma;
+    j["robot_noise"] = robot_noise;
+    j["criterion_m2"] = prediction.criterion;
+    j["length_m"] = options.length_m;
+    j["predicted_sigma"]["tool_from_cam"] = SigmaJson(prediction.ToolFromCam());
+    j["predicted_sigma"]["base_from_target"] = SigmaJson(prediction.BaseFromTarget());
+    if (next == 0) j["path_m"] = path_m;
+    for (size_t k = 0; k < steps.size(); ++k) {
+      j["after_each"].push_back(SigmaJson(steps[k].ToolFromCam()));
+    }
+    for (const PlannedPose& p : poses) {
+      nlohmann::json pose;
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c)
+          pose["base_from_tool"].push_back(p.base_from_tool.matrix()(r, c));
+      }
+      j["poses"].push_back(pose);
+    }
+    rwhe::WriteFileAtomically(json_path, j.dump(2) + "\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return rwhe_tools::Main("plan", Run, argc, argv); }
