@@ -231,7 +231,7 @@ class MethodFolds {
         if (k % folds_ != f) own->initial->robot_pose_corrections.push_back(corrections[k]);
       }
     }
-    const MethodResult r = replica_ ? SolveByReplica(f)
+    const MethodResult r = replica_ ? SolveByReplica(f, own ? *own : options_)
                                     : SolveMethod(job_.method, WithoutFold(problem_, f, folds_),
                                                   own ? *own : options_);
     const bool ok = r.status == MethodStatus::kOk && r.estimate;
@@ -278,15 +278,15 @@ class MethodFolds {
   }
 
   // Fold f by the replica, as SolveMethod would give the method's (Z the
-  // fold's chordal average for a method of X only); by the method where the
-  // replica declines.
-  MethodResult SolveByReplica(size_t f) const {
+  // fold's chordal average for a method of X only); by the method, with
+  // the fold's options, where the replica declines.
+  MethodResult SolveByReplica(size_t f, const SolverOptions& fold_options) const {
     std::vector<char> keep(problem_.views.size());
     for (size_t k = 0; k < keep.size(); ++k) keep[k] = k % folds_ != f;
     Estimate e;
     std::string why;
     const Problem fold = WithoutFold(problem_, f, folds_);
-    if (!replica_->Solve(keep, &e, &why)) return SolveMethod(job_.method, fold, options_);
+    if (!replica_->Solve(keep, &e, &why)) return SolveMethod(job_.method, fold, fold_options);
     if (!e.base_from_target) e.base_from_target = AverageBaseFromTarget(fold, e.tool_from_cam);
     MethodResult r;
     r.method = job_.method;
