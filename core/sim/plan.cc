@@ -226,6 +226,48 @@ std::vector<PlannedPose> Candidates(const GeneratorOptions& scene, const PlanOpt
   return pool;
 }
 
+// The sums of the poses' shares.
+void SumShares(const GeneratorOptions& scene, const PlanNoise& noise,
+               const std::vector<PlannedPose>& poses, const std::vector<Vec3>& points, Mat12* h,
+               Mat12* m) {
+  for (const PlannedPose& p : poses) {
+    const Share s = ShareOf(scene, noise, p.base_from_tool, points);
+    *h += s.h;
+    *m += s.m;
+  }
+}
+
+// Each candidate's share, and a ridge of 1e-6 of a view's mean information
+// (it keeps the criterion finite while the set does not yet determine X
+// and Z: one view does not).
+std::vector<Share> PoolShares(const GeneratorOptions& scene, const PlanNoise& noise,
+                              const std::vector<PlannedPose>& pool, const std::vector<Vec3>& points,
+                              Mat12* ridge) {
+  std::vector<Share> shares;
+  shares.reserve(pool.size());
+  Mat12 mean = Mat12::Zero();
+  for (const PlannedPose& p : pool) {
+    shares.push_back(ShareOf(scene, noise, p.base_from_tool, points));
+    mean += shares.back().h / static_cast<double>(pool.size());
+  }
+  *ridge = 1e-6 * mean.diagonal().asDiagonal();
+  return shares;
+}
+
+// The candidate not in the set whose share added to (h, m) gives the
+// lowest criterion below `bound` (*value), or shares.size() when none does.
+size_t BestAddition(const std::vector<Share>& shares, const std::vector<char>& in, const Mat12& h,
+                    const Mat12& m, double length, double bound, double* value) {
+  size_t best = shares.size();
+  *value = bound;
+  for (size_t c = 0; c < shares.size(); ++c) {
+    if (in[c]) continue;
+    const double v = Criterion(h + shares[c].h, m + shares[c].m, length);
+    if (v < *value) *value = v, best = c;
+  }
+  return best;
+}
+
 }  // namespace
 
 std::vector<PlannedPose> ReachablePoses(const GeneratorOptions& scene, int count, uint64_t seed) {
@@ -265,13 +307,8 @@ Problem ProblemAtPoses(const GeneratorOptions& scene, const std::vector<PlannedP
 
 PosePrediction PredictPoseSet(const GeneratorOptions& scene, const PlanNoise& noise,
                               const std::vector<PlannedPose>& poses, double length_m) {
-  const std::vector<Vec3> points = CornerPoints(scene.board);
   Mat12 h = Mat12::Zero(), m = Mat12::Zero();
-  for (const PlannedPose& p : poses) {
-    const Share s = ShareOf(scene, noise, p.base_from_tool, points);
-    h += s.h;
-    m += s.m;
-  }
+  SumShares(scene, noise, poses, CornerPoints(scene.board), &h, &m);
   return Predict(h, m, std::max(0.0, length_m));
 }
 
@@ -296,28 +333,17 @@ PosePlan PlanPoses(const GeneratorOptions& scene, const PlanNoise& noise,
                  "--edge-margin";
     return plan;
   }
-  const std::vector<Vec3> points = CornerPoints(scene.board);
-  std::vector<Share> shares;
-  shares.reserve(pool.size());
-  Mat12 mean = Mat12::Zero();
-  for (const PlannedPose& p : pool) {
-    shares.push_back(ShareOf(scene, noise, p.base_from_tool, points));
-    mean += shares.back().h / static_cast<double>(pool.size());
-  }
-  // Greedy start: a ridge of 1e-6 of a view's mean information keeps the
-  // first picks' criterion finite (one view does not determine X and Z).
-  const Mat12 ridge = 1e-6 * mean.diagonal().asDiagonal();
+  // Greedy start, on the ridge.
+  Mat12 ridge;
+  const std::vector<Share> shares =
+      PoolShares(scene, noise, pool, CornerPoints(scene.board), &ridge);
   std::vector<size_t> chosen;
   std::vector<char> in(pool.size(), 0);
   Mat12 h = ridge, m = Mat12::Zero();
   for (int step = 0; step < options.views; ++step) {
-    size_t best = pool.size();
-    double best_c = std::numeric_limits<double>::infinity();
-    for (size_t c = 0; c < pool.size(); ++c) {
-      if (in[c]) continue;
-      const double v = Criterion(h + shares[c].h, m + shares[c].m, length);
-      if (v < best_c) best_c = v, best = c;
-    }
+    double value;
+    const size_t best =
+        BestAddition(shares, in, h, m, length, std::numeric_limits<double>::infinity(), &value);
     if (best == pool.size()) break;
     in[best] = 1;
     chosen.push_back(best);
@@ -332,13 +358,9 @@ PosePlan PlanPoses(const GeneratorOptions& scene, const PlanNoise& noise,
     bool changed = false;
     for (size_t i = 0; i < chosen.size(); ++i) {
       const Mat12 h_without = h - shares[chosen[i]].h, m_without = m - shares[chosen[i]].m;
-      size_t best = pool.size();
-      double best_c = current * (1 - 1e-9);
-      for (size_t c = 0; c < pool.size(); ++c) {
-        if (in[c]) continue;
-        const double v = Criterion(h_without + shares[c].h, m_without + shares[c].m, length);
-        if (v < best_c) best_c = v, best = c;
-      }
+      double best_c;
+      const size_t best =
+          BestAddition(shares, in, h_without, m_without, length, current * (1 - 1e-9), &best_c);
       if (best == pool.size()) continue;
       in[chosen[i]] = 0;
       in[best] = 1;
@@ -373,27 +395,17 @@ NextPoses PlanNextPoses(const GeneratorOptions& scene, const PlanNoise& noise,
     next.error = "only " + std::to_string(pool.size()) + " sampled poses show the whole board";
     return next;
   }
-  Mat12 h = Mat12::Zero(), m = Mat12::Zero(), mean = Mat12::Zero();
-  for (const PlannedPose& p : have) {
-    const Share s = ShareOf(scene, noise, p.base_from_tool, points);
-    h += s.h;
-    m += s.m;
-  }
-  std::vector<Share> shares;
-  for (const PlannedPose& p : pool) {
-    shares.push_back(ShareOf(scene, noise, p.base_from_tool, points));
-    mean += shares.back().h / static_cast<double>(pool.size());
-  }
-  const Mat12 ridge = Determined(h) ? Mat12::Zero() : Mat12(1e-6 * mean.diagonal().asDiagonal());
+  Mat12 h = Mat12::Zero(), m = Mat12::Zero();
+  SumShares(scene, noise, have, points, &h, &m);
+  Mat12 ridge;
+  const std::vector<Share> shares = PoolShares(scene, noise, pool, points, &ridge);
+  // The ridge only while the set the user has does not determine X and Z.
+  if (Determined(h)) ridge.setZero();
   std::vector<char> in(pool.size(), 0);
   for (int step = 0; step < count; ++step) {
-    size_t best = pool.size();
-    double best_c = std::numeric_limits<double>::infinity();
-    for (size_t c = 0; c < pool.size(); ++c) {
-      if (in[c]) continue;
-      const double v = Criterion(h + ridge + shares[c].h, m + shares[c].m, length);
-      if (v < best_c) best_c = v, best = c;
-    }
+    double value;
+    const size_t best = BestAddition(shares, in, h + ridge, m, length,
+                                     std::numeric_limits<double>::infinity(), &value);
     if (best == pool.size()) break;
     in[best] = 1;
     h += shares[best].h;

@@ -157,9 +157,9 @@ int Run(int argc, char** argv) {
   if (next > 0) {
     std::vector<PlannedPose> have;
     for (const rwhe::View& v : calibration->data.problem.views) {
-      // The problem's A_i in the solvers' form: the robot's pose back.
-      const rwhe::Rigid base_from_tool =
-          d.setup == rwhe::Setup::kEyeInHand ? v.base_from_tool : v.base_from_tool.inverse();
+      // The robot's pose as the dataset gives it (the view's A_i is its
+      // solvers' form).
+      const rwhe::Rigid& base_from_tool = d.base_from_tool.at(v.dataset_index);
       have.push_back(
           {base_from_tool, rwhe::CamFromTarget(scene.setup, scene.x, scene.z, base_from_tool)});
     }
