@@ -32,10 +32,8 @@ bool PnpResiduals(const std::vector<Vec3>& points, const std::vector<Vec2>& pixe
     Eigen::Matrix<double, 2, 3> duv_dc;
     duv_dc.row(0) = (K.row(0) - uv.x() * K.row(2)) * inv_z;
     duv_dc.row(1) = (K.row(1) - uv.y() * K.row(2)) * inv_z;
-    Mat3 skew;
-    skew << 0, -rw.z(), rw.y(), rw.z(), 0, -rw.x(), -rw.y(), rw.x(), 0;
     Eigen::Matrix<double, 2, 6> j;  // of uv (the residual's is its negative)
-    j.leftCols<3>() = -duv_dc * skew;
+    j.leftCols<3>() = -duv_dc * Skew(rw);
     j.rightCols<3>() = duv_dc;
     jtj->noalias() += j.transpose() * j;
     jtr->noalias() -= j.transpose() * r;

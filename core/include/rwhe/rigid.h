@@ -9,7 +9,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <limits>
 #include <string>
 #include <vector>
@@ -47,6 +46,12 @@ bool IsRigidMatrix(const Mat4& m, double tol, std::string* why);
 Rigid RigidFromMatrix(const Mat4& m);
 // Nearest rotation matrix (Frobenius) to an arbitrary 3x3 matrix, det +1.
 Mat3 NearestRotation(const Mat3& m);
+// The cross-product matrix of v: Skew(v) * w = v.cross(w).
+inline Mat3 Skew(const Vec3& v) {
+  Mat3 s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
 
 // Rotation Rz(yaw) Ry(pitch) Rx(roll) (ZYX Euler angles, radians;
 // URDF and ROS call the same rotation rpy = (roll, pitch, yaw)) and back;

@@ -29,12 +29,6 @@ constexpr double kMaxCondition = 1e6;
 // eigenspace) is taken, for the same agreement.
 constexpr double kMinGap = 1e-6;
 
-Mat3 Skew(const Vec3& v) {
-  Mat3 s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
-
 // Rounding of the pair's matrix (~1e-16 here and in OpenCV, in other orders)
 // could pick another branch of rot2quat, and with it the other sign: the
 // trace within this of 0, or two diagonal entries within it of each other

@@ -58,12 +58,6 @@ constexpr double kAmbiguousW = 0.1;
 constexpr double kTsaiMinP = 0.3;
 constexpr double kTsaiMaxP = 1.7;
 
-Mat3 Skew(const Vec3& v) {
-  Mat3 s;
-  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return s;
-}
-
 // The quaternion of a rotation with w >= 0.
 Quat CanonicalQuat(const Mat3& r) {
   Quat q(r);

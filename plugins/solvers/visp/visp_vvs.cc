@@ -8,12 +8,6 @@ namespace visp_vvs {
 
 namespace {
 
-Mat3 Skew(const Vec3& a) {
-  Mat3 s;
-  s << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return s;
-}
-
 // The 6 residuals of one pair at X (rotation, then translation).
 Vec6 Residual(const MotionPair& p, const Mat3& r_x, const Vec3& t_x) {
   Vec6 e;
