@@ -144,6 +144,71 @@ std::optional<rwhe::Estimate> SolveNoisy(const rwhe::GeneratorOptions& scene,
   return r.estimate;
 }
 
+// The predicted trace of X's translation covariance split into its sources
+// (the sandwich is linear in the noise's covariance, so the parts add):
+// pixel noise, the robot's translation noise, its orientation noise; for
+// the planned, random and pattern sets, and for sets planned against one
+// source alone (pixel-only: the pixel noise, robot-only: the robot's, trans-
+// only: its translation noise). Since every set's total is its pixel part
+// plus its robot part, no set in the reach has a total below the
+// pixel-only plan's pixel part plus the robot-only plan's robot part (the
+// floor; to the planner's own optimality).
+int Decompose(const rwhe::GeneratorOptions& scene, const rwhe::PlanNoise& noise,
+              const std::vector<int>& views, int seeds, const rwhe::PlanOptions& base,
+              const std::vector<PlannedPose>& pattern_all) {
+  rwhe::PlanNoise pixel = noise, robot = noise, trans = noise, rot = noise;
+  pixel.robot_noise = rwhe::RobotPoseNoise();
+  robot.pixel_sigma = trans.pixel_sigma = rot.pixel_sigma = 0;
+  trans.robot_noise.rot_sigma_deg.setZero();
+  rot.robot_noise.trans_sigma_m.setZero();
+  std::printf("predicted X translation variance by source, median over %d seeds (mm^2)\n", seeds);
+  std::printf("  %3s %-12s %9s %9s %9s %9s %9s\n", "N", "set", "total", "pixel", "r.trans", "r.rot",
+              "sqrt tot");
+  constexpr int kSets = 6;
+  for (int n : views) {
+    std::vector<double> parts[kSets][4];  // set x (total, pixel, trans, rot)
+    std::vector<double> floor, ratio, floor_ratio;
+    for (int s = 1; s <= seeds; ++s) {
+      rwhe::PlanOptions po = base;
+      po.views = n;
+      po.seed = static_cast<uint64_t>(s);
+      const std::vector<PlannedPose> pool =
+          rwhe::ReachablePoses(scene, 200 * n, static_cast<uint64_t>(s));
+      const std::vector<PlannedPose> sets[kSets] = {
+          rwhe::PlanPoses(scene, noise, po).poses,
+          std::vector<PlannedPose>(pool.begin(), pool.begin() + std::min<size_t>(n, pool.size())),
+          Visible(scene, pattern_all, n),
+          rwhe::PlanPoses(scene, pixel, po).poses,
+          rwhe::PlanPoses(scene, robot, po).poses,
+          rwhe::PlanPoses(scene, trans, po).poses};
+      for (int k = 0; k < kSets; ++k) {
+        const rwhe::PlanNoise* ns[4] = {&noise, &pixel, &trans, &rot};
+        for (int q = 0; q < 4; ++q) {
+          const rwhe::PosePrediction p = rwhe::PredictPoseSet(scene, *ns[q], sets[k]);
+          parts[k][q].push_back(p.ok ? 1e6 * p.criterion : NAN);
+        }
+      }
+      const double f = parts[3][1].back() + parts[4][2].back() + parts[4][3].back();
+      floor.push_back(f);
+      ratio.push_back(std::sqrt(parts[0][0].back() / parts[1][0].back()));
+      floor_ratio.push_back(std::sqrt(f / parts[1][0].back()));
+    }
+    const char* names[kSets] = {"planned",    "random",     "pattern",
+                                "pixel-only", "robot-only", "trans-only"};
+    for (int k = 0; k < kSets; ++k) {
+      std::printf("  %3d %-12s %9.4f %9.4f %9.4f %9.4f %9.3f\n", n, names[k],
+                  Quantile(parts[k][0], 0.5), Quantile(parts[k][1], 0.5),
+                  Quantile(parts[k][2], 0.5), Quantile(parts[k][3], 0.5),
+                  std::sqrt(Quantile(parts[k][0], 0.5)));
+    }
+    std::printf(
+        "  %3d floor %.4f mm^2 (pixel-only's pixel + robot-only's robot part); sqrt(planned / "
+        "random) %.3f, sqrt(floor / random) %.3f (medians over seeds)\n",
+        n, Quantile(floor, 0.5), Quantile(ratio, 0.5), Quantile(floor_ratio, 0.5));
+  }
+  return 0;
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{
       "rwhe bench_plan: planned pose sets against random poses and easy_handeye's pattern"};
@@ -160,6 +225,15 @@ int Run(int argc, char** argv) {
   app.add_option("--pattern-deg", pattern_deg, "easy_handeye's rotation_delta_degrees");
   app.add_option("--pattern-m", pattern_m, "easy_handeye's translation_delta_meters");
   app.add_option("--length", length_m, "the criterion's length L, m (0: the planner's default)");
+  bool decompose = false, no_refine = false, single_start = false;
+  int random_starts = rwhe::PlanOptions().random_starts;
+  app.add_option("--random-starts", random_starts, "the planner's random starts")
+      ->check(CLI::Range(0, 1000));
+  app.add_flag("--no-refine", no_refine, "the planner without its continuous refinement");
+  app.add_flag("--single-start", single_start,
+               "the planner's exchange from its greedy start only (no other starts)");
+  app.add_flag("--decompose", decompose,
+               "only the predicted X translation variance split by noise source (no solves)");
   app.add_option("--mc", mc, "noise draws for the predicted-sigma check (0: none)")
       ->check(CLI::Range(0, 100000));
   if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_plan"); code >= 0) return code;
@@ -176,6 +250,13 @@ int Run(int argc, char** argv) {
     plan_noise.robot_noise = rwhe::RobotPoseNoise();
   }
   const std::vector<PlannedPose> pattern_all = EasyHandeyePattern(scene, pattern_deg, pattern_m);
+  rwhe::PlanOptions base;
+  base.candidates = candidates;
+  base.length_m = length_m;
+  base.refine = !no_refine;
+  base.random_starts = random_starts;
+  if (single_start) base.random_starts = 0, base.part_starts = false;
+  if (decompose) return Decompose(scene, plan_noise, views, seeds, base, pattern_all);
   std::printf("bench_plan: %d seeds, %.2f px, robot noise %s; ceres.rp1's X against the truth\n",
               seeds, pixel_sigma, robot_noise.c_str());
   std::printf("  %3s %-8s %6s %10s %10s %10s %10s %9s %10s\n", "N", "set", "views", "e_at med",
@@ -185,11 +266,9 @@ int Run(int argc, char** argv) {
     double planned_views = 0, pattern_views = 0;
     const std::vector<PlannedPose> pattern_set = Visible(scene, pattern_all, n);
     for (int s = 1; s <= seeds; ++s) {
-      rwhe::PlanOptions po;
+      rwhe::PlanOptions po = base;
       po.views = n;
       po.seed = static_cast<uint64_t>(s);
-      po.candidates = candidates;
-      po.length_m = length_m;
       const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
       const std::vector<PlannedPose> random_set =
           rwhe::ReachablePoses(scene, 200 * n, static_cast<uint64_t>(s));
@@ -230,10 +309,8 @@ int Run(int argc, char** argv) {
         Quantile(planned.at_mm, 0.95) / Quantile(pattern.at_mm, 0.95));
   }
   if (mc > 0) {
-    rwhe::PlanOptions po;
+    rwhe::PlanOptions po = base;
     po.views = views.front();
-    po.candidates = candidates;
-    po.length_m = length_m;
     const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
     if (!plan.ok()) {
       std::fprintf(stderr, "bench_plan: %s\n", plan.error.c_str());

@@ -30,9 +30,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "rwhe/arm.h"
 #include "rwhe/noise.h"
 #include "rwhe/rigid.h"
 #include "rwhe/sim/simulator.h"
@@ -66,10 +68,26 @@ struct PosePrediction {
   Mat6 BaseFromTarget() const { return covariance.bottomRightCorner<6, 6>(); }
 };
 
+// Limits beyond the scene's reach (its distance, tilt and roll bounds and
+// edge margin): a box for the tool's position (base_from_tool's
+// translation, base frame, m) and an arm whose inverse kinematics must reach
+// base_from_tool (taken as its base_from_tcp), within joint limits when
+// given (radians, one pair per joint; some IK solution inside them).
+struct PlanLimits {
+  std::optional<std::pair<Vec3, Vec3>> workspace;  // min and max corner
+  std::optional<Arm> arm;
+  std::vector<std::pair<double, double>> joint_limits;  // empty: none
+  // "" when usable, else why not (an empty box, limits not one per joint).
+  std::string Check() const;
+  // The pose's tool position is in the box and the arm reaches it.
+  bool Reaches(const Rigid& base_from_tool) const;
+};
+
 // The candidates of a plan: the first of `count` poses the sampler draws
 // under scene's reach (seed), those that show the whole board edge_margin
-// px inside the image.
-std::vector<PlannedPose> ReachablePoses(const GeneratorOptions& scene, int count, uint64_t seed);
+// px inside the image (and that `limits` reach).
+std::vector<PlannedPose> ReachablePoses(const GeneratorOptions& scene, int count, uint64_t seed,
+                                        const PlanLimits& limits = PlanLimits());
 
 // A problem in the solvers' form at the poses, its pixels the exact
 // projections (K, no distortion) of every board corner (the truth: scene.x, scene.z).
@@ -87,8 +105,12 @@ struct PlanOptions {
   // show the whole board edge_margin px inside the image).
   int candidates = 1500;
   uint64_t seed = 1;
-  double length_m = 0;      // L of the criterion; 0: the middle of the distance bounds
-  int exchange_passes = 4;  // Fedorov exchange passes after the greedy start
+  double length_m = 0;      // L of the criterion (0: X's translation only)
+  int exchange_passes = 8;  // Fedorov exchange passes after each start
+  int random_starts = 0;    // exchanges also started from this many random sets
+  bool part_starts = true;  // and from greedy sets for parts of the noise
+  bool refine = true;       // continuous refinement of the best set's poses
+  PlanLimits limits;        // workspace box and arm
 };
 
 struct PosePlan {
@@ -101,16 +123,31 @@ struct PosePlan {
 };
 
 // N poses from the reach of `scene` (GeneratorOptions' distance, tilt and
-// roll bounds, edge_margin) that minimise the criterion: greedy forward
-// selection from the candidates, then exchange passes (each pose replaced
-// by the candidate that lowers the criterion most, until none does), then
-// ordered for a short tool path (nearest neighbour, then 2-opt; a rotation
-// of 1 rad counts as the middle of the distance bounds in metres of path).
+// roll bounds, edge_margin; the optical axis within max_tilt of the board's
+// normal; options.limits) that minimise the criterion:
+//  1. candidates: options.candidates sampler draws and half as many on the
+//     reach's boundary, those in the reach;
+//  2. Fedorov exchange (each pose replaced by the candidate that lowers the
+//     criterion most, until none does) from several starts, the best kept:
+//     greedy forward selections for the criterion of the whole noise and
+//     for each part of it alone (the robot's noise, its translation noise,
+//     the pixels), and options.random_starts random sets. The greedy start
+//     of the whole noise alone stops at a set twice as uncertain: its first
+//     poses are chosen for the pixels and leave the robot's noise to the
+//     rest (bench_plan --decompose);
+//  3. continuous refinement (options.refine): each pose moved by a compass
+//     search on the sampler's six parameters (tilt, azimuth, distance, aim
+//     point, roll), clamped to the bounds and kept in the reach;
+//  4. ordered for a short tool path (nearest neighbour, then 2-opt; a
+//     rotation of 1 rad counts as the middle of the distance bounds in
+//     metres of path).
 PosePlan PlanPoses(const GeneratorOptions& scene, const PlanNoise& noise,
                    const PlanOptions& options);
 
-// The `count` poses that, added to `have` one at a time (greedy), lower the
-// criterion most; prediction[k] is the set's after the k-th addition.
+// The `count` poses that, added to `have`, lower the criterion most (the
+// same search as PlanPoses on top of `have`: exchange from several starts,
+// refinement), in the order that lowers it soonest; prediction[k] is the
+// set's after the k-th addition.
 struct NextPoses {
   std::string error;
   std::vector<PlannedPose> poses;
