@@ -4,6 +4,7 @@
 // poses, the next-pose proposal, and its errors.
 #include "rwhe/sim/plan.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -143,6 +144,79 @@ TEST_CASE("plan: the planned set is predicted better than the sampler's, the nex
   }
 }
 
+TEST_CASE("plan: a workspace box and an arm keep only the poses they allow", "[plan]") {
+  const GeneratorOptions scene = Scene();
+  const std::vector<PlannedPose> all = ReachablePoses(scene, 400, 1);
+  REQUIRE(all.size() > 100u);
+  // A box that cuts the sampler's tool heights at their median.
+  std::vector<double> heights;
+  for (const PlannedPose& p : all) heights.push_back(p.base_from_tool.translation().z());
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  const double median = heights[heights.size() / 2];
+  PlanOptions o = Options(6, 1);
+  o.limits.workspace = {Vec3(-5, -5, -5), Vec3(5, 5, median)};
+  const std::vector<PlannedPose> boxed = ReachablePoses(scene, 400, 1, o.limits);
+  CHECK(boxed.size() < 0.6 * all.size());
+  CHECK(boxed.size() > 0.4 * all.size());
+  PosePlan plan = PlanPoses(scene, PlanNoise(), o);
+  INFO(plan.error);
+  REQUIRE(plan.ok());
+  REQUIRE(plan.poses.size() == 6u);
+  for (const PlannedPose& p : plan.poses) {
+    CHECK(p.base_from_tool.translation().z() <= median);
+    CHECK(BoardFullyVisible(scene.camera, scene.board, p.cam_from_target, scene.edge_margin));
+  }
+
+  // The study's KR5 at the robot's base, with joint 1 limited to the
+  // median over the reached poses of its smallest |q1|: each planned pose
+  // has an IK solution within the limits.
+  o.limits = PlanLimits();
+  o.limits.arm = Arm::KukaKr5();
+  const std::vector<PlannedPose> reached = ReachablePoses(scene, 400, 1, o.limits);
+  std::vector<double> q1;
+  for (const PlannedPose& p : reached) {
+    double smallest = kPi;
+    for (const std::vector<double>& q : o.limits.arm->Solve(p.base_from_tool)) {
+      smallest = std::min(smallest, std::abs(q[0]));
+    }
+    q1.push_back(smallest);
+  }
+  std::nth_element(q1.begin(), q1.begin() + q1.size() / 2, q1.end());
+  const double q1_limit = q1[q1.size() / 2];
+  o.limits.joint_limits.assign(6, {-kPi, kPi});
+  o.limits.joint_limits[0] = {-q1_limit, q1_limit};
+  const size_t limited = ReachablePoses(scene, 400, 1, o.limits).size();
+  INFO("sampled " << all.size() << ", KR5 reaches " << reached.size() << ", joint 1 within "
+                  << Deg(q1_limit) << " deg " << limited);
+  CHECK(reached.size() > 0.5 * all.size());
+  CHECK(limited < 0.6 * reached.size());
+  plan = PlanPoses(scene, PlanNoise(), o);
+  INFO(plan.error);
+  REQUIRE(plan.ok());
+  for (const PlannedPose& p : plan.poses) {
+    CHECK(o.limits.Reaches(p.base_from_tool));
+    bool within = false;
+    for (const std::vector<double>& q : o.limits.arm->Solve(p.base_from_tool)) {
+      CHECK(o.limits.arm->BaseFromTcp(q).isApprox(p.base_from_tool, 1e-8));
+      within = within || std::abs(q[0]) <= q1_limit + 1e-9;
+    }
+    CHECK(within);
+  }
+
+  // Limits that cannot be met, or are not limits, are named.
+  o.limits = PlanLimits();
+  o.limits.workspace = {Vec3(-5, -5, -5), Vec3(5, 5, -4)};
+  CHECK_THAT(PlanPoses(scene, PlanNoise(), o).error, Catch::Contains("within the reach"));
+  o.limits.workspace = {Vec3(0, 0, 0), Vec3(1, -1, 1)};
+  CHECK_THAT(o.limits.Check(), Catch::Contains("each min below its max"));
+  o.limits = PlanLimits();
+  o.limits.joint_limits.assign(6, {-1, 1});
+  CHECK_THAT(o.limits.Check(), Catch::Contains("need an arm"));
+  o.limits.arm = Arm::KukaKr5();
+  o.limits.joint_limits.resize(5);
+  CHECK_THAT(o.limits.Check(), Catch::Contains("5 pairs for an arm of 6 joints"));
+}
+
 TEST_CASE("plan: too few views or no reach are named", "[plan]") {
   GeneratorOptions scene = Scene();
   PosePlan plan = PlanPoses(scene, PlanNoise(), Options(2, 1));
@@ -165,12 +239,15 @@ TEST_CASE("plan: the tool writes poses that make_dataset renders, and names bad 
   const std::string poses = (dir / "poses.txt").string();
   rwhe_test::ToolRun r = rwhe_test::RunTool(
       RWHE_PLAN, "--dataset " + dataset + " --views 8 --candidates 400 --out " + poses +
-                     " --pose-format xyz_quat_xyzw --json " + (dir / "plan.json").string());
+                     " --pose-format xyz_quat_xyzw --json " + (dir / "plan.json").string() +
+                     " --arm kuka_kr5 --workspace -2,-2,-1,2,2,2");
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Catch::Contains("plan for sim_chessboard: 8 poses") &&
                         Catch::Contains("X and Z from the manifest's ground_truth") &&
-                        Catch::Contains("predicted 1-sigma (ceres.rp1, 0.50 px"));
+                        Catch::Contains("predicted 1-sigma (ceres.rp1, 0.50 px") &&
+                        Catch::Contains("reached by kuka_kr5's inverse kinematics") &&
+                        Catch::Contains("tool position within x -2.00..2.00"));
   CHECK(ReadPoseFile(poses, PoseFormat::kXyzQuatXyzw, "m").size() == 8u);
   CHECK_THAT(rwhe_test::ReadFile((dir / "plan.json").string()),
              Catch::Contains("\"predicted_sigma\""));
@@ -194,7 +271,11 @@ TEST_CASE("plan: the tool writes poses that make_dataset renders, and names bad 
 
   for (const std::string& bad :
        {std::string(" --views 2 --out ") + poses, std::string(" --views 5 --next 2 --out ") + poses,
-        std::string(" --views 5 --out ") + dataset + "/dataset.yaml"}) {
+        std::string(" --views 5 --out ") + dataset + "/dataset.yaml",
+        std::string(" --views 5 --workspace 0,0,0,1,-1,1 --out ") + poses,
+        std::string(" --views 5 --workspace 5,5,5,6,6,6 --out ") + poses,
+        std::string(" --views 5 --joint-limits-deg 0,1 --out ") + poses,
+        std::string(" --views 5 --arm kuka_kr5 --joint-limits-deg 0,1,2 --out ") + poses}) {
     INFO(bad);
     r = rwhe_test::RunTool(RWHE_PLAN, "--dataset " + dataset + bad);
     CHECK(r.code == 2);

@@ -87,6 +87,22 @@ int Run(int argc, char** argv) {
   app.add_option("--candidates", options.candidates, "poses drawn from the reach")
       ->check(CLI::Range(10, 1000000));
   app.add_option("--seed", options.seed, "seed of the drawn poses")->check(rwhe_tools::Uint64());
+  std::vector<double> workspace, joint_limits_deg;
+  std::string arm_name;
+  app.add_option("--workspace", workspace,
+                 "xmin,ymin,zmin,xmax,ymax,zmax: keep the tool's position (base_from_tool's "
+                 "translation, base frame, m) in this box")
+      ->delimiter(',')
+      ->expected(6);
+  CLI::Option* arm_option =
+      app.add_option("--arm", arm_name,
+                     "keep only poses this arm reaches (inverse kinematics, base_from_tool as its "
+                     "TCP): kuka_kr5 (the study's KR5)")
+          ->check(CLI::IsMember({"kuka_kr5"}));
+  app.add_option("--joint-limits-deg", joint_limits_deg,
+                 "with --arm: min,max of each joint in turn (deg); some IK solution within them")
+      ->delimiter(',')
+      ->needs(arm_option);
   app.add_option("--length", options.length_m,
                  "criterion: X's translation variance plus its rotation variance times L^2 "
                  "(L in m; default 0, translation only)")
@@ -99,6 +115,23 @@ int Run(int argc, char** argv) {
     return 2;
   }
   if (robot_noise == "none") noise.robot_noise = rwhe::RobotPoseNoise();
+  if (!workspace.empty()) {
+    options.limits.workspace = {rwhe::Vec3(workspace[0], workspace[1], workspace[2]),
+                                rwhe::Vec3(workspace[3], workspace[4], workspace[5])};
+  }
+  if (arm_name == "kuka_kr5") options.limits.arm = rwhe::Arm::KukaKr5();
+  if (joint_limits_deg.size() % 2 != 0) {
+    std::cerr << "plan: --joint-limits-deg needs a min,max pair per joint\n";
+    return 2;
+  }
+  for (size_t k = 0; k + 1 < joint_limits_deg.size(); k += 2) {
+    options.limits.joint_limits.emplace_back(rwhe::Rad(joint_limits_deg[k]),
+                                             rwhe::Rad(joint_limits_deg[k + 1]));
+  }
+  if (const std::string why = options.limits.Check(); !why.empty()) {
+    std::cerr << "plan: " << why << "\n";
+    return 2;
+  }
   const rwhe::Dataset d = rwhe::LoadDataset(dataset_path);
   if (!d.HasImages() || !d.board) {
     std::cerr << "plan: " << d.manifest_path
@@ -192,6 +225,15 @@ int Run(int argc, char** argv) {
     std::cout << "  tool path " << std::fixed << std::setprecision(2) << path_m
               << " m through them in order (1 rad of turn counted as "
               << 0.5 * (scene.min_distance + scene.max_distance) << " m)\n";
+  }
+  if (options.limits.workspace) {
+    const auto& [lo, hi] = *options.limits.workspace;
+    std::cout << "  tool position within x " << lo.x() << ".." << hi.x() << ", y " << lo.y() << ".."
+              << hi.y() << ", z " << lo.z() << ".." << hi.z() << " m (--workspace)\n";
+  }
+  if (options.limits.arm) {
+    std::cout << "  every pose reached by " << arm_name << "'s inverse kinematics"
+              << (options.limits.joint_limits.empty() ? "" : " within --joint-limits-deg") << "\n";
   }
   std::cout << "predicted 1-sigma (ceres.rp1, " << noise.pixel_sigma << " px, robot noise "
             << robot_noise << "):\n  X " << Sigmas(prediction.ToolFromCam()) << "\n  Z "
