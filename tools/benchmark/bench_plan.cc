@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/dataset.h"
 #include "rwhe/noise.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/sim/plan.h"
@@ -209,6 +210,110 @@ int Decompose(const rwhe::GeneratorOptions& scene, const rwhe::PlanNoise& noise,
   return 0;
 }
 
+// --next-bench: plan --next's proposal against random extra poses. The
+// scene of the dataset (sim_chessboard: make_dataset's defaults; its
+// ground truth as X and Z, its camera's K without distortion), its first
+// `have` views' robot poses; per seed s the `count` poses PlanNextPoses
+// proposes (candidates drawn with seed s) and the first `count` poses of
+// the sampler with seed s that show the whole board (make_dataset's own,
+// the same reach). Both sets get the same noise on the `have` views
+// (NoiseRng(s, 25, 2): 0.5 px, PnP, the study's robot noise) and their own
+// on the added ones (NoiseRng(s, 25, 3)); ceres.rp1 from rwhe.park. Counted:
+// the seeds where the proposal's X is nearer the truth than the random
+// extra's (e_at, and e_aR).
+int NextBench(const std::string& dataset_path, int have_views, int count, int seeds,
+              const rwhe::PlanNoise& noise, const rwhe::StudyOptions& study,
+              const rwhe::PlanOptions& base) {
+  const rwhe::Dataset d = rwhe::LoadDataset(dataset_path);
+  if (!d.ground_truth || !d.board || static_cast<int>(d.NumViews()) < have_views) {
+    std::fprintf(stderr, "bench_plan: %s needs a board, a ground truth and %d views\n",
+                 dataset_path.c_str(), have_views);
+    return 1;
+  }
+  rwhe::GeneratorOptions scene;  // make_dataset's defaults: sim_chessboard's reach
+  scene.camera.dist.clear();
+  scene.setup = d.setup;
+  scene.board = *d.board;
+  scene.x = d.ground_truth->tool_from_cam;
+  scene.z = d.ground_truth->base_from_target;
+  std::vector<PlannedPose> have;
+  for (int k = 0; k < have_views; ++k) {
+    const Rigid& t = d.base_from_tool[k];
+    have.push_back({t, rwhe::CamFromTarget(scene.setup, scene.x, scene.z, t)});
+  }
+  const auto noisy = [&](const std::vector<PlannedPose>& poses, uint64_t seed, int stream) {
+    rwhe::NoiseRng rng(seed, 25, stream);
+    return rwhe::NoisyProblem(rwhe::ProblemAtPoses(scene, poses), noise.pixel_sigma, study, &rng);
+  };
+  const auto solve = [&](rwhe::Problem p, rwhe::Metrics* m) {
+    for (size_t k = 0; k < p.views.size(); ++k) p.views[k].name = "view " + std::to_string(k + 1);
+    const rwhe::GroundTruth truth{scene.x, scene.z};
+    const rwhe::MethodResult park = rwhe::RunMethod("rwhe.park", p, truth);
+    if (park.status != rwhe::MethodStatus::kOk) return false;
+    rwhe::SolverOptions o;
+    o.initial = park.estimate;
+    o.initial->base_from_target = rwhe::AverageBaseFromTarget(p, park.estimate->tool_from_cam);
+    const rwhe::MethodResult r = rwhe::RunMethod("ceres.rp1", p, truth, o);
+    if (r.status != rwhe::MethodStatus::kOk) return false;
+    *m = r.OwnMetrics();
+    return true;
+  };
+  int at_wins = 0, ar_wins = 0, failed = 0;
+  std::vector<double> at[3], ar[3], predicted[3];  // have only, + proposal, + random
+  for (int s = 1; s <= seeds; ++s) {
+    rwhe::PlanOptions po = base;
+    po.seed = static_cast<uint64_t>(s);
+    const rwhe::NextPoses next = rwhe::PlanNextPoses(scene, noise, have, count, po);
+    const std::vector<PlannedPose> pool =
+        rwhe::ReachablePoses(scene, 200 * count, static_cast<uint64_t>(s));
+    if (!next.ok() || static_cast<int>(pool.size()) < count) {
+      ++failed;
+      continue;
+    }
+    const std::vector<PlannedPose> extra[3] = {
+        {}, next.poses, std::vector<PlannedPose>(pool.begin(), pool.begin() + count)};
+    const rwhe::Problem common = noisy(have, static_cast<uint64_t>(s), 2);
+    rwhe::Metrics m[3];
+    bool ok = true;
+    for (int k = 0; k < 3; ++k) {
+      rwhe::Problem p = common;
+      if (!extra[k].empty()) {
+        const rwhe::Problem added = noisy(extra[k], static_cast<uint64_t>(s), 3);
+        p.views.insert(p.views.end(), added.views.begin(), added.views.end());
+      }
+      std::vector<PlannedPose> all = have;
+      all.insert(all.end(), extra[k].begin(), extra[k].end());
+      predicted[k].push_back(1e3 * std::sqrt(rwhe::PredictPoseSet(scene, noise, all).criterion));
+      ok = ok && solve(p, &m[k]);
+    }
+    if (!ok) {
+      ++failed;
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) at[k].push_back(m[k].e_at_mm), ar[k].push_back(m[k].e_aR_deg);
+    at_wins += m[1].e_at_mm < m[2].e_at_mm;
+    ar_wins += m[1].e_aR_deg < m[2].e_aR_deg;
+  }
+  std::printf(
+      "bench_plan --next-bench: %s's first %d views + %d poses, %d seeds, %.2f px, robot noise "
+      "%s; ceres.rp1's X against the truth\n",
+      d.name.c_str(), have_views, count, seeds, noise.pixel_sigma,
+      study.robot_noise.IsZero() ? "none" : "study");
+  std::printf("  %-22s %10s %10s %10s %10s %10s\n", "set", "e_at med", "e_at p95", "e_aR med",
+              "e_aR p95", "pred. mm");
+  const char* names[3] = {"first views only", "+ plan --next", "+ random"};
+  for (int k = 0; k < 3; ++k) {
+    std::printf("  %-22s %10.3f %10.3f %10.4f %10.4f %10.3f\n", names[k], Quantile(at[k], 0.5),
+                Quantile(at[k], 0.95), Quantile(ar[k], 0.5), Quantile(ar[k], 0.95),
+                Quantile(predicted[k], 0.5));
+  }
+  std::printf(
+      "  plan --next's X nearer the truth than random's: e_at in %d of %d seeds, e_aR in %d "
+      "(%d failed)\n",
+      at_wins, seeds, ar_wins, failed);
+  return 0;
+}
+
 int Run(int argc, char** argv) {
   CLI::App app{
       "rwhe bench_plan: planned pose sets against random poses and easy_handeye's pattern"};
@@ -225,7 +330,15 @@ int Run(int argc, char** argv) {
   app.add_option("--pattern-deg", pattern_deg, "easy_handeye's rotation_delta_degrees");
   app.add_option("--pattern-m", pattern_m, "easy_handeye's translation_delta_meters");
   app.add_option("--length", length_m, "the criterion's length L, m (0: the planner's default)");
-  bool decompose = false, no_refine = false, single_start = false;
+  bool decompose = false, no_refine = false, single_start = false, next_bench = false;
+  std::string next_dataset = "datasets/sim_chessboard";
+  int next_have = 5, next_count = 3;
+  app.add_flag("--next-bench", next_bench,
+               "plan --next's poses against random extra poses on --next-dataset's first "
+               "--next-have views");
+  app.add_option("--next-dataset", next_dataset, "dataset of --next-bench");
+  app.add_option("--next-have", next_have, "its views kept")->check(CLI::Range(1, 1000));
+  app.add_option("--next-count", next_count, "poses added")->check(CLI::Range(1, 1000));
   int random_starts = rwhe::PlanOptions().random_starts;
   app.add_option("--random-starts", random_starts, "the planner's random starts")
       ->check(CLI::Range(0, 1000));
@@ -256,6 +369,9 @@ int Run(int argc, char** argv) {
   base.refine = !no_refine;
   base.random_starts = random_starts;
   if (single_start) base.random_starts = 0, base.part_starts = false;
+  if (next_bench) {
+    return NextBench(next_dataset, next_have, next_count, seeds, plan_noise, noise, base);
+  }
   if (decompose) return Decompose(scene, plan_noise, views, seeds, base, pattern_all);
   std::printf("bench_plan: %d seeds, %.2f px, robot noise %s; ceres.rp1's X against the truth\n",
               seeds, pixel_sigma, robot_noise.c_str());
