@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "rwhe/noise.h"
 #include "rwhe/pipeline.h"
@@ -240,7 +243,8 @@ TEST_CASE("plan: the tool writes poses that make_dataset renders, and names bad 
   rwhe_test::ToolRun r = rwhe_test::RunTool(
       RWHE_PLAN, "--dataset " + dataset + " --views 8 --candidates 400 --out " + poses +
                      " --pose-format xyz_quat_xyzw --json " + (dir / "plan.json").string() +
-                     " --arm kuka_kr5 --workspace -2,-2,-1,2,2,2");
+                     " --arm kuka_kr5 --workspace -2,-2,-1,2,2,2 --preview " +
+                     (dir / "preview").string());
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Catch::Contains("plan for sim_chessboard: 8 poses") &&
@@ -249,6 +253,23 @@ TEST_CASE("plan: the tool writes poses that make_dataset renders, and names bad 
                         Catch::Contains("reached by kuka_kr5's inverse kinematics") &&
                         Catch::Contains("tool position within x -2.00..2.00"));
   CHECK(ReadPoseFile(poses, PoseFormat::kXyzQuatXyzw, "m").size() == 8u);
+  // The preview: the board rendered at each pose, found by OpenCV's
+  // detector with all its corners, and the 3-D pose plot.
+  for (int k = 1; k <= 8; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "pose_%02d.png", k);
+    INFO(name);
+    const cv::Mat image = cv::imread((dir / "preview" / name).string(), cv::IMREAD_GRAYSCALE);
+    REQUIRE(!image.empty());
+    CHECK(image.cols == 1024);
+    std::vector<cv::Point2f> corners;
+    CHECK(cv::findChessboardCorners(image, cv::Size(9, 6), corners));
+    CHECK(corners.size() == 54u);
+  }
+  CHECK_FALSE(fs::exists(dir / "preview" / "pose_09.png"));
+  const std::string plot = rwhe_test::ReadFile((dir / "preview" / "poses.png").string());
+  CHECK(plot.substr(1, 3) == "PNG");
+  CHECK(plot.size() > 10000u);
   CHECK_THAT(rwhe_test::ReadFile((dir / "plan.json").string()),
              Catch::Contains("\"predicted_sigma\""));
   // Rendered in sim_chessboard's scene (make_dataset's defaults), every
@@ -275,7 +296,8 @@ TEST_CASE("plan: the tool writes poses that make_dataset renders, and names bad 
         std::string(" --views 5 --workspace 0,0,0,1,-1,1 --out ") + poses,
         std::string(" --views 5 --workspace 5,5,5,6,6,6 --out ") + poses,
         std::string(" --views 5 --joint-limits-deg 0,1 --out ") + poses,
-        std::string(" --views 5 --arm kuka_kr5 --joint-limits-deg 0,1,2 --out ") + poses}) {
+        std::string(" --views 5 --arm kuka_kr5 --joint-limits-deg 0,1,2 --out ") + poses,
+        std::string(" --views 5 --preview ") + dataset + "/dataset.yaml --out " + poses}) {
     INFO(bad);
     r = rwhe_test::RunTool(RWHE_PLAN, "--dataset " + dataset + bad);
     CHECK(r.code == 2);

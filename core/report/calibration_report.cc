@@ -537,13 +537,12 @@ void Axes(const Rigid& frame, double len, std::ostringstream* out) {
   }
 }
 
-std::string PosesSection(const CalibrationRun& run, int shown) {
-  if (shown < 0) return "<p>No method gave a result: there are no poses to draw.</p>";
-  const MethodResult& r = run.c.results[shown];
-  const Problem& p = run.c.data.problem;
-  const bool eye_in_hand = run.dataset.setup == Setup::kEyeInHand;
-  const Rigid& x = r.estimate->tool_from_cam;
-  const Rigid& z = *r.estimate->base_from_target;
+}  // namespace
+
+std::string PosePlotPng(const Problem& p, Setup setup, const std::optional<BoardSpec>& board,
+                        const Rigid& x, const Rigid& z, const std::string& title,
+                        const std::string& what) {
+  const bool eye_in_hand = setup == Setup::kEyeInHand;
   // Everything in the robot's base frame. Eye-in-hand: A_i = base_from_tool,
   // the camera at A_i X, the board at Z. Eye-to-hand: A_i = tool_from_base,
   // X = base_from_cam, Z = tool_from_target: the board at inv(A_i) Z.
@@ -604,8 +603,8 @@ std::string PosesSection(const CalibrationRun& run, int shown) {
   }
   // The board's outline in its own frame: the bounding box of its corners.
   std::vector<Vec3> rim;
-  if (run.dataset.board) {
-    const BoardSpec& b = *run.dataset.board;
+  if (board) {
+    const BoardSpec& b = *board;
     Eigen::AlignedBox3d bb;
     for (int id = 0; id < b.NumCorners(); ++id) bb.extend(b.CornerPoint(id));
     rim = {bb.min(), Vec3(bb.max().x(), bb.min().y(), 0), bb.max(),
@@ -633,10 +632,7 @@ std::string PosesSection(const CalibrationRun& run, int shown) {
   g << "$seen << EOD\n" << seen_points.str() << "EOD\n";
   g << "set view equal xyz\nset xyplane 0.05\nset grid\nset key off\nset ticslevel 0\n"
        "set xlabel 'x (mm)'\nset ylabel 'y (mm)'\nset zlabel 'z (mm)' rotate parallel\n";
-  g << "set multiplot title "
-    << GnuplotQuote(std::string("robot base frame, ") + r.method + "'s X and Z (" +
-                    SetupName(run.dataset.setup) + ")")
-    << "\n";
+  g << "set multiplot title " << GnuplotQuote(title) << "\n";
   const std::string plot =
       "splot $tools using 1:2:3 with linespoints lc rgb '#888888' pt 7 ps 0.4, $axes using "
       "1:2:3:4:5:6:7 with vectors nohead lw 2 lc rgb variable, $frusta using 1:2:3 with lines lc "
@@ -647,7 +643,20 @@ std::string PosesSection(const CalibrationRun& run, int shown) {
        "set title 'from above (down the base z axis)'\n"
     << plot;
   g << "unset multiplot\n";
-  const std::string png = GnuplotPng(g.str(), 1200, 620, "--report: the pose plot");
+  return GnuplotPng(g.str(), 1200, 620, what);
+}
+
+namespace {
+
+std::string PosesSection(const CalibrationRun& run, int shown) {
+  if (shown < 0) return "<p>No method gave a result: there are no poses to draw.</p>";
+  const MethodResult& r = run.c.results[shown];
+  const bool eye_in_hand = run.dataset.setup == Setup::kEyeInHand;
+  const std::string png = PosePlotPng(run.c.data.problem, run.dataset.setup, run.dataset.board,
+                                      r.estimate->tool_from_cam, *r.estimate->base_from_target,
+                                      std::string("robot base frame, ") + r.method +
+                                          "'s X and Z (" + SetupName(run.dataset.setup) + ")",
+                                      "--report: the pose plot");
   std::string html = InlineImage(png, "camera and board poses");
   html +=
       "<p class=\"legend\"><span><span class=\"swatch\" style=\"background:#888\"></span>"

@@ -18,9 +18,12 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -30,6 +33,8 @@
 #include "rwhe/dataset.h"
 #include "rwhe/output_file.h"
 #include "rwhe/pose_advice.h"
+#include "rwhe/report/calibration_report.h"
+#include "rwhe/sim/render.h"
 #include "tool_main.h"
 
 namespace {
@@ -78,6 +83,10 @@ int Run(int argc, char** argv) {
   }
   app.add_option("--pose-format", pose_format, "layout of --out: " + format_names);
   app.add_option("--json", json_path, "also write the plan as JSON");
+  std::string preview;
+  app.add_option("--preview", preview,
+                 "write the board as the camera sees it at each pose (pose_01.png, ...) and the "
+                 "3-D pose plot (poses.png) into this folder");
   rwhe_tools::AddReachFlags(app, &scene);
   app.add_option("--pixel-sigma", noise.pixel_sigma, "corner noise planned for, px")
       ->check(CLI::Range(0.0, 100.0));
@@ -141,6 +150,11 @@ int Run(int argc, char** argv) {
   }
   rwhe::CheckOutputPath("--out", out);
   rwhe::CheckOutputPath("--json", json_path);
+  if (!preview.empty() && std::filesystem::exists(preview) &&
+      !std::filesystem::is_directory(preview)) {
+    std::cerr << "plan: --preview " << preview << " is a file, not a folder\n";
+    return 2;
+  }
   rwhe::CheckOutputIsNotInput("--out", out, rwhe::DatasetInputs(d));
   rwhe::CheckOutputIsNotInput("--json", json_path, rwhe::DatasetInputs(d));
 
@@ -253,6 +267,31 @@ int Run(int argc, char** argv) {
   }
   rwhe::WriteFileAtomically(out, file.str());
   std::cout << "wrote " << poses.size() << " poses to " << out << "\n";
+  if (!preview.empty()) {
+    // The rendering: make_dataset's (its default supersampling, blur and
+    // grey noise), through the scene's camera with its distortion.
+    std::filesystem::create_directories(preview);
+    const rwhe::RenderOptions render;
+    for (size_t k = 0; k < poses.size(); ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "pose_%02zu.png", k + 1);
+      const std::string path = (std::filesystem::path(preview) / name).string();
+      if (!cv::imwrite(path, rwhe::RenderBoard(scene.camera, scene.board, poses[k].cam_from_target,
+                                               render))) {
+        std::cerr << "plan: cannot write " << path << "\n";
+        return 2;
+      }
+    }
+    const std::string plot = rwhe::PosePlotPng(
+        rwhe::ProblemAtPoses(scene, poses), scene.setup, scene.board, scene.x, scene.z,
+        std::string(next > 0 ? "next poses" : "planned poses") + " for " + d.name +
+            " (robot base frame, " + rwhe::SetupName(scene.setup) + ")",
+        "--preview: the pose plot");
+    rwhe::WriteFileAtomically((std::filesystem::path(preview) / "poses.png").string(), plot);
+    std::cout << "wrote the preview to " << preview << ": pose_01.png .. pose_"
+              << (poses.size() < 10 ? "0" : "") << poses.size()
+              << ".png (the board at each pose), poses.png (the poses in 3-D)\n";
+  }
   if (!json_path.empty()) {
     nlohmann::json j;
     j["dataset"] = d.manifest_path;
