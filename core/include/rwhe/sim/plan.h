@@ -19,9 +19,10 @@
 // i.e. the sum of X's translation variance and its rotation variance times
 // L^2, L the length at which a rotation error counts as a translation. By
 // default L = 0: X's translation variance alone, the expected square of
-// e_at. (Measured with tools/benchmark/bench_plan, N = 10, 20 seeds: e_at's
-// median 0.51 mm at L = 0.001 m, 0.69 mm at 0.1 m, 0.80 mm at 1 m; random
-// poses 0.88 mm; e_aR stays below random's at every L.)
+// e_at, the benchmark's metric. (Measured with tools/benchmark/bench_plan,
+// N = 10, seeds 1-20: e_at's median 0.36 mm at L = 0, 0.36 mm at 0.1 m,
+// 0.51 mm at 1 m; random poses 0.88 mm; e_aR 0.054, 0.050, 0.053 deg,
+// random's 0.167.)
 //
 //   rwhe::GeneratorOptions reach;  // camera, board, X, Z, distance/tilt/roll bounds
 //   rwhe::PlanNoise noise;         // 0.5 px and the study's robot noise
