@@ -100,10 +100,13 @@ TEST_CASE("plan: every planned pose shows the whole board within the reach, and 
               .isApprox(p.cam_from_target, 1e-12));
     const Rigid target_from_cam = p.cam_from_target.inverse();
     const double distance = (target_from_cam.translation() - centre).norm();
-    CHECK(distance >= scene.min_distance - 0.05);  // the sampler aims near the centre
-    CHECK(distance <= scene.max_distance + 0.05);
+    // The camera's distance from the board's centre and its optical axis's
+    // tilt from the board's normal within the bounds (the refinement clamps
+    // them, the candidates are drawn inside).
+    CHECK(distance >= scene.min_distance - 1e-9);
+    CHECK(distance <= scene.max_distance + 1e-9);
     const double tilt = Deg(std::acos(std::abs(target_from_cam.rotation()(2, 2))));
-    CHECK(tilt <= scene.max_tilt_deg + 5);
+    CHECK(tilt <= scene.max_tilt_deg + 1e-6);
     render.robot_poses.push_back(p.base_from_tool);
   }
   // make_dataset's check: each view rendered, the chessboard found and its
@@ -144,6 +147,32 @@ TEST_CASE("plan: the planned set is predicted better than the sampler's, the nex
     CHECK(next.predictions[0].criterion < before);
     CHECK(next.predictions[2].criterion < next.predictions[1].criterion);
     CHECK(next.predictions[2].criterion < PredictPoseSet(scene, noise, plus_random).criterion);
+  }
+}
+
+TEST_CASE("plan: the starts and the refinement each lower the criterion", "[plan]") {
+  const GeneratorOptions scene = Scene();
+  const PlanNoise noise;
+  for (uint64_t seed : {1, 2}) {
+    PlanOptions o = Options(10, seed);
+    const PosePlan full = PlanPoses(scene, noise, o);
+    o.refine = false;
+    const PosePlan exchanged = PlanPoses(scene, noise, o);
+    o.part_starts = false;
+    const PosePlan one_start = PlanPoses(scene, noise, o);
+    REQUIRE(full.ok());
+    REQUIRE(exchanged.ok());
+    REQUIRE(one_start.ok());
+    INFO("seed " << seed << ": one start " << one_start.prediction.criterion << ", all starts "
+                 << exchanged.prediction.criterion << ", refined " << full.prediction.criterion);
+    CHECK(exchanged.prediction.criterion <= one_start.prediction.criterion);
+    CHECK(full.prediction.criterion <= exchanged.prediction.criterion);
+    // The greedy start of the whole noise alone ends well above the rest
+    // (bench_plan --decompose: 0.42 against 0.19 mm^2 at N = 10).
+    CHECK(full.prediction.criterion < 0.8 * one_start.prediction.criterion);
+    // What the plan predicts is what the refined poses give.
+    CHECK(PredictPoseSet(scene, noise, full.poses).criterion ==
+          Approx(full.prediction.criterion).epsilon(1e-9));
   }
 }
 

@@ -445,9 +445,13 @@ void Exchange(const std::vector<Share>& shares, int passes, double length, Selec
 // the noise planned for and for parts of it (the robot's noise alone, its
 // translation noise alone, the pixels alone: each leads the greedy steps
 // to a different corner of the reach), and `random_starts` random sets.
-Selection MultiStart(const std::vector<Parts>& parts, const PlanNoise& noise, const Mat12& h0,
-                     const Mat12& m0, int n, const PlanOptions& options) {
+// `fixed`: the parts of the views a set adds to (none for a plan of its own),
+// ridge added to their H.
+Selection MultiStart(const std::vector<Parts>& parts, const PlanNoise& noise, const Parts& fixed,
+                     const Mat12& ridge, int n, const PlanOptions& options) {
   const double length = std::max(0.0, options.length_m);
+  const Mat12 h0 = fixed.h + ridge;
+  const Mat12 m0 = Weighted(fixed, noise.pixel_sigma, Weights()).m;
   const std::vector<Share> shares = WeightedShares(parts, noise.pixel_sigma, Weights());
   const bool robot = !noise.robot_noise.IsZero(), pixel = noise.pixel_sigma > 0;
   std::vector<std::vector<size_t>> starts;
@@ -460,8 +464,8 @@ Selection MultiStart(const std::vector<Parts>& parts, const PlanNoise& noise, co
   }
   if (options.part_starts && robot && pixel) parts_of_noise.push_back({1, 0, 0});
   for (const Weights& w : parts_of_noise) {
-    starts.push_back(
-        Greedy(WeightedShares(parts, noise.pixel_sigma, w), h0, Mat12::Zero(), n, length));
+    starts.push_back(Greedy(WeightedShares(parts, noise.pixel_sigma, w), h0,
+                            Weighted(fixed, noise.pixel_sigma, w).m, n, length));
   }
   std::mt19937_64 rng(options.seed * 0x9e3779b97f4a7c15ULL + 25);
   std::vector<size_t> order(parts.size());
@@ -651,7 +655,7 @@ PosePlan PlanPoses(const GeneratorOptions& scene, const PlanNoise& noise,
   plan.candidates = static_cast<int>(pool.size());
   const double length = std::max(0.0, options.length_m);
   const Mat12 ridge = Ridge(parts);
-  Selection best = MultiStart(parts, noise, ridge, Mat12::Zero(), options.views, options);
+  Selection best = MultiStart(parts, noise, Parts(), ridge, options.views, options);
   if (static_cast<int>(best.chosen.size()) < options.views) {
     plan.error = "the candidates do not determine X and Z";
     return plan;
@@ -684,11 +688,17 @@ NextPoses PlanNextPoses(const GeneratorOptions& scene, const PlanNoise& noise,
   if (!next.ok()) return next;
   const double length = std::max(0.0, options.length_m);
   const std::vector<Vec3> points = CornerPoints(scene.board);
-  Mat12 h0 = Mat12::Zero(), m0 = Mat12::Zero();
-  SumShares(scene, noise, have, points, &h0, &m0);
+  Parts fixed;
+  for (const PlannedPose& p : have) {
+    const Parts v = PartsOf(scene, noise, p.base_from_tool, points);
+    fixed.h += v.h;
+    fixed.trans += v.trans;
+    fixed.rot += v.rot;
+  }
+  const Mat12 h0 = fixed.h, m0 = Weighted(fixed, noise.pixel_sigma, Weights()).m;
   // The ridge only while the set the user has does not determine X and Z.
   const Mat12 ridge = Determined(h0) ? Mat12::Zero() : Ridge(parts);
-  const Selection best = MultiStart(parts, noise, h0 + ridge, m0, count, options);
+  const Selection best = MultiStart(parts, noise, fixed, ridge, count, options);
   if (static_cast<int>(best.chosen.size()) < count) {
     next.error = "no candidate lowers X's predicted uncertainty";
     return next;
