@@ -4,6 +4,11 @@
 //
 //   bench_plan                              (N = 6, 10, 15; 100 seeds each)
 //   bench_plan --views 10 --seeds 20 --mc 200
+//   bench_plan --decompose                  (predicted variance by source, floor)
+//   bench_plan --next-bench                 (plan --next on sim_chessboard's first 5 views)
+//   --no-refine, --single-start, --random-starts K: the planner's parts, for ablations
+//   (N = 10, seeds 1-10, predicted trace mm^2: all 0.181; --no-refine 0.186;
+//   --single-start 0.258; both 0.422; --random-starts 16 0.181 at 5x the CPU)
 //
 // The scene is make_dataset's default eye-in-hand one (rwhe::GeneratorOptions:
 // 1024 x 768 camera, f = 900 px, without its lens distortion; a 9 x 6
