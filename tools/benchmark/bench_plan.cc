@@ -228,7 +228,7 @@ int Decompose(const rwhe::GeneratorOptions& scene, const rwhe::PlanNoise& noise,
 // extra's (e_at, and e_aR).
 int NextBench(const std::string& dataset_path, int have_views, int count, int seeds,
               const rwhe::PlanNoise& noise, const rwhe::StudyOptions& study,
-              const rwhe::PlanOptions& base) {
+              const rwhe::PlanOptions& base, bool verbose) {
   const rwhe::Dataset d = rwhe::LoadDataset(dataset_path);
   if (!d.ground_truth || !d.board || static_cast<int>(d.NumViews()) < have_views) {
     std::fprintf(stderr, "bench_plan: %s needs a board, a ground truth and %d views\n",
@@ -296,6 +296,11 @@ int NextBench(const std::string& dataset_path, int have_views, int count, int se
       continue;
     }
     for (int k = 0; k < 3; ++k) at[k].push_back(m[k].e_at_mm), ar[k].push_back(m[k].e_aR_deg);
+    if (verbose) {
+      std::printf("  seed %3d: e_at %.3f %.3f %.3f mm, predicted %.3f %.3f %.3f\n", s, m[0].e_at_mm,
+                  m[1].e_at_mm, m[2].e_at_mm, predicted[0].back(), predicted[1].back(),
+                  predicted[2].back());
+    }
     at_wins += m[1].e_at_mm < m[2].e_at_mm;
     ar_wins += m[1].e_aR_deg < m[2].e_aR_deg;
   }
@@ -342,6 +347,8 @@ int Run(int argc, char** argv) {
                "plan --next's poses against random extra poses on --next-dataset's first "
                "--next-have views");
   app.add_option("--next-dataset", next_dataset, "dataset of --next-bench");
+  bool next_verbose = false;
+  app.add_flag("--next-verbose", next_verbose, "--next-bench: a line per seed");
   app.add_option("--next-have", next_have, "its views kept")->check(CLI::Range(1, 1000));
   app.add_option("--next-count", next_count, "poses added")->check(CLI::Range(1, 1000));
   int random_starts = rwhe::PlanOptions().random_starts;
@@ -375,7 +382,8 @@ int Run(int argc, char** argv) {
   base.random_starts = random_starts;
   if (single_start) base.random_starts = 0, base.part_starts = false;
   if (next_bench) {
-    return NextBench(next_dataset, next_have, next_count, seeds, plan_noise, noise, base);
+    return NextBench(next_dataset, next_have, next_count, seeds, plan_noise, noise, base,
+                     next_verbose);
   }
   if (decompose) return Decompose(scene, plan_noise, views, seeds, base, pattern_all);
   std::printf("bench_plan: %d seeds, %.2f px, robot noise %s; ceres.rp1's X against the truth\n",
