@@ -334,3 +334,27 @@ TEST_CASE("plan: the tool writes poses that make_dataset renders, and names bad 
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("plan: a ChArUco plan from a calibrated camera renders and reads back in the true one",
+          "[plan][cli]") {
+  // sim_charuco has no camera block: the plan's camera is calibrated from
+  // its 10 views, the rendering's is the true one; the planned poses sit
+  // near the image's edge, so the plan keeps kPlanInsetPx to spare (without
+  // it a pattern outline 0.1 px past the 2 px limit failed make_dataset).
+  namespace fs = std::filesystem;
+  const fs::path dir = rwhe_test::TempDir("plan_charuco");
+  const std::string poses = (dir / "poses.txt").string();
+  rwhe_test::ToolRun r = rwhe_test::RunTool(
+      RWHE_PLAN, "--dataset " + std::string(RWHE_SOURCE_DIR) +
+                     "/datasets/sim_charuco --views 8 --candidates 600 --out " + poses);
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  r = rwhe_test::RunTool(RWHE_MAKE_DATASET,
+                         "--board charuco --cols 7 --rows 5 --square 0.04 --marker 0.03 --width "
+                         "640 --height 480 --fx 560 --out " +
+                             (dir / "rendered").string() + " --robot-poses " + poses);
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("wrote 8 views"));
+  fs::remove_all(dir);
+}

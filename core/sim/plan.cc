@@ -228,12 +228,23 @@ std::vector<PlannedPose> ShortPath(std::vector<PlannedPose> poses, double length
 // width), turned by `roll` about its optical axis from the look-at frame.
 // A planned pose also keeps its optical axis within max_tilt of the board's
 // normal (the sampler bounds the viewpoint's angle, not the axis's), the
-// whole board edge_margin px inside the image, and the limits.
+// whole board edge_margin px inside the image and kPlanInsetPx more (the
+// printed pattern's outline too: the refinement drives poses to the image's
+// edge, where a camera calibrated from a few views is off by a fraction of
+// a pixel, more at the corners), and the limits.
+constexpr double kPlanInsetPx = 5;
 using Params = Eigen::Matrix<double, 6, 1>;  // tilt, azimuth, distance, aim x, aim y, roll
 
 class Reach {
  public:
-  Reach(const GeneratorOptions& scene, const PlanLimits& limits) : scene_(scene), limits_(limits) {
+  Reach(const GeneratorOptions& scene, const PlanLimits& limits)
+      : scene_(scene), limits_(limits), inset_(scene.camera) {
+    // The image kPlanInsetPx smaller on every side (the same distortion:
+    // it acts before K).
+    inset_.K(0, 2) -= kPlanInsetPx;
+    inset_.K(1, 2) -= kPlanInsetPx;
+    inset_.width -= static_cast<int>(2 * kPlanInsetPx);
+    inset_.height -= static_cast<int>(2 * kPlanInsetPx);
     const BoardSpec& b = scene.board;
     if (b.type == BoardType::kChessboard) {
       centre_ = Vec3(0.5 * (b.cols - 1) * b.square_size, 0.5 * (b.rows - 1) * b.square_size, 0);
@@ -289,7 +300,7 @@ class Reach {
   bool Keeps(const PlannedPose& p) const {
     const double axis_z = std::abs(p.cam_from_target.linear()(2, 2));
     return axis_z >= std::cos(Rad(scene_.max_tilt_deg)) - 1e-12 &&
-           BoardFullyVisible(scene_.camera, scene_.board, p.cam_from_target, scene_.edge_margin) &&
+           BoardFullyVisible(inset_, scene_.board, p.cam_from_target, scene_.edge_margin) &&
            limits_.Reaches(p.base_from_tool);
   }
 
@@ -299,6 +310,7 @@ class Reach {
  private:
   const GeneratorOptions& scene_;
   const PlanLimits& limits_;
+  Camera inset_;
   Vec3 centre_;
   double aim_half_ = 0;
 };

@@ -125,7 +125,9 @@ struct PosePlan {
 
 // N poses from the reach of `scene` (GeneratorOptions' distance, tilt and
 // roll bounds, edge_margin; the optical axis within max_tilt of the board's
-// normal; options.limits) that minimise the criterion:
+// normal; the board 5 px further inside the image than edge_margin asks,
+// its printed outline too, for a camera a little off at the image's edge;
+// options.limits) that minimise the criterion:
 //  1. candidates: options.candidates sampler draws and half as many on the
 //     reach's boundary, those in the reach;
 //  2. Fedorov exchange (each pose replaced by the candidate that lowers the
