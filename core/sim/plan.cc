@@ -500,7 +500,7 @@ Selection MultiStart(const std::vector<Parts>& parts, const PlanNoise& noise, co
 // compass search on its six parameters (a step up and down each, clamped
 // to the bounds; a move kept when the pose stays in the reach and the
 // criterion falls; the steps halved when no move helps, from Reach::Steps
-// down to 1/32 of them), `rounds` times over the poses. (h, m) hold the
+// down to 1/32 of them, at most 200 steps), `rounds` times over the poses. (h, m) hold the
 // whole set's sums (with any fixed part), shares the poses' own.
 void Refine(const Reach& reach, const PlanNoise& noise, const std::vector<Vec3>& points,
             double length, int rounds, std::vector<PlannedPose>* poses, std::vector<Share>* shares,
@@ -511,7 +511,9 @@ void Refine(const Reach& reach, const PlanNoise& noise, const std::vector<Vec3>&
     for (size_t i = 0; i < poses->size(); ++i) {
       const Mat12 h_without = *h - (*shares)[i].h, m_without = *m - (*shares)[i].m;
       Params p = reach.ParamsOf((*poses)[i].cam_from_target);
-      for (double scale = 1; scale >= 1.0 / 32;) {
+      // At most 200 steps a pose (a search sliding along a bound).
+      int tries = 0;
+      for (double scale = 1; scale >= 1.0 / 32 && tries < 200; ++tries) {
         bool improved = false;
         for (int c = 0; c < 12 && !improved; ++c) {
           Params q = p;
