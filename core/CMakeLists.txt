@@ -6,7 +6,10 @@ add_library(rwhe_core SHARED
   src/camera_file.cc
   src/problem.cc
   src/registry.cc
+  src/board.cc
+  src/board_file.cc
   src/dataset.cc
+  src/pose_format.cc
   src/yaml_keys.cc
   src/image_file.cc
   src/metrics.cc

@@ -15,7 +15,7 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
-#include "rwhe/dataset.h"
+#include "rwhe/errors.h"
 #include "yaml_keys.h"
 
 namespace rwhe {

@@ -109,12 +109,12 @@ bool OtherQuaternionOrder(PoseFormat f, PoseFormat* other) {
   return true;
 }
 
-// A pose file read again with `format`, inverted when `invert`; empty when
-// it cannot be read so.
-std::vector<Rigid> Reread(const std::string& file, PoseFormat format, const std::string& units,
-                          bool invert) {
+// A pose file's lines (`rows`, as the loader read them) read again with
+// `format`, inverted when `invert`; empty when they cannot be read so.
+std::vector<Rigid> Reread(const std::vector<PoseRow>& rows, const std::string& file,
+                          PoseFormat format, const std::string& units, bool invert) {
   try {
-    std::vector<Rigid> poses = ReadPoseFile(file, format, units);
+    std::vector<Rigid> poses = PosesFromRows(rows, format, units, file);
     if (invert) {
       for (Rigid& a : poses) a = a.inverse();
     }
@@ -124,20 +124,14 @@ std::vector<Rigid> Reread(const std::string& file, PoseFormat format, const std:
   }
 }
 
-// The numbers of each pose line of `file` as written, translations times
-// `to_metres`; empty when the file cannot be read in `format`.
-std::vector<std::vector<double>> RawRows(const std::string& file, PoseFormat format,
-                                         double to_metres) {
-  std::vector<std::vector<double>> rows;
-  try {
-    for (PoseRow& row : ReadPoseRows(file, format)) {
-      for (int k = 0; k < 3; ++k) row.numbers[k] *= to_metres;
-      rows.push_back(std::move(row.numbers));
-    }
-  } catch (const InputError&) {
-    return {};
+// The numbers of each pose line as written, translations times `to_metres`.
+std::vector<std::vector<double>> RawRows(const std::vector<PoseRow>& rows, double to_metres) {
+  std::vector<std::vector<double>> out;
+  for (const PoseRow& row : rows) {
+    out.push_back(row.numbers);
+    for (int k = 0; k < 3; ++k) out.back()[k] *= to_metres;
   }
-  return rows;
+  return out;
 }
 
 // Another reading of the robot file's angles: the fix's name and how a
@@ -257,13 +251,15 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
   PoseFormat other;
   if (OtherQuaternionOrder(dataset.robot_pose_format, &other)) {
     Hypothesis h{"robot_quaternion_order", false, false, 1.0, 1.0, {}, {}};
-    h.robot_poses = Reread(dataset.robot_pose_file, other, dataset.robot_pose_units, invert_read);
+    h.robot_poses = Reread(dataset.robot_pose_rows, dataset.robot_pose_file, other,
+                           dataset.robot_pose_units, invert_read);
     if (h.robot_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
   }
   if (pose_only && OtherQuaternionOrder(dataset.camera_pose_format, &other)) {
     Hypothesis h{"camera_quaternion_order", false, false, 1.0, 1.0, {}, {}};
-    h.camera_poses = Reread(dataset.camera_pose_file, other, dataset.camera_pose_units,
-                            dataset.camera_pose_frame == "target_from_cam");
+    h.camera_poses =
+        Reread(dataset.camera_pose_rows, dataset.camera_pose_file, other, dataset.camera_pose_units,
+               dataset.camera_pose_frame == "target_from_cam");
     if (h.camera_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
   }
   // The board's size off by a factor that is not a unit's: the camera's
@@ -284,9 +280,9 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
   // The robot file's angles read another way.
   const std::vector<AngleReading> readings = AngleReadings(dataset.robot_pose_format);
   const std::vector<std::vector<double>> rows =
-      readings.empty() ? std::vector<std::vector<double>>()
-                       : RawRows(dataset.robot_pose_file, dataset.robot_pose_format,
-                                 dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
+      readings.empty()
+          ? std::vector<std::vector<double>>()
+          : RawRows(dataset.robot_pose_rows, dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
   for (const AngleReading& reading : readings) {
     if (rows.size() != dataset.NumViews()) break;
     Hypothesis h{reading.fix, false, false, 1.0, 1.0, {}, {}};

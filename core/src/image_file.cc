@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
-#include "rwhe/dataset.h"
+#include "rwhe/errors.h"
 
 namespace fs = std::filesystem;
 
