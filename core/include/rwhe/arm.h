@@ -1,6 +1,6 @@
 // A standard Denavit-Hartenberg serial arm (forward and inverse kinematics)
 // and the study's derivation of the robot orientation noise from it
-// (../shared/reference/noise_model.md, paper section 3.3): joint noise pushed
+// (Ali et al. 2019, section 3.3): joint noise pushed
 // through the KUKA KR5's kinematics at two targets, in every configuration
 // that reaches them, keeping the samples whose TCP stays inside the measured
 // position window.

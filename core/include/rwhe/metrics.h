@@ -1,4 +1,4 @@
-// The error metrics of the study (../shared/reference/metrics.md), computed
+// The error metrics of the study (Ali et al. 2019, section 4), computed
 // once, here, for every method alike. Angles in degrees, lengths in mm,
 // reprojection in px; a metric that does not apply is NaN (null in JSON).
 #pragma once

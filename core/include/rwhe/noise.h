@@ -1,4 +1,4 @@
-// The study's noise models (../shared/reference/noise_model.md): robot pose
+// The study's noise models (Ali et al. 2019, section 3.3): robot pose
 // noise, a rigid transform N drawn per view and applied as N * base_from_tool_i,
 // and zero-mean Gaussian noise on undistorted corner pixels. Draws come from
 // NoiseRng, which is seeded by a tuple of integers (a study's seed, level and

@@ -98,10 +98,9 @@ struct MethodResult {
   // The error bars of X and Z. With held-out folds, their jackknife: it
   // sees every error that differs between views (pixels, the robot's pose,
   // the board pose), where a Jacobian sees only the residuals' spread as if
-  // independent. On kuka_1 rp1's Jacobian sigma of X's translation is
-  // 0.05-0.12 mm against a jackknife of 1.1-2.5 mm; on CS_synthetic_1 its
-  // X is 0.70 mm off, 10x its Jacobian sigma. Without folds: the method's
-  // Jacobian error bars, when it gives them. Absent without either.
+  // independent (README, "How much to trust a result", has the numbers on
+  // the study's datasets). Without folds: the method's Jacobian error bars,
+  // when it gives them. Absent without either.
   std::optional<Uncertainty> uncertainty;
   // The method's own (Jacobian) error bars, also when `uncertainty` is the
   // jackknife.
@@ -131,15 +130,8 @@ struct RunOptions {
   // The closed-form method at the root of the initialisation chain: it
   // replaces the root each iterative method names in Traits().default_init
   // (the study's opencv.li). Empty: the study's chain as is. rwhe.shah by
-  // default. Measured on kuka_1, kuka_3, CS_synthetic_1 and _3 from
-  // opencv.park, rwhe.shah, rwhe.li and rwhe.andreff: every iterative method
-  // ends at the same point from every root (X within 4e-4 mm, costs within
-  // 1e-11 relative), so the root decides only the start. rwhe.shah is the
-  // closest start to rp1's optimum on three of the four (X 1.49, 2.04, 0.42
-  // mm; rwhe.li 1.81, 2.32, 0.58; opencv.park 2.20, 3.09, 1.12; on
-  // CS_synthetic_3 li 0.13, shah 0.18, park 0.26 mm), the most accurate
-  // closed form on the real data (kuka_1 2.496 px, kuka_3 2.267 px; rwhe.li
-  // best on the synthetic ones), and has no joint-solve defect.
+  // default: the root decides only the start (README, Methods, has the
+  // measurements behind the choice).
   std::string init = "rwhe.shah";
   // Held-out folds (rwhe/holdout.h): held-out errors and the jackknife
   // error bars, at one solve per fold and method. kUncertainty

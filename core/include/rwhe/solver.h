@@ -35,8 +35,8 @@ struct SolverTraits {
 
 struct SolverOptions {
   std::optional<Estimate> initial;  // for iterative methods
-  // The study's n(E) costs crawl (up to ~900 iterations seen on kuka_1 and
-  // CS_synthetic_1); a smooth cost converges in a few.
+  // The study's n(E) costs crawl (hundreds of iterations); a smooth cost
+  // converges in a few.
   int max_iterations = 1000;
   // Iterative methods that honour it (ceres.*): reaching max_iterations
   // ends the solve as a usable one at the point it reached (summary

@@ -1,5 +1,5 @@
 // Monte-Carlo studies under noise, the study's protocol
-// (../shared/reference/noise_model.md): from one prepared problem (boards
+// (Ali et al. 2019, section 3.3): from one prepared problem (boards
 // detected and the camera calibrated once, on the clean images), each trial
 // adds Gaussian noise to the undistorted corner pixels, re-estimates every
 // view's camera pose by PnP with the fixed camera, perturbs every robot pose
