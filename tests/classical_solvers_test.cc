@@ -31,9 +31,9 @@ namespace {
 
 using rwhe_test::DirectHandEye;
 using rwhe_test::ProblemFromCameraPoses;
+using rwhe_test::RigidNear;
 using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
-using rwhe_test::TranslationError;
 using rwhe_test::WithPoseNoise;
 
 const std::vector<std::string> kHandEyeSolvers = {"opencv.tsai",       "opencv.park",
@@ -110,16 +110,14 @@ TEST_CASE("classical solvers recover the truth on noise-free data", "[solver]") 
     const SolverSummary summary = RunSolver(name, problem, &estimate);
     INFO(name << ": " << summary.message);
     REQUIRE(summary.success);
-    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    CHECK_THAT(estimate.tool_from_cam, RigidNear(spec.tool_from_cam, 1e-9, 1e-9));
     const bool estimates_z = SolverRegistry().Create(name)->Traits().estimates_base_from_target;
     CHECK(estimate.base_from_target.has_value() == estimates_z);
     if (estimates_z) {
       // Li solves a linear system and orthonormalises afterwards; on exact
       // data the linear solution is already exact, so 1e-9 holds for it too
       // (measured for X and Z: ~5e-16 rad, ~4e-15 m; Shah ~3e-15 rad and m).
-      CHECK(RotationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
-      CHECK(TranslationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
+      CHECK_THAT(*estimate.base_from_target, RigidNear(spec.base_from_target, 1e-9, 1e-9));
     }
   }
 }
@@ -191,8 +189,7 @@ TEST_CASE("a 180-degree hand-eye rotation: opencv.tsai notes OpenCV 4.6 defect 1
   const SolverSummary summary = RunSolver("opencv.tsai", problem, &estimate);
   INFO(summary.message);
   REQUIRE(summary.success);
-  CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-9);
-  CHECK(TranslationError(estimate.tool_from_cam, raw) < 1e-9);
+  CHECK_THAT(estimate.tool_from_cam, RigidNear(raw, 1e-9, 1e-9));
   CHECK_THAT(summary.message, Catch::Contains("OpenCV 4.6 defect: X turns 180.0 deg"));
 
   // Measured: rwhe.tsai ~1e-16 rad and m; every other solver ~1e-15.
@@ -203,8 +200,7 @@ TEST_CASE("a 180-degree hand-eye rotation: opencv.tsai notes OpenCV 4.6 defect 1
   for (const std::string& name : exact) {
     INFO(name);
     const Rigid x = SolveToolFromCam(name, problem);
-    CHECK(RotationError(x, spec.tool_from_cam) < 1e-9);
-    CHECK(TranslationError(x, spec.tool_from_cam) < 1e-9);
+    CHECK_THAT(x, RigidNear(spec.tool_from_cam, 1e-9, 1e-9));
   }
 
   // Pose noise (0.05 deg, 0.1 mm) moves the data off the exact singularity,
@@ -257,15 +253,13 @@ TEST_CASE("motions over 120 degrees: opencv.* note OpenCV 4.6 defect 2, rwhe.* e
     const SolverSummary summary = RunSolver("opencv." + c.name, problem, &estimate);
     INFO(summary.message);
     REQUIRE(summary.success);
-    CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-9);
-    CHECK(TranslationError(estimate.tool_from_cam, raw) < 1e-9);
+    CHECK_THAT(estimate.tool_from_cam, RigidNear(raw, 1e-9, 1e-9));
     CHECK_THAT(summary.message,
                Catch::Contains("OpenCV 4.6 defect: 22 of 66 motion pairs with opposite "
                                "quaternion signs") &&
                    Catch::Contains("rwhe." + c.name));
     const Rigid ours = SolveToolFromCam("rwhe." + c.name, problem);
-    CHECK(RotationError(ours, spec.tool_from_cam) < 1e-9);
-    CHECK(TranslationError(ours, spec.tool_from_cam) < 1e-9);
+    CHECK_THAT(ours, RigidNear(spec.tool_from_cam, 1e-9, 1e-9));
   }
   for (const std::string name : {"opencv.park", "opencv.andreff", "rwhe.park"}) {
     INFO(name);
@@ -372,8 +366,7 @@ TEST_CASE("opencv.* hand-eye methods are OpenCV's own results", "[solver]") {
       INFO(c.name << " seed " << seed << ": " << summary.message);
       REQUIRE(summary.success);
       const Rigid raw = DirectHandEye(noisy, c.method);
-      CHECK(RotationError(estimate.tool_from_cam, raw) < 1e-12);
-      CHECK(TranslationError(estimate.tool_from_cam, raw) < 1e-12);
+      CHECK_THAT(estimate.tool_from_cam, RigidNear(raw, 1e-12, 1e-12));
       CHECK(summary.message.find("defect") == std::string::npos);
     }
   }

@@ -20,6 +20,7 @@ using namespace rwhe;
 
 namespace {
 
+using rwhe_test::RigidNear;
 using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
 using rwhe_test::TranslationError;
@@ -104,14 +105,12 @@ TEST_CASE("rwhe closed forms recover the truth on noise-free data", "[classical]
     const SolverSummary summary = RunSolver(name, problem, &estimate);
     INFO(name << ": " << summary.message);
     REQUIRE(summary.success);
-    CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
-    CHECK(TranslationError(estimate.tool_from_cam, spec.tool_from_cam) < 1e-9);
+    CHECK_THAT(estimate.tool_from_cam, RigidNear(spec.tool_from_cam, 1e-9, 1e-9));
     if (!IsAxzb(name)) {
       CHECK_FALSE(estimate.base_from_target.has_value());
     } else {
       REQUIRE(estimate.base_from_target.has_value());
-      CHECK(RotationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
-      CHECK(TranslationError(*estimate.base_from_target, spec.base_from_target) < 1e-9);
+      CHECK_THAT(*estimate.base_from_target, RigidNear(spec.base_from_target, 1e-9, 1e-9));
     }
   }
 }

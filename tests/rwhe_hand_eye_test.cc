@@ -29,6 +29,7 @@ using rwhe_test::CvTranslation;
 using rwhe_test::DirectHandEye;
 using rwhe_test::ProblemFromCameraPoses;
 using rwhe_test::RigidFromCv;
+using rwhe_test::RigidNear;
 using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
 using rwhe_test::TranslationError;
@@ -79,8 +80,7 @@ void CheckOpenCvIsOpenCv(const Problem& problem, double tol) {
     const Estimate e = Solve(m.name, problem, &summary);
     const Rigid direct = DirectHandEye(problem, m.method);
     INFO(m.name << ": " << summary.message);
-    CHECK(RotationError(e.tool_from_cam, direct) < tol);
-    CHECK(TranslationError(e.tool_from_cam, direct) < tol);
+    CHECK_THAT(e.tool_from_cam, RigidNear(direct, tol, tol));
     CHECK(summary.message.find("defect") == std::string::npos);
   }
   for (const bool shah : {true, false}) {
@@ -93,10 +93,8 @@ void CheckOpenCvIsOpenCv(const Problem& problem, double tol) {
                      &x, &z);
     INFO(name << ": " << summary.message);
     REQUIRE(e.base_from_target.has_value());
-    CHECK(RotationError(e.tool_from_cam, x) < tol);
-    CHECK(TranslationError(e.tool_from_cam, x) < tol);
-    CHECK(RotationError(*e.base_from_target, z) < tol);
-    CHECK(TranslationError(*e.base_from_target, z) < tol);
+    CHECK_THAT(e.tool_from_cam, RigidNear(x, tol, tol));
+    CHECK_THAT(*e.base_from_target, RigidNear(z, tol, tol));
   }
 }
 
@@ -113,8 +111,7 @@ Rigid CheckRwheIsOpenCv(const Problem& problem, double tol) {
     const Rigid direct = DirectHandEye(problem, method);
     INFO(name << ": " << summary.message << "; " << RotationError(e.tool_from_cam, direct)
               << " rad, " << TranslationError(e.tool_from_cam, direct) << " m");
-    CHECK(RotationError(e.tool_from_cam, direct) < tol);
-    CHECK(TranslationError(e.tool_from_cam, direct) < tol);
+    CHECK_THAT(e.tool_from_cam, RigidNear(direct, tol, tol));
   }
   hand_eye::TsaiOptions raw;
   raw.filter_pairs = false;
@@ -125,8 +122,7 @@ Rigid CheckRwheIsOpenCv(const Problem& problem, double tol) {
   const Rigid direct = DirectHandEye(problem, cv::CALIB_HAND_EYE_TSAI);
   INFO("Tsai core: " << RotationError(core.tool_from_cam, direct) << " rad, "
                      << TranslationError(core.tool_from_cam, direct) << " m");
-  CHECK(RotationError(core.tool_from_cam, direct) < tol);
-  CHECK(TranslationError(core.tool_from_cam, direct) < tol);
+  CHECK_THAT(core.tool_from_cam, RigidNear(direct, tol, tol));
   SolverSummary summary;
   return Solve("rwhe.tsai", problem, &summary).tool_from_cam;
 }
@@ -174,8 +170,7 @@ TEST_CASE("rwhe's AX=XB closed forms give OpenCV 4.6's result on sound data",
     INFO(summary.message);
     CHECK_THAT(summary.message, Catch::Contains("21 of 21 motion pairs"));
     const Rigid direct = DirectHandEye(wide, cv::CALIB_HAND_EYE_TSAI);
-    CHECK(RotationError(tsai, direct) < 1e-9);
-    CHECK(TranslationError(tsai, direct) < 1e-9);
+    CHECK_THAT(tsai, RigidNear(direct, 1e-9, 1e-9));
   }
 }
 
@@ -193,8 +188,7 @@ TEST_CASE("kuka_1: every opencv.* method is OpenCV's own result, rwhe's forms ma
   const Rigid direct = DirectHandEye(data.problem, cv::CALIB_HAND_EYE_TSAI);
   INFO("rwhe.tsai - OpenCV Tsai: " << Deg(RotationError(tsai, direct)) << " deg, "
                                    << 1e3 * TranslationError(tsai, direct) << " mm");
-  CHECK(RotationError(tsai, direct) < Rad(0.05));
-  CHECK(TranslationError(tsai, direct) < 2e-3);
+  CHECK_THAT(tsai, RigidNear(direct, Rad(0.05), 2e-3));
   const MethodResult r = RunMethod("rwhe.tsai", data.problem, dataset.ground_truth);
   const MethodResult cv_tsai = RunMethod("opencv.tsai", data.problem, dataset.ground_truth);
   INFO(r.message << "; rrmse " << r.OwnMetrics().rrmse_px << " px, opencv.tsai "

@@ -50,12 +50,37 @@ bool RequireShared(const std::string& name) {
   return false;
 }
 
+namespace {
+
+// The folders TempDir made, removed at exit.
+class TempDirs {
+ public:
+  ~TempDirs() {
+    const char* keep = std::getenv("RWHE_KEEP_TEST_DIRS");
+    if (keep && std::string(keep) == "1") return;
+    std::error_code ec;
+    for (const fs::path& dir : dirs_) fs::remove_all(dir, ec);
+  }
+  void Add(const fs::path& dir) { dirs_.push_back(dir); }
+
+ private:
+  std::vector<fs::path> dirs_;
+};
+
+TempDirs& MadeDirs() {
+  static TempDirs dirs;
+  return dirs;
+}
+
+}  // namespace
+
 std::string TempDir(const std::string& tag) {
   std::random_device rd;
   const fs::path dir =
       fs::temp_directory_path() / ("rwhe_test_" + tag + "_" + std::to_string(rd()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  MadeDirs().Add(dir);
   return dir.string();
 }
 
@@ -105,6 +130,19 @@ double RotationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth) {
 
 double TranslationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth) {
   return (estimate.translation() - truth.translation()).norm();
+}
+
+bool RigidNearMatcher::match(const rwhe::Rigid& estimate) const {
+  rot_ = RotationError(estimate, truth_);
+  trans_ = TranslationError(estimate, truth_);
+  return rot_ < rot_rad_ && trans_ < trans_m_;
+}
+
+std::string RigidNearMatcher::describe() const {
+  std::ostringstream s;
+  s << std::setprecision(3) << "is within " << rot_rad_ << " rad and " << trans_m_
+    << " m of the truth (off by " << rot_ << " rad and " << trans_ << " m)";
+  return s.str();
 }
 
 rwhe::SolverSummary RunSolver(const std::string& name, const rwhe::Problem& problem,

@@ -2,6 +2,7 @@
 // absent (a user's clone) unless RWHE_REQUIRE_SHARED=1 (CI) makes it an error.
 #pragma once
 
+#include <catch2/catch.hpp>
 #include <string>
 #include <vector>
 
@@ -16,12 +17,32 @@ std::string SharedDataset(const std::string& name);
 // Returns true when the shared datasets are present. When absent: prints a
 // skip message and returns false, or fails the test under RWHE_REQUIRE_SHARED=1.
 bool RequireShared(const std::string& name);
-// A fresh, empty temporary directory for one test.
+// A fresh, empty temporary directory for one test. Every one the process
+// made is removed when it exits (RWHE_KEEP_TEST_DIRS=1 keeps them, to look
+// at what a failing test wrote).
 std::string TempDir(const std::string& tag);
 
 // Rotation (rad) and translation (m) error of an estimate against the truth.
 double RotationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth);
 double TranslationError(const rwhe::Rigid& estimate, const rwhe::Rigid& truth);
+// CHECK_THAT(estimate, RigidNear(truth, 1e-9, 1e-9)): the rotation within
+// rot_rad of the truth's (geodesic angle) and the translation within
+// trans_m; a failure prints both errors.
+class RigidNearMatcher : public Catch::MatcherBase<rwhe::Rigid> {
+ public:
+  RigidNearMatcher(const rwhe::Rigid& truth, double rot_rad, double trans_m)
+      : truth_(truth), rot_rad_(rot_rad), trans_m_(trans_m) {}
+  bool match(const rwhe::Rigid& estimate) const override;
+  std::string describe() const override;
+
+ private:
+  rwhe::Rigid truth_;
+  double rot_rad_, trans_m_;
+  mutable double rot_ = 0.0, trans_ = 0.0;  // of the last match, for describe()
+};
+inline RigidNearMatcher RigidNear(const rwhe::Rigid& truth, double rot_rad, double trans_m) {
+  return RigidNearMatcher(truth, rot_rad, trans_m);
+}
 // Runs a registered solver once.
 rwhe::SolverSummary RunSolver(const std::string& name, const rwhe::Problem& problem,
                               rwhe::Estimate* estimate,
