@@ -3,26 +3,22 @@
 // warped and box-filtered), the AprilTag corner order, partial and empty
 // views, kuka_3 end to end, the manifest's board fields, detector selection
 // and the detect tool.
-#include <catch2/catch.hpp>
-
 #include <apriltag/apriltag.h>
 #include <apriltag/common/image_u8.h>
-#include <apriltag/tag16h5.h>
-#include <apriltag/tag25h9.h>
-#include <apriltag/tag36h11.h>
-#include <apriltag/tagStandard41h12.h>
-#include <nlohmann/json.hpp>
-#include <opencv2/aruco/charuco.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
+#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
 
+#include "rwhe/apriltag_family.h"
 #include "rwhe/dataset.h"
 #include "rwhe/detector.h"
 #include "rwhe/pipeline.h"
@@ -105,22 +101,10 @@ cv::Mat RenderView(const FlatBoard& flat, const cv::Matx33d& image_from_target,
 // ---------------------------------------------------------------------------
 // AprilTag boards from the library's own tag images.
 
-struct Family {
-  std::string name;
-  apriltag_family_t* (*create)();
-  void (*destroy)(apriltag_family_t*);
-};
-const std::vector<Family>& Families() {
-  static const std::vector<Family> f{
-      {"tag36h11", tag36h11_create, tag36h11_destroy},
-      {"tag25h9", tag25h9_create, tag25h9_destroy},
-      {"tag16h5", tag16h5_create, tag16h5_destroy},
-      {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy}};
-  return f;
-}
+using Family = rwhe::AprilTagFamilyEntry;
+const std::vector<Family>& Families() { return rwhe::AprilTagLibraryFamilies(); }
 const Family& FamilyNamed(const std::string& name) {
-  for (const Family& f : Families())
-    if (f.name == name) return f;
+  if (const Family* f = rwhe::FindAprilTagFamily(name)) return *f;
   throw std::logic_error("no family " + name);
 }
 
@@ -381,10 +365,9 @@ TEST_CASE("AprilTag: partial views, foreign tags, blank and tiny images", "[dete
   CHECK_THAT(foreign.reason, Catch::Contains("first_id"));
   CHECK_THAT(foreign.reason, Catch::Contains("100..111"));
 
-  for (const cv::Mat& img : {cv::Mat(), cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)),
-                             cv::Mat(5, 300, CV_8UC1, cv::Scalar(0)),
-                             cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)),
-                             cv::Mat(480, 640, CV_8UC1, cv::Scalar(255))}) {
+  for (const cv::Mat& img :
+       {cv::Mat(), cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)), cv::Mat(5, 300, CV_8UC1, cv::Scalar(0)),
+        cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), cv::Mat(480, 640, CV_8UC1, cv::Scalar(255))}) {
     const Detection d = Run("apriltag", img, b);
     CHECK_FALSE(d.found);
     CHECK_FALSE(d.reason.empty());
@@ -483,8 +466,8 @@ TEST_CASE("ChArUco: every corner found at its known projection", "[detector][cha
     const CornerErrors e = Errors(d, scene.H);
     // OpenCV alone, for comparison: markers, then interpolateCornersCharuco.
     const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_5X5_100);
-    const auto board = cv::aruco::CharucoBoard::create(b.cols, b.rows, b.square_size,
-                                                       b.marker_size, dict);
+    const auto board =
+        cv::aruco::CharucoBoard::create(b.cols, b.rows, b.square_size, b.marker_size, dict);
     std::vector<std::vector<cv::Point2f>> markers;
     std::vector<int> marker_ids, ids;
     std::vector<cv::Point2f> corners;
@@ -530,9 +513,11 @@ TEST_CASE("ChArUco: partial views, too few corners, blank and tiny images", "[de
   cv::Mat corner = whole.clone();
   const Vec2 near = Apply(scene.H, Vec3(2.2 * b.square_size, 1.5 * b.square_size, 0));
   corner(cv::Rect(static_cast<int>(near.x()), 0, corner.cols - static_cast<int>(near.x()),
-                  corner.rows)).setTo(110);
+                  corner.rows))
+      .setTo(110);
   corner(cv::Rect(0, static_cast<int>(near.y()), corner.cols,
-                  corner.rows - static_cast<int>(near.y()))).setTo(110);
+                  corner.rows - static_cast<int>(near.y())))
+      .setTo(110);
   const Detection few = Run("charuco", corner, b);
   CHECK_FALSE(few.found);
   INFO(few.reason);
@@ -540,9 +525,9 @@ TEST_CASE("ChArUco: partial views, too few corners, blank and tiny images", "[de
          few.reason.find("no ChArUco corner") != std::string::npos));
   CHECK(few.ids.size() < 4u);
 
-  for (const cv::Mat& img : {cv::Mat(), cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)),
-                             cv::Mat(3, 500, CV_8UC1, cv::Scalar(0)),
-                             cv::Mat(480, 640, CV_8UC1, cv::Scalar(128))}) {
+  for (const cv::Mat& img :
+       {cv::Mat(), cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)), cv::Mat(3, 500, CV_8UC1, cv::Scalar(0)),
+        cv::Mat(480, 640, CV_8UC1, cv::Scalar(128))}) {
     const Detection e = Run("charuco", img, b);
     CHECK_FALSE(e.found);
     CHECK_FALSE(e.reason.empty());
@@ -568,8 +553,8 @@ TEST_CASE("kuka_3: ChArUco corners in every image, intrinsics below 0.3 px",
   // Measured: all 88 corners in each of the 29 images.
   for (const std::string& file : d.image_files) {
     INFO(file);
-    const Detection det = detector->Detect(cv::imread(file, cv::IMREAD_GRAYSCALE), *d.board,
-                                           DetectorOptions());
+    const Detection det =
+        detector->Detect(cv::imread(file, cv::IMREAD_GRAYSCALE), *d.board, DetectorOptions());
     INFO(det.reason);
     CHECK(det.found);
     CHECK(det.ids.size() >= 80u);
@@ -601,7 +586,8 @@ std::string WriteOneImageDataset(const fs::path& dir, const std::string& board) 
   WriteText(dir / "poses.txt", rwhe_test::PoseLine(Rigid::Identity()));
   WriteText(dir / "dataset.yaml",
             "images: [a.png]\nimage_size: [80, 60]\n"
-            "robot_poses: {file: poses.txt, frame: base_from_tool, units: m}\n" + board);
+            "robot_poses: {file: poses.txt, frame: base_from_tool, units: m}\n" +
+                board);
   return (dir / "dataset.yaml").string();
 }
 
@@ -614,8 +600,9 @@ TEST_CASE("ChArUco and AprilTag board fields load and bad ones name the field",
     return LoadDataset(WriteOneImageDataset(dir, board));
   };
 
-  const Dataset c = load("board: {type: charuco, squares: [12, 9], square_size: 0.06, "
-                         "marker_size: 0.045, dictionary: DICT_5X5_100}\n");
+  const Dataset c = load(
+      "board: {type: charuco, squares: [12, 9], square_size: 0.06, "
+      "marker_size: 0.045, dictionary: DICT_5X5_100}\n");
   REQUIRE(c.board);
   CHECK(c.board->cols == 12);
   CHECK(c.board->rows == 9);
@@ -624,8 +611,9 @@ TEST_CASE("ChArUco and AprilTag board fields load and bad ones name the field",
   CHECK((c.board->CornerPoint(12) - Vec3(0.12, 0.12, 0)).norm() < 1e-12);  // second row, col 1
   CHECK(c.board->Describe() == "ChArUco 12 x 9 squares of 60 mm, 45 mm DICT_5X5_100 markers");
 
-  const Dataset a = load("board: {type: apriltag, tags: [6, 4], tag_size: 0.08, "
-                         "tag_spacing: 0.02, first_id: 5}\n");
+  const Dataset a = load(
+      "board: {type: apriltag, tags: [6, 4], tag_size: 0.08, "
+      "tag_spacing: 0.02, first_id: 5}\n");
   REQUIRE(a.board);
   CHECK(a.board->family == "tag36h11");  // the default
   CHECK(a.board->NumCorners() == 96);
@@ -637,8 +625,9 @@ TEST_CASE("ChArUco and AprilTag board fields load and bad ones name the field",
       load("board: {type: apriltag, family: tag16h5, tags: [1, 1], tag_size: 0.1}\n");
   CHECK(one.board->NumCorners() == 4);
 
-  const std::string charuco_ok = "type: charuco, squares: [12, 9], square_size: 0.06, "
-                                 "marker_size: 0.045";
+  const std::string charuco_ok =
+      "type: charuco, squares: [12, 9], square_size: 0.06, "
+      "marker_size: 0.045";
   CHECK_INPUT_ERROR(load("board: {" + charuco_ok + ", dictionary: DICT_9X9_1}\n"), "dataset.yaml",
                     "field 'board.dictionary'", "unknown ArUco dictionary 'DICT_9X9_1'",
                     "(known: DICT_4X4_50, DICT_4X4_100");
@@ -672,7 +661,7 @@ TEST_CASE("ChArUco and AprilTag board fields load and bad ones name the field",
                     "board.tag_spacing", "missing");
   CHECK_INPUT_ERROR(
       load("board: {type: apriltag, tags: [3, 2], tag_size: 0.1, tag_spacing: -0.01}\n"),
-                    "board.tag_spacing", "metres");
+      "board.tag_spacing", "metres");
   CHECK_INPUT_ERROR(load("board: {type: apriltag, tags: [1, 1]}\n"), "board.tag_size", "missing");
   CHECK_INPUT_ERROR(load("board: {type: apriltag, tags: [0, 1], tag_size: 0.1}\n"),
                     "board.tags[0]");
@@ -692,16 +681,18 @@ TEST_CASE("ChArUco and AprilTag board fields load and bad ones name the field",
 TEST_CASE("board files for the detect tool, and WriteDataset round trips every type",
           "[detector][dataset]") {
   const fs::path dir = rwhe_test::TempDir("boardfile");
-  WriteText(dir / "board.yaml", "board:\n  type: apriltag\n  family: tagStandard41h12\n"
-                                "  tags: [2, 3]\n  tag_size: 0.05\n  tag_spacing: 0.01\n");
+  WriteText(dir / "board.yaml",
+            "board:\n  type: apriltag\n  family: tagStandard41h12\n"
+            "  tags: [2, 3]\n  tag_size: 0.05\n  tag_spacing: 0.01\n");
   const BoardSpec b = LoadBoardFile((dir / "board.yaml").string());
   CHECK(b.family == "tagStandard41h12");
   CHECK(b.NumCorners() == 24);
   CHECK_INPUT_ERROR(LoadBoardFile((dir / "none.yaml").string()), "none.yaml", "no such file");
   WriteText(dir / "bad.yaml", "name: x\n");
   CHECK_INPUT_ERROR(LoadBoardFile((dir / "bad.yaml").string()), "bad.yaml", "'board'", "missing");
-  WriteText(dir / "bad.yaml", "board: {type: charuco, squares: [5, 5], square_size: 0.04, "
-                              "marker_size: 0.03, dictionary: nope}\n");
+  WriteText(dir / "bad.yaml",
+            "board: {type: charuco, squares: [5, 5], square_size: 0.04, "
+            "marker_size: 0.03, dictionary: nope}\n");
   CHECK_INPUT_ERROR(LoadBoardFile((dir / "bad.yaml").string()), "bad.yaml", "board.dictionary");
 
   for (const BoardSpec& spec : {CharucoSpec(), TagBoard("tag25h9", 3, 2, 4)}) {
@@ -767,8 +758,9 @@ rwhe_test::ToolRun RunDetect(const std::string& args) {
 
 TEST_CASE("detect: bad invocations exit 2 with one line naming the problem", "[detector][cli]") {
   const fs::path dir = rwhe_test::TempDir("detect_bad");
-  WriteText(dir / "board.yaml", "board: {type: charuco, squares: [7, 5], square_size: 0.04, "
-                                "marker_size: 0.03, dictionary: DICT_5X5_100}\n");
+  WriteText(dir / "board.yaml",
+            "board: {type: charuco, squares: [7, 5], square_size: 0.04, "
+            "marker_size: 0.03, dictionary: DICT_5X5_100}\n");
   const std::string board = (dir / "board.yaml").string();
   cv::imwrite((dir / "a.png").string(), cv::Mat(60, 80, CV_8UC1, cv::Scalar(128)));
   const std::string image = (dir / "a.png").string();
@@ -820,19 +812,19 @@ TEST_CASE("detect: bad invocations exit 2 with one line naming the problem", "[d
 TEST_CASE("detect: JSON per image and overlays", "[detector][cli]") {
   const fs::path dir = rwhe_test::TempDir("detect_json");
   const BoardSpec b = TagBoard("tag36h11", 2, 2);
-  WriteText(dir / "board.yaml", "board:\n  type: apriltag\n  tags: [2, 2]\n  tag_size: " +
-                                    std::to_string(b.tag_size) + "\n  tag_spacing: " +
-                                    std::to_string(b.tag_spacing) + "\n");
+  WriteText(dir / "board.yaml",
+            "board:\n  type: apriltag\n  tags: [2, 2]\n  tag_size: " + std::to_string(b.tag_size) +
+                "\n  tag_spacing: " + std::to_string(b.tag_spacing) + "\n");
   const Vec3 centre(0.5 * (b.tag_size + b.tag_spacing + b.tag_size),
                     0.5 * (b.tag_size + b.tag_spacing + b.tag_size), 0);
   const Scene scene = ViewOf(centre, 0.5, 20);
   cv::imwrite((dir / "tags.png").string(), RenderView(AprilTagFlat(b, 40), scene.H, RenderSpec()));
   cv::imwrite((dir / "blank.png").string(), cv::Mat(120, 160, CV_8UC1, cv::Scalar(200)));
 
-  const rwhe_test::ToolRun r = RunDetect("--board " + (dir / "board.yaml").string() + " --json " +
-                                 (dir / "out.json").string() + " --overlay " +
-                                 (dir / "ov").string() + " " + (dir / "tags.png").string() + " " +
-                                 (dir / "blank.png").string());
+  const rwhe_test::ToolRun r =
+      RunDetect("--board " + (dir / "board.yaml").string() + " --json " +
+                (dir / "out.json").string() + " --overlay " + (dir / "ov").string() + " " +
+                (dir / "tags.png").string() + " " + (dir / "blank.png").string());
   INFO(r.err);
   REQUIRE(r.code == 0);
   CHECK(r.err.empty());
@@ -872,8 +864,8 @@ TEST_CASE("detect: JSON per image and overlays", "[detector][cli]") {
 TEST_CASE("detect: a dataset's own images", "[detector][cli][shared][kuka_3]") {
   if (!rwhe_test::RequireShared("kuka_3")) return;
   const fs::path dir = rwhe_test::TempDir("detect_kuka3");
-  const rwhe_test::ToolRun r = RunDetect("--dataset " + rwhe_test::SharedDataset("kuka_3") + " --json " +
-                                 (dir / "k.json").string());
+  const rwhe_test::ToolRun r = RunDetect("--dataset " + rwhe_test::SharedDataset("kuka_3") +
+                                         " --json " + (dir / "k.json").string());
   REQUIRE(r.code == 0);
   const nlohmann::json j = nlohmann::json::parse(rwhe_test::ReadFile((dir / "k.json").string()));
   CHECK(j["detector"] == "charuco");

@@ -2,10 +2,6 @@
 
 #include <apriltag/apriltag.h>
 #include <apriltag/common/image_u8.h>
-#include <apriltag/tag16h5.h>
-#include <apriltag/tag25h9.h>
-#include <apriltag/tag36h11.h>
-#include <apriltag/tagStandard41h12.h>
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +12,8 @@
 #include <random>
 #include <stdexcept>
 #include <vector>
+
+#include "rwhe/apriltag_family.h"
 
 namespace rwhe {
 
@@ -55,39 +53,6 @@ namespace {
 struct Rect {
   double x0, y0, x1, y1;  // pattern units, [x0, x1) x [y0, y1)
   double grey;
-};
-
-struct TagFamily {
-  const char* name;
-  apriltag_family_t* (*create)();
-  void (*destroy)(apriltag_family_t*);
-};
-// The families of rwhe::AprilTagFamilies().
-const TagFamily kTagFamilies[] = {
-    {"tag36h11", tag36h11_create, tag36h11_destroy},
-    {"tag25h9", tag25h9_create, tag25h9_destroy},
-    {"tag16h5", tag16h5_create, tag16h5_destroy},
-    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
-};
-
-// Owns one family of the library for a scope.
-class FamilyHandle {
- public:
-  explicit FamilyHandle(const std::string& name) {
-    for (const TagFamily& f : kTagFamilies) {
-      if (name == f.name) entry_ = &f;
-    }
-    if (!entry_) throw std::invalid_argument("unsupported AprilTag family '" + name + "'");
-    family_ = entry_->create();
-  }
-  ~FamilyHandle() { entry_->destroy(family_); }
-  FamilyHandle(const FamilyHandle&) = delete;
-  FamilyHandle& operator=(const FamilyHandle&) = delete;
-  apriltag_family_t* get() const { return family_; }
-
- private:
-  const TagFamily* entry_ = nullptr;
-  apriltag_family_t* family_ = nullptr;
 };
 
 int DictionaryIndex(const std::string& name) {
@@ -221,7 +186,7 @@ BoardPattern CharucoPattern(const BoardSpec& b, const RenderOptions& o) {
 
 // Bit units; the tag images of apriltag_to_image.
 BoardPattern AprilTagPattern(const BoardSpec& b, const RenderOptions& o) {
-  FamilyHandle family(b.family);
+  AprilTagFamilyHandle family(b.family);
   apriltag_family_t* tf = family.get();
   if (b.cols < 1 || b.rows < 1 || !(b.tag_size > 0) || b.tag_spacing < 0 || b.first_id < 0) {
     throw std::invalid_argument(
@@ -296,7 +261,7 @@ std::array<double, 4> PatternExtent(const BoardSpec& b) {
       if (b.cols < 1 || b.rows < 1) {
         throw std::invalid_argument("PatternExtent: an AprilTag board needs tags >= 1 x 1");
       }
-      FamilyHandle family(b.family);
+      AprilTagFamilyHandle family(b.family);
       const double bit = b.tag_size / family.get()->width_at_border;
       const double outer = 0.5 * (family.get()->total_width - family.get()->width_at_border) * bit;
       // The first tag's detected square to the last one's, and the images' outer bits.
@@ -311,7 +276,7 @@ std::array<double, 4> PatternExtent(const BoardSpec& b) {
 }
 
 double MinTagSpacing(const std::string& family, double tag_size) {
-  FamilyHandle f(family);
+  AprilTagFamilyHandle f(family);
   return (f.get()->total_width - f.get()->width_at_border) * tag_size / f.get()->width_at_border;
 }
 

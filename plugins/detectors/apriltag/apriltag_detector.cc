@@ -17,50 +17,26 @@
 //                                  blur pulls it inwards; not used by default
 //   + edge lines (default)         0.02-0.12 px mean, max below 0.3 px
 #include <apriltag/apriltag.h>
-#include <apriltag/tag16h5.h>
-#include <apriltag/tag25h9.h>
-#include <apriltag/tag36h11.h>
-#include <apriltag/tagStandard41h12.h>
-
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "rwhe/apriltag_family.h"
 #include "rwhe/detector.h"
 
 namespace rwhe {
 namespace {
 
-struct FamilyEntry {
-  const char* name;
-  apriltag_family_t* (*create)();
-  void (*destroy)(apriltag_family_t*);
-  int bits_corrected;  // below half the family's minimum Hamming distance
-};
-
-// The families of AprilTagFamilies() (a test checks that both lists agree).
-const FamilyEntry kFamilies[] = {
-    {"tag36h11", tag36h11_create, tag36h11_destroy, 2},
-    {"tag25h9", tag25h9_create, tag25h9_destroy, 2},
-    {"tag16h5", tag16h5_create, tag16h5_destroy, 1},
-    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy, 2},
-};
-
-const FamilyEntry* FindFamily(const std::string& name) {
-  for (const FamilyEntry& f : kFamilies)
-    if (name == f.name) return &f;
-  return nullptr;
-}
-
 // Owns the library's objects for one Detect call (the detector keeps no state).
 class TagDetector {
  public:
   // `decimate` > 1 and fewer `bits_corrected` for a quick look (ExplainMiss).
-  explicit TagDetector(const FamilyEntry& entry, float decimate = 1.0f, int bits_corrected = -1)
+  explicit TagDetector(const AprilTagFamilyEntry& entry, float decimate = 1.0f,
+                       int bits_corrected = -1)
       : entry_(entry) {
     family_ = entry.create();
     detector_ = apriltag_detector_create();
@@ -96,7 +72,7 @@ class TagDetector {
   }
 
  private:
-  const FamilyEntry& entry_;
+  const AprilTagFamilyEntry& entry_;
   apriltag_family_t* family_ = nullptr;
   apriltag_detector_t* detector_ = nullptr;
   zarray_t* detections_ = nullptr;
@@ -179,7 +155,7 @@ class AprilTagDetector : public Detector {
           std::string("board type '") + BoardTypeName(board.type) + "' is not an AprilTag board";
       return det;
     }
-    const FamilyEntry* entry = FindFamily(board.family);
+    const AprilTagFamilyEntry* entry = FindAprilTagFamily(board.family);
     if (!entry) {
       det.reason = "unsupported AprilTag family '" + board.family + "'";
       return det;
@@ -262,8 +238,8 @@ class AprilTagDetector : public Detector {
       }
     }
 
-    const std::string range = std::to_string(board.first_id) + ".." +
-                              std::to_string(board.first_id + n_tags - 1);
+    const std::string range =
+        std::to_string(board.first_id) + ".." + std::to_string(board.first_id + n_tags - 1);
     if (det.ids.empty()) {
       if (!duplicates.empty()) {
         det.reason = "every tag of the board was seen more than once (two boards in view?)";
@@ -282,7 +258,7 @@ class AprilTagDetector : public Detector {
   // Tags of another family, when the image shows none of the board's: each
   // other family at half resolution, exact codes only (no bit corrected).
   std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
-    const FamilyEntry* own = FindFamily(board.family);
+    const AprilTagFamilyEntry* own = FindAprilTagFamily(board.family);
     if (board.type != BoardType::kAprilTag || !own || image.empty() || image.depth() != CV_8U ||
         image.cols < 8 || image.rows < 8) {
       return "";
@@ -297,7 +273,7 @@ class AprilTagDetector : public Detector {
     }
     std::string best;
     size_t best_count = 1;  // two tags or more
-    for (const FamilyEntry& f : kFamilies) {
+    for (const AprilTagFamilyEntry& f : AprilTagLibraryFamilies()) {
       if (&f == own) continue;
       TagDetector tags(f, 2.0f, 0);
       std::set<int> ids;
