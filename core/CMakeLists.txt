@@ -62,6 +62,7 @@ add_library(rwhe_sim SHARED
   sim/simulator.cc
   sim/printable_board.cc
   sim/plan.cc
+  sim/plan_dataset.cc
 )
 add_library(rwhe::sim ALIAS rwhe_sim)
 target_compile_features(rwhe_sim PUBLIC cxx_std_17)

@@ -39,6 +39,14 @@ echo "ci_sanitize: build $((SECONDS - start)) s" >&2
 exclude='^(kuka_[13]|CS_synthetic_[13]|sim_franka|study tool|generated datasets):'
 exclude+='|Monte-Carlo|over seeds and start directions|^rp1_ml (beats|with robot_noise_inverse)'
 exclude+='|every shipped dataset prints|every shipped dataset.s report'
+# Rendering and detecting many coded-board views, and screening 200 views:
+# 630 of the step's 1420 s of test time under ASan. The same renderer,
+# occluder, detectors and screening run here in their smaller tests
+# (rendering a coded board is deterministic, with or without an occluder;
+# AprilTag grid and families; the chessboard frontend's corners; screening:
+# rwhe.li's leave-one-out sums); the main suite runs these four.
+exclude+='|^ChArUco and AprilTag corners detected in rendered views|^an occluder hides corners'
+exclude+='|^the same options write the same bytes, and occluded views|^screening: 200 views'
 # The install test builds a project without the sanitizer flags against the
 # installed (instrumented) libraries: it cannot link; it runs in the main suite.
 exclude+='|^install: '

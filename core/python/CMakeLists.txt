@@ -51,7 +51,7 @@ pybind11_add_module(rwhe_python MODULE NO_EXTRAS rwhe_module.cc)
 # The plugins library as an outside program links it (tests/consumer): its
 # interface source keeps it needed, and its registrars fill the registries
 # when the module loads.
-target_link_libraries(rwhe_python PRIVATE rwhe::core rwhe::plugins rwhe::report)
+target_link_libraries(rwhe_python PRIVATE rwhe::core rwhe::plugins rwhe::report rwhe::sim)
 rwhe_warnings(rwhe_python)
 # The installed module in <prefix>/<python dir>/rwhe finds <prefix>/<libdir>.
 file(RELATIVE_PATH rwhe_python_to_lib "/prefix/${RWHE_PYTHON_INSTALL_DIR}/rwhe"
@@ -97,10 +97,10 @@ endif()
 # soname too) rather than a versioned file and two links to it.
 install(TARGETS rwhe_python LIBRARY DESTINATION rwhe COMPONENT rwhe_wheel)
 install(FILES ${rwhe_python_sources} DESTINATION rwhe COMPONENT rwhe_wheel)
-foreach(lib rwhe_core rwhe_plugins rwhe_report)
+foreach(lib rwhe_core rwhe_plugins rwhe_report rwhe_sim)
   set_property(TARGET ${lib} PROPERTY VERSION)  # no value: unset
   set_property(TARGET ${lib} PROPERTY SOVERSION)
 endforeach()
-install(TARGETS rwhe_core rwhe_plugins rwhe_report LIBRARY DESTINATION rwhe/lib
+install(TARGETS rwhe_core rwhe_plugins rwhe_report rwhe_sim LIBRARY DESTINATION rwhe/lib
         COMPONENT rwhe_wheel)
 install(TARGETS rwhe_solvers_visp_module LIBRARY DESTINATION rwhe/lib/rwhe COMPONENT rwhe_wheel)

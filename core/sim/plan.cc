@@ -8,6 +8,7 @@
 #include <random>
 #include <utility>
 
+#include "rwhe/cancel.h"
 #include "rwhe/sim/render.h"
 #include "rwhe/sim/synthetic.h"
 
@@ -68,6 +69,7 @@ Eigen::VectorXd Project(const Mat3& k, const Rigid& x, const Rigid& a, const Rig
 
 Parts PartsOf(const GeneratorOptions& scene, const PlanNoise& noise, const Rigid& base_from_tool,
               const std::vector<Vec3>& points) {
+  ThrowIfCancelled();  // one candidate's Jacobians (Python's Ctrl-C)
   const Mat3& k = scene.camera.K;
   const Rigid a = SolverA(scene.setup, base_from_tool);
   const int rows = static_cast<int>(2 * points.size());
@@ -381,6 +383,7 @@ std::vector<Share> WeightedShares(const std::vector<Parts>& parts, double pixel_
 // lowest criterion below `bound` (*value), or shares.size() when none does.
 size_t BestAddition(const std::vector<Share>& shares, const std::vector<char>& in, const Mat12& h,
                     const Mat12& m, double length, double bound, double* value) {
+  ThrowIfCancelled();  // the search's step (Python's Ctrl-C)
   size_t best = shares.size();
   *value = bound;
   for (size_t c = 0; c < shares.size(); ++c) {

@@ -499,13 +499,8 @@ void WriteDataset(const std::string& directory, const DatasetWriteSpec& spec) {
   out << YAML::EndMap;
   if (!out.good()) throw std::logic_error("WriteDataset: " + out.GetLastError());
   WriteFileAtomically(manifest.string(), std::string(out.c_str()) + "\n");
-  std::ofstream poses(fs::path(directory) / spec.pose_file_name);
-  poses << std::setprecision(15);
-  for (const Rigid& p : spec.base_from_tool) {
-    const std::vector<double> row = PoseToRow(p, spec.pose_format);
-    for (size_t k = 0; k < row.size(); ++k) poses << (k ? " " : "") << row[k];
-    poses << "\n";
-  }
+  std::ofstream(fs::path(directory) / spec.pose_file_name)
+      << PoseFileText(spec.base_from_tool, spec.pose_format, "", 15);
 }
 
 }  // namespace rwhe

@@ -374,6 +374,20 @@ std::vector<PoseRow> ReadPoseRows(const std::string& path, PoseFormat format) {
   return rows;
 }
 
+std::string PoseFileText(const std::vector<Rigid>& poses, PoseFormat format,
+                         const std::string& comment, int digits) {
+  std::ostringstream text;
+  std::istringstream lines(comment);
+  for (std::string line; std::getline(lines, line);) text << "# " << line << "\n";
+  text << std::setprecision(digits);
+  for (const Rigid& p : poses) {
+    const std::vector<double> row = PoseToRow(p, format);
+    for (size_t k = 0; k < row.size(); ++k) text << (k ? " " : "") << row[k];
+    text << "\n";
+  }
+  return text.str();
+}
+
 std::vector<Rigid> PosesFromRows(const std::vector<PoseRow>& rows, PoseFormat format,
                                  const std::string& units, const std::string& path) {
   if (units != "m" && units != "mm") {

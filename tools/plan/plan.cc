@@ -14,8 +14,6 @@
 // in path order) in --pose-format, prints the predicted 1-sigma of X and Z,
 // the set's pose advice, and with --json the plan. `make_dataset
 // --robot-poses` renders the poses in the same scene.
-#include "rwhe/sim/plan.h"
-
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -29,11 +27,11 @@
 #include <vector>
 
 #include "reach_options.h"
-#include "rwhe/calibration.h"
 #include "rwhe/dataset.h"
 #include "rwhe/output_file.h"
 #include "rwhe/pose_advice.h"
 #include "rwhe/report/calibration_report.h"
+#include "rwhe/sim/plan_dataset.h"
 #include "rwhe/sim/render.h"
 #include "tool_main.h"
 
@@ -158,87 +156,23 @@ int Run(int argc, char** argv) {
   rwhe::CheckOutputIsNotInput("--out", out, rwhe::DatasetInputs(d));
   rwhe::CheckOutputIsNotInput("--json", json_path, rwhe::DatasetInputs(d));
 
-  // The scene: setup, board, camera, X and Z.
-  scene.setup = d.setup;
-  scene.board = *d.board;
-  std::string source;
-  std::optional<rwhe::Calibration> calibration;
-  if (!d.camera || !d.ground_truth || next > 0) {
-    rwhe::CalibrationOptions c;
-    c.methods = {"opencv.park", "ceres.rp1"};
-    calibration = rwhe::CalibrateDataset(d, c);
-  }
-  if (d.camera) {
-    scene.camera = d.camera->camera;
-  } else if (calibration && calibration->data.intrinsics) {
-    scene.camera = calibration->data.intrinsics->camera;
-  }
-  if (d.ground_truth) {
-    scene.x = d.ground_truth->tool_from_cam;
-    scene.z = d.ground_truth->base_from_target;
-    source = "the manifest's ground_truth";
-  } else {
-    const rwhe::MethodResult* pick = nullptr;
-    for (const rwhe::MethodResult& r : calibration->results) {
-      if (r.status == rwhe::MethodStatus::kOk && (!pick || r.method == "ceres.rp1")) pick = &r;
-    }
-    if (!pick || !pick->estimate || !pick->estimate->base_from_target) {
-      std::cerr << "plan: " << d.manifest_path
-                << ": no method calibrated it, so X and Z are unknown; give ground_truth in the "
-                   "manifest\n";
-      return 2;
-    }
-    scene.x = pick->estimate->tool_from_cam;
-    scene.z = *pick->estimate->base_from_target;
-    source = pick->method + "'s calibration of the dataset";
-  }
-  if (const std::string why = scene.Check(); !why.empty()) {
-    std::cerr << "plan: " << why << "\n";
-    return 2;
-  }
-
-  std::vector<PlannedPose> poses;
-  rwhe::PosePrediction prediction;
-  std::vector<rwhe::PosePrediction> steps;
-  double path_m = 0;
+  const rwhe::DatasetPlan plan = rwhe::PlanForDataset(d, scene, noise, options, next);
+  const rwhe::GeneratorOptions& planned = plan.scene.scene;
+  const std::vector<PlannedPose>& poses = plan.poses;
+  const rwhe::PosePrediction& prediction = plan.prediction;
   if (next > 0) {
-    std::vector<PlannedPose> have;
-    for (const rwhe::View& v : calibration->data.problem.views) {
-      // The robot's pose as the dataset gives it (the view's A_i is its
-      // solvers' form).
-      const rwhe::Rigid& base_from_tool = d.base_from_tool.at(v.dataset_index);
-      have.push_back(
-          {base_from_tool, rwhe::CamFromTarget(scene.setup, scene.x, scene.z, base_from_tool)});
-    }
-    const rwhe::PosePrediction before = rwhe::PredictPoseSet(scene, noise, have, options.length_m);
-    const rwhe::NextPoses n = rwhe::PlanNextPoses(scene, noise, have, next, options);
-    if (!n.ok()) {
-      std::cerr << "plan: " << n.error << "\n";
-      return 2;
-    }
-    poses = n.poses;
-    steps = n.predictions;
-    prediction = steps.back();
-    std::cout << "dataset " << d.name << ": " << have.size() << " views; X and Z from " << source
-              << "\n";
-    if (before.ok) std::cout << "  now: X " << Sigmas(before.ToolFromCam()) << "\n";
-    for (size_t k = 0; k < steps.size(); ++k) {
-      std::cout << "  + pose " << k + 1 << ": X " << Sigmas(steps[k].ToolFromCam()) << "\n";
+    std::cout << "dataset " << d.name << ": " << plan.scene.views.size() << " views; X and Z from "
+              << plan.scene.x_and_z_from << "\n";
+    if (plan.before.ok) std::cout << "  now: X " << Sigmas(plan.before.ToolFromCam()) << "\n";
+    for (size_t k = 0; k < plan.steps.size(); ++k) {
+      std::cout << "  + pose " << k + 1 << ": X " << Sigmas(plan.steps[k].ToolFromCam()) << "\n";
     }
   } else {
-    const rwhe::PosePlan p = rwhe::PlanPoses(scene, noise, options);
-    if (!p.ok()) {
-      std::cerr << "plan: " << p.error << "\n";
-      return 2;
-    }
-    poses = p.poses;
-    prediction = p.prediction;
-    path_m = p.path_m;
-    std::cout << "plan for " << d.name << ": " << poses.size() << " poses from " << p.candidates
-              << " candidates; X and Z from " << source << "\n";
-    std::cout << "  tool path " << std::fixed << std::setprecision(2) << path_m
+    std::cout << "plan for " << d.name << ": " << poses.size() << " poses from " << plan.candidates
+              << " candidates; X and Z from " << plan.scene.x_and_z_from << "\n";
+    std::cout << "  tool path " << std::fixed << std::setprecision(2) << plan.path_m
               << " m through them in order (1 rad of turn counted as "
-              << 0.5 * (scene.min_distance + scene.max_distance) << " m)\n";
+              << 0.5 * (planned.min_distance + planned.max_distance) << " m)\n";
   }
   if (options.limits.workspace) {
     const auto& [lo, hi] = *options.limits.workspace;
@@ -252,20 +186,17 @@ int Run(int argc, char** argv) {
   std::cout << "predicted 1-sigma (ceres.rp1, " << noise.pixel_sigma << " px, robot noise "
             << robot_noise << "):\n  X " << Sigmas(prediction.ToolFromCam()) << "\n  Z "
             << Sigmas(prediction.BaseFromTarget()) << "\n";
-  const rwhe::PoseSetAdvice advice = rwhe::AdvisePoseSet(rwhe::ProblemAtPoses(scene, poses));
+  const rwhe::PoseSetAdvice advice = rwhe::AdvisePoseSet(rwhe::ProblemAtPoses(planned, poses));
   std::cout << "pose set:\n";
   for (const std::string& line : rwhe::PoseAdviceLines(advice)) std::cout << "  " << line << "\n";
 
-  std::ostringstream file;
-  file << "# " << (next > 0 ? "next poses" : "planned poses") << " for " << d.manifest_path
-       << ", base_from_tool, " << rwhe::PoseFormatName(format) << ", metres\n"
-       << std::setprecision(17);
-  for (const PlannedPose& p : poses) {
-    const std::vector<double> row = rwhe::PoseToRow(p.base_from_tool, format);
-    for (size_t k = 0; k < row.size(); ++k) file << (k ? " " : "") << row[k];
-    file << "\n";
-  }
-  rwhe::WriteFileAtomically(out, file.str());
+  std::vector<rwhe::Rigid> base_from_tool;
+  for (const PlannedPose& p : poses) base_from_tool.push_back(p.base_from_tool);
+  rwhe::WriteFileAtomically(
+      out, rwhe::PoseFileText(base_from_tool, format,
+                              std::string(next > 0 ? "next poses" : "planned poses") + " for " +
+                                  d.manifest_path + ", base_from_tool, " +
+                                  rwhe::PoseFormatName(format) + ", metres"));
   std::cout << "wrote " << poses.size() << " poses to " << out << "\n";
   if (!preview.empty()) {
     // The rendering: make_dataset's (its default supersampling, blur and
@@ -276,16 +207,16 @@ int Run(int argc, char** argv) {
       char name[32];
       std::snprintf(name, sizeof name, "pose_%02zu.png", k + 1);
       const std::string path = (std::filesystem::path(preview) / name).string();
-      if (!cv::imwrite(path, rwhe::RenderBoard(scene.camera, scene.board, poses[k].cam_from_target,
-                                               render))) {
+      if (!cv::imwrite(path, rwhe::RenderBoard(planned.camera, planned.board,
+                                               poses[k].cam_from_target, render))) {
         std::cerr << "plan: cannot write " << path << "\n";
         return 2;
       }
     }
     const std::string plot = rwhe::PosePlotPng(
-        rwhe::ProblemAtPoses(scene, poses), scene.setup, scene.board, scene.x, scene.z,
+        rwhe::ProblemAtPoses(planned, poses), planned.setup, planned.board, planned.x, planned.z,
         std::string(next > 0 ? "next poses" : "planned poses") + " for " + d.name +
-            " (robot base frame, " + rwhe::SetupName(scene.setup) + ")",
+            " (robot base frame, " + rwhe::SetupName(planned.setup) + ")",
         "--preview: the pose plot");
     rwhe::WriteFileAtomically((std::filesystem::path(preview) / "poses.png").string(), plot);
     std::cout << "wrote the preview to " << preview << ": pose_01.png .. pose_"
@@ -295,16 +226,16 @@ int Run(int argc, char** argv) {
   if (!json_path.empty()) {
     nlohmann::json j;
     j["dataset"] = d.manifest_path;
-    j["x_and_z_from"] = source;
+    j["x_and_z_from"] = plan.scene.x_and_z_from;
     j["pixel_sigma"] = noise.pixel_sigma;
     j["robot_noise"] = robot_noise;
     j["criterion_m2"] = prediction.criterion;
     j["length_m"] = options.length_m;
     j["predicted_sigma"]["tool_from_cam"] = SigmaJson(prediction.ToolFromCam());
     j["predicted_sigma"]["base_from_target"] = SigmaJson(prediction.BaseFromTarget());
-    if (next == 0) j["path_m"] = path_m;
-    for (size_t k = 0; k < steps.size(); ++k) {
-      j["after_each"].push_back(SigmaJson(steps[k].ToolFromCam()));
+    if (next == 0) j["path_m"] = plan.path_m;
+    for (size_t k = 0; k < plan.steps.size(); ++k) {
+      j["after_each"].push_back(SigmaJson(plan.steps[k].ToolFromCam()));
     }
     for (const PlannedPose& p : poses) {
       nlohmann::json pose;

@@ -64,6 +64,11 @@ struct PoseRow {
 std::vector<PoseRow> ReadPoseRows(const std::string& path, PoseFormat format);
 // The same for matrix4x4_rowmajor.
 std::vector<Rigid> ReadPoseFile(const std::string& path, const std::string& units);
+// A pose file's text: `comment` (each line prefixed with "# ", none when
+// empty), then one line per pose in `format`, translations in metres, with
+// `digits` significant digits (17: every double read back exactly).
+std::string PoseFileText(const std::vector<Rigid>& poses, PoseFormat format,
+                         const std::string& comment = "", int digits = 17);
 // The poses of `rows` (ReadPoseRows of `path` in `format`), translations in
 // `units` ("m" or "mm"): PoseFromRow of each, with ReadPoseFile's errors
 // (InputError naming path:line).

@@ -44,6 +44,14 @@ Functions:
                   report=None, accept_inconsistent=False, progress=None)
       the same from poses alone (no pixels: the reprojection methods are skipped);
       ground_truth=(X, Z) adds the errors against it (e_aR_deg, e_at_mm)
+  plan(manifest, *, views=10, next=None, pixel_sigma=0.5, robot_noise="study",
+       min_distance=None, max_distance=None, max_tilt_deg=None, max_roll_deg=None,
+       edge_margin=None, workspace=None, seed=1, candidates=1500, length=0.0,
+       out=None, pose_format="matrix4x4_rowmajor")
+      the robot poses to take (tools/plan): `views` poses whose X is predicted to be
+      the most certain in the dataset's scene, or with next=K the K poses to add to
+      its views; a dict with base_from_tool (N, 4, 4), predicted_sigma, advice, ...
+      and the pose file `out`
   write_ros(result, path, *, flavour="easy_handeye", frames=None, method=None,
             camera_link_from_optical=None, camera_frame_is_optical=False)
       the recommended (or the named) method's X as easy_handeye's NAME.yaml
@@ -108,6 +116,7 @@ from ._rwhe import (  # noqa: F401
     detectors,
     load_dataset,
     methods,
+    plan,
 )
 
 __all__ = [
@@ -120,6 +129,7 @@ __all__ = [
     "detectors",
     "load_dataset",
     "methods",
+    "plan",
     "write_ros",
 ]
 

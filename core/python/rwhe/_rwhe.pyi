@@ -67,3 +67,22 @@ def calibrate_poses(
     accept_inconsistent: bool = False,
     progress: Optional[_Progress] = None,
 ) -> Dict[str, Any]: ...
+def plan(
+    manifest: _Path,
+    *,
+    views: int = 10,
+    next: Optional[int] = None,
+    pixel_sigma: float = 0.5,
+    robot_noise: str = "study",
+    min_distance: Optional[float] = None,
+    max_distance: Optional[float] = None,
+    max_tilt_deg: Optional[float] = None,
+    max_roll_deg: Optional[float] = None,
+    edge_margin: Optional[float] = None,
+    workspace: Optional[Sequence[float]] = None,
+    seed: int = 1,
+    candidates: int = 1500,
+    length: float = 0.0,
+    out: Optional[_Path] = None,
+    pose_format: str = "matrix4x4_rowmajor",
+) -> Dict[str, Any]: ...

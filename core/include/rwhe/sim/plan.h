@@ -3,8 +3,8 @@
 //
 // The prediction is first order, for ceres.rp1 (the board corners
 // reprojected through the robot: r_ik = p_ik - K inv(X) inv(A_i) Z W_k,
-// ../shared/reference/methods.md) under the study's noise model
-// (noise_model.md): independent pixel noise of sigma_px on every corner and
+// Ali et al. 2019, section 2) under the study's noise model
+// (section 3.3): independent pixel noise of sigma_px on every corner and
 // a robot pose error N_i per view (yaw, pitch, roll, x, y, z Gaussian,
 // rwhe::RobotPoseNoise, on the base or the tool side: NoisyRobotPose).
 // Linearised at the true X and Z, with J_i = dr_i / d(X, Z) and G_i =
