@@ -870,6 +870,7 @@ inline LogCoshSquared LogCoshSquaredOf(double e) {
 // ---------------------------------------------------------------------------
 // The cost functions, caller owns: automatic differentiation but for the
 // reprojection blocks of rp1, RZ, RX and rp1_ml (CornerReprojectionCost).
+// The non-template factories are compiled once, in ceres_costs.cc.
 
 template <Residual kResidual, Aggregation kAggregation>
 ceres::CostFunction* NewMotionCost(const Rigid& tool_j_from_tool_i, const Rigid& cam_j_from_cam_i,
@@ -905,57 +906,28 @@ ceres::CostFunction* NewScaledViewCost(const Rigid& base_from_tool, const Rigid&
       new Cost{{base_from_tool, cam_from_target, length_scale}});
 }
 
-inline ceres::CostFunction* NewZc2OriginCost(const Rigid& base_from_tool,
-                                             const Rigid& cam_from_target, bool scaled) {
-  if (scaled) {
-    using Cost = BoardScaled<Zc2OriginCost>;
-    return new ceres::AutoDiffCostFunction<Cost, 3, 1, 4, 3, 3>(
-        new Cost{{base_from_tool, cam_from_target}});
-  }
-  return new ceres::AutoDiffCostFunction<Zc2OriginCost, 3, 4, 3, 3>(
-      new Zc2OriginCost(base_from_tool, cam_from_target));
-}
+ceres::CostFunction* NewZc2OriginCost(const Rigid& base_from_tool, const Rigid& cam_from_target,
+                                      bool scaled);
 
 // The reprojection costs below take the board scale s as a last parameter
 // block of size 1 when fit_board_scale is set.
-inline ceres::CostFunction* NewMotionReprojectionCost(const Mat3& K,
-                                                      const Rigid& tool_j_from_tool_i,
-                                                      Corners corners,
-                                                      bool fit_board_scale = false) {
-  return new CornerReprojectionCost<MotionReprojectionCost>(
-      MotionReprojectionCost(K, tool_j_from_tool_i, std::move(corners)), fit_board_scale);
-}
+ceres::CostFunction* NewMotionReprojectionCost(const Mat3& K, const Rigid& tool_j_from_tool_i,
+                                               Corners corners, bool fit_board_scale = false);
 
-inline ceres::CostFunction* NewViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool,
-                                                    Corners corners, bool log_cosh,
-                                                    bool fit_board_scale = false) {
-  return new CornerReprojectionCost<ViewReprojectionCost>(
-      ViewReprojectionCost(K, base_from_tool, std::move(corners), log_cosh), fit_board_scale);
-}
+ceres::CostFunction* NewViewReprojectionCost(const Mat3& K, const Rigid& base_from_tool,
+                                             Corners corners, bool log_cosh,
+                                             bool fit_board_scale = false);
 
-inline ceres::CostFunction* NewNoisyRobotReprojectionCost(const Mat3& K,
-                                                          const Rigid& base_from_tool,
-                                                          Corners corners, bool inverse,
-                                                          double sigma_px,
-                                                          bool fit_board_scale = false) {
-  return new CornerReprojectionCost<NoisyRobotReprojectionCost>(
-      NoisyRobotReprojectionCost(K, base_from_tool, std::move(corners), inverse, sigma_px),
-      fit_board_scale);
-}
+ceres::CostFunction* NewNoisyRobotReprojectionCost(const Mat3& K, const Rigid& base_from_tool,
+                                                   Corners corners, bool inverse, double sigma_px,
+                                                   bool fit_board_scale = false);
 
-inline ceres::CostFunction* NewRobotNoisePrior(const Eigen::Matrix<double, 6, 1>& mean,
-                                               const Eigen::Matrix<double, 6, 1>& inv_sigma) {
-  return new ceres::AutoDiffCostFunction<RobotNoisePrior, 6, 6>(
-      new RobotNoisePrior(mean, inv_sigma));
-}
+ceres::CostFunction* NewRobotNoisePrior(const Eigen::Matrix<double, 6, 1>& mean,
+                                        const Eigen::Matrix<double, 6, 1>& inv_sigma);
 
-inline ceres::CostFunction* NewViewCameraReprojectionCost(const CameraModel& model,
-                                                          const Rigid& base_from_tool,
-                                                          Corners corners,
-                                                          bool fit_board_scale = false) {
-  return new CornerReprojectionCost<ViewCameraReprojectionCost>(
-      ViewCameraReprojectionCost(model, base_from_tool, std::move(corners)), fit_board_scale);
-}
+ceres::CostFunction* NewViewCameraReprojectionCost(const CameraModel& model,
+                                                   const Rigid& base_from_tool, Corners corners,
+                                                   bool fit_board_scale = false);
 
 }  // namespace ceres_costs
 }  // namespace rwhe
