@@ -2,6 +2,7 @@
 # (calibrate --plugin FILE.so) register into the same registries.
 add_library(rwhe_core SHARED
   src/rigid.cc
+  src/linalg.cc
   src/camera.cc
   src/camera_file.cc
   src/problem.cc

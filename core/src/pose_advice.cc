@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "rwhe/linalg.h"
 #include "stats.h"
 #include "text.h"
 
@@ -74,14 +75,14 @@ void AnalyseAxes(const Problem& problem, PoseSetAdvice* advice) {
   }
   if (motions == 0) return;
   // Eigenvalues ascending: s3^2 <= s2^2 <= s1^2.
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(scatter);
-  const Vec3 lambda = eig.eigenvalues().cwiseMax(0.0);
+  const SymmetricEigenResult<3> eig = SymmetricEigen<3>(scatter);
+  const Vec3 lambda = eig.values.cwiseMax(0.0);
   const double s1 = std::sqrt(lambda[2]), s2 = std::sqrt(lambda[1]), s3 = std::sqrt(lambda[0]);
   if (!(s1 > 0)) return;  // no motion rotates: nothing to say about axes
   advice->axis_singular_values = Vec3(1.0, s2 / s1, s3 / s1);
   advice->axis_score = s3 / s1;
-  advice->dominant_direction = Oriented(eig.eigenvectors().col(2));
-  advice->weakest_direction = Oriented(eig.eigenvectors().col(0));
+  advice->dominant_direction = Oriented(eig.vectors.col(2));
+  advice->weakest_direction = Oriented(eig.vectors.col(0));
   advice->dominant_axis = NearestCameraAxis(advice->dominant_direction);
   advice->weakest_axis = NearestCameraAxis(advice->weakest_direction);
   // N = trace(S) I - S: eigenvalues s2^2 + s3^2 (smallest) .. s1^2 + s2^2.

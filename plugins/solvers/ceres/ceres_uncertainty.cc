@@ -27,6 +27,7 @@
 
 #include "ceres_costs.h"
 #include "ceres_solver_internal.h"
+#include "rwhe/linalg.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
@@ -117,7 +118,7 @@ std::optional<Uncertainty> JacobianUncertainty(ceres::Problem* problem, const Un
   const Eigen::VectorXd scale = diagonal.cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd scaled = scale.asDiagonal() * jtj * scale.asDiagonal();
   const Eigen::VectorXd eigenvalues =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled, Eigen::EigenvaluesOnly).eigenvalues();
+      SymmetricEigenDynamic(scaled, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(eigenvalues(0) > 1e-14 * eigenvalues(n - 1))) return std::nullopt;
   // The first m columns of (J^T J)^-1 = s S^-1 s (S the scaled matrix, s
   // the scale), X's and Z's tangents (and the board scale's).

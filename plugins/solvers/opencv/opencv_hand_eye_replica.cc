@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/linalg.h"
+
 namespace rwhe {
 namespace {
 
@@ -113,6 +115,23 @@ Mat9 Kron(const Mat3& a, const Mat3& b) {
   return k;
 }
 
+// The eigen decomposition of a symmetric kN x kN matrix: rwhe::SymmetricEigen
+// (compiled once) for 3, Eigen's fixed-size solver here for 12 (linalg.h has
+// no 12: its dynamic-size solver gives other bits there).
+template <int kN>
+SymmetricEigenResult<kN> SymmetricEigenOf(const Eigen::Matrix<double, kN, kN>& n) {
+  if constexpr (kN == 12) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kN, kN>> eig(n);
+    SymmetricEigenResult<kN> result;
+    result.ok = eig.info() == Eigen::Success;
+    result.values = eig.eigenvalues();
+    result.vectors = eig.eigenvectors();
+    return result;
+  } else {
+    return SymmetricEigen<kN>(n);
+  }
+}
+
 // x = n^-1 b for a symmetric positive definite n, failing (with *why) when n
 // is not finite or its condition number exceeds kMaxCondition.
 template <int kN>
@@ -122,13 +141,13 @@ bool SolveNormal(const Eigen::Matrix<double, kN, kN>& n, const Eigen::Matrix<dou
     *why = std::string("non-finite numbers in the ") + what + " system";
     return false;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kN, kN>> eig(n);
-  const auto& ev = eig.eigenvalues();  // ascending
-  if (eig.info() != Eigen::Success || !(ev(kN - 1) > 0) || !(ev(0) * kMaxCondition > ev(kN - 1))) {
+  const SymmetricEigenResult<kN> eig = SymmetricEigenOf<kN>(n);
+  const auto& ev = eig.values;  // ascending
+  if (!eig.ok || !(ev(kN - 1) > 0) || !(ev(0) * kMaxCondition > ev(kN - 1))) {
     *why = std::string("the ") + what + " system's normal matrix has condition number over 1e6";
     return false;
   }
-  const auto& v = eig.eigenvectors();
+  const auto& v = eig.vectors;
   *x = v * (v.transpose() * b).cwiseQuotient(ev);
   return true;
 }
@@ -144,13 +163,13 @@ bool NormalizeRotation(const Mat3& r_in, Mat3* r, std::string* why) {
     return false;
   }
   const Mat3 scaled = std::cbrt(std::copysign(1, det) / std::fabs(det)) * r_in;
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(scaled.transpose() * scaled);
-  const Vec3& ev = eig.eigenvalues();  // squared singular values, ascending
-  if (eig.info() != Eigen::Success || !(ev(0) > kMinGap * ev(2))) {
+  const SymmetricEigenResult<3> eig = SymmetricEigen<3>(scaled.transpose() * scaled);
+  const Vec3& ev = eig.values;  // squared singular values, ascending
+  if (!eig.ok || !(ev(0) > kMinGap * ev(2))) {
     *why = "the rotation block is near singular";
     return false;
   }
-  const Mat3& v = eig.eigenvectors();
+  const Mat3& v = eig.vectors;
   *r = scaled * v * ev.cwiseSqrt().cwiseInverse().asDiagonal() * v.transpose();
   if (!(r->determinant() > 0)) {
     *why = "the rotation block is a reflection";
@@ -318,13 +337,13 @@ bool OpenCvHandEyeReplica::Solve(const std::vector<char>& keep, Rigid* tool_from
         return false;
       }
       // R = (M^T M)^(-1/2) M^T from eigen(M^T M).
-      const Eigen::SelfAdjointEigenSolver<Mat3> eig(m.transpose() * m);
-      const Vec3& ev = eig.eigenvalues();
-      if (eig.info() != Eigen::Success || !(ev(2) > 0) || !(ev(0) * kMaxCondition > ev(2))) {
+      const SymmetricEigenResult<3> eig = SymmetricEigen<3>(m.transpose() * m);
+      const Vec3& ev = eig.values;
+      if (!eig.ok || !(ev(2) > 0) || !(ev(0) * kMaxCondition > ev(2))) {
         *why = "Park's M^T M has condition number over 1e6";
         return false;
       }
-      const Mat3& u = eig.eigenvectors();
+      const Mat3& u = eig.vectors;
       r = u * ev.cwiseSqrt().cwiseInverse().asDiagonal() * u.transpose() * m.transpose();
       break;
     }
@@ -337,13 +356,13 @@ bool OpenCvHandEyeReplica::Solve(const std::vector<char>& keep, Rigid* tool_from
         *why = "non-finite numbers in Horaud's matrix";
         return false;
       }
-      const Eigen::SelfAdjointEigenSolver<Mat4d> eig(a);
-      const Vec4& ev = eig.eigenvalues();  // ascending: OpenCV's row 3 is column 0
-      if (eig.info() != Eigen::Success || !(ev(1) - ev(0) > kMinGap * ev(3))) {
+      const SymmetricEigenResult<4> eig = SymmetricEigen<4>(a);
+      const Vec4& ev = eig.values;  // ascending: OpenCV's row 3 is column 0
+      if (!eig.ok || !(ev(1) - ev(0) > kMinGap * ev(3))) {
         *why = "Horaud's smallest eigenvalue is not well separated";
         return false;
       }
-      r = Quat2Rot(eig.eigenvectors().col(0));
+      r = Quat2Rot(eig.vectors.col(0));
       break;
     }
     case OpenCvHandEye::kAndreff: {
@@ -375,13 +394,13 @@ bool OpenCvHandEyeReplica::Solve(const std::vector<char>& keep, Rigid* tool_from
       }
       // V's last two columns of SVDecomp(T): the eigenvectors of T^T T's two
       // smallest eigenvalues (7th: the second smallest).
-      const Eigen::SelfAdjointEigenSolver<Mat8> eig(tt);
-      const Vec8& ev = eig.eigenvalues();  // ascending
-      if (eig.info() != Eigen::Success || !(ev(2) - ev(1) > kMinGap * ev(7))) {
+      const SymmetricEigenResult<8> eig = SymmetricEigen<8>(tt);
+      const Vec8& ev = eig.values;  // ascending
+      if (!eig.ok || !(ev(2) - ev(1) > kMinGap * ev(7))) {
         *why = "Daniilidis' two-dimensional null space is not well separated";
         return false;
       }
-      const Vec8 v7 = eig.eigenvectors().col(1), v8 = eig.eigenvectors().col(0);
+      const Vec8 v7 = eig.vectors.col(1), v8 = eig.vectors.col(0);
       const Vec4 u1 = v7.head<4>(), v1 = v7.tail<4>(), u2 = v8.head<4>(), v2 = v8.tail<4>();
       // Eq. 34, 35.
       const double a = u1.dot(v1);

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/linalg.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
@@ -75,17 +76,16 @@ bool SmallestEigenvector(const Mat4d& m, const char* what, Vec4* v, std::string*
     *why = "non-finite numbers in the poses";
     return false;
   }
-  const Eigen::SelfAdjointEigenSolver<Mat4d> eig(m);
-  const Vec4& ev = eig.eigenvalues();  // ascending
+  const SymmetricEigenResult<4> eig = SymmetricEigen<4>(m);
+  const Vec4& ev = eig.values;  // ascending
   // Entries ~ sin^2(angle / 2) of the motions: below 1e-12 they hardly turn.
-  if (eig.info() != Eigen::Success || !(ev(3) > 1e-12) ||
-      !(ev(1) - ev(0) > kRankTolerance * ev(3))) {
+  if (!eig.ok || !(ev(3) > 1e-12) || !(ev(1) - ev(0) > kRankTolerance * ev(3))) {
     *why = std::string("the ") + what +
            " has a null space of more than one dimension: the motions turn about fewer than "
            "two axes, R_X is not determined";
     return false;
   }
-  *v = eig.eigenvectors().col(0);
+  *v = eig.vectors.col(0);
   return true;
 }
 
@@ -96,14 +96,14 @@ bool SolveNormal3(const Mat3& n, const Vec3& rhs, const char* what, Vec3* x, std
     *why = std::string("non-finite numbers in the ") + what + " system";
     return false;
   }
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(n);
-  const Vec3& ev = eig.eigenvalues();
-  if (eig.info() != Eigen::Success || !(ev(2) > 1e-16) || !(ev(0) > kRankTolerance * ev(2))) {
+  const SymmetricEigenResult<3> eig = SymmetricEigen<3>(n);
+  const Vec3& ev = eig.values;
+  if (!eig.ok || !(ev(2) > 1e-16) || !(ev(0) > kRankTolerance * ev(2))) {
     *why = std::string("the ") + what +
            " system is rank-deficient: the motions turn about fewer than two axes";
     return false;
   }
-  const Mat3& v = eig.eigenvectors();
+  const Mat3& v = eig.vectors;
   *x = v * (v.transpose() * rhs).cwiseQuotient(ev);
   return true;
 }
@@ -256,7 +256,7 @@ bool DaniilidisSolve(const std::vector<PairMotion>& pairs, const std::vector<Pai
     *why = "too few motion pairs for the dual-quaternion system";
     return false;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(t, Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd = JacobiSvd(t, Eigen::ComputeFullV);
   const Eigen::VectorXd& s = svd.singularValues();
   // Singular values ~ sin(angle / 2) of the motions: below 1e-6 they hardly turn.
   if (!(s(0) > 1e-6) || !(s(5) > kRankTolerance * s(0))) {
@@ -422,15 +422,15 @@ bool Park(const std::vector<PairMotion>& pairs, HandEyeResult* result, std::stri
     return false;
   }
   // R_X = (M^T M)^(-1/2) M^T.
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(m.transpose() * m);
-  const Vec3& ev = eig.eigenvalues();
-  if (eig.info() != Eigen::Success || !(ev(2) > 0) || !(ev(0) > 1e-12 * ev(2))) {
+  const SymmetricEigenResult<3> eig = SymmetricEigen<3>(m.transpose() * m);
+  const Vec3& ev = eig.values;
+  if (!eig.ok || !(ev(2) > 0) || !(ev(0) > 1e-12 * ev(2))) {
     *why =
         "the motions' rotation axes do not span three directions: Park-Martin's "
         "(M^T M)^(-1/2) M^T is not defined";
     return false;
   }
-  const Mat3& u = eig.eigenvectors();
+  const Mat3& u = eig.vectors;
   const Mat3 r_x = u * ev.cwiseSqrt().cwiseInverse().asDiagonal() * u.transpose() * m.transpose();
   Vec3 t_x;
   if (!TranslationFromPairs(

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/linalg.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
@@ -78,7 +79,8 @@ bool LeastSquares(const Eigen::MatrixXd& m, const Eigen::VectorXd& b, const char
     *why = std::string("non-finite numbers in the ") + what + " system";
     return false;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd =
+      JacobiSvd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& s = svd.singularValues();
   // Relative, and absolute for systems of rounding noise (no motion at all).
   if (s.size() < m.cols() || !(s(s.size() - 1) > kRankTolerance * s(0)) ||
@@ -124,8 +126,10 @@ bool ShahRotations(const Problem& problem, Mat3* r_x, Mat3* r_z, std::string* wh
     *why = "non-finite numbers in the poses";
     return false;
   }
-  const Eigen::JacobiSVD<Mat9> svd(k, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec9& s = svd.singularValues();
+  // The dynamic-size SVD: the same bits as Eigen::JacobiSVD<Mat9> (linalg.h).
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd =
+      JacobiSvd(k, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Vec9 s = svd.singularValues();
   if (!(s(0) - s(1) > kRankTolerance * s(0))) {
     *why =
         "the top singular value of the Kronecker sum is repeated: the rotations turn about "
@@ -195,18 +199,18 @@ bool AndreffRotation(const std::vector<Motion>& motions, Mat3* r_x, std::string*
     *why = "non-finite numbers in the poses";
     return false;
   }
-  const Eigen::SelfAdjointEigenSolver<Mat9> eig(normal);
-  const Vec9& ev = eig.eigenvalues();  // ascending
+  const SymmetricEigenResult<9> eig = SymmetricEigen<9>(normal);
+  const Vec9& ev = eig.values;  // ascending
   // The second eigenvalue is a sum of squared rotation differences (~ angle^2
   // per pair): below 1e-12 per pair the motions hardly turn at all.
-  if (eig.info() != Eigen::Success || !(ev(1) - ev(0) > kRankTolerance * ev(8)) ||
+  if (!eig.ok || !(ev(1) - ev(0) > kRankTolerance * ev(8)) ||
       !(ev(1) > 1e-12 * static_cast<double>(motions.size()))) {
     *why =
         "the rotation rows have a null space of more than one dimension: the motions turn "
         "about fewer than two axes, R_X is not determined";
     return false;
   }
-  return RotationFromBlock(Unvec(eig.eigenvectors().col(0)), "R_X", r_x, why);
+  return RotationFromBlock(Unvec(eig.vectors.col(0)), "R_X", r_x, why);
 }
 
 // (R_Aij - I) t_X = R_X t_Bij - t_Aij, stacked over the motions.

@@ -3,6 +3,8 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "rwhe/linalg.h"
+
 namespace rwhe {
 namespace visp_vvs {
 
@@ -92,15 +94,14 @@ StepsResult Steps(const std::vector<MotionPair>& pairs, const Rigid& start, doub
     // L^+ e through H's eigen-decomposition, with ViSP's rank test: L's
     // singular values (sqrt of H's eigenvalues) under 1e-6 of the largest
     // make its rank below 6, where ViSP's VVS gives up.
-    const Eigen::SelfAdjointEigenSolver<Mat6> eig(h);
-    const Vec6 lambda = eig.eigenvalues();
+    const SymmetricEigenResult<6> eig = SymmetricEigen<6>(h);
+    const Vec6 lambda = eig.values;
     if (!(lambda.minCoeff() > 1e-12 * lambda.maxCoeff())) {
       out.rank_deficient = true;
       return out;
     }
     const Vec6 v =
-        -gain * (eig.eigenvectors() *
-                 ((eig.eigenvectors().transpose() * g).array() / lambda.array()).matrix());
+        -gain * (eig.vectors * ((eig.vectors.transpose() * g).array() / lambda.array()).matrix());
     out.tool_from_cam = out.tool_from_cam * Exp(v);
     ++out.steps;
     out.converged = std::sqrt(v.squaredNorm() / 6) < tolerance;
