@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "rwhe/output_file.h"
-#include "tool_main.h"
+#include "tool_util.h"
 
 namespace rwhe_calibrate {
 

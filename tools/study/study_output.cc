@@ -12,7 +12,7 @@
 #include "rwhe/report/gnuplot.h"
 #include "rwhe/report/html.h"
 #include "rwhe/version.h"
-#include "tool_main.h"
+#include "tool_util.h"
 
 namespace rwhe_study {
 namespace {
