@@ -81,6 +81,9 @@ function(rwhe_add_tool name)
   cmake_parse_arguments(arg "PLUGINS" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${arg_SOURCES})
   target_link_libraries(${name} PRIVATE rwhe::core rwhe_tool_common ${arg_LIBS})
+  # RWHE_TOOL_FLAGS (tools/CMakeLists.txt): the tools' own files, their
+  # command line and output, optimised less than the libraries they call.
+  target_compile_options(${name} PRIVATE ${RWHE_TOOL_FLAGS})
   if(arg_PLUGINS)
     rwhe_link_plugins(${name})
   endif()

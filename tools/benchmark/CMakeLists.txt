@@ -1,3 +1,6 @@
+# The benchmarks time code of their own (bench_pipeline's stock pipeline):
+# optimised as the libraries are, not as the other tools' files (tools/CMakeLists.txt).
+set(RWHE_TOOL_FLAGS)
 rwhe_add_tool(bench_solvers SOURCES bench_solvers.cc PLUGINS)
 rwhe_add_tool(bench_xjunction SOURCES bench_xjunction.cc PLUGINS
               LIBS opencv_imgcodecs opencv_calib3d)
