@@ -7,7 +7,10 @@ ctest runs it with the build tree's module on PYTHONPATH (tests/CMakeLists.txt):
 import os
 import pathlib
 import re
+import signal
 import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -582,3 +585,86 @@ def test_bad_manifest_raises_with_the_field(tmp_path):
         (tmp_path / image.name).symlink_to(image)
     with pytest.raises(rwhe.InputError, match=r"square_size"):
         rwhe.load_dataset(manifest)
+
+
+def plan_tool():
+    """build/bin/plan, beside the calibrate tool ctest names."""
+    calibrate = os.environ.get("RWHE_CALIBRATE")
+    if not calibrate:
+        pytest.skip("RWHE_CALIBRATE is not set (ctest sets it): no plan tool to compare with")
+    return str(pathlib.Path(calibrate).with_name("plan"))
+
+
+def test_plan_gives_the_plan_tool_s_poses(tmp_path):
+    out = tmp_path / "poses.txt"
+    p = rwhe.plan(SIM_CHESSBOARD, views=6, candidates=300, out=out, pose_format="xyz_quat_xyzw")
+    poses = p["base_from_tool"]
+    assert poses.shape == (6, 4, 4) and p["cam_from_target"].shape == (6, 4, 4)
+    for a in poses:
+        np.testing.assert_allclose(a[:3, :3] @ a[:3, :3].T, np.eye(3), atol=1e-12)
+    sigma = p["predicted_sigma"]["X"]["translation_mm"]
+    assert len(sigma) == 3 and all(0 < s < 10 for s in sigma)
+    assert len(p["predicted_sigma"]["Z"]["rotation_deg"]) == 3
+    assert p["x_and_z_from"] == "the manifest's ground_truth"
+    assert p["path_m"] > 0 and p["candidates"] > 100
+    assert any("pose set" in line or "rotation" in line for line in p["advice"])
+    # The same plan as the tool's, byte for byte (one front door).
+    tool_out = tmp_path / "tool.txt"
+    r = subprocess.run([plan_tool(), "--dataset", str(SIM_CHESSBOARD), "--views", "6",
+                        "--candidates", "300", "--out", str(tool_out),
+                        "--pose-format", "xyz_quat_xyzw"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert out.read_text() == tool_out.read_text()
+    rows = [list(map(float, line.split())) for line in out.read_text().splitlines()
+            if not line.startswith("#")]
+    assert len(rows) == 6
+    for row, a in zip(rows, poses):
+        np.testing.assert_allclose(row[:3], a[:3, 3], atol=1e-15)
+
+
+def test_plan_next_lowers_the_predicted_sigma():
+    p = rwhe.plan(SIM_CHESSBOARD, next=2, candidates=300)
+    assert p["base_from_tool"].shape == (2, 4, 4)
+    before = sum(s ** 2 for s in p["before"]["X"]["translation_mm"])
+    after = [sum(s ** 2 for s in step["X"]["translation_mm"]) for step in p["after_each"]]
+    assert len(after) == 2 and before > after[0] > after[1]
+
+
+def test_plan_bad_arguments_name_them():
+    for kwargs, word in [({"views": 2}, "views"), ({"next": 0}, "next"),
+                         ({"pixel_sigma": "half"}, "pixel_sigma"),
+                         ({"robot_noise": "some"}, "robot_noise"),
+                         ({"workspace": (0, 0, 0, 1, 1)}, "workspace"),
+                         ({"pose_format": "euler"}, "pose_format"),
+                         ({"min_distance": float("nan")}, "min_distance")]:
+        with pytest.raises(rwhe.InputError, match=word):
+            rwhe.plan(SIM_CHESSBOARD, **kwargs)
+    with pytest.raises(rwhe.InputError, match="no such file"):
+        rwhe.plan(SIM_CHESSBOARD.parent / "missing.yaml")
+
+
+def test_plan_stops_on_ctrl_c():
+    child = subprocess.Popen(
+        [sys.executable, "-c",
+         "import sys, rwhe\n"
+         "print('start', file=sys.stderr, flush=True)\n"
+         "try:\n"
+         "    rwhe.plan(sys.argv[1], views=15, candidates=20000)\n"
+         "    print('finished', file=sys.stderr, flush=True)\n"
+         "except KeyboardInterrupt:\n"
+         "    print('interrupted', file=sys.stderr, flush=True)\n", str(SIM_CHESSBOARD)],
+        stderr=subprocess.PIPE, text=True, env=dict(os.environ))
+    try:
+        assert child.stderr.readline().strip() == "start"
+        time.sleep(3)  # past the camera's calibration (0.3 s), well into the search (12 s)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        line = child.stderr.readline().strip()
+        latency = time.monotonic() - sent
+        assert line == "interrupted"
+        assert latency < 0.5, f"{1e3 * latency:.0f} ms"
+        assert child.wait(timeout=30) == 0
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
