@@ -90,8 +90,18 @@ function(rwhe_add_tool name)
   rwhe_warnings(${name})
 endfunction()
 
+# The libraries and plugins compiled as unity builds (CMake joins up to 8
+# of a target's sources into one file): the headers they share (Eigen,
+# OpenCV, Ceres, the cost functors) are parsed, and their templates
+# instantiated, once a batch. Cold, on 2 cores: rwhe_core 215 -> 129 s of
+# CPU as one unit, the Ceres plugin 78 -> 56 s (README, Speed: the build).
+# The tools (one or two files each), the tests and the module stay one file
+# a unit. OFF: a change to one source recompiles that source alone.
+option(RWHE_UNITY_BUILD "Compile the libraries and plugins as unity builds (faster cold builds)" ON)
+set(CMAKE_UNITY_BUILD ${RWHE_UNITY_BUILD})
 add_subdirectory(core)
 add_subdirectory(plugins)
+set(CMAKE_UNITY_BUILD OFF)
 add_subdirectory(tools)
 # The Python package rwhe (pybind11, core/python; installed with the rest).
 # Off under RWHE_SANITIZE: an ASan-instrumented extension cannot be loaded

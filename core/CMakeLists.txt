@@ -79,7 +79,8 @@ rwhe_warnings(rwhe_sim)
 if(RWHE_SANITIZE)
   # The renderer's per-pixel loop is most of the rendered-view tests' time:
   # optimised as in Release (still instrumented) under the sanitizer build's -O1.
-  set_source_files_properties(sim/render.cc PROPERTIES COMPILE_OPTIONS -O2)
+  set_source_files_properties(sim/render.cc PROPERTIES COMPILE_OPTIONS -O2
+                              SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 
 # rwhe::report: the HTML report of a calibration (rwhe/report/*.h) and the
