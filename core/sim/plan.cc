@@ -657,6 +657,20 @@ std::string PoolParts(const Reach& reach, const PlanNoise& noise, const PlanOpti
 
 }  // namespace
 
+namespace {
+
+// The selection's poses and their shares, for the refinement.
+void TakeChosen(const Selection& best, const std::vector<PlannedPose>& pool,
+                const std::vector<Parts>& parts, const PlanNoise& noise,
+                std::vector<PlannedPose>* poses, std::vector<Share>* shares) {
+  for (size_t c : best.chosen) {
+    poses->push_back(pool[c]);
+    shares->push_back(Weighted(parts[c], noise.pixel_sigma, Weights()));
+  }
+}
+
+}  // namespace
+
 PosePlan PlanPoses(const GeneratorOptions& scene, const PlanNoise& noise,
                    const PlanOptions& options) {
   PosePlan plan;
@@ -679,10 +693,7 @@ PosePlan PlanPoses(const GeneratorOptions& scene, const PlanNoise& noise,
   }
   std::vector<PlannedPose> poses;
   std::vector<Share> shares;
-  for (size_t c : best.chosen) {
-    poses.push_back(pool[c]);
-    shares.push_back(Weighted(parts[c], noise.pixel_sigma, Weights()));
-  }
+  TakeChosen(best, pool, parts, noise, &poses, &shares);
   Mat12 h = best.h - ridge, m = best.m;
   double value = Criterion(h, m, length);
   if (options.refine) {
@@ -722,10 +733,7 @@ NextPoses PlanNextPoses(const GeneratorOptions& scene, const PlanNoise& noise,
   }
   std::vector<PlannedPose> poses;
   std::vector<Share> shares;
-  for (size_t c : best.chosen) {
-    poses.push_back(pool[c]);
-    shares.push_back(Weighted(parts[c], noise.pixel_sigma, Weights()));
-  }
+  TakeChosen(best, pool, parts, noise, &poses, &shares);
   Mat12 h = best.h, m = best.m;
   double value = best.value;
   if (options.refine) Refine(reach, noise, points, length, 3, &poses, &shares, &h, &m, &value);

@@ -149,19 +149,8 @@ void EmitBoardBlock(YAML::Emitter& out, const BoardSpec& b) {
 }
 
 BoardSpec LoadBoardFile(const std::string& path) {
-  if (!fs::exists(path)) throw InputError(path + ": no such file (pass --board PATH/board.yaml)");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot read the file (check its permissions)");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ": not valid YAML: " + e.what());
-  }
-  if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping with a 'board:' block");
-  if (const std::string dup = yaml_keys::FindDuplicateKey(root); !dup.empty()) {
-    throw InputError(path + ": " + dup);
-  }
+  const YAML::Node root = LoadYamlFile(path, "pass --board PATH/board.yaml",
+                                       "expected a YAML mapping with a 'board:' block");
   const ManifestReader rd(path, root);
   rd.CheckKeys(root, "", {"board", "name", "notes"}, [](const std::string& key) -> std::string {
     if (key != "images" && key != "robot_poses" && key != "camera_poses" && key != "image_size")

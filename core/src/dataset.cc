@@ -231,6 +231,24 @@ void EmitRows(YAML::Emitter& out, const Eigen::MatrixXd& m) {
 
 }  // namespace
 
+YAML::Node LoadYamlFile(const std::string& path, const std::string& missing_hint,
+                        const std::string& not_a_map) {
+  if (!fs::exists(path)) throw InputError(path + ": no such file (" + missing_hint + ")");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ": cannot read the file (check its permissions)");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw InputError(path + ": " + not_a_map);
+  if (const std::string dup = yaml_keys::FindDuplicateKey(root); !dup.empty()) {
+    throw InputError(path + ": " + dup);
+  }
+  return root;
+}
+
 const char* SetupName(Setup setup) {
   return setup == Setup::kEyeInHand ? "eye_in_hand" : "eye_to_hand";
 }
@@ -280,23 +298,9 @@ YAML::Node OpenManifest(const std::string& given_path, std::string* manifest_pat
                        "manifest (dataset.yaml)");
     }
   }
-  if (!fs::exists(manifest_path)) {
-    throw InputError(manifest_path + ": no such file (pass --dataset PATH/dataset.yaml)");
-  }
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(manifest_path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(manifest_path + ": cannot read the file (check its permissions)");
-  } catch (const YAML::Exception& e) {
-    throw InputError(manifest_path + ": not valid YAML: " + e.what());
-  }
-  if (!root.IsMap()) throw InputError(manifest_path + ": expected a YAML mapping at top level");
-  if (const std::string dup = yaml_keys::FindDuplicateKey(root); !dup.empty()) {
-    throw InputError(manifest_path + ": " + dup);
-  }
   *manifest_path_out = manifest_path;
-  return root;
+  return LoadYamlFile(manifest_path, "pass --dataset PATH/dataset.yaml",
+                      "expected a YAML mapping at top level");
 }
 
 // `setup:` (eye_in_hand when absent).

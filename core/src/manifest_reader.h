@@ -136,6 +136,12 @@ class ManifestReader {
   YAML::Node root_;
 };
 
+// A manifest or board file's YAML: InputError naming `path` when it is
+// missing (`missing_hint` says what to pass), unreadable, not YAML, not a
+// mapping (`not_a_map`) or has a key twice.
+YAML::Node LoadYamlFile(const std::string& path, const std::string& missing_hint,
+                        const std::string& not_a_map);
+
 // The `board:` block: the fields read by type (numbers, text, presence),
 // then BoardSpec's checks (datasets/README.md).
 BoardSpec ReadBoardBlock(const ManifestReader& rd, const YAML::Node& board);
