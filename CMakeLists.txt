@@ -94,7 +94,7 @@ endfunction()
 # of a target's sources into one file): the headers they share (Eigen,
 # OpenCV, Ceres, the cost functors) are parsed, and their templates
 # instantiated, once a batch. Cold, on 2 cores: rwhe_core 215 -> 129 s of
-# CPU as one unit, the Ceres plugin 78 -> 56 s (README, Speed: the build).
+# CPU as one unit, the Ceres plugin 78 -> 56 s (README, Speed, the build).
 # The tools (one or two files each), the tests and the module stay one file
 # a unit. OFF: a change to one source recompiles that source alone.
 option(RWHE_UNITY_BUILD "Compile the libraries and plugins as unity builds (faster cold builds)" ON)
