@@ -21,6 +21,9 @@ set(RWHE_FUZZ_COMPILE -g -O1 -fno-omit-frame-pointer -fno-sanitize-recover=all -
 set(core ${PROJECT_SOURCE_DIR}/core)
 add_library(rwhe_fuzz_parsers STATIC
   ${core}/src/dataset.cc
+  ${core}/src/board.cc
+  ${core}/src/board_file.cc
+  ${core}/src/pose_format.cc
   ${core}/src/camera_file.cc
   ${core}/src/yaml_keys.cc
   ${core}/src/rigid.cc
