@@ -96,8 +96,11 @@ endfunction()
 # instantiated, once a batch. Cold, on 2 cores: rwhe_core 215 -> 129 s of
 # CPU as one unit, the Ceres plugin 78 -> 56 s (README, Speed, the build).
 # The tools (one or two files each), the tests and the module stay one file
-# a unit. OFF: a change to one source recompiles that source alone.
-option(RWHE_UNITY_BUILD "Compile the libraries and plugins as unity builds (faster cold builds)" ON)
+# a unit. Off by default: a unity file includes its sources by absolute
+# path, so ccache cannot share its objects with a clone in another folder
+# (CI's), and a change to one source recompiles its whole batch.
+# tools/setup.sh turns it on for README command 1's first, cold build.
+option(RWHE_UNITY_BUILD "Compile the libraries and plugins as unity builds (faster cold builds)" OFF)
 set(CMAKE_UNITY_BUILD ${RWHE_UNITY_BUILD})
 add_subdirectory(core)
 add_subdirectory(plugins)

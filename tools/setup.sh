@@ -54,7 +54,11 @@ options=()
 if ((tests)); then
   options=(-DRWHE_BUILD_TESTS=ON -DRWHE_PYTHON=ON -DRWHE_BUILD_BENCHMARKS=ON)
 elif [ ! -f "$build_dir/CMakeCache.txt" ]; then
-  options=(-DRWHE_BUILD_TESTS=OFF -DRWHE_PYTHON=OFF -DRWHE_BUILD_BENCHMARKS=OFF)
+  # A first build of the libraries and tools (README command 1, usually on a
+  # machine with an empty ccache): unity builds of the libraries and plugins
+  # compile them in about 0.9x the CPU time (CMakeLists.txt, RWHE_UNITY_BUILD).
+  options=(-DRWHE_BUILD_TESTS=OFF -DRWHE_PYTHON=OFF -DRWHE_BUILD_BENCHMARKS=OFF
+    -DRWHE_UNITY_BUILD=ON)
 fi
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" "${options[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
