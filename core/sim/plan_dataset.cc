@@ -6,12 +6,16 @@
 
 namespace rwhe {
 
-DatasetScene SceneOfDataset(const Dataset& d, const GeneratorOptions& reach, bool with_views) {
+void CheckPlannable(const Dataset& d) {
   if (!d.HasImages() || !d.board) {
     throw InputError(d.manifest_path +
                      " has no images and board: a plan needs the board and the camera (a "
                      "pose-only dataset has neither)");
   }
+}
+
+DatasetScene SceneOfDataset(const Dataset& d, const GeneratorOptions& reach, bool with_views) {
+  CheckPlannable(d);
   DatasetScene out;
   GeneratorOptions& scene = out.scene;
   scene = reach;

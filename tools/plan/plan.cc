@@ -140,12 +140,7 @@ int Run(int argc, char** argv) {
     return 2;
   }
   const rwhe::Dataset d = rwhe::LoadDataset(dataset_path);
-  if (!d.HasImages() || !d.board) {
-    std::cerr << "plan: " << d.manifest_path
-              << " has no images and board: a plan needs the board and the camera (a pose-only "
-                 "dataset has neither)\n";
-    return 2;
-  }
+  rwhe::CheckPlannable(d);  // before the output checks: the dataset's problem first
   rwhe::CheckOutputPath("--out", out);
   rwhe::CheckOutputPath("--json", json_path);
   if (!preview.empty() && std::filesystem::exists(preview) &&

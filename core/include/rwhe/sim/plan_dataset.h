@@ -26,7 +26,9 @@ struct DatasetScene {
   std::vector<PlannedPose> views;
 };
 // Throws InputError naming the manifest for a pose-only dataset (no board
-// and camera), one that no method calibrates, or a scene the reach refuses.
+// and camera: CheckPlannable), one that no method calibrates, or a scene the
+// reach refuses.
+void CheckPlannable(const Dataset& d);
 DatasetScene SceneOfDataset(const Dataset& d, const GeneratorOptions& reach, bool with_views);
 
 struct DatasetPlan {
