@@ -46,7 +46,13 @@ endif()
 # Dependencies: Debian 12 packages only (see README).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)  # aruco: libopencv-contrib-dev
-find_package(VISP REQUIRED COMPONENTS visp_core visp_vision)
+# ViSP: its package config (libvisp-dev, every ViSP module) or, where only
+# the two modules rwhe links are installed (libvisp-core-dev and
+# libvisp-vision-dev, as tools/setup.sh installs them), cmake/visp_core_vision.cmake.
+find_package(VISP QUIET COMPONENTS visp_core visp_vision)
+if(NOT VISP_FOUND)
+  include(cmake/visp_core_vision.cmake)
+endif()
 find_package(Ceres 2.1 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(tinyxml2 REQUIRED)  # libtinyxml2-dev: imports tinyxml2::tinyxml2 (ViSP camera XML)

@@ -94,6 +94,13 @@ add_test(NAME "install: an outside project finds rwhe, sees every method and cal
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 
+# ViSP's core and vision modules without libvisp-dev's package config
+# (cmake/visp_core_vision.cmake), what tools/setup.sh installs on a new machine.
+add_test(NAME "build: ViSP's core and vision modules without its package config"
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/visp_without_config
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/visp_without_config.cmake)
+
 # The Python module (core/python, -DRWHE_PYTHON=ON, not built with
 # RWHE_SANITIZE): its pytest suite against the build tree's module, with
 # the interpreter it was built for; and, like the consumer, from a prefix

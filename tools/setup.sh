@@ -16,8 +16,11 @@ case "${1:-}" in
   *) echo "setup: unknown option '$1' (tools/setup.sh [--tests])" >&2; exit 2 ;;
 esac
 
+# ViSP: its core and vision modules alone (visp.handeye), not the metapackage
+# libvisp-dev, which adds every other module and 185 packages (Coin, Ogre,
+# X11, ...): 28 s less of apt on a fresh machine (cmake/visp_core_vision.cmake).
 packages=(build-essential cmake ninja-build pkg-config ccache
-  libeigen3-dev libopencv-dev libopencv-contrib-dev libvisp-dev libceres-dev
+  libeigen3-dev libopencv-dev libopencv-contrib-dev libvisp-core-dev libvisp-vision-dev libceres-dev
   libapriltag-dev libgsl-dev zlib1g-dev libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev libcli11-dev
   gnuplot-nox)  # gnuplot-nox: every plot (study --plot, calibrate --report)
 if ((tests)); then
