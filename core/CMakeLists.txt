@@ -5,6 +5,10 @@ add_library(rwhe_core SHARED
   src/linalg.cc
   src/camera.cc
   src/camera_file.cc
+  src/camera_format.cc
+  src/camera_opencv.cc
+  src/camera_ros.cc
+  src/camera_visp.cc
   src/problem.cc
   src/registry.cc
   src/board.cc
@@ -15,12 +19,19 @@ add_library(rwhe_core SHARED
   src/image_file.cc
   src/metrics.cc
   src/pipeline.cc
+  src/prepare.cc
+  src/solve.cc
   src/detect_views.cc
   src/board_check.cc
   src/intrinsics.cc
+  src/known_camera.cc
+  src/raw_corners.cc
+  src/view_pose.cc
+  src/zhang_fit.cc
   src/pose_refine.cc
   src/consistency.cc
   src/diagnosis.cc
+  src/motion_check.cc
   src/detector_select.cc
   src/noise.cc
   src/arm.cc

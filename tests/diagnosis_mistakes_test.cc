@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "rwhe/board_check.h"
-#include "rwhe/diagnosis.h"
+#include "rwhe/motion_check.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/sim/synthetic.h"
 #include "test_util.h"

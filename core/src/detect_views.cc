@@ -1,4 +1,6 @@
-// DetectBoards: the detection stage of PrepareProblem (prepare.h).
+// DetectBoards (detect_views.h): the detection stage of PrepareProblem.
+#include "rwhe/detect_views.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -9,7 +11,6 @@
 
 #include "rwhe/cancel.h"
 #include "rwhe/image_file.h"
-#include "rwhe/prepare.h"
 
 #ifdef _OPENMP
 #include <omp.h>

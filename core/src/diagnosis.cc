@@ -29,57 +29,11 @@ std::string OtherFrame(const std::string& frame, const std::string& a, const std
   return frame == b ? a : b;
 }
 
-// "1st", "2nd", "3rd", "4th", ... for the position n (from 1).
-std::string Ordinal(size_t n) {
-  const size_t mod100 = n % 100, mod10 = n % 10;
-  const char* suffix = (mod100 >= 11 && mod100 <= 13) ? "th"
-                       : mod10 == 1                   ? "st"
-                       : mod10 == 2                   ? "nd"
-                       : mod10 == 3                   ? "rd"
-                                                      : "th";
-  return std::to_string(n) + suffix;
-}
-
 // A length in metres with 4 significant digits ("0.01950 m").
 std::string Metres(double v) {
   std::ostringstream s;
   s << std::setprecision(4) << std::showpoint << v << " m";
   return s.str();
-}
-
-// "board.square_size is probably 0.01950 m (you gave 0.03500 m): the
-// camera's translations are 1.795 +- 0.004 times the robot's": the board
-// size that the motions give, for a message.
-std::string ScaleMessage(const Dataset& d, const ScaleFit& fit) {
-  std::ostringstream m;
-  const double f = fit.factor;
-  // The sigma to two significant digits, the factor to the same decimals
-  // (at least 3).
-  const int digits =
-      fit.sigma > 0 ? std::max(3, 1 - static_cast<int>(std::floor(std::log10(fit.sigma)))) : 3;
-  const std::string times = FixedText(f, std::min(digits, 6)) + " +- " +
-                            FixedText(fit.sigma, std::min(digits, 6)) + " times";
-  if (!d.HasImages() || !d.board) {
-    m << (d.camera_pose_file.empty() ? d.manifest_path : d.camera_pose_file)
-      << ": the camera translations are " << times << " the robot's: the camera poses look "
-      << "computed with a board size " << FixedText(f, 3) << " times the true one: recompute "
-      << "them with the board's true size, or scale their translations by " << FixedText(1 / f, 4);
-    return m.str();
-  }
-  const BoardSpec& b = *d.board;
-  const bool tags = b.type == BoardType::kAprilTag;
-  const std::string field = tags ? "board.tag_size" : "board.square_size";
-  const double given = tags ? b.tag_size : b.square_size;
-  std::string also;
-  if (b.type == BoardType::kCharuco) also = " and board.marker_size " + Metres(b.marker_size / f);
-  if (tags && b.tag_spacing > 0) also = " and board.tag_spacing " + Metres(b.tag_spacing / f);
-  m << d.manifest_path << ": " << field << " is probably " << Metres(given / f) << " (you gave "
-    << Metres(given) << "): the camera's translations are " << times
-    << " the robot's: measure a printed " << (tags ? "tag" : "square") << " and set " << field
-    << " " << Metres(given / f) << also << " in " << d.manifest_path
-    << ", or, for a board printed at an unknown scale, let the methods fit it: board.fit_scale: "
-       "true (calibrate --fit-board-scale)";
-  return m.str();
 }
 
 Rigid Scaled(const Rigid& t, double s) {
@@ -218,54 +172,77 @@ bool Placement(const Problem& p, const ConsistencyOptions& options, double* came
   return true;
 }
 
-}  // namespace
+// The robot file re-read, in the problem's form: the manifest's frame,
+// then the setup's inversion.
+bool InvertRobotReading(const Dataset& dataset) {
+  return (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand);
+}
 
-Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
-                          const ConsistencyOptions& options) {
-  Diagnosis d;
-  const PairCount given = CountBrokenPairs(problem, options);
-  d.given_agree = 1.0 - given.Fraction();
-  d.inconsistent = given.Fraction() > 0.5;
-  if (!d.inconsistent) return d;
-
-  const bool pose_only = !dataset.HasImages();
-  std::vector<Hypothesis> hypotheses;
-  hypotheses.push_back({"robot_frame", true, false, 1.0, 1.0, {}, {}});
-  for (double s : {1e-3, 1e3}) hypotheses.push_back({"robot_units", false, false, s, 1.0, {}, {}});
-  for (double s : {1e-3, 1e3})
-    hypotheses.push_back({"robot_frame+units", true, false, s, 1.0, {}, {}});
+// Poses inverted (the frame), scaled by a unit (x1000, x0.001), or both:
+// the robot's always; the camera's for pose-only data, else the board's
+// size in the wrong units (which scales the camera's translations too).
+void AddFrameAndUnitHypotheses(bool pose_only, std::vector<Hypothesis>* out) {
+  out->push_back({"robot_frame", true, false, 1.0, 1.0, {}, {}});
+  for (double s : {1e-3, 1e3}) out->push_back({"robot_units", false, false, s, 1.0, {}, {}});
+  for (double s : {1e-3, 1e3}) out->push_back({"robot_frame+units", true, false, s, 1.0, {}, {}});
   if (pose_only) {
-    hypotheses.push_back({"camera_frame", false, true, 1.0, 1.0, {}, {}});
+    out->push_back({"camera_frame", false, true, 1.0, 1.0, {}, {}});
+    for (double s : {1e-3, 1e3}) out->push_back({"camera_units", false, false, 1.0, s, {}, {}});
     for (double s : {1e-3, 1e3})
-      hypotheses.push_back({"camera_units", false, false, 1.0, s, {}, {}});
-    for (double s : {1e-3, 1e3})
-      hypotheses.push_back({"camera_frame+units", false, true, 1.0, s, {}, {}});
+      out->push_back({"camera_frame+units", false, true, 1.0, s, {}, {}});
   } else {
-    for (double s : {1e-3, 1e3})
-      hypotheses.push_back({"board_units", false, false, 1.0, s, {}, {}});
+    for (double s : {1e-3, 1e3}) out->push_back({"board_units", false, false, 1.0, s, {}, {}});
   }
-  // The robot file re-read, in the problem's form: the manifest's frame,
-  // then the setup's inversion.
-  const bool invert_read =
-      (dataset.robot_pose_frame == "tool_from_base") != (dataset.setup == Setup::kEyeToHand);
+}
+
+// The pose files' quaternions read in the other order (the camera's for
+// pose-only data), when they can be read so.
+void AddQuaternionHypotheses(const Dataset& dataset, bool pose_only, std::vector<Hypothesis>* out) {
   PoseFormat other;
   if (OtherQuaternionOrder(dataset.robot_pose_format, &other)) {
     Hypothesis h{"robot_quaternion_order", false, false, 1.0, 1.0, {}, {}};
     h.robot_poses = Reread(dataset.robot_pose_rows, dataset.robot_pose_file, other,
-                           dataset.robot_pose_units, invert_read);
-    if (h.robot_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
+                           dataset.robot_pose_units, InvertRobotReading(dataset));
+    if (h.robot_poses.size() == dataset.NumViews()) out->push_back(std::move(h));
   }
   if (pose_only && OtherQuaternionOrder(dataset.camera_pose_format, &other)) {
     Hypothesis h{"camera_quaternion_order", false, false, 1.0, 1.0, {}, {}};
     h.camera_poses =
         Reread(dataset.camera_pose_rows, dataset.camera_pose_file, other, dataset.camera_pose_units,
                dataset.camera_pose_frame == "target_from_cam");
-    if (h.camera_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
+    if (h.camera_poses.size() == dataset.NumViews()) out->push_back(std::move(h));
   }
+}
+
+// The robot file's angles read another way (AngleReadings).
+void AddAngleHypotheses(const Dataset& dataset, std::vector<Hypothesis>* out) {
+  const std::vector<AngleReading> readings = AngleReadings(dataset.robot_pose_format);
+  const std::vector<std::vector<double>> rows =
+      readings.empty()
+          ? std::vector<std::vector<double>>()
+          : RawRows(dataset.robot_pose_rows, dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
+  const bool invert_read = InvertRobotReading(dataset);
+  for (const AngleReading& reading : readings) {
+    if (rows.size() != dataset.NumViews()) break;
+    Hypothesis h{reading.fix, false, false, 1.0, 1.0, {}, {}};
+    for (const std::vector<double>& row : rows) {
+      Rigid a;
+      if (!reading.pose(row, &a)) break;
+      h.robot_poses.push_back(invert_read ? a.inverse() : a);
+    }
+    if (h.robot_poses.size() == dataset.NumViews()) out->push_back(std::move(h));
+  }
+}
+
+// Every reading DiagnoseMotions tries, in its fixed order; `scale` the
+// board's scale as the motions see it.
+std::vector<Hypothesis> Hypotheses(const Dataset& dataset, const ScaleFit& scale) {
+  const bool pose_only = !dataset.HasImages();
+  std::vector<Hypothesis> hypotheses;
+  AddFrameAndUnitHypotheses(pose_only, &hypotheses);
+  AddQuaternionHypotheses(dataset, pose_only, &hypotheses);
   // The board's size off by a factor that is not a unit's: the camera's
   // translations f times the robot's.
-  d.scale = FitCameraScale(problem, options);
-  const ScaleFit& scale = d.scale;
   const bool scale_off = scale.factor > 1.05 || scale.factor < 1 / 1.05;
   if (scale.valid && scale_off && scale.factor > 0.05 && scale.factor < 20) {
     hypotheses.push_back({"board_scale", false, false, 1.0, 1.0 / scale.factor, {}, {}});
@@ -277,377 +254,313 @@ Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
     h.shift = shift;
     hypotheses.push_back(std::move(h));
   }
-  // The robot file's angles read another way.
-  const std::vector<AngleReading> readings = AngleReadings(dataset.robot_pose_format);
-  const std::vector<std::vector<double>> rows =
-      readings.empty()
-          ? std::vector<std::vector<double>>()
-          : RawRows(dataset.robot_pose_rows, dataset.robot_pose_units == "mm" ? 1e-3 : 1.0);
-  for (const AngleReading& reading : readings) {
-    if (rows.size() != dataset.NumViews()) break;
-    Hypothesis h{reading.fix, false, false, 1.0, 1.0, {}, {}};
-    for (const std::vector<double>& row : rows) {
-      Rigid a;
-      if (!reading.pose(row, &a)) break;
-      h.robot_poses.push_back(invert_read ? a.inverse() : a);
-    }
-    if (h.robot_poses.size() == dataset.NumViews()) hypotheses.push_back(std::move(h));
-  }
-  const std::vector<Rigid> robot_form = dataset.SolverRobotPoses();
-  const Hypothesis* best = nullptr;
-  Problem best_problem;
+  AddAngleHypotheses(dataset, &hypotheses);
+  return hypotheses;
+}
+
+// The reading that makes most pairs agree (at least 80%; the first of
+// equals), its problem and share.
+struct BestReading {
+  const Hypothesis* hypothesis = nullptr;  // none explains the data
+  Problem problem;
+  double agree = 0.0;
   double camera_frame_agree = 0.0;  // pose-only: the camera poses inverted
+};
+
+BestReading FindBestReading(const Dataset& dataset, const Problem& problem,
+                            const ConsistencyOptions& options,
+                            const std::vector<Hypothesis>& hypotheses) {
+  const std::vector<Rigid> robot_form = dataset.SolverRobotPoses();
+  BestReading best;
   for (const Hypothesis& h : hypotheses) {
     Problem q = Apply(problem, h, robot_form);
     if (q.views.size() < 3) continue;
     const double agree = 1.0 - CountBrokenPairs(q, options).Fraction();
-    if (h.fix == "camera_frame") camera_frame_agree = agree;
-    if (agree >= 0.8 && agree > d.fixed_agree) {
-      d.fixed_agree = agree;
-      best = &h;
-      best_problem = std::move(q);
+    if (h.fix == "camera_frame") best.camera_frame_agree = agree;
+    if (agree >= 0.8 && agree > best.agree) {
+      best.agree = agree;
+      best.hypothesis = &h;
+      best.problem = std::move(q);
     }
   }
+  return best;
+}
 
-  const std::string& manifest = dataset.manifest_path;
+std::string RobotFile(const Dataset& dataset) {
+  return dataset.robot_pose_file.empty() ? "the robot pose file" : dataset.robot_pose_file;
+}
+
+// No reading explains the broken pairs.
+std::string UnexplainedMessage(const Dataset& dataset, const PairCount& given) {
+  const bool pose_only = !dataset.HasImages();
   std::ostringstream m;
-  const std::string odds = Percent(d.fixed_agree) + " of the motion pairs agree, against " +
-                           Percent(d.given_agree) + " as given";
-  if (!best) {
-    m << manifest << ": the robot and camera motions disagree for " << Percent(given.Fraction())
-      << " of the pairs (" << given.broken << " of " << given.pairs << "; " << given.angle_broken
-      << " in the rotation angle, the rest in the translation along the axis), and none of "
-         "the usual mistakes (robot_poses.frame, robot_poses.units, setup, "
-      << (pose_only ? "camera_poses.frame, camera_poses.units" : "board.square_size units")
-      << ") explains it: check that the i-th " << (pose_only ? "camera pose" : "image")
-      << " pairs with the i-th line of "
-      << (dataset.robot_pose_file.empty() ? "the robot pose file" : dataset.robot_pose_file)
-      << ", that both were recorded at the same moments, and that the camera did not move "
-         "on its mount";
-    d.message = m.str();
-    return d;
+  m << dataset.manifest_path << ": the robot and camera motions disagree for "
+    << Percent(given.Fraction()) << " of the pairs (" << given.broken << " of " << given.pairs
+    << "; " << given.angle_broken
+    << " in the rotation angle, the rest in the translation along the axis), and none of "
+       "the usual mistakes (robot_poses.frame, robot_poses.units, setup, "
+    << (pose_only ? "camera_poses.frame, camera_poses.units" : "board.square_size units")
+    << ") explains it: check that the i-th " << (pose_only ? "camera pose" : "image")
+    << " pairs with the i-th line of " << RobotFile(dataset)
+    << ", that both were recorded at the same moments, and that the camera did not move "
+       "on its mount";
+  return m.str();
+}
+
+// The images (camera poses) paired `shift` lines off the robot poses.
+std::string ShiftMessage(const Dataset& dataset, int shift, const std::string& odds) {
+  const bool pose_only = !dataset.HasImages();
+  const std::string& manifest = dataset.manifest_path;
+  const std::string robot_file = RobotFile(dataset);
+  std::ostringstream m;
+  const int k = std::abs(shift);
+  const std::string what = pose_only ? "camera pose" : "image";
+  const std::string lines = k == 1 ? "pose" : std::to_string(k) + " poses";
+  const std::string items = k == 1 ? what : std::to_string(k) + " " + what + "s";
+  m << manifest << ": the " << what << "s and the robot poses look paired " << k
+    << (k == 1 ? " line" : " lines") << " apart: the i-th " << what << " fits the "
+    << (shift > 0 ? "(i+" : "(i-") << k << ")-th pose of " << robot_file << " (read so, " << odds
+    << "): ";
+  const std::string has = k == 1 ? " has" : " have";
+  if (shift > 0) {
+    m << "the first " << lines << " of " << robot_file << has << " no " << what << ": remove "
+      << (k == 1 ? "it" : "them") << " (and the last " << items << ", which then" << has
+      << " no pose), or add the missing first " << items;
+  } else {
+    m << "the first " << items << has << " no robot pose: remove " << (k == 1 ? "it" : "them")
+      << " from " << (pose_only ? dataset.camera_pose_file : "images: in " + manifest)
+      << " (and the last " << lines << " of " << robot_file << "), or add the missing first "
+      << lines;
   }
-  d.fix = best->fix;
-  const std::string robot_file =
-      dataset.robot_pose_file.empty() ? "the robot pose file" : dataset.robot_pose_file;
-  if (d.fix == "board_scale") {
-    m << ScaleMessage(dataset, scale) << "; with that size " << Percent(d.fixed_agree)
-      << " of the motion pairs agree, against " << Percent(d.given_agree) << " as given";
-    d.message = m.str();
-    return d;
-  }
-  if (d.fix == "pose_shift") {
-    d.shift = best->shift;
-    const int k = std::abs(best->shift);
-    const std::string what = pose_only ? "camera pose" : "image";
-    const std::string lines = k == 1 ? "pose" : std::to_string(k) + " poses";
-    const std::string items = k == 1 ? what : std::to_string(k) + " " + what + "s";
-    m << manifest << ": the " << what << "s and the robot poses look paired " << k
-      << (k == 1 ? " line" : " lines") << " apart: the i-th " << what << " fits the "
-      << (best->shift > 0 ? "(i+" : "(i-") << k << ")-th pose of " << robot_file << " (read so, "
-      << odds << "): ";
-    const std::string has = k == 1 ? " has" : " have";
-    if (best->shift > 0) {
-      m << "the first " << lines << " of " << robot_file << has << " no " << what << ": remove "
-        << (k == 1 ? "it" : "them") << " (and the last " << items << ", which then" << has
-        << " no pose), or add the missing first " << items;
-    } else {
-      m << "the first " << items << has << " no robot pose: remove " << (k == 1 ? "it" : "them")
-        << " from " << (pose_only ? dataset.camera_pose_file : "images: in " + manifest)
-        << " (and the last " << lines << " of " << robot_file << "), or add the missing first "
-        << lines;
-    }
-    d.message = m.str();
-    return d;
-  }
+  return m.str();
+}
+
+// The robot file's angles read another way (AngleReadings' fixes); empty
+// for another fix.
+std::string AngleMessage(const Dataset& dataset, const std::string& fix, const std::string& odds) {
+  const std::string& manifest = dataset.manifest_path;
+  const std::string robot_file = RobotFile(dataset);
   const std::string given_format = PoseFormatName(dataset.robot_pose_format);
   const std::string read_so = " (read so, " + odds + ")";
-  if (d.fix == "rotvec_degrees") {
+  std::ostringstream m;
+  if (fix == "rotvec_degrees") {
     m << robot_file << ": the robot poses' rotation vectors look like degrees, and "
       << "robot_poses.format " << given_format << " takes radians (as UR and ViSP give them): "
       << "convert rx ry rz to radians (times pi/180)" << read_so;
-  } else if (d.fix == "format_kuka") {
+  } else if (fix == "format_kuka") {
     m << manifest << ": the robot poses look like KUKA X Y Z A B C in degrees, not rotation "
       << "vectors: set robot_poses.format: xyz_abc_kuka in " << manifest << " (given "
       << given_format << read_so << ")";
-  } else if (d.fix == "format_rpy") {
+  } else if (fix == "format_rpy") {
     m << robot_file << ": the robot poses' last three numbers look like roll pitch yaw in "
       << "radians (R = Rz(yaw) Ry(pitch) Rx(roll)), not a rotation vector: robot_poses.format "
       << given_format << " takes a rotation vector; write them as xyz_abc_kuka (A = yaw, B = "
       << "pitch, C = roll, in degrees) and set robot_poses.format: xyz_abc_kuka" << read_so;
-  } else if (d.fix == "kuka_radians") {
+  } else if (fix == "kuka_radians") {
     m << robot_file << ": the robot poses' A B C look like radians, and robot_poses.format "
       << given_format << " takes degrees (as the KUKA pendant shows them): convert A B C to "
       << "degrees (times 180/pi)" << read_so;
-  } else if (d.fix == "kuka_cba" || d.fix == "kuka_cba_radians") {
-    const bool radians = d.fix == "kuka_cba_radians";
+  } else if (fix == "kuka_cba" || fix == "kuka_cba_radians") {
+    const bool radians = fix == "kuka_cba_radians";
     m << robot_file << ": the robot poses' angles look like C B A (about x, y, z"
       << (radians ? ", in radians" : "") << "), and robot_poses.format " << given_format
       << " takes A B C in degrees (R = Rz(A) Ry(B) Rx(C)): swap the 4th and 6th numbers of "
       << "every line" << (radians ? " and convert them to degrees" : "") << read_so;
-  } else if (d.fix == "format_rotvec") {
+  } else if (fix == "format_rotvec") {
     m << manifest << ": the robot poses look like rotation vectors (radians), not KUKA A B C: "
       << "set robot_poses.format: xyz_rotvec in " << manifest << " (given " << given_format
       << read_so << ")";
   }
-  if (!m.str().empty()) {
-    d.message = m.str();
-    return d;
-  }
+  return m.str();
+}
+
+// Translations that must grow 1000 times were metres read as millimetres.
+std::string UnitsFix(double scale) { return scale > 1.0 ? std::string("m") : std::string("mm"); }
+
+// A pose file's quaternions in the other order.
+std::string QuaternionMessage(const Dataset& dataset, const Hypothesis& best,
+                              const std::string& odds) {
+  const std::string& manifest = dataset.manifest_path;
+  const bool robot = !best.robot_poses.empty();
+  const PoseFormat given_format = robot ? dataset.robot_pose_format : dataset.camera_pose_format;
+  PoseFormat fixed_format = given_format;
+  OtherQuaternionOrder(given_format, &fixed_format);
+  const std::string block = robot ? "robot_poses" : "camera_poses";
+  std::ostringstream m;
+  m << manifest << ": the " << (robot ? "robot" : "camera")
+    << " poses' quaternions look like the other order: set " << block
+    << ".format: " << PoseFormatName(fixed_format) << " in " << manifest << " (given "
+    << PoseFormatName(given_format) << "; read so, " << odds << ")";
+  return m.str();
+}
+
+// The robot poses inverted: robot_poses.frame, or the other setup (the same
+// inversion), told apart by where the camera and the board then sit; sets
+// d->fix to setup(+units) when the setup reads first.
+std::string InversionMessage(const Dataset& dataset, const ConsistencyOptions& options,
+                             const BestReading& best, const std::string& odds, Diagnosis* d) {
+  const std::string& manifest = dataset.manifest_path;
+  const Hypothesis& h = *best.hypothesis;
+  const bool pose_only = !dataset.HasImages();
   const std::string robot_frame =
       OtherFrame(dataset.robot_pose_frame, "base_from_tool", "tool_from_base");
   const std::string camera_frame =
       OtherFrame(dataset.camera_pose_frame, "cam_from_target", "target_from_cam");
   const bool in_hand = dataset.setup == Setup::kEyeInHand;
   const std::string other_setup = in_hand ? "eye_to_hand" : "eye_in_hand";
-  // Translations that must grow 1000 times were metres read as millimetres.
-  auto units_fix = [](double scale) { return scale > 1.0 ? std::string("m") : std::string("mm"); };
+  // In the consistent reading a camera on the tool sits near the flange and
+  // the board far from the base; a fixed camera is the far one (X =
+  // base_from_cam).
+  double cam = 0, board = 0;
+  const bool placed = Placement(best.problem, options, &cam, &board);
+  const bool reads_in_hand = !placed || cam <= board;
+  const bool setup_first = reads_in_hand != in_hand;
+  if (setup_first) d->fix = h.robot_scale != 1.0 ? "setup+units" : "setup";
+  std::string units;
+  if (h.robot_scale != 1.0) units = " and robot_poses.units: " + UnitsFix(h.robot_scale);
+  const std::string where =
+      placed ? std::string(reads_in_hand ? "the camera then sits " + Length(cam) +
+                                               " from the flange and the board's centre " +
+                                               Length(board) + " from the base"
+                                         : "the camera then sits " + Length(cam) +
+                                               " from the base and the board's centre " +
+                                               Length(board) + " from the flange")
+             : std::string();
+  std::ostringstream m;
+  if (setup_first) {
+    m << manifest << ": the motions fit the other setup: set setup: " << other_setup << units
+      << " in " << manifest << " (the camera looks "
+      << (in_hand ? "fixed in the base frame" : "mounted on the tool") << ": read as "
+      << other_setup << ", " << odds << (where.empty() ? "" : "; " + where)
+      << "); or, if the camera is " << (in_hand ? "on the tool" : "fixed")
+      << ", robot_poses.frame: " << robot_frame << units;
+  } else {
+    m << manifest << ": the robot poses look like " << robot_frame
+      << ": set robot_poses.frame: " << robot_frame << units << " in " << manifest
+      << " (with the robot poses inverted" << (units.empty() ? "" : " and rescaled") << ", " << odds
+      << (where.empty() ? "" : "; " + where) << "); or, if the camera is "
+      << (in_hand ? "fixed and the board on the tool" : "on the tool") << ", setup: " << other_setup
+      << units;
+  }
+  // Camera poses inverted fit as well as robot poses inverted (the two
+  // readings trade X for Z); only the sizes of X and Z tell them apart.
+  if (pose_only && best.camera_frame_agree >= d->fixed_agree) {
+    m << "; or, if the robot poses and the setup are right, the camera poses are inverted: "
+      << "camera_poses.frame: " << camera_frame;
+  }
+  return m.str();
+}
 
-  if (!best->robot_poses.empty() || !best->camera_poses.empty()) {
-    const bool robot = !best->robot_poses.empty();
-    const PoseFormat given_format = robot ? dataset.robot_pose_format : dataset.camera_pose_format;
-    PoseFormat fixed_format = given_format;
-    OtherQuaternionOrder(given_format, &fixed_format);
-    const std::string block = robot ? "robot_poses" : "camera_poses";
-    m << manifest << ": the " << (robot ? "robot" : "camera")
-      << " poses' quaternions look like the other order: set " << block
-      << ".format: " << PoseFormatName(fixed_format) << " in " << manifest << " (given "
-      << PoseFormatName(given_format) << "; read so, " << odds << ")";
-  } else if (best->invert_robot) {
-    // Inverting the robot poses is also what the other setup does. In the
-    // consistent reading a camera on the tool sits near the flange and the
-    // board far from the base; a fixed camera is the far one (X = base_from_cam).
-    double cam = 0, board = 0;
-    const bool placed = Placement(best_problem, options, &cam, &board);
-    const bool reads_in_hand = !placed || cam <= board;
-    const bool setup_first = reads_in_hand != in_hand;
-    if (setup_first) d.fix = best->robot_scale != 1.0 ? "setup+units" : "setup";
-    std::string units;
-    if (best->robot_scale != 1.0) {
-      units = " and robot_poses.units: " + units_fix(best->robot_scale);
-    }
-    const std::string where =
-        placed ? std::string(reads_in_hand ? "the camera then sits " + Length(cam) +
-                                                 " from the flange and the board's centre " +
-                                                 Length(board) + " from the base"
-                                           : "the camera then sits " + Length(cam) +
-                                                 " from the base and the board's centre " +
-                                                 Length(board) + " from the flange")
-               : std::string();
-    if (setup_first) {
-      m << manifest << ": the motions fit the other setup: set setup: " << other_setup << units
-        << " in " << manifest << " (the camera looks "
-        << (in_hand ? "fixed in the base frame" : "mounted on the tool") << ": read as "
-        << other_setup << ", " << odds << (where.empty() ? "" : "; " + where)
-        << "); or, if the camera is " << (in_hand ? "on the tool" : "fixed")
-        << ", robot_poses.frame: " << robot_frame << units;
-    } else {
-      m << manifest << ": the robot poses look like " << robot_frame
-        << ": set robot_poses.frame: " << robot_frame << units << " in " << manifest
-        << " (with the robot poses inverted" << (units.empty() ? "" : " and rescaled") << ", "
-        << odds << (where.empty() ? "" : "; " + where) << "); or, if the camera is "
-        << (in_hand ? "fixed and the board on the tool" : "on the tool")
-        << ", setup: " << other_setup << units;
-    }
-    // Camera poses inverted fit as well as robot poses inverted (the two
-    // readings trade X for Z); only the sizes of X and Z tell them apart.
-    if (pose_only && camera_frame_agree >= d.fixed_agree) {
-      m << "; or, if the robot poses and the setup are right, the camera poses are inverted: "
-        << "camera_poses.frame: " << camera_frame;
-    }
-  } else if (best->robot_scale != 1.0) {
+// A unit or a frame of the camera poses, or the robot's units, or the
+// board's size in the wrong units.
+std::string ScaleOrCameraMessage(const Dataset& dataset, const Hypothesis& h,
+                                 const std::string& odds) {
+  const std::string& manifest = dataset.manifest_path;
+  std::ostringstream m;
+  if (h.robot_scale != 1.0) {
     m << manifest << ": the robot translations look "
-      << (best->robot_scale > 1 ? "1000 times too small" : "1000 times too large")
-      << ": set robot_poses.units: " << units_fix(best->robot_scale) << " in " << manifest
-      << " (given " << dataset.robot_pose_units << "; with the robot translations x"
-      << best->robot_scale << ", " << odds << ")";
-  } else if (best->invert_camera) {
+      << (h.robot_scale > 1 ? "1000 times too small" : "1000 times too large")
+      << ": set robot_poses.units: " << UnitsFix(h.robot_scale) << " in " << manifest << " (given "
+      << dataset.robot_pose_units << "; with the robot translations x" << h.robot_scale << ", "
+      << odds << ")";
+  } else if (h.invert_camera) {
     std::string units;
-    if (best->camera_scale != 1.0) {
-      units = " and camera_poses.units: " + units_fix(best->camera_scale);
-    }
+    if (h.camera_scale != 1.0) units = " and camera_poses.units: " + UnitsFix(h.camera_scale);
+    const std::string camera_frame =
+        OtherFrame(dataset.camera_pose_frame, "cam_from_target", "target_from_cam");
     m << manifest << ": the camera poses look like " << camera_frame
       << ": set camera_poses.frame: " << camera_frame << units << " in " << manifest
       << " (with the camera poses inverted, " << odds << ")";
-  } else if (pose_only) {
+  } else if (!dataset.HasImages()) {
     m << manifest << ": the camera translations look "
-      << (best->camera_scale > 1 ? "1000 times too small" : "1000 times too large")
-      << ": set camera_poses.units: " << units_fix(best->camera_scale) << " in " << manifest
+      << (h.camera_scale > 1 ? "1000 times too small" : "1000 times too large")
+      << ": set camera_poses.units: " << UnitsFix(h.camera_scale) << " in " << manifest
       << " (given " << dataset.camera_pose_units << "; " << odds << ")";
   } else {
     m << manifest << ": the board looks "
-      << (best->camera_scale > 1 ? "1000 times larger" : "1000 times smaller")
+      << (h.camera_scale > 1 ? "1000 times larger" : "1000 times smaller")
       << " than board.square_size says: give board.square_size"
-      << (best->camera_scale > 1 ? " in metres, not millimetres" : " in metres") << " in "
-      << manifest << " (with the camera translations x" << best->camera_scale << ", " << odds
-      << ")";
+      << (h.camera_scale > 1 ? " in metres, not millimetres" : " in metres") << " in " << manifest
+      << " (with the camera translations x" << h.camera_scale << ", " << odds << ")";
   }
-  d.message = m.str();
-  return d;
+  return m.str();
 }
 
-namespace {
-
-// The same pose within rounding (a pose file's line given twice, a PnP on
-// the same image).
-bool SamePose(const Rigid& a, const Rigid& b) {
-  return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() < 1e-9;
-}
-
-// A pair of views whose robot poses, exchanged, make both fit the others:
-// their images (or pose lines) are swapped. Looks among the views that
-// break with most others; false when none.
-bool FindSwap(const Problem& p, const ConsistencyOptions& options, size_t* a, size_t* b) {
-  const ConsistencyReport bad = CheckMotionConsistency(p, options);
-  if (bad.bad_views.size() < 2 || bad.bad_views.size() > 12) return false;
-  const std::vector<bool> kept(p.views.size(), true);
-  for (size_t x = 0; x < bad.bad_views.size(); ++x) {
-    for (size_t y = x + 1; y < bad.bad_views.size(); ++y) {
-      const size_t i = static_cast<size_t>(bad.bad_views[x]);
-      const size_t j = static_cast<size_t>(bad.bad_views[y]);
-      Problem q = p;
-      std::swap(q.views[i].base_from_tool, q.views[j].base_from_tool);
-      if (BrokenFraction(q, kept, i, options) <= 0.2 &&
-          BrokenFraction(q, kept, j, options) <= 0.2) {
-        *a = i;
-        *b = j;
-        return true;
-      }
-    }
+// The message of the winning reading (d->fix), saying what to change.
+std::string FixMessage(const Dataset& dataset, const ConsistencyOptions& options,
+                       const BestReading& best, Diagnosis* d) {
+  const Hypothesis& h = *best.hypothesis;
+  const std::string odds = Percent(d->fixed_agree) + " of the motion pairs agree, against " +
+                           Percent(d->given_agree) + " as given";
+  if (d->fix == "board_scale") {
+    return BoardScaleMessage(dataset, d->scale) + "; with that size " + Percent(d->fixed_agree) +
+           " of the motion pairs agree, against " + Percent(d->given_agree) + " as given";
   }
-  return false;
+  if (d->fix == "pose_shift") {
+    d->shift = h.shift;
+    return ShiftMessage(dataset, h.shift, odds);
+  }
+  if (std::string m = AngleMessage(dataset, d->fix, odds); !m.empty()) return m;
+  if (!h.robot_poses.empty() || !h.camera_poses.empty()) return QuaternionMessage(dataset, h, odds);
+  if (h.invert_robot) return InversionMessage(dataset, options, best, odds, d);
+  return ScaleOrCameraMessage(dataset, h, odds);
 }
 
 }  // namespace
 
-MotionCheck CheckMotions(const Dataset& dataset, const Problem& problem,
-                         const ConsistencyOptions& consistency, const MotionCheckOptions& options) {
-  MotionCheck out;
-  const auto refuse = [&](const std::string& message) {
-    if (!options.accept_inconsistent) throw InputError(message);
-    out.warnings.push_back(
-        {"inconsistent_accepted", message + " [accepted: --accept-inconsistent]"});
-  };
-  // A wrong focal length scales the camera's depths as a wrong board size
-  // scales its translations.
-  const std::string camera_note =
-      options.camera_contradicted
-          ? "; but the known camera, which the views contradict (see its warning), scales the "
-            "camera's translations too: fix the camera first"
-          : "";
-  const Diagnosis d = DiagnoseMotions(dataset, problem, consistency);
-  if (d.inconsistent) {
-    if (d.fix == "board_scale") {
-      out.scale = d.scale;
-      out.camera_scale = 1.0 / d.scale.factor;
-      if (!options.fit_board_scale) refuse(d.message + camera_note);
-    } else {
-      refuse(d.message);
-      out.skip_screening = true;
-      out.warnings.back().message += "; no view was dropped for motion consistency";
-    }
-    return out;
+Diagnosis DiagnoseMotions(const Dataset& dataset, const Problem& problem,
+                          const ConsistencyOptions& options) {
+  Diagnosis d;
+  const PairCount given = CountBrokenPairs(problem, options);
+  d.given_agree = 1.0 - given.Fraction();
+  d.inconsistent = given.Fraction() > 0.5;
+  if (!d.inconsistent) return d;
+  d.scale = FitCameraScale(problem, options);
+  const std::vector<Hypothesis> hypotheses = Hypotheses(dataset, d.scale);
+  const BestReading best = FindBestReading(dataset, problem, options, hypotheses);
+  d.fixed_agree = best.agree;
+  if (!best.hypothesis) {
+    d.message = UnexplainedMessage(dataset, given);
+    return d;
   }
-  // The board's scale, on data that mostly agree (DiagnoseMotions fits it
-  // only for data that do not).
-  out.scale = FitCameraScale(problem, consistency);
-  const ScaleFit& s = out.scale;
-  const double off = std::abs(s.factor - 1.0);
-  if (s.valid && off > 4 * s.sigma && off > 0.01) {
-    out.camera_scale = 1.0 / s.factor;
-    if (!options.fit_board_scale) {
-      std::ostringstream m;
-      m << ScaleMessage(dataset, s) << "; at that size X's translation moves by "
-        << FixedText(1e3 * s.x_shift_m, 1) << " mm, and " << s.agree << " of " << s.pairs
-        << " pairs' pitches agree, against " << s.agree_given << " as given" << camera_note;
-      if (off > 0.05) {
-        refuse(m.str());
-      } else {
-        out.warnings.push_back(
-            {"board_scale", m.str() + " (the views were screened at that size)"});
-      }
-    }
+  d.fix = best.hypothesis->fix;
+  d.message = FixMessage(dataset, options, best, &d);
+  return d;
+}
+
+// "board.square_size is probably 0.01950 m (you gave 0.03500 m): the
+// camera's translations are 1.795 +- 0.004 times the robot's": the board
+// size that the motions give, for a message.
+std::string BoardScaleMessage(const Dataset& d, const ScaleFit& fit) {
+  std::ostringstream m;
+  const double f = fit.factor;
+  // The sigma to two significant digits, the factor to the same decimals
+  // (at least 3).
+  const int digits =
+      fit.sigma > 0 ? std::max(3, 1 - static_cast<int>(std::floor(std::log10(fit.sigma)))) : 3;
+  const std::string times = FixedText(f, std::min(digits, 6)) + " +- " +
+                            FixedText(fit.sigma, std::min(digits, 6)) + " times";
+  if (!d.HasImages() || !d.board) {
+    m << (d.camera_pose_file.empty() ? d.manifest_path : d.camera_pose_file)
+      << ": the camera translations are " << times << " the robot's: the camera poses look "
+      << "computed with a board size " << FixedText(f, 3) << " times the true one: recompute "
+      << "them with the board's true size, or scale their translations by " << FixedText(1 / f, 4);
+    return m.str();
   }
-  ConsistencyOptions scaled = consistency;
-  scaled.camera_scale = out.camera_scale;
-  const bool pose_only = !dataset.HasImages();
-  const std::string what = pose_only ? "camera pose" : "image";
-  const std::string robot_file =
-      dataset.robot_pose_file.empty() ? "the robot pose file" : dataset.robot_pose_file;
-  const std::string list =
-      pose_only ? dataset.camera_pose_file : "images: in " + dataset.manifest_path;
-  const auto position = [&](size_t v) {
-    return Ordinal(static_cast<size_t>(problem.views[v].dataset_index) + 1);
-  };
-  // Two views swapped.
-  size_t a = 0, b = 0;
-  if (FindSwap(problem, scaled, &a, &b)) {
-    std::ostringstream m;
-    m << dataset.manifest_path << ": " << problem.views[a].name << " and " << problem.views[b].name
-      << " look swapped: each fits the other's robot pose (the " << position(a) << " and "
-      << position(b) << " poses of " << robot_file << "), not its own: exchange them in " << list
-      << ", or exchange the two lines of " << robot_file;
-    refuse(m.str());
-  }
-  // An image (a camera pose) or a robot pose given for two views.
-  const std::vector<bool> kept(problem.views.size(), true);
-  const auto breaks = [&](size_t v) { return BrokenFraction(problem, kept, v, scaled) > 0.5; };
-  for (size_t i = 0; i < problem.views.size(); ++i) {
-    for (size_t j = i + 1; j < problem.views.size(); ++j) {
-      const View& vi = problem.views[i];
-      const View& vj = problem.views[j];
-      const size_t di = static_cast<size_t>(vi.dataset_index);
-      const size_t dj = static_cast<size_t>(vj.dataset_index);
-      const bool same_image =
-          SamePose(vi.cam_from_target, vj.cam_from_target) ||
-          (!pose_only && di < dataset.image_files.size() && dj < dataset.image_files.size() &&
-           dataset.image_files[di] == dataset.image_files[dj]);
-      const bool same_robot = SamePose(vi.base_from_tool, vj.base_from_tool);
-      if (!same_image && !same_robot) continue;
-      const bool breaks_i = breaks(i), breaks_j = breaks(j);
-      const bool broken = breaks_i || breaks_j;
-      const size_t odd = breaks_j || !breaks_i ? j : i;
-      std::ostringstream m;
-      if (same_image && same_robot) {
-        m << dataset.manifest_path << ": the " << position(i) << " and " << position(j)
-          << " views (" << vi.name << ", " << vj.name << ") are the same " << what
-          << " with the same robot pose: "
-          << "the view counts twice in every fit: remove one from " << list << " and "
-          << robot_file;
-        out.warnings.push_back({"duplicate_view", m.str()});
-      } else if (same_image) {
-        m << dataset.manifest_path << ": "
-          << (pose_only
-                  ? "the " + position(i) + " and " + position(j) + " camera poses are the same"
-                  : vi.name + " is given twice (the " + position(i) + " and " + position(j) +
-                        " images)")
-          << " with different robot poses"
-          << (broken ? ", and the " + position(odd) + " view's robot pose does not fit it: the " +
-                           position(odd) + " entry of " + list + " should be another " + what +
-                           " (the list may be shifted from there)"
-                     : ": remove the one that is not the " + what + " of its pose");
-        if (broken) {
-          refuse(m.str());
-        } else {
-          out.warnings.push_back({"duplicate_view", m.str()});
-        }
-      } else {
-        m << robot_file << ": the " << position(i) << " and " << position(j)
-          << " robot poses are the same";
-        if (broken) {
-          m << ", and the " << position(odd) << " does not fit its " << what << " ("
-            << problem.views[odd].name << "): a line was repeated, or the robot did not move "
-            << "between two " << what << "s: give each " << what << " the pose it was taken at";
-          refuse(m.str());
-        } else {
-          m << " and so are their " << what << "s: the robot did not move between them, so the "
-            << "view counts twice: remove one";
-          out.warnings.push_back({"duplicate_view", m.str()});
-        }
-      }
-    }
-  }
-  return out;
+  const BoardSpec& b = *d.board;
+  const bool tags = b.type == BoardType::kAprilTag;
+  const std::string field = tags ? "board.tag_size" : "board.square_size";
+  const double given = tags ? b.tag_size : b.square_size;
+  std::string also;
+  if (b.type == BoardType::kCharuco) also = " and board.marker_size " + Metres(b.marker_size / f);
+  if (tags && b.tag_spacing > 0) also = " and board.tag_spacing " + Metres(b.tag_spacing / f);
+  m << d.manifest_path << ": " << field << " is probably " << Metres(given / f) << " (you gave "
+    << Metres(given) << "): the camera's translations are " << times
+    << " the robot's: measure a printed " << (tags ? "tag" : "square") << " and set " << field
+    << " " << Metres(given / f) << also << " in " << d.manifest_path
+    << ", or, for a board printed at an unknown scale, let the methods fit it: board.fit_scale: "
+       "true (calibrate --fit-board-scale)";
+  return m.str();
 }
 
 }  // namespace rwhe

@@ -10,8 +10,8 @@
 #include "rwhe/cancel.h"
 #include "rwhe/fold_replica.h"
 #include "rwhe/metrics.h"
-#include "rwhe/pipeline.h"
-#include "rwhe/prepare.h"
+#include "rwhe/solve.h"
+#include "rwhe/view_pose.h"
 
 namespace rwhe {
 

@@ -8,7 +8,8 @@
 #include "rwhe/cancel.h"
 #include "rwhe/holdout.h"
 #include "rwhe/metrics.h"
-#include "rwhe/pipeline.h"
+#include "rwhe/prepare.h"
+#include "rwhe/solve.h"
 #include "stats.h"
 #include "text.h"
 

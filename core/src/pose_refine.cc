@@ -1,8 +1,8 @@
-// RefinePoseFromPixels (prepare.h): PnP by Gauss-Newton from a nearby pose,
+// RefinePoseFromPixels (pose_refine.h): PnP by Gauss-Newton from a nearby pose,
 // for the study's noisy views and the intrinsics' sensitivity.
-#include <cmath>
+#include "rwhe/pose_refine.h"
 
-#include "rwhe/prepare.h"
+#include <cmath>
 
 namespace rwhe {
 namespace {

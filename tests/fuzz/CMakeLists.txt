@@ -25,6 +25,10 @@ add_library(rwhe_fuzz_parsers STATIC
   ${core}/src/board_file.cc
   ${core}/src/pose_format.cc
   ${core}/src/camera_file.cc
+  ${core}/src/camera_format.cc
+  ${core}/src/camera_opencv.cc
+  ${core}/src/camera_ros.cc
+  ${core}/src/camera_visp.cc
   ${core}/src/yaml_keys.cc
   ${core}/src/rigid.cc
   ${core}/src/camera.cc

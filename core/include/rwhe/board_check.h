@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "rwhe/dataset.h"
-#include "rwhe/prepare.h"
+#include "rwhe/detect_views.h"
 
 namespace rwhe {
 

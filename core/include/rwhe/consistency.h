@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "rwhe/prepare.h"
+#include "rwhe/detect_views.h"
 #include "rwhe/problem.h"
 
 namespace rwhe {

@@ -23,8 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "rwhe/pipeline.h"
+#include "rwhe/prepare.h"
 #include "rwhe/problem.h"
+#include "rwhe/solve.h"
 #include "rwhe/solver.h"
 
 namespace rwhe {
