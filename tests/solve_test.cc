@@ -1,5 +1,7 @@
 // SolveMethod and RunMethod (solve.h): one method on a problem, checked and
 // scored.
+#include "rwhe/solve.h"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <stdexcept>
@@ -7,7 +9,6 @@
 #include "rwhe/metrics.h"
 #include "rwhe/registry.h"
 #include "rwhe/sim/synthetic.h"
-#include "rwhe/solve.h"
 #include "test_util.h"
 
 namespace {
@@ -32,7 +33,8 @@ TEST_CASE("SolveMethod: an X-only method gets Z by the chordal average, unscored
   // Z is the chordal average of A_i X B_i, to the last bit.
   const rwhe::Rigid z = rwhe::AverageBaseFromTarget(p, r.estimate->tool_from_cam);
   CHECK(r.estimate->base_from_target->matrix() == z.matrix());
-  CHECK_THAT(r.estimate->tool_from_cam, rwhe_test::RigidNear(rwhe::DefaultToolFromCam(), 2e-3, 2e-3));
+  CHECK_THAT(r.estimate->tool_from_cam,
+             rwhe_test::RigidNear(rwhe::DefaultToolFromCam(), 2e-3, 2e-3));
   // No scoring: the metrics and the per-view errors stay empty.
   CHECK(std::isnan(r.metrics_axxb.e_rR_deg));
   CHECK(std::isnan(r.metrics_axzb.rrmse_px));

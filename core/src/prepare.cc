@@ -295,8 +295,8 @@ void MergeCorrectedIntoDropped(PreparedData* out) {
 // The screening: the motions checked (CheckMotions: data read wrongly, the
 // board's scale, views swapped or given twice), then the views that break
 // motion consistency fixed (a chessboard detected flipped) or dropped.
-void ScreenViews(const Dataset& dataset, const PrepareOptions& options, PreparedData* out,
-                 ViewBook* book) {
+void ScreenMotions(const Dataset& dataset, const PrepareOptions& options, PreparedData* out,
+                   ViewBook* book) {
   ConsistencyOptions consistency;
   consistency.angle_tol_deg = options.consistency_tol_deg;
   // Only a full chessboard can be detected from the opposite corner;
@@ -385,7 +385,7 @@ PreparedData PrepareProblem(const Dataset& dataset, const PrepareOptions& option
   } else {
     ViewsFromPoses(dataset, robot, &out, &book);
   }
-  if (options.check_consistency) ScreenViews(dataset, options, &out, &book);
+  if (options.check_consistency) ScreenMotions(dataset, options, &out, &book);
   CheckSolvable(dataset, out);
   if (out.intrinsics) AddCameraWarnings(dataset, options, &out);
   out.views = RecordViews(dataset, out, book.poses, book.corners);
