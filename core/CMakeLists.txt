@@ -52,7 +52,8 @@ rwhe_warnings(rwhe_core)
 
 # rwhe::sim: scenes with a known answer (sim/synthetic.cc), the ray-cast
 # renderer of the boards (sim/render.cc) and the dataset generator behind
-# tools/make_dataset (sim/simulator.cc); headers rwhe/sim/*.h. The renderer
+# tools/make_dataset (sim/simulator.cc, the files it writes
+# sim/generated_files.cc); headers rwhe/sim/*.h. The renderer
 # draws ChArUco markers and AprilTags from OpenCV's and the AprilTag
 # library's own code tables, so it links both (in render.cc only). The
 # generator's check runs the project's detectors through the registry:
@@ -61,6 +62,7 @@ add_library(rwhe_sim SHARED
   sim/synthetic.cc
   sim/render.cc
   sim/simulator.cc
+  sim/generated_files.cc
   sim/printable_board.cc
   sim/plan.cc
   sim/plan_dataset.cc
@@ -72,7 +74,7 @@ target_link_libraries(rwhe_sim
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
           apriltag::apriltag apriltag::apriltag-utils
           ZLIB::ZLIB  # printable_board.cc: the PNG pHYs chunk's CRC
-          yaml-cpp)  # simulator.cc: make_dataset's manifest blocks
+          yaml-cpp)  # generated_files.cc: make_dataset's manifest blocks
 set_target_properties(rwhe_sim PROPERTIES OUTPUT_NAME rwhe_sim EXPORT_NAME sim
                       VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 rwhe_warnings(rwhe_sim)

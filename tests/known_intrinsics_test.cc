@@ -21,6 +21,7 @@
 #include "rwhe/dataset.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/rigid.h"
+#include "rwhe/sim/generated_files.h"
 #include "rwhe/sim/simulator.h"
 #include "test_util.h"
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "rwhe/pipeline.h"
+#include "rwhe/sim/generated_files.h"
 #include "rwhe/sim/simulator.h"
 #include "test_util.h"
 

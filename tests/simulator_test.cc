@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "rwhe/pipeline.h"
+#include "rwhe/sim/generated_files.h"
 #include "test_util.h"
 
 using namespace rwhe;

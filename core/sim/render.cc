@@ -297,83 +297,119 @@ bool InsideConvexPolygon(const std::vector<Vec2>& polygon, const Vec2& p) {
 // ---------------------------------------------------------------------------
 // Rendering
 
-cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
-                      const Rigid& cam_from_target, const RenderOptions& options) {
-  const int n = std::max(1, options.supersample);
-  const Rigid target_from_cam = cam_from_target.inverse();
-  const Mat3 rot = target_from_cam.rotation();
-  const Vec3 origin = target_from_cam.translation();
-  const double unit = pattern.unit;
-  std::vector<Vec2> occluder;  // pattern units
-  for (const Vec2& p : options.occluder) occluder.push_back(p / unit);
-  if (occluder.size() < 3) occluder.clear();
+namespace {
 
-  // The target plane in pattern units (u, v) = (x, y) / unit is cut into
-  // rectangles of one grey (the pattern's cells); the occluder, convex, is
-  // one more region on top. A region is a key: the cell (i << 32 | j), or
-  // kOccluder, or kNoHit for rays that miss the plane.
-  constexpr int64_t kNoHit = std::numeric_limits<int64_t>::min();
-  constexpr int64_t kOccluder = -1;
-  // A ray inside a pixel whose four corner rays hit cells (none off the
-  // plane or on the occluder) has its (u, v) in the hull of the corners'
-  // (the pixel's footprint is convex), so its cell is searched for among the
-  // corners' cells and one beyond on each side (`cells`). An answer on the
-  // edge of that range is not certain (rounding) and is searched for again
-  // among all the cuts: the result is that of the full search.
-  struct CellRange {
-    size_t x_lo, x_hi, y_lo, y_hi;  // searched: cuts [lo, hi)
-  };
-  auto bounded = [](const std::vector<double>& cuts, size_t lo, size_t hi, double w) {
-    const size_t i = static_cast<size_t>(std::upper_bound(cuts.begin() + lo, cuts.begin() + hi, w) -
-                                         cuts.begin());
-    if ((i == lo && lo > 0) || (i == hi && hi < cuts.size())) {
-      return static_cast<size_t>(std::upper_bound(cuts.begin(), cuts.end(), w) - cuts.begin());
-    }
-    return i;
-  };
+// The target plane in pattern units (u, v) = (x, y) / unit is cut into
+// rectangles of one grey (the pattern's cells); the occluder, convex, is one
+// more region on top. A region is a key: the cell (i << 32 | j), or
+// kOccluder, or kNoHit for rays that miss the plane.
+constexpr int64_t kNoHit = std::numeric_limits<int64_t>::min();
+constexpr int64_t kOccluder = -1;
+
+// A ray inside a pixel whose four corner rays hit cells (none off the plane
+// or on the occluder) has its (u, v) in the hull of the corners' (the
+// pixel's footprint is convex), so its cell is searched for among the
+// corners' cells and one beyond on each side (a CellRange). An answer on
+// the edge of that range is not certain (rounding) and is searched for
+// again among all the cuts: the result is that of the full search.
+struct CellRange {
+  size_t x_lo, x_hi, y_lo, y_hi;  // searched: cuts [lo, hi)
+};
+
+size_t BoundedCell(const std::vector<double>& cuts, size_t lo, size_t hi, double w) {
+  const size_t i =
+      static_cast<size_t>(std::upper_bound(cuts.begin() + lo, cuts.begin() + hi, w) - cuts.begin());
+  if ((i == lo && lo > 0) || (i == hi && hi < cuts.size())) {
+    return static_cast<size_t>(std::upper_bound(cuts.begin(), cuts.end(), w) - cuts.begin());
+  }
+  return i;
+}
+
+// One view's rays (normalised image coordinates) against the target plane:
+// the region each hits and its grey.
+class PlaneCaster {
+ public:
+  PlaneCaster(const BoardPattern& pattern, const Rigid& cam_from_target,
+              const RenderOptions& options)
+      : pattern_(pattern), options_(options), unit_(pattern.unit) {
+    const Rigid target_from_cam = cam_from_target.inverse();
+    rot_ = target_from_cam.rotation();
+    origin_ = target_from_cam.translation();
+    for (const Vec2& p : options.occluder) occluder_.push_back(p / unit_);
+    if (occluder_.size() < 3) occluder_.clear();
+  }
+
   // The region a ray hits; its cell searched for among all the cuts, or in
   // `cells` when given.
-  auto region = [&](const Vec2& ray, const CellRange* cells = nullptr) -> int64_t {
-    const Vec3 dir = rot * Vec3(ray.x(), ray.y(), 1.0);
-    const double lambda = -origin.z() / dir.z();
+  int64_t Region(const Vec2& ray, const CellRange* cells = nullptr) const {
+    const Vec3 dir = rot_ * Vec3(ray.x(), ray.y(), 1.0);
+    const double lambda = -origin_.z() / dir.z();
     if (!(lambda > 0) || !std::isfinite(lambda)) return kNoHit;
-    const double u = (origin.x() + lambda * dir.x()) / unit;
-    const double v = (origin.y() + lambda * dir.y()) / unit;
+    const double u = (origin_.x() + lambda * dir.x()) / unit_;
+    const double v = (origin_.y() + lambda * dir.y()) / unit_;
     if (!std::isfinite(u) || !std::isfinite(v)) return kNoHit;
-    if (!occluder.empty() && InsideConvexPolygon(occluder, Vec2(u, v))) return kOccluder;
-    const size_t i = cells ? bounded(pattern.xs, cells->x_lo, cells->x_hi, u) : pattern.CellX(u);
-    const size_t j = cells ? bounded(pattern.ys, cells->y_lo, cells->y_hi, v) : pattern.CellY(v);
+    if (!occluder_.empty() && InsideConvexPolygon(occluder_, Vec2(u, v))) return kOccluder;
+    const size_t i =
+        cells ? BoundedCell(pattern_.xs, cells->x_lo, cells->x_hi, u) : pattern_.CellX(u);
+    const size_t j =
+        cells ? BoundedCell(pattern_.ys, cells->y_lo, cells->y_hi, v) : pattern_.CellY(v);
     return (static_cast<int64_t>(i) << 32) | static_cast<int64_t>(j);
-  };
-  auto colour = [&](int64_t key) -> double {
-    if (key == kNoHit) return options.background;
-    if (key == kOccluder) return options.occluder_grey;
-    return pattern.Grey(static_cast<size_t>(key >> 32), static_cast<size_t>(key & 0xffffffff));
-  };
+  }
 
-  // Exact rays through the pixel corners (x +- 0.5, y +- 0.5) and the
-  // regions they hit; rays inside a pixel are bilinear between its corner
-  // rays (the lens model is smooth: the error is far below 1e-3 px).
-  const int gw = camera.width + 1, gh = camera.height + 1;
-  std::vector<Vec2> corner_rays(static_cast<size_t>(gw) * gh);
-  std::vector<int64_t> corner_region(corner_rays.size(), kNoHit);
-  std::vector<char> corner_ok(corner_rays.size(), 0);
+  double Colour(int64_t key) const {
+    if (key == kNoHit) return options_.background;
+    if (key == kOccluder) return options_.occluder_grey;
+    return pattern_.Grey(static_cast<size_t>(key >> 32), static_cast<size_t>(key & 0xffffffff));
+  }
+
+  const std::vector<Vec2>& occluder() const { return occluder_; }  // pattern units
+
+ private:
+  const BoardPattern& pattern_;
+  const RenderOptions& options_;
+  double unit_;
+  Mat3 rot_;
+  Vec3 origin_;
+  std::vector<Vec2> occluder_;
+};
+
+// Exact rays through the pixel corners (x +- 0.5, y +- 0.5), on a grid of
+// (width + 1) x (height + 1), and the regions they hit.
+struct CornerRays {
+  int gw = 0;  // grid width
+  std::vector<Vec2> rays;
+  std::vector<int64_t> region;
+  std::vector<char> ok;  // inside the invertible lens model
+};
+
+CornerRays CastPixelCorners(const Camera& camera, const PlaneCaster& caster) {
+  CornerRays c;
+  c.gw = camera.width + 1;
+  const int gw = c.gw, gh = camera.height + 1;
+  c.rays.resize(static_cast<size_t>(gw) * gh);
+  c.region.assign(c.rays.size(), kNoHit);
+  c.ok.assign(c.rays.size(), 0);
   cv::parallel_for_(cv::Range(0, gh), [&](const cv::Range& range) {
     for (int y = range.start; y < range.end; ++y) {
       for (int x = 0; x < gw; ++x) {
         Vec3 ray;
         const size_t k = static_cast<size_t>(y) * gw + x;
-        corner_ok[k] = camera.PixelRay(Vec2(x - 0.5, y - 0.5), &ray);
-        if (corner_ok[k]) {
-          corner_rays[k] = ray.head<2>();
-          corner_region[k] = region(corner_rays[k]);
+        c.ok[k] = camera.PixelRay(Vec2(x - 0.5, y - 0.5), &ray);
+        if (c.ok[k]) {
+          c.rays[k] = ray.head<2>();
+          c.region[k] = caster.Region(c.rays[k]);
         }
       }
     }
   });
+  return c;
+}
 
-  // Pixels that may hold a vertex of the occluder: there a pixel can reach
-  // into the occluder with none of its corners inside, so they are sampled.
+// Pixels that may hold a vertex of the occluder (pattern units): there a
+// pixel can reach into the occluder with none of its corners inside, so
+// they are sampled.
+std::vector<char> OccluderVertexPixels(const Camera& camera, const Rigid& cam_from_target,
+                                       const std::vector<Vec2>& occluder, double unit) {
   std::vector<char> force(static_cast<size_t>(camera.width) * camera.height, 0);
   for (const Vec2& q : occluder) {
     Vec2 px;
@@ -388,83 +424,105 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
       }
     }
   }
+  return force;
+}
 
-  // Sample positions inside a pixel (0..1 from its top-left corner): the R2
-  // low-discrepancy sequence (Roberts 2018). Unlike a regular n x n grid, its
-  // projections onto any edge normal are nearly uniform, so an edge's coverage
-  // (and its apparent position) is not quantised to 1/n pixel.
+// Sample positions inside a pixel (0..1 from its top-left corner), n x n of
+// them: the R2 low-discrepancy sequence (Roberts 2018). Unlike a regular
+// n x n grid, its projections onto any edge normal are nearly uniform, so an
+// edge's coverage (and its apparent position) is not quantised to 1/n pixel.
+std::vector<Vec2> R2Offsets(int n) {
   std::vector<Vec2> offsets(static_cast<size_t>(n) * n);
   const double g = 1.32471795724474602596;  // plastic number, g^3 = g + 1
   for (size_t k = 0; k < offsets.size(); ++k) {
     offsets[k] = Vec2(std::fmod(0.5 + (k + 1) / g, 1.0), std::fmod(0.5 + (k + 1) / (g * g), 1.0));
   }
+  return offsets;
+}
 
+// The cuts searched for rays inside a pixel whose corners hit `corners`:
+// cells i .. i' hold u in [xs[i - 1], xs[i']), so cuts i - 2 .. i' + 1.
+// False (search them all) when a corner misses the cells (kNoHit, kOccluder).
+bool CornerCellRange(const int64_t (&corners)[4], const BoardPattern& pattern, CellRange* range) {
+  *range = CellRange{~size_t{0}, 0, ~size_t{0}, 0};
+  for (const int64_t c : corners) {
+    if (c < 0) return false;
+    const size_t i = static_cast<size_t>(c >> 32), j = static_cast<size_t>(c & 0xffffffff);
+    range->x_lo = std::min(range->x_lo, i);
+    range->x_hi = std::max(range->x_hi, i);
+    range->y_lo = std::min(range->y_lo, j);
+    range->y_hi = std::max(range->y_hi, j);
+  }
+  range->x_lo = range->x_lo >= 2 ? range->x_lo - 2 : 0;
+  range->y_lo = range->y_lo >= 2 ? range->y_lo - 2 : 0;
+  range->x_hi = std::min(range->x_hi + 1, pattern.xs.size());
+  range->y_hi = std::min(range->y_hi + 1, pattern.ys.size());
+  return true;
+}
+
+// The grey of every pixel (CV_64F, before blur and noise). A pixel whose
+// four corners hit the same region lies inside it: the footprint of a pixel
+// is convex (rays in front of the plane map projectively) and so are the
+// cells and the occluder. Only the others are sampled, at `offsets`, with
+// rays bilinear between its corner rays (the lens model is smooth: the
+// error is far below 1e-3 px).
+cv::Mat ShadePixels(const Camera& camera, const BoardPattern& pattern, const PlaneCaster& caster,
+                    const CornerRays& corner, const std::vector<char>& force,
+                    const std::vector<Vec2>& offsets, double background) {
+  const int gw = corner.gw;
   cv::Mat image(camera.height, camera.width, CV_64F);
-  cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& range) {
-    for (int y = range.start; y < range.end; ++y) {
+  cv::parallel_for_(cv::Range(0, camera.height), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
       double* row = image.ptr<double>(y);
       for (int x = 0; x < camera.width; ++x) {
         const size_t k00 = static_cast<size_t>(y) * gw + x, k10 = k00 + 1;
         const size_t k01 = k00 + gw, k11 = k01 + 1;
-        if (!(corner_ok[k00] && corner_ok[k10] && corner_ok[k01] && corner_ok[k11])) {
-          row[x] = options.background;  // outside the invertible lens model
+        if (!(corner.ok[k00] && corner.ok[k10] && corner.ok[k01] && corner.ok[k11])) {
+          row[x] = background;  // outside the invertible lens model
           continue;
         }
-        // A pixel whose four corners hit the same region lies inside it: the
-        // footprint of a pixel is convex (rays in front of the plane map
-        // projectively) and so are the cells and the occluder. Only the
-        // others are sampled.
-        const int64_t r = corner_region[k00];
-        if (r != kNoHit && r == corner_region[k10] && r == corner_region[k01] &&
-            r == corner_region[k11] && !force[static_cast<size_t>(y) * camera.width + x]) {
-          row[x] = colour(r);
+        const int64_t r = corner.region[k00];
+        if (r != kNoHit && r == corner.region[k10] && r == corner.region[k01] &&
+            r == corner.region[k11] && !force[static_cast<size_t>(y) * camera.width + x]) {
+          row[x] = caster.Colour(r);
           continue;
         }
-        const Vec2 &r00 = corner_rays[k00], &r10 = corner_rays[k10];
-        const Vec2 &r01 = corner_rays[k01], &r11 = corner_rays[k11];
-        const int64_t corners[4] = {r, corner_region[k10], corner_region[k01], corner_region[k11]};
-        bool cells = true;
-        CellRange range{~size_t{0}, 0, ~size_t{0}, 0};
-        for (const int64_t c : corners) {
-          if (c < 0) {  // kNoHit or kOccluder
-            cells = false;
-            break;
-          }
-          const size_t i = static_cast<size_t>(c >> 32), j = static_cast<size_t>(c & 0xffffffff);
-          range.x_lo = std::min(range.x_lo, i);
-          range.x_hi = std::max(range.x_hi, i);
-          range.y_lo = std::min(range.y_lo, j);
-          range.y_hi = std::max(range.y_hi, j);
-        }
-        if (cells) {  // cells i .. i' hold u in [xs[i - 1], xs[i']): search cuts i - 2 .. i' + 1
-          range.x_lo = range.x_lo >= 2 ? range.x_lo - 2 : 0;
-          range.y_lo = range.y_lo >= 2 ? range.y_lo - 2 : 0;
-          range.x_hi = std::min(range.x_hi + 1, pattern.xs.size());
-          range.y_hi = std::min(range.y_hi + 1, pattern.ys.size());
-        }
+        const Vec2 &r00 = corner.rays[k00], &r10 = corner.rays[k10];
+        const Vec2 &r01 = corner.rays[k01], &r11 = corner.rays[k11];
+        const int64_t corners[4] = {r, corner.region[k10], corner.region[k01], corner.region[k11]};
+        CellRange range;
+        const bool cells = CornerCellRange(corners, pattern, &range);
         double sum = 0.0;
         for (const Vec2& ab : offsets) {
           const Vec2 left = (1 - ab.y()) * r00 + ab.y() * r01;
           const Vec2 right = (1 - ab.y()) * r10 + ab.y() * r11;
           const Vec2 ray = (1 - ab.x()) * left + ab.x() * right;
-          sum += colour(region(ray, cells ? &range : nullptr));
+          sum += caster.Colour(caster.Region(ray, cells ? &range : nullptr));
         }
         row[x] = sum / offsets.size();
       }
     }
   });
+  return image;
+}
 
+// The lens's blur, then the sensor's noise (seeded), on a CV_64F image.
+void BlurAndAddNoise(const RenderOptions& options, cv::Mat* image) {
   if (options.blur_sigma > 0) {
-    cv::GaussianBlur(image, image, cv::Size(0, 0), options.blur_sigma, options.blur_sigma,
+    cv::GaussianBlur(*image, *image, cv::Size(0, 0), options.blur_sigma, options.blur_sigma,
                      cv::BORDER_REFLECT);
   }
   if (options.noise_sigma > 0) {
     GaussianSource gauss(options.noise_seed);
-    for (int y = 0; y < image.rows; ++y) {
-      double* row = image.ptr<double>(y);
-      for (int x = 0; x < image.cols; ++x) row[x] += options.noise_sigma * gauss.Next();
+    for (int y = 0; y < image->rows; ++y) {
+      double* row = image->ptr<double>(y);
+      for (int x = 0; x < image->cols; ++x) row[x] += options.noise_sigma * gauss.Next();
     }
   }
+}
+
+// 8-bit grey, rounded and clamped to 0..255.
+cv::Mat ToGrey8(const cv::Mat& image) {
   cv::Mat out(image.size(), CV_8UC1);
   for (int y = 0; y < image.rows; ++y) {
     const double* in = image.ptr<double>(y);
@@ -474,6 +532,21 @@ cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
     }
   }
   return out;
+}
+
+}  // namespace
+
+cv::Mat RenderPattern(const Camera& camera, const BoardPattern& pattern,
+                      const Rigid& cam_from_target, const RenderOptions& options) {
+  const int n = std::max(1, options.supersample);
+  const PlaneCaster caster(pattern, cam_from_target, options);
+  const CornerRays corners = CastPixelCorners(camera, caster);
+  const std::vector<char> force =
+      OccluderVertexPixels(camera, cam_from_target, caster.occluder(), pattern.unit);
+  cv::Mat image =
+      ShadePixels(camera, pattern, caster, corners, force, R2Offsets(n), options.background);
+  BlurAndAddNoise(options, &image);
+  return ToGrey8(image);
 }
 
 cv::Mat RenderBoard(const Camera& camera, const BoardSpec& board, const Rigid& cam_from_target,

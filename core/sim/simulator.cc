@@ -1,30 +1,23 @@
 #include "rwhe/sim/simulator.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iomanip>
 #include <memory>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
-#include <regex>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 #include "rwhe/detector.h"
-#include "rwhe/output_file.h"
 #include "rwhe/sim/synthetic.h"
+#include "sim_text.h"
 
 namespace rwhe {
 
-namespace fs = std::filesystem;
+using sim_text::Fixed;
+using sim_text::Num;
 
 namespace {
 
@@ -52,18 +45,6 @@ class Uniform {
  private:
   std::mt19937_64 rng_;
 };
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(15) << v;
-  return s.str();
-}
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
 
 // The pitch of the board's grid: square side, or tag pitch.
 double Pitch(const BoardSpec& b) {
@@ -138,23 +119,6 @@ double ChessboardDetectionError(const cv::Mat& gray, const Camera& cam, const Bo
     worst_reversed = std::max(worst_reversed, (f - truth[n - 1 - id]).norm());
   }
   return symmetric ? std::min(worst, worst_reversed) : worst;
-}
-
-// Writes the smaller of two lossless encodings: noisy images compress better
-// with Huffman coding alone, clean ones with the default deflate strategy.
-bool WritePng(const std::string& path, const cv::Mat& gray) {
-  std::vector<uchar> best;
-  for (int strategy : {cv::IMWRITE_PNG_STRATEGY_DEFAULT, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY}) {
-    std::vector<uchar> buf;
-    if (!cv::imencode(".png", gray, buf,
-                      {cv::IMWRITE_PNG_COMPRESSION, 9, cv::IMWRITE_PNG_STRATEGY, strategy})) {
-      return false;
-    }
-    if (best.empty() || buf.size() < best.size()) best.swap(buf);
-  }
-  std::ofstream f(path, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(best.data()), static_cast<std::streamsize>(best.size()));
-  return static_cast<bool>(f);
 }
 
 }  // namespace
@@ -353,22 +317,149 @@ Occluder SampleOccluder(const BoardSpec& board, uint64_t seed) {
 // ---------------------------------------------------------------------------
 // Views
 
+namespace {
+
+// The views' candidates in the sampler's order; the first views do not
+// depend on how many are asked for, so the result depends on the options
+// only. Given robot poses are the candidates themselves, every one a view.
+std::vector<PoseSample> Candidates(const GeneratorOptions& o) {
+  if (o.robot_poses.empty()) return SamplePoses(o, 200 * o.views);
+  std::vector<PoseSample> candidates;
+  for (const Rigid& base_from_tool : o.robot_poses) {
+    candidates.push_back({CamFromTarget(o.setup, o.x, o.z, base_from_tool), base_from_tool});
+  }
+  return candidates;
+}
+
+// The middle of the board's pattern (target frame): what the progress
+// lines' distance is measured to.
+Vec3 PatternCentre(const BoardSpec& board) {
+  if (board.type == BoardType::kChessboard) {
+    return Vec3(0.5 * (board.cols - 1) * board.square_size,
+                0.5 * (board.rows - 1) * board.square_size, 0.0);
+  }
+  const auto [x0, y0, x1, y1] = PatternExtent(board);
+  return Vec3(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0);
+}
+
+// The `index`-th view, at candidate `c`: its noise and occluder drawn from
+// the candidate's seeds, the board's corners under the card into `hidden`.
+GeneratedView RenderView(const GeneratorOptions& o, const BoardPattern& pattern,
+                         const PoseSample& pose, size_t c, size_t index, std::vector<int>* hidden) {
+  GeneratedView view;
+  view.candidate = c;
+  view.cam_from_target = pose.cam_from_target;
+  view.base_from_tool = pose.base_from_tool;
+  RenderOptions render = o.render;
+  render.noise_seed = ViewSeed(o.seed, c);
+  render.occluder.clear();
+  // Views index * f .. (index + 1) * f crossing an integer are occluded:
+  // floor(views * f) of them, spread evenly.
+  hidden->clear();
+  if (o.occlusion > 0 && std::floor((index + 1) * o.occlusion) > std::floor(index * o.occlusion)) {
+    const Occluder occ = SampleOccluder(o.board, OccluderSeed(o.seed, c));
+    view.occluder = occ.polygon;
+    render.occluder = occ.polygon;
+    render.occluder_grey = occ.grey;
+    *hidden = HiddenCorners(o.board, occ.polygon);
+  }
+  view.image = RenderPattern(o.camera, pattern, pose.cam_from_target, render);
+  return view;
+}
+
+// Reads a chessboard view back (ChessboardDetectionError) into `view`;
+// "" when found, else why not.
+std::string CheckChessboardView(const GeneratorOptions& o, GeneratedView* view) {
+  const double err =
+      ChessboardDetectionError(view->image, o.camera, o.board, view->cam_from_target);
+  view->detection_error = err;
+  view->corners_detected = err < 0 ? 0 : o.board.NumCorners();
+  return err < 0 ? "cv::findChessboardCorners did not find the board" : "";
+}
+
+// Reads a coded board's view back with the project's detector into `view`,
+// counting the corners found under the card (`hidden`) into `hidden_seen`;
+// "" when read as it should be, else why not.
+std::string CheckCodedView(const GeneratorOptions& o, Detector& detector,
+                           const std::vector<int>& hidden, GeneratedView* view, int* hidden_seen) {
+  const Detection d = detector.Detect(view->image, o.board, DetectorOptions());
+  const std::set<int> hidden_set(hidden.begin(), hidden.end());
+  double worst = 0.0;
+  for (size_t k = 0; k < d.ids.size(); ++k) {
+    Vec2 truth;
+    o.camera.Project(view->cam_from_target * o.board.CornerPoint(d.ids[k]), &truth);
+    worst = std::max(worst, (d.pixels[k] - truth).norm());
+    *hidden_seen += static_cast<int>(hidden_set.count(d.ids[k]));
+  }
+  view->detection_error = d.found ? worst : -1.0;
+  view->corners_detected = static_cast<int>(d.ids.size());
+  const int expected = o.board.NumCorners() - static_cast<int>(hidden.size());
+  if (!d.found) {
+    return std::string("the ") + BoardTypeName(o.board.type) +
+           " detector found no board: " + d.reason;
+  }
+  if (view->occluder.empty() && view->corners_detected != expected) {
+    return "only " + std::to_string(view->corners_detected) + " of " + std::to_string(expected) +
+           " corners detected";
+  }
+  return "";
+}
+
+// The progress line's note on a checked view: its detection error and, for
+// coded boards, the corners found (and found under the card).
+std::string CheckNote(const GeneratorOptions& o, const GeneratedView& view, int hidden_seen) {
+  std::string note = ", detection max error " + Fixed(view.detection_error, 3) + " px";
+  if (o.board.type != BoardType::kChessboard) {
+    note += " (" + std::to_string(view.corners_detected) + " of " +
+            std::to_string(o.board.NumCorners()) + " corners";
+    // An AprilTag whose border is mostly in view still gives the corner
+    // under the card's tip (where its sides meet): accurate, so kept.
+    if (hidden_seen > 0) note += ", " + std::to_string(hidden_seen) + " of them under the card";
+    note += ")";
+  }
+  return note;
+}
+
+// The check of a rendered view: "" when it reads back as it should (the
+// note for its progress line into `note`), else why not.
+std::string CheckView(const GeneratorOptions& o, Detector* detector, const std::vector<int>& hidden,
+                      GeneratedView* view, std::string* note) {
+  int hidden_seen = 0;  // detected corners under the occluder
+  std::string fail = o.board.type == BoardType::kChessboard
+                         ? CheckChessboardView(o, view)
+                         : CheckCodedView(o, *detector, hidden, view, &hidden_seen);
+  if (fail.empty() && view->detection_error > o.check_tolerance_px) {
+    fail = "corners detected " + Num(view->detection_error) + " px from the truth";
+  }
+  if (fail.empty()) *note = CheckNote(o, *view, hidden_seen);
+  return fail;
+}
+
+// The progress line of a kept view.
+std::string ViewLine(const GeneratedView& view, const Vec3& centre, const std::string& note) {
+  const Rigid target_from_cam = view.cam_from_target.inverse();
+  const double distance = (target_from_cam.translation() - centre).norm();
+  const double tilt = Deg(std::acos(std::abs(target_from_cam.rotation()(2, 2))));
+  return view.image_name + ": distance " + Fixed(distance, 3) + " m, tilt " + Fixed(tilt, 1) +
+         " deg" + note + "\n";
+}
+
+// Why fewer views than `wanted` were made.
+std::string ShortfallError(const GeneratedDataset& out, int wanted) {
+  return "found only " + std::to_string(out.views.size()) + " of " + std::to_string(wanted) +
+         " views that show the whole board (" + std::to_string(out.skipped_visibility) +
+         " poses left part of it outside the image, " + std::to_string(out.skipped_detection) +
+         " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
+}
+
+}  // namespace
+
 GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
   if (const std::string why = o.Check(); !why.empty()) throw std::invalid_argument(why);
   GeneratedDataset out;
   const BoardPattern pattern = BoardPattern::Make(o.board, o.render);
-  // Candidates in the sampler's order; the first views do not depend on how
-  // many are asked for, so the result depends on the options only.
-  // Given robot poses are the candidates themselves, every one a view.
   const bool given = !o.robot_poses.empty();
-  std::vector<PoseSample> candidates;
-  if (given) {
-    for (const Rigid& base_from_tool : o.robot_poses) {
-      candidates.push_back({CamFromTarget(o.setup, o.x, o.z, base_from_tool), base_from_tool});
-    }
-  } else {
-    candidates = SamplePoses(o, 200 * o.views);
-  }
+  const std::vector<PoseSample> candidates = Candidates(o);
   const int wanted = given ? static_cast<int>(candidates.size()) : o.views;
   const auto given_error = [&](size_t c, const std::string& why) {
     out.error = "robot pose " + std::to_string(c + 1) + " of " + std::to_string(candidates.size()) +
@@ -378,15 +469,8 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
   if (o.check && o.board.type != BoardType::kChessboard) {
     detector = DetectorRegistry().Create(BoardTypeName(o.board.type));
   }
-  const Vec3 centre = [&] {
-    if (o.board.type == BoardType::kChessboard) {
-      return Vec3(0.5 * (o.board.cols - 1) * o.board.square_size,
-                  0.5 * (o.board.rows - 1) * o.board.square_size, 0.0);
-    }
-    const auto [x0, y0, x1, y1] = PatternExtent(o.board);
-    return Vec3(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0);
-  }();
-
+  const Vec3 centre = PatternCentre(o.board);
+  std::vector<int> hidden;
   for (size_t c = 0; c < candidates.size(); ++c) {
     if (static_cast<int>(out.views.size()) == wanted) break;
     const PoseSample& pose = candidates[c];
@@ -401,64 +485,11 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
       continue;
     }
     const size_t index = out.views.size();
-    GeneratedView view;
-    view.candidate = c;
-    view.cam_from_target = pose.cam_from_target;
-    view.base_from_tool = pose.base_from_tool;
-    RenderOptions render = o.render;
-    render.noise_seed = ViewSeed(o.seed, c);
-    render.occluder.clear();
-    // Views index * f .. (index + 1) * f crossing an integer are occluded:
-    // floor(views * f) of them, spread evenly.
-    std::vector<int> hidden;
-    if (o.occlusion > 0 &&
-        std::floor((index + 1) * o.occlusion) > std::floor(index * o.occlusion)) {
-      const Occluder occ = SampleOccluder(o.board, OccluderSeed(o.seed, c));
-      view.occluder = occ.polygon;
-      render.occluder = occ.polygon;
-      render.occluder_grey = occ.grey;
-      hidden = HiddenCorners(o.board, occ.polygon);
-    }
-    view.image = RenderPattern(o.camera, pattern, pose.cam_from_target, render);
-
-    const Rigid target_from_cam = pose.cam_from_target.inverse();
-    const double distance = (target_from_cam.translation() - centre).norm();
-    const double tilt = Deg(std::acos(std::abs(target_from_cam.rotation()(2, 2))));
+    GeneratedView view = RenderView(o, pattern, pose, c, index, &hidden);
     std::string note;
-    int hidden_seen = 0;  // detected corners under the occluder
     if (o.check) {
-      std::string fail;
-      if (o.board.type == BoardType::kChessboard) {
-        const double err =
-            ChessboardDetectionError(view.image, o.camera, o.board, pose.cam_from_target);
-        if (err < 0) fail = "cv::findChessboardCorners did not find the board";
-        view.detection_error = err;
-        view.corners_detected = err < 0 ? 0 : o.board.NumCorners();
-      } else {
-        const Detection d = detector->Detect(view.image, o.board, DetectorOptions());
-        const std::set<int> hidden_set(hidden.begin(), hidden.end());
-        double worst = 0.0;
-        for (size_t k = 0; k < d.ids.size(); ++k) {
-          Vec2 truth;
-          o.camera.Project(pose.cam_from_target * o.board.CornerPoint(d.ids[k]), &truth);
-          worst = std::max(worst, (d.pixels[k] - truth).norm());
-          hidden_seen += static_cast<int>(hidden_set.count(d.ids[k]));
-        }
-        view.detection_error = d.found ? worst : -1.0;
-        view.corners_detected = static_cast<int>(d.ids.size());
-        const int expected = o.board.NumCorners() - static_cast<int>(hidden.size());
-        if (!d.found) {
-          fail = std::string("the ") + BoardTypeName(o.board.type) +
-                 " detector found no board: " + d.reason;
-        } else if (view.occluder.empty() && view.corners_detected != expected) {
-          fail = "only " + std::to_string(view.corners_detected) + " of " +
-                 std::to_string(expected) + " corners detected";
-        }
-      }
-      if (fail.empty() && view.detection_error > o.check_tolerance_px) {
-        fail = "corners detected " + Num(view.detection_error) + " px from the truth";
-      }
-      if (!fail.empty()) {
+      if (const std::string fail = CheckView(o, detector.get(), hidden, &view, &note);
+          !fail.empty()) {
         ++out.skipped_detection;
         if (given) {
           given_error(c, "the rendered view fails the check: " + fail);
@@ -467,15 +498,6 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
         if (log) *log << "  skipped a view: " << fail << "\n";
         continue;
       }
-      note = ", detection max error " + Fixed(view.detection_error, 3) + " px";
-      if (o.board.type != BoardType::kChessboard) {
-        note += " (" + std::to_string(view.corners_detected) + " of " +
-                std::to_string(o.board.NumCorners()) + " corners";
-        // An AprilTag whose border is mostly in view still gives the corner
-        // under the card's tip (where its sides meet): accurate, so kept.
-        if (hidden_seen > 0) note += ", " + std::to_string(hidden_seen) + " of them under the card";
-        note += ")";
-      }
     }
     if (!view.occluder.empty()) {
       note += ", occluded (" + std::to_string(hidden.size()) + " corners hidden)";
@@ -483,186 +505,11 @@ GeneratedDataset GenerateDataset(const GeneratorOptions& o, std::ostream* log) {
     char file[32];
     std::snprintf(file, sizeof(file), "im_%02d.png", static_cast<int>(index) + 1);
     view.image_name = file;
-    if (log) {
-      *log << file << ": distance " << Fixed(distance, 3) << " m, tilt " << Fixed(tilt, 1) << " deg"
-           << note << "\n";
-    }
+    if (log) *log << ViewLine(view, centre, note);
     out.views.push_back(std::move(view));
   }
-  if (static_cast<int>(out.views.size()) < wanted) {
-    out.error = "found only " + std::to_string(out.views.size()) + " of " + std::to_string(wanted) +
-                " views that show the whole board (" + std::to_string(out.skipped_visibility) +
-                " poses left part of it outside the image, " +
-                std::to_string(out.skipped_detection) +
-                " failed detection); widen --min-distance/--max-distance or lower --edge-margin";
-  }
+  if (static_cast<int>(out.views.size()) < wanted) out.error = ShortfallError(out, wanted);
   return out;
-}
-
-// ---------------------------------------------------------------------------
-// Output
-
-bool IsGeneratedFile(const std::string& f) {
-  static const std::regex image(R"(im_\d+\.png)");
-  return f == "dataset.yaml" || f == "RobotPosesVec.txt" || std::regex_match(f, image);
-}
-
-std::string CheckCameraFileName(const std::string& name) {
-  if (name.empty() || name.find_first_of("/\\") != std::string::npos || name == "." ||
-      name == "..") {
-    return "camera file '" + name + "': give a plain file name (it is written beside the manifest)";
-  }
-  if (IsGeneratedFile(name)) return "camera file '" + name + "': the name of another output file";
-  const std::string ext = fs::path(name).extension().string();
-  if (ext != ".yaml" && ext != ".yml" && ext != ".xml") {
-    return "camera file '" + name +
-           "': the name must end in .yaml, .yml or .xml (OpenCV "
-           "FileStorage YAML or XML)";
-  }
-  return "";
-}
-
-void WriteOpenCvCameraFile(const std::string& path, const Camera& camera) {
-  cv::Mat K(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) K.at<double>(r, c) = camera.K(r, c);
-  // A column, as cv::calibrateCamera returns it and the sample writes it.
-  const std::vector<double> coeffs =
-      camera.dist.empty() ? std::vector<double>(5, 0.0) : camera.dist;
-  cv::Mat dist(static_cast<int>(coeffs.size()), 1, CV_64F);
-  for (size_t i = 0; i < coeffs.size(); ++i) dist.at<double>(static_cast<int>(i), 0) = coeffs[i];
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw InputError(path + ": cannot write");
-    fs << "image_width" << camera.width;
-    fs << "image_height" << camera.height;
-    fs << "camera_matrix" << K;
-    fs << "distortion_coefficients" << dist;
-    fs.release();
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": cannot write (" + e.what() + ")");
-  }
-}
-
-void WriteGeneratedDataset(const std::string& directory, const std::string& name,
-                           const GeneratorOptions& o, const GeneratedDataset& d,
-                           const std::string& command, const DatasetFileOptions& files) {
-  if (!files.camera_file.empty()) {
-    if (const std::string why = CheckCameraFileName(files.camera_file); !why.empty()) {
-      throw InputError(why);
-    }
-  }
-  const fs::path out(directory);
-  fs::create_directories(out);
-  DatasetWriteSpec spec;
-  spec.name = name;
-  spec.source = "rendered by rwhe tools/make_dataset (seed " + std::to_string(o.seed) + ")";
-  std::string what;
-  switch (o.board.type) {
-    case BoardType::kChessboard:
-      what = "chessboard";
-      break;
-    case BoardType::kCharuco:
-      what = "ChArUco board";
-      break;
-    case BoardType::kAprilTag:
-      what = "AprilTag grid";
-      break;
-  }
-  spec.kind = "synthetic (ray-cast " + what + ", pinhole camera with lens distortion" +
-              (o.setup == Setup::kEyeToHand ? ", eye-to-hand" : "") + ")";
-  spec.image_width = o.camera.width;
-  spec.image_height = o.camera.height;
-  spec.board = o.board;
-  spec.setup = o.setup;
-  spec.ground_truth = GroundTruth{o.x, o.z};  // the solvers' form, as GroundTruth keeps it
-  spec.pose_format = files.pose_format;
-  for (const GeneratedView& v : d.views) {
-    const std::string file = (out / v.image_name).string();
-    if (!WritePng(file, v.image)) throw InputError(file + ": cannot write");
-    spec.image_names.push_back(v.image_name);
-    spec.base_from_tool.push_back(v.base_from_tool);
-  }
-  WriteDataset(out.string(), spec);
-
-  // Header (how to regenerate) and, for information, the true camera and
-  // the renderer's settings, through yaml-cpp's emitter like the rest.
-  const fs::path manifest = out / "dataset.yaml";
-  std::string body;
-  {
-    std::ifstream in(manifest);
-    std::stringstream s;
-    s << in.rdbuf();
-    body = s.str();
-  }
-  YAML::Emitter head;
-  head << YAML::Comment(
-              "Generated by rwhe tools/make_dataset (build/bin/make_dataset); to regenerate,")
-       << YAML::Newline << YAML::Comment("from the project root:") << YAML::Newline
-       << YAML::Comment("  " + command);
-  // Numbers as Num() writes them (15 significant digits, shortest form).
-  const auto num = [](YAML::Emitter& e, double v) -> YAML::Emitter& { return e << Num(v); };
-  const Camera& cam = o.camera;
-  const RenderOptions& r = o.render;
-  YAML::Emitter tail;
-  tail.SetPreCommentIndent(3);  // "key: value   # note", as the shipped manifests have it
-  tail << YAML::BeginMap;
-  if (!files.camera_file.empty()) {
-    WriteOpenCvCameraFile((out / files.camera_file).string(), cam);
-    tail << YAML::Key << "camera" << YAML::Value
-         << YAML::Comment("known intrinsics (the renderer's camera): Zhang calibration is skipped")
-         << YAML::BeginMap << YAML::Key << "file" << YAML::Value << files.camera_file
-         << YAML::EndMap;
-  }
-  tail << YAML::Key << "camera_truth" << YAML::Value
-       << YAML::Comment("the renderer's camera, for information (not read by calibration)")
-       << YAML::BeginMap << YAML::Key << "K" << YAML::Value << YAML::BeginSeq;
-  for (int row = 0; row < 3; ++row) {
-    tail << YAML::Flow << YAML::BeginSeq;
-    for (int col = 0; col < 3; ++col) num(tail, cam.K(row, col));
-    tail << YAML::EndSeq;
-  }
-  tail << YAML::EndSeq << YAML::Key << "dist" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (int k = 0; k < 5; ++k) num(tail, cam.dist[k]);
-  tail << YAML::EndSeq << YAML::Comment("k1, k2, p1, p2, k3 (OpenCV model)") << YAML::EndMap;
-  tail << YAML::Key << "generator" << YAML::Value
-       << YAML::Comment("rendering settings, for information") << YAML::BeginMap;
-  tail << YAML::Key << "seed" << YAML::Value << o.seed;
-  tail << YAML::Key << "noise_sigma" << YAML::Value;
-  num(tail, r.noise_sigma) << YAML::Comment("grey levels, Gaussian");
-  tail << YAML::Key << "blur_sigma" << YAML::Value;
-  num(tail, r.blur_sigma) << YAML::Comment("px, Gaussian, before noise");
-  tail << YAML::Key << "supersample" << YAML::Value << r.supersample
-       << YAML::Comment("n x n rays per edge pixel");
-  tail << YAML::Key << "grey_levels" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-       << "black" << YAML::Value;
-  num(tail, r.black) << YAML::Key << "white" << YAML::Value;
-  num(tail, r.white) << YAML::Key << "background" << YAML::Value;
-  num(tail, r.background) << YAML::EndMap;
-  tail << YAML::Key << "board_margin_squares" << YAML::Value;
-  num(tail, r.margin_squares);
-  if (o.occlusion > 0) {
-    tail << YAML::Key << "occlusion" << YAML::Value;
-    num(tail, o.occlusion) << YAML::Comment("fraction of views with a grey card on the board");
-    tail << YAML::Key << "occluded_views" << YAML::Value << YAML::BeginMap;
-    for (const GeneratedView& v : d.views) {
-      if (v.occluder.empty()) continue;
-      tail << YAML::Key << v.image_name << YAML::Value << YAML::Flow << YAML::BeginSeq;
-      for (const Vec2& c : v.occluder) {
-        tail << YAML::Flow << YAML::BeginSeq << Fixed(c.x(), 4) << Fixed(c.y(), 4) << YAML::EndSeq;
-      }
-      tail << YAML::EndSeq << YAML::Comment("card corners, target x y (m)");
-    }
-    tail << YAML::EndMap;
-  }
-  tail << YAML::EndMap << YAML::EndMap;
-  if (!head.good() || !tail.good()) {
-    throw std::logic_error("WriteGeneratedDataset: " + head.GetLastError() + tail.GetLastError());
-  }
-  WriteFileAtomically(manifest.string(),
-                      std::string(head.c_str()) + "\n" + body + tail.c_str() + "\n");
-  // The manifest must read back (field checks of the loader).
-  LoadDataset(manifest.string());
 }
 
 // ---------------------------------------------------------------------------
@@ -717,58 +564,6 @@ Camera CameraRequest::Make() const {
   for (size_t i = 0; i < dist.size() && i < k.size(); ++i) k[i] = dist[i];
   return Camera::Make(width, height, fx, fy > 0 ? fy : fx, cx >= 0 ? cx : 0.5 * width,
                       cy >= 0 ? cy : 0.5 * height, k);
-}
-
-namespace {
-
-bool IsOutputFile(const std::string& file_name, const DatasetFileOptions& files) {
-  return IsGeneratedFile(file_name) || file_name == files.camera_file;
-}
-
-}  // namespace
-
-std::string CheckOutputFolder(const std::string& directory, const DatasetFileOptions& files,
-                              bool replace) {
-  const fs::path out(directory);
-  if (!fs::exists(out)) return "";
-  if (!fs::is_directory(out)) return "--out " + directory + " exists and is not a folder";
-  std::vector<fs::path> ours, others;
-  for (const auto& e : fs::directory_iterator(out)) {
-    (IsOutputFile(e.path().filename().string(), files) ? ours : others).push_back(e.path());
-  }
-  if (!others.empty()) {
-    return "--out " + directory + " holds other files (e.g. " + others.front().filename().string() +
-           "); choose an empty folder";
-  }
-  if (!ours.empty() && !replace) {
-    return "--out " + directory + " already holds a dataset; pass --force to replace it";
-  }
-  return "";
-}
-
-void RemoveGeneratedFiles(const std::string& directory, const DatasetFileOptions& files) {
-  const fs::path out(directory);
-  if (!fs::is_directory(out)) return;
-  std::vector<fs::path> ours;
-  for (const auto& e : fs::directory_iterator(out)) {
-    if (IsOutputFile(e.path().filename().string(), files)) ours.push_back(e.path());
-  }
-  for (const fs::path& p : ours) fs::remove(p);
-}
-
-std::string DatasetNameOfFolder(const std::string& directory) {
-  const fs::path out(directory);
-  const std::string name = out.filename().string();
-  return name.empty() ? out.parent_path().filename().string() : name;
-}
-
-std::string CommandText(const std::vector<std::string>& words) {
-  std::string cmd;
-  for (const std::string& w : words) {
-    const bool plain = !w.empty() && w.find_first_of(" \t'\"\\$`*?#;&|<>()") == std::string::npos;
-    cmd += (cmd.empty() ? "" : " ") + (plain ? w : "'" + w + "'");
-  }
-  return cmd;
 }
 
 }  // namespace rwhe

@@ -31,13 +31,15 @@
 #include "rwhe/dataset.h"
 #include "rwhe/image_file.h"
 #include "rwhe/output_file.h"
+#include "rwhe/sim/generated_files.h"
 #include "rwhe/sim/render.h"
 #include "rwhe/sim/simulator.h"
 #include "tool_main.h"
 
 namespace {
 
-int Run(int argc, char** argv) {
+// The command line.
+struct Flags {
   rwhe::GeneratorOptions g;
   rwhe::CameraRequest camera;
   rwhe_tools::BoardFlags board;
@@ -49,128 +51,151 @@ int Run(int argc, char** argv) {
   std::string robot_poses;  // "": sampled poses
   std::string robot_pose_units = "m";
   bool force = false;
-  CLI::App app{
-      "Renders a calibration board (chessboard, ChArUco, AprilTag grid) seen from sampled "
-      "robot poses with a known answer, eye-in-hand or eye-to-hand, and writes dataset.yaml, "
-      "RobotPosesVec.txt and the images into --out. The same options give the same bytes."};
-  app.add_option("--out", out, "output folder (new or empty; --force replaces a dataset)")
-      ->required();
-  app.add_option("--name", name, "dataset name (default: the folder's name)");
-  CLI::Option* views = app.add_option("--views", g.views, "number of views");
-  app.add_option("--seed", g.seed, "random seed: poses, occluders and noise")
-      ->check(rwhe_tools::Uint64());
-  app.add_option("--setup", setup,
-                 "eye_in_hand (camera on the tool) or eye_to_hand (camera fixed, board on the "
-                 "tool)")
-      ->check(CLI::IsMember({"eye_in_hand", "eye_to_hand"}));
+  std::string format_names;  // the pose formats, for messages
+};
+
+// The camera, the board and the renderer's flags.
+void AddSceneFlags(CLI::App& app, Flags* f) {
   // Camera.
-  app.add_option("--width", camera.width, "image width, px");
-  app.add_option("--height", camera.height, "image height, px");
-  app.add_option("--fx", camera.fx, "focal length along x, px");
-  app.add_option("--fy", camera.fy, "focal length along y, px (default: fx)");
-  app.add_option("--cx", camera.cx, "principal point x, px (default: width / 2)");
-  app.add_option("--cy", camera.cy, "principal point y, px (default: height / 2)");
-  app.add_option("--dist", camera.dist, "distortion k1,k2,p1,p2[,k3] (OpenCV model)")
+  app.add_option("--width", f->camera.width, "image width, px");
+  app.add_option("--height", f->camera.height, "image height, px");
+  app.add_option("--fx", f->camera.fx, "focal length along x, px");
+  app.add_option("--fy", f->camera.fy, "focal length along y, px (default: fx)");
+  app.add_option("--cx", f->camera.cx, "principal point x, px (default: width / 2)");
+  app.add_option("--cy", f->camera.cy, "principal point y, px (default: height / 2)");
+  app.add_option("--dist", f->camera.dist, "distortion k1,k2,p1,p2[,k3] (OpenCV model)")
       ->delimiter(',')
       ->expected(4, 5);
   // Board (the manifest's board fields, datasets/README.md).
-  board.Add(app);
+  f->board.Add(app);
   // Rendering.
-  app.add_option("--noise", g.render.noise_sigma, "Gaussian sensor noise sigma, grey levels");
-  app.add_option("--blur", g.render.blur_sigma, "Gaussian blur sigma, px (0: none)");
-  app.add_option("--supersample", g.render.supersample,
+  app.add_option("--noise", f->g.render.noise_sigma, "Gaussian sensor noise sigma, grey levels");
+  app.add_option("--blur", f->g.render.blur_sigma, "Gaussian blur sigma, px (0: none)");
+  app.add_option("--supersample", f->g.render.supersample,
                  "n x n rays per edge pixel (anti-aliasing)");
-  app.add_option("--occlusion", g.occlusion,
+  app.add_option("--occlusion", f->g.occlusion,
                  "fraction of the views with a grey card over part of the board (charuco and "
                  "apriltag only)");
-  // Poses.
-  rwhe_tools::AddReachFlags(app, &g);
-  app.add_option("--robot-poses", robot_poses,
+}
+
+// The poses' and the files' flags (`views`: --views, which --robot-poses excludes).
+void AddPoseAndFileFlags(CLI::App& app, CLI::Option* views, Flags* f) {
+  rwhe_tools::AddReachFlags(app, &f->g);
+  app.add_option("--robot-poses", f->robot_poses,
                  "render one view at each robot pose (base_from_tool) of this file, in the "
                  "--pose-format layout, instead of sampled poses; the scene (X, Z, board, "
                  "camera, noise) is the one the other options give")
       ->excludes(views);
-  app.add_option("--robot-pose-units", robot_pose_units,
+  app.add_option("--robot-pose-units", f->robot_pose_units,
                  "units of the --robot-poses translations (m or mm)")
       ->check(CLI::IsMember({"m", "mm"}));
-  app.add_flag("--check,!--no-check", g.check,
+  app.add_flag("--check,!--no-check", f->g.check,
                "detect each view and skip those not read as they should (default: on)");
   // Files.
-  std::string format_names;
-  for (rwhe::PoseFormat f : rwhe::PoseFormats()) {
-    format_names += (format_names.empty() ? "" : ", ") + std::string(rwhe::PoseFormatName(f));
+  for (rwhe::PoseFormat format : rwhe::PoseFormats()) {
+    f->format_names +=
+        (f->format_names.empty() ? "" : ", ") + std::string(rwhe::PoseFormatName(format));
   }
-  app.add_option("--pose-format", pose_format,
-                 "layout of the robot pose file (datasets/README.md): " + format_names);
-  app.add_option("--camera-file", camera_file,
+  app.add_option("--pose-format", f->pose_format,
+                 "layout of the robot pose file (datasets/README.md): " + f->format_names);
+  app.add_option("--camera-file", f->camera_file,
                  "also write the true camera to this file beside the manifest (OpenCV "
                  "FileStorage, .yaml or .xml) and name it in the manifest's camera: block "
                  "(known intrinsics)");
-  app.add_flag("--force", force, "replace a dataset already in --out");
+  app.add_flag("--force", f->force, "replace a dataset already in --out");
+}
+
+void AddFlags(CLI::App& app, Flags* f) {
+  app.add_option("--out", f->out, "output folder (new or empty; --force replaces a dataset)")
+      ->required();
+  app.add_option("--name", f->name, "dataset name (default: the folder's name)");
+  CLI::Option* views = app.add_option("--views", f->g.views, "number of views");
+  app.add_option("--seed", f->g.seed, "random seed: poses, occluders and noise")
+      ->check(rwhe_tools::Uint64());
+  app.add_option("--setup", f->setup,
+                 "eye_in_hand (camera on the tool) or eye_to_hand (camera fixed, board on the "
+                 "tool)")
+      ->check(CLI::IsMember({"eye_in_hand", "eye_to_hand"}));
+  AddSceneFlags(app, f);
+  AddPoseAndFileFlags(app, views, f);
+}
+
+// The camera's size and model, and the files' options; "" when valid, else
+// why not.
+std::string CheckCameraAndFiles(const Flags& f, rwhe::DatasetFileOptions* files) {
+  // Bounded as calibrate bounds a manifest's image_size (rwhe/image_file.h).
+  if (f.camera.width < 1 || f.camera.height < 1 ||
+      static_cast<long long>(f.camera.width) * f.camera.height > rwhe::kMaxImagePixels) {
+    return "--width " + std::to_string(f.camera.width) + " --height " +
+           std::to_string(f.camera.height) + ": give a positive size of at most " +
+           std::to_string(rwhe::kMaxImagePixels / 1000000) +
+           " megapixels (e.g. --width 1024 --height 768)";
+  }
+  if (const std::string why = f.camera.Check(); !why.empty()) return why;
+  if (!rwhe::ParsePoseFormat(f.pose_format, &files->pose_format)) {
+    return "--pose-format " + f.pose_format + " is not one of " + f.format_names;
+  }
+  if (!f.camera_file.empty()) {
+    if (const std::string why = rwhe::CheckCameraFileName(f.camera_file); !why.empty()) {
+      return "--camera-file: " + why;
+    }
+    files->camera_file = f.camera_file;
+  }
+  return "";
+}
+
+// The generator's options from the flags (into f->g); "" when valid, else
+// why not.
+std::string MakeGeneratorOptions(const rwhe::DatasetFileOptions& files, Flags* f) {
+  rwhe::GeneratorOptions& g = f->g;
+  g.camera = f->camera.Make();
+  g.board = f->board.Make();
+  g.setup = f->setup == "eye_to_hand" ? rwhe::Setup::kEyeToHand : rwhe::Setup::kEyeInHand;
+  g.SetDefaultTruth();
+  if (!f->robot_poses.empty()) {
+    // ReadPoseFile throws an InputError naming the file and the line.
+    g.robot_poses = rwhe::ReadPoseFile(f->robot_poses, files.pose_format, f->robot_pose_units);
+    if (g.robot_poses.empty()) {
+      return "--robot-poses " + f->robot_poses + ": no pose in the file (one pose per line, " +
+             f->pose_format + ")";
+    }
+  }
+  return g.Check();
+}
+
+int Run(int argc, char** argv) {
+  Flags f;
+  CLI::App app{
+      "Renders a calibration board (chessboard, ChArUco, AprilTag grid) seen from sampled "
+      "robot poses with a known answer, eye-in-hand or eye-to-hand, and writes dataset.yaml, "
+      "RobotPosesVec.txt and the images into --out. The same options give the same bytes."};
+  AddFlags(app, &f);
   if (const int code = rwhe_tools::Parse(app, argc, argv, "make_dataset"); code >= 0) return code;
 
-  // Bounded as calibrate bounds a manifest's image_size (rwhe/image_file.h).
-  if (camera.width < 1 || camera.height < 1 ||
-      static_cast<long long>(camera.width) * camera.height > rwhe::kMaxImagePixels) {
-    std::cerr << "make_dataset: --width " << camera.width << " --height " << camera.height
-              << ": give a positive size of at most " << rwhe::kMaxImagePixels / 1000000
-              << " megapixels (e.g. --width 1024 --height 768)\n";
-    return 2;
-  }
-  if (const std::string why = camera.Check(); !why.empty()) {
-    std::cerr << "make_dataset: " << why << "\n";
-    return 2;
-  }
   rwhe::DatasetFileOptions files;
-  if (!rwhe::ParsePoseFormat(pose_format, &files.pose_format)) {
-    std::cerr << "make_dataset: --pose-format " << pose_format << " is not one of " << format_names
-              << "\n";
-    return 2;
-  }
-  if (!camera_file.empty()) {
-    if (const std::string why = rwhe::CheckCameraFileName(camera_file); !why.empty()) {
-      std::cerr << "make_dataset: --camera-file: " << why << "\n";
-      return 2;
-    }
-    files.camera_file = camera_file;
-  }
-  g.camera = camera.Make();
-  g.board = board.Make();
-  g.setup = setup == "eye_to_hand" ? rwhe::Setup::kEyeToHand : rwhe::Setup::kEyeInHand;
-  g.SetDefaultTruth();
-  if (!robot_poses.empty()) {
-    // ReadPoseFile throws an InputError naming the file and the line.
-    g.robot_poses = rwhe::ReadPoseFile(robot_poses, files.pose_format, robot_pose_units);
-    if (g.robot_poses.empty()) {
-      std::cerr << "make_dataset: --robot-poses " << robot_poses
-                << ": no pose in the file (one pose per line, " << pose_format << ")\n";
-      return 2;
-    }
-  }
-  if (const std::string why = g.Check(); !why.empty()) {
+  std::string why = CheckCameraAndFiles(f, &files);
+  if (why.empty()) why = MakeGeneratorOptions(files, &f);
+  if (why.empty()) why = rwhe::CheckOutputFolder(f.out, files, f.force);
+  if (!why.empty()) {
     std::cerr << "make_dataset: " << why << "\n";
     return 2;
   }
-  if (const std::string why = rwhe::CheckOutputFolder(out, files, force); !why.empty()) {
-    std::cerr << "make_dataset: " << why << "\n";
-    return 2;
-  }
-  rwhe::CheckOutputPath("--out", out, rwhe::OutputKind::kFolder, "dataset.yaml");
+  rwhe::CheckOutputPath("--out", f.out, rwhe::OutputKind::kFolder, "dataset.yaml");
 
-  const rwhe::GeneratedDataset d = rwhe::GenerateDataset(g, &std::cout);
+  const rwhe::GeneratedDataset d = rwhe::GenerateDataset(f.g, &std::cout);
   if (!d.ok()) {  // the options admit no view (a board too large for the image, ...)
     std::cerr << "make_dataset: "
-              << (robot_poses.empty() ? "" : "--robot-poses " + robot_poses + ": ") << d.error
+              << (f.robot_poses.empty() ? "" : "--robot-poses " + f.robot_poses + ": ") << d.error
               << "\n";
     return 2;
   }
-  rwhe::RemoveGeneratedFiles(out, files);
+  rwhe::RemoveGeneratedFiles(f.out, files);
   std::vector<std::string> command{"make_dataset"};
   command.insert(command.end(), argv + 1, argv + argc);
-  rwhe::WriteGeneratedDataset(out, name.empty() ? rwhe::DatasetNameOfFolder(out) : name, g, d,
-                              rwhe::CommandText(command), files);
+  rwhe::WriteGeneratedDataset(f.out, f.name.empty() ? rwhe::DatasetNameOfFolder(f.out) : f.name,
+                              f.g, d, rwhe::CommandText(command), files);
   std::cout << "wrote " << d.views.size() << " views to "
-            << (std::filesystem::path(out) / "dataset.yaml").string() << "\n";
+            << (std::filesystem::path(f.out) / "dataset.yaml").string() << "\n";
   return 0;
 }
 

@@ -1,8 +1,8 @@
 // The dataset generator behind tools/make_dataset: robot and camera poses with
 // a known answer, rendered views of a chessboard, ChArUco board or AprilTag
 // grid (rwhe/sim/render.h), optional partial occlusion, a check that each
-// view reads back as it should, and the dataset written in the dataset.yaml
-// format.
+// view reads back as it should; rwhe/sim/generated_files.h writes the dataset
+// in the dataset.yaml format.
 // Everything follows from the options: the same options give the same bytes.
 //
 //   rwhe::GeneratorOptions o;                 // 12 views of a 9 x 6 chessboard
@@ -132,45 +132,13 @@ struct GeneratedDataset {
 // Renders and checks the views; progress lines go to `log` (may be null).
 GeneratedDataset GenerateDataset(const GeneratorOptions& options, std::ostream* log);
 
-// How the files are written (the defaults: today's layout, a 4x4 pose file
-// and no camera file).
-struct DatasetFileOptions {
-  // Layout of RobotPosesVec.txt (the manifest's robot_poses.format).
-  PoseFormat pose_format = PoseFormat::kMatrix4x4RowMajor;
-  // Non-empty: the true camera is also written, as OpenCV's calibration
-  // sample writes it (cv::FileStorage: camera_matrix, distortion_coefficients,
-  // image_width, image_height), to this file beside the manifest (a plain
-  // name ending in .yaml, .yml or .xml), and the manifest gets
-  // `camera: {file: <name>}`: known intrinsics.
-  std::string camera_file;
-};
-// "" when `name` is a usable DatasetFileOptions::camera_file, else why not.
-std::string CheckCameraFileName(const std::string& name);
-
-// Writes the true camera in OpenCV FileStorage form (YAML or XML by the
-// extension of `path`). Throws rwhe::InputError when it cannot be written.
-void WriteOpenCvCameraFile(const std::string& path, const Camera& camera);
-
-// Writes dataset.yaml (named `name`, headed by `command`, with the true
-// camera and the rendering settings for information), the pose file, the
-// images and the camera file (files.camera_file) into `directory`, then
-// reads the manifest back with LoadDataset. Throws rwhe::InputError when a
-// file cannot be written or read back.
-void WriteGeneratedDataset(const std::string& directory, const std::string& name,
-                           const GeneratorOptions& options, const GeneratedDataset& dataset,
-                           const std::string& command,
-                           const DatasetFileOptions& files = DatasetFileOptions());
-
-// The views' file names WriteGeneratedDataset writes (what --force replaces).
-bool IsGeneratedFile(const std::string& file_name);
-
 // ---------------------------------------------------------------------------
-// make_dataset's command line as plain values: tools/make_dataset parses its
-// flags into these and prints what they return.
+// make_dataset's board and camera flags as plain values: tools/make_dataset
+// parses its flags into these (its output folder's checks are in
+// rwhe/sim/generated_files.h).
 //
 //   rwhe::BoardRequest b;  b.type = rwhe::BoardType::kAprilTag;  b.cols = 6;
 //   o.board = b.Make();    // 6 x 3 tags of 50 mm, 15 mm apart, tag36h11
-//   std::string why = rwhe::CheckOutputFolder("out", files, /*replace=*/false);
 
 // The board of the --board, --cols, ... flags, each type's defaults where a
 // value is not given: chessboard 9 x 6 inner corners of 30 mm; ChArUco 7 x 5
@@ -207,22 +175,5 @@ struct CameraRequest {
   std::string Check() const;
   Camera Make() const;
 };
-
-// "" when `directory` (--out, as given) may receive a dataset: it does not
-// exist, is empty, or holds only the generator's files (IsGeneratedFile, or
-// files.camera_file) and `replace` (--force) is set. Else why not.
-std::string CheckOutputFolder(const std::string& directory, const DatasetFileOptions& files,
-                              bool replace);
-// Removes the generator's files from `directory` (what --force replaces);
-// nothing when it does not exist.
-void RemoveGeneratedFiles(const std::string& directory, const DatasetFileOptions& files);
-
-// The dataset's name when none is given: the name of its folder ("a/b" and
-// "a/b/" give "b").
-std::string DatasetNameOfFolder(const std::string& directory);
-
-// A command as one line for the manifest's header: words that hold blanks or
-// shell characters in single quotes.
-std::string CommandText(const std::vector<std::string>& words);
 
 }  // namespace rwhe
