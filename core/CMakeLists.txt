@@ -93,6 +93,7 @@ add_library(rwhe_report SHARED
   report/html.cc
   report/view_image.cc
   report/calibration_report.cc
+  report/pose_plot.cc
 )
 add_library(rwhe::report ALIAS rwhe_report)
 target_compile_features(rwhe_report PUBLIC cxx_std_17)

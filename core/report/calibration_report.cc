@@ -47,12 +47,7 @@ std::string Label(std::string name) {
   return "\"" + name + "\"";
 }
 
-std::string G(double v) {
-  if (!std::isfinite(v)) return "NaN";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+std::string G(double v) { return GnuplotNumber(v); }
 
 // The method whose views and residuals the report shows.
 int ShownMethod(const CalibrationRun& run) {
@@ -525,128 +520,6 @@ std::string ViewsSection(const CalibrationRun& run, int shown, const Reprojectio
   }
   return html;
 }
-
-// Appends the three axes of `frame` (length `len`, mm) to a vectors block.
-void Axes(const Rigid& frame, double len, std::ostringstream* out) {
-  static const char* const kColour[3] = {"0xd62728", "0x2ca02c", "0x1f77b4"};
-  const Vec3 o = 1e3 * frame.translation();
-  for (int a = 0; a < 3; ++a) {
-    const Vec3 d = len * frame.rotation().col(a);
-    *out << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << " " << G(d.x()) << " " << G(d.y())
-         << " " << G(d.z()) << " " << kColour[a] << "\n";
-  }
-}
-
-}  // namespace
-
-std::string PosePlotPng(const Problem& p, Setup setup, const std::optional<BoardSpec>& board,
-                        const Rigid& x, const Rigid& z, const std::string& title,
-                        const std::string& what) {
-  const bool eye_in_hand = setup == Setup::kEyeInHand;
-  // Everything in the robot's base frame. Eye-in-hand: A_i = base_from_tool,
-  // the camera at A_i X, the board at Z. Eye-to-hand: A_i = tool_from_base,
-  // X = base_from_cam, Z = tool_from_target: the board at inv(A_i) Z.
-  std::vector<Rigid> tools, cams, boards, seen;
-  for (const View& v : p.views) {
-    const Rigid base_from_tool = eye_in_hand ? v.base_from_tool : v.base_from_tool.inverse();
-    tools.push_back(base_from_tool);
-    if (eye_in_hand) {
-      cams.push_back(v.base_from_tool * x);
-      seen.push_back(v.base_from_tool * x * v.cam_from_target);
-    } else {
-      boards.push_back(base_from_tool * z);
-      seen.push_back(x * v.cam_from_target);
-    }
-  }
-  if (eye_in_hand) boards.push_back(z);
-  if (!eye_in_hand) cams.push_back(x);
-  // The scene's size sets the axes' length.
-  Eigen::AlignedBox3d box;
-  box.extend(Vec3::Zero());
-  for (const auto* set : {&tools, &cams, &boards}) {
-    for (const Rigid& t : *set) box.extend(1e3 * t.translation());
-  }
-  const double extent = std::max(1.0, box.diagonal().norm());
-  const double len = 0.06 * extent;
-  std::ostringstream axes, frusta, outline, tool_line, seen_points;
-  Axes(Rigid::Identity(), 2 * len, &axes);
-  for (const Rigid& t : tools) {
-    const Vec3 o = 1e3 * t.translation();
-    tool_line << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << "\n";
-  }
-  for (const Rigid& c : cams) Axes(c, len, &axes);
-  // A pyramid per camera from its centre to the image's corners at depth 1.5 len.
-  const double depth = 1.5 * len;
-  std::vector<Vec3> rays;
-  if (p.camera) {
-    const Camera& cam = *p.camera;
-    for (const Vec2& px :
-         {Vec2(0, 0), Vec2(cam.width, 0), Vec2(cam.width, cam.height), Vec2(0, cam.height)}) {
-      rays.push_back(Vec3((px.x() - cam.cx()) / cam.fx(), (px.y() - cam.cy()) / cam.fy(), 1));
-    }
-  } else {
-    rays = {Vec3(-0.5, -0.4, 1), Vec3(0.5, -0.4, 1), Vec3(0.5, 0.4, 1), Vec3(-0.5, 0.4, 1)};
-  }
-  for (const Rigid& c : cams) {
-    const Vec3 o = 1e3 * c.translation();
-    std::vector<Vec3> corners;
-    for (const Vec3& ray : rays) corners.push_back(o + c.rotation() * (depth * ray));
-    for (const Vec3& q : corners) {
-      frusta << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << "\n"
-             << G(q.x()) << " " << G(q.y()) << " " << G(q.z()) << "\n\n";
-    }
-    for (int k = 0; k <= 4; ++k) {
-      const Vec3& q = corners[k % 4];
-      frusta << G(q.x()) << " " << G(q.y()) << " " << G(q.z()) << "\n";
-    }
-    frusta << "\n";
-  }
-  // The board's outline in its own frame: the bounding box of its corners.
-  std::vector<Vec3> rim;
-  if (board) {
-    const BoardSpec& b = *board;
-    Eigen::AlignedBox3d bb;
-    for (int id = 0; id < b.NumCorners(); ++id) bb.extend(b.CornerPoint(id));
-    rim = {bb.min(), Vec3(bb.max().x(), bb.min().y(), 0), bb.max(),
-           Vec3(bb.min().x(), bb.max().y(), 0)};
-  } else {
-    const double s = len / 1e3;
-    rim = {Vec3(0, 0, 0), Vec3(s, 0, 0), Vec3(s, s, 0), Vec3(0, s, 0)};
-  }
-  for (const Rigid& b : boards) {
-    for (int k = 0; k <= 4; ++k) {
-      const Vec3 q = 1e3 * (b * rim[k % 4]);
-      outline << G(q.x()) << " " << G(q.y()) << " " << G(q.z()) << "\n";
-    }
-    outline << "\n";
-  }
-  for (const Rigid& s : seen) {
-    const Vec3 o = 1e3 * s.translation();
-    seen_points << G(o.x()) << " " << G(o.y()) << " " << G(o.z()) << "\n";
-  }
-  std::ostringstream g;
-  g << "$axes << EOD\n" << axes.str() << "EOD\n";
-  g << "$frusta << EOD\n" << frusta.str() << "EOD\n";
-  g << "$outline << EOD\n" << outline.str() << "EOD\n";
-  g << "$tools << EOD\n" << tool_line.str() << "EOD\n";
-  g << "$seen << EOD\n" << seen_points.str() << "EOD\n";
-  g << "set view equal xyz\nset xyplane 0.05\nset grid\nset key off\nset ticslevel 0\n"
-       "set xlabel 'x (mm)'\nset ylabel 'y (mm)'\nset zlabel 'z (mm)' rotate parallel\n";
-  g << "set multiplot title " << GnuplotQuote(title) << "\n";
-  const std::string plot =
-      "splot $tools using 1:2:3 with linespoints lc rgb '#888888' pt 7 ps 0.4, $axes using "
-      "1:2:3:4:5:6:7 with vectors nohead lw 2 lc rgb variable, $frusta using 1:2:3 with lines lc "
-      "rgb '#1f77b4', $outline using 1:2:3 with lines lw 2 lc rgb '#000000', $seen using 1:2:3 "
-      "with points pt 1 ps 0.8 lc rgb '#d62728'\n";
-  g << "set origin 0,0\nset size 0.62,0.95\nset view 62,35,1.35\nset title 'perspective'\n" << plot;
-  g << "set origin 0.6,0\nset size 0.4,0.95\nset view 0,0,1.2\nunset ztics\nunset zlabel\n"
-       "set title 'from above (down the base z axis)'\n"
-    << plot;
-  g << "unset multiplot\n";
-  return GnuplotPng(g.str(), 1200, 620, what);
-}
-
-namespace {
 
 std::string PosesSection(const CalibrationRun& run, int shown) {
   if (shown < 0) return "<p>No method gave a result: there are no poses to draw.</p>";

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -19,6 +20,13 @@ std::string GnuplotQuote(const std::string& text) {
     quoted += c;
   }
   return quoted + "'";
+}
+
+std::string GnuplotNumber(double v) {
+  if (!std::isfinite(v)) return "NaN";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
 }
 
 void RunGnuplot(const std::string& script, const std::string& what) {

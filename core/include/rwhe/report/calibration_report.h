@@ -22,6 +22,7 @@
 
 #include "rwhe/calibration.h"
 #include "rwhe/dataset.h"
+#include "rwhe/report/pose_plot.h"  // the poses section's plot (also tools/plan's)
 
 namespace rwhe {
 
@@ -40,16 +41,6 @@ struct ReportOptions {
 // Throws InputError when gnuplot is missing or fails.
 std::string CalibrationReportHtml(const Dataset& dataset, const Calibration& calibration,
                                   const ReportOptions& options = ReportOptions());
-
-// The `poses` section's 3-D plot as PNG bytes (1200 x 620): in the robot's
-// base frame (mm) the tool positions in order, each camera's axes and image
-// pyramid, the board's outline, and the board's origin as each view sees it
-// through the robot, X and Z (the problem's A_i and cam_from_target, X and
-// Z in the solvers' form); `title` heads it. Throws InputError naming
-// `what` when gnuplot is missing or fails.
-std::string PosePlotPng(const Problem& problem, Setup setup, const std::optional<BoardSpec>& board,
-                        const Rigid& x, const Rigid& z, const std::string& title,
-                        const std::string& what);
 
 // Writes DIR/report.html (DIR created when missing) and returns its path.
 std::string WriteCalibrationReport(const std::string& dir, const Dataset& dataset,

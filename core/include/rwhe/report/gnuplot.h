@@ -13,6 +13,9 @@ namespace rwhe {
 // `text` as a single-quoted gnuplot string (a quote doubled).
 std::string GnuplotQuote(const std::string& text);
 
+// A number in a datablock: 9 significant digits (%.9g), NaN when not finite.
+std::string GnuplotNumber(double v);
+
 // Runs `script` through gnuplot. Throws InputError naming `what` when gnuplot
 // cannot be started or fails (with the hint to install gnuplot-nox and the
 // first line gnuplot printed).
