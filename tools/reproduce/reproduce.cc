@@ -39,6 +39,9 @@ struct PaperRow {
 
 constexpr double kNaN = rwhe::kNaN;
 
+// The row of a method the paper did not have.
+const PaperRow kNoPaperRow{"", "", "", {kNaN, kNaN, kNaN, kNaN, kNaN}};
+
 // Table 2: kuka_1 (real; no ground truth).
 const std::vector<PaperRow> kTable2 = {
     {"Tsai", "rwhe.tsai", "AXXB", 0.051508, 1.1855, 2.5386, kNaN, kNaN},
@@ -130,8 +133,7 @@ std::string StudyTable(const nlohmann::json& run, const std::string& source) {
     int better = 0, worse = 0;
     std::vector<std::string> done;
     auto row = [&](const PaperRow* p, const std::string& name) {
-      const PaperRow none{"", "", "", {kNaN, kNaN, kNaN, kNaN, kNaN}};
-      const PaperRow& paper = p ? *p : none;
+      const PaperRow& paper = p ? *p : kNoPaperRow;
       if (!methods.contains(name)) {
         md << "| " << name << " | " << paper.paper_name << " | " << paper.form
            << " | not run | | | | | | |\n";
@@ -167,60 +169,34 @@ std::string StudyTable(const nlohmann::json& run, const std::string& source) {
   return md.str();
 }
 
-int Run(int argc, char** argv) {
-  CLI::App app{"rwhe reproduce: our results beside the study's published tables"};
-  std::string dataset_path, markdown_path, init = rwhe::RunOptions().init;
-  std::string study_path;
-  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
-  app.add_option("--study", study_path,
-                 "Table 5 instead: the JSON of a `study` run on CS_synthetic_3");
-  app.add_option("--markdown", markdown_path, "also write the table as Markdown to this file");
-  app.add_option("--init", init,
-                 "root of the iterative methods' initialisation chain (default rwhe.shah; "
-                 "the study used opencv.li)");
-  if (const int code = rwhe_tools::Parse(app, argc, argv, "reproduce"); code >= 0) return code;
-  rwhe::CheckOutputPath("--markdown", markdown_path);
-  if (!study_path.empty()) {
-    std::ifstream in(study_path);
-    if (!in) throw rwhe::InputError("cannot read " + study_path + ": check the path");
-    rwhe::CheckOutputIsNotInput("--markdown", markdown_path, {{"--study file", study_path}});
-    nlohmann::json run;
-    try {
-      run = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw rwhe::InputError(study_path + " is not a study JSON file: " + e.what());
-    }
-    const std::string md = StudyTable(run, std::filesystem::path(study_path).filename().string());
-    std::printf("%s", md.c_str());
-    if (!markdown_path.empty()) {
-      rwhe::WriteFileAtomically(markdown_path, md);
-    }
-    return 0;
+// reproduce --study: Table 5 from a study run's JSON.
+int RunStudyTable(const std::string& study_path, const std::string& markdown_path) {
+  std::ifstream in(study_path);
+  if (!in) throw rwhe::InputError("cannot read " + study_path + ": check the path");
+  rwhe::CheckOutputIsNotInput("--markdown", markdown_path, {{"--study file", study_path}});
+  nlohmann::json run;
+  try {
+    run = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw rwhe::InputError(study_path + " is not a study JSON file: " + e.what());
   }
-  if (dataset_path.empty()) {
-    std::fprintf(stderr,
-                 "reproduce: --dataset PATH/dataset.yaml or --study RUN.json is required\n");
-    return 2;
+  const std::string md = StudyTable(run, std::filesystem::path(study_path).filename().string());
+  std::printf("%s", md.c_str());
+  if (!markdown_path.empty()) {
+    rwhe::WriteFileAtomically(markdown_path, md);
   }
+  return 0;
+}
 
-  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
-  rwhe::CheckOutputIsNotInput("--markdown", markdown_path, rwhe::DatasetInputs(dataset));
-  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
-  const std::vector<PaperRow>* table = nullptr;
-  std::string table_name = "no published table";
-  if (dataset.name == "kuka_1") table = &kTable2, table_name = "Table 2";
-  if (dataset.name == "CS_synthetic_3") table = &kTable4, table_name = "Table 4";
-
-  const std::vector<std::string> methods = rwhe::SolverRegistry().Names();
-  rwhe::RunOptions run_options;
-  run_options.init = init;
-  const std::vector<rwhe::MethodResult> results =
-      rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options);
+// The paper's rows and our results side by side: the paper's rows first, in
+// its order (null where we have no such method); then the methods it did
+// not have.
+using TableRows = std::vector<std::pair<const PaperRow*, const rwhe::MethodResult*>>;
+TableRows PairRows(const std::vector<PaperRow>* table,
+                   const std::vector<rwhe::MethodResult>& results) {
   std::map<std::string, const rwhe::MethodResult*> by_name;
   for (const rwhe::MethodResult& r : results) by_name[r.method] = &r;
-
-  // The paper's rows first, in its order; then the methods it did not have.
-  std::vector<std::pair<const PaperRow*, const rwhe::MethodResult*>> rows;
+  TableRows rows;
   if (table) {
     for (const PaperRow& p : *table) {
       auto it = by_name.find(p.method);
@@ -231,7 +207,13 @@ int Run(int argc, char** argv) {
   for (const rwhe::MethodResult& r : results) {
     if (by_name.count(r.method)) rows.emplace_back(nullptr, &r);
   }
+  return rows;
+}
 
+// The Markdown table's title, note and head (metrics against the truth only
+// when there is one).
+std::string DatasetTableHead(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
+                             const std::string& table_name) {
   const bool truth = dataset.ground_truth.has_value();
   std::ostringstream md;
   md << "# " << dataset.name << ": rwhe beside Ali et al. 2019, " << table_name << "\n\n";
@@ -251,13 +233,19 @@ int Run(int argc, char** argv) {
     if (!f.needs_truth || truth) md << "---|";
   }
   md << "---|---|\n";
+  return md.str();
+}
+
+// The table's rows, the count of better and worse cells, and the failed
+// methods' messages.
+std::string DatasetTableBody(const TableRows& rows, bool truth) {
+  std::ostringstream md;
   int better = 0, worse = 0;
   double total_ms = 0;
   for (const auto& [paper, ours] : rows) {
     const rwhe::Metrics m =
         ours && ours->status == rwhe::MethodStatus::kOk ? ours->OwnMetrics() : rwhe::Metrics();
-    const PaperRow none{"", "", "", {kNaN, kNaN, kNaN, kNaN, kNaN}};
-    const PaperRow& p = paper ? *paper : none;
+    const PaperRow& p = paper ? *paper : kNoPaperRow;
     md << "| " << (ours ? ours->method : p.method) << " | " << (paper ? p.paper_name : "-") << " | "
        << (ours ? rwhe::FormulationName(ours->form) : p.form) << " |";
     for (size_t k = 0; k < rwhe::MetricFields().size(); ++k) {
@@ -276,11 +264,56 @@ int Run(int argc, char** argv) {
     if (ours && ours->status != rwhe::MethodStatus::kOk)
       md << "\n- " << ours->method << ": " << ours->message << "\n";
   }
-  std::printf("%s", md.str().c_str());
+  return md.str();
+}
+
+// reproduce --dataset: every method on the dataset beside the paper's table
+// of it (Table 2 for kuka_1, Table 4 for CS_synthetic_3), if any.
+int RunDatasetTable(const std::string& dataset_path, const std::string& markdown_path,
+                    const std::string& init) {
+  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
+  rwhe::CheckOutputIsNotInput("--markdown", markdown_path, rwhe::DatasetInputs(dataset));
+  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, rwhe::PrepareOptions());
+  const std::vector<PaperRow>* table = nullptr;
+  std::string table_name = "no published table";
+  if (dataset.name == "kuka_1") table = &kTable2, table_name = "Table 2";
+  if (dataset.name == "CS_synthetic_3") table = &kTable4, table_name = "Table 4";
+
+  const std::vector<std::string> methods = rwhe::SolverRegistry().Names();
+  rwhe::RunOptions run_options;
+  run_options.init = init;
+  const std::vector<rwhe::MethodResult> results =
+      rwhe::RunMethods(methods, data.problem, dataset.ground_truth, run_options);
+  const std::string md =
+      DatasetTableHead(dataset, data, table_name) +
+      DatasetTableBody(PairRows(table, results), dataset.ground_truth.has_value());
+  std::printf("%s", md.c_str());
   if (!markdown_path.empty()) {
-    rwhe::WriteFileAtomically(markdown_path, md.str());
+    rwhe::WriteFileAtomically(markdown_path, md);
   }
   return 0;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe reproduce: our results beside the study's published tables"};
+  std::string dataset_path, markdown_path, init = rwhe::RunOptions().init;
+  std::string study_path;
+  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml)");
+  app.add_option("--study", study_path,
+                 "Table 5 instead: the JSON of a `study` run on CS_synthetic_3");
+  app.add_option("--markdown", markdown_path, "also write the table as Markdown to this file");
+  app.add_option("--init", init,
+                 "root of the iterative methods' initialisation chain (default rwhe.shah; "
+                 "the study used opencv.li)");
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "reproduce"); code >= 0) return code;
+  rwhe::CheckOutputPath("--markdown", markdown_path);
+  if (!study_path.empty()) return RunStudyTable(study_path, markdown_path);
+  if (dataset_path.empty()) {
+    std::fprintf(stderr,
+                 "reproduce: --dataset PATH/dataset.yaml or --study RUN.json is required\n");
+    return 2;
+  }
+  return RunDatasetTable(dataset_path, markdown_path, init);
 }
 
 }  // namespace

@@ -228,206 +228,291 @@ std::string TimeReport(const rwhe::StudyRun& run, const rwhe::StudyOptions& opti
   return s.str();
 }
 
-int Run(int argc, char** argv) {
-  CLI::App app{"rwhe study: every method under the study's robot pose and pixel noise"};
+// The flags of a run of trials (study without a subcommand).
+struct TrialFlags {
   std::string dataset_path, methods_arg = "study,ceres.rp1_ml", sigmas_arg = "0,0.25,0.5",
                             noise_arg = "study";
-  std::string side_arg = "base", shard_arg, json_path, csv_path, plot_path;
+  std::string side_arg = "base", shard_arg, json_path, csv_path, plot_path, report_dir;
   std::string init = rwhe::RunOptions().init;
   int trials = 100, threads = 0, folds = 0;
   uint64_t seed = 1;
   bool quiet = false, keep_noise_from_methods = false, uncertainty = false, jackknife_all = false;
-  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml), with ground truth");
-  app.add_option("--methods", methods_arg,
+  const CLI::Option* sigmas_flag = nullptr;  // --pixel-sigma, to know whether it was given
+};
+
+// study merge SHARDS...
+struct MergeFlags {
+  CLI::App* command = nullptr;
+  std::vector<std::string> shard_paths;
+  std::string json, csv, plot, report;
+  bool quiet = false;
+};
+
+// study plot RUN.json
+struct ReplotFlags {
+  CLI::App* command = nullptr;
+  std::string run_json, plot, csv;
+};
+
+// study derive-noise
+struct DeriveFlags {
+  CLI::App* command = nullptr;
+  int samples = 100;
+  uint64_t seed = 1;
+  std::string json;
+};
+
+// The trials' noise and methods.
+void AddTrialFlags(CLI::App& app, TrialFlags* f) {
+  app.add_option("--dataset", f->dataset_path,
+                 "dataset manifest (dataset.yaml), with ground truth");
+  app.add_option("--methods", f->methods_arg,
                  "study (the study's 12), all (every registered), or a comma-separated list; "
                  "mix them: study,ceres.rp1_ml");
-  app.add_option("--trials", trials, "trials per pixel sigma")->check(CLI::Range(1, 100000000));
-  const CLI::Option* sigmas_flag = app.add_option(
-      "--pixel-sigma", sigmas_arg,
+  app.add_option("--trials", f->trials, "trials per pixel sigma")->check(CLI::Range(1, 100000000));
+  f->sigmas_flag = app.add_option(
+      "--pixel-sigma", f->sigmas_arg,
       "pixel noise sigmas, px, comma-separated (default 0,0.25,0.5; 0 on camera poses only)");
-  app.add_option("--robot-noise", noise_arg,
+  app.add_option("--robot-noise", f->noise_arg,
                  "robot pose noise: study (published), derived (from the KR5 arm), none")
       ->check(CLI::IsMember({"study", "derived", "none"}));
-  app.add_option("--robot-noise-side", side_arg,
+  app.add_option("--robot-noise-side", f->side_arg,
                  "where N acts: base (N * base_from_tool, the study) or tool (base_from_tool * N)")
       ->check(CLI::IsMember({"base", "tool"}));
-  app.add_flag("--hide-noise-model", keep_noise_from_methods,
+  app.add_flag("--hide-noise-model", f->keep_noise_from_methods,
                "do not tell noise-modelling methods (ceres.rp1_ml) the model the trials use");
-  app.add_option("--seed", seed, "trial t at level l draws from (seed, l, t)")
+  app.add_option("--seed", f->seed, "trial t at level l draws from (seed, l, t)")
       ->check(rwhe_tools::Uint64());
-  app.add_option("--threads", threads, "threads, 0: every core")->check(CLI::Range(0, 4096));
-  app.add_option("--shard", shard_arg, "run every N-th trial, from the K-th: K/N (merge them)");
-  app.add_option("--init", init, "closed-form root of the iterative methods' chain");
+  app.add_option("--threads", f->threads, "threads, 0: every core")->check(CLI::Range(0, 4096));
+  app.add_option("--shard", f->shard_arg, "run every N-th trial, from the K-th: K/N (merge them)");
+  app.add_option("--init", f->init, "closed-form root of the iterative methods' chain");
+}
+
+// The error-bar check and the outputs.
+void AddCheckAndOutputFlags(CLI::App& app, TrialFlags* f) {
   CLI::Option* uncertainty_flag = app.add_flag(
-      "--uncertainty", uncertainty,
+      "--uncertainty", f->uncertainty,
       "check each method's error bars against the truth (uncertainty_check in the "
       "JSON: predicted and empirical 1-sigma, 95% coverage); methods without error bars "
       "of their own get the jackknife, at one extra solve per view (or fold) per trial");
-  app.add_flag("--jackknife-all", jackknife_all,
+  app.add_flag("--jackknife-all", f->jackknife_all,
                "with --uncertainty: every method's error bars from the jackknife (the ones "
                "calibrate prints), also where the method has Jacobian ones")
       ->needs(uncertainty_flag);
-  app.add_option("--folds", folds,
+  app.add_option("--folds", f->folds,
                  "with --uncertainty: the jackknife's folds, 0: one view left out per fold")
       ->check(CLI::Range(0, 100000))
       ->needs(uncertainty_flag);
-  app.add_option("--json", json_path, "write the results as JSON");
-  app.add_option("--csv", csv_path, "write the summaries as CSV");
-  app.add_option("--plot", plot_path, "draw Figure 7's five panels (.svg or .png, gnuplot)");
-  std::string report_dir;
-  app.add_option("--report", report_dir,
+  app.add_option("--json", f->json_path, "write the results as JSON");
+  app.add_option("--csv", f->csv_path, "write the summaries as CSV");
+  app.add_option("--plot", f->plot_path, "draw Figure 7's five panels (.svg or .png, gnuplot)");
+  app.add_option("--report", f->report_dir,
                  "write DIR/report.html: the run on one self-contained page (Figure 7's five "
                  "panels inline, the summary per level)");
-  app.add_flag("--quiet", quiet, "no progress and no table");
+  app.add_flag("--quiet", f->quiet, "no progress and no table");
+}
 
+void AddMergeCommand(CLI::App& app, MergeFlags* m) {
   CLI::App* merge = app.add_subcommand("merge", "merge the JSON of every shard of one run");
-  std::vector<std::string> shard_paths;
-  std::string merge_json, merge_csv, merge_plot;
-  merge->add_option("shards", shard_paths, "the shards' JSON files")->required();
-  merge->add_option("--json", merge_json, "write the merged run as JSON");
-  merge->add_option("--csv", merge_csv, "write the summaries as CSV");
-  merge->add_option("--plot", merge_plot, "draw Figure 7 (.svg or .png)");
-  bool merge_quiet = false;
-  merge->add_flag("--quiet", merge_quiet, "no table");
-  std::string merge_report;
-  merge->add_option("--report", merge_report, "write DIR/report.html of the merged run");
+  merge->add_option("shards", m->shard_paths, "the shards' JSON files")->required();
+  merge->add_option("--json", m->json, "write the merged run as JSON");
+  merge->add_option("--csv", m->csv, "write the summaries as CSV");
+  merge->add_option("--plot", m->plot, "draw Figure 7 (.svg or .png)");
+  merge->add_flag("--quiet", m->quiet, "no table");
+  merge->add_option("--report", m->report, "write DIR/report.html of the merged run");
+  m->command = merge;
+}
 
+void AddReplotCommand(CLI::App& app, ReplotFlags* r) {
   CLI::App* replot = app.add_subcommand("plot", "draw a finished run's JSON again (and its CSV)");
-  std::string replot_json, replot_path, replot_csv;
-  replot->add_option("run", replot_json, "a run's JSON (study --json or study merge --json)")
+  replot->add_option("run", r->run_json, "a run's JSON (study --json or study merge --json)")
       ->required();
-  replot->add_option("--plot", replot_path, "Figure 7 (.svg or .png)")->required();
-  replot->add_option("--csv", replot_csv, "also write the summaries as CSV");
+  replot->add_option("--plot", r->plot, "Figure 7 (.svg or .png)")->required();
+  replot->add_option("--csv", r->csv, "also write the summaries as CSV");
+  r->command = replot;
+}
 
+void AddDeriveCommand(CLI::App& app, DeriveFlags* d) {
   CLI::App* derive = app.add_subcommand(
       "derive-noise", "derive the robot orientation noise from the KR5 arm (section 3.3)");
-  int samples = 100;
-  uint64_t derive_seed = 1;
-  std::string derive_json;
-  derive->add_option("--samples", samples, "joint-noise draws per arm configuration")
+  derive->add_option("--samples", d->samples, "joint-noise draws per arm configuration")
       ->check(CLI::Range(1, 100000000));
-  derive->add_option("--seed", derive_seed, "seed")->check(rwhe_tools::Uint64());
-  derive->add_option("--json", derive_json, "write the derived and published models as JSON");
-  app.require_subcommand(0, 1);
-  if (const int code = rwhe_tools::Parse(app, argc, argv, "study"); code >= 0) return code;
+  derive->add_option("--seed", d->seed, "seed")->check(rwhe_tools::Uint64());
+  derive->add_option("--json", d->json, "write the derived and published models as JSON");
+  d->command = derive;
+}
 
-  if (merge->parsed()) {
-    CheckOutputs(merge_json, merge_csv, merge_plot, merge_report);
-    std::vector<json> shards;
-    for (const std::string& p : shard_paths) shards.push_back(ReadJson(p));
-    json run;
-    try {
-      run = rwhe_study::MergeShards(shards, shard_paths);
-      WriteOutputs(run, merge_json, merge_csv, merge_plot, !merge_quiet, merge_report);
-    } catch (const json::exception& e) {
-      throw rwhe::InputError(NotAStudyFile(shards, shard_paths, e) +
-                             ": give the files study --shard K/N --json wrote");
-    }
-    return 0;
+int RunMerge(const MergeFlags& m) {
+  CheckOutputs(m.json, m.csv, m.plot, m.report);
+  std::vector<json> shards;
+  for (const std::string& p : m.shard_paths) shards.push_back(ReadJson(p));
+  json run;
+  try {
+    run = rwhe_study::MergeShards(shards, m.shard_paths);
+    WriteOutputs(run, m.json, m.csv, m.plot, !m.quiet, m.report);
+  } catch (const json::exception& e) {
+    throw rwhe::InputError(NotAStudyFile(shards, m.shard_paths, e) +
+                           ": give the files study --shard K/N --json wrote");
   }
-  if (replot->parsed()) {
-    CheckOutputs("", replot_csv, replot_path);
-    const json run = ReadJson(replot_json);
-    try {
-      WriteOutputs(run, "", replot_csv, replot_path, false);
-    } catch (const json::exception& e) {
-      throw rwhe::InputError(NotAStudyFile({run}, {replot_json}, e) +
-                             ": give the file study --json or study merge --json wrote");
-    }
-    return 0;
-  }
-  if (derive->parsed()) {
-    rwhe::CheckOutputPath("--json", derive_json);
-    return RunDeriveNoise(samples, derive_seed, derive_json);
-  }
+  return 0;
+}
 
-  if (dataset_path.empty()) {
-    std::fprintf(stderr, "study: --dataset PATH/dataset.yaml is required (see --help)\n");
-    return 2;
+int RunReplot(const ReplotFlags& r) {
+  CheckOutputs("", r.csv, r.plot);
+  const json run = ReadJson(r.run_json);
+  try {
+    WriteOutputs(run, "", r.csv, r.plot, false);
+  } catch (const json::exception& e) {
+    throw rwhe::InputError(NotAStudyFile({run}, {r.run_json}, e) +
+                           ": give the file study --json or study merge --json wrote");
   }
+  return 0;
+}
+
+// The study's options from the flags (before the dataset is read).
+rwhe::StudyOptions StudyOptionsOf(const TrialFlags& f) {
   rwhe::StudyOptions options;
-  options.methods = rwhe_tools::ExpandMethods(methods_arg);
-  options.trials = trials;
-  options.pixel_sigmas = ParseSigmas(sigmas_arg);
-  options.seed = seed;
-  options.threads = threads;
-  if (!shard_arg.empty()) ParseShard(shard_arg, &options.shard_index, &options.shard_count);
-  options.noise_side = side_arg == "base" ? rwhe::NoiseSide::kBase : rwhe::NoiseSide::kTool;
-  options.tell_methods_the_noise = !keep_noise_from_methods;
-  if (noise_arg == "study") options.robot_noise = rwhe::RobotPoseNoise::Study();
-  if (noise_arg == "derived") options.robot_noise = Derive(100, 1).model;
-  if (!init.empty() && !rwhe::SolverRegistry().Has(init)) rwhe::SolverRegistry().Create(init);
-  options.run.init = init;
-  if (folds == 1 || folds == 2) {
-    throw rwhe::InputError("--folds " + std::to_string(folds) +
+  options.methods = rwhe_tools::ExpandMethods(f.methods_arg);
+  options.trials = f.trials;
+  options.pixel_sigmas = ParseSigmas(f.sigmas_arg);
+  options.seed = f.seed;
+  options.threads = f.threads;
+  if (!f.shard_arg.empty()) ParseShard(f.shard_arg, &options.shard_index, &options.shard_count);
+  options.noise_side = f.side_arg == "base" ? rwhe::NoiseSide::kBase : rwhe::NoiseSide::kTool;
+  options.tell_methods_the_noise = !f.keep_noise_from_methods;
+  if (f.noise_arg == "study") options.robot_noise = rwhe::RobotPoseNoise::Study();
+  if (f.noise_arg == "derived") options.robot_noise = Derive(100, 1).model;
+  if (!f.init.empty() && !rwhe::SolverRegistry().Has(f.init)) {
+    rwhe::SolverRegistry().Create(f.init);
+  }
+  options.run.init = f.init;
+  if (f.folds == 1 || f.folds == 2) {
+    throw rwhe::InputError("--folds " + std::to_string(f.folds) +
                            ": the jackknife needs at least 3 folds; give 0 (one per view) or >= 3");
   }
-  options.uncertainty = uncertainty;
-  options.jackknife_all = jackknife_all;
-  options.run.max_folds = folds;
-  CheckOutputs(json_path, csv_path, plot_path, report_dir);
-  // Before the detection: a run too large for the memory, ...
-  if (const std::string why = options.Check(); !why.empty()) throw rwhe::InputError(why);
-  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
-  // ... and pixel noise on camera poses, where it cannot be applied.
-  if (!dataset.board && sigmas_flag->count() == 0) options.pixel_sigmas = {0.0};
-  if (!dataset.board) {
-    for (double sigma : options.pixel_sigmas) {
-      if (sigma == 0) continue;
-      std::ostringstream level;
-      level << sigma;
-      throw rwhe::InputError(
-          "--pixel-sigma " + sigmas_arg + ": " + dataset_path +
-          " gives camera poses only (no images), so the " + level.str() +
-          " px level would show robot noise alone: give --pixel-sigma 0 with --robot-noise "
-          "study or derived, or a dataset with images");
-    }
+  options.uncertainty = f.uncertainty;
+  options.jackknife_all = f.jackknife_all;
+  options.run.max_folds = f.folds;
+  return options;
+}
+
+// Pixel noise on camera poses, where it cannot be applied: only the 0 px
+// level (the default without --pixel-sigma), else an error.
+void FitPixelSigmasToDataset(const TrialFlags& f, const rwhe::Dataset& dataset,
+                             rwhe::StudyOptions* options) {
+  if (dataset.board) return;
+  if (f.sigmas_flag->count() == 0) options->pixel_sigmas = {0.0};
+  for (double sigma : options->pixel_sigmas) {
+    if (sigma == 0) continue;
+    std::ostringstream level;
+    level << sigma;
+    throw rwhe::InputError(
+        "--pixel-sigma " + f.sigmas_arg + ": " + f.dataset_path +
+        " gives camera poses only (no images), so the " + level.str() +
+        " px level would show robot noise alone: give --pixel-sigma 0 with --robot-noise "
+        "study or derived, or a dataset with images");
   }
+}
+
+void CheckOutputsAreNotInputs(const TrialFlags& f, const rwhe::Dataset& dataset) {
   for (const auto& [flag, path] :
-       {std::pair{"--json", json_path},
-        {"--csv", csv_path},
-        {"--plot", plot_path},
-        {"--report", report_dir.empty()
+       {std::pair{"--json", f.json_path},
+        {"--csv", f.csv_path},
+        {"--plot", f.plot_path},
+        {"--report", f.report_dir.empty()
                          ? std::string()
-                         : (std::filesystem::path(report_dir) / "report.html").string()}}) {
+                         : (std::filesystem::path(f.report_dir) / "report.html").string()}}) {
     rwhe::CheckOutputIsNotInput(flag, path, rwhe::DatasetInputs(dataset));
   }
-  options.setup = dataset.setup;
-  if (!dataset.ground_truth && !quiet) {
-    std::fprintf(stderr,
-                 "study: warning: %s has no ground_truth: e_aR and e_at stay empty (null)\n",
-                 dataset_path.c_str());
-  }
-  rwhe::PrepareOptions prep;
-  prep.intrinsics_sensitivity = false;
-  prep.progress = rwhe_tools::MakeProgress("study", quiet);
-  const rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
-  rwhe_tools::ClearProgressLine();
-  for (const rwhe::Warning& w : data.warnings)
-    std::fprintf(stderr, "study: warning: %s\n", w.message.c_str());
-  options.progress = prep.progress;
-  const rwhe::StudyRun run = rwhe::RunStudy(data.problem, dataset.ground_truth, options);
-  rwhe_tools::FinishProgress();
+}
 
+// The run's header in the JSON: what was asked.
+rwhe_study::Header HeaderOf(const TrialFlags& f, const rwhe::Dataset& dataset,
+                            const rwhe::StudyOptions& options) {
   rwhe_study::Header h;
   h.dataset = dataset.name;
   h.methods = options.methods;
-  h.trials = trials;
-  h.seed = seed;
+  h.trials = f.trials;
+  h.seed = f.seed;
   h.pixel_sigmas = options.pixel_sigmas;
-  h.robot_noise_model = noise_arg;
+  h.robot_noise_model = f.noise_arg;
   h.robot_noise = options.robot_noise;
   h.noise_side = options.noise_side;
   h.told = options.tell_methods_the_noise;
-  h.init = init;
-  h.uncertainty = uncertainty;
-  h.jackknife_all = jackknife_all;
-  h.folds = folds;
-  if (!quiet) std::fputs(TimeReport(run, options).c_str(), stderr);
+  h.init = f.init;
+  h.uncertainty = f.uncertainty;
+  h.jackknife_all = f.jackknife_all;
+  h.folds = f.folds;
+  return h;
+}
+
+// The dataset's views, prepared once for every trial.
+rwhe::PreparedData PrepareOnce(const TrialFlags& f, const rwhe::Dataset& dataset,
+                               rwhe::StudyOptions* options) {
+  rwhe::PrepareOptions prep;
+  prep.intrinsics_sensitivity = false;
+  prep.progress = rwhe_tools::MakeProgress("study", f.quiet);
+  rwhe::PreparedData data = rwhe::PrepareProblem(dataset, prep);
+  rwhe_tools::ClearProgressLine();
+  for (const rwhe::Warning& w : data.warnings)
+    std::fprintf(stderr, "study: warning: %s\n", w.message.c_str());
+  options->progress = prep.progress;
+  return data;
+}
+
+// study --dataset D: the trials.
+int RunTrials(const TrialFlags& f) {
+  if (f.dataset_path.empty()) {
+    std::fprintf(stderr, "study: --dataset PATH/dataset.yaml is required (see --help)\n");
+    return 2;
+  }
+  rwhe::StudyOptions options = StudyOptionsOf(f);
+  CheckOutputs(f.json_path, f.csv_path, f.plot_path, f.report_dir);
+  // Before the detection: a run too large for the memory, ...
+  if (const std::string why = options.Check(); !why.empty()) throw rwhe::InputError(why);
+  const rwhe::Dataset dataset = rwhe::LoadDataset(f.dataset_path);
+  // ... and pixel noise on camera poses, where it cannot be applied.
+  FitPixelSigmasToDataset(f, dataset, &options);
+  CheckOutputsAreNotInputs(f, dataset);
+  options.setup = dataset.setup;
+  if (!dataset.ground_truth && !f.quiet) {
+    std::fprintf(stderr,
+                 "study: warning: %s has no ground_truth: e_aR and e_at stay empty (null)\n",
+                 f.dataset_path.c_str());
+  }
+  const rwhe::PreparedData data = PrepareOnce(f, dataset, &options);
+  const rwhe::StudyRun run = rwhe::RunStudy(data.problem, dataset.ground_truth, options);
+  rwhe_tools::FinishProgress();
+
+  const rwhe_study::Header h = HeaderOf(f, dataset, options);
+  if (!f.quiet) std::fputs(TimeReport(run, options).c_str(), stderr);
   const json out = rwhe_study::RunJson(rwhe_study::HeaderJson(h), run, options.pixel_sigmas,
                                        options.shard_index, options.shard_count);
-  WriteOutputs(out, json_path, csv_path, plot_path, !quiet, report_dir);
+  WriteOutputs(out, f.json_path, f.csv_path, f.plot_path, !f.quiet, f.report_dir);
   return 0;
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe study: every method under the study's robot pose and pixel noise"};
+  TrialFlags trial;
+  MergeFlags merge;
+  ReplotFlags replot;
+  DeriveFlags derive;
+  AddTrialFlags(app, &trial);
+  AddCheckAndOutputFlags(app, &trial);
+  AddMergeCommand(app, &merge);
+  AddReplotCommand(app, &replot);
+  AddDeriveCommand(app, &derive);
+  app.require_subcommand(0, 1);
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "study"); code >= 0) return code;
+
+  if (merge.command->parsed()) return RunMerge(merge);
+  if (replot.command->parsed()) return RunReplot(replot);
+  if (derive.command->parsed()) {
+    rwhe::CheckOutputPath("--json", derive.json);
+    return RunDeriveNoise(derive.samples, derive.seed, derive.json);
+  }
+  return RunTrials(trial);
 }
 
 }  // namespace
