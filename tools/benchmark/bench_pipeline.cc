@@ -112,87 +112,97 @@ double SmallestSquare(const std::vector<cv::Point2f>& corners, int cols, int row
   return side;
 }
 
-StockResult RunStock(const std::string& manifest) {
-  StockResult out;
-  const Clock::time_point start = Clock::now();
-  const rwhe::Dataset dataset = rwhe::LoadDataset(manifest);
-  if (!dataset.board || dataset.board->type != rwhe::BoardType::kChessboard) {
-    throw rwhe::InputError(manifest + ": the stock pipeline needs a chessboard dataset");
-  }
-  const rwhe::BoardSpec& board = *dataset.board;
-  const cv::Size pattern(board.cols, board.rows);
+// The board's corners in the target frame, as OpenCV takes them.
+std::vector<cv::Point3f> ObjectPoints(const rwhe::BoardSpec& board) {
   std::vector<cv::Point3f> object;
   for (int id = 0; id < board.NumCorners(); ++id) {
     const rwhe::Vec3 p = board.CornerPoint(id);
     object.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), 0.0f);
   }
-  const Clock::time_point loaded = Clock::now();
+  return object;
+}
 
-  double decode_s = 0, detect_s = 0, subpix_s = 0;
+// The images' corners as the tutorials find them, and the time of each step.
+struct StockCorners {
   std::vector<std::vector<cv::Point3f>> object_points;
   std::vector<std::vector<cv::Point2f>> image_points;
   std::vector<size_t> used;  // dataset view of each detected image
-  out.smallest_square_px = 1e30;
+  double decode_s = 0, detect_s = 0, subpix_s = 0;
+};
+
+// cv::imread, cv::findChessboardCorners and cv::cornerSubPix per image
+// (`object`: the board's corners); the half-windows used and the smallest
+// square into `out`.
+StockCorners FindStockCorners(const rwhe::Dataset& dataset, const std::vector<cv::Point3f>& object,
+                              StockResult* out) {
+  const rwhe::BoardSpec& board = *dataset.board;
+  const cv::Size pattern(board.cols, board.rows);
+  StockCorners c;
+  out->smallest_square_px = 1e30;
   const cv::TermCriteria subpix_stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.001);
   for (size_t i = 0; i < dataset.image_files.size(); ++i) {
     const Clock::time_point t0 = Clock::now();
     const cv::Mat gray = cv::imread(dataset.image_files[i], cv::IMREAD_GRAYSCALE);
     const Clock::time_point t1 = Clock::now();
-    decode_s += Seconds(t0, t1);
+    c.decode_s += Seconds(t0, t1);
     if (gray.empty()) throw rwhe::InputError(dataset.image_files[i] + ": cannot read the image");
     std::vector<cv::Point2f> corners;
     const bool found = cv::findChessboardCorners(
         gray, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     const Clock::time_point t2 = Clock::now();
-    detect_s += Seconds(t1, t2);
+    c.detect_s += Seconds(t1, t2);
     if (!found) continue;
     // The tutorial's 11 x 11 half-window (23 x 23 px), unless it would reach
     // past half of this image's smallest square into the next corner.
     const double square = SmallestSquare(corners, board.cols, board.rows);
-    out.smallest_square_px = std::min(out.smallest_square_px, square);
+    out->smallest_square_px = std::min(out->smallest_square_px, square);
     const int half = std::clamp(static_cast<int>(std::ceil(0.5 * square)) - 1, 1, 11);
-    out.subpix_half = std::min(out.subpix_half, half);
-    if (half < 11) ++out.subpix_narrowed;
+    out->subpix_half = std::min(out->subpix_half, half);
+    if (half < 11) ++out->subpix_narrowed;
     cv::cornerSubPix(gray, corners, cv::Size(half, half), cv::Size(-1, -1), subpix_stop);
-    subpix_s += Seconds(t2, Clock::now());
-    object_points.push_back(object);
-    image_points.push_back(corners);
-    used.push_back(i);
+    c.subpix_s += Seconds(t2, Clock::now());
+    c.object_points.push_back(object);
+    c.image_points.push_back(corners);
+    c.used.push_back(i);
   }
-  out.images = dataset.image_files.size();
-  out.views = used.size();
-  if (used.size() < 3) throw rwhe::InputError(manifest + ": the board was found in < 3 images");
+  return c;
+}
 
-  const Clock::time_point c0 = Clock::now();
-  cv::Mat K, dist;
-  std::vector<cv::Mat> rvecs, tvecs;
-  out.rms_px = cv::calibrateCamera(object_points, image_points,
-                                   cv::Size(dataset.image_width, dataset.image_height), K, dist,
-                                   rvecs, tvecs);
-  const Clock::time_point c1 = Clock::now();
-
-  // cam_from_target by PnP; the robot in OpenCV's frames as rwhe gives them:
-  // R_gripper2base = base_from_tool (A_i), R_target2cam = cam_from_target
-  // (B_i), R_base2gripper = inv(A_i). Eye-to-hand data are turned into the
-  // eye-in-hand form first, as PrepareProblem does (A_i -> inv(A_i)).
+// cam_from_target by PnP; the robot in OpenCV's frames as rwhe gives them:
+// R_gripper2base = base_from_tool (A_i), R_target2cam = cam_from_target
+// (B_i), R_base2gripper = inv(A_i). Eye-to-hand data are turned into the
+// eye-in-hand form first, as PrepareProblem does (A_i -> inv(A_i)).
+struct StockPoses {
   std::vector<cv::Mat> target2cam_r, target2cam_t, gripper2base_r, gripper2base_t;
   std::vector<cv::Mat> base2gripper_r, base2gripper_t;
-  for (size_t k = 0; k < used.size(); ++k) {
+};
+
+void SolvePnpPoses(const StockCorners& c, const cv::Mat& K, const cv::Mat& dist,
+                   StockPoses* poses) {
+  for (size_t k = 0; k < c.used.size(); ++k) {
     cv::Mat rvec, tvec, r;
-    cv::solvePnP(object_points[k], image_points[k], K, dist, rvec, tvec);
+    cv::solvePnP(c.object_points[k], c.image_points[k], K, dist, rvec, tvec);
     cv::Rodrigues(rvec, r);
-    target2cam_r.push_back(r);
-    target2cam_t.push_back(tvec);
+    poses->target2cam_r.push_back(r);
+    poses->target2cam_t.push_back(tvec);
   }
-  const Clock::time_point c2 = Clock::now();
+}
+
+void AddRobotPoses(const rwhe::Dataset& dataset, const std::vector<size_t>& used,
+                   StockPoses* poses) {
   for (size_t i : used) {
     rwhe::Rigid a = dataset.base_from_tool[i];
     if (dataset.setup == rwhe::Setup::kEyeToHand) a = a.inverse();
-    gripper2base_r.push_back(CvRotation(a));
-    gripper2base_t.push_back(CvTranslation(a));
-    base2gripper_r.push_back(CvRotation(a.inverse()));
-    base2gripper_t.push_back(CvTranslation(a.inverse()));
+    poses->gripper2base_r.push_back(CvRotation(a));
+    poses->gripper2base_t.push_back(CvTranslation(a));
+    poses->base2gripper_r.push_back(CvRotation(a.inverse()));
+    poses->base2gripper_t.push_back(CvTranslation(a.inverse()));
   }
+}
+
+// The 5 cv::calibrateHandEye and the 2 cv::calibrateRobotWorldHandEye
+// methods, each timed, with X's translation.
+void RunOpenCvMethods(const StockPoses& p, StockResult* out) {
   const std::pair<const char*, cv::HandEyeCalibrationMethod> hand_eye[] = {
       {"TSAI", cv::CALIB_HAND_EYE_TSAI},
       {"PARK", cv::CALIB_HAND_EYE_PARK},
@@ -202,29 +212,56 @@ StockResult RunStock(const std::string& manifest) {
   for (const auto& [name, method] : hand_eye) {
     const Clock::time_point m0 = Clock::now();
     cv::Mat x_r, x_t;  // R_cam2gripper = tool_from_cam (X)
-    cv::calibrateHandEye(gripper2base_r, gripper2base_t, target2cam_r, target2cam_t, x_r, x_t,
-                         method);
-    out.methods.emplace_back(name, Seconds(m0, Clock::now()));
-    out.results.push_back(std::string(name) + ": X " + TranslationMm(x_t));
+    cv::calibrateHandEye(p.gripper2base_r, p.gripper2base_t, p.target2cam_r, p.target2cam_t, x_r,
+                         x_t, method);
+    out->methods.emplace_back(name, Seconds(m0, Clock::now()));
+    out->results.push_back(std::string(name) + ": X " + TranslationMm(x_t));
   }
   const std::pair<const char*, cv::RobotWorldHandEyeCalibrationMethod> robot_world[] = {
       {"SHAH", cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH}, {"LI", cv::CALIB_ROBOT_WORLD_HAND_EYE_LI}};
   for (const auto& [name, method] : robot_world) {
     const Clock::time_point m0 = Clock::now();
     cv::Mat z_r, z_t, y_r, y_t;  // base2world = inv(Z), gripper2cam = inv(X)
-    cv::calibrateRobotWorldHandEye(target2cam_r, target2cam_t, base2gripper_r, base2gripper_t, z_r,
-                                   z_t, y_r, y_t, method);
-    out.methods.emplace_back(name, Seconds(m0, Clock::now()));
+    cv::calibrateRobotWorldHandEye(p.target2cam_r, p.target2cam_t, p.base2gripper_r,
+                                   p.base2gripper_t, z_r, z_t, y_r, y_t, method);
+    out->methods.emplace_back(name, Seconds(m0, Clock::now()));
     const cv::Mat x_t = -y_r.t() * y_t;  // tool_from_cam = inv(cam_from_tool)
-    out.results.push_back(std::string(name) + ": X " + TranslationMm(x_t));
+    out->results.push_back(std::string(name) + ": X " + TranslationMm(x_t));
   }
+}
+
+StockResult RunStock(const std::string& manifest) {
+  StockResult out;
+  const Clock::time_point start = Clock::now();
+  const rwhe::Dataset dataset = rwhe::LoadDataset(manifest);
+  if (!dataset.board || dataset.board->type != rwhe::BoardType::kChessboard) {
+    throw rwhe::InputError(manifest + ": the stock pipeline needs a chessboard dataset");
+  }
+  const std::vector<cv::Point3f> object = ObjectPoints(*dataset.board);
+  const Clock::time_point loaded = Clock::now();
+  const StockCorners corners = FindStockCorners(dataset, object, &out);
+  out.images = dataset.image_files.size();
+  out.views = corners.used.size();
+  if (corners.used.size() < 3) {
+    throw rwhe::InputError(manifest + ": the board was found in < 3 images");
+  }
+
+  const Clock::time_point c0 = Clock::now();
+  cv::Mat K, dist;
+  std::vector<cv::Mat> rvecs, tvecs;
+  out.rms_px = cv::calibrateCamera(corners.object_points, corners.image_points,
+                                   cv::Size(dataset.image_width, dataset.image_height), K, dist,
+                                   rvecs, tvecs);
+  const Clock::time_point c1 = Clock::now();
+  StockPoses poses;
+  SolvePnpPoses(corners, K, dist, &poses);
+  const Clock::time_point c2 = Clock::now();
+  AddRobotPoses(dataset, corners.used, &poses);
+  RunOpenCvMethods(poses, &out);
   const Clock::time_point end = Clock::now();
-  out.stages = {{"load", Seconds(start, loaded)},
-                {"decode", decode_s},
-                {"detect", detect_s},
-                {"subpix", subpix_s},
-                {"calibrate", Seconds(c0, c1)},
-                {"pnp", Seconds(c1, c2)},
+  out.stages = {{"load", Seconds(start, loaded)}, {"decode", corners.decode_s},
+                {"detect", corners.detect_s},     {"subpix", corners.subpix_s},
+                {"calibrate", Seconds(c0, c1)},   {"pnp", Seconds(c1, c2)},
                 {"hand-eye", Seconds(c2, end)}};
   out.total_s = Seconds(start, end);
   return out;
@@ -361,50 +398,46 @@ std::string SelfPath() {
   return self.string();
 }
 
-int Run(int argc, char** argv) {
-  CLI::App app{"rwhe bench_pipeline: the stock OpenCV pipeline against rwhe's calibrate"};
+struct Flags {
   std::string dataset_path = RWHE_SOURCE_DIR "/../shared/datasets/kuka_1/dataset.yaml";
   std::string calibrate;
   int repeat = 3;
   bool stock_only = false, skip_methods = false;
-  app.add_option("--dataset", dataset_path, "dataset manifest (dataset.yaml), a chessboard")
+};
+
+void AddFlags(CLI::App& app, Flags* f) {
+  app.add_option("--dataset", f->dataset_path, "dataset manifest (dataset.yaml), a chessboard")
       ->capture_default_str();
-  app.add_option("--repeat", repeat, "runs of each configuration (median)")
+  app.add_option("--repeat", f->repeat, "runs of each configuration (median)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  app.add_option("--calibrate", calibrate, "calibrate binary (default: the one next to this)");
-  app.add_flag("--stock-only", stock_only,
+  app.add_option("--calibrate", f->calibrate, "calibrate binary (default: the one next to this)");
+  app.add_flag("--stock-only", f->stock_only,
                "run the stock pipeline once in this process, print its stages and exit");
-  app.add_flag("--no-method-table", skip_methods, "do not print each method's solve time");
-  if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_pipeline"); code >= 0) return code;
+  app.add_flag("--no-method-table", f->skip_methods, "do not print each method's solve time");
+}
 
-  if (stock_only) {
-    PrintStock(RunStock(dataset_path));
-    std::printf("peak RSS %.1f MB\n", rwhe_tools::PeakRssMb());
-    return 0;
-  }
-  const std::string self = SelfPath();
-  if (calibrate.empty()) calibrate = (fs::path(self).parent_path() / "calibrate").string();
-  if (access(calibrate.c_str(), X_OK) != 0) {
-    throw rwhe::InputError(calibrate + ": no calibrate binary there (see --calibrate)");
-  }
-  rwhe::LoadDataset(dataset_path);  // bad input fails here, before any timing
-
-  // The stock pipeline in process: once to warm the file cache and OpenCV's
-  // thread pool, then --repeat times.
+// The stock pipeline in process: once to warm the file cache and OpenCV's
+// thread pool, then `repeat` times; the run of the median total.
+StockResult MedianStock(const std::string& dataset_path, int repeat) {
   RunStock(dataset_path);
   std::vector<StockResult> stock;
   for (int k = 0; k < repeat; ++k) stock.push_back(RunStock(dataset_path));
   std::sort(stock.begin(), stock.end(),
             [](const StockResult& a, const StockResult& b) { return a.total_s < b.total_s; });
-  const StockResult& median_stock = stock[stock.size() / 2];
+  return stock[stock.size() / 2];
+}
 
-  // The stock pipeline's own work done by calibrate: its corners
-  // (cornerSubPix), OpenCV's 7 methods, no held-out folds.
+// The whole processes timed: the stock pipeline, calibrate's start-up, and
+// calibrate in several configurations. The first two do the stock
+// pipeline's own work: its corners (cornerSubPix), OpenCV's 7 methods, no
+// held-out folds.
+std::vector<Config> Configs(const std::string& self, const std::string& calibrate,
+                            const std::string& dataset_path) {
   const std::string opencv7 =
       "opencv.tsai,opencv.park,opencv.horaud,opencv.andreff,opencv.daniilidis,opencv.shah,"
       "opencv.li";
-  std::vector<Config> configs = {
+  return {
       {"stock OpenCV (whole process)", {self, "--stock-only", "--dataset", dataset_path}, false},
       {"calibrate start-up (--version)", {calibrate, "--version"}, false},
       {"calibrate OpenCV's 7 cornersubpix --no-holdout",
@@ -416,18 +449,22 @@ int Run(int argc, char** argv) {
        {"--methods", "all", "--corner-refine", "cornersubpix", "--no-holdout"}},
       {"calibrate study", {"--methods", "study"}},
   };
-  TempDir tmp;
-  for (int k = 0; k < repeat; ++k) {
-    for (size_t c = 0; c < configs.size(); ++c) {
-      Config& config = configs[c];
+}
+
+// Every configuration `f.repeat` times, interleaved; calibrate's JSON read back.
+void RunConfigs(const Flags& f, const std::string& calibrate, const TempDir& tmp,
+                std::vector<Config>* configs) {
+  for (int k = 0; k < f.repeat; ++k) {
+    for (size_t c = 0; c < configs->size(); ++c) {
+      Config& config = (*configs)[c];
       const std::string base = "run" + std::to_string(c) + "_" + std::to_string(k);
       const fs::path json_path = tmp.path() / (base + ".json");
       std::vector<std::string> args = config.args;
       if (config.calibrate) {
-        args.insert(args.begin(), {calibrate, "--dataset", dataset_path});
+        args.insert(args.begin(), {calibrate, "--dataset", f.dataset_path});
         args.insert(args.end(), {"--quiet", "--timings", "--json", json_path.string()});
       }
-      std::fprintf(stderr, "bench_pipeline: run %d/%d: %s\n", k + 1, repeat, config.name.c_str());
+      std::fprintf(stderr, "bench_pipeline: run %d/%d: %s\n", k + 1, f.repeat, config.name.c_str());
       config.runs.push_back(
           RunChild(args, tmp.path() / (base + ".out"), tmp.path() / (base + ".err")));
       if (config.calibrate) {
@@ -436,18 +473,25 @@ int Run(int argc, char** argv) {
       }
     }
   }
+}
 
+void PrintHeadline(const Flags& f) {
   double load1 = 0, load5 = 0, load15 = 0;
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf %lf %lf", &load1, &load5, &load15) != 3) load1 = load5 = load15 = 0;
-    std::fclose(f);
+  if (std::FILE* file = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(file, "%lf %lf %lf", &load1, &load5, &load15) != 3) {
+      load1 = load5 = load15 = 0;
+    }
+    std::fclose(file);
   }
   std::printf(
       "bench_pipeline: %s, %d runs each (median), load average %.2f %.2f %.2f at the "
       "end, %ld cores\n\n",
-      dataset_path.c_str(), repeat, load1, load5, load15, sysconf(_SC_NPROCESSORS_ONLN));
-  PrintStock(median_stock);
-  std::printf("\n");
+      f.dataset_path.c_str(), f.repeat, load1, load5, load15, sysconf(_SC_NPROCESSORS_ONLN));
+}
+
+// Each configuration's whole process: median wall and CPU time, their ratio
+// to the stock pipeline's process (configs[0]), and the peak RSS.
+void PrintProcesses(const std::vector<Config>& configs) {
   std::vector<double> stock_walls, stock_cpus;
   for (const ChildRun& r : configs[0].runs) {
     stock_walls.push_back(r.wall_s);
@@ -467,9 +511,39 @@ int Run(int argc, char** argv) {
                 Median(cpu), Median(wall) / stock_wall, Median(cpu) / stock_cpu, Median(rss));
   }
   std::printf("  (x wall, x cpu: to the stock pipeline's whole process)\n");
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe bench_pipeline: the stock OpenCV pipeline against rwhe's calibrate"};
+  Flags f;
+  AddFlags(app, &f);
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_pipeline"); code >= 0) return code;
+
+  if (f.stock_only) {
+    PrintStock(RunStock(f.dataset_path));
+    std::printf("peak RSS %.1f MB\n", rwhe_tools::PeakRssMb());
+    return 0;
+  }
+  const std::string self = SelfPath();
+  const std::string calibrate =
+      f.calibrate.empty() ? (fs::path(self).parent_path() / "calibrate").string() : f.calibrate;
+  if (access(calibrate.c_str(), X_OK) != 0) {
+    throw rwhe::InputError(calibrate + ": no calibrate binary there (see --calibrate)");
+  }
+  rwhe::LoadDataset(f.dataset_path);  // bad input fails here, before any timing
+
+  const StockResult median_stock = MedianStock(f.dataset_path, f.repeat);
+  std::vector<Config> configs = Configs(self, calibrate, f.dataset_path);
+  TempDir tmp;
+  RunConfigs(f, calibrate, tmp, &configs);
+
+  PrintHeadline(f);
+  PrintStock(median_stock);
+  std::printf("\n");
+  PrintProcesses(configs);
   std::printf("\n");
   for (const Config& c : configs) PrintStages(c);
-  if (!skip_methods) {
+  if (!f.skip_methods) {
     std::printf("\n");
     for (const Config& c : configs) {
       if (c.name == "calibrate all") PrintMethods(c);

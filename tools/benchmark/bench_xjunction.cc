@@ -24,16 +24,14 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench_util.h"
 #include "rwhe/detector.h"
 #include "tool_main.h"
 #include "xjunction.h"
 
 namespace {
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using rwhe_bench::Median;
 
 struct View {
   std::string name;
@@ -72,28 +70,27 @@ std::vector<rwhe::XJunctionStart> Starts(const std::vector<cv::Point2f>& corners
   return starts;
 }
 
-int Run(int argc, char** argv) {
-  CLI::App app{"rwhe bench_xjunction: CPU time of the X-junction corner fit on a dataset"};
+struct Flags {
   std::string dataset_path, dump_path, compare_path, camera_arg;
   int repeat = 5, threads = 1;
   double gamma = 2.2;
-  app.add_option("--dataset", dataset_path, "chessboard dataset manifest (dataset.yaml)")
+};
+
+void AddFlags(CLI::App& app, Flags* f) {
+  app.add_option("--dataset", f->dataset_path, "chessboard dataset manifest (dataset.yaml)")
       ->required();
-  app.add_option("--repeat", repeat, "timed repetitions")->check(CLI::Range(1, 1000));
-  app.add_option("--threads", threads, "OpenCV threads of the refinement (1: CPU = wall)")
+  app.add_option("--repeat", f->repeat, "timed repetitions")->check(CLI::Range(1, 1000));
+  app.add_option("--threads", f->threads, "OpenCV threads of the refinement (1: CPU = wall)")
       ->check(CLI::Range(1, 64));
-  app.add_option("--gamma", gamma, "tone curve of the iteration count");
-  app.add_option("--dump", dump_path, "write the refined corners to this file");
-  app.add_option("--compare", compare_path, "largest shift against a --dump file");
-  app.add_option("--camera", camera_arg, "fx,cx,cy: corner error against PnP with this camera");
-  if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_xjunction"); code >= 0) {
-    return code;
-  }
-  cv::setNumThreads(threads);
-  const rwhe::Dataset dataset = rwhe::LoadDataset(dataset_path);
-  if (!dataset.board || dataset.board->type != rwhe::BoardType::kChessboard) {
-    throw rwhe::InputError(dataset_path + ": not a chessboard dataset");
-  }
+  app.add_option("--gamma", f->gamma, "tone curve of the iteration count");
+  app.add_option("--dump", f->dump_path, "write the refined corners to this file");
+  app.add_option("--compare", f->compare_path, "largest shift against a --dump file");
+  app.add_option("--camera", f->camera_arg, "fx,cx,cy: corner error against PnP with this camera");
+}
+
+// The dataset's views where the board is found, with cornerSubPix's corners
+// and the fits' starts.
+std::vector<View> DetectViews(const rwhe::Dataset& dataset) {
   const rwhe::BoardSpec& board = *dataset.board;
   const std::unique_ptr<rwhe::Detector> detector = rwhe::DetectorRegistry().Create("chessboard");
   rwhe::DetectorOptions options;
@@ -115,31 +112,34 @@ int Run(int argc, char** argv) {
     v.starts = Starts(v.corners, board.cols, board.rows);
     views.push_back(std::move(v));
   }
-  size_t total = 0;
-  for (const View& v : views) total += v.corners.size();
+  return views;
+}
 
+// The refinement of every view, `repeat` times: the last run's corners,
+// every run's CPU time.
+struct Timing {
   std::vector<std::vector<cv::Point2f>> refined;
   std::vector<double> cpu_ms;
   int refined_count = 0;
+};
+
+Timing TimeRefinement(const std::vector<View>& views, int repeat) {
+  Timing t;
   for (int k = 0; k < repeat; ++k) {
-    refined.clear();
-    refined_count = 0;
+    t.refined.clear();
+    t.refined_count = 0;
     const std::clock_t start = std::clock();
     for (const View& v : views) {
-      refined.push_back(v.corners);
-      refined_count += rwhe::RefineXJunctions(v.gray, v.starts, &refined.back());
+      t.refined.push_back(v.corners);
+      t.refined_count += rwhe::RefineXJunctions(v.gray, v.starts, &t.refined.back());
     }
-    cpu_ms.push_back(1e3 * static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
+    t.cpu_ms.push_back(1e3 * static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC);
   }
-  const double ms = Median(cpu_ms);
-  std::printf("%s: %zu images, %zu corners (%d refined), %d repetitions, %d thread(s)\n",
-              dataset.name.c_str(), views.size(), total, refined_count, repeat, threads);
-  std::printf(
-      "  RefineXJunctions: %.1f ms CPU (median; min %.1f), %.2f ms per image, %.0f "
-      "corners/s\n",
-      ms, *std::min_element(cpu_ms.begin(), cpu_ms.end()), ms / views.size(), total / (ms * 1e-3));
+  return t;
+}
 
-  // Iterations of the fits at one tone curve.
+// Iterations of the fits at one tone curve.
+void PrintIterations(const std::vector<View>& views, double gamma) {
   const rwhe::ToneCurve tone = rwhe::GammaCurve(gamma);
   std::vector<int> histogram(51, 0);
   long iterations = 0, fits = 0;
@@ -159,71 +159,119 @@ int Run(int argc, char** argv) {
     if (histogram[i]) std::printf(" %d:%d", i, histogram[i]);
   }
   std::printf("\n");
+}
 
-  if (!dump_path.empty()) {
-    std::ofstream out(dump_path);
-    out.precision(17);
-    for (size_t v = 0; v < views.size(); ++v) {
-      for (size_t i = 0; i < refined[v].size(); ++i) {
-        out << views[v].name << " " << i << " " << refined[v][i].x << " " << refined[v][i].y
-            << "\n";
-      }
+void WriteDump(const std::string& path, const std::vector<View>& views,
+               const std::vector<std::vector<cv::Point2f>>& refined) {
+  std::ofstream out(path);
+  out.precision(17);
+  for (size_t v = 0; v < views.size(); ++v) {
+    for (size_t i = 0; i < refined[v].size(); ++i) {
+      out << views[v].name << " " << i << " " << refined[v][i].x << " " << refined[v][i].y << "\n";
     }
   }
-  // The --compare file's corners, where it has them (the others: ours).
+}
+
+// The --compare file's corners, where it has them (the others: ours), after
+// printing the shifts against them.
+std::vector<std::vector<cv::Point2f>> CompareWithDump(
+    const std::string& path, const std::vector<View>& views,
+    const std::vector<std::vector<cv::Point2f>>& refined) {
   std::vector<std::vector<cv::Point2f>> compared = refined;
-  if (!compare_path.empty()) {
-    std::ifstream in(compare_path);
-    std::string name;
-    size_t i;
-    double x, y, worst = 0, sum2 = 0;
-    size_t v = 0, n = 0, moved = 0;
-    while (in >> name >> i >> x >> y) {
-      while (v < views.size() && views[v].name != name) ++v;
-      if (v == views.size() || i >= refined[v].size()) {
-        throw rwhe::InputError(compare_path + ": corners of other images");
-      }
-      compared[v][i] = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
-      const double shift = std::hypot(refined[v][i].x - x, refined[v][i].y - y);
-      worst = std::max(worst, shift);
-      sum2 += shift * shift;
-      moved += shift > 0;
-      ++n;
+  std::ifstream in(path);
+  std::string name;
+  size_t i;
+  double x, y, worst = 0, sum2 = 0;
+  size_t v = 0, n = 0, moved = 0;
+  while (in >> name >> i >> x >> y) {
+    while (v < views.size() && views[v].name != name) ++v;
+    if (v == views.size() || i >= refined[v].size()) {
+      throw rwhe::InputError(path + ": corners of other images");
     }
-    std::printf("  against %s: %zu corners, %zu moved, largest shift %.3g px, rms %.3g px\n",
-                compare_path.c_str(), n, moved, worst, n ? std::sqrt(sum2 / n) : 0.0);
+    compared[v][i] = cv::Point2f(static_cast<float>(x), static_cast<float>(y));
+    const double shift = std::hypot(refined[v][i].x - x, refined[v][i].y - y);
+    worst = std::max(worst, shift);
+    sum2 += shift * shift;
+    moved += shift > 0;
+    ++n;
   }
-  if (!camera_arg.empty()) {
-    const std::vector<std::string> f = rwhe_tools::SplitList(camera_arg);
-    if (f.size() != 3) throw rwhe::InputError("--camera: give fx,cx,cy");
-    const cv::Matx33d K(std::stod(f[0]), 0, std::stod(f[1]), 0, std::stod(f[0]), std::stod(f[2]), 0,
-                        0, 1);
-    // The rms distance of one set of corners to the board reprojected with
-    // each view's own best pose for that set.
-    const auto rms = [&](const std::vector<std::vector<cv::Point2f>>& corners) {
-      double sum2 = 0;
-      size_t n = 0;
-      for (size_t v = 0; v < views.size(); ++v) {
-        cv::Vec3d rvec, tvec;
-        cv::solvePnP(views[v].target, corners[v], K, cv::noArray(), rvec, tvec);
-        cv::solvePnPRefineLM(views[v].target, corners[v], K, cv::noArray(), rvec, tvec);
-        std::vector<cv::Point2f> projected;
-        cv::projectPoints(views[v].target, rvec, tvec, K, cv::noArray(), projected);
-        for (size_t i = 0; i < projected.size(); ++i) {
-          const cv::Point2f d = corners[v][i] - projected[i];
-          sum2 += d.dot(d);
-        }
-        n += projected.size();
-      }
-      return std::sqrt(sum2 / n);
-    };
-    std::vector<std::vector<cv::Point2f>> subpix;
-    for (const View& v : views) subpix.push_back(v.corners);
-    std::printf("  corners against PnP with camera %s: rms %.6f px (cornerSubPix %.6f px",
-                camera_arg.c_str(), rms(refined), rms(subpix));
-    if (!compare_path.empty()) std::printf(", %s %.6f px", compare_path.c_str(), rms(compared));
-    std::printf(")\n");
+  std::printf("  against %s: %zu corners, %zu moved, largest shift %.3g px, rms %.3g px\n",
+              path.c_str(), n, moved, worst, n ? std::sqrt(sum2 / n) : 0.0);
+  return compared;
+}
+
+// The rms distance of one set of corners to the board reprojected with each
+// view's own best pose for that set.
+double RmsToPnp(const std::vector<View>& views,
+                const std::vector<std::vector<cv::Point2f>>& corners, const cv::Matx33d& K) {
+  double sum2 = 0;
+  size_t n = 0;
+  for (size_t v = 0; v < views.size(); ++v) {
+    cv::Vec3d rvec, tvec;
+    cv::solvePnP(views[v].target, corners[v], K, cv::noArray(), rvec, tvec);
+    cv::solvePnPRefineLM(views[v].target, corners[v], K, cv::noArray(), rvec, tvec);
+    std::vector<cv::Point2f> projected;
+    cv::projectPoints(views[v].target, rvec, tvec, K, cv::noArray(), projected);
+    for (size_t i = 0; i < projected.size(); ++i) {
+      const cv::Point2f d = corners[v][i] - projected[i];
+      sum2 += d.dot(d);
+    }
+    n += projected.size();
   }
+  return std::sqrt(sum2 / n);
+}
+
+// --camera: the refined, cornerSubPix's and the --compare file's corners
+// against PnP with that camera.
+void PrintPnpErrors(const Flags& flags, const std::vector<View>& views,
+                    const std::vector<std::vector<cv::Point2f>>& refined,
+                    const std::vector<std::vector<cv::Point2f>>& compared) {
+  const std::vector<std::string> f = rwhe_tools::SplitList(flags.camera_arg);
+  if (f.size() != 3) throw rwhe::InputError("--camera: give fx,cx,cy");
+  const cv::Matx33d K(std::stod(f[0]), 0, std::stod(f[1]), 0, std::stod(f[0]), std::stod(f[2]), 0,
+                      0, 1);
+  std::vector<std::vector<cv::Point2f>> subpix;
+  for (const View& v : views) subpix.push_back(v.corners);
+  std::printf("  corners against PnP with camera %s: rms %.6f px (cornerSubPix %.6f px",
+              flags.camera_arg.c_str(), RmsToPnp(views, refined, K), RmsToPnp(views, subpix, K));
+  if (!flags.compare_path.empty()) {
+    std::printf(", %s %.6f px", flags.compare_path.c_str(), RmsToPnp(views, compared, K));
+  }
+  std::printf(")\n");
+}
+
+int Run(int argc, char** argv) {
+  CLI::App app{"rwhe bench_xjunction: CPU time of the X-junction corner fit on a dataset"};
+  Flags flags;
+  AddFlags(app, &flags);
+  if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_xjunction"); code >= 0) {
+    return code;
+  }
+  cv::setNumThreads(flags.threads);
+  const rwhe::Dataset dataset = rwhe::LoadDataset(flags.dataset_path);
+  if (!dataset.board || dataset.board->type != rwhe::BoardType::kChessboard) {
+    throw rwhe::InputError(flags.dataset_path + ": not a chessboard dataset");
+  }
+  const std::vector<View> views = DetectViews(dataset);
+  size_t total = 0;
+  for (const View& v : views) total += v.corners.size();
+
+  const Timing t = TimeRefinement(views, flags.repeat);
+  const double ms = Median(t.cpu_ms);
+  std::printf("%s: %zu images, %zu corners (%d refined), %d repetitions, %d thread(s)\n",
+              dataset.name.c_str(), views.size(), total, t.refined_count, flags.repeat,
+              flags.threads);
+  std::printf(
+      "  RefineXJunctions: %.1f ms CPU (median; min %.1f), %.2f ms per image, %.0f "
+      "corners/s\n",
+      ms, *std::min_element(t.cpu_ms.begin(), t.cpu_ms.end()), ms / views.size(),
+      total / (ms * 1e-3));
+  PrintIterations(views, flags.gamma);
+  if (!flags.dump_path.empty()) WriteDump(flags.dump_path, views, t.refined);
+  const std::vector<std::vector<cv::Point2f>> compared =
+      flags.compare_path.empty() ? t.refined
+                                 : CompareWithDump(flags.compare_path, views, t.refined);
+  if (!flags.camera_arg.empty()) PrintPnpErrors(flags, views, t.refined, compared);
   return 0;
 }
 
