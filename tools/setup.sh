@@ -29,17 +29,8 @@ if ((tests)); then
     clang libclang-rt-14-dev)  # the fuzz targets (tests/fuzz, libFuzzer); ASan/UBSan for gcc come with build-essential
 fi
 
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  echo "setup: installing ${missing[*]}" >&2
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
-fi
+. tools/install_debs.sh
+install_missing_debs setup "${packages[@]}"
 
 build_dir="${BUILD_DIR:-build}"
 # ccache (compiler cache): a rebuild, or CI's fresh clone of the same tree in

@@ -19,17 +19,8 @@ if [ -x "$venv/bin/python" ] &&
 fi
 
 # Debian's pieces: venv (ensurepip), numpy, PyYAML.
-missing=()
-for p in python3-venv python3-numpy python3-yaml; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  echo "setup_venv: installing ${missing[*]}" >&2
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
-fi
+. tools/install_debs.sh
+install_missing_debs setup_venv python3-venv python3-numpy python3-yaml
 
 echo "setup_venv: making $venv (rosbags $want for bag2dataset)" >&2
 mkdir -p "$build_dir"

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -32,34 +33,34 @@ std::string Number(double v) {
   return text;
 }
 
-void EmitTransformation(YAML::Emitter& out, const Rigid& t) {
-  const Eigen::Quaterniond q = CanonicalQuaternion(t.linear());
-  const Vec3 p = t.translation();
-  out << YAML::Key << "transformation" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "x" << YAML::Value << p.x();
-  out << YAML::Key << "y" << YAML::Value << p.y();
-  out << YAML::Key << "z" << YAML::Value << p.z();
-  out << YAML::Key << "qx" << YAML::Value << q.x();
-  out << YAML::Key << "qy" << YAML::Value << q.y();
-  out << YAML::Key << "qz" << YAML::Value << q.z();
-  out << YAML::Key << "qw" << YAML::Value << q.w();
+// `key: {name: value, ...}` in the order given.
+void EmitNamedValues(YAML::Emitter& out, const char* key,
+                     std::initializer_list<std::pair<const char*, double>> values) {
+  out << YAML::Key << key << YAML::Value << YAML::BeginMap;
+  for (const auto& [name, v] : values) out << YAML::Key << name << YAML::Value << v;
   out << YAML::EndMap;
 }
 
+// easy_handeye's form: transformation: {x, y, z, qx, qy, qz, qw}.
+void EmitTransformation(YAML::Emitter& out, const Rigid& t) {
+  const Eigen::Quaterniond q = CanonicalQuaternion(t.linear());
+  const Vec3 p = t.translation();
+  EmitNamedValues(out, "transformation",
+                  {{"x", p.x()},
+                   {"y", p.y()},
+                   {"z", p.z()},
+                   {"qx", q.x()},
+                   {"qy", q.y()},
+                   {"qz", q.z()},
+                   {"qw", q.w()}});
+}
+
+// geometry_msgs/Transform's form: translation: {x, y, z}, rotation: {x, y, z, w}.
 void EmitTranslationRotation(YAML::Emitter& out, const Rigid& t) {
   const Eigen::Quaterniond q = CanonicalQuaternion(t.linear());
   const Vec3 p = t.translation();
-  out << YAML::Key << "translation" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "x" << YAML::Value << p.x();
-  out << YAML::Key << "y" << YAML::Value << p.y();
-  out << YAML::Key << "z" << YAML::Value << p.z();
-  out << YAML::EndMap;
-  out << YAML::Key << "rotation" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "x" << YAML::Value << q.x();
-  out << YAML::Key << "y" << YAML::Value << q.y();
-  out << YAML::Key << "z" << YAML::Value << q.z();
-  out << YAML::Key << "w" << YAML::Value << q.w();
-  out << YAML::EndMap;
+  EmitNamedValues(out, "translation", {{"x", p.x()}, {"y", p.y()}, {"z", p.z()}});
+  EmitNamedValues(out, "rotation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}});
 }
 
 // What the transformation is, for the files' first comment.
