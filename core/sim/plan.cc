@@ -40,10 +40,14 @@ struct Share {
 // A view's share split by the noise's sources: J^T J, and J^T G S G^T J for
 // the robot's translation noise and for its orientation noise. M =
 // pixel_sigma^2 h + trans + rot.
+// jg = J^T G S^1/2 and gg = S^1/2 G^T G S^1/2 keep what the maximum-
+// likelihood information needs (PlanEstimator::kMaximumLikelihood).
 struct Parts {
   Mat12 h = Mat12::Zero();
   Mat12 trans = Mat12::Zero();
   Mat12 rot = Mat12::Zero();
+  Eigen::Matrix<double, 12, 6> jg = Eigen::Matrix<double, 12, 6>::Zero();
+  Mat6 gg = Mat6::Zero();
 };
 
 // How much of each source a criterion counts (1, 1, 1: the noise planned for).
@@ -51,8 +55,27 @@ struct Weights {
   double pixel = 1, trans = 1, rot = 1;
 };
 
-Share Weighted(const Parts& p, double pixel_sigma, const Weights& w) {
-  return {p.h, w.pixel * pixel_sigma * pixel_sigma * p.h + w.trans * p.trans + w.rot * p.rot};
+// The floor of the pixel weight of a maximum-likelihood share (a criterion
+// for the robot's noise alone still needs the pixels to be informative).
+constexpr double kMinPixelWeight = 1e-2;
+
+// The view's share for the criterion of `noise`'s estimator: rp1's sandwich
+// (H = J^T J, M = J^T (s^2 I + G S G^T) J), or the maximum-likelihood
+// information I = J^T (s^2 I + G S G^T)^-1 J as both H and M (H^-1 M H^-1 =
+// I^-1), by Woodbury I = (J^T J - jg (s^2 I + gg)^-1 jg^T) / s^2.
+Share Weighted(const Parts& p, const PlanNoise& noise, const Weights& w) {
+  const double s2 = noise.pixel_sigma * noise.pixel_sigma;
+  if (noise.estimator == PlanEstimator::kRp1 || !(s2 > 0)) {
+    return {p.h, w.pixel * s2 * p.h + w.trans * p.trans + w.rot * p.rot};
+  }
+  const double pixel = std::max(w.pixel, kMinPixelWeight) * s2;
+  Vec6 scale;
+  scale << Vec3::Constant(std::sqrt(w.rot)), Vec3::Constant(std::sqrt(w.trans));
+  const Eigen::Matrix<double, 12, 6> jg = p.jg * scale.asDiagonal();
+  const Mat6 inner = pixel * Mat6::Identity() + scale.asDiagonal() * p.gg * scale.asDiagonal();
+  const Mat12 info = (p.h - jg * inner.ldlt().solve(jg.transpose())) / pixel;
+  const Mat12 symmetric = 0.5 * (info + info.transpose());
+  return {symmetric, symmetric};
 }
 
 // The board's corners projected (K only) through inv(X) inv(A) Z, stacked.
@@ -110,13 +133,16 @@ Parts PartsOf(const GeneratorOptions& scene, const PlanNoise& noise, const Rigid
     const Eigen::Matrix<double, 12, 6> jg = (j.transpose() * g) * sigma.asDiagonal();
     s.rot = jg.leftCols<3>() * jg.leftCols<3>().transpose();
     s.trans = jg.rightCols<3>() * jg.rightCols<3>().transpose();
+    s.jg = jg;
+    const Eigen::MatrixXd gs = g * sigma.asDiagonal();
+    s.gg = gs.transpose() * gs;
   }
   return s;
 }
 
 Share ShareOf(const GeneratorOptions& scene, const PlanNoise& noise, const Rigid& base_from_tool,
               const std::vector<Vec3>& points) {
-  return Weighted(PartsOf(scene, noise, base_from_tool, points), noise.pixel_sigma, Weights());
+  return Weighted(PartsOf(scene, noise, base_from_tool, points), noise, Weights());
 }
 
 // trace(W Cov_X W) of Cov = H^-1 M H^-1, and the covariance; +inf when H
@@ -235,6 +261,8 @@ std::vector<PlannedPose> ShortPath(std::vector<PlannedPose> poses, double length
 // edge, where a camera calibrated from a few views is off by a fraction of
 // a pixel, more at the corners), and the limits.
 constexpr double kPlanInsetPx = 5;
+constexpr double kBoxWidening = 2;           // see Reach::Clamped
+constexpr double kMaxViewpointTilt = 1.45;   // rad (83 deg): the board's plane not edge-on
 using Params = Eigen::Matrix<double, 6, 1>;  // tilt, azimuth, distance, aim x, aim y, roll
 
 class Reach {
@@ -282,11 +310,19 @@ class Reach {
     return p;
   }
 
+  // The parameters' box. The bounds a pose must keep are the reach's own
+  // (distance, roll, the optical axis's tilt, the board in view: Keeps); the
+  // viewpoint's tilt and the aim point are only the sampler's way to draw
+  // poses, so the box lets them go kBoxWidening times as far (a viewpoint
+  // beyond max_tilt aimed off the centre can keep its axis within max_tilt).
+  // bench_plan --next-bench, seeds 1-300: predicted 0.783 -> 0.773 mm.
   Params Clamped(Params p) const {
-    p(0) = std::clamp(p(0), 0.0, Rad(scene_.max_tilt_deg));
+    const double aim = kBoxWidening * aim_half_;
+    p(0) =
+        std::clamp(p(0), 0.0, std::min(Rad(kBoxWidening * scene_.max_tilt_deg), kMaxViewpointTilt));
     p(2) = std::clamp(p(2), scene_.min_distance, scene_.max_distance);
-    p(3) = std::clamp(p(3), -aim_half_, aim_half_);
-    p(4) = std::clamp(p(4), -aim_half_, aim_half_);
+    p(3) = std::clamp(p(3), -aim, aim);
+    p(4) = std::clamp(p(4), -aim, aim);
     p(5) = std::clamp(p(5), -Rad(scene_.max_roll_deg), Rad(scene_.max_roll_deg));
     return p;
   }
@@ -371,12 +407,29 @@ Mat12 Ridge(const std::vector<Parts>& parts) {
   return 1e-6 * Mat12(mean.diagonal().asDiagonal());
 }
 
-std::vector<Share> WeightedShares(const std::vector<Parts>& parts, double pixel_sigma,
+std::vector<Share> WeightedShares(const std::vector<Parts>& parts, const PlanNoise& noise,
                                   const Weights& w) {
   std::vector<Share> out;
   out.reserve(parts.size());
-  for (const Parts& p : parts) out.push_back(Weighted(p, pixel_sigma, w));
+  for (const Parts& p : parts) out.push_back(Weighted(p, noise, w));
   return out;
+}
+
+// The summed share of the views a set adds to (rp1's is linear in the
+// parts: they are summed first).
+Share FixedShare(const std::vector<Parts>& views, const PlanNoise& noise, const Weights& w) {
+  Share total;
+  if (noise.estimator == PlanEstimator::kRp1) {
+    Parts sum;
+    for (const Parts& v : views) sum.h += v.h, sum.trans += v.trans, sum.rot += v.rot;
+    return Weighted(sum, noise, w);
+  }
+  for (const Parts& v : views) {
+    const Share s = Weighted(v, noise, w);
+    total.h += s.h;
+    total.m += s.m;
+  }
+  return total;
 }
 
 // The candidate not in the set whose share added to (h, m) gives the
@@ -462,12 +515,14 @@ void Exchange(const std::vector<Share>& shares, int passes, double length, Selec
 // to a different corner of the reach), and `random_starts` random sets.
 // `fixed`: the parts of the views a set adds to (none for a plan of its own),
 // ridge added to their H.
-Selection MultiStart(const std::vector<Parts>& parts, const PlanNoise& noise, const Parts& fixed,
-                     const Mat12& ridge, int n, const PlanOptions& options) {
+Selection MultiStart(const std::vector<Parts>& parts, const PlanNoise& noise,
+                     const std::vector<Parts>& fixed, const Mat12& ridge, int n,
+                     const PlanOptions& options) {
   const double length = std::max(0.0, options.length_m);
-  const Mat12 h0 = fixed.h + ridge;
-  const Mat12 m0 = Weighted(fixed, noise.pixel_sigma, Weights()).m;
-  const std::vector<Share> shares = WeightedShares(parts, noise.pixel_sigma, Weights());
+  const Share fixed_share = FixedShare(fixed, noise, Weights());
+  const Mat12 h0 = fixed_share.h + ridge;
+  const Mat12 m0 = fixed_share.m;
+  const std::vector<Share> shares = WeightedShares(parts, noise, Weights());
   const bool robot = !noise.robot_noise.IsZero(), pixel = noise.pixel_sigma > 0;
   std::vector<std::vector<size_t>> starts;
   starts.push_back(Greedy(shares, h0, m0, n, length));
@@ -479,8 +534,8 @@ Selection MultiStart(const std::vector<Parts>& parts, const PlanNoise& noise, co
   }
   if (options.part_starts && robot && pixel) parts_of_noise.push_back({1, 0, 0});
   for (const Weights& w : parts_of_noise) {
-    starts.push_back(Greedy(WeightedShares(parts, noise.pixel_sigma, w), h0,
-                            Weighted(fixed, noise.pixel_sigma, w).m, n, length));
+    const Share f = FixedShare(fixed, noise, w);
+    starts.push_back(Greedy(WeightedShares(parts, noise, w), f.h + ridge, f.m, n, length));
   }
   std::mt19937_64 rng(options.seed * 0x9e3779b97f4a7c15ULL + 25);
   std::vector<size_t> order(parts.size());
@@ -665,7 +720,7 @@ void TakeChosen(const Selection& best, const std::vector<PlannedPose>& pool,
                 std::vector<PlannedPose>* poses, std::vector<Share>* shares) {
   for (size_t c : best.chosen) {
     poses->push_back(pool[c]);
-    shares->push_back(Weighted(parts[c], noise.pixel_sigma, Weights()));
+    shares->push_back(Weighted(parts[c], noise, Weights()));
   }
 }
 
@@ -686,7 +741,7 @@ PosePlan PlanPoses(const GeneratorOptions& scene, const PlanNoise& noise,
   plan.candidates = static_cast<int>(pool.size());
   const double length = std::max(0.0, options.length_m);
   const Mat12 ridge = Ridge(parts);
-  Selection best = MultiStart(parts, noise, Parts(), ridge, options.views, options);
+  Selection best = MultiStart(parts, noise, {}, ridge, options.views, options);
   if (static_cast<int>(best.chosen.size()) < options.views) {
     plan.error = "the candidates do not determine X and Z";
     return plan;
@@ -716,14 +771,11 @@ NextPoses PlanNextPoses(const GeneratorOptions& scene, const PlanNoise& noise,
   if (!next.ok()) return next;
   const double length = std::max(0.0, options.length_m);
   const std::vector<Vec3> points = CornerPoints(scene.board);
-  Parts fixed;
-  for (const PlannedPose& p : have) {
-    const Parts v = PartsOf(scene, noise, p.base_from_tool, points);
-    fixed.h += v.h;
-    fixed.trans += v.trans;
-    fixed.rot += v.rot;
-  }
-  const Mat12 h0 = fixed.h, m0 = Weighted(fixed, noise.pixel_sigma, Weights()).m;
+  std::vector<Parts> fixed;
+  for (const PlannedPose& p : have)
+    fixed.push_back(PartsOf(scene, noise, p.base_from_tool, points));
+  const Share fixed_share = FixedShare(fixed, noise, Weights());
+  const Mat12 h0 = fixed_share.h, m0 = fixed_share.m;
   // The ridge only while the set the user has does not determine X and Z.
   const Mat12 ridge = Determined(h0) ? Mat12::Zero() : Ridge(parts);
   const Selection best = MultiStart(parts, noise, fixed, ridge, count, options);

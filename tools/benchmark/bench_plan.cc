@@ -40,6 +40,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <random>
+#include <Eigen/Eigenvalues>
 #include <string>
 #include <vector>
 
@@ -228,7 +230,8 @@ int Decompose(const rwhe::GeneratorOptions& scene, const rwhe::PlanNoise& noise,
 // extra's (e_at, and e_aR).
 int NextBench(const std::string& dataset_path, int have_views, int count, int seeds,
               const rwhe::PlanNoise& noise, const rwhe::StudyOptions& study,
-              const rwhe::PlanOptions& base, bool verbose) {
+              const rwhe::PlanOptions& base, bool verbose, const std::string& solver,
+              int first_seed) {
   const rwhe::Dataset d = rwhe::LoadDataset(dataset_path);
   if (!d.ground_truth || !d.board || static_cast<int>(d.NumViews()) < have_views) {
     std::fprintf(stderr, "bench_plan: %s needs a board, a ground truth and %d views\n",
@@ -258,14 +261,24 @@ int NextBench(const std::string& dataset_path, int have_views, int count, int se
     rwhe::SolverOptions o;
     o.initial = park.estimate;
     o.initial->base_from_target = rwhe::AverageBaseFromTarget(p, park.estimate->tool_from_cam);
-    const rwhe::MethodResult r = rwhe::RunMethod("ceres.rp1", p, truth, o);
+    if (solver == "ml") {
+      o.pixel_sigma = noise.pixel_sigma;
+      rwhe::RobotPoseNoise prior = noise.robot_noise;
+      prior.rot_mean_deg.setZero();
+      prior.trans_mean_m.setZero();
+      o.robot_noise = prior;
+    }
+    const rwhe::MethodResult r =
+        rwhe::RunMethod(solver == "ml" ? "ceres.rp1_ml" : "ceres.rp1", p, truth, o);
     if (r.status != rwhe::MethodStatus::kOk) return false;
     *m = r.OwnMetrics();
     return true;
   };
   int at_wins = 0, ar_wins = 0, failed = 0;
+  double theory_win = 0;
+  Eigen::Matrix3d cov_t[3];
   std::vector<double> at[3], ar[3], predicted[3];  // have only, + proposal, + random
-  for (int s = 1; s <= seeds; ++s) {
+  for (int s = first_seed; s < first_seed + seeds; ++s) {
     rwhe::PlanOptions po = base;
     po.seed = static_cast<uint64_t>(s);
     const rwhe::NextPoses next = rwhe::PlanNextPoses(scene, noise, have, count, po);
@@ -288,7 +301,9 @@ int NextBench(const std::string& dataset_path, int have_views, int count, int se
       }
       std::vector<PlannedPose> all = have;
       all.insert(all.end(), extra[k].begin(), extra[k].end());
-      predicted[k].push_back(1e3 * std::sqrt(rwhe::PredictPoseSet(scene, noise, all).criterion));
+      const rwhe::PosePrediction pp = rwhe::PredictPoseSet(scene, noise, all);
+      predicted[k].push_back(1e3 * std::sqrt(pp.criterion));
+      cov_t[k] = pp.ToolFromCam().bottomRightCorner<3, 3>() * 1e6;
       ok = ok && solve(p, &m[k]);
     }
     if (!ok) {
@@ -296,6 +311,25 @@ int NextBench(const std::string& dataset_path, int have_views, int count, int se
       continue;
     }
     for (int k = 0; k < 3; ++k) at[k].push_back(m[k].e_at_mm), ar[k].push_back(m[k].e_aR_deg);
+    {
+      std::mt19937_64 g(s);
+      std::normal_distribution<double> nd;
+      const Eigen::Matrix3d l1 = Eigen::LLT<Eigen::Matrix3d>(cov_t[1]).matrixL();
+      const Eigen::Matrix3d l2 = Eigen::LLT<Eigen::Matrix3d>(cov_t[2]).matrixL();
+      int w = 0;
+      for (int t = 0; t < 4000; ++t) {
+        Vec3 a(nd(g), nd(g), nd(g)), b(nd(g), nd(g), nd(g));
+        w += (l1 * a).norm() < (l2 * b).norm();
+      }
+      theory_win += w / 4000.0;
+      if (verbose) {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> e1(cov_t[1]), e2(cov_t[2]);
+        std::printf("   eig plan %.3f %.3f %.3f random %.3f %.3f %.3f p(win) %.3f\n",
+                    std::sqrt(e1.eigenvalues()(0)), std::sqrt(e1.eigenvalues()(1)),
+                    std::sqrt(e1.eigenvalues()(2)), std::sqrt(e2.eigenvalues()(0)),
+                    std::sqrt(e2.eigenvalues()(1)), std::sqrt(e2.eigenvalues()(2)), w / 4000.0);
+      }
+    }
     if (verbose) {
       std::printf("  seed %3d: e_at %.3f %.3f %.3f mm, predicted %.3f %.3f %.3f\n", s, m[0].e_at_mm,
                   m[1].e_at_mm, m[2].e_at_mm, predicted[0].back(), predicted[1].back(),
@@ -321,6 +355,7 @@ int NextBench(const std::string& dataset_path, int have_views, int count, int se
       "  plan --next's X nearer the truth than random's: e_at in %d of %d seeds, e_aR in %d "
       "(%d failed)\n",
       at_wins, seeds, ar_wins, failed);
+  std::printf("  theory (independent Gaussians of the predicted covariances): %.1f\n", theory_win);
   return 0;
 }
 
@@ -348,6 +383,15 @@ int Run(int argc, char** argv) {
                "--next-have views");
   app.add_option("--next-dataset", next_dataset, "dataset of --next-bench");
   bool next_verbose = false;
+  std::string estimator = "rp1", solver;
+  int first_seed = 1;
+  app.add_option("--estimator", estimator,
+                 "--next-bench: the calibration planned for and run: rp1 or ml (ceres.rp1_ml)")
+      ->check(CLI::IsMember({"rp1", "ml"}));
+  app.add_option("--solver", solver, "--next-bench: the calibration run (default: --estimator's)")
+      ->check(CLI::IsMember({"rp1", "ml"}));
+  app.add_option("--first-seed", first_seed, "--next-bench: the first seed")
+      ->check(CLI::Range(1, 1000000));
   app.add_flag("--next-verbose", next_verbose, "--next-bench: a line per seed");
   app.add_option("--next-have", next_have, "its views kept")->check(CLI::Range(1, 1000));
   app.add_option("--next-count", next_count, "poses added")->check(CLI::Range(1, 1000));
@@ -382,8 +426,9 @@ int Run(int argc, char** argv) {
   base.random_starts = random_starts;
   if (single_start) base.random_starts = 0, base.part_starts = false;
   if (next_bench) {
+    if (estimator == "ml") plan_noise.estimator = rwhe::PlanEstimator::kMaximumLikelihood;
     return NextBench(next_dataset, next_have, next_count, seeds, plan_noise, noise, base,
-                     next_verbose);
+                     next_verbose, solver.empty() ? estimator : solver, first_seed);
   }
   if (decompose) return Decompose(scene, plan_noise, views, seeds, base, pattern_all);
   std::printf("bench_plan: %d seeds, %.2f px, robot noise %s; ceres.rp1's X against the truth\n",

@@ -43,11 +43,19 @@
 
 namespace rwhe {
 
-// The noise the plan is made for.
+// The calibration a prediction is for: ceres.rp1, which takes the robot's
+// poses as exact (the sandwich above), or ceres.rp1_ml, the maximum-
+// likelihood fit with each view's robot pose noise as unknowns under the
+// noise's prior (its covariance the inverse of the information
+// sum_i J_i^T (sigma_px^2 I + G_i S_n G_i^T)^-1 J_i).
+enum class PlanEstimator { kRp1, kMaximumLikelihood };
+
+// The noise the plan is made for, and the calibration that will see it.
 struct PlanNoise {
   double pixel_sigma = 0.5;
   RobotPoseNoise robot_noise = RobotPoseNoise::Study();  // zero: an exact robot
   NoiseSide side = NoiseSide::kBase;
+  PlanEstimator estimator = PlanEstimator::kRp1;
 };
 
 // One pose: the robot's base_from_tool and the board's pose in the camera
