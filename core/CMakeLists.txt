@@ -63,6 +63,9 @@ add_library(rwhe_sim SHARED
   sim/simulator.cc
   sim/printable_board.cc
   sim/plan.cc
+  sim/plan_predict.cc
+  sim/plan_reach.cc
+  sim/plan_search.cc
   sim/plan_dataset.cc
 )
 add_library(rwhe::sim ALIAS rwhe_sim)
