@@ -37,11 +37,11 @@
 // --mc M: for the planned set of N = --views and seed 1, M noise draws: the
 // spread of rp1's X (its 6 tangent components, problem.h's convention)
 // against the predicted sigma (PosePrediction).
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
-#include <Eigen/Eigenvalues>
 #include <string>
 #include <vector>
 
@@ -130,26 +130,43 @@ struct Errors {
   int failed = 0;
 };
 
+// ceres.rp1's (solver "rp1") or ceres.rp1_ml's ("ml": the pixel sigma held
+// at `noise`'s, its robot noise as the prior with zero means) estimate on
+// p, from rwhe.park's X (the chain's zc2 start stalls at its n(E) kink on a
+// few planned sets, LM's 1000 iterations); nullopt when a method failed.
+std::optional<rwhe::Estimate> SolveFromPark(const rwhe::Problem& p, const rwhe::GroundTruth& truth,
+                                            const std::string& solver, const rwhe::PlanNoise& noise,
+                                            rwhe::Metrics* metrics) {
+  const rwhe::MethodResult park = rwhe::RunMethod("rwhe.park", p, truth);
+  if (park.status != rwhe::MethodStatus::kOk) return std::nullopt;
+  rwhe::SolverOptions o;
+  o.initial = park.estimate;
+  o.initial->base_from_target = rwhe::AverageBaseFromTarget(p, park.estimate->tool_from_cam);
+  if (solver == "ml") {
+    o.pixel_sigma = noise.pixel_sigma;
+    rwhe::RobotPoseNoise prior = noise.robot_noise;
+    prior.rot_mean_deg.setZero();
+    prior.trans_mean_m.setZero();
+    o.robot_noise = prior;
+  }
+  const rwhe::MethodResult r =
+      rwhe::RunMethod(solver == "ml" ? "ceres.rp1_ml" : "ceres.rp1", p, truth, o);
+  if (r.status != rwhe::MethodStatus::kOk) return std::nullopt;
+  if (metrics) *metrics = r.OwnMetrics();
+  return r.estimate;
+}
+
 // One noise draw on the set, ceres.rp1's estimate (nullopt when it failed).
 std::optional<rwhe::Estimate> SolveNoisy(const rwhe::GeneratorOptions& scene,
                                          const std::vector<PlannedPose>& poses,
                                          const rwhe::StudyOptions& noise, double pixel_sigma,
                                          uint64_t seed, rwhe::Metrics* metrics) {
-  const rwhe::Problem clean = rwhe::ProblemAtPoses(scene, poses);
   rwhe::NoiseRng rng(seed, 25, 0);
-  const rwhe::Problem noisy = rwhe::NoisyProblem(clean, pixel_sigma, noise, &rng);
-  const rwhe::GroundTruth truth{scene.x, scene.z};
-  // From rwhe.park's X: the chain's zc2 start stalls at its n(E) kink on a
-  // few planned sets (LM's 1000 iterations), and rp1 is what is compared.
-  const rwhe::MethodResult park = rwhe::RunMethod("rwhe.park", noisy, truth);
-  if (park.status != rwhe::MethodStatus::kOk) return std::nullopt;
-  rwhe::SolverOptions o;
-  o.initial = park.estimate;
-  o.initial->base_from_target = rwhe::AverageBaseFromTarget(noisy, park.estimate->tool_from_cam);
-  const rwhe::MethodResult r = rwhe::RunMethod("ceres.rp1", noisy, truth, o);
-  if (r.status != rwhe::MethodStatus::kOk) return std::nullopt;
-  if (metrics) *metrics = r.OwnMetrics();
-  return r.estimate;
+  const rwhe::Problem noisy =
+      rwhe::NoisyProblem(rwhe::ProblemAtPoses(scene, poses), pixel_sigma, noise, &rng);
+  rwhe::PlanNoise plan_noise;
+  plan_noise.pixel_sigma = pixel_sigma;
+  return SolveFromPark(noisy, {scene.x, scene.z}, "rp1", plan_noise, metrics);
 }
 
 // The predicted trace of X's translation covariance split into its sources
@@ -225,295 +242,329 @@ int Decompose(const rwhe::GeneratorOptions& scene, const rwhe::PlanNoise& noise,
 // the sampler with seed s that show the whole board (make_dataset's own,
 // the same reach). Both sets get the same noise on the `have` views
 // (NoiseRng(s, 25, 2): 0.5 px, PnP, the study's robot noise) and their own
-// on the added ones (NoiseRng(s, 25, 3)); ceres.rp1 from rwhe.park. Counted:
-// the seeds where the proposal's X is nearer the truth than the random
-// extra's (e_at, and e_aR).
-int NextBench(const std::string& dataset_path, int have_views, int count, int seeds,
-              const rwhe::PlanNoise& noise, const rwhe::StudyOptions& study,
-              const rwhe::PlanOptions& base, bool verbose, const std::string& solver,
-              int first_seed) {
-  const rwhe::Dataset d = rwhe::LoadDataset(dataset_path);
+// on the added ones (NoiseRng(s, 25, 3)); ceres.rp1 (or with --estimator ml
+// ceres.rp1_ml, the plan made for it) from rwhe.park. Counted: the seeds
+// where the proposal's X is nearer the truth than the random extra's (e_at,
+// and e_aR), and the count the linear model expects (per seed the chance
+// that a draw of the proposal's predicted translation covariance is shorter
+// than one of the random set's, the draws independent).
+struct NextFlags {
+  std::string dataset = "datasets/sim_chessboard";
+  int have = 5, count = 3, first_seed = 1;
+  bool verbose = false;
+  std::string estimator = "rp1", solver;  // solver "": the estimator's
+};
+
+struct NextScene {
+  std::string name;
+  rwhe::GeneratorOptions scene;
+  std::vector<PlannedPose> have;
+};
+
+std::optional<NextScene> LoadNextScene(const std::string& path, int have_views) {
+  const rwhe::Dataset d = rwhe::LoadDataset(path);
   if (!d.ground_truth || !d.board || static_cast<int>(d.NumViews()) < have_views) {
     std::fprintf(stderr, "bench_plan: %s needs a board, a ground truth and %d views\n",
-                 dataset_path.c_str(), have_views);
-    return 1;
+                 path.c_str(), have_views);
+    return std::nullopt;
   }
-  rwhe::GeneratorOptions scene;  // make_dataset's defaults: sim_chessboard's reach
-  scene.camera.dist.clear();
-  scene.setup = d.setup;
-  scene.board = *d.board;
-  scene.x = d.ground_truth->tool_from_cam;
-  scene.z = d.ground_truth->base_from_target;
-  std::vector<PlannedPose> have;
+  NextScene n;
+  n.name = d.name;
+  n.scene.camera.dist.clear();  // make_dataset's defaults: sim_chessboard's reach
+  n.scene.setup = d.setup;
+  n.scene.board = *d.board;
+  n.scene.x = d.ground_truth->tool_from_cam;
+  n.scene.z = d.ground_truth->base_from_target;
   for (int k = 0; k < have_views; ++k) {
     const Rigid& t = d.base_from_tool[k];
-    have.push_back({t, rwhe::CamFromTarget(scene.setup, scene.x, scene.z, t)});
+    n.have.push_back({t, rwhe::CamFromTarget(n.scene.setup, n.scene.x, n.scene.z, t)});
   }
-  const auto noisy = [&](const std::vector<PlannedPose>& poses, uint64_t seed, int stream) {
-    rwhe::NoiseRng rng(seed, 25, stream);
+  return n;
+}
+
+// The chance that a draw of N(0, a) is shorter than one of N(0, b) (4000
+// pairs of draws, seeded).
+double ShorterChance(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  const Eigen::Matrix3d la = Eigen::LLT<Eigen::Matrix3d>(a).matrixL();
+  const Eigen::Matrix3d lb = Eigen::LLT<Eigen::Matrix3d>(b).matrixL();
+  constexpr int kDraws = 4000;
+  int shorter = 0;
+  for (int t = 0; t < kDraws; ++t) {
+    const Vec3 u(normal(rng), normal(rng), normal(rng)), v(normal(rng), normal(rng), normal(rng));
+    shorter += (la * u).norm() < (lb * v).norm();
+  }
+  return static_cast<double>(shorter) / kDraws;
+}
+
+// Per set (the first views only, + the proposal, + random): the errors and
+// the predictions over the seeds.
+struct NextTally {
+  std::vector<double> at[3], ar[3], predicted[3];
+  int at_wins = 0, ar_wins = 0, failed = 0;
+  double expected_wins = 0;
+};
+
+// One seed of --next-bench into the tally.
+void NextSeed(const NextScene& ns, const NextFlags& f, uint64_t s, const rwhe::PlanNoise& noise,
+              const rwhe::StudyOptions& study, const rwhe::PlanOptions& base, NextTally* t) {
+  const rwhe::GeneratorOptions& scene = ns.scene;
+  rwhe::PlanOptions po = base;
+  po.seed = s;
+  const rwhe::NextPoses next = rwhe::PlanNextPoses(scene, noise, ns.have, f.count, po);
+  const std::vector<PlannedPose> pool = rwhe::ReachablePoses(scene, 200 * f.count, s);
+  if (!next.ok() || static_cast<int>(pool.size()) < f.count) {
+    ++t->failed;
+    return;
+  }
+  const std::vector<PlannedPose> extra[3] = {
+      {}, next.poses, std::vector<PlannedPose>(pool.begin(), pool.begin() + f.count)};
+  const auto noisy = [&](const std::vector<PlannedPose>& poses, int stream) {
+    rwhe::NoiseRng rng(s, 25, stream);
     return rwhe::NoisyProblem(rwhe::ProblemAtPoses(scene, poses), noise.pixel_sigma, study, &rng);
   };
-  const auto solve = [&](rwhe::Problem p, rwhe::Metrics* m) {
-    for (size_t k = 0; k < p.views.size(); ++k) p.views[k].name = "view " + std::to_string(k + 1);
-    const rwhe::GroundTruth truth{scene.x, scene.z};
-    const rwhe::MethodResult park = rwhe::RunMethod("rwhe.park", p, truth);
-    if (park.status != rwhe::MethodStatus::kOk) return false;
-    rwhe::SolverOptions o;
-    o.initial = park.estimate;
-    o.initial->base_from_target = rwhe::AverageBaseFromTarget(p, park.estimate->tool_from_cam);
-    if (solver == "ml") {
-      o.pixel_sigma = noise.pixel_sigma;
-      rwhe::RobotPoseNoise prior = noise.robot_noise;
-      prior.rot_mean_deg.setZero();
-      prior.trans_mean_m.setZero();
-      o.robot_noise = prior;
+  const rwhe::Problem common = noisy(ns.have, 2);
+  const std::string solver = f.solver.empty() ? f.estimator : f.solver;
+  rwhe::Metrics m[3];
+  Eigen::Matrix3d translation[3];
+  double predicted[3];
+  bool ok = true;
+  for (int k = 0; k < 3; ++k) {
+    rwhe::Problem p = common;
+    if (!extra[k].empty()) {
+      const rwhe::Problem added = noisy(extra[k], 3);
+      p.views.insert(p.views.end(), added.views.begin(), added.views.end());
     }
-    const rwhe::MethodResult r =
-        rwhe::RunMethod(solver == "ml" ? "ceres.rp1_ml" : "ceres.rp1", p, truth, o);
-    if (r.status != rwhe::MethodStatus::kOk) return false;
-    *m = r.OwnMetrics();
-    return true;
-  };
-  int at_wins = 0, ar_wins = 0, failed = 0;
-  double theory_win = 0;
-  Eigen::Matrix3d cov_t[3];
-  std::vector<double> at[3], ar[3], predicted[3];  // have only, + proposal, + random
-  for (int s = first_seed; s < first_seed + seeds; ++s) {
-    rwhe::PlanOptions po = base;
-    po.seed = static_cast<uint64_t>(s);
-    const rwhe::NextPoses next = rwhe::PlanNextPoses(scene, noise, have, count, po);
-    const std::vector<PlannedPose> pool =
-        rwhe::ReachablePoses(scene, 200 * count, static_cast<uint64_t>(s));
-    if (!next.ok() || static_cast<int>(pool.size()) < count) {
-      ++failed;
-      continue;
-    }
-    const std::vector<PlannedPose> extra[3] = {
-        {}, next.poses, std::vector<PlannedPose>(pool.begin(), pool.begin() + count)};
-    const rwhe::Problem common = noisy(have, static_cast<uint64_t>(s), 2);
-    rwhe::Metrics m[3];
-    bool ok = true;
-    for (int k = 0; k < 3; ++k) {
-      rwhe::Problem p = common;
-      if (!extra[k].empty()) {
-        const rwhe::Problem added = noisy(extra[k], static_cast<uint64_t>(s), 3);
-        p.views.insert(p.views.end(), added.views.begin(), added.views.end());
-      }
-      std::vector<PlannedPose> all = have;
-      all.insert(all.end(), extra[k].begin(), extra[k].end());
-      const rwhe::PosePrediction pp = rwhe::PredictPoseSet(scene, noise, all);
-      predicted[k].push_back(1e3 * std::sqrt(pp.criterion));
-      cov_t[k] = pp.ToolFromCam().bottomRightCorner<3, 3>() * 1e6;
-      ok = ok && solve(p, &m[k]);
-    }
-    if (!ok) {
-      ++failed;
-      continue;
-    }
-    for (int k = 0; k < 3; ++k) at[k].push_back(m[k].e_at_mm), ar[k].push_back(m[k].e_aR_deg);
-    {
-      std::mt19937_64 g(s);
-      std::normal_distribution<double> nd;
-      const Eigen::Matrix3d l1 = Eigen::LLT<Eigen::Matrix3d>(cov_t[1]).matrixL();
-      const Eigen::Matrix3d l2 = Eigen::LLT<Eigen::Matrix3d>(cov_t[2]).matrixL();
-      int w = 0;
-      for (int t = 0; t < 4000; ++t) {
-        Vec3 a(nd(g), nd(g), nd(g)), b(nd(g), nd(g), nd(g));
-        w += (l1 * a).norm() < (l2 * b).norm();
-      }
-      theory_win += w / 4000.0;
-      if (verbose) {
-        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> e1(cov_t[1]), e2(cov_t[2]);
-        std::printf("   eig plan %.3f %.3f %.3f random %.3f %.3f %.3f p(win) %.3f\n",
-                    std::sqrt(e1.eigenvalues()(0)), std::sqrt(e1.eigenvalues()(1)),
-                    std::sqrt(e1.eigenvalues()(2)), std::sqrt(e2.eigenvalues()(0)),
-                    std::sqrt(e2.eigenvalues()(1)), std::sqrt(e2.eigenvalues()(2)), w / 4000.0);
-      }
-    }
-    if (verbose) {
-      std::printf("  seed %3d: e_at %.3f %.3f %.3f mm, predicted %.3f %.3f %.3f\n", s, m[0].e_at_mm,
-                  m[1].e_at_mm, m[2].e_at_mm, predicted[0].back(), predicted[1].back(),
-                  predicted[2].back());
-    }
-    at_wins += m[1].e_at_mm < m[2].e_at_mm;
-    ar_wins += m[1].e_aR_deg < m[2].e_aR_deg;
+    for (size_t v = 0; v < p.views.size(); ++v) p.views[v].name = "view " + std::to_string(v + 1);
+    std::vector<PlannedPose> all = ns.have;
+    all.insert(all.end(), extra[k].begin(), extra[k].end());
+    const rwhe::PosePrediction prediction = rwhe::PredictPoseSet(scene, noise, all);
+    predicted[k] = 1e3 * std::sqrt(prediction.criterion);
+    translation[k] = 1e6 * prediction.ToolFromCam().bottomRightCorner<3, 3>();
+    ok = ok && SolveFromPark(p, {scene.x, scene.z}, solver, noise, &m[k]);
+  }
+  if (!ok) {
+    ++t->failed;
+    return;
+  }
+  const double chance = ShorterChance(translation[1], translation[2], s);
+  for (int k = 0; k < 3; ++k) {
+    t->at[k].push_back(m[k].e_at_mm);
+    t->ar[k].push_back(m[k].e_aR_deg);
+    t->predicted[k].push_back(predicted[k]);
+  }
+  if (f.verbose) {
+    std::printf("  seed %3d: e_at %.3f %.3f %.3f mm, predicted %.3f %.3f %.3f, P(win) %.3f\n",
+                static_cast<int>(s), m[0].e_at_mm, m[1].e_at_mm, m[2].e_at_mm, predicted[0],
+                predicted[1], predicted[2], chance);
+  }
+  t->at_wins += m[1].e_at_mm < m[2].e_at_mm;
+  t->ar_wins += m[1].e_aR_deg < m[2].e_aR_deg;
+  t->expected_wins += chance;
+}
+
+int NextBench(const NextFlags& f, int seeds, rwhe::PlanNoise noise, const rwhe::StudyOptions& study,
+              const rwhe::PlanOptions& base) {
+  const std::optional<NextScene> ns = LoadNextScene(f.dataset, f.have);
+  if (!ns) return 1;
+  if (f.estimator == "ml") noise.estimator = rwhe::PlanEstimator::kMaximumLikelihood;
+  NextTally t;
+  for (int s = f.first_seed; s < f.first_seed + seeds; ++s) {
+    NextSeed(*ns, f, static_cast<uint64_t>(s), noise, study, base, &t);
   }
   std::printf(
-      "bench_plan --next-bench: %s's first %d views + %d poses, %d seeds, %.2f px, robot noise "
-      "%s; ceres.rp1's X against the truth\n",
-      d.name.c_str(), have_views, count, seeds, noise.pixel_sigma,
-      study.robot_noise.IsZero() ? "none" : "study");
+      "bench_plan --next-bench: %s's first %d views + %d poses, seeds %d-%d, %.2f px, robot "
+      "noise %s; planned for %s, %s's X against the truth\n",
+      ns->name.c_str(), f.have, f.count, f.first_seed, f.first_seed + seeds - 1, noise.pixel_sigma,
+      study.robot_noise.IsZero() ? "none" : "study", f.estimator.c_str(),
+      (f.solver.empty() ? f.estimator : f.solver).c_str());
   std::printf("  %-22s %10s %10s %10s %10s %10s\n", "set", "e_at med", "e_at p95", "e_aR med",
               "e_aR p95", "pred. mm");
   const char* names[3] = {"first views only", "+ plan --next", "+ random"};
   for (int k = 0; k < 3; ++k) {
-    std::printf("  %-22s %10.3f %10.3f %10.4f %10.4f %10.3f\n", names[k], Quantile(at[k], 0.5),
-                Quantile(at[k], 0.95), Quantile(ar[k], 0.5), Quantile(ar[k], 0.95),
-                Quantile(predicted[k], 0.5));
+    std::printf("  %-22s %10.3f %10.3f %10.4f %10.4f %10.3f\n", names[k], Quantile(t.at[k], 0.5),
+                Quantile(t.at[k], 0.95), Quantile(t.ar[k], 0.5), Quantile(t.ar[k], 0.95),
+                Quantile(t.predicted[k], 0.5));
   }
   std::printf(
       "  plan --next's X nearer the truth than random's: e_at in %d of %d seeds, e_aR in %d "
-      "(%d failed)\n",
-      at_wins, seeds, ar_wins, failed);
-  std::printf("  theory (independent Gaussians of the predicted covariances): %.1f\n", theory_win);
+      "(%d failed); the linear model expects e_at in %.1f\n",
+      t.at_wins, seeds, t.ar_wins, t.failed, t.expected_wins);
   return 0;
+}
+
+// The planned, random and pattern sets of each size, one noise draw per
+// seed: the table of e_at and e_aR.
+void CompareSets(const rwhe::GeneratorOptions& scene, const rwhe::PlanNoise& plan_noise,
+                 const rwhe::StudyOptions& noise, const rwhe::PlanOptions& base,
+                 const std::vector<PlannedPose>& pattern_all, int n, int seeds) {
+  Errors planned, random, pattern;
+  double planned_views = 0, pattern_views = 0;
+  const std::vector<PlannedPose> pattern_set = Visible(scene, pattern_all, n);
+  for (int s = 1; s <= seeds; ++s) {
+    rwhe::PlanOptions po = base;
+    po.views = n;
+    po.seed = static_cast<uint64_t>(s);
+    const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
+    const std::vector<PlannedPose> random_set =
+        rwhe::ReachablePoses(scene, 200 * n, static_cast<uint64_t>(s));
+    const std::pair<Errors*, std::vector<PlannedPose>> sets[] = {
+        {&planned, plan.poses},
+        {&random,
+         std::vector<PlannedPose>(random_set.begin(),
+                                  random_set.begin() + std::min<size_t>(n, random_set.size()))},
+        {&pattern, pattern_set}};
+    planned_views += plan.poses.size();
+    pattern_views += pattern_set.size();
+    for (const auto& [errors, set] : sets) {
+      const rwhe::PosePrediction p = rwhe::PredictPoseSet(scene, plan_noise, set);
+      if (p.ok) errors->predicted_mm.push_back(1e3 * std::sqrt(p.criterion));
+      rwhe::Metrics m;
+      if (set.size() < 3 || !SolveNoisy(scene, set, noise, plan_noise.pixel_sigma, s, &m)) {
+        ++errors->failed;
+        continue;
+      }
+      errors->at_mm.push_back(m.e_at_mm);
+      errors->ar_deg.push_back(m.e_aR_deg);
+    }
+  }
+  const auto row = [&](const char* name, const Errors& e, double set_views) {
+    std::printf("  %3d %-8s %6.1f %10.3f %10.3f %10.4f %10.4f %9d %10.3f\n", n, name, set_views,
+                Quantile(e.at_mm, 0.5), Quantile(e.at_mm, 0.95), Quantile(e.ar_deg, 0.5),
+                Quantile(e.ar_deg, 0.95), e.failed, Quantile(e.predicted_mm, 0.5));
+  };
+  row("planned", planned, planned_views / seeds);
+  row("random", random, n);
+  row("pattern", pattern, pattern_views / seeds);
+  std::printf(
+      "      planned / random: e_at median %.2fx, p95 %.2fx; planned / pattern: median "
+      "%.2fx, p95 %.2fx\n",
+      Quantile(planned.at_mm, 0.5) / Quantile(random.at_mm, 0.5),
+      Quantile(planned.at_mm, 0.95) / Quantile(random.at_mm, 0.95),
+      Quantile(planned.at_mm, 0.5) / Quantile(pattern.at_mm, 0.5),
+      Quantile(planned.at_mm, 0.95) / Quantile(pattern.at_mm, 0.95));
+}
+
+// --mc: the planned set of n views (seed 1) under mc noise draws, the
+// spread of rp1's X against the predicted sigma.
+int PredictedAgainstSpread(const rwhe::GeneratorOptions& scene, const rwhe::PlanNoise& plan_noise,
+                           const rwhe::StudyOptions& noise, const rwhe::PlanOptions& base, int n,
+                           int mc) {
+  rwhe::PlanOptions po = base;
+  po.views = n;
+  const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
+  if (!plan.ok()) {
+    std::fprintf(stderr, "bench_plan: %s\n", plan.error.c_str());
+    return 1;
+  }
+  Eigen::Matrix<double, 6, Eigen::Dynamic> d(6, mc);
+  int solved = 0;
+  for (int t = 0; t < mc; ++t) {
+    const std::optional<rwhe::Estimate> e =
+        SolveNoisy(scene, plan.poses, noise, plan_noise.pixel_sigma, 1000 + t, nullptr);
+    if (e) d.col(solved++) = rwhe::PerturbationOf(scene.x, e->tool_from_cam);
+  }
+  d.conservativeResize(6, solved);
+  const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
+  const Eigen::Matrix<double, 6, 6> cov =
+      (d.colwise() - mean) * (d.colwise() - mean).transpose() / std::max(1, solved - 1);
+  std::printf(
+      "predicted sigma of X against %d noise draws (N = %d, seed 1; rotation deg about "
+      "X's own axes, translation mm):\n",
+      solved, n);
+  std::printf("  %-10s %10s %10s %8s\n", "component", "predicted", "spread", "ratio");
+  const char* names[] = {"rot x", "rot y", "rot z", "trans x", "trans y", "trans z"};
+  const rwhe::Mat6 predicted = plan.prediction.ToolFromCam();
+  for (int k = 0; k < 6; ++k) {
+    const double unit = k < 3 ? 180.0 / rwhe::kPi : 1e3;
+    const double p = std::sqrt(predicted(k, k)) * unit, e = std::sqrt(cov(k, k)) * unit;
+    std::printf("  %-10s %10.4f %10.4f %8.3f\n", names[k], p, e, p / e);
+  }
+  return 0;
+}
+
+struct Flags {
+  std::vector<int> views = {6, 10, 15};
+  int seeds = 100, mc = 0, candidates = 1500, random_starts = rwhe::PlanOptions().random_starts;
+  double pixel_sigma = 0.5, pattern_deg = 15.0, pattern_m = 0.1, length_m = 0;
+  std::string robot_noise = "study";
+  bool decompose = false, no_refine = false, single_start = false, next_bench = false;
+  NextFlags next;
+};
+
+void AddFlags(CLI::App& app, Flags* f) {
+  app.add_option("--views", f->views, "pose set sizes")->delimiter(',');
+  app.add_option("--seeds", f->seeds, "seeds per size (1..N)")->check(CLI::Range(1, 100000));
+  app.add_option("--candidates", f->candidates, "planner candidates")
+      ->check(CLI::Range(10, 100000));
+  app.add_option("--pixel-sigma", f->pixel_sigma, "pixel noise, px")->check(CLI::Range(0.0, 10.0));
+  app.add_option("--robot-noise", f->robot_noise, "robot pose noise: study or none")
+      ->check(CLI::IsMember({"study", "none"}));
+  app.add_option("--pattern-deg", f->pattern_deg, "easy_handeye's rotation_delta_degrees");
+  app.add_option("--pattern-m", f->pattern_m, "easy_handeye's translation_delta_meters");
+  app.add_option("--length", f->length_m, "the criterion's length L, m (0: the planner's default)");
+  NextFlags& n = f->next;
+  app.add_flag("--next-bench", f->next_bench,
+               "plan --next's poses against random extra poses on --next-dataset's first "
+               "--next-have views");
+  app.add_option("--next-dataset", n.dataset, "dataset of --next-bench");
+  app.add_flag("--next-verbose", n.verbose, "--next-bench: a line per seed");
+  app.add_option("--next-have", n.have, "its views kept")->check(CLI::Range(1, 1000));
+  app.add_option("--next-count", n.count, "poses added")->check(CLI::Range(1, 1000));
+  app.add_option("--estimator", n.estimator,
+                 "--next-bench: the calibration planned for and run: rp1 or ml (ceres.rp1_ml)")
+      ->check(CLI::IsMember({"rp1", "ml"}));
+  app.add_option("--solver", n.solver, "--next-bench: the calibration run (default: --estimator's)")
+      ->check(CLI::IsMember({"rp1", "ml"}));
+  app.add_option("--first-seed", n.first_seed, "--next-bench: the first seed")
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--random-starts", f->random_starts, "the planner's random starts")
+      ->check(CLI::Range(0, 1000));
+  app.add_flag("--no-refine", f->no_refine, "the planner without its continuous refinement");
+  app.add_flag("--single-start", f->single_start,
+               "the planner's exchange from its greedy start only (no other starts)");
+  app.add_flag("--decompose", f->decompose,
+               "only the predicted X translation variance split by noise source (no solves)");
+  app.add_option("--mc", f->mc, "noise draws for the predicted-sigma check (0: none)")
+      ->check(CLI::Range(0, 100000));
 }
 
 int Run(int argc, char** argv) {
   CLI::App app{
       "rwhe bench_plan: planned pose sets against random poses and easy_handeye's pattern"};
-  std::vector<int> views = {6, 10, 15};
-  int seeds = 100, mc = 0, candidates = 1500;
-  double pixel_sigma = 0.5, pattern_deg = 15.0, pattern_m = 0.1, length_m = 0;
-  std::string robot_noise = "study";
-  app.add_option("--views", views, "pose set sizes")->delimiter(',');
-  app.add_option("--seeds", seeds, "seeds per size (1..N)")->check(CLI::Range(1, 100000));
-  app.add_option("--candidates", candidates, "planner candidates")->check(CLI::Range(10, 100000));
-  app.add_option("--pixel-sigma", pixel_sigma, "pixel noise, px")->check(CLI::Range(0.0, 10.0));
-  app.add_option("--robot-noise", robot_noise, "robot pose noise: study or none")
-      ->check(CLI::IsMember({"study", "none"}));
-  app.add_option("--pattern-deg", pattern_deg, "easy_handeye's rotation_delta_degrees");
-  app.add_option("--pattern-m", pattern_m, "easy_handeye's translation_delta_meters");
-  app.add_option("--length", length_m, "the criterion's length L, m (0: the planner's default)");
-  bool decompose = false, no_refine = false, single_start = false, next_bench = false;
-  std::string next_dataset = "datasets/sim_chessboard";
-  int next_have = 5, next_count = 3;
-  app.add_flag("--next-bench", next_bench,
-               "plan --next's poses against random extra poses on --next-dataset's first "
-               "--next-have views");
-  app.add_option("--next-dataset", next_dataset, "dataset of --next-bench");
-  bool next_verbose = false;
-  std::string estimator = "rp1", solver;
-  int first_seed = 1;
-  app.add_option("--estimator", estimator,
-                 "--next-bench: the calibration planned for and run: rp1 or ml (ceres.rp1_ml)")
-      ->check(CLI::IsMember({"rp1", "ml"}));
-  app.add_option("--solver", solver, "--next-bench: the calibration run (default: --estimator's)")
-      ->check(CLI::IsMember({"rp1", "ml"}));
-  app.add_option("--first-seed", first_seed, "--next-bench: the first seed")
-      ->check(CLI::Range(1, 1000000));
-  app.add_flag("--next-verbose", next_verbose, "--next-bench: a line per seed");
-  app.add_option("--next-have", next_have, "its views kept")->check(CLI::Range(1, 1000));
-  app.add_option("--next-count", next_count, "poses added")->check(CLI::Range(1, 1000));
-  int random_starts = rwhe::PlanOptions().random_starts;
-  app.add_option("--random-starts", random_starts, "the planner's random starts")
-      ->check(CLI::Range(0, 1000));
-  app.add_flag("--no-refine", no_refine, "the planner without its continuous refinement");
-  app.add_flag("--single-start", single_start,
-               "the planner's exchange from its greedy start only (no other starts)");
-  app.add_flag("--decompose", decompose,
-               "only the predicted X translation variance split by noise source (no solves)");
-  app.add_option("--mc", mc, "noise draws for the predicted-sigma check (0: none)")
-      ->check(CLI::Range(0, 100000));
+  Flags f;
+  AddFlags(app, &f);
   if (const int code = rwhe_tools::Parse(app, argc, argv, "bench_plan"); code >= 0) return code;
 
   rwhe::GeneratorOptions scene;
   scene.camera.dist.clear();
   scene.SetDefaultTruth();
   rwhe::PlanNoise plan_noise;
-  plan_noise.pixel_sigma = pixel_sigma;
+  plan_noise.pixel_sigma = f.pixel_sigma;
   rwhe::StudyOptions noise;
-  if (robot_noise == "study") {
+  if (f.robot_noise == "study") {
     noise.robot_noise = rwhe::RobotPoseNoise::Study();
   } else {
     plan_noise.robot_noise = rwhe::RobotPoseNoise();
   }
-  const std::vector<PlannedPose> pattern_all = EasyHandeyePattern(scene, pattern_deg, pattern_m);
+  const std::vector<PlannedPose> pattern_all =
+      EasyHandeyePattern(scene, f.pattern_deg, f.pattern_m);
   rwhe::PlanOptions base;
-  base.candidates = candidates;
-  base.length_m = length_m;
-  base.refine = !no_refine;
-  base.random_starts = random_starts;
-  if (single_start) base.random_starts = 0, base.part_starts = false;
-  if (next_bench) {
-    if (estimator == "ml") plan_noise.estimator = rwhe::PlanEstimator::kMaximumLikelihood;
-    return NextBench(next_dataset, next_have, next_count, seeds, plan_noise, noise, base,
-                     next_verbose, solver.empty() ? estimator : solver, first_seed);
-  }
-  if (decompose) return Decompose(scene, plan_noise, views, seeds, base, pattern_all);
+  base.candidates = f.candidates;
+  base.length_m = f.length_m;
+  base.refine = !f.no_refine;
+  base.random_starts = f.random_starts;
+  if (f.single_start) base.random_starts = 0, base.part_starts = false;
+  if (f.next_bench) return NextBench(f.next, f.seeds, plan_noise, noise, base);
+  if (f.decompose) return Decompose(scene, plan_noise, f.views, f.seeds, base, pattern_all);
   std::printf("bench_plan: %d seeds, %.2f px, robot noise %s; ceres.rp1's X against the truth\n",
-              seeds, pixel_sigma, robot_noise.c_str());
+              f.seeds, f.pixel_sigma, f.robot_noise.c_str());
   std::printf("  %3s %-8s %6s %10s %10s %10s %10s %9s %10s\n", "N", "set", "views", "e_at med",
               "e_at p95", "e_aR med", "e_aR p95", "failed", "pred. mm");
-  for (int n : views) {
-    Errors planned, random, pattern;
-    double planned_views = 0, pattern_views = 0;
-    const std::vector<PlannedPose> pattern_set = Visible(scene, pattern_all, n);
-    for (int s = 1; s <= seeds; ++s) {
-      rwhe::PlanOptions po = base;
-      po.views = n;
-      po.seed = static_cast<uint64_t>(s);
-      const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
-      const std::vector<PlannedPose> random_set =
-          rwhe::ReachablePoses(scene, 200 * n, static_cast<uint64_t>(s));
-      const std::pair<Errors*, std::vector<PlannedPose>> sets[] = {
-          {&planned, plan.poses},
-          {&random,
-           std::vector<PlannedPose>(random_set.begin(),
-                                    random_set.begin() + std::min<size_t>(n, random_set.size()))},
-          {&pattern, pattern_set}};
-      planned_views += plan.poses.size();
-      pattern_views += pattern_set.size();
-      for (const auto& [errors, set] : sets) {
-        const rwhe::PosePrediction p = rwhe::PredictPoseSet(scene, plan_noise, set);
-        if (p.ok) errors->predicted_mm.push_back(1e3 * std::sqrt(p.criterion));
-        rwhe::Metrics m;
-        if (set.size() < 3 || !SolveNoisy(scene, set, noise, pixel_sigma, s, &m)) {
-          ++errors->failed;
-          continue;
-        }
-        errors->at_mm.push_back(m.e_at_mm);
-        errors->ar_deg.push_back(m.e_aR_deg);
-      }
-    }
-    const auto row = [&](const char* name, const Errors& e, double set_views) {
-      std::printf("  %3d %-8s %6.1f %10.3f %10.3f %10.4f %10.4f %9d %10.3f\n", n, name, set_views,
-                  Quantile(e.at_mm, 0.5), Quantile(e.at_mm, 0.95), Quantile(e.ar_deg, 0.5),
-                  Quantile(e.ar_deg, 0.95), e.failed, Quantile(e.predicted_mm, 0.5));
-    };
-    row("planned", planned, planned_views / seeds);
-    row("random", random, n);
-    row("pattern", pattern, pattern_views / seeds);
-    std::printf(
-        "      planned / random: e_at median %.2fx, p95 %.2fx; planned / pattern: median "
-        "%.2fx, p95 %.2fx\n",
-        Quantile(planned.at_mm, 0.5) / Quantile(random.at_mm, 0.5),
-        Quantile(planned.at_mm, 0.95) / Quantile(random.at_mm, 0.95),
-        Quantile(planned.at_mm, 0.5) / Quantile(pattern.at_mm, 0.5),
-        Quantile(planned.at_mm, 0.95) / Quantile(pattern.at_mm, 0.95));
-  }
-  if (mc > 0) {
-    rwhe::PlanOptions po = base;
-    po.views = views.front();
-    const rwhe::PosePlan plan = rwhe::PlanPoses(scene, plan_noise, po);
-    if (!plan.ok()) {
-      std::fprintf(stderr, "bench_plan: %s\n", plan.error.c_str());
-      return 1;
-    }
-    Eigen::Matrix<double, 6, Eigen::Dynamic> d(6, mc);
-    int solved = 0;
-    for (int t = 0; t < mc; ++t) {
-      const std::optional<rwhe::Estimate> e =
-          SolveNoisy(scene, plan.poses, noise, pixel_sigma, 1000 + t, nullptr);
-      if (!e) continue;
-      d.col(solved++) = rwhe::PerturbationOf(scene.x, e->tool_from_cam);
-    }
-    d.conservativeResize(6, solved);
-    const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
-    const Eigen::Matrix<double, 6, 6> cov =
-        (d.colwise() - mean) * (d.colwise() - mean).transpose() / std::max(1, solved - 1);
-    std::printf(
-        "predicted sigma of X against %d noise draws (N = %d, seed 1; rotation deg about "
-        "X's own axes, translation mm):\n",
-        solved, po.views);
-    std::printf("  %-10s %10s %10s %8s\n", "component", "predicted", "spread", "ratio");
-    const char* names[] = {"rot x", "rot y", "rot z", "trans x", "trans y", "trans z"};
-    const rwhe::Mat6 predicted = plan.prediction.ToolFromCam();
-    for (int k = 0; k < 6; ++k) {
-      const double unit = k < 3 ? 180.0 / rwhe::kPi : 1e3;
-      const double p = std::sqrt(predicted(k, k)) * unit, e = std::sqrt(cov(k, k)) * unit;
-      std::printf("  %-10s %10.4f %10.4f %8.3f\n", names[k], p, e, p / e);
-    }
+  for (int n : f.views) CompareSets(scene, plan_noise, noise, base, pattern_all, n, f.seeds);
+  if (f.mc > 0) {
+    return PredictedAgainstSpread(scene, plan_noise, noise, base, f.views.front(), f.mc);
   }
   return 0;
 }
