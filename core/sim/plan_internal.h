@@ -75,10 +75,12 @@ void SumShares(const GeneratorOptions& scene, const PlanNoise& noise,
 // The reach in the sampler's own terms (MakeSyntheticProblem): the camera
 // `distance` from the board's centre, `tilt` from its normal towards
 // `azimuth`, aimed at the centre moved by (aim x, aim y) in the board's
-// plane (at most aim_half either way, the sampler's 0.15 of the board's
-// width), turned by `roll` about its optical axis from the look-at frame.
-// A planned pose also keeps its optical axis within max_tilt of the board's
-// normal (the sampler bounds the viewpoint's angle, not the axis's), the
+// plane (the sampler draws at most aim_half either way, 0.15 of the board's
+// width; the refinement's box is kBoxWidening times wider, as for the tilt:
+// Reach::Clamped), turned by `roll` about its optical axis from the look-at
+// frame. A planned pose keeps the reach's own bounds: its optical axis
+// within max_tilt of the board's normal (the sampler bounds the viewpoint's
+// angle, not the axis's), the distance and roll bounds, the
 // whole board edge_margin px inside the image and kPlanInsetPx more (the
 // printed pattern's outline too: the refinement drives poses to the image's
 // edge, where a camera calibrated from a few views is off by a fraction of
