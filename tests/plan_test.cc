@@ -4,6 +4,7 @@
 // poses, the next-pose proposal, and its errors.
 #include "rwhe/sim/plan.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -79,6 +80,60 @@ TEST_CASE("plan: the predicted sigma of X is rp1's Monte-Carlo spread", "[plan]"
     INFO("component " << k << ": predicted " << std::sqrt(predicted(k, k)) << ", spread "
                       << std::sqrt(spread(k, k)));
     // 150 draws estimate a sigma within about 6% (1 sigma).
+    CHECK(std::sqrt(predicted(k, k) / spread(k, k)) == Approx(1).margin(0.3));
+  }
+}
+
+TEST_CASE("plan: the maximum-likelihood prediction is rp1_ml's spread, below rp1's sandwich",
+          "[plan]") {
+  const GeneratorOptions scene = Scene();
+  std::vector<PlannedPose> poses = ReachablePoses(scene, 400, 7);
+  REQUIRE(poses.size() >= 8u);
+  poses.resize(8);
+  PlanNoise ml;
+  ml.estimator = PlanEstimator::kMaximumLikelihood;
+  const PosePrediction sandwich = PredictPoseSet(scene, PlanNoise(), poses);
+  const PosePrediction information = PredictPoseSet(scene, ml, poses);
+  REQUIRE(sandwich.ok);
+  REQUIRE(information.ok);
+  // The efficient estimator's covariance is below rp1's (a positive
+  // semidefinite difference), and the same without robot noise.
+  const Eigen::Matrix<double, 12, 12> gap = sandwich.covariance - information.covariance;
+  const double scale = sandwich.covariance.diagonal().maxCoeff();
+  CHECK(Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>>(gap).eigenvalues().minCoeff() >
+        -1e-9 * scale);
+  CHECK(information.criterion < 0.8 * sandwich.criterion);
+  PlanNoise exact = ml, exact_rp1;
+  exact.robot_noise = exact_rp1.robot_noise = RobotPoseNoise();
+  CHECK(PredictPoseSet(scene, exact, poses).criterion ==
+        Approx(PredictPoseSet(scene, exact_rp1, poses).criterion).epsilon(1e-6));
+  // ceres.rp1_ml's spread over noise draws (its pixel sigma held at 0.5 px).
+  const Problem clean = ProblemAtPoses(scene, poses);
+  StudyOptions study;
+  study.robot_noise = RobotPoseNoise::Study();
+  constexpr int kDraws = 100;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> d(6, kDraws);
+  const GroundTruth truth{scene.x, scene.z};
+  for (int t = 0; t < kDraws; ++t) {
+    NoiseRng rng(12, 0, t);
+    const Problem noisy = NoisyProblem(clean, ml.pixel_sigma, study, &rng);
+    const MethodResult rp1 = Rp1(noisy, scene);
+    REQUIRE(rp1.status == MethodStatus::kOk);
+    SolverOptions o;
+    o.initial = rp1.estimate;
+    o.pixel_sigma = ml.pixel_sigma;
+    const MethodResult r = RunMethod("ceres.rp1_ml", noisy, truth, o);
+    INFO(r.message);
+    REQUIRE(r.status == MethodStatus::kOk);
+    d.col(t) = PerturbationOf(scene.x, r.estimate->tool_from_cam);
+  }
+  const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
+  const Mat6 spread = (d.colwise() - mean) * (d.colwise() - mean).transpose() / (kDraws - 1);
+  const Mat6 predicted = information.ToolFromCam();
+  for (int k = 0; k < 6; ++k) {
+    INFO("component " << k << ": predicted " << std::sqrt(predicted(k, k)) << ", spread "
+                      << std::sqrt(spread(k, k)));
+    // 100 draws estimate a sigma within about 7% (1 sigma).
     CHECK(std::sqrt(predicted(k, k) / spread(k, k)) == Approx(1).margin(0.3));
   }
 }
