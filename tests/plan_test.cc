@@ -43,6 +43,20 @@ MethodResult Rp1(const Problem& noisy, const GeneratorOptions& scene) {
   return RunMethod("ceres.rp1", noisy, truth, o);
 }
 
+// Each of X's six predicted sigmas within 30% of the spread of the draws
+// (one per column, PerturbationOf's tangent).
+void CheckSigmasAgainstSpread(const Mat6& predicted,
+                              const Eigen::Matrix<double, 6, Eigen::Dynamic>& d) {
+  const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
+  const Mat6 spread =
+      (d.colwise() - mean) * (d.colwise() - mean).transpose() / static_cast<double>(d.cols() - 1);
+  for (int k = 0; k < 6; ++k) {
+    INFO("component " << k << ": predicted " << std::sqrt(predicted(k, k)) << ", spread "
+                      << std::sqrt(spread(k, k)));
+    CHECK(std::sqrt(predicted(k, k) / spread(k, k)) == Approx(1).margin(0.3));
+  }
+}
+
 PlanOptions Options(int views, uint64_t seed) {
   PlanOptions o;
   o.views = views;
@@ -73,15 +87,7 @@ TEST_CASE("plan: the predicted sigma of X is rp1's Monte-Carlo spread", "[plan]"
     REQUIRE(r.status == MethodStatus::kOk);
     d.col(t) = PerturbationOf(scene.x, r.estimate->tool_from_cam);
   }
-  const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
-  const Mat6 spread = (d.colwise() - mean) * (d.colwise() - mean).transpose() / (kDraws - 1);
-  const Mat6 predicted = plan.prediction.ToolFromCam();
-  for (int k = 0; k < 6; ++k) {
-    INFO("component " << k << ": predicted " << std::sqrt(predicted(k, k)) << ", spread "
-                      << std::sqrt(spread(k, k)));
-    // 150 draws estimate a sigma within about 6% (1 sigma).
-    CHECK(std::sqrt(predicted(k, k) / spread(k, k)) == Approx(1).margin(0.3));
-  }
+  CheckSigmasAgainstSpread(plan.prediction.ToolFromCam(), d);  // 150 draws: within ~6% (1 sigma)
 }
 
 TEST_CASE("plan: the maximum-likelihood prediction is rp1_ml's spread, below rp1's sandwich",
@@ -127,15 +133,7 @@ TEST_CASE("plan: the maximum-likelihood prediction is rp1_ml's spread, below rp1
     REQUIRE(r.status == MethodStatus::kOk);
     d.col(t) = PerturbationOf(scene.x, r.estimate->tool_from_cam);
   }
-  const Eigen::Matrix<double, 6, 1> mean = d.rowwise().mean();
-  const Mat6 spread = (d.colwise() - mean) * (d.colwise() - mean).transpose() / (kDraws - 1);
-  const Mat6 predicted = information.ToolFromCam();
-  for (int k = 0; k < 6; ++k) {
-    INFO("component " << k << ": predicted " << std::sqrt(predicted(k, k)) << ", spread "
-                      << std::sqrt(spread(k, k)));
-    // 100 draws estimate a sigma within about 7% (1 sigma).
-    CHECK(std::sqrt(predicted(k, k) / spread(k, k)) == Approx(1).margin(0.3));
-  }
+  CheckSigmasAgainstSpread(information.ToolFromCam(), d);  // 100 draws: within ~7% (1 sigma)
 }
 
 TEST_CASE("plan: every planned pose shows the whole board within the reach, and renders",
