@@ -34,6 +34,9 @@ add_library(rwhe_core SHARED
   src/version.cc
   src/ros_export.cc
   src/calibration.cc
+  src/calibration_json.cc
+  src/calibration_settings.cc
+  src/method_list.cc
   src/cancel.cc
 )
 add_library(rwhe::core ALIAS rwhe_core)
@@ -45,6 +48,7 @@ target_compile_definitions(rwhe_core PRIVATE RWHE_VERSION_STRING="${PROJECT_VERS
 target_link_libraries(rwhe_core
   PUBLIC Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs opencv_calib3d yaml-cpp tinyxml2::tinyxml2
+          nlohmann_json::nlohmann_json  # calibration_json.cc (its header: the users' own)
           OpenMP::OpenMP_CXX  # study.cc runs trials, holdout.cc folds in parallel
           ${CMAKE_DL_LIBS})  # registry.cc: LoadPlugin
 set_target_properties(rwhe_core PROPERTIES OUTPUT_NAME rwhe EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

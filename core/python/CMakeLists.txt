@@ -47,11 +47,13 @@ set(RWHE_PYTHON_INSTALL_DIR
     "Where the rwhe package is installed, relative to the prefix")
 
 set(rwhe_python_dir ${CMAKE_BINARY_DIR}/python/rwhe)
-pybind11_add_module(rwhe_python MODULE NO_EXTRAS rwhe_module.cc)
+pybind11_add_module(rwhe_python MODULE NO_EXTRAS rwhe_module.cc py_args.cc py_convert.cc
+                    py_watch.cc py_calibrate.cc py_poses.cc py_plan.cc)
 # The plugins library as an outside program links it (tests/consumer): its
 # interface source keeps it needed, and its registrars fill the registries
 # when the module loads.
-target_link_libraries(rwhe_python PRIVATE rwhe::core rwhe::plugins rwhe::report rwhe::sim)
+target_link_libraries(rwhe_python PRIVATE rwhe::core rwhe::plugins rwhe::report rwhe::sim
+                      nlohmann_json::nlohmann_json)  # rwhe/calibration_json.h
 rwhe_warnings(rwhe_python)
 # The installed module in <prefix>/<python dir>/rwhe finds <prefix>/<libdir>.
 file(RELATIVE_PATH rwhe_python_to_lib "/prefix/${RWHE_PYTHON_INSTALL_DIR}/rwhe"

@@ -1,8 +1,9 @@
 #include "rwhe/calibration.h"
 
-#include <algorithm>
+#include <utility>
 
 #include "rwhe/cancel.h"
+#include "rwhe/method_list.h"
 
 namespace rwhe {
 
@@ -21,18 +22,9 @@ Calibration CalibrateDataset(const Dataset& dataset, const CalibrationOptions& o
       c.data.warnings.push_back({"outlier_screening", "outlier screening: " + c.screen->note});
   }
   c.methods = options.methods;
-  if (options.methods_are_all && c.data.problem.views.size() > kVispAllViews) {
-    const auto visp = std::find(c.methods.begin(), c.methods.end(), "visp.handeye");
-    if (visp != c.methods.end()) {
-      c.methods.erase(visp);
-      c.data.warnings.push_back(
-          {"method_left_out",
-           "visp.handeye left out of --methods all with " +
-               std::to_string(c.data.problem.views.size()) + " views (more than " +
-               std::to_string(kVispAllViews) +
-               "): ViSP's solve time grows as the 4th power of the views (minutes at 300); name "
-               "it in --methods to run it"});
-    }
+  if (options.methods_are_all) {
+    for (Warning& w : LeaveOutOfAll(c.data.problem.views.size(), &c.methods))
+      c.data.warnings.push_back(std::move(w));
   }
   c.advice = AdvisePoseSet(c.data.problem);
   ThrowIfCancelled();

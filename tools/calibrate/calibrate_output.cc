@@ -4,40 +4,18 @@
 #include <cmath>
 #include <cstdio>
 
+#include "rwhe/calibration_json.h"
 #include "rwhe/output_file.h"
+#include "rwhe/pose_advice.h"
 #include "tool_util.h"
 
 namespace rwhe_calibrate {
 
-json MatrixJson(const rwhe::Rigid& t) {
-  json rows = json::array();
-  const rwhe::Mat4 m = t.matrix();
-  for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
-  return rows;
-}
-
-json NumberOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json MetricsJson(const rwhe::Metrics& m) {
-  json j = json::object();
-  for (const rwhe::MetricField& f : rwhe::MetricFields()) j[f.key] = NumberOrNull(m.*f.value);
-  return j;
-}
-
 namespace {
-
-// The 1-sigma of a fitted board scale: from the result's error bars, else
-// its Jacobian's (the jackknife may not have it); NaN without either.
-double BoardScaleSigma(const rwhe::MethodResult& r) {
-  for (const std::optional<rwhe::Uncertainty>* u : {&r.uncertainty, &r.uncertainty_jacobian}) {
-    if (*u && (*u)->board_scale_variance) return std::sqrt(*(*u)->board_scale_variance);
-  }
-  return rwhe::kNaN;
-}
 
 // "1.02998 +- 0.00012", or "1.02998" without a sigma.
 std::string BoardScaleText(const rwhe::MethodResult& r) {
-  const double sigma = BoardScaleSigma(r);
+  const double sigma = rwhe::BoardScaleSigma(r);
   return rwhe_tools::Fixed(*r.estimate->board_scale, 5) +
          (std::isfinite(sigma) ? " +- " + rwhe_tools::Fixed(sigma, 5) : "");
 }
@@ -175,41 +153,6 @@ void PrintRecommendation(const std::vector<rwhe::MethodResult>& results,
             *r.estimate->base_from_target, u ? u->base_from_target : std::nullopt);
 }
 
-json Matrix3Json(const rwhe::Mat3& k) {
-  json rows = json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back({k(r, 0), k(r, 1), k(r, 2)});
-  return rows;
-}
-
-json CameraJson(const rwhe::CameraCalibration& cal) {
-  json j = {{"K", Matrix3Json(cal.camera.K)},
-            {"dist", cal.camera.dist},
-            {"width", cal.camera.width},
-            {"height", cal.camera.height},
-            {"source", cal.estimated ? "estimated" : "known"},
-            {"from", cal.source},
-            {"views", cal.views},
-            {"rms_px", NumberOrNull(cal.rms_px)},
-            {"notes", cal.notes}};
-  if (cal.estimated) {
-    json sd = json::object();
-    for (size_t k = 0; k < cal.stddev.size() && k < rwhe::IntrinsicNames().size(); ++k) {
-      sd[rwhe::IntrinsicNames()[k]] = cal.stddev[k];
-    }
-    j["stddev"] = sd;
-    j["x_sensitivity"] = {{"deg", NumberOrNull(cal.x_sensitivity_deg)},
-                          {"mm", NumberOrNull(cal.x_sensitivity_mm)}};
-    j["weaknesses"] = cal.weaknesses;
-    if (cal.reduced) {
-      j["reduced_model"] = {{"K", Matrix3Json(cal.reduced->K)},
-                            {"dist", cal.reduced->dist},
-                            {"x_shift_deg", NumberOrNull(cal.model_shift_deg)},
-                            {"x_shift_mm", NumberOrNull(cal.model_shift_mm)}};
-    }
-  }
-  return j;
-}
-
 std::string CameraLine(const rwhe::CameraCalibration& cal) {
   char buf[512];
   if (!cal.estimated) {
@@ -227,293 +170,26 @@ std::string CameraLine(const rwhe::CameraCalibration& cal) {
   return out + ")";
 }
 
-json PredictionJson(const rwhe::PredictionError& e) {
-  return {{"rrmse_px", NumberOrNull(e.rrmse_px)},
-          {"mm", NumberOrNull(e.mm)},
-          {"deg", NumberOrNull(e.deg)},
-          {"corners", e.corners},
-          {"predictions", e.predictions}};
-}
-
-json HoldoutJson(const rwhe::HoldoutResult& h) {
-  return {{"folds", h.folds},
-          {"folds_asked", h.folds_asked},
-          {"max_steps", h.max_steps},
-          {"note", h.note},
-          {"folds_solved", h.folds_solved},
-          {"time_ms", h.time_ms},
-          {"axzb", PredictionJson(h.axzb)},
-          {"axxb", PredictionJson(h.axxb)}};
-}
-
-json CovarianceJson(const rwhe::Mat6& c) {
-  // deg and mm: rows and columns rx ry rz (about the own axes) tx ty tz.
-  const double scale[6] = {180 / rwhe::kPi, 180 / rwhe::kPi, 180 / rwhe::kPi, 1e3, 1e3, 1e3};
-  json rows = json::array();
-  for (int r = 0; r < 6; ++r) {
-    json row = json::array();
-    for (int k = 0; k < 6; ++k) row.push_back(NumberOrNull(c(r, k) * scale[r] * scale[k]));
-    rows.push_back(row);
-  }
-  const Eigen::Matrix<double, 6, 1> s = rwhe::SigmaDegMm(c);
-  json sigma = json::array();
-  for (int k = 0; k < 6; ++k) sigma.push_back(NumberOrNull(s[k]));
-  return {{"sigma", sigma}, {"covariance", rows}};
-}
-
-json UncertaintyJson(const rwhe::Uncertainty& u, const std::string& hand_eye,
-                     const std::string& robot_world) {
-  return {{"source", rwhe::UncertaintySourceName(u.source)},
-          {"units",
-           "rotation deg about the estimate's own x y z axes (R = R_est Exp(theta)), "
-           "translation mm in the parent frame; sigma is 1-sigma, covariance in deg^2, "
-           "deg mm, mm^2"},
-          {hand_eye, CovarianceJson(u.tool_from_cam)},
-          {robot_world, u.base_from_target ? CovarianceJson(*u.base_from_target) : json(nullptr)}};
-}
-
-json PoseJson(const rwhe::Rigid& t, const std::optional<rwhe::Mat6>& covariance) {
-  const rwhe::PoseReport p = rwhe::MakePoseReport(t, covariance);
-  const auto vec = [](const rwhe::Vec3& v) { return json::array({v[0], v[1], v[2]}); };
-  const auto opt = [&](const std::optional<rwhe::Vec3>& v) { return v ? vec(*v) : json(nullptr); };
-  return {
-      {"matrix", MatrixJson(t)},
-      {"translation_mm", vec(p.translation_mm)},
-      {"quaternion_xyzw", {p.quaternion.x(), p.quaternion.y(), p.quaternion.z(), p.quaternion.w()}},
-      {"rpy_deg", vec(p.rpy_deg)},
-      {"rpy_convention", "R = Rz(yaw) Ry(pitch) Rx(roll) (URDF rpy, fixed axes x, y, z)"},
-      {"sigma_translation_mm", opt(p.sigma_translation_mm)},
-      {"sigma_rotation_deg", opt(p.sigma_rotation_deg)},
-      {"sigma_rpy_deg", opt(p.sigma_rpy_deg)}};
-}
-
-json RecommendationJson(const std::vector<rwhe::MethodResult>& results,
-                        const rwhe::Recommendation& rec, const std::string& hand_eye,
-                        const std::string& robot_world) {
-  if (rec.index < 0) return {{"method", nullptr}, {"rule", rec.rule}, {"note", rec.note}};
-  const rwhe::MethodResult& r = results[rec.index];
-  const std::optional<rwhe::Uncertainty>& u = r.uncertainty;
-  return {{"method", r.method},
-          {"rule", rec.rule},
-          {"value", NumberOrNull(rec.value)},
-          {"unit", rec.unit},
-          {"uncertainty_source", u ? json(rwhe::UncertaintySourceName(u->source)) : json(nullptr)},
-          {hand_eye, PoseJson(r.estimate->tool_from_cam,
-                              u ? std::optional<rwhe::Mat6>(u->tool_from_cam) : std::nullopt)},
-          {robot_world,
-           PoseJson(*r.estimate->base_from_target, u ? u->base_from_target : std::nullopt)}};
-}
-
-json ScreenJson(const rwhe::ScreenResult& s) {
-  json outliers = json::array();
-  for (const rwhe::OutlierView& o : s.outliers) {
-    outliers.push_back({{"image", o.name},
-                        {"score", o.score},
-                        {"median", o.median},
-                        {"threshold", o.threshold},
-                        {"reason", o.reason}});
-  }
-  json scores = json::array();
-  for (double v : s.scores) scores.push_back(NumberOrNull(v));
-  return {{"method", s.method.empty() ? json(nullptr) : json(s.method)},
-          {"unit", s.unit},
-          {"scores", scores},
-          {"outliers", outliers},
-          {"note", s.note}};
-}
-
-json PoseAdviceJson(const rwhe::PoseSetAdvice& a) {
-  const auto spread = [](const rwhe::AngleSpread& s) {
-    return json{{"count", s.count},
-                {"min_deg", NumberOrNull(s.min_deg)},
-                {"median_deg", NumberOrNull(s.median_deg)},
-                {"max_deg", NumberOrNull(s.max_deg)}};
-  };
-  const auto vec = [](const rwhe::Vec3& v) {
-    return json::array({NumberOrNull(v[0]), NumberOrNull(v[1]), NumberOrNull(v[2])});
-  };
-  json warnings = json::array();
-  for (const rwhe::PoseWarning& w : a.warnings) {
-    warnings.push_back({{"kind", rwhe::PoseWarningKindName(w.kind)},
-                        {"message", w.message},
-                        {"advice", w.advice}});
-  }
-  return {{"views", a.num_views},
-          {"distinct_orientations", a.distinct_orientations},
-          {"rotation_consecutive", spread(a.consecutive)},
-          {"rotation_pairs", spread(a.pairs)},
-          {"axis_singular_values", vec(a.axis_singular_values)},
-          {"axis_score", NumberOrNull(a.axis_score)},
-          {"dominant_camera_axis", rwhe::CameraAxisName(a.dominant_axis)},
-          {"weakest_camera_axis", rwhe::CameraAxisName(a.weakest_axis)},
-          {"condition_number", NumberOrNull(a.condition_number)},
-          {"camera_span_mm", NumberOrNull(1e3 * a.camera_span_m)},
-          {"board_distance_mm", NumberOrNull(1e3 * a.board_distance_m)},
-          {"warnings", warnings}};
-}
-
-// The JSON's "warnings": every warning of the run, each with its stable code
-// (rwhe::Warning, rwhe/pipeline.h, lists them) and the line printed: the
-// prepared data's, one per dropped and per corrected view (with its image),
-// and one per weakness of the pose set (with the advice's kind), so that a
-// pipeline reading only "warnings" sees them all.
-json WarningsJson(const rwhe::PreparedData& data, const rwhe::PoseSetAdvice& advice) {
-  json out = json::array();
-  for (const rwhe::Warning& w : data.warnings) {
-    out.push_back({{"code", w.code}, {"message", w.message}});
-  }
-  for (const rwhe::DroppedView& d : data.dropped) {
-    out.push_back({{"code", "view_dropped"},
-                   {"message", "dropped " + d.image + ": " + d.reason},
-                   {"image", d.image}});
-  }
-  for (const rwhe::CorrectedView& c : data.corrected) {
-    out.push_back({{"code", "view_corrected"},
-                   {"message", "corrected " + c.image + ": " + c.what},
-                   {"image", c.image}});
-  }
-  for (const rwhe::PoseWarning& w : advice.warnings) {
-    out.push_back({{"code", "weak_pose_set"},
-                   {"message", "weak pose set: " + w.message + ": " + w.advice},
-                   {"kind", rwhe::PoseWarningKindName(w.kind)}});
-  }
-  return out;
-}
-
-json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
-                     const std::vector<rwhe::MethodResult>& results,
-                     const rwhe::Recommendation& recommendation,
-                     const std::optional<rwhe::ScreenResult>& screen,
-                     const rwhe::PoseSetAdvice& advice) {
-  const std::string hand_eye = rwhe::HandEyeName(dataset.setup);
-  const std::string robot_world = rwhe::RobotWorldName(dataset.setup);
-  json j;
-  j["dataset"] = dataset.name;
-  j["setup"] = rwhe::SetupName(dataset.setup);
-  j["unknowns"] = {{"X", hand_eye}, {"Z", robot_world}};
-  json dropped = json::array();
-  for (const auto& d : data.dropped) dropped.push_back({{"image", d.image}, {"reason", d.reason}});
-  json corrected = json::array();
-  for (const auto& c : data.corrected) corrected.push_back({{"image", c.image}, {"what", c.what}});
-  json list = json::array();
-  for (size_t i = 0; i < data.views.size(); ++i) {
-    const rwhe::ViewRecord& v = data.views[i];
-    json e = {
-        {"image", v.image},
-        {"used", v.used},
-        {"corners", v.corners},
-        {"base_from_tool", MatrixJson(v.base_from_tool)},
-        {"cam_from_target", v.cam_from_target ? MatrixJson(*v.cam_from_target) : json(nullptr)}};
-    if (!v.used) e["reason"] = v.reason;
-    json rrmse = json::object();
-    for (const rwhe::MethodResult& r : results) {
-      if (r.view_rrmse_px.empty()) continue;
-      for (size_t k = 0; k < data.problem.views.size(); ++k) {
-        if (data.problem.views[k].dataset_index == static_cast<int>(i)) {
-          rrmse[r.method] = NumberOrNull(r.view_rrmse_px[k]);
-        }
-      }
-    }
-    e["rrmse_px"] = v.used ? rrmse : json(nullptr);
-    json cv = json::object();
-    for (const rwhe::MethodResult& r : results) {
-      if (!r.holdout) continue;
-      for (size_t k = 0; k < data.problem.views.size(); ++k) {
-        if (data.problem.views[k].dataset_index != static_cast<int>(i)) continue;
-        const rwhe::HeldOutView& h = r.holdout->views[k];
-        cv[r.method] =
-            h.solved ? NumberOrNull((r.form == rwhe::Formulation::kAXXB ? h.axxb : h.axzb).rrmse_px)
-                     : json(nullptr);
-      }
-    }
-    e["cv_rrmse_px"] = v.used ? cv : json(nullptr);
-    list.push_back(e);
-  }
-  j["views"] = {{"total", data.total_views},
-                {"used", data.problem.views.size()},
-                {"dropped", dropped},
-                {"corrected", corrected},
-                {"list", list}};
-  j["intrinsics"] = data.intrinsics ? CameraJson(*data.intrinsics) : json(nullptr);
-  j["warnings"] = WarningsJson(data, advice);
-  // The board's scale from the motions (rwhe::FitCameraScale): the camera's
-  // translations are `factor` times the robot's; 1 within sigma when
-  // board.square_size is right.
-  const rwhe::ScaleFit& scale = data.board_scale;
-  j["board_scale_from_motions"] = scale.valid
-                                      ? json{{"factor", scale.factor},
-                                             {"sigma", scale.sigma},
-                                             {"pairs", scale.pairs},
-                                             {"pairs_agreeing", scale.agree},
-                                             {"pairs_agreeing_as_given", scale.agree_given},
-                                             {"x_translation_shift_mm", 1e3 * scale.x_shift_m}}
-                                      : json(nullptr);
-  json rs = json::array();
-  for (const rwhe::MethodResult& r : results) {
-    json e;
-    e["method"] = r.method;
-    e["form"] = rwhe::FormulationName(r.form);
-    e["status"] = rwhe::MethodStatusName(r.status);
-    e["message"] = r.message;
-    // The unknowns under the setup's own names (X, Z of the solvers' form).
-    e[hand_eye] = r.estimate ? MatrixJson(r.estimate->tool_from_cam) : json(nullptr);
-    e[robot_world] = r.estimate && r.estimate->base_from_target
-                         ? MatrixJson(*r.estimate->base_from_target)
-                         : json(nullptr);
-    e[robot_world + "_source"] =
-        !r.estimate ? json(nullptr)
-                    : json(r.base_from_target_estimated ? "estimated" : "chordal_average");
-    e["metrics"] = MetricsJson(r.OwnMetrics());
-    e["metrics_axxb"] = MetricsJson(r.metrics_axxb);
-    e["metrics_axzb"] = MetricsJson(r.metrics_axzb);
-    e["time_ms"] = r.time_ms;
-    e["cv_rrmse_px"] = NumberOrNull(r.CvRrmsePx());
-    e["holdout"] = r.holdout ? HoldoutJson(*r.holdout) : json(nullptr);
-    e["uncertainty"] =
-        r.uncertainty ? UncertaintyJson(*r.uncertainty, hand_eye, robot_world) : json(nullptr);
-    if (r.uncertainty_jacobian && r.uncertainty &&
-        r.uncertainty->source != rwhe::UncertaintySource::kJacobian) {
-      e["uncertainty_jacobian"] = UncertaintyJson(*r.uncertainty_jacobian, hand_eye, robot_world);
-    }
-    if (!r.init.empty()) {
-      e["init"] = r.init;
-      e["iterations"] = r.summary.iterations;
-      e["initial_cost"] = r.summary.initial_cost;
-      e["final_cost"] = r.summary.final_cost;
-      e["termination"] = rwhe::TerminationName(r.summary.termination);
-      e["termination_reason"] = r.summary.reason;
-    }
-    // The fitted board scale (true size = value x the manifest's), null when
-    // not fitted (the fit off, or a closed form).
-    e["board_scale"] =
-        r.estimate && r.estimate->board_scale
-            ? json{{"value", *r.estimate->board_scale}, {"sigma", NumberOrNull(BoardScaleSigma(r))}}
-            : json(nullptr);
-    if (r.estimate && r.estimate->refined_camera) {
-      const rwhe::Camera& cam = *r.estimate->refined_camera;
-      e["refined_intrinsics"] = {{"K", Matrix3Json(cam.K)}, {"dist", cam.dist}};
-    }
-    rs.push_back(e);
-  }
-  j["results"] = rs;
-  j["recommended"] = RecommendationJson(results, recommendation, hand_eye, robot_world);
-  j["outlier_screening"] = screen ? ScreenJson(*screen) : json(nullptr);
-  j["pose_advice"] = PoseAdviceJson(advice);
-  return j;
-}
-
-json VerdictJson(const rwhe::Verdict& v) {
-  const auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
-  return {{"grade", v.grade},
-          {"limit", v.limit},
-          {"headline", v.headline},
-          {"reason", v.reason},
-          {"next", v.next},
-          {"pnp_rms_px", number(v.pnp_rms_px)},
-          {"chain_rms_px", number(v.chain_rms_px)},
-          {"per_view_share", number(v.per_view_share)},
-          {"error_mm", number(v.error_mm)},
-          {"error_held_out", v.error_held_out}};
+void PrintCalibration(const rwhe::Dataset& dataset, const rwhe::Calibration& c,
+                      const rwhe::Verdict& verdict) {
+  const rwhe::PreparedData& data = c.data;
+  std::printf("dataset %s (%s; X = %s, Z = %s): %zu of %zu views used", dataset.name.c_str(),
+              rwhe::SetupName(dataset.setup), rwhe::HandEyeName(dataset.setup),
+              rwhe::RobotWorldName(dataset.setup), data.problem.views.size(), data.total_views);
+  if (data.intrinsics) std::printf(", %s", CameraLine(*data.intrinsics).c_str());
+  std::printf("\n");
+  for (const rwhe::Warning& w : data.warnings) std::printf("  warning: %s\n", w.message.c_str());
+  for (const auto& d : data.dropped)
+    std::printf("  dropped %s: %s\n", d.image.c_str(), d.reason.c_str());
+  for (const auto& v : data.corrected)
+    std::printf("  corrected %s: %s\n", v.image.c_str(), v.what.c_str());
+  PrintTable(c.results, dataset.ground_truth.has_value(), c.recommendation.index);
+  PrintRecommendation(c.results, c.recommendation, rwhe::HandEyeName(dataset.setup),
+                      rwhe::RobotWorldName(dataset.setup));
+  std::printf("\nverdict: %s\n  %s\n", verdict.headline.c_str(), verdict.reason.c_str());
+  for (const std::string& n : verdict.next) std::printf("  next: %s\n", n.c_str());
+  std::printf("\n");
+  for (const std::string& line : rwhe::PoseAdviceLines(c.advice)) std::printf("%s\n", line.c_str());
 }
 
 void WriteRos(const std::string& ros_path, const std::string& ros2_path, const std::string& method,

@@ -1,29 +1,19 @@
-// What calibrate prints and writes: the comparison table and the JSON of a
-// run.
+// What calibrate prints and writes besides its JSON (rwhe/calibration_json.h):
+// the comparison table, the recommendation, the verdict and the ROS files.
 #pragma once
 
-#include <nlohmann/json.hpp>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "rwhe/calibration.h"
 #include "rwhe/dataset.h"
-#include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
-#include "rwhe/pose_advice.h"
 #include "rwhe/recommend.h"
 #include "rwhe/ros_export.h"
 #include "rwhe/verdict.h"
 
 namespace rwhe_calibrate {
 
-using nlohmann::json;
-
-json MatrixJson(const rwhe::Rigid& t);
-json NumberOrNull(double v);
-json MetricsJson(const rwhe::Metrics& m);
-json Matrix3Json(const rwhe::Mat3& k);
-json CameraJson(const rwhe::CameraCalibration& cal);
 // One line for the table header: "intrinsics rms 0.0672 px (Zhang's method
 // over 30 views; sigma fx 0.41, cx 0.35, cy 0.29 px)".
 std::string CameraLine(const rwhe::CameraCalibration& cal);
@@ -34,20 +24,10 @@ void PrintTable(const std::vector<rwhe::MethodResult>& results, bool has_truth, 
 void PrintRecommendation(const std::vector<rwhe::MethodResult>& results,
                          const rwhe::Recommendation& rec, const std::string& hand_eye,
                          const std::string& robot_world);
-// The whole run: dataset, views (with each method's per-view residuals),
-// intrinsics, warnings and every method's result.
-json HoldoutJson(const rwhe::HoldoutResult& h);
-json UncertaintyJson(const rwhe::Uncertainty& u, const std::string& hand_eye,
-                     const std::string& robot_world);
-json CalibrationJson(const rwhe::Dataset& dataset, const rwhe::PreparedData& data,
-                     const std::vector<rwhe::MethodResult>& results,
-                     const rwhe::Recommendation& recommendation,
-                     const std::optional<rwhe::ScreenResult>& screen,
-                     const rwhe::PoseSetAdvice& advice);
-json PoseAdviceJson(const rwhe::PoseSetAdvice& a);
-// The verdict (rwhe/verdict.h): grade, limit, headline, reason, next and
-// the numbers behind them (null where they do not apply).
-json VerdictJson(const rwhe::Verdict& v);
+// calibrate's stdout: the dataset line, its warnings, dropped and corrected
+// views, the table, the recommendation, the verdict and the pose advice.
+void PrintCalibration(const rwhe::Dataset& dataset, const rwhe::Calibration& calibration,
+                      const rwhe::Verdict& verdict);
 // --ros, --ros2: writes easy_handeye's YAML (ros_path) and easy_handeye2's
 // .calib (ros2_path), either may be empty, of `method`'s result (the
 // recommended one when empty) and prints the static_transform_publisher

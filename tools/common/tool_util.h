@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "rwhe/dataset.h"
+#include "rwhe/method_list.h"
 #include "rwhe/prepare.h"
 #include "rwhe/solver.h"
 #include "rwhe/study.h"
@@ -51,29 +52,15 @@ inline std::vector<std::string> SplitList(const std::string& s) {
 }
 
 // --methods: a comma-separated list of names, "all" (every registered
-// method) and "study" (the study's 12), in the order given, each once.
-// Throws on an unknown name (listing the known ones) and on a list that
-// names no method.
+// method) and "study" (the study's 12), in the order given, each once
+// (rwhe::ExpandMethods). Throws on an unknown name (listing the known ones)
+// and on a list that names no method.
 inline std::vector<std::string> ExpandMethods(const std::string& arg) {
-  std::vector<std::string> out;
-  for (const std::string& item : rwhe_tools::SplitList(arg)) {
-    if (item == "all") {
-      for (const std::string& m : rwhe::SolverRegistry().Names()) out.push_back(m);
-    } else if (item == "study") {
-      for (const std::string& m : rwhe::StudyMethods()) out.push_back(m);
-    } else {
-      if (!rwhe::SolverRegistry().Has(item)) rwhe::SolverRegistry().Create(item);  // throws
-      out.push_back(item);
-    }
-  }
-  std::vector<std::string> unique;
-  for (const std::string& m : out) {
-    if (std::find(unique.begin(), unique.end(), m) == unique.end()) unique.push_back(m);
-  }
-  if (unique.empty())
+  const std::vector<std::string> methods = rwhe::ExpandMethods(rwhe::SplitMethodList(arg));
+  if (methods.empty())
     throw rwhe::InputError("--methods '" + arg +
                            "' names no method: give all, study, or names from --list-methods");
-  return unique;
+  return methods;
 }
 
 // "3 min 20 s", "42 s".

@@ -41,20 +41,14 @@ struct CalibrationOptions {
   // board.fit_scale or calibrate --fit-board-scale).
   std::vector<std::string> methods;
   RunOptions run;
-  // The methods are "all" registered ones: visp.handeye, whose solve time
-  // grows as the 4th power of the views, is left out above
-  // kVispAllViews views (with a warning in data.warnings).
+  // The methods are "all" registered ones: those whose
+  // SolverTraits::max_views_in_all the problem's views exceed are left out
+  // (rwhe/method_list.h, LeaveOutOfAll; a warning in data.warnings).
   bool methods_are_all = false;
   // Called once the problem is prepared and screened, before the solves
   // (calibrate prints its warnings there); may be empty.
   std::function<void(const Calibration&)> before_solving;
 };
-
-// ViSP's hand-eye solve stacks the rows of all n (n - 1) / 2 view pairs onto
-// its matrices one pair at a time, recopying them each time: its time grows
-// as about n^4 (bench_scaling.sh: 0.06 s at 30 views, 2.6 s at 100, about
-// 240 s at 300), and it solves again in every held-out fold.
-constexpr size_t kVispAllViews = 60;
 
 // PrepareProblem, the outlier screening, the pose-set advice, RunMethods
 // and Recommend. Throws InputError as PrepareProblem does.

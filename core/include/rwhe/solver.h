@@ -31,6 +31,12 @@ struct SolverTraits {
   // Iterative methods: the method whose estimate seeds this one by default
   // (the study's chain, e.g. "ceres.zc2" for ceres.rp1); core runs it first.
   std::string default_init;
+  // "all" (rwhe/method_list.h) leaves the method out of problems with more
+  // views than this, with a warning (method_left_out) that gives
+  // why_left_out; 0: no limit. Named in a method list, it runs on any number
+  // of views.
+  int max_views_in_all = 0;
+  std::string why_left_out;  // e.g. "its solve time grows as the 4th power of the views"
 };
 
 struct SolverOptions {

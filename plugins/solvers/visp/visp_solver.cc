@@ -94,6 +94,12 @@ class VispHandEyeSolver : public Solver {
     SolverTraits traits;
     traits.formulation = Formulation::kAXXB;
     traits.estimates_base_from_target = false;
+    // Its solve stacks the rows of all n (n - 1) / 2 view pairs one pair at
+    // a time, recopying them: time grows as about n^4 (bench_scaling.sh:
+    // 0.06 s at 30 views, 2.6 s at 100, about 240 s at 300), and it solves
+    // again in every held-out fold.
+    traits.max_views_in_all = 60;
+    traits.why_left_out = "ViSP's solve time grows as the 4th power of the views (minutes at 300)";
     return traits;
   }
 
