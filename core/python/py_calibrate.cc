@@ -109,9 +109,9 @@ py::object UncertaintyDict(const std::optional<rwhe::Uncertainty>& u) {
 // matrix): translation mm, the unit quaternion x y z w (w >= 0), roll pitch
 // yaw deg (URDF's), and their 1-sigma when the covariance is known.
 py::dict PoseDict(const rwhe::Rigid& t, const std::optional<rwhe::Mat6>& covariance) {
-  json j = rwhe::PoseJson(t, covariance);
-  j.erase("matrix");
-  return FromJson(j);
+  return DictFromJson(rwhe::PoseJson(t, covariance),
+                      {"translation_mm", "quaternion_xyzw", "rpy_deg", "rpy_convention",
+                       "sigma_translation_mm", "sigma_rotation_deg", "sigma_rpy_deg"});
 }
 
 py::object PosesDict(const rwhe::MethodResult& r) {
@@ -123,6 +123,16 @@ py::object PosesDict(const rwhe::MethodResult& r) {
                               ? py::object(PoseDict(*r.estimate->base_from_target,
                                                     u ? u->base_from_target : std::nullopt))
                               : py::object(py::none()));
+}
+
+const std::vector<const char*> kPredictionKeys = {"rrmse_px", "mm", "deg", "corners",
+                                                  "predictions"};
+
+// The metrics from their JSON (rwhe::MetricsJson), in MetricFields' order.
+py::dict MetricsDict(const json& j) {
+  std::vector<const char*> keys;
+  for (const rwhe::MetricField& f : rwhe::MetricFields()) keys.push_back(f.key);
+  return DictFromJson(j, keys);
 }
 
 // The held-out folds from their JSON (rwhe::HoldoutJson), with each view's
@@ -137,7 +147,8 @@ py::object HoldoutDict(const rwhe::MethodResult& r, const json& j) {
   return py::dict("folds"_a = FromJson(j["folds"]), "folds_solved"_a = FromJson(j["folds_solved"]),
                   "folds_asked"_a = FromJson(j["folds_asked"]),
                   "max_steps"_a = FromJson(j["max_steps"]), "note"_a = FromJson(j["note"]),
-                  "AXZB"_a = FromJson(j["axzb"]), "AXXB"_a = FromJson(j["axxb"]),
+                  "AXZB"_a = DictFromJson(j["axzb"], kPredictionKeys),
+                  "AXXB"_a = DictFromJson(j["axxb"], kPredictionKeys),
                   "view_rrmse_px"_a = VectorArray(px), "view_mm"_a = VectorArray(mm));
 }
 
@@ -178,8 +189,8 @@ py::dict ResultDict(const rwhe::MethodResult& r, const json& j, const rwhe::Prob
   d[hand_eye.c_str()] = X;
   d[robot_world.c_str()] = Z;
   d["Z_estimated"] = r.base_from_target_estimated;
-  d["metrics"] =
-      py::dict("AXXB"_a = FromJson(j["metrics_axxb"]), "AXZB"_a = FromJson(j["metrics_axzb"]));
+  d["metrics"] = py::dict("AXXB"_a = MetricsDict(j["metrics_axxb"]),
+                          "AXZB"_a = MetricsDict(j["metrics_axzb"]));
   std::vector<double> view_deg, view_mm;
   ViewErrors(r, problem, &view_deg, &view_mm);
   d["view_rrmse_px"] = VectorArray(r.view_rrmse_px);
@@ -194,7 +205,9 @@ py::dict ResultDict(const rwhe::MethodResult& r, const json& j, const rwhe::Prob
   d["pose"] = PosesDict(r);
   // The fitted board scale (the manifest's board.fit_scale): true size =
   // value x the manifest's; None when not fitted.
-  d["board_scale"] = FromJson(j["board_scale"]);
+  d["board_scale"] = j["board_scale"].is_null()
+                         ? py::object(py::none())
+                         : py::object(DictFromJson(j["board_scale"], {"value", "sigma"}));
   return d;
 }
 
@@ -282,8 +295,10 @@ py::dict CalibrationDict(const rwhe::Dataset& dataset, const rwhe::Calibration& 
   out["results"] = list;
   py::list advice_lines;
   for (const std::string& line : rwhe::PoseAdviceLines(c.advice)) advice_lines.append(line);
-  out["pose_advice"] =
-      py::dict("lines"_a = advice_lines, "warnings"_a = FromJson(j["pose_advice"]["warnings"]));
+  py::list advice_warnings;
+  for (const json& w : j["pose_advice"]["warnings"])
+    advice_warnings.append(DictFromJson(w, {"kind", "message", "advice"}));
+  out["pose_advice"] = py::dict("lines"_a = advice_lines, "warnings"_a = advice_warnings);
   out["report"] = report_path.empty() ? py::object(py::none()) : py::object(py::str(report_path));
   out["recommended"] = RecommendedDict(c.recommendation);
   return out;

@@ -103,6 +103,14 @@ py::object FromJson(const json& j) {
   }
 }
 
+py::dict DictFromJson(const json& j, const std::vector<const char*>& keys) {
+  py::dict d;
+  for (const char* key : keys) {
+    if (j.contains(key)) d[key] = FromJson(j[key]);
+  }
+  return d;
+}
+
 py::array_t<double> ArrayFromJson(const json& j) {
   return NumericArray(j, {static_cast<py::ssize_t>(j.size())});
 }

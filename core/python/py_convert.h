@@ -28,6 +28,9 @@ py::array_t<double> VectorArray(const std::vector<double>& v);
 // objects dicts, arrays of numbers (or of equal rows of numbers) numpy
 // float64 arrays, other arrays lists (an empty array a list).
 py::object FromJson(const nlohmann::json& j);
+// A JSON object as a dict with its keys in the order given (those of `keys`
+// it has; nlohmann's objects sort theirs), each value FromJson.
+py::dict DictFromJson(const nlohmann::json& j, const std::vector<const char*>& keys);
 // A JSON array of numbers as a 1-D numpy array, also when empty.
 py::array_t<double> ArrayFromJson(const nlohmann::json& j);
 // A covariance's 1-sigma from rwhe::CovarianceJson, labelled with its units:

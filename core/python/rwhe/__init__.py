@@ -199,24 +199,9 @@ def calibrate(
     fit_board_scale: bool = False,
     progress: Optional[Progress] = None,
 ) -> Result:
-    return Result(
-        _rwhe.calibrate(
-            manifest,
-            methods=methods,
-            intrinsics=intrinsics,
-            holdout=holdout,
-            folds=folds,
-            threads=threads,
-            keep_all_views=keep_all_views,
-            init=init,
-            max_iterations=max_iterations,
-            detector=detector,
-            report=report,
-            accept_inconsistent=accept_inconsistent,
-            fit_board_scale=fit_board_scale,
-            progress=progress,
-        )
-    )
+    # Every parameter, by name, to the extension (the stub _rwhe.pyi has
+    # the same signature; tests/python/test_package.py checks they agree).
+    return Result(_rwhe.calibrate(**locals()))
 
 
 calibrate.__doc__ = _rwhe.calibrate.__doc__.split("\n", 1)[1].strip()
@@ -239,24 +224,7 @@ def calibrate_poses(
     accept_inconsistent: bool = False,
     progress: Optional[Progress] = None,
 ) -> Result:
-    return Result(
-        _rwhe.calibrate_poses(
-            base_from_tool,
-            cam_from_target,
-            setup=setup,
-            methods=methods,
-            ground_truth=ground_truth,
-            holdout=holdout,
-            folds=folds,
-            threads=threads,
-            keep_all_views=keep_all_views,
-            init=init,
-            max_iterations=max_iterations,
-            report=report,
-            accept_inconsistent=accept_inconsistent,
-            progress=progress,
-        )
-    )
+    return Result(_rwhe.calibrate_poses(**locals()))  # as calibrate()
 
 
 calibrate_poses.__doc__ = _rwhe.calibrate_poses.__doc__.split("\n", 1)[1].strip()
