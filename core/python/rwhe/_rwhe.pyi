@@ -1,4 +1,4 @@
-# Types of the extension rwhe._rwhe (core/python/rwhe_module.cc), whose
+# Types of the extension rwhe._rwhe (core/python/rwhe_module.cc and py_*.cc), whose
 # functions take Python objects and check them themselves (raising
 # InputError naming the argument); the package rwhe wraps them with the same
 # parameters (rwhe/__init__.py). tests/python checks that this stub and the
