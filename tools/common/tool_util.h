@@ -40,16 +40,9 @@ inline std::string Fixed(double v, int digits) {
   return s.str();
 }
 
-// "a,b,,c" -> {"a", "b", "c"}.
-inline std::vector<std::string> SplitList(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
+// "a,b,,c" -> {"a", "b", "c"} (the split of a --methods list, for any
+// comma-separated list).
+inline std::vector<std::string> SplitList(const std::string& s) { return rwhe::SplitMethodList(s); }
 
 // --methods: a comma-separated list of names, "all" (every registered
 // method) and "study" (the study's 12), in the order given, each once
