@@ -9,44 +9,30 @@ namespace rwhe {
 
 namespace {
 
-// Distortion map D(x, y) and its Jacobian, OpenCV's formula:
-//   r2 = x^2 + y^2,  radial = (1 + k1 r2 + k2 r2^2 + k3 r2^3) / (1 + k4 r2 + k5 r2^2 + k6 r2^3)
-//   xd = x radial + 2 p1 x y + p2 (r2 + 2 x^2)
-//   yd = y radial + p1 (r2 + 2 y^2) + 2 p2 x y
-// `d` holds 0, 4, 5 or 8 coefficients. Without k4..k6 the rational part is
-// skipped, so that 5-term cameras give the same bits as before it existed.
+// The coefficients in the form camera_model.h takes: dist padded with
+// zeros to 8, and whether the rational part k4..k6 was given (without it
+// the rational part is skipped, so that 5-term cameras give the same bits
+// as before it existed).
+struct Coefficients {
+  explicit Coefficients(const std::vector<double>& d) : rational(d.size() > 5) {
+    for (size_t i = 0; i < d.size() && i < 8; ++i) k[i] = d[i];
+  }
+  double k[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  bool rational;
+};
+
+// Distortion map D(x, y) and its Jacobian, OpenCV's formula (camera_model.h).
 Vec2 DistortWithJacobian(const std::vector<double>& d, const Vec2& p, Eigen::Matrix2d* jac) {
-  auto c = [&](size_t i) { return i < d.size() ? d[i] : 0.0; };
-  const double k1 = c(0), k2 = c(1), p1 = c(2), p2 = c(3), k3 = c(4);
-  const double x = p.x(), y = p.y();
-  const double r2 = x * x + y * y;
-  double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  double dradial = k1 + r2 * (2 * k2 + 3 * k3 * r2);  // d radial / d r2
-  if (d.size() > 5) {
-    const double k4 = c(5), k5 = c(6), k6 = c(7);
-    const double den = 1 + r2 * (k4 + r2 * (k5 + r2 * k6));
-    const double dden = k4 + r2 * (2 * k5 + 3 * k6 * r2);
-    dradial = (dradial * den - radial * dden) / (den * den);
-    radial /= den;
-  }
-  const Vec2 out(x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-                 y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y);
-  if (jac) {
-    (*jac)(0, 0) = radial + 2 * x * x * dradial + 2 * p1 * y + 6 * p2 * x;
-    (*jac)(0, 1) = 2 * x * y * dradial + 2 * p1 * x + 2 * p2 * y;
-    (*jac)(1, 0) = (*jac)(0, 1);
-    (*jac)(1, 1) = radial + 2 * y * y * dradial + 6 * p1 * y + 2 * p2 * x;
-  }
-  return out;
+  const Coefficients c(d);
+  return Distortion(c.k, c.rational, p, jac);
 }
 
 // The radial part of the distortion as a map of the undistorted normalised
 // radius: r_d = r (1 + k1 r^2 + k2 r^4 + k3 r^6) / (1 + k4 r^2 + k5 r^4 + k6 r^6).
 double RadialMap(const std::vector<double>& d, double r) {
-  auto c = [&](size_t i) { return i < d.size() ? d[i] : 0.0; };
-  const double r2 = r * r;
-  const double num = 1 + r2 * (c(0) + r2 * (c(1) + r2 * c(4)));
-  const double den = d.size() > 5 ? 1 + r2 * (c(5) + r2 * (c(6) + r2 * c(7))) : 1.0;
+  const Coefficients c(d);
+  double num, den;
+  RadialTerms(c.k, c.rational, r * r, &num, &den);
   if (!(den > 0)) return kNaN;  // the rational model's pole: no image beyond it
   return r * num / den;
 }
@@ -248,8 +234,9 @@ bool Camera::Undistort(const Vec2& xy_distorted, Vec2* xy) const {
 }
 
 bool Camera::Project(const Vec3& p_cam, Vec2* pixel) const {
-  if (!(p_cam.z() > 1e-9)) return false;
-  const Vec2 d = Distort(p_cam.head<2>() / p_cam.z());
+  const Coefficients c(dist);
+  Vec2 d;
+  if (!DistortedNormalised(c.k, c.rational, p_cam, &d)) return false;
   *pixel = Vec2(K(0, 0) * d.x() + K(0, 2), K(1, 1) * d.y() + K(1, 2));
   return true;
 }

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "rwhe/camera_model.h"
 #include "rwhe/rigid.h"
 
 namespace rwhe {
@@ -59,7 +60,8 @@ struct Camera {
   // whether the distortion coefficients (rather than K) are at fault.
   std::string CheckImage(bool* distortion = nullptr) const;
 
-  // Undistorted normalised (x/z, y/z) -> distorted normalised coordinates.
+  // Undistorted normalised (x/z, y/z) -> distorted normalised coordinates
+  // (Distortion of camera_model.h, with the coefficients padded to 8).
   Vec2 Distort(const Vec2& xy) const;
   // Inverse of Distort by Newton's method (|residual| < 1e-12). Returns false
   // where it does not converge (far outside the invertible region).

@@ -53,6 +53,7 @@
 #include <utility>
 #include <vector>
 
+#include "rwhe/camera_model.h"
 #include "rwhe/rigid.h"
 
 namespace rwhe {
@@ -178,6 +179,25 @@ void Aggregate(const Mat3T<T>& D, const Vec3T<T>& e, double inv_length_scale, T*
   for (int r = 0; r < 3; ++r) residuals[9 + r] = e(r) * inv_length_scale;
 }
 
+// The block residuals' difference of two transforms, aggregated: of the
+// first kind (xc1, zc1) L Y - X B, of the second (xc2, zc2) L - X B inv(Y),
+// with L the data's left factor (A_ij, inv(A_i)), B the camera's and Y the
+// unknown on the left (X for motions, Z for views).
+template <bool kSecondKind, Aggregation kAggregation, typename T>
+void AggregateDifference(const RigidT<T>& l, const RigidT<T>& y, const RigidT<T>& x,
+                         const RigidT<T>& b, double inv_length_scale, T* residuals) {
+  RigidT<T> lhs, rhs;
+  if (!kSecondKind) {
+    lhs = l * y;
+    rhs = x * b;
+  } else {
+    lhs = l;
+    rhs = x * b * y.Inverse();
+  }
+  Aggregate<kAggregation>(Mat3T<T>(lhs.R - rhs.R), Vec3T<T>(lhs.t - rhs.t), inv_length_scale,
+                          residuals);
+}
+
 // Xc1 / Xc2 for one motion: parameters (q_x, t_x).
 template <Residual kResidual, Aggregation kAggregation>
 struct MotionCost {
@@ -218,16 +238,9 @@ struct MotionCost {
     const RigidT<T> a_ij = Lift<T>(a);
     RigidT<T> b_ij = Lift<T>(b);
     b_ij.t *= s;
-    RigidT<T> lhs, rhs;
-    if (kResidual == Residual::kXc1) {
-      lhs = a_ij * x;  // A_ij X
-      rhs = x * b_ij;  // X B_ij
-    } else {
-      lhs = a_ij;                    // A_ij
-      rhs = x * b_ij * x.Inverse();  // X B_ij inv(X)
-    }
-    Aggregate<kAggregation>(Mat3T<T>(lhs.R - rhs.R), Vec3T<T>(lhs.t - rhs.t), inv_length_scale,
-                            residuals);
+    // xc1: A_ij X - X B_ij; xc2: A_ij - X B_ij inv(X).
+    AggregateDifference<kResidual == Residual::kXc2, kAggregation>(a_ij, x, x, b_ij,
+                                                                   inv_length_scale, residuals);
     return true;
   }
 
@@ -278,16 +291,9 @@ struct ViewCost {
     const RigidT<T> a_inv = Lift<T>(tool_from_base);
     RigidT<T> b_i = Lift<T>(b);
     b_i.t *= s;
-    RigidT<T> lhs, rhs;
-    if (kResidual == Residual::kZc1) {
-      lhs = a_inv * z;  // inv(A_i) Z
-      rhs = x * b_i;    // X B_i
-    } else {
-      lhs = a_inv;                  // inv(A_i)
-      rhs = x * b_i * z.Inverse();  // X B_i inv(Z)
-    }
-    Aggregate<kAggregation>(Mat3T<T>(lhs.R - rhs.R), Vec3T<T>(lhs.t - rhs.t), inv_length_scale,
-                            residuals);
+    // zc1: inv(A_i) Z - X B_i; zc2: inv(A_i) - X B_i inv(Z).
+    AggregateDifference<kResidual == Residual::kZc2, kAggregation>(a_inv, z, x, b_i,
+                                                                   inv_length_scale, residuals);
     return true;
   }
 
@@ -539,18 +545,14 @@ struct CameraModel {
   double f0 = 1.0;
   double skew = 0.0;
 
-  // OpenCV's projection (cv::projectPoints with k1 k2 p1 p2 k3).
+  // OpenCV's projection (cv::projectPoints with k1 k2 p1 p2 k3), the
+  // distortion of camera_model.h.
   template <typename T>
   bool Project(const T* intrinsics, const T* dist, const Vec3T<T>& p_cam, T* uv) const {
-    if (!(p_cam.z() > T(1e-9))) return false;
-    const T x = p_cam.x() / p_cam.z();
-    const T y = p_cam.y() / p_cam.z();
-    const T r2 = x * x + y * y;
-    const T radial = T(1.0) + r2 * (dist[0] + r2 * (dist[1] + r2 * dist[4]));
-    const T xd = x * radial + T(2.0) * dist[2] * x * y + dist[3] * (r2 + T(2.0) * x * x);
-    const T yd = y * radial + dist[2] * (r2 + T(2.0) * y * y) + T(2.0) * dist[3] * x * y;
-    uv[0] = f0 * (intrinsics[0] * xd + intrinsics[2]) + skew * yd;
-    uv[1] = f0 * (intrinsics[1] * yd + intrinsics[3]);
+    Eigen::Matrix<T, 2, 1> d;
+    if (!DistortedNormalised(dist, false, p_cam, &d)) return false;
+    uv[0] = f0 * (intrinsics[0] * d.x() + intrinsics[2]) + skew * d.y();
+    uv[1] = f0 * (intrinsics[1] * d.y() + intrinsics[3]);
     return true;
   }
 
@@ -560,20 +562,12 @@ struct CameraModel {
                            double* uv, Eigen::Matrix<double, 2, 3>* duv_dp,
                            Eigen::Matrix<double, 2, 9>* duv_dcamera) const {
     if (!Project(intrinsics, dist, p_cam, uv)) return false;
-    const double k1 = dist[0], k2 = dist[1], p1 = dist[2], p2 = dist[3], k3 = dist[4];
     const double inv_z = 1.0 / p_cam.z();
     const double x = p_cam.x() * inv_z, y = p_cam.y() * inv_z;
-    const double r2 = x * x + y * y;
-    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const double xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-    const double yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-    const double dradial_dr2 = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);
-    // d(xd, yd) / d(x, y).
+    // (xd, yd) and d(xd, yd) / d(x, y).
     Eigen::Matrix2d dd;
-    dd(0, 0) = radial + 2.0 * x * x * dradial_dr2 + 2.0 * p1 * y + 6.0 * p2 * x;
-    dd(0, 1) = 2.0 * x * y * dradial_dr2 + 2.0 * p1 * x + 2.0 * p2 * y;
-    dd(1, 0) = 2.0 * x * y * dradial_dr2 + 2.0 * p1 * x + 2.0 * p2 * y;
-    dd(1, 1) = radial + 2.0 * y * y * dradial_dr2 + 6.0 * p1 * y + 2.0 * p2 * x;
+    const Eigen::Vector2d xy(x, y);
+    const Eigen::Vector2d d = Distortion(dist, false, xy, &dd);
     // d(u, v) / d(xd, yd).
     Eigen::Matrix2d dpix;
     dpix << f0 * intrinsics[0], skew, 0.0, f0 * intrinsics[1];
@@ -581,12 +575,9 @@ struct CameraModel {
     dxy_dp << inv_z, 0.0, -x * inv_z, 0.0, inv_z, -y * inv_z;
     *duv_dp = dpix * dd * dxy_dp;
     // By fx, fy, cx, cy (in units of f0), then k1 k2 p1 p2 k3.
-    Eigen::Matrix<double, 2, 5> dd_ddist;
-    dd_ddist << x * r2, x * r2 * r2, 2.0 * x * y, r2 + 2.0 * x * x, x * r2 * r2 * r2,  //
-        y * r2, y * r2 * r2, r2 + 2.0 * y * y, 2.0 * x * y, y * r2 * r2 * r2;
-    duv_dcamera->leftCols<4>() << f0 * xd, 0.0, f0, 0.0,  //
-        0.0, f0 * yd, 0.0, f0;
-    duv_dcamera->rightCols<5>() = dpix * dd_ddist;
+    duv_dcamera->leftCols<4>() << f0 * d.x(), 0.0, f0, 0.0,  //
+        0.0, f0 * d.y(), 0.0, f0;
+    duv_dcamera->rightCols<5>() = dpix * DistortionByCoefficients(xy);
     return true;
   }
 };
@@ -611,12 +602,17 @@ struct ViewCameraReprojectionCost {
   bool operator()(const T* q_x, const T* t_x, const T* q_z, const T* t_z, const T* intrinsics,
                   const T* dist, T* residuals) const {
     const T* p[] = {q_x, t_x, q_z, t_z};
-    const RigidT<T> cam_from_target = CamFromPoints(p);
+    return CameraResiduals(CamFromPoints(p), intrinsics, dist, residuals);
+  }
+  // The residuals of the corners (board_scale times the board's) seen
+  // through cam_from_target and the camera; false behind it.
+  template <typename T>
+  bool CameraResiduals(const RigidT<T>& cam_from_target, const T* intrinsics, const T* dist,
+                       T* residuals, double board_scale = 1.0) const {
     for (size_t k = 0; k < corners.points.size(); ++k) {
       T uv[2];
-      if (!model.Project(intrinsics, dist, Apply(cam_from_target, corners.points[k]), uv)) {
-        return false;
-      }
+      const Vec3 point = board_scale * corners.points[k];
+      if (!model.Project(intrinsics, dist, Apply(cam_from_target, point), uv)) return false;
       residuals[2 * k] = corners.pixels[k].x() - uv[0];
       residuals[2 * k + 1] = corners.pixels[k].y() - uv[1];
     }
@@ -683,41 +679,69 @@ class CornerReprojectionCost final : public ceres::CostFunction {
 
   bool Evaluate(const double* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const double board_scale = fit_board_scale_ ? parameters[kBlocks][0] : 1.0;
-    if (!jacobians && fit_board_scale_) {
-      const RigidT<double> t = f_.CamFromPoints(parameters);
-      if constexpr (HasCamera()) {
-        for (size_t k = 0; k < f_.corners.points.size(); ++k) {
-          double uv[2];
-          const Vec3 point = board_scale * f_.corners.points[k];
-          if (!f_.model.Project(parameters[kChainBlocks], parameters[kChainBlocks + 1],
-                                Apply(t, point), uv)) {
-            return false;
-          }
-          residuals[2 * k] = f_.corners.pixels[k].x() - uv[0];
-          residuals[2 * k + 1] = f_.corners.pixels[k].y() - uv[1];
-        }
-        return true;
-      } else {
-        return CornerResiduals(f_.K, t, f_.corners, f_.penalty, f_.scale, residuals, board_scale);
-      }
-    }
-    if (!jacobians) {
-      if constexpr (HasCamera()) {
-        return f_(parameters[0], parameters[1], parameters[2], parameters[3], parameters[4],
-                  parameters[5], residuals);
-      } else {
-        const bool ok = CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty,
-                                        f_.scale, residuals);
-        if (f_.penalty == Penalty::kLogCosh) Remember(ok, parameters, residuals);
-        return ok;
-      }
-    }
+    if (!jacobians) return EvaluateResiduals(parameters, residuals);
     // RZ: LM evaluates the residuals alone at each trial step, then, when it
     // takes the step, the Jacobian at the same point: its log(cosh(.))
     // values (a log1p each, a fifth of RZ's time) are those just computed.
     const bool remembered = f_.penalty == Penalty::kLogCosh && !fit_board_scale_ && !HasCamera() &&
                             Remembers(parameters);
+    const double board_scale = fit_board_scale_ ? parameters[kBlocks][0] : 1.0;
+    const Chain chain = ChainOf(parameters);
+    const std::vector<Vec3>& points = f_.corners.points;
+    Eigen::Matrix<double, 2, kParameters> row;
+    Eigen::Matrix<double, 2, 3> duv_dc;
+    Eigen::Vector2d duv_ds = Eigen::Vector2d::Zero();  // by the board scale
+    for (size_t k = 0; k < points.size(); ++k) {
+      const Vec3 w = board_scale * points[k];
+      const Vec3 c = Apply(chain.t, w);
+      double uv[2];
+      if (!ProjectCorner(parameters, c, uv, &duv_dc, &row)) return false;
+      const Eigen::Matrix<double, 3, kChain> dc =
+          w.x() * chain.dR[0] + w.y() * chain.dR[1] + w.z() * chain.dR[2] + chain.dt;
+      row.template leftCols<kChain>().noalias() = -duv_dc * dc;
+      if (fit_board_scale_) duv_ds = -duv_dc * (chain.t.R * points[k]);
+      PenaltyOf(k, uv, remembered, residuals, &row, &duv_ds);
+      WriteJacobianRows(k, row, duv_ds, jacobians);
+    }
+    return true;
+  }
+
+ private:
+  static constexpr bool HasCamera() { return kProjectsThroughModel<Functor>; }
+
+  // The residuals alone: the functor's own, or with the board scale its
+  // points scaled (RZ's are remembered for the Jacobian's evaluation).
+  bool EvaluateResiduals(const double* const* parameters, double* residuals) const {
+    if (fit_board_scale_) {
+      const double board_scale = parameters[kBlocks][0];
+      const RigidT<double> t = f_.CamFromPoints(parameters);
+      if constexpr (HasCamera()) {
+        return f_.CameraResiduals(t, parameters[kChainBlocks], parameters[kChainBlocks + 1],
+                                  residuals, board_scale);
+      } else {
+        return CornerResiduals(f_.K, t, f_.corners, f_.penalty, f_.scale, residuals, board_scale);
+      }
+    }
+    if constexpr (HasCamera()) {
+      return f_(parameters[0], parameters[1], parameters[2], parameters[3], parameters[4],
+                parameters[5], residuals);
+    } else {
+      const bool ok = CornerResiduals(f_.K, f_.CamFromPoints(parameters), f_.corners, f_.penalty,
+                                      f_.scale, residuals);
+      if (f_.penalty == Penalty::kLogCosh) Remember(ok, parameters, residuals);
+      return ok;
+    }
+  }
+
+  // T = cam_from_points and its derivatives by the chain's parameters: the
+  // values from the double chain, as without Jacobians (bit for bit); the
+  // derivatives from one Jet evaluation: dR(:, j) and dt, a row of kChain
+  // per coordinate.
+  struct Chain {
+    RigidT<double> t;
+    Eigen::Matrix<double, 3, kChain> dR[3], dt;
+  };
+  Chain ChainOf(const double* const* parameters) const {
     using Jet = ceres::Jet<double, kChain>;
     std::array<Jet, kChain> jets;
     std::array<const Jet*, kChainBlocks> blocks;
@@ -727,77 +751,79 @@ class CornerReprojectionCost final : public ceres::CostFunction {
       }
       blocks[b] = jets.data() + offset;
     }
-    // The values from the double chain, as without Jacobians (bit for bit);
-    // the derivatives from the Jet chain: dR(:, j) and dt, a row of kChain
-    // per coordinate.
-    const RigidT<double> t = f_.CamFromPoints(parameters);
+    Chain chain;
+    chain.t = f_.CamFromPoints(parameters);
     const RigidT<Jet> t_jet = f_.CamFromPoints(blocks.data());
-    Eigen::Matrix<double, 3, kChain> dR[3], dt;
     for (int r = 0; r < 3; ++r) {
-      dt.row(r) = t_jet.t(r).v.transpose();
-      for (int j = 0; j < 3; ++j) dR[j].row(r) = t_jet.R(r, j).v.transpose();
+      chain.dt.row(r) = t_jet.t(r).v.transpose();
+      for (int j = 0; j < 3; ++j) chain.dR[j].row(r) = t_jet.R(r, j).v.transpose();
     }
-    const std::vector<Vec3>& points = f_.corners.points;
-    Eigen::Matrix<double, 2, kParameters> row;
-    Eigen::Matrix<double, 2, 3> duv_dc;
-    Eigen::Matrix<double, 2, 9> duv_dcamera;
-    Eigen::Vector2d duv_ds = Eigen::Vector2d::Zero();  // by the board scale
-    for (size_t k = 0; k < points.size(); ++k) {
-      const Vec3 w = board_scale * points[k];
-      const Vec3 c = Apply(t, w);
-      double uv[2];
-      if constexpr (HasCamera()) {
-        if (!f_.model.ProjectWithJacobian(parameters[kChainBlocks], parameters[kChainBlocks + 1], c,
-                                          uv, &duv_dc, &duv_dcamera)) {
-          return false;
-        }
-        row.template rightCols<kCamera>() = -duv_dcamera;
-      } else {
-        if (!ProjectPinhole(f_.K, c, uv)) return false;
-        // d uv / dc = (K(a, :) - uv_a K(2, :)) / (K c)_z.
-        const Mat3& K = f_.K;
-        const double inv_z = 1.0 / K.row(2).dot(c);
-        duv_dc.row(0) = (K.row(0) - uv[0] * K.row(2)) * inv_z;
-        duv_dc.row(1) = (K.row(1) - uv[1] * K.row(2)) * inv_z;
+    return chain;
+  }
+
+  // The pixel uv of the camera point c and d uv / dc; through rp1k's
+  // camera also the camera parameters' columns of row (negated, as the
+  // residual is pixel - uv). False behind the camera.
+  bool ProjectCorner(const double* const* parameters, const Vec3& c, double uv[2],
+                     Eigen::Matrix<double, 2, 3>* duv_dc,
+                     Eigen::Matrix<double, 2, kParameters>* row) const {
+    if constexpr (HasCamera()) {
+      Eigen::Matrix<double, 2, 9> duv_dcamera;
+      if (!f_.model.ProjectWithJacobian(parameters[kChainBlocks], parameters[kChainBlocks + 1], c,
+                                        uv, duv_dc, &duv_dcamera)) {
+        return false;
       }
-      const Eigen::Matrix<double, 3, kChain> dc =
-          w.x() * dR[0] + w.y() * dR[1] + w.z() * dR[2] + dt;
-      row.template leftCols<kChain>().noalias() = -duv_dc * dc;
-      if (fit_board_scale_) duv_ds = -duv_dc * (t.R * points[k]);
-      for (int a = 0; a < 2; ++a) {
-        const double e = f_.corners.pixels[k](a) - uv[a];
-        double factor = f_.scale;
-        if (f_.penalty == Penalty::kPlain) {
-          residuals[2 * k + a] = f_.scale * e;
-        } else {
-          // LogCosh(e), and its derivative tanh(e) from the same exponential.
-          const double s = std::exp(-2.0 * std::abs(e));
-          residuals[2 * k + a] =
-              remembered ? remembered_residuals_[2 * k + a]
-                         : f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
-          factor *= std::copysign((1.0 - s) / (1.0 + s), e);
-        }
-        row.row(a) *= factor;
-        duv_ds(a) *= factor;
-      }
-      if (fit_board_scale_ && jacobians[kBlocks]) {
-        jacobians[kBlocks][2 * k] = duv_ds(0);
-        jacobians[kBlocks][2 * k + 1] = duv_ds(1);
-      }
-      for (int b = 0, offset = 0; b < kBlocks; offset += Functor::kBlockSizes[b++]) {
-        if (!jacobians[b]) continue;
-        const int size = Functor::kBlockSizes[b];
-        for (int a = 0; a < 2; ++a) {
-          double* out = jacobians[b] + (2 * k + a) * size;
-          for (int col = 0; col < size; ++col) out[col] = row(a, offset + col);
-        }
-      }
+      row->template rightCols<kCamera>() = -duv_dcamera;
+    } else {
+      if (!ProjectPinhole(f_.K, c, uv)) return false;
+      // d uv / dc = (K(a, :) - uv_a K(2, :)) / (K c)_z.
+      const Mat3& K = f_.K;
+      const double inv_z = 1.0 / K.row(2).dot(c);
+      duv_dc->row(0) = (K.row(0) - uv[0] * K.row(2)) * inv_z;
+      duv_dc->row(1) = (K.row(1) - uv[1] * K.row(2)) * inv_z;
     }
     return true;
   }
 
- private:
-  static constexpr bool HasCamera() { return kProjectsThroughModel<Functor>; }
+  // Corner k's two residuals scale * penalty(pixel - uv), and its rows of
+  // the Jacobian (row, and duv_ds by the board scale) times the penalty's
+  // derivative.
+  void PenaltyOf(size_t k, const double uv[2], bool remembered, double* residuals,
+                 Eigen::Matrix<double, 2, kParameters>* row, Eigen::Vector2d* duv_ds) const {
+    for (int a = 0; a < 2; ++a) {
+      const double e = f_.corners.pixels[k](a) - uv[a];
+      double factor = f_.scale;
+      if (f_.penalty == Penalty::kPlain) {
+        residuals[2 * k + a] = f_.scale * e;
+      } else {
+        // LogCosh(e), and its derivative tanh(e) from the same exponential.
+        const double s = std::exp(-2.0 * std::abs(e));
+        residuals[2 * k + a] =
+            remembered ? remembered_residuals_[2 * k + a]
+                       : f_.scale * (std::abs(e) + std::log1p(s) - 0.69314718055994530942);
+        factor *= std::copysign((1.0 - s) / (1.0 + s), e);
+      }
+      row->row(a) *= factor;
+      (*duv_ds)(a) *= factor;
+    }
+  }
+
+  // Corner k's two rows into each parameter block's Jacobian Ceres asks for.
+  void WriteJacobianRows(size_t k, const Eigen::Matrix<double, 2, kParameters>& row,
+                         const Eigen::Vector2d& duv_ds, double** jacobians) const {
+    if (fit_board_scale_ && jacobians[kBlocks]) {
+      jacobians[kBlocks][2 * k] = duv_ds(0);
+      jacobians[kBlocks][2 * k + 1] = duv_ds(1);
+    }
+    for (int b = 0, offset = 0; b < kBlocks; offset += Functor::kBlockSizes[b++]) {
+      if (!jacobians[b]) continue;
+      const int size = Functor::kBlockSizes[b];
+      for (int a = 0; a < 2; ++a) {
+        double* out = jacobians[b] + (2 * k + a) * size;
+        for (int col = 0; col < size; ++col) out[col] = row(a, offset + col);
+      }
+    }
+  }
 
   // The last residual-only evaluation (RZ's): its chain parameters and
   // residuals. Each residual block owns its cost function, and Ceres
