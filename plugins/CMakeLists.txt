@@ -1,9 +1,13 @@
 # Every plugin is an OBJECT library whose .cc self-registers; linking the
 # objects directly keeps the linker from dropping the registrars.
+# closed_form_solver.h: what the closed-form solver plugins share.
+add_library(rwhe_solver_common INTERFACE)
+target_include_directories(rwhe_solver_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/solvers)
 add_subdirectory(solvers/opencv)
 add_subdirectory(solvers/visp)
 add_subdirectory(solvers/ceres)
 add_subdirectory(solvers/rwhe)
+add_subdirectory(detectors/frontend)
 add_subdirectory(detectors/xjunction)
 add_subdirectory(detectors/chessboard)
 add_subdirectory(detectors/charuco)

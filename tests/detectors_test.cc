@@ -326,8 +326,8 @@ TEST_CASE("AprilTag grid: ids, target points and sub-pixel accuracy under a know
   // convention); cv::cornerSubPix instead of the edge lines 0.17 / 0.27.
   const CornerErrors edges = Errors(d, scene.H);
   DetectorOptions none, subpix;
-  none.tag_refinement = DetectorOptions::TagRefinement::kNone;
-  subpix.tag_refinement = DetectorOptions::TagRefinement::kCornerSubPix;
+  none.apriltag.tag_refinement = AprilTagOptions::TagRefinement::kNone;
+  subpix.apriltag.tag_refinement = AprilTagOptions::TagRefinement::kCornerSubPix;
   const CornerErrors library = Errors(Run("apriltag", image, b, none), scene.H);
   const CornerErrors corner_subpix = Errors(Run("apriltag", image, b, subpix), scene.H);
   INFO("edges mean " << edges.mean << " max " << edges.max << "; library mean " << library.mean
@@ -390,7 +390,7 @@ TEST_CASE("AprilTag corner accuracy by refinement", "[.][measure][apriltag]") {
   const FlatBoard flat = AprilTagFlat(b, 64);
   const Vec3 centre(0.5 * (3 * (b.tag_size + b.tag_spacing) + b.tag_size),
                     0.5 * (2 * (b.tag_size + b.tag_spacing) + b.tag_size), 0);
-  using R = DetectorOptions::TagRefinement;
+  using R = AprilTagOptions::TagRefinement;
   for (double distance : {0.6, 1.4, 2.2}) {
     for (double tilt : {0.0, 4.0, 30.0, 50.0}) {
       for (const auto& [blur, noise] : std::vector<std::pair<double, double>>{{0.7, 2}, {1.2, 5}}) {
@@ -405,7 +405,7 @@ TEST_CASE("AprilTag corner accuracy by refinement", "[.][measure][apriltag]") {
         for (const auto& [name, how] : std::vector<std::pair<std::string, R>>{
                  {"none", R::kNone}, {"cornerSubPix", R::kCornerSubPix}, {"edges", R::kEdges}}) {
           DetectorOptions options;
-          options.tag_refinement = how;
+          options.apriltag.tag_refinement = how;
           const CornerErrors e = Errors(Run("apriltag", image, b, options), scene.H);
           line << "  " << name << " " << e.n << " corners mean " << e.mean << " max " << e.max;
         }
@@ -537,7 +537,7 @@ TEST_CASE("ChArUco: partial views, too few corners, blank and tiny images", "[de
   small.dictionary = "DICT_4X4_50";
   small.cols = 11;
   small.rows = 11;  // 60 markers
-  CHECK_THAT(Run("charuco", whole, small).reason, Catch::Contains("too few markers"));
+  CHECK_THAT(Run("charuco", whole, small).reason, Catch::Contains("DICT_4X4_50 holds 50 markers"));
   CHECK_THAT(Run("charuco", whole, TagBoard("tag36h11", 1, 1)).reason,
              Catch::Contains("not a ChArUco board"));
 }
@@ -743,6 +743,32 @@ TEST_CASE("detector auto is the board's type, and a mismatched board type is ref
   CHECK_THROWS_AS(ResolveDetectorName("nosuch", charuco, "m.yaml"), std::invalid_argument);
   CHECK_THROWS_WITH(ResolveDetectorName("nosuch", charuco, "m.yaml"),
                     Catch::Contains("unknown detector 'nosuch'") && Catch::Contains("apriltag"));
+}
+
+TEST_CASE("every frontend refuses an invalid board with BoardSpec::Check's reason", "[detector]") {
+  // Boards made in code skip the manifest's checks: each frontend applies
+  // BoardSpec::Check itself, and says what it says, naming the field.
+  const cv::Mat image(480, 640, CV_8UC1, cv::Scalar(128));
+  BoardSpec chess;
+  chess.cols = 9;
+  chess.rows = 6;
+  chess.square_size = 0;
+  BoardSpec charuco = CharucoSpec(7, 6);  // an even number of rows
+  BoardSpec tags = TagBoard("tag36h11", 2, 2);
+  tags.tag_size = 0;
+  for (const auto& [name, board] : std::vector<std::pair<std::string, BoardSpec>>{
+           {"chessboard", chess}, {"charuco", charuco}, {"apriltag", tags}}) {
+    INFO(name);
+    REQUIRE_FALSE(board.Check().empty());
+    const Detection d = Run(name, image, board);
+    CHECK_FALSE(d.found);
+    CHECK(d.reason == board.Check());
+  }
+  CHECK_THAT(charuco.Check(), Catch::Contains("board.squares"));
+  CHECK_THAT(tags.Check(), Catch::Contains("board.tag_size"));
+  // A board of another type is refused by type first.
+  CHECK(Run("chessboard", image, CharucoSpec()).reason ==
+        "board type 'charuco' is not a chessboard");
 }
 
 // ===========================================================================

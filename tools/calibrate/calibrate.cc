@@ -47,7 +47,7 @@ int Run(int argc, char** argv) {
   bool list_methods = false, use_sb = false, quiet = false;
   double consistency_tol = 1.0;
   int max_iterations = rwhe::SolverOptions().max_iterations;
-  double subpix_fraction = rwhe::DetectorOptions().subpix_window_fraction;
+  double subpix_fraction = rwhe::ChessboardOptions().subpix_window_fraction;
   std::string corner_refine = "model";
   bool keep_all_views = false, no_holdout = false, timings = false, accept_inconsistent = false;
   bool fit_board_scale = false;
@@ -225,8 +225,8 @@ int Run(int argc, char** argv) {
   rwhe::CalibrationOptions options;
   rwhe::PrepareOptions& prep = options.prepare;
   prep.detector = detector;
-  prep.detector_options.use_sb = use_sb;
-  prep.detector_options.subpix_window_fraction = subpix_fraction;
+  prep.detector_options.chessboard.use_sb = use_sb;
+  prep.detector_options.chessboard.subpix_window_fraction = subpix_fraction;
   prep.detector_options.corner_refinement =
       corner_refine == "model" ? rwhe::DetectorOptions::CornerRefinement::kModel
                                : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;

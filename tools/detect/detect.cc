@@ -135,11 +135,11 @@ int Run(int argc, char** argv) {
   const std::string detector_name = rwhe::ResolveDetectorName(detector_arg, board, source);
   const std::unique_ptr<rwhe::Detector> detector = rwhe::DetectorRegistry().Create(detector_name);
   rwhe::DetectorOptions options;
-  options.use_sb = use_sb;
-  using TagRefinement = rwhe::DetectorOptions::TagRefinement;
-  options.tag_refinement = tag_refine == "none"           ? TagRefinement::kNone
-                           : tag_refine == "cornersubpix" ? TagRefinement::kCornerSubPix
-                                                          : TagRefinement::kEdges;
+  options.chessboard.use_sb = use_sb;
+  using TagRefinement = rwhe::AprilTagOptions::TagRefinement;
+  options.apriltag.tag_refinement = tag_refine == "none"           ? TagRefinement::kNone
+                                    : tag_refine == "cornersubpix" ? TagRefinement::kCornerSubPix
+                                                                   : TagRefinement::kEdges;
   options.corner_refinement = corner_refine == "model"
                                   ? rwhe::DetectorOptions::CornerRefinement::kModel
                                   : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;

@@ -22,30 +22,45 @@ struct Detection {
   std::vector<Vec3> target_points;  // metres, target frame
 };
 
-struct DetectorOptions {
-  bool use_sb = false;  // chessboard: cv::findChessboardCornersSB (slower)
+// The chessboard frontend's own knobs.
+struct ChessboardOptions {
+  bool use_sb = false;  // cv::findChessboardCornersSB (slower)
   // Half-window of cornerSubPix as a fraction of the imaged square side,
   // clamped so the window never reaches past half a square.
   double subpix_window_fraction = 0.3;
-  // chessboard and charuco: the final sub-pixel step.
-  //   kModel        a blurred X-junction fitted to each corner's intensities
-  //                 (the default; 3-5x more accurate on clean images)
-  //   kCornerSubPix cv::cornerSubPix alone (the window above)
-  enum class CornerRefinement { kModel, kCornerSubPix };
-  CornerRefinement corner_refinement = CornerRefinement::kModel;
-  // apriltag: how the library's 4 corners of each tag are refined.
+};
+
+// The AprilTag frontend's own knobs.
+struct AprilTagOptions {
+  // How the library's 4 corners of each tag are refined.
   //   kEdges        each side re-fitted as a line through sub-pixel edge points,
   //                 corners where the lines meet (default; the most accurate)
   //   kCornerSubPix cv::cornerSubPix per corner, half-window half a bit
   //   kNone         the library's corners (moved to OpenCV's pixel centres)
   enum class TagRefinement { kEdges, kCornerSubPix, kNone };
   TagRefinement tag_refinement = TagRefinement::kEdges;
+};
+
+// What every Detect call is given: the generic knobs, then each frontend's
+// own struct (a frontend reads its own and the generic ones).
+struct DetectorOptions {
+  // The final sub-pixel step of a chessboard's corners, wherever a frontend
+  // finds them (the chessboard and charuco frontends):
+  //   kModel        a blurred X-junction fitted to each corner's intensities
+  //                 (the default; 3-5x more accurate on clean images)
+  //   kCornerSubPix cv::cornerSubPix alone (in the window each frontend
+  //                 sizes; the chessboard's: ChessboardOptions)
+  enum class CornerRefinement { kModel, kCornerSubPix };
+  CornerRefinement corner_refinement = CornerRefinement::kModel;
   // The board was already found in another image of the same set (set by
   // DetectBoards). The chessboard detector then skips its whole-board size
   // check, which only saves a doomed cv::findChessboardCorners when the
   // board spec's size is wrong (5-9 ms of CPU on 1928 x 1208): a size
   // that has been found once is not wrong.
   bool board_seen = false;
+
+  ChessboardOptions chessboard;
+  AprilTagOptions apriltag;
 };
 
 class Detector {

@@ -25,6 +25,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "frontend.h"
 #include "rwhe/apriltag_family.h"
 #include "rwhe/detector.h"
 
@@ -150,28 +151,16 @@ class AprilTagDetector : public Detector {
   Detection Detect(const cv::Mat& image, const BoardSpec& board,
                    const DetectorOptions& options) const override {
     Detection det;
-    if (board.type != BoardType::kAprilTag) {
-      det.reason =
-          std::string("board type '") + BoardTypeName(board.type) + "' is not an AprilTag board";
-      return det;
-    }
+    det.reason = CheckBoardFor(board, BoardType::kAprilTag);
+    if (!det.reason.empty()) return det;
     const AprilTagFamilyEntry* entry = FindAprilTagFamily(board.family);
     if (!entry) {
       det.reason = "unsupported AprilTag family '" + board.family + "'";
       return det;
     }
-    if (board.cols < 1 || board.rows < 1 || !(board.tag_size > 0) || board.tag_spacing < 0) {
-      det.reason = "AprilTag board needs tags >= 1 x 1, tag_size > 0 and tag_spacing >= 0";
-      return det;
-    }
-    if (image.empty() || image.cols < 8 || image.rows < 8) {
-      det.reason = "image too small (" + std::to_string(image.cols) + "x" +
-                   std::to_string(image.rows) + ") to hold a tag";
-      return det;
-    }
-    cv::Mat gray = image;
-    if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-    if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+    det.reason = CheckImageSize(image, "a tag");
+    if (!det.reason.empty()) return det;
+    const cv::Mat gray = GrayOf(image);
     if (gray.depth() != CV_8U || gray.channels() != 1) {
       det.reason = "expected an 8-bit image";
       return det;
@@ -206,7 +195,7 @@ class AprilTagDetector : public Detector {
         side = std::min(side, static_cast<double>(cv::norm(quad[k] - quad[(k + 1) % 4])));
       }
       const double bit_px = side / bits;
-      if (options.tag_refinement == DetectorOptions::TagRefinement::kEdges) {
+      if (options.apriltag.tag_refinement == AprilTagOptions::TagRefinement::kEdges) {
         // Edge points within 0.4 bit of the side: the border's step and
         // nothing else (the next edge is one bit away on either side).
         // A corner moving by half a bit or more means the fit went astray
@@ -219,7 +208,7 @@ class AprilTagDetector : public Detector {
           }
           if (moved < 0.5 * bit_px) quad = refined;
         }
-      } else if (options.tag_refinement == DetectorOptions::TagRefinement::kCornerSubPix) {
+      } else if (options.apriltag.tag_refinement == AprilTagOptions::TagRefinement::kCornerSubPix) {
         const int half = static_cast<int>(0.5 * bit_px);
         const cv::TermCriteria stop(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4);
         if (half >= 2) {
@@ -259,13 +248,11 @@ class AprilTagDetector : public Detector {
   // other family at half resolution, exact codes only (no bit corrected).
   std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
     const AprilTagFamilyEntry* own = FindAprilTagFamily(board.family);
-    if (board.type != BoardType::kAprilTag || !own || image.empty() || image.depth() != CV_8U ||
-        image.cols < 8 || image.rows < 8) {
+    if (!CheckBoardFor(board, BoardType::kAprilTag).empty() || !own ||
+        !CheckImageSize(image, "").empty() || image.depth() != CV_8U) {
       return "";
     }
-    cv::Mat gray = image;
-    if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-    if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+    const cv::Mat gray = GrayOf(image);
     if (gray.channels() != 1) return "";
     {
       TagDetector tags(*own, 2.0f);

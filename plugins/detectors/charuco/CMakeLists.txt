@@ -1,1 +1,1 @@
-rwhe_add_plugin(rwhe_detector_charuco SOURCES charuco_detector.cc LIBS rwhe_xjunction opencv_core opencv_imgproc opencv_aruco)
+rwhe_add_plugin(rwhe_detector_charuco SOURCES charuco_detector.cc LIBS rwhe_detector_frontend rwhe_xjunction opencv_core opencv_imgproc opencv_aruco)

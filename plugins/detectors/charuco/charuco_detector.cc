@@ -11,14 +11,14 @@
 // corners offset by +0.49 px along both image axes (0.69 px mean error);
 // refining again brings them to 0.015-0.03 px, and lowers the intrinsics rms
 // on kuka_3 from 0.206 to 0.137 px.
-#include <opencv2/aruco/charuco.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "frontend.h"
 #include "rwhe/detector.h"
 #include "xjunction.h"
 
@@ -31,25 +31,6 @@ int DictionaryIndex(const std::string& name) {
   for (size_t i = 0; i < sets.size(); ++i)
     if (sets[i].name == name) return static_cast<int>(i);
   return -1;
-}
-
-// "" when the board can be built, else why not (boards made in code skip the
-// manifest checks).
-std::string CheckBoard(const BoardSpec& b) {
-  if (b.type != BoardType::kCharuco) {
-    return std::string("board type '") + BoardTypeName(b.type) + "' is not a ChArUco board";
-  }
-  if (b.cols < 3 || b.rows < 3) return "a ChArUco board needs at least 3 x 3 squares";
-  if (!(b.square_size > 0) || !(b.marker_size > 0) || b.marker_size >= b.square_size) {
-    return "ChArUco board needs 0 < marker_size < square_size";
-  }
-  const int dict = DictionaryIndex(b.dictionary);
-  if (dict < 0) return "unknown ArUco dictionary '" + b.dictionary + "'";
-  if (b.NumCodes() > ArucoDictionaries()[dict].codes) {
-    return b.dictionary + " has too few markers for " + std::to_string(b.cols) + " x " +
-           std::to_string(b.rows) + " squares";
-  }
-  return "";
 }
 
 // The ArUco markers in `gray` of the largest dictionary of each kind
@@ -130,8 +111,8 @@ double NearestMarkerCorner(const std::vector<std::vector<cv::Point2f>>& markers,
 // chessboard frontend's disc cut to end 1.5 px before the nearest marker
 // corner; the others keep their cornerSubPix value.
 void RefineByModel(const cv::Mat& gray, const BoardSpec& board,
-                   const std::vector<std::vector<cv::Point2f>>& markers, const std::vector<int>& ids,
-                   std::vector<cv::Point2f>* corners) {
+                   const std::vector<std::vector<cv::Point2f>>& markers,
+                   const std::vector<int>& ids, std::vector<cv::Point2f>* corners) {
   const int per_row = board.cols - 1, per_col = board.rows - 1;
   std::vector<int> index(board.NumCorners(), -1);
   for (size_t i = 0; i < ids.size(); ++i)
@@ -170,13 +151,10 @@ class CharucoDetector : public Detector {
   Detection Detect(const cv::Mat& image, const BoardSpec& board,
                    const DetectorOptions& options) const override {
     Detection det;
-    det.reason = CheckBoard(board);
+    det.reason = CheckBoardFor(board, BoardType::kCharuco);
     if (!det.reason.empty()) return det;
-    if (image.empty() || image.cols < 8 || image.rows < 8) {
-      det.reason = "image too small (" + std::to_string(image.cols) + "x" +
-                   std::to_string(image.rows) + ") to hold a board";
-      return det;
-    }
+    det.reason = CheckImageSize(image, "a board");
+    if (!det.reason.empty()) return det;
     try {
       Run(image, board, options, &det);
     } catch (const cv::Exception& e) {
@@ -189,11 +167,11 @@ class CharucoDetector : public Detector {
   // Markers of another dictionary, when the board's own show none: about
   // 0.3 s of CPU on a 1928 x 1208 image (six dictionaries at half size).
   std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
-    if (!CheckBoard(board).empty() || image.empty() || image.depth() != CV_8U) return "";
+    if (!CheckBoardFor(board, BoardType::kCharuco).empty() || image.empty() ||
+        image.depth() != CV_8U)
+      return "";
     try {
-      cv::Mat gray = image;
-      if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-      if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+      const cv::Mat gray = GrayOf(image);
       if (gray.channels() != 1) return "";
       std::vector<std::vector<cv::Point2f>> markers;
       std::vector<int> ids;
@@ -215,9 +193,7 @@ class CharucoDetector : public Detector {
  private:
   static void Run(const cv::Mat& image, const BoardSpec& board, const DetectorOptions& options,
                   Detection* det) {
-    cv::Mat gray = image;
-    if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-    if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
+    const cv::Mat gray = GrayOf(image);
     if (gray.depth() != CV_8U) {
       det->reason = "expected an 8-bit image";
       return;
@@ -299,8 +275,8 @@ class CharucoDetector : public Detector {
       det->reason = n == 0 ? std::to_string(marker_ids.size()) +
                                  " markers found but no ChArUco corner (a corner needs both "
                                  "of its neighbouring markers)"
-                           : "only " + std::to_string(n) + " ChArUco corner" +
-                                 (n == 1 ? "" : "s") + " found; need 4 for PnP";
+                           : "only " + std::to_string(n) + " ChArUco corner" + (n == 1 ? "" : "s") +
+                                 " found; need 4 for PnP";
       return;
     }
     if (Collinear(det->target_points)) {

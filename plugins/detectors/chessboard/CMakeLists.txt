@@ -1,1 +1,1 @@
-rwhe_add_plugin(rwhe_detector_chessboard SOURCES chessboard_detector.cc chessboard_grid.cc LIBS rwhe_xjunction opencv_core opencv_imgproc opencv_calib3d)
+rwhe_add_plugin(rwhe_detector_chessboard SOURCES chessboard_detector.cc chessboard_grid.cc LIBS rwhe_detector_frontend rwhe_xjunction opencv_core opencv_imgproc opencv_calib3d)

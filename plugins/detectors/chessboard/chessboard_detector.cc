@@ -9,6 +9,7 @@
 #include <string>
 
 #include "chessboard_grid.h"
+#include "frontend.h"
 #include "rwhe/cancel.h"
 #include "rwhe/detector.h"
 #include "xjunction.h"
@@ -121,15 +122,13 @@ class ChessboardDetector : public Detector {
   Detection Detect(const cv::Mat& gray, const BoardSpec& board,
                    const DetectorOptions& options) const override {
     Detection det;
-    if (board.type != BoardType::kChessboard) {
-      det.reason =
-          std::string("board type '") + BoardTypeName(board.type) + "' is not a chessboard";
-      return det;
-    }
+    det.reason = CheckBoardFor(board, BoardType::kChessboard);
+    if (!det.reason.empty()) return det;
+    const ChessboardOptions& own = options.chessboard;
     const cv::Size pattern(board.cols, board.rows);
     const std::string not_found = "chessboard with " + std::to_string(board.cols) + "x" +
                                   std::to_string(board.rows) + " inner corners not found";
-    if (!options.use_sb && !options.board_seen) {
+    if (!own.use_sb && !options.board_seen) {
       // cv::findChessboardCorners takes seconds of CPU to give up on a
       // board of another size; the grid count (5-9 ms of CPU on 1928 x 1208)
       // skips it when the whole board is in view and plainly has another
@@ -148,7 +147,7 @@ class ChessboardDetector : public Detector {
     }
     std::vector<cv::Point2f> corners;
     bool found;
-    if (options.use_sb) {
+    if (own.use_sb) {
       found = cv::findChessboardCornersSB(gray, pattern, corners,
                                           cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY);
     } else {
@@ -160,7 +159,7 @@ class ChessboardDetector : public Detector {
       return det;
     }
     ThrowIfCancelled();  // rwhe/cancel.h: the refinements below take as long again
-    if (!options.use_sb) {
+    if (!own.use_sb) {
       // Each corner is refined with its own window: a fraction of the local
       // square side, always below half a square so that the window never
       // reaches a neighbouring corner (perspective shrinks far squares).
@@ -178,7 +177,7 @@ class ChessboardDetector : public Detector {
         const double side = LocalSquareSide(corners, board.cols, board.rows, k);
         const int half_limit = std::max(1, static_cast<int>(std::ceil(0.5 * side)) - 1);
         const int half =
-            std::clamp(static_cast<int>(options.subpix_window_fraction * side), 1, half_limit);
+            std::clamp(static_cast<int>(own.subpix_window_fraction * side), 1, half_limit);
         std::vector<cv::Point2f> one{corners[k]};
         cv::cornerSubPix(gray, one, cv::Size(half, half), cv::Size(-1, -1), stop);
         corners[k] = one[0];
@@ -200,7 +199,7 @@ class ChessboardDetector : public Detector {
   // The board the image does show, counted by FindChessboardGrid: about
   // 0.1 s of CPU on a 1928 x 1208 image.
   std::string ExplainMiss(const cv::Mat& gray, const BoardSpec& board) const override {
-    if (board.type != BoardType::kChessboard) return "";
+    if (!CheckBoardFor(board, BoardType::kChessboard).empty()) return "";
     try {
       return ExplainGrid(FindChessboardGrid(gray), board);
     } catch (const cv::Exception&) {
