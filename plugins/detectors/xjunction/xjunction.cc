@@ -166,90 +166,68 @@ inline void ErfAndGauss2(float u1, float u2, float* erf1, float* gauss1, float* 
   *gauss2 = g2;
 }
 
-// One pass over the disc's pixels (see Pass). out: the upper triangle of
-// the pass's product matrix, row-major (kColumns x kColumns for kNormal,
-// of which kGradient fills the last column; 5 x 5 for kPhotometric).
-// Cloned for x86-64-v3 (AVX2, FMA) where the compiler can, the clone
-// picked at load time: 8 float lanes instead of SSE2's 4 (on kuka_1 the
-// fits take 0.45x the time of the SSE2 code).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+// The kernel's steps below are inlined into each of its clones (a call
+// would leave them compiled for the default target).
+#if defined(__GNUC__)
+#define RWHE_KERNEL_STEP inline __attribute__((always_inline))
+#else
+#define RWHE_KERNEL_STEP inline
 #endif
-void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
-  constexpr float kTwoOverSqrtPi = 1.12837917f;
-  alignas(64) float col[kColumns][kBlock];
-  const int columns = pass == Pass::kPhotometric ? 5 : kColumns;
-  // The partial sums of the products k <= l, in that order.
-  alignas(64) float sums[kColumns * (kColumns + 1) / 2][kLanes];
-  alignas(64) float tile_sums[kColumns / 2][kColumns / 4][2][4][kTileLanes];
-  const int padded = disc.padded;
-  const float* __restrict xs = disc.x.data();
-  const float* __restrict ys = disc.y.data();
-  const float* __restrict vs = disc.v.data();
-  for (int first = 0; first < padded; first += kBlock) {
-    const int len = std::min(kBlock, padded - first);
-    const float* __restrict x = xs + first;
-    const float* __restrict y = ys + first;
-    const float* __restrict v = vs + first;
-    if (pass == Pass::kPhotometric) {
-      for (int i = 0; i < len; ++i) {
-        const float dx = x[i] - p.cx, dy = y[i] - p.cy;
-        float e1, e2, g1, g2;
-        ErfAndGauss2((-p.s1 * dx + p.c1 * dy) * p.inv_s, (-p.s2 * dx + p.c2 * dy) * p.inv_s, &e1,
-                     &g1, &e2, &g2);
-        col[0][i] = 1.0f;
-        col[1][i] = e1 * e2;
-        col[2][i] = dx;
-        col[3][i] = dy;
-        col[4][i] = v[i];
-      }
-    } else {
-      for (int i = 0; i < len; ++i) {
-        const float dx = x[i] - p.cx, dy = y[i] - p.cy;
-        const float d1 = -p.s1 * dx + p.c1 * dy, d2 = -p.s2 * dx + p.c2 * dy;
-        float e1, e2, g1, g2;
-        ErfAndGauss2(d1 * p.inv_s, d2 * p.inv_s, &e1, &g1, &e2, &g2);
-        const float shade = 1.0f + p.hx * dx + p.hy * dy;
-        const float a = p.a0 * shade;  // the contrast at the pixel
-        const float e12 = e1 * e2;
-        col[kParams][i] = p.m + p.gx * dx + p.gy * dy + a * e12 - v[i];
-        // d e_k / d d_k = 2/sqrt(pi) exp(-u_k^2) / s.
-        const float de1 = a * (kTwoOverSqrtPi * p.inv_s) * g1 * e2;  // d r / d d_k
-        const float de2 = a * (kTwoOverSqrtPi * p.inv_s) * g2 * e1;
-        col[0][i] = -p.gx - p.a0 * p.hx * e12 + de1 * p.s1 + de2 * p.s2;  // d d_k / d cx = s_k
-        col[1][i] = -p.gy - p.a0 * p.hy * e12 - de1 * p.c1 - de2 * p.c2;  // d d_k / d cy = -c_k
-        col[2][i] = de1 * (-p.c1 * dx - p.s1 * dy);
-        col[3][i] = de2 * (-p.c2 * dx - p.s2 * dy);
-        col[4][i] = -(de1 * d1 + de2 * d2);  // d d_k/s / d log s = -d_k / s
-        col[5][i] = 1.0f;
-        col[6][i] = shade * e12;
-        col[7][i] = dx;
-        col[8][i] = dy;
-        col[9][i] = p.a0 * dx * e12;
-        col[10][i] = p.a0 * dy * e12;
-      }
-    }
-    // The padding's pixels add nothing.
-    const int valid = std::max(0, std::min(len, disc.n - first));
-    for (int k = 0; k < columns; ++k) std::fill(col[k] + valid, col[k] + len, 0.0f);
-    if (pass == Pass::kGradient) {
-      for (int k = 0; k < kColumns; ++k)
-        AccumulateDot(col[k], col[kParams], len, first == 0, sums[k]);
-      continue;
-    }
-    if (pass == Pass::kNormal) {
-      for (int r = 0; r < kColumns; r += 2) {
-        for (int c = r / 4 * 4; c < kColumns; c += 4) {
-          AccumulateTile(col[r], col[r + 1], col + c, len, first == 0, tile_sums[r / 2][c / 4]);
-        }
-      }
-      continue;
-    }
-    for (int k = 0, pair = 0; k < columns; ++k) {
-      for (int l = k; l < columns; ++l)
-        AccumulateDot(col[k], col[l], len, first == 0, sums[pair++]);
-    }
+
+// Columns of the photometric pass for len pixels: 1, e1 e2, dx, dy, v.
+RWHE_KERNEL_STEP void PhotometricColumns(const Model& p, const float* __restrict x,
+                                         const float* __restrict y, const float* __restrict v,
+                                         int len, float (*col)[kBlock]) {
+  for (int i = 0; i < len; ++i) {
+    const float dx = x[i] - p.cx, dy = y[i] - p.cy;
+    float e1, e2, g1, g2;
+    ErfAndGauss2((-p.s1 * dx + p.c1 * dy) * p.inv_s, (-p.s2 * dx + p.c2 * dy) * p.inv_s, &e1, &g1,
+                 &e2, &g2);
+    col[0][i] = 1.0f;
+    col[1][i] = e1 * e2;
+    col[2][i] = dx;
+    col[3][i] = dy;
+    col[4][i] = v[i];
   }
+}
+
+// Columns of the least-squares passes for len pixels: the Jacobian's
+// kParams, then the residual.
+RWHE_KERNEL_STEP void JacobianColumns(const Model& p, const float* __restrict x,
+                                      const float* __restrict y, const float* __restrict v, int len,
+                                      float (*col)[kBlock]) {
+  constexpr float kTwoOverSqrtPi = 1.12837917f;
+  for (int i = 0; i < len; ++i) {
+    const float dx = x[i] - p.cx, dy = y[i] - p.cy;
+    const float d1 = -p.s1 * dx + p.c1 * dy, d2 = -p.s2 * dx + p.c2 * dy;
+    float e1, e2, g1, g2;
+    ErfAndGauss2(d1 * p.inv_s, d2 * p.inv_s, &e1, &g1, &e2, &g2);
+    const float shade = 1.0f + p.hx * dx + p.hy * dy;
+    const float a = p.a0 * shade;  // the contrast at the pixel
+    const float e12 = e1 * e2;
+    col[kParams][i] = p.m + p.gx * dx + p.gy * dy + a * e12 - v[i];
+    // d e_k / d d_k = 2/sqrt(pi) exp(-u_k^2) / s.
+    const float de1 = a * (kTwoOverSqrtPi * p.inv_s) * g1 * e2;  // d r / d d_k
+    const float de2 = a * (kTwoOverSqrtPi * p.inv_s) * g2 * e1;
+    col[0][i] = -p.gx - p.a0 * p.hx * e12 + de1 * p.s1 + de2 * p.s2;  // d d_k / d cx = s_k
+    col[1][i] = -p.gy - p.a0 * p.hy * e12 - de1 * p.c1 - de2 * p.c2;  // d d_k / d cy = -c_k
+    col[2][i] = de1 * (-p.c1 * dx - p.s1 * dy);
+    col[3][i] = de2 * (-p.c2 * dx - p.s2 * dy);
+    col[4][i] = -(de1 * d1 + de2 * d2);  // d d_k/s / d log s = -d_k / s
+    col[5][i] = 1.0f;
+    col[6][i] = shade * e12;
+    col[7][i] = dx;
+    col[8][i] = dy;
+    col[9][i] = p.a0 * dx * e12;
+    col[10][i] = p.a0 * dy * e12;
+  }
+}
+
+// The partial sums of one pass (Kernel's), each product's lanes added up
+// in double into out.
+RWHE_KERNEL_STEP void AddUpLanes(Pass pass, int columns, const float (*sums)[kLanes],
+                                 const float (*tile_sums)[kColumns / 4][2][4][kTileLanes],
+                                 double* out) {
   if (pass == Pass::kNormal) {
     for (int k = 0; k < kColumns; ++k) {
       for (int l = k; l < kColumns; ++l) {
@@ -277,6 +255,57 @@ void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
     }
   }
 }
+
+// One pass over the disc's pixels (see Pass). out: the upper triangle of
+// the pass's product matrix, row-major (kColumns x kColumns for kNormal,
+// of which kGradient fills the last column; 5 x 5 for kPhotometric).
+// Cloned for x86-64-v3 (AVX2, FMA) where the compiler can, the clone
+// picked at load time: 8 float lanes instead of SSE2's 4 (on kuka_1 the
+// fits take 0.45x the time of the SSE2 code).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
+void Kernel(Pass pass, const Model& p, const Disc& disc, double* out) {
+  alignas(64) float col[kColumns][kBlock];
+  const int columns = pass == Pass::kPhotometric ? 5 : kColumns;
+  // The partial sums of the products k <= l, in that order.
+  alignas(64) float sums[kColumns * (kColumns + 1) / 2][kLanes];
+  alignas(64) float tile_sums[kColumns / 2][kColumns / 4][2][4][kTileLanes];
+  const int padded = disc.padded;
+  for (int first = 0; first < padded; first += kBlock) {
+    const int len = std::min(kBlock, padded - first);
+    const float* x = disc.x.data() + first;
+    const float* y = disc.y.data() + first;
+    const float* v = disc.v.data() + first;
+    if (pass == Pass::kPhotometric) {
+      PhotometricColumns(p, x, y, v, len, col);
+    } else {
+      JacobianColumns(p, x, y, v, len, col);
+    }
+    // The padding's pixels add nothing.
+    const int valid = std::max(0, std::min(len, disc.n - first));
+    for (int k = 0; k < columns; ++k) std::fill(col[k] + valid, col[k] + len, 0.0f);
+    if (pass == Pass::kGradient) {
+      for (int k = 0; k < kColumns; ++k)
+        AccumulateDot(col[k], col[kParams], len, first == 0, sums[k]);
+      continue;
+    }
+    if (pass == Pass::kNormal) {
+      for (int r = 0; r < kColumns; r += 2) {
+        for (int c = r / 4 * 4; c < kColumns; c += 4) {
+          AccumulateTile(col[r], col[r + 1], col + c, len, first == 0, tile_sums[r / 2][c / 4]);
+        }
+      }
+      continue;
+    }
+    for (int k = 0, pair = 0; k < columns; ++k) {
+      for (int l = k; l < columns; ++l)
+        AccumulateDot(col[k], col[l], len, first == 0, sums[pair++]);
+    }
+  }
+  AddUpLanes(pass, columns, sums, tile_sums, out);
+}
+#undef RWHE_KERNEL_STEP
 
 Model MakeModel(const VecP& theta, const cv::Point2d& reference) {
   Model p;
@@ -384,31 +413,25 @@ struct Fitted {
   double angle1 = 0, angle2 = 0;
 };
 
-// FitXJunction's fit of the disc of radius about start (the disc, and the
-// quarter radius the corner may move, are start's), its iterations started
-// from from.
-Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start, const Start& from,
-           double radius) {
-  Fitted fitted;
-  XJunctionFit& fit = fitted.fit;
-  CV_Assert(gray8.type() == CV_8UC1);
+// The pixels of the disc of radius about start, through the tone curve,
+// into disc (relative to reference, padded to kLanes). False when the
+// disc's box leaves the image or the radius is under 2 px.
+bool GatherDisc(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start,
+                double radius, const cv::Point2d& reference, Disc* disc) {
   const int x0 = static_cast<int>(std::floor(start.x - radius));
   const int x1 = static_cast<int>(std::ceil(start.x + radius));
   const int y0 = static_cast<int>(std::floor(start.y - radius));
   const int y1 = static_cast<int>(std::ceil(start.y + radius));
-  if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return fitted;
-  // A thread's buffers grow to the largest disc it has fitted and stay.
-  thread_local Disc disc;
+  if (radius < 2 || x0 < 0 || y0 < 0 || x1 >= gray8.cols || y1 >= gray8.rows) return false;
   const size_t box = static_cast<size_t>((x1 - x0 + 1) * (y1 - y0 + 1)) + kLanes;
-  if (disc.x.size() < box) {
-    disc.x.resize(box);
-    disc.y.resize(box);
-    disc.v.resize(box);
+  if (disc->x.size() < box) {
+    disc->x.resize(box);
+    disc->y.resize(box);
+    disc->v.resize(box);
   }
-  float* const xs = disc.x.data();
-  float* const ys = disc.y.data();
-  float* const vs = disc.v.data();
-  const cv::Point2d reference(std::round(start.x), std::round(start.y));
+  float* const xs = disc->x.data();
+  float* const ys = disc->y.data();
+  float* const vs = disc->v.data();
   // Each row's span of the disc: from the square root, then the exact test
   // at its two ends (the pixels between pass it too), so that no pixel of
   // the box is tested (the test and the conversions of the tone curve's
@@ -442,61 +465,89 @@ Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start
       ++n;
     }
   }
-  disc.n = n;
-  disc.padded = (n + kLanes - 1) / kLanes * kLanes;
-  std::fill(xs + n, xs + disc.padded, 0.0f);
-  std::fill(ys + n, ys + disc.padded, 0.0f);
-  std::fill(vs + n, vs + disc.padded, 0.0f);
+  disc->n = n;
+  disc->padded = (n + kLanes - 1) / kLanes * kLanes;
+  std::fill(xs + n, xs + disc->padded, 0.0f);
+  std::fill(ys + n, ys + disc->padded, 0.0f);
+  std::fill(vs + n, vs + disc->padded, 0.0f);
+  return true;
+}
 
-  // Start: from's corner, lines and blur, the photometric terms by linear
-  // least squares for that geometry.
-  VecP theta;
-  theta << from.corner.x, from.corner.y, from.angle1, from.angle2, std::log(from.blur), 0, 0, 0, 0,
+// The start's parameters: from's corner, lines and blur, the photometric
+// terms (offset, contrast, offset shading) by linear least squares for that
+// geometry. False when they are not finite or the contrast is zero.
+bool StartParameters(const Disc& disc, const cv::Point2d& reference, const Start& from,
+                     VecP* theta) {
+  *theta << from.corner.x, from.corner.y, from.angle1, from.angle2, std::log(from.blur), 0, 0, 0, 0,
       0, 0;
-  {
-    double h[5 * 5];
-    Kernel(Pass::kPhotometric, MakeModel(theta, reference), disc, h);
-    Eigen::Matrix4d ata;
-    Eigen::Vector4d atb;
-    for (int k = 0; k < 4; ++k) {
-      for (int l = k; l < 4; ++l) ata(k, l) = ata(l, k) = h[k * 5 + l];
-      atb(k) = h[k * 5 + 4];
-    }
-    const Eigen::Vector4d photo = ata.ldlt().solve(atb);
-    if (!photo.allFinite() || photo(1) == 0) return fitted;
-    theta.segment<4>(5) = photo;
+  double h[5 * 5];
+  Kernel(Pass::kPhotometric, MakeModel(*theta, reference), disc, h);
+  Eigen::Matrix4d ata;
+  Eigen::Vector4d atb;
+  for (int k = 0; k < 4; ++k) {
+    for (int l = k; l < 4; ++l) ata(k, l) = ata(l, k) = h[k * 5 + l];
+    atb(k) = h[k * 5 + 4];
   }
+  const Eigen::Vector4d photo = ata.ldlt().solve(atb);
+  if (!photo.allFinite() || photo(1) == 0) return false;
+  theta->segment<4>(5) = photo;
+  return true;
+}
 
-  // Levenberg-Marquardt on the 11 parameters, analytic Jacobian. J^T J is
-  // evaluated at the start, after the first kHessianSteps steps and after
-  // any step that moves the corner or the blur by more than kHessianStep
-  // (px, log blur), and kept otherwise: the fixed point, J^T r = 0, is the
-  // same, and J^T r alone costs 12 products per pixel instead of 78 (about
-  // half the time of a pass with J^T J). Near the end the steps shrink
-  // linearly, by a factor of 0.2-0.45 each, often alternating in sign
-  // (the misfit's curvature, which Gauss-Newton leaves out: a fresh J^T J
-  // at every step takes as many), and such a sequence is extrapolated
-  // (Anderson's mixing of the last two steps, in J^T J's metric); a step
-  // that moves the corner by less than kStopStep ends the fit. On kuka_1
-  // the fits take 4.2 steps on average, 2.25 passes with J^T J and 2.0
-  // without (they took 6.3 steps, 3.1 and 3.7 passes, with a threshold of
-  // 0.01 for J^T J, two first steps with it, no extrapolation and a stop at
-  // 1e-5 px); the corners move by at most 0.0016 px (rms 8e-5 px). (The
-  // blur's rule keeps the fits on sharp renders, whose blur shrinks far
-  // below a pixel over many steps, on the same path: without it the worst
-  // corner of render_test's sharp chessboard views ends 0.072 px from the
-  // truth instead of 0.063.)
+// The step solved from the last accepted one (Anderson's mixing, see
+// Minimise): raw minus gamma times the change of the step and of theta
+// since the last, gamma the least-squares fit of the step by the step's
+// change, in J^T J's metric; within +-kMaxMixing of it (else raw as it is).
+VecP MixedStep(const MatP& jtj, const VecP& raw, const VecP& last_raw, const VecP& last_taken) {
+  const VecP change = raw - last_raw;
+  const VecP metric_change = jtj * change;
+  const double norm2 = change.dot(metric_change);
+  if (norm2 > 0) {
+    const double gamma = metric_change.dot(raw) / norm2;
+    if (std::abs(gamma) < kMaxMixing) return raw - gamma * (last_taken + change);
+  }
+  return raw;
+}
+
+// How Minimise ended: converged, or failed (a J^T J that cannot be
+// factored, a step that is not finite) or out of iterations.
+struct Minimised {
+  bool converged = false;
+  bool failed = false;
+  double cost = 0;
+  int iterations = 0;
+};
+
+// Levenberg-Marquardt on the 11 parameters from theta, analytic Jacobian.
+// J^T J is evaluated at the start, after the first kHessianSteps steps and
+// after any step that moves the corner or the blur by more than
+// kHessianStep (px, log blur), and kept otherwise: the fixed point, J^T r =
+// 0, is the same, and J^T r alone costs 12 products per pixel instead of 78
+// (about half the time of a pass with J^T J). Near the end the steps shrink
+// linearly, by a factor of 0.2-0.45 each, often alternating in sign (the
+// misfit's curvature, which Gauss-Newton leaves out: a fresh J^T J at every
+// step takes as many), and such a sequence is extrapolated (MixedStep); a
+// step that moves the corner by less than kStopStep ends the fit. On kuka_1
+// the fits take 4.2 steps on average, 2.25 passes with J^T J and 2.0
+// without (they took 6.3 steps, 3.1 and 3.7 passes, with a threshold of
+// 0.01 for J^T J, two first steps with it, no extrapolation and a stop at
+// 1e-5 px); the corners move by at most 0.0016 px (rms 8e-5 px). (The
+// blur's rule keeps the fits on sharp renders, whose blur shrinks far below
+// a pixel over many steps, on the same path: without it the worst corner of
+// render_test's sharp chessboard views ends 0.072 px from the truth instead
+// of 0.063.)
+Minimised Minimise(const Disc& disc, const cv::Point2d& reference, VecP* theta) {
+  Minimised out;
   MatP jtj;
   VecP jtr;
-  double cost = Evaluate(disc, reference, theta, &jtj, &jtr);
+  double cost = Evaluate(disc, reference, *theta, &jtj, &jtr);
   double lambda = 1e-3;
-  bool converged = false;
   Cholesky cholesky;
   bool factored = false;
   // The last accepted step: as solved (raw) and as taken.
   bool history = false;
   VecP last_raw = VecP::Zero(), last_taken = VecP::Zero();
-  for (fit.iterations = 0; fit.iterations < 50 && !converged; ++fit.iterations) {
+  for (out.iterations = 0; out.iterations < 50 && !out.converged; ++out.iterations) {
     // Damped, J^T J is positive definite unless a parameter has no effect
     // at all (then the fit fails). Its factorisation is kept with J^T J
     // while the steps are accepted (lambda only falls then, from 1e-4 of
@@ -504,40 +555,34 @@ Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start
     if (!factored) {
       MatP damped = jtj;
       damped.diagonal() *= 1.0 + lambda;
-      if (!cholesky.Factor(damped)) return fitted;
+      if (!cholesky.Factor(damped)) {
+        out.failed = true;
+        return out;
+      }
       factored = true;
     }
     VecP raw;
     cholesky.Solve(-jtr, &raw);
-    if (!raw.allFinite()) return fitted;
-    const bool small = raw.head<2>().norm() <= kHessianStep && std::abs(raw(4)) <= kHessianStep;
-    // Extrapolated: the step minus gamma times the change of the step and
-    // of theta since the last, gamma the least-squares fit of the step by
-    // the step's change; within +-kMaxMixing of it (else the step as it is).
-    VecP step = raw;
-    if (history && small) {
-      const VecP change = raw - last_raw;
-      const VecP metric_change = jtj * change;
-      const double norm2 = change.dot(metric_change);
-      if (norm2 > 0) {
-        const double gamma = metric_change.dot(raw) / norm2;
-        if (std::abs(gamma) < kMaxMixing) step = raw - gamma * (last_taken + change);
-      }
+    if (!raw.allFinite()) {
+      out.failed = true;
+      return out;
     }
-    const VecP candidate = theta + step;
+    const bool small = raw.head<2>().norm() <= kHessianStep && std::abs(raw(4)) <= kHessianStep;
+    const VecP step = history && small ? MixedStep(jtj, raw, last_raw, last_taken) : raw;
+    const VecP candidate = *theta + step;
     // A step that moves the corner by less than kStopStep ends the fit: it
     // is taken as it is, without evaluating the model there (the cost,
     // known to float precision, no longer tells such steps apart). J^T r
     // comes with every other candidate (steps are rarely rejected).
     if (step.head<2>().norm() < kStopStep) {
-      theta = candidate;
-      converged = true;
-      ++fit.iterations;
+      *theta = candidate;
+      out.converged = true;
+      ++out.iterations;
       break;
     }
     MatP candidate_jtj;
     VecP candidate_jtr;
-    const bool hessian = fit.iterations < kHessianSteps || !small;
+    const bool hessian = out.iterations < kHessianSteps || !small;
     const double candidate_cost =
         Evaluate(disc, reference, candidate, hessian ? &candidate_jtj : nullptr, &candidate_jtr);
     // Summed in float, the cost is known to about 1e-6 of itself: a step
@@ -546,7 +591,7 @@ Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start
       history = true;
       last_raw = raw;
       last_taken = step;
-      theta = candidate;
+      *theta = candidate;
       cost = candidate_cost;
       if (hessian) {
         jtj = candidate_jtj;
@@ -558,16 +603,37 @@ Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start
       history = false;
       lambda *= 10;
       factored = false;
-      converged = lambda > 1e8;  // no descent left: theta is a minimum
+      out.converged = lambda > 1e8;  // no descent left: theta is a minimum
     }
   }
+  out.cost = cost;
+  return out;
+}
+
+// FitXJunction's fit of the disc of radius about start (the disc, and the
+// quarter radius the corner may move, are start's), its iterations started
+// from from.
+Fitted Fit(const cv::Mat& gray8, const ToneTable& tone, const cv::Point2d& start, const Start& from,
+           double radius) {
+  Fitted fitted;
+  XJunctionFit& fit = fitted.fit;
+  CV_Assert(gray8.type() == CV_8UC1);
+  // A thread's buffers grow to the largest disc it has fitted and stay.
+  thread_local Disc disc;
+  const cv::Point2d reference(std::round(start.x), std::round(start.y));
+  if (!GatherDisc(gray8, tone, start, radius, reference, &disc)) return fitted;
+  VecP theta;
+  if (!StartParameters(disc, reference, from, &theta)) return fitted;
+  const Minimised end = Minimise(disc, reference, &theta);
+  fit.iterations = end.iterations;
+  if (end.failed) return fitted;
   fit.corner = cv::Point2d(theta(0), theta(1));
   fit.blur = std::exp(theta(4));
   fit.contrast = std::abs(theta(6));
-  fit.relative_rms = fit.contrast > 0 ? std::sqrt(cost / disc.n) / fit.contrast : 0;
+  fit.relative_rms = fit.contrast > 0 ? std::sqrt(end.cost / disc.n) / fit.contrast : 0;
   // A contrast under a thousandth of full scale (about a grey level) is no
   // junction: on a flat patch the misfit vanishes with the contrast.
-  fit.ok = converged && theta.allFinite() && fit.contrast > 1e-3 &&
+  fit.ok = end.converged && theta.allFinite() && fit.contrast > 1e-3 &&
            std::hypot(theta(0) - start.x, theta(1) - start.y) <= 0.25 * radius && fit.blur > 0.05 &&
            fit.blur < radius && fit.relative_rms < 0.2;
   fitted.angle1 = theta(2);
