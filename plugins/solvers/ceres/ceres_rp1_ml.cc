@@ -167,6 +167,56 @@ std::vector<Vec6> StartCorrections(const SolverOptions& options, const Problem& 
   return n;
 }
 
+// "" when options.robot_noise is absent or valid, else the failure's text.
+std::string RobotNoiseProblem(const SolverOptions& options) {
+  if (!options.robot_noise) return "";
+  const std::string why = options.robot_noise->Check();
+  return why.empty() ? "" : "invalid robot_noise: " + why;
+}
+
+// Each view's pixel residuals at sigma_px 1 (none for a view without
+// corners): the rounds' sigma_px comes from their squares.
+std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>> UnitPixelCosts(
+    const Problem& data, bool inverse) {
+  std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>> pixel_costs(
+      data.views.size());
+  for (size_t i = 0; i < data.views.size(); ++i) {
+    const View& v = data.views[i];
+    if (v.corner_ids.empty()) continue;
+    pixel_costs[i].emplace(data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels},
+                           inverse, 1.0);
+  }
+  return pixel_costs;
+}
+
+// The summary of rp1_ml's rounds from the last one's: iterations over all,
+// the initial guess's cost in the last round's weights, and the sigma_px
+// trail.
+void WriteNoiseMlSummary(const MethodInfo& info, const SolverOptions& options,
+                         const SolverSummary& round, int iterations, double initial_squares,
+                         const std::vector<double>& sigmas, bool settled,
+                         const std::vector<Vec6>& n, SolverSummary* summary) {
+  // The initial guess's cost (N_i at the prior's mean, so its prior terms
+  // vanish) in the last round's weights, comparable with its final cost.
+  const double last_sigma = sigmas[sigmas.size() - 2];
+  *summary = round;
+  summary->iterations = iterations;
+  summary->initial_cost = 0.5 * initial_squares / (last_sigma * last_sigma);
+  const int rounds = static_cast<int>(sigmas.size()) - 1;
+  std::string trail;
+  for (size_t k = 0; k < sigmas.size(); ++k) trail += (k ? " -> " : "") + Sci(sigmas[k]);
+  summary->message =
+      std::string(info.name) + ": LM converged in " + std::to_string(iterations) +
+      " iterations over " + std::to_string(rounds) + (rounds == 1 ? " round" : " rounds") +
+      ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) + " (" +
+      round.reason + ")" + "; sigma_px " + trail +
+      (options.pixel_sigma ? " (sigma_px given, held)"
+       : settled           ? " (settled)"
+                 : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
+      "; robot pose corrections rms " + CorrectionRms(n) +
+      (options.robot_noise ? "" : " (no robot_noise given: the study's sigmas, zero means)");
+}
+
 }  // namespace
 
 bool BuildNoiseMlProblem(const SolverOptions& options, const Problem& data, Unknowns* u,
@@ -178,12 +228,9 @@ bool BuildNoiseMlProblem(const SolverOptions& options, const Problem& data, Unkn
          summary);
     return false;
   }
-  if (options.robot_noise) {
-    const std::string why = options.robot_noise->Check();
-    if (!why.empty()) {
-      Fail(info, "invalid robot_noise: " + why, summary);
-      return false;
-    }
+  if (const std::string why = RobotNoiseProblem(options); !why.empty()) {
+    Fail(info, why, summary);
+    return false;
   }
   const NoisePrior prior = PriorOf(options);
   *n = StartCorrections(options, data, prior);
@@ -200,9 +247,8 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
                      std::optional<Uncertainty>* uncertainty /* null: none wanted */,
                      double* sigma_px_out, std::vector<Vec6>* corrections_out) {
   const MethodInfo info = Info(Method::kRP1ML);
-  if (options.robot_noise) {
-    const std::string why = options.robot_noise->Check();
-    if (!why.empty()) return Fail(info, "invalid robot_noise: " + why, summary);
+  if (const std::string why = RobotNoiseProblem(options); !why.empty()) {
+    return Fail(info, why, summary);
   }
   const NoisePrior prior = PriorOf(options);
   const std::vector<int> fixed_axes = prior.FixedAxes();
@@ -214,14 +260,8 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
   const size_t ml_parameters =
       12 + (u->fit_board_scale ? 1 : 0) + (6 - fixed_axes.size()) * views_with_corners;
 
-  std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>> pixel_costs(
-      data.views.size());
-  for (size_t i = 0; i < data.views.size(); ++i) {
-    const View& v = data.views[i];
-    if (v.corner_ids.empty()) continue;
-    pixel_costs[i].emplace(data.camera->K, v.base_from_tool, Corners{v.target_points, v.pixels},
-                           inverse, 1.0);
-  }
+  const std::vector<std::optional<ceres_costs::NoisyRobotReprojectionCost>> pixel_costs =
+      UnitPixelCosts(data, inverse);
   std::vector<Vec6> n = StartCorrections(options, data, prior);
   double initial_squares = 0;
   size_t residuals = 0;
@@ -276,27 +316,10 @@ void RunRobotNoiseMl(const SolverOptions& options, const Problem& data, Unknowns
     }
   }
 
-  // The initial guess's cost (N_i at the prior's mean, so its prior terms
-  // vanish) in the last round's weights, comparable with its final cost.
-  const double last_sigma = sigmas[sigmas.size() - 2];
-  *sigma_px_out = last_sigma;
+  *sigma_px_out = sigmas[sigmas.size() - 2];
   *corrections_out = n;
-  *summary = round;
-  summary->iterations = iterations;
-  summary->initial_cost = 0.5 * initial_squares / (last_sigma * last_sigma);
-  const int rounds = static_cast<int>(sigmas.size()) - 1;
-  std::string trail;
-  for (size_t k = 0; k < sigmas.size(); ++k) trail += (k ? " -> " : "") + Sci(sigmas[k]);
-  summary->message =
-      std::string(info.name) + ": LM converged in " + std::to_string(iterations) +
-      " iterations over " + std::to_string(rounds) + (rounds == 1 ? " round" : " rounds") +
-      ", cost " + Sci(summary->initial_cost) + " -> " + Sci(summary->final_cost) + " (" +
-      round.reason + ")" + "; sigma_px " + trail +
-      (options.pixel_sigma ? " (sigma_px given, held)"
-       : settled           ? " (settled)"
-                 : " (not settled after " + std::to_string(kMaxNoiseRounds) + " rounds)") +
-      "; robot pose corrections rms " + CorrectionRms(n) +
-      (options.robot_noise ? "" : " (no robot_noise given: the study's sigmas, zero means)");
+  WriteNoiseMlSummary(info, options, round, iterations, initial_squares, sigmas, settled, n,
+                      summary);
 }
 
 }  // namespace ceres_solver

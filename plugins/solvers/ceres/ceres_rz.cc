@@ -167,19 +167,89 @@ class RzObjective {
 
 }  // namespace
 
+namespace {
+
+// The LM step of the Newton matrix H and gradient g in a trust region of
+// `radius`: (H + D / radius) step = -g, D the diagonal of H clamped to
+// [1e-6, 1e32]. False when the damped matrix is not positive definite or
+// the step is not finite.
+bool DampedNewtonStep(const Eigen::MatrixXd& hessian, const Eigen::VectorXd& gradient,
+                      double radius, Eigen::VectorXd* step) {
+  Eigen::MatrixXd damped = hessian;
+  for (int k = 0; k < damped.rows(); ++k) {
+    damped(k, k) += std::clamp(hessian(k, k), 1e-6, 1e32) / radius;
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(damped);
+  if (llt.info() != Eigen::Success) return false;
+  *step = llt.solve(-gradient);
+  return step->allFinite();
+}
+
+// Ceres' LM trust region: scaled by 1 / max(1/3, 1 - (2 ratio - 1)^3) after
+// a step taken, else halved, and halved again for each failure in a row.
+struct TrustRegion {
+  double radius;
+  double decrease_factor = 2.0;
+
+  void Grow(double ratio) {
+    radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3)));
+    decrease_factor = 2.0;
+  }
+  void Shrink() {
+    radius /= decrease_factor;
+    decrease_factor *= 2.0;
+  }
+};
+
+// How RZ's LM ended.
+struct RzEnd {
+  int iterations = 0;
+  double cost = 0;
+  Termination termination = Termination::kNoConvergence;
+  std::string reason = "maximum number of iterations reached";
+};
+
+// The summary of RZ's solve from how its LM ended (initial_cost is set).
+void WriteRzSummary(const MethodInfo& info, const SolverOptions& options, const RzEnd& end,
+                    SolverSummary* summary) {
+  summary->iterations = end.iterations;
+  summary->final_cost = end.cost;
+  summary->termination = end.termination;
+  summary->reason = end.reason;
+  const std::string costs = ", cost " + Sci(summary->initial_cost) + " -> " + Sci(end.cost);
+  const std::string steps = std::to_string(end.iterations) + " iterations";
+  if (end.termination == Termination::kNoConvergence && options.accept_iteration_limit) {
+    summary->success = true;  // asked for: a few steps from a good start (held-out folds)
+    summary->message = std::string(info.name) + ": LM stopped at the iteration limit, as asked, " +
+                       "after " + steps + costs;
+    return;
+  }
+  if (end.termination == Termination::kNoConvergence) {
+    return Fail(info, "LM did not converge in " + steps + costs + " (" + end.reason + ")", summary);
+  }
+  if (end.termination == Termination::kFailure) {
+    return Fail(info, "LM failed after " + steps + " (" + end.reason + ")", summary);
+  }
+  summary->success = true;
+  summary->message = std::string(info.name) + ": LM converged in " + steps + costs + " (" +
+                     end.reason + "; Newton in the pixel residuals)";
+}
+
+}  // namespace
+
 // RZ's solve: Levenberg-Marquardt on RzObjective's Newton matrix, with
 // Ceres' LM rules (the region radius 1e4 at the start, 1e12 for a few steps
 // from an optimum; a step taken when it achieves 1e-3 of the model's
-// decrease; the radius then scaled by 1 / max(1/3, 1 - (2 ratio - 1)^3),
-// else halved, and halved again for each failure in a row) and
-// RunLevenbergMarquardt's tolerances (function 1e-12 relative, parameter
-// 1e-12, gradient 1e-20) and messages. u holds the start and gets the end.
+// decrease; TrustRegion) and RunLevenbergMarquardt's tolerances (function
+// 1e-12 relative, parameter 1e-12, gradient 1e-20) and messages. u holds
+// the start and gets the end.
 void RunRzNewton(const SolverOptions& options, const Problem& data, Unknowns* u,
                  SolverSummary* summary) {
   const MethodInfo info = Info(Method::kRZ);
   RzObjective objective(data, u->fit_board_scale);
   if (objective.corners() == 0) return Fail(info, "no view has board corners", summary);
-  double cost = 0;
+  RzEnd end;
+  double& cost = end.cost;
   Eigen::VectorXd gradient;
   Eigen::MatrixXd hessian;
   if (!objective.Evaluate(*u, &cost, &gradient, &hessian)) {
@@ -192,13 +262,14 @@ void RunRzNewton(const SolverOptions& options, const Problem& data, Unknowns* u,
   constexpr double kGradientTolerance = 1e-20, kMinRadius = 1e-32;
   constexpr double kMinRelativeDecrease = 1e-3;
   constexpr int kMaxInvalidSteps = 5;
-  double radius = options.accept_iteration_limit ? 1e12 : 1e4;
-  double decrease_factor = 2.0;
-  int iterations = 0, invalid_steps = 0;
+  TrustRegion region{options.accept_iteration_limit ? 1e12 : 1e4};
+  int& iterations = end.iterations;
+  int invalid_steps = 0;
   summary->initial_cost = cost;
-  Termination termination = Termination::kNoConvergence;
-  std::string reason = "maximum number of iterations reached";
-  const int n = objective.tangent_size();
+  const auto stop = [&](Termination termination, const char* reason) {
+    end.termination = termination;
+    end.reason = reason;
+  };
   bool stale = false;  // u moved; its gradient and Newton matrix not yet evaluated
   while (true) {
     if (stale && iterations < options.max_iterations) {
@@ -211,30 +282,18 @@ void RunRzNewton(const SolverOptions& options, const Problem& data, Unknowns* u,
       stale = false;
     }
     if (!stale && gradient.lpNorm<Eigen::Infinity>() <= kGradientTolerance) {
-      termination = Termination::kConvergence;
-      reason = "gradient tolerance reached";
+      stop(Termination::kConvergence, "gradient tolerance reached");
       break;
     }
     if (iterations >= options.max_iterations) break;
     ++iterations;
-    // (H + D / radius) step = -g, D the diagonal of H clamped to [1e-6, 1e32].
-    Eigen::MatrixXd damped = hessian;
-    for (int k = 0; k < n; ++k) {
-      damped(k, k) += std::clamp(hessian(k, k), 1e-6, 1e32) / radius;
-    }
-    const Eigen::LLT<Eigen::MatrixXd> llt(damped);
     Eigen::VectorXd step;
-    bool valid = llt.info() == Eigen::Success;
-    if (valid) {
-      step = llt.solve(-gradient);
-      valid = step.allFinite();
-    }
+    bool valid = DampedNewtonStep(hessian, gradient, region.radius, &step);
     double candidate_cost = 0;
     Unknowns candidate;
     if (valid) {
       if (step.norm() <= kParameterTolerance * (RzObjective::Norm(*u) + kParameterTolerance)) {
-        termination = Termination::kConvergence;
-        reason = "parameter tolerance reached";
+        stop(Termination::kConvergence, "parameter tolerance reached");
         break;
       }
       candidate = RzObjective::Plus(*u, step);
@@ -242,12 +301,10 @@ void RunRzNewton(const SolverOptions& options, const Problem& data, Unknowns* u,
     }
     if (!valid) {
       if (++invalid_steps >= kMaxInvalidSteps) {
-        termination = Termination::kFailure;
-        reason = "too many consecutive invalid steps";
+        stop(Termination::kFailure, "too many consecutive invalid steps");
         break;
       }
-      radius /= decrease_factor;
-      decrease_factor *= 2.0;
+      region.Shrink();
       continue;
     }
     invalid_steps = 0;
@@ -259,15 +316,14 @@ void RunRzNewton(const SolverOptions& options, const Problem& data, Unknowns* u,
     const bool settled = model >= 0 && model <= kFunctionTolerance * cost;
     if (options.verbose) {
       std::printf("ceres.rz %3d: cost %.12e -> %.12e, |step| %.3e, radius %.3e\n", iterations, cost,
-                  candidate_cost, step.norm(), radius);
+                  candidate_cost, step.norm(), region.radius);
     }
     if (std::abs(change) <= kFunctionTolerance * cost || settled) {
       if (change > 0) {
         *u = candidate;
         cost = candidate_cost;
       }
-      termination = Termination::kConvergence;
-      reason = "function tolerance reached";
+      stop(Termination::kConvergence, "function tolerance reached");
       break;
     }
     const double ratio = model > 0 ? change / model : -1.0;
@@ -275,39 +331,16 @@ void RunRzNewton(const SolverOptions& options, const Problem& data, Unknowns* u,
       *u = candidate;
       cost = candidate_cost;
       stale = true;  // evaluated at the next iteration, if there is one
-      radius = std::min(1e16, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * ratio - 1.0, 3)));
-      decrease_factor = 2.0;
+      region.Grow(ratio);
     } else {
-      radius /= decrease_factor;
-      decrease_factor *= 2.0;
-      if (radius < kMinRadius) {
-        termination = Termination::kConvergence;
-        reason = "minimum trust region radius reached";
+      region.Shrink();
+      if (region.radius < kMinRadius) {
+        stop(Termination::kConvergence, "minimum trust region radius reached");
         break;
       }
     }
   }
-  summary->iterations = iterations;
-  summary->final_cost = cost;
-  summary->termination = termination;
-  summary->reason = reason;
-  const std::string costs = ", cost " + Sci(summary->initial_cost) + " -> " + Sci(cost);
-  const std::string steps = std::to_string(iterations) + " iterations";
-  if (termination == Termination::kNoConvergence && options.accept_iteration_limit) {
-    summary->success = true;  // asked for: a few steps from a good start (held-out folds)
-    summary->message = std::string(info.name) + ": LM stopped at the iteration limit, as asked, " +
-                       "after " + steps + costs;
-    return;
-  }
-  if (termination == Termination::kNoConvergence) {
-    return Fail(info, "LM did not converge in " + steps + costs + " (" + reason + ")", summary);
-  }
-  if (termination == Termination::kFailure) {
-    return Fail(info, "LM failed after " + steps + " (" + reason + ")", summary);
-  }
-  summary->success = true;
-  summary->message = std::string(info.name) + ": LM converged in " + steps + costs + " (" + reason +
-                     "; Newton in the pixel residuals)";
+  WriteRzSummary(info, options, end, summary);
 }
 
 // rz's covariance: log(cosh(e)) is not a zero-mean Gaussian residual, and

@@ -1,1 +1,1 @@
-rwhe_add_plugin(rwhe_solvers_opencv SOURCES opencv_solvers.cc opencv_hand_eye_replica.cc LIBS opencv_core opencv_calib3d)
+rwhe_add_plugin(rwhe_solvers_opencv SOURCES opencv_solvers.cc opencv_hand_eye_replica.cc LIBS rwhe_solver_common opencv_core opencv_calib3d)

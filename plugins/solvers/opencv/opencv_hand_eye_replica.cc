@@ -178,6 +178,16 @@ bool NormalizeRotation(const Mat3& r_in, Mat3* r, std::string* why) {
   return true;
 }
 
+// The sum of the terms k that use(k) keeps, in order (one per pair).
+template <typename Matrix, typename Use>
+Matrix SumKept(const std::vector<Matrix>& terms, Use use) {
+  Matrix sum = Matrix::Zero();
+  for (size_t k = 0; k < terms.size(); ++k) {
+    if (use(k)) sum += terms[k];
+  }
+  return sum;
+}
+
 }  // namespace
 
 Eigen::Vector4d OpenCvRot2Quat(const Mat3& m) {
@@ -291,6 +301,142 @@ OpenCvHandEyeReplica::OpenCvHandEyeReplica(OpenCvHandEye method, const Problem& 
   }
 }
 
+bool OpenCvHandEyeReplica::Uses(const std::vector<char>& keep, const Pair& p) {
+  return keep.empty() || (keep[p.i] && keep[p.j]);
+}
+
+bool OpenCvHandEyeReplica::TsaiRotation(const std::vector<char>& keep, Mat3* r,
+                                        std::string* why) const {
+  Mat3 n = Mat3::Zero();
+  Vec3 rhs = Vec3::Zero();
+  for (const Pair& p : pairs_) {
+    if (!Uses(keep, p)) continue;
+    n += p.rot3;
+    rhs += p.rhs3;
+  }
+  Vec3 pcg_;
+  if (!SolveNormal<3>(n, rhs, "Tsai rotation", &pcg_, why)) return false;
+  // Eq. 14 and quatMinimal2rot(Pcg / 2).
+  const Vec3 pcg = 2 * pcg_ / std::sqrt(1 + pcg_.squaredNorm());
+  const Vec3 q = pcg / 2.0;
+  const double pq = q.squaredNorm();
+  const double w = std::sqrt(1 - pq);
+  *r = 2 * q * q.transpose() + 2 * w * Skew(q) + Mat3::Identity() - 2 * pq * Mat3::Identity();
+  return true;
+}
+
+bool OpenCvHandEyeReplica::ParkRotation(const std::vector<char>& keep, Mat3* r,
+                                        std::string* why) const {
+  Mat3 m = Mat3::Zero();
+  for (const Pair& p : pairs_) {
+    if (Uses(keep, p)) m += p.rot3;
+  }
+  if (!m.allFinite()) {
+    *why = "non-finite numbers in Park's M";
+    return false;
+  }
+  // R = (M^T M)^(-1/2) M^T from eigen(M^T M).
+  const SymmetricEigenResult<3> eig = SymmetricEigen<3>(m.transpose() * m);
+  const Vec3& ev = eig.values;
+  if (!eig.ok || !(ev(2) > 0) || !(ev(0) * kMaxCondition > ev(2))) {
+    *why = "Park's M^T M has condition number over 1e6";
+    return false;
+  }
+  const Mat3& u = eig.vectors;
+  *r = u * ev.cwiseSqrt().cwiseInverse().asDiagonal() * u.transpose() * m.transpose();
+  return true;
+}
+
+bool OpenCvHandEyeReplica::HoraudRotation(const std::vector<char>& keep, Mat3* r,
+                                          std::string* why) const {
+  const Mat4d a = SumKept(rot4_, [&](size_t k) { return Uses(keep, pairs_[k]); });
+  if (!a.allFinite()) {
+    *why = "non-finite numbers in Horaud's matrix";
+    return false;
+  }
+  const SymmetricEigenResult<4> eig = SymmetricEigen<4>(a);
+  const Vec4& ev = eig.values;  // ascending: OpenCV's row 3 is column 0
+  if (!eig.ok || !(ev(1) - ev(0) > kMinGap * ev(3))) {
+    *why = "Horaud's smallest eigenvalue is not well separated";
+    return false;
+  }
+  *r = Quat2Rot(eig.vectors.col(0));
+  return true;
+}
+
+bool OpenCvHandEyeReplica::AndreffTransform(const std::vector<char>& keep, Mat3* r, Vec3* t,
+                                            std::string* why) const {
+  const auto use = [&](size_t k) { return Uses(keep, pairs_[k]); };
+  const Mat12 n = SumKept(ata12_, use);
+  const Vec12 rhs = SumKept(atb12_, use);
+  Vec12 x;
+  if (!SolveNormal<12>(n, rhs, "Andreff", &x, why)) return false;
+  // R = X(0:9) reshaped to 3x3 row by row; eq. 15: normalizeRotation.
+  Mat3 block;
+  block << x(0), x(1), x(2), x(3), x(4), x(5), x(6), x(7), x(8);
+  if (!NormalizeRotation(block, r, why)) return false;
+  *t = x.tail<3>();
+  return true;
+}
+
+bool OpenCvHandEyeReplica::DaniilidisTransform(const std::vector<char>& keep, Mat3* r, Vec3* t,
+                                               std::string* why) const {
+  const Mat8 tt = SumKept(rot8_, [&](size_t k) { return Uses(keep, pairs_[k]); });
+  if (!tt.allFinite()) {
+    *why = "non-finite numbers in Daniilidis' system";
+    return false;
+  }
+  // V's last two columns of SVDecomp(T): the eigenvectors of T^T T's two
+  // smallest eigenvalues (7th: the second smallest).
+  const SymmetricEigenResult<8> eig = SymmetricEigen<8>(tt);
+  const Vec8& ev = eig.values;  // ascending
+  if (!eig.ok || !(ev(2) - ev(1) > kMinGap * ev(7))) {
+    *why = "Daniilidis' two-dimensional null space is not well separated";
+    return false;
+  }
+  const Vec8 v7 = eig.vectors.col(1), v8 = eig.vectors.col(0);
+  const Vec4 u1 = v7.head<4>(), v1 = v7.tail<4>(), u2 = v8.head<4>(), v2 = v8.tail<4>();
+  // Eq. 34, 35.
+  const double a = u1.dot(v1);
+  const double b = u1.dot(v2) + u2.dot(v1);
+  const double c = u2.dot(v2);
+  const double s1 = (-b + std::sqrt(b * b - 4 * a * c)) / (2 * a);
+  const double s2 = (-b - std::sqrt(b * b - 4 * a * c)) / (2 * a);
+  const double sol1 = s1 * s1 * u1.dot(u1) + 2 * s1 * u1.dot(u2) + u2.dot(u2);
+  const double sol2 = s2 * s2 * u1.dot(u1) + 2 * s2 * u1.dot(u2) + u2.dot(u2);
+  double s, val;
+  if (sol1 > sol2) {
+    s = s1;
+    val = sol1;
+  } else {
+    s = s2;
+    val = sol2;
+  }
+  const double lambda2 = std::sqrt(1.0 / val);
+  const double lambda1 = s * lambda2;
+  const Vec8 dualq = lambda1 * v7 + lambda2 * v8;
+  // dualQuaternion2homogeneous.
+  const Vec4 q = dualq.head<4>();
+  const Vec4 q_conj(q(0), -q(1), -q(2), -q(3));
+  *r = Quat2Rot(q);
+  *t = (2 * QMult(dualq.tail<4>(), q_conj)).tail<3>();
+  return true;
+}
+
+bool OpenCvHandEyeReplica::TranslationByPairs(const std::vector<char>& keep, const Mat3& r, Vec3* t,
+                                              std::string* why) const {
+  // (Rgij - I) t = R tcij - tgij by least squares (Park and Horaud: the
+  // same system negated).
+  Mat3 n = Mat3::Zero();
+  Vec3 rhs = Vec3::Zero();
+  for (const Pair& p : pairs_) {
+    if (!Uses(keep, p)) continue;
+    n += p.ctc;
+    rhs += p.c.transpose() * (r * p.t_b) - p.ct_ta;
+  }
+  return SolveNormal<3>(n, rhs, "translation", t, why);
+}
+
 bool OpenCvHandEyeReplica::Solve(const std::vector<char>& keep, Rigid* tool_from_cam,
                                  std::string* why) const {
   if (!keep.empty() && keep.size() != static_cast<size_t>(views_)) {
@@ -303,145 +449,27 @@ bool OpenCvHandEyeReplica::Solve(const std::vector<char>& keep, Rigid* tool_from
     *why = "At least 3 measurements are needed";
     return false;
   }
-  const auto use = [&](const Pair& p) { return keep.empty() || (keep[p.i] && keep[p.j]); };
-
   Mat3 r = Mat3::Identity();
   Vec3 t = Vec3::Zero();
-  bool translation_by_pairs = true;  // Tsai, Park, Horaud: eq. 15's system
+  bool ok = false;
   switch (method_) {
-    case OpenCvHandEye::kTsai: {
-      Mat3 n = Mat3::Zero();
-      Vec3 rhs = Vec3::Zero();
-      for (const Pair& p : pairs_) {
-        if (!use(p)) continue;
-        n += p.rot3;
-        rhs += p.rhs3;
-      }
-      Vec3 pcg_;
-      if (!SolveNormal<3>(n, rhs, "Tsai rotation", &pcg_, why)) return false;
-      // Eq. 14 and quatMinimal2rot(Pcg / 2).
-      const Vec3 pcg = 2 * pcg_ / std::sqrt(1 + pcg_.squaredNorm());
-      const Vec3 q = pcg / 2.0;
-      const double pq = q.squaredNorm();
-      const double w = std::sqrt(1 - pq);
-      r = 2 * q * q.transpose() + 2 * w * Skew(q) + Mat3::Identity() - 2 * pq * Mat3::Identity();
+    case OpenCvHandEye::kTsai:
+      ok = TsaiRotation(keep, &r, why) && TranslationByPairs(keep, r, &t, why);
       break;
-    }
-    case OpenCvHandEye::kPark: {
-      Mat3 m = Mat3::Zero();
-      for (const Pair& p : pairs_) {
-        if (use(p)) m += p.rot3;
-      }
-      if (!m.allFinite()) {
-        *why = "non-finite numbers in Park's M";
-        return false;
-      }
-      // R = (M^T M)^(-1/2) M^T from eigen(M^T M).
-      const SymmetricEigenResult<3> eig = SymmetricEigen<3>(m.transpose() * m);
-      const Vec3& ev = eig.values;
-      if (!eig.ok || !(ev(2) > 0) || !(ev(0) * kMaxCondition > ev(2))) {
-        *why = "Park's M^T M has condition number over 1e6";
-        return false;
-      }
-      const Mat3& u = eig.vectors;
-      r = u * ev.cwiseSqrt().cwiseInverse().asDiagonal() * u.transpose() * m.transpose();
+    case OpenCvHandEye::kPark:
+      ok = ParkRotation(keep, &r, why) && TranslationByPairs(keep, r, &t, why);
       break;
-    }
-    case OpenCvHandEye::kHoraud: {
-      Mat4d a = Mat4d::Zero();
-      for (size_t k = 0; k < pairs_.size(); ++k) {
-        if (use(pairs_[k])) a += rot4_[k];
-      }
-      if (!a.allFinite()) {
-        *why = "non-finite numbers in Horaud's matrix";
-        return false;
-      }
-      const SymmetricEigenResult<4> eig = SymmetricEigen<4>(a);
-      const Vec4& ev = eig.values;  // ascending: OpenCV's row 3 is column 0
-      if (!eig.ok || !(ev(1) - ev(0) > kMinGap * ev(3))) {
-        *why = "Horaud's smallest eigenvalue is not well separated";
-        return false;
-      }
-      r = Quat2Rot(eig.vectors.col(0));
+    case OpenCvHandEye::kHoraud:
+      ok = HoraudRotation(keep, &r, why) && TranslationByPairs(keep, r, &t, why);
       break;
-    }
-    case OpenCvHandEye::kAndreff: {
-      Mat12 n = Mat12::Zero();
-      Vec12 rhs = Vec12::Zero();
-      for (size_t k = 0; k < pairs_.size(); ++k) {
-        if (!use(pairs_[k])) continue;
-        n += ata12_[k];
-        rhs += atb12_[k];
-      }
-      Vec12 x;
-      if (!SolveNormal<12>(n, rhs, "Andreff", &x, why)) return false;
-      // R = X(0:9) reshaped to 3x3 row by row; eq. 15: normalizeRotation.
-      Mat3 block;
-      block << x(0), x(1), x(2), x(3), x(4), x(5), x(6), x(7), x(8);
-      if (!NormalizeRotation(block, &r, why)) return false;
-      t = x.tail<3>();
-      translation_by_pairs = false;
+    case OpenCvHandEye::kAndreff:
+      ok = AndreffTransform(keep, &r, &t, why);
       break;
-    }
-    case OpenCvHandEye::kDaniilidis: {
-      Mat8 tt = Mat8::Zero();
-      for (size_t k = 0; k < pairs_.size(); ++k) {
-        if (use(pairs_[k])) tt += rot8_[k];
-      }
-      if (!tt.allFinite()) {
-        *why = "non-finite numbers in Daniilidis' system";
-        return false;
-      }
-      // V's last two columns of SVDecomp(T): the eigenvectors of T^T T's two
-      // smallest eigenvalues (7th: the second smallest).
-      const SymmetricEigenResult<8> eig = SymmetricEigen<8>(tt);
-      const Vec8& ev = eig.values;  // ascending
-      if (!eig.ok || !(ev(2) - ev(1) > kMinGap * ev(7))) {
-        *why = "Daniilidis' two-dimensional null space is not well separated";
-        return false;
-      }
-      const Vec8 v7 = eig.vectors.col(1), v8 = eig.vectors.col(0);
-      const Vec4 u1 = v7.head<4>(), v1 = v7.tail<4>(), u2 = v8.head<4>(), v2 = v8.tail<4>();
-      // Eq. 34, 35.
-      const double a = u1.dot(v1);
-      const double b = u1.dot(v2) + u2.dot(v1);
-      const double c = u2.dot(v2);
-      const double s1 = (-b + std::sqrt(b * b - 4 * a * c)) / (2 * a);
-      const double s2 = (-b - std::sqrt(b * b - 4 * a * c)) / (2 * a);
-      const double sol1 = s1 * s1 * u1.dot(u1) + 2 * s1 * u1.dot(u2) + u2.dot(u2);
-      const double sol2 = s2 * s2 * u1.dot(u1) + 2 * s2 * u1.dot(u2) + u2.dot(u2);
-      double s, val;
-      if (sol1 > sol2) {
-        s = s1;
-        val = sol1;
-      } else {
-        s = s2;
-        val = sol2;
-      }
-      const double lambda2 = std::sqrt(1.0 / val);
-      const double lambda1 = s * lambda2;
-      const Vec8 dualq = lambda1 * v7 + lambda2 * v8;
-      // dualQuaternion2homogeneous.
-      const Vec4 q = dualq.head<4>();
-      const Vec4 q_conj(q(0), -q(1), -q(2), -q(3));
-      r = Quat2Rot(q);
-      t = (2 * QMult(dualq.tail<4>(), q_conj)).tail<3>();
-      translation_by_pairs = false;
+    case OpenCvHandEye::kDaniilidis:
+      ok = DaniilidisTransform(keep, &r, &t, why);
       break;
-    }
   }
-  if (translation_by_pairs) {
-    // (Rgij - I) t = R tcij - tgij by least squares (Park and Horaud: the
-    // same system negated).
-    Mat3 n = Mat3::Zero();
-    Vec3 rhs = Vec3::Zero();
-    for (const Pair& p : pairs_) {
-      if (!use(p)) continue;
-      n += p.ctc;
-      rhs += p.c.transpose() * (r * p.t_b) - p.ct_ta;
-    }
-    if (!SolveNormal<3>(n, rhs, "translation", &t, why)) return false;
-  }
+  if (!ok) return false;
   // RigidFromCv in opencv_solvers.cc: a rotation to 1e-6, then the nearest.
   Mat4 m = Mat4::Identity();
   m.topLeftCorner<3, 3>() = r;

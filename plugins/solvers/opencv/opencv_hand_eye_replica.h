@@ -72,6 +72,18 @@ class OpenCvHandEyeReplica {
     Vec3 rhs3;
   };
 
+  // Solve's steps over the pairs Uses keeps: each method's rotation (and
+  // Andreff's and Daniilidis' translation with it), then the translation
+  // of Tsai, Park and Horaud from the pairs' linear system (eq. 15).
+  static bool Uses(const std::vector<char>& keep, const Pair& p);
+  bool TsaiRotation(const std::vector<char>& keep, Mat3* r, std::string* why) const;
+  bool ParkRotation(const std::vector<char>& keep, Mat3* r, std::string* why) const;
+  bool HoraudRotation(const std::vector<char>& keep, Mat3* r, std::string* why) const;
+  bool AndreffTransform(const std::vector<char>& keep, Mat3* r, Vec3* t, std::string* why) const;
+  bool DaniilidisTransform(const std::vector<char>& keep, Mat3* r, Vec3* t, std::string* why) const;
+  bool TranslationByPairs(const std::vector<char>& keep, const Mat3& r, Vec3* t,
+                          std::string* why) const;
+
   OpenCvHandEye method_;
   int views_ = 0;
   int fragile_pairs_ = 0;

@@ -43,6 +43,7 @@
 #include <string>
 #include <vector>
 
+#include "closed_form_solver.h"
 #include "opencv_hand_eye_replica.h"
 #include "rwhe/fold_replica.h"
 #include "rwhe/solver.h"
@@ -271,19 +272,12 @@ bool CalibrateHandEye(const std::vector<ViewPoses>& poses, cv::HandEyeCalibratio
 }
 
 template <HandEyeMethod kMethod>
-class OpenCvHandEyeSolver : public Solver {
- public:
-  SolverTraits Traits() const override {
-    SolverTraits traits;
-    traits.formulation = Formulation::kAXXB;
-    traits.estimates_base_from_target = false;
-    return traits;
-  }
+class OpenCvHandEyeSolver : public ClosedFormSolver<Formulation::kAXXB> {
+  const char* Name() const override { return Info(kMethod).name; }
 
-  void Solve(const SolverOptions& /*options*/, const Problem& problem, Estimate* estimate,
-             SolverSummary* summary) const override {
+  void SolveViews(const Problem& problem, Estimate* estimate,
+                  SolverSummary* summary) const override {
     const HandEyeMethodInfo info = Info(kMethod);
-    if (!CheckViewCount(problem, Traits().min_views, info.name, summary)) return;
     const std::vector<ViewPoses> poses = PosesOf(problem);
     std::string note, why;
     if (info.tan_half_angle || info.quaternions) {
@@ -403,20 +397,14 @@ class OpenCvHandEyeFoldReplica : public FoldReplica {
 enum class RobotWorldMethod { kShah, kLi };
 
 template <RobotWorldMethod kMethod>
-class OpenCvRobotWorldSolver : public Solver {
- public:
-  SolverTraits Traits() const override {
-    SolverTraits traits;
-    traits.formulation = Formulation::kAXZB;
-    traits.estimates_base_from_target = true;
-    return traits;
-  }
+class OpenCvRobotWorldSolver : public ClosedFormSolver<Formulation::kAXZB> {
+  static constexpr bool kShah = kMethod == RobotWorldMethod::kShah;
+  const char* Name() const override { return kShah ? "opencv.shah" : "opencv.li"; }
 
-  void Solve(const SolverOptions& /*options*/, const Problem& problem, Estimate* estimate,
-             SolverSummary* summary) const override {
-    const bool shah = kMethod == RobotWorldMethod::kShah;
-    const char* name = shah ? "opencv.shah" : "opencv.li";
-    if (!CheckViewCount(problem, Traits().min_views, name, summary)) return;
+  void SolveViews(const Problem& problem, Estimate* estimate,
+                  SolverSummary* summary) const override {
+    const bool shah = kShah;
+    const char* name = Name();
     CvPoses world2cam, base2gripper;
     for (const View& v : problem.views) {
       // R_world2cam = cam_from_target (B_i).

@@ -1,1 +1,1 @@
-rwhe_add_plugin(rwhe_solvers_rwhe SOURCES rwhe_closed_forms.cc hand_eye_closed_forms.cc)
+rwhe_add_plugin(rwhe_solvers_rwhe SOURCES rwhe_closed_forms.cc hand_eye_closed_forms.cc LIBS rwhe_solver_common)

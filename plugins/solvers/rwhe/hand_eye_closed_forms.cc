@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "closed_form_solver.h"
 #include "rwhe/linalg.h"
 #include "rwhe/solver.h"
 
@@ -319,6 +320,19 @@ bool TsaiHomogeneous(const std::vector<Vec3>& a, const std::vector<Vec3>& b, Use
   return true;
 }
 
+// result's X from the rotation r_x and the translation solved from every
+// pair (TranslationFromPairs), all pairs used (Park, Horaud).
+bool WithTranslationOfAllPairs(const std::vector<PairMotion>& pairs, const Mat3& r_x,
+                               HandEyeResult* result, std::string* why) {
+  Vec3 t_x;
+  if (!TranslationFromPairs(
+          pairs, r_x, [](size_t) { return true; }, &t_x, why))
+    return false;
+  result->tool_from_cam = MakeRigid(r_x, t_x);
+  result->pairs_used = static_cast<int>(pairs.size());
+  return true;
+}
+
 }  // namespace
 
 std::vector<PairMotion> AllPairMotions(const Problem& problem) {
@@ -432,12 +446,7 @@ bool Park(const std::vector<PairMotion>& pairs, HandEyeResult* result, std::stri
   }
   const Mat3& u = eig.vectors;
   const Mat3 r_x = u * ev.cwiseSqrt().cwiseInverse().asDiagonal() * u.transpose() * m.transpose();
-  Vec3 t_x;
-  if (!TranslationFromPairs(
-          pairs, r_x, [](size_t) { return true; }, &t_x, why))
-    return false;
-  result->tool_from_cam = MakeRigid(r_x, t_x);
-  result->pairs_used = static_cast<int>(pairs.size());
+  if (!WithTranslationOfAllPairs(pairs, r_x, result, why)) return false;
   result->note.clear();
   return true;
 }
@@ -446,14 +455,7 @@ bool Horaud(const std::vector<PairMotion>& pairs, HandEyeResult* result, std::st
   Quat q_x;
   result->note.clear();
   if (!SignConsistentRotation(pairs, HoraudRotation, &q_x, &result->note, why)) return false;
-  const Mat3 r_x = q_x.toRotationMatrix();
-  Vec3 t_x;
-  if (!TranslationFromPairs(
-          pairs, r_x, [](size_t) { return true; }, &t_x, why))
-    return false;
-  result->tool_from_cam = MakeRigid(r_x, t_x);
-  result->pairs_used = static_cast<int>(pairs.size());
-  return true;
+  return WithTranslationOfAllPairs(pairs, q_x.toRotationMatrix(), result, why);
 }
 
 bool Daniilidis(const std::vector<PairMotion>& pairs, HandEyeResult* result, std::string* why) {
@@ -475,22 +477,17 @@ namespace {
 enum class Method { kTsai, kPark, kHoraud, kDaniilidis };
 
 template <Method kMethod>
-class HandEyeSolver : public Solver {
- public:
-  SolverTraits Traits() const override {
-    SolverTraits traits;
-    traits.formulation = Formulation::kAXXB;
-    traits.estimates_base_from_target = false;
-    return traits;
+class HandEyeSolver : public ClosedFormSolver<Formulation::kAXXB> {
+  const char* Name() const override {
+    return kMethod == Method::kTsai     ? "rwhe.tsai"
+           : kMethod == Method::kPark   ? "rwhe.park"
+           : kMethod == Method::kHoraud ? "rwhe.horaud"
+                                        : "rwhe.daniilidis";
   }
 
-  void Solve(const SolverOptions& /*options*/, const Problem& problem, Estimate* estimate,
-             SolverSummary* summary) const override {
-    const char* name = kMethod == Method::kTsai     ? "rwhe.tsai"
-                       : kMethod == Method::kPark   ? "rwhe.park"
-                       : kMethod == Method::kHoraud ? "rwhe.horaud"
-                                                    : "rwhe.daniilidis";
-    if (!CheckViewCount(problem, Traits().min_views, name, summary)) return;
+  void SolveViews(const Problem& problem, Estimate* estimate,
+                  SolverSummary* summary) const override {
+    const char* name = Name();
     const std::vector<PairMotion> pairs = AllPairMotions(problem);
     HandEyeResult result;
     std::string why;

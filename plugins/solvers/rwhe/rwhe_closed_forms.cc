@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "closed_form_solver.h"
 #include "rwhe/linalg.h"
 #include "rwhe/solver.h"
 
@@ -236,20 +237,14 @@ bool FiniteRigid(const Rigid& t) { return t.matrix().allFinite(); }
 enum class RobotWorldMethod { kShah, kLi };
 
 template <RobotWorldMethod kMethod>
-class RobotWorldSolver : public Solver {
- public:
-  SolverTraits Traits() const override {
-    SolverTraits traits;
-    traits.formulation = Formulation::kAXZB;
-    traits.estimates_base_from_target = true;
-    return traits;
-  }
+class RobotWorldSolver : public ClosedFormSolver<Formulation::kAXZB> {
+  static constexpr bool kShah = kMethod == RobotWorldMethod::kShah;
+  const char* Name() const override { return kShah ? "rwhe.shah" : "rwhe.li"; }
 
-  void Solve(const SolverOptions& /*options*/, const Problem& problem, Estimate* estimate,
-             SolverSummary* summary) const override {
-    const bool shah = kMethod == RobotWorldMethod::kShah;
-    const char* name = shah ? "rwhe.shah" : "rwhe.li";
-    if (!CheckViewCount(problem, Traits().min_views, name, summary)) return;
+  void SolveViews(const Problem& problem, Estimate* estimate,
+                  SolverSummary* summary) const override {
+    const bool shah = kShah;
+    const char* name = Name();
     Mat3 r_x, r_z;
     Vec3 t_x, t_z;
     std::string why;
@@ -272,19 +267,12 @@ class RobotWorldSolver : public Solver {
   }
 };
 
-class AndreffSolver : public Solver {
- public:
-  SolverTraits Traits() const override {
-    SolverTraits traits;
-    traits.formulation = Formulation::kAXXB;
-    traits.estimates_base_from_target = false;
-    return traits;
-  }
+class AndreffSolver : public ClosedFormSolver<Formulation::kAXXB> {
+  const char* Name() const override { return "rwhe.andreff"; }
 
-  void Solve(const SolverOptions& /*options*/, const Problem& problem, Estimate* estimate,
-             SolverSummary* summary) const override {
-    const char* name = "rwhe.andreff";
-    if (!CheckViewCount(problem, Traits().min_views, name, summary)) return;
+  void SolveViews(const Problem& problem, Estimate* estimate,
+                  SolverSummary* summary) const override {
+    const char* name = Name();
     const std::vector<Motion> motions = AllPairMotions(problem);
     Mat3 r_x;
     Vec3 t_x;
