@@ -39,11 +39,11 @@ TEST_CASE("camera_model: the distortion is cv::projectPoints' for 5 and 8 coeffi
     double coefficients[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     for (size_t i = 0; i < dist.size(); ++i) coefficients[i] = dist[i];
     for (size_t i = 0; i < object.size(); ++i) {
-      Vec2 xd;
+      Vec2 xd = Vec2::Zero();
       REQUIRE(rwhe::DistortedNormalised(coefficients, dist.size() > 5, Points()[i], &xd));
       const Vec2 pixel(600 * xd.x() + 319.5, 610 * xd.y() + 241.0);
       CHECK((pixel - Vec2(expected[i].x, expected[i].y)).norm() < 1e-9);
-      Vec2 via_camera;
+      Vec2 via_camera = Vec2::Zero();
       REQUIRE(cam.Project(Points()[i], &via_camera));
       CHECK(via_camera == pixel);  // Camera projects through the same formula, bit for bit
     }
@@ -101,14 +101,14 @@ TEST_CASE("camera_model: the Ceres rp1k camera projects as Camera does", "[solve
   const rwhe::ceres_costs::CameraModel model;  // f0 1, skew 0
   const double intrinsics[4] = {600, 610, 319.5, 241.0};
   for (const Vec3& p : Points()) {
-    double uv[2];
+    double uv[2] = {0, 0};
     REQUIRE(model.Project(intrinsics, dist.data(), p, uv));
-    Vec2 pixel;
+    Vec2 pixel = Vec2::Zero();
     REQUIRE(cam.Project(p, &pixel));
     CHECK(uv[0] == pixel.x());
     CHECK(uv[1] == pixel.y());
     // ProjectWithJacobian keeps Project's values and differentiates them.
-    double uv_j[2];
+    double uv_j[2] = {0, 0};
     Eigen::Matrix<double, 2, 3> duv_dp;
     Eigen::Matrix<double, 2, 9> duv_dcamera;
     REQUIRE(model.ProjectWithJacobian(intrinsics, dist.data(), p, uv_j, &duv_dp, &duv_dcamera));
@@ -119,7 +119,7 @@ TEST_CASE("camera_model: the Ceres rp1k camera projects as Camera does", "[solve
       Vec3 plus = p, minus = p;
       plus(c) += h;
       minus(c) -= h;
-      double up[2], um[2];
+      double up[2] = {0, 0}, um[2] = {0, 0};
       REQUIRE(model.Project(intrinsics, dist.data(), plus, up));
       REQUIRE(model.Project(intrinsics, dist.data(), minus, um));
       CHECK(std::abs(duv_dp(0, c) - (up[0] - um[0]) / (2 * h)) < 1e-4);

@@ -146,13 +146,10 @@ bool RefineByEdges(const cv::Mat& gray, double reach, std::vector<cv::Point2f>* 
   return true;
 }
 
-class AprilTagDetector : public Detector {
- public:
-  Detection Detect(const cv::Mat& image, const BoardSpec& board,
-                   const DetectorOptions& options) const override {
+class AprilTagDetector : public BoardFrontend<BoardType::kAprilTag> {
+  Detection DetectBoard(const cv::Mat& image, const BoardSpec& board,
+                        const DetectorOptions& options) const override {
     Detection det;
-    det.reason = CheckBoardFor(board, BoardType::kAprilTag);
-    if (!det.reason.empty()) return det;
     const AprilTagFamilyEntry* entry = FindAprilTagFamily(board.family);
     if (!entry) {
       det.reason = "unsupported AprilTag family '" + board.family + "'";
@@ -246,10 +243,9 @@ class AprilTagDetector : public Detector {
 
   // Tags of another family, when the image shows none of the board's: each
   // other family at half resolution, exact codes only (no bit corrected).
-  std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
+  std::string ExplainBoardMiss(const cv::Mat& image, const BoardSpec& board) const override {
     const AprilTagFamilyEntry* own = FindAprilTagFamily(board.family);
-    if (!CheckBoardFor(board, BoardType::kAprilTag).empty() || !own ||
-        !CheckImageSize(image, "").empty() || image.depth() != CV_8U) {
+    if (!own || !CheckImageSize(image, "").empty() || image.depth() != CV_8U) {
       return "";
     }
     const cv::Mat gray = GrayOf(image);

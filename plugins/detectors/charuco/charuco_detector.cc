@@ -146,13 +146,10 @@ void RefineByModel(const cv::Mat& gray, const BoardSpec& board,
   RefineXJunctions(gray, starts, corners);
 }
 
-class CharucoDetector : public Detector {
- public:
-  Detection Detect(const cv::Mat& image, const BoardSpec& board,
-                   const DetectorOptions& options) const override {
+class CharucoDetector : public BoardFrontend<BoardType::kCharuco> {
+  Detection DetectBoard(const cv::Mat& image, const BoardSpec& board,
+                        const DetectorOptions& options) const override {
     Detection det;
-    det.reason = CheckBoardFor(board, BoardType::kCharuco);
-    if (!det.reason.empty()) return det;
     det.reason = CheckImageSize(image, "a board");
     if (!det.reason.empty()) return det;
     try {
@@ -166,10 +163,8 @@ class CharucoDetector : public Detector {
 
   // Markers of another dictionary, when the board's own show none: about
   // 0.3 s of CPU on a 1928 x 1208 image (six dictionaries at half size).
-  std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const override {
-    if (!CheckBoardFor(board, BoardType::kCharuco).empty() || image.empty() ||
-        image.depth() != CV_8U)
-      return "";
+  std::string ExplainBoardMiss(const cv::Mat& image, const BoardSpec& board) const override {
+    if (image.empty() || image.depth() != CV_8U) return "";
     try {
       const cv::Mat gray = GrayOf(image);
       if (gray.channels() != 1) return "";

@@ -117,13 +117,10 @@ bool OtherSize(const ChessboardGrid& grid, const BoardSpec& board) {
            (grid.across == board.rows && grid.down == board.cols));
 }
 
-class ChessboardDetector : public Detector {
- public:
-  Detection Detect(const cv::Mat& gray, const BoardSpec& board,
-                   const DetectorOptions& options) const override {
+class ChessboardDetector : public BoardFrontend<BoardType::kChessboard> {
+  Detection DetectBoard(const cv::Mat& gray, const BoardSpec& board,
+                        const DetectorOptions& options) const override {
     Detection det;
-    det.reason = CheckBoardFor(board, BoardType::kChessboard);
-    if (!det.reason.empty()) return det;
     const ChessboardOptions& own = options.chessboard;
     const cv::Size pattern(board.cols, board.rows);
     const std::string not_found = "chessboard with " + std::to_string(board.cols) + "x" +
@@ -198,8 +195,7 @@ class ChessboardDetector : public Detector {
 
   // The board the image does show, counted by FindChessboardGrid: about
   // 0.1 s of CPU on a 1928 x 1208 image.
-  std::string ExplainMiss(const cv::Mat& gray, const BoardSpec& board) const override {
-    if (!CheckBoardFor(board, BoardType::kChessboard).empty()) return "";
+  std::string ExplainBoardMiss(const cv::Mat& gray, const BoardSpec& board) const override {
     try {
       return ExplainGrid(FindChessboardGrid(gray), board);
     } catch (const cv::Exception&) {

@@ -1,6 +1,12 @@
 // What every board frontend (chessboard, charuco, apriltag) does first, in
-// one place: refuse a board of another type or an invalid one, and take the
-// image as one 8-bit grey channel.
+// one place: refuse a board of another type or an invalid one (BoardFrontend,
+// CheckBoardFor), refuse an image too small, and take the image as one grey
+// channel.
+//
+//   class ChessboardDetector : public BoardFrontend<BoardType::kChessboard> {
+//     Detection DetectBoard(const cv::Mat& gray, const BoardSpec& board,
+//                           const DetectorOptions& options) const override;
+//   };
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -8,6 +14,7 @@
 #include <string>
 
 #include "rwhe/board.h"
+#include "rwhe/detector.h"
 
 namespace rwhe {
 
@@ -41,5 +48,29 @@ inline cv::Mat GrayOf(const cv::Mat& image) {
   if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
   return gray;
 }
+
+// A frontend for boards of kType: Detect and ExplainMiss refuse any other
+// board, and one BoardSpec::Check refuses, before the frontend's own.
+template <BoardType kType>
+class BoardFrontend : public Detector {
+ public:
+  Detection Detect(const cv::Mat& image, const BoardSpec& board,
+                   const DetectorOptions& options) const final {
+    Detection det;
+    det.reason = CheckBoardFor(board, kType);
+    if (!det.reason.empty()) return det;
+    return DetectBoard(image, board, options);
+  }
+  std::string ExplainMiss(const cv::Mat& image, const BoardSpec& board) const final {
+    if (!CheckBoardFor(board, kType).empty()) return "";
+    return ExplainBoardMiss(image, board);
+  }
+
+ private:
+  // Detect and ExplainMiss on a valid board of kType.
+  virtual Detection DetectBoard(const cv::Mat& image, const BoardSpec& board,
+                                const DetectorOptions& options) const = 0;
+  virtual std::string ExplainBoardMiss(const cv::Mat& image, const BoardSpec& board) const = 0;
+};
 
 }  // namespace rwhe
