@@ -403,7 +403,6 @@ class OpenCvRobotWorldSolver : public ClosedFormSolver<Formulation::kAXZB> {
 
   void SolveViews(const Problem& problem, Estimate* estimate,
                   SolverSummary* summary) const override {
-    const bool shah = kShah;
     const char* name = Name();
     CvPoses world2cam, base2gripper;
     for (const View& v : problem.views) {
@@ -418,7 +417,7 @@ class OpenCvRobotWorldSolver : public ClosedFormSolver<Formulation::kAXZB> {
       cv::calibrateRobotWorldHandEye(
           world2cam.rotations, world2cam.translations, base2gripper.rotations,
           base2gripper.translations, base2world_r, base2world_t, gripper2cam_r, gripper2cam_t,
-          shah ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
+          kShah ? cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH : cv::CALIB_ROBOT_WORLD_HAND_EYE_LI);
     } catch (const cv::Exception& e) {
       return SetFailure(name, CvErrorMessage(e), summary);
     }

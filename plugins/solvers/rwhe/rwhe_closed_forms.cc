@@ -243,13 +243,12 @@ class RobotWorldSolver : public ClosedFormSolver<Formulation::kAXZB> {
 
   void SolveViews(const Problem& problem, Estimate* estimate,
                   SolverSummary* summary) const override {
-    const bool shah = kShah;
     const char* name = Name();
     Mat3 r_x, r_z;
     Vec3 t_x, t_z;
     std::string why;
     const bool rotations =
-        shah ? ShahRotations(problem, &r_x, &r_z, &why) : LiRotations(problem, &r_x, &r_z, &why);
+        kShah ? ShahRotations(problem, &r_x, &r_z, &why) : LiRotations(problem, &r_x, &r_z, &why);
     if (!rotations || !AxzbTranslations(problem, r_x, &t_x, &t_z, &why)) {
       return SetFailure(name, why, summary);
     }
