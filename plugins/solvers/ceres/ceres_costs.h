@@ -181,11 +181,15 @@ void Aggregate(const Mat3T<T>& D, const Vec3T<T>& e, double inv_length_scale, T*
 
 // The block residuals' difference of two transforms, aggregated: of the
 // first kind (xc1, zc1) L Y - X B, of the second (xc2, zc2) L - X B inv(Y),
-// with L the data's left factor (A_ij, inv(A_i)), B the camera's and Y the
-// unknown on the left (X for motions, Z for views).
+// with L the data's left factor (A_ij, inv(A_i)), B the camera's data (B_ij,
+// B_i) with its translation times the board scale s, and Y the unknown on
+// the left (X for motions, Z for views).
 template <bool kSecondKind, Aggregation kAggregation, typename T>
-void AggregateDifference(const RigidT<T>& l, const RigidT<T>& y, const RigidT<T>& x,
-                         const RigidT<T>& b, double inv_length_scale, T* residuals) {
+void AggregateDifference(const Rigid& l_data, const RigidT<T>& y, const RigidT<T>& x,
+                         const Rigid& b_data, const T& s, double inv_length_scale, T* residuals) {
+  const RigidT<T> l = Lift<T>(l_data);
+  RigidT<T> b = Lift<T>(b_data);
+  b.t *= s;
   RigidT<T> lhs, rhs;
   if (!kSecondKind) {
     lhs = l * y;
@@ -234,13 +238,10 @@ struct MotionCost {
       for (int r = 0; r < 3; ++r) residuals[r] = e(r);
       return true;
     }
-    const RigidT<T> x = FromParameters(q_x, t_x);
-    const RigidT<T> a_ij = Lift<T>(a);
-    RigidT<T> b_ij = Lift<T>(b);
-    b_ij.t *= s;
     // xc1: A_ij X - X B_ij; xc2: A_ij - X B_ij inv(X).
-    AggregateDifference<kResidual == Residual::kXc2, kAggregation>(a_ij, x, x, b_ij,
-                                                                   inv_length_scale, residuals);
+    const RigidT<T> x = FromParameters(q_x, t_x);
+    AggregateDifference<kResidual == Residual::kXc2, kAggregation>(a, x, x, b, s, inv_length_scale,
+                                                                   residuals);
     return true;
   }
 
@@ -286,14 +287,10 @@ struct ViewCost {
       for (int r = 0; r < 3; ++r) residuals[r] = e(r);
       return true;
     }
-    const RigidT<T> x = FromParameters(q_x, t_x);
-    const RigidT<T> z = FromParameters(q_z, t_z);
-    const RigidT<T> a_inv = Lift<T>(tool_from_base);
-    RigidT<T> b_i = Lift<T>(b);
-    b_i.t *= s;
     // zc1: inv(A_i) Z - X B_i; zc2: inv(A_i) - X B_i inv(Z).
-    AggregateDifference<kResidual == Residual::kZc2, kAggregation>(a_inv, z, x, b_i,
-                                                                   inv_length_scale, residuals);
+    AggregateDifference<kResidual == Residual::kZc2, kAggregation>(
+        tool_from_base, FromParameters(q_z, t_z), FromParameters(q_x, t_x), b, s, inv_length_scale,
+        residuals);
     return true;
   }
 
