@@ -55,7 +55,7 @@ TEST_CASE("MakeCalibrationOptions maps every setting", "[method_list]") {
   CalibrationSettings s;
   s.methods = {"opencv.park", "study"};
   s.detector = "chessboard";
-  s.detector_options.use_sb = true;
+  s.detector_options.chessboard.use_sb = true;
   s.consistency_tol_deg = 2.5;
   s.accept_inconsistent = true;
   s.keep_all_views = true;
@@ -68,7 +68,7 @@ TEST_CASE("MakeCalibrationOptions maps every setting", "[method_list]") {
   CHECK(o.methods == ExpandMethods(s.methods));
   CHECK_FALSE(o.methods_are_all);
   CHECK(o.prepare.detector == "chessboard");
-  CHECK(o.prepare.detector_options.use_sb);
+  CHECK(o.prepare.detector_options.chessboard.use_sb);
   CHECK(o.prepare.consistency_tol_deg == 2.5);
   CHECK(o.prepare.accept_inconsistent);
   CHECK(o.prepare.threads == 3);

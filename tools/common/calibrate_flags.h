@@ -69,9 +69,9 @@ struct CalibrateFlags {
   void AddDetectionFlags(CLI::App& app) {
     app.add_option("--detector", settings.detector,
                    "board detector, or auto (default): the one named by board.type");
-    app.add_flag("--sb", settings.detector_options.use_sb,
+    app.add_flag("--sb", settings.detector_options.chessboard.use_sb,
                  "chessboard: use OpenCV's SB detector (slower)");
-    app.add_option("--subpix-fraction", settings.detector_options.subpix_window_fraction,
+    app.add_option("--subpix-fraction", settings.detector_options.chessboard.subpix_window_fraction,
                    "chessboard: cornerSubPix half-window as a fraction of the imaged square "
                    "(capped below half a square)")
         ->check(CLI::Range(0.01, 0.5));

@@ -120,11 +120,11 @@ bool LoadBoardAndImages(Flags* f, rwhe::BoardSpec* board, std::string* source) {
 
 rwhe::DetectorOptions DetectorOptionsOf(const Flags& f) {
   rwhe::DetectorOptions options;
-  options.use_sb = f.use_sb;
-  using TagRefinement = rwhe::DetectorOptions::TagRefinement;
-  options.tag_refinement = f.tag_refine == "none"           ? TagRefinement::kNone
-                           : f.tag_refine == "cornersubpix" ? TagRefinement::kCornerSubPix
-                                                            : TagRefinement::kEdges;
+  options.chessboard.use_sb = f.use_sb;
+  using TagRefinement = rwhe::AprilTagOptions::TagRefinement;
+  options.apriltag.tag_refinement = f.tag_refine == "none"           ? TagRefinement::kNone
+                                    : f.tag_refine == "cornersubpix" ? TagRefinement::kCornerSubPix
+                                                                     : TagRefinement::kEdges;
   options.corner_refinement = f.corner_refine == "model"
                                   ? rwhe::DetectorOptions::CornerRefinement::kModel
                                   : rwhe::DetectorOptions::CornerRefinement::kCornerSubPix;
