@@ -14,7 +14,7 @@
 
 using namespace rwhe;
 
-TEST_CASE("CalibrationJson pieces: NaN kept in the value, null in the text; deg and mm",
+TEST_CASE("CalibrationJson pieces: NaN kept in the value, null in the text, deg and mm",
           "[calibration_json]") {
   Metrics m;
   m.rrmse_px = 0.25;

@@ -14,7 +14,7 @@
 
 using namespace rwhe;
 
-TEST_CASE("ExpandMethods: names, all and study in order, each once; unknown names throw",
+TEST_CASE("ExpandMethods: names, all and study in order, each once, unknown names throw",
           "[method_list]") {
   CHECK(SplitMethodList("a,,b,") == std::vector<std::string>{"a", "b"});
   const std::vector<std::string> all = SolverRegistry().Names();
