@@ -13,6 +13,7 @@ add_library(rwhe_core SHARED
   src/registry.cc
   src/board.cc
   src/board_file.cc
+  src/manifest_reader.cc
   src/dataset.cc
   src/pose_format.cc
   src/yaml_keys.cc

@@ -94,6 +94,16 @@ add_test(NAME "install: an outside project finds rwhe, sees every method and cal
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 
+# No call cycle between core's files (issue 26), from the objects' symbols:
+# needs one object a source, so not in a unity build.
+if(NOT RWHE_UNITY_BUILD)
+  set(rwhe_objects ${PROJECT_BINARY_DIR}/core/CMakeFiles)
+  add_test(NAME "structure: no call cycle between core's files (from the objects' symbols)"
+    COMMAND ${rwhe_ros_python} ${CMAKE_CURRENT_SOURCE_DIR}/structure/call_cycles.py
+            ${rwhe_objects}/rwhe_core.dir/src ${rwhe_objects}/rwhe_sim.dir/sim
+            ${rwhe_objects}/rwhe_report.dir/report)
+endif()
+
 # ViSP's core and vision modules without libvisp-dev's package config
 # (cmake/visp_core_vision.cmake), what tools/setup.sh installs on a new machine.
 add_test(NAME "build: ViSP's core and vision modules without its package config"

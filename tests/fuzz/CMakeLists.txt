@@ -23,6 +23,7 @@ add_library(rwhe_fuzz_parsers STATIC
   ${core}/src/dataset.cc
   ${core}/src/board.cc
   ${core}/src/board_file.cc
+  ${core}/src/manifest_reader.cc
   ${core}/src/pose_format.cc
   ${core}/src/camera_file.cc
   ${core}/src/camera_format.cc
