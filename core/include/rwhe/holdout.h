@@ -106,20 +106,17 @@ struct FoldPlan {
 //    rp1_ml from the full data's per-view normal equations, one Jacobian for
 //    all folds: plugins/solvers/ceres/ceres_fold_steps.cc), the influence
 //    update (at the full optimum a fold's gradient is minus the left-out
-//    views' own). Measured against exact folds (bench_folds, 10 folds) on
-//    the four study datasets: held-out px, mm, deg and the six jackknife
-//    sigmas of X agree within 1.1% (rx on kuka_1; the others within 0.4%),
-//    at a third to a fiftieth of the exact folds' CPU time;
+//    views' own); how close they come to exact folds, and at what cost, is
+//    measured by bench_folds (README, Speed);
 //  - the others are solved to convergence: the n(E) methods (xc1, xc2, zc1,
-//    zc2), whose cost is kinked at its minimum (a few steps fall 10-25%
-//    short in the jackknife on kuka_1, while their exact folds cost a few
-//    ms each); rz, whose (log cosh)^2 is quartic near a zero residual (its
-//    Newton folds: 2-4 steps within 0.3% on three sets, ~80% off on _1);
+//    zc2), whose cost is kinked at its minimum (a few steps fall short in
+//    the jackknife, while their exact folds are cheap); rz, whose
+//    (log cosh)^2 is quartic near a zero residual (a few Newton steps are
+//    not close enough on every dataset);
 //    closed forms re-solve each fold (opencv.*'s by fold_replica.h's copy);
 //  - visp.handeye takes at most 3 Gauss-Newton steps on ViSP's VVS cost
-//    from ViSP's full estimate (its Eigen copy; ViSP's calibrate, ~50 ms a
-//    fold, is not called): fold X within 1.4e-6 deg and 3e-5 mm of ViSP's
-//    own, px, mm, deg and sigmas within 0.02%, on the four study datasets.
+//    from ViSP's full estimate (its Eigen copy; ViSP's own calibrate is not
+//    called per fold).
 FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds,
                    FoldSolve solve = FoldSolve::kPlanned);
 

@@ -1,4 +1,4 @@
-// Cost functors of the iterative methods (../shared/reference/methods.md),
+// Cost functors of the iterative methods (Ali et al. 2019, Section 3; README, Methods),
 // templated for Ceres automatic differentiation; the reprojection functors'
 // Jacobians are also written out (CornerReprojectionCost, at the end), which
 // is what the solvers use. Only this plugin and its tests include this
@@ -471,7 +471,7 @@ Mat3T<T> YawPitchRollRotation(const T* ypr) {
 
 // The robot pose noise N of one view, 6 parameters: ZYX angles (yaw, pitch,
 // roll; radians) and translation (x, y, z; metres), the parameters the noise
-// model draws (../shared/reference/noise_model.md).
+// model draws (the study's noise model; rwhe/noise.h).
 template <typename T>
 RigidT<T> NoiseTransform(const T* n) {
   return {YawPitchRollRotation(n), Eigen::Map<const Vec3T<T>>(n + 3)};

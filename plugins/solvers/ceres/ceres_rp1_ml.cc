@@ -1,5 +1,5 @@
 // rp1_ml (not in the study) is the maximum-likelihood form of rp1 under the
-// study's robot pose noise (../shared/reference/noise_model.md): each
+// study's robot pose noise (rwhe/noise.h): each
 // measured A_i is N_i A_true_i, N_i a small rigid transform with Gaussian ZYX
 // angles and translation. rp1 takes A_i as exact, so a rotation error of
 // ~0.016 deg about the base origin, with the tool metres away, lands in the

@@ -1,4 +1,4 @@
-// The iterative methods of the study (../shared/reference/methods.md) on
+// The iterative methods of the study (Ali et al. 2019; README, Methods) on
 // Ceres 2.1: Levenberg-Marquardt over unit quaternions (EigenQuaternionManifold)
 // and translations, costs in ceres_costs.h (automatic differentiation, but
 // the reprojection costs' Jacobians written out: CornerReprojectionCost).

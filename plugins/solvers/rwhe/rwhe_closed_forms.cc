@@ -1,6 +1,6 @@
 // Closed-form solvers of rwhe's own, in Eigen, without the joint-solve defect
-// of OpenCV 4.6 (see /work/shared/reference/methods.md, "Known defects of the
-// joint linear solves"):
+// of OpenCV 4.6 (README, Methods: the joint-solve defect of
+// opencv.li and opencv.andreff):
 //
 //   rwhe.shah     AX = ZB. M. Shah, "Solving the robot-world/hand-eye
 //                 calibration problem using the Kronecker product", ASME J.
