@@ -4,7 +4,6 @@
 // generator (rwhe/sim/simulator.h) and run through the whole
 // pipeline: detection (--detector auto), intrinsics, PnP, every method.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 
 #include "rwhe/pipeline.h"
