@@ -282,6 +282,11 @@ TEST_CASE("camera file errors name the file and the field", "[camera]") {
   WriteText(dir + "/after_end.yaml", "%YAML:1.0\n---\ncamera_matrix: 1\n...\n-\n");
   CHECK_INPUT_ERROR(ReadCameraFile(dir + "/after_end.yaml"), "after_end.yaml", "line 5",
                     "after the end of the document ('...' on line 4)");
+  // The first key on the "---" line sets the indent (column 3 here); a lone
+  // carriage return is no line end for this check.
+  WriteText(dir + "/key_on_start.yaml", "%YAML:1.0\n---YAML:1.0\na\r---\nimage_width: 3\n");
+  CHECK_INPUT_ERROR(ReadCameraFile(dir + "/key_on_start.yaml"), "key_on_start.yaml", "line 3",
+                    "indented less than line 2");
   WriteText(dir + "/two_docs.yaml", "%YAML:1.0\n---\ncamera_matrix: 1\n---\nx: 1\n");
   CHECK_INPUT_ERROR(ReadCameraFile(dir + "/two_docs.yaml"), "two_docs.yaml", "line 4",
                     "second YAML document");

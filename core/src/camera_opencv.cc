@@ -59,10 +59,12 @@ cv::Mat CvMatrix(const Reader& rd, const cv::FileNode& n, const std::string& fie
 }
 
 // OpenCV 4.6's YAML parser loops forever once its first document has ended
-// and what follows starts with '-' but not "---" (a fuzz finding): text after a
+// and what follows starts with '-' but not "---" (fuzz findings): text after a
 // '...' line, or a line indented less than the top-level keys, which ends the
-// document early. A camera file is one document whose top-level keys line up;
-// the rest is refused here, by line, before FileStorage sees it.
+// document early. The first key may follow "---" on its line ("---a: 1"); its
+// column is then the document's indent, as for FileStorage. A camera file is
+// one document whose top-level keys line up; the rest is refused here, by
+// line, before FileStorage sees it.
 void CheckOneYamlDocument(const Reader& rd, const std::string& text) {
   std::istringstream in(text);
   std::string line;
@@ -74,8 +76,13 @@ void CheckOneYamlDocument(const Reader& rd, const std::string& text) {
     if (b == std::string::npos || line[b] == '#' || line[b] == '\r') continue;
     const std::string at = "line " + std::to_string(number) + ": ";
     if (indent == std::string::npos) {
-      if (line[b] == '%' || line.compare(b, 3, "---") == 0) continue;  // directive, start
-      indent = b;
+      if (line[b] == '%') continue;  // a directive
+      size_t key = b;
+      if (line.compare(b, 3, "---") == 0) {  // the start, maybe with the first key after it
+        key = line.find_first_not_of(' ', b + 3);
+        if (key == std::string::npos || line[key] == '#' || line[key] == '\r') continue;
+      }
+      indent = key;
       first = number;
       continue;
     }
