@@ -1,8 +1,11 @@
-# One Catch2 executable from every tests/*_test.cc; each TEST_CASE becomes a
-# ctest test. Tests that read ../shared/datasets skip with a message where it
-# is absent; .ci/run sets RWHE_REQUIRE_SHARED=1 so that CI insists on it.
+# One Catch2 executable from every tests/*_test.cc (each named after the
+# source it tests: foo_test.cc for foo.cc) and tests/scenarios/*_test.cc
+# (end-to-end suites across sources); each TEST_CASE becomes a ctest test.
+# Tests that read ../shared/datasets skip with a message where it is absent;
+# .ci/run sets RWHE_REQUIRE_SHARED=1 so that CI insists on it.
 include(Catch)
-file(GLOB RWHE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+file(GLOB RWHE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*_test.cc)
 # Developers may leave out test files while iterating: -DRWHE_TEST_EXCLUDE=regex
 if(RWHE_TEST_EXCLUDE)
   list(FILTER RWHE_TEST_SOURCES EXCLUDE REGEX "${RWHE_TEST_EXCLUDE}")
