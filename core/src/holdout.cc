@@ -128,36 +128,16 @@ FoldPlan PlanFolds(const std::string& method, size_t views, int max_folds, FoldS
       max_folds <= 0 || static_cast<size_t>(max_folds) >= views ? views : max_folds;
   plan.folds = static_cast<int>(asked);
   if (solve == FoldSolve::kExact) return plan;
-  // The Ceres methods whose cost is smooth and nearly quadratic at its
-  // minimum (not n(E), not rz), and their steps (holdout.h). rz's exact
-  // folds are a few Newton steps from the full estimate (ceres_solvers.cc);
-  // capped at 1 to 4 steps they kept kuka_1's, kuka_3's and CS_synthetic_3's
-  // held-out error and jackknife sigma within 0.3% (2 steps) but missed
-  // CS_synthetic_1's by 20% and 70-80% (bench_folds): at its 0.07 px
-  // residuals (log cosh e)^2 is quartic, and a Newton step covers about a
-  // third of the way.
-  static const std::pair<const char*, int> kSteps[] = {
-      {"ceres.rp1", 1},       {"ceres.rp1k", 1},      {"ceres.rp1_ml", 1},
-      {"ceres.rx", 1},        {"ceres.xc1_block", 1}, {"ceres.xc2_block", 1},
-      {"ceres.zc1_block", 1}, {"ceres.zc2_block", 1}};
-  for (const auto& [name, steps] : kSteps) {
-    if (method != name) continue;
-    plan.max_steps = steps;
-    plan.note = "each fold " + std::to_string(steps) +
-                (steps == 1 ? " Gauss-Newton step" : " Gauss-Newton steps") +
-                " from the full estimate";
-  }
-  // visp.handeye: ViSP's calibrate refines its best closed form on its VVS
-  // cost to the minimum; each fold instead takes Gauss-Newton steps on that
-  // cost from ViSP's full estimate (the solver's Eigen copy of the cost,
-  // plugins/solvers/visp/visp_vvs.h), ViSP's calibrate not called.
-  if (method == "visp.handeye") {
-    constexpr int kVispSteps = 3;
-    plan.max_steps = kVispSteps;
-    plan.note = "each fold at most " + std::to_string(kVispSteps) +
-                " Gauss-Newton steps on ViSP's VVS cost from ViSP's full estimate (ViSP's "
-                "calibrate gives the full result only)";
-  }
+  // The method's own word (SolverTraits::fold_steps): the Ceres methods with
+  // a smooth cost, visp.handeye on its VVS cost.
+  const SolverTraits traits = SolverRegistry().Create(method)->Traits();
+  if (traits.fold_steps <= 0) return plan;
+  plan.max_steps = traits.fold_steps;
+  plan.note = !traits.fold_steps_note.empty()
+                  ? traits.fold_steps_note
+                  : "each fold " + std::to_string(traits.fold_steps) +
+                        (traits.fold_steps == 1 ? " Gauss-Newton step" : " Gauss-Newton steps") +
+                        " from the full estimate";
   return plan;
 }
 

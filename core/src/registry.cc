@@ -58,23 +58,13 @@ const char* TerminationName(Termination t) {
 
 const char* FormulationName(Formulation f) { return f == Formulation::kAXXB ? "AXXB" : "AXZB"; }
 
-bool SolverOptions::IsValid(std::string* error) const {
-  if (max_iterations <= 0) {
-    if (error) *error = "max_iterations must be positive";
-    return false;
-  }
+std::string SolverOptions::Check() const {
+  if (max_iterations <= 0) return "max_iterations must be positive";
   if (pixel_sigma && !(std::isfinite(*pixel_sigma) && *pixel_sigma > 0)) {
-    if (error) *error = "pixel_sigma must be positive and finite";
-    return false;
+    return "pixel_sigma must be positive and finite";
   }
-  if (robot_noise) {
-    const std::string why = robot_noise->Check();
-    if (!why.empty()) {
-      if (error) *error = why;
-      return false;
-    }
-  }
-  return true;
+  if (robot_noise) return robot_noise->Check();
+  return "";
 }
 
 bool CheckViewCount(const Problem& problem, int min_views, const std::string& method,

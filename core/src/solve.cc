@@ -54,8 +54,7 @@ MethodResult SolveMethodOrThrow(const std::string& name, const Problem& problem,
     r.message = "needs at least " + std::to_string(traits.min_views) + " views";
     return r;
   }
-  std::string error;
-  if (!options.IsValid(&error)) {
+  if (const std::string error = options.Check(); !error.empty()) {
     r.message = "invalid options: " + error;
     return r;
   }

@@ -37,6 +37,16 @@ struct SolverTraits {
   // of views.
   int max_views_in_all = 0;
   std::string why_left_out;  // e.g. "its solve time grows as the 4th power of the views"
+  // The held-out folds (rwhe/holdout.h, FoldSolve::kPlanned): each fold takes
+  // at most this many iterations from the full estimate, kept where they stop
+  // (SolverOptions::accept_iteration_limit), instead of its own solve; 0:
+  // every fold solved to convergence. For methods whose cost is nearly
+  // quadratic at its minimum, where one or a few Gauss-Newton steps land on
+  // the fold's optimum.
+  int fold_steps = 0;
+  // How such folds are solved, for the output; empty: "each fold N
+  // Gauss-Newton step(s) from the full estimate".
+  std::string fold_steps_note;
 };
 
 struct SolverOptions {
@@ -71,7 +81,9 @@ struct SolverOptions {
   // Estimate::board_scale; the closed forms cannot and ignore it.
   bool fit_board_scale = false;
   bool verbose = false;
-  bool IsValid(std::string* error) const;
+  // Empty when the options are usable, else why not (the convention of
+  // rwhe's value types: std::string Check() const).
+  std::string Check() const;
 };
 
 // How an iterative solve ended (Ceres' TerminationType, less its

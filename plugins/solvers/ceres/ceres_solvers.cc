@@ -744,6 +744,15 @@ class CeresSolver final : public Solver {
     traits.estimates_base_from_target = info.estimates_z;
     traits.min_views = 3;
     traits.default_init = info.default_init;
+    // The held-out folds: one Gauss-Newton step from the full estimate where
+    // the cost is smooth and nearly quadratic at its minimum (not the
+    // released n(E), not rz). rz's exact folds are a few Newton steps from
+    // the full estimate; capped at 1 to 4 steps they kept kuka_1's, kuka_3's
+    // and CS_synthetic_3's held-out error and jackknife sigma within 0.3%
+    // (2 steps) but missed CS_synthetic_1's by 20% and 70-80% (bench_folds):
+    // at its 0.07 px residuals (log cosh e)^2 is quartic, and a Newton step
+    // covers about a third of the way.
+    traits.fold_steps = info.nE || kMethod == Method::kRZ ? 0 : 1;
     return traits;
   }
 

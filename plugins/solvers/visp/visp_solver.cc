@@ -100,6 +100,14 @@ class VispHandEyeSolver : public Solver {
     // again in every held-out fold.
     traits.max_views_in_all = 60;
     traits.why_left_out = "ViSP's solve time grows as the 4th power of the views (minutes at 300)";
+    // ViSP's calibrate refines its best closed form on its VVS cost to the
+    // minimum; each held-out fold instead takes Gauss-Newton steps on that
+    // cost from ViSP's full estimate (the Eigen copy of the cost, visp_vvs.h),
+    // ViSP's calibrate not called.
+    traits.fold_steps = 3;
+    traits.fold_steps_note =
+        "each fold at most 3 Gauss-Newton steps on ViSP's VVS cost from ViSP's full estimate "
+        "(ViSP's calibrate gives the full result only)";
     return traits;
   }
 
