@@ -55,8 +55,7 @@ struct DetectorOptions {
   // The board was already found in another image of the same set (set by
   // DetectBoards). The chessboard detector then skips its whole-board size
   // check, which only saves a doomed cv::findChessboardCorners when the
-  // board spec's size is wrong: a size
-  // that has been found once is not wrong.
+  // board spec's size is wrong: a size that has been found once is not wrong.
   bool board_seen = false;
 
   ChessboardOptions chessboard;
