@@ -4,6 +4,7 @@
 # Tests that read ../shared/datasets skip with a message where it is absent;
 # .ci/run sets RWHE_REQUIRE_SHARED=1 so that CI insists on it.
 include(Catch)
+include(${PROJECT_SOURCE_DIR}/cmake/rwhe_testing.cmake)
 file(GLOB RWHE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*_test.cc)
 # Developers may leave out test files while iterating: -DRWHE_TEST_EXCLUDE=regex
@@ -60,13 +61,10 @@ set(rwhe_ros_python /usr/bin/python3)
 if(DEFINED Python3_EXECUTABLE)
   set(rwhe_ros_python ${Python3_EXECUTABLE})
 endif()
-add_test(NAME "ros: easy_handeye and easy_handeye2 load calibrate's files; camera_link stays a tree"
-  COMMAND ${rwhe_ros_python} -m pytest -q -p no:cacheprovider
-          --basetemp=${CMAKE_CURRENT_BINARY_DIR}/ros_tmp ${CMAKE_CURRENT_SOURCE_DIR}/ros/test_ros_files.py)
-set_tests_properties("ros: easy_handeye and easy_handeye2 load calibrate's files; camera_link stays a tree"
-  PROPERTIES ENVIRONMENT
-  "RWHE_CALIBRATE=$<TARGET_FILE:calibrate>;RWHE_DATASETS=${PROJECT_SOURCE_DIR}/datasets;PYTHONDONTWRITEBYTECODE=1;PYTHONNOUSERSITE=1"
-  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+rwhe_add_pytest(NAME "ros: easy_handeye and easy_handeye2 load calibrate's files, and camera_link stays a tree"
+  PYTHON ${rwhe_ros_python} FILE ${CMAKE_CURRENT_SOURCE_DIR}/ros/test_ros_files.py
+  ENVIRONMENT "RWHE_CALIBRATE=$<TARGET_FILE:calibrate>" "RWHE_DATASETS=${PROJECT_SOURCE_DIR}/datasets"
+              PYTHONDONTWRITEBYTECODE=1 PYTHONNOUSERSITE=1)
 
 # bag2dataset (tests/bag): ROS 1 .bag and ROS 2 .mcap/.db3 bags written with
 # rosbags from sim_franka (the arm dwelling and moving, tf through static and
@@ -77,21 +75,21 @@ set_tests_properties("ros: easy_handeye and easy_handeye2 load calibrate's files
 # the tool is Python).
 if(NOT RWHE_SANITIZE)
   set(rwhe_bag_test "bag2dataset: ROS 1 bag, ROS 2 mcap and db3 made from sim_franka give its poses and X")
-  add_test(NAME "${rwhe_bag_test}"
+  rwhe_add_test(NAME "${rwhe_bag_test}"
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bag/run_pytest.sh ${PROJECT_BINARY_DIR}/venv/bin/python
             -q -p no:cacheprovider -rs --basetemp=${CMAKE_CURRENT_BINARY_DIR}/bag_tmp
-            ${CMAKE_CURRENT_SOURCE_DIR}/bag/test_bag2dataset.py)
-  set_tests_properties("${rwhe_bag_test}" PROPERTIES
-    ENVIRONMENT "RWHE_BAG2DATASET=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/bag2dataset;RWHE_CALIBRATE=$<TARGET_FILE:calibrate>;RWHE_DATASETS=${PROJECT_SOURCE_DIR}/datasets;RWHE_BINARY_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1;PYTHONNOUSERSITE=1"
-    SKIP_REGULAR_EXPRESSION "SKIPPED \\[[0-9]+\\].*venv is missing"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+            ${CMAKE_CURRENT_SOURCE_DIR}/bag/test_bag2dataset.py
+    ENVIRONMENT "RWHE_BAG2DATASET=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/bag2dataset"
+                "RWHE_CALIBRATE=$<TARGET_FILE:calibrate>" "RWHE_DATASETS=${PROJECT_SOURCE_DIR}/datasets"
+                "RWHE_BINARY_DIR=${PROJECT_BINARY_DIR}" PYTHONDONTWRITEBYTECODE=1 PYTHONNOUSERSITE=1
+    PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED \\[[0-9]+\\].*venv is missing")
 endif()
 
 # An outside project against an installed rwhe (tests/consumer): installs
 # this build into a scratch prefix in the build tree, builds the consumer
 # with find_package(rwhe) and runs it and the installed calibrate.
 add_dependencies(rwhe_tests rwhe_plugins)
-add_test(NAME "install: an outside project finds rwhe, sees every method and calibrates"
+rwhe_add_test(NAME "install: an outside project finds rwhe, sees every method and calibrates"
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
           -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
@@ -101,7 +99,7 @@ add_test(NAME "install: an outside project finds rwhe, sees every method and cal
 # needs one object a source, so not in a unity build.
 if(NOT RWHE_UNITY_BUILD)
   set(rwhe_objects ${PROJECT_BINARY_DIR}/core/CMakeFiles)
-  add_test(NAME "structure: no call cycle between core's files (from the objects' symbols)"
+  rwhe_add_test(NAME "structure: no call cycle between core's files (from the objects' symbols)"
     COMMAND ${rwhe_ros_python} ${CMAKE_CURRENT_SOURCE_DIR}/structure/call_cycles.py
             ${rwhe_objects}/rwhe_core.dir/src ${rwhe_objects}/rwhe_sim.dir/sim
             ${rwhe_objects}/rwhe_report.dir/report)
@@ -109,7 +107,7 @@ endif()
 
 # ViSP's core and vision modules without libvisp-dev's package config
 # (cmake/visp_core_vision.cmake), what tools/setup.sh installs on a new machine.
-add_test(NAME "build: ViSP's core and vision modules without its package config"
+rwhe_add_test(NAME "build: ViSP's core and vision modules without its package config"
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/visp_without_config
           -P ${CMAKE_CURRENT_SOURCE_DIR}/visp_without_config.cmake)
@@ -124,24 +122,19 @@ if(TARGET rwhe_python)
   add_dependencies(rwhe_tests rwhe_python)
   set(rwhe_python_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python" PYTHONDONTWRITEBYTECODE=1
       PYTHONNOUSERSITE=1 "RWHE_CALIBRATE=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/calibrate")
-  add_test(NAME "python: import rwhe from the build tree"
-    COMMAND ${Python3_EXECUTABLE} -c "import rwhe; print('rwhe', rwhe.__version__)")
-  add_test(NAME "python: pytest tests/python (methods, pose-only and image calibration, bad input)"
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-            --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_tmp
-            ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rwhe.py)
+  rwhe_add_test(NAME "python: import rwhe from the build tree"
+    COMMAND ${Python3_EXECUTABLE} -c "print('rwhe', __import__('rwhe').__version__)"
+    ENVIRONMENT ${rwhe_python_env})
+  rwhe_add_pytest(NAME "python: pytest tests/python (methods, pose-only and image calibration, bad input)"
+    PYTHON ${Python3_EXECUTABLE} FILE ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rwhe.py
+    ENVIRONMENT ${rwhe_python_env})
   # The package's Python side: version, the stub against the module, labelled
   # sigma, to_json, write_ros read by easy_handeye's loaders (tests/ros),
   # progress, and Ctrl-C on kuka_1 (../shared) within 0.5 s.
-  add_test(NAME "python: package (version, types, sigma, to_json, write_ros, progress, Ctrl-C)"
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -rs
-            --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_package_tmp
-            ${CMAKE_CURRENT_SOURCE_DIR}/python/test_package.py)
-  set_tests_properties("python: import rwhe from the build tree"
-    "python: pytest tests/python (methods, pose-only and image calibration, bad input)"
-    "python: package (version, types, sigma, to_json, write_ros, progress, Ctrl-C)"
-    PROPERTIES ENVIRONMENT "${rwhe_python_env}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  add_test(NAME "install: python imports rwhe from an installed prefix and calibrates"
+  rwhe_add_pytest(NAME "python: package (version, types, sigma, to_json, write_ros, progress, Ctrl-C)"
+    PYTHON ${Python3_EXECUTABLE} FILE ${CMAKE_CURRENT_SOURCE_DIR}/python/test_package.py ARGS -rs
+    ENVIRONMENT ${rwhe_python_env})
+  rwhe_add_test(NAME "install: python imports rwhe from an installed prefix and calibrates"
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
             -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/python_install_work
             -DPYTHON=${Python3_EXECUTABLE} -DPYTHON_DIR=${RWHE_PYTHON_INSTALL_DIR}
@@ -151,14 +144,11 @@ if(TARGET rwhe_python)
   # ccache and build-wheel/ make a repeat fast), so it is not in the default
   # run: only `ctest -C pip` runs it (.ci/run does). Needs PyPI for the build
   # requirements and numpy.
-  add_test(NAME "python: pip install . into a fresh venv, then import rwhe and calibrate"
+  rwhe_add_pytest(NAME "python: pip install . into a fresh venv, then import rwhe and calibrate"
+    PYTHON ${Python3_EXECUTABLE} FILE ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pip_install.py ARGS -s
     CONFIGURATIONS pip
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q -s -p no:cacheprovider
-            --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_pip_tmp
-            ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pip_install.py)
-  set_tests_properties("python: pip install . into a fresh venv, then import rwhe and calibrate"
-    PROPERTIES ENVIRONMENT "RWHE_VENV_PYTHON=${Python3_EXECUTABLE};PYTHONDONTWRITEBYTECODE=1"
-               WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} TIMEOUT 3000)
+    ENVIRONMENT "RWHE_VENV_PYTHON=${Python3_EXECUTABLE}" PYTHONDONTWRITEBYTECODE=1
+    PROPERTIES TIMEOUT 3000)
   # Both install tests install this build (and write its install_manifest.txt): one at a time.
   set_tests_properties("install: an outside project finds rwhe, sees every method and calibrates"
     "install: python imports rwhe from an installed prefix and calibrates"
