@@ -1,95 +1,18 @@
-// Core pieces of the hardening: registration conflicts recorded instead of
-// thrown inside static initialisers, result files written atomically, an
-// output that would overwrite an input refused, absurd magnitudes refused.
+// Hardening across the library: absurd magnitudes refused by the
+// preparation and survived by every method called directly, and test names
+// that ctest can run. (The registry's and the result files' own hardening:
+// registry_test.cc, output_file_test.cc.)
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
+#include <string>
 
-#include "rwhe/output_file.h"
 #include "rwhe/pipeline.h"
-#include "rwhe/registry.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;
-
-TEST_CASE("registry: a duplicate name keeps the first entry and is reported once",
-          "[core][registry][hardening]") {
-  rwhe::Registry<int> registry("thing");
-  registry.Register("a", [] { return std::make_unique<int>(1); });
-  CHECK_NOTHROW(registry.Register("a", [] { return std::make_unique<int>(2); }));
-  CHECK(*registry.Create("a") == 1);
-  CHECK(registry.TakeConflicts() == std::vector<std::string>{"a"});
-  CHECK(registry.TakeConflicts().empty());
-  // An unknown name of any length is echoed cut short.
-  try {
-    registry.Create(std::string(5000, 'q'));
-    FAIL("no throw");
-  } catch (const std::invalid_argument& e) {
-    CHECK(std::string(e.what()).size() < 200);
-    CHECK_THAT(e.what(), Catch::Contains("qqq...") && Catch::Contains("(known: a)"));
-  }
-  // The built-in plugins register each name once.
-  CHECK(rwhe::SolverRegistry().TakeConflicts().empty());
-  CHECK(rwhe::DetectorRegistry().TakeConflicts().empty());
-}
-
-TEST_CASE("LoadPlugin: missing, not a library, duplicate names: InputError naming the file",
-          "[core][registry][hardening]") {
-  CHECK_INPUT_ERROR(rwhe::LoadPlugin("/nonexistent/plugin.so"), "cannot load plugin",
-                    "/nonexistent/plugin.so");
-  CHECK_INPUT_ERROR(rwhe::LoadPlugin(RWHE_TEST_DUP_PLUGIN), RWHE_TEST_DUP_PLUGIN,
-                    "registers solver 'opencv.park'", "already registered");
-  // The first opencv.park is the one that stays.
-  const rwhe::Problem p = rwhe::MakeSyntheticProblem(rwhe::SceneSpec());
-  const rwhe::MethodResult r = rwhe::RunMethod("opencv.park", p, std::nullopt);
-  CHECK(r.status == rwhe::MethodStatus::kOk);
-}
-
-TEST_CASE("WriteFileAtomically: whole file or an error, no temporary left",
-          "[core][output][hardening]") {
-  const fs::path dir = rwhe_test::TempDir("atomic");
-  const std::string path = (dir / "out.json").string();
-  std::ofstream(path) << "old";
-  rwhe::WriteFileAtomically(path, "new contents\n");
-  CHECK(rwhe_test::ReadFile(path) == "new contents\n");
-  int files = 0;
-  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
-  CHECK(files == 1);
-  CHECK_INPUT_ERROR(rwhe::WriteFileAtomically((dir / "no" / "x.json").string(), "x"),
-                    "does not exist");
-  CHECK_INPUT_ERROR(rwhe::WriteFileAtomically(dir.string(), "x"), "it is a folder");
-  if (fs::exists("/dev/full")) {
-    CHECK_INPUT_ERROR(rwhe::WriteFileAtomically("/dev/full", "x"), "/dev/full", "the disk is full");
-  }
-  CHECK_NOTHROW(rwhe::WriteFileAtomically("/dev/null", "x"));
-  CHECK(fs::is_character_file("/dev/null"));  // written in place, not replaced
-  fs::remove_all(dir);
-}
-
-TEST_CASE("CheckOutputIsNotInput: the same file by any name is refused",
-          "[core][output][hardening]") {
-  const fs::path dir = rwhe_test::TempDir("same_file");
-  const std::string manifest = (dir / "dataset.yaml").string();
-  std::ofstream(manifest) << "x";
-  fs::create_symlink(manifest, dir / "link.yaml");
-  const std::vector<std::pair<std::string, std::string>> inputs{{"dataset manifest", manifest}};
-  CHECK_INPUT_ERROR(rwhe::CheckOutputIsNotInput("--json", manifest, inputs), "--json",
-                    "is the dataset manifest");
-  CHECK_INPUT_ERROR(
-      rwhe::CheckOutputIsNotInput("--json", (dir / "." / "dataset.yaml").string(), inputs),
-      "is the dataset manifest");
-  CHECK_INPUT_ERROR(rwhe::CheckOutputIsNotInput("--json", (dir / "link.yaml").string(), inputs),
-                    "is the dataset manifest");
-  CHECK_NOTHROW(rwhe::CheckOutputIsNotInput("--json", (dir / "out.json").string(), inputs));
-  // Two outputs that do not exist yet, by two names of one path.
-  CHECK_INPUT_ERROR(rwhe::CheckOutputIsNotInput("--ros", (dir / "sub" / ".." / "a.yaml").string(),
-                                                {{"--json file", (dir / "a.yaml").string()}}),
-                    "--ros", "is the --json file");
-  fs::remove_all(dir);
-}
 
 TEST_CASE("PrepareProblem: a robot translation of absurd magnitude is an input error",
           "[core][hardening]") {
@@ -111,7 +34,7 @@ TEST_CASE("no test name contains a semicolon or starts with '-' (ctest could not
   // name starting with '-' is read as an option by the test binary
   // ("--frames names what is wrong": "Unrecognised token").
   int files = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(RWHE_SOURCE_DIR) / "tests")) {
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(RWHE_SOURCE_DIR) / "tests")) {
     if (e.path().extension() != ".cc") continue;
     ++files;
     const std::string text = rwhe_test::ReadFile(e.path().string());
