@@ -2,11 +2,16 @@
 // (a principal point outside the image, a K of another resolution, a
 // distortion that folds over inside the image, focal lengths no lens has),
 // and a camera that the views contradict named with the views' own estimate
-// (CheckKnownCamera), on datasets/sim_franka (true fx 605.1, fy 604.8).
+// (CheckKnownCamera), on datasets/sim_franka (true fx 605.1, fy 604.8); and
+// the refit of a known camera (UseKnownCamera, CheckKnownCamera) against
+// cv::calibrateCamera from the given camera.
+#include "rwhe/known_camera.h"
+
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/calib3d.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -17,6 +22,7 @@
 #include "test_util.h"
 
 namespace fs = std::filesystem;
+using rwhe_test::WriteText;
 using namespace rwhe;
 
 namespace {
@@ -24,7 +30,13 @@ namespace {
 const fs::path kFrankaDir = fs::path(RWHE_SOURCE_DIR) / "datasets" / "sim_franka";
 constexpr double kTrueFx = 605.1, kTrueFy = 604.8;
 
-void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+// The refit's camera and views (test_util: shared with intrinsics_test.cc).
+using rwhe_test::CameraDifference;
+using rwhe_test::CompareCameras;
+using rwhe_test::CvFit;
+using rwhe_test::DistortedViews;
+using rwhe_test::OpenCvFit;
+const Camera kCamera = rwhe_test::DistortedCamera();
 
 // An OpenCV camera file.
 std::string OpenCvCamera(int width, int height, double fx, double fy, double cx, double cy,
@@ -323,5 +335,46 @@ TEST_CASE("camera check: measurements", "[.][camera_check_measure]") {
               << ", refit fx " << cal.refit->fx() << " +- " << cal.refit_stddev[0] << " cx "
               << cal.refit->cx() << " +- " << cal.refit_stddev[2] << "; warnings "
               << cal.warnings.size() << (cal.warnings.empty() ? "" : ": " + cal.warnings[0]));
+  }
+}
+
+TEST_CASE("camera stage: a known camera's refit is calibrateCamera's from the given camera",
+          "[camera_scaling]") {
+  for (const bool rational : {false, true}) {
+    // The rational model's views come from a rational lens (a 5-term
+    // lens leaves its k4 k5 k6 a flat valley, where any two fits part).
+    Camera truth = kCamera;
+    if (rational) truth.dist = {0.6, -0.1, 0.0012, -0.0007, 0.02, 0.8, 0.05, 0.0};
+    Camera given = truth;
+    given.K(0, 0) *= 1.01;
+    given.K(0, 2) += 4;
+    if (rational) given.dist = {0.5, 0.0, 0.0, 0.0, 0.0, 0.7, 0.0, 0.0};
+    const std::vector<BoardView> views = DistortedViews(20, 7, truth, 0.2);
+    rwhe::KnownCamera known;
+    known.camera = given;
+    known.source = "test camera";
+    rwhe::CameraCalibration cal = rwhe::UseKnownCamera(known, views);
+    rwhe::CheckKnownCamera(views, true, &cal);
+    REQUIRE(cal.refit);
+    const CvFit cv_fit = OpenCvFit(
+        views, given.width, given.height,
+        cv::CALIB_USE_INTRINSIC_GUESS | (rational ? cv::CALIB_RATIONAL_MODEL : 0), &given);
+    const CameraDifference d = CompareCameras(*cal.refit, cv_fit.camera);
+    INFO((rational ? "rational" : "5-term")
+         << " model: K relative difference " << d.k_rel << ", distortion difference " << d.dist_abs
+         << "; fx " << cal.refit->fx() << " (OpenCV " << cv_fit.camera.fx() << "), k4 "
+         << cal.refit->dist.back() << " (OpenCV " << cv_fit.camera.dist.back() << "), OpenCV rms "
+         << cv_fit.rms);
+    if (!rational) {
+      CHECK(d.k_rel < 1e-8);
+      CHECK(d.dist_abs < 1e-6);
+    } else {
+      // The rational model's numerator and denominator trade along a flat
+      // valley that neither fit leaves in its 30 iterations (OpenCV's own
+      // fx moves 2e-4 by 1000), where rounding parts them: measured 1.1e-6
+      // relative in K.
+      CHECK(d.k_rel < 1e-5);
+      CHECK(std::abs(cal.refit->fx() - cv_fit.camera.fx()) < 0.01);
+    }
   }
 }

@@ -10,10 +10,12 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <opencv2/calib3d.hpp>
 #include <random>
 #include <sstream>
 
 #include "rwhe/pipeline.h"
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
 
 namespace fs = std::filesystem;
@@ -240,6 +242,89 @@ std::string YamlList(const std::vector<double>& v) {
   std::string s = "[";
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num17(v[i]);
   return s + "]";
+}
+
+}  // namespace rwhe_test
+
+// ---- Shared by the test files named after their sources (issue 26 item 6).
+namespace rwhe_test {
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+rwhe::Camera DistortedCamera() {
+  return rwhe::Camera::Make(1280, 960, 1000.0, 1003.0, 645.0, 476.0,
+                            {-0.21, 0.09, 0.0012, -0.0007, -0.01});
+}
+
+std::vector<rwhe::BoardView> DistortedViews(int n, uint64_t seed, const rwhe::Camera& camera,
+                                            double noise_px) {
+  rwhe::SceneSpec spec;
+  spec.num_views = n;
+  spec.seed = seed;
+  spec.camera = camera.Pinhole();
+  const rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
+  std::mt19937_64 rng(seed + 1000);
+  std::normal_distribution<double> gauss(0.0, noise_px);
+  std::vector<rwhe::BoardView> views;
+  for (size_t i = 0; i < p.views.size(); ++i) {
+    rwhe::BoardView bv;
+    bv.index = i;
+    for (size_t k = 0; k < p.views[i].target_points.size(); ++k) {
+      rwhe::Vec2 px;
+      REQUIRE(camera.Project(p.views[i].cam_from_target * p.views[i].target_points[k], &px));
+      bv.ids.push_back(p.views[i].corner_ids[k]);
+      bv.target_points.push_back(p.views[i].target_points[k]);
+      bv.raw_pixels.push_back(px + rwhe::Vec2(gauss(rng), gauss(rng)));
+    }
+    views.push_back(bv);
+  }
+  REQUIRE(static_cast<int>(views.size()) == n);
+  return views;
+}
+
+CvFit OpenCvFit(const std::vector<rwhe::BoardView>& views, int width, int height, int flags,
+                const rwhe::Camera* guess) {
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image;
+  for (const rwhe::BoardView& v : views) {
+    object.emplace_back();
+    image.emplace_back();
+    for (const rwhe::Vec3& p : v.target_points) object.back().emplace_back(p.x(), p.y(), p.z());
+    for (const rwhe::Vec2& q : v.raw_pixels) image.back().emplace_back(q.x(), q.y());
+  }
+  cv::Mat K = cv::Mat::eye(3, 3, CV_64F), dist;
+  if (guess) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) K.at<double>(r, c) = guess->K(r, c);
+    dist = cv::Mat(guess->dist, true);
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  CvFit fit;
+  fit.rms = cv::calibrateCamera(object, image, cv::Size(width, height), K, dist, rvecs, tvecs,
+                                flags | cv::CALIB_USE_LU);
+  // With CALIB_RATIONAL_MODEL OpenCV returns 14 terms, the last 6 zero.
+  std::vector<double> d(dist.begin<double>(), dist.end<double>());
+  if (d.size() == 14) {
+    for (size_t k = 8; k < 14; ++k) CHECK(d[k] == 0.0);
+    d.resize(8);
+  }
+  fit.camera = rwhe::Camera::Make(width, height, K.at<double>(0, 0), K.at<double>(1, 1),
+                                  K.at<double>(0, 2), K.at<double>(1, 2), d);
+  return fit;
+}
+
+CameraDifference CompareCameras(const rwhe::Camera& a, const rwhe::Camera& b) {
+  CameraDifference d;
+  const double av[4] = {a.fx(), a.fy(), a.cx(), a.cy()};
+  const double bv[4] = {b.fx(), b.fy(), b.cx(), b.cy()};
+  for (int k = 0; k < 4; ++k) d.k_rel = std::max(d.k_rel, std::abs(av[k] / bv[k] - 1));
+  REQUIRE(a.dist.size() == b.dist.size());
+  for (size_t k = 0; k < a.dist.size(); ++k) {
+    d.dist_abs = std::max(d.dist_abs, std::abs(a.dist[k] - b.dist[k]));
+  }
+  return d;
 }
 
 }  // namespace rwhe_test

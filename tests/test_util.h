@@ -111,3 +111,43 @@ int CountLines(const std::string& text);
                              return true;                                           \
                            },                                                       \
                            std::string("error message contains: ") + #__VA_ARGS__))
+
+// ---- Shared by the test files named after their sources (issue 26 item 6).
+#include <cstdint>
+
+#include "rwhe/camera.h"
+#include "rwhe/detect_views.h"
+
+namespace rwhe_test {
+
+// Writes `text` to `path` as it is (binary). Used by board_file_test,
+// camera_file_test, dataset_test, image_file_test, known_camera_test,
+// pose_format_test and scenarios/parser_hardening_test.
+void WriteText(const std::string& path, const std::string& text);
+
+// The camera stage against cv::calibrateCamera on the same corners. Used by
+// intrinsics_test (CalibrateFromViews) and known_camera_test (the refit of a
+// known camera); board_check_test takes DistortedViews of the pinhole part.
+// A 1280x960 camera with 5-term distortion (k1 -0.21, k2 0.09).
+rwhe::Camera DistortedCamera();
+// n views of a 9x6 board through `camera` (distortion included), corners
+// with Gaussian noise of `noise_px`.
+std::vector<rwhe::BoardView> DistortedViews(int n, uint64_t seed, const rwhe::Camera& camera,
+                                            double noise_px);
+struct CvFit {
+  rwhe::Camera camera;
+  double rms = 0;
+};
+// cv::calibrateCamera itself (with CALIB_USE_LU), as the camera stage
+// called it before; from `guess` when given.
+CvFit OpenCvFit(const std::vector<rwhe::BoardView>& views, int width, int height, int flags,
+                const rwhe::Camera* guess = nullptr);
+// The largest relative difference of fx fy cx cy, and the largest absolute
+// one of the distortion terms.
+struct CameraDifference {
+  double k_rel = 0;
+  double dist_abs = 0;
+};
+CameraDifference CompareCameras(const rwhe::Camera& a, const rwhe::Camera& b);
+
+}  // namespace rwhe_test
