@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <opencv2/core.hpp>
@@ -18,6 +19,8 @@
 #include "test_util.h"
 
 using namespace rwhe;
+namespace fs = std::filesystem;
+using rwhe_test::WriteText;
 
 namespace {
 
@@ -26,8 +29,6 @@ constexpr int kW = 640, kH = 480;
 constexpr double kFx = 612.2512345678901, kFy = 611.7498765432109;
 constexpr double kCx = 319.4871234567891, kCy = 241.1253210987654;
 constexpr double kK1 = -0.1234567890123457;
-
-void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 using rwhe_test::Num17;
 using rwhe_test::YamlList;
@@ -377,4 +378,34 @@ TEST_CASE("camera file errors name the file and the field", "[camera]") {
     CHECK_INPUT_ERROR(ReadCameraFile(dir + "/word.yaml"), "word.yaml",
                       "field 'camera_matrix.data[0]'", "expected a number, got 'six'");
   }
+}
+
+TEST_CASE("camera files: a near miss of a key that is read is refused, other keys are not",
+          "[parser_hardening][camera_file]") {
+  const fs::path dir = rwhe_test::TempDir("hard_camera_keys");
+  const std::string path = (dir / "cam.yaml").string();
+  const std::string k =
+      "camera_matrix: {rows: 3, cols: 3, data: [600, 0, 320, 0, 600, 240, 0, 0, "
+      "1]}\n";
+  // Before: loaded with no distortion at all.
+  WriteText(path, "image_width: 640\nimage_height: 480\n" + k +
+                      "distortion_coeficients: {rows: 1, cols: 5, data: [-0.2, 0, 0, 0, 0]}\n");
+  CHECK_INPUT_ERROR(ReadCameraFile(path), "cam.yaml", "unknown key 'distortion_coeficients'",
+                    "did you mean 'distortion_coefficients'?");
+  WriteText(path, "image_widht: 640\nimage_height: 480\n" + k);
+  CHECK_INPUT_ERROR(ReadCameraFile(path), "did you mean 'image_width'?");
+  // ROS's own keys, and keys far from ours, stay legitimate.
+  WriteText(path, "image_width: 640\nimage_height: 480\ncamera_name: c\n" + k +
+                      "rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, "
+                      "1]}\nmy_lab_serial: 1234\n");
+  CHECK_NOTHROW(ReadCameraFile(path));
+  // OpenCV FileStorage: the same rule.
+  WriteText(path,
+            "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix "
+            "{rows: 3, cols: 3, dt: d, data: [600, 0, 320, 0, 600, 240, 0, 0, 1]}\n"
+            "distortion_coefficent: !!opencv-matrix {rows: 5, cols: 1, dt: d, data: [0, 0, "
+            "0, 0, 0]}\ncalibration_time: now\n");
+  CHECK_INPUT_ERROR(ReadCameraFile(path), "cam.yaml", "unknown key 'distortion_coefficent'",
+                    "did you mean 'distortion_coefficients'?");
+  fs::remove_all(dir);
 }

@@ -17,12 +17,11 @@
 
 using namespace rwhe;
 namespace fs = std::filesystem;
+using rwhe_test::WriteText;
 
 namespace {
 
 const std::string kShippedDir = std::string(RWHE_SOURCE_DIR) + "/datasets/sim_chessboard";
-
-void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 // One line of numbers, full precision, joined by `sep`.
 std::string Line(const std::vector<double>& row, const std::string& sep = " ") {
@@ -340,53 +339,6 @@ TEST_CASE("pose-only manifest records the format, frame and units of each block"
     CHECK(MaxDiff(d.base_from_tool[i], poses[i]) < 1e-12);
     CHECK(MaxDiff(d.cam_from_target[i], poses[i]) < 1e-12);
   }
-}
-
-TEST_CASE("images by pattern: natural order, folders, no match", "[dataset]") {
-  const fs::path dir = rwhe_test::TempDir("glob");
-  fs::create_directories(dir / "imgs" / "im_3.png");  // a folder that matches: skipped
-  for (const char* n : {"im_10.png", "im_2.png", "im_1.png", "im_02b.png", "other.jpg"}) {
-    WriteText(dir / "imgs" / n, "x");
-  }
-  WriteText(dir / "imgs" / ".im_4.png", "x");  // hidden: skipped
-  for (const char* n : {"10.png", "2.png", "1.png"}) WriteText(dir / n, "x");
-  std::string poses;
-  for (int i = 0; i < 4; ++i) poses += rwhe_test::PoseLine(Rigid::Identity());
-  WriteText(dir / "poses4.txt", poses);
-  WriteText(dir / "poses3.txt", poses.substr(poses.find('\n') + 1));
-  auto manifest = [&](const std::string& images, const std::string& pose_file) {
-    WriteText(dir / "dataset.yaml",
-              "images: " + images +
-                  "\nimage_size: [80, 60]\n"
-                  "robot_poses: {file: " +
-                  pose_file +
-                  ", frame: base_from_tool, units: m}\n"
-                  "board: {type: chessboard, inner_corners: [9, 6], square_size: 0.03}\n");
-    return (dir / "dataset.yaml").string();
-  };
-  auto names = [](const Dataset& d) {
-    std::vector<std::string> n;
-    for (const std::string& f : d.image_files) n.push_back(fs::path(f).filename().string());
-    return n;
-  };
-  const Dataset a = LoadDataset(manifest("\"imgs/im_*.png\"", "poses4.txt"));
-  CHECK(names(a) == std::vector<std::string>{"im_1.png", "im_2.png", "im_02b.png", "im_10.png"});
-  CHECK(fs::path(a.image_files[0]).parent_path().filename() == "imgs");
-  const Dataset b = LoadDataset(manifest("\"*.png\"", "poses3.txt"));
-  CHECK(names(b) == std::vector<std::string>{"1.png", "2.png", "10.png"});
-  WriteText(dir / "poses2.txt",
-            rwhe_test::PoseLine(Rigid::Identity()) + rwhe_test::PoseLine(Rigid::Identity()));
-  const Dataset c = LoadDataset(manifest("'?.png'", "poses2.txt"));
-  CHECK(names(c) == std::vector<std::string>{"1.png", "2.png"});
-
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"imgs/*.bmp\"", "poses3.txt")), "dataset.yaml",
-                    "field 'images'", "no image file matches the pattern 'imgs/*.bmp'");
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"nowhere/*.png\"", "poses3.txt")), "field 'images'",
-                    "'nowhere/*.png'");
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"im*/*.png\"", "poses3.txt")), "field 'images'",
-                    "wildcards are allowed in the file name only");
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"*.png\"", "poses4.txt")), "field 'images'",
-                    "3 images but 4 robot poses");
 }
 
 // The shipped dataset with its robot poses converted into each format (and

@@ -1,7 +1,10 @@
-// The parsers of user files against hostile or mistyped input: unknown and
-// duplicate keys, sizes that overflow, images checked from their header
-// before decoding, non-finite numbers, and the fuzzers' findings. Every
-// case is one rwhe::InputError naming the file, the field and the fix.
+// The parsers of user files against hostile or mistyped input, across the
+// manifest, board, camera, pose and image readers: unknown and duplicate
+// keys, sizes that overflow, images that are folders, devices or cut short,
+// non-finite numbers, and the fuzzers' findings. Every case is one
+// rwhe::InputError naming the file, the field and the fix. (Cases of one
+// reader alone are in its own test file: board_test, board_file_test,
+// camera_file_test, image_file_test.)
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <filesystem>
@@ -16,12 +19,9 @@
 
 using namespace rwhe;
 namespace fs = std::filesystem;
+using rwhe_test::WriteText;
 
 namespace {
-
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 // A folder with 3 identity poses (poses.txt), three 80x60 grey PNGs
 // (a.png, b.png, c.png) and a ROS camera file (camera.yaml), and the
@@ -49,20 +49,6 @@ const std::string kChessboard =
 const std::string kIdentity = "[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]";
 
 std::string Board(const std::string& fields) { return "board: {" + fields + "}\n"; }
-
-// An 8-bit PNG header claiming width x height with no pixel data: what a
-// 400-megapixel file's first bytes say, in 45 bytes.
-std::string PngHeaderOnly(uint32_t width, uint32_t height) {
-  std::string s("\x89PNG\r\n\x1a\n", 8);
-  s += std::string("\0\0\0\x0dIHDR", 8);
-  for (uint32_t v : {width, height}) {
-    for (int shift = 24; shift >= 0; shift -= 8) s += static_cast<char>((v >> shift) & 0xff);
-  }
-  s += std::string("\x08\x00\x00\x00\x00", 5);  // 8-bit grey, no interlace
-  s += std::string("\0\0\0\0", 4);              // CRC (not checked before decoding)
-  s += std::string("\0\0\0\0IEND\xae\x42\x60\x82", 12);
-  return s;
-}
 
 }  // namespace
 
@@ -157,56 +143,6 @@ TEST_CASE("manifest: informative keys and notes are accepted, and shipped manife
   fs::remove_all(dir);
 }
 
-TEST_CASE("board files: unknown keys are refused with the nearest known key",
-          "[parser_hardening][board]") {
-  const fs::path dir = rwhe_test::TempDir("hard_board_keys");
-  const std::string path = (dir / "board.yaml").string();
-  WriteText(path, "bord: {type: chessboard, inner_corners: [9, 6], square_size: 0.03}\n");
-  CHECK_INPUT_ERROR(LoadBoardFile(path),
-                    "board.yaml:1: unknown key 'bord' (did you mean "
-                    "'board'?)");
-  WriteText(path,
-            "board: {type: charuco, squares: [7, 5], square_size: 0.04, marker_size: 0.03, "
-            "dictionry: DICT_5X5_100}\n");
-  CHECK_INPUT_ERROR(LoadBoardFile(path), "board.yaml:1:", "did you mean 'board.dictionary'?");
-  // A whole manifest given as a board file.
-  WriteText(path, kChessboard + "images: [a.png]\n");
-  CHECK_INPUT_ERROR(LoadBoardFile(path), "board.yaml:2: unknown key 'images'", "dataset manifest");
-  WriteText(path, kChessboard + "notes: printed on A3\n");
-  CHECK_NOTHROW(LoadBoardFile(path));
-  fs::remove_all(dir);
-}
-
-TEST_CASE("camera files: a near miss of a key that is read is refused, other keys are not",
-          "[parser_hardening][camera_file]") {
-  const fs::path dir = rwhe_test::TempDir("hard_camera_keys");
-  const std::string path = (dir / "cam.yaml").string();
-  const std::string k =
-      "camera_matrix: {rows: 3, cols: 3, data: [600, 0, 320, 0, 600, 240, 0, 0, "
-      "1]}\n";
-  // Before: loaded with no distortion at all.
-  WriteText(path, "image_width: 640\nimage_height: 480\n" + k +
-                      "distortion_coeficients: {rows: 1, cols: 5, data: [-0.2, 0, 0, 0, 0]}\n");
-  CHECK_INPUT_ERROR(ReadCameraFile(path), "cam.yaml", "unknown key 'distortion_coeficients'",
-                    "did you mean 'distortion_coefficients'?");
-  WriteText(path, "image_widht: 640\nimage_height: 480\n" + k);
-  CHECK_INPUT_ERROR(ReadCameraFile(path), "did you mean 'image_width'?");
-  // ROS's own keys, and keys far from ours, stay legitimate.
-  WriteText(path, "image_width: 640\nimage_height: 480\ncamera_name: c\n" + k +
-                      "rectification_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, "
-                      "1]}\nmy_lab_serial: 1234\n");
-  CHECK_NOTHROW(ReadCameraFile(path));
-  // OpenCV FileStorage: the same rule.
-  WriteText(path,
-            "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix "
-            "{rows: 3, cols: 3, dt: d, data: [600, 0, 320, 0, 600, 240, 0, 0, 1]}\n"
-            "distortion_coefficent: !!opencv-matrix {rows: 5, cols: 1, dt: d, data: [0, 0, "
-            "0, 0, 0]}\ncalibration_time: now\n");
-  CHECK_INPUT_ERROR(ReadCameraFile(path), "cam.yaml", "unknown key 'distortion_coefficent'",
-                    "did you mean 'distortion_coefficients'?");
-  fs::remove_all(dir);
-}
-
 // ---------------------------------------------------------------- 2. duplicate keys
 
 TEST_CASE("duplicate keys are refused with both lines", "[parser_hardening][dataset]") {
@@ -297,69 +233,7 @@ TEST_CASE("board sizes are counted in 64 bits and limited", "[parser_hardening][
   fs::remove_all(dir);
 }
 
-TEST_CASE("a board whose cells cannot get 4 x 4 pixels of the image is refused",
-          "[parser_hardening][board]") {
-  // Before: handed to the detector, which spent seconds per image
-  // (findChessboardCornersSB: about 3.5 s on 640 x 480) to find nothing.
-  BoardSpec board = rwhe_test::TestBoard("chessboard");
-  board.cols = 9;
-  board.rows = 6;
-  CHECK(board.CheckFitsImage(640, 480).empty());
-  CHECK(board.CheckFitsImage(0, 0).empty());  // no image size known: no verdict
-  // 160 x 120 cells of 4 x 4 pixels fill 640 x 480 exactly; one more row does not fit.
-  board.cols = 159;
-  board.rows = 119;
-  CHECK(board.CheckFitsImage(640, 480).empty());
-  board.rows = 120;
-  CHECK_THAT(board.CheckFitsImage(640, 480),
-             Catch::StartsWith("board.inner_corners: the board's 160 x 121 squares cannot be "
-                               "seen whole in a 640 x 480 image"));
-  BoardSpec charuco = rwhe_test::TestBoard("charuco");
-  charuco.cols = 161;
-  charuco.rows = 121;
-  CHECK_THAT(charuco.CheckFitsImage(640, 480),
-             Catch::StartsWith("board.squares: the board's 161 x 121 squares"));
-  BoardSpec tags = rwhe_test::TestBoard("apriltag");
-  tags.cols = tags.rows = 300;
-  CHECK_THAT(tags.CheckFitsImage(640, 480),
-             Catch::StartsWith("board.tags: the board's 300 x 300 tags"));
-  tags.cols = tags.rows = 100;
-  CHECK(tags.CheckFitsImage(640, 480).empty());
-}
-
 // ---------------------------------------------------------------- 4. images
-
-TEST_CASE("images: the header's size is checked before decoding", "[parser_hardening][image]") {
-  const fs::path dir = rwhe_test::TempDir("hard_images");
-  const std::string huge = (dir / "huge.png").string();
-  WriteText(huge, PngHeaderOnly(20000, 20000));  // 400 megapixels
-  const auto start = std::chrono::steady_clock::now();
-  CHECK_INPUT_ERROR(ReadGrayImage(huge, 80, 60, "m.yaml", "fix it"), "huge.png",
-                    "image is 20000x20000 (from its PNG header), 400 megapixels",
-                    "limit of 150 megapixels; not decoded");
-  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 1.0);
-  WriteText(huge, PngHeaderOnly(1024, 768));
-  CHECK_INPUT_ERROR(ReadGrayImage(huge, 80, 60, "m.yaml", ""),
-                    "huge.png: image is 1024x768 (from its PNG header) but image_size in m.yaml "
-                    "says 80x60");
-
-  // Headers of the formats read, against what OpenCV writes.
-  const cv::Mat img(37, 53, CV_8UC1, cv::Scalar(90));
-  for (const char* ext : {".png", ".jpg", ".bmp", ".pgm", ".tiff"}) {
-    INFO(ext);
-    const std::string file = (dir / (std::string("x") + ext)).string();
-    REQUIRE(cv::imwrite(file, img));
-    ImageHeader h;
-    CHECK(ReadImageHeader(file, &h) == "");
-    CHECK(h.width == 53);
-    CHECK(h.height == 37);
-    CHECK_FALSE(h.format.empty());
-    CHECK(ReadGrayImage(file, 53, 37, "m.yaml", "").size() == cv::Size(53, 37));
-    CHECK_INPUT_ERROR(ReadGrayImage(file, 80, 60, "m.yaml", ""), "image is 53x37 (from its",
-                      "but image_size in m.yaml says 80x60");
-  }
-  fs::remove_all(dir);
-}
 
 TEST_CASE("images: folders, devices, empty, tiny and cut-short files name the file",
           "[parser_hardening][image]") {
