@@ -78,3 +78,32 @@ TEST_CASE("chordal mean of rotations", "[core][rigid]") {
       AverageRigid({MakeRigid(center, Vec3(1, 0, 0)), MakeRigid(center, Vec3(0, 1, 0))});
   CHECK((avg.translation() - Vec3(0.5, 0.5, 0)).norm() < 1e-15);
 }
+
+TEST_CASE("yaw-pitch-roll is Rz Ry Rx and round trips, the nearest rotation and Skew",
+          "[core][rigid]") {
+  const Vec3 ypr(Rad(30), Rad(-20), Rad(10));
+  const Mat3 r = RotationFromYawPitchRoll(ypr);
+  const Mat3 by_hand =
+      (Eigen::AngleAxisd(ypr[0], Vec3::UnitZ()) * Eigen::AngleAxisd(ypr[1], Vec3::UnitY()) *
+       Eigen::AngleAxisd(ypr[2], Vec3::UnitX()))
+          .toRotationMatrix();
+  CHECK((r - by_hand).norm() < 1e-15);
+  CHECK((YawPitchRollFromRotation(r) - ypr).norm() < 1e-12);
+  std::mt19937_64 rng(11);
+  for (int k = 0; k < 100; ++k) {
+    const Mat3 q = RandomRigid(rng).linear();
+    const Vec3 back = YawPitchRollFromRotation(q);
+    CHECK(std::abs(back[1]) <= kPi / 2 + 1e-15);
+    CHECK(GeodesicAngle(RotationFromYawPitchRoll(back), q) < 1e-12);
+  }
+  // A rotation with rounding noise and a scale comes back to the rotation.
+  Mat3 noisy = 1.001 * r;
+  noisy(0, 1) += 1e-4;
+  const Mat3 nearest = NearestRotation(noisy);
+  CHECK((nearest.transpose() * nearest - Mat3::Identity()).norm() < 1e-14);
+  CHECK(nearest.determinant() == Approx(1.0).epsilon(1e-14));
+  CHECK(GeodesicAngle(nearest, r) < 1e-4);
+  // Skew(v) * w is v x w.
+  const Vec3 v(0.3, -1.2, 2.0), w(-0.7, 0.4, 1.1);
+  CHECK((Skew(v) * w - v.cross(w)).norm() < 1e-15);
+}
