@@ -13,8 +13,7 @@ using namespace rwhe;
 
 namespace {
 
-using rwhe_test::RotationError;
-using rwhe_test::TranslationError;
+using rwhe_test::RigidNear;
 
 bool SameJointsModulo2Pi(const std::vector<double>& a, const std::vector<double>& b, double tol) {
   for (size_t i = 0; i < a.size(); ++i) {
@@ -62,8 +61,7 @@ TEST_CASE("every IK solution reproduces its target, and the study's targets have
     // released code used seven of them.
     CHECK(closed.size() == 8);
     for (const std::vector<double>& q : closed) {
-      CHECK(TranslationError(arm.BaseFromTcp(q), target) < 1e-9);
-      CHECK(RotationError(arm.BaseFromTcp(q), target) < 1e-9);
+      CHECK_THAT(arm.BaseFromTcp(q), RigidNear(target, 1e-9, 1e-9));
       for (double qi : q) CHECK((qi > -kPi && qi <= kPi));
     }
     // A numeric solve from many random starts finds the same set, no more.
@@ -89,8 +87,7 @@ TEST_CASE("IK recovers the joints of random reachable poses", "[arm]") {
     CHECK(solutions.size() <= 8);
     bool has_original = false;
     for (const std::vector<double>& s : solutions) {
-      CHECK(TranslationError(arm.BaseFromTcp(s), target) < 1e-9);
-      CHECK(RotationError(arm.BaseFromTcp(s), target) < 1e-9);
+      CHECK_THAT(arm.BaseFromTcp(s), RigidNear(target, 1e-9, 1e-9));
       has_original |= SameJointsModulo2Pi(s, q, 1e-6);
     }
     CHECK(has_original);

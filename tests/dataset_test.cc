@@ -16,6 +16,7 @@
 #include "test_util.h"
 
 using namespace rwhe;
+using rwhe_test::RigidNear;
 using rwhe_test::WritePoseOnlyDataset;
 using rwhe_test::WriteText;
 namespace fs = std::filesystem;
@@ -55,7 +56,7 @@ TEST_CASE("pose-only dataset loads, in m and mm, either frame direction", "[data
   const Dataset d = LoadDataset(WritePoseOnlyDataset(dir.string(), p));
   REQUIRE(d.NumViews() == 6);
   CHECK_FALSE(d.HasImages());
-  CHECK((d.cam_from_target[2].matrix() - p.views[2].cam_from_target.matrix()).norm() < 1e-9);
+  CHECK_THAT(d.cam_from_target[2], RigidNear(p.views[2].cam_from_target, 1e-9, 1e-9));
 
   // Same robot poses written in mm and as tool_from_base.
   std::string robot_mm;
@@ -74,7 +75,7 @@ TEST_CASE("pose-only dataset loads, in m and mm, either frame direction", "[data
                    "frame: tool_from_base, units: mm");
   WriteText(dir / "dataset.yaml", manifest);
   const Dataset d2 = LoadDataset((dir / "dataset.yaml").string());
-  CHECK((d2.base_from_tool[4].matrix() - p.views[4].base_from_tool.matrix()).norm() < 1e-8);
+  CHECK_THAT(d2.base_from_tool[4], RigidNear(p.views[4].base_from_tool, 1e-8, 1e-8));
 
   const PreparedData prep = PrepareProblem(d, PrepareOptions());
   CHECK(prep.problem.views.size() == 6);
@@ -364,7 +365,7 @@ TEST_CASE("WriteDataset writes the camera block and the pose format", "[dataset]
   CHECK(d.robot_pose_format == PoseFormat::kXyzRotvec);
   REQUIRE(d.NumViews() == 3);
   for (size_t i = 0; i < 3; ++i) {
-    CHECK((d.base_from_tool[i].matrix() - w.base_from_tool[i].matrix()).norm() < 1e-12);
+    CHECK_THAT(d.base_from_tool[i], RigidNear(w.base_from_tool[i], 1e-12, 1e-12));
   }
   REQUIRE(d.camera.has_value());
   CHECK(d.camera->camera.K == w.camera->K);
@@ -387,7 +388,7 @@ TEST_CASE("WriteDataset writes the camera block and the pose format", "[dataset]
   CHECK(fs::path(q.image_files[1]).filename() == "#1.png");
   CHECK(fs::path(q.image_files[2]).filename() == "- 2.png");
   REQUIRE(q.ground_truth.has_value());
-  CHECK((q.ground_truth->tool_from_cam.matrix() - w.base_from_tool[1].matrix()).norm() < 1e-11);
+  CHECK_THAT(q.ground_truth->tool_from_cam, RigidNear(w.base_from_tool[1], 1e-11, 1e-11));
   CHECK(rwhe_test::ReadFile((dir / "dataset.yaml").string())
             .find("# the i-th image pairs with the i-th line of the pose file") !=
         std::string::npos);

@@ -17,6 +17,7 @@
 
 using namespace rwhe;
 namespace fs = std::filesystem;
+using rwhe_test::RigidNear;
 using rwhe_test::WriteText;
 
 namespace {
@@ -134,12 +135,12 @@ TEST_CASE("every pose format round trips through a file, in m and mm", "[dataset
     WriteText(csv, Line(PoseToRow(poses[0], f), ",") + Line(PoseToRow(poses[1], f), ", "));
     const std::vector<Rigid> back_csv = ReadPoseFile(csv.string(), f, "m");
     REQUIRE(back_csv.size() == 2);
-    CHECK(MaxDiff(back_csv[0], poses[0]) < 1e-12);
-    CHECK(MaxDiff(back_csv[1], poses[1]) < 1e-12);
+    CHECK_THAT(back_csv[0], RigidNear(poses[0], 1e-12, 1e-12));
+    CHECK_THAT(back_csv[1], RigidNear(poses[1], 1e-12, 1e-12));
   }
   // The 2-argument form reads row-major matrices.
   const std::vector<Rigid> old = ReadPoseFile((dir / "matrix4x4_rowmajor_mm.txt").string(), "mm");
-  CHECK(MaxDiff(old[3], poses[3]) < 1e-12);
+  CHECK_THAT(old[3], RigidNear(poses[3], 1e-12, 1e-12));
 }
 
 TEST_CASE("pose format conventions against hand-built rotations", "[dataset]") {
@@ -192,7 +193,8 @@ TEST_CASE("pose format conventions against hand-built rotations", "[dataset]") {
     const fs::path p = dir / "neg.txt";
     WriteText(p, text);
     const std::vector<Rigid> back = ReadPoseFile(p.string(), f, "m");
-    for (size_t i = 0; i < poses.size(); ++i) CHECK(MaxDiff(back[i], poses[i]) < 1e-12);
+    for (size_t i = 0; i < poses.size(); ++i)
+      CHECK_THAT(back[i], RigidNear(poses[i], 1e-12, 1e-12));
   }
   // Rounded quaternions (4 decimals) are accepted and normalised.
   const Rigid r4 = read1("0 0 0 0 0 0.7071 0.7071", PoseFormat::kXyzQuatXyzw);
@@ -253,7 +255,7 @@ TEST_CASE("pose text as spreadsheets write it is read, or refused with the fix",
   const Rigid want = MakeRigid(Rz(kPi / 2), Vec3(0.512, -0.113, 0.25));
   auto same = [&](const std::vector<Rigid>& got, size_t n) {
     REQUIRE(got.size() == n);
-    for (const Rigid& p : got) CHECK(MaxDiff(p, want) < 1e-9);
+    for (const Rigid& p : got) CHECK_THAT(p, RigidNear(want, 1e-9, 1e-9));
   };
   std::ostringstream q;  // x y z qx qy qz qw
   q << std::setprecision(17) << "0.512 -0.113 0.25 0 0 " << h << " " << h;
@@ -336,8 +338,8 @@ TEST_CASE("pose-only manifest records the format, frame and units of each block"
   CHECK(d.camera_pose_units == "m");
   REQUIRE(d.NumViews() == poses.size());
   for (size_t i = 0; i < poses.size(); ++i) {
-    CHECK(MaxDiff(d.base_from_tool[i], poses[i]) < 1e-12);
-    CHECK(MaxDiff(d.cam_from_target[i], poses[i]) < 1e-12);
+    CHECK_THAT(d.base_from_tool[i], RigidNear(poses[i], 1e-12, 1e-12));
+    CHECK_THAT(d.cam_from_target[i], RigidNear(poses[i], 1e-12, 1e-12));
   }
 }
 
