@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "test_util.h"
@@ -88,4 +89,89 @@ TEST_CASE("a board whose cells cannot get 4 x 4 pixels of the image is refused",
              Catch::StartsWith("board.tags: the board's 300 x 300 tags"));
   tags.cols = tags.rows = 100;
   CHECK(tags.CheckFitsImage(640, 480).empty());
+}
+
+TEST_CASE("board geometry: corner points, counts and squares of each type, the code tables",
+          "[board]") {
+  const double kTol = 1e-15;
+  // Chessboard 9 x 6 inner corners of 30 mm: corner id at (id % 9, id / 9) squares.
+  const BoardSpec chess = rwhe_test::TestBoard("chessboard");
+  CHECK(chess.NumCorners() == 54);
+  CHECK(chess.NumCodes() == 0);
+  CHECK((chess.CornerPoint(0) - Vec3(0, 0, 0)).norm() < kTol);
+  CHECK((chess.CornerPoint(10) - Vec3(0.03, 0.03, 0)).norm() < kTol);
+  CHECK((chess.CornerPoint(53) - Vec3(8 * 0.03, 5 * 0.03, 0)).norm() < kTol);
+  const BoardSpec::SquareGrid chess_squares = chess.Squares();
+  CHECK(chess_squares.x0 == -1);
+  CHECK(chess_squares.y0 == -1);
+  CHECK(chess_squares.cols == 10);
+  CHECK(chess_squares.rows == 7);
+  CHECK(chess.Describe() == "chessboard 9 x 6 inner corners, 30 mm squares");
+
+  // ChArUco 7 x 5 squares of 40 mm: its 6 x 4 inner corners, from (1, 1) squares.
+  const BoardSpec charuco = rwhe_test::TestBoard("charuco");
+  CHECK(charuco.NumCorners() == 24);
+  CHECK(charuco.NumCodes() == 17);  // the white squares
+  CHECK((charuco.CornerPoint(0) - Vec3(0.04, 0.04, 0)).norm() < kTol);
+  CHECK((charuco.CornerPoint(6) - Vec3(0.04, 0.08, 0)).norm() < kTol);
+  CHECK((charuco.CornerPoint(23) - Vec3(6 * 0.04, 4 * 0.04, 0)).norm() < kTol);
+  const BoardSpec::SquareGrid charuco_squares = charuco.Squares();
+  CHECK(charuco_squares.x0 == 0);
+  CHECK(charuco_squares.cols == 7);
+  CHECK(charuco_squares.rows == 5);
+  CHECK(charuco.Describe() == "ChArUco 7 x 5 squares of 40 mm, 30 mm DICT_5X5_100 markers");
+
+  // AprilTag 4 x 3 tags of 50 mm, 15 mm apart: four corners per tag, in the
+  // library's order (bottom-left, bottom-right, top-right, top-left; y down).
+  BoardSpec tags = rwhe_test::TestBoard("apriltag");
+  tags.first_id = 3;
+  CHECK(tags.NumCorners() == 48);
+  CHECK(tags.NumCodes() == 12);
+  CHECK(tags.TagPitch() == Approx(0.065).epsilon(1e-15));
+  const Vec2 origin = tags.TagOrigin(5);  // column 1, row 1
+  CHECK((origin - Vec2(0.065, 0.065)).norm() < kTol);
+  CHECK((tags.CornerPoint(5 * 4 + 0) - Vec3(0.065, 0.115, 0)).norm() < kTol);
+  CHECK((tags.CornerPoint(5 * 4 + 1) - Vec3(0.115, 0.115, 0)).norm() < kTol);
+  CHECK((tags.CornerPoint(5 * 4 + 2) - Vec3(0.115, 0.065, 0)).norm() < kTol);
+  CHECK((tags.CornerPoint(5 * 4 + 3) - Vec3(0.065, 0.065, 0)).norm() < kTol);
+  CHECK(tags.Squares().cols == 0);
+  CHECK(tags.Describe() == "AprilTag tag36h11 grid of 4 x 3 tags of 50 mm (gap 15 mm), ids 3..14");
+
+  // Every corner of every type is its own point on the board's plane.
+  for (const BoardSpec& b : {chess, charuco, tags}) {
+    INFO(b.Describe());
+    std::set<std::pair<double, double>> seen;
+    for (int id = 0; id < b.NumCorners(); ++id) {
+      const Vec3 p = b.CornerPoint(id);
+      CHECK(p.z() == 0.0);
+      seen.insert({p.x(), p.y()});
+    }
+    CHECK(static_cast<int>(seen.size()) == b.NumCorners());
+  }
+
+  // The code tables: names once each, and the sizes the checks use.
+  auto codes = [](const std::vector<CodeSet>& sets, const std::string& name) {
+    std::set<std::string> names;
+    int found = -1;
+    for (const CodeSet& s : sets) {
+      CHECK(names.insert(s.name).second);
+      if (s.name == name) found = s.codes;
+    }
+    return found;
+  };
+  CHECK(codes(ArucoDictionaries(), "DICT_5X5_100") == 100);
+  CHECK(codes(ArucoDictionaries(), "DICT_4X4_50") == 50);
+  CHECK(ArucoDictionaries()[0].name == "DICT_4X4_50");  // index = OpenCV's enum value
+  CHECK(codes(AprilTagFamilies(), "tag36h11") == 587);
+
+  // The first problem names the field; the counts alone are checked first.
+  CHECK(FindBoardProblem(chess).field.empty());
+  BoardSpec bad = charuco;
+  bad.cols = 2;
+  CHECK(FindBoardProblem(bad).field == "board.squares");
+  CHECK(BoardCountProblem(bad).field.empty());
+  bad = chess;
+  bad.cols = bad.rows = 1000000;
+  CHECK(BoardCountProblem(bad).field == "board.inner_corners");
+  CHECK(FindBoardProblem(bad).field == "board.inner_corners");
 }
