@@ -1,6 +1,5 @@
-// Held-out error, jackknife error bars, outlier views and the recommendation
-// (rwhe/holdout.h, outliers.h, recommend.h) on generated scenes with a known
-// answer.
+// Held-out error and jackknife error bars (rwhe/holdout.h) on generated
+// scenes with a known answer.
 #include "rwhe/holdout.h"
 
 #include <algorithm>
@@ -8,12 +7,8 @@
 #include <cmath>
 
 #include "fold_check.h"
-#include "rwhe/noise.h"
-#include "rwhe/outliers.h"
 #include "rwhe/pipeline.h"
-#include "rwhe/recommend.h"
 #include "rwhe/sim/synthetic.h"
-#include "rwhe/study.h"
 #include "test_util.h"
 
 namespace {
@@ -22,34 +17,16 @@ using rwhe::Problem;
 using rwhe::Rigid;
 using rwhe::Vec3;
 
-Problem Scene(int views, uint64_t seed) {
-  rwhe::SceneSpec spec;
-  spec.num_views = views;
-  spec.seed = seed;
-  return rwhe::MakeSyntheticProblem(spec);
-}
-
-// The scene with pixel noise and every board pose from PnP on the noisy
-// pixels, as a real detection gives them.
-Problem Noisy(const Problem& clean, double sigma_px, uint64_t trial) {
-  rwhe::StudyOptions o;
-  rwhe::NoiseRng rng(99, 0, trial);
-  return rwhe::NoisyProblem(clean, sigma_px, o, &rng);
-}
-
-rwhe::Estimate Solve(const std::string& method, const Problem& p) {
-  const rwhe::MethodResult r = rwhe::RunMethod(method, p, std::nullopt);
-  INFO(method << ": " << r.message);
-  REQUIRE(r.status == rwhe::MethodStatus::kOk);
-  return *r.estimate;
-}
+using rwhe_test::NoisyPnpScene;
+using rwhe_test::SeededScene;
+using rwhe_test::SolveOk;
 
 }  // namespace
 
 TEST_CASE("holdout: exact data predict every left-out view exactly", "[holdout]") {
-  const Problem p = Scene(8, 3);
+  const Problem p = SeededScene(8, 3);
   for (const std::string method : {"opencv.park", "rwhe.li"}) {
-    const rwhe::Estimate full = Solve(method, p);
+    const rwhe::Estimate full = SolveOk(method, p);
     const rwhe::HoldoutResult h = rwhe::LeaveOneViewOut(method, p, full);
     INFO(method);
     REQUIRE(h.views.size() == 8);
@@ -69,8 +46,8 @@ TEST_CASE("holdout: exact data predict every left-out view exactly", "[holdout]"
 }
 
 TEST_CASE("holdout: an iterative method's folds start from its full estimate", "[holdout]") {
-  const Problem p = Noisy(Scene(8, 4), 0.3, 1);
-  const rwhe::Estimate start = Solve("opencv.park", p);
+  const Problem p = NoisyPnpScene(SeededScene(8, 4), 0.3, 1);
+  const rwhe::Estimate start = SolveOk("opencv.park", p);
   rwhe::SolverOptions o;
   o.initial = start;
   o.initial->base_from_target = rwhe::AverageBaseFromTarget(p, start.tool_from_cam);
@@ -86,7 +63,7 @@ TEST_CASE("holdout: an iterative method's folds start from its full estimate", "
   CHECK(h1.axzb.rrmse_px == h.axzb.rrmse_px);
 
   // Several methods' folds in one loop: each as alone, in the jobs' order.
-  const rwhe::Estimate park = Solve("opencv.park", p);
+  const rwhe::Estimate park = SolveOk("opencv.park", p);
   const std::vector<rwhe::HoldoutResult> both = rwhe::LeaveViewsOut(
       {{"opencv.park", park, 1.0}, {"ceres.rp1", *rp1.estimate, 5.0}}, p, {}, 2, 4);
   REQUIRE(both.size() == 2);
@@ -101,7 +78,7 @@ TEST_CASE("holdout: an iterative method's folds start from its full estimate", "
 }
 
 TEST_CASE("holdout: rp1_ml's folds hold the pixel sigma its full solve settled at", "[holdout]") {
-  const Problem p = Noisy(Scene(8, 5), 0.3, 2);
+  const Problem p = NoisyPnpScene(SeededScene(8, 5), 0.3, 2);
   rwhe::RunOptions o;
   o.holdout = rwhe::RunOptions::Holdout::kAll;
   o.max_folds = 4;
@@ -163,9 +140,9 @@ TEST_CASE("holdout: the fold plan", "[holdout]") {
 }
 
 TEST_CASE("holdout: accept_iteration_limit keeps the point LM reached", "[holdout]") {
-  const Problem p = Noisy(Scene(10, 6), 0.5, 4);
+  const Problem p = NoisyPnpScene(SeededScene(10, 6), 0.5, 4);
   rwhe::SolverOptions o;
-  o.initial = Solve("opencv.park", p);
+  o.initial = SolveOk("opencv.park", p);
   o.max_iterations = 1;
   const rwhe::MethodResult failed = rwhe::SolveMethod("ceres.rp1", p, o);
   CHECK(failed.status == rwhe::MethodStatus::kFailed);
@@ -184,7 +161,7 @@ TEST_CASE("holdout: capped folds give the exact folds' held-out error and jackkn
   // 12 generated views, 0.5 px of pixel noise and the study's robot noise,
   // board poses by PnP; every smooth Ceres method, one view per fold and
   // 4 grouped folds.
-  const Problem p = Noisy(Scene(12, 8), 0.5, 3);
+  const Problem p = NoisyPnpScene(SeededScene(12, 8), 0.5, 3);
   const std::vector<std::string> methods = {"ceres.rp1", "ceres.rp1k", "ceres.rx",
                                             "ceres.zc2_block", "ceres.rp1_ml"};
   const std::vector<rwhe::MethodResult> results = rwhe::RunMethods(methods, p, std::nullopt);
@@ -209,13 +186,13 @@ TEST_CASE("holdout: rp1's jackknife from capped folds agrees with the Monte-Carl
   // As Park's below, for an iterative method: 12 views, 0.5 px pixel noise,
   // board poses by PnP; 40 trials. The capped folds' sigmas within 5% of
   // the exact folds', and both cover the truth as the spread says.
-  const Problem clean = Scene(12, 9);
+  const Problem clean = SeededScene(12, 9);
   const Rigid truth = rwhe::DefaultToolFromCam();
   const int trials = 40;
   Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, trials), planned(6, trials), exact(6, trials);
   int covered = 0;
   for (int t = 0; t < trials; ++t) {
-    const Problem p = Noisy(clean, 0.5, 100 + t);
+    const Problem p = NoisyPnpScene(clean, 0.5, 100 + t);
     const std::vector<rwhe::MethodResult> r = rwhe::RunMethods({"ceres.rp1"}, p, std::nullopt);
     REQUIRE(r[0].status == rwhe::MethodStatus::kOk);
     const rwhe::Estimate& e = *r[0].estimate;
@@ -255,14 +232,14 @@ TEST_CASE("holdout: rp1's jackknife from capped folds agrees with the Monte-Carl
 
 TEST_CASE("holdout: Park's jackknife sigma agrees with the Monte-Carlo spread", "[holdout][mc]") {
   // 12 views, 0.5 px pixel noise, board poses by PnP; 60 trials.
-  const Problem clean = Scene(12, 7);
+  const Problem clean = SeededScene(12, 7);
   const Rigid truth = rwhe::DefaultToolFromCam();
   const int trials = 60;
   Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, trials), sigmas(6, trials);
   int covered = 0;
   for (int t = 0; t < trials; ++t) {
-    const Problem p = Noisy(clean, 0.5, t);
-    const rwhe::Estimate e = Solve("opencv.park", p);
+    const Problem p = NoisyPnpScene(clean, 0.5, t);
+    const rwhe::Estimate e = SolveOk("opencv.park", p);
     const rwhe::HoldoutResult h = rwhe::LeaveOneViewOut("opencv.park", p, e);
     REQUIRE(h.jackknife);
     errors.col(t) = rwhe::PerturbationOf(e.tool_from_cam, truth);  // the truth about the estimate
@@ -284,121 +261,4 @@ TEST_CASE("holdout: Park's jackknife sigma agrees with the Monte-Carlo spread", 
   INFO("coverage95 " << coverage);
   CHECK(coverage >= 0.90);
   CHECK(coverage <= 0.99);
-}
-
-TEST_CASE("outliers: a shifted and a turned robot pose are named and dropped", "[outliers]") {
-  const Problem clean = Noisy(Scene(12, 11), 0.3, 5);
-  const Rigid truth = rwhe::DefaultToolFromCam();
-  const auto x_error_mm = [&](const Problem& p) {
-    return 1e3 * rwhe_test::TranslationError(Solve("rwhe.li", p).tool_from_cam, truth);
-  };
-  const double clean_mm = x_error_mm(clean);
-
-  SECTION("a clean set keeps every view") {
-    const rwhe::ScreenResult s = rwhe::ScreenViews(clean);
-    CHECK(s.method == "rwhe.li");
-    CHECK(s.outliers.empty());
-    CHECK(s.kept.views.size() == 12);
-    CHECK(s.scores.size() == 12);
-  }
-  SECTION("1.5 cm shift of view 4 and 0.8 deg turn of view 9") {
-    Problem bad = clean;
-    bad.views[4].base_from_tool.pretranslate(Vec3(0.015, 0.0, 0.0));
-    bad.views[9].base_from_tool.rotate(
-        Eigen::AngleAxisd(rwhe::Rad(0.8), Vec3(0.3, 1.0, 0.2).normalized()));
-    const double bad_mm = x_error_mm(bad);
-    const rwhe::ScreenResult s = rwhe::ScreenViews(bad);
-    REQUIRE(s.outliers.size() == 2);
-    std::vector<std::string> names = {s.outliers[0].name, s.outliers[1].name};
-    std::sort(names.begin(), names.end());
-    std::vector<std::string> expected = {clean.views[4].name, clean.views[9].name};
-    std::sort(expected.begin(), expected.end());
-    CHECK(names == expected);
-    CHECK_THAT(s.outliers[0].reason, Catch::Contains("check its robot pose"));
-    const double screened_mm = x_error_mm(s.kept);
-    INFO("X error: clean " << clean_mm << " mm, with the outliers " << bad_mm << " mm, screened "
-                           << screened_mm << " mm");
-    CHECK(bad_mm > 2 * clean_mm);
-    CHECK(screened_mm < 2 * clean_mm);
-  }
-  SECTION("exact data lose no view to rounding") {
-    const rwhe::ScreenResult s = rwhe::ScreenViews(Scene(12, 11));
-    CHECK(s.outliers.empty());
-  }
-}
-
-TEST_CASE("outliers: pose-only data are screened in mm", "[outliers]") {
-  Problem p = Noisy(Scene(12, 12), 0.3, 2);
-  p.views[6].base_from_tool.pretranslate(Vec3(0.0, 0.02, 0.0));
-  p.camera.reset();
-  for (rwhe::View& v : p.views) {
-    v.corner_ids.clear();
-    v.target_points.clear();
-    v.pixels.clear();
-    v.raw_pixels.clear();
-  }
-  const rwhe::ScreenResult s = rwhe::ScreenViews(p);
-  CHECK(s.unit == "mm");
-  REQUIRE(s.outliers.size() == 1);
-  CHECK(s.outliers[0].name == p.views[6].name);
-}
-
-TEST_CASE("recommend: the lowest held-out AXZB error among the methods that succeeded",
-          "[recommend]") {
-  const Problem p = Noisy(Scene(10, 21), 0.5, 3);
-  rwhe::RunOptions o;
-  o.holdout = rwhe::RunOptions::Holdout::kAll;
-  const std::vector<rwhe::MethodResult> results =
-      rwhe::RunMethods({"opencv.tsai", "opencv.park", "rwhe.li", "ceres.rp1"}, p, std::nullopt, o);
-  const rwhe::Recommendation rec = rwhe::Recommend(results, true);
-  REQUIRE(rec.index >= 0);
-  double lowest = 1e300;
-  for (const rwhe::MethodResult& r : results) {
-    REQUIRE(r.holdout);
-    REQUIRE(r.uncertainty);
-    lowest = std::min(lowest, r.holdout->axzb.rrmse_px);
-  }
-  CHECK(rec.value == lowest);
-  CHECK(results[rec.index].method == rec.method);
-  CHECK_THAT(rec.rule, Catch::Contains("held-out"));
-  // The closed forms' error bars are the jackknife's; rp1's its Jacobian's.
-  CHECK(results[1].uncertainty->source == rwhe::UncertaintySource::kJackknife);
-
-  // Without folds the in-sample error decides, and the rule says so.
-  const std::vector<rwhe::MethodResult> plain =
-      rwhe::RunMethods({"opencv.tsai", "opencv.park"}, p, std::nullopt);
-  const rwhe::Recommendation in_sample = rwhe::Recommend(plain, true);
-  CHECK(in_sample.index >= 0);
-  CHECK_THAT(in_sample.rule, Catch::Contains("in-sample"));
-
-  std::vector<rwhe::MethodResult> failed = plain;
-  for (rwhe::MethodResult& r : failed) r.status = rwhe::MethodStatus::kFailed;
-  const rwhe::Recommendation none = rwhe::Recommend(failed, true);
-  CHECK(none.index == -1);
-  CHECK_FALSE(none.note.empty());
-}
-
-TEST_CASE("recommend: pose report in the conventions people paste", "[recommend]") {
-  // roll 10, pitch -20, yaw 30 degrees: R = Rz(yaw) Ry(pitch) Rx(roll).
-  const rwhe::Mat3 R =
-      rwhe::RotationFromYawPitchRoll(Vec3(rwhe::Rad(30), rwhe::Rad(-20), rwhe::Rad(10)));
-  const Rigid t = rwhe::MakeRigid(R, Vec3(0.1, -0.2, 0.3));
-  rwhe::Mat6 c = rwhe::Mat6::Zero();
-  c.diagonal() << 1e-6, 1e-6, 1e-6, 4e-6, 9e-6, 16e-6;
-  const rwhe::PoseReport r = rwhe::MakePoseReport(t, c);
-  CHECK(r.rpy_deg.isApprox(Vec3(10, -20, 30), 1e-9));
-  CHECK(r.translation_mm.isApprox(Vec3(100, -200, 300), 1e-12));
-  CHECK(r.quaternion.w() >= 0);
-  CHECK(r.quaternion.toRotationMatrix().isApprox(R, 1e-12));
-  REQUIRE(r.sigma_translation_mm);
-  CHECK(r.sigma_translation_mm->isApprox(Vec3(2, 3, 4), 1e-9));
-  REQUIRE(r.sigma_rotation_deg);
-  CHECK((*r.sigma_rotation_deg)[0] == Approx(rwhe::Deg(1e-3)));
-  // An isotropic rotation covariance stays isotropic-ish in rpy near this
-  // attitude: each rpy sigma is within a factor 2 of the axis sigma.
-  REQUIRE(r.sigma_rpy_deg);
-  for (int k = 0; k < 3; ++k) {
-    CHECK((*r.sigma_rpy_deg)[k] > 0.5 * rwhe::Deg(1e-3));
-    CHECK((*r.sigma_rpy_deg)[k] < 2.0 * rwhe::Deg(1e-3));
-  }
 }

@@ -13,8 +13,11 @@
 #include <random>
 #include <sstream>
 
+#include "rwhe/noise.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
+#include "rwhe/study.h"
 
 namespace fs = std::filesystem;
 
@@ -240,6 +243,79 @@ std::string YamlList(const std::vector<double>& v) {
   std::string s = "[";
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num17(v[i]);
   return s + "]";
+}
+
+}  // namespace rwhe_test
+
+// Helpers of the tests named after their sources (test_util.h says which
+// files share each).
+namespace rwhe_test {
+
+rwhe::Problem SeededScene(int views, uint64_t seed) {
+  rwhe::SceneSpec spec;
+  spec.num_views = views;
+  spec.seed = seed;
+  return rwhe::MakeSyntheticProblem(spec);
+}
+
+rwhe::Problem NoisyPnpScene(const rwhe::Problem& clean, double sigma_px, uint64_t trial) {
+  rwhe::StudyOptions o;
+  rwhe::NoiseRng rng(99, 0, trial);
+  return rwhe::NoisyProblem(clean, sigma_px, o, &rng);
+}
+
+rwhe::Estimate SolveOk(const std::string& method, const rwhe::Problem& p) {
+  const rwhe::MethodResult r = rwhe::RunMethod(method, p, std::nullopt);
+  INFO(method << ": " << r.message);
+  REQUIRE(r.status == rwhe::MethodStatus::kOk);
+  return *r.estimate;
+}
+
+fs::path CopyShipped(const std::string& tag, const std::function<std::string(std::string)>& edit) {
+  const fs::path shipped = fs::path(RWHE_SOURCE_DIR) / "datasets/sim_chessboard";
+  const fs::path dir = TempDir(tag);
+  for (const auto& e : fs::directory_iterator(shipped)) {
+    fs::copy_file(e.path(), dir / e.path().filename());
+  }
+  if (edit) {
+    const std::string manifest = (dir / "dataset.yaml").string();
+    const std::string text = edit(ReadFile(manifest));
+    std::ofstream(manifest, std::ios::trunc) << text;
+  }
+  return dir;
+}
+
+const rwhe::DetectionResult& ShippedDetections() {
+  static const rwhe::DetectionResult det =
+      rwhe::DetectBoards(rwhe::LoadDataset(Shipped("sim_chessboard")), rwhe::DetectOptions());
+  return det;
+}
+
+std::string Shipped(const std::string& name) {
+  return std::string(RWHE_SOURCE_DIR) + "/datasets/" + name + "/dataset.yaml";
+}
+
+std::string CopyWith(const std::string& name, const std::string& tag, const std::string& from,
+                     const std::string& to) {
+  const fs::path dir = TempDir(tag);
+  fs::copy(fs::path(Shipped(name)).parent_path(), dir,
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const std::string manifest = (dir / "dataset.yaml").string();
+  std::string text = ReadFile(manifest);
+  const size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  std::ofstream(manifest, std::ios::trunc) << text;
+  return manifest;
+}
+
+std::string PrepareError(const rwhe::Dataset& d) {
+  try {
+    rwhe::PrepareProblem(d, rwhe::PrepareOptions());
+  } catch (const rwhe::InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace rwhe_test

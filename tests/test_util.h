@@ -3,6 +3,9 @@
 #pragma once
 
 #include <catch2/catch.hpp>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -111,3 +114,40 @@ int CountLines(const std::string& text);
                              return true;                                           \
                            },                                                       \
                            std::string("error message contains: ") + #__VA_ARGS__))
+
+// Helpers of the tests named after their sources (issue 26 item 6), each
+// shared by the files named with it.
+namespace rwhe {
+struct DetectionResult;
+}
+namespace rwhe_test {
+
+// holdout_test.cc, outliers_test.cc, recommend_test.cc: a generated scene of
+// `views` views (seed `seed`); the scene with pixel noise and every board
+// pose from PnP on the noisy pixels, as a real detection gives them; and a
+// method's estimate, which must succeed.
+rwhe::Problem SeededScene(int views, uint64_t seed);
+rwhe::Problem NoisyPnpScene(const rwhe::Problem& clean, double sigma_px, uint64_t trial);
+rwhe::Estimate SolveOk(const std::string& method, const rwhe::Problem& p);
+
+// prepare_test.cc, detect_views_test.cc, intrinsics_test.cc,
+// known_camera_test.cc: a copy of the shipped datasets/sim_chessboard in a
+// fresh temporary folder, its manifest with `edit` applied when given
+// (returns the folder); and the shipped sim_chessboard's detections, once
+// for the run.
+std::filesystem::path CopyShipped(const std::string& tag,
+                                  const std::function<std::string(std::string)>& edit = nullptr);
+const rwhe::DetectionResult& ShippedDetections();
+
+// motion_check_test.cc, board_check_test.cc, diagnosis_test.cc,
+// scenarios/diagnosis_mistakes_test.cc: the manifest of the shipped
+// datasets/<name>; a shipped image dataset copied to a temporary folder with
+// `from` replaced by `to` in its manifest (once), returning the manifest's
+// path; and the message of the InputError PrepareProblem throws on a
+// dataset with the default options ("" when none).
+std::string Shipped(const std::string& name);
+std::string CopyWith(const std::string& name, const std::string& tag, const std::string& from,
+                     const std::string& to);
+std::string PrepareError(const rwhe::Dataset& d);
+
+}  // namespace rwhe_test
