@@ -1,17 +1,18 @@
-// The stages of PrepareProblem (prepare.h) one by one on the shipped
-// datasets/sim_chessboard: detection that fails fast and explains itself,
-// Zhang's method with its covariance and weaknesses, a known camera checked
-// against the views, and the per-view records and JSON of calibrate.
+// PrepareProblem (prepare.h) on the shipped datasets/sim_chessboard: the
+// per-view records and JSON of calibrate; detection, intrinsics and PnP;
+// views that drop out with their poses, a flipped detection corrected by the
+// motion-consistency check and a misplaced corner rejected (fixture
+// detectors that spoil marked images).
 #include "rwhe/prepare.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <regex>
 
+#include "rwhe/detector.h"
 #include "rwhe/pipeline.h"
 #include "test_util.h"
 
@@ -20,129 +21,66 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path kShippedDir = fs::path(RWHE_SOURCE_DIR) / "datasets/sim_chessboard";
+using rwhe_test::CopyShipped;
 
-// A copy of the shipped dataset whose manifest has `edit` applied.
-fs::path CopyShipped(const std::string& tag, const std::function<std::string(std::string)>& edit) {
-  const fs::path dir = rwhe_test::TempDir(tag);
-  for (const auto& e : fs::directory_iterator(kShippedDir)) {
-    fs::copy_file(e.path(), dir / e.path().filename());
-  }
-  const std::string manifest = (dir / "dataset.yaml").string();
-  const std::string text = edit(rwhe_test::ReadFile(manifest));
-  std::ofstream(manifest, std::ios::trunc) << text;
-  return dir;
+const std::string kShipped = std::string(RWHE_SOURCE_DIR) + "/datasets/sim_chessboard/dataset.yaml";
+
+// Images whose first four pixels read 1 2 3 4 are "marked": the fixture
+// frontends below misbehave on them only.
+bool IsMarked(const cv::Mat& gray) {
+  return gray.at<uchar>(0, 0) == 1 && gray.at<uchar>(0, 1) == 2 && gray.at<uchar>(0, 2) == 3 &&
+         gray.at<uchar>(0, 3) == 4;
 }
 
-std::string Same(std::string s) { return s; }
+void Mark(const std::string& image_file) {
+  cv::Mat img = cv::imread(image_file, cv::IMREAD_GRAYSCALE);
+  for (int k = 0; k < 4; ++k) img.at<uchar>(0, k) = static_cast<uchar>(k + 1);
+  cv::imwrite(image_file, img);
+}
 
-// The shipped dataset's detections, once for the file.
-const DetectionResult& ShippedDetections() {
-  static const DetectionResult det =
-      DetectBoards(LoadDataset((kShippedDir / "dataset.yaml").string()), DetectOptions());
-  return det;
+// The chessboard frontend, with `spoil` applied to marked images' detections.
+template <void (*spoil)(Detection*)>
+class MarkedDetector : public Detector {
+ public:
+  Detection Detect(const cv::Mat& gray, const BoardSpec& board,
+                   const DetectorOptions& options) const override {
+    Detection d = DetectorRegistry().Create("chessboard")->Detect(gray, board, options);
+    if (IsMarked(gray) && d.found) spoil(&d);
+    return d;
+  }
+};
+
+// A detection from the opposite corner: the corner order reversed.
+void Flip(Detection* d) { std::reverse(d->pixels.begin(), d->pixels.end()); }
+// A detector caught by a wrong edge, with no complaint: corner 20 off by 5 px.
+void Shift(Detection* d) { d->pixels[20] += Vec2(3.0, 4.0); }
+
+// Every corner but the first three scattered by 5 to 12 px, no pose fits.
+void Scatter(Detection* d) {
+  for (size_t k = 3; k < d->pixels.size(); ++k) {
+    d->pixels[k] +=
+        Vec2((k % 2 ? 1.0 : -1.0) * (6.0 + k % 7), (k % 3 ? 1.0 : -1.0) * (5.0 + k % 4));
+  }
+}
+
+RWHE_REGISTER_DETECTOR(MarkedDetector<Flip>, "test.marked_flip");
+RWHE_REGISTER_DETECTOR(MarkedDetector<Scatter>, "test.marked_scatter");
+RWHE_REGISTER_DETECTOR(MarkedDetector<Shift>, "test.marked_shift");
+
+// A X B = Z for each kept view, to within the dataset's noise.
+void CheckPosesPaired(const PreparedData& prep, const GroundTruth& truth, double tol_m) {
+  for (const View& v : prep.problem.views) {
+    INFO(v.name);
+    const Rigid z = v.base_from_tool * truth.tool_from_cam * v.cam_from_target;
+    CHECK((z.translation() - truth.base_from_target.translation()).norm() < tol_m);
+  }
 }
 
 }  // namespace
 
-TEST_CASE("DetectBoards: a wrong chessboard size stops after three images, naming the size seen",
-          "[pipeline][detector]") {
-  const fs::path dir = CopyShipped("wrongsize", [](std::string s) {
-    return std::regex_replace(s, std::regex("inner_corners: \\[9, 6\\]"), "inner_corners: [8, 6]");
-  });
-  const Dataset d = LoadDataset((dir / "dataset.yaml").string());
-  REQUIRE(d.board->cols == 8);
-  CHECK_INPUT_ERROR(DetectBoards(d, DetectOptions()), "no board in the first 3 images", "9 x 6",
-                    "board.inner_corners", "dataset.yaml");
-  fs::remove_all(dir);
-}
-
-TEST_CASE("DetectBoards: too few boards found gives the detector's reasons per image",
-          "[pipeline][detector]") {
-  const fs::path dir = CopyShipped("fewboards", Same);
-  Dataset d = LoadDataset((dir / "dataset.yaml").string());
-  const cv::Mat blank(d.image_height, d.image_width, CV_8UC1, cv::Scalar(90));
-  for (size_t i = 0; i + 2 < d.NumViews(); ++i) cv::imwrite(d.image_files[i], blank);
-  DetectOptions o;
-  o.fail_fast_after = 0;  // the summary at the end, not the early stop
-  CHECK_INPUT_ERROR(DetectBoards(d, o), "found in only 2 of 12 images",
-                    "The detector said: 10 images", "not found");
-  fs::remove_all(dir);
-}
-
-TEST_CASE("CalibrateFromViews: covariance, standard deviations and weaknesses",
-          "[pipeline][camera]") {
-  const DetectionResult& det = ShippedDetections();
-  REQUIRE(det.views.size() == 12);
-  const CameraCalibration cal = CalibrateFromViews(det.views, 1024, 768, "test");
-  CHECK(cal.estimated);
-  CHECK(cal.views == 12);
-  REQUIRE(cal.stddev.size() == 9);
-  REQUIRE(cal.covariance.size() == 81);
-  // stddev is the root of the covariance's diagonal, and cv::calibrateCamera's
-  // own sigmas (which rwhe no longer asks for: they cost 3-4x the fit) are
-  // the same up to its residual variance, which divides by the number of
-  // points (648) less the parameters (81) where the residuals are twice as
-  // many (1296).
-  std::vector<std::vector<cv::Point3f>> object;
-  std::vector<std::vector<cv::Point2f>> image;
-  for (const BoardView& v : det.views) {
-    object.emplace_back();
-    image.emplace_back();
-    for (size_t k = 0; k < v.target_points.size(); ++k) {
-      const Vec3& p = v.target_points[k];
-      object.back().emplace_back(p.x(), p.y(), p.z());
-      image.back().emplace_back(v.raw_pixels[k].x(), v.raw_pixels[k].y());
-    }
-  }
-  cv::Mat K, dist, opencv_stddev, extrinsics_stddev, per_view;
-  std::vector<cv::Mat> rvecs, tvecs;
-  cv::calibrateCamera(object, image, cv::Size(1024, 768), K, dist, rvecs, tvecs, opencv_stddev,
-                      extrinsics_stddev, per_view, cv::CALIB_USE_LU);
-  // rwhe's fit (FitZhang: the same LM, its steps through the Schur
-  // complement of the views' poses) ends where calibrateCamera does, to
-  // rounding of the other linear algebra (1.4e-12 relative here).
-  CHECK(K.at<double>(0, 0) == Approx(cal.camera.fx()).epsilon(1e-10));
-  const double opencv_scale = std::sqrt((648.0 - 81) / (1296.0 - 81));
-  for (int k = 0; k < 9; ++k) {
-    INFO(IntrinsicNames()[k]);
-    CHECK(std::sqrt(cal.covariance[k * 9 + k]) == Approx(cal.stddev[k]).epsilon(1e-9));
-    CHECK(cal.stddev[k] == Approx(opencv_scale * opencv_stddev.at<double>(k)).epsilon(0.01));
-  }
-  // 12 good views of the render's camera (f 900, centre (512, 384)): nothing weak.
-  CHECK(cal.camera.fx() == Approx(900).margin(0.2));
-  CHECK(cal.weaknesses.empty());
-
-  // Four of them: too few, and the uncertainty shows.
-  const std::vector<BoardView> four(det.views.begin(), det.views.begin() + 4);
-  const CameraCalibration weak = CalibrateFromViews(four, 1024, 768, "test");
-  REQUIRE_FALSE(weak.weaknesses.empty());
-  CHECK_THAT(weak.weaknesses[0], Catch::Contains("only 4 views"));
-  for (int k = 0; k < 4; ++k) CHECK(weak.stddev[k] > cal.stddev[k]);
-}
-
-TEST_CASE("UseKnownCamera: the right camera fits, one of another lens warns",
-          "[pipeline][camera]") {
-  const DetectionResult& det = ShippedDetections();
-  KnownCamera known;
-  known.camera = Camera::Make(1024, 768, 900, 900, 512, 384, {-0.15, 0.05, 0.001, -0.0005, 0.0});
-  known.source = "truth.yaml";
-  const CameraCalibration good = UseKnownCamera(known, det.views);
-  CHECK_FALSE(good.estimated);
-  CHECK(good.rms_px < 0.05);
-  CHECK(good.warnings.empty());
-  // The same camera calibrated at half the resolution (K halved): a wrong file.
-  known.camera = Camera::Make(1024, 768, 450, 450, 256, 192, {-0.15, 0.05, 0.001, -0.0005, 0.0});
-  const CameraCalibration bad = UseKnownCamera(known, det.views);
-  CHECK(bad.rms_px > 1.0);
-  REQUIRE(bad.warnings.size() == 1);
-  CHECK_THAT(bad.warnings[0],
-             Catch::Contains("truth.yaml") && Catch::Contains("belong to this camera"));
-}
-
 TEST_CASE("PrepareProblem: a record per view, and calibrate's views.list and progress",
           "[pipeline][cli]") {
-  const fs::path dir = CopyShipped("records", Same);
+  const fs::path dir = CopyShipped("records");
   Dataset d = LoadDataset((dir / "dataset.yaml").string());
   cv::imwrite(d.image_files[2], cv::Mat(d.image_height, d.image_width, CV_8UC1, cv::Scalar(90)));
   const PreparedData prep = PrepareProblem(d, PrepareOptions());
@@ -194,40 +132,87 @@ TEST_CASE("PrepareProblem: a record per view, and calibrate's views.list and pro
   fs::remove_all(dir);
 }
 
-TEST_CASE("DetectBoards: the same views in the same order on 1 and 2 threads",
-          "[prepare][detect]") {
-  for (const std::string name : {"sim_chessboard", "sim_charuco", "sim_apriltag"}) {
-    INFO(name);
-    const Dataset d =
-        LoadDataset((fs::path(RWHE_SOURCE_DIR) / "datasets" / name / "dataset.yaml").string());
-    DetectOptions one, two;
-    one.threads = 1;
-    two.threads = 2;
-    const DetectionResult a = DetectBoards(d, one);
-    const DetectionResult b = DetectBoards(d, two);
-    REQUIRE(a.views.size() == b.views.size());
-    REQUIRE(a.dropped.size() == b.dropped.size());
-    for (size_t k = 0; k < a.views.size(); ++k) {
-      CHECK(a.views[k].index == b.views[k].index);
-      CHECK(a.views[k].ids == b.views[k].ids);
-      REQUIRE(a.views[k].raw_pixels.size() == b.views[k].raw_pixels.size());
-      for (size_t c = 0; c < a.views[k].raw_pixels.size(); ++c) {
-        CHECK(a.views[k].raw_pixels[c] == b.views[k].raw_pixels[c]);  // bit for bit
-      }
-    }
-  }
+TEST_CASE("shipped dataset: detection, intrinsics and PnP", "[pipeline]") {
+  const Dataset d = LoadDataset(kShipped);
+  REQUIRE(d.ground_truth.has_value());
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  CHECK(prep.dropped.empty());
+  CHECK(prep.corrected.empty());
+  CHECK(prep.problem.views.size() == d.NumViews());
+  REQUIRE(prep.intrinsics.has_value());
+  CHECK(prep.intrinsics->rms_px < 0.3);
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
 }
 
-TEST_CASE("DetectBoards: on 2 threads an unreadable image is reported in input order",
-          "[prepare][detect][errors]") {
-  const fs::path dir = CopyShipped("detect_order", Same);
-  const Dataset d = LoadDataset((dir / "dataset.yaml").string());
-  REQUIRE(d.image_files.size() >= 6);
-  std::ofstream(d.image_files[5], std::ios::trunc) << "not a png";
-  std::ofstream(d.image_files[4], std::ios::trunc) << "not a png either";
-  DetectOptions o;
-  o.threads = 2;
-  const std::string fifth = fs::path(d.image_files[4]).filename().string();
-  CHECK_INPUT_ERROR(DetectBoards(d, o), fifth, std::string("cannot read the image"));
+TEST_CASE("a view without a board drops out with its pose", "[pipeline]") {
+  const fs::path dir = CopyShipped("dropview");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[2];
+  cv::imwrite(victim, cv::Mat(d.image_height, d.image_width, CV_8UC1, cv::Scalar(90)));
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  REQUIRE(prep.dropped.size() == 1);
+  CHECK(prep.dropped[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("not found"));
+  CHECK(prep.problem.views.size() == d.NumViews() - 1);
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a flipped detection is corrected by reversing the corner order",
+          "[pipeline][consistency]") {
+  const fs::path dir = CopyShipped("flipview");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[4];
+  Mark(victim);
+  PrepareOptions opt;
+  opt.detector = "test.marked_flip";
+  const PreparedData prep = PrepareProblem(d, opt);
+  CHECK(prep.dropped.empty());
+  REQUIRE(prep.corrected.size() == 1);
+  CHECK(prep.corrected[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.corrected[0].what, Catch::Contains("corner order reversed"));
+  CHECK(prep.problem.views.size() == d.NumViews());
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a misplaced corner is rejected and the camera calibrated again", "[pipeline]") {
+  const fs::path dir = CopyShipped("shiftcorner");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[3];
+  Mark(victim);
+  PrepareOptions opt;
+  opt.detector = "test.marked_shift";
+  const PreparedData prep = PrepareProblem(d, opt);
+  REQUIRE(prep.corrected.size() == 1);
+  CHECK(prep.corrected[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.corrected[0].what, Catch::Contains("limit 1.00 px"));
+  CHECK_THAT(prep.corrected[0].what, Catch::Contains("1 corner(s) rejected: up to 4."));
+  CHECK(prep.problem.views.size() == d.NumViews());
+  const View& v = prep.problem.views[3];
+  CHECK(v.corner_ids.size() == static_cast<size_t>(d.board->NumCorners() - 1));
+  CHECK(std::find(v.corner_ids.begin(), v.corner_ids.end(), 20) == v.corner_ids.end());
+  REQUIRE(prep.intrinsics.has_value());
+  CHECK(prep.intrinsics->rms_px < 0.05);  // as clean as without the bad corner
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a view left with fewer than 4 good corners drops out with its pose", "[pipeline]") {
+  const fs::path dir = CopyShipped("scatter");
+  Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  const std::string victim = d.image_files[5];
+  Mark(victim);
+  PrepareOptions opt;
+  opt.detector = "test.marked_scatter";
+  const PreparedData prep = PrepareProblem(d, opt);
+  REQUIRE(prep.dropped.size() == 1);
+  CHECK(prep.dropped[0].image == fs::path(victim).filename().string());
+  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("corner(s) rejected"));
+  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("fewer than 4 left"));
+  CHECK(prep.problem.views.size() == d.NumViews() - 1);
+  REQUIRE(prep.intrinsics.has_value());
+  CHECK(prep.intrinsics->rms_px < 0.05);
+  CheckPosesPaired(prep, *d.ground_truth, 0.002);
   fs::remove_all(dir);
 }
