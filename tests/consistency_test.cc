@@ -1,10 +1,15 @@
-// Motion-consistency check: a flipped detection or swapped robot poses break
-// angle(A_ij) == angle(B_ij); the pipeline names such views, fixes flips and
-// drops the rest together with their poses.
+// Motion-consistency check (rwhe/consistency.h): a flipped detection or
+// swapped robot poses break angle(A_ij) == angle(B_ij), a slide along the
+// screw axis its pitch; the pipeline names such views, fixes flips and drops
+// the rest together with their poses. The camera's scale from the motions,
+// and degenerate motion.
+#include "rwhe/consistency.h"
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <random>
 #include <set>
 
 #include "rwhe/pipeline.h"
@@ -22,6 +27,24 @@ Rigid FlipOfBoard(const BoardSpec& b) {
   const Vec3 centre(0.5 * (b.cols - 1) * b.square_size, 0.5 * (b.rows - 1) * b.square_size, 0);
   const Mat3 rz = RotationFromAxisAngle(Vec3(0, 0, kPi));
   return MakeRigid(rz, centre - rz * centre);  // target_from_flipped_target
+}
+
+// A pose-only scene with a robot that is not perfect (0.3 mm and 0.02 deg
+// per pose, a camera 0.3 mm), as a real arm and board give it.
+Problem NoisyScene(int views, uint64_t seed) {
+  SceneSpec spec;
+  spec.num_views = views;
+  spec.seed = seed;
+  Problem p = MakeSyntheticProblem(spec);
+  std::mt19937 rng(static_cast<unsigned>(seed));
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (View& v : p.views) {
+    v.base_from_tool.translation() += 3e-4 * Vec3(n(rng), n(rng), n(rng));
+    v.base_from_tool.linear() =
+        v.base_from_tool.linear() * RotationFromAxisAngle(Rad(0.02) * Vec3(n(rng), n(rng), n(rng)));
+    v.cam_from_target.translation() += 3e-4 * Vec3(n(rng), n(rng), n(rng));
+  }
+  return p;
 }
 
 }  // namespace
@@ -132,4 +155,54 @@ TEST_CASE("consistency screening at 1000 views: swapped robot poses named, or ac
     CHECK((z.matrix() - spec.base_from_target.matrix()).norm() < 1e-9);
   }
   fs::remove_all(dir);
+}
+
+TEST_CASE("pitch invariant: conjugated screws agree, a slide along the axis breaks",
+          "[core][consistency]") {
+  const Rigid x = MakeRigid(RotationFromAxisAngle(Vec3(0.3, -0.2, 0.5)), Vec3(0.05, -0.03, 0.1));
+  const Rigid z = MakeRigid(RotationFromAxisAngle(Vec3(2.8, 0.1, 0.2)), Vec3(0.8, 0.1, 0.05));
+  auto view = [&](const Rigid& a) {
+    View v;
+    v.base_from_tool = a;
+    v.cam_from_target = x.inverse() * a.inverse() * z;  // A X B = Z
+    return v;
+  };
+  const View v0 = view(MakeRigid(RotationFromAxisAngle(Vec3(0.1, 0.2, 0.3)), Vec3(0.5, 0, 0.4)));
+  const View v1 = view(MakeRigid(RotationFromAxisAngle(Vec3(0.6, -0.3, 0.1)), Vec3(0.4, 0.2, 0.5)));
+  const ConsistencyOptions options;
+  PairCheck c = CheckPair(v0, v1, options);
+  CHECK(c.pitch_compared);
+  CHECK(c.pitch_a == Approx(c.pitch_b).margin(1e-12));
+  CHECK_FALSE(c.Broken());
+  // Slide the tool of view 1 by 3 cm along the motion's axis (in tool_1 frame):
+  // the angle is untouched, the pitch moves by 3 cm.
+  const Screw s = ScrewOf(v1.base_from_tool.inverse() * v0.base_from_tool);
+  View moved = v1;
+  moved.base_from_tool.translation() -= v1.base_from_tool.linear() * (0.03 * s.axis);
+  c = CheckPair(v0, moved, options);
+  CHECK_FALSE(c.angle_broken);
+  CHECK(c.pitch_broken);
+  CHECK(std::abs(c.pitch_a - c.pitch_b) == Approx(0.03).margin(1e-9));
+}
+
+TEST_CASE("board scale: the motions give the camera's scale and its sigma",
+          "[consistency][diagnosis][board_scale]") {
+  for (uint64_t seed : {1, 2, 3}) {
+    const Problem p = NoisyScene(20, seed);
+    const ScaleFit given = FitCameraScale(p, ConsistencyOptions());
+    INFO("seed " << seed << ": factor " << given.factor << " +- " << given.sigma);
+    REQUIRE(given.valid);
+    CHECK(std::abs(given.factor - 1.0) < 4 * given.sigma + 1e-3);
+    CHECK(given.sigma < 0.005);
+    for (double f : {0.5, 0.88, 1.03, 1.8}) {
+      Problem q = p;
+      for (View& v : q.views) v.cam_from_target.translation() *= f;
+      const ScaleFit fit = FitCameraScale(q, ConsistencyOptions());
+      INFO("scaled by " << f << ": " << fit.factor << " +- " << fit.sigma);
+      REQUIRE(fit.valid);
+      CHECK(fit.factor == Approx(f).epsilon(0.003));
+      CHECK(std::abs(fit.factor - f) < 4 * fit.sigma + 1e-3 * f);
+      CHECK(fit.agree == fit.pairs);
+    }
+  }
 }

@@ -1,6 +1,7 @@
-// Motion diagnosis and the few-views rules on the shipped sim_chessboard and
-// sim_eye_to_hand: data read wrongly (frame, units, setup) is named with the
-// fix; one robot pose off by 2 cm is dropped by name, the rest kept.
+// Motion diagnosis (rwhe/diagnosis.h) and the few-views rules on the shipped
+// sim_chessboard and sim_eye_to_hand: data read wrongly (frame, units,
+// setup, quaternion order, pose-file angles) is named with the fix; one
+// robot pose off by 2 cm is dropped by name, the rest kept.
 // Detection runs once per dataset; the pure functions get in-memory problems
 // and the pipeline runs end to end for a few cases only.
 #include "rwhe/diagnosis.h"
@@ -8,11 +9,13 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <regex>
 #include <sstream>
 
 #include "rwhe/pipeline.h"
+#include "rwhe/sim/synthetic.h"
 #include "test_util.h"
 
 using namespace rwhe;
@@ -20,9 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string Shipped(const std::string& name) {
-  return std::string(RWHE_SOURCE_DIR) + "/datasets/" + name + "/dataset.yaml";
-}
+using rwhe_test::PrepareError;
+using rwhe_test::Shipped;
 
 // A copy of a shipped image dataset in a temp dir: the manifest with each
 // `edits` key's line replaced (and the images by absolute path), the pose
@@ -84,34 +86,6 @@ std::vector<std::string> FewViewsDropped(Problem p) {
 }
 
 }  // namespace
-
-TEST_CASE("pitch invariant: conjugated screws agree, a slide along the axis breaks",
-          "[core][consistency]") {
-  const Rigid x = MakeRigid(RotationFromAxisAngle(Vec3(0.3, -0.2, 0.5)), Vec3(0.05, -0.03, 0.1));
-  const Rigid z = MakeRigid(RotationFromAxisAngle(Vec3(2.8, 0.1, 0.2)), Vec3(0.8, 0.1, 0.05));
-  auto view = [&](const Rigid& a) {
-    View v;
-    v.base_from_tool = a;
-    v.cam_from_target = x.inverse() * a.inverse() * z;  // A X B = Z
-    return v;
-  };
-  const View v0 = view(MakeRigid(RotationFromAxisAngle(Vec3(0.1, 0.2, 0.3)), Vec3(0.5, 0, 0.4)));
-  const View v1 = view(MakeRigid(RotationFromAxisAngle(Vec3(0.6, -0.3, 0.1)), Vec3(0.4, 0.2, 0.5)));
-  const ConsistencyOptions options;
-  PairCheck c = CheckPair(v0, v1, options);
-  CHECK(c.pitch_compared);
-  CHECK(c.pitch_a == Approx(c.pitch_b).margin(1e-12));
-  CHECK_FALSE(c.Broken());
-  // Slide the tool of view 1 by 3 cm along the motion's axis (in tool_1 frame):
-  // the angle is untouched, the pitch moves by 3 cm.
-  const Screw s = ScrewOf(v1.base_from_tool.inverse() * v0.base_from_tool);
-  View moved = v1;
-  moved.base_from_tool.translation() -= v1.base_from_tool.linear() * (0.03 * s.axis);
-  c = CheckPair(v0, moved, options);
-  CHECK_FALSE(c.angle_broken);
-  CHECK(c.pitch_broken);
-  CHECK(std::abs(c.pitch_a - c.pitch_b) == Approx(0.03).margin(1e-9));
-}
 
 TEST_CASE("diagnosis: robot poses given in the wrong frame name robot_poses.frame",
           "[consistency]") {
@@ -293,4 +267,56 @@ TEST_CASE("diagnosis: quaternions in the other order name robot_poses.format", "
   CHECK(diag.fix == "robot_quaternion_order");
   CHECK_THAT(diag.message, Catch::Contains("set robot_poses.format: xyz_quat_wxyz"));
   fs::remove_all(dir);
+}
+
+TEST_CASE("angles: rotation vectors in degrees, KUKA angles in radians or C B A name the fix",
+          "[consistency][diagnosis][angles]") {
+  SceneSpec spec;
+  spec.num_views = 10;
+  const Problem scene = MakeSyntheticProblem(spec);
+  // The robot file written in `format` by `row`, declared as `declared`.
+  const auto run = [&](PoseFormat declared, PoseFormat format,
+                       const std::function<void(std::vector<double>*)>& row) {
+    const fs::path dir = rwhe_test::TempDir("angles");
+    const std::string manifest = rwhe_test::WritePoseOnlyDataset(dir.string(), scene);
+    {
+      std::ofstream f(dir / "robot.txt", std::ios::trunc);
+      for (const View& v : scene.views) {
+        std::vector<double> r = PoseToRow(v.base_from_tool, format);
+        row(&r);
+        for (double x : r) f << rwhe_test::Num17(x) << " ";
+        f << "\n";
+      }
+    }
+    std::string text = rwhe_test::ReadFile(manifest);
+    const std::string from = "robot.txt, format: matrix4x4_rowmajor";
+    text.replace(text.find(from), from.size(),
+                 std::string("robot.txt, format: ") + PoseFormatName(declared));
+    std::ofstream(manifest, std::ios::trunc) << text;
+    const std::string e = PrepareError(LoadDataset(manifest));
+    fs::remove_all(dir);
+    return e;
+  };
+  const auto none = [](std::vector<double>*) {};
+  const auto degrees = [](std::vector<double>* r) {
+    for (int k = 3; k < 6; ++k) (*r)[k] = Deg((*r)[k]);
+  };
+  const auto radians = [](std::vector<double>* r) {
+    for (int k = 3; k < 6; ++k) (*r)[k] = Rad((*r)[k]);
+  };
+  const auto cba = [](std::vector<double>* r) { std::swap((*r)[3], (*r)[5]); };
+  std::string e = run(PoseFormat::kXyzRotvec, PoseFormat::kXyzRotvec, degrees);
+  CHECK_THAT(e, Catch::Contains("rotation vectors look like degrees") &&
+                    Catch::Contains("robot_poses.format xyz_rotvec takes radians"));
+  e = run(PoseFormat::kXyzAbcKuka, PoseFormat::kXyzAbcKuka, radians);
+  CHECK_THAT(e, Catch::Contains("A B C look like radians") &&
+                    Catch::Contains("robot_poses.format xyz_abc_kuka takes degrees"));
+  e = run(PoseFormat::kXyzAbcKuka, PoseFormat::kXyzAbcKuka, cba);
+  CHECK_THAT(e, Catch::Contains("look like C B A") && Catch::Contains("swap the 4th and 6th"));
+  e = run(PoseFormat::kXyzRotvec, PoseFormat::kXyzAbcKuka, none);
+  CHECK_THAT(e, Catch::Contains("set robot_poses.format: xyz_abc_kuka"));
+  e = run(PoseFormat::kXyzAbcKuka, PoseFormat::kXyzRotvec, none);
+  CHECK_THAT(e, Catch::Contains("set robot_poses.format: xyz_rotvec"));
+  // As written: no error.
+  CHECK(run(PoseFormat::kXyzAbcKuka, PoseFormat::kXyzAbcKuka, none).empty());
 }
