@@ -13,7 +13,7 @@
 using namespace rwhe;
 using rwhe_test::RigidNear;
 
-TEST_CASE("PerturbationOf: [dtheta; dt] of R = R_c Exp(dtheta), t = t_c + dt", "[problem]") {
+TEST_CASE("PerturbationOf: dtheta and dt of R = R_c Exp(dtheta), t = t_c + dt", "[problem]") {
   const Rigid center =
       MakeRigid(RotationFromAxisAngle(Vec3(0.4, -1.1, 0.7)), Vec3(0.25, -0.5, 1.25));
   const Vec3 dtheta(0.01, -0.02, 0.015);
