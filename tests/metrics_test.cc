@@ -55,7 +55,7 @@ TEST_CASE("metrics: each view's reprojection rms, zero at the truth, a shifted v
   CHECK(MetricsAXZB(p, X, Z).e_rt_mm < 1e-9);
 }
 
-TEST_CASE("metrics: a turn of X is AXZB's rotation error; too few views give NaN", "[metrics]") {
+TEST_CASE("metrics: a turn of X is AXZB's rotation error, too few views give NaN", "[metrics]") {
   SceneSpec spec;
   spec.num_views = 8;
   const Problem p = MakeSyntheticProblem(spec);

@@ -62,7 +62,7 @@ TEST_CASE("registry: names in order, each factory its own, an unknown name lists
   CHECK_THROWS_AS(SolverRegistry().Create("opencv.nosuch"), std::invalid_argument);
 }
 
-TEST_CASE("SolverOptions::IsValid names the bad option; CheckViewCount and SetFailure the method",
+TEST_CASE("SolverOptions::IsValid names the bad option, CheckViewCount and SetFailure the method",
           "[registry][solver]") {
   std::string error;
   CHECK(SolverOptions().IsValid(&error));

@@ -40,7 +40,7 @@ BoardView Detected(const View& v, const Camera& camera) {
 
 }  // namespace
 
-TEST_CASE("PoseFromPixels: exact pixels give the view's pose; too few or unpaired points fail",
+TEST_CASE("PoseFromPixels: exact pixels give the view's pose, too few or unpaired points fail",
           "[view_pose]") {
   SceneSpec spec;
   spec.num_views = 4;
@@ -64,7 +64,7 @@ TEST_CASE("PoseFromPixels: exact pixels give the view's pose; too few or unpaire
   CHECK(pose.isApprox(untouched));
 }
 
-TEST_CASE("ViewPose undistorts the raw corners; WithCamera again by another camera",
+TEST_CASE("ViewPose undistorts the raw corners, WithCamera again by another camera",
           "[view_pose]") {
   SceneSpec spec;
   spec.num_views = 3;
