@@ -124,7 +124,7 @@ TEST_CASE("holdout: the fold plan", "[holdout]") {
     CHECK(exact.max_steps == 0);
     CHECK(exact.note.empty());
   }
-  // ViSP: capped Gauss-Newton steps on its VVS cost (tests/visp_folds_test.cc).
+  // ViSP: capped Gauss-Newton steps on its VVS cost (tests/visp_vvs_test.cc).
   CHECK(PlanFolds("visp.handeye", 30, 10).folds == 10);
   CHECK(PlanFolds("visp.handeye", 30, 10).max_steps == 3);
   CHECK_THAT(PlanFolds("visp.handeye", 30, 10).note, Catch::Contains("ViSP's VVS cost"));
