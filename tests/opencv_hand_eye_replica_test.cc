@@ -5,13 +5,14 @@
 // held-out errors and jackknife sigmas equal OpenCV's own (exact) folds, on
 // a synthetic problem and on kuka_1; where the full data show one of OpenCV
 // 4.6's defects, the folds stay OpenCV's own.
+#include "../plugins/solvers/opencv/opencv_hand_eye_replica.h"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "../plugins/solvers/opencv/opencv_hand_eye_replica.h"
 #include "hand_eye_direct.h"
 #include "rwhe/fold_replica.h"
 #include "rwhe/holdout.h"

@@ -1,9 +1,11 @@
-// The initialisation chain of iterative methods: seeds run first, the root
-// can be replaced (--init), failures propagate with the reason, loops are
-// refused. Fixture solvers named test.* exist only in this test binary.
+// RunMethods (rwhe/pipeline.h), the initialisation chain of iterative
+// methods: seeds run first, the root can be replaced (--init), failures
+// propagate with the reason, loops are refused. Fixture solvers named test.*
+// exist only in this test binary.
+#include "rwhe/pipeline.h"
+
 #include <catch2/catch.hpp>
 
-#include "rwhe/pipeline.h"
 #include "rwhe/sim/synthetic.h"
 
 using namespace rwhe;
@@ -19,8 +21,11 @@ class EchoSolver : public Solver {
     SolverTraits t;
     t.needs_initial_guess = true;
     t.estimates_base_from_target = true;
-    t.default_init = kId == 1 ? "opencv.li" : kId == 2 ? "test.echo1" : kId == 3 ? "test.fails"
-                   : kId == 4 ? "test.loop5" : "test.loop4";
+    t.default_init = kId == 1   ? "opencv.li"
+                     : kId == 2 ? "test.echo1"
+                     : kId == 3 ? "test.fails"
+                     : kId == 4 ? "test.loop5"
+                                : "test.loop4";
     return t;
   }
   void Solve(const SolverOptions& options, const Problem&, Estimate* estimate,
@@ -38,7 +43,8 @@ class EchoSolver : public Solver {
 class FailingSolver : public Solver {
  public:
   SolverTraits Traits() const override { return SolverTraits(); }
-  void Solve(const SolverOptions&, const Problem&, Estimate*, SolverSummary* summary) const override {
+  void Solve(const SolverOptions&, const Problem&, Estimate*,
+             SolverSummary* summary) const override {
     summary->message = "always fails";
   }
 };
@@ -62,8 +68,8 @@ TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
   spec.pixel_noise = 0.3;
   Problem p = MakeSyntheticProblem(spec);
   for (View& v : p.views) {  // noisy poses, so that the closed forms differ
-    v.cam_from_target = MakeRigid(RotationFromAxisAngle(Vec3(1e-3, 0, 0)), Vec3(0, 1e-3, 0)) *
-                        v.cam_from_target;
+    v.cam_from_target =
+        MakeRigid(RotationFromAxisAngle(Vec3(1e-3, 0, 0)), Vec3(0, 1e-3, 0)) * v.cam_from_target;
   }
   RunOptions study;
   study.init = "";  // the chain exactly as the methods name it
@@ -72,13 +78,14 @@ TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
   REQUIRE(r.size() == 3);
   CHECK(r[0].status == rwhe::MethodStatus::kOk);
   CHECK(r[0].init == "test.echo1");
-  CHECK(SameX(r[0], r[1]));     // echo2 <- echo1 <- li
+  CHECK(SameX(r[0], r[1]));  // echo2 <- echo1 <- li
   CHECK_FALSE(SameX(r[0], r[2]));
   CHECK(RunMethods({"test.echo1"}, p, std::nullopt)[0].init == "rwhe.shah");  // the default root
 
   RunOptions options;
   options.init = "opencv.park";
-  const std::vector<MethodResult> rp = RunMethods({"test.echo2", "opencv.park"}, p, std::nullopt, options);
+  const std::vector<MethodResult> rp =
+      RunMethods({"test.echo2", "opencv.park"}, p, std::nullopt, options);
   CHECK(rp[0].init == "test.echo1");  // not a root: kept
   CHECK(SameX(rp[0], rp[1]));         // echo2 <- echo1 <- park (root replaced)
   const std::vector<MethodResult> r1 = RunMethods({"test.echo1"}, p, std::nullopt, options);
@@ -86,14 +93,16 @@ TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
   // Park estimates X only: its Z reaches the seeded method as the chordal average.
   REQUIRE(r1[0].estimate->base_from_target.has_value());
   CHECK((r1[0].estimate->base_from_target->matrix() -
-         AverageBaseFromTarget(p, r1[0].estimate->tool_from_cam).matrix()).norm() < 1e-12);
+         AverageBaseFromTarget(p, r1[0].estimate->tool_from_cam).matrix())
+            .norm() < 1e-12);
 }
 
 TEST_CASE("a failed seed fails the seeded method with the reason", "[core][chain]") {
   const Problem p = MakeSyntheticProblem(SceneSpec());
   RunOptions study;
   study.init = "";  // keep test.fails as the root
-  const std::vector<MethodResult> r = RunMethods({"test.echo_after_failure"}, p, std::nullopt, study);
+  const std::vector<MethodResult> r =
+      RunMethods({"test.echo_after_failure"}, p, std::nullopt, study);
   CHECK(r[0].status == rwhe::MethodStatus::kFailed);
   CHECK_THAT(r[0].message, Catch::Contains("initial guess from test.fails failed: always fails"));
   CHECK_FALSE(r[0].estimate.has_value());
