@@ -1,8 +1,9 @@
 // Motion-consistency check (rwhe/consistency.h): a flipped detection or
 // swapped robot poses break angle(A_ij) == angle(B_ij), a slide along the
 // screw axis its pitch; the pipeline names such views, fixes flips and drops
-// the rest together with their poses. The camera's scale from the motions,
-// and degenerate motion.
+// the rest together with their poses (the few-views rules on the shipped
+// sim_chessboard, one robot pose off by 2 cm). The camera's scale from the
+// motions, and degenerate motion.
 #include "rwhe/consistency.h"
 
 #include <catch2/catch.hpp>
@@ -20,6 +21,10 @@ using namespace rwhe;
 namespace fs = std::filesystem;
 
 namespace {
+
+using rwhe_test::CopyDataset;
+using rwhe_test::FewViewsDropped;
+using rwhe_test::Shipped;
 
 // The board frame turned 180 degrees about its normal through the centre of
 // the corner grid: what reversing the corner order does to cam_from_target.
@@ -205,4 +210,31 @@ TEST_CASE("board scale: the motions give the camera's scale and its sigma",
       CHECK(fit.agree == fit.pairs);
     }
   }
+}
+
+TEST_CASE("few views broken: one robot pose off by 2 cm is dropped by name", "[consistency]") {
+  const Problem& clean = rwhe_test::UncheckedProblem(Shipped("sim_chessboard"));
+  REQUIRE(clean.views.size() == 12);
+  CHECK(FewViewsDropped(clean).empty());
+  for (size_t v : {size_t(0), size_t(4), size_t(11)}) {
+    for (int axis = 0; axis < 3; ++axis) {
+      Problem p = clean;
+      p.views[v].base_from_tool.translation()[axis] += 0.02;
+      INFO("view " << p.views[v].name << " shifted along base "
+                   << "xyz"[axis]);
+      CHECK(FewViewsDropped(p) == std::vector<std::string>{p.views[v].name});
+    }
+  }
+  // End to end: the shifted pose in the file.
+  const fs::path dir = rwhe_test::TempDir("diag_shift");
+  std::vector<Rigid> poses = LoadDataset(Shipped("sim_chessboard")).base_from_tool;
+  poses[6].translation() += Vec3(0.0, 0.02, 0.0);
+  const Dataset d = LoadDataset(CopyDataset("sim_chessboard", dir.string(), {}, &poses));
+  const PreparedData prep = PrepareProblem(d, PrepareOptions());
+  REQUIRE(prep.dropped.size() == 1);
+  CHECK(prep.dropped[0].image == "im_07.png");
+  CHECK_THAT(prep.dropped[0].reason,
+             Catch::Contains("breaks motion consistency") && Catch::Contains("pitch"));
+  CHECK(prep.problem.views.size() == 11);
+  fs::remove_all(dir);
 }

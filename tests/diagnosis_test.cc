@@ -1,7 +1,8 @@
-// Motion diagnosis (rwhe/diagnosis.h) and the few-views rules on the shipped
-// sim_chessboard and sim_eye_to_hand: data read wrongly (frame, units,
-// setup, quaternion order, pose-file angles) is named with the fix; one
-// robot pose off by 2 cm is dropped by name, the rest kept.
+// Motion diagnosis (rwhe/diagnosis.h) on the shipped sim_chessboard and
+// sim_eye_to_hand: data read wrongly (frame, units, setup, quaternion order,
+// pose-file angles) is named with the fix; on kuka_1 the wrong frame named
+// and one robot pose off by 2 cm dropped by the few-views rules
+// (consistency_test.cc has them on sim_chessboard).
 // Detection runs once per dataset; the pure functions get in-memory problems
 // and the pipeline runs end to end for a few cases only.
 #include "rwhe/diagnosis.h"
@@ -10,9 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <map>
-#include <regex>
-#include <sstream>
 
 #include "rwhe/pipeline.h"
 #include "rwhe/sim/synthetic.h"
@@ -23,39 +21,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using rwhe_test::CopyDataset;
+using rwhe_test::FewViewsDropped;
 using rwhe_test::PrepareError;
 using rwhe_test::Shipped;
-
-// A copy of a shipped image dataset in a temp dir: the manifest with each
-// `edits` key's line replaced (and the images by absolute path), the pose
-// file rewritten by `poses` when given. Returns the manifest's path.
-std::string CopyDataset(const std::string& name, const std::string& dir,
-                        const std::map<std::string, std::string>& edits,
-                        const std::vector<Rigid>* poses = nullptr) {
-  const fs::path src = fs::path(Shipped(name)).parent_path();
-  std::istringstream in(rwhe_test::ReadFile(Shipped(name)));
-  std::ostringstream out;
-  std::string line;
-  while (std::getline(in, line)) {
-    for (const auto& [key, value] : edits) {
-      if (line.rfind(key + ":", 0) == 0) line = key + ": " + value;
-    }
-    if (line.rfind("images:", 0) == 0) {
-      // Prefix every listed image with the source folder.
-      line = std::regex_replace(line, std::regex("(im_[0-9]+\\.png)"), src.string() + "/$1");
-    }
-    out << line << "\n";
-  }
-  const fs::path manifest = fs::path(dir) / "dataset.yaml";
-  std::ofstream(manifest) << out.str();
-  if (poses) {
-    std::ofstream f(fs::path(dir) / "RobotPosesVec.txt");
-    for (const Rigid& a : *poses) f << rwhe_test::PoseLine(a) << "\n";
-  } else {
-    fs::copy_file(src / "RobotPosesVec.txt", fs::path(dir) / "RobotPosesVec.txt");
-  }
-  return manifest.string();
-}
 
 // A manifest's robot_poses block edits are on indented lines: edit the text.
 std::string Replace(std::string text, const std::string& from, const std::string& to) {
@@ -71,18 +40,6 @@ Problem Transformed(const Problem& p, bool invert_robot, double robot_scale) {
     v.base_from_tool.translation() *= robot_scale;
   }
   return q;
-}
-
-// Runs both few-views rules as PrepareProblem does; returns the dropped names.
-std::vector<std::string> FewViewsDropped(Problem p) {
-  const ConsistencyOptions options;
-  std::vector<DroppedView> dropped;
-  std::vector<CorrectedView> corrected;
-  EnforceConsistency(&p, options, nullptr, "", &dropped, &corrected);
-  DropLoopOutliers(&p, options, &dropped);
-  std::vector<std::string> names;
-  for (const DroppedView& d : dropped) names.push_back(d.image);
-  return names;
 }
 
 }  // namespace
@@ -187,33 +144,6 @@ TEST_CASE("diagnosis: misaligned poses are not explained by any usual mistake", 
   CHECK(diag.fix.empty());
   CHECK_THAT(diag.message, Catch::Contains("none of the usual mistakes") &&
                                Catch::Contains("pairs with the i-th line"));
-}
-
-TEST_CASE("few views broken: one robot pose off by 2 cm is dropped by name", "[consistency]") {
-  const Problem& clean = rwhe_test::UncheckedProblem(Shipped("sim_chessboard"));
-  REQUIRE(clean.views.size() == 12);
-  CHECK(FewViewsDropped(clean).empty());
-  for (size_t v : {size_t(0), size_t(4), size_t(11)}) {
-    for (int axis = 0; axis < 3; ++axis) {
-      Problem p = clean;
-      p.views[v].base_from_tool.translation()[axis] += 0.02;
-      INFO("view " << p.views[v].name << " shifted along base "
-                   << "xyz"[axis]);
-      CHECK(FewViewsDropped(p) == std::vector<std::string>{p.views[v].name});
-    }
-  }
-  // End to end: the shifted pose in the file.
-  const fs::path dir = rwhe_test::TempDir("diag_shift");
-  std::vector<Rigid> poses = LoadDataset(Shipped("sim_chessboard")).base_from_tool;
-  poses[6].translation() += Vec3(0.0, 0.02, 0.0);
-  const Dataset d = LoadDataset(CopyDataset("sim_chessboard", dir.string(), {}, &poses));
-  const PreparedData prep = PrepareProblem(d, PrepareOptions());
-  REQUIRE(prep.dropped.size() == 1);
-  CHECK(prep.dropped[0].image == "im_07.png");
-  CHECK_THAT(prep.dropped[0].reason,
-             Catch::Contains("breaks motion consistency") && Catch::Contains("pitch"));
-  CHECK(prep.problem.views.size() == 11);
-  fs::remove_all(dir);
 }
 
 TEST_CASE("kuka_1: wrong frame diagnosed, a 2 cm pose error dropped, clean data kept",

@@ -11,6 +11,7 @@
 #include <iomanip>
 #include <map>
 #include <random>
+#include <regex>
 #include <sstream>
 
 #include "rwhe/noise.h"
@@ -316,6 +317,45 @@ std::string PrepareError(const rwhe::Dataset& d) {
     return e.what();
   }
   return "";
+}
+
+std::string CopyDataset(const std::string& name, const std::string& dir,
+                        const std::map<std::string, std::string>& edits,
+                        const std::vector<rwhe::Rigid>* poses) {
+  const fs::path src = fs::path(Shipped(name)).parent_path();
+  std::istringstream in(ReadFile(Shipped(name)));
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    for (const auto& [key, value] : edits) {
+      if (line.rfind(key + ":", 0) == 0) line = key + ": " + value;
+    }
+    if (line.rfind("images:", 0) == 0) {
+      // Prefix every listed image with the source folder.
+      line = std::regex_replace(line, std::regex("(im_[0-9]+\\.png)"), src.string() + "/$1");
+    }
+    out << line << "\n";
+  }
+  const fs::path manifest = fs::path(dir) / "dataset.yaml";
+  std::ofstream(manifest) << out.str();
+  if (poses) {
+    std::ofstream f(fs::path(dir) / "RobotPosesVec.txt");
+    for (const rwhe::Rigid& a : *poses) f << PoseLine(a) << "\n";
+  } else {
+    fs::copy_file(src / "RobotPosesVec.txt", fs::path(dir) / "RobotPosesVec.txt");
+  }
+  return manifest.string();
+}
+
+std::vector<std::string> FewViewsDropped(rwhe::Problem p) {
+  const rwhe::ConsistencyOptions options;
+  std::vector<rwhe::DroppedView> dropped;
+  std::vector<rwhe::CorrectedView> corrected;
+  rwhe::EnforceConsistency(&p, options, nullptr, "", &dropped, &corrected);
+  rwhe::DropLoopOutliers(&p, options, &dropped);
+  std::vector<std::string> names;
+  for (const rwhe::DroppedView& d : dropped) names.push_back(d.image);
+  return names;
 }
 
 }  // namespace rwhe_test

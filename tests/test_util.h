@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -149,5 +150,16 @@ std::string Shipped(const std::string& name);
 std::string CopyWith(const std::string& name, const std::string& tag, const std::string& from,
                      const std::string& to);
 std::string PrepareError(const rwhe::Dataset& d);
+
+// diagnosis_test.cc, consistency_test.cc: a copy of a shipped image dataset
+// in the folder dir: the manifest with each `edits` key's line replaced (and
+// the images by absolute path), the pose file rewritten by `poses` when
+// given; returns the manifest's path. And both few-views rules run as
+// PrepareProblem runs them (EnforceConsistency, DropLoopOutliers); returns
+// the names of the views dropped.
+std::string CopyDataset(const std::string& name, const std::string& dir,
+                        const std::map<std::string, std::string>& edits,
+                        const std::vector<rwhe::Rigid>* poses = nullptr);
+std::vector<std::string> FewViewsDropped(rwhe::Problem p);
 
 }  // namespace rwhe_test
