@@ -2,9 +2,10 @@
 // (a principal point outside the image, a K of another resolution, a
 // distortion that folds over inside the image, focal lengths no lens has),
 // and a camera that the views contradict named with the views' own estimate
-// (CheckKnownCamera), on datasets/sim_franka (true fx 605.1, fy 604.8); and
-// the refit of a known camera (UseKnownCamera, CheckKnownCamera) against
-// cv::calibrateCamera from the given camera.
+// (CheckKnownCamera), on datasets/sim_franka (true fx 605.1, fy 604.8); the
+// refit of a known camera (UseKnownCamera, CheckKnownCamera) against
+// cv::calibrateCamera from the given camera; and a given camera checked
+// against the shipped datasets/sim_chessboard's detections.
 #include "rwhe/known_camera.h"
 
 #include <catch2/catch.hpp>
@@ -18,6 +19,7 @@
 
 #include "rwhe/camera_file.h"
 #include "rwhe/dataset.h"
+#include "rwhe/detect_views.h"
 #include "rwhe/pipeline.h"
 #include "test_util.h"
 
@@ -377,4 +379,31 @@ TEST_CASE("camera stage: a known camera's refit is calibrateCamera's from the gi
       CHECK(std::abs(cal.refit->fx() - cv_fit.camera.fx()) < 0.01);
     }
   }
+}
+
+using namespace rwhe;
+
+namespace {
+
+using rwhe_test::ShippedDetections;
+
+}  // namespace
+
+TEST_CASE("UseKnownCamera: the right camera fits, one of another lens warns",
+          "[pipeline][camera]") {
+  const DetectionResult& det = ShippedDetections();
+  KnownCamera known;
+  known.camera = Camera::Make(1024, 768, 900, 900, 512, 384, {-0.15, 0.05, 0.001, -0.0005, 0.0});
+  known.source = "truth.yaml";
+  const CameraCalibration good = UseKnownCamera(known, det.views);
+  CHECK_FALSE(good.estimated);
+  CHECK(good.rms_px < 0.05);
+  CHECK(good.warnings.empty());
+  // The same camera calibrated at half the resolution (K halved): a wrong file.
+  known.camera = Camera::Make(1024, 768, 450, 450, 256, 192, {-0.15, 0.05, 0.001, -0.0005, 0.0});
+  const CameraCalibration bad = UseKnownCamera(known, det.views);
+  CHECK(bad.rms_px > 1.0);
+  REQUIRE(bad.warnings.size() == 1);
+  CHECK_THAT(bad.warnings[0],
+             Catch::Contains("truth.yaml") && Catch::Contains("belong to this camera"));
 }

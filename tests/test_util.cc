@@ -12,11 +12,14 @@
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <random>
+#include <regex>
 #include <sstream>
 
+#include "rwhe/noise.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
+#include "rwhe/study.h"
 
 namespace fs = std::filesystem;
 
@@ -246,7 +249,8 @@ std::string YamlList(const std::vector<double>& v) {
 
 }  // namespace rwhe_test
 
-// ---- Shared by the test files named after their sources (issue 26 item 6).
+// ---- Helpers of the test files named after their sources (issue 26 item
+// 6; test_util.h says which files share each).
 namespace rwhe_test {
 
 void WriteText(const std::string& path, const std::string& text) {
@@ -325,6 +329,112 @@ CameraDifference CompareCameras(const rwhe::Camera& a, const rwhe::Camera& b) {
     d.dist_abs = std::max(d.dist_abs, std::abs(a.dist[k] - b.dist[k]));
   }
   return d;
+}
+
+rwhe::Problem SeededScene(int views, uint64_t seed) {
+  rwhe::SceneSpec spec;
+  spec.num_views = views;
+  spec.seed = seed;
+  return rwhe::MakeSyntheticProblem(spec);
+}
+
+rwhe::Problem NoisyPnpScene(const rwhe::Problem& clean, double sigma_px, uint64_t trial) {
+  rwhe::StudyOptions o;
+  rwhe::NoiseRng rng(99, 0, trial);
+  return rwhe::NoisyProblem(clean, sigma_px, o, &rng);
+}
+
+rwhe::Estimate SolveOk(const std::string& method, const rwhe::Problem& p) {
+  const rwhe::MethodResult r = rwhe::RunMethod(method, p, std::nullopt);
+  INFO(method << ": " << r.message);
+  REQUIRE(r.status == rwhe::MethodStatus::kOk);
+  return *r.estimate;
+}
+
+fs::path CopyShipped(const std::string& tag, const std::function<std::string(std::string)>& edit) {
+  const fs::path shipped = fs::path(RWHE_SOURCE_DIR) / "datasets/sim_chessboard";
+  const fs::path dir = TempDir(tag);
+  for (const auto& e : fs::directory_iterator(shipped)) {
+    fs::copy_file(e.path(), dir / e.path().filename());
+  }
+  if (edit) {
+    const std::string manifest = (dir / "dataset.yaml").string();
+    const std::string text = edit(ReadFile(manifest));
+    std::ofstream(manifest, std::ios::trunc) << text;
+  }
+  return dir;
+}
+
+const rwhe::DetectionResult& ShippedDetections() {
+  static const rwhe::DetectionResult det =
+      rwhe::DetectBoards(rwhe::LoadDataset(Shipped("sim_chessboard")), rwhe::DetectOptions());
+  return det;
+}
+
+std::string Shipped(const std::string& name) {
+  return std::string(RWHE_SOURCE_DIR) + "/datasets/" + name + "/dataset.yaml";
+}
+
+std::string CopyWith(const std::string& name, const std::string& tag, const std::string& from,
+                     const std::string& to) {
+  const fs::path dir = TempDir(tag);
+  fs::copy(fs::path(Shipped(name)).parent_path(), dir,
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const std::string manifest = (dir / "dataset.yaml").string();
+  std::string text = ReadFile(manifest);
+  const size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  std::ofstream(manifest, std::ios::trunc) << text;
+  return manifest;
+}
+
+std::string PrepareError(const rwhe::Dataset& d) {
+  try {
+    rwhe::PrepareProblem(d, rwhe::PrepareOptions());
+  } catch (const rwhe::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string CopyDataset(const std::string& name, const std::string& dir,
+                        const std::map<std::string, std::string>& edits,
+                        const std::vector<rwhe::Rigid>* poses) {
+  const fs::path src = fs::path(Shipped(name)).parent_path();
+  std::istringstream in(ReadFile(Shipped(name)));
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    for (const auto& [key, value] : edits) {
+      if (line.rfind(key + ":", 0) == 0) line = key + ": " + value;
+    }
+    if (line.rfind("images:", 0) == 0) {
+      // Prefix every listed image with the source folder.
+      line = std::regex_replace(line, std::regex("(im_[0-9]+\\.png)"), src.string() + "/$1");
+    }
+    out << line << "\n";
+  }
+  const fs::path manifest = fs::path(dir) / "dataset.yaml";
+  std::ofstream(manifest) << out.str();
+  if (poses) {
+    std::ofstream f(fs::path(dir) / "RobotPosesVec.txt");
+    for (const rwhe::Rigid& a : *poses) f << PoseLine(a) << "\n";
+  } else {
+    fs::copy_file(src / "RobotPosesVec.txt", fs::path(dir) / "RobotPosesVec.txt");
+  }
+  return manifest.string();
+}
+
+std::vector<std::string> FewViewsDropped(rwhe::Problem p) {
+  const rwhe::ConsistencyOptions options;
+  std::vector<rwhe::DroppedView> dropped;
+  std::vector<rwhe::CorrectedView> corrected;
+  rwhe::EnforceConsistency(&p, options, nullptr, "", &dropped, &corrected);
+  rwhe::DropLoopOutliers(&p, options, &dropped);
+  std::vector<std::string> names;
+  for (const rwhe::DroppedView& d : dropped) names.push_back(d.image);
+  return names;
 }
 
 }  // namespace rwhe_test

@@ -3,10 +3,16 @@
 #pragma once
 
 #include <catch2/catch.hpp>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "rwhe/camera.h"
 #include "rwhe/dataset.h"
+#include "rwhe/detect_views.h"
 #include "rwhe/problem.h"
 #include "rwhe/solver.h"
 
@@ -112,12 +118,8 @@ int CountLines(const std::string& text);
                            },                                                       \
                            std::string("error message contains: ") + #__VA_ARGS__))
 
-// ---- Shared by the test files named after their sources (issue 26 item 6).
-#include <cstdint>
-
-#include "rwhe/camera.h"
-#include "rwhe/detect_views.h"
-
+// ---- Helpers of the test files named after their sources (issue 26 item
+// 6), each with the files that share it.
 namespace rwhe_test {
 
 // Writes `text` to `path` as it is (binary). Used by board_file_test,
@@ -149,5 +151,44 @@ struct CameraDifference {
   double dist_abs = 0;
 };
 CameraDifference CompareCameras(const rwhe::Camera& a, const rwhe::Camera& b);
+
+// holdout_test.cc, outliers_test.cc, recommend_test.cc: a generated scene of
+// `views` views (seed `seed`); the scene with pixel noise and every board
+// pose from PnP on the noisy pixels, as a real detection gives them; and a
+// method's estimate, which must succeed.
+rwhe::Problem SeededScene(int views, uint64_t seed);
+rwhe::Problem NoisyPnpScene(const rwhe::Problem& clean, double sigma_px, uint64_t trial);
+rwhe::Estimate SolveOk(const std::string& method, const rwhe::Problem& p);
+
+// prepare_test.cc, detect_views_test.cc, intrinsics_test.cc,
+// known_camera_test.cc: a copy of the shipped datasets/sim_chessboard in a
+// fresh temporary folder, its manifest with `edit` applied when given
+// (returns the folder); and the shipped sim_chessboard's detections, once
+// for the run.
+std::filesystem::path CopyShipped(const std::string& tag,
+                                  const std::function<std::string(std::string)>& edit = nullptr);
+const rwhe::DetectionResult& ShippedDetections();
+
+// motion_check_test.cc, board_check_test.cc, diagnosis_test.cc,
+// scenarios/diagnosis_mistakes_test.cc: the manifest of the shipped
+// datasets/<name>; a shipped image dataset copied to a temporary folder with
+// `from` replaced by `to` in its manifest (once), returning the manifest's
+// path; and the message of the InputError PrepareProblem throws on a
+// dataset with the default options ("" when none).
+std::string Shipped(const std::string& name);
+std::string CopyWith(const std::string& name, const std::string& tag, const std::string& from,
+                     const std::string& to);
+std::string PrepareError(const rwhe::Dataset& d);
+
+// diagnosis_test.cc, consistency_test.cc: a copy of a shipped image dataset
+// in the folder dir: the manifest with each `edits` key's line replaced (and
+// the images by absolute path), the pose file rewritten by `poses` when
+// given; returns the manifest's path. And both few-views rules run as
+// PrepareProblem runs them (EnforceConsistency, DropLoopOutliers); returns
+// the names of the views dropped.
+std::string CopyDataset(const std::string& name, const std::string& dir,
+                        const std::map<std::string, std::string>& edits,
+                        const std::vector<rwhe::Rigid>* poses = nullptr);
+std::vector<std::string> FewViewsDropped(rwhe::Problem p);
 
 }  // namespace rwhe_test
