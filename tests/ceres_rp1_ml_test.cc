@@ -25,28 +25,11 @@ namespace cc = rwhe::ceres_costs;
 
 namespace {
 
+using rwhe_test::PerturbedStart;
+using rwhe_test::Run;
 using rwhe_test::TranslationError;
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
-
-SolverSummary Run(const std::string& name, const SolverOptions& options, const Problem& problem,
-                  Estimate* estimate) {
-  SolverSummary summary;
-  SolverRegistry().Create(name)->Solve(options, problem, estimate, &summary);
-  return summary;
-}
-
-// The registry contract's start: the truth perturbed by 10 deg and 50 mm.
-Estimate PerturbedStart(const SceneSpec& spec) {
-  Estimate init;
-  init.tool_from_cam =
-      spec.tool_from_cam *
-      MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(1, 1, 0).normalized()), Vec3(0.05, 0, 0));
-  init.base_from_target =
-      spec.base_from_target *
-      MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(0, 1, 1).normalized()), Vec3(0, 0.05, 0));
-  return init;
-}
 
 void WriteBlocks(const Rigid& r, double* q, double* t) {
   const Eigen::Quaterniond quaternion(r.linear());

@@ -4,8 +4,11 @@
 // cv::calibrateHandEye / cv::calibrateRobotWorldHandEye call to 1e-9; and
 // rwhe's own rwhe.tsai, rwhe.park, rwhe.horaud, rwhe.daniilidis
 // (plugins/solvers/rwhe/hand_eye_closed_forms.cc) give OpenCV's result
-// where it is sound. The defect cases (180-degree X, quaternion signs) are in
-// classical_solvers_test.cc.
+// where it is sound, and rwhe.horaud and rwhe.daniilidis sign motions near
+// 180 degrees by a first solve. The OpenCV defect cases (180-degree X, motions
+// over 120 degrees) are in opencv_solvers_test.cc.
+#include "../plugins/solvers/rwhe/hand_eye_closed_forms.h"
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -13,7 +16,6 @@
 #include <string>
 #include <vector>
 
-#include "../plugins/solvers/rwhe/hand_eye_closed_forms.h"
 #include "hand_eye_direct.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/sim/synthetic.h"
@@ -32,6 +34,7 @@ using rwhe_test::RigidFromCv;
 using rwhe_test::RigidNear;
 using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
+using rwhe_test::SolveToolFromCam;
 using rwhe_test::TranslationError;
 using rwhe_test::WithPoseNoise;
 
@@ -209,4 +212,31 @@ TEST_CASE("pose-only dataset: every opencv.* method is OpenCV's own result",
   REQUIRE(data.problem.views.size() >= 15);
   CheckOpenCvIsOpenCv(data.problem, 1e-9);
   CheckRwheIsOpenCv(data.problem, 1e-9);
+}
+
+// Under strong noise (1 deg, 1 mm) a motion near 180 degrees has a
+// quaternion sign that the noise decides. rwhe.horaud and rwhe.daniilidis set such pairs' signs
+// from a first solve without them and say so; the result stays at the level
+// of Park.
+TEST_CASE("rwhe's quaternion methods sign motions near 180 degrees by a first solve", "[solver]") {
+  SceneSpec spec;
+  spec.max_roll_deg = 180.0;
+  spec.tool_from_cam =
+      MakeRigid(RotationFromAxisAngle(Vec3(1.5, 0.1, 0.05)), Vec3(0.05, -0.03, 0.09));
+  int reported = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    spec.seed = seed;
+    const Problem noisy = WithPoseNoise(MakeSyntheticProblem(spec), Rad(1.0), 1e-3, seed);
+    const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
+    for (const std::string name : {"rwhe.horaud", "rwhe.daniilidis"}) {
+      Estimate estimate;
+      const SolverSummary summary = RunSolver(name, noisy, &estimate);
+      INFO(name << " seed " << seed << ": " << summary.message);
+      REQUIRE(summary.success);
+      if (summary.message.find("signs come from a first solve") != std::string::npos) ++reported;
+      CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 2 * park + Rad(0.2));
+    }
+  }
+  INFO(reported << " reports");
+  CHECK(reported > 0);  // the path is exercised
 }

@@ -1,10 +1,10 @@
 // Tests of rwhe's own closed forms (plugins/solvers/rwhe): rwhe.shah, rwhe.li,
 // rwhe.andreff, and the registry contract of rwhe.tsai, rwhe.park,
 // rwhe.horaud, rwhe.daniilidis (their agreement with OpenCV and the defect
-// guards: rwhe_hand_eye_test.cc). Exact recovery, clean failures, and the joint-solve defect of
-// OpenCV 4.6's Li and Andreff (methods.md, "Known defects of the joint linear
-// solves") shown on a near-circular pose set, where the rwhe.* forms, whose
-// translations are solved with the rotations fixed, stay close.
+// guards: hand_eye_closed_forms_test.cc). Exact recovery, clean failures, and the joint-solve
+// defect of OpenCV 4.6's Li and Andreff (methods.md, "Known defects of the joint linear solves")
+// shown on a near-circular pose set, where the rwhe.* forms, whose translations are solved with the
+// rotations fixed, stay close.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>

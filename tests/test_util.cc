@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <apriltag/apriltag.h>
+#include <apriltag/common/image_u8.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -10,9 +12,13 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 
+#include "rwhe/apriltag_family.h"
 #include "rwhe/pipeline.h"
 #include "rwhe/solver.h"
 
@@ -240,6 +246,245 @@ std::string YamlList(const std::vector<double>& v) {
   std::string s = "[";
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num17(v[i]);
   return s + "]";
+}
+
+}  // namespace rwhe_test
+
+// ---------------------------------------------------------------------------
+// Shared by the test files named after the plugins' sources (test_util.h).
+namespace rwhe_test {
+
+using namespace rwhe;
+
+namespace {
+
+// Target-frame plane -> image homography of a pinhole camera at cam_from_target.
+cv::Matx33d PlaneHomography(const Mat3& K, const Rigid& cam_from_target) {
+  const Mat3 R = cam_from_target.linear();
+  const Vec3 t = cam_from_target.translation();
+  Mat3 H;
+  H.col(0) = R.col(0);
+  H.col(1) = R.col(1);
+  H.col(2) = t;
+  H = K * H;
+  cv::Matx33d out;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out(r, c) = H(r, c);
+  return out;
+}
+
+using Family = rwhe::AprilTagFamilyEntry;
+const Family& FamilyNamed(const std::string& name) {
+  if (const Family* f = rwhe::FindAprilTagFamily(name)) return *f;
+  throw std::logic_error("no family " + name);
+}
+
+}  // namespace
+
+Vec2 Apply(const cv::Matx33d& H, const Vec3& p) {
+  const cv::Vec3d q = H * cv::Vec3d(p.x(), p.y(), 1.0);
+  return Vec2(q[0] / q[2], q[1] / q[2]);
+}
+
+cv::Mat RenderView(const FlatBoard& flat, const cv::Matx33d& image_from_target,
+                   const RenderSpec& spec) {
+  const double s = spec.supersample;
+  // Final pixel x is the mean of samples s x + 0 .. s - 1: centre s x + (s - 1) / 2.
+  const cv::Matx33d big_from_image(s, 0, (s - 1) / 2, 0, s, (s - 1) / 2, 0, 0, 1);
+  const cv::Matx33d big_from_flat =
+      big_from_image * image_from_target * flat.flat_from_target.inv();
+  cv::Mat big;
+  cv::warpPerspective(flat.image, big, big_from_flat,
+                      cv::Size(spec.width * spec.supersample, spec.height * spec.supersample),
+                      cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(110));
+  cv::Mat out;
+  cv::resize(big, out, cv::Size(spec.width, spec.height), 0, 0, cv::INTER_AREA);
+  cv::Mat f;
+  out.convertTo(f, CV_32F);
+  // Paper is not pure white nor ink pure black.
+  f = 30.0 + f * (200.0 / 255.0);
+  if (spec.blur_sigma > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), spec.blur_sigma);
+  if (spec.noise_sigma > 0) {
+    cv::Mat noise(f.size(), CV_32F);
+    cv::RNG rng(spec.seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, spec.noise_sigma);
+    f += noise;
+  }
+  f.convertTo(out, CV_8U);
+  return out;
+}
+
+FamilyInfo Info(const std::string& name) {
+  const Family& fam = FamilyNamed(name);
+  apriltag_family_t* tf = fam.create();
+  const FamilyInfo info{tf->width_at_border, tf->total_width, static_cast<int>(tf->ncodes)};
+  fam.destroy(tf);
+  return info;
+}
+
+FlatBoard AprilTagFlat(const BoardSpec& b, int bits_px) {
+  const Family& fam = FamilyNamed(b.family);
+  apriltag_family_t* tf = fam.create();
+  const int border = tf->width_at_border, total = tf->total_width;
+  const double px_per_m = bits_px * border / b.tag_size;
+  const int margin = (total - border) / 2 * bits_px + 2 * bits_px;
+  const int pitch_px = static_cast<int>(std::lround((b.tag_size + b.tag_spacing) * px_per_m));
+  const int side_px = border * bits_px;
+  FlatBoard flat;
+  flat.image = cv::Mat(2 * margin + (b.rows - 1) * pitch_px + side_px,
+                       2 * margin + (b.cols - 1) * pitch_px + side_px, CV_8UC1, cv::Scalar(255));
+  for (int t = 0; t < b.cols * b.rows; ++t) {
+    image_u8_t* tag = apriltag_to_image(tf, b.first_id + t);
+    const cv::Mat bits(tag->height, tag->width, CV_8UC1, tag->buf, tag->stride);
+    cv::Mat big;
+    cv::resize(bits, big, cv::Size(), bits_px, bits_px, cv::INTER_NEAREST);
+    const int offset = (total - border) / 2 * bits_px;
+    const int x = margin + (t % b.cols) * pitch_px - offset;
+    const int y = margin + (t / b.cols) * pitch_px - offset;
+    big.copyTo(flat.image(cv::Rect(x, y, big.cols, big.rows)));
+    image_u8_destroy(tag);
+  }
+  fam.destroy(tf);
+  // Target x (m) -> flat edge coordinate margin + x * px_per_m -> centre coordinate - 0.5.
+  flat.flat_from_target =
+      cv::Matx33d(px_per_m, 0, margin - 0.5, 0, px_per_m, margin - 0.5, 0, 0, 1);
+  return flat;
+}
+
+BoardSpec TagBoard(const std::string& family, int cols, int rows, int first_id) {
+  const FamilyInfo info = Info(family);
+  BoardSpec b;
+  b.type = BoardType::kAprilTag;
+  b.family = family;
+  b.cols = cols;
+  b.rows = rows;
+  const double bit = 0.01;  // m
+  b.tag_size = info.width_at_border * bit;
+  b.tag_spacing = (info.total_width - info.width_at_border + 1) * bit;
+  b.first_id = first_id;
+  return b;
+}
+
+BoardSpec CharucoSpec(int cols, int rows) {
+  BoardSpec b;
+  b.type = BoardType::kCharuco;
+  b.cols = cols;
+  b.rows = rows;
+  b.square_size = 0.04;
+  b.marker_size = 0.03;
+  b.dictionary = "DICT_5X5_100";
+  return b;
+}
+
+FlatBoard CharucoFlat(const BoardSpec& b, int square_px) {
+  const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_5X5_100);
+  const auto board = cv::aruco::CharucoBoard::create(
+      b.cols, b.rows, static_cast<float>(b.square_size), static_cast<float>(b.marker_size), dict);
+  const int margin = square_px;
+  FlatBoard flat;
+  board->draw(cv::Size(b.cols * square_px + 2 * margin, b.rows * square_px + 2 * margin),
+              flat.image, margin, 1);
+  const double px_per_m = square_px / b.square_size;
+  flat.flat_from_target =
+      cv::Matx33d(px_per_m, 0, margin - 0.5, 0, px_per_m, margin - 0.5, 0, 0, 1);
+  return flat;
+}
+
+Scene ViewOf(const Vec3& board_centre, double distance, double tilt_deg, const Vec2& shift) {
+  Scene s;
+  s.K << 1100, 0, 640, 0, 1100, 480, 0, 0, 1;
+  const Mat3 R = RotationFromAxisAngle(Vec3(0.8, 0.5, 0.1).normalized() * Rad(tilt_deg));
+  // Centre of the board on the optical axis (plus a shift in metres).
+  const Vec3 t = Vec3(shift.x(), shift.y(), distance) - R * board_centre;
+  s.cam_from_target = MakeRigid(R, t);
+  s.H = PlaneHomography(s.K, s.cam_from_target);
+  return s;
+}
+
+CornerErrors Errors(const Detection& d, const cv::Matx33d& H) {
+  CornerErrors e;
+  for (size_t i = 0; i < d.ids.size(); ++i) {
+    const Vec2 v = d.pixels[i] - Apply(H, d.target_points[i]);
+    const double err = v.norm();
+    e.bias += v;
+    e.mean += err;
+    e.max = std::max(e.max, err);
+    ++e.n;
+  }
+  if (e.n) e.mean /= e.n, e.bias /= e.n;
+  return e;
+}
+
+Detection Run(const std::string& detector, const cv::Mat& image, const BoardSpec& board,
+              const DetectorOptions& options) {
+  return DetectorRegistry().Create(detector)->Detect(image, board, options);
+}
+
+const std::string kDatasets = std::string(RWHE_SOURCE_DIR) + "/datasets/";
+
+cv::Mat Read(const std::string& file) {
+  cv::Mat img = cv::imread(file, cv::IMREAD_GRAYSCALE);
+  REQUIRE(!img.empty());
+  return img;
+}
+
+bool Contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+Rigid SolveToolFromCam(const std::string& name, const Problem& problem) {
+  Estimate estimate;
+  const SolverSummary summary = RunSolver(name, problem, &estimate);
+  INFO(name << ": " << summary.message);
+  REQUIRE(summary.success);
+  return estimate.tool_from_cam;
+}
+
+const std::vector<std::string> kAllCeres = {
+    "ceres.xc1",       "ceres.xc2",       "ceres.zc1",       "ceres.zc2", "ceres.xc1_block",
+    "ceres.xc2_block", "ceres.zc1_block", "ceres.zc2_block", "ceres.rx",  "ceres.rp1",
+    "ceres.rz",        "ceres.rp1k",      "ceres.rp1_ml"};
+
+Estimate PerturbedStart(const SceneSpec& spec) {
+  Estimate init;
+  init.tool_from_cam =
+      spec.tool_from_cam *
+      MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(1, 1, 0).normalized()), Vec3(0.05, 0, 0));
+  init.base_from_target =
+      spec.base_from_target *
+      MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(0, 1, 1).normalized()), Vec3(0, 0.05, 0));
+  return init;
+}
+
+SolverOptions WithStart(const Estimate& start) {
+  SolverOptions options;
+  options.initial = start;
+  return options;
+}
+
+SolverSummary Run(const std::string& name, const SolverOptions& options, const Problem& problem,
+                  Estimate* estimate) {
+  return RunSolver(name, problem, estimate, options);
+}
+
+CeresPoint::CeresPoint(const Rigid& x, const Rigid& z) {
+  Write(x, q_x, t_x);
+  Write(z, q_z, t_z);
+}
+
+void CeresPoint::Write(const Rigid& r, double* q, double* t) {
+  const Eigen::Quaterniond quaternion(r.linear());
+  std::copy(quaternion.coeffs().data(), quaternion.coeffs().data() + 4, q);
+  for (int k = 0; k < 3; ++k) t[k] = r.translation()(k);
+}
+
+Problem WithPixelNoise(const Problem& exact, double sigma, std::mt19937_64* rng) {
+  std::normal_distribution<double> gauss(0.0, sigma);
+  Problem noisy = exact;
+  for (View& v : noisy.views) {
+    for (Vec2& p : v.pixels) p += Vec2(gauss(*rng), gauss(*rng));
+  }
+  return noisy;
 }
 
 }  // namespace rwhe_test

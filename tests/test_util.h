@@ -3,11 +3,15 @@
 #pragma once
 
 #include <catch2/catch.hpp>
+#include <opencv2/core.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "rwhe/dataset.h"
+#include "rwhe/detector.h"
 #include "rwhe/problem.h"
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
 
 namespace rwhe_test {
@@ -111,3 +115,94 @@ int CountLines(const std::string& text);
                              return true;                                           \
                            },                                                       \
                            std::string("error message contains: ") + #__VA_ARGS__))
+
+// ---------------------------------------------------------------------------
+// Shared by the test files named after the plugins' sources (issue 26 item 6).
+namespace rwhe_test {
+
+// apriltag_detector_test.cc, charuco_detector_test.cc, scenarios/detectors_test.cc:
+// a flat board image (pixel centres at integer coordinates) warped through a
+// known homography from the board plane (target x, y in metres) to the image.
+struct FlatBoard {
+  cv::Mat image;
+  cv::Matx33d flat_from_target;  // target (x, y, 1) -> flat pixel (centre convention)
+};
+// The image point of board point p through the homography H.
+rwhe::Vec2 Apply(const cv::Matx33d& H, const rwhe::Vec3& p);
+struct RenderSpec {
+  int width = 1280;
+  int height = 960;
+  int supersample = 4;       // box filter over n x n samples per pixel
+  double blur_sigma = 0.0;   // px, optics
+  double noise_sigma = 0.0;  // grey levels
+  uint64_t seed = 7;
+};
+// The flat board seen through image_from_target: warped at `supersample`
+// times the resolution, box-filtered down, blurred, noised. A board point P
+// then appears at Apply(image_from_target, P).
+cv::Mat RenderView(const FlatBoard& flat, const cv::Matx33d& image_from_target,
+                   const RenderSpec& spec);
+// An AprilTag family's sizes in bits and its number of codes, from the library.
+struct FamilyInfo {
+  int width_at_border = 0;
+  int total_width = 0;
+  int ncodes = 0;
+};
+FamilyInfo Info(const std::string& name);
+// AprilTag boards from the library's own tag images, `bits_px` flat pixels
+// per tag bit (tag_spacing must be whole bits); TagBoard's bits are 10 mm.
+FlatBoard AprilTagFlat(const rwhe::BoardSpec& b, int bits_px);
+rwhe::BoardSpec TagBoard(const std::string& family, int cols, int rows, int first_id = 0);
+// ChArUco boards (40 mm squares, 30 mm DICT_5X5_100 markers) drawn by OpenCV.
+rwhe::BoardSpec CharucoSpec(int cols = 7, int rows = 5);
+FlatBoard CharucoFlat(const rwhe::BoardSpec& b, int square_px);
+// A camera `distance` in front of the board centre, tilted about a skew axis.
+struct Scene {
+  rwhe::Mat3 K;
+  rwhe::Rigid cam_from_target;
+  cv::Matx33d H;  // image_from_target
+};
+Scene ViewOf(const rwhe::Vec3& board_centre, double distance, double tilt_deg,
+             const rwhe::Vec2& shift = rwhe::Vec2(0, 0));
+// A detection's corners against their true projection through H.
+struct CornerErrors {
+  double mean = 0, max = 0;
+  rwhe::Vec2 bias = rwhe::Vec2::Zero();  // mean of detected - true
+  int n = 0;
+};
+CornerErrors Errors(const rwhe::Detection& d, const cv::Matx33d& H);
+// Runs the named detector on an image.
+rwhe::Detection Run(const std::string& detector, const cv::Mat& image, const rwhe::BoardSpec& board,
+                    const rwhe::DetectorOptions& options = rwhe::DetectorOptions());
+
+// chessboard_detector_test.cc, charuco_detector_test.cc, apriltag_detector_test.cc
+// (ExplainMiss): the shipped datasets' folder, an image read as gray (it must
+// exist), and a substring test.
+extern const std::string kDatasets;
+cv::Mat Read(const std::string& file);
+bool Contains(const std::string& text, const std::string& part);
+
+// opencv_solvers_test.cc, hand_eye_closed_forms_test.cc: runs a registered
+// solver that must succeed, and returns its X.
+rwhe::Rigid SolveToolFromCam(const std::string& name, const rwhe::Problem& problem);
+
+// ceres_solvers_test.cc, ceres_uncertainty_test.cc, ceres_rz_test.cc,
+// ceres_rp1_ml_test.cc: every ceres.* method, the registry contract's start
+// (the scene's truth perturbed by 10 deg and 50 mm), solver options from a
+// start, and RunSolver in the argument order of these files.
+extern const std::vector<std::string> kAllCeres;
+rwhe::Estimate PerturbedStart(const rwhe::SceneSpec& spec);
+rwhe::SolverOptions WithStart(const rwhe::Estimate& start);
+rwhe::SolverSummary Run(const std::string& name, const rwhe::SolverOptions& options,
+                        const rwhe::Problem& problem, rwhe::Estimate* estimate);
+// ceres_costs_test.cc, ceres_uncertainty_test.cc, ceres_rz_test.cc: the Ceres
+// solvers' parameter blocks at X and Z (Eigen quaternion order x, y, z, w),
+// and a copy of a problem with Gaussian pixel noise of sigma px.
+struct CeresPoint {
+  double q_x[4], t_x[3], q_z[4], t_z[3];
+  explicit CeresPoint(const rwhe::Rigid& x, const rwhe::Rigid& z);
+  static void Write(const rwhe::Rigid& r, double* q, double* t);
+};
+rwhe::Problem WithPixelNoise(const rwhe::Problem& exact, double sigma, std::mt19937_64* rng);
+
+}  // namespace rwhe_test

@@ -1,11 +1,11 @@
-// Detector::ExplainMiss: what the image shows when Detect finds no board,
-// and the chessboard frontend's grid pre-check (a board of another size is
+// The chessboard frontend (plugins/detectors/chessboard/chessboard_detector.cc
+// with its grid pre-check, chessboard_grid.cc): ExplainMiss, what the image
+// shows when Detect finds no board, and the grid pre-check (a board of another size is
 // turned down without cv::findChessboardCorners' slow search), which must
 // leave every detection of the right size as it was.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
-#include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -17,7 +17,9 @@ using namespace rwhe;
 
 namespace {
 
-const std::string kDatasets = std::string(RWHE_SOURCE_DIR) + "/datasets/";
+using rwhe_test::Contains;
+using rwhe_test::kDatasets;
+using rwhe_test::Read;
 
 BoardSpec Chessboard(int cols, int rows) {
   BoardSpec b;
@@ -26,16 +28,6 @@ BoardSpec Chessboard(int cols, int rows) {
   b.rows = rows;
   b.square_size = 0.03;
   return b;
-}
-
-cv::Mat Read(const std::string& file) {
-  cv::Mat img = cv::imread(file, cv::IMREAD_GRAYSCALE);
-  REQUIRE(!img.empty());
-  return img;
-}
-
-bool Contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 }  // namespace
@@ -145,51 +137,4 @@ TEST_CASE("chessboard pre-check keeps every right-size detection", "[detector]")
       }
     }
   }
-}
-
-TEST_CASE("ChArUco ExplainMiss names the markers' dictionary", "[detector]") {
-  const Dataset d = LoadDataset(kDatasets + "sim_charuco/dataset.yaml");
-  const auto detector = DetectorRegistry().Create("charuco");
-  BoardSpec board = *d.board;  // 7 x 5 squares, DICT_5X5_100: ids 0..16
-  const cv::Mat img = Read(d.image_files[0]);
-  CHECK(detector->ExplainMiss(img, board).empty());  // the right dictionary: no hint
-  board.dictionary = "DICT_4X4_50";
-  const Detection det = detector->Detect(img, board, {});
-  CHECK(!det.found);
-  const std::string hint = detector->ExplainMiss(img, board);
-  CHECK(Contains(hint, "the image shows ArUco markers of DICT_5X5_50 ("));
-  CHECK(Contains(hint, "ids 0..16), not DICT_4X4_50 (board.dictionary)"));
-  CHECK(detector->ExplainMiss(cv::Mat(480, 640, CV_8UC1, cv::Scalar(200)), board).empty());
-}
-
-TEST_CASE("ChArUco reason names markers that are not the board's", "[detector]") {
-  const Dataset d = LoadDataset(kDatasets + "sim_charuco/dataset.yaml");  // ids 0..16
-  cv::Mat img(480, 640, CV_8UC1, cv::Scalar(255));
-  const cv::Ptr<cv::aruco::Dictionary> dict =
-      cv::aruco::getPredefinedDictionary(cv::aruco::DICT_5X5_100);
-  for (int k = 0; k < 6; ++k) {
-    cv::Mat marker;
-    cv::aruco::drawMarker(dict, 40 + k, 80, marker, 1);
-    marker.copyTo(img(cv::Rect(40 + 100 * k, 200, 80, 80)));
-  }
-  const Detection det = DetectorRegistry().Create("charuco")->Detect(img, *d.board, {});
-  CHECK(!det.found);
-  CHECK(Contains(det.reason,
-                 "found DICT_5X5_100 markers 40, 41, 42, 43, 44, 45 but none of the "
-                 "board's ids 0..16"));
-}
-
-TEST_CASE("AprilTag ExplainMiss names the tags' family", "[detector]") {
-  const Dataset d = LoadDataset(kDatasets + "sim_apriltag/dataset.yaml");
-  const auto detector = DetectorRegistry().Create("apriltag");
-  BoardSpec board = *d.board;  // tag36h11, ids 0..11
-  const cv::Mat img = Read(d.image_files[0]);
-  CHECK(detector->ExplainMiss(img, board).empty());
-  board.family = "tag25h9";
-  CHECK(!detector->Detect(img, board, {}).found);
-  const std::string hint = detector->ExplainMiss(img, board);
-  INFO(hint);
-  CHECK(Contains(hint, "the image shows tag36h11 tags 0, 1"));
-  CHECK(Contains(hint, "not tag25h9 (board.family)"));
-  CHECK(detector->ExplainMiss(cv::Mat(480, 640, CV_8UC1, cv::Scalar(200)), board).empty());
 }

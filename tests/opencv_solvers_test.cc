@@ -1,19 +1,13 @@
-// Tests of the classical solver plugins (opencv.*, visp.handeye): the truth on
-// noise-free data, clean failures, and reproductions of the OpenCV 4.6
+// Tests of the OpenCV solver plugin (plugins/solvers/opencv/opencv_solvers.cc)
+// and, with it, the other classical solvers (visp.handeye in the loops over
+// every classical method): the truth on noise-free data, clean failures, and
+// reproductions of the OpenCV 4.6
 // hand-eye defects (opencv issue 24871 / PR 24897). Each defect test calls
 // cv::calibrateHandEye directly to show the defect on its input, checks that
 // opencv.* returns exactly that and notes the defect with its number, and
 // that rwhe's guarded form (rwhe.tsai, rwhe.horaud, rwhe.daniilidis) is exact.
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <iterator>
 #include <opencv2/calib3d.hpp>
 #include <random>
 #include <string>
@@ -34,6 +28,7 @@ using rwhe_test::ProblemFromCameraPoses;
 using rwhe_test::RigidNear;
 using rwhe_test::RotationError;
 using rwhe_test::RunSolver;
+using rwhe_test::SolveToolFromCam;
 using rwhe_test::WithPoseNoise;
 
 const std::vector<std::string> kHandEyeSolvers = {"opencv.tsai",       "opencv.park",
@@ -45,37 +40,6 @@ std::vector<std::string> AllClassicalSolvers() {
   std::vector<std::string> names = kHandEyeSolvers;
   names.insert(names.end(), kRobotWorldSolvers.begin(), kRobotWorldSolvers.end());
   return names;
-}
-
-// Runs a registered solver that must succeed, and returns its X.
-Rigid SolveToolFromCam(const std::string& name, const Problem& problem) {
-  Estimate estimate;
-  const SolverSummary summary = RunSolver(name, problem, &estimate);
-  INFO(name << ": " << summary.message);
-  REQUIRE(summary.success);
-  return estimate.tool_from_cam;
-}
-
-// Captures what is written to file descriptor 1 while `fn` runs.
-template <typename Fn>
-std::string CaptureStdout(Fn fn) {
-  const std::string path = rwhe_test::TempDir("stdout") + "/stdout.txt";
-  std::cout.flush();
-  std::fflush(stdout);
-  const int saved = ::dup(STDOUT_FILENO);
-  const int file = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  ::dup2(file, STDOUT_FILENO);
-  ::close(file);
-  fn();
-  std::cout.flush();
-  std::fflush(stdout);
-  ::dup2(saved, STDOUT_FILENO);
-  ::close(saved);
-  std::ifstream in(path);
-  const std::string captured((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-  std::filesystem::remove_all(std::filesystem::path(path).parent_path());
-  return captured;
 }
 
 }  // namespace
@@ -152,24 +116,6 @@ TEST_CASE("classical solvers report degenerate data instead of throwing", "[solv
     CHECK_THAT(summary.message, Catch::StartsWith(name + ": "));
     CHECK(summary.message.find('\n') == std::string::npos);
   }
-}
-
-TEST_CASE("visp.handeye keeps stdout clean", "[solver]") {
-  const Problem good = MakeSyntheticProblem(SceneSpec());
-  Problem degenerate = good;  // ViSP prints its failure messages on this one
-  degenerate.views.resize(4);
-  for (View& v : degenerate.views) v = degenerate.views[0];
-  for (const Problem* problem : std::vector<const Problem*>{&good, &degenerate}) {
-    Estimate estimate;
-    SolverSummary summary;
-    const std::string captured =
-        CaptureStdout([&] { summary = RunSolver("visp.handeye", *problem, &estimate); });
-    INFO(summary.message);
-    CHECK(captured.empty());
-  }
-  // And stdout works again afterwards.
-  const std::string after = CaptureStdout([] { std::cout << "still here" << std::flush; });
-  CHECK(after == "still here");
 }
 
 // Defect 1: Tsai's tan(angle / 2) rotation parameter is singular at a
@@ -370,31 +316,4 @@ TEST_CASE("opencv.* hand-eye methods are OpenCV's own results", "[solver]") {
       CHECK(summary.message.find("defect") == std::string::npos);
     }
   }
-}
-
-// Under strong noise (1 deg, 1 mm) a motion near 180 degrees has a
-// quaternion sign that the noise decides. rwhe.horaud and rwhe.daniilidis set such pairs' signs
-// from a first solve without them and say so; the result stays at the level
-// of Park.
-TEST_CASE("rwhe's quaternion methods sign motions near 180 degrees by a first solve", "[solver]") {
-  SceneSpec spec;
-  spec.max_roll_deg = 180.0;
-  spec.tool_from_cam =
-      MakeRigid(RotationFromAxisAngle(Vec3(1.5, 0.1, 0.05)), Vec3(0.05, -0.03, 0.09));
-  int reported = 0;
-  for (uint64_t seed = 1; seed <= 40; ++seed) {
-    spec.seed = seed;
-    const Problem noisy = WithPoseNoise(MakeSyntheticProblem(spec), Rad(1.0), 1e-3, seed);
-    const double park = RotationError(SolveToolFromCam("opencv.park", noisy), spec.tool_from_cam);
-    for (const std::string name : {"rwhe.horaud", "rwhe.daniilidis"}) {
-      Estimate estimate;
-      const SolverSummary summary = RunSolver(name, noisy, &estimate);
-      INFO(name << " seed " << seed << ": " << summary.message);
-      REQUIRE(summary.success);
-      if (summary.message.find("signs come from a first solve") != std::string::npos) ++reported;
-      CHECK(RotationError(estimate.tool_from_cam, spec.tool_from_cam) < 2 * park + Rad(0.2));
-    }
-  }
-  INFO(reported << " reports");
-  CHECK(reported > 0);  // the path is exercised
 }
