@@ -1,165 +1,151 @@
-// The image pipeline on the shipped synthetic dataset (datasets/sim_chessboard):
-// detection, intrinsics, PnP, views that drop out with their poses, and a
-// flipped detection corrected by the motion-consistency check.
+// RunMethods (rwhe/pipeline.h), the initialisation chain of iterative
+// methods: seeds run first, the root can be replaced (--init), failures
+// propagate with the reason, loops are refused. Fixture solvers named test.*
+// exist only in this test binary.
+#include "rwhe/pipeline.h"
+
 #include <catch2/catch.hpp>
 
-#include <opencv2/imgcodecs.hpp>
-
-#include <filesystem>
-#include <fstream>
-
-#include "rwhe/detector.h"
-#include "rwhe/pipeline.h"
-#include "test_util.h"
+#include "rwhe/sim/synthetic.h"
 
 using namespace rwhe;
-namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kShipped = std::string(RWHE_SOURCE_DIR) + "/datasets/sim_chessboard/dataset.yaml";
-
-// Images whose first four pixels read 1 2 3 4 are "marked": the fixture
-// frontends below misbehave on them only.
-bool IsMarked(const cv::Mat& gray) {
-  return gray.at<uchar>(0, 0) == 1 && gray.at<uchar>(0, 1) == 2 && gray.at<uchar>(0, 2) == 3 &&
-         gray.at<uchar>(0, 3) == 4;
-}
-
-void Mark(const std::string& image_file) {
-  cv::Mat img = cv::imread(image_file, cv::IMREAD_GRAYSCALE);
-  for (int k = 0; k < 4; ++k) img.at<uchar>(0, k) = static_cast<uchar>(k + 1);
-  cv::imwrite(image_file, img);
-}
-
-// The chessboard frontend, with `spoil` applied to marked images' detections.
-template <void (*spoil)(Detection*)>
-class MarkedDetector : public Detector {
+// An "iterative" method that returns its initial guess unchanged, so the
+// tests can see which seed reached it.
+template <int kId>
+class EchoSolver : public Solver {
  public:
-  Detection Detect(const cv::Mat& gray, const BoardSpec& board,
-                   const DetectorOptions& options) const override {
-    Detection d = DetectorRegistry().Create("chessboard")->Detect(gray, board, options);
-    if (IsMarked(gray) && d.found) spoil(&d);
-    return d;
+  SolverTraits Traits() const override {
+    SolverTraits t;
+    t.needs_initial_guess = true;
+    t.estimates_base_from_target = true;
+    t.default_init = kId == 1   ? "opencv.li"
+                     : kId == 2 ? "test.echo1"
+                     : kId == 3 ? "test.fails"
+                     : kId == 4 ? "test.loop5"
+                                : "test.loop4";
+    return t;
+  }
+  void Solve(const SolverOptions& options, const Problem&, Estimate* estimate,
+             SolverSummary* summary) const override {
+    if (!options.initial) {
+      summary->message = "no initial guess";
+      return;
+    }
+    *estimate = *options.initial;
+    summary->success = true;
+    summary->message = "echo";
   }
 };
 
-// A detection from the opposite corner: the corner order reversed.
-void Flip(Detection* d) { std::reverse(d->pixels.begin(), d->pixels.end()); }
-// A detector caught by a wrong edge, with no complaint: corner 20 off by 5 px.
-void Shift(Detection* d) { d->pixels[20] += Vec2(3.0, 4.0); }
-
-// Every corner but the first three scattered by 5 to 12 px, no pose fits.
-void Scatter(Detection* d) {
-  for (size_t k = 3; k < d->pixels.size(); ++k) {
-    d->pixels[k] += Vec2((k % 2 ? 1.0 : -1.0) * (6.0 + k % 7), (k % 3 ? 1.0 : -1.0) * (5.0 + k % 4));
+class FailingSolver : public Solver {
+ public:
+  SolverTraits Traits() const override { return SolverTraits(); }
+  void Solve(const SolverOptions&, const Problem&, Estimate*,
+             SolverSummary* summary) const override {
+    summary->message = "always fails";
   }
-}
+};
 
-RWHE_REGISTER_DETECTOR(MarkedDetector<Flip>, "test.marked_flip");
-RWHE_REGISTER_DETECTOR(MarkedDetector<Scatter>, "test.marked_scatter");
-RWHE_REGISTER_DETECTOR(MarkedDetector<Shift>, "test.marked_shift");
+RWHE_REGISTER_SOLVER(EchoSolver<1>, "test.echo1");
+RWHE_REGISTER_SOLVER(EchoSolver<2>, "test.echo2");
+RWHE_REGISTER_SOLVER(EchoSolver<3>, "test.echo_after_failure");
+RWHE_REGISTER_SOLVER(EchoSolver<4>, "test.loop4");
+RWHE_REGISTER_SOLVER(EchoSolver<5>, "test.loop5");
+RWHE_REGISTER_SOLVER(FailingSolver, "test.fails");
 
-// Copy of the shipped dataset in a temporary folder, to be altered.
-fs::path CopyShipped(const std::string& tag) {
-  const fs::path dir = rwhe_test::TempDir(tag);
-  for (const auto& e : fs::directory_iterator(fs::path(kShipped).parent_path())) {
-    fs::copy_file(e.path(), dir / e.path().filename());
-  }
-  return dir;
-}
-
-// A X B = Z for each kept view, to within the dataset's noise.
-void CheckPosesPaired(const PreparedData& prep, const GroundTruth& truth, double tol_m) {
-  for (const View& v : prep.problem.views) {
-    INFO(v.name);
-    const Rigid z = v.base_from_tool * truth.tool_from_cam * v.cam_from_target;
-    CHECK((z.translation() - truth.base_from_target.translation()).norm() < tol_m);
-  }
+bool SameX(const MethodResult& a, const MethodResult& b) {
+  return a.estimate && b.estimate &&
+         (a.estimate->tool_from_cam.matrix() - b.estimate->tool_from_cam.matrix()).norm() < 1e-15;
 }
 
 }  // namespace
 
-TEST_CASE("shipped dataset: detection, intrinsics and PnP", "[pipeline]") {
-  const Dataset d = LoadDataset(kShipped);
-  REQUIRE(d.ground_truth.has_value());
-  const PreparedData prep = PrepareProblem(d, PrepareOptions());
-  CHECK(prep.dropped.empty());
-  CHECK(prep.corrected.empty());
-  CHECK(prep.problem.views.size() == d.NumViews());
-  REQUIRE(prep.intrinsics.has_value());
-  CHECK(prep.intrinsics->rms_px < 0.3);
-  CheckPosesPaired(prep, *d.ground_truth, 0.002);
+TEST_CASE("iterative methods are seeded along the chain", "[core][chain]") {
+  SceneSpec spec;
+  spec.pixel_noise = 0.3;
+  Problem p = MakeSyntheticProblem(spec);
+  for (View& v : p.views) {  // noisy poses, so that the closed forms differ
+    v.cam_from_target =
+        MakeRigid(RotationFromAxisAngle(Vec3(1e-3, 0, 0)), Vec3(0, 1e-3, 0)) * v.cam_from_target;
+  }
+  RunOptions study;
+  study.init = "";  // the chain exactly as the methods name it
+  const std::vector<MethodResult> r =
+      RunMethods({"test.echo2", "opencv.li", "opencv.park"}, p, std::nullopt, study);
+  REQUIRE(r.size() == 3);
+  CHECK(r[0].status == rwhe::MethodStatus::kOk);
+  CHECK(r[0].init == "test.echo1");
+  CHECK(SameX(r[0], r[1]));  // echo2 <- echo1 <- li
+  CHECK_FALSE(SameX(r[0], r[2]));
+  CHECK(RunMethods({"test.echo1"}, p, std::nullopt)[0].init == "rwhe.shah");  // the default root
+
+  RunOptions options;
+  options.init = "opencv.park";
+  const std::vector<MethodResult> rp =
+      RunMethods({"test.echo2", "opencv.park"}, p, std::nullopt, options);
+  CHECK(rp[0].init == "test.echo1");  // not a root: kept
+  CHECK(SameX(rp[0], rp[1]));         // echo2 <- echo1 <- park (root replaced)
+  const std::vector<MethodResult> r1 = RunMethods({"test.echo1"}, p, std::nullopt, options);
+  CHECK(r1[0].init == "opencv.park");
+  // Park estimates X only: its Z reaches the seeded method as the chordal average.
+  REQUIRE(r1[0].estimate->base_from_target.has_value());
+  CHECK((r1[0].estimate->base_from_target->matrix() -
+         AverageBaseFromTarget(p, r1[0].estimate->tool_from_cam).matrix())
+            .norm() < 1e-12);
 }
 
-TEST_CASE("a view without a board drops out with its pose", "[pipeline]") {
-  const fs::path dir = CopyShipped("dropview");
-  Dataset d = LoadDataset((dir / "dataset.yaml").string());
-  const std::string victim = d.image_files[2];
-  cv::imwrite(victim, cv::Mat(d.image_height, d.image_width, CV_8UC1, cv::Scalar(90)));
-  const PreparedData prep = PrepareProblem(d, PrepareOptions());
-  REQUIRE(prep.dropped.size() == 1);
-  CHECK(prep.dropped[0].image == fs::path(victim).filename().string());
-  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("not found"));
-  CHECK(prep.problem.views.size() == d.NumViews() - 1);
-  CheckPosesPaired(prep, *d.ground_truth, 0.002);
-  fs::remove_all(dir);
+TEST_CASE("a failed seed fails the seeded method with the reason", "[core][chain]") {
+  const Problem p = MakeSyntheticProblem(SceneSpec());
+  RunOptions study;
+  study.init = "";  // keep test.fails as the root
+  const std::vector<MethodResult> r =
+      RunMethods({"test.echo_after_failure"}, p, std::nullopt, study);
+  CHECK(r[0].status == rwhe::MethodStatus::kFailed);
+  CHECK_THAT(r[0].message, Catch::Contains("initial guess from test.fails failed: always fails"));
+  CHECK_FALSE(r[0].estimate.has_value());
 }
 
-TEST_CASE("a flipped detection is corrected by reversing the corner order", "[pipeline][consistency]") {
-  const fs::path dir = CopyShipped("flipview");
-  Dataset d = LoadDataset((dir / "dataset.yaml").string());
-  const std::string victim = d.image_files[4];
-  Mark(victim);
-  PrepareOptions opt;
-  opt.detector = "test.marked_flip";
-  const PreparedData prep = PrepareProblem(d, opt);
-  CHECK(prep.dropped.empty());
-  REQUIRE(prep.corrected.size() == 1);
-  CHECK(prep.corrected[0].image == fs::path(victim).filename().string());
-  CHECK_THAT(prep.corrected[0].what, Catch::Contains("corner order reversed"));
-  CHECK(prep.problem.views.size() == d.NumViews());
-  CheckPosesPaired(prep, *d.ground_truth, 0.002);
-  fs::remove_all(dir);
+TEST_CASE("chain loops and unknown roots are refused", "[core][chain]") {
+  const Problem p = MakeSyntheticProblem(SceneSpec());
+  CHECK_THROWS_WITH(RunMethods({"test.loop4"}, p, std::nullopt), Catch::Contains("loops back"));
+  RunOptions options;
+  options.init = "opencv.nosuch";
+  CHECK_THROWS_WITH(RunMethods({"test.echo1"}, p, std::nullopt, options),
+                    Catch::Contains("unknown solver 'opencv.nosuch'"));
+  // Closed-form methods alone need no root: a program that links only the
+  // OpenCV solvers runs them with the default init (rwhe.shah) unknown to it.
+  // Before, the unknown root was refused whatever the methods.
+  const std::vector<MethodResult> closed = RunMethods({"opencv.park"}, p, std::nullopt, options);
+  REQUIRE(closed.size() == 1);
+  CHECK(closed[0].status == rwhe::MethodStatus::kOk);
 }
 
-TEST_CASE("a misplaced corner is rejected and the camera calibrated again", "[pipeline]") {
-  const fs::path dir = CopyShipped("shiftcorner");
-  Dataset d = LoadDataset((dir / "dataset.yaml").string());
-  const std::string victim = d.image_files[3];
-  Mark(victim);
-  PrepareOptions opt;
-  opt.detector = "test.marked_shift";
-  const PreparedData prep = PrepareProblem(d, opt);
-  REQUIRE(prep.corrected.size() == 1);
-  CHECK(prep.corrected[0].image == fs::path(victim).filename().string());
-  CHECK_THAT(prep.corrected[0].what, Catch::Contains("limit 1.00 px"));
-  CHECK_THAT(prep.corrected[0].what, Catch::Contains("1 corner(s) rejected: up to 4."));
-  CHECK(prep.problem.views.size() == d.NumViews());
-  const View& v = prep.problem.views[3];
-  CHECK(v.corner_ids.size() == static_cast<size_t>(d.board->NumCorners() - 1));
-  CHECK(std::find(v.corner_ids.begin(), v.corner_ids.end(), 20) == v.corner_ids.end());
-  REQUIRE(prep.intrinsics.has_value());
-  CHECK(prep.intrinsics->rms_px < 0.05);  // as clean as without the bad corner
-  CheckPosesPaired(prep, *d.ground_truth, 0.002);
-  fs::remove_all(dir);
-}
-
-TEST_CASE("a view left with fewer than 4 good corners drops out with its pose", "[pipeline]") {
-  const fs::path dir = CopyShipped("scatter");
-  Dataset d = LoadDataset((dir / "dataset.yaml").string());
-  const std::string victim = d.image_files[5];
-  Mark(victim);
-  PrepareOptions opt;
-  opt.detector = "test.marked_scatter";
-  const PreparedData prep = PrepareProblem(d, opt);
-  REQUIRE(prep.dropped.size() == 1);
-  CHECK(prep.dropped[0].image == fs::path(victim).filename().string());
-  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("corner(s) rejected"));
-  CHECK_THAT(prep.dropped[0].reason, Catch::Contains("fewer than 4 left"));
-  CHECK(prep.problem.views.size() == d.NumViews() - 1);
-  REQUIRE(prep.intrinsics.has_value());
-  CHECK(prep.intrinsics->rms_px < 0.05);
-  CheckPosesPaired(prep, *d.ground_truth, 0.002);
-  fs::remove_all(dir);
+TEST_CASE("the chain's levels on 2 threads give the results of 1", "[core][chain]") {
+  SceneSpec spec;
+  spec.pixel_noise = 0.3;
+  const Problem p = MakeSyntheticProblem(spec);
+  const std::vector<std::string> names = {"ceres.rz", "opencv.park", "ceres.rp1_ml", "ceres.rx",
+                                          "rwhe.li",  "ceres.zc2",   "test.echo2",   "opencv.tsai"};
+  RunOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const std::vector<MethodResult> a = RunMethods(names, p, std::nullopt, one);
+  const std::vector<MethodResult> b = RunMethods(names, p, std::nullopt, two);
+  REQUIRE(a.size() == names.size());
+  REQUIRE(b.size() == names.size());
+  for (size_t k = 0; k < names.size(); ++k) {
+    INFO(names[k] << ": " << a[k].message);
+    CHECK(a[k].method == names[k]);
+    CHECK(b[k].method == names[k]);
+    REQUIRE(a[k].status == rwhe::MethodStatus::kOk);
+    CHECK(a[k].init == b[k].init);
+    CHECK(a[k].message == b[k].message);
+    REQUIRE(b[k].estimate);
+    CHECK(a[k].estimate->tool_from_cam.matrix() == b[k].estimate->tool_from_cam.matrix());
+    CHECK(a[k].metrics_axzb.rrmse_px == b[k].metrics_axzb.rrmse_px);
+  }
+  CHECK(a[0].init == "ceres.zc2");  // rz <- zc2 <- rwhe.shah, none of them named first
 }

@@ -17,12 +17,12 @@
 
 using namespace rwhe;
 namespace fs = std::filesystem;
+using rwhe_test::RigidNear;
+using rwhe_test::WriteText;
 
 namespace {
 
 const std::string kShippedDir = std::string(RWHE_SOURCE_DIR) + "/datasets/sim_chessboard";
-
-void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 
 // One line of numbers, full precision, joined by `sep`.
 std::string Line(const std::vector<double>& row, const std::string& sep = " ") {
@@ -135,12 +135,12 @@ TEST_CASE("every pose format round trips through a file, in m and mm", "[dataset
     WriteText(csv, Line(PoseToRow(poses[0], f), ",") + Line(PoseToRow(poses[1], f), ", "));
     const std::vector<Rigid> back_csv = ReadPoseFile(csv.string(), f, "m");
     REQUIRE(back_csv.size() == 2);
-    CHECK(MaxDiff(back_csv[0], poses[0]) < 1e-12);
-    CHECK(MaxDiff(back_csv[1], poses[1]) < 1e-12);
+    CHECK_THAT(back_csv[0], RigidNear(poses[0], 1e-12, 1e-12));
+    CHECK_THAT(back_csv[1], RigidNear(poses[1], 1e-12, 1e-12));
   }
   // The 2-argument form reads row-major matrices.
   const std::vector<Rigid> old = ReadPoseFile((dir / "matrix4x4_rowmajor_mm.txt").string(), "mm");
-  CHECK(MaxDiff(old[3], poses[3]) < 1e-12);
+  CHECK_THAT(old[3], RigidNear(poses[3], 1e-12, 1e-12));
 }
 
 TEST_CASE("pose format conventions against hand-built rotations", "[dataset]") {
@@ -193,7 +193,8 @@ TEST_CASE("pose format conventions against hand-built rotations", "[dataset]") {
     const fs::path p = dir / "neg.txt";
     WriteText(p, text);
     const std::vector<Rigid> back = ReadPoseFile(p.string(), f, "m");
-    for (size_t i = 0; i < poses.size(); ++i) CHECK(MaxDiff(back[i], poses[i]) < 1e-12);
+    for (size_t i = 0; i < poses.size(); ++i)
+      CHECK_THAT(back[i], RigidNear(poses[i], 1e-12, 1e-12));
   }
   // Rounded quaternions (4 decimals) are accepted and normalised.
   const Rigid r4 = read1("0 0 0 0 0 0.7071 0.7071", PoseFormat::kXyzQuatXyzw);
@@ -254,7 +255,7 @@ TEST_CASE("pose text as spreadsheets write it is read, or refused with the fix",
   const Rigid want = MakeRigid(Rz(kPi / 2), Vec3(0.512, -0.113, 0.25));
   auto same = [&](const std::vector<Rigid>& got, size_t n) {
     REQUIRE(got.size() == n);
-    for (const Rigid& p : got) CHECK(MaxDiff(p, want) < 1e-9);
+    for (const Rigid& p : got) CHECK_THAT(p, RigidNear(want, 1e-9, 1e-9));
   };
   std::ostringstream q;  // x y z qx qy qz qw
   q << std::setprecision(17) << "0.512 -0.113 0.25 0 0 " << h << " " << h;
@@ -337,56 +338,9 @@ TEST_CASE("pose-only manifest records the format, frame and units of each block"
   CHECK(d.camera_pose_units == "m");
   REQUIRE(d.NumViews() == poses.size());
   for (size_t i = 0; i < poses.size(); ++i) {
-    CHECK(MaxDiff(d.base_from_tool[i], poses[i]) < 1e-12);
-    CHECK(MaxDiff(d.cam_from_target[i], poses[i]) < 1e-12);
+    CHECK_THAT(d.base_from_tool[i], RigidNear(poses[i], 1e-12, 1e-12));
+    CHECK_THAT(d.cam_from_target[i], RigidNear(poses[i], 1e-12, 1e-12));
   }
-}
-
-TEST_CASE("images by pattern: natural order, folders, no match", "[dataset]") {
-  const fs::path dir = rwhe_test::TempDir("glob");
-  fs::create_directories(dir / "imgs" / "im_3.png");  // a folder that matches: skipped
-  for (const char* n : {"im_10.png", "im_2.png", "im_1.png", "im_02b.png", "other.jpg"}) {
-    WriteText(dir / "imgs" / n, "x");
-  }
-  WriteText(dir / "imgs" / ".im_4.png", "x");  // hidden: skipped
-  for (const char* n : {"10.png", "2.png", "1.png"}) WriteText(dir / n, "x");
-  std::string poses;
-  for (int i = 0; i < 4; ++i) poses += rwhe_test::PoseLine(Rigid::Identity());
-  WriteText(dir / "poses4.txt", poses);
-  WriteText(dir / "poses3.txt", poses.substr(poses.find('\n') + 1));
-  auto manifest = [&](const std::string& images, const std::string& pose_file) {
-    WriteText(dir / "dataset.yaml",
-              "images: " + images +
-                  "\nimage_size: [80, 60]\n"
-                  "robot_poses: {file: " +
-                  pose_file +
-                  ", frame: base_from_tool, units: m}\n"
-                  "board: {type: chessboard, inner_corners: [9, 6], square_size: 0.03}\n");
-    return (dir / "dataset.yaml").string();
-  };
-  auto names = [](const Dataset& d) {
-    std::vector<std::string> n;
-    for (const std::string& f : d.image_files) n.push_back(fs::path(f).filename().string());
-    return n;
-  };
-  const Dataset a = LoadDataset(manifest("\"imgs/im_*.png\"", "poses4.txt"));
-  CHECK(names(a) == std::vector<std::string>{"im_1.png", "im_2.png", "im_02b.png", "im_10.png"});
-  CHECK(fs::path(a.image_files[0]).parent_path().filename() == "imgs");
-  const Dataset b = LoadDataset(manifest("\"*.png\"", "poses3.txt"));
-  CHECK(names(b) == std::vector<std::string>{"1.png", "2.png", "10.png"});
-  WriteText(dir / "poses2.txt",
-            rwhe_test::PoseLine(Rigid::Identity()) + rwhe_test::PoseLine(Rigid::Identity()));
-  const Dataset c = LoadDataset(manifest("'?.png'", "poses2.txt"));
-  CHECK(names(c) == std::vector<std::string>{"1.png", "2.png"});
-
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"imgs/*.bmp\"", "poses3.txt")), "dataset.yaml",
-                    "field 'images'", "no image file matches the pattern 'imgs/*.bmp'");
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"nowhere/*.png\"", "poses3.txt")), "field 'images'",
-                    "'nowhere/*.png'");
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"im*/*.png\"", "poses3.txt")), "field 'images'",
-                    "wildcards are allowed in the file name only");
-  CHECK_INPUT_ERROR(LoadDataset(manifest("\"*.png\"", "poses4.txt")), "field 'images'",
-                    "3 images but 4 robot poses");
 }
 
 // The shipped dataset with its robot poses converted into each format (and

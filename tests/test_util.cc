@@ -13,14 +13,19 @@
 #include <iomanip>
 #include <map>
 #include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <regex>
 #include <sstream>
 
 #include "rwhe/apriltag_family.h"
+#include "rwhe/noise.h"
 #include "rwhe/pipeline.h"
+#include "rwhe/sim/synthetic.h"
 #include "rwhe/solver.h"
+#include "rwhe/study.h"
 
 namespace fs = std::filesystem;
 
@@ -246,6 +251,196 @@ std::string YamlList(const std::vector<double>& v) {
   std::string s = "[";
   for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + Num17(v[i]);
   return s + "]";
+}
+
+}  // namespace rwhe_test
+
+// ---- Helpers of the test files named after their sources (issue 26 item
+// 6; test_util.h says which files share each).
+namespace rwhe_test {
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+rwhe::Camera DistortedCamera() {
+  return rwhe::Camera::Make(1280, 960, 1000.0, 1003.0, 645.0, 476.0,
+                            {-0.21, 0.09, 0.0012, -0.0007, -0.01});
+}
+
+std::vector<rwhe::BoardView> DistortedViews(int n, uint64_t seed, const rwhe::Camera& camera,
+                                            double noise_px) {
+  rwhe::SceneSpec spec;
+  spec.num_views = n;
+  spec.seed = seed;
+  spec.camera = camera.Pinhole();
+  const rwhe::Problem p = rwhe::MakeSyntheticProblem(spec);
+  std::mt19937_64 rng(seed + 1000);
+  std::normal_distribution<double> gauss(0.0, noise_px);
+  std::vector<rwhe::BoardView> views;
+  for (size_t i = 0; i < p.views.size(); ++i) {
+    rwhe::BoardView bv;
+    bv.index = i;
+    for (size_t k = 0; k < p.views[i].target_points.size(); ++k) {
+      rwhe::Vec2 px;
+      REQUIRE(camera.Project(p.views[i].cam_from_target * p.views[i].target_points[k], &px));
+      bv.ids.push_back(p.views[i].corner_ids[k]);
+      bv.target_points.push_back(p.views[i].target_points[k]);
+      bv.raw_pixels.push_back(px + rwhe::Vec2(gauss(rng), gauss(rng)));
+    }
+    views.push_back(bv);
+  }
+  REQUIRE(static_cast<int>(views.size()) == n);
+  return views;
+}
+
+CvFit OpenCvFit(const std::vector<rwhe::BoardView>& views, int width, int height, int flags,
+                const rwhe::Camera* guess) {
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> image;
+  for (const rwhe::BoardView& v : views) {
+    object.emplace_back();
+    image.emplace_back();
+    for (const rwhe::Vec3& p : v.target_points) object.back().emplace_back(p.x(), p.y(), p.z());
+    for (const rwhe::Vec2& q : v.raw_pixels) image.back().emplace_back(q.x(), q.y());
+  }
+  cv::Mat K = cv::Mat::eye(3, 3, CV_64F), dist;
+  if (guess) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) K.at<double>(r, c) = guess->K(r, c);
+    dist = cv::Mat(guess->dist, true);
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  CvFit fit;
+  fit.rms = cv::calibrateCamera(object, image, cv::Size(width, height), K, dist, rvecs, tvecs,
+                                flags | cv::CALIB_USE_LU);
+  // With CALIB_RATIONAL_MODEL OpenCV returns 14 terms, the last 6 zero.
+  std::vector<double> d(dist.begin<double>(), dist.end<double>());
+  if (d.size() == 14) {
+    for (size_t k = 8; k < 14; ++k) CHECK(d[k] == 0.0);
+    d.resize(8);
+  }
+  fit.camera = rwhe::Camera::Make(width, height, K.at<double>(0, 0), K.at<double>(1, 1),
+                                  K.at<double>(0, 2), K.at<double>(1, 2), d);
+  return fit;
+}
+
+CameraDifference CompareCameras(const rwhe::Camera& a, const rwhe::Camera& b) {
+  CameraDifference d;
+  const double av[4] = {a.fx(), a.fy(), a.cx(), a.cy()};
+  const double bv[4] = {b.fx(), b.fy(), b.cx(), b.cy()};
+  for (int k = 0; k < 4; ++k) d.k_rel = std::max(d.k_rel, std::abs(av[k] / bv[k] - 1));
+  REQUIRE(a.dist.size() == b.dist.size());
+  for (size_t k = 0; k < a.dist.size(); ++k) {
+    d.dist_abs = std::max(d.dist_abs, std::abs(a.dist[k] - b.dist[k]));
+  }
+  return d;
+}
+
+rwhe::Problem SeededScene(int views, uint64_t seed) {
+  rwhe::SceneSpec spec;
+  spec.num_views = views;
+  spec.seed = seed;
+  return rwhe::MakeSyntheticProblem(spec);
+}
+
+rwhe::Problem NoisyPnpScene(const rwhe::Problem& clean, double sigma_px, uint64_t trial) {
+  rwhe::StudyOptions o;
+  rwhe::NoiseRng rng(99, 0, trial);
+  return rwhe::NoisyProblem(clean, sigma_px, o, &rng);
+}
+
+rwhe::Estimate SolveOk(const std::string& method, const rwhe::Problem& p) {
+  const rwhe::MethodResult r = rwhe::RunMethod(method, p, std::nullopt);
+  INFO(method << ": " << r.message);
+  REQUIRE(r.status == rwhe::MethodStatus::kOk);
+  return *r.estimate;
+}
+
+fs::path CopyShipped(const std::string& tag, const std::function<std::string(std::string)>& edit) {
+  const fs::path shipped = fs::path(RWHE_SOURCE_DIR) / "datasets/sim_chessboard";
+  const fs::path dir = TempDir(tag);
+  for (const auto& e : fs::directory_iterator(shipped)) {
+    fs::copy_file(e.path(), dir / e.path().filename());
+  }
+  if (edit) {
+    const std::string manifest = (dir / "dataset.yaml").string();
+    const std::string text = edit(ReadFile(manifest));
+    std::ofstream(manifest, std::ios::trunc) << text;
+  }
+  return dir;
+}
+
+const rwhe::DetectionResult& ShippedDetections() {
+  static const rwhe::DetectionResult det =
+      rwhe::DetectBoards(rwhe::LoadDataset(Shipped("sim_chessboard")), rwhe::DetectOptions());
+  return det;
+}
+
+std::string Shipped(const std::string& name) {
+  return std::string(RWHE_SOURCE_DIR) + "/datasets/" + name + "/dataset.yaml";
+}
+
+std::string CopyWith(const std::string& name, const std::string& tag, const std::string& from,
+                     const std::string& to) {
+  const fs::path dir = TempDir(tag);
+  fs::copy(fs::path(Shipped(name)).parent_path(), dir,
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const std::string manifest = (dir / "dataset.yaml").string();
+  std::string text = ReadFile(manifest);
+  const size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  std::ofstream(manifest, std::ios::trunc) << text;
+  return manifest;
+}
+
+std::string PrepareError(const rwhe::Dataset& d) {
+  try {
+    rwhe::PrepareProblem(d, rwhe::PrepareOptions());
+  } catch (const rwhe::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string CopyDataset(const std::string& name, const std::string& dir,
+                        const std::map<std::string, std::string>& edits,
+                        const std::vector<rwhe::Rigid>* poses) {
+  const fs::path src = fs::path(Shipped(name)).parent_path();
+  std::istringstream in(ReadFile(Shipped(name)));
+  std::ostringstream out;
+  std::string line;
+  while (std::getline(in, line)) {
+    for (const auto& [key, value] : edits) {
+      if (line.rfind(key + ":", 0) == 0) line = key + ": " + value;
+    }
+    if (line.rfind("images:", 0) == 0) {
+      // Prefix every listed image with the source folder.
+      line = std::regex_replace(line, std::regex("(im_[0-9]+\\.png)"), src.string() + "/$1");
+    }
+    out << line << "\n";
+  }
+  const fs::path manifest = fs::path(dir) / "dataset.yaml";
+  std::ofstream(manifest) << out.str();
+  if (poses) {
+    std::ofstream f(fs::path(dir) / "RobotPosesVec.txt");
+    for (const rwhe::Rigid& a : *poses) f << PoseLine(a) << "\n";
+  } else {
+    fs::copy_file(src / "RobotPosesVec.txt", fs::path(dir) / "RobotPosesVec.txt");
+  }
+  return manifest.string();
+}
+
+std::vector<std::string> FewViewsDropped(rwhe::Problem p) {
+  const rwhe::ConsistencyOptions options;
+  std::vector<rwhe::DroppedView> dropped;
+  std::vector<rwhe::CorrectedView> corrected;
+  rwhe::EnforceConsistency(&p, options, nullptr, "", &dropped, &corrected);
+  rwhe::DropLoopOutliers(&p, options, &dropped);
+  std::vector<std::string> names;
+  for (const rwhe::DroppedView& d : dropped) names.push_back(d.image);
+  return names;
 }
 
 }  // namespace rwhe_test
