@@ -14,7 +14,7 @@ endif()
 add_executable(rwhe_tests test_main.cc test_util.cc ${RWHE_TEST_SOURCES})
 target_link_libraries(rwhe_tests PRIVATE rwhe::core Catch2::Catch2 nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_calib3d
                       yaml-cpp)  # ros_export_test.cc reads the YAML back
-# detectors_test.cc draws ChArUco boards and AprilTag grids with the libraries' own patterns.
+# The ChArUco and AprilTag tests draw boards and AprilTag grids with the libraries' own patterns.
 target_link_libraries(rwhe_tests PRIVATE opencv_aruco apriltag::apriltag apriltag::apriltag-utils)
 target_include_directories(rwhe_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rwhe_tests PRIVATE
@@ -22,7 +22,7 @@ target_compile_definitions(rwhe_tests PRIVATE
   RWHE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 rwhe_link_plugins(rwhe_tests)
 target_link_libraries(rwhe_tests PRIVATE rwhe::sim)  # scenes, renderer, generator (core/sim)
-target_link_libraries(rwhe_tests PRIVATE rwhe::report)  # report_test.cc: the HTML report's parts
+target_link_libraries(rwhe_tests PRIVATE rwhe::report)  # the HTML report's parts (html_test.cc, scenarios/report_test.cc)
 # camera_file_test.cc writes ViSP camera XML with vpXmlParserCamera.
 target_link_libraries(rwhe_tests PRIVATE visp_core)
 rwhe_warnings(rwhe_tests)
@@ -104,6 +104,12 @@ if(NOT RWHE_UNITY_BUILD)
             ${rwhe_objects}/rwhe_core.dir/src ${rwhe_objects}/rwhe_sim.dir/sim
             ${rwhe_objects}/rwhe_report.dir/report)
 endif()
+
+# Tests named after their sources (tests/structure/test_names.py): every
+# tests/<stem>_test.cc names a source, every source with logic has one or
+# says which test covers it.
+rwhe_add_test(NAME "structure: every test file is named after its source, every source has one"
+  COMMAND ${rwhe_ros_python} ${CMAKE_CURRENT_SOURCE_DIR}/structure/test_names.py ${PROJECT_SOURCE_DIR})
 
 # ViSP's core and vision modules without libvisp-dev's package config
 # (cmake/visp_core_vision.cmake), what tools/setup.sh installs on a new machine.

@@ -1,5 +1,5 @@
 // ResolveDetectorName (rwhe/detector.h, detector_select.cc): --detector
-// against the board's type, for each of the three types. (detectors_test.cc
+// against the board's type, for each of the three types. (scenarios/detectors_test.cc
 // checks auto on each type and a fixture frontend that reads any board.)
 #include <catch2/catch.hpp>
 #include <stdexcept>

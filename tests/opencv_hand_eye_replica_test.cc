@@ -138,7 +138,7 @@ TEST_CASE("kuka_1: opencv.* replica folds equal OpenCV's own folds",
 
 TEST_CASE("opencv.* folds stay OpenCV's own where the full data show an OpenCV 4.6 defect",
           "[classical][holdout]") {
-  // Defect 2 (classical_solvers_test.cc): rolls up to 180 degrees, 22 of 66
+  // Defect 2 (opencv_solvers_test.cc): rolls up to 180 degrees, 22 of 66
   // motion pairs with opposite quaternion signs; defect 1: a 180-degree X.
   SceneSpec rolls;
   rolls.max_roll_deg = 180.0;

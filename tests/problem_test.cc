@@ -1,7 +1,8 @@
 // The problem's own helpers (rwhe/problem.h): the perturbation convention of
 // the error bars, consecutive motions, Z as the chordal mean of A_i X B_i,
-// and the names of the uncertainty sources. (core_test.cc checks A_ij X =
-// X B_ij on a generated scene; board_scale_fit_test.cc checks ScaleBoard.)
+// and the names of the uncertainty sources. (metrics_test.cc checks A_ij X =
+// X B_ij on a generated scene; scenarios/board_scale_fit_test.cc checks
+// ScaleBoard.)
 #include "rwhe/problem.h"
 
 #include <catch2/catch.hpp>

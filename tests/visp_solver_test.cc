@@ -1,7 +1,7 @@
 // The ViSP solver plugin (plugins/solvers/visp/visp_solver.cc): visp.handeye
 // keeps stdout clean, on sound and on degenerate data (ViSP prints its
 // failures there). Its results are checked with every classical method in
-// opencv_solvers_test.cc, its held-out folds in visp_folds_test.cc.
+// opencv_solvers_test.cc, its held-out folds in visp_vvs_test.cc.
 #include <fcntl.h>
 #include <unistd.h>
 

@@ -26,7 +26,7 @@ packages=(build-essential cmake ninja-build pkg-config ccache
 if ((tests)); then
   packages+=(catch2
     jq  # tools/benchmark/bench_scaling.sh
-    chromium  # the report tests render report.html in headless Chromium (tests/report_test.cc)
+    chromium  # the report tests render report.html in headless Chromium (tests/scenarios/report_test.cc)
     pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-venv  # the Python module rwhe (core/python) and its tests (venv: pip install .)
     python3-yaml liburdfdom-tools  # tests/ros: easy_handeye's loaders (PyYAML) and check_urdf
     clang libclang-rt-14-dev)  # the fuzz targets (tests/fuzz, libFuzzer); ASan/UBSan for gcc come with build-essential

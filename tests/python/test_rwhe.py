@@ -156,7 +156,7 @@ def test_pose_only_recovers_x_and_z():
 
 def test_report_and_pose_advice(tmp_path):
     """report= writes the page calibrate --report writes (the browser checks
-    are in tests/report_test.cc); the pose advice comes with the result."""
+    are in tests/scenarios/report_test.cc); the pose advice comes with the result."""
     base_from_tool, cam_from_target, X, Z = eye_in_hand_scene(np.random.default_rng(3))
     out = rwhe.calibrate_poses(base_from_tool, cam_from_target, methods=["opencv.park"],
                                holdout=False, report=tmp_path / "rep")

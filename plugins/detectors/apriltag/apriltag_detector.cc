@@ -9,7 +9,7 @@
 // upright as printed): p[0] bottom-left, p[1] bottom-right, p[2] top-right,
 // p[3] top-left. BoardSpec::CornerPoint places corner 4 t + k accordingly.
 //
-// Accuracy on rendered tag grids (tests/detectors_test.cc, "[measure]"; 5-18
+// Accuracy on rendered tag grids (tests/apriltag_detector_test.cc, "[measure]"; 5-18
 // px per bit, tilts 0-50 deg, blur 0.7-1.2 px, noise 2-5 grey levels):
 //   library corners as returned    0.66-0.71 px mean (a (+0.5, +0.5) offset)
 //   the same, moved by -0.5        0.05-0.19 px mean, worst near frontal views

@@ -7,7 +7,7 @@
 // them too.
 //
 // Why the final refinement: on a board rendered through a known projection
-// (tests/detectors_test.cc), OpenCV 4.6's interpolateCornersCharuco returns
+// (tests/charuco_detector_test.cc), OpenCV 4.6's interpolateCornersCharuco returns
 // corners offset by +0.49 px along both image axes (0.69 px mean error);
 // refining again brings them to 0.015-0.03 px, and lowers the intrinsics rms
 // on kuka_3 from 0.206 to 0.137 px.

@@ -10,7 +10,7 @@
 // (images that decoded / all) and data-sections="id id ..." (the sections
 // present), and an image that did not decode is reported with console.error.
 // Otherwise the page writes nothing to the console, so that a browser test
-// can take any console message as a failure (tests/report_test.cc).
+// can take any console message as a failure (tests/scenarios/report_test.cc).
 #pragma once
 
 #include <string>
