@@ -4,10 +4,8 @@
 // Ceres (through glog) defines CHECK, as Catch does: Ceres first, its CHECK
 // dropped, then Catch, so that every CHECK below is Catch's.
 #include <ceres/ceres.h>
-#include <ceres/gradient_checker.h>
 #undef CHECK
 
-#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>

@@ -5,11 +5,9 @@
 // Ceres (through glog) defines CHECK, as Catch does: Ceres first, its CHECK
 // dropped, then Catch, so that every CHECK below is Catch's.
 #include <ceres/ceres.h>
-#include <ceres/gradient_checker.h>
 #undef CHECK
 
 #include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>

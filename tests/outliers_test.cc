@@ -196,13 +196,7 @@ TEST_CASE("outliers: a shifted and a turned robot pose are named and dropped", "
 TEST_CASE("outliers: pose-only data are screened in mm", "[outliers]") {
   Problem p = NoisyPnpScene(SeededScene(12, 12), 0.3, 2);
   p.views[6].base_from_tool.pretranslate(Vec3(0.0, 0.02, 0.0));
-  p.camera.reset();
-  for (rwhe::View& v : p.views) {
-    v.corner_ids.clear();
-    v.target_points.clear();
-    v.pixels.clear();
-    v.raw_pixels.clear();
-  }
+  p = PoseOnly(p);
   const rwhe::ScreenResult s = rwhe::ScreenViews(p);
   CHECK(s.unit == "mm");
   REQUIRE(s.outliers.size() == 1);

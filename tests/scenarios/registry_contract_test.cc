@@ -21,14 +21,7 @@ TEST_CASE("every registered solver recovers the truth on noise-free data", "[sol
     SolverOptions options;
     if (SolverRegistry().Create(name)->Traits().needs_initial_guess) {
       // Iterative methods start from a perturbed truth (10 deg, 50 mm).
-      Estimate init;
-      init.tool_from_cam =
-          spec.tool_from_cam *
-          MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(1, 1, 0).normalized()), Vec3(0.05, 0, 0));
-      init.base_from_target =
-          spec.base_from_target *
-          MakeRigid(RotationFromAxisAngle(Rad(10) * Vec3(0, 1, 1).normalized()), Vec3(0, 0.05, 0));
-      options.initial = init;
+      options.initial = rwhe_test::PerturbedStart(spec);
     }
     const MethodResult r = RunMethod(name, problem, truth, options);
     const double tol = options.initial ? 1e-6 : 1e-9;
