@@ -105,9 +105,9 @@ class VispHandEyeSolver : public Solver {
     // cost from ViSP's full estimate (the Eigen copy of the cost, visp_vvs.h),
     // ViSP's calibrate not called.
     traits.fold_steps = 3;
-    traits.fold_steps_note =
-        "each fold at most 3 Gauss-Newton steps on ViSP's VVS cost from ViSP's full estimate "
-        "(ViSP's calibrate gives the full result only)";
+    traits.fold_steps_note = "each fold at most " + std::to_string(traits.fold_steps) +
+                             " Gauss-Newton steps on ViSP's VVS cost from ViSP's full estimate "
+                             "(ViSP's calibrate gives the full result only)";
     return traits;
   }
 
