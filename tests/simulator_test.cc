@@ -322,7 +322,7 @@ TEST_CASE("make_dataset: same command, same bytes, and bad options exit 2 with o
   for (const std::string& bad :
        {std::string("--board hexagons"), std::string("--board charuco --rows 4"),
         std::string("--board chessboard --occlusion 0.2"), std::string("--setup upside_down"),
-        std::string("--views 0"), std::string("--bogus")}) {
+        std::string("--views 0"), std::string("--robot-noise loud"), std::string("--bogus")}) {
     INFO(bad);
     r = rwhe_test::RunTool(tool, "--out " + (dir / "c").string() + " " + bad);
     CHECK(r.code == 2);
@@ -359,6 +359,51 @@ TEST_CASE("given robot poses render the sampler's views again, in either setup",
       CHECK(again.views[i].image_name == sampled.views[i].image_name);
     }
   }
+}
+
+TEST_CASE("robot noise: the pose file holds N * the true pose, the images and truth stay",
+          "[simulator]") {
+  GeneratorOptions o = SmallOptions();
+  o.SetDefaultTruth();
+  o.views = 3;
+  const GeneratedDataset exact = GenerateDataset(o, nullptr);
+  o.robot_noise = RobotPoseNoise::Study();
+  const GeneratedDataset noisy = GenerateDataset(o, nullptr);
+  const GeneratedDataset again = GenerateDataset(o, nullptr);
+  REQUIRE(exact.ok());
+  REQUIRE(noisy.ok());
+  REQUIRE(noisy.views.size() == exact.views.size());
+  const fs::path dir = rwhe_test::TempDir("sim_robot_noise");
+  WriteGeneratedDataset(dir.string(), "noisy", o, noisy, "make_dataset --robot-noise study");
+  const Dataset d = LoadDataset((dir / "dataset.yaml").string());
+  REQUIRE(d.base_from_tool.size() == 3u);
+  for (size_t i = 0; i < noisy.views.size(); ++i) {
+    INFO("view " << i + 1);
+    const GeneratedView& v = noisy.views[i];
+    CHECK(v.base_from_tool.matrix() == exact.views[i].base_from_tool.matrix());
+    CHECK(exact.views[i].reported_base_from_tool.matrix() ==
+          exact.views[i].base_from_tool.matrix());
+    CHECK(cv::norm(v.image, exact.views[i].image, cv::NORM_INF) == 0);
+    // N = reported * inv(true): the study's size (sigmas 0.011-0.018 deg,
+    // 0.17-0.22 mm), the same draw for the same options.
+    const Rigid n = v.reported_base_from_tool * v.base_from_tool.inverse();
+    const double angle = Deg(Eigen::AngleAxisd(n.rotation()).angle());
+    CHECK(angle > 1e-4);
+    CHECK(angle < 0.12);
+    CHECK(n.translation().norm() > 1e-6);
+    CHECK(n.translation().norm() < 1.5e-3);
+    CHECK(again.views[i].reported_base_from_tool.matrix() == v.reported_base_from_tool.matrix());
+    // The file holds the reported pose.
+    CHECK(LoopError(d.base_from_tool[i], v.reported_base_from_tool) < 1e-12);
+  }
+  REQUIRE(d.ground_truth);
+  CHECK(LoopError(d.ground_truth->tool_from_cam, o.x) < 1e-12);
+  CHECK_THAT(rwhe_test::ReadFile((dir / "dataset.yaml").string()),
+             Catch::Contains("robot_noise:   # the pose file's poses are N * the true ones") &&
+                 Catch::Contains("trans_sigma_mm: [0.22, 0.18, 0.17]"));
+  o.robot_noise.rot_sigma_deg.x() = std::nan("");
+  CHECK_THAT(o.Check(), Catch::StartsWith("robot noise: "));
+  fs::remove_all(dir);
 }
 
 TEST_CASE("a given robot pose that does not show the board is named", "[simulator]") {

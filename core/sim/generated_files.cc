@@ -73,7 +73,7 @@ void WriteImages(const fs::path& out, const GeneratedDataset& d, DatasetWriteSpe
     const std::string file = (out / v.image_name).string();
     if (!WritePng(file, v.image)) throw InputError(file + ": cannot write");
     spec->image_names.push_back(v.image_name);
-    spec->base_from_tool.push_back(v.base_from_tool);
+    spec->base_from_tool.push_back(v.reported_base_from_tool);
   }
 }
 
@@ -133,6 +133,24 @@ void EmitOcclusion(const GeneratorOptions& o, const GeneratedDataset& d, YAML::E
   tail << YAML::EndMap;
 }
 
+// The robot noise on the pose file's poses, in the `generator` block.
+void EmitRobotNoise(const RobotPoseNoise& n, YAML::Emitter& tail) {
+  const auto triple = [&](const char* key, const Vec3& v, double scale) {
+    tail << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int k = 0; k < 3; ++k) EmitNum(tail, scale * v(k));
+    tail << YAML::EndSeq;
+  };
+  tail << YAML::Key << "robot_noise" << YAML::Value
+       << YAML::Comment("the pose file's poses are N * the true ones, N drawn per view")
+       << YAML::BeginMap;
+  triple("rot_mean_deg", n.rot_mean_deg, 1);
+  triple("rot_sigma_deg", n.rot_sigma_deg, 1);
+  tail << YAML::Comment("yaw, pitch, roll (Rz Ry Rx)");
+  triple("trans_mean_mm", n.trans_mean_m, 1e3);
+  triple("trans_sigma_mm", n.trans_sigma_m, 1e3);
+  tail << YAML::EndMap;
+}
+
 // `generator`: the rendering settings, for information.
 void EmitGenerator(const GeneratorOptions& o, const GeneratedDataset& d, YAML::Emitter& tail) {
   const RenderOptions& r = o.render;
@@ -153,6 +171,7 @@ void EmitGenerator(const GeneratorOptions& o, const GeneratedDataset& d, YAML::E
   tail << YAML::Key << "board_margin_squares" << YAML::Value;
   EmitNum(tail, r.margin_squares);
   if (o.occlusion > 0) EmitOcclusion(o, d, tail);
+  if (!o.robot_noise.IsZero()) EmitRobotNoise(o.robot_noise, tail);
   tail << YAML::EndMap;
 }
 

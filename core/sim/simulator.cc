@@ -34,6 +34,12 @@ uint64_t OccluderSeed(uint64_t seed, size_t view) {
   return ViewSeed(seed ^ 0x6F63636C75646572ull, view);  // "occluder"
 }
 
+// The robot noise's stream, independent of the image noise's and the
+// occluders'.
+uint64_t RobotNoiseSeed(uint64_t seed, size_t view) {
+  return ViewSeed(seed ^ 0x726F626F744E6F69ull, view);  // "robotNoi"
+}
+
 // Uniform deviates in [0, 1) straight from the engine's bits (the standard
 // fixes mt19937_64's sequence, not uniform_real_distribution's algorithm).
 class Uniform {
@@ -188,6 +194,7 @@ std::string GeneratorOptions::Check() const {
     }
   }
   if (!(occlusion >= 0 && occlusion <= 1)) return "--occlusion is a fraction of the views, 0..1";
+  if (const std::string why = robot_noise.Check(); !why.empty()) return "robot noise: " + why;
   if (render.noise_sigma < 0 || render.blur_sigma < 0) {
     return "--noise and --blur must not be negative";
   }
@@ -350,6 +357,11 @@ GeneratedView RenderView(const GeneratorOptions& o, const BoardPattern& pattern,
   view.candidate = c;
   view.cam_from_target = pose.cam_from_target;
   view.base_from_tool = pose.base_from_tool;
+  view.reported_base_from_tool = pose.base_from_tool;
+  if (!o.robot_noise.IsZero()) {
+    NoiseRng rng(RobotNoiseSeed(o.seed, c));
+    view.reported_base_from_tool = o.robot_noise.Draw(&rng) * pose.base_from_tool;
+  }
   RenderOptions render = o.render;
   render.noise_seed = ViewSeed(o.seed, c);
   render.occluder.clear();

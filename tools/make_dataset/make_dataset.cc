@@ -50,6 +50,7 @@ struct Flags {
   std::string camera_file;  // "": none
   std::string robot_poses;  // "": sampled poses
   std::string robot_pose_units = "m";
+  std::string robot_noise = "none";
   bool force = false;
   std::string format_names;  // the pose formats, for messages
 };
@@ -89,6 +90,11 @@ void AddPoseAndFileFlags(CLI::App& app, CLI::Option* views, Flags* f) {
   app.add_option("--robot-pose-units", f->robot_pose_units,
                  "units of the --robot-poses translations (m or mm)")
       ->check(CLI::IsMember({"m", "mm"}));
+  app.add_option("--robot-noise", f->robot_noise,
+                 "write the robot poses as a robot with this noise reports them: none (the "
+                 "true poses) or study (the study's model, N * base_from_tool drawn per view; "
+                 "the images and the ground truth stay the noise-free ones)")
+      ->check(CLI::IsMember({"none", "study"}));
   app.add_flag("--check,!--no-check", f->g.check,
                "detect each view and skip those not read as they should (default: on)");
   // Files.
@@ -152,6 +158,7 @@ std::string MakeGeneratorOptions(const rwhe::DatasetFileOptions& files, Flags* f
   g.board = f->board.Make();
   g.setup = f->setup == "eye_to_hand" ? rwhe::Setup::kEyeToHand : rwhe::Setup::kEyeInHand;
   g.SetDefaultTruth();
+  if (f->robot_noise == "study") g.robot_noise = rwhe::RobotPoseNoise::Study();
   if (!f->robot_poses.empty()) {
     // ReadPoseFile throws an InputError naming the file and the line.
     g.robot_poses = rwhe::ReadPoseFile(f->robot_poses, files.pose_format, f->robot_pose_units);

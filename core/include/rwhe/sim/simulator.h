@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "rwhe/dataset.h"
+#include "rwhe/noise.h"
 #include "rwhe/rigid.h"
 #include "rwhe/sim/render.h"
 
@@ -72,6 +73,13 @@ struct GeneratorOptions {
   // the board outside the image (edge_margin) or fails the check is an
   // error naming it, not a skipped view.
   std::vector<Rigid> robot_poses;
+  // Non-zero: the pose file holds what a robot with this noise reports,
+  // not the true poses. Each view's written base_from_tool is N *
+  // base_from_tool, N drawn per view (the study's rule, rwhe/noise.h; its
+  // stream is the view's own, so a view's draw does not depend on the
+  // others); the images and the ground truth are the noise-free ones.
+  // make_dataset --robot-noise study.
+  RobotPoseNoise robot_noise;
 
   GeneratorOptions();
   void SetDefaultTruth();  // x and z for `setup`
@@ -114,11 +122,12 @@ struct GeneratedView {
   std::string image_name;  // im_01.png, ...
   cv::Mat image;
   Rigid cam_from_target;
-  Rigid base_from_tool;
-  size_t candidate = 0;         // index in the sampler's order
-  std::vector<Vec2> occluder;   // empty: none
-  int corners_detected = -1;    // -1: not checked
-  double detection_error = -1;  // px, largest; -1: not checked
+  Rigid base_from_tool;           // the true pose (the one rendered)
+  Rigid reported_base_from_tool;  // the pose file's: the truth, or with robot_noise N * it
+  size_t candidate = 0;           // index in the sampler's order
+  std::vector<Vec2> occluder;     // empty: none
+  int corners_detected = -1;      // -1: not checked
+  double detection_error = -1;    // px, largest; -1: not checked
 };
 
 struct GeneratedDataset {
