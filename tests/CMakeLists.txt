@@ -111,6 +111,17 @@ endif()
 rwhe_add_test(NAME "structure: every test file is named after its source, every source has one"
   COMMAND ${rwhe_ros_python} ${CMAKE_CURRENT_SOURCE_DIR}/structure/test_names.py ${PROJECT_SOURCE_DIR})
 
+# plan --next end to end through the tools (tools/benchmark/bench_plan_next.py,
+# issue 25): sim_chessboard cut to its first 5 views, the 3 poses plan
+# proposes and make_dataset's own 3 random poses, each rendered with the same
+# options and seed, added and calibrated (ceres.rp1), X against the truth.
+# Seeds 2-9 (seed 1 is the dataset's own: its random poses are the first
+# views again); the benchmark's 100 seeds are in the README.
+rwhe_add_test(NAME "plan: --next's 3 poses beat make_dataset's random 3 on sim_chessboard's first 5 views, through the tools"
+  COMMAND ${rwhe_ros_python} ${PROJECT_SOURCE_DIR}/tools/benchmark/bench_plan_next.py
+          --bin $<TARGET_FILE_DIR:plan> --dataset ${PROJECT_SOURCE_DIR}/datasets/sim_chessboard
+          --first-seed 2 --seeds 8 --min-wins 6 --work ${CMAKE_CURRENT_BINARY_DIR}/bench_plan_next_test)
+
 # ViSP's core and vision modules without libvisp-dev's package config
 # (cmake/visp_core_vision.cmake), what tools/setup.sh installs on a new machine.
 rwhe_add_test(NAME "build: ViSP's core and vision modules without its package config"
