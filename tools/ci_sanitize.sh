@@ -39,6 +39,10 @@ echo "ci_sanitize: build $((SECONDS - start)) s" >&2
 exclude='^(kuka_[13]|CS_synthetic_[13]|sim_franka|study tool|generated datasets):'
 exclude+='|Monte-Carlo|over seeds and start directions|^rp1_ml (beats|with robot_noise_inverse)'
 exclude+='|every shipped dataset prints|every shipped dataset.s report'
+# plan --next through the tools over 8 seeds (48 renders and calibrations):
+# the plan, make_dataset --robot-poses and calibrate paths it chains run in
+# plan_test's and simulator_test's cases here.
+exclude+='|^plan: --next.s 3 poses beat'
 # Rendering and detecting many coded-board views, and screening 200 views:
 # 630 of the step's 1420 s of test time under ASan. The same renderer,
 # occluder, detectors and screening run here in their smaller tests
