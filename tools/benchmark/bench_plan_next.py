@@ -12,11 +12,13 @@ A dataset made by make_dataset (sim_chessboard by default) cut to its first
      (calibrate --methods M --no-holdout, and with --recommended also the
      default run's recommended method), its X held against the ground
      truth.
+With --plan-from-estimate plan sees the cut without its ground_truth and
+plans from its own calibration of the cut, as for a user's data.
 Counted: the seeds where the planned views' X is nearer the truth than the
 random views' (translation, and rotation). --min-wins N makes it a test:
 exit 1 when fewer than N seeds are won.
 
-  tools/benchmark/bench_plan_next.py --bin build/bin --seeds 100
+  tools/benchmark/bench_plan_next.py --bin build/bin --seeds 100   # seeds 2-101
 
 Only Python's standard library and PyYAML (Debian's python3-yaml).
 """
@@ -89,13 +91,13 @@ def x_errors(x, truth):
     return t, r
 
 
-def calibrate(bin_dir, dataset, method, recommended):
+def calibrate(bin_dir, dataset, method, recommended, extra):
     """{name: (e_t mm, e_R deg)} of the method (and 'recommended')."""
     truth = manifest(dataset)["ground_truth"]["tool_from_cam"]
     out = {}
     js = os.path.join(dataset, "result.json")
     run([os.path.join(bin_dir, "calibrate"), "--dataset", dataset, "--methods", method,
-         "--no-holdout", "--threads", "1", "--quiet", "--json", js])
+         "--no-holdout", "--threads", "1", "--quiet", "--json", js] + extra)
     with open(js) as f:
         results = json.load(f)["results"]
     x = [r for r in results if r["method"] == method and r["status"] == "ok"]
@@ -104,7 +106,7 @@ def calibrate(bin_dir, dataset, method, recommended):
     out[method] = x_errors(x[0]["tool_from_cam"], truth)
     if recommended:
         run([os.path.join(bin_dir, "calibrate"), "--dataset", dataset, "--threads", "1",
-             "--quiet", "--json", js])
+             "--quiet", "--json", js] + extra)
         with open(js) as f:
             rec = json.load(f)["recommended"]
         out["recommended"] = x_errors(rec["tool_from_cam"]["matrix"], truth)
@@ -125,20 +127,38 @@ def main():
                    help="a make_dataset dataset with a ground_truth (its folder)")
     p.add_argument("--have", type=int, default=5, help="the dataset's views kept")
     p.add_argument("--count", type=int, default=3, help="poses added")
-    p.add_argument("--seeds", type=int, default=100)
-    p.add_argument("--first-seed", type=int, default=1)
+    p.add_argument("--seeds", type=int, default=100, help="how many seeds")
+    p.add_argument("--first-seed", type=int, default=2,
+                   help="the first seed (2: seed 1 is sim_chessboard's own, whose random "
+                   "poses are its first views again)")
     p.add_argument("--method", default="ceres.rp1", help="the calibration scored")
     p.add_argument("--recommended", action="store_true",
                    help="also score the default calibrate run's recommended method")
     p.add_argument("--make-dataset-args", default="",
                    help="options for both renderings (the dataset's own: none for "
                    "sim_chessboard, made with make_dataset's defaults)")
+    p.add_argument("--plan-args", default="",
+                   help="options for plan (e.g. --pixel-sigma 0.05)")
+    p.add_argument("--calibrate-args", default="",
+                   help="options for every calibrate run (e.g. --intrinsics FILE)")
+    p.add_argument("--plan-from-estimate", action="store_true",
+                   help="plan from the cut's calibration, as for a user's data (the ground "
+                   "truth hidden from plan)")
     p.add_argument("--work", default="build/bench_plan_next", help="scratch folder (replaced)")
     p.add_argument("--min-wins", type=int, default=0,
                    help="exit 1 when the plan wins fewer seeds (translation)")
     p.add_argument("--verbose", action="store_true", help="a line per seed")
     a = p.parse_args()
 
+    for tool in ("plan", "make_dataset", "calibrate"):
+        if not os.access(os.path.join(a.bin, tool), os.X_OK):
+            sys.exit("bench_plan_next: no %s in --bin %s: build the tools first (cmake --build "
+                     "build) or pass their folder" % (tool, a.bin))
+    if not os.path.isfile(os.path.join(a.dataset, "dataset.yaml")):
+        sys.exit("bench_plan_next: --dataset %s: no dataset.yaml there (give a dataset's folder)" %
+                 a.dataset)
+    if a.have < 1 or a.count < 1 or a.seeds < 1:
+        sys.exit("bench_plan_next: --have, --count and --seeds must be at least 1")
     base = manifest(a.dataset)
     if "ground_truth" not in base:
         sys.exit("bench_plan_next: %s has no ground_truth" % a.dataset)
@@ -146,18 +166,25 @@ def main():
         shutil.rmtree(a.work)
     cut = os.path.join(a.work, "cut")
     write_dataset(cut, base, [(os.path.abspath(a.dataset), a.have)])
+    plan_input = cut
+    if a.plan_from_estimate:
+        plan_input = os.path.join(a.work, "cut_without_truth")
+        hidden = dict(base)
+        del hidden["ground_truth"]
+        write_dataset(plan_input, hidden, [(os.path.abspath(a.dataset), a.have)])
     extra = a.make_dataset_args.split()
     names = [a.method] + (["recommended"] if a.recommended else [])
     errors = {k: {n: [] for n in names} for k in ("first", "plan", "random")}
     wins = {n: [0, 0] for n in names}
     picked = {}
-    first = calibrate(a.bin, cut, a.method, a.recommended)
+    calibrate_args = a.calibrate_args.split()
+    first = calibrate(a.bin, cut, a.method, a.recommended, calibrate_args)
     for s in range(a.first_seed, a.first_seed + a.seeds):
         d = os.path.join(a.work, "seed_%d" % s)
         os.makedirs(d)
         plan = os.path.join(d, "plan.txt")
-        run([os.path.join(a.bin, "plan"), "--dataset", cut, "--next", str(a.count), "--seed",
-             str(s), "--out", plan])
+        run([os.path.join(a.bin, "plan"), "--dataset", plan_input, "--next", str(a.count), "--seed",
+             str(s), "--out", plan] + a.plan_args.split())
         for name, how in (("plan_views", ["--robot-poses", plan]),
                           ("random_views", ["--views", str(a.count)])):
             run([os.path.join(a.bin, "make_dataset"), "--out", os.path.join(d, name), "--seed",
@@ -168,7 +195,7 @@ def main():
             write_dataset(merged, base, [(os.path.abspath(cut), a.have),
                                          (os.path.abspath(os.path.join(d, k + "_views")),
                                           a.count)])
-            e[k] = calibrate(a.bin, merged, a.method, a.recommended)
+            e[k] = calibrate(a.bin, merged, a.method, a.recommended, calibrate_args)
         for n in names:
             errors["first"][n].append(first[n])
             for k in ("plan", "random"):
@@ -186,8 +213,11 @@ def main():
 
     last = a.first_seed + a.seeds - 1
     print("bench_plan_next: %s's first %d views + %d poses (plan --next or make_dataset's own), "
-          "seeds %d-%d, make_dataset %s" % (base["name"], a.have, a.count, a.first_seed, last,
-                                            a.make_dataset_args or "(defaults)"))
+          "seeds %d-%d, make_dataset %s, calibrate %s; planned from %s%s" %
+          (base["name"], a.have, a.count, a.first_seed, last, a.make_dataset_args or "(defaults)",
+           a.calibrate_args or "(defaults)",
+           "the cut's calibration" if a.plan_from_estimate else "the ground truth",
+           ", plan " + a.plan_args if a.plan_args else ""))
     for n in names:
         print("  %s:" % n)
         print("    %-18s %12s %12s" % ("set", "e_t med, mm", "e_R med, deg"))
