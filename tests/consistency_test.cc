@@ -216,15 +216,7 @@ TEST_CASE("few views broken: one robot pose off by 2 cm is dropped by name", "[c
   const Problem& clean = rwhe_test::UncheckedProblem(Shipped("sim_chessboard"));
   REQUIRE(clean.views.size() == 12);
   CHECK(FewViewsDropped(clean).empty());
-  for (size_t v : {size_t(0), size_t(4), size_t(11)}) {
-    for (int axis = 0; axis < 3; ++axis) {
-      Problem p = clean;
-      p.views[v].base_from_tool.translation()[axis] += 0.02;
-      INFO("view " << p.views[v].name << " shifted along base "
-                   << "xyz"[axis]);
-      CHECK(FewViewsDropped(p) == std::vector<std::string>{p.views[v].name});
-    }
-  }
+  rwhe_test::CheckShiftedViewDropped(clean, {0, 4, 11});
   // End to end: the shifted pose in the file.
   const fs::path dir = rwhe_test::TempDir("diag_shift");
   std::vector<Rigid> poses = LoadDataset(Shipped("sim_chessboard")).base_from_tool;

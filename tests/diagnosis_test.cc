@@ -159,15 +159,7 @@ TEST_CASE("kuka_1: wrong frame diagnosed, a 2 cm pose error dropped, clean data 
   INFO(diag.message);
   CHECK(diag.fix == "robot_frame");
   CHECK_THAT(diag.message, Catch::Contains("robot_poses.frame: tool_from_base"));
-  for (size_t v : {size_t(0), size_t(13), size_t(29)}) {
-    for (int axis = 0; axis < 3; ++axis) {
-      Problem p = clean;
-      p.views[v].base_from_tool.translation()[axis] += 0.02;
-      INFO("view " << p.views[v].name << " shifted along base "
-                   << "xyz"[axis]);
-      CHECK(FewViewsDropped(p) == std::vector<std::string>{p.views[v].name});
-    }
-  }
+  rwhe_test::CheckShiftedViewDropped(clean, {0, 13, 29});
 }
 
 TEST_CASE("diagnosis: quaternions in the other order name robot_poses.format", "[consistency]") {

@@ -443,6 +443,18 @@ std::vector<std::string> FewViewsDropped(rwhe::Problem p) {
   return names;
 }
 
+void CheckShiftedViewDropped(const rwhe::Problem& clean, const std::vector<size_t>& views) {
+  for (size_t v : views) {
+    for (int axis = 0; axis < 3; ++axis) {
+      rwhe::Problem p = clean;
+      p.views[v].base_from_tool.translation()[axis] += 0.02;
+      INFO("view " << p.views[v].name << " shifted along base "
+                   << "xyz"[axis]);
+      CHECK(FewViewsDropped(p) == std::vector<std::string>{p.views[v].name});
+    }
+  }
+}
+
 }  // namespace rwhe_test
 
 // ---------------------------------------------------------------------------

@@ -194,6 +194,9 @@ std::string CopyDataset(const std::string& name, const std::string& dir,
                         const std::map<std::string, std::string>& edits,
                         const std::vector<rwhe::Rigid>* poses = nullptr);
 std::vector<std::string> FewViewsDropped(rwhe::Problem p);
+// Each of `views` of `clean`, its robot pose shifted 2 cm along each base
+// axis in turn, is the one view FewViewsDropped drops (Catch checks).
+void CheckShiftedViewDropped(const rwhe::Problem& clean, const std::vector<size_t>& views);
 
 }  // namespace rwhe_test
 
