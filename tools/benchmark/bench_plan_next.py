@@ -174,11 +174,13 @@ def main():
         write_dataset(plan_input, hidden, [(os.path.abspath(a.dataset), a.have)])
     extra = a.make_dataset_args.split()
     names = [a.method] + (["recommended"] if a.recommended else [])
-    errors = {k: {n: [] for n in names} for k in ("first", "plan", "random")}
+    errors = {k: {n: [] for n in names} for k in ("plan", "random")}
     wins = {n: [0, 0] for n in names}
     picked = {}
     calibrate_args = a.calibrate_args.split()
     first = calibrate(a.bin, cut, a.method, a.recommended, calibrate_args)
+    # The cut alone is one calibration, the same for every seed.
+    errors["first"] = {n: [first[n]] for n in names}
     for s in range(a.first_seed, a.first_seed + a.seeds):
         d = os.path.join(a.work, "seed_%d" % s)
         os.makedirs(d)
@@ -197,7 +199,6 @@ def main():
                                           a.count)])
             e[k] = calibrate(a.bin, merged, a.method, a.recommended, calibrate_args)
         for n in names:
-            errors["first"][n].append(first[n])
             for k in ("plan", "random"):
                 errors[k][n].append(e[k][n])
             wins[n][0] += e["plan"][n][0] < e["random"][n][0]
